@@ -1,0 +1,113 @@
+cmake_minimum_required(VERSION 3.25)
+project(furrow VERSION 0.1.0 DESCRIPTION "Facial expression wrinkle transfer on OpenCL"
+        LANGUAGES CXX)
+
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(FURROW_BUILD_TESTS "Build the doctest suite (run by ctest)" ON)
+option(FURROW_BUILD_BENCHMARKS "Build benchmarks/ (needs OpenCV)" OFF)
+set(FURROW_SANITIZE "" CACHE STRING "Sanitizers, e.g. address,undefined")
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+include(GNUInstallDirs)
+
+if(FURROW_SANITIZE)
+  add_compile_options(-fsanitize=${FURROW_SANITIZE} -fno-omit-frame-pointer -fno-sanitize-recover=all)
+  add_link_options(-fsanitize=${FURROW_SANITIZE})
+endif()
+
+find_package(OpenCL REQUIRED)
+find_package(OpenEXR 3 CONFIG REQUIRED)
+find_package(Imath CONFIG REQUIRED)
+find_package(PNG REQUIRED)
+find_package(JPEG REQUIRED)
+find_package(nlohmann_json 3 CONFIG REQUIRED)
+find_package(Boost 1.74 REQUIRED COMPONENTS program_options)
+find_package(Threads REQUIRED)
+
+# Warnings for our own targets only.
+add_library(furrow_warnings INTERFACE)
+target_compile_options(furrow_warnings INTERFACE -Wall -Wextra -Wpedantic -Wno-ignored-attributes)
+
+# kernels/*.cl embedded as byte arrays (cmake/embed_kernels.cmake).
+set(FURROW_KERNELS
+  kernels/smoke.cl
+)
+set(FURROW_EMBEDDED_KERNELS_CPP ${CMAKE_CURRENT_BINARY_DIR}/generated/embedded_kernels.cpp)
+set(_kernel_paths)
+foreach(k IN LISTS FURROW_KERNELS)
+  list(APPEND _kernel_paths ${CMAKE_CURRENT_SOURCE_DIR}/${k})
+endforeach()
+string(REPLACE ";" "|" _kernel_arg "${_kernel_paths}")
+add_custom_command(
+  OUTPUT ${FURROW_EMBEDDED_KERNELS_CPP}
+  COMMAND ${CMAKE_COMMAND} -DKERNELS=${_kernel_arg} -DOUTPUT=${FURROW_EMBEDDED_KERNELS_CPP}
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/cmake/embed_kernels.cmake
+  DEPENDS ${_kernel_paths} ${CMAKE_CURRENT_SOURCE_DIR}/cmake/embed_kernels.cmake
+  COMMENT "Embedding OpenCL kernels"
+  VERBATIM)
+
+function(furrow_layer name)
+  cmake_parse_arguments(L "" "" "SOURCES;PUBLIC_DEPS;PRIVATE_DEPS" ${ARGN})
+  add_library(furrow_${name} STATIC ${L_SOURCES})
+  add_library(furrow::${name} ALIAS furrow_${name})
+  set_target_properties(furrow_${name} PROPERTIES EXPORT_NAME ${name})
+  target_include_directories(furrow_${name} PUBLIC
+    $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+    $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+  target_link_libraries(furrow_${name} PUBLIC ${L_PUBLIC_DEPS} PRIVATE ${L_PRIVATE_DEPS}
+                        $<BUILD_INTERFACE:furrow_warnings>)
+endfunction()
+
+# Layers, bottom up (ARCHITECTURE.md): dependencies point down the table.
+furrow_layer(cl
+  SOURCES src/cl/cl_error.cpp src/cl/device.cpp src/cl/runtime.cpp src/cl/kernel_source.cpp
+          src/cl/program_cache.cpp ${FURROW_EMBEDDED_KERNELS_CPP}
+  PUBLIC_DEPS OpenCL::OpenCL
+  PRIVATE_DEPS Threads::Threads)
+target_compile_definitions(furrow_cl PUBLIC CL_HPP_TARGET_OPENCL_VERSION=120
+  CL_HPP_MINIMUM_OPENCL_VERSION=120 CL_TARGET_OPENCL_VERSION=120 CL_HPP_ENABLE_EXCEPTIONS)
+target_compile_definitions(furrow_cl PRIVATE FURROW_VERSION="${PROJECT_VERSION}")
+
+furrow_layer(map
+  SOURCES src/map/map.cpp src/map/atomic_file.cpp src/map/exr_io.cpp src/map/image_io.cpp
+          src/map/map_info.cpp
+  PRIVATE_DEPS OpenEXR::OpenEXR Imath::Imath PNG::PNG JPEG::JPEG)
+
+add_library(furrow INTERFACE)
+add_library(furrow::furrow ALIAS furrow)
+target_link_libraries(furrow INTERFACE furrow_cl furrow_map)
+
+add_subdirectory(tools)
+
+if(FURROW_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(FURROW_BUILD_BENCHMARKS)
+  add_subdirectory(benchmarks)
+endif()
+
+# Install: the executable, the public headers and a CMake package (find_package(furrow)).
+install(TARGETS furrow furrow_cl furrow_map EXPORT furrowTargets
+  ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+  LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
+  RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(DIRECTORY include/furrow DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(EXPORT furrowTargets NAMESPACE furrow:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/furrow)
+include(CMakePackageConfigHelpers)
+configure_package_config_file(cmake/furrowConfig.cmake.in
+  ${CMAKE_CURRENT_BINARY_DIR}/furrowConfig.cmake
+  INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/furrow)
+write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/furrowConfigVersion.cmake
+  COMPATIBILITY SameMinorVersion)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/furrowConfig.cmake
+  ${CMAKE_CURRENT_BINARY_DIR}/furrowConfigVersion.cmake
+  DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/furrow)

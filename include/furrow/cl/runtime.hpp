@@ -1,0 +1,43 @@
+// One OpenCL device made ready for work: its context, an in-order queue with profiling, and
+// the program cache. Ops take a Runtime& and never pick devices themselves.
+#pragma once
+
+#include <memory>
+#include <string>
+
+#include "furrow/cl/device.hpp"
+#include "furrow/cl/opencl.hpp"
+#include "furrow/cl/program_cache.hpp"
+
+namespace furrow::cl {
+
+struct RuntimeOptions {
+  std::string device;     // a selector (device.hpp); "" = $FURROW_DEVICE, else the default
+  std::string cache_dir;  // "" = ProgramCache::default_dir()
+};
+
+class Runtime {
+ public:
+  explicit Runtime(const RuntimeOptions& options = {});
+  // A runtime on a given device of list_devices().
+  Runtime(const DeviceInfo& device, const std::string& cache_dir = "");
+
+  const DeviceInfo& info() const { return m_info; }
+  const ::cl::Context& context() const { return m_context; }
+  const ::cl::Device& device() const { return m_info.device; }
+  ::cl::CommandQueue& queue() { return m_queue; }
+  ProgramCache& programs() { return *m_programs; }
+
+  // A kernel of kernels/<program> built with `options`.
+  ::cl::Kernel kernel(const std::string& program, const std::string& kernel_name,
+                      const std::string& options = "");
+
+ private:
+  void init(const std::string& cache_dir);
+  DeviceInfo m_info;
+  ::cl::Context m_context;
+  ::cl::CommandQueue m_queue;
+  std::unique_ptr<ProgramCache> m_programs;
+};
+
+}  // namespace furrow::cl

@@ -1,0 +1,127 @@
+#include "furrow/cl/device.hpp"
+
+#include <algorithm>
+#include <cctype>
+#include <cstdlib>
+
+#include "furrow/cl/cl_error.hpp"
+#include "furrow/error.hpp"
+
+namespace furrow::cl {
+namespace {
+
+std::string lower(std::string s) {
+  std::transform(s.begin(), s.end(), s.begin(), [](unsigned char c) { return std::tolower(c); });
+  return s;
+}
+
+std::string type_name(cl_device_type type) {
+  if (type & CL_DEVICE_TYPE_GPU) return "GPU";
+  if (type & CL_DEVICE_TYPE_CPU) return "CPU";
+  if (type & CL_DEVICE_TYPE_ACCELERATOR) return "accelerator";
+  return "other";
+}
+
+// OpenCL strings may carry a trailing NUL from the driver.
+std::string trimmed(std::string s) {
+  while (!s.empty() && (s.back() == '\0' || std::isspace(static_cast<unsigned char>(s.back()))))
+    s.pop_back();
+  return s;
+}
+
+std::string device_list(const std::vector<DeviceInfo>& devices) {
+  std::string out;
+  for (const auto& d : devices)
+    out += "\n  " + std::to_string(d.index) + ": " + d.type + " " + d.name + " (" +
+           d.platform_name + ")";
+  return out;
+}
+
+}  // namespace
+
+std::vector<DeviceInfo> list_devices() {
+  std::vector<DeviceInfo> out;
+  std::vector<::cl::Platform> platforms;
+  // With no ICD installed the loader reports CL_PLATFORM_NOT_FOUND_KHR: that is "no devices".
+  cl_uint count = 0;
+  if (clGetPlatformIDs(0, nullptr, &count) != CL_SUCCESS || count == 0) return out;
+  try {
+    ::cl::Platform::get(&platforms);
+    for (std::size_t p = 0; p < platforms.size(); ++p) {
+      std::vector<::cl::Device> devices;
+      try {
+        platforms[p].getDevices(CL_DEVICE_TYPE_ALL, &devices);
+      } catch (const ::cl::Error& e) {
+        if (e.err() == CL_DEVICE_NOT_FOUND) continue;
+        throw;
+      }
+      for (auto& device : devices) {
+        DeviceInfo info;
+        info.index = static_cast<int>(out.size());
+        info.platform_index = static_cast<int>(p);
+        info.platform_name = trimmed(platforms[p].getInfo<CL_PLATFORM_NAME>());
+        info.platform_version = trimmed(platforms[p].getInfo<CL_PLATFORM_VERSION>());
+        info.name = trimmed(device.getInfo<CL_DEVICE_NAME>());
+        info.vendor = trimmed(device.getInfo<CL_DEVICE_VENDOR>());
+        info.driver_version = trimmed(device.getInfo<CL_DRIVER_VERSION>());
+        info.device_version = trimmed(device.getInfo<CL_DEVICE_VERSION>());
+        info.opencl_c_version = trimmed(device.getInfo<CL_DEVICE_OPENCL_C_VERSION>());
+        info.type = type_name(device.getInfo<CL_DEVICE_TYPE>());
+        info.compute_units = device.getInfo<CL_DEVICE_MAX_COMPUTE_UNITS>();
+        info.global_memory = device.getInfo<CL_DEVICE_GLOBAL_MEM_SIZE>();
+        info.max_allocation = device.getInfo<CL_DEVICE_MAX_MEM_ALLOC_SIZE>();
+        info.local_memory = device.getInfo<CL_DEVICE_LOCAL_MEM_SIZE>();
+        info.max_work_group_size = device.getInfo<CL_DEVICE_MAX_WORK_GROUP_SIZE>();
+        const std::string ext = device.getInfo<CL_DEVICE_EXTENSIONS>();
+        info.fp16 = ext.find("cl_khr_fp16") != std::string::npos;
+        info.host_unified_memory = device.getInfo<CL_DEVICE_HOST_UNIFIED_MEMORY>() == CL_TRUE;
+        info.device = device;
+        out.push_back(std::move(info));
+      }
+    }
+  } catch (const ::cl::Error& e) {
+    rethrow(e, "cl::list_devices()");
+  }
+  return out;
+}
+
+int select_device(const std::vector<DeviceInfo>& devices, const std::string& selector) {
+  if (devices.empty())
+    throw DeviceError(
+        "cl::select_device(): no OpenCL device found; install a driver (on Debian: "
+        "pocl-opencl-icd for the CPU, or your GPU vendor's OpenCL ICD)");
+  const std::string s = lower(selector);
+  if (s.empty()) {
+    for (const auto& d : devices)
+      if (d.type == "GPU") return d.index;
+    for (const auto& d : devices)
+      if (d.type == "CPU") return d.index;
+    return devices.front().index;
+  }
+  if (std::all_of(s.begin(), s.end(), [](unsigned char c) { return std::isdigit(c); })) {
+    const long index = std::strtol(s.c_str(), nullptr, 10);
+    if (index >= 0 && index < static_cast<long>(devices.size())) return static_cast<int>(index);
+    throw UsageError("cl::select_device(): device index " + selector + " is out of range; expected 0.." +
+                     std::to_string(devices.size() - 1) + ":" + device_list(devices));
+  }
+  if (s == "cpu" || s == "gpu") {
+    for (const auto& d : devices)
+      if (lower(d.type) == s) return d.index;
+    throw UsageError("cl::select_device(): no " + s + " device; the devices are:" +
+                     device_list(devices));
+  }
+  for (const auto& d : devices)
+    if (lower(d.name).find(s) != std::string::npos ||
+        lower(d.platform_name).find(s) != std::string::npos)
+      return d.index;
+  throw UsageError("cl::select_device(): no device or platform name contains \"" + selector +
+                   "\"; expected an index, cpu, gpu or a name among:" + device_list(devices));
+}
+
+std::string device_selector(const std::string& option_value) {
+  if (!option_value.empty()) return option_value;
+  if (const char* env = std::getenv("FURROW_DEVICE")) return env;
+  return "";
+}
+
+}  // namespace furrow::cl

@@ -1,0 +1,70 @@
+#include "furrow/map/atomic_file.hpp"
+
+#include <unistd.h>
+
+#include <atomic>
+#include <filesystem>
+#include <system_error>
+
+#include "furrow/error.hpp"
+
+namespace furrow::map {
+
+namespace fs = std::filesystem;
+
+AtomicFile::AtomicFile(std::string final_path) : m_final_path(std::move(final_path)) {
+  if (m_final_path.empty()) {
+    throw OutputError("map::AtomicFile::AtomicFile(): empty output path");
+  }
+  const fs::path target(m_final_path);
+  const fs::path name = target.filename();
+  if (name.empty() || name == "." || name == "..") {
+    throw OutputError("map::AtomicFile::AtomicFile(): output path '" + m_final_path +
+                      "' names a folder, expected a file");
+  }
+  const fs::path folder = target.has_parent_path() ? target.parent_path() : fs::path(".");
+  std::error_code ec;
+  if (!fs::is_directory(folder, ec)) {
+    throw OutputError("map::AtomicFile::AtomicFile(): the folder '" + folder.string() + "' of '" +
+                      m_final_path + "' does not exist");
+  }
+  if (::access(folder.c_str(), W_OK | X_OK) != 0) {
+    throw OutputError("map::AtomicFile::AtomicFile(): the folder '" + folder.string() + "' of '" +
+                      m_final_path + "' is not writable");
+  }
+  if (fs::is_directory(target, ec)) {
+    throw OutputError("map::AtomicFile::AtomicFile(): output path '" + m_final_path +
+                      "' is an existing folder, expected a file");
+  }
+  // A counter besides the pid: one process may write the same file from several threads.
+  static std::atomic<unsigned> counter{0};
+  const std::string temp_name = "." + name.string() + ".tmp-" + std::to_string(::getpid()) + "-" +
+                                std::to_string(counter++);
+  m_temp_path = (folder / temp_name).string();
+}
+
+AtomicFile::~AtomicFile() {
+  if (!m_committed) {
+    std::error_code ec;
+    fs::remove(m_temp_path, ec);
+  }
+}
+
+void AtomicFile::commit() {
+  if (m_committed) {
+    throw InternalError("map::AtomicFile::commit(): '" + m_final_path + "' was already committed");
+  }
+  std::error_code ec;
+  if (!fs::is_regular_file(m_temp_path, ec)) {
+    throw OutputError("map::AtomicFile::commit(): the temporary file '" + m_temp_path + "' for '" +
+                      m_final_path + "' was not written");
+  }
+  fs::rename(m_temp_path, m_final_path, ec);
+  if (ec) {
+    throw OutputError("map::AtomicFile::commit(): cannot rename '" + m_temp_path + "' to '" +
+                      m_final_path + "': " + ec.message());
+  }
+  m_committed = true;
+}
+
+}  // namespace furrow::map

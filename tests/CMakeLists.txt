@@ -1,0 +1,39 @@
+find_package(doctest REQUIRED)
+include(${doctest_DIR}/doctest.cmake)
+
+add_executable(furrow_tests
+  main.cpp
+  test_support.cpp
+  test_map.cpp
+  test_atomic_file.cpp
+  test_exr_io.cpp
+  test_image_io.cpp
+  test_map_info.cpp
+  test_cl_error.cpp
+  test_device.cpp
+  test_program_cache.cpp
+)
+target_link_libraries(furrow_tests PRIVATE furrow::furrow doctest::doctest furrow_warnings
+                      OpenEXR::OpenEXR PNG::PNG)
+target_compile_definitions(furrow_tests PRIVATE
+  FURROW_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+# Each doctest case becomes one ctest test.
+doctest_discover_tests(furrow_tests PROPERTIES ENVIRONMENT "FURROW_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
+
+# A second process must find the kernels in furrow's on-disk cache and compile nothing. PoCL's
+# own cache points at a fresh folder too, so that it cannot hide a miss.
+set(_cache ${CMAKE_CURRENT_BINARY_DIR}/program_cache_test)
+add_test(NAME program_cache.cold_process
+  COMMAND ${CMAKE_COMMAND} -E env FURROW_CACHE_DIR=${_cache}/furrow POCL_CACHE_DIR=${_cache}/pocl1
+          $<TARGET_FILE:furrow_cli> kernels --device cpu)
+add_test(NAME program_cache.clean
+  COMMAND ${CMAKE_COMMAND} -E rm -rf ${_cache})
+add_test(NAME program_cache.warm_process_compiles_nothing
+  COMMAND ${CMAKE_COMMAND} -E env FURROW_CACHE_DIR=${_cache}/furrow POCL_CACHE_DIR=${_cache}/pocl2
+          $<TARGET_FILE:furrow_cli> kernels --device cpu)
+set_tests_properties(program_cache.clean PROPERTIES FIXTURES_SETUP pcache_clean)
+set_tests_properties(program_cache.cold_process PROPERTIES FIXTURES_REQUIRED pcache_clean
+  FIXTURES_SETUP pcache_cold PASS_REGULAR_EXPRESSION "compiled: [1-9]")
+set_tests_properties(program_cache.warm_process_compiles_nothing PROPERTIES
+  FIXTURES_REQUIRED "pcache_clean;pcache_cold" PASS_REGULAR_EXPRESSION "compiled: 0, disk hits: [1-9]")

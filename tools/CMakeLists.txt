@@ -1,0 +1,11 @@
+add_executable(furrow_cli
+  furrow/main.cpp
+  furrow/command.cpp
+  furrow/cmd_devices.cpp
+  furrow/cmd_info.cpp
+  furrow/cmd_kernels.cpp
+)
+set_target_properties(furrow_cli PROPERTIES OUTPUT_NAME furrow)
+target_link_libraries(furrow_cli PRIVATE furrow::furrow Boost::program_options furrow_warnings)
+target_compile_definitions(furrow_cli PRIVATE FURROW_VERSION="${PROJECT_VERSION}")
+install(TARGETS furrow_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

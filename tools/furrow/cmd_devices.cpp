@@ -1,0 +1,50 @@
+#include <iomanip>
+#include <iostream>
+
+#include "command.hpp"
+#include "furrow/cl/device.hpp"
+
+namespace furrow::tools {
+namespace po = boost::program_options;
+
+namespace {
+std::string mib(std::uint64_t bytes) {
+  return std::to_string(bytes >> 20) + " MiB";
+}
+}  // namespace
+
+int cmd_devices(const Args& args) {
+  po::options_description options("furrow devices");
+  std::string device;
+  options.add_options()("device,d", po::value(&device),
+                        "selector to test: index, cpu, gpu or a name substring "
+                        "(default: $FURROW_DEVICE, else the first GPU, else the first CPU)");
+  po::variables_map vm;
+  if (!parse_args(args, options, {}, vm, "furrow devices [--device SEL]", "furrow devices --device cpu"))
+    return 0;
+
+  const auto devices = cl::list_devices();
+  const int chosen = cl::select_device(devices, cl::device_selector(device));
+  int platform = -1;
+  for (const auto& d : devices) {
+    if (d.platform_index != platform) {
+      platform = d.platform_index;
+      std::cout << "platform " << platform << ": " << d.platform_name << " (" << d.platform_version
+                << ")\n";
+    }
+    std::cout << (d.index == chosen ? " * " : "   ") << "device " << d.index << ": " << d.name
+              << "\n"
+              << "       type " << d.type << ", " << d.compute_units << " compute units, "
+              << mib(d.global_memory) << " global memory, " << mib(d.max_allocation)
+              << " max allocation, " << (d.local_memory >> 10) << " KiB local\n"
+              << "       " << d.opencl_c_version << ", device " << d.device_version
+              << ", driver " << d.driver_version << "\n"
+              << "       fp16 (cl_khr_fp16) " << (d.fp16 ? "yes" : "no")
+              << ", host-unified memory " << (d.host_unified_memory ? "yes" : "no")
+              << ", max work-group " << d.max_work_group_size << "\n";
+  }
+  std::cout << "furrow uses device " << chosen << ": " << devices[std::size_t(chosen)].name << "\n";
+  return 0;
+}
+
+}  // namespace furrow::tools

@@ -1,0 +1,34 @@
+#include <iostream>
+
+#include "command.hpp"
+#include "furrow/cl/kernel_source.hpp"
+#include "furrow/cl/runtime.hpp"
+
+namespace furrow::tools {
+namespace po = boost::program_options;
+
+// Builds every embedded program once with its default options, so that a deployment can warm
+// the on-disk cache (and the tests can show that a second process compiles nothing).
+int cmd_kernels(const Args& args) {
+  po::options_description options("furrow kernels");
+  std::string device;
+  options.add_options()("device,d", po::value(&device), "device selector (see furrow devices)");
+  po::variables_map vm;
+  if (!parse_args(args, options, {}, vm, "furrow kernels [--device SEL]",
+                  "FURROW_CACHE_DIR=/tmp/furrow-cache furrow kernels --device cpu"))
+    return 0;
+
+  cl::Runtime runtime(cl::RuntimeOptions{device, ""});
+  const auto names = cl::embedded_kernel_names();
+  for (const auto& name : names) runtime.programs().get(name);
+  const auto stats = runtime.programs().stats();
+  std::cout << "device: " << runtime.info().name << "\n"
+            << "cache: "
+            << (runtime.programs().cache_dir().empty() ? "off" : runtime.programs().cache_dir())
+            << "\n"
+            << "programs: " << names.size() << ", compiled: " << stats.compiled
+            << ", disk hits: " << stats.disk_hits << "\n";
+  return 0;
+}
+
+}  // namespace furrow::tools

@@ -1,0 +1,31 @@
+#include "command.hpp"
+
+#include <iostream>
+
+namespace furrow::tools {
+
+const std::vector<Command>& commands() {
+  static const std::vector<Command> list = {
+      {"devices", "list OpenCL platforms and devices, and the one furrow picks", cmd_devices},
+      {"info", "describe map files (EXR, PNG, JPEG): size, channels, windows, ranges", cmd_info},
+      {"kernels", "build every kernel for a device, filling the program cache", cmd_kernels},
+  };
+  return list;
+}
+
+namespace po = boost::program_options;
+
+bool parse_args(const Args& args, po::options_description& options,
+                const po::positional_options_description& positionals, po::variables_map& vm,
+                const std::string& usage, const std::string& example) {
+  options.add_options()("help,h", "show this help");
+  po::store(po::command_line_parser(args).options(options).positional(positionals).run(), vm);
+  if (vm.count("help")) {
+    std::cout << "usage: " << usage << "\n\n" << options << "\nexample:\n  " << example << "\n";
+    return false;
+  }
+  po::notify(vm);
+  return true;
+}
+
+}  // namespace furrow::tools

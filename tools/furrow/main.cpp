@@ -1,0 +1,66 @@
+// furrow: facial expression wrinkle transfer. Dispatches to the subcommands and turns every
+// error into one line on stderr and a documented exit code (furrow/error.hpp, README.md).
+#include <boost/program_options/errors.hpp>
+#include <cstdio>
+#include <iostream>
+#include <new>
+
+#include "command.hpp"
+#include "furrow/error.hpp"
+
+namespace {
+
+void usage(std::ostream& out) {
+  out << "furrow " FURROW_VERSION " - facial expression wrinkle transfer (Shin et al. 2014)\n\n"
+         "usage: furrow <command> [options]    furrow <command> --help\n\ncommands:\n";
+  for (const auto& c : furrow::tools::commands()) {
+    out << "  " << c.name;
+    for (std::size_t i = std::char_traits<char>::length(c.name); i < 10; ++i) out << ' ';
+    out << c.summary << '\n';
+  }
+  out << "\nexit codes: 0 ok, 1 internal error, 2 usage, 3 bad input, 4 device, 5 output, "
+         "6 cancelled\n";
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  using furrow::ExitCode;
+  if (argc < 2) {
+    usage(std::cerr);
+    return static_cast<int>(ExitCode::usage);
+  }
+  const std::string name = argv[1];
+  if (name == "--help" || name == "-h" || name == "help") {
+    usage(std::cout);
+    return 0;
+  }
+  if (name == "--version") {
+    std::cout << "furrow " FURROW_VERSION "\n";
+    return 0;
+  }
+  const furrow::tools::Args args(argv + 2, argv + argc);
+  for (const auto& c : furrow::tools::commands()) {
+    if (name != c.name) continue;
+    try {
+      return c.run(args);
+    } catch (const furrow::Error& e) {
+      std::cerr << "furrow " << name << ": error: " << e.what() << '\n';
+      return static_cast<int>(e.code());
+    } catch (const boost::program_options::error& e) {
+      std::cerr << "furrow " << name << ": error: " << e.what() << " (see furrow " << name
+                << " --help)\n";
+      return static_cast<int>(ExitCode::usage);
+    } catch (const std::bad_alloc&) {
+      std::cerr << "furrow " << name << ": error: out of host memory\n";
+      return static_cast<int>(ExitCode::internal);
+    } catch (const std::exception& e) {
+      std::cerr << "furrow " << name << ": internal error: " << e.what()
+                << " (please report this)\n";
+      return static_cast<int>(ExitCode::internal);
+    }
+  }
+  std::cerr << "furrow: unknown command \"" << name << "\"\n\n";
+  usage(std::cerr);
+  return static_cast<int>(ExitCode::usage);
+}

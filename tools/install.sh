@@ -1,0 +1,41 @@
+#!/usr/bin/env bash
+# One-command setup on Debian 12: installs furrow's dependencies from Debian's packages (only
+# those missing, so a rerun is quick and needs no network) and builds into ./build.
+#
+#   bash tools/install.sh            # Release build with tests
+#   BUILD_DIR=build-asan CMAKE_ARGS="-DFURROW_SANITIZE=address,undefined -DCMAKE_BUILD_TYPE=Debug" \
+#     bash tools/install.sh          # a sanitizer build
+#   FURROW_BENCHMARKS=1 bash tools/install.sh   # also the benchmarks (adds OpenCV)
+set -euo pipefail
+cd "$(dirname "$0")/.."
+
+packages=(
+  build-essential cmake ninja-build pkg-config
+  ocl-icd-opencl-dev opencl-headers opencl-clhpp-headers pocl-opencl-icd clinfo
+  libopenexr-dev libpng-dev libjpeg-dev nlohmann-json3-dev
+  libcgal-dev libgmp-dev libmpfr-dev libeigen3-dev
+  libboost-program-options-dev doctest-dev
+)
+if [ "${FURROW_BENCHMARKS:-0}" = 1 ]; then packages+=(libopencv-dev); fi
+
+missing=()
+for p in "${packages[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+if [ ${#missing[@]} -gt 0 ]; then
+  echo "install.sh: installing ${missing[*]}"
+  sudo=""
+  [ "$(id -u)" = 0 ] || sudo=sudo
+  $sudo apt-get update -qq
+  DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -qq --no-install-recommends "${missing[@]}"
+else
+  echo "install.sh: all Debian packages present"
+fi
+
+build_dir=${BUILD_DIR:-build}
+bench=OFF
+[ "${FURROW_BENCHMARKS:-0}" = 1 ] && bench=ON
+# shellcheck disable=SC2086
+cmake -S . -B "$build_dir" -G Ninja -DFURROW_BUILD_BENCHMARKS=$bench ${CMAKE_ARGS:-}
+cmake --build "$build_dir" -j "$(nproc)"
+echo "install.sh: built $build_dir/tools/furrow"
