@@ -39,6 +39,10 @@ target_compile_options(furrow_warnings INTERFACE -Wall -Wextra -Wpedantic -Wno-i
 # kernels/*.cl embedded as byte arrays (cmake/embed_kernels.cmake).
 set(FURROW_KERNELS
   kernels/smoke.cl
+  kernels/common.cl
+  kernels/quaternion.cl
+  kernels/blur.cl
+  kernels/quaternion_ops.cl
 )
 set(FURROW_EMBEDDED_KERNELS_CPP ${CMAKE_CURRENT_BINARY_DIR}/generated/embedded_kernels.cpp)
 set(_kernel_paths)
@@ -78,12 +82,22 @@ target_compile_definitions(furrow_cl PRIVATE FURROW_VERSION="${PROJECT_VERSION}"
 
 furrow_layer(map
   SOURCES src/map/map.cpp src/map/atomic_file.cpp src/map/exr_io.cpp src/map/image_io.cpp
-          src/map/map_info.cpp
+          src/map/map_info.cpp src/map/tile_grid.cpp
   PRIVATE_DEPS OpenEXR::OpenEXR Imath::Imath PNG::PNG JPEG::JPEG)
+
+furrow_layer(ops
+  SOURCES src/ops/op_options.cpp src/ops/support.cpp src/ops/tile_io.cpp src/ops/blur.cpp
+          src/ops/quaternion_ops.cpp
+  PUBLIC_DEPS furrow_cl furrow_map)
+
+furrow_layer(pipeline
+  SOURCES src/pipeline/extract.cpp
+  PUBLIC_DEPS furrow_ops)
+target_compile_definitions(furrow_pipeline PRIVATE FURROW_VERSION="${PROJECT_VERSION}")
 
 add_library(furrow INTERFACE)
 add_library(furrow::furrow ALIAS furrow)
-target_link_libraries(furrow INTERFACE furrow_cl furrow_map)
+target_link_libraries(furrow INTERFACE furrow_cl furrow_map furrow_ops furrow_pipeline)
 
 add_subdirectory(tools)
 
@@ -96,7 +110,7 @@ if(FURROW_BUILD_BENCHMARKS)
 endif()
 
 # Install: the executable, the public headers and a CMake package (find_package(furrow)).
-install(TARGETS furrow furrow_cl furrow_map EXPORT furrowTargets
+install(TARGETS furrow furrow_cl furrow_map furrow_ops furrow_pipeline EXPORT furrowTargets
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
   LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
   RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -12,6 +12,7 @@ add_executable(furrow_tests
   test_cl_error.cpp
   test_device.cpp
   test_program_cache.cpp
+  test_extract.cpp
 )
 target_link_libraries(furrow_tests PRIVATE furrow::furrow doctest::doctest furrow_warnings
                       OpenEXR::OpenEXR PNG::PNG)

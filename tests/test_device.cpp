@@ -24,7 +24,7 @@ TEST_CASE("PoCL's CPU device is listed with its properties") {
   CHECK(found_cpu);
 }
 
-TEST_CASE("device selectors: default, index, type and name substring") {
+TEST_CASE("device selectors: the default and an index and a type and a name substring") {
   const auto devices = fcl::list_devices();
   REQUIRE(!devices.empty());
   const int def = fcl::select_device(devices, "");

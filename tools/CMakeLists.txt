@@ -4,6 +4,8 @@ add_executable(furrow_cli
   furrow/cmd_devices.cpp
   furrow/cmd_info.cpp
   furrow/cmd_kernels.cpp
+  furrow/cmd_extract.cpp
+  furrow/schedule_options.cpp
 )
 set_target_properties(furrow_cli PROPERTIES OUTPUT_NAME furrow)
 target_link_libraries(furrow_cli PRIVATE furrow::furrow Boost::program_options furrow_warnings)

@@ -29,5 +29,6 @@ bool parse_args(const Args& args, boost::program_options::options_description& o
 int cmd_devices(const Args& args);
 int cmd_info(const Args& args);
 int cmd_kernels(const Args& args);
+int cmd_extract(const Args& args);
 
 }  // namespace furrow::tools

@@ -1,0 +1,29 @@
+// The support-masked separable Gaussian blur (METHOD.md section 2).
+//
+// Input: a float4 map of (m nx, m ny, m nz, m), m the support (0 off the surface). Output: the
+// blurred float4 B = G_sigma * input, optionally normalized to (normalize(B.xyz), B.w) so that
+// .w is the confidence c_s (the share of the kernel on the surface). Texels outside the map
+// count as off the surface (zero), so no background is pulled in and tiles with halos give the
+// untiled result exactly. Kernel: weights exp(-k^2 / (2 sigma^2)) for |k| <= ceil(3 sigma),
+// normalized to sum 1.
+#pragma once
+
+#include <vector>
+
+#include "furrow/cl/runtime.hpp"
+#include "furrow/map/map.hpp"
+#include "furrow/ops/op_options.hpp"
+
+namespace furrow::ops {
+
+int blur_radius(float sigma);  // ceil(3 sigma); throws UsageError for sigma <= 0 or > 512
+std::vector<float> gaussian_weights(float sigma);  // 2 radius + 1 taps, summing to 1
+
+// CPU reference; `in` has 4 channels (any precision), the result is a float map.
+map::Map blur_reference(const map::Map& in, float sigma, bool normalize_xyz);
+
+// On the device, tile by tile; the result has numerics.storage precision.
+map::Map blur(cl::Runtime& runtime, const map::Map& in, float sigma, bool normalize_xyz,
+              const Numerics& numerics = {}, const Schedule& schedule = {});
+
+}  // namespace furrow::ops

@@ -1,0 +1,36 @@
+// The uniform tail of every op's arguments (ARCHITECTURE.md, after Halide): the numerics,
+// which change results and are recorded in outputs, and the schedule, which never changes
+// results beyond float rounding. Both are passed in, never constants inside an op.
+#pragma once
+
+#include <map>
+#include <string>
+
+#include "furrow/map/map.hpp"
+
+namespace furrow::ops {
+
+enum class BlurAlgorithm {
+  direct,  // the separable convolution itself, radius ceil(3 sigma): the exact reference
+};
+const char* to_string(BlurAlgorithm a);
+BlurAlgorithm parse_blur_algorithm(const std::string& text);
+
+struct Numerics {
+  map::Precision storage = map::Precision::f32;  // device maps: float, or half via vload_half
+  BlurAlgorithm blur = BlurAlgorithm::direct;
+};
+
+struct Schedule {
+  int tile_size = 2048;        // texels a side of a tile (its core); halos are added on top
+  int work_group_size = 64;    // work-items per group along x (0: the driver's choice)
+  int texels_per_item = 4;     // texels one work-item produces along x (1, 2, 4, 8 or 16)
+};
+
+// Checks the schedule; throws UsageError naming the bad value.
+void validate(const Schedule& schedule);
+
+// The numerics as EXR provenance attributes ("furrow.storage", "furrow.blur").
+std::map<std::string, std::string> provenance(const Numerics& numerics);
+
+}  // namespace furrow::ops

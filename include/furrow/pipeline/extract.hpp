@@ -1,0 +1,72 @@
+// Extraction (METHOD.md sections 2 and 3): example normal maps -> multi-scale detail
+// quaternions, cancelled against the neutral.
+//
+// For a face: N_0 = (m n, m) and N_s = blur(N_0, sigma_s) normalized, s = 1..n; the detail at
+// scale s is q_s = rot(n_s -> n_{s-1}); an expression's details are cancelled against the
+// neutral's (object or frame form). Default sigmas for a 4096 map are 2, 8 and 32 texels
+// (pores, then fine wrinkles, then furrows); they scale with the map's size
+// (default_sigmas(size)), so that they stay the same distance on the skin.
+#pragma once
+
+#include <map>
+#include <string>
+#include <vector>
+
+#include "furrow/cl/runtime.hpp"
+#include "furrow/map/map.hpp"
+#include "furrow/ops/op_options.hpp"
+#include "furrow/ops/quaternion_ops.hpp"
+
+namespace furrow::pipeline {
+
+// {2, 8, 32} * size / 4096, at least 0.5 texel each.
+std::vector<float> default_sigmas(int map_size);
+
+struct ExtractOptions {
+  std::vector<float> sigmas;           // empty: default_sigmas(max(width, height))
+  float confidence_threshold = 0.5f;   // c_s below it: no detail at that scale
+  // Provisional default; issue 7's ground-truth table decides between the forms.
+  ops::CancelForm form = ops::CancelForm::frame;
+  ops::Numerics numerics;
+  ops::Schedule schedule;
+};
+
+// One face's scales: normals[0] = N_0 (the supported input), normals[s] = N_s, each float4
+// (n, c) with c the confidence (N_0: the support).
+struct ScaleStack {
+  std::vector<float> sigmas;  // sigma_1..sigma_n in texels
+  std::vector<map::Map> normals;
+  long long bad_normals = 0;  // NaN, infinite or zero-length input normals, masked
+};
+
+// `normals`: 3 or 4 channels; `support`: optional 1-channel mask (> 0.5 on the surface).
+// The sigmas of `options` for a width x height map (checked: increasing, at least one).
+std::vector<float> resolve_sigmas(const ExtractOptions& options, int width, int height);
+
+ScaleStack build_scales(cl::Runtime& rt, const map::Map& normals, const map::Map* support,
+                        const ExtractOptions& options);
+
+// An expression's cancelled detail maps: details[s-1] = qhat_s, frames[s-1] = its N_s (the
+// example's frame at that scale, which the frame-form transfer carries from).
+struct DetailMaps {
+  std::vector<float> sigmas;
+  std::vector<map::Map> details;
+  std::vector<map::Map> frames;
+  std::map<std::string, std::string> attributes;  // provenance read back from a file
+};
+
+// Raw (uncancelled) details q_s of a face.
+std::vector<map::Map> raw_details(cl::Runtime& rt, const ScaleStack& face,
+                                  const ExtractOptions& options);
+
+DetailMaps extract_expression(cl::Runtime& rt, const ScaleStack& neutral,
+                              const ScaleStack& expression, const ExtractOptions& options);
+
+// One EXR per expression: layers s1..sn (qhat, x y z w) and f1..fn (frame normal, x y z w),
+// plus provenance attributes (furrow version, sigmas, form, numerics, coordinate space).
+void write_detail_maps(const std::string& path, const DetailMaps& maps,
+                       const ExtractOptions& options,
+                       const std::map<std::string, std::string>& extra_attributes = {});
+DetailMaps read_detail_maps(const std::string& path);
+
+}  // namespace furrow::pipeline

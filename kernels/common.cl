@@ -1,0 +1,20 @@
+// Shared by every furrow kernel: the storage precision (a numerics choice, -DSTORAGE_HALF) and
+// the schedule's texels per work-item (-DTPI). Maps are stored as float, or as half through
+// vload_half/vstore_half (no cl_khr_fp16 needed); arithmetic is always float.
+#ifndef TPI
+#define TPI 1
+#endif
+
+#ifdef STORAGE_HALF
+typedef half storage_t;
+#define LOAD4(p, i) vload_half4((i), (p))
+#define STORE4(v, p, i) vstore_half4_rte((v), (i), (p))
+#define LOAD1(p, i) vload_half((i), (p))
+#define STORE1(v, p, i) vstore_half_rte((v), (i), (p))
+#else
+typedef float storage_t;
+#define LOAD4(p, i) vload4((i), (p))
+#define STORE4(v, p, i) vstore4((v), (i), (p))
+#define LOAD1(p, i) ((p)[(i)])
+#define STORE1(v, p, i) ((p)[(i)] = (v))
+#endif

@@ -1,0 +1,503 @@
+#include "furrow/map/exr_io.hpp"
+
+#include <OpenEXR/ImfChannelList.h>
+#include <OpenEXR/ImfCompression.h>
+#include <OpenEXR/ImfFrameBuffer.h>
+#include <OpenEXR/ImfHeader.h>
+#include <OpenEXR/ImfInputPart.h>
+#include <OpenEXR/ImfMultiPartInputFile.h>
+#include <OpenEXR/ImfOutputFile.h>
+#include <OpenEXR/ImfPartType.h>
+#include <OpenEXR/ImfStringAttribute.h>
+#include <OpenEXR/ImfThreading.h>
+#include <OpenEXR/ImfTileDescription.h>
+#include <OpenEXR/ImfTiledOutputFile.h>
+
+#include <algorithm>
+#include <cctype>
+#include <filesystem>
+#include <fstream>
+#include <set>
+
+#include "furrow/error.hpp"
+#include "furrow/map/atomic_file.hpp"
+
+namespace furrow::map {
+
+// ExrCompression mirrors Imf::Compression value for value, so conversions are casts.
+static_assert(int(ExrCompression::none) == Imf::NO_COMPRESSION);
+static_assert(int(ExrCompression::rle) == Imf::RLE_COMPRESSION);
+static_assert(int(ExrCompression::zips) == Imf::ZIPS_COMPRESSION);
+static_assert(int(ExrCompression::zip) == Imf::ZIP_COMPRESSION);
+static_assert(int(ExrCompression::piz) == Imf::PIZ_COMPRESSION);
+static_assert(int(ExrCompression::pxr24) == Imf::PXR24_COMPRESSION);
+static_assert(int(ExrCompression::b44) == Imf::B44_COMPRESSION);
+static_assert(int(ExrCompression::b44a) == Imf::B44A_COMPRESSION);
+static_assert(int(ExrCompression::dwaa) == Imf::DWAA_COMPRESSION);
+static_assert(int(ExrCompression::dwab) == Imf::DWAB_COMPRESSION);
+
+namespace {
+
+constexpr ExrCompression k_all_compressions[] = {
+    ExrCompression::none,  ExrCompression::rle, ExrCompression::zips, ExrCompression::zip,
+    ExrCompression::piz,   ExrCompression::pxr24, ExrCompression::b44,  ExrCompression::b44a,
+    ExrCompression::dwaa,  ExrCompression::dwab};
+
+// Attributes OpenEXR writes itself; a provenance entry under one of these names would clash.
+const std::set<std::string> k_reserved_attributes = {
+    "channels",          "compression",        "dataWindow", "displayWindow",
+    "lineOrder",         "pixelAspectRatio",   "screenWindowCenter", "screenWindowWidth",
+    "tiles",             "name",               "type",       "version",
+    "chunkCount",        "maxSamplesPerPixel", "view",       "multiView"};
+
+const char* const k_xyzw[] = {"x", "y", "z", "w"};
+const char* const k_rgba[] = {"R", "G", "B", "A"};
+
+std::string quoted(const std::string& s) { return "'" + s + "'"; }
+
+std::string layer_label(const std::string& layer) {
+  return layer.empty() ? std::string("main layer (R G B A, X Y Z W, Y or one channel)")
+                       : "layer " + quoted(layer);
+}
+
+std::string box_text(const Box2i& b) {
+  return "(" + std::to_string(b.min_x) + ", " + std::to_string(b.min_y) + ") - (" +
+         std::to_string(b.max_x) + ", " + std::to_string(b.max_y) + ")";
+}
+
+Imath::Box2i to_imath(const Box2i& b) {
+  return Imath::Box2i(Imath::V2i(b.min_x, b.min_y), Imath::V2i(b.max_x, b.max_y));
+}
+
+Box2i from_imath(const Imath::Box2i& b) { return Box2i{b.min.x, b.min.y, b.max.x, b.max.y}; }
+
+Imf::PixelType pixel_type(Precision p) { return p == Precision::f16 ? Imf::HALF : Imf::FLOAT; }
+
+std::vector<std::string> channel_names_for_write(const std::string& layer, int channels) {
+  std::vector<std::string> names;
+  if (layer.empty()) {
+    if (channels == 1) return {"Y"};
+    for (int c = 0; c < channels; ++c) names.emplace_back(k_rgba[c]);
+  } else {
+    for (int c = 0; c < channels; ++c) names.push_back(layer + "." + k_xyzw[c]);
+  }
+  return names;
+}
+
+void check_layer_name(const std::string& path, const std::string& name) {
+  const bool bad_char = std::any_of(name.begin(), name.end(), [](char ch) {
+    return std::isspace(static_cast<unsigned char>(ch)) || std::iscntrl(static_cast<unsigned char>(ch));
+  });
+  if (!name.empty() && (bad_char || name.front() == '.' || name.back() == '.' ||
+                        name.find("..") != std::string::npos)) {
+    throw InputError("map::write_exr(): layer name " + quoted(name) + " for '" + path +
+                     "' is not valid: expected no spaces or control characters and dots only "
+                     "between words (e.g. 's1' or 'detail.s1')");
+  }
+}
+
+// The channels that make up a layer in `list`, in map channel order; empty when absent.
+std::vector<std::string> find_layer_channels(const Imf::ChannelList& list,
+                                             const std::string& layer) {
+  const std::string prefix = layer.empty() ? std::string() : layer + ".";
+  const auto run = [&](std::initializer_list<const char*> suffixes) {
+    std::vector<std::string> names;
+    for (const char* s : suffixes) {
+      std::string n = prefix + s;
+      if (list.findChannel(n) == nullptr) break;
+      names.push_back(std::move(n));
+    }
+    return names;
+  };
+  // X Y Z before Y alone, so that an XYZ file is not read as luminance.
+  const std::vector<std::initializer_list<const char*>> candidates =
+      layer.empty() ? std::vector<std::initializer_list<const char*>>{{"R", "G", "B", "A"},
+                                                                      {"X", "Y", "Z", "W"},
+                                                                      {"Y", "A"},
+                                                                      {"x", "y", "z", "w"}}
+                    : std::vector<std::initializer_list<const char*>>{{"x", "y", "z", "w"},
+                                                                      {"R", "G", "B", "A"},
+                                                                      {"X", "Y", "Z", "W"},
+                                                                      {"Y", "A"}};
+  for (const auto& c : candidates) {
+    std::vector<std::string> names = run(c);
+    if (!names.empty()) return names;
+  }
+  if (layer.empty()) {
+    auto it = list.begin();
+    if (it != list.end()) {
+      auto second = it;
+      ++second;
+      if (second == list.end()) return {it.name()};
+    }
+  }
+  return {};
+}
+
+std::vector<std::string> layers_of(const Imf::ChannelList& list) {
+  std::vector<std::string> layers;
+  for (auto it = list.begin(); it != list.end(); ++it) {
+    const std::string name = it.name();
+    const std::size_t dot = name.rfind('.');
+    std::string layer = dot == std::string::npos ? std::string() : name.substr(0, dot);
+    if (std::find(layers.begin(), layers.end(), layer) == layers.end()) {
+      layers.push_back(std::move(layer));
+    }
+  }
+  return layers;
+}
+
+std::string join_channels(const Imf::ChannelList& list) {
+  std::string text;
+  int n = 0;
+  for (auto it = list.begin(); it != list.end(); ++it, ++n) {
+    if (n == 24) return text + ", ...";
+    text += (text.empty() ? "" : ", ") + std::string(it.name());
+  }
+  return text.empty() ? std::string("none") : text;
+}
+
+// Refuses a missing, empty or non-EXR file before OpenEXR gives a vaguer message.
+void check_exr_file(const char* fn, const std::string& path) {
+  std::error_code ec;
+  if (!std::filesystem::exists(path, ec)) {
+    throw InputError(std::string(fn) + ": '" + path + "' does not exist");
+  }
+  if (!std::filesystem::is_regular_file(path, ec)) {
+    throw InputError(std::string(fn) + ": '" + path + "' is not a regular file");
+  }
+  std::ifstream in(path, std::ios::binary);
+  unsigned char magic[4] = {0, 0, 0, 0};
+  in.read(reinterpret_cast<char*>(magic), 4);
+  if (!in) {
+    throw InputError(std::string(fn) + ": '" + path + "' is " +
+                     (in.gcount() == 0 ? "empty" : "too short to be an OpenEXR file") +
+                     ", expected an OpenEXR file");
+  }
+  if (magic[0] != 0x76 || magic[1] != 0x2f || magic[2] != 0x31 || magic[3] != 0x01) {
+    throw InputError(std::string(fn) + ": '" + path +
+                     "' is not an OpenEXR file (expected the magic bytes 76 2f 31 01)");
+  }
+}
+
+int select_part(const char* fn, const std::string& path, const Imf::MultiPartInputFile& file,
+                const std::string& part_name) {
+  if (file.parts() < 1) {
+    throw InputError(std::string(fn) + ": '" + path + "' holds no parts");
+  }
+  if (part_name.empty()) return 0;
+  std::string names;
+  for (int p = 0; p < file.parts(); ++p) {
+    const Imf::Header& h = file.header(p);
+    if (h.hasName()) {
+      if (h.name() == part_name) return p;
+      names += (names.empty() ? "" : ", ") + quoted(h.name());
+    }
+  }
+  throw InputError(std::string(fn) + ": '" + path + "' has no part named " + quoted(part_name) +
+                   "; its parts are: " + (names.empty() ? std::string("one unnamed part") : names));
+}
+
+std::vector<NamedLayer> read_layers(const char* fn, const std::string& path,
+                                    const std::vector<std::string>& layer_names,
+                                    Precision precision, ExrLayout* layout,
+                                    const std::string& part_name) {
+  check_exr_file(fn, path);
+  try {
+    Imf::MultiPartInputFile file(path.c_str());
+    const int part = select_part(fn, path, file, part_name);
+    const Imf::Header& header = file.header(part);
+    if (header.hasType() && Imf::isDeepData(header.type())) {
+      throw InputError(std::string(fn) + ": part " + std::to_string(part) + " of '" + path +
+                       "' holds deep data (" + header.type() +
+                       "), which furrow does not read; expected a flat scanline or tiled image");
+    }
+    const Imf::ChannelList& channels = header.channels();
+    const Imath::Box2i dw = header.dataWindow();
+    const int width = dw.max.x - dw.min.x + 1;
+    const int height = dw.max.y - dw.min.y + 1;
+
+    std::vector<NamedLayer> layers;
+    Imf::FrameBuffer fb;
+    // A channel asked for twice (two names for one layer) is read once and copied.
+    struct Copy {
+      std::size_t from_layer, to_layer;
+      int from_channel, to_channel;
+    };
+    std::vector<Copy> copies;
+    std::map<std::string, std::pair<std::size_t, int>> first_use;
+    for (const std::string& name : layer_names) {
+      const std::vector<std::string> names = find_layer_channels(channels, name);
+      if (names.empty()) {
+        throw InputError(std::string(fn) + ": '" + path + "' has no " + layer_label(name) +
+                         "; its channels are: " + join_channels(channels));
+      }
+      if (name.empty() && names.front() == "Y" &&
+          (channels.findChannel("RY") != nullptr || channels.findChannel("BY") != nullptr)) {
+        throw InputError(std::string(fn) + ": '" + path +
+                         "' stores colour as luminance and subsampled chroma (Y RY BY); "
+                         "expected R G B channels (convert it to RGB first)");
+      }
+      for (const std::string& n : names) {
+        const Imf::Channel& ch = channels[n];
+        if (ch.xSampling != 1 || ch.ySampling != 1) {
+          throw InputError(std::string(fn) + ": channel " + quoted(n) + " of '" + path +
+                           "' is subsampled (" + std::to_string(ch.xSampling) + " x " +
+                           std::to_string(ch.ySampling) + "); expected full resolution");
+        }
+      }
+      layers.push_back(NamedLayer{name, Map(width, height, int(names.size()), precision)});
+    }
+    for (std::size_t l = 0; l < layers.size(); ++l) {
+      const std::vector<std::string> names = find_layer_channels(channels, layers[l].name);
+      Map& m = layers[l].map;
+      const std::size_t bpc = bytes_per_channel(precision);
+      const std::size_t x_stride = bpc * std::size_t(m.channels());
+      for (int c = 0; c < m.channels(); ++c) {
+        const auto seen = first_use.find(names[c]);
+        if (seen != first_use.end()) {
+          copies.push_back(Copy{seen->second.first, l, seen->second.second, c});
+          continue;
+        }
+        first_use.emplace(names[c], std::make_pair(l, c));
+        char* base = static_cast<char*>(m.data()) + std::size_t(c) * bpc;
+        fb.insert(names[c], Imf::Slice::Make(pixel_type(precision), base, dw.min, width, height,
+                                             x_stride, x_stride * std::size_t(width)));
+      }
+    }
+    Imf::InputPart in(file, part);
+    in.setFrameBuffer(fb);
+    in.readPixels(dw.min.y, dw.max.y);
+    for (const Copy& cp : copies) {
+      const Map& from = layers[cp.from_layer].map;
+      Map& to = layers[cp.to_layer].map;
+      for (int y = 0; y < height; ++y) {
+        for (int x = 0; x < width; ++x) to.set(x, y, cp.to_channel, from.get(x, y, cp.from_channel));
+      }
+    }
+    if (layout != nullptr) {
+      layout->data_window = from_imath(dw);
+      layout->display_window = from_imath(header.displayWindow());
+      layout->attributes.clear();
+      for (auto it = header.begin(); it != header.end(); ++it) {
+        const auto* s = dynamic_cast<const Imf::StringAttribute*>(&it.attribute());
+        const std::string key = it.name();
+        if (s != nullptr && key != "name" && key != "type") layout->attributes[key] = s->value();
+      }
+    }
+    return layers;
+  } catch (const Error&) {
+    throw;
+  } catch (const std::bad_alloc&) {
+    throw InputError(std::string(fn) + ": '" + path +
+                     "' declares more pixels than fit in memory (corrupt file?)");
+  } catch (const std::exception& e) {
+    throw InputError(std::string(fn) + ": cannot read '" + path +
+                     "' (truncated or corrupt OpenEXR file): " + e.what());
+  }
+}
+
+}  // namespace
+
+const char* to_string(ExrCompression c) {
+  switch (c) {
+    case ExrCompression::none:
+      return "none";
+    case ExrCompression::rle:
+      return "rle";
+    case ExrCompression::zips:
+      return "zips";
+    case ExrCompression::zip:
+      return "zip";
+    case ExrCompression::piz:
+      return "piz";
+    case ExrCompression::pxr24:
+      return "pxr24";
+    case ExrCompression::b44:
+      return "b44";
+    case ExrCompression::b44a:
+      return "b44a";
+    case ExrCompression::dwaa:
+      return "dwaa";
+    case ExrCompression::dwab:
+      return "dwab";
+  }
+  throw InternalError("map::to_string(ExrCompression): unknown value " + std::to_string(int(c)));
+}
+
+ExrCompression parse_exr_compression(const std::string& text) {
+  std::string names;
+  for (ExrCompression c : k_all_compressions) {
+    if (text == to_string(c)) return c;
+    names += (names.empty() ? "" : ", ") + std::string(to_string(c));
+  }
+  throw UsageError("map::parse_exr_compression(): unknown EXR compression " + quoted(text) +
+                   ", expected one of " + names);
+}
+
+bool is_lossless(ExrCompression c) {
+  switch (c) {
+    case ExrCompression::none:
+    case ExrCompression::rle:
+    case ExrCompression::zips:
+    case ExrCompression::zip:
+    case ExrCompression::piz:
+      return true;
+    default:
+      // pxr24 rounds float to 24 bits; b44 and dwa quantize half.
+      return false;
+  }
+}
+
+void write_exr(const std::string& path, const std::vector<NamedLayer>& layers,
+               const ExrWriteOptions& options) {
+  const char* fn = "map::write_exr()";
+  if (layers.empty()) {
+    throw InputError(std::string(fn) + ": no layers to write to '" + path + "'");
+  }
+  const int width = layers.front().map.width();
+  const int height = layers.front().map.height();
+  std::set<std::string> channel_names;
+  for (const NamedLayer& layer : layers) {
+    check_layer_name(path, layer.name);
+    if (layer.map.empty()) {
+      throw InputError(std::string(fn) + ": " + layer_label(layer.name) + " for '" + path +
+                       "' is an empty map");
+    }
+    if (layer.map.width() != width || layer.map.height() != height) {
+      throw InputError(std::string(fn) + ": " + layer_label(layer.name) + " for '" + path +
+                       "' is " + std::to_string(layer.map.width()) + " x " +
+                       std::to_string(layer.map.height()) + ", expected " +
+                       std::to_string(width) + " x " + std::to_string(height) +
+                       " as the first layer");
+    }
+    for (const std::string& n : channel_names_for_write(layer.name, layer.map.channels())) {
+      if (!channel_names.insert(n).second) {
+        throw InputError(std::string(fn) + ": channel " + quoted(n) + " for '" + path +
+                         "' is written twice (layer " + quoted(layer.name) +
+                         " given twice?); expected distinct layer names");
+      }
+    }
+  }
+  Box2i data_window{0, 0, width - 1, height - 1};
+  Box2i display_window = data_window;
+  if (options.has_windows) {
+    data_window = options.data_window;
+    display_window = options.display_window;
+    if (data_window.width() != width || data_window.height() != height) {
+      throw InputError(std::string(fn) + ": data window " + box_text(data_window) + " for '" +
+                       path + "' is " + std::to_string(data_window.width()) + " x " +
+                       std::to_string(data_window.height()) + ", expected the maps' size " +
+                       std::to_string(width) + " x " + std::to_string(height));
+    }
+    if (display_window.width() < 1 || display_window.height() < 1) {
+      throw InputError(std::string(fn) + ": display window " + box_text(display_window) +
+                       " for '" + path + "' is empty; expected max >= min");
+    }
+  }
+  if (options.tiled && (options.tile_width < 1 || options.tile_height < 1)) {
+    throw UsageError(std::string(fn) + ": tile size " + std::to_string(options.tile_width) +
+                     " x " + std::to_string(options.tile_height) + " for '" + path +
+                     "' is not positive");
+  }
+  if (options.threads < 0) {
+    throw UsageError(std::string(fn) + ": " + std::to_string(options.threads) +
+                     " codec threads for '" + path + "', expected 0 (global setting) or more");
+  }
+
+  Imf::Header header(to_imath(display_window), to_imath(data_window), 1.0f, Imath::V2f(0, 0),
+                     1.0f, Imf::INCREASING_Y, Imf::Compression(int(options.compression)));
+  for (const auto& [key, value] : options.attributes) {
+    if (key.empty() || k_reserved_attributes.count(key) != 0) {
+      throw InputError(std::string(fn) + ": attribute name " + quoted(key) + " for '" + path +
+                       "' is " + (key.empty() ? "empty" : "reserved by OpenEXR") +
+                       "; expected a name like 'furrow:version'");
+    }
+    header.insert(key, Imf::StringAttribute(value));
+  }
+  if (options.tiled) {
+    header.setTileDescription(
+        Imf::TileDescription(unsigned(options.tile_width), unsigned(options.tile_height),
+                             Imf::ONE_LEVEL));
+  }
+  Imf::FrameBuffer fb;
+  const Imath::V2i origin(data_window.min_x, data_window.min_y);
+  for (const NamedLayer& layer : layers) {
+    const Map& m = layer.map;
+    const std::vector<std::string> names = channel_names_for_write(layer.name, m.channels());
+    const std::size_t bpc = bytes_per_channel(m.precision());
+    const std::size_t x_stride = bpc * std::size_t(m.channels());
+    for (int c = 0; c < m.channels(); ++c) {
+      header.channels().insert(names[c], Imf::Channel(pixel_type(options.precision)));
+      const char* base = static_cast<const char*>(m.data()) + std::size_t(c) * bpc;
+      fb.insert(names[c], Imf::Slice::Make(pixel_type(m.precision()), base, origin, width, height,
+                                           x_stride, x_stride * std::size_t(width)));
+    }
+  }
+
+  AtomicFile file(path);
+  const int threads = options.threads > 0 ? options.threads : Imf::globalThreadCount();
+  try {
+    if (options.tiled) {
+      Imf::TiledOutputFile out(file.temp_path().c_str(), header, threads);
+      out.setFrameBuffer(fb);
+      out.writeTiles(0, out.numXTiles(0) - 1, 0, out.numYTiles(0) - 1);
+    } else {
+      Imf::OutputFile out(file.temp_path().c_str(), header, threads);
+      out.setFrameBuffer(fb);
+      out.writePixels(height);
+    }
+    // OpenEXR writes the chunk offset table in its destructor and swallows errors there (disk
+    // full), so the table is read back before the file is put in place.
+    Imf::MultiPartInputFile check(file.temp_path().c_str(), 0, false);
+    if (!Imf::InputPart(check, 0).isComplete()) {
+      throw OutputError(std::string(fn) + ": '" + file.temp_path() + "' (the temporary for '" +
+                        path + "') was left incomplete (disk full?)");
+    }
+  } catch (const Error&) {
+    throw;
+  } catch (const std::exception& e) {
+    throw OutputError(std::string(fn) + ": cannot write '" + path + "' (through '" +
+                      file.temp_path() + "'): " + e.what());
+  }
+  file.commit();
+}
+
+std::vector<NamedLayer> read_exr_layers(const std::string& path,
+                                        const std::vector<std::string>& layer_names,
+                                        Precision precision, ExrLayout* layout,
+                                        const std::string& part_name) {
+  return read_layers("map::read_exr_layers()", path, layer_names, precision, layout, part_name);
+}
+
+Map read_exr(const std::string& path, const std::string& layer_name, Precision precision,
+             ExrLayout* layout) {
+  return std::move(read_layers("map::read_exr()", path, {layer_name}, precision, layout, "")
+                       .front()
+                       .map);
+}
+
+std::vector<std::string> list_exr_layers(const std::string& path) {
+  const char* fn = "map::list_exr_layers()";
+  check_exr_file(fn, path);
+  try {
+    Imf::MultiPartInputFile file(path.c_str());
+    if (file.parts() < 1) throw InputError(std::string(fn) + ": '" + path + "' holds no parts");
+    return layers_of(file.header(0).channels());
+  } catch (const Error&) {
+    throw;
+  } catch (const std::exception& e) {
+    throw InputError(std::string(fn) + ": cannot read '" + path +
+                     "' (truncated or corrupt OpenEXR file): " + e.what());
+  }
+}
+
+void set_exr_threads(int threads) {
+  if (threads < 0) {
+    throw UsageError("map::set_exr_threads(): " + std::to_string(threads) +
+                     " threads, expected 0 (decode on the calling thread) or more");
+  }
+  Imf::setGlobalThreadCount(threads);
+}
+
+}  // namespace furrow::map

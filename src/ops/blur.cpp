@@ -1,0 +1,135 @@
+#include "furrow/ops/blur.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "furrow/cl/cl_error.hpp"
+#include "furrow/error.hpp"
+#include "furrow/map/tile_grid.hpp"
+#include "tile_io.hpp"
+
+namespace furrow::ops {
+
+int blur_radius(float sigma) {
+  if (!(sigma > 0.0f) || sigma > 512.0f)
+    throw UsageError("ops::blur_radius(): sigma " + std::to_string(sigma) +
+                     " texels is out of range; expected 0 < sigma <= 512");
+  return int(std::ceil(3.0f * sigma));
+}
+
+std::vector<float> gaussian_weights(float sigma) {
+  const int r = blur_radius(sigma);
+  std::vector<double> w(std::size_t(2 * r + 1));
+  double sum = 0;
+  for (int k = -r; k <= r; ++k) {
+    w[std::size_t(k + r)] = std::exp(-double(k) * k / (2.0 * double(sigma) * sigma));
+    sum += w[std::size_t(k + r)];
+  }
+  std::vector<float> out(w.size());
+  for (std::size_t i = 0; i < w.size(); ++i) out[i] = float(w[i] / sum);
+  return out;
+}
+
+map::Map blur_reference(const map::Map& in, float sigma, bool normalize_xyz) {
+  if (in.channels() != 4)
+    throw InputError("ops::blur_reference(): the map has " + std::to_string(in.channels()) +
+                     " channel(s); expected 4 (m nx, m ny, m nz, m)");
+  const int r = blur_radius(sigma), W = in.width(), H = in.height();
+  const auto wt = gaussian_weights(sigma);
+  map::Map src = in.converted(map::Precision::f32);
+  std::vector<float> tmp(src.value_count(), 0.0f);
+  const float* s = src.f32();
+  // Same order of summation as kernels/blur.cl: k from -r to r, outside the map skipped.
+  for (int y = 0; y < H; ++y)
+    for (int x = 0; x < W; ++x) {
+      float acc[4] = {0, 0, 0, 0};
+      for (int k = -r; k <= r; ++k) {
+        const int xx = x + k;
+        if (xx < 0 || xx >= W) continue;
+        for (int c = 0; c < 4; ++c) acc[c] += wt[std::size_t(k + r)] * s[4 * (std::size_t(y) * W + xx) + c];
+      }
+      for (int c = 0; c < 4; ++c) tmp[4 * (std::size_t(y) * W + x) + c] = acc[c];
+    }
+  map::Map out(W, H, 4);
+  float* o = out.f32();
+  for (int y = 0; y < H; ++y)
+    for (int x = 0; x < W; ++x) {
+      float acc[4] = {0, 0, 0, 0};
+      for (int k = -r; k <= r; ++k) {
+        const int yy = y + k;
+        if (yy < 0 || yy >= H) continue;
+        for (int c = 0; c < 4; ++c) acc[c] += wt[std::size_t(k + r)] * tmp[4 * (std::size_t(yy) * W + x) + c];
+      }
+      if (normalize_xyz) {
+        const float l = std::sqrt(acc[0] * acc[0] + acc[1] * acc[1] + acc[2] * acc[2]);
+        for (int c = 0; c < 3; ++c) acc[c] = l > 0.0f ? (1.0f / l) * acc[c] : 0.0f;
+      }
+      for (int c = 0; c < 4; ++c) o[4 * (std::size_t(y) * W + x) + c] = acc[c];
+    }
+  return out;
+}
+
+map::Map blur(cl::Runtime& rt, const map::Map& in, float sigma, bool normalize_xyz,
+              const Numerics& nu, const Schedule& sc) {
+  validate(sc);
+  if (in.channels() != 4)
+    throw InputError("ops::blur(): the map has " + std::to_string(in.channels()) +
+                     " channel(s); expected 4 (m nx, m ny, m nz, m)");
+  const int r = blur_radius(sigma);
+  const auto wt = gaussian_weights(sigma);
+  map::Map tmp;
+  const map::Map& src = detail::in_storage(in, nu.storage, tmp);
+  const map::TileGrid grid(in.width(), in.height(), sc.tile_size, r);
+  const std::size_t texel = 4 * map::bytes_per_channel(nu.storage);
+  map::Map out(in.width(), in.height(), 4, nu.storage);
+  try {
+    const std::size_t halo_area = grid.max_halo_area();
+    const std::size_t core_area = std::size_t(std::min(sc.tile_size, in.width())) *
+                                  std::size_t(std::min(sc.tile_size, in.height()));
+    ::cl::Buffer a(rt.context(), CL_MEM_READ_WRITE, halo_area * texel);
+    ::cl::Buffer b(rt.context(), CL_MEM_READ_WRITE, halo_area * texel);
+    ::cl::Buffer c(rt.context(), CL_MEM_WRITE_ONLY, core_area * texel);
+    ::cl::Buffer weights(rt.context(), CL_MEM_READ_ONLY | CL_MEM_COPY_HOST_PTR,
+                         wt.size() * sizeof(float), const_cast<float*>(wt.data()));
+    std::string options = detail::base_options(nu, sc) + " -DRADIUS=" + std::to_string(r);
+    if (normalize_xyz) options += " -DNORMALIZE_XYZ";
+    ::cl::Kernel h = rt.kernel("blur.cl", "blur_h", options);
+    ::cl::Kernel v = rt.kernel("blur.cl", "blur_v", options);
+    const std::size_t tpi = std::size_t(sc.texels_per_item);
+    const std::size_t wg = sc.work_group_size > 0 ? std::size_t(sc.work_group_size) : 0;
+    auto range2d = [&](int w, int hh) {
+      const std::size_t items = (std::size_t(w) + tpi - 1) / tpi;
+      return wg ? ::cl::NDRange((items + wg - 1) / wg * wg, std::size_t(hh))
+                : ::cl::NDRange(items, std::size_t(hh));
+    };
+    const ::cl::NDRange local = wg ? ::cl::NDRange(wg, 1) : ::cl::NullRange;
+    auto& q = rt.queue();
+    for (const auto& tile : grid.tiles()) {
+      const auto& hr = tile.halo;
+      detail::write_rect(q, a, 0, src, hr);
+      h.setArg(0, a);
+      h.setArg(1, b);
+      h.setArg(2, cl_int(hr.width));
+      h.setArg(3, cl_int(hr.height));
+      h.setArg(4, weights);
+      q.enqueueNDRangeKernel(h, ::cl::NullRange, range2d(hr.width, hr.height), local);
+      v.setArg(0, b);
+      v.setArg(1, c);
+      v.setArg(2, cl_int(hr.width));
+      v.setArg(3, cl_int(hr.height));
+      v.setArg(4, cl_int(tile.core.x - hr.x));
+      v.setArg(5, cl_int(tile.core.y - hr.y));
+      v.setArg(6, cl_int(tile.core.width));
+      v.setArg(7, cl_int(tile.core.height));
+      v.setArg(8, weights);
+      q.enqueueNDRangeKernel(v, ::cl::NullRange, range2d(tile.core.width, tile.core.height), local);
+      detail::read_rect(q, c, out, tile.core);
+    }
+  } catch (const ::cl::Error& e) {
+    cl::rethrow(e, "ops::blur()");
+  }
+  (void)texel;
+  return out;
+}
+
+}  // namespace furrow::ops

@@ -1,0 +1,296 @@
+#include "furrow/ops/quaternion_ops.hpp"
+
+#include <algorithm>
+#include <functional>
+
+#include "furrow/error.hpp"
+#include "furrow/ops/quaternion.hpp"
+#include "tile_io.hpp"
+
+namespace furrow::ops {
+namespace {
+
+using detail::PlaneGroup;
+using detail::require_shape;
+
+Quat quat_at(const map::Map& m, std::size_t i) {
+  return {m.get(4 * i), m.get(4 * i + 1), m.get(4 * i + 2), m.get(4 * i + 3)};
+}
+Vec3 xyz_at(const map::Map& m, std::size_t i) {
+  return {m.get(4 * i), m.get(4 * i + 1), m.get(4 * i + 2)};
+}
+float w_at(const map::Map& m, std::size_t i) { return m.get(4 * i + 3); }
+void put(map::Map& m, std::size_t i, Quat q) {
+  float* o = m.f32() + 4 * i;
+  o[0] = q.x;
+  o[1] = q.y;
+  o[2] = q.z;
+  o[3] = q.w;
+}
+
+// A reference op: a float map of `like`'s size with one quaternion per texel from f(i).
+map::Map per_texel(const map::Map& like, const std::function<Quat(std::size_t)>& f) {
+  map::Map out(like.width(), like.height(), 4);
+  for (std::size_t i = 0; i < like.texel_count(); ++i) put(out, i, f(i));
+  return out;
+}
+
+}  // namespace
+
+const char* to_string(CancelForm f) { return f == CancelForm::object ? "object" : "frame"; }
+CancelForm parse_cancel_form(const std::string& text) {
+  if (text == "object") return CancelForm::object;
+  if (text == "frame") return CancelForm::frame;
+  throw UsageError("ops::parse_cancel_form(): unknown cancel form \"" + text +
+                   "\"; expected object or frame");
+}
+const char* to_string(BlendMode m) { return m == BlendMode::log ? "log" : "nlerp"; }
+BlendMode parse_blend_mode(const std::string& text) {
+  if (text == "log") return BlendMode::log;
+  if (text == "nlerp") return BlendMode::nlerp;
+  throw UsageError("ops::parse_blend_mode(): unknown blend mode \"" + text +
+                   "\"; expected log or nlerp");
+}
+
+// --- build
+map::Map build_detail_reference(const map::Map& n_s, const map::Map& n_prev, float threshold) {
+  require_shape("build_detail", "n_prev", n_prev, n_s.width(), n_s.height(), 4);
+  return per_texel(n_s, [&](std::size_t i) {
+    if (w_at(n_s, i) >= threshold && w_at(n_prev, i) > 0.0f)
+      return shortest_arc(xyz_at(n_s, i), xyz_at(n_prev, i));
+    return Quat{};
+  });
+}
+
+map::Map build_detail(cl::Runtime& rt, const map::Map& n_s, const map::Map& n_prev,
+                      float threshold, const Numerics& nu, const Schedule& sc) {
+  require_shape("build_detail", "n_s", n_s, n_s.width(), n_s.height(), 4);
+  require_shape("build_detail", "n_prev", n_prev, n_s.width(), n_s.height(), 4);
+  return detail::run_elementwise(rt, "build_detail", {PlaneGroup{{&n_s}}, PlaneGroup{{&n_prev}}},
+                                 n_s.width(), n_s.height(), 4, nu, sc,
+                                 [&](::cl::Kernel& k, int a) { k.setArg(a, threshold); });
+}
+
+// --- cancel
+map::Map cancel_reference(const map::Map& q_i, const map::Map& q_0, CancelForm form,
+                          const map::Map* n_0, const map::Map* n_i) {
+  require_shape("cancel", "q_0", q_0, q_i.width(), q_i.height(), 4);
+  if (form == CancelForm::object)
+    return per_texel(q_i, [&](std::size_t i) { return mul(quat_at(q_i, i), conj(quat_at(q_0, i))); });
+  if (!n_0 || !n_i)
+    throw InternalError("ops::cancel_reference(): the frame form needs n_0 and n_i");
+  return per_texel(q_i, [&](std::size_t i) {
+    Quat r{};
+    if (w_at(*n_0, i) > 0.0f && w_at(*n_i, i) > 0.0f) r = shortest_arc(xyz_at(*n_0, i), xyz_at(*n_i, i));
+    const Quat carried = mul(mul(r, quat_at(q_0, i)), conj(r));
+    return mul(quat_at(q_i, i), conj(carried));
+  });
+}
+
+map::Map cancel(cl::Runtime& rt, const map::Map& q_i, const map::Map& q_0, CancelForm form,
+                const map::Map* n_0, const map::Map* n_i, const Numerics& nu,
+                const Schedule& sc) {
+  const int w = q_i.width(), h = q_i.height();
+  require_shape("cancel", "q_i", q_i, w, h, 4);
+  require_shape("cancel", "q_0", q_0, w, h, 4);
+  if (form == CancelForm::object)
+    return detail::run_elementwise(rt, "cancel_object", {PlaneGroup{{&q_i}}, PlaneGroup{{&q_0}}},
+                                   w, h, 4, nu, sc);
+  if (!n_0 || !n_i) throw InternalError("ops::cancel(): the frame form needs n_0 and n_i");
+  require_shape("cancel", "n_0", *n_0, w, h, 4);
+  require_shape("cancel", "n_i", *n_i, w, h, 4);
+  return detail::run_elementwise(
+      rt, "cancel_frame",
+      {PlaneGroup{{&q_i}}, PlaneGroup{{&q_0}}, PlaneGroup{{n_0}}, PlaneGroup{{n_i}}}, w, h, 4, nu,
+      sc);
+}
+
+// --- frame carry
+map::Map frame_carry_reference(const map::Map& q, const map::Map& n_from, const map::Map& n_to) {
+  require_shape("frame_carry", "n_from", n_from, q.width(), q.height(), 4);
+  require_shape("frame_carry", "n_to", n_to, q.width(), q.height(), 4);
+  return per_texel(q, [&](std::size_t i) {
+    Quat v = quat_at(q, i);
+    if (w_at(n_from, i) > 0.0f && w_at(n_to, i) > 0.0f) {
+      const Quat r = shortest_arc(xyz_at(n_from, i), xyz_at(n_to, i));
+      v = mul(mul(r, v), conj(r));
+    }
+    return v;
+  });
+}
+
+map::Map frame_carry(cl::Runtime& rt, const map::Map& q, const map::Map& n_from,
+                     const map::Map& n_to, const Numerics& nu, const Schedule& sc) {
+  const int w = q.width(), h = q.height();
+  require_shape("frame_carry", "q", q, w, h, 4);
+  require_shape("frame_carry", "n_from", n_from, w, h, 4);
+  require_shape("frame_carry", "n_to", n_to, w, h, 4);
+  return detail::run_elementwise(rt, "frame_carry",
+                                 {PlaneGroup{{&q}}, PlaneGroup{{&n_from}}, PlaneGroup{{&n_to}}}, w,
+                                 h, 4, nu, sc);
+}
+
+// --- compose
+map::Map compose_reference(const std::vector<map::Map>& scales) {
+  if (scales.empty()) throw InternalError("ops::compose_reference(): no scales");
+  return per_texel(scales[0], [&](std::size_t i) {
+    Quat Q = quat_at(scales[0], i);
+    for (std::size_t s = 1; s < scales.size(); ++s) Q = mul(Q, quat_at(scales[s], i));
+    return Q;
+  });
+}
+
+map::Map compose(cl::Runtime& rt, const std::vector<map::Map>& scales, const Numerics& nu,
+                 const Schedule& sc) {
+  if (scales.empty()) throw InternalError("ops::compose(): no scales");
+  PlaneGroup group;
+  for (const auto& s : scales) {
+    require_shape("compose", "a scale", s, scales[0].width(), scales[0].height(), 4);
+    group.maps.push_back(&s);
+  }
+  return detail::run_elementwise(rt, "compose", {group}, scales[0].width(), scales[0].height(), 4,
+                                 nu, sc, [&](::cl::Kernel& k, int a) {
+                                   k.setArg(a, cl_int(scales.size()));
+                                 });
+}
+
+// --- blend
+namespace {
+void check_blend(const BlendInput& in) {
+  if (in.details.empty()) throw InputError("ops::blend(): no detail maps to blend");
+  const int w = in.details[0].width(), h = in.details[0].height();
+  const std::size_t cols = std::max<std::size_t>(1, in.regions.size());
+  if (in.weights.size() != in.details.size())
+    throw InputError("ops::blend(): " + std::to_string(in.weights.size()) +
+                     " weight rows for " + std::to_string(in.details.size()) +
+                     " detail maps; expected one row per expression");
+  for (const auto& row : in.weights)
+    if (row.size() != cols)
+      throw InputError("ops::blend(): a weight row has " + std::to_string(row.size()) +
+                       " entries; expected " + std::to_string(cols) + " (one per region)");
+  for (const auto& d : in.details) require_shape("blend", "a detail map", d, w, h, 4);
+  for (const auto& r : in.regions) require_shape("blend", "a region map", r, w, h, 1);
+}
+}  // namespace
+
+map::Map blend_reference(const BlendInput& in) {
+  check_blend(in);
+  const std::size_t K = in.details.size(), R = in.regions.size();
+  return per_texel(in.details[0], [&](std::size_t i) {
+    Vec3 sum_log{};
+    Quat sum_q{0, 0, 0, 0};
+    float total = 0.0f;
+    for (std::size_t k = 0; k < K; ++k) {
+      float w = 0.0f;
+      if (R == 0) {
+        w = in.weights[k][0];
+      } else {
+        for (std::size_t r = 0; r < R; ++r) w += in.regions[r].get(i) * in.weights[k][r];
+      }
+      const Quat q = quat_at(in.details[k], i);
+      if (in.mode == BlendMode::nlerp) {
+        const Quat c = canonical(q);
+        sum_q = {sum_q.x + w * c.x, sum_q.y + w * c.y, sum_q.z + w * c.z, sum_q.w + w * c.w};
+        total += w;
+      } else {
+        sum_log = sum_log + w * log(q);
+      }
+    }
+    if (in.mode == BlendMode::nlerp) {
+      sum_q.w += std::max(0.0f, 1.0f - total);
+      return normalize(sum_q);
+    }
+    return exp(sum_log);
+  });
+}
+
+map::Map blend(cl::Runtime& rt, const BlendInput& in, const Numerics& nu, const Schedule& sc) {
+  check_blend(in);
+  PlaneGroup details, regions;
+  for (const auto& d : in.details) details.maps.push_back(&d);
+  for (const auto& r : in.regions) regions.maps.push_back(&r);
+  std::vector<float> flat;
+  for (const auto& row : in.weights) flat.insert(flat.end(), row.begin(), row.end());
+  ::cl::Buffer weights(rt.context(), CL_MEM_READ_ONLY | CL_MEM_COPY_HOST_PTR,
+                       flat.size() * sizeof(float), flat.data());
+  return detail::run_elementwise(
+      rt, "blend", {details, regions}, in.details[0].width(), in.details[0].height(), 4, nu, sc,
+      [&](::cl::Kernel& k, int a) {
+        k.setArg(a++, cl_int(in.details.size()));
+        k.setArg(a++, cl_int(in.regions.size()));
+        k.setArg(a++, weights);
+        k.setArg(a, cl_int(in.mode == BlendMode::nlerp ? 1 : 0));
+      });
+}
+
+// --- gain
+map::Map gain_reference(const map::Map& q, float g) {
+  return per_texel(q, [&](std::size_t i) { return power(quat_at(q, i), g); });
+}
+
+map::Map gain(cl::Runtime& rt, const map::Map& q, float g, const Numerics& nu, const Schedule& sc) {
+  require_shape("gain", "q", q, q.width(), q.height(), 4);
+  return detail::run_elementwise(rt, "gain", {PlaneGroup{{&q}}}, q.width(), q.height(), 4, nu, sc,
+                                 [&](::cl::Kernel& k, int a) { k.setArg(a, g); });
+}
+
+// --- apply
+namespace {
+// 3-channel normals get a support channel of 1 so that the kernel sees float4.
+const map::Map& with_support(const map::Map& normals, map::Map& tmp) {
+  if (normals.channels() == 4) return normals;
+  if (normals.channels() != 3)
+    throw InputError("ops::apply(): the normal map has " + std::to_string(normals.channels()) +
+                     " channel(s); expected 3 or 4");
+  tmp = map::Map(normals.width(), normals.height(), 4);
+  for (std::size_t i = 0; i < normals.texel_count(); ++i) {
+    for (int c = 0; c < 3; ++c) tmp.set(4 * i + std::size_t(c), normals.get(3 * i + std::size_t(c)));
+    tmp.set(4 * i + 3, 1.0f);
+  }
+  return tmp;
+}
+
+map::Map drop_support(const map::Map& m4, int channels) {
+  if (channels == 4) return m4;
+  map::Map out(m4.width(), m4.height(), 3, m4.precision());
+  for (std::size_t i = 0; i < m4.texel_count(); ++i)
+    for (int c = 0; c < 3; ++c) out.set(3 * i + std::size_t(c), m4.get(4 * i + std::size_t(c)));
+  return out;
+}
+}  // namespace
+
+map::Map apply_reference(const map::Map& normals, const map::Map& Q, const map::Map* t) {
+  map::Map tmp;
+  const map::Map& n4 = with_support(normals, tmp);
+  require_shape("apply", "Q", Q, normals.width(), normals.height(), 4);
+  if (t) require_shape("apply", "t", *t, normals.width(), normals.height(), 1);
+  map::Map out(normals.width(), normals.height(), 4);
+  for (std::size_t i = 0; i < n4.texel_count(); ++i) {
+    Vec3 v = xyz_at(n4, i);
+    const float support = w_at(n4, i);
+    if (support > 0.0f) {
+      Quat q = quat_at(Q, i);
+      if (t) q = power(q, t->get(i));
+      v = rotate(q, v);
+    }
+    put(out, i, Quat{v.x, v.y, v.z, support});
+  }
+  return drop_support(out, normals.channels());
+}
+
+map::Map apply(cl::Runtime& rt, const map::Map& normals, const map::Map& Q, const map::Map* t,
+               const Numerics& nu, const Schedule& sc) {
+  map::Map tmp;
+  const map::Map& n4 = with_support(normals, tmp);
+  const int w = normals.width(), h = normals.height();
+  require_shape("apply", "Q", Q, w, h, 4);
+  if (t) require_shape("apply", "t", *t, w, h, 1);
+  PlaneGroup tg;
+  if (t) tg.maps.push_back(t);
+  map::Map out = detail::run_elementwise(
+      rt, "apply", {PlaneGroup{{&n4}}, PlaneGroup{{&Q}}, tg}, w, h, 4, nu, sc,
+      [&](::cl::Kernel& k, int a) { k.setArg(a, cl_int(t ? 1 : 0)); });
+  return drop_support(out, normals.channels());
+}
+
+}  // namespace furrow::ops

@@ -1,0 +1,47 @@
+#include "furrow/ops/support.hpp"
+
+#include <cmath>
+#include <string>
+
+#include "furrow/error.hpp"
+
+namespace furrow::ops {
+
+SupportedNormals supported_normals(const map::Map& normals, const map::Map* support) {
+  if (normals.channels() < 3)
+    throw InputError("ops::supported_normals(): the normal map has " +
+                     std::to_string(normals.channels()) + " channel(s); expected 3 or 4 (x y z)");
+  if (support && (support->width() != normals.width() || support->height() != normals.height()))
+    throw InputError("ops::supported_normals(): the support mask is " +
+                     std::to_string(support->width()) + "x" + std::to_string(support->height()) +
+                     " but the normal map is " + std::to_string(normals.width()) + "x" +
+                     std::to_string(normals.height()) + "; expected the same size");
+  SupportedNormals out{map::Map(normals.width(), normals.height(), 4), 0};
+  float* o = out.map.f32();
+  for (int y = 0; y < normals.height(); ++y) {
+    for (int x = 0; x < normals.width(); ++x) {
+      const std::size_t i = std::size_t(y) * std::size_t(normals.width()) + std::size_t(x);
+      bool on = support ? support->get(x, y, 0) > 0.5f : normals.valid(x, y);
+      float v[3] = {normals.get(x, y, 0), normals.get(x, y, 1), normals.get(x, y, 2)};
+      float m = 0.0f;
+      if (on) {
+        const double l2 = double(v[0]) * v[0] + double(v[1]) * v[1] + double(v[2]) * v[2];
+        if (!std::isfinite(l2) || l2 < 1e-12) {
+          ++out.bad_count;  // a NaN, infinite or zero-length normal: masked, never propagated
+        } else {
+          const float inv = float(1.0 / std::sqrt(l2));
+          for (float& c : v) c *= inv;
+          m = 1.0f;
+        }
+      }
+      o[4 * i + 0] = m * v[0];
+      o[4 * i + 1] = m * v[1];
+      o[4 * i + 2] = m * v[2];
+      o[4 * i + 3] = m;
+      if (m == 0.0f) o[4 * i + 0] = o[4 * i + 1] = o[4 * i + 2] = 0.0f;
+    }
+  }
+  return out;
+}
+
+}  // namespace furrow::ops

@@ -1,0 +1,50 @@
+// Moving rectangles of host maps to and from device tile buffers, and launching the elementwise
+// kernels tile by tile over the map layer's TileGrid. Private to the ops layer.
+#pragma once
+
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "furrow/cl/runtime.hpp"
+#include "furrow/map/map.hpp"
+#include "furrow/map/tile_grid.hpp"
+#include "furrow/ops/op_options.hpp"
+
+namespace furrow::ops::detail {
+
+// `m` in the storage precision: itself when it already is, else a converted copy kept in `tmp`.
+const map::Map& in_storage(const map::Map& m, map::Precision p, map::Map& tmp);
+
+// Build options shared by every kernel: -DTPI and -DSTORAGE_HALF.
+std::string base_options(const Numerics& nu, const Schedule& sc);
+
+// Copies rect r of host map m into buf at byte offset `offset`, densely (row pitch r.width).
+void write_rect(::cl::CommandQueue& q, const ::cl::Buffer& buf, std::size_t offset,
+                const map::Map& m, const map::Rect& r);
+// Copies a dense r.width x r.height buffer into rect r of host map m.
+void read_rect(::cl::CommandQueue& q, const ::cl::Buffer& buf, map::Map& m, const map::Rect& r);
+
+// Global size along x for `items` work-items rounded up to the work-group size, and the local
+// size (NullRange when the schedule leaves it to the driver).
+::cl::NDRange global_1d(std::size_t items, const Schedule& sc);
+::cl::NDRange local_1d(const Schedule& sc);
+
+// One input of an elementwise op: one map, or several uploaded as planes of one buffer.
+struct PlaneGroup {
+  std::vector<const map::Map*> maps;  // all of the output's size, the same channel count
+};
+
+// Runs `kernel_name` of kernels/quaternion_ops.cl tile by tile: arguments are the groups'
+// buffers (a 1-texel dummy for an empty group), the output, n, then `set_extra(kernel, index)`.
+map::Map run_elementwise(cl::Runtime& rt, const std::string& kernel_name,
+                         const std::vector<PlaneGroup>& inputs, int width, int height,
+                         int out_channels, const Numerics& nu, const Schedule& sc,
+                         const std::function<void(::cl::Kernel&, int)>& set_extra = {});
+
+// Checks that every map is width x height with `channels` channels; throws InputError naming
+// the op and the map otherwise.
+void require_shape(const char* op, const char* what, const map::Map& m, int width, int height,
+                   int channels);
+
+}  // namespace furrow::ops::detail
