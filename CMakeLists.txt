@@ -87,7 +87,7 @@ furrow_layer(map
 
 furrow_layer(ops
   SOURCES src/ops/op_options.cpp src/ops/support.cpp src/ops/tile_io.cpp src/ops/blur.cpp
-          src/ops/quaternion_ops.cpp
+          src/ops/quaternion_ops.cpp src/ops/height_to_normals.cpp
   PUBLIC_DEPS furrow_cl furrow_map)
 
 furrow_layer(pipeline

@@ -171,7 +171,7 @@ void write_multi_part(const std::string& path, bool with_deep) {
   headers[1].setName("detail");
   headers[1].setType(Imf::SCANLINEIMAGE);
   for (const char* n : {"s1.x", "s1.y", "s1.z", "s1.w"}) {
-    headers[1].channels().insert(n, Imf::Channel(Imf::HALF));
+    headers[1].channels().insert(n, Imf::Channel(Imf::FLOAT));
   }
   if (with_deep) {
     headers[2].setName("deep");
@@ -285,7 +285,11 @@ TEST_CASE("lossy compressions keep smooth maps close to the original") {
         const Map back = read_exr(path);
         REQUIRE(back.width() == 130);
         REQUIRE(back.channels() == 4);
-        CHECK(max_abs_diff(back, m) < 0.01f);
+        // Half storage alone costs up to 2.4e-4 here; b44 quantizes 4x4 blocks; dwa is a DCT.
+        const float tolerance = c == ExrCompression::pxr24                               ? 5e-4f
+                                : c == ExrCompression::b44 || c == ExrCompression::b44a ? 5e-3f
+                                                                                        : 2e-2f;
+        CHECK(max_abs_diff(back, m) < tolerance);
       }
     }
   }
@@ -372,8 +376,9 @@ TEST_CASE("layers of 1 to 3 channels are stored as .x .y .z; a 1-channel main la
   const Map b = half_values(5, 4, 2, 3);
   const Map c = half_values(5, 4, 3, 4);
   write_exr(path, {{"", y}, {"a", a}, {"b", b}, {"c", c}});
+  const MapInfo info = inspect_map(path);
   std::vector<std::string> names;
-  for (const ChannelInfo& ch : inspect_map(path).parts.at(0).channels) names.push_back(ch.name);
+  for (const ChannelInfo& ch : info.parts.at(0).channels) names.push_back(ch.name);
   CHECK(names == std::vector<std::string>{"Y", "a.x", "b.x", "b.y", "c.x", "c.y", "c.z"});
   const auto back = read_exr_layers(path, {"", "a", "b", "c"});
   CHECK(same_bits(back[0].map, y));

@@ -5,6 +5,7 @@ add_executable(furrow_cli
   furrow/cmd_info.cpp
   furrow/cmd_kernels.cpp
   furrow/cmd_extract.cpp
+  furrow/cmd_normals.cpp
   furrow/schedule_options.cpp
 )
 set_target_properties(furrow_cli PROPERTIES OUTPUT_NAME furrow)

@@ -420,17 +420,28 @@ void write_exr(const std::string& path, const std::vector<NamedLayer>& layers,
         Imf::TileDescription(unsigned(options.tile_width), unsigned(options.tile_height),
                              Imf::ONE_LEVEL));
   }
+  // OpenEXR converts pixel types when reading only; maps are brought to the stored precision
+  // here (half rounds to nearest even, as float_to_half does).
+  std::vector<Map> converted;
+  converted.reserve(layers.size());
+  for (const NamedLayer& layer : layers) {
+    if (layer.map.precision() != options.precision) {
+      converted.push_back(layer.map.converted(options.precision));
+    }
+  }
   Imf::FrameBuffer fb;
   const Imath::V2i origin(data_window.min_x, data_window.min_y);
+  std::size_t next_converted = 0;
   for (const NamedLayer& layer : layers) {
-    const Map& m = layer.map;
+    const Map& m = layer.map.precision() == options.precision ? layer.map
+                                                              : converted[next_converted++];
     const std::vector<std::string> names = channel_names_for_write(layer.name, m.channels());
     const std::size_t bpc = bytes_per_channel(m.precision());
     const std::size_t x_stride = bpc * std::size_t(m.channels());
     for (int c = 0; c < m.channels(); ++c) {
       header.channels().insert(names[c], Imf::Channel(pixel_type(options.precision)));
       const char* base = static_cast<const char*>(m.data()) + std::size_t(c) * bpc;
-      fb.insert(names[c], Imf::Slice::Make(pixel_type(m.precision()), base, origin, width, height,
+      fb.insert(names[c], Imf::Slice::Make(pixel_type(options.precision), base, origin, width, height,
                                            x_stride, x_stride * std::size_t(width)));
     }
   }

@@ -9,6 +9,7 @@ const std::vector<Command>& commands() {
       {"devices", "list OpenCL platforms and devices, and the one furrow picks", cmd_devices},
       {"info", "describe map files (EXR, PNG, JPEG): size, channels, windows, ranges", cmd_info},
       {"extract", "example normal maps -> cancelled multi-scale detail maps (EXR)", cmd_extract},
+      {"normals", "a displacement map -> a normal map (EXR)", cmd_normals},
       {"kernels", "build every kernel for a device, filling the program cache", cmd_kernels},
   };
   return list;

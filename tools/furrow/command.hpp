@@ -30,5 +30,6 @@ int cmd_devices(const Args& args);
 int cmd_info(const Args& args);
 int cmd_kernels(const Args& args);
 int cmd_extract(const Args& args);
+int cmd_normals(const Args& args);
 
 }  // namespace furrow::tools
