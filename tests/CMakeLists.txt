@@ -38,3 +38,10 @@ set_tests_properties(program_cache.cold_process PROPERTIES FIXTURES_REQUIRED pca
   FIXTURES_SETUP pcache_cold PASS_REGULAR_EXPRESSION "compiled: [1-9]")
 set_tests_properties(program_cache.warm_process_compiles_nothing PROPERTIES
   FIXTURES_REQUIRED "pcache_clean;pcache_cold" PASS_REGULAR_EXPRESSION "compiled: 0, disk hits: [1-9]")
+
+# `cmake --install` gives a package that another project finds and links.
+set(_prefix ${CMAKE_CURRENT_BINARY_DIR}/install_test)
+add_test(NAME install.find_package_consumer_builds_and_runs
+  COMMAND sh -c "rm -rf '${_prefix}' && '${CMAKE_COMMAND}' --install '${PROJECT_BINARY_DIR}' --prefix '${_prefix}/usr' >/dev/null && '${CMAKE_COMMAND}' -S '${CMAKE_CURRENT_SOURCE_DIR}/install_consumer' -B '${_prefix}/build' -DCMAKE_PREFIX_PATH='${_prefix}/usr' -DCMAKE_BUILD_TYPE=Release >/dev/null && '${CMAKE_COMMAND}' --build '${_prefix}/build' >/dev/null && '${_prefix}/build/consumer'")
+set_tests_properties(install.find_package_consumer_builds_and_runs PROPERTIES
+  PASS_REGULAR_EXPRESSION "furrow linked and ran" TIMEOUT 300)

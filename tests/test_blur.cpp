@@ -2,6 +2,7 @@
 // device against blur_reference, and the reference against an independent 2D sum.
 #include <doctest/doctest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <random>
@@ -69,7 +70,8 @@ fmap::Map direct_2d(const fmap::Map& in, double sigma) {
   const int r = int(std::ceil(3.0 * sigma));
   std::vector<double> g(std::size_t(2 * r + 1));
   double sum = 0;
-  for (int k = -r; k <= r; ++k) sum += g[std::size_t(k + r)] = std::exp(-k * k / (2 * sigma * sigma));
+  for (int k = -r; k <= r; ++k)
+    sum += g[std::size_t(k + r)] = std::exp(-k * k / (2 * sigma * sigma));
   for (double& v : g) v /= sum;
   fmap::Map out(in.width(), in.height(), 4);
   for (int y = 0; y < in.height(); ++y)
@@ -150,7 +152,8 @@ TEST_CASE("the device blur matches blur_reference for sigma 1, 2.5 and 4, normal
     for (const bool normalize : {false, true}) {
       CAPTURE(sigma);
       CAPTURE(normalize);
-      const fmap::Map dev = ops::blur(runtime(), in, sigma, normalize, {}, ops::Schedule{32, 16, 4});
+      const fmap::Map dev =
+          ops::blur(runtime(), in, sigma, normalize, {}, ops::Schedule{32, 16, 4});
       CHECK(dev.precision() == fmap::Precision::f32);
       CHECK(max_abs_diff(dev, ops::blur_reference(in, sigma, normalize)) < 1e-5);
     }
@@ -175,10 +178,13 @@ TEST_CASE("a constant surface stays constant; confidence is 1 inside and drops o
   double worst_xyz = 0, worst_interior_w = 0;
   for (int y = 0; y < H; ++y)
     for (int x = 0; x < W; ++x) {
-      for (int c = 0; c < 3; ++c) worst_xyz = std::max(worst_xyz, std::fabs(double(dev.get(x, y, c)) - n[c]));
+      for (int c = 0; c < 3; ++c)
+        worst_xyz = std::max(worst_xyz, std::fabs(double(dev.get(x, y, c)) - n[c]));
       const bool interior = x >= r && y >= r && x < W - r && y < H - r;
-      if (interior) worst_interior_w = std::max(worst_interior_w, std::fabs(dev.get(x, y, 3) - 1.0));
-      else CHECK(dev.get(x, y, 3) < 1.0f - 0.5f * tail);  // some taps lie outside the map
+      if (interior)
+        worst_interior_w = std::max(worst_interior_w, std::fabs(dev.get(x, y, 3) - 1.0));
+      else
+        CHECK(dev.get(x, y, 3) < 1.0f - 0.5f * tail);  // some taps lie outside the map
     }
   CHECK(worst_xyz < 1e-6);  // even in the corners, where only a quarter of the kernel is on
   CHECK(worst_interior_w < 1e-6);
@@ -201,7 +207,8 @@ TEST_CASE("the support mask keeps the background's normals out of the blur") {
   const float sigma = 2.5f;
   const int r = ops::blur_radius(sigma);
   const double w0 = ops::gaussian_weights(sigma)[std::size_t(r)];
-  const fmap::Map dev = ops::blur(runtime(), prepared.map, sigma, true, {}, ops::Schedule{16, 16, 4});
+  const fmap::Map dev =
+      ops::blur(runtime(), prepared.map, sigma, true, {}, ops::Schedule{16, 16, 4});
   CHECK(max_abs_diff(dev, ops::blur_reference(prepared.map, sigma, true)) < 1e-5);
   double worst = 0;
   for (int y = 0; y < H; ++y)
@@ -215,7 +222,8 @@ TEST_CASE("the support mask keeps the background's normals out of the blur") {
   CHECK(dev.get(W / 2 - 1 - r, y, 3) == doctest::Approx(1.0).epsilon(1e-5));
   CHECK(dev.get(W / 2 - 1, y, 3) == doctest::Approx(0.5 + w0 / 2).epsilon(1e-5));
   CHECK(dev.get(W / 2, y, 3) == doctest::Approx(0.5 - w0 / 2).epsilon(1e-5));
-  for (int x = W / 2 - r; x < W / 2 + r; ++x) CHECK(dev.get(x, y, 3) <= dev.get(x - 1, y, 3) + 1e-7f);
+  for (int x = W / 2 - r; x < W / 2 + r; ++x)
+    CHECK(dev.get(x, y, 3) <= dev.get(x - 1, y, 3) + 1e-7f);
   CHECK(dev.get(W - 1, y, 3) == 0.0f);  // beyond the kernel's reach: no support at all
   // The same map blurred as an image (the paper's way) pulls the background in.
   fmap::Map as_image(W, H, 4);

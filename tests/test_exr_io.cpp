@@ -38,9 +38,8 @@ namespace {
 const ExrCompression k_lossless[] = {ExrCompression::none, ExrCompression::rle,
                                      ExrCompression::zips, ExrCompression::zip,
                                      ExrCompression::piz};
-const ExrCompression k_lossy[] = {ExrCompression::pxr24, ExrCompression::b44,
-                                  ExrCompression::b44a, ExrCompression::dwaa,
-                                  ExrCompression::dwab};
+const ExrCompression k_lossy[] = {ExrCompression::pxr24, ExrCompression::b44, ExrCompression::b44a,
+                                  ExrCompression::dwaa, ExrCompression::dwab};
 
 // Random bit patterns: every value a channel can hold, NaN payloads and subnormals included.
 Map random_bits(int w, int h, int c, Precision p, unsigned seed) {
@@ -69,8 +68,9 @@ Map smooth(int w, int h, int c) {
   for (int y = 0; y < h; ++y) {
     for (int x = 0; x < w; ++x) {
       for (int k = 0; k < c; ++k) {
-        m.set(x, y, k, 0.5f + 0.4f * std::sin(0.11f * float(x) + float(k)) *
-                                  std::cos(0.07f * float(y) - 0.5f * float(k)));
+        m.set(x, y, k,
+              0.5f + 0.4f * std::sin(0.11f * float(x) + float(k)) *
+                         std::cos(0.07f * float(y) - 0.5f * float(k)));
       }
     }
   }
@@ -238,7 +238,8 @@ TEST_CASE("is_lossless holds exactly for none, rle, zips, zip and piz") {
   for (ExrCompression c : k_lossy) CHECK_FALSE(is_lossless(c));
 }
 
-TEST_CASE("every lossless compression round-trips float and half bits exactly, scanline and tiled") {
+TEST_CASE(
+    "every lossless compression round-trips float and half bits exactly, scanline and tiled") {
   ScratchDir dir;
   const int sizes[][2] = {{1, 1}, {17, 9}, {130, 67}};
   unsigned seed = 1;
@@ -286,7 +287,7 @@ TEST_CASE("lossy compressions keep smooth maps close to the original") {
         REQUIRE(back.width() == 130);
         REQUIRE(back.channels() == 4);
         // Half storage alone costs up to 2.4e-4 here; b44 quantizes 4x4 blocks; dwa is a DCT.
-        const float tolerance = c == ExrCompression::pxr24                               ? 5e-4f
+        const float tolerance = c == ExrCompression::pxr24                              ? 5e-4f
                                 : c == ExrCompression::b44 || c == ExrCompression::b44a ? 5e-3f
                                                                                         : 2e-2f;
         CHECK(max_abs_diff(back, m) < tolerance);
@@ -363,8 +364,7 @@ TEST_CASE("several named layers of 4 channels round trip beside the main layer")
   std::vector<std::string> names;
   for (const ChannelInfo& c : info.parts.at(0).channels) names.push_back(c.name);
   CHECK(names == std::vector<std::string>{"B", "G", "R", "s1.w", "s1.x", "s1.y", "s1.z", "s2.w",
-                                          "s2.x", "s2.y", "s2.z", "s3.w", "s3.x", "s3.y",
-                                          "s3.z"});
+                                          "s2.x", "s2.y", "s2.z", "s3.w", "s3.x", "s3.y", "s3.z"});
   for (const ChannelInfo& c : info.parts.at(0).channels) CHECK(c.type == "half");
 }
 
@@ -400,8 +400,9 @@ TEST_CASE("a file without the asked layer gives InputError naming the file and t
   CHECK(contains(msg, "'s7'"));
   CHECK(contains(msg, "map::read_exr()"));
   CHECK(contains(msg, "s1.x"));  // what the file has instead
-  const std::string msg2 =
-      message_of<furrow::InputError>([&] { read_exr_layers(path, {"s1", "s2"}); });
+  const std::string msg2 = message_of<furrow::InputError>([&] {
+    read_exr_layers(path, {"s1", "s2"});
+  });
   CHECK(contains(msg2, "'s2'"));
   CHECK(contains(msg2, "map::read_exr_layers()"));
 }
@@ -418,12 +419,14 @@ TEST_CASE("the main layer of a file with only named layers is missing, not guess
 TEST_CASE("write_exr refuses layers of different sizes, duplicate and malformed names") {
   ScratchDir dir;
   const std::string path = dir.file("bad.exr");
-  std::string msg = message_of<furrow::InputError>(
-      [&] { write_exr(path, {{"a", smooth(8, 8, 1)}, {"b", smooth(8, 9, 1)}}); });
+  std::string msg = message_of<furrow::InputError>([&] {
+    write_exr(path, {{"a", smooth(8, 8, 1)}, {"b", smooth(8, 9, 1)}});
+  });
   CHECK(contains(msg, "8 x 9"));
   CHECK(contains(msg, path));
-  msg = message_of<furrow::InputError>(
-      [&] { write_exr(path, {{"a", smooth(8, 8, 1)}, {"a", smooth(8, 8, 1)}}); });
+  msg = message_of<furrow::InputError>([&] {
+    write_exr(path, {{"a", smooth(8, 8, 1)}, {"a", smooth(8, 8, 1)}});
+  });
   CHECK(contains(msg, "a.x"));
   for (const char* name : {"a b", ".a", "a.", "a..b", "tab\t"}) {
     CAPTURE(name);
@@ -540,8 +543,8 @@ TEST_CASE("a tiled mipmapped file is read at level 0") {
       std::vector<float> pixels(std::size_t(lw * lh));
       for (int i = 0; i < lw * lh; ++i) pixels[std::size_t(i)] = level == 0 ? float(i) : -1.0f;
       Imf::FrameBuffer fb;
-      fb.insert("Y", Imf::Slice(Imf::FLOAT, reinterpret_cast<char*>(pixels.data()),
-                                sizeof(float), sizeof(float) * std::size_t(lw)));
+      fb.insert("Y", Imf::Slice(Imf::FLOAT, reinterpret_cast<char*>(pixels.data()), sizeof(float),
+                                sizeof(float) * std::size_t(lw)));
       out.setFrameBuffer(fb);
       out.writeTiles(0, out.numXTiles(level) - 1, 0, out.numYTiles(level) - 1, level);
     }
@@ -719,8 +722,7 @@ TEST_CASE("a failed EXR write keeps the file it would have replaced") {
 TEST_CASE("a write into a missing folder gives OutputError naming the path") {
   ScratchDir dir;
   const std::string path = dir.file("no/such/out.exr");
-  CHECK(contains(message_of<furrow::OutputError>([&] { write_exr(path, smooth(4, 4, 1)); }),
-                 path));
+  CHECK(contains(message_of<furrow::OutputError>([&] { write_exr(path, smooth(4, 4, 1)); }), path));
 }
 
 TEST_CASE("codec threads change neither the written values nor the read ones") {
@@ -821,8 +823,8 @@ TEST_CASE("the shared sample EXR files read as their headers say, or are refused
     CHECK(contains(msg, "b0_h"));
   }
   if (have("Chromaticities_Rec709_YC.exr")) {
-    const std::string msg = message_of<furrow::InputError>(
-        [&] { read_exr(sample("Chromaticities_Rec709_YC.exr")); });
+    const std::string msg =
+        message_of<furrow::InputError>([&] { read_exr(sample("Chromaticities_Rec709_YC.exr")); });
     CHECK(contains(msg, "RY"));
   }
   if (have("MultiResolution_ColorCodedLevels.exr")) {

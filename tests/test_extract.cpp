@@ -3,7 +3,13 @@
 #include <cmath>
 #include <random>
 
+#include <algorithm>
+
 #include "furrow/map/exr_io.hpp"
+#include "furrow/map/image_io.hpp"
+#include "furrow/ops/blur.hpp"
+#include "furrow/ops/height_to_normals.hpp"
+#include "furrow/ops/support.hpp"
 #include "furrow/ops/quaternion.hpp"
 #include "furrow/pipeline/extract.hpp"
 #include "test_support.hpp"
@@ -87,4 +93,103 @@ TEST_CASE("detail maps round trip through one EXR with a layer per scale and pro
       REQUIRE(back.details[s].get(i) == d.details[s].get(i));
       REQUIRE(back.frames[s].get(i) == d.frames[s].get(i));
     }
+}
+
+namespace {
+
+// A crop of the real 4K Lee Perry-Smith displacement turned into normals: real skin (pores,
+// creases) for the bounds below. Empty when ../shared/data is absent.
+map::Map real_face_crop(int x0, int y0, int size) {
+  const auto dir = test::shared_data_dir();
+  if (dir.empty()) return {};
+  static const map::Map disp = map::read_image(
+      (dir / "leeperrysmith" / "Infinite-Level_02_Disp_NoSmoothUV-4096.jpg").string());
+  map::Map crop(size, size, 1);
+  for (int y = 0; y < size; ++y)
+    for (int x = 0; x < size; ++x) crop.set(x, y, 0, disp.get(x0 + x, y0 + y, 0));
+  return ops::height_to_normals(crop, 8.0f);
+}
+
+// Angle in degrees between the rotations of two quaternion maps, per texel.
+std::vector<float> angle_errors(const map::Map& a, const map::Map& b) {
+  std::vector<float> out(a.texel_count());
+  for (std::size_t i = 0; i < a.texel_count(); ++i) {
+    const ops::Quat p{a.get(4 * i), a.get(4 * i + 1), a.get(4 * i + 2), a.get(4 * i + 3)};
+    const ops::Quat q{b.get(4 * i), b.get(4 * i + 1), b.get(4 * i + 2), b.get(4 * i + 3)};
+    out[i] = ops::angle(ops::mul(ops::normalize(p), ops::conj(ops::normalize(q)))) * 57.29578f;
+  }
+  return out;
+}
+
+float percentile(std::vector<float> v, double p) {
+  std::sort(v.begin(), v.end());
+  return v[std::min(v.size() - 1, std::size_t(p * double(v.size())))];
+}
+
+// The whole extraction on the host, from the ops' CPU references alone.
+std::vector<map::Map> reference_extract(const map::Map& neutral, const map::Map& expression,
+                                        const pipeline::ExtractOptions& opt) {
+  auto scales = [&](const map::Map& n) {
+    std::vector<map::Map> s{ops::supported_normals(n).map};
+    for (float sigma : opt.sigmas) s.push_back(ops::blur_reference(s[0], sigma, true));
+    return s;
+  };
+  const auto a = scales(neutral), b = scales(expression);
+  std::vector<map::Map> out;
+  for (std::size_t s = 1; s < a.size(); ++s) {
+    const auto q0 = ops::build_detail_reference(a[s], a[s - 1], opt.confidence_threshold);
+    const auto qi = ops::build_detail_reference(b[s], b[s - 1], opt.confidence_threshold);
+    out.push_back(ops::cancel_reference(qi, q0, opt.form, &a[s], &b[s]));
+  }
+  return out;
+}
+
+}  // namespace
+
+TEST_CASE("device extraction matches the CPU reference pipeline on real skin") {
+  const map::Map neutral = real_face_crop(1800, 1200, 96);
+  if (neutral.empty()) {
+    MESSAGE("skipped: ../shared/data is absent");
+    return;
+  }
+  const map::Map expression = real_face_crop(1830, 1190, 96);  // another patch of skin
+  for (auto form : {ops::CancelForm::object, ops::CancelForm::frame}) {
+    pipeline::ExtractOptions opt;
+    opt.sigmas = {1.5f, 4.0f, 10.0f};
+    opt.form = form;
+    opt.schedule.tile_size = 40;  // several tiles with halos
+    const auto ref = reference_extract(neutral, expression, opt);
+    const auto dev = pipeline::extract_expression(
+        runtime(), pipeline::build_scales(runtime(), neutral, nullptr, opt),
+        pipeline::build_scales(runtime(), expression, nullptr, opt), opt);
+    for (std::size_t s = 0; s < ref.size(); ++s) {
+      const auto err = angle_errors(dev.details[s], ref[s]);
+      CHECK(*std::max_element(err.begin(), err.end()) < 0.001f);
+    }
+  }
+}
+
+// The stated bound of half storage against float (README, "Numerics and schedule"): 0.02
+// degrees at the 99.9th percentile of the detail angle, per scale, on real skin.
+TEST_CASE("half storage details stay within the stated bound of float on real skin") {
+  const map::Map neutral = real_face_crop(2000, 1500, 128);
+  if (neutral.empty()) {
+    MESSAGE("skipped: ../shared/data is absent");
+    return;
+  }
+  const map::Map expression = real_face_crop(2040, 1480, 128);
+  pipeline::ExtractOptions f32, f16;
+  f32.sigmas = f16.sigmas = {2.0f, 8.0f, 32.0f};
+  f16.numerics.storage = map::Precision::f16;
+  auto run = [&](const pipeline::ExtractOptions& o) {
+    return pipeline::extract_expression(runtime(), pipeline::build_scales(runtime(), neutral, nullptr, o),
+                                        pipeline::build_scales(runtime(), expression, nullptr, o), o);
+  };
+  const auto a = run(f32), b = run(f16);
+  for (std::size_t s = 0; s < 3; ++s) {
+    const auto err = angle_errors(a.details[s], b.details[s]);
+    const float p999 = percentile(err, 0.999);
+    MESSAGE("scale " << s + 1 << ": half vs float, 99.9th percentile " << p999 << " degrees");
+    CHECK(p999 < 0.02f);
+  }
 }

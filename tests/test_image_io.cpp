@@ -259,8 +259,8 @@ TEST_CASE("normal encoding needs RGB: grey maps and files are refused with Input
   CHECK_THROWS_AS(write_png(dir.file("g.png"), Map(4, 4, 2), 8, Encoding::normal),
                   furrow::InputError);
   write_png(dir.file("g.png"), Map(4, 4, 1), 8);
-  const std::string msg = message_of<furrow::InputError>(
-      [&] { read_image(dir.file("g.png"), Encoding::normal); });
+  const std::string msg =
+      message_of<furrow::InputError>([&] { read_image(dir.file("g.png"), Encoding::normal); });
   CHECK(contains(msg, dir.file("g.png")));
   CHECK(contains(msg, "RGB"));
 }
@@ -282,8 +282,8 @@ TEST_CASE("palette, low-bit grey, tRNS and interlaced PNGs are expanded to plain
   ScratchDir dir;
   const png_color palette[3] = {{255, 0, 0}, {0, 255, 0}, {0, 0, 51}};
   const unsigned char alpha[3] = {255, 0, 102};
-  write_png_raw(dir.file("pal.png"), 3, 1, 8, PNG_COLOR_TYPE_PALETTE, {{0, 1, 2}}, false,
-                palette, 3, alpha, 3);
+  write_png_raw(dir.file("pal.png"), 3, 1, 8, PNG_COLOR_TYPE_PALETTE, {{0, 1, 2}}, false, palette,
+                3, alpha, 3);
   const Map pal = read_image(dir.file("pal.png"));
   REQUIRE(pal.channels() == 4);
   CHECK(pal.get(0, 0, 0) == 1.0f);

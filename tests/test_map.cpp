@@ -67,15 +67,15 @@ TEST_CASE("float_to_half gives the IEEE binary16 bit patterns") {
 }
 
 TEST_CASE("float_to_half rounds to nearest, ties to even") {
-  const float ulp1 = std::ldexp(1.0f, -10);  // half's spacing just above 1
-  CHECK(float_to_half(1.0f + 0.5f * ulp1) == 0x3c00);   // tie: down to the even 1.0
-  CHECK(float_to_half(1.0f + 1.5f * ulp1) == 0x3c02);   // tie: up to the even mantissa
-  CHECK(float_to_half(1.0f + 0.51f * ulp1) == 0x3c01);  // above the tie: up
-  CHECK(float_to_half(1.0f + 0.49f * ulp1) == 0x3c00);  // below the tie: down
-  CHECK(float_to_half(std::ldexp(1.0f, -25)) == 0x0000);        // subnormal tie to even 0
+  const float ulp1 = std::ldexp(1.0f, -10);                      // half's spacing just above 1
+  CHECK(float_to_half(1.0f + 0.5f * ulp1) == 0x3c00);            // tie: down to the even 1.0
+  CHECK(float_to_half(1.0f + 1.5f * ulp1) == 0x3c02);            // tie: up to the even mantissa
+  CHECK(float_to_half(1.0f + 0.51f * ulp1) == 0x3c01);           // above the tie: up
+  CHECK(float_to_half(1.0f + 0.49f * ulp1) == 0x3c00);           // below the tie: down
+  CHECK(float_to_half(std::ldexp(1.0f, -25)) == 0x0000);         // subnormal tie to even 0
   CHECK(float_to_half(3.0f * std::ldexp(1.0f, -25)) == 0x0002);  // subnormal tie to even 2
-  CHECK(float_to_half(65519.0f) == 0x7bff);                     // below the tie to infinity
-  CHECK(float_to_half(65520.0f) == 0x7c00);                     // tie: rounds to infinity
+  CHECK(float_to_half(65519.0f) == 0x7bff);                      // below the tie to infinity
+  CHECK(float_to_half(65520.0f) == 0x7c00);                      // tie: rounds to infinity
 }
 
 TEST_CASE("half_to_float inverts float_to_half for every half bit pattern but NaN") {

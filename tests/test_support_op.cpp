@@ -1,6 +1,7 @@
 // ops/support.hpp: supported_normals, the float4 (m n, m) that the blur takes (METHOD.md 2).
 #include <doctest/doctest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <random>
@@ -64,10 +65,10 @@ TEST_CASE("NaN, infinite and zero-length normals on the support are masked and c
 TEST_CASE("bad normals off the support are masked without being counted") {
   const float nan = std::numeric_limits<float>::quiet_NaN();
   fmap::Map normals(4, 1, 3), support(4, 1, 1);
-  set3(normals, 0, 0, nan, 0.0f, 0.0f);                                    // off: not counted
-  set3(normals, 1, 0, 0.0f, 0.0f, 0.0f);                                   // off: not counted
-  set3(normals, 2, 0, nan, 1.0f, 0.0f);                                    // on: counted
-  set3(normals, 3, 0, 0.0f, 2.0f, 0.0f);                                   // on: (0, 1, 0)
+  set3(normals, 0, 0, nan, 0.0f, 0.0f);   // off: not counted
+  set3(normals, 1, 0, 0.0f, 0.0f, 0.0f);  // off: not counted
+  set3(normals, 2, 0, nan, 1.0f, 0.0f);   // on: counted
+  set3(normals, 3, 0, 0.0f, 2.0f, 0.0f);  // on: (0, 1, 0)
   support.set(2, 0, 0, 1.0f);
   support.set(3, 0, 0, 1.0f);
   const auto out = ops::supported_normals(normals, &support);

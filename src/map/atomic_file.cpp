@@ -38,8 +38,8 @@ AtomicFile::AtomicFile(std::string final_path) : m_final_path(std::move(final_pa
   }
   // A counter besides the pid: one process may write the same file from several threads.
   static std::atomic<unsigned> counter{0};
-  const std::string temp_name = "." + name.string() + ".tmp-" + std::to_string(::getpid()) + "-" +
-                                std::to_string(counter++);
+  const std::string temp_name =
+      "." + name.string() + ".tmp-" + std::to_string(::getpid()) + "-" + std::to_string(counter++);
   m_temp_path = (folder / temp_name).string();
 }
 

@@ -39,21 +39,34 @@ static_assert(int(ExrCompression::dwab) == Imf::DWAB_COMPRESSION);
 namespace {
 
 constexpr ExrCompression k_all_compressions[] = {
-    ExrCompression::none,  ExrCompression::rle, ExrCompression::zips, ExrCompression::zip,
-    ExrCompression::piz,   ExrCompression::pxr24, ExrCompression::b44,  ExrCompression::b44a,
-    ExrCompression::dwaa,  ExrCompression::dwab};
+    ExrCompression::none, ExrCompression::rle,   ExrCompression::zips, ExrCompression::zip,
+    ExrCompression::piz,  ExrCompression::pxr24, ExrCompression::b44,  ExrCompression::b44a,
+    ExrCompression::dwaa, ExrCompression::dwab};
 
 // Attributes OpenEXR writes itself; a provenance entry under one of these names would clash.
-const std::set<std::string> k_reserved_attributes = {
-    "channels",          "compression",        "dataWindow", "displayWindow",
-    "lineOrder",         "pixelAspectRatio",   "screenWindowCenter", "screenWindowWidth",
-    "tiles",             "name",               "type",       "version",
-    "chunkCount",        "maxSamplesPerPixel", "view",       "multiView"};
+const std::set<std::string> k_reserved_attributes = {"channels",
+                                                     "compression",
+                                                     "dataWindow",
+                                                     "displayWindow",
+                                                     "lineOrder",
+                                                     "pixelAspectRatio",
+                                                     "screenWindowCenter",
+                                                     "screenWindowWidth",
+                                                     "tiles",
+                                                     "name",
+                                                     "type",
+                                                     "version",
+                                                     "chunkCount",
+                                                     "maxSamplesPerPixel",
+                                                     "view",
+                                                     "multiView"};
 
 const char* const k_xyzw[] = {"x", "y", "z", "w"};
 const char* const k_rgba[] = {"R", "G", "B", "A"};
 
-std::string quoted(const std::string& s) { return "'" + s + "'"; }
+std::string quoted(const std::string& s) {
+  return "'" + s + "'";
+}
 
 std::string layer_label(const std::string& layer) {
   return layer.empty() ? std::string("main layer (R G B A, X Y Z W, Y or one channel)")
@@ -69,9 +82,13 @@ Imath::Box2i to_imath(const Box2i& b) {
   return Imath::Box2i(Imath::V2i(b.min_x, b.min_y), Imath::V2i(b.max_x, b.max_y));
 }
 
-Box2i from_imath(const Imath::Box2i& b) { return Box2i{b.min.x, b.min.y, b.max.x, b.max.y}; }
+Box2i from_imath(const Imath::Box2i& b) {
+  return Box2i{b.min.x, b.min.y, b.max.x, b.max.y};
+}
 
-Imf::PixelType pixel_type(Precision p) { return p == Precision::f16 ? Imf::HALF : Imf::FLOAT; }
+Imf::PixelType pixel_type(Precision p) {
+  return p == Precision::f16 ? Imf::HALF : Imf::FLOAT;
+}
 
 std::vector<std::string> channel_names_for_write(const std::string& layer, int channels) {
   std::vector<std::string> names;
@@ -86,7 +103,8 @@ std::vector<std::string> channel_names_for_write(const std::string& layer, int c
 
 void check_layer_name(const std::string& path, const std::string& name) {
   const bool bad_char = std::any_of(name.begin(), name.end(), [](char ch) {
-    return std::isspace(static_cast<unsigned char>(ch)) || std::iscntrl(static_cast<unsigned char>(ch));
+    return std::isspace(static_cast<unsigned char>(ch)) ||
+           std::iscntrl(static_cast<unsigned char>(ch));
   });
   if (!name.empty() && (bad_char || name.front() == '.' || name.back() == '.' ||
                         name.find("..") != std::string::npos)) {
@@ -111,14 +129,13 @@ std::vector<std::string> find_layer_channels(const Imf::ChannelList& list,
   };
   // X Y Z before Y alone, so that an XYZ file is not read as luminance.
   const std::vector<std::initializer_list<const char*>> candidates =
-      layer.empty() ? std::vector<std::initializer_list<const char*>>{{"R", "G", "B", "A"},
-                                                                      {"X", "Y", "Z", "W"},
-                                                                      {"Y", "A"},
-                                                                      {"x", "y", "z", "w"}}
-                    : std::vector<std::initializer_list<const char*>>{{"x", "y", "z", "w"},
-                                                                      {"R", "G", "B", "A"},
-                                                                      {"X", "Y", "Z", "W"},
-                                                                      {"Y", "A"}};
+      layer.empty()
+          ? std::vector<std::initializer_list<const char*>>{{"R", "G", "B", "A"},
+                                                            {"X", "Y", "Z", "W"},
+                                                            {"Y", "A"},
+                                                            {"x", "y", "z", "w"}}
+          : std::vector<std::initializer_list<const char*>>{
+                {"x", "y", "z", "w"}, {"R", "G", "B", "A"}, {"X", "Y", "Z", "W"}, {"Y", "A"}};
   for (const auto& c : candidates) {
     std::vector<std::string> names = run(c);
     if (!names.empty()) return names;
@@ -272,7 +289,8 @@ std::vector<NamedLayer> read_layers(const char* fn, const std::string& path,
       const Map& from = layers[cp.from_layer].map;
       Map& to = layers[cp.to_layer].map;
       for (int y = 0; y < height; ++y) {
-        for (int x = 0; x < width; ++x) to.set(x, y, cp.to_channel, from.get(x, y, cp.from_channel));
+        for (int x = 0; x < width; ++x)
+          to.set(x, y, cp.to_channel, from.get(x, y, cp.from_channel));
       }
     }
     if (layout != nullptr) {
@@ -367,9 +385,8 @@ void write_exr(const std::string& path, const std::vector<NamedLayer>& layers,
     if (layer.map.width() != width || layer.map.height() != height) {
       throw InputError(std::string(fn) + ": " + layer_label(layer.name) + " for '" + path +
                        "' is " + std::to_string(layer.map.width()) + " x " +
-                       std::to_string(layer.map.height()) + ", expected " +
-                       std::to_string(width) + " x " + std::to_string(height) +
-                       " as the first layer");
+                       std::to_string(layer.map.height()) + ", expected " + std::to_string(width) +
+                       " x " + std::to_string(height) + " as the first layer");
     }
     for (const std::string& n : channel_names_for_write(layer.name, layer.map.channels())) {
       if (!channel_names.insert(n).second) {
@@ -391,22 +408,21 @@ void write_exr(const std::string& path, const std::vector<NamedLayer>& layers,
                        std::to_string(width) + " x " + std::to_string(height));
     }
     if (display_window.width() < 1 || display_window.height() < 1) {
-      throw InputError(std::string(fn) + ": display window " + box_text(display_window) +
-                       " for '" + path + "' is empty; expected max >= min");
+      throw InputError(std::string(fn) + ": display window " + box_text(display_window) + " for '" +
+                       path + "' is empty; expected max >= min");
     }
   }
   if (options.tiled && (options.tile_width < 1 || options.tile_height < 1)) {
-    throw UsageError(std::string(fn) + ": tile size " + std::to_string(options.tile_width) +
-                     " x " + std::to_string(options.tile_height) + " for '" + path +
-                     "' is not positive");
+    throw UsageError(std::string(fn) + ": tile size " + std::to_string(options.tile_width) + " x " +
+                     std::to_string(options.tile_height) + " for '" + path + "' is not positive");
   }
   if (options.threads < 0) {
     throw UsageError(std::string(fn) + ": " + std::to_string(options.threads) +
                      " codec threads for '" + path + "', expected 0 (global setting) or more");
   }
 
-  Imf::Header header(to_imath(display_window), to_imath(data_window), 1.0f, Imath::V2f(0, 0),
-                     1.0f, Imf::INCREASING_Y, Imf::Compression(int(options.compression)));
+  Imf::Header header(to_imath(display_window), to_imath(data_window), 1.0f, Imath::V2f(0, 0), 1.0f,
+                     Imf::INCREASING_Y, Imf::Compression(int(options.compression)));
   for (const auto& [key, value] : options.attributes) {
     if (key.empty() || k_reserved_attributes.count(key) != 0) {
       throw InputError(std::string(fn) + ": attribute name " + quoted(key) + " for '" + path +
@@ -416,9 +432,8 @@ void write_exr(const std::string& path, const std::vector<NamedLayer>& layers,
     header.insert(key, Imf::StringAttribute(value));
   }
   if (options.tiled) {
-    header.setTileDescription(
-        Imf::TileDescription(unsigned(options.tile_width), unsigned(options.tile_height),
-                             Imf::ONE_LEVEL));
+    header.setTileDescription(Imf::TileDescription(unsigned(options.tile_width),
+                                                   unsigned(options.tile_height), Imf::ONE_LEVEL));
   }
   // OpenEXR converts pixel types when reading only; maps are brought to the stored precision
   // here (half rounds to nearest even, as float_to_half does).
@@ -433,16 +448,16 @@ void write_exr(const std::string& path, const std::vector<NamedLayer>& layers,
   const Imath::V2i origin(data_window.min_x, data_window.min_y);
   std::size_t next_converted = 0;
   for (const NamedLayer& layer : layers) {
-    const Map& m = layer.map.precision() == options.precision ? layer.map
-                                                              : converted[next_converted++];
+    const Map& m =
+        layer.map.precision() == options.precision ? layer.map : converted[next_converted++];
     const std::vector<std::string> names = channel_names_for_write(layer.name, m.channels());
     const std::size_t bpc = bytes_per_channel(m.precision());
     const std::size_t x_stride = bpc * std::size_t(m.channels());
     for (int c = 0; c < m.channels(); ++c) {
       header.channels().insert(names[c], Imf::Channel(pixel_type(options.precision)));
       const char* base = static_cast<const char*>(m.data()) + std::size_t(c) * bpc;
-      fb.insert(names[c], Imf::Slice::Make(pixel_type(options.precision), base, origin, width, height,
-                                           x_stride, x_stride * std::size_t(width)));
+      fb.insert(names[c], Imf::Slice::Make(pixel_type(options.precision), base, origin, width,
+                                           height, x_stride, x_stride * std::size_t(width)));
     }
   }
 
@@ -483,9 +498,8 @@ std::vector<NamedLayer> read_exr_layers(const std::string& path,
 
 Map read_exr(const std::string& path, const std::string& layer_name, Precision precision,
              ExrLayout* layout) {
-  return std::move(read_layers("map::read_exr()", path, {layer_name}, precision, layout, "")
-                       .front()
-                       .map);
+  return std::move(
+      read_layers("map::read_exr()", path, {layer_name}, precision, layout, "").front().map);
 }
 
 std::vector<std::string> list_exr_layers(const std::string& path) {

@@ -100,8 +100,8 @@ void read_png(const char* fn, const std::string& path, Decoded& out) {
   FileCloser closer;
   std::FILE* fp = open_for_reading(fn, path, closer);
   PngReader r;
-  r.png = png_create_read_struct(PNG_LIBPNG_VER_STRING, &r.err, furrow_png_error,
-                                 furrow_png_warning);
+  r.png =
+      png_create_read_struct(PNG_LIBPNG_VER_STRING, &r.err, furrow_png_error, furrow_png_warning);
   if (r.png != nullptr) r.info = png_create_info_struct(r.png);
   if (r.png == nullptr || r.info == nullptr) {
     throw InternalError(std::string(fn) + ": libpng could not start reading '" + path +
@@ -322,7 +322,8 @@ void write_png(const std::string& path, const Map& map, int bit_depth, Encoding 
     }
   }
   d.rows.resize(std::size_t(d.height));
-  for (int y = 0; y < d.height; ++y) d.rows[std::size_t(y)] = d.bytes.data() + std::size_t(y) * row_bytes;
+  for (int y = 0; y < d.height; ++y)
+    d.rows[std::size_t(y)] = d.bytes.data() + std::size_t(y) * row_bytes;
 
   AtomicFile file(path);
   FileCloser closer;

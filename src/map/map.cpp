@@ -25,7 +25,9 @@ Precision parse_precision(const std::string& text) {
                    "', expected 'float' (or 'f32') or 'half' (or 'f16')");
 }
 
-std::size_t bytes_per_channel(Precision p) { return p == Precision::f16 ? 2 : 4; }
+std::size_t bytes_per_channel(Precision p) {
+  return p == Precision::f16 ? 2 : 4;
+}
 
 std::uint16_t float_to_half(float value) {
   // Imath's float-to-half rounds to nearest even, as vstore_half_rte does.
@@ -45,8 +47,7 @@ Map::Map(int width, int height, int channels, Precision precision)
                      std::to_string(height) + " is not positive");
   }
   if (channels < 1 || channels > 4) {
-    throw InputError("map::Map::Map(): " + std::to_string(channels) +
-                     " channels, expected 1 to 4");
+    throw InputError("map::Map::Map(): " + std::to_string(channels) + " channels, expected 1 to 4");
   }
   m_bytes.assign(byte_size(), 0);
 }

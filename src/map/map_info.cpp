@@ -99,7 +99,9 @@ const char* level_mode_name(Imf::LevelMode m) {
   }
 }
 
-Box2i from_imath(const Imath::Box2i& b) { return Box2i{b.min.x, b.min.y, b.max.x, b.max.y}; }
+Box2i from_imath(const Imath::Box2i& b) {
+  return Box2i{b.min.x, b.min.y, b.max.x, b.max.y};
+}
 
 // Reads level 0 of a flat part in strips of rows, every channel as float, and ranges it.
 void range_exr_part(Imf::MultiPartInputFile& file, int part, PartInfo& info) {
@@ -134,9 +136,8 @@ void range_exr_part(Imf::MultiPartInputFile& file, int part, PartInfo& info) {
       counts[c] = nx * rows;
       buffers[c].assign(counts[c], 0.0f);
       fb.insert(names[c], Imf::Slice::Make(Imf::FLOAT, buffers[c].data(),
-                                           Imath::V2i(dw.min.x, int(y0)), width,
-                                           y1 - int(y0) + 1, sizeof(float), nx * sizeof(float),
-                                           xs[c], ys[c]));
+                                           Imath::V2i(dw.min.x, int(y0)), width, y1 - int(y0) + 1,
+                                           sizeof(float), nx * sizeof(float), xs[c], ys[c]));
     }
     in.setFrameBuffer(fb);
     in.readPixels(int(y0), y1);
@@ -184,8 +185,8 @@ MapInfo inspect_exr(const std::string& path) {
       }
       if (Imf::isDeepData(part.type)) {
         part.supported = false;
-        part.unsupported_why = "deep data (" + part.type +
-                               ") is not read by furrow; no value ranges";
+        part.unsupported_why =
+            "deep data (" + part.type + ") is not read by furrow; no value ranges";
       } else {
         range_exr_part(file, p, part);
       }
@@ -296,8 +297,8 @@ std::string format_map_info(const MapInfo& info) {
     for (const ChannelInfo& c : part.channels) name_width = std::max(name_width, c.name.size());
     out << indent << "channels (" << part.channels.size() << "):\n";
     for (const ChannelInfo& c : part.channels) {
-      out << indent << "  " << c.name << std::string(name_width - c.name.size() + 2, ' ')
-          << c.type << std::string(c.type.size() < 6 ? 6 - c.type.size() + 1 : 1, ' ');
+      out << indent << "  " << c.name << std::string(name_width - c.name.size() + 2, ' ') << c.type
+          << std::string(c.type.size() < 6 ? 6 - c.type.size() + 1 : 1, ' ');
       if (c.x_sampling != 1 || c.y_sampling != 1) {
         out << "sampling " << c.x_sampling << " x " << c.y_sampling << "  ";
       }

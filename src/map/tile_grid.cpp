@@ -20,8 +20,8 @@ TileGrid::TileGrid(int width, int height, int tile_size, int halo)
 
 Tile TileGrid::tile(int index) const {
   if (index < 0 || std::size_t(index) >= size())
-    throw InternalError("map::TileGrid::tile(): index " + std::to_string(index) +
-                        " outside 0.." + std::to_string(size() - 1));
+    throw InternalError("map::TileGrid::tile(): index " + std::to_string(index) + " outside 0.." +
+                        std::to_string(size() - 1));
   Tile t;
   t.index = index;
   const int i = index % m_columns, j = index / m_columns;
