@@ -12,6 +12,9 @@ add_executable(furrow_tests
   test_cl_error.cpp
   test_device.cpp
   test_program_cache.cpp
+  test_blur.cpp
+  test_support_op.cpp
+  test_quaternion_ops.cpp
   test_extract.cpp
 )
 target_link_libraries(furrow_tests PRIVATE furrow::furrow doctest::doctest furrow_warnings

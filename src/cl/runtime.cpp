@@ -27,9 +27,11 @@ void Runtime::init(const std::string& cache_dir) {
 
 ::cl::Kernel Runtime::kernel(const std::string& program, const std::string& kernel_name,
                              const std::string& options) {
+  const std::string key = program + "\n" + options + "\n" + kernel_name;
+  if (auto it = m_kernels.find(key); it != m_kernels.end()) return it->second;
   ::cl::Program built = m_programs->get(program, options);
   try {
-    return ::cl::Kernel(built, kernel_name.c_str());
+    return m_kernels.emplace(key, ::cl::Kernel(built, kernel_name.c_str())).first->second;
   } catch (const ::cl::Error& e) {
     throw ClError("cl::Runtime::kernel()", "clCreateKernel(" + kernel_name + " in " + program + ")",
                   e.err());

@@ -2,6 +2,7 @@
 // the program cache. Ops take a Runtime& and never pick devices themselves.
 #pragma once
 
+#include <map>
 #include <memory>
 #include <string>
 
@@ -28,7 +29,9 @@ class Runtime {
   ::cl::CommandQueue& queue() { return m_queue; }
   ProgramCache& programs() { return *m_programs; }
 
-  // A kernel of kernels/<program> built with `options`.
+  // A kernel of kernels/<program> built with `options`. Kernel objects are cached: PoCL
+  // prepares a kernel's work-group function per kernel object and local size, so a fresh
+  // object per launch costs milliseconds. Not for concurrent setArg from several threads.
   ::cl::Kernel kernel(const std::string& program, const std::string& kernel_name,
                       const std::string& options = "");
 
@@ -38,6 +41,7 @@ class Runtime {
   ::cl::Context m_context;
   ::cl::CommandQueue m_queue;
   std::unique_ptr<ProgramCache> m_programs;
+  std::map<std::string, ::cl::Kernel> m_kernels;  // by program, options and kernel name
 };
 
 }  // namespace furrow::cl
