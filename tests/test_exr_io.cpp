@@ -224,7 +224,7 @@ void write_multi_part(const std::string& path, bool with_deep) {
 
 }  // namespace
 
-TEST_CASE("every EXR compression name parses back to itself; unknown ones give UsageError") {
+TEST_CASE("every EXR compression name parses back to itself - unknown ones give UsageError") {
   for (ExrCompression c : k_lossless) CHECK(parse_exr_compression(to_string(c)) == c);
   for (ExrCompression c : k_lossy) CHECK(parse_exr_compression(to_string(c)) == c);
   const std::string msg = message_of<furrow::UsageError>([] { parse_exr_compression("ZIP"); });
@@ -368,7 +368,7 @@ TEST_CASE("several named layers of 4 channels round trip beside the main layer")
   for (const ChannelInfo& c : info.parts.at(0).channels) CHECK(c.type == "half");
 }
 
-TEST_CASE("layers of 1 to 3 channels are stored as .x .y .z; a 1-channel main layer as Y") {
+TEST_CASE("layers of 1 to 3 channels are stored as .x .y .z - a 1-channel main layer as Y") {
   ScratchDir dir;
   const std::string path = dir.file("small.exr");
   const Map y = half_values(5, 4, 1, 1);

@@ -143,7 +143,7 @@ TEST_CASE("the mask is created all valid on first use and valid() reads it") {
   CHECK(m.valid(2, 1));
 }
 
-TEST_CASE("precision names parse and print; a bad name gives UsageError naming it") {
+TEST_CASE("precision names parse and print - a bad name gives UsageError naming it") {
   using furrow::map::parse_precision;
   CHECK(parse_precision("float") == Precision::f32);
   CHECK(parse_precision("f32") == Precision::f32);

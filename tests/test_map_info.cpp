@@ -195,7 +195,7 @@ TEST_CASE("subsampled channels are listed with their sampling and ranged") {
   CHECK(contains(format_map_info(inspect_map(path)), "sampling 2 x 2"));
 }
 
-TEST_CASE("every part of a multi-part file is listed; deep parts are marked unsupported") {
+TEST_CASE("every part of a multi-part file is listed - deep parts are marked unsupported") {
   ScratchDir dir;
   const std::string path = dir.file("parts.exr");
   {

@@ -5,6 +5,7 @@
 #include <atomic>
 #include <filesystem>
 #include <system_error>
+#include <utility>
 
 #include "furrow/error.hpp"
 

@@ -117,27 +117,20 @@ void check_layer_name(const std::string& path, const std::string& name) {
 // The channels that make up a layer in `list`, in map channel order; empty when absent.
 std::vector<std::string> find_layer_channels(const Imf::ChannelList& list,
                                              const std::string& layer) {
+  using Suffixes = std::vector<const char*>;
+  // X Y Z before Y alone, so that an XYZ file is not read as luminance.
+  static const std::vector<Suffixes> k_main = {
+      {"R", "G", "B", "A"}, {"X", "Y", "Z", "W"}, {"Y", "A"}, {"x", "y", "z", "w"}};
+  static const std::vector<Suffixes> k_named = {
+      {"x", "y", "z", "w"}, {"R", "G", "B", "A"}, {"X", "Y", "Z", "W"}, {"Y", "A"}};
   const std::string prefix = layer.empty() ? std::string() : layer + ".";
-  const auto run = [&](std::initializer_list<const char*> suffixes) {
+  for (const Suffixes& suffixes : layer.empty() ? k_main : k_named) {
     std::vector<std::string> names;
     for (const char* s : suffixes) {
       std::string n = prefix + s;
       if (list.findChannel(n) == nullptr) break;
       names.push_back(std::move(n));
     }
-    return names;
-  };
-  // X Y Z before Y alone, so that an XYZ file is not read as luminance.
-  const std::vector<std::initializer_list<const char*>> candidates =
-      layer.empty()
-          ? std::vector<std::initializer_list<const char*>>{{"R", "G", "B", "A"},
-                                                            {"X", "Y", "Z", "W"},
-                                                            {"Y", "A"},
-                                                            {"x", "y", "z", "w"}}
-          : std::vector<std::initializer_list<const char*>>{
-                {"x", "y", "z", "w"}, {"R", "G", "B", "A"}, {"X", "Y", "Z", "W"}, {"Y", "A"}};
-  for (const auto& c : candidates) {
-    std::vector<std::string> names = run(c);
     if (!names.empty()) return names;
   }
   if (layer.empty()) {
@@ -289,8 +282,9 @@ std::vector<NamedLayer> read_layers(const char* fn, const std::string& path,
       const Map& from = layers[cp.from_layer].map;
       Map& to = layers[cp.to_layer].map;
       for (int y = 0; y < height; ++y) {
-        for (int x = 0; x < width; ++x)
+        for (int x = 0; x < width; ++x) {
           to.set(x, y, cp.to_channel, from.get(x, y, cp.from_channel));
+        }
       }
     }
     if (layout != nullptr) {

@@ -2,6 +2,7 @@
 
 #include <Imath/half.h>
 
+#include <cassert>
 #include <cstring>
 
 #include "furrow/error.hpp"
@@ -53,6 +54,7 @@ Map::Map(int width, int height, int channels, Precision precision)
 }
 
 float Map::get(std::size_t i) const {
+  assert(i < value_count());
   if (m_precision == Precision::f32) {
     float v;
     std::memcpy(&v, m_bytes.data() + i * 4, 4);
@@ -64,6 +66,7 @@ float Map::get(std::size_t i) const {
 }
 
 void Map::set(std::size_t i, float value) {
+  assert(i < value_count());
   if (m_precision == Precision::f32) {
     std::memcpy(m_bytes.data() + i * 4, &value, 4);
   } else {

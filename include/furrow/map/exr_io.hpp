@@ -7,7 +7,10 @@
 // Layers: a layer named "s1" with 4 channels is stored as channels s1.x s1.y s1.z s1.w
 // (1 channel: s1.x; 2: .x .y; 3: .x .y .z). The unnamed layer "" is stored as R G B A
 // (1 channel: Y). Reading a layer accepts those names and, for the unnamed layer, also
-// X Y Z (W) and single-channel files of any name.
+// X Y Z (W) and single-channel files of any name. A named layer also accepts s1.R s1.G s1.B
+// s1.A, s1.X .. s1.W and s1.Y (s1.A), as other tools write them. A layer's channel count is
+// the run of those names present from the first (R G without B: 2 channels).
+// Luminance/chroma files (Y RY BY) are refused rather than read as grey.
 //
 // Multi-part files: the first part is read unless a part name is given. Deep parts are refused
 // with a clear InputError. Subsampled channels are refused.
@@ -30,11 +33,11 @@ ExrCompression parse_exr_compression(const std::string& text);
 bool is_lossless(ExrCompression c);
 
 struct ExrWriteOptions {
-  Precision precision = Precision::f32;        // stored channel type (half or float)
+  Precision precision = Precision::f32;              // stored channel type (half or float)
   ExrCompression compression = ExrCompression::zip;  // lossless default
   bool tiled = false;
   int tile_width = 64, tile_height = 64;
-  int threads = 0;                           // OpenEXR codec threads; 0 = the global setting
+  int threads = 0;                                // OpenEXR codec threads; 0 = the global setting
   std::map<std::string, std::string> attributes;  // provenance, written as string attributes
   // Optional windows; default: both are (0,0)-(w-1,h-1).
   bool has_windows = false;
@@ -56,7 +59,8 @@ struct ExrLayout {
 // different sizes or bad names.
 void write_exr(const std::string& path, const std::vector<NamedLayer>& layers,
                const ExrWriteOptions& options = {});
-inline void write_exr(const std::string& path, const Map& map, const ExrWriteOptions& options = {}) {
+inline void write_exr(const std::string& path, const Map& map,
+                      const ExrWriteOptions& options = {}) {
   write_exr(path, {NamedLayer{"", map}}, options);
 }
 
