@@ -80,6 +80,12 @@ target_compile_definitions(furrow_cl PUBLIC CL_HPP_TARGET_OPENCL_VERSION=120
   CL_HPP_MINIMUM_OPENCL_VERSION=120 CL_TARGET_OPENCL_VERSION=120 CL_HPP_ENABLE_EXCEPTIONS)
 target_compile_definitions(furrow_cl PRIVATE FURROW_VERSION="${PROJECT_VERSION}")
 
+furrow_layer(graph
+  SOURCES src/graph/task_graph.cpp src/graph/buffer_pool.cpp src/graph/executor.cpp
+          src/graph/trace.cpp
+  PUBLIC_DEPS furrow_cl
+  PRIVATE_DEPS nlohmann_json::nlohmann_json Threads::Threads)
+
 furrow_layer(map
   SOURCES src/map/map.cpp src/map/atomic_file.cpp src/map/exr_io.cpp src/map/image_io.cpp
           src/map/map_info.cpp src/map/tile_grid.cpp
@@ -88,7 +94,7 @@ furrow_layer(map
 furrow_layer(ops
   SOURCES src/ops/op_options.cpp src/ops/support.cpp src/ops/tile_io.cpp src/ops/blur.cpp
           src/ops/quaternion_ops.cpp src/ops/height_to_normals.cpp
-  PUBLIC_DEPS furrow_cl furrow_map)
+  PUBLIC_DEPS furrow_cl furrow_graph furrow_map)
 
 furrow_layer(pipeline
   SOURCES src/pipeline/extract.cpp
@@ -97,7 +103,7 @@ target_compile_definitions(furrow_pipeline PRIVATE FURROW_VERSION="${PROJECT_VER
 
 add_library(furrow INTERFACE)
 add_library(furrow::furrow ALIAS furrow)
-target_link_libraries(furrow INTERFACE furrow_cl furrow_map furrow_ops furrow_pipeline)
+target_link_libraries(furrow INTERFACE furrow_cl furrow_graph furrow_map furrow_ops furrow_pipeline)
 
 add_subdirectory(tools)
 
@@ -110,7 +116,7 @@ if(FURROW_BUILD_BENCHMARKS)
 endif()
 
 # Install: the executable, the public headers and a CMake package (find_package(furrow)).
-install(TARGETS furrow furrow_cl furrow_map furrow_ops furrow_pipeline EXPORT furrowTargets
+install(TARGETS furrow furrow_cl furrow_graph furrow_map furrow_ops furrow_pipeline EXPORT furrowTargets
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
   LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
   RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -16,9 +16,10 @@ add_executable(furrow_tests
   test_support_op.cpp
   test_quaternion_ops.cpp
   test_extract.cpp
+  test_executor.cpp
 )
 target_link_libraries(furrow_tests PRIVATE furrow::furrow doctest::doctest furrow_warnings
-                      OpenEXR::OpenEXR PNG::PNG)
+                      OpenEXR::OpenEXR PNG::PNG nlohmann_json::nlohmann_json)
 target_compile_definitions(furrow_tests PRIVATE
   FURROW_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
@@ -48,3 +49,8 @@ add_test(NAME install.find_package_consumer_builds_and_runs
   COMMAND sh -c "rm -rf '${_prefix}' && '${CMAKE_COMMAND}' --install '${PROJECT_BINARY_DIR}' --prefix '${_prefix}/usr' >/dev/null && '${CMAKE_COMMAND}' -S '${CMAKE_CURRENT_SOURCE_DIR}/install_consumer' -B '${_prefix}/build' -DCMAKE_PREFIX_PATH='${_prefix}/usr' -DCMAKE_BUILD_TYPE=Release >/dev/null && '${CMAKE_COMMAND}' --build '${_prefix}/build' >/dev/null && '${_prefix}/build/consumer'")
 set_tests_properties(install.find_package_consumer_builds_and_runs PROPERTIES
   PASS_REGULAR_EXPRESSION "furrow linked and ran" TIMEOUT 300)
+
+# Two PoCL devices in one process: placement over several devices.
+add_test(NAME graph.two_pocl_devices
+  COMMAND ${CMAKE_COMMAND} -E env "POCL_DEVICES=pthread pthread" FURROW_EXPECT_TWO_DEVICES=1
+          $<TARGET_FILE:furrow_tests> "--test-case=two devices*")

@@ -1,0 +1,101 @@
+// Runs a TaskGraph on one or more devices.
+//
+// Scheduling: a task starts when its predecessors allow it. A device task waits only for the
+// *enqueueing* of its predecessors on the same device (their events go into its wait list:
+// no clFinish between tasks), and for the completion of every other predecessor. Host tasks
+// run on a pool of worker threads, so host I/O overlaps device work.
+//
+// Memory and placement: groups are admitted in creation order while their declared device
+// bytes fit the device's budget (backpressure: later tiles wait, nothing fails). Placement
+// policy: a group goes to the device with the fewest bytes in flight that can admit it, ties
+// broken round robin; all tasks of a group run on its device. Results are the same bytes
+// whichever device runs a tile.
+//
+// Errors: a task that throws (an OpenCL error, a host exception) or whose command fails is
+// marked failed and everything that depends on it is cancelled; independent tasks (other
+// tiles, frames, sequences) still run. run() returns when nothing more can run; wait() then
+// rethrows the first error, naming its task. A CancelToken, checked between tasks, cancels
+// every task not yet started: a state (RunStats::cancelled), not a crash.
+#pragma once
+
+#include <atomic>
+#include <cstddef>
+#include <exception>
+#include <string>
+#include <vector>
+
+#include "furrow/graph/task_graph.hpp"
+#include "furrow/graph/trace.hpp"
+
+namespace furrow::cl {
+class Runtime;
+}
+
+namespace furrow::graph {
+
+class CancelToken {
+ public:
+  void cancel() { m_cancelled = true; }
+  bool cancelled() const { return m_cancelled; }
+
+ private:
+  std::atomic<bool> m_cancelled{false};
+};
+
+struct ExecutorOptions {
+  std::size_t memory_budget = 0;  // bytes per device; 0: default_budget() of each device
+  int threads = 0;                // host worker threads; 0: the core count
+  bool trace = false;             // record a TraceEvent per task
+  CancelToken* cancel = nullptr;
+};
+
+// Half the device's global memory, at most 4 GiB.
+std::size_t default_budget(const cl::Runtime& device);
+
+struct TaskFailure {
+  std::size_t task;
+  std::string name;
+  std::exception_ptr error;
+};
+
+struct RunStats {
+  std::size_t tasks_done = 0, tasks_failed = 0, tasks_cancelled = 0;
+  bool cancelled = false;
+  std::size_t max_device_tasks_in_flight = 0;  // enqueued and not complete, all devices
+  std::size_t max_groups_in_flight = 0;
+  std::size_t max_host_tasks_running = 0;
+  std::vector<std::size_t> groups_per_device;
+  std::vector<std::size_t> peak_device_bytes;  // per device: the pool's peak allocation
+  std::size_t bytes_moved = 0;
+  double wall_ms = 0;
+  std::vector<double> busy_ms_per_device;      // device command time from profiling
+  double host_busy_ms = 0;
+  std::vector<TaskFailure> failures;  // in the order they happened
+  std::vector<TraceEvent> trace;
+
+  // Rethrows the first failure's exception; its message gains the task's name.
+  void wait() const;
+  // "tasks 120 (0 failed, 0 cancelled), device 0 busy 812 ms, host busy 40 ms, moved 1.2 GB,
+  // peak device memory 268 MB, wall 950 ms"
+  std::string summary() const;
+};
+
+class Executor {
+ public:
+  Executor(std::vector<cl::Runtime*> devices, ExecutorOptions options = {});
+  ~Executor();
+  Executor(const Executor&) = delete;
+  Executor& operator=(const Executor&) = delete;
+
+  RunStats run(const TaskGraph& graph);
+  const std::vector<cl::Runtime*>& devices() const { return m_devices; }
+  std::size_t budget(std::size_t device) const;
+
+ private:
+  struct Impl;
+  std::vector<cl::Runtime*> m_devices;
+  ExecutorOptions m_options;
+  std::vector<std::unique_ptr<BufferPool>> m_pools;
+};
+
+}  // namespace furrow::graph

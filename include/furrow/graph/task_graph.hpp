@@ -1,0 +1,121 @@
+// The task graph (ARCHITECTURE.md, layer `graph`): device tasks (one OpenCL command each: an
+// upload, a kernel, a download, on one tile) and host tasks (CPU work, file I/O), joined by
+// explicit edges, read like the diagram they describe:
+//
+//   graph::TaskGraph g;
+//   auto tile = g.group("tile 3", bytes_needed);
+//   auto up = g.device("upload", tile, [&](graph::DeviceCall& c) { ... return event; });
+//   auto k  = g.device("blur_h", tile, ...);
+//   auto w  = g.host("write rows", [&] { ... });
+//   up.precede(k);  k.precede(w);
+//
+// A group is what the memory budget admits as a whole (a tile and the buffers its tasks use)
+// and what the placement policy puts on one device; see executor.hpp.
+#pragma once
+
+#include <cstddef>
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "furrow/cl/opencl.hpp"
+
+namespace furrow::cl {
+class Runtime;
+}
+
+namespace furrow::graph {
+
+class BufferPool;
+class TaskGraph;
+
+// What a device task's function gets: the device it was placed on, the wait list it must pass
+// to its one enqueue call (the events of its predecessors on this device), and the group's
+// buffers.
+class DeviceCall {
+ public:
+  DeviceCall(cl::Runtime& runtime, int device, const std::vector<::cl::Event>& wait_list,
+             BufferPool& pool, std::vector<::cl::Buffer>& group_buffers,
+             std::size_t& group_bytes, std::size_t group_budget);
+  cl::Runtime& runtime() { return m_runtime; }
+  ::cl::CommandQueue& queue();
+  int device() const { return m_device; }
+  // Pass this to the enqueue call, so that the command waits for its predecessors.
+  const std::vector<::cl::Event>* wait_list() const {
+    return m_wait_list.empty() ? nullptr : &m_wait_list;
+  }
+  // A buffer of `bytes` from the device's pool, the group's until the group completes. The
+  // group's buffers together may not exceed the bytes the group declared.
+  ::cl::Buffer buffer(std::size_t bytes);
+  // Bytes this command moves between host and device (for the trace and the summary).
+  void moved(std::size_t bytes) { m_moved += bytes; }
+  std::size_t moved_bytes() const { return m_moved; }
+
+ private:
+  cl::Runtime& m_runtime;
+  int m_device;
+  const std::vector<::cl::Event>& m_wait_list;
+  BufferPool& m_pool;
+  std::vector<::cl::Buffer>& m_group_buffers;
+  std::size_t& m_group_bytes;
+  std::size_t m_group_budget;
+  std::size_t m_moved = 0;
+};
+
+using DeviceFn = std::function<::cl::Event(DeviceCall&)>;  // enqueues one command, returns its event
+using HostFn = std::function<void()>;
+
+struct GroupId {
+  std::size_t index = 0;  // 0: the default group, which needs no device memory
+};
+
+class Task {
+ public:
+  Task() = default;
+  // This task runs before `other`.
+  Task& precede(Task other);
+  // This task runs after `other`.
+  Task& succeed(Task other);
+  std::size_t id() const { return m_id; }
+
+ private:
+  friend class TaskGraph;
+  Task(TaskGraph* graph, std::size_t id) : m_graph(graph), m_id(id) {}
+  TaskGraph* m_graph = nullptr;
+  std::size_t m_id = 0;
+};
+
+class TaskGraph {
+ public:
+  enum class Kind { device, host };
+  struct Node {
+    std::string name;
+    Kind kind;
+    GroupId group;
+    DeviceFn device_fn;
+    HostFn host_fn;
+    std::vector<std::size_t> successors, predecessors;
+  };
+  struct Group {
+    std::string name;
+    std::size_t bytes = 0;  // device memory the group's tasks need at most, together
+  };
+
+  TaskGraph();
+  // A group needing `device_bytes` of device buffers; admitted in creation order.
+  GroupId group(std::string name, std::size_t device_bytes);
+  Task device(std::string name, GroupId group, DeviceFn fn);
+  Task host(std::string name, HostFn fn, GroupId group = {});
+  void edge(std::size_t from, std::size_t to);
+
+  const std::vector<Node>& nodes() const { return m_nodes; }
+  const std::vector<Group>& groups() const { return m_groups; }
+  std::size_t size() const { return m_nodes.size(); }
+
+ private:
+  std::vector<Node> m_nodes;
+  std::vector<Group> m_groups;
+};
+
+}  // namespace furrow::graph

@@ -1,0 +1,58 @@
+#include "furrow/graph/buffer_pool.hpp"
+
+#include "furrow/cl/cl_error.hpp"
+#include "furrow/error.hpp"
+
+namespace furrow::graph {
+
+BufferPool::BufferPool(::cl::Context context, std::size_t budget_bytes)
+    : m_context(std::move(context)), m_budget(budget_bytes) {}
+
+::cl::Buffer BufferPool::acquire(std::size_t bytes) {
+  std::lock_guard<std::mutex> lock(m_mutex);
+  if (auto it = m_free.find(bytes); it != m_free.end()) {
+    ::cl::Buffer b = it->second;
+    m_free.erase(it);
+    return b;
+  }
+  // Make room by dropping free buffers of other sizes.
+  while (m_allocated + bytes > m_budget && !m_free.empty()) {
+    auto largest = std::prev(m_free.end());
+    m_allocated -= largest->first;
+    m_free.erase(largest);
+  }
+  if (m_allocated + bytes > m_budget)
+    throw InternalError("graph::BufferPool::acquire(): " + std::to_string(bytes) +
+                        " bytes would pass the budget of " + std::to_string(m_budget) +
+                        " bytes with " + std::to_string(m_allocated) + " in use");
+  ::cl::Buffer b;
+  try {
+    b = ::cl::Buffer(m_context, CL_MEM_READ_WRITE, bytes);
+  } catch (const ::cl::Error& e) {
+    cl::rethrow(e, "graph::BufferPool::acquire()");
+  }
+  m_allocated += bytes;
+  m_peak = std::max(m_peak, m_allocated);
+  ++m_allocations;
+  return b;
+}
+
+void BufferPool::release(const ::cl::Buffer& buffer, std::size_t bytes) {
+  std::lock_guard<std::mutex> lock(m_mutex);
+  m_free.emplace(bytes, buffer);
+}
+
+std::size_t BufferPool::allocated() const {
+  std::lock_guard<std::mutex> lock(m_mutex);
+  return m_allocated;
+}
+std::size_t BufferPool::peak_allocated() const {
+  std::lock_guard<std::mutex> lock(m_mutex);
+  return m_peak;
+}
+std::size_t BufferPool::allocations() const {
+  std::lock_guard<std::mutex> lock(m_mutex);
+  return m_allocations;
+}
+
+}  // namespace furrow::graph

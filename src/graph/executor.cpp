@@ -1,0 +1,440 @@
+#include "furrow/graph/executor.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <condition_variable>
+#include <deque>
+#include <mutex>
+#include <sstream>
+#include <thread>
+
+#include "furrow/cl/cl_error.hpp"
+#include "furrow/cl/runtime.hpp"
+#include "furrow/error.hpp"
+#include "furrow/graph/buffer_pool.hpp"
+
+namespace furrow::graph {
+
+std::size_t default_budget(const cl::Runtime& device) {
+  return std::min<std::size_t>(device.info().global_memory / 2, std::size_t(4) << 30);
+}
+
+void RunStats::wait() const {
+  if (failures.empty()) return;
+  const auto& f = failures.front();
+  const std::string where = "task \"" + f.name + "\": ";
+  try {
+    std::rethrow_exception(f.error);
+  } catch (const cl::ClError& e) {
+    throw cl::ClError("task \"" + f.name + "\"", e.what(), e.code());
+  } catch (const Error& e) {
+    // The same kind of error (and so the same exit code), its message naming the task.
+    switch (e.code()) {
+      case ExitCode::input: throw InputError(where + e.what());
+      case ExitCode::usage: throw UsageError(where + e.what());
+      case ExitCode::output: throw OutputError(where + e.what());
+      case ExitCode::device: throw DeviceError(where + e.what());
+      case ExitCode::internal: throw InternalError(where + e.what());
+      default: throw Error(e.code(), where + e.what());
+    }
+  } catch (const ::cl::Error& e) {
+    throw cl::ClError("task \"" + f.name + "\"", e.what(), e.err());
+  } catch (const std::exception& e) {
+    throw InternalError("task \"" + f.name + "\": " + e.what());
+  }
+}
+
+std::string RunStats::summary() const {
+  std::ostringstream out;
+  out.setf(std::ios::fixed);
+  out.precision(0);
+  out << "tasks " << tasks_done + tasks_failed + tasks_cancelled << " (" << tasks_failed
+      << " failed, " << tasks_cancelled << " cancelled)";
+  for (std::size_t d = 0; d < busy_ms_per_device.size(); ++d)
+    out << ", device " << d << " busy " << busy_ms_per_device[d] << " ms ("
+        << groups_per_device[d] << " groups)";
+  out << ", host busy " << host_busy_ms << " ms, moved " << double(bytes_moved) / 1e6 << " MB";
+  for (std::size_t d = 0; d < peak_device_bytes.size(); ++d)
+    out << ", peak device " << d << " memory " << double(peak_device_bytes[d]) / 1e6 << " MB";
+  out << ", wall " << wall_ms << " ms";
+  return out.str();
+}
+
+namespace {
+using Clock = std::chrono::steady_clock;
+enum class State { waiting, started, done, failed, cancelled };
+}  // namespace
+
+struct Executor::Impl {
+  struct Message {
+    std::size_t node;
+    bool ok;
+    std::exception_ptr error;
+    Clock::time_point at;
+    std::size_t moved;
+  };
+  struct CallbackData {
+    Impl* impl;
+    std::size_t node;
+    std::size_t moved;
+  };
+  struct GroupState {
+    bool admitted = false;
+    int device = 0;
+    std::size_t remaining = 0;
+    std::vector<::cl::Buffer> buffers;
+    std::size_t used_bytes = 0;
+  };
+
+  Executor& ex;
+  const TaskGraph& g;
+  RunStats stats;
+  Clock::time_point t0 = Clock::now();
+  std::vector<State> state;
+  std::vector<bool> doomed;
+  std::vector<std::size_t> unsatisfied;
+  std::vector<std::vector<char>> satisfied;  // per node, per predecessor position
+  std::vector<::cl::Event> events;
+  std::vector<double> queued_us;
+  std::vector<GroupState> groups;
+  std::vector<std::size_t> bytes_in_flight;
+  std::size_t next_group = 1, round_robin = 0;
+  std::size_t device_in_flight = 0, host_running = 0, groups_in_flight = 0;
+  std::size_t finished = 0;
+  std::deque<std::size_t> ready;
+
+  std::mutex mutex;
+  std::condition_variable cv, work_cv;
+  std::deque<Message> messages;
+  std::deque<std::size_t> host_queue;
+  bool stopping = false;
+  std::vector<std::thread> workers;
+  std::vector<std::unique_ptr<CallbackData>> callbacks;
+
+  Impl(Executor& e, const TaskGraph& graph) : ex(e), g(graph) {
+    const std::size_t n = g.size();
+    state.assign(n, State::waiting);
+    doomed.assign(n, false);
+    unsatisfied.resize(n);
+    satisfied.resize(n);
+    events.resize(n);
+    queued_us.assign(n, 0.0);
+    groups.resize(g.groups().size());
+    for (std::size_t i = 0; i < n; ++i) {
+      unsatisfied[i] = g.nodes()[i].predecessors.size();
+      satisfied[i].assign(g.nodes()[i].predecessors.size(), 0);
+      ++groups[g.nodes()[i].group.index].remaining;
+    }
+    groups[0].admitted = true;
+    const std::size_t devices = ex.m_devices.size();
+    bytes_in_flight.assign(devices, 0);
+    stats.groups_per_device.assign(devices, 0);
+    stats.busy_ms_per_device.assign(devices, 0.0);
+    int threads = ex.m_options.threads > 0 ? ex.m_options.threads
+                                           : int(std::max(1u, std::thread::hardware_concurrency()));
+    for (int t = 0; t < threads; ++t) workers.emplace_back([this, t] { worker(t); });
+  }
+
+  ~Impl() {
+    {
+      std::lock_guard<std::mutex> lock(mutex);
+      stopping = true;
+    }
+    work_cv.notify_all();
+    for (auto& w : workers) w.join();
+  }
+
+  double now_us(Clock::time_point t) const {
+    return std::chrono::duration<double, std::micro>(t - t0).count();
+  }
+
+  void worker(int index) {
+    for (;;) {
+      std::size_t node;
+      {
+        std::unique_lock<std::mutex> lock(mutex);
+        work_cv.wait(lock, [&] { return stopping || !host_queue.empty(); });
+        if (stopping && host_queue.empty()) return;
+        node = host_queue.front();
+        host_queue.pop_front();
+      }
+      const auto start = Clock::now();
+      Message m{node, true, nullptr, {}, 0};
+      try {
+        g.nodes()[node].host_fn();
+      } catch (...) {
+        m.ok = false;
+        m.error = std::current_exception();
+      }
+      m.at = Clock::now();
+      {
+        std::lock_guard<std::mutex> lock(mutex);
+        stats.host_busy_ms += std::chrono::duration<double, std::milli>(m.at - start).count();
+        if (ex.m_options.trace)
+          stats.trace.push_back(TraceEvent{g.nodes()[node].name, "host worker " + std::to_string(index),
+                                         queued_us[node], now_us(start), now_us(m.at), 0,
+                                         m.ok ? "done" : "failed"});
+      }
+      post(std::move(m));
+    }
+  }
+
+  void post(Message m) {
+    {
+      std::lock_guard<std::mutex> lock(mutex);
+      messages.push_back(std::move(m));
+    }
+    cv.notify_one();
+  }
+
+  static void CL_CALLBACK on_complete(cl_event, cl_int status, void* data) {
+    auto* d = static_cast<CallbackData*>(data);
+    Message m{d->node, status == CL_COMPLETE, nullptr, Clock::now(), d->moved};
+    if (!m.ok)
+      m.error = std::make_exception_ptr(
+          cl::ClError("graph::Executor", "the command of task " + d->impl->g.nodes()[d->node].name,
+                      status));
+    d->impl->post(std::move(m));
+  }
+
+  // Admits groups in creation order while they fit; a group larger than every budget fails.
+  void admit() {
+    const auto& gs = g.groups();
+    while (next_group < gs.size()) {
+      const std::size_t gi = next_group;
+      if (groups[gi].remaining == 0) {
+        ++next_group;
+        continue;
+      }
+      const std::size_t bytes = gs[gi].bytes;
+      bool fits_anywhere = false;
+      int best = -1;
+      for (std::size_t k = 0; k < ex.m_devices.size(); ++k) {
+        const std::size_t d = (round_robin + k) % ex.m_devices.size();
+        if (bytes <= ex.m_pools[d]->budget()) fits_anywhere = true;
+        if (bytes_in_flight[d] + bytes <= ex.m_pools[d]->budget() &&
+            (best < 0 || bytes_in_flight[d] < bytes_in_flight[std::size_t(best)]))
+          best = int(d);
+      }
+      if (fits_anywhere && best < 0) return;  // backpressure: wait for a group to finish
+      groups[gi].admitted = true;
+      ++next_group;
+      if (!fits_anywhere) {
+        groups[gi].device = -1;  // admitted so that its tasks fail clearly instead of stalling
+      } else {
+        groups[gi].device = best;
+        bytes_in_flight[std::size_t(best)] += bytes;
+        ++stats.groups_per_device[std::size_t(best)];
+        round_robin = std::size_t(best) + 1;
+        ++groups_in_flight;
+        stats.max_groups_in_flight = std::max(stats.max_groups_in_flight, groups_in_flight);
+      }
+      // Tasks of the group that were only waiting for admission.
+      for (std::size_t i = 0; i < g.size(); ++i)
+        if (g.nodes()[i].group.index == gi && state[i] == State::waiting && unsatisfied[i] == 0)
+          ready.push_back(i);
+    }
+  }
+
+  int device_of(std::size_t node) const {
+    const auto& gr = groups[g.nodes()[node].group.index];
+    return g.nodes()[node].group.index == 0 ? 0 : gr.device;
+  }
+
+  void satisfy(std::size_t pred, std::size_t succ) {
+    const auto& preds = g.nodes()[succ].predecessors;
+    for (std::size_t k = 0; k < preds.size(); ++k)
+      if (preds[k] == pred && !satisfied[succ][k]) {
+        satisfied[succ][k] = 1;
+        if (--unsatisfied[succ] == 0 && state[succ] == State::waiting &&
+            groups[g.nodes()[succ].group.index].admitted)
+          ready.push_back(succ);
+      }
+  }
+
+  void finish_node(std::size_t node) {
+    ++finished;
+    auto& gr = groups[g.nodes()[node].group.index];
+    if (--gr.remaining == 0 && g.nodes()[node].group.index != 0 && gr.device >= 0) {
+      auto& pool = *ex.m_pools[std::size_t(gr.device)];
+      for (auto& b : gr.buffers) pool.release(b, b.getInfo<CL_MEM_SIZE>());
+      gr.buffers.clear();
+      bytes_in_flight[std::size_t(gr.device)] -= g.groups()[g.nodes()[node].group.index].bytes;
+      --groups_in_flight;
+      admit();
+    }
+  }
+
+  void cancel_dependents(std::size_t node) {
+    std::vector<std::size_t> stack(g.nodes()[node].successors);
+    while (!stack.empty()) {
+      const std::size_t s = stack.back();
+      stack.pop_back();
+      if (state[s] == State::waiting) {
+        state[s] = State::cancelled;
+        ++stats.tasks_cancelled;
+        finish_node(s);
+      } else if (state[s] == State::started) {
+        doomed[s] = true;
+      } else {
+        continue;
+      }
+      for (auto t : g.nodes()[s].successors) stack.push_back(t);
+    }
+  }
+
+  void fail(std::size_t node, std::exception_ptr error) {
+    state[node] = State::failed;
+    ++stats.tasks_failed;
+    stats.failures.push_back(TaskFailure{node, g.nodes()[node].name, error});
+    finish_node(node);
+    cancel_dependents(node);
+  }
+
+  void start(std::size_t node) {
+    const auto& n = g.nodes()[node];
+    if (ex.m_options.cancel && ex.m_options.cancel->cancelled()) {
+      stats.cancelled = true;
+      state[node] = State::cancelled;
+      ++stats.tasks_cancelled;
+      finish_node(node);
+      cancel_dependents(node);
+      return;
+    }
+    queued_us[node] = now_us(Clock::now());
+    if (n.kind == TaskGraph::Kind::host) {
+      state[node] = State::started;
+      ++host_running;
+      stats.max_host_tasks_running = std::max(stats.max_host_tasks_running, host_running);
+      {
+        std::lock_guard<std::mutex> lock(mutex);
+        host_queue.push_back(node);
+      }
+      work_cv.notify_one();
+      return;
+    }
+    const int device = device_of(node);
+    auto& gr = groups[n.group.index];
+    if (device < 0) {
+      fail(node, std::make_exception_ptr(DeviceError(
+                     "graph::Executor: group \"" + g.groups()[n.group.index].name + "\" needs " +
+                     std::to_string(g.groups()[n.group.index].bytes) +
+                     " bytes of device memory, more than the budget of every device; raise "
+                     "--memory-budget or use smaller tiles")));
+      return;
+    }
+    std::vector<::cl::Event> wait;
+    for (auto p : n.predecessors)
+      if (g.nodes()[p].kind == TaskGraph::Kind::device && device_of(p) == device &&
+          (state[p] == State::started || state[p] == State::done) && events[p]() != nullptr)
+        wait.push_back(events[p]);
+    auto& rt = *ex.m_devices[std::size_t(device)];
+    DeviceCall call(rt, device, wait, *ex.m_pools[std::size_t(device)], gr.buffers, gr.used_bytes,
+                    g.groups()[n.group.index].bytes);
+    try {
+      events[node] = n.device_fn(call);
+      rt.queue().flush();
+    } catch (...) {
+      fail(node, std::current_exception());
+      return;
+    }
+    state[node] = State::started;
+    ++device_in_flight;
+    stats.max_device_tasks_in_flight = std::max(stats.max_device_tasks_in_flight, device_in_flight);
+    stats.bytes_moved += call.moved_bytes();
+    callbacks.push_back(std::make_unique<CallbackData>(CallbackData{this, node, call.moved_bytes()}));
+    events[node].setCallback(CL_COMPLETE, &Impl::on_complete, callbacks.back().get());
+    // Successors on the same device may go as soon as this command is enqueued.
+    for (auto s : n.successors)
+      if (g.nodes()[s].kind == TaskGraph::Kind::device && groups[g.nodes()[s].group.index].admitted &&
+          device_of(s) == device)
+        satisfy(node, s);
+  }
+
+  void complete(const Message& m) {
+    const auto& n = g.nodes()[m.node];
+    if (n.kind == TaskGraph::Kind::host) {
+      --host_running;
+    } else {
+      --device_in_flight;
+      try {
+        const auto s = events[m.node].getProfilingInfo<CL_PROFILING_COMMAND_START>();
+        const auto e = events[m.node].getProfilingInfo<CL_PROFILING_COMMAND_END>();
+        const double ms = double(e - s) / 1e6;
+        stats.busy_ms_per_device[std::size_t(device_of(m.node))] += ms;
+        std::lock_guard<std::mutex> lock(mutex);  // workers append host events too
+        if (ex.m_options.trace)
+          stats.trace.push_back(TraceEvent{n.name,
+                                           "device " + std::to_string(device_of(m.node)) + " queue",
+                                           queued_us[m.node], now_us(m.at) - ms * 1e3,
+                                           now_us(m.at), m.moved, m.ok ? "done" : "failed"});
+      } catch (const ::cl::Error&) {
+        // A failed command may have no profiling data.
+      }
+    }
+    if (doomed[m.node]) {
+      state[m.node] = State::cancelled;
+      ++stats.tasks_cancelled;
+      finish_node(m.node);
+      return;
+    }
+    if (!m.ok) {
+      fail(m.node, m.error);
+      return;
+    }
+    state[m.node] = State::done;
+    ++stats.tasks_done;
+    finish_node(m.node);
+    for (auto s : n.successors) satisfy(m.node, s);
+  }
+
+  RunStats run() {
+    for (std::size_t i = 0; i < g.size(); ++i)
+      if (unsatisfied[i] == 0 && g.nodes()[i].group.index == 0) ready.push_back(i);
+    admit();
+    while (finished < g.size()) {
+      while (!ready.empty()) {
+        const std::size_t node = ready.front();
+        ready.pop_front();
+        if (state[node] == State::waiting) start(node);
+      }
+      if (finished == g.size()) break;
+      std::unique_lock<std::mutex> lock(mutex);
+      if (device_in_flight + host_running == 0 && messages.empty()) {
+        lock.unlock();
+        throw InternalError("graph::Executor::run(): the graph stalled with " +
+                            std::to_string(g.size() - finished) +
+                            " tasks left (an edge into a group that the budget cannot admit "
+                            "before an earlier one?)");
+      }
+      cv.wait(lock, [&] { return !messages.empty(); });
+      std::deque<Message> batch;
+      batch.swap(messages);
+      lock.unlock();
+      for (const auto& m : batch) complete(m);
+    }
+    for (const auto& pool : ex.m_pools) stats.peak_device_bytes.push_back(pool->peak_allocated());
+    stats.wall_ms = now_us(Clock::now()) / 1e3;
+    std::lock_guard<std::mutex> lock(mutex);
+    return stats;
+  }
+};
+
+Executor::Executor(std::vector<cl::Runtime*> devices, ExecutorOptions options)
+    : m_devices(std::move(devices)), m_options(options) {
+  if (m_devices.empty()) throw InternalError("graph::Executor(): no device");
+  for (auto* d : m_devices)
+    m_pools.push_back(std::make_unique<BufferPool>(
+        d->context(), options.memory_budget ? options.memory_budget : default_budget(*d)));
+}
+
+Executor::~Executor() = default;
+
+std::size_t Executor::budget(std::size_t device) const { return m_pools.at(device)->budget(); }
+
+RunStats Executor::run(const TaskGraph& graph) {
+  Impl impl(*this, graph);
+  return impl.run();
+}
+
+}  // namespace furrow::graph

@@ -1,0 +1,256 @@
+#include <doctest/doctest.h>
+
+#include <atomic>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <mutex>
+#include <nlohmann/json.hpp>
+#include <stdexcept>
+
+#include "furrow/cl/runtime.hpp"
+#include "furrow/cl/cl_error.hpp"
+#include "furrow/error.hpp"
+#include "furrow/graph/executor.hpp"
+#include "test_support.hpp"
+
+using namespace furrow;
+namespace fcl = furrow::cl;
+using furrow::DeviceError;
+using furrow::InputError;
+
+namespace {
+
+fcl::Runtime& runtime() {
+  static fcl::Runtime rt(fcl::RuntimeOptions{"cpu", ""});
+  return rt;
+}
+
+// One tile's chain on the device: upload a, out = a * 2 + b + 0, download. Returns the tasks.
+struct TileChain {
+  graph::Task upload, kernel, download;
+};
+
+TileChain scale_tile(graph::TaskGraph& g, const std::string& name, const std::vector<float>& in,
+                     std::vector<float>& out, std::size_t offset, std::size_t n) {
+  auto group = g.group(name, 2 * n * sizeof(float));
+  auto buffers = std::make_shared<std::vector<::cl::Buffer>>();
+  auto up = g.device(name + " upload", group, [=, &in](graph::DeviceCall& c) {
+    buffers->push_back(c.buffer(n * sizeof(float)));
+    buffers->push_back(c.buffer(n * sizeof(float)));
+    ::cl::Event e;
+    c.queue().enqueueWriteBuffer((*buffers)[0], CL_FALSE, 0, n * sizeof(float), in.data() + offset,
+                                 c.wait_list(), &e);
+    c.moved(n * sizeof(float));
+    return e;
+  });
+  auto k = g.device(name + " kernel", group, [=](graph::DeviceCall& c) {
+    ::cl::Kernel kernel = c.runtime().kernel("smoke.cl", "scale_add");
+    kernel.setArg(0, (*buffers)[0]);
+    kernel.setArg(1, (*buffers)[0]);
+    kernel.setArg(2, (*buffers)[1]);
+    kernel.setArg(3, 2.0f);
+    ::cl::Event e;
+    c.queue().enqueueNDRangeKernel(kernel, ::cl::NullRange, ::cl::NDRange(n), ::cl::NullRange,
+                                   c.wait_list(), &e);
+    return e;
+  });
+  auto down = g.device(name + " download", group, [=, &out](graph::DeviceCall& c) {
+    ::cl::Event e;
+    c.queue().enqueueReadBuffer((*buffers)[1], CL_FALSE, 0, n * sizeof(float),
+                                out.data() + offset, c.wait_list(), &e);
+    c.moved(n * sizeof(float));
+    return e;
+  });
+  up.precede(k);
+  k.precede(down);
+  return {up, k, down};
+}
+
+}  // namespace
+
+TEST_CASE("a diamond runs in dependency order") {
+  graph::TaskGraph g;
+  std::mutex m;
+  std::vector<std::string> order;
+  auto log = [&](const char* name) {
+    return [&, name] {
+      std::lock_guard<std::mutex> lock(m);
+      order.push_back(name);
+    };
+  };
+  auto a = g.host("a", log("a"));
+  auto b = g.host("b", log("b"));
+  auto c = g.host("c", log("c"));
+  auto d = g.host("d", log("d"));
+  a.precede(b).precede(c);
+  d.succeed(b).succeed(c);
+  graph::Executor ex({&runtime()}, {0, 2});
+  const auto stats = ex.run(g);
+  stats.wait();
+  REQUIRE(order.size() == 4);
+  CHECK(order.front() == "a");
+  CHECK(order.back() == "d");
+  CHECK(stats.tasks_done == 4);
+}
+
+TEST_CASE("device chains over tiles give the right values with independent tiles in flight together") {
+  const std::size_t tiles = 8, n = 4096;
+  std::vector<float> in(tiles * n), out(tiles * n, -1.0f);
+  for (std::size_t i = 0; i < in.size(); ++i) in[i] = float(i % 1000);
+  graph::TaskGraph g;
+  for (std::size_t t = 0; t < tiles; ++t)
+    scale_tile(g, "tile " + std::to_string(t), in, out, t * n, n);
+  graph::Executor ex({&runtime()});
+  const auto stats = ex.run(g);
+  stats.wait();
+  for (std::size_t i = 0; i < in.size(); ++i) REQUIRE(out[i] == 3.0f * in[i]);
+  // The executor's own counters: several tiles admitted, several commands enqueued at once
+  // (a chain is enqueued whole, its edges as event wait lists).
+  CHECK(stats.max_groups_in_flight > 1);
+  CHECK(stats.max_device_tasks_in_flight >= 3);
+  CHECK(stats.tasks_done == 3 * tiles);
+  CHECK(stats.bytes_moved == 2 * tiles * n * sizeof(float));
+}
+
+TEST_CASE("the memory budget holds while data 16 times the budget goes through") {
+  const std::size_t n = 1 << 14, tiles = 32;  // each tile needs 2 n floats = 128 KiB
+  const std::size_t budget = 2 * (2 * n * sizeof(float));  // two tiles at a time
+  std::vector<float> in(tiles * n), out(tiles * n);
+  for (std::size_t i = 0; i < in.size(); ++i) in[i] = float(i % 77);
+  graph::TaskGraph g;
+  for (std::size_t t = 0; t < tiles; ++t)
+    scale_tile(g, "tile " + std::to_string(t), in, out, t * n, n);
+  graph::Executor ex({&runtime()}, {budget});
+  const auto stats = ex.run(g);
+  stats.wait();
+  CHECK(in.size() * sizeof(float) * 2 >= 16 * budget);
+  CHECK(stats.peak_device_bytes.at(0) <= budget);
+  CHECK(stats.max_groups_in_flight == 2);
+  for (std::size_t i = 0; i < in.size(); ++i) REQUIRE(out[i] == 3.0f * in[i]);
+}
+
+TEST_CASE("a tile larger than the budget fails clearly instead of stalling") {
+  std::vector<float> in(1024), out(1024);
+  graph::TaskGraph g;
+  scale_tile(g, "big tile", in, out, 0, 1024);
+  graph::Executor ex({&runtime()}, {1024});
+  const auto stats = ex.run(g);
+  CHECK(stats.tasks_failed == 1);
+  CHECK(stats.tasks_cancelled == 2);
+  CHECK_THROWS_WITH_AS(stats.wait(), doctest::Contains("budget"), DeviceError);
+}
+
+TEST_CASE("an error stops its dependents and not the rest") {
+  graph::TaskGraph g;
+  std::atomic<int> ran{0};
+  auto bad = g.host("read frame 2", [] { throw InputError("frame2.exr is truncated"); });
+  auto after_bad = g.host("write frame 2", [&] { ++ran; });
+  auto after_after = g.host("report frame 2", [&] { ++ran; });
+  auto good = g.host("read frame 1", [&] { ++ran; });
+  auto after_good = g.host("write frame 1", [&] { ++ran; });
+  bad.precede(after_bad);
+  after_bad.precede(after_after);
+  good.precede(after_good);
+  graph::Executor ex({&runtime()});
+  const auto stats = ex.run(g);
+  CHECK(ran == 2);
+  CHECK(stats.tasks_done == 2);
+  CHECK(stats.tasks_failed == 1);
+  CHECK(stats.tasks_cancelled == 2);
+  CHECK_THROWS_WITH_AS(stats.wait(), doctest::Contains("read frame 2"), InputError);
+  CHECK_THROWS_WITH_AS(stats.wait(), doctest::Contains("frame2.exr is truncated"), InputError);
+}
+
+TEST_CASE("a failing device command cancels what depends on it") {
+  graph::TaskGraph g;
+  auto group = g.group("tile", 256);
+  auto bad = g.device("download", group, [](graph::DeviceCall& c) -> ::cl::Event {
+    ::cl::Buffer b = c.buffer(256);
+    std::vector<char> host(1024);
+    ::cl::Event e;  // reads past the buffer's end: CL_INVALID_VALUE
+    c.queue().enqueueReadBuffer(b, CL_FALSE, 0, 1024, host.data(), c.wait_list(), &e);
+    return e;
+  });
+  bool ran = false;
+  auto after = g.host("after", [&] { ran = true; });
+  bad.precede(after);
+  graph::Executor ex({&runtime()});
+  const auto stats = ex.run(g);
+  CHECK_FALSE(ran);
+  CHECK(stats.tasks_failed == 1);
+  CHECK(stats.tasks_cancelled == 1);
+  CHECK_THROWS_WITH_AS(stats.wait(), doctest::Contains("CL_INVALID_VALUE"), fcl::ClError);
+  CHECK_THROWS_WITH_AS(stats.wait(), doctest::Contains("download"), fcl::ClError);
+}
+
+TEST_CASE("cancellation is a state: tasks not yet started are cancelled") {
+  graph::CancelToken token;
+  graph::TaskGraph g;
+  auto first = g.host("first", [&] { token.cancel(); });
+  auto second = g.host("second", [] { FAIL("ran after cancel"); });
+  first.precede(second);
+  graph::Executor ex({&runtime()}, {0, 1, false, &token});
+  const auto stats = ex.run(g);
+  CHECK(stats.cancelled);
+  CHECK(stats.tasks_done == 1);
+  CHECK(stats.tasks_cancelled == 1);
+  CHECK_NOTHROW(stats.wait());
+}
+
+TEST_CASE("a run writes a Chrome trace with every task and a summary") {
+  test::ScratchDir dir;
+  std::vector<float> in(2048, 1.0f), out(2048);
+  graph::TaskGraph g;
+  auto chain = scale_tile(g, "tile", in, out, 0, 2048);
+  auto host = g.host("encode", [] {});
+  chain.download.precede(host);
+  graph::Executor ex({&runtime()}, {0, 0, true});
+  const auto stats = ex.run(g);
+  stats.wait();
+  REQUIRE(stats.trace.size() == 4);
+  graph::write_chrome_trace(dir.file("trace.json"), stats.trace);
+  std::ifstream f(dir.file("trace.json"));
+  const auto doc = nlohmann::json::parse(f);
+  int complete = 0;
+  for (const auto& e : doc["traceEvents"])
+    if (e["ph"] == "X") {
+      ++complete;
+      CHECK(e["dur"].get<double>() >= 0.0);
+      CHECK(e["ts"].get<double>() >= 0.0);
+    }
+  CHECK(complete == 4);
+  const std::string summary = stats.summary();
+  CHECK(summary.find("tasks 4 (0 failed, 0 cancelled)") != std::string::npos);
+  CHECK(summary.find("peak device 0 memory") != std::string::npos);
+}
+
+// Run by ctest with POCL_DEVICES="pthread pthread" (tests/CMakeLists.txt).
+TEST_CASE("two devices share the tiles and give the same bytes as one") {
+  auto devices = fcl::list_devices();
+  std::vector<fcl::DeviceInfo> cpus;
+  for (const auto& d : devices)
+    if (d.type == "CPU") cpus.push_back(d);
+  if (cpus.size() < 2) {
+    if (std::getenv("FURROW_EXPECT_TWO_DEVICES")) FAIL("POCL_DEVICES did not give two devices");
+    MESSAGE("skipped here: one CPU device (ctest runs this with POCL_DEVICES=\"pthread pthread\")");
+    return;
+  }
+  fcl::Runtime a(cpus[0], ""), b(cpus[1], "");
+  const std::size_t tiles = 12, n = 8192;
+  std::vector<float> in(tiles * n), one(tiles * n), two(tiles * n);
+  for (std::size_t i = 0; i < in.size(); ++i) in[i] = float(i % 313) * 0.37f;
+  auto run = [&](std::vector<fcl::Runtime*> devs, std::vector<float>& out) {
+    graph::TaskGraph g;
+    for (std::size_t t = 0; t < tiles; ++t) scale_tile(g, "tile " + std::to_string(t), in, out, t * n, n);
+    graph::Executor ex(devs, {3 * 2 * n * sizeof(float)});
+    auto stats = ex.run(g);
+    stats.wait();
+    return stats;
+  };
+  run({&a}, one);
+  const auto stats = run({&a, &b}, two);
+  CHECK(stats.groups_per_device.at(0) > 0);
+  CHECK(stats.groups_per_device.at(1) > 0);
+  CHECK(std::memcmp(one.data(), two.data(), one.size() * sizeof(float)) == 0);
+}
