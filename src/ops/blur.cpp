@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <memory>
 
 #include "furrow/cl/cl_error.hpp"
 #include "furrow/error.hpp"
@@ -83,12 +84,6 @@ map::Map blur(cl::Runtime& rt, const map::Map& in, float sigma, bool normalize_x
   const std::size_t texel = 4 * map::bytes_per_channel(nu.storage);
   map::Map out(in.width(), in.height(), 4, nu.storage);
   try {
-    const std::size_t halo_area = grid.max_halo_area();
-    const std::size_t core_area = std::size_t(std::min(sc.tile_size, in.width())) *
-                                  std::size_t(std::min(sc.tile_size, in.height()));
-    ::cl::Buffer a(rt.context(), CL_MEM_READ_WRITE, halo_area * texel);
-    ::cl::Buffer b(rt.context(), CL_MEM_READ_WRITE, halo_area * texel);
-    ::cl::Buffer c(rt.context(), CL_MEM_WRITE_ONLY, core_area * texel);
     ::cl::Buffer weights(rt.context(), CL_MEM_READ_ONLY | CL_MEM_COPY_HOST_PTR,
                          wt.size() * sizeof(float), const_cast<float*>(wt.data()));
     std::string options = detail::base_options(nu, sc) + " -DRADIUS=" + std::to_string(r);
@@ -97,38 +92,55 @@ map::Map blur(cl::Runtime& rt, const map::Map& in, float sigma, bool normalize_x
     ::cl::Kernel v = rt.kernel("blur.cl", "blur_v", options);
     const std::size_t tpi = std::size_t(sc.texels_per_item);
     const std::size_t wg = sc.work_group_size > 0 ? std::size_t(sc.work_group_size) : 0;
-    auto range2d = [&](int w, int hh) {
+    auto range2d = [=](int w, int hh) {
       const std::size_t items = (std::size_t(w) + tpi - 1) / tpi;
       return wg ? ::cl::NDRange((items + wg - 1) / wg * wg, std::size_t(hh))
                 : ::cl::NDRange(items, std::size_t(hh));
     };
     const ::cl::NDRange local = wg ? ::cl::NDRange(wg, 1) : ::cl::NullRange;
-    auto& q = rt.queue();
+    graph::TaskGraph g;
     for (const auto& tile : grid.tiles()) {
-      const auto& hr = tile.halo;
-      detail::write_rect(q, a, 0, src, hr);
-      h.setArg(0, a);
-      h.setArg(1, b);
-      h.setArg(2, cl_int(hr.width));
-      h.setArg(3, cl_int(hr.height));
-      h.setArg(4, weights);
-      q.enqueueNDRangeKernel(h, ::cl::NullRange, range2d(hr.width, hr.height), local);
-      v.setArg(0, b);
-      v.setArg(1, c);
-      v.setArg(2, cl_int(hr.width));
-      v.setArg(3, cl_int(hr.height));
-      v.setArg(4, cl_int(tile.core.x - hr.x));
-      v.setArg(5, cl_int(tile.core.y - hr.y));
-      v.setArg(6, cl_int(tile.core.width));
-      v.setArg(7, cl_int(tile.core.height));
-      v.setArg(8, weights);
-      q.enqueueNDRangeKernel(v, ::cl::NullRange, range2d(tile.core.width, tile.core.height), local);
-      detail::read_rect(q, c, out, tile.core);
+      const map::Rect hr = tile.halo, core = tile.core;
+      const std::size_t halo_bytes = hr.area() * texel, core_bytes = core.area() * texel;
+      const auto group =
+          g.group("blur tile " + std::to_string(tile.index), 2 * halo_bytes + core_bytes);
+      auto buffers = std::make_shared<detail::TileBuffers>();
+      auto up = detail::upload_task(g, group, "upload halo", buffers, 0, halo_bytes, 0, src, hr);
+      auto horizontal = g.device("blur_h", group, [=, &h, &weights](graph::DeviceCall& c) {
+        h.setArg(0, buffers->slots[0]);
+        h.setArg(1, buffers->get(c, 1, halo_bytes));
+        h.setArg(2, cl_int(hr.width));
+        h.setArg(3, cl_int(hr.height));
+        h.setArg(4, weights);
+        ::cl::Event e;
+        c.queue().enqueueNDRangeKernel(h, ::cl::NullRange, range2d(hr.width, hr.height), local,
+                                       c.wait_list(), &e);
+        return e;
+      });
+      auto vertical = g.device("blur_v", group, [=, &v, &weights](graph::DeviceCall& c) {
+        v.setArg(0, buffers->slots[1]);
+        v.setArg(1, buffers->get(c, 2, core_bytes));
+        v.setArg(2, cl_int(hr.width));
+        v.setArg(3, cl_int(hr.height));
+        v.setArg(4, cl_int(core.x - hr.x));
+        v.setArg(5, cl_int(core.y - hr.y));
+        v.setArg(6, cl_int(core.width));
+        v.setArg(7, cl_int(core.height));
+        v.setArg(8, weights);
+        ::cl::Event e;
+        c.queue().enqueueNDRangeKernel(v, ::cl::NullRange, range2d(core.width, core.height),
+                                       local, c.wait_list(), &e);
+        return e;
+      });
+      auto down = detail::download_task(g, group, "download", buffers, 2, out, core);
+      up.precede(horizontal);
+      horizontal.precede(vertical);
+      vertical.precede(down);
     }
+    detail::run_graph(rt, g);
   } catch (const ::cl::Error& e) {
     cl::rethrow(e, "ops::blur()");
   }
-  (void)texel;
   return out;
 }
 

@@ -2,9 +2,11 @@
 
 #include <algorithm>
 #include <array>
+#include <memory>
 
 #include "furrow/cl/cl_error.hpp"
 #include "furrow/error.hpp"
+#include "furrow/graph/executor.hpp"
 
 namespace furrow::ops::detail {
 
@@ -61,14 +63,61 @@ void require_shape(const char* op, const char* what, const map::Map& m, int widt
                      (channels > 0 ? " with " + std::to_string(channels) + " channel(s)" : ""));
 }
 
+::cl::Buffer& TileBuffers::get(graph::DeviceCall& call, std::size_t slot, std::size_t bytes) {
+  if (slots.size() <= slot) slots.resize(slot + 1);
+  if (!slots[slot]()) slots[slot] = call.buffer(bytes);
+  return slots[slot];
+}
+
+graph::Task upload_task(graph::TaskGraph& g, graph::GroupId group, const std::string& name,
+                        std::shared_ptr<TileBuffers> buffers, std::size_t slot,
+                        std::size_t slot_bytes, std::size_t offset, const map::Map& m,
+                        const map::Rect& r) {
+  return g.device(name, group, [=, &m](graph::DeviceCall& c) {
+    ::cl::Buffer& b = buffers->get(c, slot, slot_bytes);
+    const std::size_t texel = std::size_t(m.channels()) * map::bytes_per_channel(m.precision());
+    const std::array<std::size_t, 3> buffer_origin{offset, 0, 0};
+    const std::array<std::size_t, 3> host_origin{std::size_t(r.x) * texel, std::size_t(r.y), 0};
+    const std::array<std::size_t, 3> region{std::size_t(r.width) * texel, std::size_t(r.height), 1};
+    ::cl::Event e;
+    c.queue().enqueueWriteBufferRect(b, CL_FALSE, buffer_origin, host_origin, region,
+                                     std::size_t(r.width) * texel, 0,
+                                     std::size_t(m.width()) * texel, 0, m.data(), c.wait_list(),
+                                     &e);
+    c.moved(r.area() * texel);
+    return e;
+  });
+}
+
+graph::Task download_task(graph::TaskGraph& g, graph::GroupId group, const std::string& name,
+                          std::shared_ptr<TileBuffers> buffers, std::size_t slot, map::Map& m,
+                          const map::Rect& r) {
+  return g.device(name, group, [=, &m](graph::DeviceCall& c) {
+    const std::size_t texel = std::size_t(m.channels()) * map::bytes_per_channel(m.precision());
+    const std::array<std::size_t, 3> buffer_origin{0, 0, 0};
+    const std::array<std::size_t, 3> host_origin{std::size_t(r.x) * texel, std::size_t(r.y), 0};
+    const std::array<std::size_t, 3> region{std::size_t(r.width) * texel, std::size_t(r.height), 1};
+    ::cl::Event e;
+    c.queue().enqueueReadBufferRect(buffers->slots.at(slot), CL_FALSE, buffer_origin, host_origin,
+                                    region, std::size_t(r.width) * texel, 0,
+                                    std::size_t(m.width()) * texel, 0, m.data(), c.wait_list(),
+                                    &e);
+    c.moved(r.area() * texel);
+    return e;
+  });
+}
+
+void run_graph(cl::Runtime& rt, const graph::TaskGraph& g) {
+  graph::Executor ex({&rt});
+  ex.run(g).wait();
+}
+
 map::Map run_elementwise(cl::Runtime& rt, const std::string& kernel_name,
                          const std::vector<PlaneGroup>& inputs, int width, int height,
                          int out_channels, const Numerics& nu, const Schedule& sc,
                          const std::function<void(::cl::Kernel&, int)>& set_extra) {
   validate(sc);
   const map::TileGrid grid(width, height, sc.tile_size, 0);
-  const std::size_t tile_texels = std::size_t(std::min(sc.tile_size, width)) *
-                                  std::size_t(std::min(sc.tile_size, height));
   const std::size_t bpc = map::bytes_per_channel(nu.storage);
   const std::string where = "ops::" + kernel_name + "()";
   map::Map out(width, height, out_channels, nu.storage);
@@ -76,37 +125,50 @@ map::Map run_elementwise(cl::Runtime& rt, const std::string& kernel_name,
     // Inputs converted to the storage precision once, not per tile.
     std::vector<std::vector<map::Map>> converted(inputs.size());
     std::vector<std::vector<const map::Map*>> host(inputs.size());
-    std::vector<::cl::Buffer> buffers;
     for (std::size_t g = 0; g < inputs.size(); ++g) {
       converted[g].resize(inputs[g].maps.size());
       for (std::size_t k = 0; k < inputs[g].maps.size(); ++k)
         host[g].push_back(&in_storage(*inputs[g].maps[k], nu.storage, converted[g][k]));
-      const std::size_t channels = inputs[g].maps.empty() ? 1 : inputs[g].maps[0]->channels();
-      const std::size_t planes = std::max<std::size_t>(1, inputs[g].maps.size());
-      const std::size_t bytes = inputs[g].maps.empty() ? 4 : planes * tile_texels * channels * bpc;
-      buffers.emplace_back(rt.context(), CL_MEM_READ_ONLY, bytes);
     }
-    ::cl::Buffer out_buf(rt.context(), CL_MEM_WRITE_ONLY,
-                         tile_texels * std::size_t(out_channels) * bpc);
     ::cl::Kernel kernel = rt.kernel("quaternion_ops.cl", kernel_name, base_options(nu, sc));
-    auto& q = rt.queue();
+    graph::TaskGraph g;
     for (const auto& tile : grid.tiles()) {
       const std::size_t n = tile.core.area();
-      for (std::size_t g = 0; g < inputs.size(); ++g) {
-        const std::size_t channels = host[g].empty() ? 1 : std::size_t(host[g][0]->channels());
-        for (std::size_t k = 0; k < host[g].size(); ++k)
-          write_rect(q, buffers[g], k * n * channels * bpc, *host[g][k], tile.core);
+      // Slot per input group (a 4-byte dummy for an empty one), then the output.
+      std::vector<std::size_t> slot_bytes;
+      for (const auto& h : host)
+        slot_bytes.push_back(h.empty() ? 4 : h.size() * n * std::size_t(h[0]->channels()) * bpc);
+      slot_bytes.push_back(n * std::size_t(out_channels) * bpc);
+      std::size_t total = 0;
+      for (auto b : slot_bytes) total += b;
+      const auto group = g.group(kernel_name + " tile " + std::to_string(tile.index), total);
+      auto buffers = std::make_shared<TileBuffers>();
+      std::vector<graph::Task> uploads;
+      for (std::size_t gi = 0; gi < host.size(); ++gi) {
+        const std::size_t channels = host[gi].empty() ? 1 : std::size_t(host[gi][0]->channels());
+        for (std::size_t k = 0; k < host[gi].size(); ++k)
+          uploads.push_back(upload_task(g, group, "upload", buffers, gi, slot_bytes[gi],
+                                        k * n * channels * bpc, *host[gi][k], tile.core));
       }
-      int arg = 0;
-      for (auto& b : buffers) kernel.setArg(arg++, b);
-      kernel.setArg(arg++, out_buf);
-      kernel.setArg(arg++, cl_int(n));
-      if (set_extra) set_extra(kernel, arg);
-      const std::size_t items = (n + std::size_t(sc.texels_per_item) - 1) /
-                                std::size_t(sc.texels_per_item);
-      q.enqueueNDRangeKernel(kernel, ::cl::NullRange, global_1d(items, sc), local_1d(sc));
-      read_rect(q, out_buf, out, tile.core);
+      const std::size_t out_slot = host.size();
+      auto launch = g.device(kernel_name, group, [=, &kernel, &set_extra](graph::DeviceCall& c) {
+        for (std::size_t gi = 0; gi < out_slot; ++gi) buffers->get(c, gi, slot_bytes[gi]);
+        buffers->get(c, out_slot, slot_bytes[out_slot]);
+        int arg = 0;
+        for (std::size_t gi = 0; gi <= out_slot; ++gi) kernel.setArg(arg++, buffers->slots[gi]);
+        kernel.setArg(arg++, cl_int(n));
+        if (set_extra) set_extra(kernel, arg);
+        const std::size_t items =
+            (n + std::size_t(sc.texels_per_item) - 1) / std::size_t(sc.texels_per_item);
+        ::cl::Event e;
+        c.queue().enqueueNDRangeKernel(kernel, ::cl::NullRange, global_1d(items, sc), local_1d(sc),
+                                       c.wait_list(), &e);
+        return e;
+      });
+      for (auto& u : uploads) u.precede(launch);
+      launch.precede(download_task(g, group, "download", buffers, out_slot, out, tile.core));
     }
+    run_graph(rt, g);
   } catch (const ::cl::Error& e) {
     cl::rethrow(e, where.c_str());
   }

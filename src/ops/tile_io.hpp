@@ -3,10 +3,12 @@
 #pragma once
 
 #include <functional>
+#include <memory>
 #include <string>
 #include <vector>
 
 #include "furrow/cl/runtime.hpp"
+#include "furrow/graph/task_graph.hpp"
 #include "furrow/map/map.hpp"
 #include "furrow/map/tile_grid.hpp"
 #include "furrow/ops/op_options.hpp"
@@ -29,6 +31,26 @@ void read_rect(::cl::CommandQueue& q, const ::cl::Buffer& buf, map::Map& m, cons
 // size (NullRange when the schedule leaves it to the driver).
 ::cl::NDRange global_1d(std::size_t items, const Schedule& sc);
 ::cl::NDRange local_1d(const Schedule& sc);
+
+// The device buffers of one tile, created by whichever of the tile's tasks needs them first
+// (all of a tile's tasks run on one device, enqueued by the executor's one scheduler thread).
+struct TileBuffers {
+  std::vector<::cl::Buffer> slots;
+  ::cl::Buffer& get(graph::DeviceCall& call, std::size_t slot, std::size_t bytes);
+};
+
+// A device task copying rect r of host map m into slot `slot` (of slot_bytes) at `offset`.
+graph::Task upload_task(graph::TaskGraph& g, graph::GroupId group, const std::string& name,
+                        std::shared_ptr<TileBuffers> buffers, std::size_t slot,
+                        std::size_t slot_bytes, std::size_t offset, const map::Map& m,
+                        const map::Rect& r);
+// A device task copying the dense buffer of `slot` into rect r of host map m.
+graph::Task download_task(graph::TaskGraph& g, graph::GroupId group, const std::string& name,
+                          std::shared_ptr<TileBuffers> buffers, std::size_t slot, map::Map& m,
+                          const map::Rect& r);
+
+// Runs a graph on the runtime's device; rethrows the first task error.
+void run_graph(cl::Runtime& rt, const graph::TaskGraph& g);
 
 // One input of an elementwise op: one map, or several uploaded as planes of one buffer.
 struct PlaneGroup {
