@@ -114,7 +114,7 @@ TEST_CASE("gaussian_weights have 2 ceil(3 sigma) + 1 symmetric taps, peaked, sum
   CHECK(ops::gaussian_weights(4.0f).size() == 25u);
 }
 
-TEST_CASE("a sigma outside (0, 512] is a UsageError") {
+TEST_CASE("a sigma outside 0 < sigma <= 512 is a UsageError") {
   const fmap::Map in = random_supported(8, 8, 1);
   for (const float bad : {0.0f, -1.0f, 513.0f, std::numeric_limits<float>::quiet_NaN(),
                           std::numeric_limits<float>::infinity()}) {
@@ -159,7 +159,7 @@ TEST_CASE("the device blur matches blur_reference for sigma 1, 2.5 and 4, normal
     }
 }
 
-TEST_CASE("a constant surface stays constant; confidence is 1 inside and drops only at the edges") {
+TEST_CASE("a constant surface stays constant, its confidence 1 inside and less only at the edges") {
   const int W = 40, H = 33;
   const float n[3] = {0.48f, -0.6f, 0.64f};  // unit
   fmap::Map in(W, H, 4);
@@ -275,10 +275,10 @@ TEST_CASE("half storage blurs within half rounding of float storage") {
     CHECK(dev.precision() == fmap::Precision::f16);
     const fmap::Map ref = ops::blur_reference(in, sigma, false);
     CHECK(max_abs_diff(dev.converted(fmap::Precision::f32), ref) < 2e-3);
-    // Normalized: full support and upper-hemisphere normals keep |B.xyz| >= ~0.4.
+    // Normalized: on full support, upper-hemisphere normals keep B.z (so |B.xyz|) away from 0.
     const fmap::Map devn = ops::blur(runtime(), in, sigma, true, half, ops::Schedule{16, 64, 4});
     CHECK(max_abs_diff(devn.converted(fmap::Precision::f32), ops::blur_reference(in, sigma, true)) <
-          4e-3);
+          2e-3);
     // A half input with float storage is converted first, and blurs as the reference does.
     const fmap::Map in_half = in.converted(fmap::Precision::f16);
     CHECK(max_abs_diff(ops::blur(runtime(), in_half, sigma, false),

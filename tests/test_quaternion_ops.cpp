@@ -303,7 +303,7 @@ TEST_CASE("the neutral cancelled with itself is the identity, in both forms") {
 }
 
 TEST_CASE(
-    "the frame form cancels a neutral detail carried on a turned surface; the object form "
+    "the frame form cancels a neutral detail carried on a turned surface, where the object form "
     "leaves a residue") {
   const int W = 5, H = 3;
   const Vec3 z{0, 0, 1};
@@ -332,8 +332,7 @@ TEST_CASE(
 }
 
 TEST_CASE(
-    "frame_carry on the device matches its reference and carries a detail into the target "
-    "frame") {
+    "frame_carry on the device matches its reference and carries a detail into the target frame") {
   std::mt19937 rng(31);
   for (const Size s : kSizes) {
     CAPTURE(s.w);
@@ -368,7 +367,7 @@ TEST_CASE("a detail carried between equal frames is unchanged") {
 }
 
 TEST_CASE(
-    "compose on the device matches its reference; compose({q1, q2}) is q1 q2, q2 applied "
+    "compose on the device matches its reference, and compose({q1, q2}) is q1 q2 with q2 applied "
     "first") {
   std::mt19937 rng(41);
   for (const Size s : kSizes) {
@@ -468,8 +467,8 @@ TEST_CASE("blending q and -q at (0.5, 0.5) gives q, not a degenerate quaternion"
 }
 
 TEST_CASE(
-    "log blending gives two regions' expressions their full angles at weights (1, 1); "
-    "nlerp halves them") {
+    "log blending gives two regions' expressions their full angles at weights (1, 1), where nlerp "
+    "halves them") {
   const int W = 8, H = 4;
   const float theta = 40.0f * kDeg;
   const Quat qa = axis_angle(Vec3{1, 0, 0}, theta), qb = axis_angle(Vec3{0, 1, 1}, theta);
@@ -512,7 +511,7 @@ TEST_CASE(
 }
 
 TEST_CASE(
-    "gain on the device matches its reference; gain 0, 1, 2 give the identity, q and the "
+    "gain on the device matches its reference, and gains 0, 1, 2 give the identity, q and the "
     "doubled angle") {
   std::mt19937 rng(61);
   for (const Size s : kSizes) {
@@ -548,6 +547,20 @@ TEST_CASE(
       CHECK(ops::angle(b) == doctest::Approx(2.0f * ops::angle(v)).epsilon(1e-4));
       CHECK(rotation_gap(b, ops::mul(v, v)) < 1e-5);  // same axis
     }
+  // Pore-sized details: angles from 0.05 degrees up keep their axis and scale with the gain.
+  fmap::Map small(W, 1, 4);
+  for (int x = 0; x < W; ++x) put(small, x, 0, axis_angle(random_unit(rng), 1e-3f * float(x + 1)));
+  for (const float g : {0.5f, 2.0f}) {
+    CAPTURE(g);
+    const fmap::Map dev = ops::gain(runtime(), small, g, {}, kTiled);
+    CHECK(max_abs_diff(dev, ops::gain_reference(small, g)) < 1e-6);
+    for (int x = 0; x < W; ++x) {
+      CAPTURE(x);
+      const Quat v = quat_at(small, x, 0), b = quat_at(dev, x, 0);
+      CHECK(std::fabs(ops::angle(b) - g * ops::angle(v)) < 1e-3f * ops::angle(v));
+      CHECK(rotation_gap(ops::power(b, 1.0f / g), v) < 1e-6);
+    }
+  }
 }
 
 TEST_CASE("apply on the device matches its reference, with and without a transfer weight map") {
@@ -709,7 +722,19 @@ TEST_CASE("shape mismatches are InputErrors") {
   CHECK(ops::blend(rt, in).width() == 8);
 }
 
-TEST_CASE("cancel forms and blend modes print and parse; unknown names are UsageErrors") {
+TEST_CASE("the CPU references reject the shapes that the device ops reject") {
+  const fmap::Map q(8, 6, 4), q_wide(9, 6, 4), q3(8, 6, 3);
+  CHECK_THROWS_AS(ops::build_detail_reference(q3, q, 0.5f), InputError);
+  CHECK_THROWS_AS(ops::cancel_reference(q3, q, ops::CancelForm::object), InputError);
+  CHECK_THROWS_AS(ops::cancel_reference(q, q, ops::CancelForm::frame, &q, &q_wide), InputError);
+  CHECK_THROWS_AS(ops::cancel_reference(q, q, ops::CancelForm::frame, &q3, &q), InputError);
+  CHECK_THROWS_AS(ops::frame_carry_reference(q3, q, q), InputError);
+  CHECK_THROWS_AS(ops::compose_reference({q, q_wide}), InputError);
+  CHECK_THROWS_AS(ops::compose_reference({q, q3}), InputError);
+  CHECK_THROWS_AS(ops::gain_reference(q3, 2.0f), InputError);
+}
+
+TEST_CASE("cancel forms and blend modes print and parse, and unknown names are UsageErrors") {
   for (const auto f : {ops::CancelForm::object, ops::CancelForm::frame})
     CHECK(ops::parse_cancel_form(ops::to_string(f)) == f);
   for (const auto m : {ops::BlendMode::log, ops::BlendMode::nlerp})

@@ -54,6 +54,7 @@ BlendMode parse_blend_mode(const std::string& text) {
 
 // --- build
 map::Map build_detail_reference(const map::Map& n_s, const map::Map& n_prev, float threshold) {
+  require_shape("build_detail", "n_s", n_s, n_s.width(), n_s.height(), 4);
   require_shape("build_detail", "n_prev", n_prev, n_s.width(), n_s.height(), 4);
   return per_texel(n_s, [&](std::size_t i) {
     if (w_at(n_s, i) >= threshold && w_at(n_prev, i) > 0.0f)
@@ -74,11 +75,14 @@ map::Map build_detail(cl::Runtime& rt, const map::Map& n_s, const map::Map& n_pr
 // --- cancel
 map::Map cancel_reference(const map::Map& q_i, const map::Map& q_0, CancelForm form,
                           const map::Map* n_0, const map::Map* n_i) {
+  require_shape("cancel", "q_i", q_i, q_i.width(), q_i.height(), 4);
   require_shape("cancel", "q_0", q_0, q_i.width(), q_i.height(), 4);
   if (form == CancelForm::object)
     return per_texel(q_i, [&](std::size_t i) { return mul(quat_at(q_i, i), conj(quat_at(q_0, i))); });
   if (!n_0 || !n_i)
     throw InternalError("ops::cancel_reference(): the frame form needs n_0 and n_i");
+  require_shape("cancel", "n_0", *n_0, q_i.width(), q_i.height(), 4);
+  require_shape("cancel", "n_i", *n_i, q_i.width(), q_i.height(), 4);
   return per_texel(q_i, [&](std::size_t i) {
     Quat r{};
     if (w_at(*n_0, i) > 0.0f && w_at(*n_i, i) > 0.0f) r = shortest_arc(xyz_at(*n_0, i), xyz_at(*n_i, i));
@@ -107,6 +111,7 @@ map::Map cancel(cl::Runtime& rt, const map::Map& q_i, const map::Map& q_0, Cance
 
 // --- frame carry
 map::Map frame_carry_reference(const map::Map& q, const map::Map& n_from, const map::Map& n_to) {
+  require_shape("frame_carry", "q", q, q.width(), q.height(), 4);
   require_shape("frame_carry", "n_from", n_from, q.width(), q.height(), 4);
   require_shape("frame_carry", "n_to", n_to, q.width(), q.height(), 4);
   return per_texel(q, [&](std::size_t i) {
@@ -133,6 +138,8 @@ map::Map frame_carry(cl::Runtime& rt, const map::Map& q, const map::Map& n_from,
 // --- compose
 map::Map compose_reference(const std::vector<map::Map>& scales) {
   if (scales.empty()) throw InternalError("ops::compose_reference(): no scales");
+  for (const auto& s : scales)
+    require_shape("compose", "a scale", s, scales[0].width(), scales[0].height(), 4);
   return per_texel(scales[0], [&](std::size_t i) {
     Quat Q = quat_at(scales[0], i);
     for (std::size_t s = 1; s < scales.size(); ++s) Q = mul(Q, quat_at(scales[s], i));
@@ -225,6 +232,7 @@ map::Map blend(cl::Runtime& rt, const BlendInput& in, const Numerics& nu, const 
 
 // --- gain
 map::Map gain_reference(const map::Map& q, float g) {
+  require_shape("gain", "q", q, q.width(), q.height(), 4);
   return per_texel(q, [&](std::size_t i) { return power(quat_at(q, i), g); });
 }
 
