@@ -92,7 +92,8 @@ furrow_layer(map
   PRIVATE_DEPS OpenEXR::OpenEXR Imath::Imath PNG::PNG JPEG::JPEG)
 
 furrow_layer(ops
-  SOURCES src/ops/op_options.cpp src/ops/support.cpp src/ops/tile_io.cpp src/ops/blur.cpp
+  SOURCES src/ops/op_options.cpp src/ops/support.cpp src/ops/target.cpp src/ops/tile_io.cpp
+          src/ops/blur.cpp
           src/ops/quaternion_ops.cpp src/ops/height_to_normals.cpp
   PUBLIC_DEPS furrow_cl furrow_graph furrow_map)
 

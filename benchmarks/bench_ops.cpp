@@ -4,6 +4,8 @@
 // on an N x N float4 map, with Mpix/s and the ratio to a device copy of the same bytes
 // (clEnqueueCopyBuffer, the bandwidth limit for elementwise ops). Host-device transfers are
 // included: these are the ops as the pipeline calls them.
+#include <malloc.h>
+
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -15,6 +17,7 @@
 #include <vector>
 
 #include "furrow/cl/runtime.hpp"
+#include "furrow/graph/executor.hpp"
 #include "furrow/ops/blur.hpp"
 #include "furrow/ops/quaternion_ops.hpp"
 
@@ -54,6 +57,9 @@ map::Map random_quats(int n, unsigned seed) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  // As tools/furrow/main.cpp: keep freed maps in the process instead of faulting them in anew.
+  mallopt(M_MMAP_MAX, 0);
+  mallopt(M_TRIM_THRESHOLD, 1 << 30);
   int size = 2048, repeats = 5;
   std::string device, json;
   for (int i = 1; i + 1 < argc; i += 2) {
@@ -68,6 +74,7 @@ int main(int argc, char** argv) {
     }
   }
   fcl::Runtime rt(fcl::RuntimeOptions{device, ""});
+  graph::Executor ex({&rt});  // one executor: buffer pools reused across calls, as in a pipeline
   std::printf("device: %s, map %dx%d float4, %d repeats\n", rt.info().name.c_str(), size, size,
               repeats);
   const map::Map a = random_quats(size, 1), b = random_quats(size, 2);
@@ -96,13 +103,13 @@ int main(int argc, char** argv) {
   report("device copy", copy, 1);
   for (float sigma : {2.0f, 4.0f, 8.0f, 16.0f})
     report("blur sigma " + std::to_string(int(sigma)),
-           time_it(repeats, [&] { ops::blur(rt, a, sigma, true); }), 2);
-  report("build_detail", time_it(repeats, [&] { ops::build_detail(rt, a, b, 0.5f); }), 1.5);
-  report("cancel object", time_it(repeats, [&] { ops::cancel(rt, a, b, ops::CancelForm::object); }), 1.5);
-  report("gain", time_it(repeats, [&] { ops::gain(rt, a, 2.0f); }), 1);
-  report("compose 3", time_it(repeats, [&] { ops::compose(rt, {a, b, a}); }), 2);
+           time_it(repeats, [&] { ops::blur(ex, a, sigma, true); }), 2);
+  report("build_detail", time_it(repeats, [&] { ops::build_detail(ex, a, b, 0.5f); }), 1.5);
+  report("cancel object", time_it(repeats, [&] { ops::cancel(ex, a, b, ops::CancelForm::object); }), 1.5);
+  report("gain", time_it(repeats, [&] { ops::gain(ex, a, 2.0f); }), 1);
+  report("compose 3", time_it(repeats, [&] { ops::compose(ex, {a, b, a}); }), 2);
   ops::BlendInput in{{a, b}, {}, {{1.0f}, {0.5f}}, ops::BlendMode::log};
-  report("blend 2 log", time_it(repeats, [&] { ops::blend(rt, in); }), 1.5);
-  report("apply", time_it(repeats, [&] { ops::apply(rt, a, b); }), 1.5);
+  report("blend 2 log", time_it(repeats, [&] { ops::blend(ex, in); }), 1.5);
+  report("apply", time_it(repeats, [&] { ops::apply(ex, a, b); }), 1.5);
   return 0;
 }

@@ -89,7 +89,7 @@ struct Executor::Impl {
   Executor& ex;
   const TaskGraph& g;
   RunStats stats;
-  Clock::time_point t0 = Clock::now();
+  Clock::time_point t0;
   std::vector<State> state;
   std::vector<bool> doomed;
   std::vector<std::size_t> unsatisfied;
@@ -111,7 +111,7 @@ struct Executor::Impl {
   std::vector<std::thread> workers;
   std::vector<std::unique_ptr<CallbackData>> callbacks;
 
-  Impl(Executor& e, const TaskGraph& graph) : ex(e), g(graph) {
+  Impl(Executor& e, const TaskGraph& graph) : ex(e), g(graph), t0(e.m_t0) {
     const std::size_t n = g.size();
     state.assign(n, State::waiting);
     doomed.assign(n, false);
@@ -421,7 +421,7 @@ struct Executor::Impl {
 };
 
 Executor::Executor(std::vector<cl::Runtime*> devices, ExecutorOptions options)
-    : m_devices(std::move(devices)), m_options(options) {
+    : m_devices(std::move(devices)), m_options(options), m_t0(Clock::now()) {
   if (m_devices.empty()) throw InternalError("graph::Executor(): no device");
   for (auto* d : m_devices)
     m_pools.push_back(std::make_unique<BufferPool>(
@@ -434,7 +434,28 @@ std::size_t Executor::budget(std::size_t device) const { return m_pools.at(devic
 
 RunStats Executor::run(const TaskGraph& graph) {
   Impl impl(*this, graph);
-  return impl.run();
+  RunStats s = impl.run();
+  auto& t = m_totals;
+  t.tasks_done += s.tasks_done;
+  t.tasks_failed += s.tasks_failed;
+  t.tasks_cancelled += s.tasks_cancelled;
+  t.cancelled = t.cancelled || s.cancelled;
+  t.max_device_tasks_in_flight = std::max(t.max_device_tasks_in_flight, s.max_device_tasks_in_flight);
+  t.max_groups_in_flight = std::max(t.max_groups_in_flight, s.max_groups_in_flight);
+  t.max_host_tasks_running = std::max(t.max_host_tasks_running, s.max_host_tasks_running);
+  t.groups_per_device.resize(s.groups_per_device.size());
+  t.busy_ms_per_device.resize(s.busy_ms_per_device.size());
+  for (std::size_t d = 0; d < s.groups_per_device.size(); ++d) {
+    t.groups_per_device[d] += s.groups_per_device[d];
+    t.busy_ms_per_device[d] += s.busy_ms_per_device[d];
+  }
+  t.peak_device_bytes = s.peak_device_bytes;  // the pools live as long as the executor
+  t.bytes_moved += s.bytes_moved;
+  t.host_busy_ms += s.host_busy_ms;
+  t.wall_ms = s.wall_ms;  // one clock since construction
+  t.failures.insert(t.failures.end(), s.failures.begin(), s.failures.end());
+  t.trace.insert(t.trace.end(), s.trace.begin(), s.trace.end());
+  return s;
 }
 
 }  // namespace furrow::graph

@@ -2,9 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <map>
 #include <memory>
 
-#include "furrow/cl/cl_error.hpp"
 #include "furrow/error.hpp"
 #include "furrow/map/tile_grid.hpp"
 #include "tile_io.hpp"
@@ -70,7 +70,7 @@ map::Map blur_reference(const map::Map& in, float sigma, bool normalize_xyz) {
   return out;
 }
 
-map::Map blur(cl::Runtime& rt, const map::Map& in, float sigma, bool normalize_xyz,
+map::Map blur(const Target& target, const map::Map& in, float sigma, bool normalize_xyz,
               const Numerics& nu, const Schedule& sc) {
   validate(sc);
   if (in.channels() != 4)
@@ -83,64 +83,70 @@ map::Map blur(cl::Runtime& rt, const map::Map& in, float sigma, bool normalize_x
   const map::TileGrid grid(in.width(), in.height(), sc.tile_size, r);
   const std::size_t texel = 4 * map::bytes_per_channel(nu.storage);
   map::Map out(in.width(), in.height(), 4, nu.storage);
-  try {
-    ::cl::Buffer weights(rt.context(), CL_MEM_READ_ONLY | CL_MEM_COPY_HOST_PTR,
-                         wt.size() * sizeof(float), const_cast<float*>(wt.data()));
-    std::string options = detail::base_options(nu, sc) + " -DRADIUS=" + std::to_string(r);
-    if (normalize_xyz) options += " -DNORMALIZE_XYZ";
-    ::cl::Kernel h = rt.kernel("blur.cl", "blur_h", options);
-    ::cl::Kernel v = rt.kernel("blur.cl", "blur_v", options);
-    const std::size_t tpi = std::size_t(sc.texels_per_item);
-    const std::size_t wg = sc.work_group_size > 0 ? std::size_t(sc.work_group_size) : 0;
-    auto range2d = [=](int w, int hh) {
-      const std::size_t items = (std::size_t(w) + tpi - 1) / tpi;
-      return wg ? ::cl::NDRange((items + wg - 1) / wg * wg, std::size_t(hh))
-                : ::cl::NDRange(items, std::size_t(hh));
-    };
-    const ::cl::NDRange local = wg ? ::cl::NDRange(wg, 1) : ::cl::NullRange;
-    graph::TaskGraph g;
-    for (const auto& tile : grid.tiles()) {
-      const map::Rect hr = tile.halo, core = tile.core;
-      const std::size_t halo_bytes = hr.area() * texel, core_bytes = core.area() * texel;
-      const auto group =
-          g.group("blur tile " + std::to_string(tile.index), 2 * halo_bytes + core_bytes);
-      auto buffers = std::make_shared<detail::TileBuffers>();
-      auto up = detail::upload_task(g, group, "upload halo", buffers, 0, halo_bytes, 0, src, hr);
-      auto horizontal = g.device("blur_h", group, [=, &h, &weights](graph::DeviceCall& c) {
-        h.setArg(0, buffers->slots[0]);
-        h.setArg(1, buffers->get(c, 1, halo_bytes));
-        h.setArg(2, cl_int(hr.width));
-        h.setArg(3, cl_int(hr.height));
-        h.setArg(4, weights);
-        ::cl::Event e;
-        c.queue().enqueueNDRangeKernel(h, ::cl::NullRange, range2d(hr.width, hr.height), local,
-                                       c.wait_list(), &e);
-        return e;
-      });
-      auto vertical = g.device("blur_v", group, [=, &v, &weights](graph::DeviceCall& c) {
-        v.setArg(0, buffers->slots[1]);
-        v.setArg(1, buffers->get(c, 2, core_bytes));
-        v.setArg(2, cl_int(hr.width));
-        v.setArg(3, cl_int(hr.height));
-        v.setArg(4, cl_int(core.x - hr.x));
-        v.setArg(5, cl_int(core.y - hr.y));
-        v.setArg(6, cl_int(core.width));
-        v.setArg(7, cl_int(core.height));
-        v.setArg(8, weights);
-        ::cl::Event e;
-        c.queue().enqueueNDRangeKernel(v, ::cl::NullRange, range2d(core.width, core.height),
-                                       local, c.wait_list(), &e);
-        return e;
-      });
-      auto down = detail::download_task(g, group, "download", buffers, 2, out, core);
-      up.precede(horizontal);
-      horizontal.precede(vertical);
-      vertical.precede(down);
-    }
-    detail::run_graph(rt, g);
-  } catch (const ::cl::Error& e) {
-    cl::rethrow(e, "ops::blur()");
+  std::string options = detail::base_options(nu, sc) + " -DRADIUS=" + std::to_string(r);
+  if (normalize_xyz) options += " -DNORMALIZE_XYZ";
+  const std::size_t tpi = std::size_t(sc.texels_per_item);
+  const std::size_t wg = sc.work_group_size > 0 ? std::size_t(sc.work_group_size) : 0;
+  auto range2d = [=](int w, int hh) {
+    const std::size_t items = (std::size_t(w) + tpi - 1) / tpi;
+    return wg ? ::cl::NDRange((items + wg - 1) / wg * wg, std::size_t(hh))
+              : ::cl::NDRange(items, std::size_t(hh));
+  };
+  const ::cl::NDRange local = wg ? ::cl::NDRange(wg, 1) : ::cl::NullRange;
+  std::map<int, ::cl::Buffer> weights;  // per device; only the scheduler thread touches it
+  auto weights_on = [&](graph::DeviceCall& c) -> ::cl::Buffer& {
+    auto it = weights.find(c.device());
+    if (it == weights.end())
+      it = weights
+               .emplace(c.device(), ::cl::Buffer(c.runtime().context(),
+                                                 CL_MEM_READ_ONLY | CL_MEM_COPY_HOST_PTR,
+                                                 wt.size() * sizeof(float),
+                                                 const_cast<float*>(wt.data())))
+               .first;
+    return it->second;
+  };
+  graph::TaskGraph g;
+  for (const auto& tile : grid.tiles()) {
+    const map::Rect hr = tile.halo, core = tile.core;
+    const std::size_t halo_bytes = hr.area() * texel, core_bytes = core.area() * texel;
+    const auto group =
+        g.group("blur tile " + std::to_string(tile.index), 2 * halo_bytes + core_bytes);
+    auto buffers = std::make_shared<detail::TileBuffers>();
+    auto up = detail::upload_task(g, group, "upload halo", buffers, 0, halo_bytes, 0, src, hr);
+    auto horizontal = g.device("blur_h", group, [=, &weights_on](graph::DeviceCall& c) {
+      ::cl::Kernel h = c.runtime().kernel("blur.cl", "blur_h", options);
+      h.setArg(0, buffers->slots[0]);
+      h.setArg(1, buffers->get(c, 1, halo_bytes));
+      h.setArg(2, cl_int(hr.width));
+      h.setArg(3, cl_int(hr.height));
+      h.setArg(4, weights_on(c));
+      ::cl::Event e;
+      c.queue().enqueueNDRangeKernel(h, ::cl::NullRange, range2d(hr.width, hr.height), local,
+                                     c.wait_list(), &e);
+      return e;
+    });
+    auto vertical = g.device("blur_v", group, [=, &weights_on](graph::DeviceCall& c) {
+      ::cl::Kernel v = c.runtime().kernel("blur.cl", "blur_v", options);
+      v.setArg(0, buffers->slots[1]);
+      v.setArg(1, buffers->get(c, 2, core_bytes));
+      v.setArg(2, cl_int(hr.width));
+      v.setArg(3, cl_int(hr.height));
+      v.setArg(4, cl_int(core.x - hr.x));
+      v.setArg(5, cl_int(core.y - hr.y));
+      v.setArg(6, cl_int(core.width));
+      v.setArg(7, cl_int(core.height));
+      v.setArg(8, weights_on(c));
+      ::cl::Event e;
+      c.queue().enqueueNDRangeKernel(v, ::cl::NullRange, range2d(core.width, core.height), local,
+                                     c.wait_list(), &e);
+      return e;
+    });
+    auto down = detail::download_task(g, group, "download blur", buffers, 2, out, core);
+    up.precede(horizontal);
+    horizontal.precede(vertical);
+    vertical.precede(down);
   }
+  target.run(g);
   return out;
 }
 

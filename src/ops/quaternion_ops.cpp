@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <functional>
+#include <map>
 
 #include "furrow/error.hpp"
 #include "furrow/ops/quaternion.hpp"
@@ -63,13 +64,13 @@ map::Map build_detail_reference(const map::Map& n_s, const map::Map& n_prev, flo
   });
 }
 
-map::Map build_detail(cl::Runtime& rt, const map::Map& n_s, const map::Map& n_prev,
+map::Map build_detail(const Target& target, const map::Map& n_s, const map::Map& n_prev,
                       float threshold, const Numerics& nu, const Schedule& sc) {
   require_shape("build_detail", "n_s", n_s, n_s.width(), n_s.height(), 4);
   require_shape("build_detail", "n_prev", n_prev, n_s.width(), n_s.height(), 4);
-  return detail::run_elementwise(rt, "build_detail", {PlaneGroup{{&n_s}}, PlaneGroup{{&n_prev}}},
+  return detail::run_elementwise(target, "build_detail", {PlaneGroup{{&n_s}}, PlaneGroup{{&n_prev}}},
                                  n_s.width(), n_s.height(), 4, nu, sc,
-                                 [&](::cl::Kernel& k, int a) { k.setArg(a, threshold); });
+                                 [&](graph::DeviceCall&, ::cl::Kernel& k, int a) { k.setArg(a, threshold); });
 }
 
 // --- cancel
@@ -91,20 +92,20 @@ map::Map cancel_reference(const map::Map& q_i, const map::Map& q_0, CancelForm f
   });
 }
 
-map::Map cancel(cl::Runtime& rt, const map::Map& q_i, const map::Map& q_0, CancelForm form,
+map::Map cancel(const Target& target, const map::Map& q_i, const map::Map& q_0, CancelForm form,
                 const map::Map* n_0, const map::Map* n_i, const Numerics& nu,
                 const Schedule& sc) {
   const int w = q_i.width(), h = q_i.height();
   require_shape("cancel", "q_i", q_i, w, h, 4);
   require_shape("cancel", "q_0", q_0, w, h, 4);
   if (form == CancelForm::object)
-    return detail::run_elementwise(rt, "cancel_object", {PlaneGroup{{&q_i}}, PlaneGroup{{&q_0}}},
+    return detail::run_elementwise(target, "cancel_object", {PlaneGroup{{&q_i}}, PlaneGroup{{&q_0}}},
                                    w, h, 4, nu, sc);
   if (!n_0 || !n_i) throw InternalError("ops::cancel(): the frame form needs n_0 and n_i");
   require_shape("cancel", "n_0", *n_0, w, h, 4);
   require_shape("cancel", "n_i", *n_i, w, h, 4);
   return detail::run_elementwise(
-      rt, "cancel_frame",
+      target, "cancel_frame",
       {PlaneGroup{{&q_i}}, PlaneGroup{{&q_0}}, PlaneGroup{{n_0}}, PlaneGroup{{n_i}}}, w, h, 4, nu,
       sc);
 }
@@ -124,13 +125,13 @@ map::Map frame_carry_reference(const map::Map& q, const map::Map& n_from, const 
   });
 }
 
-map::Map frame_carry(cl::Runtime& rt, const map::Map& q, const map::Map& n_from,
+map::Map frame_carry(const Target& target, const map::Map& q, const map::Map& n_from,
                      const map::Map& n_to, const Numerics& nu, const Schedule& sc) {
   const int w = q.width(), h = q.height();
   require_shape("frame_carry", "q", q, w, h, 4);
   require_shape("frame_carry", "n_from", n_from, w, h, 4);
   require_shape("frame_carry", "n_to", n_to, w, h, 4);
-  return detail::run_elementwise(rt, "frame_carry",
+  return detail::run_elementwise(target, "frame_carry",
                                  {PlaneGroup{{&q}}, PlaneGroup{{&n_from}}, PlaneGroup{{&n_to}}}, w,
                                  h, 4, nu, sc);
 }
@@ -147,7 +148,7 @@ map::Map compose_reference(const std::vector<map::Map>& scales) {
   });
 }
 
-map::Map compose(cl::Runtime& rt, const std::vector<map::Map>& scales, const Numerics& nu,
+map::Map compose(const Target& target, const std::vector<map::Map>& scales, const Numerics& nu,
                  const Schedule& sc) {
   if (scales.empty()) throw InternalError("ops::compose(): no scales");
   PlaneGroup group;
@@ -155,8 +156,8 @@ map::Map compose(cl::Runtime& rt, const std::vector<map::Map>& scales, const Num
     require_shape("compose", "a scale", s, scales[0].width(), scales[0].height(), 4);
     group.maps.push_back(&s);
   }
-  return detail::run_elementwise(rt, "compose", {group}, scales[0].width(), scales[0].height(), 4,
-                                 nu, sc, [&](::cl::Kernel& k, int a) {
+  return detail::run_elementwise(target, "compose", {group}, scales[0].width(), scales[0].height(), 4,
+                                 nu, sc, [&](graph::DeviceCall&, ::cl::Kernel& k, int a) {
                                    k.setArg(a, cl_int(scales.size()));
                                  });
 }
@@ -211,21 +212,27 @@ map::Map blend_reference(const BlendInput& in) {
   });
 }
 
-map::Map blend(cl::Runtime& rt, const BlendInput& in, const Numerics& nu, const Schedule& sc) {
+map::Map blend(const Target& target, const BlendInput& in, const Numerics& nu, const Schedule& sc) {
   check_blend(in);
   PlaneGroup details, regions;
   for (const auto& d : in.details) details.maps.push_back(&d);
   for (const auto& r : in.regions) regions.maps.push_back(&r);
   std::vector<float> flat;
   for (const auto& row : in.weights) flat.insert(flat.end(), row.begin(), row.end());
-  ::cl::Buffer weights(rt.context(), CL_MEM_READ_ONLY | CL_MEM_COPY_HOST_PTR,
-                       flat.size() * sizeof(float), flat.data());
+  std::map<int, ::cl::Buffer> weights;  // per device; the scheduler thread alone touches it
   return detail::run_elementwise(
-      rt, "blend", {details, regions}, in.details[0].width(), in.details[0].height(), 4, nu, sc,
-      [&](::cl::Kernel& k, int a) {
+      target, "blend", {details, regions}, in.details[0].width(), in.details[0].height(), 4, nu, sc,
+      [&](graph::DeviceCall& c, ::cl::Kernel& k, int a) {
+        auto it = weights.find(c.device());
+        if (it == weights.end())
+          it = weights
+                   .emplace(c.device(), ::cl::Buffer(c.runtime().context(),
+                                                     CL_MEM_READ_ONLY | CL_MEM_COPY_HOST_PTR,
+                                                     flat.size() * sizeof(float), flat.data()))
+                   .first;
         k.setArg(a++, cl_int(in.details.size()));
         k.setArg(a++, cl_int(in.regions.size()));
-        k.setArg(a++, weights);
+        k.setArg(a++, it->second);
         k.setArg(a, cl_int(in.mode == BlendMode::nlerp ? 1 : 0));
       });
 }
@@ -236,10 +243,10 @@ map::Map gain_reference(const map::Map& q, float g) {
   return per_texel(q, [&](std::size_t i) { return power(quat_at(q, i), g); });
 }
 
-map::Map gain(cl::Runtime& rt, const map::Map& q, float g, const Numerics& nu, const Schedule& sc) {
+map::Map gain(const Target& target, const map::Map& q, float g, const Numerics& nu, const Schedule& sc) {
   require_shape("gain", "q", q, q.width(), q.height(), 4);
-  return detail::run_elementwise(rt, "gain", {PlaneGroup{{&q}}}, q.width(), q.height(), 4, nu, sc,
-                                 [&](::cl::Kernel& k, int a) { k.setArg(a, g); });
+  return detail::run_elementwise(target, "gain", {PlaneGroup{{&q}}}, q.width(), q.height(), 4, nu, sc,
+                                 [&](graph::DeviceCall&, ::cl::Kernel& k, int a) { k.setArg(a, g); });
 }
 
 // --- apply
@@ -286,7 +293,7 @@ map::Map apply_reference(const map::Map& normals, const map::Map& Q, const map::
   return drop_support(out, normals.channels());
 }
 
-map::Map apply(cl::Runtime& rt, const map::Map& normals, const map::Map& Q, const map::Map* t,
+map::Map apply(const Target& target, const map::Map& normals, const map::Map& Q, const map::Map* t,
                const Numerics& nu, const Schedule& sc) {
   map::Map tmp;
   const map::Map& n4 = with_support(normals, tmp);
@@ -296,8 +303,8 @@ map::Map apply(cl::Runtime& rt, const map::Map& normals, const map::Map& Q, cons
   PlaneGroup tg;
   if (t) tg.maps.push_back(t);
   map::Map out = detail::run_elementwise(
-      rt, "apply", {PlaneGroup{{&n4}}, PlaneGroup{{&Q}}, tg}, w, h, 4, nu, sc,
-      [&](::cl::Kernel& k, int a) { k.setArg(a, cl_int(t ? 1 : 0)); });
+      target, "apply", {PlaneGroup{{&n4}}, PlaneGroup{{&Q}}, tg}, w, h, 4, nu, sc,
+      [&](graph::DeviceCall&, ::cl::Kernel& k, int a) { k.setArg(a, cl_int(t ? 1 : 0)); });
   return drop_support(out, normals.channels());
 }
 

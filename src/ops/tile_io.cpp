@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <array>
 #include <memory>
+#include <memory>
 
 #include "furrow/cl/cl_error.hpp"
 #include "furrow/error.hpp"
@@ -20,27 +21,6 @@ std::string base_options(const Numerics& nu, const Schedule& sc) {
   std::string o = "-cl-std=CL1.2 -DTPI=" + std::to_string(sc.texels_per_item);
   if (nu.storage == map::Precision::f16) o += " -DSTORAGE_HALF";
   return o;
-}
-
-void write_rect(::cl::CommandQueue& q, const ::cl::Buffer& buf, std::size_t offset,
-                const map::Map& m, const map::Rect& r) {
-  const std::size_t texel = std::size_t(m.channels()) * map::bytes_per_channel(m.precision());
-  const std::array<std::size_t, 3> buffer_origin{offset, 0, 0};
-  const std::array<std::size_t, 3> host_origin{std::size_t(r.x) * texel, std::size_t(r.y), 0};
-  const std::array<std::size_t, 3> region{std::size_t(r.width) * texel, std::size_t(r.height), 1};
-  q.enqueueWriteBufferRect(buf, CL_FALSE, buffer_origin, host_origin, region,
-                           std::size_t(r.width) * texel, 0, std::size_t(m.width()) * texel, 0,
-                           m.data());
-}
-
-void read_rect(::cl::CommandQueue& q, const ::cl::Buffer& buf, map::Map& m, const map::Rect& r) {
-  const std::size_t texel = std::size_t(m.channels()) * map::bytes_per_channel(m.precision());
-  const std::array<std::size_t, 3> buffer_origin{0, 0, 0};
-  const std::array<std::size_t, 3> host_origin{std::size_t(r.x) * texel, std::size_t(r.y), 0};
-  const std::array<std::size_t, 3> region{std::size_t(r.width) * texel, std::size_t(r.height), 1};
-  q.enqueueReadBufferRect(buf, CL_TRUE, buffer_origin, host_origin, region,
-                          std::size_t(r.width) * texel, 0, std::size_t(m.width()) * texel, 0,
-                          m.data());
 }
 
 ::cl::NDRange global_1d(std::size_t items, const Schedule& sc) {
@@ -69,6 +49,15 @@ void require_shape(const char* op, const char* what, const map::Map& m, int widt
   return slots[slot];
 }
 
+namespace {
+std::array<std::size_t, 3> rect_origin(const map::Rect& r, std::size_t texel) {
+  return {std::size_t(r.x) * texel, std::size_t(r.y), 0};
+}
+std::array<std::size_t, 3> rect_region(const map::Rect& r, std::size_t texel) {
+  return {std::size_t(r.width) * texel, std::size_t(r.height), 1};
+}
+}  // namespace
+
 graph::Task upload_task(graph::TaskGraph& g, graph::GroupId group, const std::string& name,
                         std::shared_ptr<TileBuffers> buffers, std::size_t slot,
                         std::size_t slot_bytes, std::size_t offset, const map::Map& m,
@@ -76,12 +65,9 @@ graph::Task upload_task(graph::TaskGraph& g, graph::GroupId group, const std::st
   return g.device(name, group, [=, &m](graph::DeviceCall& c) {
     ::cl::Buffer& b = buffers->get(c, slot, slot_bytes);
     const std::size_t texel = std::size_t(m.channels()) * map::bytes_per_channel(m.precision());
-    const std::array<std::size_t, 3> buffer_origin{offset, 0, 0};
-    const std::array<std::size_t, 3> host_origin{std::size_t(r.x) * texel, std::size_t(r.y), 0};
-    const std::array<std::size_t, 3> region{std::size_t(r.width) * texel, std::size_t(r.height), 1};
     ::cl::Event e;
-    c.queue().enqueueWriteBufferRect(b, CL_FALSE, buffer_origin, host_origin, region,
-                                     std::size_t(r.width) * texel, 0,
+    c.queue().enqueueWriteBufferRect(b, CL_FALSE, {offset, 0, 0}, rect_origin(r, texel),
+                                     rect_region(r, texel), std::size_t(r.width) * texel, 0,
                                      std::size_t(m.width()) * texel, 0, m.data(), c.wait_list(),
                                      &e);
     c.moved(r.area() * texel);
@@ -94,12 +80,10 @@ graph::Task download_task(graph::TaskGraph& g, graph::GroupId group, const std::
                           const map::Rect& r) {
   return g.device(name, group, [=, &m](graph::DeviceCall& c) {
     const std::size_t texel = std::size_t(m.channels()) * map::bytes_per_channel(m.precision());
-    const std::array<std::size_t, 3> buffer_origin{0, 0, 0};
-    const std::array<std::size_t, 3> host_origin{std::size_t(r.x) * texel, std::size_t(r.y), 0};
-    const std::array<std::size_t, 3> region{std::size_t(r.width) * texel, std::size_t(r.height), 1};
     ::cl::Event e;
-    c.queue().enqueueReadBufferRect(buffers->slots.at(slot), CL_FALSE, buffer_origin, host_origin,
-                                    region, std::size_t(r.width) * texel, 0,
+    c.queue().enqueueReadBufferRect(buffers->slots.at(slot), CL_FALSE, {0, 0, 0},
+                                    rect_origin(r, texel), rect_region(r, texel),
+                                    std::size_t(r.width) * texel, 0,
                                     std::size_t(m.width()) * texel, 0, m.data(), c.wait_list(),
                                     &e);
     c.moved(r.area() * texel);
@@ -107,71 +91,63 @@ graph::Task download_task(graph::TaskGraph& g, graph::GroupId group, const std::
   });
 }
 
-void run_graph(cl::Runtime& rt, const graph::TaskGraph& g) {
-  graph::Executor ex({&rt});
-  ex.run(g).wait();
-}
-
-map::Map run_elementwise(cl::Runtime& rt, const std::string& kernel_name,
+map::Map run_elementwise(const Target& target, const std::string& kernel_name,
                          const std::vector<PlaneGroup>& inputs, int width, int height,
                          int out_channels, const Numerics& nu, const Schedule& sc,
-                         const std::function<void(::cl::Kernel&, int)>& set_extra) {
+                         const ExtraArgs& set_extra) {
   validate(sc);
   const map::TileGrid grid(width, height, sc.tile_size, 0);
   const std::size_t bpc = map::bytes_per_channel(nu.storage);
-  const std::string where = "ops::" + kernel_name + "()";
+  const std::string options = base_options(nu, sc);
   map::Map out(width, height, out_channels, nu.storage);
-  try {
-    // Inputs converted to the storage precision once, not per tile.
-    std::vector<std::vector<map::Map>> converted(inputs.size());
-    std::vector<std::vector<const map::Map*>> host(inputs.size());
-    for (std::size_t g = 0; g < inputs.size(); ++g) {
-      converted[g].resize(inputs[g].maps.size());
-      for (std::size_t k = 0; k < inputs[g].maps.size(); ++k)
-        host[g].push_back(&in_storage(*inputs[g].maps[k], nu.storage, converted[g][k]));
-    }
-    ::cl::Kernel kernel = rt.kernel("quaternion_ops.cl", kernel_name, base_options(nu, sc));
-    graph::TaskGraph g;
-    for (const auto& tile : grid.tiles()) {
-      const std::size_t n = tile.core.area();
-      // Slot per input group (a 4-byte dummy for an empty one), then the output.
-      std::vector<std::size_t> slot_bytes;
-      for (const auto& h : host)
-        slot_bytes.push_back(h.empty() ? 4 : h.size() * n * std::size_t(h[0]->channels()) * bpc);
-      slot_bytes.push_back(n * std::size_t(out_channels) * bpc);
-      std::size_t total = 0;
-      for (auto b : slot_bytes) total += b;
-      const auto group = g.group(kernel_name + " tile " + std::to_string(tile.index), total);
-      auto buffers = std::make_shared<TileBuffers>();
-      std::vector<graph::Task> uploads;
-      for (std::size_t gi = 0; gi < host.size(); ++gi) {
-        const std::size_t channels = host[gi].empty() ? 1 : std::size_t(host[gi][0]->channels());
-        for (std::size_t k = 0; k < host[gi].size(); ++k)
-          uploads.push_back(upload_task(g, group, "upload", buffers, gi, slot_bytes[gi],
-                                        k * n * channels * bpc, *host[gi][k], tile.core));
-      }
-      const std::size_t out_slot = host.size();
-      auto launch = g.device(kernel_name, group, [=, &kernel, &set_extra](graph::DeviceCall& c) {
-        for (std::size_t gi = 0; gi < out_slot; ++gi) buffers->get(c, gi, slot_bytes[gi]);
-        buffers->get(c, out_slot, slot_bytes[out_slot]);
-        int arg = 0;
-        for (std::size_t gi = 0; gi <= out_slot; ++gi) kernel.setArg(arg++, buffers->slots[gi]);
-        kernel.setArg(arg++, cl_int(n));
-        if (set_extra) set_extra(kernel, arg);
-        const std::size_t items =
-            (n + std::size_t(sc.texels_per_item) - 1) / std::size_t(sc.texels_per_item);
-        ::cl::Event e;
-        c.queue().enqueueNDRangeKernel(kernel, ::cl::NullRange, global_1d(items, sc), local_1d(sc),
-                                       c.wait_list(), &e);
-        return e;
-      });
-      for (auto& u : uploads) u.precede(launch);
-      launch.precede(download_task(g, group, "download", buffers, out_slot, out, tile.core));
-    }
-    run_graph(rt, g);
-  } catch (const ::cl::Error& e) {
-    cl::rethrow(e, where.c_str());
+  // Inputs converted to the storage precision once, not per tile.
+  std::vector<std::vector<map::Map>> converted(inputs.size());
+  std::vector<std::vector<const map::Map*>> host(inputs.size());
+  for (std::size_t g = 0; g < inputs.size(); ++g) {
+    converted[g].resize(inputs[g].maps.size());
+    for (std::size_t k = 0; k < inputs[g].maps.size(); ++k)
+      host[g].push_back(&in_storage(*inputs[g].maps[k], nu.storage, converted[g][k]));
   }
+  graph::TaskGraph g;
+  for (const auto& tile : grid.tiles()) {
+    const std::size_t n = tile.core.area();
+    // A slot per input group (4 bytes for an empty one), then the output.
+    std::vector<std::size_t> slot_bytes;
+    for (const auto& h : host)
+      slot_bytes.push_back(h.empty() ? 4 : h.size() * n * std::size_t(h[0]->channels()) * bpc);
+    slot_bytes.push_back(n * std::size_t(out_channels) * bpc);
+    std::size_t total = 0;
+    for (auto b : slot_bytes) total += b;
+    const auto group = g.group(kernel_name + " tile " + std::to_string(tile.index), total);
+    auto buffers = std::make_shared<TileBuffers>();
+    std::vector<graph::Task> uploads;
+    for (std::size_t gi = 0; gi < host.size(); ++gi) {
+      const std::size_t channels = host[gi].empty() ? 1 : std::size_t(host[gi][0]->channels());
+      for (std::size_t k = 0; k < host[gi].size(); ++k)
+        uploads.push_back(upload_task(g, group, "upload " + kernel_name, buffers, gi,
+                                      slot_bytes[gi], k * n * channels * bpc, *host[gi][k],
+                                      tile.core));
+    }
+    const std::size_t out_slot = host.size();
+    auto launch = g.device(kernel_name, group, [=, &set_extra](graph::DeviceCall& c) {
+      ::cl::Kernel kernel = c.runtime().kernel("quaternion_ops.cl", kernel_name, options);
+      for (std::size_t gi = 0; gi <= out_slot; ++gi) buffers->get(c, gi, slot_bytes[gi]);
+      int arg = 0;
+      for (std::size_t gi = 0; gi <= out_slot; ++gi) kernel.setArg(arg++, buffers->slots[gi]);
+      kernel.setArg(arg++, cl_int(n));
+      if (set_extra) set_extra(c, kernel, arg);
+      const std::size_t items =
+          (n + std::size_t(sc.texels_per_item) - 1) / std::size_t(sc.texels_per_item);
+      ::cl::Event e;
+      c.queue().enqueueNDRangeKernel(kernel, ::cl::NullRange, global_1d(items, sc), local_1d(sc),
+                                     c.wait_list(), &e);
+      return e;
+    });
+    for (auto& u : uploads) u.precede(launch);
+    launch.precede(download_task(g, group, "download " + kernel_name, buffers, out_slot, out,
+                                 tile.core));
+  }
+  target.run(g);
   return out;
 }
 

@@ -4,10 +4,13 @@
 
 #include <functional>
 #include <memory>
+#include <memory>
 #include <string>
 #include <vector>
 
 #include "furrow/cl/runtime.hpp"
+#include "furrow/graph/task_graph.hpp"
+#include "furrow/ops/target.hpp"
 #include "furrow/graph/task_graph.hpp"
 #include "furrow/map/map.hpp"
 #include "furrow/map/tile_grid.hpp"
@@ -20,12 +23,6 @@ const map::Map& in_storage(const map::Map& m, map::Precision p, map::Map& tmp);
 
 // Build options shared by every kernel: -DTPI and -DSTORAGE_HALF.
 std::string base_options(const Numerics& nu, const Schedule& sc);
-
-// Copies rect r of host map m into buf at byte offset `offset`, densely (row pitch r.width).
-void write_rect(::cl::CommandQueue& q, const ::cl::Buffer& buf, std::size_t offset,
-                const map::Map& m, const map::Rect& r);
-// Copies a dense r.width x r.height buffer into rect r of host map m.
-void read_rect(::cl::CommandQueue& q, const ::cl::Buffer& buf, map::Map& m, const map::Rect& r);
 
 // Global size along x for `items` work-items rounded up to the work-group size, and the local
 // size (NullRange when the schedule leaves it to the driver).
@@ -49,8 +46,8 @@ graph::Task download_task(graph::TaskGraph& g, graph::GroupId group, const std::
                           std::shared_ptr<TileBuffers> buffers, std::size_t slot, map::Map& m,
                           const map::Rect& r);
 
-// Runs a graph on the runtime's device; rethrows the first task error.
-void run_graph(cl::Runtime& rt, const graph::TaskGraph& g);
+// Extra kernel arguments after (inputs..., out, n), set on the device the tile runs on.
+using ExtraArgs = std::function<void(graph::DeviceCall&, ::cl::Kernel&, int)>;
 
 // One input of an elementwise op: one map, or several uploaded as planes of one buffer.
 struct PlaneGroup {
@@ -59,10 +56,10 @@ struct PlaneGroup {
 
 // Runs `kernel_name` of kernels/quaternion_ops.cl tile by tile: arguments are the groups'
 // buffers (a 1-texel dummy for an empty group), the output, n, then `set_extra(kernel, index)`.
-map::Map run_elementwise(cl::Runtime& rt, const std::string& kernel_name,
+map::Map run_elementwise(const Target& target, const std::string& kernel_name,
                          const std::vector<PlaneGroup>& inputs, int width, int height,
                          int out_channels, const Numerics& nu, const Schedule& sc,
-                         const std::function<void(::cl::Kernel&, int)>& set_extra = {});
+                         const ExtraArgs& set_extra = {});
 
 // Checks that every map is width x height with `channels` channels; throws InputError naming
 // the op and the map otherwise.

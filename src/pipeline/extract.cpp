@@ -34,7 +34,7 @@ std::string join(const std::vector<float>& v) {
 }
 }  // namespace
 
-ScaleStack build_scales(cl::Runtime& rt, const map::Map& normals, const map::Map* support,
+ScaleStack build_scales(const ops::Target& target, const map::Map& normals, const map::Map* support,
                         const ExtractOptions& options) {
   auto prepared = ops::supported_normals(normals, support);
   ScaleStack stack;
@@ -43,33 +43,33 @@ ScaleStack build_scales(cl::Runtime& rt, const map::Map& normals, const map::Map
   stack.normals.push_back(prepared.map.converted(options.numerics.storage));
   for (float sigma : stack.sigmas)
     stack.normals.push_back(
-        ops::blur(rt, prepared.map, sigma, true, options.numerics, options.schedule));
+        ops::blur(target, prepared.map, sigma, true, options.numerics, options.schedule));
   return stack;
 }
 
-std::vector<map::Map> raw_details(cl::Runtime& rt, const ScaleStack& face,
+std::vector<map::Map> raw_details(const ops::Target& target, const ScaleStack& face,
                                   const ExtractOptions& options) {
   std::vector<map::Map> out;
   for (std::size_t s = 1; s < face.normals.size(); ++s)
-    out.push_back(ops::build_detail(rt, face.normals[s], face.normals[s - 1],
+    out.push_back(ops::build_detail(target, face.normals[s], face.normals[s - 1],
                                     options.confidence_threshold, options.numerics,
                                     options.schedule));
   return out;
 }
 
-DetailMaps extract_expression(cl::Runtime& rt, const ScaleStack& neutral,
+DetailMaps extract_expression(const ops::Target& target, const ScaleStack& neutral,
                               const ScaleStack& expression, const ExtractOptions& options) {
   if (neutral.normals.size() != expression.normals.size())
     throw InternalError("pipeline::extract_expression(): neutral and expression have different "
                         "scale counts");
-  const auto q0 = raw_details(rt, neutral, options);
-  const auto qi = raw_details(rt, expression, options);
+  const auto q0 = raw_details(target, neutral, options);
+  const auto qi = raw_details(target, expression, options);
   DetailMaps out;
   out.sigmas = expression.sigmas;
   for (std::size_t s = 0; s < qi.size(); ++s) {
     const auto& n0 = neutral.normals[s + 1];
     const auto& ni = expression.normals[s + 1];
-    out.details.push_back(ops::cancel(rt, qi[s], q0[s], options.form, &n0, &ni, options.numerics,
+    out.details.push_back(ops::cancel(target, qi[s], q0[s], options.form, &n0, &ni, options.numerics,
                                       options.schedule));
     out.frames.push_back(ni);
   }

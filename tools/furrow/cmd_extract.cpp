@@ -79,7 +79,9 @@ int cmd_extract(const Args& args) {
   if (!std::filesystem::is_directory(out_dir))
     throw UsageError("furrow extract: output folder " + out_dir + " does not exist");
 
-  cl::Runtime rt(cl::RuntimeOptions{dev.device, ""});
+  dev.open();
+  auto& rt = dev.runtime();
+  ops::Target target(dev.executor());
   const map::Map neutral_map = map::read_image(neutral, map::Encoding::normal);
   map::Map mask_map;
   if (!mask.empty()) mask_map = map::read_image(mask);
@@ -91,22 +93,23 @@ int cmd_extract(const Args& args) {
                      std::to_string(neutral_map.height()) + "; expected the same size");
   std::cerr << "extract: " << neutral << " (" << neutral_map.width() << "x" << neutral_map.height()
             << ") on " << rt.info().name << "\n";
-  const auto n0 = pipeline::build_scales(rt, neutral_map, support, opt);
+  const auto n0 = pipeline::build_scales(target, neutral_map, support, opt);
   if (n0.bad_normals)
     std::cerr << "warning: " << neutral << ": " << n0.bad_normals
               << " NaN, infinite or zero-length normals treated as masked\n";
   for (const auto& [name, file] : named) {
+    std::cerr << "extract: " << name << " from " << file << "\n";
     const map::Map m = map::read_image(file, map::Encoding::normal);
     if (m.width() != neutral_map.width() || m.height() != neutral_map.height())
       throw InputError("furrow extract: " + file + " is " + std::to_string(m.width()) + "x" +
                        std::to_string(m.height()) + " but the neutral " + neutral + " is " +
                        std::to_string(neutral_map.width()) + "x" +
                        std::to_string(neutral_map.height()) + "; expected the same size");
-    const auto ni = pipeline::build_scales(rt, m, support, opt);
+    const auto ni = pipeline::build_scales(target, m, support, opt);
     if (ni.bad_normals)
       std::cerr << "warning: " << file << ": " << ni.bad_normals
                 << " NaN, infinite or zero-length normals treated as masked\n";
-    const auto details = pipeline::extract_expression(rt, n0, ni, opt);
+    const auto details = pipeline::extract_expression(target, n0, ni, opt);
     const std::string out = (std::filesystem::path(out_dir) / ("detail_" + name + ".exr")).string();
     pipeline::write_detail_maps(out, details, opt,
                                 {{"furrow.command", "extract"},
@@ -115,6 +118,7 @@ int cmd_extract(const Args& args) {
                                  {"furrow.source", file}});
     std::cout << out << "\n";
   }
+  dev.finish();
   return 0;
 }
 

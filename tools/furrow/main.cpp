@@ -1,5 +1,7 @@
 // furrow: facial expression wrinkle transfer. Dispatches to the subcommands and turns every
 // error into one line on stderr and a documented exit code (furrow/error.hpp, README.md).
+#include <malloc.h>
+
 #include <boost/program_options/errors.hpp>
 #include <cstdio>
 #include <iostream>
@@ -26,6 +28,11 @@ void usage(std::ostream& out) {
 
 int main(int argc, char** argv) {
   using furrow::ExitCode;
+  // Keep freed memory in the process: maps are hundreds of MB, and in the VMs furrow is measured
+  // on, touching fresh pages costs ~3 ms per MB (PERFORMANCE.md). glibc would return each freed
+  // map to the kernel (mmap) and fault it in again for the next one.
+  mallopt(M_MMAP_MAX, 0);
+  mallopt(M_TRIM_THRESHOLD, 1 << 30);
   if (argc < 2) {
     usage(std::cerr);
     return static_cast<int>(ExitCode::usage);

@@ -19,6 +19,8 @@
 #pragma once
 
 #include <atomic>
+#include <chrono>
+#include <memory>
 #include <cstddef>
 #include <exception>
 #include <string>
@@ -88,6 +90,9 @@ class Executor {
   Executor& operator=(const Executor&) = delete;
 
   RunStats run(const TaskGraph& graph);
+  // Everything this executor ran so far, its trace on one clock (since construction): what
+  // `--trace` writes and the summary line prints.
+  const RunStats& totals() const { return m_totals; }
   const std::vector<cl::Runtime*>& devices() const { return m_devices; }
   std::size_t budget(std::size_t device) const;
 
@@ -96,6 +101,8 @@ class Executor {
   std::vector<cl::Runtime*> m_devices;
   ExecutorOptions m_options;
   std::vector<std::unique_ptr<BufferPool>> m_pools;
+  std::chrono::steady_clock::time_point m_t0;
+  RunStats m_totals;
 };
 
 }  // namespace furrow::graph

@@ -10,9 +10,9 @@
 
 #include <vector>
 
-#include "furrow/cl/runtime.hpp"
 #include "furrow/map/map.hpp"
 #include "furrow/ops/op_options.hpp"
+#include "furrow/ops/target.hpp"
 
 namespace furrow::ops {
 
@@ -23,7 +23,7 @@ std::vector<float> gaussian_weights(float sigma);  // 2 radius + 1 taps, summing
 map::Map blur_reference(const map::Map& in, float sigma, bool normalize_xyz);
 
 // On the device, tile by tile; the result has numerics.storage precision.
-map::Map blur(cl::Runtime& runtime, const map::Map& in, float sigma, bool normalize_xyz,
+map::Map blur(const Target& target, const map::Map& in, float sigma, bool normalize_xyz,
               const Numerics& numerics = {}, const Schedule& schedule = {});
 
 }  // namespace furrow::ops

@@ -9,16 +9,16 @@
 
 #include <vector>
 
-#include "furrow/cl/runtime.hpp"
 #include "furrow/map/map.hpp"
 #include "furrow/ops/op_options.hpp"
+#include "furrow/ops/target.hpp"
 
 namespace furrow::ops {
 
 // --- build: q_s = shortest arc from n_s to n_{s-1} (METHOD.md 2). Texels where n_s's
 // confidence n_s.w < threshold, or n_{s-1}.w <= 0, get the identity.
 map::Map build_detail_reference(const map::Map& n_s, const map::Map& n_prev, float threshold);
-map::Map build_detail(cl::Runtime& rt, const map::Map& n_s, const map::Map& n_prev,
+map::Map build_detail(const Target& target, const map::Map& n_s, const map::Map& n_prev,
                       float threshold, const Numerics& nu = {}, const Schedule& sc = {});
 
 // --- cancel (METHOD.md 3). Object space: q_i (x) conj(q_0). Frame form: q_i (x) conj(r q_0
@@ -30,20 +30,20 @@ CancelForm parse_cancel_form(const std::string& text);
 
 map::Map cancel_reference(const map::Map& q_i, const map::Map& q_0, CancelForm form,
                           const map::Map* n_0 = nullptr, const map::Map* n_i = nullptr);
-map::Map cancel(cl::Runtime& rt, const map::Map& q_i, const map::Map& q_0, CancelForm form,
+map::Map cancel(const Target& target, const map::Map& q_i, const map::Map& q_0, CancelForm form,
                 const map::Map* n_0 = nullptr, const map::Map* n_i = nullptr,
                 const Numerics& nu = {}, const Schedule& sc = {});
 
 // --- frame carry (METHOD.md 4.3): q -> r q conj(r), r = rot(n_from -> n_to): a detail from the
 // example's frame (its blurred normal n_from) into the target's (n_to).
 map::Map frame_carry_reference(const map::Map& q, const map::Map& n_from, const map::Map& n_to);
-map::Map frame_carry(cl::Runtime& rt, const map::Map& q, const map::Map& n_from,
+map::Map frame_carry(const Target& target, const map::Map& q, const map::Map& n_from,
                      const map::Map& n_to, const Numerics& nu = {}, const Schedule& sc = {});
 
 // --- compose across scales: Q = q_1 (x) q_2 (x) ... (x) q_n with scales[0] = q_1 the finest, so
 // that Q n conj(Q) applies the coarsest detail q_n first (METHOD.md 4.3).
 map::Map compose_reference(const std::vector<map::Map>& scales);
-map::Map compose(cl::Runtime& rt, const std::vector<map::Map>& scales, const Numerics& nu = {},
+map::Map compose(const Target& target, const std::vector<map::Map>& scales, const Numerics& nu = {},
                  const Schedule& sc = {});
 
 // --- blend (METHOD.md 5). The weight of expression i at a texel is
@@ -63,12 +63,12 @@ struct BlendInput {
   BlendMode mode = BlendMode::log;
 };
 map::Map blend_reference(const BlendInput& in);
-map::Map blend(cl::Runtime& rt, const BlendInput& in, const Numerics& nu = {},
+map::Map blend(const Target& target, const BlendInput& in, const Numerics& nu = {},
                const Schedule& sc = {});
 
 // --- gain: q^g = exp(g log q).
 map::Map gain_reference(const map::Map& q, float g);
-map::Map gain(cl::Runtime& rt, const map::Map& q, float g, const Numerics& nu = {},
+map::Map gain(const Target& target, const map::Map& q, float g, const Numerics& nu = {},
               const Schedule& sc = {});
 
 // --- apply (METHOD.md 4.3): n_out = Q^t n conj(Q^t), Q^t = exp(t log Q), t the transfer
@@ -76,7 +76,7 @@ map::Map gain(cl::Runtime& rt, const map::Map& q, float g, const Numerics& nu = 
 // the same channels, .w (the support) copied, and off-support texels (w <= 0 when present)
 // untouched.
 map::Map apply_reference(const map::Map& normals, const map::Map& Q, const map::Map* t = nullptr);
-map::Map apply(cl::Runtime& rt, const map::Map& normals, const map::Map& Q,
+map::Map apply(const Target& target, const map::Map& normals, const map::Map& Q,
                const map::Map* t = nullptr, const Numerics& nu = {}, const Schedule& sc = {});
 
 }  // namespace furrow::ops

@@ -12,7 +12,7 @@
 #include <string>
 #include <vector>
 
-#include "furrow/cl/runtime.hpp"
+#include "furrow/ops/target.hpp"
 #include "furrow/map/map.hpp"
 #include "furrow/ops/op_options.hpp"
 #include "furrow/ops/quaternion_ops.hpp"
@@ -43,7 +43,7 @@ struct ScaleStack {
 // The sigmas of `options` for a width x height map (checked: increasing, at least one).
 std::vector<float> resolve_sigmas(const ExtractOptions& options, int width, int height);
 
-ScaleStack build_scales(cl::Runtime& rt, const map::Map& normals, const map::Map* support,
+ScaleStack build_scales(const ops::Target& target, const map::Map& normals, const map::Map* support,
                         const ExtractOptions& options);
 
 // An expression's cancelled detail maps: details[s-1] = qhat_s, frames[s-1] = its N_s (the
@@ -56,10 +56,10 @@ struct DetailMaps {
 };
 
 // Raw (uncancelled) details q_s of a face.
-std::vector<map::Map> raw_details(cl::Runtime& rt, const ScaleStack& face,
+std::vector<map::Map> raw_details(const ops::Target& target, const ScaleStack& face,
                                   const ExtractOptions& options);
 
-DetailMaps extract_expression(cl::Runtime& rt, const ScaleStack& neutral,
+DetailMaps extract_expression(const ops::Target& target, const ScaleStack& neutral,
                               const ScaleStack& expression, const ExtractOptions& options);
 
 // One EXR per expression: layers s1..sn (qhat, x y z w) and f1..fn (frame normal, x y z w),
