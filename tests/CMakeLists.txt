@@ -17,6 +17,7 @@ add_executable(furrow_tests
   test_quaternion_ops.cpp
   test_extract.cpp
   test_executor.cpp
+  test_target.cpp
 )
 target_link_libraries(furrow_tests PRIVATE furrow::furrow doctest::doctest furrow_warnings
                       OpenEXR::OpenEXR PNG::PNG nlohmann_json::nlohmann_json)

@@ -25,6 +25,8 @@ void RunStats::wait() const {
   const std::string where = "task \"" + f.name + "\": ";
   try {
     std::rethrow_exception(f.error);
+  } catch (const BudgetError& e) {
+    throw BudgetError(where + e.what());
   } catch (const cl::ClError& e) {
     throw cl::ClError("task \"" + f.name + "\"", e.what(), e.code());
   } catch (const Error& e) {
@@ -316,7 +318,7 @@ struct Executor::Impl {
     const int device = device_of(node);
     auto& gr = groups[n.group.index];
     if (device < 0) {
-      fail(node, std::make_exception_ptr(DeviceError(
+      fail(node, std::make_exception_ptr(BudgetError(
                      "graph::Executor: group \"" + g.groups()[n.group.index].name + "\" needs " +
                      std::to_string(g.groups()[n.group.index].bytes) +
                      " bytes of device memory, more than the budget of every device; raise "

@@ -70,8 +70,9 @@ map::Map blur_reference(const map::Map& in, float sigma, bool normalize_xyz) {
   return out;
 }
 
-map::Map blur(const Target& target, const map::Map& in, float sigma, bool normalize_xyz,
-              const Numerics& nu, const Schedule& sc) {
+namespace {
+map::Map blur_once(const Target& target, const map::Map& in, float sigma, bool normalize_xyz,
+                   const Numerics& nu, const Schedule& sc) {
   validate(sc);
   if (in.channels() != 4)
     throw InputError("ops::blur(): the map has " + std::to_string(in.channels()) +
@@ -148,6 +149,15 @@ map::Map blur(const Target& target, const map::Map& in, float sigma, bool normal
   }
   target.run(g);
   return out;
+}
+}  // namespace
+
+map::Map blur(const Target& target, const map::Map& in, float sigma, bool normalize_xyz,
+              const Numerics& nu, const Schedule& sc) {
+  validate(sc);
+  return detail::with_smaller_tiles_on_oom("ops::blur()", sc, [&](const Schedule& s) {
+    return blur_once(target, in, sigma, normalize_xyz, nu, s);
+  });
 }
 
 }  // namespace furrow::ops

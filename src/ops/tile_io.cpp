@@ -6,6 +6,7 @@
 #include <memory>
 
 #include "furrow/cl/cl_error.hpp"
+#include <cstdio>
 #include "furrow/error.hpp"
 #include "furrow/graph/executor.hpp"
 
@@ -31,6 +32,44 @@ std::string base_options(const Numerics& nu, const Schedule& sc) {
 ::cl::NDRange local_1d(const Schedule& sc) {
   return sc.work_group_size > 0 ? ::cl::NDRange(std::size_t(sc.work_group_size))
                                  : ::cl::NullRange;
+}
+
+namespace {
+bool out_of_device_memory(std::exception_ptr e) {
+  try {
+    std::rethrow_exception(e);
+  } catch (const graph::BudgetError&) {
+    return true;
+  } catch (const cl::ClError& c) {
+    return c.code() == CL_MEM_OBJECT_ALLOCATION_FAILURE || c.code() == CL_OUT_OF_RESOURCES ||
+           c.code() == CL_OUT_OF_HOST_MEMORY;
+  } catch (...) {
+    return false;
+  }
+}
+}  // namespace
+
+map::Map with_smaller_tiles_on_oom(const char* op_name, const Schedule& schedule,
+                                   const std::function<map::Map(const Schedule&)>& op) {
+  try {
+    return op(schedule);
+  } catch (...) {
+    const auto first = std::current_exception();
+    if (!out_of_device_memory(first) || schedule.tile_size / 2 < 16) throw;
+    Schedule smaller = schedule;
+    smaller.tile_size = schedule.tile_size / 2;
+    std::fprintf(stderr, "warning: %s: device memory ran out with %d-texel tiles; retrying once with %d\n",
+                 op_name, schedule.tile_size, smaller.tile_size);
+    try {
+      return op(smaller);
+    } catch (const std::exception& e) {
+      if (!out_of_device_memory(std::current_exception())) throw;
+      throw DeviceError(std::string(op_name) + ": device memory ran out with tiles of " +
+                        std::to_string(schedule.tile_size) + " and of " +
+                        std::to_string(smaller.tile_size) + " texels (" + e.what() +
+                        "); raise --memory-budget or lower --tile-size");
+    }
+  }
 }
 
 void require_shape(const char* op, const char* what, const map::Map& m, int width, int height,
@@ -91,11 +130,11 @@ graph::Task download_task(graph::TaskGraph& g, graph::GroupId group, const std::
   });
 }
 
-map::Map run_elementwise(const Target& target, const std::string& kernel_name,
-                         const std::vector<PlaneGroup>& inputs, int width, int height,
-                         int out_channels, const Numerics& nu, const Schedule& sc,
-                         const ExtraArgs& set_extra) {
-  validate(sc);
+namespace {
+map::Map run_elementwise_once(const Target& target, const std::string& kernel_name,
+                              const std::vector<PlaneGroup>& inputs, int width, int height,
+                              int out_channels, const Numerics& nu, const Schedule& sc,
+                              const ExtraArgs& set_extra) {
   const map::TileGrid grid(width, height, sc.tile_size, 0);
   const std::size_t bpc = map::bytes_per_channel(nu.storage);
   const std::string options = base_options(nu, sc);
@@ -149,6 +188,19 @@ map::Map run_elementwise(const Target& target, const std::string& kernel_name,
   }
   target.run(g);
   return out;
+}
+}  // namespace
+
+map::Map run_elementwise(const Target& target, const std::string& kernel_name,
+                         const std::vector<PlaneGroup>& inputs, int width, int height,
+                         int out_channels, const Numerics& nu, const Schedule& sc,
+                         const ExtraArgs& set_extra) {
+  validate(sc);
+  const std::string name = "ops::" + kernel_name + "()";
+  return with_smaller_tiles_on_oom(name.c_str(), sc, [&](const Schedule& s) {
+    return run_elementwise_once(target, kernel_name, inputs, width, height, out_channels, nu, s,
+                                set_extra);
+  });
 }
 
 }  // namespace furrow::ops::detail

@@ -61,6 +61,12 @@ map::Map run_elementwise(const Target& target, const std::string& kernel_name,
                          int out_channels, const Numerics& nu, const Schedule& sc,
                          const ExtraArgs& set_extra = {});
 
+// Runs op(schedule); when the device runs out of memory (an allocation failure, or a tile larger
+// than the memory budget), retries once with tiles half the size, since the schedule never
+// changes the result; then reports clearly. `op_name` is "ops::blur()" and the like.
+map::Map with_smaller_tiles_on_oom(const char* op_name, const Schedule& schedule,
+                                   const std::function<map::Map(const Schedule&)>& op);
+
 // Checks that every map is width x height with `channels` channels; throws InputError naming
 // the op and the map otherwise.
 void require_shape(const char* op, const char* what, const map::Map& m, int width, int height,

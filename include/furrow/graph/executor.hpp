@@ -26,6 +26,7 @@
 #include <string>
 #include <vector>
 
+#include "furrow/error.hpp"
 #include "furrow/graph/task_graph.hpp"
 #include "furrow/graph/trace.hpp"
 
@@ -34,6 +35,13 @@ class Runtime;
 }
 
 namespace furrow::graph {
+
+// A group that needs more device memory than the budget of every device: the caller may retry
+// with smaller tiles.
+class BudgetError : public DeviceError {
+ public:
+  explicit BudgetError(const std::string& what) : DeviceError(what) {}
+};
 
 class CancelToken {
  public:

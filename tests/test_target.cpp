@@ -1,0 +1,74 @@
+#include <doctest/doctest.h>
+
+#include <cstring>
+#include <random>
+
+#include "furrow/error.hpp"
+#include "furrow/ops/blur.hpp"
+#include "furrow/ops/support.hpp"
+#include "furrow/ops/target.hpp"
+#include "furrow/pipeline/extract.hpp"
+
+using namespace furrow;
+namespace fcl = furrow::cl;
+
+namespace {
+
+fcl::Runtime& runtime() {
+  static fcl::Runtime rt(fcl::RuntimeOptions{"cpu", ""});
+  return rt;
+}
+
+map::Map random_normals(int w, int h, unsigned seed) {
+  std::mt19937 rng(seed);
+  std::normal_distribution<float> g;
+  map::Map m(w, h, 3);
+  for (std::size_t i = 0; i < m.value_count(); ++i) m.f32()[i] = g(rng) + (i % 3 == 2 ? 3.0f : 0.0f);
+  return m;
+}
+
+bool same_bytes(const map::Map& a, const map::Map& b) {
+  return a.byte_size() == b.byte_size() && std::memcmp(a.data(), b.data(), a.byte_size()) == 0;
+}
+
+}  // namespace
+
+TEST_CASE("a tile larger than the memory budget is retried once with half-size tiles") {
+  const auto in = ops::supported_normals(random_normals(64, 64, 1)).map;
+  ops::Schedule sc;
+  sc.tile_size = 64;  // one tile needs about 196 KB, a 32-texel tile about 70 KB
+  graph::Executor small({&runtime()}, {100 * 1024});
+  const map::Map out = ops::blur(small, in, 1.0f, true, {}, sc);
+  CHECK(small.totals().peak_device_bytes.at(0) <= 100 * 1024);
+  CHECK(same_bytes(out, ops::blur(runtime(), in, 1.0f, true, {}, sc)));
+}
+
+TEST_CASE("a budget too small even for half-size tiles is reported clearly") {
+  const auto in = ops::supported_normals(random_normals(64, 64, 2)).map;
+  ops::Schedule sc;
+  sc.tile_size = 64;
+  graph::Executor tiny({&runtime()}, {1024});
+  CHECK_THROWS_WITH_AS(ops::blur(tiny, in, 1.0f, true, {}, sc),
+                       doctest::Contains("raise --memory-budget"), DeviceError);
+}
+
+TEST_CASE("an extraction under a budget smaller than one map gives the same maps as without") {
+  const map::Map neutral = random_normals(128, 96, 3), expression = random_normals(128, 96, 4);
+  pipeline::ExtractOptions opt;
+  opt.sigmas = {1.0f, 2.0f, 4.0f};
+  opt.schedule.tile_size = 32;
+  const std::size_t map_bytes = 128 * 96 * 16;
+  graph::Executor budgeted({&runtime()}, {map_bytes / 2});
+  graph::Executor free_run({&runtime()});
+  auto run = [&](graph::Executor& ex) {
+    return pipeline::extract_expression(ex, pipeline::build_scales(ex, neutral, nullptr, opt),
+                                        pipeline::build_scales(ex, expression, nullptr, opt), opt);
+  };
+  const auto a = run(budgeted), b = run(free_run);
+  CHECK(budgeted.totals().peak_device_bytes.at(0) <= map_bytes / 2);
+  CHECK(budgeted.totals().max_groups_in_flight >= 2);
+  for (std::size_t s = 0; s < 3; ++s) {
+    CHECK(same_bytes(a.details[s], b.details[s]));
+    CHECK(same_bytes(a.frames[s], b.frames[s]));
+  }
+}
