@@ -36,7 +36,8 @@ Stats time_it(int repeats, const std::function<void()>& f) {
   for (int i = 0; i < repeats; ++i) {
     const auto t0 = std::chrono::steady_clock::now();
     f();
-    ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
+    ms.push_back(
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
   }
   std::sort(ms.begin(), ms.end());
   return {ms[ms.size() / 2], ms.front(), ms.back()};
@@ -64,10 +65,14 @@ int main(int argc, char** argv) {
   std::string device, json;
   for (int i = 1; i + 1 < argc; i += 2) {
     const std::string a = argv[i];
-    if (a == "--size") size = std::atoi(argv[i + 1]);
-    else if (a == "--repeats") repeats = std::atoi(argv[i + 1]);
-    else if (a == "--device") device = argv[i + 1];
-    else if (a == "--json") json = argv[i + 1];
+    if (a == "--size")
+      size = std::atoi(argv[i + 1]);
+    else if (a == "--repeats")
+      repeats = std::atoi(argv[i + 1]);
+    else if (a == "--device")
+      device = argv[i + 1];
+    else if (a == "--json")
+      json = argv[i + 1];
     else {
       std::fprintf(stderr, "unknown option %s\n", argv[i]);
       return 2;
@@ -79,7 +84,8 @@ int main(int argc, char** argv) {
               repeats);
   const map::Map a = random_quats(size, 1), b = random_quats(size, 2);
   const std::size_t bytes = a.byte_size();
-  ::cl::Buffer src(rt.context(), CL_MEM_READ_WRITE, bytes), dst(rt.context(), CL_MEM_READ_WRITE, bytes);
+  ::cl::Buffer src(rt.context(), CL_MEM_READ_WRITE, bytes),
+      dst(rt.context(), CL_MEM_READ_WRITE, bytes);
   rt.queue().enqueueFillBuffer(src, 0.0f, 0, bytes);
   rt.queue().finish();
   const Stats copy = time_it(repeats, [&] {
@@ -97,15 +103,16 @@ int main(int argc, char** argv) {
                 mpix / (s.median / 1e3), ratio);
     if (out)
       out << "{\"op\":\"" << name << "\",\"size\":" << size << ",\"median_ms\":" << s.median
-          << ",\"min_ms\":" << s.min << ",\"max_ms\":" << s.max << ",\"mpix_s\":"
-          << mpix / (s.median / 1e3) << ",\"ratio_to_copy\":" << ratio << "}\n";
+          << ",\"min_ms\":" << s.min << ",\"max_ms\":" << s.max
+          << ",\"mpix_s\":" << mpix / (s.median / 1e3) << ",\"ratio_to_copy\":" << ratio << "}\n";
   };
   report("device copy", copy, 1);
   for (float sigma : {2.0f, 4.0f, 8.0f, 16.0f})
     report("blur sigma " + std::to_string(int(sigma)),
            time_it(repeats, [&] { ops::blur(ex, a, sigma, true); }), 2);
   report("build_detail", time_it(repeats, [&] { ops::build_detail(ex, a, b, 0.5f); }), 1.5);
-  report("cancel object", time_it(repeats, [&] { ops::cancel(ex, a, b, ops::CancelForm::object); }), 1.5);
+  report("cancel object", time_it(repeats, [&] { ops::cancel(ex, a, b, ops::CancelForm::object); }),
+         1.5);
   report("gain", time_it(repeats, [&] { ops::gain(ex, a, 2.0f); }), 1);
   report("compose 3", time_it(repeats, [&] { ops::compose(ex, {a, b, a}); }), 2);
   ops::BlendInput in{{a, b}, {}, {{1.0f}, {0.5f}}, ops::BlendMode::log};

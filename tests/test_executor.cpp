@@ -8,8 +8,8 @@
 #include <nlohmann/json.hpp>
 #include <stdexcept>
 
-#include "furrow/cl/runtime.hpp"
 #include "furrow/cl/cl_error.hpp"
+#include "furrow/cl/runtime.hpp"
 #include "furrow/error.hpp"
 #include "furrow/graph/executor.hpp"
 #include "test_support.hpp"
@@ -57,8 +57,8 @@ TileChain scale_tile(graph::TaskGraph& g, const std::string& name, const std::ve
   });
   auto down = g.device(name + " download", group, [=, &out](graph::DeviceCall& c) {
     ::cl::Event e;
-    c.queue().enqueueReadBuffer((*buffers)[1], CL_FALSE, 0, n * sizeof(float),
-                                out.data() + offset, c.wait_list(), &e);
+    c.queue().enqueueReadBuffer((*buffers)[1], CL_FALSE, 0, n * sizeof(float), out.data() + offset,
+                                c.wait_list(), &e);
     c.moved(n * sizeof(float));
     return e;
   });
@@ -94,7 +94,8 @@ TEST_CASE("a diamond runs in dependency order") {
   CHECK(stats.tasks_done == 4);
 }
 
-TEST_CASE("device chains over tiles give the right values with independent tiles in flight together") {
+TEST_CASE(
+    "device chains over tiles give the right values with independent tiles in flight together") {
   const std::size_t tiles = 8, n = 4096;
   std::vector<float> in(tiles * n), out(tiles * n, -1.0f);
   for (std::size_t i = 0; i < in.size(); ++i) in[i] = float(i % 1000);
@@ -114,7 +115,7 @@ TEST_CASE("device chains over tiles give the right values with independent tiles
 }
 
 TEST_CASE("the memory budget holds while data 16 times the budget goes through") {
-  const std::size_t n = 1 << 14, tiles = 32;  // each tile needs 2 n floats = 128 KiB
+  const std::size_t n = 1 << 14, tiles = 32;               // each tile needs 2 n floats = 128 KiB
   const std::size_t budget = 2 * (2 * n * sizeof(float));  // two tiles at a time
   std::vector<float> in(tiles * n), out(tiles * n);
   for (std::size_t i = 0; i < in.size(); ++i) in[i] = float(i % 77);
@@ -242,7 +243,8 @@ TEST_CASE("two devices share the tiles and give the same bytes as one") {
   for (std::size_t i = 0; i < in.size(); ++i) in[i] = float(i % 313) * 0.37f;
   auto run = [&](std::vector<fcl::Runtime*> devs, std::vector<float>& out) {
     graph::TaskGraph g;
-    for (std::size_t t = 0; t < tiles; ++t) scale_tile(g, "tile " + std::to_string(t), in, out, t * n, n);
+    for (std::size_t t = 0; t < tiles; ++t)
+      scale_tile(g, "tile " + std::to_string(t), in, out, t * n, n);
     graph::Executor ex(devs, {3 * 2 * n * sizeof(float)});
     auto stats = ex.run(g);
     stats.wait();

@@ -5,12 +5,13 @@
 
 #include <algorithm>
 
+#include "furrow/graph/executor.hpp"
 #include "furrow/map/exr_io.hpp"
 #include "furrow/map/image_io.hpp"
 #include "furrow/ops/blur.hpp"
 #include "furrow/ops/height_to_normals.hpp"
-#include "furrow/ops/support.hpp"
 #include "furrow/ops/quaternion.hpp"
+#include "furrow/ops/support.hpp"
 #include "furrow/pipeline/extract.hpp"
 #include "test_support.hpp"
 
@@ -182,8 +183,9 @@ TEST_CASE("half storage details stay within the stated bound of float on real sk
   f32.sigmas = f16.sigmas = {2.0f, 8.0f, 32.0f};
   f16.numerics.storage = map::Precision::f16;
   auto run = [&](const pipeline::ExtractOptions& o) {
-    return pipeline::extract_expression(runtime(), pipeline::build_scales(runtime(), neutral, nullptr, o),
-                                        pipeline::build_scales(runtime(), expression, nullptr, o), o);
+    return pipeline::extract_expression(
+        runtime(), pipeline::build_scales(runtime(), neutral, nullptr, o),
+        pipeline::build_scales(runtime(), expression, nullptr, o), o);
   };
   const auto a = run(f32), b = run(f16);
   for (std::size_t s = 0; s < 3; ++s) {
@@ -192,4 +194,29 @@ TEST_CASE("half storage details stay within the stated bound of float on real sk
     MESSAGE("scale " << s + 1 << ": half vs float, 99.9th percentile " << p999 << " degrees");
     CHECK(p999 < 0.02f);
   }
+}
+
+TEST_CASE("a detail file streamed tile by tile holds the same maps as the in-memory extraction") {
+  test::ScratchDir dir;
+  pipeline::ExtractOptions opt;
+  opt.sigmas = {1.0f, 2.0f, 3.0f};
+  opt.schedule.tile_size = 16;  // 40 x 35: partial tiles on both edges
+  graph::Executor ex({&runtime()}, {0, 2, true});
+  const auto n0 = pipeline::build_scales(ex, bumpy_normals(40, 35, 0.2f, 5), nullptr, opt);
+  const auto n1 = pipeline::build_scales(ex, bumpy_normals(40, 35, 0.35f, 6), nullptr, opt);
+  const auto direct = pipeline::extract_expression(ex, n0, n1, opt);
+  const std::string path = dir.file("detail_brows.exr");
+  pipeline::extract_expression_to_file(ex, n0, n1, opt, path, {{"furrow.expression", "brows"}});
+  const auto back = pipeline::read_detail_maps(path);
+  REQUIRE(back.details.size() == 3);
+  CHECK(back.attributes.at("furrow.expression") == "brows");
+  for (std::size_t s = 0; s < 3; ++s)
+    for (std::size_t i = 0; i < direct.details[s].value_count(); ++i) {
+      REQUIRE(back.details[s].get(i) == direct.details[s].get(i));
+      REQUIRE(back.frames[s].get(i) == direct.frames[s].get(i));
+    }
+  // The tiles were written by host tasks of the graph, one per tile of the last scale.
+  int writes = 0;
+  for (const auto& e : ex.totals().trace) writes += e.name.find(" done") != std::string::npos;
+  CHECK(writes == 9);
 }

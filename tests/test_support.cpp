@@ -1,9 +1,9 @@
 #include "test_support.hpp"
 
+#include <unistd.h>
 #include <atomic>
 #include <cstdlib>
 #include <random>
-#include <unistd.h>
 
 namespace furrow::test {
 
@@ -11,7 +11,8 @@ std::filesystem::path shared_data_dir() {
   if (const char* env = std::getenv("FURROW_SHARED_DATA")) {
     if (std::filesystem::is_directory(env)) return env;
   }
-  const std::filesystem::path p = std::filesystem::path(FURROW_SOURCE_DIR) / ".." / "shared" / "data";
+  const std::filesystem::path p =
+      std::filesystem::path(FURROW_SOURCE_DIR) / ".." / "shared" / "data";
   if (std::filesystem::is_directory(p)) return std::filesystem::canonical(p);
   return {};
 }

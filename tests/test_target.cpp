@@ -23,7 +23,8 @@ map::Map random_normals(int w, int h, unsigned seed) {
   std::mt19937 rng(seed);
   std::normal_distribution<float> g;
   map::Map m(w, h, 3);
-  for (std::size_t i = 0; i < m.value_count(); ++i) m.f32()[i] = g(rng) + (i % 3 == 2 ? 3.0f : 0.0f);
+  for (std::size_t i = 0; i < m.value_count(); ++i)
+    m.f32()[i] = g(rng) + (i % 3 == 2 ? 3.0f : 0.0f);
   return m;
 }
 

@@ -101,14 +101,15 @@ int select_device(const std::vector<DeviceInfo>& devices, const std::string& sel
   if (std::all_of(s.begin(), s.end(), [](unsigned char c) { return std::isdigit(c); })) {
     const long index = std::strtol(s.c_str(), nullptr, 10);
     if (index >= 0 && index < static_cast<long>(devices.size())) return static_cast<int>(index);
-    throw UsageError("cl::select_device(): device index " + selector + " is out of range; expected 0.." +
-                     std::to_string(devices.size() - 1) + ":" + device_list(devices));
+    throw UsageError("cl::select_device(): device index " + selector +
+                     " is out of range; expected 0.." + std::to_string(devices.size() - 1) + ":" +
+                     device_list(devices));
   }
   if (s == "cpu" || s == "gpu") {
     for (const auto& d : devices)
       if (lower(d.type) == s) return d.index;
-    throw UsageError("cl::select_device(): no " + s + " device; the devices are:" +
-                     device_list(devices));
+    throw UsageError("cl::select_device(): no " + s +
+                     " device; the devices are:" + device_list(devices));
   }
   for (const auto& d : devices)
     if (lower(d.name).find(s) != std::string::npos ||

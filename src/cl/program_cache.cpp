@@ -107,10 +107,9 @@ ProgramCache::ProgramCache(::cl::Context context, ::cl::Device device, std::stri
   if (m_dir == "off") m_dir.clear();
   try {
     const ::cl::Platform platform(m_device.getInfo<CL_DEVICE_PLATFORM>());
-    m_device_key = m_device.getInfo<CL_DEVICE_NAME>() + "|" +
-                   platform.getInfo<CL_PLATFORM_VERSION>() + "|" +
-                   m_device.getInfo<CL_DRIVER_VERSION>() + "|" +
-                   m_device.getInfo<CL_DEVICE_VERSION>();
+    m_device_key =
+        m_device.getInfo<CL_DEVICE_NAME>() + "|" + platform.getInfo<CL_PLATFORM_VERSION>() + "|" +
+        m_device.getInfo<CL_DRIVER_VERSION>() + "|" + m_device.getInfo<CL_DEVICE_VERSION>();
   } catch (const ::cl::Error& e) {
     rethrow(e, "cl::ProgramCache::ProgramCache()");
   }

@@ -6,8 +6,8 @@ namespace furrow::cl {
 
 Runtime::Runtime(const RuntimeOptions& options) {
   const auto devices = list_devices();
-  m_info = devices[static_cast<std::size_t>(
-      select_device(devices, device_selector(options.device)))];
+  m_info =
+      devices[static_cast<std::size_t>(select_device(devices, device_selector(options.device)))];
   init(options.cache_dir);
 }
 

@@ -32,12 +32,18 @@ void RunStats::wait() const {
   } catch (const Error& e) {
     // The same kind of error (and so the same exit code), its message naming the task.
     switch (e.code()) {
-      case ExitCode::input: throw InputError(where + e.what());
-      case ExitCode::usage: throw UsageError(where + e.what());
-      case ExitCode::output: throw OutputError(where + e.what());
-      case ExitCode::device: throw DeviceError(where + e.what());
-      case ExitCode::internal: throw InternalError(where + e.what());
-      default: throw Error(e.code(), where + e.what());
+      case ExitCode::input:
+        throw InputError(where + e.what());
+      case ExitCode::usage:
+        throw UsageError(where + e.what());
+      case ExitCode::output:
+        throw OutputError(where + e.what());
+      case ExitCode::device:
+        throw DeviceError(where + e.what());
+      case ExitCode::internal:
+        throw InternalError(where + e.what());
+      default:
+        throw Error(e.code(), where + e.what());
     }
   } catch (const ::cl::Error& e) {
     throw cl::ClError("task \"" + f.name + "\"", e.what(), e.err());
@@ -53,8 +59,8 @@ std::string RunStats::summary() const {
   out << "tasks " << tasks_done + tasks_failed + tasks_cancelled << " (" << tasks_failed
       << " failed, " << tasks_cancelled << " cancelled)";
   for (std::size_t d = 0; d < busy_ms_per_device.size(); ++d)
-    out << ", device " << d << " busy " << busy_ms_per_device[d] << " ms ("
-        << groups_per_device[d] << " groups)";
+    out << ", device " << d << " busy " << busy_ms_per_device[d] << " ms (" << groups_per_device[d]
+        << " groups)";
   out << ", host busy " << host_busy_ms << " ms, moved " << double(bytes_moved) / 1e6 << " MB";
   for (std::size_t d = 0; d < peak_device_bytes.size(); ++d)
     out << ", peak device " << d << " memory " << double(peak_device_bytes[d]) / 1e6 << " MB";
@@ -173,9 +179,9 @@ struct Executor::Impl {
         std::lock_guard<std::mutex> lock(mutex);
         stats.host_busy_ms += std::chrono::duration<double, std::milli>(m.at - start).count();
         if (ex.m_options.trace)
-          stats.trace.push_back(TraceEvent{g.nodes()[node].name, "host worker " + std::to_string(index),
-                                         queued_us[node], now_us(start), now_us(m.at), 0,
-                                         m.ok ? "done" : "failed"});
+          stats.trace.push_back(TraceEvent{
+              g.nodes()[node].name, "host worker " + std::to_string(index), queued_us[node],
+              now_us(start), now_us(m.at), 0, m.ok ? "done" : "failed"});
       }
       post(std::move(m));
     }
@@ -193,9 +199,8 @@ struct Executor::Impl {
     auto* d = static_cast<CallbackData*>(data);
     Message m{d->node, status == CL_COMPLETE, nullptr, Clock::now(), d->moved};
     if (!m.ok)
-      m.error = std::make_exception_ptr(
-          cl::ClError("graph::Executor", "the command of task " + d->impl->g.nodes()[d->node].name,
-                      status));
+      m.error = std::make_exception_ptr(cl::ClError(
+          "graph::Executor", "the command of task " + d->impl->g.nodes()[d->node].name, status));
     d->impl->post(std::move(m));
   }
 
@@ -344,12 +349,13 @@ struct Executor::Impl {
     ++device_in_flight;
     stats.max_device_tasks_in_flight = std::max(stats.max_device_tasks_in_flight, device_in_flight);
     stats.bytes_moved += call.moved_bytes();
-    callbacks.push_back(std::make_unique<CallbackData>(CallbackData{this, node, call.moved_bytes()}));
+    callbacks.push_back(
+        std::make_unique<CallbackData>(CallbackData{this, node, call.moved_bytes()}));
     events[node].setCallback(CL_COMPLETE, &Impl::on_complete, callbacks.back().get());
     // Successors on the same device may go as soon as this command is enqueued.
     for (auto s : n.successors)
-      if (g.nodes()[s].kind == TaskGraph::Kind::device && groups[g.nodes()[s].group.index].admitted &&
-          device_of(s) == device)
+      if (g.nodes()[s].kind == TaskGraph::Kind::device &&
+          groups[g.nodes()[s].group.index].admitted && device_of(s) == device)
         satisfy(node, s);
   }
 
@@ -366,10 +372,9 @@ struct Executor::Impl {
         stats.busy_ms_per_device[std::size_t(device_of(m.node))] += ms;
         std::lock_guard<std::mutex> lock(mutex);  // workers append host events too
         if (ex.m_options.trace)
-          stats.trace.push_back(TraceEvent{n.name,
-                                           "device " + std::to_string(device_of(m.node)) + " queue",
-                                           queued_us[m.node], now_us(m.at) - ms * 1e3,
-                                           now_us(m.at), m.moved, m.ok ? "done" : "failed"});
+          stats.trace.push_back(TraceEvent{
+              n.name, "device " + std::to_string(device_of(m.node)) + " queue", queued_us[m.node],
+              now_us(m.at) - ms * 1e3, now_us(m.at), m.moved, m.ok ? "done" : "failed"});
       } catch (const ::cl::Error&) {
         // A failed command may have no profiling data.
       }
@@ -432,7 +437,9 @@ Executor::Executor(std::vector<cl::Runtime*> devices, ExecutorOptions options)
 
 Executor::~Executor() = default;
 
-std::size_t Executor::budget(std::size_t device) const { return m_pools.at(device)->budget(); }
+std::size_t Executor::budget(std::size_t device) const {
+  return m_pools.at(device)->budget();
+}
 
 RunStats Executor::run(const TaskGraph& graph) {
   Impl impl(*this, graph);
@@ -442,7 +449,8 @@ RunStats Executor::run(const TaskGraph& graph) {
   t.tasks_failed += s.tasks_failed;
   t.tasks_cancelled += s.tasks_cancelled;
   t.cancelled = t.cancelled || s.cancelled;
-  t.max_device_tasks_in_flight = std::max(t.max_device_tasks_in_flight, s.max_device_tasks_in_flight);
+  t.max_device_tasks_in_flight =
+      std::max(t.max_device_tasks_in_flight, s.max_device_tasks_in_flight);
   t.max_groups_in_flight = std::max(t.max_groups_in_flight, s.max_groups_in_flight);
   t.max_host_tasks_running = std::max(t.max_host_tasks_running, s.max_host_tasks_running);
   t.groups_per_device.resize(s.groups_per_device.size());

@@ -6,10 +6,9 @@
 
 namespace furrow::graph {
 
-DeviceCall::DeviceCall(cl::Runtime& runtime, int device,
-                       const std::vector<::cl::Event>& wait_list, BufferPool& pool,
-                       std::vector<::cl::Buffer>& group_buffers, std::size_t& group_bytes,
-                       std::size_t group_budget)
+DeviceCall::DeviceCall(cl::Runtime& runtime, int device, const std::vector<::cl::Event>& wait_list,
+                       BufferPool& pool, std::vector<::cl::Buffer>& group_buffers,
+                       std::size_t& group_bytes, std::size_t group_budget)
     : m_runtime(runtime),
       m_device(device),
       m_wait_list(wait_list),
@@ -18,7 +17,9 @@ DeviceCall::DeviceCall(cl::Runtime& runtime, int device,
       m_group_bytes(group_bytes),
       m_group_budget(group_budget) {}
 
-::cl::CommandQueue& DeviceCall::queue() { return m_runtime.queue(); }
+::cl::CommandQueue& DeviceCall::queue() {
+  return m_runtime.queue();
+}
 
 ::cl::Buffer DeviceCall::buffer(std::size_t bytes) {
   if (m_group_bytes + bytes > m_group_budget)
@@ -41,7 +42,9 @@ Task& Task::succeed(Task other) {
   return *this;
 }
 
-TaskGraph::TaskGraph() { m_groups.push_back(Group{"default", 0}); }
+TaskGraph::TaskGraph() {
+  m_groups.push_back(Group{"default", 0});
+}
 
 GroupId TaskGraph::group(std::string name, std::size_t device_bytes) {
   m_groups.push_back(Group{std::move(name), device_bytes});

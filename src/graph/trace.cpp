@@ -22,16 +22,20 @@ void write_chrome_trace(const std::string& path, const std::vector<TraceEvent>& 
     const auto tid = std::size_t(it - tracks.begin());
     if (it == tracks.end()) {
       tracks.push_back(e.track);
-      out.push_back({{"ph", "M"}, {"pid", 1}, {"tid", tid}, {"name", "thread_name"},
+      out.push_back({{"ph", "M"},
+                     {"pid", 1},
+                     {"tid", tid},
+                     {"name", "thread_name"},
                      {"args", {{"name", e.track}}}});
     }
-    out.push_back({{"ph", "X"},
-                   {"pid", 1},
-                   {"tid", tid},
-                   {"name", e.name},
-                   {"ts", e.start_us},
-                   {"dur", std::max(0.0, e.end_us - e.start_us)},
-                   {"args", {{"queued_us", e.queued_us}, {"bytes", e.bytes}, {"status", e.status}}}});
+    out.push_back(
+        {{"ph", "X"},
+         {"pid", 1},
+         {"tid", tid},
+         {"name", e.name},
+         {"ts", e.start_us},
+         {"dur", std::max(0.0, e.end_us - e.start_us)},
+         {"args", {{"queued_us", e.queued_us}, {"bytes", e.bytes}, {"status", e.status}}}});
   }
   // The graph layer sits below `map`, so it renames its temporary itself.
   const std::string temp = path + ".tmp-" + std::to_string(getpid());
@@ -47,8 +51,8 @@ void write_chrome_trace(const std::string& path, const std::vector<TraceEvent>& 
   std::filesystem::rename(temp, path, ec);
   if (ec) {
     std::remove(temp.c_str());
-    throw OutputError("graph::write_chrome_trace(): cannot rename " + temp + " to " + path +
-                      ": " + ec.message());
+    throw OutputError("graph::write_chrome_trace(): cannot rename " + temp + " to " + path + ": " +
+                      ec.message());
   }
 }
 

@@ -17,6 +17,8 @@
 #include <cctype>
 #include <filesystem>
 #include <fstream>
+#include <memory>
+#include <mutex>
 #include <set>
 
 #include "furrow/error.hpp"
@@ -309,6 +311,52 @@ std::vector<NamedLayer> read_layers(const char* fn, const std::string& path,
   }
 }
 
+// The header of a file of width x height texels written with `options` (windows, compression,
+// tiling, attributes); channels are added by the caller.
+Imf::Header make_header(const char* fn, const std::string& path, int width, int height,
+                        const ExrWriteOptions& options) {
+  Box2i data_window{0, 0, width - 1, height - 1};
+  Box2i display_window = data_window;
+  if (options.has_windows) {
+    data_window = options.data_window;
+    display_window = options.display_window;
+    if (data_window.width() != width || data_window.height() != height) {
+      throw InputError(std::string(fn) + ": data window " + box_text(data_window) + " for '" +
+                       path + "' is " + std::to_string(data_window.width()) + " x " +
+                       std::to_string(data_window.height()) + ", expected the maps' size " +
+                       std::to_string(width) + " x " + std::to_string(height));
+    }
+    if (display_window.width() < 1 || display_window.height() < 1) {
+      throw InputError(std::string(fn) + ": display window " + box_text(display_window) + " for '" +
+                       path + "' is empty; expected max >= min");
+    }
+  }
+  if (options.tiled && (options.tile_width < 1 || options.tile_height < 1)) {
+    throw UsageError(std::string(fn) + ": tile size " + std::to_string(options.tile_width) + " x " +
+                     std::to_string(options.tile_height) + " for '" + path + "' is not positive");
+  }
+  if (options.threads < 0) {
+    throw UsageError(std::string(fn) + ": " + std::to_string(options.threads) +
+                     " codec threads for '" + path + "', expected 0 (global setting) or more");
+  }
+
+  Imf::Header header(to_imath(display_window), to_imath(data_window), 1.0f, Imath::V2f(0, 0), 1.0f,
+                     Imf::INCREASING_Y, Imf::Compression(int(options.compression)));
+  for (const auto& [key, value] : options.attributes) {
+    if (key.empty() || k_reserved_attributes.count(key) != 0) {
+      throw InputError(std::string(fn) + ": attribute name " + quoted(key) + " for '" + path +
+                       "' is " + (key.empty() ? "empty" : "reserved by OpenEXR") +
+                       "; expected a name like 'furrow:version'");
+    }
+    header.insert(key, Imf::StringAttribute(value));
+  }
+  if (options.tiled) {
+    header.setTileDescription(Imf::TileDescription(unsigned(options.tile_width),
+                                                   unsigned(options.tile_height), Imf::ONE_LEVEL));
+  }
+  return header;
+}
+
 }  // namespace
 
 const char* to_string(ExrCompression c) {
@@ -390,45 +438,7 @@ void write_exr(const std::string& path, const std::vector<NamedLayer>& layers,
       }
     }
   }
-  Box2i data_window{0, 0, width - 1, height - 1};
-  Box2i display_window = data_window;
-  if (options.has_windows) {
-    data_window = options.data_window;
-    display_window = options.display_window;
-    if (data_window.width() != width || data_window.height() != height) {
-      throw InputError(std::string(fn) + ": data window " + box_text(data_window) + " for '" +
-                       path + "' is " + std::to_string(data_window.width()) + " x " +
-                       std::to_string(data_window.height()) + ", expected the maps' size " +
-                       std::to_string(width) + " x " + std::to_string(height));
-    }
-    if (display_window.width() < 1 || display_window.height() < 1) {
-      throw InputError(std::string(fn) + ": display window " + box_text(display_window) + " for '" +
-                       path + "' is empty; expected max >= min");
-    }
-  }
-  if (options.tiled && (options.tile_width < 1 || options.tile_height < 1)) {
-    throw UsageError(std::string(fn) + ": tile size " + std::to_string(options.tile_width) + " x " +
-                     std::to_string(options.tile_height) + " for '" + path + "' is not positive");
-  }
-  if (options.threads < 0) {
-    throw UsageError(std::string(fn) + ": " + std::to_string(options.threads) +
-                     " codec threads for '" + path + "', expected 0 (global setting) or more");
-  }
-
-  Imf::Header header(to_imath(display_window), to_imath(data_window), 1.0f, Imath::V2f(0, 0), 1.0f,
-                     Imf::INCREASING_Y, Imf::Compression(int(options.compression)));
-  for (const auto& [key, value] : options.attributes) {
-    if (key.empty() || k_reserved_attributes.count(key) != 0) {
-      throw InputError(std::string(fn) + ": attribute name " + quoted(key) + " for '" + path +
-                       "' is " + (key.empty() ? "empty" : "reserved by OpenEXR") +
-                       "; expected a name like 'furrow:version'");
-    }
-    header.insert(key, Imf::StringAttribute(value));
-  }
-  if (options.tiled) {
-    header.setTileDescription(Imf::TileDescription(unsigned(options.tile_width),
-                                                   unsigned(options.tile_height), Imf::ONE_LEVEL));
-  }
+  Imf::Header header = make_header(fn, path, width, height, options);
   // OpenEXR converts pixel types when reading only; maps are brought to the stored precision
   // here (half rounds to nearest even, as float_to_half does).
   std::vector<Map> converted;
@@ -439,7 +449,7 @@ void write_exr(const std::string& path, const std::vector<NamedLayer>& layers,
     }
   }
   Imf::FrameBuffer fb;
-  const Imath::V2i origin(data_window.min_x, data_window.min_y);
+  const Imath::V2i origin = header.dataWindow().min;
   std::size_t next_converted = 0;
   for (const NamedLayer& layer : layers) {
     const Map& m =
@@ -509,6 +519,118 @@ std::vector<std::string> list_exr_layers(const std::string& path) {
     throw InputError(std::string(fn) + ": cannot read '" + path +
                      "' (truncated or corrupt OpenEXR file): " + e.what());
   }
+}
+
+struct ExrTileWriter::Impl {
+  std::string path;
+  int width, height;
+  std::vector<std::pair<std::string, int>> layers;
+  ExrWriteOptions options;
+  AtomicFile file;
+  Imf::Header header;
+  std::unique_ptr<Imf::TiledOutputFile> out;
+  std::vector<char> written;  // per tile
+  std::mutex mutex;
+  Impl(const std::string& p, int w, int h, std::vector<std::pair<std::string, int>> l,
+       const ExrWriteOptions& o)
+      : path(p), width(w), height(h), layers(std::move(l)), options(o), file(p) {}
+};
+
+ExrTileWriter::ExrTileWriter(const std::string& path, int width, int height,
+                             std::vector<std::pair<std::string, int>> layers,
+                             const ExrWriteOptions& options) {
+  const char* fn = "map::ExrTileWriter()";
+  ExrWriteOptions o = options;
+  o.tiled = true;
+  m = std::make_unique<Impl>(path, width, height, std::move(layers), o);
+  std::set<std::string> names;
+  for (const auto& [name, channels] : m->layers) {
+    check_layer_name(path, name);
+    for (const std::string& n : channel_names_for_write(name, channels))
+      if (!names.insert(n).second)
+        throw InputError(std::string(fn) + ": channel " + quoted(n) + " for '" + path +
+                         "' is written twice; expected distinct layer names");
+  }
+  m->header = make_header(fn, path, width, height, o);
+  m->header.lineOrder() = Imf::RANDOM_Y;  // tiles arrive in whatever order they finish
+  for (const auto& [name, channels] : m->layers)
+    for (const std::string& n : channel_names_for_write(name, channels))
+      m->header.channels().insert(n, Imf::Channel(pixel_type(o.precision)));
+  const int threads = o.threads > 0 ? o.threads : Imf::globalThreadCount();
+  try {
+    m->out =
+        std::make_unique<Imf::TiledOutputFile>(m->file.temp_path().c_str(), m->header, threads);
+  } catch (const std::exception& e) {
+    throw OutputError(std::string(fn) + ": cannot create '" + path + "': " + e.what());
+  }
+  m->written.assign(std::size_t(m->out->numXTiles(0)) * std::size_t(m->out->numYTiles(0)), 0);
+}
+
+ExrTileWriter::~ExrTileWriter() = default;
+
+void ExrTileWriter::write(const Rect& r, const std::vector<const Map*>& maps) {
+  const char* fn = "map::ExrTileWriter::write()";
+  std::lock_guard<std::mutex> lock(m->mutex);
+  if (!m->out) throw InternalError(std::string(fn) + ": '" + m->path + "' is already committed");
+  if (maps.size() != m->layers.size())
+    throw InternalError(std::string(fn) + ": " + std::to_string(maps.size()) + " maps for " +
+                        std::to_string(m->layers.size()) + " layers of '" + m->path + "'");
+  const int tw = m->options.tile_width, th = m->options.tile_height;
+  if (r.x % tw || r.y % th || r.width <= 0 || r.height <= 0 ||
+      ((r.x + r.width) % tw && r.x + r.width != m->width) ||
+      ((r.y + r.height) % th && r.y + r.height != m->height))
+    throw InternalError(std::string(fn) + ": rectangle at (" + std::to_string(r.x) + ", " +
+                        std::to_string(r.y) + ") is not made of whole " + std::to_string(tw) + "x" +
+                        std::to_string(th) + " tiles of '" + m->path + "'");
+  Imf::FrameBuffer fb;
+  for (std::size_t l = 0; l < maps.size(); ++l) {
+    const Map& map = *maps[l];
+    if (map.width() != m->width || map.height() != m->height ||
+        map.channels() != m->layers[l].second || map.precision() != m->options.precision)
+      throw InternalError(std::string(fn) + ": " + layer_label(m->layers[l].first) + " of '" +
+                          m->path + "' does not match the declared size, channels or precision");
+    const auto names = channel_names_for_write(m->layers[l].first, map.channels());
+    const std::size_t bpc = bytes_per_channel(map.precision());
+    const std::size_t xs = bpc * std::size_t(map.channels());
+    for (int c = 0; c < map.channels(); ++c)
+      fb.insert(
+          names[std::size_t(c)],
+          Imf::Slice::Make(pixel_type(map.precision()),
+                           static_cast<const char*>(map.data()) + std::size_t(c) * bpc,
+                           Imath::V2i(0, 0), m->width, m->height, xs, xs * std::size_t(m->width)));
+  }
+  const int tx0 = r.x / tw, ty0 = r.y / th;
+  const int tx1 = (r.x + r.width - 1) / tw, ty1 = (r.y + r.height - 1) / th;
+  try {
+    m->out->setFrameBuffer(fb);
+    m->out->writeTiles(tx0, tx1, ty0, ty1);
+  } catch (const std::exception& e) {
+    throw OutputError(std::string(fn) + ": cannot write tiles of '" + m->path + "': " + e.what());
+  }
+  for (int ty = ty0; ty <= ty1; ++ty)
+    for (int tx = tx0; tx <= tx1; ++tx)
+      m->written[std::size_t(ty) * std::size_t(m->out->numXTiles(0)) + std::size_t(tx)] = 1;
+}
+
+void ExrTileWriter::commit() {
+  const char* fn = "map::ExrTileWriter::commit()";
+  std::lock_guard<std::mutex> lock(m->mutex);
+  const auto missing = std::count(m->written.begin(), m->written.end(), 0);
+  if (missing)
+    throw InternalError(std::string(fn) + ": " + std::to_string(missing) + " tiles of '" + m->path +
+                        "' were never written");
+  try {
+    m->out.reset();  // writes the chunk table
+    Imf::MultiPartInputFile check(m->file.temp_path().c_str(), 0, false);
+    if (!Imf::InputPart(check, 0).isComplete())
+      throw OutputError(std::string(fn) + ": '" + m->file.temp_path() + "' (the temporary for '" +
+                        m->path + "') was left incomplete (disk full?)");
+  } catch (const Error&) {
+    throw;
+  } catch (const std::exception& e) {
+    throw OutputError(std::string(fn) + ": cannot finish '" + m->path + "': " + e.what());
+  }
+  m->file.commit();
 }
 
 void set_exr_threads(int threads) {

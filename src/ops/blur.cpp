@@ -47,7 +47,8 @@ map::Map blur_reference(const map::Map& in, float sigma, bool normalize_xyz) {
       for (int k = -r; k <= r; ++k) {
         const int xx = x + k;
         if (xx < 0 || xx >= W) continue;
-        for (int c = 0; c < 4; ++c) acc[c] += wt[std::size_t(k + r)] * s[4 * (std::size_t(y) * W + xx) + c];
+        for (int c = 0; c < 4; ++c)
+          acc[c] += wt[std::size_t(k + r)] * s[4 * (std::size_t(y) * W + xx) + c];
       }
       for (int c = 0; c < 4; ++c) tmp[4 * (std::size_t(y) * W + x) + c] = acc[c];
     }
@@ -59,7 +60,8 @@ map::Map blur_reference(const map::Map& in, float sigma, bool normalize_xyz) {
       for (int k = -r; k <= r; ++k) {
         const int yy = y + k;
         if (yy < 0 || yy >= H) continue;
-        for (int c = 0; c < 4; ++c) acc[c] += wt[std::size_t(k + r)] * tmp[4 * (std::size_t(yy) * W + x) + c];
+        for (int c = 0; c < 4; ++c)
+          acc[c] += wt[std::size_t(k + r)] * tmp[4 * (std::size_t(yy) * W + x) + c];
       }
       if (normalize_xyz) {
         const float l = std::sqrt(acc[0] * acc[0] + acc[1] * acc[1] + acc[2] * acc[2]);
@@ -99,10 +101,9 @@ map::Map blur_once(const Target& target, const map::Map& in, float sigma, bool n
     auto it = weights.find(c.device());
     if (it == weights.end())
       it = weights
-               .emplace(c.device(), ::cl::Buffer(c.runtime().context(),
-                                                 CL_MEM_READ_ONLY | CL_MEM_COPY_HOST_PTR,
-                                                 wt.size() * sizeof(float),
-                                                 const_cast<float*>(wt.data())))
+               .emplace(c.device(),
+                        ::cl::Buffer(c.runtime().context(), CL_MEM_READ_ONLY | CL_MEM_COPY_HOST_PTR,
+                                     wt.size() * sizeof(float), const_cast<float*>(wt.data())))
                .first;
     return it->second;
   };
@@ -146,6 +147,7 @@ map::Map blur_once(const Target& target, const map::Map& in, float sigma, bool n
     up.precede(horizontal);
     horizontal.precede(vertical);
     vertical.precede(down);
+    detail::add_tile_hook(g, target, out, tile, down);
   }
   target.run(g);
   return out;

@@ -20,7 +20,9 @@ Quat quat_at(const map::Map& m, std::size_t i) {
 Vec3 xyz_at(const map::Map& m, std::size_t i) {
   return {m.get(4 * i), m.get(4 * i + 1), m.get(4 * i + 2)};
 }
-float w_at(const map::Map& m, std::size_t i) { return m.get(4 * i + 3); }
+float w_at(const map::Map& m, std::size_t i) {
+  return m.get(4 * i + 3);
+}
 void put(map::Map& m, std::size_t i, Quat q) {
   float* o = m.f32() + 4 * i;
   o[0] = q.x;
@@ -38,14 +40,18 @@ map::Map per_texel(const map::Map& like, const std::function<Quat(std::size_t)>&
 
 }  // namespace
 
-const char* to_string(CancelForm f) { return f == CancelForm::object ? "object" : "frame"; }
+const char* to_string(CancelForm f) {
+  return f == CancelForm::object ? "object" : "frame";
+}
 CancelForm parse_cancel_form(const std::string& text) {
   if (text == "object") return CancelForm::object;
   if (text == "frame") return CancelForm::frame;
   throw UsageError("ops::parse_cancel_form(): unknown cancel form \"" + text +
                    "\"; expected object or frame");
 }
-const char* to_string(BlendMode m) { return m == BlendMode::log ? "log" : "nlerp"; }
+const char* to_string(BlendMode m) {
+  return m == BlendMode::log ? "log" : "nlerp";
+}
 BlendMode parse_blend_mode(const std::string& text) {
   if (text == "log") return BlendMode::log;
   if (text == "nlerp") return BlendMode::nlerp;
@@ -68,9 +74,10 @@ map::Map build_detail(const Target& target, const map::Map& n_s, const map::Map&
                       float threshold, const Numerics& nu, const Schedule& sc) {
   require_shape("build_detail", "n_s", n_s, n_s.width(), n_s.height(), 4);
   require_shape("build_detail", "n_prev", n_prev, n_s.width(), n_s.height(), 4);
-  return detail::run_elementwise(target, "build_detail", {PlaneGroup{{&n_s}}, PlaneGroup{{&n_prev}}},
-                                 n_s.width(), n_s.height(), 4, nu, sc,
-                                 [&](graph::DeviceCall&, ::cl::Kernel& k, int a) { k.setArg(a, threshold); });
+  return detail::run_elementwise(
+      target, "build_detail", {PlaneGroup{{&n_s}}, PlaneGroup{{&n_prev}}}, n_s.width(),
+      n_s.height(), 4, nu, sc,
+      [&](graph::DeviceCall&, ::cl::Kernel& k, int a) { k.setArg(a, threshold); });
 }
 
 // --- cancel
@@ -79,28 +86,29 @@ map::Map cancel_reference(const map::Map& q_i, const map::Map& q_0, CancelForm f
   require_shape("cancel", "q_i", q_i, q_i.width(), q_i.height(), 4);
   require_shape("cancel", "q_0", q_0, q_i.width(), q_i.height(), 4);
   if (form == CancelForm::object)
-    return per_texel(q_i, [&](std::size_t i) { return mul(quat_at(q_i, i), conj(quat_at(q_0, i))); });
+    return per_texel(q_i,
+                     [&](std::size_t i) { return mul(quat_at(q_i, i), conj(quat_at(q_0, i))); });
   if (!n_0 || !n_i)
     throw InternalError("ops::cancel_reference(): the frame form needs n_0 and n_i");
   require_shape("cancel", "n_0", *n_0, q_i.width(), q_i.height(), 4);
   require_shape("cancel", "n_i", *n_i, q_i.width(), q_i.height(), 4);
   return per_texel(q_i, [&](std::size_t i) {
     Quat r{};
-    if (w_at(*n_0, i) > 0.0f && w_at(*n_i, i) > 0.0f) r = shortest_arc(xyz_at(*n_0, i), xyz_at(*n_i, i));
+    if (w_at(*n_0, i) > 0.0f && w_at(*n_i, i) > 0.0f)
+      r = shortest_arc(xyz_at(*n_0, i), xyz_at(*n_i, i));
     const Quat carried = mul(mul(r, quat_at(q_0, i)), conj(r));
     return mul(quat_at(q_i, i), conj(carried));
   });
 }
 
 map::Map cancel(const Target& target, const map::Map& q_i, const map::Map& q_0, CancelForm form,
-                const map::Map* n_0, const map::Map* n_i, const Numerics& nu,
-                const Schedule& sc) {
+                const map::Map* n_0, const map::Map* n_i, const Numerics& nu, const Schedule& sc) {
   const int w = q_i.width(), h = q_i.height();
   require_shape("cancel", "q_i", q_i, w, h, 4);
   require_shape("cancel", "q_0", q_0, w, h, 4);
   if (form == CancelForm::object)
-    return detail::run_elementwise(target, "cancel_object", {PlaneGroup{{&q_i}}, PlaneGroup{{&q_0}}},
-                                   w, h, 4, nu, sc);
+    return detail::run_elementwise(target, "cancel_object",
+                                   {PlaneGroup{{&q_i}}, PlaneGroup{{&q_0}}}, w, h, 4, nu, sc);
   if (!n_0 || !n_i) throw InternalError("ops::cancel(): the frame form needs n_0 and n_i");
   require_shape("cancel", "n_0", *n_0, w, h, 4);
   require_shape("cancel", "n_i", *n_i, w, h, 4);
@@ -156,10 +164,9 @@ map::Map compose(const Target& target, const std::vector<map::Map>& scales, cons
     require_shape("compose", "a scale", s, scales[0].width(), scales[0].height(), 4);
     group.maps.push_back(&s);
   }
-  return detail::run_elementwise(target, "compose", {group}, scales[0].width(), scales[0].height(), 4,
-                                 nu, sc, [&](graph::DeviceCall&, ::cl::Kernel& k, int a) {
-                                   k.setArg(a, cl_int(scales.size()));
-                                 });
+  return detail::run_elementwise(
+      target, "compose", {group}, scales[0].width(), scales[0].height(), 4, nu, sc,
+      [&](graph::DeviceCall&, ::cl::Kernel& k, int a) { k.setArg(a, cl_int(scales.size())); });
 }
 
 // --- blend
@@ -169,8 +176,8 @@ void check_blend(const BlendInput& in) {
   const int w = in.details[0].width(), h = in.details[0].height();
   const std::size_t cols = std::max<std::size_t>(1, in.regions.size());
   if (in.weights.size() != in.details.size())
-    throw InputError("ops::blend(): " + std::to_string(in.weights.size()) +
-                     " weight rows for " + std::to_string(in.details.size()) +
+    throw InputError("ops::blend(): " + std::to_string(in.weights.size()) + " weight rows for " +
+                     std::to_string(in.details.size()) +
                      " detail maps; expected one row per expression");
   for (const auto& row : in.weights)
     if (row.size() != cols)
@@ -243,10 +250,12 @@ map::Map gain_reference(const map::Map& q, float g) {
   return per_texel(q, [&](std::size_t i) { return power(quat_at(q, i), g); });
 }
 
-map::Map gain(const Target& target, const map::Map& q, float g, const Numerics& nu, const Schedule& sc) {
+map::Map gain(const Target& target, const map::Map& q, float g, const Numerics& nu,
+              const Schedule& sc) {
   require_shape("gain", "q", q, q.width(), q.height(), 4);
-  return detail::run_elementwise(target, "gain", {PlaneGroup{{&q}}}, q.width(), q.height(), 4, nu, sc,
-                                 [&](graph::DeviceCall&, ::cl::Kernel& k, int a) { k.setArg(a, g); });
+  return detail::run_elementwise(
+      target, "gain", {PlaneGroup{{&q}}}, q.width(), q.height(), 4, nu, sc,
+      [&](graph::DeviceCall&, ::cl::Kernel& k, int a) { k.setArg(a, g); });
 }
 
 // --- apply
@@ -259,7 +268,8 @@ const map::Map& with_support(const map::Map& normals, map::Map& tmp) {
                      " channel(s); expected 3 or 4");
   tmp = map::Map(normals.width(), normals.height(), 4);
   for (std::size_t i = 0; i < normals.texel_count(); ++i) {
-    for (int c = 0; c < 3; ++c) tmp.set(4 * i + std::size_t(c), normals.get(3 * i + std::size_t(c)));
+    for (int c = 0; c < 3; ++c)
+      tmp.set(4 * i + std::size_t(c), normals.get(3 * i + std::size_t(c)));
     tmp.set(4 * i + 3, 1.0f);
   }
   return tmp;

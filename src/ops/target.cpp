@@ -2,6 +2,8 @@
 
 namespace furrow::ops {
 
-void Target::run(const graph::TaskGraph& graph) const { m_executor->run(graph).wait(); }
+void Target::run(const graph::TaskGraph& graph) const {
+  m_executor->run(graph).wait();
+}
 
 }  // namespace furrow::ops

@@ -3,10 +3,9 @@
 #include <algorithm>
 #include <array>
 #include <memory>
-#include <memory>
 
-#include "furrow/cl/cl_error.hpp"
 #include <cstdio>
+#include "furrow/cl/cl_error.hpp"
 #include "furrow/error.hpp"
 #include "furrow/graph/executor.hpp"
 
@@ -30,8 +29,7 @@ std::string base_options(const Numerics& nu, const Schedule& sc) {
 }
 
 ::cl::NDRange local_1d(const Schedule& sc) {
-  return sc.work_group_size > 0 ? ::cl::NDRange(std::size_t(sc.work_group_size))
-                                 : ::cl::NullRange;
+  return sc.work_group_size > 0 ? ::cl::NDRange(std::size_t(sc.work_group_size)) : ::cl::NullRange;
 }
 
 namespace {
@@ -58,7 +56,8 @@ map::Map with_smaller_tiles_on_oom(const char* op_name, const Schedule& schedule
     if (!out_of_device_memory(first) || schedule.tile_size / 2 < 16) throw;
     Schedule smaller = schedule;
     smaller.tile_size = schedule.tile_size / 2;
-    std::fprintf(stderr, "warning: %s: device memory ran out with %d-texel tiles; retrying once with %d\n",
+    std::fprintf(stderr,
+                 "warning: %s: device memory ran out with %d-texel tiles; retrying once with %d\n",
                  op_name, schedule.tile_size, smaller.tile_size);
     try {
       return op(smaller);
@@ -122,12 +121,20 @@ graph::Task download_task(graph::TaskGraph& g, graph::GroupId group, const std::
     ::cl::Event e;
     c.queue().enqueueReadBufferRect(buffers->slots.at(slot), CL_FALSE, {0, 0, 0},
                                     rect_origin(r, texel), rect_region(r, texel),
-                                    std::size_t(r.width) * texel, 0,
-                                    std::size_t(m.width()) * texel, 0, m.data(), c.wait_list(),
-                                    &e);
+                                    std::size_t(r.width) * texel, 0, std::size_t(m.width()) * texel,
+                                    0, m.data(), c.wait_list(), &e);
     c.moved(r.area() * texel);
     return e;
   });
+}
+
+void add_tile_hook(graph::TaskGraph& g, const Target& target, const map::Map& out,
+                   const map::Tile& tile, graph::Task after) {
+  if (!target.tile_hook()) return;
+  // In the default group, so that the tile's device buffers go back to the pool first.
+  auto hook = g.host("tile " + std::to_string(tile.index) + " done",
+                     [&target, &out, core = tile.core] { target.tile_hook()(out, core); });
+  after.precede(hook);
 }
 
 namespace {
@@ -183,8 +190,10 @@ map::Map run_elementwise_once(const Target& target, const std::string& kernel_na
       return e;
     });
     for (auto& u : uploads) u.precede(launch);
-    launch.precede(download_task(g, group, "download " + kernel_name, buffers, out_slot, out,
-                                 tile.core));
+    auto down =
+        download_task(g, group, "download " + kernel_name, buffers, out_slot, out, tile.core);
+    launch.precede(down);
+    add_tile_hook(g, target, out, tile, down);
   }
   target.run(g);
   return out;

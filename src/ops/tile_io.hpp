@@ -4,17 +4,15 @@
 
 #include <functional>
 #include <memory>
-#include <memory>
 #include <string>
 #include <vector>
 
 #include "furrow/cl/runtime.hpp"
 #include "furrow/graph/task_graph.hpp"
-#include "furrow/ops/target.hpp"
-#include "furrow/graph/task_graph.hpp"
 #include "furrow/map/map.hpp"
 #include "furrow/map/tile_grid.hpp"
 #include "furrow/ops/op_options.hpp"
+#include "furrow/ops/target.hpp"
 
 namespace furrow::ops::detail {
 
@@ -45,6 +43,10 @@ graph::Task upload_task(graph::TaskGraph& g, graph::GroupId group, const std::st
 graph::Task download_task(graph::TaskGraph& g, graph::GroupId group, const std::string& name,
                           std::shared_ptr<TileBuffers> buffers, std::size_t slot, map::Map& m,
                           const map::Rect& r);
+
+// A host task after `after` calling the target's tile hook on this tile, when it has one.
+void add_tile_hook(graph::TaskGraph& g, const Target& target, const map::Map& out,
+                   const map::Tile& tile, graph::Task after);
 
 // Extra kernel arguments after (inputs..., out, n), set on the device the tile runs on.
 using ExtraArgs = std::function<void(graph::DeviceCall&, ::cl::Kernel&, int)>;

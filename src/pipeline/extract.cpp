@@ -60,8 +60,9 @@ std::vector<map::Map> raw_details(const ops::Target& target, const ScaleStack& f
 DetailMaps extract_expression(const ops::Target& target, const ScaleStack& neutral,
                               const ScaleStack& expression, const ExtractOptions& options) {
   if (neutral.normals.size() != expression.normals.size())
-    throw InternalError("pipeline::extract_expression(): neutral and expression have different "
-                        "scale counts");
+    throw InternalError(
+        "pipeline::extract_expression(): neutral and expression have different "
+        "scale counts");
   const auto q0 = raw_details(target, neutral, options);
   const auto qi = raw_details(target, expression, options);
   DetailMaps out;
@@ -69,12 +70,30 @@ DetailMaps extract_expression(const ops::Target& target, const ScaleStack& neutr
   for (std::size_t s = 0; s < qi.size(); ++s) {
     const auto& n0 = neutral.normals[s + 1];
     const auto& ni = expression.normals[s + 1];
-    out.details.push_back(ops::cancel(target, qi[s], q0[s], options.form, &n0, &ni, options.numerics,
-                                      options.schedule));
+    out.details.push_back(ops::cancel(target, qi[s], q0[s], options.form, &n0, &ni,
+                                      options.numerics, options.schedule));
     out.frames.push_back(ni);
   }
   return out;
 }
+
+namespace {
+map::ExrWriteOptions detail_write_options(const std::vector<float>& sigmas,
+                                          const ExtractOptions& options,
+                                          const std::map<std::string, std::string>& extra) {
+  map::ExrWriteOptions w;
+  w.precision = options.numerics.storage;
+  w.attributes = ops::provenance(options.numerics);
+  w.attributes["furrow.version"] = FURROW_VERSION;
+  w.attributes["furrow.content"] = "detail quaternions (x y z w) s1..sn, frames f1..fn";
+  w.attributes["furrow.space"] = "object";
+  w.attributes["furrow.sigmas"] = join(sigmas);
+  w.attributes["furrow.cancel"] = ops::to_string(options.form);
+  w.attributes["furrow.confidence_threshold"] = std::to_string(options.confidence_threshold);
+  for (const auto& [k, v] : extra) w.attributes[k] = v;
+  return w;
+}
+}  // namespace
 
 void write_detail_maps(const std::string& path, const DetailMaps& maps,
                        const ExtractOptions& options,
@@ -84,17 +103,54 @@ void write_detail_maps(const std::string& path, const DetailMaps& maps,
     layers.push_back({"s" + std::to_string(s + 1), maps.details[s]});
   for (std::size_t s = 0; s < maps.frames.size(); ++s)
     layers.push_back({"f" + std::to_string(s + 1), maps.frames[s]});
-  map::ExrWriteOptions w;
-  w.precision = options.numerics.storage;
-  w.attributes = ops::provenance(options.numerics);
-  w.attributes["furrow.version"] = FURROW_VERSION;
-  w.attributes["furrow.content"] = "detail quaternions (x y z w) s1..sn, frames f1..fn";
-  w.attributes["furrow.space"] = "object";
-  w.attributes["furrow.sigmas"] = join(maps.sigmas);
-  w.attributes["furrow.cancel"] = ops::to_string(options.form);
-  w.attributes["furrow.confidence_threshold"] = std::to_string(options.confidence_threshold);
-  for (const auto& [k, v] : extra_attributes) w.attributes[k] = v;
-  map::write_exr(path, layers, w);
+  map::write_exr(path, layers, detail_write_options(maps.sigmas, options, extra_attributes));
+}
+
+DetailMaps extract_expression_to_file(const ops::Target& target, const ScaleStack& neutral,
+                                      const ScaleStack& expression, const ExtractOptions& options,
+                                      const std::string& path,
+                                      const std::map<std::string, std::string>& extra_attributes) {
+  if (neutral.normals.size() != expression.normals.size() || neutral.normals.size() < 2)
+    throw InternalError("pipeline::extract_expression_to_file(): bad scale stacks");
+  const std::size_t n = expression.normals.size() - 1;
+  const int w = expression.normals[0].width(), h = expression.normals[0].height();
+  std::vector<std::pair<std::string, int>> layers;
+  for (std::size_t s = 1; s <= n; ++s) layers.push_back({"s" + std::to_string(s), 4});
+  for (std::size_t s = 1; s <= n; ++s) layers.push_back({"f" + std::to_string(s), 4});
+  auto o = detail_write_options(expression.sigmas, options, extra_attributes);
+  // File tiles of 128 where they divide the compute tiles: OpenEXR then compresses the many file
+  // tiles of one compute tile on all its codec threads.
+  const int t = options.schedule.tile_size;
+  o.tile_width = o.tile_height = t % 128 == 0 ? 128 : t;
+  map::ExrTileWriter writer(path, w, h, layers, o);
+
+  DetailMaps out;
+  out.sigmas = expression.sigmas;
+  for (std::size_t s = 1; s <= n; ++s) out.frames.push_back(expression.normals[s]);
+  const auto q0 = raw_details(target, neutral, options);
+  const auto qi = raw_details(target, expression, options);
+  for (std::size_t s = 0; s < n; ++s) {
+    const auto& n0 = neutral.normals[s + 1];
+    const auto& ni = expression.normals[s + 1];
+    if (s + 1 < n) {
+      out.details.push_back(ops::cancel(target, qi[s], q0[s], options.form, &n0, &ni,
+                                        options.numerics, options.schedule));
+      continue;
+    }
+    // The last scale: each tile is encoded as soon as it is back on the host, while the
+    // device works on the next ones.
+    auto streaming = target.with_tile_hook([&](const map::Map& last, const map::Rect& core) {
+      std::vector<const map::Map*> maps;
+      for (const auto& d : out.details) maps.push_back(&d);
+      maps.push_back(&last);
+      for (const auto& f : out.frames) maps.push_back(&f);
+      writer.write(core, maps);
+    });
+    out.details.push_back(ops::cancel(streaming, qi[s], q0[s], options.form, &n0, &ni,
+                                      options.numerics, options.schedule));
+  }
+  writer.commit();
+  return out;
 }
 
 DetailMaps read_detail_maps(const std::string& path) {

@@ -20,7 +20,8 @@ int cmd_devices(const Args& args) {
                         "selector to test: index, cpu, gpu or a name substring "
                         "(default: $FURROW_DEVICE, else the first GPU, else the first CPU)");
   po::variables_map vm;
-  if (!parse_args(args, options, {}, vm, "furrow devices [--device SEL]", "furrow devices --device cpu"))
+  if (!parse_args(args, options, {}, vm, "furrow devices [--device SEL]",
+                  "furrow devices --device cpu"))
     return 0;
 
   const auto devices = cl::list_devices();
@@ -37,11 +38,11 @@ int cmd_devices(const Args& args) {
               << "       type " << d.type << ", " << d.compute_units << " compute units, "
               << mib(d.global_memory) << " global memory, " << mib(d.max_allocation)
               << " max allocation, " << (d.local_memory >> 10) << " KiB local\n"
-              << "       " << d.opencl_c_version << ", device " << d.device_version
-              << ", driver " << d.driver_version << "\n"
-              << "       fp16 (cl_khr_fp16) " << (d.fp16 ? "yes" : "no")
-              << ", host-unified memory " << (d.host_unified_memory ? "yes" : "no")
-              << ", max work-group " << d.max_work_group_size << "\n";
+              << "       " << d.opencl_c_version << ", device " << d.device_version << ", driver "
+              << d.driver_version << "\n"
+              << "       fp16 (cl_khr_fp16) " << (d.fp16 ? "yes" : "no") << ", host-unified memory "
+              << (d.host_unified_memory ? "yes" : "no") << ", max work-group "
+              << d.max_work_group_size << "\n";
   }
   std::cout << "furrow uses device " << chosen << ": " << devices[std::size_t(chosen)].name << "\n";
   return 0;

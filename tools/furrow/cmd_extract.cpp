@@ -51,13 +51,14 @@ int cmd_extract(const Args& args) {
   std::vector<std::string> expressions;
   float threshold = 0.5f;
   DeviceOptions dev;
-  options.add_options()  //
+  options.add_options()                                                                          //
       ("neutral", po::value(&neutral)->required(), "the neutral's normal map (EXR, PNG, JPEG)")  //
       ("expression,e", po::value(&expressions)->required(),
-       "NAME=FILE, an expression's normal map (repeat for several)")  //
+       "NAME=FILE, an expression's normal map (repeat for several)")               //
       ("mask", po::value(&mask), "support mask, 1 channel, > 0.5 on the surface")  //
-      ("out,o", po::value(&out_dir)->default_value(out_dir), "output folder")  //
-      ("sigmas", po::value(&sigmas), "blur sigmas in texels, e.g. 2,8,32 (default scales with size)")  //
+      ("out,o", po::value(&out_dir)->default_value(out_dir), "output folder")      //
+      ("sigmas", po::value(&sigmas),
+       "blur sigmas in texels, e.g. 2,8,32 (default scales with size)")                //
       ("form", po::value(&form)->default_value(form), "cancel form: object or frame")  //
       ("threshold", po::value(&threshold)->default_value(threshold),
        "confidence below which a scale carries no detail");
@@ -86,7 +87,8 @@ int cmd_extract(const Args& args) {
   map::Map mask_map;
   if (!mask.empty()) mask_map = map::read_image(mask);
   const map::Map* support = mask.empty() ? nullptr : &mask_map;
-  if (support && (support->width() != neutral_map.width() || support->height() != neutral_map.height()))
+  if (support &&
+      (support->width() != neutral_map.width() || support->height() != neutral_map.height()))
     throw InputError("furrow extract: mask " + mask + " is " + std::to_string(support->width()) +
                      "x" + std::to_string(support->height()) + " but the neutral " + neutral +
                      " is " + std::to_string(neutral_map.width()) + "x" +
@@ -109,13 +111,12 @@ int cmd_extract(const Args& args) {
     if (ni.bad_normals)
       std::cerr << "warning: " << file << ": " << ni.bad_normals
                 << " NaN, infinite or zero-length normals treated as masked\n";
-    const auto details = pipeline::extract_expression(target, n0, ni, opt);
     const std::string out = (std::filesystem::path(out_dir) / ("detail_" + name + ".exr")).string();
-    pipeline::write_detail_maps(out, details, opt,
-                                {{"furrow.command", "extract"},
-                                 {"furrow.expression", name},
-                                 {"furrow.neutral", neutral},
-                                 {"furrow.source", file}});
+    pipeline::extract_expression_to_file(target, n0, ni, opt, out,
+                                         {{"furrow.command", "extract"},
+                                          {"furrow.expression", name},
+                                          {"furrow.neutral", neutral},
+                                          {"furrow.source", file}});
     std::cout << out << "\n";
   }
   dev.finish();

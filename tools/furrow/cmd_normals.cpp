@@ -12,9 +12,9 @@ int cmd_normals(const Args& args) {
   po::options_description options("furrow normals");
   std::string in, out, storage = "half";
   float strength = 8.0f;
-  options.add_options()  //
+  options.add_options()                                                                      //
       ("input", po::value(&in)->required(), "displacement map (EXR, PNG, JPEG; channel 0)")  //
-      ("output", po::value(&out)->required(), "normal map to write (EXR)")  //
+      ("output", po::value(&out)->required(), "normal map to write (EXR)")                   //
       ("strength,s", po::value(&strength)->default_value(strength),
        "height units per texel, e.g. 8 for an 8-bit map in [0, 1]")  //
       ("storage", po::value(&storage)->default_value(storage), "EXR channels: half or float");

@@ -13,7 +13,8 @@
 namespace {
 
 void usage(std::ostream& out) {
-  out << "furrow " FURROW_VERSION " - facial expression wrinkle transfer (Shin et al. 2014)\n\n"
+  out << "furrow " FURROW_VERSION
+         " - facial expression wrinkle transfer (Shin et al. 2014)\n\n"
          "usage: furrow <command> [options]    furrow <command> --help\n\ncommands:\n";
   for (const auto& c : furrow::tools::commands()) {
     out << "  " << c.name;

@@ -12,15 +12,17 @@ namespace furrow::tools {
 namespace po = boost::program_options;
 
 void DeviceOptions::add_to(po::options_description& options) {
-  options.add_options()  //
+  options.add_options()                                                                       //
       ("device,d", po::value(&device), "OpenCL device: index, cpu, gpu or a name substring")  //
       ("memory-budget", po::value(&memory_budget_mb),
        "device memory for buffers, MB (default: half the device's, at most 4096)")  //
-      ("threads", po::value(&threads), "threads for PoCL, OpenEXR and host tasks (default: cores)")  //
-      ("trace", po::value(&trace), "write a Chrome trace JSON of the run (Perfetto, chrome://tracing)")  //
+      ("threads", po::value(&threads),
+       "threads for PoCL, OpenEXR and host tasks (default: cores)")  //
+      ("trace", po::value(&trace),
+       "write a Chrome trace JSON of the run (Perfetto, chrome://tracing)")      //
       ("summary", po::bool_switch(&summary), "print a summary line of the run")  //
       ("storage", po::value(&storage)->default_value(storage),
-       "numerics: map storage precision, float or half")  //
+       "numerics: map storage precision, float or half")                                    //
       ("blur", po::value(&blur)->default_value(blur), "numerics: blur algorithm (direct)")  //
       ("tile-size", po::value(&schedule.tile_size)->default_value(schedule.tile_size),
        "schedule: tile size in texels")  //

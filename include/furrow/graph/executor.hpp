@@ -20,9 +20,9 @@
 
 #include <atomic>
 #include <chrono>
-#include <memory>
 #include <cstddef>
 #include <exception>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -78,7 +78,7 @@ struct RunStats {
   std::vector<std::size_t> peak_device_bytes;  // per device: the pool's peak allocation
   std::size_t bytes_moved = 0;
   double wall_ms = 0;
-  std::vector<double> busy_ms_per_device;      // device command time from profiling
+  std::vector<double> busy_ms_per_device;  // device command time from profiling
   double host_busy_ms = 0;
   std::vector<TaskFailure> failures;  // in the order they happened
   std::vector<TraceEvent> trace;

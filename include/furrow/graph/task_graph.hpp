@@ -36,8 +36,8 @@ class TaskGraph;
 class DeviceCall {
  public:
   DeviceCall(cl::Runtime& runtime, int device, const std::vector<::cl::Event>& wait_list,
-             BufferPool& pool, std::vector<::cl::Buffer>& group_buffers,
-             std::size_t& group_bytes, std::size_t group_budget);
+             BufferPool& pool, std::vector<::cl::Buffer>& group_buffers, std::size_t& group_bytes,
+             std::size_t group_budget);
   cl::Runtime& runtime() { return m_runtime; }
   ::cl::CommandQueue& queue();
   int device() const { return m_device; }
@@ -63,7 +63,8 @@ class DeviceCall {
   std::size_t m_moved = 0;
 };
 
-using DeviceFn = std::function<::cl::Event(DeviceCall&)>;  // enqueues one command, returns its event
+using DeviceFn =
+    std::function<::cl::Event(DeviceCall&)>;  // enqueues one command, returns its event
 using HostFn = std::function<void()>;
 
 struct GroupId {

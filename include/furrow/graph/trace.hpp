@@ -11,12 +11,12 @@ namespace furrow::graph {
 
 struct TraceEvent {
   std::string name;
-  std::string track;       // "device 0 queue", "host worker 1"
-  double queued_us = 0;    // host clock, microseconds since the run started
+  std::string track;     // "device 0 queue", "host worker 1"
+  double queued_us = 0;  // host clock, microseconds since the run started
   double start_us = 0;
   double end_us = 0;
   std::size_t bytes = 0;
-  std::string status;      // "done", "failed"
+  std::string status;  // "done", "failed"
 };
 
 // Writes the events (through a temporary file renamed into place); throws OutputError.

@@ -17,11 +17,13 @@
 #pragma once
 
 #include <map>
+#include <memory>
 #include <string>
 #include <vector>
 
 #include "furrow/map/map.hpp"
 #include "furrow/map/map_info.hpp"
+#include "furrow/map/tile_grid.hpp"
 
 namespace furrow::map {
 
@@ -76,6 +78,27 @@ Map read_exr(const std::string& path, const std::string& layer_name = "",
 
 // The layer names present in a file ("" for the main layer), in file order.
 std::vector<std::string> list_exr_layers(const std::string& path);
+
+// A tiled EXR file written tile by tile as the tiles are computed (so that encoding overlaps
+// device work), in any order, from several threads. Declared layers (name, channels) are
+// written from full-size maps of options.precision; the file appears under its name at
+// commit(), once every tile is written; without commit() nothing does.
+class ExrTileWriter {
+ public:
+  ExrTileWriter(const std::string& path, int width, int height,
+                std::vector<std::pair<std::string, int>> layers, const ExrWriteOptions& options);
+  ~ExrTileWriter();
+  ExrTileWriter(const ExrTileWriter&) = delete;
+  ExrTileWriter& operator=(const ExrTileWriter&) = delete;
+  // Writes the tiles covering r, a union of whole tiles, from `maps` (one per layer). Throws
+  // OutputError on a write failure.
+  void write(const Rect& r, const std::vector<const Map*>& maps);
+  void commit();
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> m;
+};
 
 // Sets OpenEXR's global codec thread count (part of the shared --threads budget).
 void set_exr_threads(int threads);

@@ -34,7 +34,7 @@ struct PartInfo {
   std::string line_order;
   std::vector<ChannelInfo> channels;
   std::map<std::string, std::string> attributes;  // other string-valued attributes (provenance)
-  bool supported = true;      // false for parts furrow refuses to read (deep data)
+  bool supported = true;  // false for parts furrow refuses to read (deep data)
   std::string unsupported_why;
 };
 

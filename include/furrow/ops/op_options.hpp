@@ -22,9 +22,9 @@ struct Numerics {
 };
 
 struct Schedule {
-  int tile_size = 2048;        // texels a side of a tile (its core); halos are added on top
-  int work_group_size = 64;    // work-items per group along x (0: the driver's choice)
-  int texels_per_item = 4;     // texels one work-item produces along x (1, 2, 4, 8 or 16)
+  int tile_size = 2048;      // texels a side of a tile (its core); halos are added on top
+  int work_group_size = 64;  // work-items per group along x (0: the driver's choice)
+  int texels_per_item = 4;   // texels one work-item produces along x (1, 2, 4, 8 or 16)
 };
 
 // Checks the schedule; throws UsageError naming the bad value.

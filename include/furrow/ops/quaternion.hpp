@@ -16,21 +16,35 @@ struct Quat {
   float x = 0, y = 0, z = 0, w = 1;  // default: the identity
 };
 
-inline Vec3 operator+(Vec3 a, Vec3 b) { return {a.x + b.x, a.y + b.y, a.z + b.z}; }
-inline Vec3 operator-(Vec3 a, Vec3 b) { return {a.x - b.x, a.y - b.y, a.z - b.z}; }
-inline Vec3 operator*(float s, Vec3 a) { return {s * a.x, s * a.y, s * a.z}; }
-inline float dot(Vec3 a, Vec3 b) { return a.x * b.x + a.y * b.y + a.z * b.z; }
+inline Vec3 operator+(Vec3 a, Vec3 b) {
+  return {a.x + b.x, a.y + b.y, a.z + b.z};
+}
+inline Vec3 operator-(Vec3 a, Vec3 b) {
+  return {a.x - b.x, a.y - b.y, a.z - b.z};
+}
+inline Vec3 operator*(float s, Vec3 a) {
+  return {s * a.x, s * a.y, s * a.z};
+}
+inline float dot(Vec3 a, Vec3 b) {
+  return a.x * b.x + a.y * b.y + a.z * b.z;
+}
 inline Vec3 cross(Vec3 a, Vec3 b) {
   return {a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x};
 }
-inline float length(Vec3 a) { return std::sqrt(dot(a, a)); }
+inline float length(Vec3 a) {
+  return std::sqrt(dot(a, a));
+}
 inline Vec3 normalize(Vec3 a) {
   const float l = length(a);
   return l > 0 ? (1.0f / l) * a : Vec3{};
 }
 
-inline Quat conj(Quat q) { return {-q.x, -q.y, -q.z, q.w}; }
-inline float dot(Quat a, Quat b) { return a.x * b.x + a.y * b.y + a.z * b.z + a.w * b.w; }
+inline Quat conj(Quat q) {
+  return {-q.x, -q.y, -q.z, q.w};
+}
+inline float dot(Quat a, Quat b) {
+  return a.x * b.x + a.y * b.y + a.z * b.z + a.w * b.w;
+}
 inline Quat normalize(Quat q) {
   const float l = std::sqrt(dot(q, q));
   return l > 0 ? Quat{q.x / l, q.y / l, q.z / l, q.w / l} : Quat{};
@@ -38,10 +52,9 @@ inline Quat normalize(Quat q) {
 
 // The Hamilton product a (x) b: rotating by b, then by a.
 inline Quat mul(Quat a, Quat b) {
-  return {a.w * b.x + a.x * b.w + a.y * b.z - a.z * b.y,
-          a.w * b.y - a.x * b.z + a.y * b.w + a.z * b.x,
-          a.w * b.z + a.x * b.y - a.y * b.x + a.z * b.w,
-          a.w * b.w - a.x * b.x - a.y * b.y - a.z * b.z};
+  return {
+      a.w * b.x + a.x * b.w + a.y * b.z - a.z * b.y, a.w * b.y - a.x * b.z + a.y * b.w + a.z * b.x,
+      a.w * b.z + a.x * b.y - a.y * b.x + a.z * b.w, a.w * b.w - a.x * b.x - a.y * b.y - a.z * b.z};
 }
 
 // q v conj(q), for a unit q (the Rodrigues form: v + 2 w (u x v) + 2 u x (u x v)).
@@ -59,7 +72,8 @@ inline Quat shortest_arc(Vec3 from, Vec3 to) {
   const float d = 1.0f + dot(from, to);
   if (d < 1e-6f) {
     const float ax = std::fabs(from.x), ay = std::fabs(from.y), az = std::fabs(from.z);
-    const Vec3 e = (ax <= ay && ax <= az) ? Vec3{1, 0, 0} : (ay <= az ? Vec3{0, 1, 0} : Vec3{0, 0, 1});
+    const Vec3 e =
+        (ax <= ay && ax <= az) ? Vec3{1, 0, 0} : (ay <= az ? Vec3{0, 1, 0} : Vec3{0, 0, 1});
     const Vec3 axis = normalize(cross(from, e));
     return {axis.x, axis.y, axis.z, 0.0f};
   }
@@ -68,7 +82,9 @@ inline Quat shortest_arc(Vec3 from, Vec3 to) {
 }
 
 // The sign of q chosen so that w >= 0: the same rotation, the half angle in [0, pi/2].
-inline Quat canonical(Quat q) { return q.w < 0 ? Quat{-q.x, -q.y, -q.z, -q.w} : q; }
+inline Quat canonical(Quat q) {
+  return q.w < 0 ? Quat{-q.x, -q.y, -q.z, -q.w} : q;
+}
 
 // log q = (half angle) * axis for a unit q, taken on the canonical sign so that q and -q have
 // the same logarithm.
@@ -90,7 +106,9 @@ inline Quat exp(Vec3 u) {
 }
 
 // q^g = exp(g log q): gain g on a rotation's angle.
-inline Quat power(Quat q, float g) { return exp(g * log(q)); }
+inline Quat power(Quat q, float g) {
+  return exp(g * log(q));
+}
 
 // The rotation angle of q in radians, in [0, pi].
 inline float angle(Quat q) {

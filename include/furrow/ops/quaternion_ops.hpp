@@ -57,9 +57,9 @@ const char* to_string(BlendMode m);
 BlendMode parse_blend_mode(const std::string& text);
 
 struct BlendInput {
-  std::vector<map::Map> details;              // K quaternion maps, one per expression
-  std::vector<map::Map> regions;              // R region weight maps (1 channel), may be empty
-  std::vector<std::vector<float>> weights;    // K rows of max(R, 1) weights
+  std::vector<map::Map> details;            // K quaternion maps, one per expression
+  std::vector<map::Map> regions;            // R region weight maps (1 channel), may be empty
+  std::vector<std::vector<float>> weights;  // K rows of max(R, 1) weights
   BlendMode mode = BlendMode::log;
 };
 map::Map blend_reference(const BlendInput& in);

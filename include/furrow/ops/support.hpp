@@ -10,8 +10,8 @@
 namespace furrow::ops {
 
 struct SupportedNormals {
-  map::Map map;              // 4 channels float: (m nx, m ny, m nz, m), m in {0, 1}
-  long long bad_count = 0;   // texels on the support whose normal was NaN, infinite or ~zero
+  map::Map map;             // 4 channels float: (m nx, m ny, m nz, m), m in {0, 1}
+  long long bad_count = 0;  // texels on the support whose normal was NaN, infinite or ~zero
 };
 
 SupportedNormals supported_normals(const map::Map& normals, const map::Map* support = nullptr);

@@ -12,10 +12,10 @@
 #include <string>
 #include <vector>
 
-#include "furrow/ops/target.hpp"
 #include "furrow/map/map.hpp"
 #include "furrow/ops/op_options.hpp"
 #include "furrow/ops/quaternion_ops.hpp"
+#include "furrow/ops/target.hpp"
 
 namespace furrow::pipeline {
 
@@ -23,8 +23,8 @@ namespace furrow::pipeline {
 std::vector<float> default_sigmas(int map_size);
 
 struct ExtractOptions {
-  std::vector<float> sigmas;           // empty: default_sigmas(max(width, height))
-  float confidence_threshold = 0.5f;   // c_s below it: no detail at that scale
+  std::vector<float> sigmas;          // empty: default_sigmas(max(width, height))
+  float confidence_threshold = 0.5f;  // c_s below it: no detail at that scale
   // Provisional default; issue 7's ground-truth table decides between the forms.
   ops::CancelForm form = ops::CancelForm::frame;
   ops::Numerics numerics;
@@ -68,5 +68,13 @@ void write_detail_maps(const std::string& path, const DetailMaps& maps,
                        const ExtractOptions& options,
                        const std::map<std::string, std::string>& extra_attributes = {});
 DetailMaps read_detail_maps(const std::string& path);
+
+// extract_expression, writing the result as write_detail_maps does but as a tiled EXR (tiles of
+// the schedule's size) whose tiles are encoded as host tasks while the device computes the
+// next ones.
+DetailMaps extract_expression_to_file(
+    const ops::Target& target, const ScaleStack& neutral, const ScaleStack& expression,
+    const ExtractOptions& options, const std::string& path,
+    const std::map<std::string, std::string>& extra_attributes = {});
 
 }  // namespace furrow::pipeline
