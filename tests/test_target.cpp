@@ -73,3 +73,23 @@ TEST_CASE("an extraction under a budget smaller than one map gives the same maps
     CHECK(same_bytes(a.frames[s], b.frames[s]));
   }
 }
+
+TEST_CASE("separate upload, compute and download queues give the same bytes as one queue") {
+  const auto devices = fcl::list_devices();
+  const auto& cpu = devices[std::size_t(fcl::select_device(devices, "cpu"))];
+  fcl::Runtime one(cpu, "", 0), three(cpu, "", 1);
+  CHECK_FALSE(one.separate_queues());
+  CHECK(three.separate_queues());
+  const auto in = ops::supported_normals(random_normals(70, 50, 7)).map;
+  ops::Schedule sc;
+  sc.tile_size = 32;
+  graph::Executor a({&one}), b({&three}, {0, 0, true});
+  CHECK(same_bytes(ops::blur(a, in, 2.0f, true, {}, sc), ops::blur(b, in, 2.0f, true, {}, sc)));
+  bool upload = false, download = false;
+  for (const auto& e : b.totals().trace) {
+    upload = upload || e.track == "device 0 upload";
+    download = download || e.track == "device 0 download";
+  }
+  CHECK(upload);
+  CHECK(download);
+}

@@ -2,27 +2,52 @@
 
 #include "furrow/cl/cl_error.hpp"
 
+#include <cstdlib>
+
 namespace furrow::cl {
 
 Runtime::Runtime(const RuntimeOptions& options) {
   const auto devices = list_devices();
   m_info =
       devices[static_cast<std::size_t>(select_device(devices, device_selector(options.device)))];
-  init(options.cache_dir);
+  init(options.cache_dir, options.separate_queues);
 }
 
-Runtime::Runtime(const DeviceInfo& device, const std::string& cache_dir) : m_info(device) {
-  init(cache_dir);
+Runtime::Runtime(const DeviceInfo& device, const std::string& cache_dir, int separate_queues)
+    : m_info(device) {
+  init(cache_dir, separate_queues);
 }
 
-void Runtime::init(const std::string& cache_dir) {
+void Runtime::init(const std::string& cache_dir, int separate_queues) {
+  if (separate_queues < 0) {
+    separate_queues = m_info.host_unified_memory ? 0 : 1;
+    if (const char* env = std::getenv("FURROW_SEPARATE_QUEUES"); env && *env)
+      separate_queues = std::string(env) == "1" ? 1 : 0;
+  }
   try {
     m_context = ::cl::Context(m_info.device);
     m_queue = ::cl::CommandQueue(m_context, m_info.device, CL_QUEUE_PROFILING_ENABLE);
+    if (separate_queues) {
+      m_upload = ::cl::CommandQueue(m_context, m_info.device, CL_QUEUE_PROFILING_ENABLE);
+      m_download = ::cl::CommandQueue(m_context, m_info.device, CL_QUEUE_PROFILING_ENABLE);
+    }
   } catch (const ::cl::Error& e) {
     rethrow(e, "cl::Runtime::Runtime()");
   }
   m_programs = std::make_unique<ProgramCache>(m_context, m_info.device, cache_dir);
+}
+
+::cl::CommandQueue& Runtime::queue(QueueRole role) {
+  if (!separate_queues() || role == QueueRole::compute) return m_queue;
+  return role == QueueRole::upload ? m_upload : m_download;
+}
+
+void Runtime::flush() {
+  m_queue.flush();
+  if (separate_queues()) {
+    m_upload.flush();
+    m_download.flush();
+  }
 }
 
 ::cl::Kernel Runtime::kernel(const std::string& program, const std::string& kernel_name,

@@ -104,6 +104,7 @@ struct Executor::Impl {
   std::vector<std::vector<char>> satisfied;  // per node, per predecessor position
   std::vector<::cl::Event> events;
   std::vector<double> queued_us;
+  std::vector<cl::QueueRole> roles;
   std::vector<GroupState> groups;
   std::vector<std::size_t> bytes_in_flight;
   std::size_t next_group = 1, round_robin = 0;
@@ -127,6 +128,7 @@ struct Executor::Impl {
     satisfied.resize(n);
     events.resize(n);
     queued_us.assign(n, 0.0);
+    roles.assign(n, cl::QueueRole::compute);
     groups.resize(g.groups().size());
     for (std::size_t i = 0; i < n; ++i) {
       unsatisfied[i] = g.nodes()[i].predecessors.size();
@@ -340,7 +342,8 @@ struct Executor::Impl {
                     g.groups()[n.group.index].bytes);
     try {
       events[node] = n.device_fn(call);
-      rt.queue().flush();
+      roles[node] = call.role();
+      rt.flush();
     } catch (...) {
       fail(node, std::current_exception());
       return;
@@ -359,6 +362,13 @@ struct Executor::Impl {
         satisfy(node, s);
   }
 
+  std::string queue_name(std::size_t node) const {
+    const auto r = roles[node];
+    return r == cl::QueueRole::upload     ? "upload"
+           : r == cl::QueueRole::download ? "download"
+                                          : "compute";
+  }
+
   void complete(const Message& m) {
     const auto& n = g.nodes()[m.node];
     if (n.kind == TaskGraph::Kind::host) {
@@ -373,8 +383,9 @@ struct Executor::Impl {
         std::lock_guard<std::mutex> lock(mutex);  // workers append host events too
         if (ex.m_options.trace)
           stats.trace.push_back(TraceEvent{
-              n.name, "device " + std::to_string(device_of(m.node)) + " queue", queued_us[m.node],
-              now_us(m.at) - ms * 1e3, now_us(m.at), m.moved, m.ok ? "done" : "failed"});
+              n.name, "device " + std::to_string(device_of(m.node)) + " " + queue_name(m.node),
+              queued_us[m.node], now_us(m.at) - ms * 1e3, now_us(m.at), m.moved,
+              m.ok ? "done" : "failed"});
       } catch (const ::cl::Error&) {
         // A failed command may have no profiling data.
       }

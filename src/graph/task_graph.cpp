@@ -17,8 +17,9 @@ DeviceCall::DeviceCall(cl::Runtime& runtime, int device, const std::vector<::cl:
       m_group_bytes(group_bytes),
       m_group_budget(group_budget) {}
 
-::cl::CommandQueue& DeviceCall::queue() {
-  return m_runtime.queue();
+::cl::CommandQueue& DeviceCall::queue(cl::QueueRole role) {
+  m_role = role;
+  return m_runtime.queue(role);
 }
 
 ::cl::Buffer DeviceCall::buffer(std::size_t bytes) {

@@ -104,10 +104,10 @@ graph::Task upload_task(graph::TaskGraph& g, graph::GroupId group, const std::st
     ::cl::Buffer& b = buffers->get(c, slot, slot_bytes);
     const std::size_t texel = std::size_t(m.channels()) * map::bytes_per_channel(m.precision());
     ::cl::Event e;
-    c.queue().enqueueWriteBufferRect(b, CL_FALSE, {offset, 0, 0}, rect_origin(r, texel),
-                                     rect_region(r, texel), std::size_t(r.width) * texel, 0,
-                                     std::size_t(m.width()) * texel, 0, m.data(), c.wait_list(),
-                                     &e);
+    c.queue(cl::QueueRole::upload)
+        .enqueueWriteBufferRect(b, CL_FALSE, {offset, 0, 0}, rect_origin(r, texel),
+                                rect_region(r, texel), std::size_t(r.width) * texel, 0,
+                                std::size_t(m.width()) * texel, 0, m.data(), c.wait_list(), &e);
     c.moved(r.area() * texel);
     return e;
   });
@@ -119,10 +119,10 @@ graph::Task download_task(graph::TaskGraph& g, graph::GroupId group, const std::
   return g.device(name, group, [=, &m](graph::DeviceCall& c) {
     const std::size_t texel = std::size_t(m.channels()) * map::bytes_per_channel(m.precision());
     ::cl::Event e;
-    c.queue().enqueueReadBufferRect(buffers->slots.at(slot), CL_FALSE, {0, 0, 0},
-                                    rect_origin(r, texel), rect_region(r, texel),
-                                    std::size_t(r.width) * texel, 0, std::size_t(m.width()) * texel,
-                                    0, m.data(), c.wait_list(), &e);
+    c.queue(cl::QueueRole::download)
+        .enqueueReadBufferRect(buffers->slots.at(slot), CL_FALSE, {0, 0, 0}, rect_origin(r, texel),
+                               rect_region(r, texel), std::size_t(r.width) * texel, 0,
+                               std::size_t(m.width()) * texel, 0, m.data(), c.wait_list(), &e);
     c.moved(r.area() * texel);
     return e;
   });

@@ -20,10 +20,7 @@
 #include <vector>
 
 #include "furrow/cl/opencl.hpp"
-
-namespace furrow::cl {
-class Runtime;
-}
+#include "furrow/cl/runtime.hpp"
 
 namespace furrow::graph {
 
@@ -39,7 +36,10 @@ class DeviceCall {
              BufferPool& pool, std::vector<::cl::Buffer>& group_buffers, std::size_t& group_bytes,
              std::size_t group_budget);
   cl::Runtime& runtime() { return m_runtime; }
-  ::cl::CommandQueue& queue();
+  // The queue for this command's role: uploads, kernels and downloads go on separate in-order
+  // queues on devices with their own memory (cl::Runtime), so that transfers overlap compute.
+  ::cl::CommandQueue& queue(cl::QueueRole role = cl::QueueRole::compute);
+  cl::QueueRole role() const { return m_role; }  // of the last queue() asked for
   int device() const { return m_device; }
   // Pass this to the enqueue call, so that the command waits for its predecessors.
   const std::vector<::cl::Event>* wait_list() const {
@@ -61,6 +61,7 @@ class DeviceCall {
   std::size_t& m_group_bytes;
   std::size_t m_group_budget;
   std::size_t m_moved = 0;
+  cl::QueueRole m_role = cl::QueueRole::compute;
 };
 
 using DeviceFn =
