@@ -55,3 +55,8 @@ set_tests_properties(install.find_package_consumer_builds_and_runs PROPERTIES
 add_test(NAME graph.two_pocl_devices
   COMMAND ${CMAKE_COMMAND} -E env "POCL_DEVICES=pthread pthread" FURROW_EXPECT_TWO_DEVICES=1
           $<TARGET_FILE:furrow_tests> "--test-case=two devices*")
+
+# The same suite with zero copy off: square tiles with halos on every side, and copies.
+add_test(NAME ops.square_tiles_without_zero_copy
+  COMMAND ${CMAKE_COMMAND} -E env FURROW_ZERO_COPY=0 $<TARGET_FILE:furrow_tests>
+          "--test-case-exclude=two devices*")

@@ -215,8 +215,9 @@ TEST_CASE("a detail file streamed tile by tile holds the same maps as the in-mem
       REQUIRE(back.details[s].get(i) == direct.details[s].get(i));
       REQUIRE(back.frames[s].get(i) == direct.frames[s].get(i));
     }
-  // The tiles were written by host tasks of the graph, one per tile of the last scale.
+  // The file was written by host tasks of the graph, one per compute tile of the last scale
+  // (9 square tiles, or 6 bands of 6 rows on a zero-copy device).
   int writes = 0;
   for (const auto& e : ex.totals().trace) writes += e.name.find(" done") != std::string::npos;
-  CHECK(writes == 9);
+  CHECK((writes == 9 || writes == 6));
 }

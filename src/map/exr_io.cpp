@@ -529,7 +529,7 @@ struct ExrTileWriter::Impl {
   AtomicFile file;
   Imf::Header header;
   std::unique_ptr<Imf::TiledOutputFile> out;
-  std::vector<char> written;  // per tile
+  std::vector<long long> covered;  // per file tile: texels that have arrived
   std::mutex mutex;
   Impl(const std::string& p, int w, int h, std::vector<std::pair<std::string, int>> l,
        const ExrWriteOptions& o)
@@ -563,7 +563,7 @@ ExrTileWriter::ExrTileWriter(const std::string& path, int width, int height,
   } catch (const std::exception& e) {
     throw OutputError(std::string(fn) + ": cannot create '" + path + "': " + e.what());
   }
-  m->written.assign(std::size_t(m->out->numXTiles(0)) * std::size_t(m->out->numYTiles(0)), 0);
+  m->covered.assign(std::size_t(m->out->numXTiles(0)) * std::size_t(m->out->numYTiles(0)), 0);
 }
 
 ExrTileWriter::~ExrTileWriter() = default;
@@ -576,12 +576,10 @@ void ExrTileWriter::write(const Rect& r, const std::vector<const Map*>& maps) {
     throw InternalError(std::string(fn) + ": " + std::to_string(maps.size()) + " maps for " +
                         std::to_string(m->layers.size()) + " layers of '" + m->path + "'");
   const int tw = m->options.tile_width, th = m->options.tile_height;
-  if (r.x % tw || r.y % th || r.width <= 0 || r.height <= 0 ||
-      ((r.x + r.width) % tw && r.x + r.width != m->width) ||
-      ((r.y + r.height) % th && r.y + r.height != m->height))
+  if (r.x < 0 || r.y < 0 || r.width <= 0 || r.height <= 0 || r.x + r.width > m->width ||
+      r.y + r.height > m->height)
     throw InternalError(std::string(fn) + ": rectangle at (" + std::to_string(r.x) + ", " +
-                        std::to_string(r.y) + ") is not made of whole " + std::to_string(tw) + "x" +
-                        std::to_string(th) + " tiles of '" + m->path + "'");
+                        std::to_string(r.y) + ") lies outside '" + m->path + "'");
   Imf::FrameBuffer fb;
   for (std::size_t l = 0; l < maps.size(); ++l) {
     const Map& map = *maps[l];
@@ -599,23 +597,38 @@ void ExrTileWriter::write(const Rect& r, const std::vector<const Map*>& maps) {
                            static_cast<const char*>(map.data()) + std::size_t(c) * bpc,
                            Imath::V2i(0, 0), m->width, m->height, xs, xs * std::size_t(m->width)));
   }
-  const int tx0 = r.x / tw, ty0 = r.y / th;
-  const int tx1 = (r.x + r.width - 1) / tw, ty1 = (r.y + r.height - 1) / th;
+  // A file tile is encoded once every texel of it has arrived (rectangles need not follow the
+  // file's tiles: compute tiles may be bands).
+  const int nx = m->out->numXTiles(0);
+  std::vector<std::pair<int, int>> ready;
+  for (int ty = r.y / th; ty <= (r.y + r.height - 1) / th; ++ty)
+    for (int tx = r.x / tw; tx <= (r.x + r.width - 1) / tw; ++tx) {
+      const int x0 = std::max(r.x, tx * tw), x1 = std::min(r.x + r.width, (tx + 1) * tw);
+      const int y0 = std::max(r.y, ty * th), y1 = std::min(r.y + r.height, (ty + 1) * th);
+      auto& got = m->covered[std::size_t(ty) * std::size_t(nx) + std::size_t(tx)];
+      got += (long long)(x1 - x0) * (y1 - y0);
+      const long long full = (long long)(std::min(m->width, (tx + 1) * tw) - tx * tw) *
+                             (std::min(m->height, (ty + 1) * th) - ty * th);
+      if (got == full) ready.emplace_back(tx, ty);
+    }
   try {
     m->out->setFrameBuffer(fb);
-    m->out->writeTiles(tx0, tx1, ty0, ty1);
+    for (const auto& [tx, ty] : ready) m->out->writeTile(tx, ty);
   } catch (const std::exception& e) {
     throw OutputError(std::string(fn) + ": cannot write tiles of '" + m->path + "': " + e.what());
   }
-  for (int ty = ty0; ty <= ty1; ++ty)
-    for (int tx = tx0; tx <= tx1; ++tx)
-      m->written[std::size_t(ty) * std::size_t(m->out->numXTiles(0)) + std::size_t(tx)] = 1;
 }
 
 void ExrTileWriter::commit() {
   const char* fn = "map::ExrTileWriter::commit()";
   std::lock_guard<std::mutex> lock(m->mutex);
-  const auto missing = std::count(m->written.begin(), m->written.end(), 0);
+  const int nx = m->out->numXTiles(0), tw = m->options.tile_width, th = m->options.tile_height;
+  long long missing = 0;
+  for (std::size_t i = 0; i < m->covered.size(); ++i) {
+    const int tx = int(i) % nx, ty = int(i) / nx;
+    missing += m->covered[i] != (long long)(std::min(m->width, (tx + 1) * tw) - tx * tw) *
+                                    (std::min(m->height, (ty + 1) * th) - ty * th);
+  }
   if (missing)
     throw InternalError(std::string(fn) + ": " + std::to_string(missing) + " tiles of '" + m->path +
                         "' were never written");

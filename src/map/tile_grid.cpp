@@ -8,14 +8,27 @@
 namespace furrow::map {
 
 TileGrid::TileGrid(int width, int height, int tile_size, int halo)
-    : m_width(width), m_height(height), m_tile_size(tile_size), m_halo(halo) {
-  if (width <= 0 || height <= 0 || tile_size <= 0 || halo < 0)
+    : TileGrid(width, height, tile_size, tile_size, halo) {}
+
+TileGrid::TileGrid(int width, int height, int tile_width, int tile_height, int halo)
+    : m_width(width),
+      m_height(height),
+      m_tile_width(tile_width),
+      m_tile_height(tile_height),
+      m_halo(halo) {
+  if (width <= 0 || height <= 0 || tile_width <= 0 || tile_height <= 0 || halo < 0)
     throw InputError("map::TileGrid(): got a " + std::to_string(width) + "x" +
-                     std::to_string(height) + " map, tile size " + std::to_string(tile_size) +
-                     " and halo " + std::to_string(halo) +
+                     std::to_string(height) + " map, tiles of " + std::to_string(tile_width) + "x" +
+                     std::to_string(tile_height) + " and halo " + std::to_string(halo) +
                      "; expected positive sizes and a halo >= 0");
-  m_columns = (width + tile_size - 1) / tile_size;
-  m_rows = (height + tile_size - 1) / tile_size;
+  m_columns = (width + tile_width - 1) / tile_width;
+  m_rows = (height + tile_height - 1) / tile_height;
+}
+
+TileGrid TileGrid::bands(int width, int height, int tile_size, int halo) {
+  const long long texels = (long long)tile_size * tile_size;
+  const int rows = int(std::max<long long>(1, texels / std::max(1, width)));
+  return TileGrid(width, height, width, std::min(rows, std::max(1, height)), halo);
 }
 
 Tile TileGrid::tile(int index) const {
@@ -25,10 +38,10 @@ Tile TileGrid::tile(int index) const {
   Tile t;
   t.index = index;
   const int i = index % m_columns, j = index / m_columns;
-  t.core.x = i * m_tile_size;
-  t.core.y = j * m_tile_size;
-  t.core.width = std::min(m_tile_size, m_width - t.core.x);
-  t.core.height = std::min(m_tile_size, m_height - t.core.y);
+  t.core.x = i * m_tile_width;
+  t.core.y = j * m_tile_height;
+  t.core.width = std::min(m_tile_width, m_width - t.core.x);
+  t.core.height = std::min(m_tile_height, m_height - t.core.y);
   const int x0 = std::max(0, t.core.x - m_halo), y0 = std::max(0, t.core.y - m_halo);
   const int x1 = std::min(m_width, t.core.x + t.core.width + m_halo);
   const int y1 = std::min(m_height, t.core.y + t.core.height + m_halo);

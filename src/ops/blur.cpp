@@ -83,7 +83,7 @@ map::Map blur_once(const Target& target, const map::Map& in, float sigma, bool n
   const auto wt = gaussian_weights(sigma);
   map::Map tmp;
   const map::Map& src = detail::in_storage(in, nu.storage, tmp);
-  const map::TileGrid grid(in.width(), in.height(), sc.tile_size, r);
+  const map::TileGrid grid = detail::op_grid(target, in.width(), in.height(), sc, r);
   const std::size_t texel = 4 * map::bytes_per_channel(nu.storage);
   map::Map out(in.width(), in.height(), 4, nu.storage);
   std::string options = detail::base_options(nu, sc) + " -DRADIUS=" + std::to_string(r);
@@ -111,8 +111,10 @@ map::Map blur_once(const Target& target, const map::Map& in, float sigma, bool n
   for (const auto& tile : grid.tiles()) {
     const map::Rect hr = tile.halo, core = tile.core;
     const std::size_t halo_bytes = hr.area() * texel, core_bytes = core.area() * texel;
-    const auto group =
-        g.group("blur tile " + std::to_string(tile.index), 2 * halo_bytes + core_bytes);
+    const std::size_t device_bytes = halo_bytes +
+                                     (detail::aliases(target, src, hr) ? 0 : halo_bytes) +
+                                     (detail::aliases(target, out, core) ? 0 : core_bytes);
+    const auto group = g.group("blur tile " + std::to_string(tile.index), device_bytes);
     auto buffers = std::make_shared<detail::TileBuffers>();
     auto up = detail::upload_task(g, group, "upload halo", buffers, 0, halo_bytes, 0, src, hr);
     auto horizontal = g.device("blur_h", group, [=, &weights_on](graph::DeviceCall& c) {
@@ -127,10 +129,10 @@ map::Map blur_once(const Target& target, const map::Map& in, float sigma, bool n
                                      c.wait_list(), &e);
       return e;
     });
-    auto vertical = g.device("blur_v", group, [=, &weights_on](graph::DeviceCall& c) {
+    auto vertical = g.device("blur_v", group, [=, &weights_on, &out](graph::DeviceCall& c) {
       ::cl::Kernel v = c.runtime().kernel("blur.cl", "blur_v", options);
       v.setArg(0, buffers->slots[1]);
-      v.setArg(1, buffers->get(c, 2, core_bytes));
+      v.setArg(1, buffers->in_place(c, 2, core_bytes, out, core));
       v.setArg(2, cl_int(hr.width));
       v.setArg(3, cl_int(hr.height));
       v.setArg(4, cl_int(core.x - hr.x));

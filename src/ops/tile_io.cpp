@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <array>
+#include <cstdlib>
 #include <memory>
 
 #include <cstdio>
@@ -82,9 +83,55 @@ void require_shape(const char* op, const char* what, const map::Map& m, int widt
 }
 
 ::cl::Buffer& TileBuffers::get(graph::DeviceCall& call, std::size_t slot, std::size_t bytes) {
-  if (slots.size() <= slot) slots.resize(slot + 1);
+  if (slots.size() <= slot) {
+    slots.resize(slot + 1);
+    aliased.resize(slot + 1, 0);
+  }
   if (!slots[slot]()) slots[slot] = call.buffer(bytes);
   return slots[slot];
+}
+
+namespace {
+bool zero_copy_device(const cl::Runtime& rt) {
+  const char* env = std::getenv("FURROW_ZERO_COPY");
+  return rt.info().host_unified_memory && !(env && std::string(env) == "0");
+}
+bool contiguous(const map::Map& m, const map::Rect& r) {
+  return r.x == 0 && r.width == m.width();
+}
+}  // namespace
+
+::cl::Buffer& TileBuffers::in_place(graph::DeviceCall& call, std::size_t slot, std::size_t bytes,
+                                    const map::Map& m, const map::Rect& r) {
+  if (slots.size() <= slot) {
+    slots.resize(slot + 1);
+    aliased.resize(slot + 1, 0);
+  }
+  if (slots[slot]()) return slots[slot];
+  const std::size_t texel = std::size_t(m.channels()) * map::bytes_per_channel(m.precision());
+  if (zero_copy_device(call.runtime()) && contiguous(m, r) && r.area() * texel == bytes) {
+    auto* base = static_cast<unsigned char*>(const_cast<void*>(m.data()));
+    slots[slot] = ::cl::Buffer(call.runtime().context(), CL_MEM_USE_HOST_PTR | CL_MEM_READ_WRITE,
+                               bytes, base + std::size_t(r.y) * std::size_t(m.width()) * texel);
+    aliased[slot] = 1;
+    return slots[slot];
+  }
+  return get(call, slot, bytes);
+}
+
+bool zero_copy(const Target& target) {
+  for (const auto* d : target.executor().devices())
+    if (!zero_copy_device(*d)) return false;
+  return true;
+}
+
+bool aliases(const Target& target, const map::Map& m, const map::Rect& r) {
+  return zero_copy(target) && contiguous(m, r);
+}
+
+map::TileGrid op_grid(const Target& target, int width, int height, const Schedule& sc, int halo) {
+  return zero_copy(target) ? map::TileGrid::bands(width, height, sc.tile_size, halo)
+                           : map::TileGrid(width, height, sc.tile_size, halo);
 }
 
 namespace {
@@ -101,9 +148,16 @@ graph::Task upload_task(graph::TaskGraph& g, graph::GroupId group, const std::st
                         std::size_t slot_bytes, std::size_t offset, const map::Map& m,
                         const map::Rect& r) {
   return g.device(name, group, [=, &m](graph::DeviceCall& c) {
-    ::cl::Buffer& b = buffers->get(c, slot, slot_bytes);
     const std::size_t texel = std::size_t(m.channels()) * map::bytes_per_channel(m.precision());
     ::cl::Event e;
+    if (offset == 0) {
+      buffers->in_place(c, slot, slot_bytes, m, r);
+      if (buffers->is_aliased(slot)) {  // zero copy: nothing to move, only the order to keep
+        c.queue(cl::QueueRole::upload).enqueueMarkerWithWaitList(c.wait_list(), &e);
+        return e;
+      }
+    }
+    ::cl::Buffer& b = buffers->get(c, slot, slot_bytes);
     c.queue(cl::QueueRole::upload)
         .enqueueWriteBufferRect(b, CL_FALSE, {offset, 0, 0}, rect_origin(r, texel),
                                 rect_region(r, texel), std::size_t(r.width) * texel, 0,
@@ -119,6 +173,16 @@ graph::Task download_task(graph::TaskGraph& g, graph::GroupId group, const std::
   return g.device(name, group, [=, &m](graph::DeviceCall& c) {
     const std::size_t texel = std::size_t(m.channels()) * map::bytes_per_channel(m.precision());
     ::cl::Event e;
+    if (buffers->is_aliased(slot)) {
+      // Zero copy: mapping makes the device's writes visible in the host map; nothing moves.
+      auto& q = c.queue(cl::QueueRole::download);
+      ::cl::Event mapped;
+      void* p = q.enqueueMapBuffer(buffers->slots[slot], CL_FALSE, CL_MAP_READ, 0, r.area() * texel,
+                                   c.wait_list(), &mapped);
+      const std::vector<::cl::Event> after{mapped};
+      q.enqueueUnmapMemObject(buffers->slots[slot], p, &after, &e);
+      return e;
+    }
     c.queue(cl::QueueRole::download)
         .enqueueReadBufferRect(buffers->slots.at(slot), CL_FALSE, {0, 0, 0}, rect_origin(r, texel),
                                rect_region(r, texel), std::size_t(r.width) * texel, 0,
@@ -142,7 +206,7 @@ map::Map run_elementwise_once(const Target& target, const std::string& kernel_na
                               const std::vector<PlaneGroup>& inputs, int width, int height,
                               int out_channels, const Numerics& nu, const Schedule& sc,
                               const ExtraArgs& set_extra) {
-  const map::TileGrid grid(width, height, sc.tile_size, 0);
+  const map::TileGrid grid = op_grid(target, width, height, sc, 0);
   const std::size_t bpc = map::bytes_per_channel(nu.storage);
   const std::string options = base_options(nu, sc);
   map::Map out(width, height, out_channels, nu.storage);
@@ -159,11 +223,13 @@ map::Map run_elementwise_once(const Target& target, const std::string& kernel_na
     const std::size_t n = tile.core.area();
     // A slot per input group (4 bytes for an empty one), then the output.
     std::vector<std::size_t> slot_bytes;
-    for (const auto& h : host)
+    std::size_t total = 0;  // device memory: what is not used in place
+    for (const auto& h : host) {
       slot_bytes.push_back(h.empty() ? 4 : h.size() * n * std::size_t(h[0]->channels()) * bpc);
+      if (!(h.size() == 1 && aliases(target, *h[0], tile.core))) total += slot_bytes.back();
+    }
     slot_bytes.push_back(n * std::size_t(out_channels) * bpc);
-    std::size_t total = 0;
-    for (auto b : slot_bytes) total += b;
+    if (!aliases(target, out, tile.core)) total += slot_bytes.back();
     const auto group = g.group(kernel_name + " tile " + std::to_string(tile.index), total);
     auto buffers = std::make_shared<TileBuffers>();
     std::vector<graph::Task> uploads;
@@ -175,9 +241,10 @@ map::Map run_elementwise_once(const Target& target, const std::string& kernel_na
                                       tile.core));
     }
     const std::size_t out_slot = host.size();
-    auto launch = g.device(kernel_name, group, [=, &set_extra](graph::DeviceCall& c) {
+    auto launch = g.device(kernel_name, group, [=, &set_extra, &out](graph::DeviceCall& c) {
       ::cl::Kernel kernel = c.runtime().kernel("quaternion_ops.cl", kernel_name, options);
-      for (std::size_t gi = 0; gi <= out_slot; ++gi) buffers->get(c, gi, slot_bytes[gi]);
+      for (std::size_t gi = 0; gi < out_slot; ++gi) buffers->get(c, gi, slot_bytes[gi]);
+      buffers->in_place(c, out_slot, slot_bytes[out_slot], out, tile.core);
       int arg = 0;
       for (std::size_t gi = 0; gi <= out_slot; ++gi) kernel.setArg(arg++, buffers->slots[gi]);
       kernel.setArg(arg++, cl_int(n));

@@ -31,8 +31,23 @@ std::string base_options(const Numerics& nu, const Schedule& sc);
 // (all of a tile's tasks run on one device, enqueued by the executor's one scheduler thread).
 struct TileBuffers {
   std::vector<::cl::Buffer> slots;
+  std::vector<char> aliased;  // per slot: the buffer is the host map's own memory
   ::cl::Buffer& get(graph::DeviceCall& call, std::size_t slot, std::size_t bytes);
+  // Zero copy: on a host-unified device, rect r of m, when it is contiguous (full rows), becomes
+  // a buffer over m's own memory (CL_MEM_USE_HOST_PTR); else a pooled buffer as get().
+  ::cl::Buffer& in_place(graph::DeviceCall& call, std::size_t slot, std::size_t bytes,
+                         const map::Map& m, const map::Rect& r);
+  bool is_aliased(std::size_t slot) const { return slot < aliased.size() && aliased[slot]; }
 };
+
+// True when the target's every device shares the host's memory and zero copy is on
+// (FURROW_ZERO_COPY=0 turns it off): ops then tile in full-width bands and use maps in place.
+bool zero_copy(const Target& target);
+// Whether in_place() will alias rect r of m (a full-width rect on a zero-copy target), so that
+// the tile declares no device memory for it.
+bool aliases(const Target& target, const map::Map& m, const map::Rect& r);
+// The op's tile grid: bands on zero-copy targets, square tiles elsewhere.
+map::TileGrid op_grid(const Target& target, int width, int height, const Schedule& sc, int halo);
 
 // A device task copying rect r of host map m into slot `slot` (of slot_bytes) at `offset`.
 graph::Task upload_task(graph::TaskGraph& g, graph::GroupId group, const std::string& name,

@@ -118,10 +118,8 @@ DetailMaps extract_expression_to_file(const ops::Target& target, const ScaleStac
   for (std::size_t s = 1; s <= n; ++s) layers.push_back({"s" + std::to_string(s), 4});
   for (std::size_t s = 1; s <= n; ++s) layers.push_back({"f" + std::to_string(s), 4});
   auto o = detail_write_options(expression.sigmas, options, extra_attributes);
-  // File tiles of 128 where they divide the compute tiles: OpenEXR then compresses the many file
-  // tiles of one compute tile on all its codec threads.
-  const int t = options.schedule.tile_size;
-  o.tile_width = o.tile_height = t % 128 == 0 ? 128 : t;
+  // File tiles of 64: OpenEXR encodes a finished band or tile as many chunks on its codec threads.
+  o.tile_width = o.tile_height = 64;
   map::ExrTileWriter writer(path, w, h, layers, o);
 
   DetailMaps out;
@@ -144,7 +142,7 @@ DetailMaps extract_expression_to_file(const ops::Target& target, const ScaleStac
       for (const auto& d : out.details) maps.push_back(&d);
       maps.push_back(&last);
       for (const auto& f : out.frames) maps.push_back(&f);
-      writer.write(core, maps);
+      writer.write(core, maps);  // encodes the file tiles this completes
     });
     out.details.push_back(ops::cancel(streaming, qi[s], q0[s], options.form, &n0, &ni,
                                       options.numerics, options.schedule));

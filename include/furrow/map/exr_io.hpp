@@ -90,8 +90,8 @@ class ExrTileWriter {
   ~ExrTileWriter();
   ExrTileWriter(const ExrTileWriter&) = delete;
   ExrTileWriter& operator=(const ExrTileWriter&) = delete;
-  // Writes the tiles covering r, a union of whole tiles, from `maps` (one per layer). Throws
-  // OutputError on a write failure.
+  // Records that rect r of `maps` (full-size, one per layer) is final, and encodes every file
+  // tile that is now complete. Throws OutputError on a write failure.
   void write(const Rect& r, const std::vector<const Map*>& maps);
   void commit();
 

@@ -1,7 +1,8 @@
 // The one tile grid that every layer uses: a map of width x height texels cut into tiles of at
-// most tile_size x tile_size, each with a halo of `halo` texels on every side, clipped to the
-// map. Ops that need neighbours (the blur) read a tile's halo rectangle and write its core; ops
-// that do not use halo 0. Tiles are listed row by row, so tile (i, j) has index j * columns + i.
+// most tile_size x tile_size (or tile_width x tile_height), each with a halo of `halo` texels on
+// every side, clipped to the map. Ops that need neighbours (the blur) read a tile's halo rectangle
+// and write its core; ops that do not use halo 0. Tiles are listed row by row, so tile (i, j) has
+// index j * columns + i.
 #pragma once
 
 #include <cstddef>
@@ -27,10 +28,16 @@ class TileGrid {
  public:
   // Throws InputError when a size is not positive or the halo is negative.
   TileGrid(int width, int height, int tile_size, int halo = 0);
+  // Tiles of tile_width x tile_height (bands: tile_width = width, so that each tile and its
+  // halo are contiguous rows of the map, which zero-copy devices use in place).
+  TileGrid(int width, int height, int tile_width, int tile_height, int halo);
+  // Full-width bands holding about tile_size^2 texels each (at least one row).
+  static TileGrid bands(int width, int height, int tile_size, int halo = 0);
 
   int width() const { return m_width; }
   int height() const { return m_height; }
-  int tile_size() const { return m_tile_size; }
+  int tile_width() const { return m_tile_width; }
+  int tile_height() const { return m_tile_height; }
   int halo() const { return m_halo; }
   int columns() const { return m_columns; }
   int rows() const { return m_rows; }
@@ -41,7 +48,7 @@ class TileGrid {
   std::size_t max_halo_area() const;
 
  private:
-  int m_width, m_height, m_tile_size, m_halo, m_columns, m_rows;
+  int m_width, m_height, m_tile_width, m_tile_height, m_halo, m_columns, m_rows;
 };
 
 }  // namespace furrow::map
