@@ -98,7 +98,7 @@ furrow_layer(ops
   PUBLIC_DEPS furrow_cl furrow_graph furrow_map)
 
 furrow_layer(pipeline
-  SOURCES src/pipeline/extract.cpp
+  SOURCES src/pipeline/extract.cpp src/pipeline/extract_files.cpp
   PUBLIC_DEPS furrow_ops)
 target_compile_definitions(furrow_pipeline PRIVATE FURROW_VERSION="${PROJECT_VERSION}")
 

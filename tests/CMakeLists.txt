@@ -18,6 +18,7 @@ add_executable(furrow_tests
   test_extract.cpp
   test_executor.cpp
   test_target.cpp
+  test_extract_files.cpp
 )
 target_link_libraries(furrow_tests PRIVATE furrow::furrow doctest::doctest furrow_warnings
                       OpenEXR::OpenEXR PNG::PNG nlohmann_json::nlohmann_json)
@@ -25,7 +26,10 @@ target_compile_definitions(furrow_tests PRIVATE
   FURROW_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 # Each doctest case becomes one ctest test.
-doctest_discover_tests(furrow_tests PROPERTIES ENVIRONMENT "FURROW_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
+# PoCL's and LLVM's own allocations live until exit; the sanitizer build suppresses only those.
+set(FURROW_TEST_ENV "FURROW_SOURCE_DIR=${PROJECT_SOURCE_DIR}"
+    "LSAN_OPTIONS=suppressions=${PROJECT_SOURCE_DIR}/tools/lsan.supp")
+doctest_discover_tests(furrow_tests PROPERTIES ENVIRONMENT "${FURROW_TEST_ENV}")
 
 # A second process must find the kernels in furrow's on-disk cache and compile nothing. PoCL's
 # own cache points at a fresh folder too, so that it cannot hide a miss.
@@ -46,8 +50,12 @@ set_tests_properties(program_cache.warm_process_compiles_nothing PROPERTIES
 
 # `cmake --install` gives a package that another project finds and links.
 set(_prefix ${CMAKE_CURRENT_BINARY_DIR}/install_test)
+set(_consumer_flags "")
+if(FURROW_SANITIZE)
+  set(_consumer_flags "-DCMAKE_CXX_FLAGS=-fsanitize=${FURROW_SANITIZE}")
+endif()
 add_test(NAME install.find_package_consumer_builds_and_runs
-  COMMAND sh -c "rm -rf '${_prefix}' && '${CMAKE_COMMAND}' --install '${PROJECT_BINARY_DIR}' --prefix '${_prefix}/usr' >/dev/null && '${CMAKE_COMMAND}' -S '${CMAKE_CURRENT_SOURCE_DIR}/install_consumer' -B '${_prefix}/build' -DCMAKE_PREFIX_PATH='${_prefix}/usr' -DCMAKE_BUILD_TYPE=Release >/dev/null && '${CMAKE_COMMAND}' --build '${_prefix}/build' >/dev/null && '${_prefix}/build/consumer'")
+  COMMAND sh -c "rm -rf '${_prefix}' && '${CMAKE_COMMAND}' --install '${PROJECT_BINARY_DIR}' --prefix '${_prefix}/usr' >/dev/null && '${CMAKE_COMMAND}' -S '${CMAKE_CURRENT_SOURCE_DIR}/install_consumer' -B '${_prefix}/build' -DCMAKE_PREFIX_PATH='${_prefix}/usr' -DCMAKE_BUILD_TYPE=Release ${_consumer_flags} >/dev/null && '${CMAKE_COMMAND}' --build '${_prefix}/build' >/dev/null && '${_prefix}/build/consumer'")
 set_tests_properties(install.find_package_consumer_builds_and_runs PROPERTIES
   PASS_REGULAR_EXPRESSION "furrow linked and ran" TIMEOUT 300)
 
@@ -60,3 +68,8 @@ add_test(NAME graph.two_pocl_devices
 add_test(NAME ops.square_tiles_without_zero_copy
   COMMAND ${CMAKE_COMMAND} -E env FURROW_ZERO_COPY=0 $<TARGET_FILE:furrow_tests>
           "--test-case-exclude=two devices*")
+
+# Every process-level test gets the same environment as the doctest cases.
+set_tests_properties(program_cache.cold_process program_cache.warm_process_compiles_nothing
+  install.find_package_consumer_builds_and_runs graph.two_pocl_devices
+  ops.square_tiles_without_zero_copy PROPERTIES ENVIRONMENT "${FURROW_TEST_ENV}")

@@ -3,6 +3,8 @@
 #include "furrow/cl/cl_error.hpp"
 
 #include <cstdlib>
+#include <sstream>
+#include <thread>
 
 namespace furrow::cl {
 
@@ -52,11 +54,18 @@ void Runtime::flush() {
 
 ::cl::Kernel Runtime::kernel(const std::string& program, const std::string& kernel_name,
                              const std::string& options) {
-  const std::string key = program + "\n" + options + "\n" + kernel_name;
-  if (auto it = m_kernels.find(key); it != m_kernels.end()) return it->second;
+  std::ostringstream thread;
+  thread << std::this_thread::get_id();
+  const std::string key = thread.str() + "\n" + program + "\n" + options + "\n" + kernel_name;
+  {
+    std::lock_guard<std::mutex> lock(m_kernels_mutex);
+    if (auto it = m_kernels.find(key); it != m_kernels.end()) return it->second;
+  }
   ::cl::Program built = m_programs->get(program, options);
   try {
-    return m_kernels.emplace(key, ::cl::Kernel(built, kernel_name.c_str())).first->second;
+    ::cl::Kernel k(built, kernel_name.c_str());
+    std::lock_guard<std::mutex> lock(m_kernels_mutex);
+    return m_kernels.emplace(key, k).first->second;
   } catch (const ::cl::Error& e) {
     throw ClError("cl::Runtime::kernel()", "clCreateKernel(" + kernel_name + " in " + program + ")",
                   e.err());

@@ -74,6 +74,7 @@ enum class State { waiting, started, done, failed, cancelled };
 }  // namespace
 
 struct Executor::Impl {
+  static constexpr std::size_t k_admit = std::size_t(-1);  // a message: try admitting again
   struct Message {
     std::size_t node;
     bool ok;
@@ -106,7 +107,6 @@ struct Executor::Impl {
   std::vector<double> queued_us;
   std::vector<cl::QueueRole> roles;
   std::vector<GroupState> groups;
-  std::vector<std::size_t> bytes_in_flight;
   std::size_t next_group = 1, round_robin = 0;
   std::size_t device_in_flight = 0, host_running = 0, groups_in_flight = 0;
   std::size_t finished = 0;
@@ -137,7 +137,10 @@ struct Executor::Impl {
     }
     groups[0].admitted = true;
     const std::size_t devices = ex.m_devices.size();
-    bytes_in_flight.assign(devices, 0);
+    {
+      std::lock_guard<std::mutex> lock(ex.m_admission);
+      ex.m_runs.push_back(this);
+    }
     stats.groups_per_device.assign(devices, 0);
     stats.busy_ms_per_device.assign(devices, 0.0);
     int threads = ex.m_options.threads > 0 ? ex.m_options.threads
@@ -146,6 +149,10 @@ struct Executor::Impl {
   }
 
   ~Impl() {
+    {
+      std::lock_guard<std::mutex> lock(ex.m_admission);
+      ex.m_runs.erase(std::find(ex.m_runs.begin(), ex.m_runs.end(), this));
+    }
     {
       std::lock_guard<std::mutex> lock(mutex);
       stopping = true;
@@ -208,6 +215,8 @@ struct Executor::Impl {
 
   // Admits groups in creation order while they fit; a group larger than every budget fails.
   void admit() {
+    std::lock_guard<std::mutex> lock(ex.m_admission);
+    auto& bytes_in_flight = ex.m_in_flight;
     const auto& gs = g.groups();
     while (next_group < gs.size()) {
       const std::size_t gi = next_group;
@@ -268,7 +277,12 @@ struct Executor::Impl {
       auto& pool = *ex.m_pools[std::size_t(gr.device)];
       for (auto& b : gr.buffers) pool.release(b, b.getInfo<CL_MEM_SIZE>());
       gr.buffers.clear();
-      bytes_in_flight[std::size_t(gr.device)] -= g.groups()[g.nodes()[node].group.index].bytes;
+      {
+        std::lock_guard<std::mutex> lock(ex.m_admission);
+        ex.m_in_flight[std::size_t(gr.device)] -= g.groups()[g.nodes()[node].group.index].bytes;
+        for (Impl* other : ex.m_runs)  // memory freed: other runs may admit now
+          if (other != this) other->post(Message{k_admit, true, nullptr, Clock::now(), 0});
+      }
       --groups_in_flight;
       admit();
     }
@@ -417,8 +431,13 @@ struct Executor::Impl {
         if (state[node] == State::waiting) start(node);
       }
       if (finished == g.size()) break;
+      bool others;  // taken before `mutex`: the lock order is m_admission, then a run's mutex
+      {
+        std::lock_guard<std::mutex> admission(ex.m_admission);
+        others = ex.m_runs.size() > 1;
+      }
       std::unique_lock<std::mutex> lock(mutex);
-      if (device_in_flight + host_running == 0 && messages.empty()) {
+      if (device_in_flight + host_running == 0 && messages.empty() && !others) {
         lock.unlock();
         throw InternalError("graph::Executor::run(): the graph stalled with " +
                             std::to_string(g.size() - finished) +
@@ -429,7 +448,12 @@ struct Executor::Impl {
       std::deque<Message> batch;
       batch.swap(messages);
       lock.unlock();
-      for (const auto& m : batch) complete(m);
+      for (const auto& m : batch) {
+        if (m.node == k_admit)
+          admit();
+        else
+          complete(m);
+      }
     }
     for (const auto& pool : ex.m_pools) stats.peak_device_bytes.push_back(pool->peak_allocated());
     stats.wall_ms = now_us(Clock::now()) / 1e3;
@@ -441,6 +465,7 @@ struct Executor::Impl {
 Executor::Executor(std::vector<cl::Runtime*> devices, ExecutorOptions options)
     : m_devices(std::move(devices)), m_options(options), m_t0(Clock::now()) {
   if (m_devices.empty()) throw InternalError("graph::Executor(): no device");
+  m_in_flight.assign(m_devices.size(), 0);
   for (auto* d : m_devices)
     m_pools.push_back(std::make_unique<BufferPool>(
         d->context(), options.memory_budget ? options.memory_budget : default_budget(*d)));
@@ -455,6 +480,7 @@ std::size_t Executor::budget(std::size_t device) const {
 RunStats Executor::run(const TaskGraph& graph) {
   Impl impl(*this, graph);
   RunStats s = impl.run();
+  std::lock_guard<std::mutex> lock(m_admission);
   auto& t = m_totals;
   t.tasks_done += s.tasks_done;
   t.tasks_failed += s.tasks_failed;

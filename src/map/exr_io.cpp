@@ -521,6 +521,78 @@ std::vector<std::string> list_exr_layers(const std::string& path) {
   }
 }
 
+struct ExrRowReader::Impl {
+  std::string path;
+  std::unique_ptr<Imf::MultiPartInputFile> file;
+  Imath::Box2i dw;
+  std::vector<std::string> names;
+  std::mutex mutex;
+};
+
+ExrRowReader::ExrRowReader(const std::string& path) : m(std::make_unique<Impl>()) {
+  const char* fn = "map::ExrRowReader()";
+  m->path = path;
+  check_exr_file(fn, path);
+  try {
+    m->file = std::make_unique<Imf::MultiPartInputFile>(path.c_str());
+    const Imf::Header& header = m->file->header(0);
+    if (header.hasType() && Imf::isDeepData(header.type()))
+      throw InputError(std::string(fn) + ": '" + path + "' holds deep data (" + header.type() +
+                       "); expected a flat scanline or tiled image");
+    m->dw = header.dataWindow();
+    m->names = find_layer_channels(header.channels(), "");
+    if (m->names.empty())
+      throw InputError(std::string(fn) + ": '" + path + "' has no main layer; its channels are: " +
+                       join_channels(header.channels()));
+    for (const auto& n : m->names)
+      if (header.channels()[n].xSampling != 1 || header.channels()[n].ySampling != 1)
+        throw InputError(std::string(fn) + ": channel " + quoted(n) + " of '" + path +
+                         "' is subsampled; expected full resolution");
+  } catch (const Error&) {
+    throw;
+  } catch (const std::exception& e) {
+    throw InputError(std::string(fn) + ": cannot read '" + path +
+                     "' (truncated or corrupt OpenEXR file): " + e.what());
+  }
+}
+
+ExrRowReader::~ExrRowReader() = default;
+int ExrRowReader::width() const {
+  return m->dw.max.x - m->dw.min.x + 1;
+}
+int ExrRowReader::height() const {
+  return m->dw.max.y - m->dw.min.y + 1;
+}
+int ExrRowReader::channels() const {
+  return int(m->names.size());
+}
+
+Map ExrRowReader::read_rows(int y0, int y1) {
+  const char* fn = "map::ExrRowReader::read_rows()";
+  if (y0 < 0 || y1 > height() || y0 >= y1)
+    throw InternalError(std::string(fn) + ": rows " + std::to_string(y0) + ".." +
+                        std::to_string(y1) + " outside '" + m->path + "'");
+  Map out(width(), y1 - y0, channels(), Precision::f32);
+  const std::size_t xs = 4 * std::size_t(out.channels());
+  Imf::FrameBuffer fb;
+  for (int c = 0; c < out.channels(); ++c)
+    fb.insert(m->names[std::size_t(c)],
+              Imf::Slice::Make(Imf::FLOAT, static_cast<char*>(out.data()) + 4 * std::size_t(c),
+                               Imath::V2i(m->dw.min.x, m->dw.min.y + y0), out.width(), out.height(),
+                               xs, xs * std::size_t(out.width())));
+  std::lock_guard<std::mutex> lock(m->mutex);
+  try {
+    Imf::InputPart in(*m->file, 0);
+    in.setFrameBuffer(fb);
+    in.readPixels(m->dw.min.y + y0, m->dw.min.y + y1 - 1);
+  } catch (const std::exception& e) {
+    throw InputError(std::string(fn) + ": cannot read rows " + std::to_string(y0) + ".." +
+                     std::to_string(y1 - 1) + " of '" + m->path +
+                     "' (truncated or corrupt OpenEXR file): " + e.what());
+  }
+  return out;
+}
+
 struct ExrTileWriter::Impl {
   std::string path;
   int width, height;
@@ -569,6 +641,16 @@ ExrTileWriter::ExrTileWriter(const std::string& path, int width, int height,
 ExrTileWriter::~ExrTileWriter() = default;
 
 void ExrTileWriter::write(const Rect& r, const std::vector<const Map*>& maps) {
+  write_from(r, maps, Rect{0, 0, m->width, m->height});
+}
+
+void ExrTileWriter::write_local(const Rect& r, const std::vector<const Map*>& maps) {
+  write_from(r, maps, r);
+}
+
+// `maps` hold the texels of rect `held` (the whole file, or just r).
+void ExrTileWriter::write_from(const Rect& r, const std::vector<const Map*>& maps,
+                               const Rect& held) {
   const char* fn = "map::ExrTileWriter::write()";
   std::lock_guard<std::mutex> lock(m->mutex);
   if (!m->out) throw InternalError(std::string(fn) + ": '" + m->path + "' is already committed");
@@ -583,7 +665,7 @@ void ExrTileWriter::write(const Rect& r, const std::vector<const Map*>& maps) {
   Imf::FrameBuffer fb;
   for (std::size_t l = 0; l < maps.size(); ++l) {
     const Map& map = *maps[l];
-    if (map.width() != m->width || map.height() != m->height ||
+    if (map.width() != held.width || map.height() != held.height ||
         map.channels() != m->layers[l].second || map.precision() != m->options.precision)
       throw InternalError(std::string(fn) + ": " + layer_label(m->layers[l].first) + " of '" +
                           m->path + "' does not match the declared size, channels or precision");
@@ -591,14 +673,15 @@ void ExrTileWriter::write(const Rect& r, const std::vector<const Map*>& maps) {
     const std::size_t bpc = bytes_per_channel(map.precision());
     const std::size_t xs = bpc * std::size_t(map.channels());
     for (int c = 0; c < map.channels(); ++c)
-      fb.insert(
-          names[std::size_t(c)],
-          Imf::Slice::Make(pixel_type(map.precision()),
-                           static_cast<const char*>(map.data()) + std::size_t(c) * bpc,
-                           Imath::V2i(0, 0), m->width, m->height, xs, xs * std::size_t(m->width)));
+      fb.insert(names[std::size_t(c)],
+                Imf::Slice::Make(pixel_type(map.precision()),
+                                 static_cast<const char*>(map.data()) + std::size_t(c) * bpc,
+                                 Imath::V2i(held.x, held.y), held.width, held.height, xs,
+                                 xs * std::size_t(held.width)));
   }
   // A file tile is encoded once every texel of it has arrived (rectangles need not follow the
-  // file's tiles: compute tiles may be bands).
+  // file's tiles: compute tiles may be bands). Maps that hold only r must complete every file
+  // tile they touch, since their texels are gone after this call.
   const int nx = m->out->numXTiles(0);
   std::vector<std::pair<int, int>> ready;
   for (int ty = r.y / th; ty <= (r.y + r.height - 1) / th; ++ty)
@@ -609,11 +692,24 @@ void ExrTileWriter::write(const Rect& r, const std::vector<const Map*>& maps) {
       got += (long long)(x1 - x0) * (y1 - y0);
       const long long full = (long long)(std::min(m->width, (tx + 1) * tw) - tx * tw) *
                              (std::min(m->height, (ty + 1) * th) - ty * th);
-      if (got == full) ready.emplace_back(tx, ty);
+      if (got == full)
+        ready.emplace_back(tx, ty);
+      else if (held.width != m->width || held.height != m->height)
+        throw InternalError(std::string(fn) + ": a band of '" + m->path +
+                            "' does not cover whole file tiles of " + std::to_string(tw) + "x" +
+                            std::to_string(th));
     }
   try {
     m->out->setFrameBuffer(fb);
-    for (const auto& [tx, ty] : ready) m->out->writeTile(tx, ty);
+    // Runs of ready tiles in a row go in one call, which OpenEXR encodes on its codec threads.
+    for (std::size_t i = 0; i < ready.size();) {
+      std::size_t j = i + 1;
+      while (j < ready.size() && ready[j].second == ready[i].second &&
+             ready[j].first == ready[j - 1].first + 1)
+        ++j;
+      m->out->writeTiles(ready[i].first, ready[j - 1].first, ready[i].second, ready[i].second);
+      i = j;
+    }
   } catch (const std::exception& e) {
     throw OutputError(std::string(fn) + ": cannot write tiles of '" + m->path + "': " + e.what());
   }

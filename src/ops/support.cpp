@@ -7,6 +7,27 @@
 
 namespace furrow::ops {
 
+namespace {
+bool on_support(const map::Map& normals, const map::Map* support, int x, int y) {
+  return support ? support->get(x, y, 0) > 0.5f : normals.valid(x, y);
+}
+bool bad_normal(double l2) {
+  return !std::isfinite(l2) || l2 < 1e-12;
+}
+double length2(const map::Map& n, int x, int y) {
+  const double a = n.get(x, y, 0), b = n.get(x, y, 1), c = n.get(x, y, 2);
+  return a * a + b * b + c * c;
+}
+}  // namespace
+
+long long count_bad_normals(const map::Map& normals, const map::Map* support, int y0, int y1) {
+  long long bad = 0;
+  for (int y = y0; y < y1; ++y)
+    for (int x = 0; x < normals.width(); ++x)
+      bad += on_support(normals, support, x, y) && bad_normal(length2(normals, x, y));
+  return bad;
+}
+
 SupportedNormals supported_normals(const map::Map& normals, const map::Map* support) {
   if (normals.channels() < 3)
     throw InputError("ops::supported_normals(): the normal map has " +
@@ -21,12 +42,12 @@ SupportedNormals supported_normals(const map::Map& normals, const map::Map* supp
   for (int y = 0; y < normals.height(); ++y) {
     for (int x = 0; x < normals.width(); ++x) {
       const std::size_t i = std::size_t(y) * std::size_t(normals.width()) + std::size_t(x);
-      bool on = support ? support->get(x, y, 0) > 0.5f : normals.valid(x, y);
+      const bool on = on_support(normals, support, x, y);
       float v[3] = {normals.get(x, y, 0), normals.get(x, y, 1), normals.get(x, y, 2)};
       float m = 0.0f;
       if (on) {
         const double l2 = double(v[0]) * v[0] + double(v[1]) * v[1] + double(v[2]) * v[2];
-        if (!std::isfinite(l2) || l2 < 1e-12) {
+        if (bad_normal(l2)) {
           ++out.bad_count;  // a NaN, infinite or zero-length normal: masked, never propagated
         } else {
           const float inv = float(1.0 / std::sqrt(l2));

@@ -77,7 +77,6 @@ DetailMaps extract_expression(const ops::Target& target, const ScaleStack& neutr
   return out;
 }
 
-namespace {
 map::ExrWriteOptions detail_write_options(const std::vector<float>& sigmas,
                                           const ExtractOptions& options,
                                           const std::map<std::string, std::string>& extra) {
@@ -93,7 +92,6 @@ map::ExrWriteOptions detail_write_options(const std::vector<float>& sigmas,
   for (const auto& [k, v] : extra) w.attributes[k] = v;
   return w;
 }
-}  // namespace
 
 void write_detail_maps(const std::string& path, const DetailMaps& maps,
                        const ExtractOptions& options,

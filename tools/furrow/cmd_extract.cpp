@@ -6,6 +6,7 @@
 #include "furrow/error.hpp"
 #include "furrow/map/image_io.hpp"
 #include "furrow/pipeline/extract.hpp"
+#include "furrow/pipeline/extract_files.hpp"
 #include "schedule_options.hpp"
 
 namespace furrow::tools {
@@ -50,6 +51,7 @@ int cmd_extract(const Args& args) {
   std::string neutral, mask, out_dir = ".", sigmas, form = "frame";
   std::vector<std::string> expressions;
   float threshold = 0.5f;
+  int band_rows = 0, bands_in_flight = 2;
   DeviceOptions dev;
   options.add_options()                                                                          //
       ("neutral", po::value(&neutral)->required(), "the neutral's normal map (EXR, PNG, JPEG)")  //
@@ -61,7 +63,11 @@ int cmd_extract(const Args& args) {
        "blur sigmas in texels, e.g. 2,8,32 (default scales with size)")                //
       ("form", po::value(&form)->default_value(form), "cancel form: object or frame")  //
       ("threshold", po::value(&threshold)->default_value(threshold),
-       "confidence below which a scale carries no detail");
+       "confidence below which a scale carries no detail")  //
+      ("band-rows", po::value(&band_rows),
+       "rows per band of work (default: about tile-size^2 texels, a multiple of 64)")  //
+      ("bands-in-flight", po::value(&bands_in_flight)->default_value(bands_in_flight),
+       "bands processed at once; host memory grows with it");
   dev.add_to(options);
   po::variables_map vm;
   if (!parse_args(args, options, {}, vm, "furrow extract --neutral FILE -e NAME=FILE... [options]",
@@ -79,46 +85,29 @@ int cmd_extract(const Args& args) {
   for (const auto& e : expressions) named.push_back(parse_named(e));
   if (!std::filesystem::is_directory(out_dir))
     throw UsageError("furrow extract: output folder " + out_dir + " does not exist");
+  if (band_rows < 0 || bands_in_flight < 1)
+    throw UsageError("furrow extract: --band-rows must be >= 0 and --bands-in-flight >= 1");
 
   dev.open();
-  auto& rt = dev.runtime();
-  ops::Target target(dev.executor());
-  const map::Map neutral_map = map::read_image(neutral, map::Encoding::normal);
-  map::Map mask_map;
-  if (!mask.empty()) mask_map = map::read_image(mask);
-  const map::Map* support = mask.empty() ? nullptr : &mask_map;
-  if (support &&
-      (support->width() != neutral_map.width() || support->height() != neutral_map.height()))
-    throw InputError("furrow extract: mask " + mask + " is " + std::to_string(support->width()) +
-                     "x" + std::to_string(support->height()) + " but the neutral " + neutral +
-                     " is " + std::to_string(neutral_map.width()) + "x" +
-                     std::to_string(neutral_map.height()) + "; expected the same size");
-  std::cerr << "extract: " << neutral << " (" << neutral_map.width() << "x" << neutral_map.height()
-            << ") on " << rt.info().name << "\n";
-  const auto n0 = pipeline::build_scales(target, neutral_map, support, opt);
-  if (n0.bad_normals)
-    std::cerr << "warning: " << neutral << ": " << n0.bad_normals
+  pipeline::ExtractFiles job;
+  job.neutral = neutral;
+  job.expressions = named;
+  job.mask = mask;
+  job.out_dir = out_dir;
+  job.band_rows = band_rows;
+  job.bands_in_flight = bands_in_flight;
+  job.attributes = {{"furrow.command", "extract"}};
+  job.progress = [](int done, int total) {
+    std::cerr << "\rextract: band " << done << "/" << total << (done == total ? "\n" : "")
+              << std::flush;
+  };
+  std::cerr << "extract: " << neutral << " and " << named.size() << " expression(s) on "
+            << dev.runtime().info().name << "\n";
+  const auto report = pipeline::extract_files(ops::Target(dev.executor()), job, opt);
+  for (const auto& [file, count] : report.bad_normals)
+    std::cerr << "warning: " << file << ": " << count
               << " NaN, infinite or zero-length normals treated as masked\n";
-  for (const auto& [name, file] : named) {
-    std::cerr << "extract: " << name << " from " << file << "\n";
-    const map::Map m = map::read_image(file, map::Encoding::normal);
-    if (m.width() != neutral_map.width() || m.height() != neutral_map.height())
-      throw InputError("furrow extract: " + file + " is " + std::to_string(m.width()) + "x" +
-                       std::to_string(m.height()) + " but the neutral " + neutral + " is " +
-                       std::to_string(neutral_map.width()) + "x" +
-                       std::to_string(neutral_map.height()) + "; expected the same size");
-    const auto ni = pipeline::build_scales(target, m, support, opt);
-    if (ni.bad_normals)
-      std::cerr << "warning: " << file << ": " << ni.bad_normals
-                << " NaN, infinite or zero-length normals treated as masked\n";
-    const std::string out = (std::filesystem::path(out_dir) / ("detail_" + name + ".exr")).string();
-    pipeline::extract_expression_to_file(target, n0, ni, opt, out,
-                                         {{"furrow.command", "extract"},
-                                          {"furrow.expression", name},
-                                          {"furrow.neutral", neutral},
-                                          {"furrow.source", file}});
-    std::cout << out << "\n";
-  }
+  for (const auto& out : report.outputs) std::cout << out << "\n";
   dev.finish();
   return 0;
 }

@@ -4,6 +4,7 @@
 
 #include <map>
 #include <memory>
+#include <mutex>
 #include <string>
 
 #include "furrow/cl/device.hpp"
@@ -44,7 +45,8 @@ class Runtime {
 
   // A kernel of kernels/<program> built with `options`. Kernel objects are cached: PoCL
   // prepares a kernel's work-group function per kernel object and local size, so a fresh
-  // object per launch costs milliseconds. Not for concurrent setArg from several threads.
+  // object per launch costs milliseconds. Each thread gets its own objects, since setArg on a
+  // shared kernel from two threads (two graphs running at once) would mix their arguments.
   ::cl::Kernel kernel(const std::string& program, const std::string& kernel_name,
                       const std::string& options = "");
 
@@ -54,7 +56,8 @@ class Runtime {
   ::cl::Context m_context;
   ::cl::CommandQueue m_queue, m_upload, m_download;
   std::unique_ptr<ProgramCache> m_programs;
-  std::map<std::string, ::cl::Kernel> m_kernels;  // by program, options and kernel name
+  std::mutex m_kernels_mutex;
+  std::map<std::string, ::cl::Kernel> m_kernels;  // by thread, program, options, kernel name
 };
 
 }  // namespace furrow::cl

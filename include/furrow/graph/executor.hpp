@@ -1,4 +1,5 @@
-// Runs a TaskGraph on one or more devices.
+// Runs a TaskGraph on one or more devices. run() may be called from several threads at once
+// (for instance from a host task of an enclosing graph); the memory budget holds across them.
 //
 // Scheduling: a task starts when its predecessors allow it. A device task waits only for the
 // *enqueueing* of its predecessors on the same device (their events go into its wait list:
@@ -23,6 +24,7 @@
 #include <cstddef>
 #include <exception>
 #include <memory>
+#include <mutex>
 #include <string>
 #include <vector>
 
@@ -111,6 +113,11 @@ class Executor {
   std::vector<std::unique_ptr<BufferPool>> m_pools;
   std::chrono::steady_clock::time_point m_t0;
   RunStats m_totals;
+  // Runs may go on concurrently (an op called from a host task of another graph): the budget
+  // is shared, so admission is the executor's, and a run that frees memory wakes the others.
+  std::mutex m_admission;
+  std::vector<std::size_t> m_in_flight;  // bytes admitted per device, all runs
+  std::vector<Impl*> m_runs;
 };
 
 }  // namespace furrow::graph

@@ -79,6 +79,23 @@ Map read_exr(const std::string& path, const std::string& layer_name = "",
 // The layer names present in a file ("" for the main layer), in file order.
 std::vector<std::string> list_exr_layers(const std::string& path);
 
+// An EXR file's main layer read in row ranges (of its data window, 0-based), so that a band
+// of a large map is decoded when it is needed. Thread-safe.
+class ExrRowReader {
+ public:
+  explicit ExrRowReader(const std::string& path);
+  ~ExrRowReader();
+  int width() const;
+  int height() const;
+  int channels() const;
+  // Rows [y0, y1) as a float map of width x (y1 - y0).
+  Map read_rows(int y0, int y1);
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> m;
+};
+
 // A tiled EXR file written tile by tile as the tiles are computed (so that encoding overlaps
 // device work), in any order, from several threads. Declared layers (name, channels) are
 // written from full-size maps of options.precision; the file appears under its name at
@@ -93,9 +110,13 @@ class ExrTileWriter {
   // Records that rect r of `maps` (full-size, one per layer) is final, and encodes every file
   // tile that is now complete. Throws OutputError on a write failure.
   void write(const Rect& r, const std::vector<const Map*>& maps);
+  // The same from maps holding only rect r (r.width x r.height), which must cover whole file
+  // tiles (a band whose rows are a multiple of the file's tile height, or reach the bottom).
+  void write_local(const Rect& r, const std::vector<const Map*>& maps);
   void commit();
 
  private:
+  void write_from(const Rect& r, const std::vector<const Map*>& maps, const Rect& held);
   struct Impl;
   std::unique_ptr<Impl> m;
 };

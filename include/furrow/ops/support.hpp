@@ -16,4 +16,7 @@ struct SupportedNormals {
 
 SupportedNormals supported_normals(const map::Map& normals, const map::Map* support = nullptr);
 
+// The bad_count that supported_normals() would give for rows [y0, y1) alone.
+long long count_bad_normals(const map::Map& normals, const map::Map* support, int y0, int y1);
+
 }  // namespace furrow::ops

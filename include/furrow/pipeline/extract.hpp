@@ -12,6 +12,7 @@
 #include <string>
 #include <vector>
 
+#include "furrow/map/exr_io.hpp"
 #include "furrow/map/map.hpp"
 #include "furrow/ops/op_options.hpp"
 #include "furrow/ops/quaternion_ops.hpp"
@@ -68,6 +69,11 @@ void write_detail_maps(const std::string& path, const DetailMaps& maps,
                        const ExtractOptions& options,
                        const std::map<std::string, std::string>& extra_attributes = {});
 DetailMaps read_detail_maps(const std::string& path);
+
+// The EXR options and provenance attributes of a detail file.
+map::ExrWriteOptions detail_write_options(const std::vector<float>& sigmas,
+                                          const ExtractOptions& options,
+                                          const std::map<std::string, std::string>& extra);
 
 // extract_expression, writing the result as write_detail_maps does but as a tiled EXR (tiles of
 // the schedule's size) whose tiles are encoded as host tasks while the device computes the

@@ -1,0 +1,94 @@
+#include <doctest/doctest.h>
+
+#include <cmath>
+#include <cstring>
+
+#include "furrow/graph/executor.hpp"
+#include "furrow/map/exr_io.hpp"
+#include "furrow/ops/quaternion.hpp"
+#include "furrow/pipeline/extract.hpp"
+#include "furrow/pipeline/extract_files.hpp"
+#include "test_support.hpp"
+
+using namespace furrow;
+namespace fcl = furrow::cl;
+
+namespace {
+
+fcl::Runtime& runtime() {
+  static fcl::Runtime rt(fcl::RuntimeOptions{"cpu", ""});
+  return rt;
+}
+
+map::Map wavy_normals(int w, int h, float amplitude, float phase) {
+  map::Map m(w, h, 3);
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x) {
+      const float dx = amplitude * std::sin(0.37f * x + phase) + 0.002f * (x - w / 2);
+      const float dy = amplitude * std::cos(0.23f * y + 0.5f * phase);
+      const ops::Vec3 n = ops::normalize(ops::Vec3{-dx, -dy, 1.0f});
+      m.set(x, y, 0, n.x);
+      m.set(x, y, 1, n.y);
+      m.set(x, y, 2, n.z);
+    }
+  return m;
+}
+
+}  // namespace
+
+TEST_CASE("extraction in bands from files equals the whole-map extraction bit for bit") {
+  test::ScratchDir dir;
+  const int w = 90, h = 300;  // 5 bands of 64 rows, the last partial
+  const map::Map neutral = wavy_normals(w, h, 0.2f, 0.0f);
+  map::Map smile = wavy_normals(w, h, 0.35f, 1.0f);
+  smile.set(10, 100, 0, NAN);  // a bad normal inside a band: masked and counted once
+  map::write_exr(dir.file("neutral.exr"), neutral);
+  map::write_exr(dir.file("smile.exr"), smile);
+
+  pipeline::ExtractOptions opt;
+  opt.sigmas = {1.0f, 3.0f, 8.0f};  // halo 24 rows
+  pipeline::ExtractFiles job;
+  job.neutral = dir.file("neutral.exr");
+  job.expressions = {{"smile", dir.file("smile.exr")}};
+  job.out_dir = dir.path().string();
+  job.band_rows = 64;
+  int last = 0;
+  job.progress = [&](int done, int) { last = done; };
+  graph::Executor ex({&runtime()});
+  const auto report = pipeline::extract_files(ex, job, opt);
+  CHECK(report.bands == 5);
+  CHECK(report.halo == 24);
+  CHECK(last == 5);
+  CHECK(report.bad_normals.at(dir.file("smile.exr")) == 1);
+
+  const auto whole = pipeline::extract_expression(
+      ex, pipeline::build_scales(ex, map::read_exr(dir.file("neutral.exr")), nullptr, opt),
+      pipeline::build_scales(ex, map::read_exr(dir.file("smile.exr")), nullptr, opt), opt);
+  const auto banded = pipeline::read_detail_maps(report.outputs.at(0));
+  CHECK(banded.attributes.at("furrow.expression") == "smile");
+  for (std::size_t s = 0; s < 3; ++s) {
+    for (std::size_t i = 0; i < whole.details[s].value_count(); ++i)
+      if (banded.details[s].get(i) != whole.details[s].get(i)) {
+        MESSAGE("scale " << s << " first difference at texel " << i / 4 << " (x " << (i / 4) % w
+                         << ", y " << (i / 4) / w << ") channel " << i % 4 << ": "
+                         << banded.details[s].get(i) << " vs " << whole.details[s].get(i));
+        break;
+      }
+    CHECK(std::memcmp(banded.details[s].data(), whole.details[s].data(),
+                      whole.details[s].byte_size()) == 0);
+    CHECK(std::memcmp(banded.frames[s].data(), whole.frames[s].data(),
+                      whole.frames[s].byte_size()) == 0);
+  }
+}
+
+TEST_CASE("inputs of different sizes are refused naming both files") {
+  test::ScratchDir dir;
+  map::write_exr(dir.file("neutral.exr"), wavy_normals(32, 32, 0.1f, 0));
+  map::write_exr(dir.file("brows.exr"), wavy_normals(32, 31, 0.1f, 0));
+  pipeline::ExtractFiles job;
+  job.neutral = dir.file("neutral.exr");
+  job.expressions = {{"brows", dir.file("brows.exr")}};
+  job.out_dir = dir.path().string();
+  CHECK_THROWS_WITH_AS(pipeline::extract_files(runtime(), job, {}),
+                       doctest::Contains("brows.exr is 32x31"), InputError);
+}
