@@ -2,6 +2,9 @@
 
 #include <cmath>
 #include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
 
 #include "furrow/graph/executor.hpp"
 #include "furrow/map/exr_io.hpp"
@@ -91,4 +94,26 @@ TEST_CASE("inputs of different sizes are refused naming both files") {
   job.out_dir = dir.path().string();
   CHECK_THROWS_WITH_AS(pipeline::extract_files(runtime(), job, {}),
                        doctest::Contains("brows.exr is 32x31"), InputError);
+}
+
+TEST_CASE("a rerun writes the same bytes") {
+  test::ScratchDir dir;
+  map::write_exr(dir.file("neutral.exr"), wavy_normals(64, 130, 0.2f, 0.3f));
+  map::write_exr(dir.file("frown.exr"), wavy_normals(64, 130, 0.3f, 0.9f));
+  pipeline::ExtractOptions opt;
+  opt.sigmas = {1.0f, 4.0f};
+  auto run = [&](const std::string& out) {
+    std::filesystem::create_directories(dir.path() / out);
+    pipeline::ExtractFiles job;
+    job.neutral = dir.file("neutral.exr");
+    job.expressions = {{"frown", dir.file("frown.exr")}};
+    job.out_dir = (dir.path() / out).string();
+    job.band_rows = 64;
+    pipeline::extract_files(runtime(), job, opt);
+    std::ifstream in(dir.path() / out / "detail_frown.exr", std::ios::binary);
+    return std::string(std::istreambuf_iterator<char>(in), {});
+  };
+  const std::string first = run("a"), second = run("b");
+  CHECK(!first.empty());
+  CHECK(first == second);
 }

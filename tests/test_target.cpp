@@ -1,5 +1,6 @@
 #include <doctest/doctest.h>
 
+#include <cstdlib>
 #include <cstring>
 #include <random>
 
@@ -92,4 +93,32 @@ TEST_CASE("separate upload, compute and download queues give the same bytes as o
   }
   CHECK(upload);
   CHECK(download);
+}
+
+// Run by ctest with POCL_DEVICES="pthread pthread" (tests/CMakeLists.txt).
+TEST_CASE("two devices give the same blur and details as one") {
+  std::vector<fcl::DeviceInfo> cpus;
+  for (const auto& d : fcl::list_devices())
+    if (d.type == "CPU") cpus.push_back(d);
+  if (cpus.size() < 2) {
+    if (std::getenv("FURROW_EXPECT_TWO_DEVICES")) FAIL("POCL_DEVICES did not give two devices");
+    MESSAGE("skipped here: one CPU device (ctest runs this with POCL_DEVICES=\"pthread pthread\")");
+    return;
+  }
+  fcl::Runtime a(cpus[0], ""), b(cpus[1], "");
+  const map::Map neutral = random_normals(96, 80, 11), expression = random_normals(96, 80, 12);
+  pipeline::ExtractOptions opt;
+  opt.sigmas = {1.0f, 2.5f};
+  opt.schedule.tile_size = 16;
+  graph::Executor one({&a}), two({&a, &b});
+  auto run = [&](graph::Executor& ex) {
+    return pipeline::extract_expression(ex, pipeline::build_scales(ex, neutral, nullptr, opt),
+                                        pipeline::build_scales(ex, expression, nullptr, opt), opt);
+  };
+  const auto x = run(one), y = run(two);
+  CHECK(two.totals().groups_per_device.at(1) > 0);
+  for (std::size_t s = 0; s < 2; ++s) {
+    CHECK(same_bytes(x.details[s], y.details[s]));
+    CHECK(same_bytes(x.frames[s], y.frames[s]));
+  }
 }
