@@ -117,3 +117,28 @@ TEST_CASE("a rerun writes the same bytes") {
   CHECK(!first.empty());
   CHECK(first == second);
 }
+
+TEST_CASE("host memory is bounded by the bands in flight and not by the map size") {
+  test::ScratchDir dir;
+  const int w = 128, h = 8192;  // one float4 map of it is 16 MiB
+  map::write_exr(dir.file("neutral.exr"), wavy_normals(w, h, 0.2f, 0.1f));
+  map::write_exr(dir.file("smile.exr"), wavy_normals(w, h, 0.3f, 0.7f));
+  pipeline::ExtractOptions opt;
+  opt.sigmas = {1.0f, 2.0f, 4.0f};
+  pipeline::ExtractFiles job;
+  job.neutral = dir.file("neutral.exr");
+  job.expressions = {{"smile", dir.file("smile.exr")}};
+  job.out_dir = dir.path().string();
+  job.band_rows = 64;
+  job.bands_in_flight = 2;
+  const std::size_t before = map::MapMemory::live_bytes();
+  map::MapMemory::reset_peak();
+  const auto report = pipeline::extract_files(runtime(), job, opt);
+  const std::size_t peak = map::MapMemory::peak_bytes() - before;
+  const std::size_t one_map = std::size_t(w) * h * 16;
+  MESSAGE("peak host map memory " << peak / 1024 << " KiB for " << report.bands
+                                  << " bands; one whole float4 map is " << one_map / 1024
+                                  << " KiB");
+  CHECK(report.bands == 128);
+  CHECK(peak < one_map / 2);  // a whole-map extraction holds over 20 such maps
+}

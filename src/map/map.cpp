@@ -1,5 +1,7 @@
 #include "furrow/map/map.hpp"
 
+#include <atomic>
+
 #include <Imath/half.h>
 
 #include <cassert>
@@ -8,6 +10,27 @@
 #include "furrow/error.hpp"
 
 namespace furrow::map {
+
+namespace {
+std::atomic<std::size_t> g_live{0}, g_peak{0};
+}  // namespace
+
+void detail::count_map_bytes(std::ptrdiff_t delta) {
+  const std::size_t now = g_live.fetch_add(std::size_t(delta)) + std::size_t(delta);
+  std::size_t peak = g_peak.load();
+  while (now > peak && !g_peak.compare_exchange_weak(peak, now)) {
+  }
+}
+
+std::size_t MapMemory::live_bytes() {
+  return g_live.load();
+}
+std::size_t MapMemory::peak_bytes() {
+  return g_peak.load();
+}
+void MapMemory::reset_peak() {
+  g_peak.store(g_live.load());
+}
 
 const char* to_string(Precision p) {
   switch (p) {

@@ -7,6 +7,7 @@
 #include "furrow/error.hpp"
 #include "furrow/graph/trace.hpp"
 #include "furrow/map/exr_io.hpp"
+#include "furrow/map/map.hpp"
 
 namespace furrow::tools {
 namespace po = boost::program_options;
@@ -59,7 +60,9 @@ void DeviceOptions::finish() {
     graph::write_chrome_trace(trace, m_executor->totals().trace);
     std::cerr << "trace: " << trace << "\n";
   }
-  if (summary) std::cerr << m_executor->totals().summary() << "\n";
+  if (summary)
+    std::cerr << m_executor->totals().summary() << ", peak host map memory "
+              << map::MapMemory::peak_bytes() / 1000000 << " MB\n";
 }
 
 }  // namespace furrow::tools

@@ -8,6 +8,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -25,6 +26,42 @@ std::size_t bytes_per_channel(Precision p);
 // IEEE 754 binary16 conversions (round to nearest even), the same as vstore_half_rte.
 std::uint16_t float_to_half(float value);
 float half_to_float(std::uint16_t bits);
+
+// Texel storage that counts the bytes of every map alive in the process, so that tests and
+// benchmarks can show what bounds host memory (a band, not the whole map).
+struct MapMemory {
+  static std::size_t live_bytes();
+  static std::size_t peak_bytes();  // since the last reset_peak()
+  static void reset_peak();
+};
+
+namespace detail {
+void count_map_bytes(std::ptrdiff_t delta);
+template <class T>
+struct CountingAllocator {
+  using value_type = T;
+  CountingAllocator() = default;
+  template <class U>
+  CountingAllocator(const CountingAllocator<U>&) {}
+  T* allocate(std::size_t n) {
+    T* p = std::allocator<T>().allocate(n);
+    count_map_bytes(std::ptrdiff_t(n * sizeof(T)));
+    return p;
+  }
+  void deallocate(T* p, std::size_t n) {
+    count_map_bytes(-std::ptrdiff_t(n * sizeof(T)));
+    std::allocator<T>().deallocate(p, n);
+  }
+  template <class U>
+  bool operator==(const CountingAllocator<U>&) const {
+    return true;
+  }
+  template <class U>
+  bool operator!=(const CountingAllocator<U>&) const {
+    return false;
+  }
+};
+}  // namespace detail
 
 class Map {
  public:
@@ -73,7 +110,7 @@ class Map {
   int m_height = 0;
   int m_channels = 0;
   Precision m_precision = Precision::f32;
-  std::vector<std::uint8_t> m_bytes;
+  std::vector<std::uint8_t, detail::CountingAllocator<std::uint8_t>> m_bytes;
   std::vector<std::uint8_t> m_mask;
 };
 
