@@ -1,5 +1,6 @@
 #include "schedule_options.hpp"
 
+#include <csignal>
 #include <cstdlib>
 #include <iostream>
 #include <thread>
@@ -39,7 +40,18 @@ ops::Numerics DeviceOptions::numerics() const {
   return ops::Numerics{map::parse_precision(storage), ops::parse_blur_algorithm(blur)};
 }
 
+namespace {
+graph::CancelToken g_cancel;
+extern "C" void on_signal(int) {
+  g_cancel.cancel();
+}  // only an atomic store: signal-safe
+}  // namespace
+
 void DeviceOptions::open() {
+  // Ctrl-C or a farm's SIGTERM cancels what has not started; the command exits with code 6
+  // ("cancelled") once the tasks in flight are done, leaving no half-written outputs.
+  std::signal(SIGINT, on_signal);
+  std::signal(SIGTERM, on_signal);
   if (threads < 0) throw UsageError("--threads " + std::to_string(threads) + ": expected >= 0");
   if (memory_budget_mb < 0)
     throw UsageError("--memory-budget " + std::to_string(memory_budget_mb) + ": expected >= 0");
@@ -51,6 +63,7 @@ void DeviceOptions::open() {
   o.memory_budget = std::size_t(memory_budget_mb * 1024 * 1024);
   o.threads = n;
   o.trace = !trace.empty();
+  o.cancel = &g_cancel;
   m_executor = std::make_unique<graph::Executor>(std::vector<cl::Runtime*>{m_runtime.get()}, o);
 }
 
