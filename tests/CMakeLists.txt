@@ -19,6 +19,7 @@ add_executable(furrow_tests
   test_executor.cpp
   test_target.cpp
   test_extract_files.cpp
+  test_exr_streaming.cpp
 )
 target_link_libraries(furrow_tests PRIVATE furrow::furrow doctest::doctest furrow_warnings
                       OpenEXR::OpenEXR PNG::PNG nlohmann_json::nlohmann_json)

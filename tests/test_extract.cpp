@@ -195,29 +195,3 @@ TEST_CASE("half storage details stay within the stated bound of float on real sk
     CHECK(p999 < 0.02f);
   }
 }
-
-TEST_CASE("a detail file streamed tile by tile holds the same maps as the in-memory extraction") {
-  test::ScratchDir dir;
-  pipeline::ExtractOptions opt;
-  opt.sigmas = {1.0f, 2.0f, 3.0f};
-  opt.schedule.tile_size = 16;  // 40 x 35: partial tiles on both edges
-  graph::Executor ex({&runtime()}, {0, 2, true});
-  const auto n0 = pipeline::build_scales(ex, bumpy_normals(40, 35, 0.2f, 5), nullptr, opt);
-  const auto n1 = pipeline::build_scales(ex, bumpy_normals(40, 35, 0.35f, 6), nullptr, opt);
-  const auto direct = pipeline::extract_expression(ex, n0, n1, opt);
-  const std::string path = dir.file("detail_brows.exr");
-  pipeline::extract_expression_to_file(ex, n0, n1, opt, path, {{"furrow.expression", "brows"}});
-  const auto back = pipeline::read_detail_maps(path);
-  REQUIRE(back.details.size() == 3);
-  CHECK(back.attributes.at("furrow.expression") == "brows");
-  for (std::size_t s = 0; s < 3; ++s)
-    for (std::size_t i = 0; i < direct.details[s].value_count(); ++i) {
-      REQUIRE(back.details[s].get(i) == direct.details[s].get(i));
-      REQUIRE(back.frames[s].get(i) == direct.frames[s].get(i));
-    }
-  // The file was written by host tasks of the graph, one per compute tile of the last scale
-  // (9 square tiles, or 6 bands of 6 rows on a zero-copy device).
-  int writes = 0;
-  for (const auto& e : ex.totals().trace) writes += e.name.find(" done") != std::string::npos;
-  CHECK((writes == 9 || writes == 6));
-}

@@ -149,7 +149,6 @@ map::Map blur_once(const Target& target, const map::Map& in, float sigma, bool n
     up.precede(horizontal);
     horizontal.precede(vertical);
     vertical.precede(down);
-    detail::add_tile_hook(g, target, out, tile, down);
   }
   target.run(g);
   return out;

@@ -192,15 +192,6 @@ graph::Task download_task(graph::TaskGraph& g, graph::GroupId group, const std::
   });
 }
 
-void add_tile_hook(graph::TaskGraph& g, const Target& target, const map::Map& out,
-                   const map::Tile& tile, graph::Task after) {
-  if (!target.tile_hook()) return;
-  // In the default group, so that the tile's device buffers go back to the pool first.
-  auto hook = g.host("tile " + std::to_string(tile.index) + " done",
-                     [&target, &out, core = tile.core] { target.tile_hook()(out, core); });
-  after.precede(hook);
-}
-
 namespace {
 map::Map run_elementwise_once(const Target& target, const std::string& kernel_name,
                               const std::vector<PlaneGroup>& inputs, int width, int height,
@@ -260,7 +251,6 @@ map::Map run_elementwise_once(const Target& target, const std::string& kernel_na
     auto down =
         download_task(g, group, "download " + kernel_name, buffers, out_slot, out, tile.core);
     launch.precede(down);
-    add_tile_hook(g, target, out, tile, down);
   }
   target.run(g);
   return out;

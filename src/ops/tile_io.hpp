@@ -59,10 +59,6 @@ graph::Task download_task(graph::TaskGraph& g, graph::GroupId group, const std::
                           std::shared_ptr<TileBuffers> buffers, std::size_t slot, map::Map& m,
                           const map::Rect& r);
 
-// A host task after `after` calling the target's tile hook on this tile, when it has one.
-void add_tile_hook(graph::TaskGraph& g, const Target& target, const map::Map& out,
-                   const map::Tile& tile, graph::Task after);
-
 // Extra kernel arguments after (inputs..., out, n), set on the device the tile runs on.
 using ExtraArgs = std::function<void(graph::DeviceCall&, ::cl::Kernel&, int)>;
 

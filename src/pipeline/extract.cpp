@@ -104,51 +104,6 @@ void write_detail_maps(const std::string& path, const DetailMaps& maps,
   map::write_exr(path, layers, detail_write_options(maps.sigmas, options, extra_attributes));
 }
 
-DetailMaps extract_expression_to_file(const ops::Target& target, const ScaleStack& neutral,
-                                      const ScaleStack& expression, const ExtractOptions& options,
-                                      const std::string& path,
-                                      const std::map<std::string, std::string>& extra_attributes) {
-  if (neutral.normals.size() != expression.normals.size() || neutral.normals.size() < 2)
-    throw InternalError("pipeline::extract_expression_to_file(): bad scale stacks");
-  const std::size_t n = expression.normals.size() - 1;
-  const int w = expression.normals[0].width(), h = expression.normals[0].height();
-  std::vector<std::pair<std::string, int>> layers;
-  for (std::size_t s = 1; s <= n; ++s) layers.push_back({"s" + std::to_string(s), 4});
-  for (std::size_t s = 1; s <= n; ++s) layers.push_back({"f" + std::to_string(s), 4});
-  auto o = detail_write_options(expression.sigmas, options, extra_attributes);
-  // File tiles of 64: OpenEXR encodes a finished band or tile as many chunks on its codec threads.
-  o.tile_width = o.tile_height = 64;
-  map::ExrTileWriter writer(path, w, h, layers, o);
-
-  DetailMaps out;
-  out.sigmas = expression.sigmas;
-  for (std::size_t s = 1; s <= n; ++s) out.frames.push_back(expression.normals[s]);
-  const auto q0 = raw_details(target, neutral, options);
-  const auto qi = raw_details(target, expression, options);
-  for (std::size_t s = 0; s < n; ++s) {
-    const auto& n0 = neutral.normals[s + 1];
-    const auto& ni = expression.normals[s + 1];
-    if (s + 1 < n) {
-      out.details.push_back(ops::cancel(target, qi[s], q0[s], options.form, &n0, &ni,
-                                        options.numerics, options.schedule));
-      continue;
-    }
-    // The last scale: each tile is encoded as soon as it is back on the host, while the
-    // device works on the next ones.
-    auto streaming = target.with_tile_hook([&](const map::Map& last, const map::Rect& core) {
-      std::vector<const map::Map*> maps;
-      for (const auto& d : out.details) maps.push_back(&d);
-      maps.push_back(&last);
-      for (const auto& f : out.frames) maps.push_back(&f);
-      writer.write(core, maps);  // encodes the file tiles this completes
-    });
-    out.details.push_back(ops::cancel(streaming, qi[s], q0[s], options.form, &n0, &ni,
-                                      options.numerics, options.schedule));
-  }
-  writer.commit();
-  return out;
-}
-
 DetailMaps read_detail_maps(const std::string& path) {
   map::ExrLayout layout;
   const auto names = map::list_exr_layers(path);

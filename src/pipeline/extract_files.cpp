@@ -187,6 +187,9 @@ ExtractFilesReport extract_files(const ops::Target& target, const ExtractFiles& 
     read.precede(extract);
     extract.precede(write);
     if (b >= in_flight) writes[std::size_t(b - in_flight)].precede(read);
+    // Bands are encoded in order, so that the file's chunks are laid out the same way on
+    // every run: a rerun writes the same bytes.
+    if (b > 0) writes.back().precede(write);
     writes.push_back(write);
   }
   // Host tasks on the target's own executor: the trace shows decoding and encoding beside the

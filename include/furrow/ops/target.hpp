@@ -3,19 +3,12 @@
 // call, whose buffers are not reused across calls). Pipelines pass one executor to every op.
 #pragma once
 
-#include <functional>
 #include <memory>
 
 #include "furrow/cl/runtime.hpp"
 #include "furrow/graph/executor.hpp"
-#include "furrow/map/map.hpp"
-#include "furrow/map/tile_grid.hpp"
 
 namespace furrow::ops {
-
-// Called as a host task once a tile of an op's output is on the host (`out` is the whole output
-// map, `core` the tile just finished), so that writing files overlaps the device's next tiles.
-using TileHook = std::function<void(const map::Map& out, const map::Rect& core)>;
 
 class Target {
  public:
@@ -28,21 +21,12 @@ class Target {
   // The first device: where shared programs are looked up before a graph runs.
   cl::Runtime& first_device() const { return *m_executor->devices().front(); }
 
-  // The same target, calling `hook` for every finished output tile of the ops run on it.
-  Target with_tile_hook(TileHook hook) const {
-    Target t = *this;
-    t.m_tile_hook = std::move(hook);
-    return t;
-  }
-  const TileHook& tile_hook() const { return m_tile_hook; }
-
   // Runs `graph` (its statistics go into the executor's totals) and rethrows the first error.
   void run(const graph::TaskGraph& graph) const;
 
  private:
   std::shared_ptr<graph::Executor> m_owned;
   graph::Executor* m_executor;
-  TileHook m_tile_hook;
 };
 
 }  // namespace furrow::ops

@@ -75,12 +75,4 @@ map::ExrWriteOptions detail_write_options(const std::vector<float>& sigmas,
                                           const ExtractOptions& options,
                                           const std::map<std::string, std::string>& extra);
 
-// extract_expression, writing the result as write_detail_maps does but as a tiled EXR (tiles of
-// the schedule's size) whose tiles are encoded as host tasks while the device computes the
-// next ones.
-DetailMaps extract_expression_to_file(
-    const ops::Target& target, const ScaleStack& neutral, const ScaleStack& expression,
-    const ExtractOptions& options, const std::string& path,
-    const std::map<std::string, std::string>& extra_attributes = {});
-
 }  // namespace furrow::pipeline
