@@ -14,6 +14,7 @@
 #include "furrow/ops/blur.hpp"
 #include "furrow/ops/op_options.hpp"
 #include "furrow/ops/support.hpp"
+#include "test_support.hpp"
 
 namespace fcl = furrow::cl;
 namespace fmap = furrow::map;
@@ -24,8 +25,7 @@ using furrow::UsageError;
 namespace {
 
 fcl::Runtime& runtime() {
-  static fcl::Runtime rt(fcl::RuntimeOptions{"cpu", ""});
-  return rt;
+  return furrow::test::cpu_runtime();
 }
 
 // The float4 (m n, m) of METHOD.md section 2: unit normals in the upper hemisphere (so that a

@@ -22,8 +22,7 @@ using furrow::InputError;
 namespace {
 
 fcl::Runtime& runtime() {
-  static fcl::Runtime rt(fcl::RuntimeOptions{"cpu", ""});
-  return rt;
+  return furrow::test::cpu_runtime();
 }
 
 // One tile's chain on the device: upload a, out = a * 2 + b + 0, download. Returns the tasks.
@@ -228,15 +227,8 @@ TEST_CASE("a run writes a Chrome trace with every task and a summary") {
 
 // Run by ctest with POCL_DEVICES="pthread pthread" (tests/CMakeLists.txt).
 TEST_CASE("two devices share the tiles and give the same bytes as one") {
-  auto devices = fcl::list_devices();
-  std::vector<fcl::DeviceInfo> cpus;
-  for (const auto& d : devices)
-    if (d.type == "CPU") cpus.push_back(d);
-  if (cpus.size() < 2) {
-    if (std::getenv("FURROW_EXPECT_TWO_DEVICES")) FAIL("POCL_DEVICES did not give two devices");
-    MESSAGE("skipped here: one CPU device (ctest runs this with POCL_DEVICES=\"pthread pthread\")");
-    return;
-  }
+  const auto cpus = test::two_cpu_devices();
+  if (cpus.empty()) return;
   fcl::Runtime a(cpus[0], ""), b(cpus[1], "");
   const std::size_t tiles = 12, n = 8192;
   std::vector<float> in(tiles * n), one(tiles * n), two(tiles * n);

@@ -21,8 +21,7 @@ namespace fcl = furrow::cl;
 namespace {
 
 fcl::Runtime& runtime() {
-  static fcl::Runtime rt(fcl::RuntimeOptions{"cpu", ""});
-  return rt;
+  return furrow::test::cpu_runtime();
 }
 
 // A bumpy normal map: a smooth dome with fine ripples, so that every scale carries detail.

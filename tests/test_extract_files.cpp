@@ -19,8 +19,7 @@ namespace fcl = furrow::cl;
 namespace {
 
 fcl::Runtime& runtime() {
-  static fcl::Runtime rt(fcl::RuntimeOptions{"cpu", ""});
-  return rt;
+  return furrow::test::cpu_runtime();
 }
 
 map::Map wavy_normals(int w, int h, float amplitude, float phase) {

@@ -14,6 +14,7 @@
 #include "furrow/ops/op_options.hpp"
 #include "furrow/ops/quaternion.hpp"
 #include "furrow/ops/quaternion_ops.hpp"
+#include "test_support.hpp"
 
 namespace fcl = furrow::cl;
 namespace fmap = furrow::map;
@@ -29,8 +30,7 @@ constexpr float kPi = 3.14159265358979f;
 constexpr float kDeg = kPi / 180.0f;
 
 fcl::Runtime& runtime() {
-  static fcl::Runtime rt(fcl::RuntimeOptions{"cpu", ""});
-  return rt;
+  return furrow::test::cpu_runtime();
 }
 
 // 1x1, odd sizes, and sizes that are not multiples of the 16-texel tile used with them.

@@ -1,5 +1,7 @@
 #include "test_support.hpp"
 
+#include <doctest/doctest.h>
+
 #include <unistd.h>
 #include <atomic>
 #include <cstdlib>
@@ -14,6 +16,21 @@ std::filesystem::path shared_data_dir() {
   const std::filesystem::path p =
       std::filesystem::path(FURROW_SOURCE_DIR) / ".." / "shared" / "data";
   if (std::filesystem::is_directory(p)) return std::filesystem::canonical(p);
+  return {};
+}
+
+cl::Runtime& cpu_runtime() {
+  static cl::Runtime rt(cl::RuntimeOptions{"cpu", ""});
+  return rt;
+}
+
+std::vector<cl::DeviceInfo> two_cpu_devices() {
+  std::vector<cl::DeviceInfo> cpus;
+  for (const auto& d : cl::list_devices())
+    if (d.type == "CPU") cpus.push_back(d);
+  if (cpus.size() >= 2) return cpus;
+  if (std::getenv("FURROW_EXPECT_TWO_DEVICES")) FAIL("POCL_DEVICES did not give two devices");
+  MESSAGE("skipped here: one CPU device (ctest runs this with POCL_DEVICES=\"pthread pthread\")");
   return {};
 }
 

@@ -3,12 +3,22 @@
 
 #include <filesystem>
 #include <string>
+#include <vector>
+
+#include "furrow/cl/runtime.hpp"
 
 namespace furrow::test {
 
 // ../shared/data beside the project root (or $FURROW_SHARED_DATA); empty when absent, so that
 // tests using it skip with a message instead of failing in a clone elsewhere.
 std::filesystem::path shared_data_dir();
+
+// One runtime on PoCL's CPU device shared by a test file's cases (kernels build once).
+cl::Runtime& cpu_runtime();
+
+// The CPU devices when there are two or more; else empty, after FAILing when ctest asked for two
+// (FURROW_EXPECT_TWO_DEVICES, set with POCL_DEVICES="pthread pthread") or a skip MESSAGE.
+std::vector<cl::DeviceInfo> two_cpu_devices();
 
 // A fresh, empty folder under the system temp dir, removed when the object dies.
 class ScratchDir {

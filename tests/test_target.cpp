@@ -9,6 +9,7 @@
 #include "furrow/ops/support.hpp"
 #include "furrow/ops/target.hpp"
 #include "furrow/pipeline/extract.hpp"
+#include "test_support.hpp"
 
 using namespace furrow;
 namespace fcl = furrow::cl;
@@ -16,8 +17,7 @@ namespace fcl = furrow::cl;
 namespace {
 
 fcl::Runtime& runtime() {
-  static fcl::Runtime rt(fcl::RuntimeOptions{"cpu", ""});
-  return rt;
+  return furrow::test::cpu_runtime();
 }
 
 map::Map random_normals(int w, int h, unsigned seed) {
@@ -97,14 +97,8 @@ TEST_CASE("separate upload, compute and download queues give the same bytes as o
 
 // Run by ctest with POCL_DEVICES="pthread pthread" (tests/CMakeLists.txt).
 TEST_CASE("two devices give the same blur and details as one") {
-  std::vector<fcl::DeviceInfo> cpus;
-  for (const auto& d : fcl::list_devices())
-    if (d.type == "CPU") cpus.push_back(d);
-  if (cpus.size() < 2) {
-    if (std::getenv("FURROW_EXPECT_TWO_DEVICES")) FAIL("POCL_DEVICES did not give two devices");
-    MESSAGE("skipped here: one CPU device (ctest runs this with POCL_DEVICES=\"pthread pthread\")");
-    return;
-  }
+  const auto cpus = test::two_cpu_devices();
+  if (cpus.empty()) return;
   fcl::Runtime a(cpus[0], ""), b(cpus[1], "");
   const map::Map neutral = random_normals(96, 80, 11), expression = random_normals(96, 80, 12);
   pipeline::ExtractOptions opt;
