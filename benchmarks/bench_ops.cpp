@@ -1,4 +1,5 @@
 // furrow_bench_ops [--size N] [--repeats R] [--device SEL] [--json FILE]
+//                  [--tile-size T] [--work-group W] [--texels-per-item P]   (the blur's schedule)
 //
 // Median, min and max milliseconds of the blur per sigma and of each elementwise quaternion op
 // on an N x N float4 map, with Mpix/s and the ratio to a device copy of the same bytes
@@ -62,6 +63,7 @@ int main(int argc, char** argv) {
   mallopt(M_MMAP_MAX, 0);
   mallopt(M_TRIM_THRESHOLD, 1 << 30);
   int size = 2048, repeats = 5;
+  ops::Schedule schedule;
   std::string device, json;
   for (int i = 1; i + 1 < argc; i += 2) {
     const std::string a = argv[i];
@@ -73,6 +75,12 @@ int main(int argc, char** argv) {
       device = argv[i + 1];
     else if (a == "--json")
       json = argv[i + 1];
+    else if (a == "--texels-per-item")
+      schedule.texels_per_item = std::atoi(argv[i + 1]);
+    else if (a == "--work-group")
+      schedule.work_group_size = std::atoi(argv[i + 1]);
+    else if (a == "--tile-size")
+      schedule.tile_size = std::atoi(argv[i + 1]);
     else {
       std::fprintf(stderr, "unknown option %s\n", argv[i]);
       return 2;
@@ -109,7 +117,7 @@ int main(int argc, char** argv) {
   report("device copy", copy, 1);
   for (float sigma : {2.0f, 4.0f, 8.0f, 16.0f})
     report("blur sigma " + std::to_string(int(sigma)),
-           time_it(repeats, [&] { ops::blur(ex, a, sigma, true); }), 2);
+           time_it(repeats, [&] { ops::blur(ex, a, sigma, true, {}, schedule); }), 2);
   report("build_detail", time_it(repeats, [&] { ops::build_detail(ex, a, b, 0.5f); }), 1.5);
   report("cancel object", time_it(repeats, [&] { ops::cancel(ex, a, b, ops::CancelForm::object); }),
          1.5);

@@ -11,10 +11,15 @@ typedef half storage_t;
 #define STORE4(v, p, i) vstore_half4_rte((v), (i), (p))
 #define LOAD1(p, i) vload_half((i), (p))
 #define STORE1(v, p, i) vstore_half_rte((v), (i), (p))
+// Four texels (16 values) starting at value offset o, any alignment.
+#define LOAD16(p, o) vload_half16(0, (p) + (o))
+#define STORE16(v, p, o) vstore_half16_rte((v), 0, (p) + (o))
 #else
 typedef float storage_t;
 #define LOAD4(p, i) vload4((i), (p))
 #define STORE4(v, p, i) vstore4((v), (i), (p))
 #define LOAD1(p, i) ((p)[(i)])
 #define STORE1(v, p, i) ((p)[(i)] = (v))
+#define LOAD16(p, o) vload16(0, (p) + (o))
+#define STORE16(v, p, o) vstore16((v), 0, (p) + (o))
 #endif

@@ -90,10 +90,13 @@ map::Map blur_once(const Target& target, const map::Map& in, float sigma, bool n
   if (normalize_xyz) options += " -DNORMALIZE_XYZ";
   const std::size_t tpi = std::size_t(sc.texels_per_item);
   const std::size_t wg = sc.work_group_size > 0 ? std::size_t(sc.work_group_size) : 0;
-  auto range2d = [=](int w, int hh) {
-    const std::size_t items = (std::size_t(w) + tpi - 1) / tpi;
-    return wg ? ::cl::NDRange((items + wg - 1) / wg * wg, std::size_t(hh))
-              : ::cl::NDRange(items, std::size_t(hh));
+  // Work-items make 4 texels along x; in the vertical pass also TPI rows (kernels/blur.cl).
+  auto round_up = [=](std::size_t items) { return wg ? (items + wg - 1) / wg * wg : items; };
+  auto range_h = [=](int w, int hh) {
+    return ::cl::NDRange(round_up((std::size_t(w) + 3) / 4), std::size_t(hh));
+  };
+  auto range_v = [=](int w, int hh) {
+    return ::cl::NDRange(round_up((std::size_t(w) + 3) / 4), (std::size_t(hh) + tpi - 1) / tpi);
   };
   const ::cl::NDRange local = wg ? ::cl::NDRange(wg, 1) : ::cl::NullRange;
   std::map<int, ::cl::Buffer> weights;  // per device; only the scheduler thread touches it
@@ -125,7 +128,7 @@ map::Map blur_once(const Target& target, const map::Map& in, float sigma, bool n
       h.setArg(3, cl_int(hr.height));
       h.setArg(4, weights_on(c));
       ::cl::Event e;
-      c.queue().enqueueNDRangeKernel(h, ::cl::NullRange, range2d(hr.width, hr.height), local,
+      c.queue().enqueueNDRangeKernel(h, ::cl::NullRange, range_h(hr.width, hr.height), local,
                                      c.wait_list(), &e);
       return e;
     });
@@ -141,7 +144,7 @@ map::Map blur_once(const Target& target, const map::Map& in, float sigma, bool n
       v.setArg(7, cl_int(core.height));
       v.setArg(8, weights_on(c));
       ::cl::Event e;
-      c.queue().enqueueNDRangeKernel(v, ::cl::NullRange, range2d(core.width, core.height), local,
+      c.queue().enqueueNDRangeKernel(v, ::cl::NullRange, range_v(core.width, core.height), local,
                                      c.wait_list(), &e);
       return e;
     });
