@@ -2,6 +2,8 @@
 // include/furrow/ops/quaternion.hpp (the CPU references). Quaternions are float4 (x, y, z, w),
 // w the scalar part.
 
+#include "common.cl"
+
 float4 q_conj(float4 q) { return (float4)(-q.xyz, q.w); }
 
 float4 q_normalize(float4 q) {
@@ -54,4 +56,52 @@ float4 q_exp(float3 u) {
   const float a = sqrt(dot(u, u));
   if (a < 1e-12f) return (float4)(u, 1.0f);
   return (float4)((sin(a) / a) * u, cos(a));
+}
+
+// Sixteen quaternions at once, as a structure of float16s: PoCL runs atan2, sin, cos and sqrt
+// on float16 as vector code, where on float4 they stay scalar (PERFORMANCE.md). The same
+// formulas as q_log and q_exp, lane by lane.
+typedef struct {
+  float16 x, y, z, w;
+} quat16;
+typedef struct {
+  float16 x, y, z;
+} vec16;
+
+vec16 q16_log(quat16 q) {
+  const float16 sg = select((float16)(1.0f), (float16)(-1.0f), q.w < 0.0f);
+  const float16 x = sg * q.x, y = sg * q.y, z = sg * q.z, w = sg * q.w;
+  const float16 s = sqrt(x * x + y * y + z * z);
+  const float16 k = select(atan2(s, w) / s, (float16)(0.0f), s < 1e-12f);
+  return (vec16){k * x, k * y, k * z};
+}
+
+quat16 q16_exp(vec16 u) {
+  const float16 a = sqrt(u.x * u.x + u.y * u.y + u.z * u.z);
+  const int16 tiny = a < 1e-12f;
+  const float16 k = select(sin(a) / a, (float16)(1.0f), tiny);
+  return (quat16){k * u.x, k * u.y, k * u.z, select(cos(a), (float16)(1.0f), tiny)};
+}
+
+// Texels first .. first+15 of a float4 buffer of n texels; the missing ones read as the identity.
+quat16 q16_load(__global const storage_t* p, const int first, const int n) {
+  float xs[16], ys[16], zs[16], ws[16];
+  for (int t = 0; t < 16; ++t) {
+    const float4 v = first + t < n ? LOAD4(p, first + t) : (float4)(0.0f, 0.0f, 0.0f, 1.0f);
+    xs[t] = v.x;
+    ys[t] = v.y;
+    zs[t] = v.z;
+    ws[t] = v.w;
+  }
+  return (quat16){vload16(0, xs), vload16(0, ys), vload16(0, zs), vload16(0, ws)};
+}
+
+void q16_store(quat16 q, __global storage_t* p, const int first, const int n) {
+  float xs[16], ys[16], zs[16], ws[16];
+  vstore16(q.x, 0, xs);
+  vstore16(q.y, 0, ys);
+  vstore16(q.z, 0, zs);
+  vstore16(q.w, 0, ws);
+  for (int t = 0; t < 16 && first + t < n; ++t)
+    STORE4((float4)(xs[t], ys[t], zs[t], ws[t]), p, first + t);
 }

@@ -60,42 +60,69 @@ __kernel void compose(__global const storage_t* planes, __global storage_t* out,
 }
 
 // details: K planes; regions: R planes (1 channel) or unused when R == 0; weights: K x max(R, 1).
+// Sixteen texels per work-item whatever the schedule (quat16), so that every texel takes the
+// same vector code and tiling never changes a bit.
 __kernel void blend(__global const storage_t* details, __global const storage_t* regions,
                     __global storage_t* out, const int n, const int K, const int R,
                     __constant float* weights, const int nlerp) {
-  FOR_TEXELS(i) {
-    float3 sum_log = (float3)(0.0f);
-    float4 sum_q = (float4)(0.0f);
-    float total = 0.0f;
-    for (int k = 0; k < K; ++k) {
-      float w = 0.0f;
-      if (R == 0) {
-        w = weights[k];
-      } else {
-        for (int r = 0; r < R; ++r) w += LOAD1(regions, r * n + i) * weights[k * R + r];
-      }
-      const float4 q = LOAD4(details, k * n + i);
-      if (nlerp) {
-        sum_q += w * q_canonical(q);
-        total += w;
-      } else {
-        sum_log += w * q_log(q);
-      }
-    }
-    float4 result;
-    if (nlerp) {
-      sum_q.w += fmax(0.0f, 1.0f - total);
-      result = q_normalize(sum_q);
+  const int first = (int)get_global_id(0) * 16;
+  if (first >= n) return;
+  vec16 sum_log = {(float16)(0.0f), (float16)(0.0f), (float16)(0.0f)};
+  quat16 sum_q = {(float16)(0.0f), (float16)(0.0f), (float16)(0.0f), (float16)(0.0f)};
+  float16 total = (float16)(0.0f);
+  for (int k = 0; k < K; ++k) {
+    float16 w = (float16)(0.0f);
+    if (R == 0) {
+      w = (float16)(weights[k]);
     } else {
-      result = q_exp(sum_log);
+      for (int r = 0; r < R; ++r) {
+        float ws[16];
+        for (int t = 0; t < 16; ++t)
+          ws[t] = first + t < n ? LOAD1(regions, r * n + first + t) : 0.0f;
+        w += vload16(0, ws) * weights[k * R + r];
+      }
     }
-    STORE4(result, out, i);
+    const quat16 q = q16_load(details + 4 * k * n, first, n);
+    if (nlerp) {
+      const float16 sg = select((float16)(1.0f), (float16)(-1.0f), q.w < 0.0f);
+      sum_q.x += w * sg * q.x;
+      sum_q.y += w * sg * q.y;
+      sum_q.z += w * sg * q.z;
+      sum_q.w += w * sg * q.w;
+      total += w;
+    } else {
+      const vec16 l = q16_log(q);
+      sum_log.x += w * l.x;
+      sum_log.y += w * l.y;
+      sum_log.z += w * l.z;
+    }
   }
+  quat16 result;
+  if (nlerp) {
+    sum_q.w += fmax((float16)(0.0f), 1.0f - total);
+    const float16 len = sqrt(sum_q.x * sum_q.x + sum_q.y * sum_q.y + sum_q.z * sum_q.z +
+                             sum_q.w * sum_q.w);
+    const int16 zero = len <= 0.0f;
+    result.x = select(sum_q.x / len, (float16)(0.0f), zero);
+    result.y = select(sum_q.y / len, (float16)(0.0f), zero);
+    result.z = select(sum_q.z / len, (float16)(0.0f), zero);
+    result.w = select(sum_q.w / len, (float16)(1.0f), zero);
+  } else {
+    result = q16_exp(sum_log);
+  }
+  q16_store(result, out, first, n);
 }
 
+// Sixteen texels per work-item whatever the schedule, as blend.
 __kernel void gain(__global const storage_t* q, __global storage_t* out, const int n,
                    const float g) {
-  FOR_TEXELS(i) { STORE4(q_exp(g * q_log(LOAD4(q, i))), out, i); }
+  const int first = (int)get_global_id(0) * 16;
+  if (first >= n) return;
+  vec16 l = q16_log(q16_load(q, first, n));
+  l.x *= g;
+  l.y *= g;
+  l.z *= g;
+  q16_store(q16_exp(l), out, first, n);
 }
 
 // normals: float4 (n, support); t: 1 channel, used when has_t.

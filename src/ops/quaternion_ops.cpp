@@ -241,7 +241,7 @@ map::Map blend(const Target& target, const BlendInput& in, const Numerics& nu, c
         k.setArg(a++, cl_int(in.regions.size()));
         k.setArg(a++, it->second);
         k.setArg(a, cl_int(in.mode == BlendMode::nlerp ? 1 : 0));
-      });
+      }, 16);
 }
 
 // --- gain
@@ -255,7 +255,7 @@ map::Map gain(const Target& target, const map::Map& q, float g, const Numerics& 
   require_shape("gain", "q", q, q.width(), q.height(), 4);
   return detail::run_elementwise(
       target, "gain", {PlaneGroup{{&q}}}, q.width(), q.height(), 4, nu, sc,
-      [&](graph::DeviceCall&, ::cl::Kernel& k, int a) { k.setArg(a, g); });
+      [&](graph::DeviceCall&, ::cl::Kernel& k, int a) { k.setArg(a, g); }, 16);
 }
 
 // --- apply

@@ -196,7 +196,7 @@ namespace {
 map::Map run_elementwise_once(const Target& target, const std::string& kernel_name,
                               const std::vector<PlaneGroup>& inputs, int width, int height,
                               int out_channels, const Numerics& nu, const Schedule& sc,
-                              const ExtraArgs& set_extra) {
+                              const ExtraArgs& set_extra, int texels_per_item) {
   const map::TileGrid grid = op_grid(target, width, height, sc, 0);
   const std::size_t bpc = map::bytes_per_channel(nu.storage);
   const std::string options = base_options(nu, sc);
@@ -240,8 +240,8 @@ map::Map run_elementwise_once(const Target& target, const std::string& kernel_na
       for (std::size_t gi = 0; gi <= out_slot; ++gi) kernel.setArg(arg++, buffers->slots[gi]);
       kernel.setArg(arg++, cl_int(n));
       if (set_extra) set_extra(c, kernel, arg);
-      const std::size_t items =
-          (n + std::size_t(sc.texels_per_item) - 1) / std::size_t(sc.texels_per_item);
+      const std::size_t per = std::size_t(texels_per_item > 0 ? texels_per_item : sc.texels_per_item);
+      const std::size_t items = (n + per - 1) / per;
       ::cl::Event e;
       c.queue().enqueueNDRangeKernel(kernel, ::cl::NullRange, global_1d(items, sc), local_1d(sc),
                                      c.wait_list(), &e);
@@ -260,12 +260,12 @@ map::Map run_elementwise_once(const Target& target, const std::string& kernel_na
 map::Map run_elementwise(const Target& target, const std::string& kernel_name,
                          const std::vector<PlaneGroup>& inputs, int width, int height,
                          int out_channels, const Numerics& nu, const Schedule& sc,
-                         const ExtraArgs& set_extra) {
+                         const ExtraArgs& set_extra, int texels_per_item) {
   validate(sc);
   const std::string name = "ops::" + kernel_name + "()";
   return with_smaller_tiles_on_oom(name.c_str(), sc, [&](const Schedule& s) {
     return run_elementwise_once(target, kernel_name, inputs, width, height, out_channels, nu, s,
-                                set_extra);
+                                set_extra, texels_per_item);
   });
 }
 

@@ -67,12 +67,13 @@ struct PlaneGroup {
   std::vector<const map::Map*> maps;  // all of the output's size, the same channel count
 };
 
-// Runs `kernel_name` of kernels/quaternion_ops.cl tile by tile: arguments are the groups'
+// Runs `kernel_name` of kernels/quaternion_ops.cl tile by tile (texels_per_item: the kernel's
+// own fixed count, 0 for the schedule's): arguments are the groups'
 // buffers (a 1-texel dummy for an empty group), the output, n, then `set_extra(kernel, index)`.
 map::Map run_elementwise(const Target& target, const std::string& kernel_name,
                          const std::vector<PlaneGroup>& inputs, int width, int height,
                          int out_channels, const Numerics& nu, const Schedule& sc,
-                         const ExtraArgs& set_extra = {});
+                         const ExtraArgs& set_extra = {}, int texels_per_item = 0);
 
 // Runs op(schedule); when the device runs out of memory (an allocation failure, or a tile larger
 // than the memory budget), retries once with tiles half the size, since the schedule never
