@@ -1,3 +1,6 @@
-# Throughput of the ops on the chosen device; prints a table and, with --json FILE, JSON lines.
+# Throughput of the ops on the chosen device against OpenCV and the bandwidth limit; prints a
+# table and, with --json FILE, JSON lines. OpenCV is used by the benchmarks only.
+find_package(OpenCV REQUIRED COMPONENTS core imgproc)
 add_executable(furrow_bench_ops bench_ops.cpp)
-target_link_libraries(furrow_bench_ops PRIVATE furrow::furrow furrow_warnings)
+target_link_libraries(furrow_bench_ops PRIVATE furrow::furrow furrow_warnings ${OpenCV_LIBS})
+target_include_directories(furrow_bench_ops SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})

@@ -1,10 +1,13 @@
 // furrow_bench_ops [--size N] [--repeats R] [--device SEL] [--json FILE]
 //                  [--tile-size T] [--work-group W] [--texels-per-item P]   (the blur's schedule)
 //
-// Median, min and max milliseconds of the blur per sigma and of each elementwise quaternion op
-// on an N x N float4 map, with Mpix/s and the ratio to a device copy of the same bytes
-// (clEnqueueCopyBuffer, the bandwidth limit for elementwise ops). Host-device transfers are
-// included: these are the ops as the pipeline calls them.
+// Median, min and max milliseconds of the blur per sigma (float and half storage) and of each
+// elementwise quaternion op on an N x N float4 map (default 4096), with Mpix/s, effective GB/s
+// and two ratios measured in the same run: to a device copy of the same bytes
+// (clEnqueueCopyBuffer, the bandwidth limit; a blur moves its map twice) and, for the blur, to
+// OpenCV's cv::GaussianBlur on the same image (zero borders), the faster of one call (which runs
+// on one thread) and row bands on all cores. Host-device transfers are included: these are the
+// ops as the pipeline calls them.
 #include <malloc.h>
 
 #include <algorithm>
@@ -21,6 +24,10 @@
 #include "furrow/graph/executor.hpp"
 #include "furrow/ops/blur.hpp"
 #include "furrow/ops/quaternion_ops.hpp"
+
+#include <opencv2/core.hpp>
+#include <opencv2/imgproc.hpp>
+#include <thread>
 
 using namespace furrow;
 namespace fcl = furrow::cl;
@@ -56,13 +63,42 @@ map::Map random_quats(int n, unsigned seed) {
   return m;
 }
 
+// OpenCV's blur of the same float4 image: one call, and row bands (each with a halo of the
+// radius) on every core; the faster is the anchor. Large sigmas get one timed run.
+Stats opencv_blur(const cv::Mat& img, float sigma, int repeats) {
+  const int r = ops::blur_radius(sigma), k = 2 * r + 1;
+  const int runs = sigma >= 16 ? 1 : repeats;
+  cv::Mat dst(img.size(), img.type());
+  const Stats one = time_it(
+      runs, [&] { cv::GaussianBlur(img, dst, cv::Size(k, k), sigma, sigma, cv::BORDER_CONSTANT); });
+  const int threads = int(std::max(1u, std::thread::hardware_concurrency()));
+  const int bands = 2 * threads, rows = (img.rows + bands - 1) / bands;
+  const Stats banded = time_it(runs, [&] {
+    std::vector<std::thread> pool;
+    for (int t = 0; t < threads; ++t)
+      pool.emplace_back([&, t] {
+        for (int b = t; b < bands; b += threads) {
+          const int y0 = b * rows, y1 = std::min(img.rows, y0 + rows);
+          if (y0 >= y1) continue;
+          const int h0 = std::max(0, y0 - r), h1 = std::min(img.rows, y1 + r);
+          cv::Mat part;
+          cv::GaussianBlur(img.rowRange(h0, h1), part, cv::Size(k, k), sigma, sigma,
+                           cv::BORDER_CONSTANT | cv::BORDER_ISOLATED);
+          part.rowRange(y0 - h0, y1 - h0).copyTo(dst.rowRange(y0, y1));
+        }
+      });
+    for (auto& p : pool) p.join();
+  });
+  return one.median < banded.median ? one : banded;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
   // As tools/furrow/main.cpp: keep freed maps in the process instead of faulting them in anew.
   mallopt(M_MMAP_MAX, 0);
   mallopt(M_TRIM_THRESHOLD, 1 << 30);
-  int size = 2048, repeats = 5;
+  int size = 4096, repeats = 3;
   ops::Schedule schedule;
   std::string device, json;
   for (int i = 1; i + 1 < argc; i += 2) {
@@ -103,28 +139,48 @@ int main(int argc, char** argv) {
   const double mpix = double(size) * size / 1e6;
   std::ofstream out;
   if (!json.empty()) out.open(json, std::ios::app);
-  std::printf("%-22s %10s %10s %10s %10s %12s\n", "op", "median ms", "min", "max", "Mpix/s",
-              "x copy");
-  auto report = [&](const std::string& name, const Stats& s, double copies) {
-    const double ratio = s.median / (copy.median * copies);
-    std::printf("%-22s %10.1f %10.1f %10.1f %10.1f %12.2f\n", name.c_str(), s.median, s.min, s.max,
-                mpix / (s.median / 1e3), ratio);
-    if (out)
+  std::printf("%-22s %10s %9s %9s %9s %8s %8s %9s\n", "op", "median ms", "min", "max", "Mpix/s",
+              "GB/s", "x copy", "x OpenCV");
+  // `maps`: how many maps of the size of `a` the op reads plus writes (a copy moves 2).
+  auto report = [&](const std::string& name, const Stats& s, double maps, double opencv_ms) {
+    const double ratio = s.median / (copy.median * maps / 2);
+    const double gbs = maps * double(bytes) / (s.median / 1e3) / 1e9;
+    std::printf("%-22s %10.1f %9.1f %9.1f %9.1f %8.1f %8.2f", name.c_str(), s.median, s.min, s.max,
+                mpix / (s.median / 1e3), gbs, ratio);
+    if (opencv_ms > 0) std::printf(" %9.2f", s.median / opencv_ms);
+    std::printf("\n");
+    if (out) {
       out << "{\"op\":\"" << name << "\",\"size\":" << size << ",\"median_ms\":" << s.median
           << ",\"min_ms\":" << s.min << ",\"max_ms\":" << s.max
-          << ",\"mpix_s\":" << mpix / (s.median / 1e3) << ",\"ratio_to_copy\":" << ratio << "}\n";
+          << ",\"mpix_s\":" << mpix / (s.median / 1e3) << ",\"gb_s\":" << gbs
+          << ",\"ratio_to_copy\":" << ratio;
+      if (opencv_ms > 0) out << ",\"ratio_to_opencv\":" << s.median / opencv_ms;
+      out << "}\n";
+    }
   };
-  report("device copy", copy, 1);
-  for (float sigma : {2.0f, 4.0f, 8.0f, 16.0f})
-    report("blur sigma " + std::to_string(int(sigma)),
-           time_it(repeats, [&] { ops::blur(ex, a, sigma, true, {}, schedule); }), 2);
-  report("build_detail", time_it(repeats, [&] { ops::build_detail(ex, a, b, 0.5f); }), 1.5);
+  report("device copy", copy, 2, 0);
+  const cv::Mat img(size, size, CV_32FC4, const_cast<float*>(a.f32()));
+  for (float sigma : {2.0f, 4.0f, 8.0f, 16.0f, 32.0f, 64.0f}) {
+    const Stats cv_stats = opencv_blur(img, sigma, repeats);
+    report("opencv sigma " + std::to_string(int(sigma)), cv_stats, 4, 0);
+    for (auto storage : {map::Precision::f32, map::Precision::f16}) {
+      const ops::Numerics nu{storage, ops::BlurAlgorithm::direct};
+      const map::Map in = a.converted(storage);
+      const double maps = storage == map::Precision::f32 ? 4 : 2;  // half moves half the bytes
+      report(
+          std::string("blur ") + map::to_string(storage) + " sigma " + std::to_string(int(sigma)),
+          time_it(repeats, [&] { ops::blur(ex, in, sigma, true, nu, schedule); }), maps,
+          cv_stats.median);
+    }
+  }
+  report("build_detail", time_it(repeats, [&] { ops::build_detail(ex, a, b, 0.5f); }), 3, 0);
   report("cancel object", time_it(repeats, [&] { ops::cancel(ex, a, b, ops::CancelForm::object); }),
-         1.5);
-  report("gain", time_it(repeats, [&] { ops::gain(ex, a, 2.0f); }), 1);
-  report("compose 3", time_it(repeats, [&] { ops::compose(ex, {a, b, a}); }), 2);
+         3, 0);
+  report("gain", time_it(repeats, [&] { ops::gain(ex, a, 2.0f); }), 2, 0);
+  const std::vector<map::Map> scales{a, b, a};
+  report("compose 3", time_it(repeats, [&] { ops::compose(ex, scales); }), 4, 0);
   ops::BlendInput in{{a, b}, {}, {{1.0f}, {0.5f}}, ops::BlendMode::log};
-  report("blend 2 log", time_it(repeats, [&] { ops::blend(ex, in); }), 1.5);
-  report("apply", time_it(repeats, [&] { ops::apply(ex, a, b); }), 1.5);
+  report("blend 2 log", time_it(repeats, [&] { ops::blend(ex, in); }), 3, 0);
+  report("apply", time_it(repeats, [&] { ops::apply(ex, a, b); }), 3, 0);
   return 0;
 }
