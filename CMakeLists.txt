@@ -42,6 +42,7 @@ set(FURROW_KERNELS
   kernels/common.cl
   kernels/quaternion.cl
   kernels/blur.cl
+  kernels/box_blur.cl
   kernels/quaternion_ops.cl
 )
 set(FURROW_EMBEDDED_KERNELS_CPP ${CMAKE_CURRENT_BINARY_DIR}/generated/embedded_kernels.cpp)

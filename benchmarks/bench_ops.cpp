@@ -171,6 +171,11 @@ int main(int argc, char** argv) {
           std::string("blur ") + map::to_string(storage) + " sigma " + std::to_string(int(sigma)),
           time_it(repeats, [&] { ops::blur(ex, in, sigma, true, nu, schedule); }), maps,
           cv_stats.median);
+      const ops::Numerics box{storage, ops::BlurAlgorithm::box5};
+      report(
+          std::string("box5 ") + map::to_string(storage) + " sigma " + std::to_string(int(sigma)),
+          time_it(repeats, [&] { ops::blur(ex, in, sigma, true, box, schedule); }), maps,
+          cv_stats.median);
     }
   }
   report("build_detail", time_it(repeats, [&] { ops::build_detail(ex, a, b, 0.5f); }), 3, 0);

@@ -13,6 +13,7 @@ add_executable(furrow_tests
   test_device.cpp
   test_program_cache.cpp
   test_blur.cpp
+  test_blur_box5.cpp
   test_support_op.cpp
   test_quaternion_ops.cpp
   test_extract.cpp

@@ -72,7 +72,138 @@ map::Map blur_reference(const map::Map& in, float sigma, bool normalize_xyz) {
   return out;
 }
 
+std::vector<int> box_radii(float sigma) {
+  blur_radius(sigma);  // the same range check
+  const double n = k_box_passes, s2 = double(sigma) * sigma;
+  int wl = int(std::floor(std::sqrt(12.0 * s2 / n + 1.0)));
+  if (wl % 2 == 0) --wl;
+  const int wu = wl + 2;
+  const int m =
+      int(std::lround((12.0 * s2 - n * wl * wl - 4.0 * n * wl - 3.0 * n) / (-4.0 * wl - 4.0)));
+  std::vector<int> r(k_box_passes);
+  for (int i = 0; i < k_box_passes; ++i) r[std::size_t(i)] = ((i < m ? wl : wu) - 1) / 2;
+  return r;
+}
+
 namespace {
+
+// One running-sum box pass of radius r along x (dx = 1) or y, as kernels/box_blur.cl.
+void box_pass(const std::vector<float>& in, std::vector<float>& out, int w, int h, int r,
+              bool along_x) {
+  const float inv = 1.0f / float(2 * r + 1);
+  const int lines = along_x ? h : w, len = along_x ? w : h;
+  for (int l = 0; l < lines; ++l) {
+    auto at = [&](int i) { return along_x ? std::size_t(l) * w + i : std::size_t(i) * w + l; };
+    float sum[4] = {0, 0, 0, 0};
+    for (int i = 0; i <= r && i < len; ++i)
+      for (int c = 0; c < 4; ++c) sum[c] += in[4 * at(i) + c];
+    for (int i = 0; i < len; ++i) {
+      for (int c = 0; c < 4; ++c) out[4 * at(i) + c] = sum[c] * inv;
+      if (i + r + 1 < len)
+        for (int c = 0; c < 4; ++c) sum[c] += in[4 * at(i + r + 1) + c];
+      if (i - r >= 0)
+        for (int c = 0; c < 4; ++c) sum[c] -= in[4 * at(i - r) + c];
+    }
+  }
+}
+
+}  // namespace
+
+map::Map box_blur_reference(const map::Map& in, float sigma, bool normalize_xyz) {
+  if (in.channels() != 4)
+    throw InputError("ops::box_blur_reference(): the map has " + std::to_string(in.channels()) +
+                     " channel(s); expected 4 (m nx, m ny, m nz, m)");
+  const auto radii = box_radii(sigma);
+  const int w = in.width(), h = in.height();
+  const map::Map src = in.converted(map::Precision::f32);
+  std::vector<float> a(src.f32(), src.f32() + src.value_count()), b(a.size());
+  for (int axis = 0; axis < 2; ++axis)
+    for (int r : radii) {
+      box_pass(a, b, w, h, r, axis == 0);
+      a.swap(b);
+    }
+  map::Map out(w, h, 4);
+  for (std::size_t i = 0; i < out.texel_count(); ++i) {
+    float* o = out.f32() + 4 * i;
+    for (int c = 0; c < 4; ++c) o[c] = a[4 * i + std::size_t(c)];
+    if (normalize_xyz) {
+      const float l = std::sqrt(o[0] * o[0] + o[1] * o[1] + o[2] * o[2]);
+      for (int c = 0; c < 3; ++c) o[c] = l > 0.0f ? (1.0f / l) * o[c] : 0.0f;
+    }
+  }
+  return out;
+}
+
+namespace {
+
+// box5 on the device: per tile, the box_h passes, then the box_v passes, ping-ponging between
+// two buffers (never the input, which may be the host map itself), the last writing the core.
+map::Map box_blur_once(const Target& target, const map::Map& in, float sigma, bool normalize_xyz,
+                       const Numerics& nu, const Schedule& sc) {
+  const auto radii = box_radii(sigma);
+  int halo = 0;
+  for (int r : radii) halo += r;
+  map::Map tmp;
+  const map::Map& src = detail::in_storage(in, nu.storage, tmp);
+  const map::TileGrid grid = detail::op_grid(target, in.width(), in.height(), sc, halo);
+  const std::size_t texel = 4 * map::bytes_per_channel(nu.storage);
+  map::Map out(in.width(), in.height(), 4, nu.storage);
+  const std::string base = detail::base_options(nu, sc);
+  const std::size_t wg = sc.work_group_size > 0 ? std::size_t(sc.work_group_size) : 0;
+  auto range = [=](int items) {
+    return ::cl::NDRange(wg ? (std::size_t(items) + wg - 1) / wg * wg : std::size_t(items));
+  };
+  const ::cl::NDRange local = wg ? ::cl::NDRange(wg) : ::cl::NullRange;
+  graph::TaskGraph g;
+  for (const auto& tile : grid.tiles()) {
+    const map::Rect hr = tile.halo, core = tile.core;
+    const std::size_t halo_bytes = hr.area() * texel, core_bytes = core.area() * texel;
+    const std::size_t device_bytes = 2 * halo_bytes +
+                                     (detail::aliases(target, src, hr) ? 0 : halo_bytes) +
+                                     (detail::aliases(target, out, core) ? 0 : core_bytes);
+    const auto group = g.group("box blur tile " + std::to_string(tile.index), device_bytes);
+    auto buffers = std::make_shared<detail::TileBuffers>();
+    graph::Task last =
+        detail::upload_task(g, group, "upload halo", buffers, 0, halo_bytes, 0, src, hr);
+    // Slots: 0 the input, 1 and 2 the ping-pong buffers, 3 the core output.
+    std::size_t from = 0, to = 1;
+    for (int pass = 0; pass < 2 * k_box_passes; ++pass) {
+      const bool along_x = pass < k_box_passes, final_pass = pass == 2 * k_box_passes - 1;
+      const int r = radii[std::size_t(pass % k_box_passes)];
+      std::string options = base + " -DRADIUS=" + std::to_string(r);
+      if (final_pass && normalize_xyz) options += " -DNORMALIZE_XYZ -DFINISH";
+      auto task = g.device(along_x ? "box_h" : "box_v", group, [=, &out](graph::DeviceCall& c) {
+        ::cl::Kernel k = c.runtime().kernel("box_blur.cl", along_x ? "box_h" : "box_v", options);
+        k.setArg(0, buffers->slots[from]);
+        k.setArg(1, final_pass ? buffers->in_place(c, 3, core_bytes, out, core)
+                               : buffers->get(c, to, halo_bytes));
+        k.setArg(2, cl_int(hr.width));
+        k.setArg(3, cl_int(hr.height));
+        int items = hr.height;
+        if (!along_x) {
+          const bool crop = final_pass;
+          k.setArg(4, cl_int(crop ? core.x - hr.x : 0));
+          k.setArg(5, cl_int(crop ? core.width : hr.width));
+          k.setArg(6, cl_int(crop ? core.y - hr.y : 0));
+          k.setArg(7, cl_int(crop ? core.y - hr.y + core.height : hr.height));
+          k.setArg(8, cl_int(crop ? core.width : hr.width));
+          items = crop ? core.width : hr.width;
+        }
+        ::cl::Event e;
+        c.queue().enqueueNDRangeKernel(k, ::cl::NullRange, range(items), local, c.wait_list(), &e);
+        return e;
+      });
+      last.precede(task);
+      last = task;
+      from = to;
+      to = to == 1 ? 2 : 1;
+    }
+    last.precede(detail::download_task(g, group, "download blur", buffers, 3, out, core));
+  }
+  target.run(g);
+  return out;
+}
+
 map::Map blur_once(const Target& target, const map::Map& in, float sigma, bool normalize_xyz,
                    const Numerics& nu, const Schedule& sc) {
   validate(sc);
@@ -162,7 +293,8 @@ map::Map blur(const Target& target, const map::Map& in, float sigma, bool normal
               const Numerics& nu, const Schedule& sc) {
   validate(sc);
   return detail::with_smaller_tiles_on_oom("ops::blur()", sc, [&](const Schedule& s) {
-    return blur_once(target, in, sigma, normalize_xyz, nu, s);
+    return nu.blur == BlurAlgorithm::box5 ? box_blur_once(target, in, sigma, normalize_xyz, nu, s)
+                                          : blur_once(target, in, sigma, normalize_xyz, nu, s);
   });
 }
 

@@ -8,14 +8,17 @@ const char* to_string(BlurAlgorithm a) {
   switch (a) {
     case BlurAlgorithm::direct:
       return "direct";
+    case BlurAlgorithm::box5:
+      return "box5";
   }
   return "?";
 }
 
 BlurAlgorithm parse_blur_algorithm(const std::string& text) {
   if (text == "direct") return BlurAlgorithm::direct;
+  if (text == "box5") return BlurAlgorithm::box5;
   throw UsageError("ops::parse_blur_algorithm(): unknown blur algorithm \"" + text +
-                   "\"; expected direct");
+                   "\"; expected direct or box5");
 }
 
 void validate(const Schedule& s) {

@@ -8,6 +8,7 @@
 // normalized to sum 1.
 #pragma once
 
+#include <array>
 #include <vector>
 
 #include "furrow/map/map.hpp"
@@ -22,7 +23,16 @@ std::vector<float> gaussian_weights(float sigma);  // 2 radius + 1 taps, summing
 // CPU reference; `in` has 4 channels (any precision), the result is a float map.
 map::Map blur_reference(const map::Map& in, float sigma, bool normalize_xyz);
 
-// On the device, tile by tile; the result has numerics.storage precision.
+// box5 (Numerics::blur): the radii of the k_box_passes boxes whose repeated averaging
+// approximates a Gaussian of `sigma` (widths after Kovesi, "Fast almost-Gaussian filtering",
+// 2010); a tile's halo is their sum.
+constexpr int k_box_passes = 5;
+std::vector<int> box_radii(float sigma);
+// The CPU reference of box5: the running-sum box passes along x, then along y.
+map::Map box_blur_reference(const map::Map& in, float sigma, bool normalize_xyz);
+
+// On the device, tile by tile, with numerics.blur's algorithm; the result has numerics.storage
+// precision.
 map::Map blur(const Target& target, const map::Map& in, float sigma, bool normalize_xyz,
               const Numerics& numerics = {}, const Schedule& schedule = {});
 

@@ -12,6 +12,8 @@ namespace furrow::ops {
 
 enum class BlurAlgorithm {
   direct,  // the separable convolution itself, radius ceil(3 sigma): the exact reference
+  box5,    // five box passes per axis (running sums): cost independent of sigma, within the
+           // bound of direct stated in README.md (shown by tests/test_blur_box5.cpp)
 };
 const char* to_string(BlurAlgorithm a);
 BlurAlgorithm parse_blur_algorithm(const std::string& text);
