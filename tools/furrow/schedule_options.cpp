@@ -24,8 +24,9 @@ void DeviceOptions::add_to(po::options_description& options) {
        "write a Chrome trace JSON of the run (Perfetto, chrome://tracing)")      //
       ("summary", po::bool_switch(&summary), "print a summary line of the run")  //
       ("storage", po::value(&storage)->default_value(storage),
-       "numerics: map storage precision, float or half")                                    //
-      ("blur", po::value(&blur)->default_value(blur), "numerics: blur algorithm, direct or box5 (README: its bound)")  //
+       "numerics: map storage precision, float or half")  //
+      ("blur", po::value(&blur)->default_value(blur),
+       "numerics: blur algorithm, direct or box5 (README: its bound)")  //
       ("tile-size", po::value(&schedule.tile_size)->default_value(schedule.tile_size),
        "schedule: tile size in texels")  //
       ("work-group", po::value(&schedule.work_group_size)->default_value(schedule.work_group_size),
