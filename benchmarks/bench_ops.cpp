@@ -14,6 +14,7 @@
 #include <chrono>
 #include <cstdio>
 #include <cstring>
+#include <filesystem>
 #include <fstream>
 #include <functional>
 #include <random>
@@ -22,8 +23,10 @@
 
 #include "furrow/cl/runtime.hpp"
 #include "furrow/graph/executor.hpp"
+#include "furrow/map/exr_io.hpp"
 #include "furrow/ops/blur.hpp"
 #include "furrow/ops/quaternion_ops.hpp"
+#include "furrow/pipeline/extract_files.hpp"
 
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
@@ -145,15 +148,19 @@ int main(int argc, char** argv) {
   auto report = [&](const std::string& name, const Stats& s, double maps, double opencv_ms) {
     const double ratio = s.median / (copy.median * maps / 2);
     const double gbs = maps * double(bytes) / (s.median / 1e3) / 1e9;
-    std::printf("%-22s %10.1f %9.1f %9.1f %9.1f %8.1f %8.2f", name.c_str(), s.median, s.min, s.max,
-                mpix / (s.median / 1e3), gbs, ratio);
+    std::printf("%-22s %10.1f %9.1f %9.1f %9.1f", name.c_str(), s.median, s.min, s.max,
+                mpix / (s.median / 1e3));
+    if (maps > 0)
+      std::printf(" %8.1f %8.2f", gbs, ratio);
+    else
+      std::printf(" %8s %8s", "-", "-");  // not a bandwidth-bound op: no copy ratio
     if (opencv_ms > 0) std::printf(" %9.2f", s.median / opencv_ms);
     std::printf("\n");
     if (out) {
       out << "{\"op\":\"" << name << "\",\"size\":" << size << ",\"median_ms\":" << s.median
           << ",\"min_ms\":" << s.min << ",\"max_ms\":" << s.max
-          << ",\"mpix_s\":" << mpix / (s.median / 1e3) << ",\"gb_s\":" << gbs
-          << ",\"ratio_to_copy\":" << ratio;
+          << ",\"mpix_s\":" << mpix / (s.median / 1e3);
+      if (maps > 0) out << ",\"gb_s\":" << gbs << ",\"ratio_to_copy\":" << ratio;
       if (opencv_ms > 0) out << ",\"ratio_to_opencv\":" << s.median / opencv_ms;
       out << "}\n";
     }
@@ -187,5 +194,33 @@ int main(int argc, char** argv) {
   ops::BlendInput in{{a, b}, {}, {{1.0f}, {0.5f}}, ops::BlendMode::log};
   report("blend 2 log", time_it(repeats, [&] { ops::blend(ex, in); }), 3, 0);
   report("apply", time_it(repeats, [&] { ops::apply(ex, a, b); }), 3, 0);
+
+  // Extraction as `furrow extract` runs it: a neutral and 3 expressions from half EXR files to
+  // detail files, 3 scales at the default sigmas for the size, in bands (files in a scratch
+  // folder; one timed run after a warm-up, since it is long).
+  const auto scratch = std::filesystem::temp_directory_path() / "furrow-bench-extract";
+  std::filesystem::create_directories(scratch);
+  pipeline::ExtractFiles job;
+  map::ExrWriteOptions half;
+  half.precision = map::Precision::f16;
+  for (int f = 0; f < 4; ++f) {
+    map::Map n(size, size, 3);
+    for (std::size_t i = 0; i < n.texel_count(); ++i) {
+      const float* q = (f % 2 ? b : a).f32() + 4 * i;  // small random tilts of (0, 0, 1)
+      n.set(3 * i + 0, q[0] * (1 + f));
+      n.set(3 * i + 1, q[1] * (1 + f));
+      n.set(3 * i + 2, 1.0f);
+    }
+    const std::string path = (scratch / ("face" + std::to_string(f) + ".exr")).string();
+    map::write_exr(path, n, half);
+    if (f == 0)
+      job.neutral = path;
+    else
+      job.expressions.push_back({"e" + std::to_string(f), path});
+  }
+  job.out_dir = scratch.string();
+  const Stats extract = time_it(1, [&] { pipeline::extract_files(ex, job, {}); });
+  report("extract 1+3, 3 scales", extract, 0, 0);
+  std::filesystem::remove_all(scratch);
   return 0;
 }
