@@ -25,11 +25,7 @@ __kernel void box_h(__global const storage_t* in, __global storage_t* out, const
 }
 
 #ifdef NORMALIZE_XYZ
-float4 finish(float4 v) {
-  const float l = sqrt(dot(v.xyz, v.xyz));
-  v.xyz = l > 0.0f ? (1.0f / l) * v.xyz : (float3)(0.0f);
-  return v;
-}
+float4 finish(float4 v) { return normalized_xyz(v); }
 #else
 float4 finish(float4 v) { return v; }
 #endif

@@ -23,3 +23,10 @@ typedef float storage_t;
 #define LOAD16(p, o) vload16(0, (p) + (o))
 #define STORE16(v, p, o) vstore16((v), 0, (p) + (o))
 #endif
+
+// (normalize(v.xyz), v.w), a zero vector kept zero: a blurred normal and its confidence.
+float4 normalized_xyz(float4 v) {
+  const float l = sqrt(dot(v.xyz, v.xyz));
+  v.xyz = l > 0.0f ? (1.0f / l) * v.xyz : (float3)(0.0f);
+  return v;
+}
