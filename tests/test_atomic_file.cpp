@@ -7,6 +7,7 @@
 #include <iterator>
 #include <string>
 
+#include "file_checks.hpp"
 #include "furrow/error.hpp"
 #include "furrow/map/atomic_file.hpp"
 #include "test_support.hpp"
@@ -14,6 +15,8 @@
 namespace fs = std::filesystem;
 using furrow::map::AtomicFile;
 using furrow::test::ScratchDir;
+
+using furrow::test::entries;
 
 namespace {
 
@@ -25,10 +28,6 @@ void write_text(const std::string& path, const std::string& text) {
 std::string read_text(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
-}
-
-std::size_t entries(const fs::path& folder) {
-  return std::size_t(std::distance(fs::directory_iterator(folder), fs::directory_iterator()));
 }
 
 }  // namespace

@@ -24,6 +24,7 @@
 #include <random>
 #include <set>
 
+#include "file_checks.hpp"
 #include "furrow/error.hpp"
 #include "furrow/map/exr_io.hpp"
 #include "furrow/map/map_info.hpp"
@@ -32,6 +33,13 @@
 namespace fs = std::filesystem;
 using namespace furrow::map;
 using furrow::test::ScratchDir;
+
+using furrow::test::contains;
+using furrow::test::entries;
+using furrow::test::FileSizeLimit;
+using furrow::test::message_of;
+using furrow::test::read_bytes;
+using furrow::test::write_bytes;
 
 namespace {
 
@@ -87,59 +95,6 @@ float max_abs_diff(const Map& a, const Map& b) {
   for (std::size_t i = 0; i < a.value_count(); ++i) d = std::max(d, std::fabs(a.get(i) - b.get(i)));
   return d;
 }
-
-bool contains(const std::string& text, const std::string& part) {
-  return text.find(part) != std::string::npos;
-}
-
-// Runs f, which must throw E; returns the message.
-template <class E, class F>
-std::string message_of(F&& f) {
-  try {
-    f();
-  } catch (const E& e) {
-    return e.what();
-  } catch (const std::exception& e) {
-    FAIL("wrong exception type: " << e.what());
-    return {};
-  }
-  FAIL("no exception thrown");
-  return {};
-}
-
-std::string read_bytes(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
-}
-
-void write_bytes(const std::string& path, const std::string& bytes) {
-  std::ofstream out(path, std::ios::binary);
-  out.write(bytes.data(), std::streamsize(bytes.size()));
-}
-
-std::size_t entries(const fs::path& folder) {
-  return std::size_t(std::distance(fs::directory_iterator(folder), fs::directory_iterator()));
-}
-
-// Makes writes past `bytes` fail with EFBIG, the way a full disk fails them.
-class FileSizeLimit {
- public:
-  explicit FileSizeLimit(rlim_t bytes) {
-    m_old_handler = signal(SIGXFSZ, SIG_IGN);
-    getrlimit(RLIMIT_FSIZE, &m_old);
-    rlimit lower = m_old;
-    lower.rlim_cur = bytes;
-    setrlimit(RLIMIT_FSIZE, &lower);
-  }
-  ~FileSizeLimit() {
-    setrlimit(RLIMIT_FSIZE, &m_old);
-    signal(SIGXFSZ, m_old_handler);
-  }
-
- private:
-  rlimit m_old{};
-  void (*m_old_handler)(int) = nullptr;
-};
 
 void write_deep_scanline(const std::string& path) {
   Imf::Header header(4, 3);

@@ -18,6 +18,7 @@
 #include <limits>
 #include <set>
 
+#include "file_checks.hpp"
 #include "furrow/error.hpp"
 #include "furrow/map/exr_io.hpp"
 #include "furrow/map/image_io.hpp"
@@ -28,35 +29,12 @@ namespace fs = std::filesystem;
 using namespace furrow::map;
 using furrow::test::ScratchDir;
 
+using furrow::test::contains;
+using furrow::test::message_of;
+using furrow::test::read_bytes;
+using furrow::test::write_bytes;
+
 namespace {
-
-bool contains(const std::string& text, const std::string& part) {
-  return text.find(part) != std::string::npos;
-}
-
-template <class E, class F>
-std::string message_of(F&& f) {
-  try {
-    f();
-  } catch (const E& e) {
-    return e.what();
-  } catch (const std::exception& e) {
-    FAIL("wrong exception type: " << e.what());
-    return {};
-  }
-  FAIL("no exception thrown");
-  return {};
-}
-
-void write_bytes(const std::string& path, const std::string& bytes) {
-  std::ofstream out(path, std::ios::binary);
-  out.write(bytes.data(), std::streamsize(bytes.size()));
-}
-
-std::string read_bytes(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
-}
 
 const ChannelInfo& channel(const PartInfo& part, const std::string& name) {
   for (const ChannelInfo& c : part.channels) {

@@ -23,6 +23,7 @@
 
 #include "furrow/error.hpp"
 #include "furrow/map/atomic_file.hpp"
+#include "input_file.hpp"
 
 namespace furrow::map {
 
@@ -171,13 +172,7 @@ std::string join_channels(const Imf::ChannelList& list) {
 
 // Refuses a missing, empty or non-EXR file before OpenEXR gives a vaguer message.
 void check_exr_file(const char* fn, const std::string& path) {
-  std::error_code ec;
-  if (!std::filesystem::exists(path, ec)) {
-    throw InputError(std::string(fn) + ": '" + path + "' does not exist");
-  }
-  if (!std::filesystem::is_regular_file(path, ec)) {
-    throw InputError(std::string(fn) + ": '" + path + "' is not a regular file");
-  }
+  detail::require_input_file(fn, path);
   std::ifstream in(path, std::ios::binary);
   unsigned char magic[4] = {0, 0, 0, 0};
   in.read(reinterpret_cast<char*>(magic), 4);

@@ -20,6 +20,7 @@
 #include "furrow/error.hpp"
 #include "furrow/map/atomic_file.hpp"
 #include "furrow/map/exr_io.hpp"
+#include "input_file.hpp"
 
 namespace furrow::map {
 
@@ -250,13 +251,7 @@ bool encode_png(PngWriter& w, std::FILE* fp, const Decoded& d) {
 
 FileFormat detect_format(const std::string& path) {
   const char* fn = "map::detect_format()";
-  std::error_code ec;
-  if (!std::filesystem::exists(path, ec)) {
-    throw InputError(std::string(fn) + ": '" + path + "' does not exist");
-  }
-  if (!std::filesystem::is_regular_file(path, ec)) {
-    throw InputError(std::string(fn) + ": '" + path + "' is not a regular file");
-  }
+  detail::require_input_file(fn, path);
   std::ifstream in(path, std::ios::binary);
   if (!in) throw InputError(std::string(fn) + ": cannot open '" + path + "'");
   unsigned char m[8] = {0};
