@@ -51,18 +51,7 @@ fmap::Map random_supported(int w, int h, unsigned seed, double p_on = 0.8) {
   return m;
 }
 
-// Largest |a - b| over every value; infinity on a shape mismatch or a NaN.
-double max_abs_diff(const fmap::Map& a, const fmap::Map& b) {
-  if (a.width() != b.width() || a.height() != b.height() || a.channels() != b.channels())
-    return std::numeric_limits<double>::infinity();
-  double worst = 0;
-  for (std::size_t i = 0; i < a.value_count(); ++i) {
-    const double d = std::fabs(double(a.get(i)) - double(b.get(i)));
-    if (std::isnan(d)) return std::numeric_limits<double>::infinity();
-    worst = std::max(worst, d);
-  }
-  return worst;
-}
+using furrow::test::max_abs_diff;
 
 // The blur written as the 2D sum it stands for, in double: B(x, y) = sum_ij g_i g_j in(x+i,
 // y+j), g_k = exp(-k^2 / 2 sigma^2) / sum, |k| <= ceil(3 sigma), outside the map zero.

@@ -25,11 +25,7 @@ map::Map random_supported(int w, int h, unsigned seed) {
   return ops::supported_normals(n).map;
 }
 
-float max_abs_diff(const map::Map& a, const map::Map& b) {
-  float d = 0;
-  for (std::size_t i = 0; i < a.value_count(); ++i) d = std::max(d, std::fabs(a.get(i) - b.get(i)));
-  return d;
-}
+using furrow::test::max_abs_diff;
 
 // Degrees between the normalized xyz of two blurred maps, per texel with confidence >= 0.5.
 std::vector<float> angles(const map::Map& a, const map::Map& b, float min_confidence) {

@@ -123,18 +123,7 @@ fmap::Map random_scalar(int w, int h, std::mt19937& rng, float lo, float hi) {
   return m;
 }
 
-// Largest |a - b| over every value; infinity on a shape mismatch or a NaN.
-double max_abs_diff(const fmap::Map& a, const fmap::Map& b) {
-  if (a.width() != b.width() || a.height() != b.height() || a.channels() != b.channels())
-    return std::numeric_limits<double>::infinity();
-  double worst = 0;
-  for (std::size_t i = 0; i < a.value_count(); ++i) {
-    const double d = std::fabs(double(a.get(i)) - double(b.get(i)));
-    if (std::isnan(d)) return std::numeric_limits<double>::infinity();
-    worst = std::max(worst, d);
-  }
-  return worst;
-}
+using furrow::test::max_abs_diff;
 
 // How far apart two rotations are, with q and -q the same: the largest component of a -+ b.
 double rotation_gap(Quat a, Quat b) {

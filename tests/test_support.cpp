@@ -3,8 +3,11 @@
 #include <doctest/doctest.h>
 
 #include <unistd.h>
+#include <algorithm>
 #include <atomic>
+#include <cmath>
 #include <cstdlib>
+#include <limits>
 #include <random>
 
 namespace furrow::test {
@@ -32,6 +35,18 @@ std::vector<cl::DeviceInfo> two_cpu_devices() {
   if (std::getenv("FURROW_EXPECT_TWO_DEVICES")) FAIL("POCL_DEVICES did not give two devices");
   MESSAGE("skipped here: one CPU device (ctest runs this with POCL_DEVICES=\"pthread pthread\")");
   return {};
+}
+
+double max_abs_diff(const map::Map& a, const map::Map& b) {
+  if (a.width() != b.width() || a.height() != b.height() || a.channels() != b.channels())
+    return std::numeric_limits<double>::infinity();
+  double worst = 0;
+  for (std::size_t i = 0; i < a.value_count(); ++i) {
+    const double d = std::fabs(double(a.get(i)) - double(b.get(i)));
+    if (std::isnan(d)) return std::numeric_limits<double>::infinity();
+    worst = std::max(worst, d);
+  }
+  return worst;
 }
 
 ScratchDir::ScratchDir() {

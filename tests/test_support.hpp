@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "furrow/cl/runtime.hpp"
+#include "furrow/map/map.hpp"
 
 namespace furrow::test {
 
@@ -19,6 +20,9 @@ cl::Runtime& cpu_runtime();
 // The CPU devices when there are two or more; else empty, after FAILing when ctest asked for two
 // (FURROW_EXPECT_TWO_DEVICES, set with POCL_DEVICES="pthread pthread") or a skip MESSAGE.
 std::vector<cl::DeviceInfo> two_cpu_devices();
+
+// Largest |a - b| over every value of two maps; infinity on a shape mismatch or a NaN.
+double max_abs_diff(const map::Map& a, const map::Map& b);
 
 // A fresh, empty folder under the system temp dir, removed when the object dies.
 class ScratchDir {
