@@ -31,6 +31,10 @@ find_package(JPEG REQUIRED)
 find_package(nlohmann_json 3 CONFIG REQUIRED)
 find_package(Boost 1.74 REQUIRED COMPONENTS program_options)
 find_package(Threads REQUIRED)
+find_package(CGAL CONFIG REQUIRED)
+find_package(Eigen3 3.3 CONFIG REQUIRED)
+find_package(tinyobjloader CONFIG REQUIRED)
+find_package(TinyGLTF CONFIG REQUIRED)
 
 # Warnings for our own targets only.
 add_library(furrow_warnings INTERFACE)
@@ -98,6 +102,32 @@ furrow_layer(ops
           src/ops/quaternion_ops.cpp src/ops/height_to_normals.cpp
   PUBLIC_DEPS furrow_cl furrow_graph furrow_map)
 
+# The default face template, embedded (cmake/embed_text.cmake).
+set(FURROW_FACE68_CPP ${CMAKE_CURRENT_BINARY_DIR}/generated/face68_json.cpp)
+add_custom_command(
+  OUTPUT ${FURROW_FACE68_CPP}
+  COMMAND ${CMAKE_COMMAND} -DINPUT=${CMAKE_CURRENT_SOURCE_DIR}/templates/face68.json
+          -DOUTPUT=${FURROW_FACE68_CPP} -DSYMBOL=g_face68_json -DNAMESPACE=furrow::mesh::detail
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/cmake/embed_text.cmake
+  DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/templates/face68.json ${CMAKE_CURRENT_SOURCE_DIR}/cmake/embed_text.cmake
+  COMMENT "Embedding the default face template"
+  VERBATIM)
+
+# CGAL and Eigen stay inside src/mesh/*.cpp (a few files), so that a clean build stays quick.
+furrow_layer(mesh
+  SOURCES src/mesh/mesh.cpp src/mesh/mesh_triangulate.cpp src/mesh/mesh_io.cpp
+          src/mesh/polygon_soup_io.cpp src/mesh/gltf_io.cpp src/mesh/face_template.cpp
+          src/mesh/surface_point.cpp src/mesh/landmarks.cpp src/mesh/disk_parameterize.cpp
+          src/mesh/template_overlay.cpp
+          src/mesh/correspondence.cpp src/mesh/correspondence_io.cpp src/mesh/patch_parameterize.cpp
+          ${FURROW_FACE68_CPP}
+  PUBLIC_DEPS furrow_map
+  PRIVATE_DEPS CGAL::CGAL Eigen3::Eigen tinyobjloader::tinyobjloader TinyGLTF::TinyGLTF
+               nlohmann_json::nlohmann_json Threads::Threads)
+
+# CGAL's parameterization solves through Eigen.
+target_compile_definitions(furrow_mesh PRIVATE CGAL_EIGEN3_ENABLED)
+
 furrow_layer(pipeline
   SOURCES src/pipeline/extract.cpp src/pipeline/extract_files.cpp
   PUBLIC_DEPS furrow_ops)
@@ -105,7 +135,8 @@ target_compile_definitions(furrow_pipeline PRIVATE FURROW_VERSION="${PROJECT_VER
 
 add_library(furrow INTERFACE)
 add_library(furrow::furrow ALIAS furrow)
-target_link_libraries(furrow INTERFACE furrow_cl furrow_graph furrow_map furrow_ops furrow_pipeline)
+target_link_libraries(furrow INTERFACE furrow_cl furrow_graph furrow_map furrow_ops furrow_mesh
+                      furrow_pipeline)
 
 add_subdirectory(tools)
 
@@ -118,7 +149,8 @@ if(FURROW_BUILD_BENCHMARKS)
 endif()
 
 # Install: the executable, the public headers and a CMake package (find_package(furrow)).
-install(TARGETS furrow furrow_cl furrow_graph furrow_map furrow_ops furrow_pipeline EXPORT furrowTargets
+install(TARGETS furrow furrow_cl furrow_graph furrow_map furrow_ops furrow_mesh furrow_pipeline
+  EXPORT furrowTargets
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
   LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
   RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -6,9 +6,14 @@ add_executable(furrow_cli
   furrow/cmd_kernels.cpp
   furrow/cmd_extract.cpp
   furrow/cmd_normals.cpp
+  furrow/cmd_correspond.cpp
   furrow/schedule_options.cpp
 )
 set_target_properties(furrow_cli PROPERTIES OUTPUT_NAME furrow)
 target_link_libraries(furrow_cli PRIVATE furrow::furrow Boost::program_options furrow_warnings)
 target_compile_definitions(furrow_cli PRIVATE FURROW_VERSION="${PROJECT_VERSION}")
 install(TARGETS furrow_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+
+# Developer tool: regenerates templates/face68.json from ICT-FaceKit (not installed).
+add_executable(furrow_make_face_template make_face_template.cpp)
+target_link_libraries(furrow_make_face_template PRIVATE furrow::furrow CGAL::CGAL furrow_warnings)

@@ -10,6 +10,8 @@ const std::vector<Command>& commands() {
       {"info", "describe map files (EXR, PNG, JPEG): size, channels, windows, ranges", cmd_info},
       {"extract", "example normal maps -> cancelled multi-scale detail maps (EXR)", cmd_extract},
       {"normals", "a displacement map -> a normal map (EXR)", cmd_normals},
+      {"correspond", "a face with landmarks -> the template's atlas (traced patches, CGAL parameterization)",
+       cmd_correspond},
       {"kernels", "build every kernel for a device, filling the program cache", cmd_kernels},
   };
   return list;

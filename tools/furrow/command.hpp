@@ -31,5 +31,6 @@ int cmd_info(const Args& args);
 int cmd_kernels(const Args& args);
 int cmd_extract(const Args& args);
 int cmd_normals(const Args& args);
+int cmd_correspond(const Args& args);
 
 }  // namespace furrow::tools

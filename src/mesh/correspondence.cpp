@@ -1,0 +1,312 @@
+#include "furrow/mesh/correspondence.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <unordered_map>
+
+#include "disk_parameterize.hpp"
+#include "furrow/error.hpp"
+#include "patch_parameterize.hpp"
+#include "template_overlay.hpp"
+
+namespace furrow::mesh {
+
+namespace {
+
+std::string patch_label(const FaceTemplate& t, std::size_t p) {
+  std::string s = "patch " + std::to_string(p) + " (" + t.patches[p].region + ":";
+  for (int v : t.patches[p].vertices) s += " " + t.vertices[std::size_t(v)].name;
+  return s + ")";
+}
+
+double signed_area(const Vec2& a, const Vec2& b, const Vec2& c) {
+  return 0.5 * ((b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0]));
+}
+
+// Which template patch holds point p, given the patches' corners at `corner` (-1: none).
+int patch_at(const FaceTemplate& t, const std::vector<Vec2>& corner, const Vec2& p) {
+  for (std::size_t q = 0; q < t.patches.size(); ++q) {
+    const auto& vs = t.patches[q].vertices;
+    bool inside = true;
+    for (std::size_t k = 0; k < vs.size() && inside; ++k)
+      inside = signed_area(corner[std::size_t(vs[k])], corner[std::size_t(vs[(k + 1) % vs.size()])], p) >= 0;
+    if (inside) return int(q);
+  }
+  return -1;
+}
+
+}  // namespace
+
+Mesh Correspondence::atlas_mesh() const {
+  Mesh out;
+  std::vector<std::int64_t> remap(mesh.positions.size(), -1);
+  for (std::size_t t = 0; t < mesh.triangles.size(); ++t) {
+    if (triangle_patch[t] < 0) continue;
+    Tri tri;
+    for (int c = 0; c < 3; ++c) {
+      const std::uint32_t v = mesh.triangles[t][std::size_t(c)];
+      if (remap[v] < 0) {
+        remap[v] = std::int64_t(out.positions.size());
+        out.positions.push_back(mesh.positions[v]);
+        out.uvs.push_back(atlas_uv[v]);
+      }
+      tri[std::size_t(c)] = std::uint32_t(remap[v]);
+    }
+    out.triangles.push_back(tri);
+    out.triangle_uvs.push_back(tri);
+    out.triangle_polygon.push_back(std::uint32_t(t));
+  }
+  return out;
+}
+
+std::vector<Vec2> Correspondence::input_uv() const {
+  std::vector<Vec2> out(input_vertices, Vec2{0, 0});
+  for (std::size_t v = 0; v < input_vertex.size(); ++v)
+    if (input_vertex[v] >= 0 && in_atlas[v]) out[std::size_t(input_vertex[v])] = atlas_uv[v];
+  return out;
+}
+
+std::vector<std::uint8_t> Correspondence::input_in_atlas() const {
+  std::vector<std::uint8_t> out(input_vertices, 0);
+  for (std::size_t v = 0; v < input_vertex.size(); ++v)
+    if (input_vertex[v] >= 0 && in_atlas[v]) out[std::size_t(input_vertex[v])] = 1;
+  return out;
+}
+
+Correspondence correspond(const Mesh& face, const FaceTemplate& t, const std::vector<SurfacePoint>& landmarks,
+                          const std::string& what, const CorrespondOptions& options) {
+  if (landmarks.size() != t.vertices.size())
+    throw InternalError("mesh::correspond(): " + std::to_string(landmarks.size()) + " landmarks for " +
+                        std::to_string(t.vertices.size()) + " template vertices");
+  const auto edges = t.edges();
+
+  // 1. The face region: the connected pieces that carry landmarks (eyeballs and teeth are
+  // apart), cropped to what lies near the landmarks.
+  std::vector<std::uint32_t> parent(face.positions.size());
+  for (std::uint32_t v = 0; v < parent.size(); ++v) parent[v] = v;
+  const auto find = [&](std::uint32_t x) {
+    while (parent[x] != x) x = parent[x] = parent[parent[x]];
+    return x;
+  };
+  for (const Tri& tri : face.triangles) {
+    parent[find(tri[1])] = find(tri[0]);
+    parent[find(tri[2])] = find(tri[0]);
+  }
+  std::vector<std::uint8_t> carries(face.positions.size(), 0);
+  for (const auto& l : landmarks) carries[find(face.triangles[l.triangle][0])] = 1;
+  // A point of a triangle patch lies within 1/sqrt(3) of its longest edge from a corner.
+  std::vector<double> reach(landmarks.size(), 0);
+  for (const auto& e : edges) {
+    const double l = length(landmarks[std::size_t(e[0])].position - landmarks[std::size_t(e[1])].position);
+    if (!(l > 0))
+      throw InputError("mesh::correspond(): " + what + ": landmarks '" + t.vertices[std::size_t(e[0])].name +
+                       "' and '" + t.vertices[std::size_t(e[1])].name + "' lie on the same point; expected distinct landmarks");
+    for (int k = 0; k < 2; ++k) reach[std::size_t(e[k])] = std::max(reach[std::size_t(e[k])], options.keep_radius * l);
+  }
+  std::vector<std::uint8_t> near(face.positions.size(), 0);
+  for (std::size_t v = 0; v < face.positions.size(); ++v)
+    for (std::size_t i = 0; i < landmarks.size() && !near[v]; ++i) {
+      const Vec3 d = face.positions[v] - landmarks[i].position;
+      near[v] = dot(d, d) <= reach[i] * reach[i];
+    }
+  Mesh region;
+  std::vector<std::int64_t> local(face.positions.size(), -1);
+  std::vector<std::uint32_t> region_vertex_input;
+  std::vector<std::int64_t> local_triangle(face.triangles.size(), -1);
+  for (std::uint32_t ti = 0; ti < face.triangles.size(); ++ti) {
+    const Tri& tri = face.triangles[ti];
+    const bool keep = carries[find(tri[0])] && (near[tri[0]] || near[tri[1]] || near[tri[2]]);
+    if (!keep) continue;
+    Tri lt;
+    for (int k = 0; k < 3; ++k) {
+      const std::uint32_t v = tri[std::size_t(k)];
+      if (local[v] < 0) {
+        local[v] = std::int64_t(region.positions.size());
+        region.positions.push_back(face.positions[v]);
+        region_vertex_input.push_back(v);
+      }
+      lt[std::size_t(k)] = std::uint32_t(local[v]);
+    }
+    local_triangle[ti] = std::int64_t(region.triangles.size());
+    region.triangles.push_back(lt);
+    region.triangle_polygon.push_back(ti);
+  }
+  for (std::size_t i = 0; i < landmarks.size(); ++i)
+    if (local_triangle[landmarks[i].triangle] < 0)
+      throw InternalError("mesh::correspond(): landmark '" + t.vertices[i].name + "' lies outside the face region");
+
+  // 2. Flat onto a disk; the landmarks there.
+  DiskMap disk = parameterize_disk(region, what);
+  std::vector<Vec2> corner(landmarks.size());
+  for (std::size_t i = 0; i < landmarks.size(); ++i) {
+    const Tri& lt = region.triangles[std::size_t(local_triangle[landmarks[i].triangle])];
+    const auto& b = landmarks[i].bary;
+    for (int a = 0; a < 2; ++a)
+      corner[i][std::size_t(a)] = b[0] * disk.uv[lt[0]][std::size_t(a)] + b[1] * disk.uv[lt[1]][std::size_t(a)] +
+                                  b[2] * disk.uv[lt[2]][std::size_t(a)];
+  }
+  // The atlas is counter-clockwise seen from outside; a mesh wound inwards lays the template
+  // out mirrored: mirror the domain back.
+  Correspondence c;
+  double total = 0;
+  for (const auto& p : t.patches)
+    total += signed_area(corner[std::size_t(p.vertices[0])], corner[std::size_t(p.vertices[1])], corner[std::size_t(p.vertices[2])]);
+  if (total < 0) {
+    for (Vec2& uv : disk.uv) uv[0] = -uv[0];
+    for (Vec2& uv : corner) uv[0] = -uv[0];
+    c.report.flipped_orientation = true;
+  }
+  std::string folded;
+  std::size_t folds = 0;
+  for (std::size_t p = 0; p < t.patches.size(); ++p) {
+    const auto& vs = t.patches[p].vertices;
+    for (std::size_t k = 0; k < vs.size(); ++k)
+      if (signed_area(corner[std::size_t(vs[k])], corner[std::size_t(vs[(k + 1) % vs.size()])],
+                      corner[std::size_t(vs[(k + 2) % vs.size()])]) <= 0) {
+        if (folds++ < 4) folded += (folded.empty() ? "" : ", ") + patch_label(t, p);
+        break;
+      }
+  }
+  if (folds)
+    throw InputError("mesh::correspond(): " + what + ": " + std::to_string(folds) +
+                     " template patch(es) lie folded over on this face, e.g. " + folded +
+                     "; the landmarks around them are out of order or misplaced (fix them in the landmark file)");
+
+  // 3. Cut along the template's edges; patches by where each piece lies.
+  Overlay o = overlay_template(disk, t, corner, what);
+  c.mesh = std::move(o.mesh);
+  c.input_vertices = face.positions.size();
+  c.input_vertex.assign(c.mesh.positions.size(), -1);
+  for (std::size_t v = 0; v < o.source.size(); ++v)
+    if (o.source[v] >= 0 && std::size_t(o.source[v]) < disk.region_vertices)
+      c.input_vertex[v] = region_vertex_input[std::size_t(o.source[v])];
+  c.landmark_vertex.assign(o.landmark_vertex.begin(), o.landmark_vertex.end());
+  c.triangle_patch.resize(c.mesh.triangles.size());
+  for (std::size_t ti = 0; ti < c.mesh.triangles.size(); ++ti) {
+    const Tri& tri = c.mesh.triangles[ti];
+    const Vec2 m{(o.domain[tri[0]][0] + o.domain[tri[1]][0] + o.domain[tri[2]][0]) / 3,
+                 (o.domain[tri[0]][1] + o.domain[tri[1]][1] + o.domain[tri[2]][1]) / 3};
+    c.triangle_patch[ti] = patch_at(t, corner, m);
+    (c.triangle_patch[ti] >= 0 ? c.report.faces_in_atlas : c.report.faces_dropped)++;
+  }
+  c.report.region_triangles = disk.region_triangles;
+  c.report.closed_holes = disk.closed.positions.size() - disk.region_vertices;
+
+  // 4. Borders by arc length along each template edge, then each patch's interior.
+  c.atlas_uv.assign(c.mesh.positions.size(), Vec2{0, 0});
+  c.in_atlas.assign(c.mesh.positions.size(), 0);
+  for (std::size_t i = 0; i < edges.size(); ++i) {
+    const auto& path = o.paths[i];
+    double len = 0;
+    for (std::size_t k = 0; k + 1 < path.size(); ++k) len += length(c.mesh.positions[path[k + 1]] - c.mesh.positions[path[k]]);
+    const Vec2 A = t.vertices[std::size_t(edges[i][0])].uv, B = t.vertices[std::size_t(edges[i][1])].uv;
+    double s = 0;
+    for (std::size_t k = 0; k < path.size(); ++k) {
+      if (k) s += length(c.mesh.positions[path[k]] - c.mesh.positions[path[k - 1]]);
+      const double f = len > 0 ? s / len : 0;
+      c.atlas_uv[path[k]] = {A[0] + f * (B[0] - A[0]), A[1] + f * (B[1] - A[1])};
+      c.in_atlas[path[k]] = 1;
+    }
+  }
+  std::vector<std::vector<std::uint32_t>> members(t.patches.size());
+  for (std::uint32_t ti = 0; ti < c.mesh.triangles.size(); ++ti)
+    if (c.triangle_patch[ti] >= 0) members[std::size_t(c.triangle_patch[ti])].push_back(ti);
+  c.report.patches.resize(t.patches.size());
+  for (std::size_t p = 0; p < t.patches.size(); ++p) {
+    if (members[p].empty())
+      throw InputError("mesh::correspond(): " + what + ": " + patch_label(t, p) + " covers no surface");
+    c.report.patches[p] = parameterize_patch(c.mesh, members[p], c.atlas_uv, c.in_atlas, what + ": " + patch_label(t, p));
+    c.report.flipped += c.report.patches[p].flipped;
+  }
+  return c;
+}
+
+Correspondence correspond_like(const Mesh& face, const FaceTemplate& t, const std::vector<Vec2>& input_uv,
+                               const std::vector<std::uint8_t>& valid, const std::string& what) {
+  if (face.positions.size() != input_uv.size())
+    throw InputError("mesh::correspond_like(): " + what + " has " + std::to_string(face.positions.size()) +
+                     " vertices, expected " + std::to_string(input_uv.size()) +
+                     " (the topology of the face whose correspondence it follows)");
+  Correspondence c;
+  c.input_vertices = face.positions.size();
+  c.mesh.positions = face.positions;
+  c.input_vertex.resize(face.positions.size());
+  for (std::size_t v = 0; v < face.positions.size(); ++v) c.input_vertex[v] = std::int64_t(v);
+  c.atlas_uv = input_uv;
+  c.in_atlas = valid;
+  std::vector<Vec2> corner;
+  for (const auto& v : t.vertices) corner.push_back(v.uv);
+  for (const Tri& tri : face.triangles) {
+    if (!valid[tri[0]] || !valid[tri[1]] || !valid[tri[2]]) {
+      ++c.report.faces_dropped;
+      continue;
+    }
+    // A triangle across an opening (upper to lower lip) has its centre in no patch.
+    const Vec2 m{(input_uv[tri[0]][0] + input_uv[tri[1]][0] + input_uv[tri[2]][0]) / 3,
+                 (input_uv[tri[0]][1] + input_uv[tri[1]][1] + input_uv[tri[2]][1]) / 3};
+    const int p = patch_at(t, corner, m);
+    if (p < 0) {
+      ++c.report.faces_dropped;
+      continue;
+    }
+    c.mesh.triangles.push_back(tri);
+    c.triangle_patch.push_back(p);
+    ++c.report.faces_in_atlas;
+  }
+  c.report.patches = measure_patches(c.mesh, c.triangle_patch, c.atlas_uv, t.patches.size());
+  for (const auto& p : c.report.patches) c.report.flipped += p.flipped;
+  return c;
+}
+
+AtlasLocator::AtlasLocator(const Correspondence& c, int grid) : m_c(&c), m_grid(grid) {
+  m_cells.resize(std::size_t(grid) * std::size_t(grid));
+  for (std::uint32_t ti = 0; ti < c.mesh.triangles.size(); ++ti) {
+    if (c.triangle_patch[ti] < 0) continue;
+    double lo[2] = {1e9, 1e9}, hi[2] = {-1e9, -1e9};
+    for (int k = 0; k < 3; ++k)
+      for (int a = 0; a < 2; ++a) {
+        lo[a] = std::min(lo[a], c.atlas_uv[c.mesh.triangles[ti][std::size_t(k)]][std::size_t(a)]);
+        hi[a] = std::max(hi[a], c.atlas_uv[c.mesh.triangles[ti][std::size_t(k)]][std::size_t(a)]);
+      }
+    const auto cell = [&](double x) { return std::clamp(int(std::floor(x * grid)), 0, grid - 1); };
+    for (int y = cell(lo[1] - 1e-6); y <= cell(hi[1] + 1e-6); ++y)
+      for (int x = cell(lo[0] - 1e-6); x <= cell(hi[0] + 1e-6); ++x)
+        m_cells[std::size_t(y) * std::size_t(grid) + std::size_t(x)].push_back(ti);
+  }
+}
+
+bool AtlasLocator::locate(const Vec2& uv, std::uint32_t& triangle, std::array<double, 3>& bary, double tolerance) const {
+  if (!(uv[0] >= 0 && uv[0] <= 1 && uv[1] >= 0 && uv[1] <= 1)) return false;
+  const int x = std::min(int(uv[0] * m_grid), m_grid - 1), y = std::min(int(uv[1] * m_grid), m_grid - 1);
+  double best = -std::numeric_limits<double>::infinity();
+  for (std::uint32_t ti : m_cells[std::size_t(y) * std::size_t(m_grid) + std::size_t(x)]) {
+    const auto& tri = m_c->mesh.triangles[ti];
+    const Vec2 &a = m_c->atlas_uv[tri[0]], &b = m_c->atlas_uv[tri[1]], &d = m_c->atlas_uv[tri[2]];
+    const double den = (b[0] - a[0]) * (d[1] - a[1]) - (b[1] - a[1]) * (d[0] - a[0]);
+    if (std::abs(den) < 1e-300) continue;
+    const double l1 = ((uv[0] - a[0]) * (d[1] - a[1]) - (uv[1] - a[1]) * (d[0] - a[0])) / den;
+    const double l2 = ((b[0] - a[0]) * (uv[1] - a[1]) - (b[1] - a[1]) * (uv[0] - a[0])) / den;
+    const std::array<double, 3> l{1 - l1 - l2, l1, l2};
+    // The worst coordinate scaled to an atlas distance: the nearest triangle wins.
+    const double worst = std::min({l[0], l[1], l[2]}) * std::sqrt(std::abs(den));
+    if (worst > best) {
+      best = worst;
+      triangle = ti;
+      bary = l;
+    }
+  }
+  if (best < -tolerance) return false;
+  for (double& l : bary) l = std::max(l, 0.0);
+  const double s = bary[0] + bary[1] + bary[2];
+  for (double& l : bary) l /= s;
+  return true;
+}
+
+Vec3 AtlasLocator::position(std::uint32_t ti, const std::array<double, 3>& bary) const {
+  const auto& tri = m_c->mesh.triangles[ti];
+  return bary[0] * m_c->mesh.positions[tri[0]] + bary[1] * m_c->mesh.positions[tri[1]] +
+         bary[2] * m_c->mesh.positions[tri[2]];
+}
+
+}  // namespace furrow::mesh

@@ -1,0 +1,198 @@
+// Binary glTF 2.0 through tinygltf: the triangle primitives of the default scene's meshes, with
+// their node transforms applied (positions, and normals by the inverse transpose).
+#include <tiny_gltf.h>
+
+#include <Eigen/Dense>
+#include <cstring>
+#include <functional>
+
+#include "../map/input_file.hpp"
+#include "furrow/error.hpp"
+#include "furrow/mesh/mesh_io.hpp"
+
+namespace furrow::mesh {
+
+namespace {
+
+// Textures are not needed to read the geometry; skipping them keeps a big .glb quick.
+bool skip_image(tinygltf::Image*, const int, std::string*, std::string*, int, int, const unsigned char*,
+                int, void*) {
+  return true;
+}
+
+struct AccessorView {
+  const unsigned char* data = nullptr;
+  std::size_t stride = 0, count = 0;
+  int component = 0, components = 0;
+};
+
+AccessorView view_of(const tinygltf::Model& m, int index, const std::string& path, const char* what) {
+  const auto fail = [&](const std::string& why) {
+    return InputError("mesh::read_glb(): '" + path + "': " + what + " accessor " + std::to_string(index) + " " + why);
+  };
+  if (index < 0 || std::size_t(index) >= m.accessors.size()) throw fail("does not exist");
+  const tinygltf::Accessor& a = m.accessors[std::size_t(index)];
+  if (a.sparse.isSparse) throw fail("is sparse, which furrow does not read");
+  if (a.bufferView < 0 || std::size_t(a.bufferView) >= m.bufferViews.size()) throw fail("has no buffer view");
+  const tinygltf::BufferView& bv = m.bufferViews[std::size_t(a.bufferView)];
+  if (bv.buffer < 0 || std::size_t(bv.buffer) >= m.buffers.size()) throw fail("has no buffer");
+  const tinygltf::Buffer& b = m.buffers[std::size_t(bv.buffer)];
+  AccessorView v;
+  v.component = a.componentType;
+  v.components = tinygltf::GetNumComponentsInType(std::uint32_t(a.type));
+  const int csize = tinygltf::GetComponentSizeInBytes(std::uint32_t(a.componentType));
+  if (v.components <= 0 || csize <= 0) throw fail("has an unknown type");
+  const std::size_t elem = std::size_t(v.components) * std::size_t(csize);
+  v.stride = bv.byteStride ? bv.byteStride : elem;
+  v.count = a.count;
+  const std::size_t begin = bv.byteOffset + a.byteOffset;
+  const std::size_t end = v.count ? begin + (v.count - 1) * v.stride + elem : begin;
+  if (end > b.data.size() || end > bv.byteOffset + bv.byteLength)
+    throw fail("reads bytes " + std::to_string(begin) + ".." + std::to_string(end) + " past its buffer (" +
+               std::to_string(b.data.size()) + " bytes)");
+  v.data = b.data.data() + begin;
+  return v;
+}
+
+Eigen::Matrix4d local_matrix(const tinygltf::Node& n) {
+  Eigen::Matrix4d m = Eigen::Matrix4d::Identity();
+  if (n.matrix.size() == 16) {
+    for (int i = 0; i < 16; ++i) m(i % 4, i / 4) = n.matrix[std::size_t(i)];  // column-major
+    return m;
+  }
+  Eigen::Affine3d t = Eigen::Affine3d::Identity();
+  if (n.translation.size() == 3) t.translate(Eigen::Vector3d(n.translation[0], n.translation[1], n.translation[2]));
+  if (n.rotation.size() == 4)
+    t.rotate(Eigen::Quaterniond(n.rotation[3], n.rotation[0], n.rotation[1], n.rotation[2]).normalized());
+  if (n.scale.size() == 3) t.scale(Eigen::Vector3d(n.scale[0], n.scale[1], n.scale[2]));
+  return t.matrix();
+}
+
+}  // namespace
+
+Mesh read_glb(const std::string& path) {
+  map::detail::require_input_file("mesh::read_glb()", path);
+  tinygltf::TinyGLTF loader;
+  loader.SetImageLoader(skip_image, nullptr);
+  tinygltf::Model model;
+  std::string err, warn;
+  if (!loader.LoadBinaryFromFile(&model, &err, &warn, path))
+    throw InputError("mesh::read_glb(): '" + path + "' is not a readable binary glTF 2.0 file: " +
+                     (err.empty() ? warn : err));
+  for (const std::string& ext : model.extensionsRequired)
+    throw InputError("mesh::read_glb(): '" + path + "' requires the extension " + ext +
+                     " (compressed or quantized geometry), which furrow does not decode; expected "
+                     "plain float positions (re-export without compression)");
+
+  Mesh mesh;
+  bool any_uv = false, all_uv = true, all_n = true;
+  std::vector<Vec2> vertex_uv;
+  std::vector<Vec3> vertex_n;
+  const auto add_primitive = [&](const tinygltf::Primitive& p, const Eigen::Matrix4d& world) {
+    if (p.mode != -1 && p.mode != TINYGLTF_MODE_TRIANGLES)
+      throw InputError("mesh::read_glb(): '" + path + "' has a primitive of mode " + std::to_string(p.mode) +
+                       ", expected triangles (mode 4)");
+    const auto pos = p.attributes.find("POSITION");
+    if (pos == p.attributes.end()) throw InputError("mesh::read_glb(): '" + path + "' has a primitive without POSITION");
+    const AccessorView P = view_of(model, pos->second, path, "POSITION");
+    if (P.component != TINYGLTF_COMPONENT_TYPE_FLOAT || P.components != 3)
+      throw InputError("mesh::read_glb(): '" + path + "': POSITION is not float VEC3");
+    const std::uint32_t base = std::uint32_t(mesh.positions.size());
+    const Eigen::Matrix3d normal_matrix = world.topLeftCorner<3, 3>().inverse().transpose();
+    for (std::size_t i = 0; i < P.count; ++i) {
+      float f[3];
+      std::memcpy(f, P.data + i * P.stride, sizeof f);
+      const Eigen::Vector4d w = world * Eigen::Vector4d(f[0], f[1], f[2], 1.0);
+      mesh.positions.push_back({w.x(), w.y(), w.z()});
+    }
+    const auto read_float_attr = [&](const char* name, int comps, auto&& store) {
+      const auto it = p.attributes.find(name);
+      if (it == p.attributes.end()) return false;
+      const AccessorView A = view_of(model, it->second, path, name);
+      if (A.component != TINYGLTF_COMPONENT_TYPE_FLOAT || A.components != comps || A.count != P.count)
+        throw InputError("mesh::read_glb(): '" + path + "': " + name + " is not float with one value per vertex");
+      for (std::size_t i = 0; i < A.count; ++i) {
+        float f[3] = {0, 0, 0};
+        std::memcpy(f, A.data + i * A.stride, sizeof(float) * std::size_t(comps));
+        store(f);
+      }
+      return true;
+    };
+    const bool has_uv = read_float_attr("TEXCOORD_0", 2, [&](const float* f) {
+      vertex_uv.push_back({f[0], 1.0 - double(f[1])});  // glTF's v runs down; OBJ's (ours) up
+    });
+    const bool has_n = read_float_attr("NORMAL", 3, [&](const float* f) {
+      const Eigen::Vector3d n = (normal_matrix * Eigen::Vector3d(f[0], f[1], f[2])).normalized();
+      vertex_n.push_back({n.x(), n.y(), n.z()});
+    });
+    if (!has_uv) vertex_uv.resize(mesh.positions.size(), Vec2{0, 0});
+    if (!has_n) vertex_n.resize(mesh.positions.size(), Vec3{0, 0, 0});
+    any_uv = any_uv || has_uv;
+    all_uv = all_uv && has_uv;
+    all_n = all_n && has_n;
+    std::vector<std::uint32_t> idx;
+    if (p.indices >= 0) {
+      const AccessorView I = view_of(model, p.indices, path, "index");
+      for (std::size_t i = 0; i < I.count; ++i) {
+        const unsigned char* d = I.data + i * I.stride;
+        std::uint32_t v = 0;
+        if (I.component == TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE) v = *d;
+        else if (I.component == TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT) {
+          std::uint16_t s;
+          std::memcpy(&s, d, 2);
+          v = s;
+        } else if (I.component == TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT) std::memcpy(&v, d, 4);
+        else throw InputError("mesh::read_glb(): '" + path + "': indices are not unsigned integers");
+        if (v >= P.count)
+          throw InputError("mesh::read_glb(): '" + path + "': index " + std::to_string(i) + " is " + std::to_string(v) +
+                           ", expected < " + std::to_string(P.count));
+        idx.push_back(v);
+      }
+    } else {
+      for (std::uint32_t i = 0; i < P.count; ++i) idx.push_back(i);
+    }
+    if (idx.size() % 3)
+      throw InputError("mesh::read_glb(): '" + path + "': " + std::to_string(idx.size()) +
+                       " indices, expected a multiple of 3 for triangles");
+    const bool flip = world.topLeftCorner<3, 3>().determinant() < 0;  // a mirror turns the winding
+    for (std::size_t i = 0; i < idx.size(); i += 3) {
+      Tri t{base + idx[i], base + idx[i + 1], base + idx[i + 2]};
+      if (flip) std::swap(t[1], t[2]);
+      mesh.triangles.push_back(t);
+      mesh.triangle_polygon.push_back(std::uint32_t(mesh.triangle_polygon.size()));
+    }
+  };
+
+  std::function<void(int, const Eigen::Matrix4d&)> visit = [&](int node, const Eigen::Matrix4d& parent) {
+    if (node < 0 || std::size_t(node) >= model.nodes.size())
+      throw InputError("mesh::read_glb(): '" + path + "': node " + std::to_string(node) + " does not exist");
+    const tinygltf::Node& n = model.nodes[std::size_t(node)];
+    const Eigen::Matrix4d world = parent * local_matrix(n);
+    if (n.mesh >= 0) {
+      if (std::size_t(n.mesh) >= model.meshes.size())
+        throw InputError("mesh::read_glb(): '" + path + "': node " + std::to_string(node) + " uses a missing mesh");
+      for (const auto& p : model.meshes[std::size_t(n.mesh)].primitives) add_primitive(p, world);
+    }
+    for (int c : n.children) visit(c, world);
+  };
+  const int scene = model.defaultScene >= 0 ? model.defaultScene : 0;
+  if (std::size_t(scene) < model.scenes.size()) {
+    for (int node : model.scenes[std::size_t(scene)].nodes) visit(node, Eigen::Matrix4d::Identity());
+  }
+  if (mesh.triangles.empty())  // no scene, or a scene without meshes: every mesh, untransformed
+    for (const auto& m : model.meshes)
+      for (const auto& p : m.primitives) add_primitive(p, Eigen::Matrix4d::Identity());
+
+  // glTF attributes are per vertex: corner indices are the vertex indices.
+  if (any_uv && all_uv) {
+    mesh.uvs = vertex_uv;
+    mesh.triangle_uvs = mesh.triangles;
+  }
+  if (all_n && !vertex_n.empty()) {
+    mesh.normals = vertex_n;
+    mesh.triangle_normals = mesh.triangles;
+  }
+  return mesh;
+}
+
+}  // namespace furrow::mesh

@@ -1,0 +1,194 @@
+#include "furrow/mesh/landmarks.hpp"
+
+#include <Eigen/Dense>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "../map/input_file.hpp"
+#include "furrow/error.hpp"
+#include "furrow/map/atomic_file.hpp"
+
+namespace furrow::mesh {
+
+namespace {
+
+Landmark landmark_from_json(const nlohmann::json& j, const std::string& what, const std::string& name) {
+  Landmark l;
+  l.given = true;
+  if (j.is_number_integer()) {
+    l.vertex = j.get<std::int64_t>();
+  } else if (j.is_array() && j.size() == 3) {
+    l.point = {j[0].get<double>(), j[1].get<double>(), j[2].get<double>()};
+  } else if (j.is_object() && j.contains("vertex")) {
+    l.vertex = j.at("vertex").get<std::int64_t>();
+  } else if (j.is_object() && j.contains("point") && j.at("point").size() == 3) {
+    const auto& p = j.at("point");
+    l.point = {p[0].get<double>(), p[1].get<double>(), p[2].get<double>()};
+  } else {
+    throw InputError("mesh::parse_landmarks(): " + what + ": landmark '" + name +
+                     "' is neither {\"vertex\": i} nor {\"point\": [x, y, z]}");
+  }
+  if (l.vertex < -1 || (j.is_object() && j.contains("vertex") && l.vertex < 0))
+    throw InputError("mesh::parse_landmarks(): " + what + ": landmark '" + name + "' has vertex " +
+                     std::to_string(l.vertex) + ", expected >= 0");
+  return l;
+}
+
+}  // namespace
+
+LandmarkSet parse_landmarks(const std::string& text, const FaceTemplate& t, const std::string& what) {
+  nlohmann::json j;
+  try {
+    j = nlohmann::json::parse(text);
+  } catch (const nlohmann::json::parse_error& e) {
+    throw InputError("mesh::parse_landmarks(): " + what + " is not valid JSON: " + e.what());
+  }
+  LandmarkSet set;
+  set.template_name = t.name;
+  set.points.resize(t.vertices.size());
+  try {
+    std::vector<nlohmann::json> ibug;
+    if (j.contains("idx_to_landmark_verts")) {  // ICT-FaceKit's vertex_indices.json
+      for (const auto& v : j.at("idx_to_landmark_verts")) ibug.push_back(v);
+    } else if (j.contains("ibug68")) {
+      for (const auto& v : j.at("ibug68")) ibug.push_back(v);
+    } else {
+      if (j.value("format", "") != "furrow-landmarks")
+        throw InputError("mesh::parse_landmarks(): " + what +
+                         " is not a landmark file (expected format \"furrow-landmarks\", an \"ibug68\" "
+                         "list or ICT-FaceKit's idx_to_landmark_verts)");
+      set.mesh = j.value("mesh", "");
+      const std::string tn = j.value("template", "");
+      if (!tn.empty() && !t.name.empty() && tn != t.name)
+        throw InputError("mesh::parse_landmarks(): " + what + " is for template '" + tn + "', expected '" + t.name + "'");
+      for (const auto& [name, v] : j.at("landmarks").items()) {
+        const int i = t.vertex_index(name);
+        if (i < 0)
+          throw InputError("mesh::parse_landmarks(): " + what + " names '" + name + "', which template '" + t.name +
+                           "' does not have");
+        set.points[std::size_t(i)] = landmark_from_json(v, what, name);
+      }
+      return set;
+    }
+    if (ibug.size() != 68)
+      throw InputError("mesh::parse_landmarks(): " + what + " lists " + std::to_string(ibug.size()) +
+                       " iBUG points, expected 68");
+    for (std::size_t i = 0; i < t.vertices.size(); ++i)
+      if (t.vertices[i].ibug68 >= 0)
+        set.points[i] = landmark_from_json(ibug[std::size_t(t.vertices[i].ibug68)], what, t.vertices[i].name);
+  } catch (const nlohmann::json::exception& e) {
+    throw InputError("mesh::parse_landmarks(): " + what + " does not follow the landmark format: " + e.what());
+  }
+  return set;
+}
+
+LandmarkSet read_landmarks(const std::string& path, const FaceTemplate& t) {
+  map::detail::require_input_file("mesh::read_landmarks()", path);
+  std::ifstream in(path);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return parse_landmarks(ss.str(), t, "'" + path + "'");
+}
+
+void write_landmarks(const std::string& path, const LandmarkSet& set, const FaceTemplate& t) {
+  nlohmann::ordered_json j;
+  j["format"] = "furrow-landmarks";
+  j["version"] = 1;
+  j["template"] = t.name;
+  j["mesh"] = set.mesh;
+  nlohmann::ordered_json l = nlohmann::ordered_json::object();
+  for (std::size_t i = 0; i < t.vertices.size() && i < set.points.size(); ++i) {
+    const Landmark& p = set.points[i];
+    if (!p.given) continue;
+    if (p.vertex >= 0) l[t.vertices[i].name] = {{"vertex", p.vertex}};
+    else l[t.vertices[i].name] = {{"point", {p.point[0], p.point[1], p.point[2]}}};
+  }
+  j["landmarks"] = l;
+  map::AtomicFile file(path);
+  {
+    std::ofstream out(file.temp_path());
+    out << j.dump(1) << "\n";
+    out.flush();
+    if (!out) throw OutputError("mesh::write_landmarks(): writing '" + file.temp_path() + "' failed");
+  }
+  file.commit();
+}
+
+SurfacePoint vertex_point(const Mesh& mesh, std::uint32_t v) {
+  for (std::uint32_t t = 0; t < mesh.triangles.size(); ++t)
+    for (int c = 0; c < 3; ++c)
+      if (mesh.triangles[t][c] == v) {
+        SurfacePoint s;
+        s.triangle = t;
+        s.bary = {0, 0, 0};
+        s.bary[std::size_t(c)] = 1;
+        s.position = mesh.positions[v];
+        return s;
+      }
+  SurfacePoint s;
+  s.position = mesh.positions[v];
+  return s;
+}
+
+std::vector<SurfacePoint> place_on_surface(const Mesh& mesh, const SurfaceLocator& locator, const FaceTemplate& t,
+                                           const LandmarkSet& set, const std::string& what) {
+  std::vector<SurfacePoint> out(t.vertices.size());
+  std::vector<bool> done(t.vertices.size(), false);
+  for (std::size_t i = 0; i < t.vertices.size(); ++i) {
+    const Landmark& l = i < set.points.size() ? set.points[i] : Landmark{};
+    if (!l.given) {
+      if (!t.vertices[i].is_derived())
+        throw InputError("mesh::place_on_surface(): " + what + " has no landmark for template vertex '" +
+                         t.vertices[i].name + "', expected every placed vertex of template '" + t.name + "'");
+      continue;
+    }
+    if (l.vertex >= 0) {
+      if (std::size_t(l.vertex) >= mesh.positions.size())
+        throw InputError("mesh::place_on_surface(): " + what + ": landmark '" + t.vertices[i].name + "' is vertex " +
+                         std::to_string(l.vertex) + ", expected < " + std::to_string(mesh.positions.size()) +
+                         " (the mesh's vertex count)");
+      out[i] = vertex_point(mesh, std::uint32_t(l.vertex));
+    } else {
+      out[i] = locator.closest(l.point);
+    }
+    done[i] = true;
+  }
+  // The face's forward direction: the normal of the plane that fits the placed landmarks best
+  // (their direction of least spread), turned to agree with the surface normals there.
+  Vec3 forward{0, 0, 0}, mean_normal{0, 0, 0};
+  {
+    Eigen::Vector3d centre = Eigen::Vector3d::Zero();
+    int n = 0;
+    for (std::size_t i = 0; i < t.vertices.size(); ++i)
+      if (done[i]) {
+        centre += Eigen::Vector3d(out[i].position[0], out[i].position[1], out[i].position[2]);
+        mean_normal = mean_normal + locator.triangle_normal(out[i].triangle);
+        ++n;
+      }
+    centre /= std::max(n, 1);
+    Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
+    for (std::size_t i = 0; i < t.vertices.size(); ++i)
+      if (done[i]) {
+        const Eigen::Vector3d d = Eigen::Vector3d(out[i].position[0], out[i].position[1], out[i].position[2]) - centre;
+        cov += d * d.transpose();
+      }
+    const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(cov);
+    const Eigen::Vector3d f = eig.eigenvectors().col(0);  // smallest eigenvalue first
+    forward = {f.x(), f.y(), f.z()};
+    if (n < 3) forward = mean_normal;
+    if (dot(forward, mean_normal) < 0) forward = -1.0 * forward;
+  }
+  for (std::size_t i = 0; i < t.vertices.size(); ++i) {
+    if (done[i]) continue;
+    // The affine point lies off the surface (inside a curved face): it goes onto the skin along
+    // the face's forward direction (the mean normal at the placed landmarks), which keeps its
+    // place in the face's front view; a local normal can tilt it onto an eyelid or into a socket.
+    Vec3 p{0, 0, 0};
+    for (const auto& [name, w] : t.vertices[i].derived) p = p + w * out[std::size_t(t.vertex_index(name))].position;
+    out[i] = locator.project_along(p, forward);
+  }
+  return out;
+}
+
+}  // namespace furrow::mesh

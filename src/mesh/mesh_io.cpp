@@ -1,0 +1,138 @@
+#include "furrow/mesh/mesh_io.hpp"
+
+#include <tiny_obj_loader.h>
+
+#include <algorithm>
+#include <cctype>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <iomanip>
+#include <sstream>
+
+#include "../map/input_file.hpp"
+#include "furrow/error.hpp"
+#include "furrow/map/atomic_file.hpp"
+#include "mesh_triangulate.hpp"
+
+namespace furrow::mesh {
+
+MeshFormat mesh_format_of(const std::string& path) {
+  std::string ext = std::filesystem::path(path).extension().string();
+  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return char(std::tolower(c)); });
+  if (ext == ".obj") return MeshFormat::obj;
+  if (ext == ".ply") return MeshFormat::ply;
+  if (ext == ".off") return MeshFormat::off;
+  if (ext == ".glb") return MeshFormat::glb;
+  if (ext == ".gltf")
+    throw InputError("mesh::read_mesh(): '" + path +
+                     "' is text glTF; expected binary glTF (.glb), OBJ, PLY or OFF");
+  throw InputError("mesh::read_mesh(): '" + path + "' has extension '" + ext +
+                   "', expected .obj, .ply, .off or .glb");
+}
+
+Mesh read_mesh(const std::string& path) {
+  const MeshFormat format = mesh_format_of(path);
+  map::detail::require_input_file("mesh::read_mesh()", path);
+  Mesh mesh;
+  switch (format) {
+    case MeshFormat::obj: mesh = read_obj(path); break;
+    case MeshFormat::ply:
+    case MeshFormat::off: mesh = read_ply_or_off(path, format); break;
+    case MeshFormat::glb: mesh = read_glb(path); break;
+  }
+  validate(mesh, "'" + path + "'");
+  if (mesh.triangles.empty())
+    throw InputError("mesh::read_mesh(): '" + path + "' has no faces, expected a surface mesh");
+  return mesh;
+}
+
+Mesh read_obj(const std::string& path) {
+  map::detail::require_input_file("mesh::read_obj()", path);
+  tinyobj::ObjReaderConfig config;
+  config.triangulate = false;  // ours keeps the source polygon of every triangle
+  config.vertex_color = false;
+  config.mtl_search_path = "";  // materials are not needed; a missing .mtl is only a warning
+  tinyobj::ObjReader reader;
+  if (!reader.ParseFromFile(path, config)) {
+    std::string err = reader.Error();
+    while (!err.empty() && std::isspace(static_cast<unsigned char>(err.back()))) err.pop_back();
+    throw InputError("mesh::read_obj(): '" + path + "': " + (err.empty() ? "unreadable" : err));
+  }
+  const tinyobj::attrib_t& a = reader.GetAttrib();
+  Mesh mesh;
+  mesh.positions.resize(a.vertices.size() / 3);
+  for (std::size_t i = 0; i < mesh.positions.size(); ++i)
+    mesh.positions[i] = {a.vertices[3 * i], a.vertices[3 * i + 1], a.vertices[3 * i + 2]};
+  mesh.uvs.resize(a.texcoords.size() / 2);
+  for (std::size_t i = 0; i < mesh.uvs.size(); ++i) mesh.uvs[i] = {a.texcoords[2 * i], a.texcoords[2 * i + 1]};
+  mesh.normals.resize(a.normals.size() / 3);
+  for (std::size_t i = 0; i < mesh.normals.size(); ++i)
+    mesh.normals[i] = {a.normals[3 * i], a.normals[3 * i + 1], a.normals[3 * i + 2]};
+
+  // A corner without vt or vn makes the whole attribute unusable: per-corner attributes are
+  // all or nothing.
+  bool all_uv = !mesh.uvs.empty(), all_n = !mesh.normals.empty();
+  for (const auto& shape : reader.GetShapes())
+    for (const auto& idx : shape.mesh.indices) {
+      all_uv = all_uv && idx.texcoord_index >= 0;
+      all_n = all_n && idx.normal_index >= 0;
+    }
+  std::uint32_t polygon = 0;
+  std::vector<std::uint32_t> corners;
+  for (const auto& shape : reader.GetShapes()) {
+    std::size_t base = 0;
+    for (unsigned char fv : shape.mesh.num_face_vertices) {
+      std::vector<Vec3> ring;
+      for (unsigned k = 0; k < fv; ++k) ring.push_back(mesh.positions[std::size_t(shape.mesh.indices[base + k].vertex_index)]);
+      for (const auto& t : triangulate_polygon(ring)) {
+        Tri v, uv, n;
+        for (int c = 0; c < 3; ++c) {
+          const auto& idx = shape.mesh.indices[base + t[c]];
+          v[c] = std::uint32_t(idx.vertex_index);
+          uv[c] = all_uv ? std::uint32_t(idx.texcoord_index) : 0;
+          n[c] = all_n ? std::uint32_t(idx.normal_index) : 0;
+        }
+        mesh.triangles.push_back(v);
+        if (all_uv) mesh.triangle_uvs.push_back(uv);
+        if (all_n) mesh.triangle_normals.push_back(n);
+        mesh.triangle_polygon.push_back(polygon);
+      }
+      base += fv;
+      ++polygon;
+    }
+  }
+  if (!all_uv) mesh.uvs.clear();
+  if (!all_n) mesh.normals.clear();
+  return mesh;
+}
+
+void write_obj(const std::string& path, const Mesh& mesh, const std::string& header) {
+  map::AtomicFile file(path);
+  {
+    std::ofstream out(file.temp_path());
+    if (!out) throw OutputError("mesh::write_obj(): cannot open '" + file.temp_path() + "' for writing");
+    out << std::setprecision(9);
+    std::istringstream lines(header);
+    for (std::string line; std::getline(lines, line);) out << "# " << line << "\n";
+    for (const Vec3& p : mesh.positions) out << "v " << p[0] << ' ' << p[1] << ' ' << p[2] << '\n';
+    for (const Vec2& t : mesh.uvs) out << "vt " << t[0] << ' ' << t[1] << '\n';
+    for (const Vec3& n : mesh.normals) out << "vn " << n[0] << ' ' << n[1] << ' ' << n[2] << '\n';
+    const bool uv = mesh.has_uvs(), nn = mesh.has_normals();
+    for (std::size_t t = 0; t < mesh.triangles.size(); ++t) {
+      out << 'f';
+      for (int c = 0; c < 3; ++c) {
+        out << ' ' << mesh.triangles[t][c] + 1;
+        if (uv || nn) out << '/';
+        if (uv) out << mesh.triangle_uvs[t][c] + 1;
+        if (nn) out << '/' << mesh.triangle_normals[t][c] + 1;
+      }
+      out << '\n';
+    }
+    out.flush();
+    if (!out) throw OutputError("mesh::write_obj(): writing '" + file.temp_path() + "' failed (disk full?)");
+  }
+  file.commit();
+}
+
+}  // namespace furrow::mesh

@@ -1,0 +1,141 @@
+#include "patch_parameterize.hpp"
+
+#include <CGAL/Polygon_mesh_processing/border.h>
+#include <CGAL/Simple_cartesian.h>
+#include <CGAL/Surface_mesh.h>
+#include <CGAL/Surface_mesh_parameterization/Error_code.h>
+#include <CGAL/Surface_mesh_parameterization/Mean_value_coordinates_parameterizer_3.h>
+#include <CGAL/Surface_mesh_parameterization/parameterize.h>
+
+#include <cmath>
+#include <unordered_map>
+
+#include "furrow/error.hpp"
+
+namespace furrow::mesh {
+
+namespace {
+
+using Kernel = CGAL::Simple_cartesian<double>;
+using SurfaceMesh = CGAL::Surface_mesh<Kernel::Point_3>;
+using VertexDescriptor = boost::graph_traits<SurfaceMesh>::vertex_descriptor;
+using HalfedgeDescriptor = boost::graph_traits<SurfaceMesh>::halfedge_descriptor;
+namespace SMP = CGAL::Surface_mesh_parameterization;
+
+// CGAL ships square and circle borders only; ours puts every border vertex where the traced
+// template edges put it (arc length along each edge of the convex atlas polygon).
+struct PolygonBorderParameterizer {
+  const std::vector<Kernel::Point_2>* border_uv;  // by local vertex index
+
+  template <typename VertexUVMap, typename VertexIndexMap, typename VertexParameterizedMap>
+  SMP::Error_code parameterize(const SurfaceMesh& mesh, HalfedgeDescriptor bhd, VertexUVMap uvmap, VertexIndexMap,
+                               VertexParameterizedMap vpmap) {
+    for (VertexDescriptor v : CGAL::vertices_around_face(bhd, mesh)) {
+      put(uvmap, v, (*border_uv)[std::size_t(v.idx())]);
+      put(vpmap, v, true);
+    }
+    return SMP::OK;
+  }
+  bool is_border_convex() const { return true; }
+};
+
+void measure(const Mesh& mesh, const Tri& tri, const std::vector<Vec2>& uv, PatchReport& r, double& area3, double& area2,
+             double& l2sum) {
+  const Vec3 &q1 = mesh.positions[tri[0]], &q2 = mesh.positions[tri[1]], &q3 = mesh.positions[tri[2]];
+  const Vec2 &p1 = uv[tri[0]], &p2 = uv[tri[1]], &p3 = uv[tri[2]];
+  const double a = ((p2[0] - p1[0]) * (p3[1] - p1[1]) - (p3[0] - p1[0]) * (p2[1] - p1[1])) / 2;
+  const double a3 = length(cross(q2 - q1, q3 - q1)) / 2;
+  ++r.triangles;
+  if (!(a > 0)) {
+    ++r.flipped;
+    return;
+  }
+  // Sander et al. 2001: the Jacobian's columns Ss, St and their singular values.
+  const Vec3 Ss = (1 / (2 * a)) * (((p2[1] - p3[1]) * q1) + ((p3[1] - p1[1]) * q2) + ((p1[1] - p2[1]) * q3));
+  const Vec3 St = (1 / (2 * a)) * (((p3[0] - p2[0]) * q1) + ((p1[0] - p3[0]) * q2) + ((p2[0] - p1[0]) * q3));
+  const double A = dot(Ss, Ss), B = dot(Ss, St), C = dot(St, St);
+  const double root = std::sqrt((A - C) * (A - C) + 4 * B * B);
+  const double big = std::sqrt(std::max(0.0, (A + C + root) / 2)), small = std::sqrt(std::max(0.0, (A + C - root) / 2));
+  if (small > 0) r.max_anisotropy = std::max(r.max_anisotropy, big / small);
+  area3 += a3;
+  area2 += a;
+  l2sum += a3 * (A + C) / 2;
+}
+
+void finish(PatchReport& r, double area3, double area2, double l2sum) {
+  // Normalized by the patch's overall scale, so that 1 means no stretch beyond a uniform one.
+  r.l2_stretch = area3 > 0 ? std::sqrt(l2sum / area3) * std::sqrt(area2 / area3) : 1;
+}
+
+}  // namespace
+
+PatchReport parameterize_patch(const Mesh& mesh, const std::vector<std::uint32_t>& triangles, std::vector<Vec2>& atlas_uv,
+                               std::vector<std::uint8_t>& in_atlas, const std::string& what) {
+  SurfaceMesh sm;
+  std::unordered_map<std::uint32_t, VertexDescriptor> local;
+  std::vector<std::uint32_t> global;
+  const auto vertex = [&](std::uint32_t v) {
+    const auto it = local.find(v);
+    if (it != local.end()) return it->second;
+    const Vec3& p = mesh.positions[v];
+    const VertexDescriptor d = sm.add_vertex(Kernel::Point_3(p[0], p[1], p[2]));
+    local.emplace(v, d);
+    global.push_back(v);
+    return d;
+  };
+  for (std::uint32_t t : triangles) {
+    const Tri& tri = mesh.triangles[t];
+    const VertexDescriptor a = vertex(tri[0]), b = vertex(tri[1]), c = vertex(tri[2]);
+    if (sm.add_face(a, b, c) == SurfaceMesh::null_face())
+      throw InputError("mesh::correspond(): " + what + " is not a manifold piece of surface (triangle " +
+                       std::to_string(t) + " cannot be joined); expected a clean face mesh");
+  }
+  std::vector<HalfedgeDescriptor> borders;
+  CGAL::Polygon_mesh_processing::extract_boundary_cycles(sm, std::back_inserter(borders));
+  const long euler = long(sm.number_of_vertices()) - long(sm.number_of_edges()) + long(sm.number_of_faces());
+  if (borders.size() != 1 || euler != 1)
+    throw InputError("mesh::correspond(): " + what + " is not a disk on the surface (" + std::to_string(borders.size()) +
+                     " borders, Euler characteristic " + std::to_string(euler) +
+                     "); expected one border (a hole in the mesh inside a patch, or paths around the wrong side)");
+  std::vector<Kernel::Point_2> border_uv(global.size(), Kernel::Point_2(0, 0));
+  for (VertexDescriptor v : CGAL::vertices_around_face(borders[0], sm)) {
+    const std::uint32_t g = global[std::size_t(v.idx())];
+    if (!in_atlas[g])
+      throw InputError("mesh::correspond(): " + what + " has a border vertex that is on none of its template edges; "
+                       "its paths do not enclose it");
+    border_uv[std::size_t(v.idx())] = Kernel::Point_2(atlas_uv[g][0], atlas_uv[g][1]);
+  }
+  auto uvmap = sm.add_property_map<VertexDescriptor, Kernel::Point_2>("v:uv").first;
+  using Parameterizer = SMP::Mean_value_coordinates_parameterizer_3<SurfaceMesh, PolygonBorderParameterizer>;
+  Parameterizer parameterizer(PolygonBorderParameterizer{&border_uv});
+  const SMP::Error_code status = SMP::parameterize(sm, parameterizer, borders[0], uvmap);
+  if (status != SMP::OK)
+    throw InputError("mesh::correspond(): " + what + " could not be parameterized: " + SMP::get_error_message(status));
+  for (VertexDescriptor v : sm.vertices()) {
+    const std::uint32_t g = global[std::size_t(v.idx())];
+    if (in_atlas[g]) continue;  // border vertices keep their path UVs exactly
+    atlas_uv[g] = {uvmap[v].x(), uvmap[v].y()};
+    in_atlas[g] = 1;
+  }
+  PatchReport r;
+  double area3 = 0, area2 = 0, l2 = 0;
+  for (std::uint32_t t : triangles) measure(mesh, mesh.triangles[t], atlas_uv, r, area3, area2, l2);
+  finish(r, area3, area2, l2);
+  return r;
+}
+
+std::vector<PatchReport> measure_patches(const Mesh& mesh, const std::vector<int>& triangle_patch,
+                                         const std::vector<Vec2>& atlas_uv, std::size_t patch_count) {
+  std::vector<PatchReport> out(patch_count);
+  std::vector<double> area3(patch_count, 0), area2(patch_count, 0), l2(patch_count, 0);
+  for (std::size_t t = 0; t < mesh.triangles.size(); ++t) {
+    const int p = triangle_patch[t];
+    if (p < 0 || std::size_t(p) >= patch_count) continue;
+    measure(mesh, mesh.triangles[t], atlas_uv, out[std::size_t(p)], area3[std::size_t(p)], area2[std::size_t(p)],
+            l2[std::size_t(p)]);
+  }
+  for (std::size_t p = 0; p < patch_count; ++p) finish(out[p], area3[p], area2[p], l2[p]);
+  return out;
+}
+
+}  // namespace furrow::mesh
