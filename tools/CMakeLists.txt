@@ -7,6 +7,8 @@ add_executable(furrow_cli
   furrow/cmd_extract.cpp
   furrow/cmd_normals.cpp
   furrow/cmd_correspond.cpp
+  furrow/cmd_landmarks.cpp
+  furrow/cmd_correspond_error.cpp
   furrow/schedule_options.cpp
 )
 set_target_properties(furrow_cli PROPERTIES OUTPUT_NAME furrow)

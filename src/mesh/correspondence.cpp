@@ -110,14 +110,34 @@ Correspondence correspond(const Mesh& face, const FaceTemplate& t, const std::ve
       const Vec3 d = face.positions[v] - landmarks[i].position;
       near[v] = dot(d, d) <= reach[i] * reach[i];
     }
+  // Cropping can leave islands (a bit of an ear, of the mouth's inside): only the piece of the
+  // cropped surface that holds the landmarks stays.
+  std::vector<std::uint8_t> kept(face.triangles.size(), 0);
+  for (std::uint32_t ti = 0; ti < face.triangles.size(); ++ti) {
+    const Tri& tri = face.triangles[ti];
+    kept[ti] = carries[find(tri[0])] && (near[tri[0]] || near[tri[1]] || near[tri[2]]);
+  }
+  for (std::uint32_t v = 0; v < parent.size(); ++v) parent[v] = v;
+  for (std::uint32_t ti = 0; ti < face.triangles.size(); ++ti)
+    if (kept[ti]) {
+      const Tri& tri = face.triangles[ti];
+      parent[find(tri[1])] = find(tri[0]);
+      parent[find(tri[2])] = find(tri[0]);
+    }
+  std::unordered_map<std::uint32_t, std::size_t> votes;
+  for (const auto& l : landmarks)
+    if (kept[l.triangle]) ++votes[find(face.triangles[l.triangle][0])];
+  std::uint32_t main_piece = 0;
+  std::size_t most = 0;
+  for (const auto& [piece, n] : votes)
+    if (n > most) most = n, main_piece = piece;
   Mesh region;
   std::vector<std::int64_t> local(face.positions.size(), -1);
   std::vector<std::uint32_t> region_vertex_input;
   std::vector<std::int64_t> local_triangle(face.triangles.size(), -1);
   for (std::uint32_t ti = 0; ti < face.triangles.size(); ++ti) {
     const Tri& tri = face.triangles[ti];
-    const bool keep = carries[find(tri[0])] && (near[tri[0]] || near[tri[1]] || near[tri[2]]);
-    if (!keep) continue;
+    if (!kept[ti] || find(tri[0]) != main_piece) continue;
     Tri lt;
     for (int k = 0; k < 3; ++k) {
       const std::uint32_t v = tri[std::size_t(k)];
@@ -134,7 +154,9 @@ Correspondence correspond(const Mesh& face, const FaceTemplate& t, const std::ve
   }
   for (std::size_t i = 0; i < landmarks.size(); ++i)
     if (local_triangle[landmarks[i].triangle] < 0)
-      throw InternalError("mesh::correspond(): landmark '" + t.vertices[i].name + "' lies outside the face region");
+      throw InputError("mesh::correspond(): " + what + ": landmark '" + t.vertices[i].name +
+                       "' lies apart from the others (on another piece of the mesh); expected every landmark on "
+                       "one connected face");
 
   // 2. Flat onto a disk; the landmarks there.
   DiskMap disk = parameterize_disk(region, what);

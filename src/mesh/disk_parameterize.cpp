@@ -1,6 +1,7 @@
 #include "disk_parameterize.hpp"
 
 #include <CGAL/Polygon_mesh_processing/border.h>
+#include <CGAL/Eigen_solver_traits.h>
 #include <CGAL/Simple_cartesian.h>
 #include <CGAL/Surface_mesh.h>
 #include <CGAL/Surface_mesh_parameterization/Circular_border_parameterizer_3.h>
@@ -18,6 +19,10 @@ using SurfaceMesh = CGAL::Surface_mesh<Kernel::Point_3>;
 using VertexDescriptor = boost::graph_traits<SurfaceMesh>::vertex_descriptor;
 using HalfedgeDescriptor = boost::graph_traits<SurfaceMesh>::halfedge_descriptor;
 namespace SMP = CGAL::Surface_mesh_parameterization;
+// A direct sparse LU: the mean value system is not symmetric, and an iterative solve stopped
+// short can fold slivers that the exact solution keeps unfolded.
+using DirectSolver = CGAL::Eigen_solver_traits<
+    Eigen::SparseLU<CGAL::Eigen_sparse_matrix<double>::EigenType, Eigen::COLAMDOrdering<int>>>;
 }  // namespace
 
 DiskMap parameterize_disk(const Mesh& region, const std::string& what) {
@@ -75,7 +80,8 @@ DiskMap parameterize_disk(const Mesh& region, const std::string& what) {
   CGAL::Polygon_mesh_processing::extract_boundary_cycles(sm, std::back_inserter(borders));
   const HalfedgeDescriptor bhd = borders.front();  // the one border left: the outer one
   auto uvmap = sm.add_property_map<VertexDescriptor, Kernel::Point_2>("v:uv").first;
-  using Parameterizer = SMP::Mean_value_coordinates_parameterizer_3<SurfaceMesh, SMP::Circular_border_arc_length_parameterizer_3<SurfaceMesh>>;
+  using Parameterizer = SMP::Mean_value_coordinates_parameterizer_3<
+      SurfaceMesh, SMP::Circular_border_arc_length_parameterizer_3<SurfaceMesh>, DirectSolver>;
   const SMP::Error_code status = SMP::parameterize(sm, Parameterizer(), bhd, uvmap);
   if (status != SMP::OK)
     throw InputError("mesh::correspond(): " + what + ": the face region could not be laid flat: " +

@@ -1,8 +1,10 @@
 #include "patch_parameterize.hpp"
 
 #include <CGAL/Polygon_mesh_processing/border.h>
+#include <CGAL/Eigen_solver_traits.h>
 #include <CGAL/Simple_cartesian.h>
 #include <CGAL/Surface_mesh.h>
+#include <CGAL/Surface_mesh_parameterization/Barycentric_mapping_parameterizer_3.h>
 #include <CGAL/Surface_mesh_parameterization/Error_code.h>
 #include <CGAL/Surface_mesh_parameterization/Mean_value_coordinates_parameterizer_3.h>
 #include <CGAL/Surface_mesh_parameterization/parameterize.h>
@@ -21,6 +23,10 @@ using SurfaceMesh = CGAL::Surface_mesh<Kernel::Point_3>;
 using VertexDescriptor = boost::graph_traits<SurfaceMesh>::vertex_descriptor;
 using HalfedgeDescriptor = boost::graph_traits<SurfaceMesh>::halfedge_descriptor;
 namespace SMP = CGAL::Surface_mesh_parameterization;
+// A direct sparse LU: the mean value system is not symmetric, and an iterative solve stopped
+// short can fold slivers that the exact solution keeps unfolded.
+using DirectSolver = CGAL::Eigen_solver_traits<
+    Eigen::SparseLU<CGAL::Eigen_sparse_matrix<double>::EigenType, Eigen::COLAMDOrdering<int>>>;
 
 // CGAL ships square and circle borders only; ours puts every border vertex where the traced
 // template edges put it (arc length along each edge of the convex atlas polygon).
@@ -46,6 +52,9 @@ void measure(const Mesh& mesh, const Tri& tri, const std::vector<Vec2>& uv, Patc
   const double a = ((p2[0] - p1[0]) * (p3[1] - p1[1]) - (p3[0] - p1[0]) * (p2[1] - p1[1])) / 2;
   const double a3 = length(cross(q2 - q1, q3 - q1)) / 2;
   ++r.triangles;
+  // The cut leaves slivers of no area (an intersection on a vertex): they cover nothing and
+  // cannot fold. Folded means a triangle with area whose image is reversed or flat.
+  if (a3 <= 1e-12 * (dot(q2 - q1, q2 - q1) + dot(q3 - q1, q3 - q1))) return;
   if (!(a > 0)) {
     ++r.flipped;
     return;
@@ -98,29 +107,43 @@ PatchReport parameterize_patch(const Mesh& mesh, const std::vector<std::uint32_t
                      " borders, Euler characteristic " + std::to_string(euler) +
                      "); expected one border (a hole in the mesh inside a patch, or paths around the wrong side)");
   std::vector<Kernel::Point_2> border_uv(global.size(), Kernel::Point_2(0, 0));
+  std::vector<std::uint8_t> border_vertex(global.size(), 0);
   for (VertexDescriptor v : CGAL::vertices_around_face(borders[0], sm)) {
     const std::uint32_t g = global[std::size_t(v.idx())];
     if (!in_atlas[g])
       throw InputError("mesh::correspond(): " + what + " has a border vertex that is on none of its template edges; "
                        "its paths do not enclose it");
     border_uv[std::size_t(v.idx())] = Kernel::Point_2(atlas_uv[g][0], atlas_uv[g][1]);
+    border_vertex[std::size_t(v.idx())] = 1;
   }
   auto uvmap = sm.add_property_map<VertexDescriptor, Kernel::Point_2>("v:uv").first;
-  using Parameterizer = SMP::Mean_value_coordinates_parameterizer_3<SurfaceMesh, PolygonBorderParameterizer>;
-  Parameterizer parameterizer(PolygonBorderParameterizer{&border_uv});
-  const SMP::Error_code status = SMP::parameterize(sm, parameterizer, borders[0], uvmap);
-  if (status != SMP::OK)
-    throw InputError("mesh::correspond(): " + what + " could not be parameterized: " + SMP::get_error_message(status));
-  for (VertexDescriptor v : sm.vertices()) {
-    const std::uint32_t g = global[std::size_t(v.idx())];
-    if (in_atlas[g]) continue;  // border vertices keep their path UVs exactly
-    atlas_uv[g] = {uvmap[v].x(), uvmap[v].y()};
-    in_atlas[g] = 1;
+  const auto solve = [&](auto parameterizer) {
+    const SMP::Error_code status = SMP::parameterize(sm, parameterizer, borders[0], uvmap);
+    if (status != SMP::OK)
+      throw InputError("mesh::correspond(): " + what + " could not be parameterized: " + SMP::get_error_message(status));
+    for (VertexDescriptor v : sm.vertices()) {
+      const std::uint32_t g = global[std::size_t(v.idx())];
+      if (border_vertex[std::size_t(v.idx())]) continue;  // border vertices keep their path UVs exactly
+      atlas_uv[g] = {uvmap[v].x(), uvmap[v].y()};
+      in_atlas[g] = 1;
+    }
+    PatchReport r;
+    double area3 = 0, area2 = 0, l2 = 0;
+    for (std::uint32_t t : triangles) measure(mesh, mesh.triangles[t], atlas_uv, r, area3, area2, l2);
+    finish(r, area3, area2, l2);
+    return r;
+  };
+  // Mean value coordinates follow the surface's shape best; their weights are positive, so the
+  // map is one-to-one in exact arithmetic, but a needle left by the cut makes them so uneven
+  // that rounding can fold a triangle. Such a patch is solved again with Tutte's uniform
+  // weights, which keep every triangle unfolded.
+  PatchReport r = solve(SMP::Mean_value_coordinates_parameterizer_3<SurfaceMesh, PolygonBorderParameterizer, DirectSolver>(
+      PolygonBorderParameterizer{&border_uv}));
+  if (r.flipped > 0) {
+    r = solve(SMP::Barycentric_mapping_parameterizer_3<SurfaceMesh, PolygonBorderParameterizer, DirectSolver>(
+        PolygonBorderParameterizer{&border_uv}));
+    r.uniform_weights = true;
   }
-  PatchReport r;
-  double area3 = 0, area2 = 0, l2 = 0;
-  for (std::uint32_t t : triangles) measure(mesh, mesh.triangles[t], atlas_uv, r, area3, area2, l2);
-  finish(r, area3, area2, l2);
   return r;
 }
 

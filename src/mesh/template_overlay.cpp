@@ -19,8 +19,9 @@ using K = CGAL::Exact_predicates_inexact_constructions_kernel;
 using Vb = CGAL::Triangulation_vertex_base_2<K>;
 using Fb = CGAL::Constrained_triangulation_face_base_2<K>;
 using Tds = CGAL::Triangulation_data_structure_2<Vb, Fb>;
-// Mesh edges and template segments cross: intersections are computed exactly, then rounded.
-using CDT = CGAL::Constrained_Delaunay_triangulation_2<K, Tds, CGAL::Exact_intersections_tag>;
+// Mesh edges and template segments cross: with exact predicates and rounded constructions
+// (the tag CGAL pairs with this kernel), intersections are computed and rounded to doubles.
+using CDT = CGAL::Constrained_Delaunay_triangulation_2<K, Tds, CGAL::Exact_predicates_tag>;
 using CDTPlus = CGAL::Constrained_triangulation_plus_2<CDT>;
 
 constexpr std::int64_t k_new = -1;

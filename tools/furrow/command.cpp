@@ -10,8 +10,12 @@ const std::vector<Command>& commands() {
       {"info", "describe map files (EXR, PNG, JPEG): size, channels, windows, ranges", cmd_info},
       {"extract", "example normal maps -> cancelled multi-scale detail maps (EXR)", cmd_extract},
       {"normals", "a displacement map -> a normal map (EXR)", cmd_normals},
+      {"landmarks", "place a template's landmarks on a new face by aligning a reference face to it",
+       cmd_landmarks},
       {"correspond", "a face with landmarks -> the template's atlas (traced patches, CGAL parameterization)",
        cmd_correspond},
+      {"correspond-error", "how far two faces of one topology, put into the atlas apart, disagree (mm)",
+       cmd_correspond_error},
       {"kernels", "build every kernel for a device, filling the program cache", cmd_kernels},
   };
   return list;

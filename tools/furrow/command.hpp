@@ -32,5 +32,7 @@ int cmd_kernels(const Args& args);
 int cmd_extract(const Args& args);
 int cmd_normals(const Args& args);
 int cmd_correspond(const Args& args);
+int cmd_landmarks(const Args& args);
+int cmd_correspond_error(const Args& args);
 
 }  // namespace furrow::tools

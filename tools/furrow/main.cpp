@@ -18,7 +18,7 @@ void usage(std::ostream& out) {
          "usage: furrow <command> [options]    furrow <command> --help\n\ncommands:\n";
   for (const auto& c : furrow::tools::commands()) {
     out << "  " << c.name;
-    for (std::size_t i = std::char_traits<char>::length(c.name); i < 10; ++i) out << ' ';
+    for (std::size_t i = std::char_traits<char>::length(c.name); i < 18; ++i) out << ' ';
     out << c.summary << '\n';
   }
   out << "\nexit codes: 0 ok, 1 internal error, 2 usage, 3 bad input, 4 device, 5 output, "

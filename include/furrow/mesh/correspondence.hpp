@@ -31,6 +31,7 @@ struct PatchReport {
   std::size_t flipped = 0;        // triangles whose atlas image is reversed or degenerate
   double l2_stretch = 1;          // Sander et al. 2001, normalized so that 1 is isometric up to scale
   double max_anisotropy = 1;      // the largest ratio of a triangle's singular values
+  bool uniform_weights = false;   // solved with Tutte's weights (mean value ones folded a needle)
 };
 
 struct CorrespondReport {
