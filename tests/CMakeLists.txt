@@ -21,6 +21,10 @@ add_executable(furrow_tests
   test_target.cpp
   test_extract_files.cpp
   test_exr_streaming.cpp
+  test_mesh_io.cpp
+  test_face_template.cpp
+  test_correspondence.cpp
+  test_bake.cpp
 )
 target_link_libraries(furrow_tests PRIVATE furrow::furrow doctest::doctest furrow_warnings
                       OpenEXR::OpenEXR PNG::PNG nlohmann_json::nlohmann_json)

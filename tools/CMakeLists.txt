@@ -9,6 +9,8 @@ add_executable(furrow_cli
   furrow/cmd_correspond.cpp
   furrow/cmd_landmarks.cpp
   furrow/cmd_correspond_error.cpp
+  furrow/cmd_bake.cpp
+  furrow/atlas_source.cpp
   furrow/schedule_options.cpp
 )
 set_target_properties(furrow_cli PROPERTIES OUTPUT_NAME furrow)

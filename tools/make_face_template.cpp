@@ -26,7 +26,11 @@ using namespace furrow::mesh;
 namespace {
 
 std::string ibug_name(int i) {
-  const char* group = i <= 16 ? "jaw" : i <= 26 ? "brow" : i <= 35 ? "nose" : i <= 47 ? "eye" : "lip";
+  const char* group = i <= 16   ? "jaw"
+                      : i <= 26 ? "brow"
+                      : i <= 35 ? "nose"
+                      : i <= 47 ? "eye"
+                                : "lip";
   char buf[16];
   std::snprintf(buf, sizeof buf, "%s_%02d", group, i);
   return buf;
@@ -51,7 +55,8 @@ bool inside(const std::vector<Vec2>& poly, const Vec2& p) {
   bool in = false;
   for (std::size_t i = 0, j = poly.size() - 1; i < poly.size(); j = i++)
     if ((poly[i][1] > p[1]) != (poly[j][1] > p[1]) &&
-        p[0] < (poly[j][0] - poly[i][0]) * (p[1] - poly[i][1]) / (poly[j][1] - poly[i][1]) + poly[i][0])
+        p[0] < (poly[j][0] - poly[i][0]) * (p[1] - poly[i][1]) / (poly[j][1] - poly[i][1]) +
+                   poly[i][0])
       in = !in;
   return in;
 }
@@ -78,8 +83,10 @@ int main(int argc, char** argv) try {
     t.vertices.push_back({name, {0, 0}, -1, std::move(w)});
   };
   const int brows[6] = {17, 19, 21, 22, 24, 26};
-  for (int k = 0; k < 6; ++k) derived("forehead_" + std::to_string(k + 1), above({{ibug_name(brows[k]), 1.0}}, 0.2));
-  for (int k = 0; k < 6; ++k) derived("hairline_" + std::to_string(k + 1), above({{ibug_name(brows[k]), 1.0}}, 0.42));
+  for (int k = 0; k < 6; ++k)
+    derived("forehead_" + std::to_string(k + 1), above({{ibug_name(brows[k]), 1.0}}, 0.2));
+  for (int k = 0; k < 6; ++k)
+    derived("hairline_" + std::to_string(k + 1), above({{ibug_name(brows[k]), 1.0}}, 0.42));
   derived("temple_r", above({{ibug_name(0), 1.0}}, 0.22));
   derived("temple_l", above({{ibug_name(16), 1.0}}, 0.22));
   derived("cheek_r", {{ibug_name(2), 0.4}, {ibug_name(41), 0.3}, {ibug_name(31), 0.3}});
@@ -116,7 +123,8 @@ int main(int argc, char** argv) try {
     for (int c = 0; c < 2; ++c) lo[c] = std::min(lo[c], p[c]), hi[c] = std::max(hi[c], p[c]);
   const double scale = 0.94 / std::max(hi[0] - lo[0], hi[1] - lo[1]);
   for (std::size_t i = 0; i < xy.size(); ++i)
-    t.vertices[i].uv = {0.5 + (xy[i][0] - 0.5 * (lo[0] + hi[0])) * scale, 0.5 + (xy[i][1] - 0.5 * (lo[1] + hi[1])) * scale};
+    t.vertices[i].uv = {0.5 + (xy[i][0] - 0.5 * (lo[0] + hi[0])) * scale,
+                        0.5 + (xy[i][1] - 0.5 * (lo[1] + hi[1])) * scale};
 
   const auto idx = [&](const std::string& n) { return t.vertex_index(n); };
   std::vector<int> border;
@@ -135,9 +143,11 @@ int main(int argc, char** argv) try {
     vh.push_back(cdt.insert(K::Point_2(t.vertices[i].uv[0], t.vertices[i].uv[1])));
     vh.back()->info() = int(i);
   }
-  for (const std::vector<int>* loop : std::vector<const std::vector<int>*>{&border, &eye_r, &eye_l, &mouth, &outer_lip})
+  for (const std::vector<int>* loop :
+       std::vector<const std::vector<int>*>{&border, &eye_r, &eye_l, &mouth, &outer_lip})
     for (std::size_t k = 0; k < loop->size(); ++k)
-      cdt.insert_constraint(vh[std::size_t((*loop)[k])], vh[std::size_t((*loop)[(k + 1) % loop->size()])]);
+      cdt.insert_constraint(vh[std::size_t((*loop)[k])],
+                            vh[std::size_t((*loop)[(k + 1) % loop->size()])]);
 
   const auto poly = [&](const std::vector<int>& loop) {
     std::vector<Vec2> p;
@@ -149,42 +159,67 @@ int main(int argc, char** argv) try {
   const std::set<int> nose{27, 28, 29, 30, 31, 32, 33, 34, 35};
   for (auto f = cdt.finite_faces_begin(); f != cdt.finite_faces_end(); ++f) {
     const int a = f->vertex(0)->info(), b = f->vertex(1)->info(), c = f->vertex(2)->info();
-    const Vec2 centroid{(t.vertices[std::size_t(a)].uv[0] + t.vertices[std::size_t(b)].uv[0] + t.vertices[std::size_t(c)].uv[0]) / 3,
-                        (t.vertices[std::size_t(a)].uv[1] + t.vertices[std::size_t(b)].uv[1] + t.vertices[std::size_t(c)].uv[1]) / 3};
-    if (!inside(border_poly, centroid) || inside(eye_r_poly, centroid) || inside(eye_l_poly, centroid) ||
-        inside(mouth_poly, centroid))
+    const Vec2 centroid{(t.vertices[std::size_t(a)].uv[0] + t.vertices[std::size_t(b)].uv[0] +
+                         t.vertices[std::size_t(c)].uv[0]) /
+                            3,
+                        (t.vertices[std::size_t(a)].uv[1] + t.vertices[std::size_t(b)].uv[1] +
+                         t.vertices[std::size_t(c)].uv[1]) /
+                            3};
+    if (!inside(border_poly, centroid) || inside(eye_r_poly, centroid) ||
+        inside(eye_l_poly, centroid) || inside(mouth_poly, centroid))
       continue;
     TemplatePatch p;
     p.vertices = {a, b, c};
     // Region from the vertices' groups, most specific first.
     const auto count = [&](auto pred) { return int(pred(a)) + int(pred(b)) + int(pred(c)); };
-    const auto in = [](const std::vector<int>& s) { return [&s](int i) { return std::find(s.begin(), s.end(), i) != s.end(); }; };
+    const auto in = [](const std::vector<int>& s) {
+      return [&s](int i) { return std::find(s.begin(), s.end(), i) != s.end(); };
+    };
     const auto named = [&](const char* prefix) {
       return [&t, prefix](int i) { return t.vertices[std::size_t(i)].name.rfind(prefix, 0) == 0; };
     };
     const auto brow = [](int i) { return i >= 17 && i <= 26; };
-    if (inside(lip_poly, centroid)) p.region = "lips", p.masked = true;
-    else if (count([&](int i) { return nose.count(i) > 0; }) == 3) p.region = "nose", p.masked = true;
-    else if (count(in(eye_r)) >= 2 || count(in(eye_l)) >= 2) p.region = "eye", p.masked = true;
-    else if (count(named("forehead")) + count(named("hairline")) > 0) p.region = "forehead";
-    else if (count([](int i) { return i == 21 || i == 22 || i == 27; }) >= 2) p.region = "glabella";
-    else if (count(brow) >= 1 && count(named("cheek")) == 0 && count([](int i) { return i <= 16; }) <= 1) p.region = "brow";
-    else if (count([](int i) { return i >= 48 && i <= 59; }) >= 1 && count([](int i) { return i >= 5 && i <= 11; }) == 0) p.region = "mouth";
-    else if (count([](int i) { return (i >= 5 && i <= 11) || (i >= 55 && i <= 59); }) + count(named("chin")) >= 2) p.region = "chin";
-    else if (count(named("temple")) > 0 || count([](int i) { return i == 0 || i == 16 || i == 17 || i == 26; }) >= 2) p.region = "temple";
-    else p.region = "cheek";
+    if (inside(lip_poly, centroid))
+      p.region = "lips", p.masked = true;
+    else if (count([&](int i) { return nose.count(i) > 0; }) == 3)
+      p.region = "nose", p.masked = true;
+    else if (count(in(eye_r)) >= 2 || count(in(eye_l)) >= 2)
+      p.region = "eye", p.masked = true;
+    else if (count(named("forehead")) + count(named("hairline")) > 0)
+      p.region = "forehead";
+    else if (count([](int i) { return i == 21 || i == 22 || i == 27; }) >= 2)
+      p.region = "glabella";
+    else if (count(brow) >= 1 && count(named("cheek")) == 0 &&
+             count([](int i) { return i <= 16; }) <= 1)
+      p.region = "brow";
+    else if (count([](int i) { return i >= 48 && i <= 59; }) >= 1 &&
+             count([](int i) { return i >= 5 && i <= 11; }) == 0)
+      p.region = "mouth";
+    else if (count([](int i) { return (i >= 5 && i <= 11) || (i >= 55 && i <= 59); }) +
+                 count(named("chin")) >=
+             2)
+      p.region = "chin";
+    else if (count(named("temple")) > 0 ||
+             count([](int i) { return i == 0 || i == 16 || i == 17 || i == 26; }) >= 2)
+      p.region = "temple";
+    else
+      p.region = "cheek";
     // Counter-clockwise in the atlas.
-    const Vec2 &A = t.vertices[std::size_t(a)].uv, &B = t.vertices[std::size_t(b)].uv, &C = t.vertices[std::size_t(c)].uv;
-    if ((B[0] - A[0]) * (C[1] - A[1]) - (B[1] - A[1]) * (C[0] - A[0]) < 0) std::swap(p.vertices[1], p.vertices[2]);
+    const Vec2 &A = t.vertices[std::size_t(a)].uv, &B = t.vertices[std::size_t(b)].uv,
+               &C = t.vertices[std::size_t(c)].uv;
+    if ((B[0] - A[0]) * (C[1] - A[1]) - (B[1] - A[1]) * (C[0] - A[0]) < 0)
+      std::swap(p.vertices[1], p.vertices[2]);
     t.patches.push_back(p);
   }
   // A stable order: by region, then by the patch's vertices.
-  std::stable_sort(t.patches.begin(), t.patches.end(), [](const TemplatePatch& x, const TemplatePatch& y) {
-    std::array<int, 3> sx{x.vertices[0], x.vertices[1], x.vertices[2]}, sy{y.vertices[0], y.vertices[1], y.vertices[2]};
-    std::sort(sx.begin(), sx.end());
-    std::sort(sy.begin(), sy.end());
-    return sx < sy;
-  });
+  std::stable_sort(t.patches.begin(), t.patches.end(),
+                   [](const TemplatePatch& x, const TemplatePatch& y) {
+                     std::array<int, 3> sx{x.vertices[0], x.vertices[1], x.vertices[2]},
+                         sy{y.vertices[0], y.vertices[1], y.vertices[2]};
+                     std::sort(sx.begin(), sx.end());
+                     std::sort(sy.begin(), sy.end());
+                     return sx < sy;
+                   });
   validate(t, "generated face68");
   std::ofstream out(argv[2]);
   out << face_template_to_json(t);

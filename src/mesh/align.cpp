@@ -31,7 +31,44 @@ Similarity from_matrix(const Eigen::Matrix4d& m) {
   return s;
 }
 
+// The face's forward direction from its landmarks: the normal of their best-fit plane, turned
+// to agree with the surface there.
+Vec3 forward_of(const std::vector<SurfacePoint>& points, const SurfaceLocator& locator) {
+  Eigen::Vector3d c = Eigen::Vector3d::Zero();
+  Vec3 n{0, 0, 0};
+  for (const auto& p : points) {
+    c += Eigen::Vector3d(p.position[0], p.position[1], p.position[2]);
+    n = n + locator.triangle_normal(p.triangle);
+  }
+  c /= double(points.size());
+  Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
+  for (const auto& p : points) {
+    const Eigen::Vector3d d = Eigen::Vector3d(p.position[0], p.position[1], p.position[2]) - c;
+    cov += d * d.transpose();
+  }
+  const Eigen::Vector3d f =
+      Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(cov).eigenvectors().col(0);
+  const Vec3 v{f.x(), f.y(), f.z()};
+  return dot(v, n) < 0 ? -1.0 * v : v;
+}
+
 }  // namespace
+
+Similarity frontmost_start(const std::vector<SurfacePoint>& reference_landmarks,
+                           const SurfaceLocator& reference_locator, const Mesh& face,
+                           double scale) {
+  const Vec3 f = forward_of(reference_landmarks, reference_locator);
+  Vec3 front = face.positions.front();
+  for (const auto& p : face.positions)
+    if (dot(p, f) > dot(front, f)) front = p;
+  Vec3 tip = reference_landmarks.front().position;
+  for (const auto& p : reference_landmarks)
+    if (dot(p.position, f) > dot(tip, f)) tip = p.position;
+  Similarity s;
+  s.scale = scale;
+  s.translation = front - scale * tip;
+  return s;
+}
 
 Vec3 Similarity::rotate(const Vec3& n) const {
   const auto& R = rotation;
@@ -39,12 +76,16 @@ Vec3 Similarity::rotate(const Vec3& n) const {
           R[6] * n[0] + R[7] * n[1] + R[8] * n[2]};
 }
 
-Vec3 Similarity::apply(const Vec3& x) const { return scale * rotate(x) + translation; }
+Vec3 Similarity::apply(const Vec3& x) const {
+  return scale * rotate(x) + translation;
+}
 
-Similarity Similarity::then(const Similarity& next) const { return from_matrix(to_matrix(next) * to_matrix(*this)); }
+Similarity Similarity::then(const Similarity& next) const {
+  return from_matrix(to_matrix(next) * to_matrix(*this));
+}
 
-Similarity fit_similarity(const std::vector<Vec3>& from, const std::vector<Vec3>& to, bool with_scale,
-                          const std::string& what) {
+Similarity fit_similarity(const std::vector<Vec3>& from, const std::vector<Vec3>& to,
+                          bool with_scale, const std::string& what) {
   if (from.size() != to.size() || from.size() < 3)
     throw InputError("mesh::fit_similarity(): " + what + ": " + std::to_string(from.size()) +
                      " point pairs, expected at least 3");
@@ -57,13 +98,14 @@ Similarity fit_similarity(const std::vector<Vec3>& from, const std::vector<Vec3>
   const Eigen::Matrix3Xd centred = a.colwise() - a.rowwise().mean();
   const Eigen::JacobiSVD<Eigen::Matrix3Xd> svd(centred);
   if (svd.singularValues()(1) < 1e-9 * std::max(1.0, svd.singularValues()(0)))
-    throw InputError("mesh::fit_similarity(): " + what + ": the points lie on one line; expected at least 3 "
+    throw InputError("mesh::fit_similarity(): " + what +
+                     ": the points lie on one line; expected at least 3 "
                      "points spread over the face");
   return from_matrix(Eigen::umeyama(a, b, with_scale));
 }
 
-IcpResult icp(const std::vector<Vec3>& points, const std::vector<Vec3>& normals, const SurfaceLocator& target,
-              const Similarity& start, const IcpOptions& options) {
+IcpResult icp(const std::vector<Vec3>& points, const std::vector<Vec3>& normals,
+              const SurfaceLocator& target, const Similarity& start, const IcpOptions& options) {
   IcpResult r;
   r.transform = start;
   std::vector<Vec3> from, to;
@@ -77,7 +119,9 @@ IcpResult icp(const std::vector<Vec3>& points, const std::vector<Vec3>& normals,
       const Vec3 p = r.transform.apply(points[i]);
       const SurfacePoint q = target.closest(p);
       // A pair whose surfaces face apart (a cheek matched to the inside of a lip) misleads.
-      if (!normals.empty() && dot(r.transform.rotate(normals[i]), target.triangle_normal(q.triangle)) < 0.3) continue;
+      if (!normals.empty() &&
+          dot(r.transform.rotate(normals[i]), target.triangle_normal(q.triangle)) < 0.3)
+        continue;
       pairs.push_back({p, q.position});
       dist.push_back(length(q.position - p));
     }
@@ -100,15 +144,18 @@ IcpResult icp(const std::vector<Vec3>& points, const std::vector<Vec3>& normals,
     r.transform = r.transform.then(step);
     // Converged when the step moves points by a tiny fraction of the residual.
     double moved = 0;
-    for (std::size_t i = 0; i < from.size(); ++i) moved = std::max(moved, length(step.apply(from[i]) - from[i]));
+    for (std::size_t i = 0; i < from.size(); ++i)
+      moved = std::max(moved, length(step.apply(from[i]) - from[i]));
     if (moved < 1e-4 * std::max(r.rms, 1e-9)) break;
   }
   return r;
 }
 
-LandmarkSet transfer_landmarks(const Mesh& reference, const std::vector<SurfacePoint>& reference_landmarks,
-                               const FaceTemplate& t, const Mesh& face, const SurfaceLocator& face_locator,
-                               const Similarity& start, const IcpOptions& options, LandmarkTransferReport& report) {
+LandmarkSet transfer_landmarks(const Mesh& reference,
+                               const std::vector<SurfacePoint>& reference_landmarks,
+                               const FaceTemplate& t, const Mesh& face,
+                               const SurfaceLocator& face_locator, const Similarity& start,
+                               const IcpOptions& options, LandmarkTransferReport& report) {
   // The reference's face region: its vertices near the landmarks (a patch spans a template
   // edge at most), every few taken so that a dense scan stays quick.
   double longest = 0;
@@ -154,7 +201,8 @@ LandmarkSet transfer_landmarks(const Mesh& reference, const std::vector<SurfaceP
     parent[find(tri[2])] = find(tri[0]);
   }
   std::map<std::uint32_t, std::size_t> votes;
-  for (const Vec3& p : points) ++votes[find(face.triangles[face_locator.closest(s.apply(p)).triangle][0])];
+  for (const Vec3& p : points)
+    ++votes[find(face.triangles[face_locator.closest(s.apply(p)).triangle][0])];
   std::uint32_t piece = 0;
   std::size_t most = 0;
   for (const auto& [c, n] : votes)
@@ -169,9 +217,14 @@ LandmarkSet transfer_landmarks(const Mesh& reference, const std::vector<SurfaceP
   set.template_name = t.name;
   set.points.resize(t.vertices.size());
   for (std::size_t i = 0; i < t.vertices.size(); ++i) {
+    // Derived vertices follow from the placed ones by the template's own rule (place_on_surface)
+    // unless the user writes them in; carrying the reference's over would ignore where this face
+    // ends (a forehead cut short).
+    if (t.vertices[i].is_derived()) continue;
     const SurfacePoint& r = reference_landmarks[i];
     const Tri& tri = reference.triangles[r.triangle];
-    const Vec3 n = r.bary[0] * normals[tri[0]] + r.bary[1] * normals[tri[1]] + r.bary[2] * normals[tri[2]];
+    const Vec3 n =
+        r.bary[0] * normals[tri[0]] + r.bary[1] * normals[tri[1]] + r.bary[2] * normals[tri[2]];
     // The nearest surface point, unless it faces away from the carried normal (the inside of a
     // socket or of the other lip): then the surface met along that normal.
     const Vec3 at = s.apply(r.position), dir = s.rotate(normalized(n));
@@ -180,7 +233,8 @@ LandmarkSet transfer_landmarks(const Mesh& reference, const std::vector<SurfaceP
       // ... unless that lies much farther (a crease such as a mouth corner, where the normal
       // runs along the surface).
       const SurfacePoint along = piece_locator.project_along(at, dir);
-      if (length(along.position - at) < 4 * length(placed.position - at) + 1e-9 * s.scale) placed = along;
+      if (length(along.position - at) < 4 * length(placed.position - at) + 1e-9 * s.scale)
+        placed = along;
     }
     set.points[i].given = true;
     set.points[i].point = placed.position;

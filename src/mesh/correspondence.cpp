@@ -3,7 +3,9 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <map>
 #include <unordered_map>
+#include <unordered_set>
 
 #include "disk_parameterize.hpp"
 #include "furrow/error.hpp"
@@ -30,7 +32,8 @@ int patch_at(const FaceTemplate& t, const std::vector<Vec2>& corner, const Vec2&
     const auto& vs = t.patches[q].vertices;
     bool inside = true;
     for (std::size_t k = 0; k < vs.size() && inside; ++k)
-      inside = signed_area(corner[std::size_t(vs[k])], corner[std::size_t(vs[(k + 1) % vs.size()])], p) >= 0;
+      inside = signed_area(corner[std::size_t(vs[k])], corner[std::size_t(vs[(k + 1) % vs.size()])],
+                           p) >= 0;
     if (inside) return int(q);
   }
   return -1;
@@ -74,11 +77,13 @@ std::vector<std::uint8_t> Correspondence::input_in_atlas() const {
   return out;
 }
 
-Correspondence correspond(const Mesh& face, const FaceTemplate& t, const std::vector<SurfacePoint>& landmarks,
-                          const std::string& what, const CorrespondOptions& options) {
+Correspondence correspond(const Mesh& face, const FaceTemplate& t,
+                          const std::vector<SurfacePoint>& landmarks, const std::string& what,
+                          const CorrespondOptions& options) {
   if (landmarks.size() != t.vertices.size())
-    throw InternalError("mesh::correspond(): " + std::to_string(landmarks.size()) + " landmarks for " +
-                        std::to_string(t.vertices.size()) + " template vertices");
+    throw InternalError("mesh::correspond(): " + std::to_string(landmarks.size()) +
+                        " landmarks for " + std::to_string(t.vertices.size()) +
+                        " template vertices");
   const auto edges = t.edges();
 
   // 1. The face region: the connected pieces that carry landmarks (eyeballs and teeth are
@@ -98,11 +103,15 @@ Correspondence correspond(const Mesh& face, const FaceTemplate& t, const std::ve
   // A point of a triangle patch lies within 1/sqrt(3) of its longest edge from a corner.
   std::vector<double> reach(landmarks.size(), 0);
   for (const auto& e : edges) {
-    const double l = length(landmarks[std::size_t(e[0])].position - landmarks[std::size_t(e[1])].position);
+    const double l =
+        length(landmarks[std::size_t(e[0])].position - landmarks[std::size_t(e[1])].position);
     if (!(l > 0))
-      throw InputError("mesh::correspond(): " + what + ": landmarks '" + t.vertices[std::size_t(e[0])].name +
-                       "' and '" + t.vertices[std::size_t(e[1])].name + "' lie on the same point; expected distinct landmarks");
-    for (int k = 0; k < 2; ++k) reach[std::size_t(e[k])] = std::max(reach[std::size_t(e[k])], options.keep_radius * l);
+      throw InputError("mesh::correspond(): " + what + ": landmarks '" +
+                       t.vertices[std::size_t(e[0])].name + "' and '" +
+                       t.vertices[std::size_t(e[1])].name +
+                       "' lie on the same point; expected distinct landmarks");
+    for (int k = 0; k < 2; ++k)
+      reach[std::size_t(e[k])] = std::max(reach[std::size_t(e[k])], options.keep_radius * l);
   }
   std::vector<std::uint8_t> near(face.positions.size(), 0);
   for (std::size_t v = 0; v < face.positions.size(); ++v)
@@ -154,9 +163,10 @@ Correspondence correspond(const Mesh& face, const FaceTemplate& t, const std::ve
   }
   for (std::size_t i = 0; i < landmarks.size(); ++i)
     if (local_triangle[landmarks[i].triangle] < 0)
-      throw InputError("mesh::correspond(): " + what + ": landmark '" + t.vertices[i].name +
-                       "' lies apart from the others (on another piece of the mesh); expected every landmark on "
-                       "one connected face");
+      throw InputError(
+          "mesh::correspond(): " + what + ": landmark '" + t.vertices[i].name +
+          "' lies apart from the others (on another piece of the mesh); expected every landmark on "
+          "one connected face");
 
   // 2. Flat onto a disk; the landmarks there.
   DiskMap disk = parameterize_disk(region, what);
@@ -165,7 +175,8 @@ Correspondence correspond(const Mesh& face, const FaceTemplate& t, const std::ve
     const Tri& lt = region.triangles[std::size_t(local_triangle[landmarks[i].triangle])];
     const auto& b = landmarks[i].bary;
     for (int a = 0; a < 2; ++a)
-      corner[i][std::size_t(a)] = b[0] * disk.uv[lt[0]][std::size_t(a)] + b[1] * disk.uv[lt[1]][std::size_t(a)] +
+      corner[i][std::size_t(a)] = b[0] * disk.uv[lt[0]][std::size_t(a)] +
+                                  b[1] * disk.uv[lt[1]][std::size_t(a)] +
                                   b[2] * disk.uv[lt[2]][std::size_t(a)];
   }
   // The atlas is counter-clockwise seen from outside; a mesh wound inwards lays the template
@@ -173,7 +184,8 @@ Correspondence correspond(const Mesh& face, const FaceTemplate& t, const std::ve
   Correspondence c;
   double total = 0;
   for (const auto& p : t.patches)
-    total += signed_area(corner[std::size_t(p.vertices[0])], corner[std::size_t(p.vertices[1])], corner[std::size_t(p.vertices[2])]);
+    total += signed_area(corner[std::size_t(p.vertices[0])], corner[std::size_t(p.vertices[1])],
+                         corner[std::size_t(p.vertices[2])]);
   if (total < 0) {
     for (Vec2& uv : disk.uv) uv[0] = -uv[0];
     for (Vec2& uv : corner) uv[0] = -uv[0];
@@ -193,7 +205,8 @@ Correspondence correspond(const Mesh& face, const FaceTemplate& t, const std::ve
   if (folds)
     throw InputError("mesh::correspond(): " + what + ": " + std::to_string(folds) +
                      " template patch(es) lie folded over on this face, e.g. " + folded +
-                     "; the landmarks around them are out of order or misplaced (fix them in the landmark file)");
+                     "; the landmarks around them are out of order or misplaced (fix them in the "
+                     "landmark file)");
 
   // 3. Cut along the template's edges; patches by where each piece lies.
   Overlay o = overlay_template(disk, t, corner, what);
@@ -203,14 +216,115 @@ Correspondence correspond(const Mesh& face, const FaceTemplate& t, const std::ve
   for (std::size_t v = 0; v < o.source.size(); ++v)
     if (o.source[v] >= 0 && std::size_t(o.source[v]) < disk.region_vertices)
       c.input_vertex[v] = region_vertex_input[std::size_t(o.source[v])];
+  // Every working vertex as a blend of input vertices (a closed hole's centre is the mean of its
+  // border), and the input's smooth normals blended the same way: a point the cut adds inside a
+  // triangle gets the interpolated normal, not the flat triangle's.
+  {
+    const auto input_normals = vertex_normals(face);
+    c.vertex_weights.resize(c.mesh.positions.size());
+    c.vertex_normal.resize(c.mesh.positions.size());
+    for (std::size_t v = 0; v < c.mesh.positions.size(); ++v) {
+      std::map<std::uint32_t, double> w;
+      for (const auto& [d, wd] : o.weights[v]) {
+        if (d < disk.region_vertices) {
+          w[region_vertex_input[d]] += wd;
+        } else {
+          const auto& loop = disk.fill_loops[d - disk.region_vertices];
+          for (std::uint32_t r : loop) w[region_vertex_input[r]] += wd / double(loop.size());
+        }
+      }
+      Vec3 n{0, 0, 0};
+      for (const auto& [iv, wv] : w) {
+        if (wv == 0) continue;
+        c.vertex_weights[v].push_back({iv, wv});
+        n = n + wv * input_normals[iv];
+      }
+      c.vertex_normal[v] = normalized(n);
+    }
+  }
   c.landmark_vertex.assign(o.landmark_vertex.begin(), o.landmark_vertex.end());
-  c.triangle_patch.resize(c.mesh.triangles.size());
-  for (std::size_t ti = 0; ti < c.mesh.triangles.size(); ++ti) {
-    const Tri& tri = c.mesh.triangles[ti];
-    const Vec2 m{(o.domain[tri[0]][0] + o.domain[tri[1]][0] + o.domain[tri[2]][0]) / 3,
-                 (o.domain[tri[0]][1] + o.domain[tri[1]][1] + o.domain[tri[2]][1]) / 3};
-    c.triangle_patch[ti] = patch_at(t, corner, m);
-    (c.triangle_patch[ti] >= 0 ? c.report.faces_in_atlas : c.report.faces_dropped)++;
+  // The face's own UVs on the cut mesh, per corner (seams stay seams): each cut triangle lies in
+  // one input triangle, whose corner UVs interpolate at its corners.
+  c.input_triangle.assign(c.mesh.triangles.size(), -1);
+  for (std::size_t ti = 0; ti < c.mesh.triangles.size(); ++ti)
+    if (o.parent[ti] < disk.region_triangles)
+      c.input_triangle[ti] = region.triangle_polygon[o.parent[ti]];
+  if (face.has_uvs()) {
+    for (std::size_t ti = 0; ti < c.mesh.triangles.size(); ++ti) {
+      Tri corners{0, 0, 0};
+      const std::int64_t it = c.input_triangle[ti];
+      for (int k = 0; k < 3; ++k) {
+        Vec2 uv{0, 0};
+        if (it >= 0) {
+          const Tri& dt = disk.closed.triangles[o.parent[ti]];
+          const Vec2 &a = disk.uv[dt[0]], &b = disk.uv[dt[1]], &d = disk.uv[dt[2]];
+          const Vec2& p = o.domain[c.mesh.triangles[ti][std::size_t(k)]];
+          const double den = (b[0] - a[0]) * (d[1] - a[1]) - (b[1] - a[1]) * (d[0] - a[0]);
+          const double l1 =
+              den != 0 ? ((p[0] - a[0]) * (d[1] - a[1]) - (p[1] - a[1]) * (d[0] - a[0])) / den : 0;
+          const double l2 =
+              den != 0 ? ((b[0] - a[0]) * (p[1] - a[1]) - (b[1] - a[1]) * (p[0] - a[0])) / den : 0;
+          const double l[3] = {1 - l1 - l2, l1, l2};
+          for (int q = 0; q < 3; ++q)
+            for (int e = 0; e < 2; ++e)
+              uv[std::size_t(e)] +=
+                  l[q] *
+                  face.uvs[face.triangle_uvs[std::size_t(it)][std::size_t(q)]][std::size_t(e)];
+        }
+        corners[std::size_t(k)] = std::uint32_t(c.mesh.uvs.size());
+        c.mesh.uvs.push_back(uv);
+      }
+      c.mesh.triangle_uvs.push_back(corners);
+    }
+  }
+  // Patches are the pieces the traced paths cut the surface into: each piece takes the patch
+  // that holds most of its area (by where its triangles' centres lie), so that a sliver left by
+  // rounding next to a path cannot end up across it.
+  {
+    const auto key = [](std::uint32_t a, std::uint32_t b) {
+      return a < b ? (std::uint64_t(a) << 32) | b : (std::uint64_t(b) << 32) | a;
+    };
+    std::unordered_set<std::uint64_t> cut;
+    for (const auto& path : o.paths)
+      for (std::size_t k = 0; k + 1 < path.size(); ++k) cut.insert(key(path[k], path[k + 1]));
+    std::unordered_map<std::uint64_t, std::vector<std::uint32_t>> by_edge;
+    for (std::uint32_t ti = 0; ti < c.mesh.triangles.size(); ++ti)
+      for (int k = 0; k < 3; ++k)
+        by_edge[key(c.mesh.triangles[ti][std::size_t(k)],
+                    c.mesh.triangles[ti][std::size_t((k + 1) % 3)])]
+            .push_back(ti);
+    c.triangle_patch.assign(c.mesh.triangles.size(), -1);
+    std::vector<int> piece(c.mesh.triangles.size(), -1);
+    int pieces = 0;
+    for (std::uint32_t seed = 0; seed < c.mesh.triangles.size(); ++seed) {
+      if (piece[seed] >= 0) continue;
+      std::vector<std::uint32_t> stack{seed}, members;
+      piece[seed] = pieces;
+      std::map<int, double> area;
+      while (!stack.empty()) {
+        const std::uint32_t ti = stack.back();
+        stack.pop_back();
+        members.push_back(ti);
+        const Tri& tri = c.mesh.triangles[ti];
+        const Vec2 m{(o.domain[tri[0]][0] + o.domain[tri[1]][0] + o.domain[tri[2]][0]) / 3,
+                     (o.domain[tri[0]][1] + o.domain[tri[1]][1] + o.domain[tri[2]][1]) / 3};
+        area[patch_at(t, corner, m)] +=
+            std::abs(signed_area(o.domain[tri[0]], o.domain[tri[1]], o.domain[tri[2]]));
+        for (int k = 0; k < 3; ++k) {
+          const std::uint64_t e = key(tri[std::size_t(k)], tri[std::size_t((k + 1) % 3)]);
+          if (cut.count(e)) continue;
+          for (std::uint32_t nb : by_edge[e])
+            if (piece[nb] < 0) piece[nb] = pieces, stack.push_back(nb);
+        }
+      }
+      int best = -1;
+      double most = -1;
+      for (const auto& [p, a] : area)
+        if (a > most) most = a, best = p;
+      for (std::uint32_t ti : members) c.triangle_patch[ti] = best;
+      ++pieces;
+    }
+    for (int p : c.triangle_patch) (p >= 0 ? c.report.faces_in_atlas : c.report.faces_dropped)++;
   }
   c.report.region_triangles = disk.region_triangles;
   c.report.closed_holes = disk.closed.positions.size() - disk.region_vertices;
@@ -221,8 +335,10 @@ Correspondence correspond(const Mesh& face, const FaceTemplate& t, const std::ve
   for (std::size_t i = 0; i < edges.size(); ++i) {
     const auto& path = o.paths[i];
     double len = 0;
-    for (std::size_t k = 0; k + 1 < path.size(); ++k) len += length(c.mesh.positions[path[k + 1]] - c.mesh.positions[path[k]]);
-    const Vec2 A = t.vertices[std::size_t(edges[i][0])].uv, B = t.vertices[std::size_t(edges[i][1])].uv;
+    for (std::size_t k = 0; k + 1 < path.size(); ++k)
+      len += length(c.mesh.positions[path[k + 1]] - c.mesh.positions[path[k]]);
+    const Vec2 A = t.vertices[std::size_t(edges[i][0])].uv,
+               B = t.vertices[std::size_t(edges[i][1])].uv;
     double s = 0;
     for (std::size_t k = 0; k < path.size(); ++k) {
       if (k) s += length(c.mesh.positions[path[k]] - c.mesh.positions[path[k - 1]]);
@@ -237,29 +353,64 @@ Correspondence correspond(const Mesh& face, const FaceTemplate& t, const std::ve
   c.report.patches.resize(t.patches.size());
   for (std::size_t p = 0; p < t.patches.size(); ++p) {
     if (members[p].empty())
-      throw InputError("mesh::correspond(): " + what + ": " + patch_label(t, p) + " covers no surface");
-    c.report.patches[p] = parameterize_patch(c.mesh, members[p], c.atlas_uv, c.in_atlas, what + ": " + patch_label(t, p));
+      throw InputError("mesh::correspond(): " + what + ": " + patch_label(t, p) +
+                       " covers no surface");
+    c.report.patches[p] = parameterize_patch(c.mesh, members[p], c.atlas_uv, c.in_atlas,
+                                             what + ": " + patch_label(t, p));
     c.report.flipped += c.report.patches[p].flipped;
   }
   return c;
 }
 
-Correspondence correspond_like(const Mesh& face, const FaceTemplate& t, const std::vector<Vec2>& input_uv,
-                               const std::vector<std::uint8_t>& valid, const std::string& what) {
-  if (face.positions.size() != input_uv.size())
-    throw InputError("mesh::correspond_like(): " + what + " has " + std::to_string(face.positions.size()) +
-                     " vertices, expected " + std::to_string(input_uv.size()) +
+Correspondence correspond_like(const Mesh& face, const Correspondence& reference,
+                               const std::string& what) {
+  if (face.positions.size() != reference.input_vertices)
+    throw InputError("mesh::correspond_like(): " + what + " has " +
+                     std::to_string(face.positions.size()) + " vertices, expected " +
+                     std::to_string(reference.input_vertices) +
                      " (the topology of the face whose correspondence it follows)");
+  Correspondence c = reference;
+  const auto normals = vertex_normals(face);
+  for (std::size_t v = 0; v < c.mesh.positions.size(); ++v) {
+    Vec3 p{0, 0, 0}, n{0, 0, 0};
+    for (const auto& [iv, w] : c.vertex_weights[v]) {
+      p = p + w * face.positions[iv];
+      n = n + w * normals[iv];
+    }
+    c.mesh.positions[v] = p;
+    c.vertex_normal[v] = normalized(n);
+  }
+  c.report.patches =
+      measure_patches(c.mesh, c.triangle_patch, c.atlas_uv, reference.report.patches.size());
+  c.report.flipped = 0;
+  for (const auto& p : c.report.patches) c.report.flipped += p.flipped;
+  return c;
+}
+
+Correspondence correspond_by_uvs(const Mesh& face, const FaceTemplate& t,
+                                 const std::vector<Vec2>& input_uv,
+                                 const std::vector<std::uint8_t>& valid, const std::string& what) {
+  if (face.positions.size() != input_uv.size() || valid.size() != input_uv.size())
+    throw InputError("mesh::correspond_by_uvs(): " + what + " has " +
+                     std::to_string(face.positions.size()) + " vertices, expected " +
+                     std::to_string(input_uv.size()));
   Correspondence c;
   c.input_vertices = face.positions.size();
   c.mesh.positions = face.positions;
+  c.mesh.uvs = face.uvs;
   c.input_vertex.resize(face.positions.size());
-  for (std::size_t v = 0; v < face.positions.size(); ++v) c.input_vertex[v] = std::int64_t(v);
+  c.vertex_weights.resize(face.positions.size());
+  for (std::size_t v = 0; v < face.positions.size(); ++v) {
+    c.input_vertex[v] = std::int64_t(v);
+    c.vertex_weights[v] = {{std::uint32_t(v), 1.0}};
+  }
+  c.vertex_normal = vertex_normals(face);
   c.atlas_uv = input_uv;
   c.in_atlas = valid;
   std::vector<Vec2> corner;
   for (const auto& v : t.vertices) corner.push_back(v.uv);
-  for (const Tri& tri : face.triangles) {
+  for (std::size_t ti = 0; ti < face.triangles.size(); ++ti) {
+    const Tri& tri = face.triangles[ti];
     if (!valid[tri[0]] || !valid[tri[1]] || !valid[tri[2]]) {
       ++c.report.faces_dropped;
       continue;
@@ -274,6 +425,8 @@ Correspondence correspond_like(const Mesh& face, const FaceTemplate& t, const st
     }
     c.mesh.triangles.push_back(tri);
     c.triangle_patch.push_back(p);
+    c.input_triangle.push_back(std::int64_t(ti));
+    if (face.has_uvs()) c.mesh.triangle_uvs.push_back(face.triangle_uvs[ti]);
     ++c.report.faces_in_atlas;
   }
   c.report.patches = measure_patches(c.mesh, c.triangle_patch, c.atlas_uv, t.patches.size());
@@ -298,9 +451,11 @@ AtlasLocator::AtlasLocator(const Correspondence& c, int grid) : m_c(&c), m_grid(
   }
 }
 
-bool AtlasLocator::locate(const Vec2& uv, std::uint32_t& triangle, std::array<double, 3>& bary, double tolerance) const {
+bool AtlasLocator::locate(const Vec2& uv, std::uint32_t& triangle, std::array<double, 3>& bary,
+                          double tolerance) const {
   if (!(uv[0] >= 0 && uv[0] <= 1 && uv[1] >= 0 && uv[1] <= 1)) return false;
-  const int x = std::min(int(uv[0] * m_grid), m_grid - 1), y = std::min(int(uv[1] * m_grid), m_grid - 1);
+  const int x = std::min(int(uv[0] * m_grid), m_grid - 1),
+            y = std::min(int(uv[1] * m_grid), m_grid - 1);
   double best = -std::numeric_limits<double>::infinity();
   for (std::uint32_t ti : m_cells[std::size_t(y) * std::size_t(m_grid) + std::size_t(x)]) {
     const auto& tri = m_c->mesh.triangles[ti];

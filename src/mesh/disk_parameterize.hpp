@@ -1,4 +1,4 @@
-// Private to the mesh layer: a face region laid flat onto the unit disk, the domain in which
+// Private to the mesh layer: a face region laid flat (within [-1, 1]^2), the domain in which
 // the template's edges are traced as straight segments.
 #pragma once
 
@@ -14,7 +14,10 @@ struct DiskMap {
   // vertex at its centroid (appended), so that the region is a disk.
   Mesh closed;
   std::size_t region_vertices = 0, region_triangles = 0;  // the first ones are the region's
-  std::vector<Vec2> uv;                                   // per vertex of `closed`, in the unit disk
+  std::vector<Vec2> uv;                                   // per vertex of `closed`, in [-1, 1]^2
+  bool conformal = false;  // least squares conformal (free border); else mean value onto a circle
+  // Per added centre vertex (index - region_vertices): the border loop it is the mean of.
+  std::vector<std::vector<std::uint32_t>> fill_loops;
 };
 
 // Throws InputError naming `what` when the region is not a manifold surface of disk topology

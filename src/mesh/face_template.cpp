@@ -81,14 +81,18 @@ std::vector<std::array<int, 2>> FaceTemplate::edge_patches() const {
 }
 
 void validate(const FaceTemplate& t, const std::string& what) {
-  const auto fail = [&](const std::string& why) { return InputError("mesh::validate(): template " + what + ": " + why); };
+  const auto fail = [&](const std::string& why) {
+    return InputError("mesh::validate(): template " + what + ": " + why);
+  };
   if (t.vertices.empty() || t.patches.empty()) throw fail("has no vertices or no patches");
   std::set<std::string> names;
   std::set<int> ibug;
   for (const auto& v : t.vertices) {
     if (v.name.empty()) throw fail("a vertex has no name");
     if (!names.insert(v.name).second) throw fail("vertex name '" + v.name + "' is used twice");
-    if (v.ibug68 >= 68) throw fail("vertex '" + v.name + "' has ibug68 " + std::to_string(v.ibug68) + ", expected 0..67");
+    if (v.ibug68 >= 68)
+      throw fail("vertex '" + v.name + "' has ibug68 " + std::to_string(v.ibug68) +
+                 ", expected 0..67");
     if (v.ibug68 >= 0 && !ibug.insert(v.ibug68).second)
       throw fail("ibug68 point " + std::to_string(v.ibug68) + " is given to two vertices");
     if (!(v.uv[0] >= 0 && v.uv[0] <= 1 && v.uv[1] >= 0 && v.uv[1] <= 1))
@@ -101,29 +105,37 @@ void validate(const FaceTemplate& t, const std::string& what) {
       const int i = t.vertex_index(n);
       if (i < 0) throw fail("derived vertex '" + v.name + "' uses unknown vertex '" + n + "'");
       if (t.vertices[std::size_t(i)].is_derived())
-        throw fail("derived vertex '" + v.name + "' uses derived vertex '" + n + "', expected placed vertices only");
+        throw fail("derived vertex '" + v.name + "' uses derived vertex '" + n +
+                   "', expected placed vertices only");
       sum += w;
     }
     if (std::abs(sum - 1) > 1e-6)
-      throw fail("derived vertex '" + v.name + "' has weights summing to " + std::to_string(sum) + ", expected 1");
+      throw fail("derived vertex '" + v.name + "' has weights summing to " + std::to_string(sum) +
+                 ", expected 1");
   }
   std::set<std::array<int, 2>> directed;
   for (std::size_t p = 0; p < t.patches.size(); ++p) {
     const auto& v = t.patches[p].vertices;
-    if (v.size() != 3 && v.size() != 4) throw fail(patch_name(t, p) + " has " + std::to_string(v.size()) + " vertices, expected 3 or 4");
+    if (v.size() != 3 && v.size() != 4)
+      throw fail(patch_name(t, p) + " has " + std::to_string(v.size()) +
+                 " vertices, expected 3 or 4");
     for (int i : v)
-      if (i < 0 || std::size_t(i) >= t.vertices.size()) throw fail("patch " + std::to_string(p) + " uses a vertex that does not exist");
-    if (std::set<int>(v.begin(), v.end()).size() != v.size()) throw fail(patch_name(t, p) + " repeats a vertex");
+      if (i < 0 || std::size_t(i) >= t.vertices.size())
+        throw fail("patch " + std::to_string(p) + " uses a vertex that does not exist");
+    if (std::set<int>(v.begin(), v.end()).size() != v.size())
+      throw fail(patch_name(t, p) + " repeats a vertex");
     if (t.patches[p].region.empty()) throw fail(patch_name(t, p) + " has no region label");
     for (std::size_t k = 0; k < v.size(); ++k) {
       const Vec2& a = t.vertices[std::size_t(v[k])].uv;
       const Vec2& b = t.vertices[std::size_t(v[(k + 1) % v.size()])].uv;
       const Vec2& c = t.vertices[std::size_t(v[(k + 2) % v.size()])].uv;
       if (cross2(a, b, c) <= 0)
-        throw fail(patch_name(t, p) + " is not a convex counter-clockwise polygon in the atlas (corner at " +
+        throw fail(patch_name(t, p) +
+                   " is not a convex counter-clockwise polygon in the atlas (corner at " +
                    t.vertices[std::size_t(v[(k + 1) % v.size()])].name + ")");
       if (!directed.insert({v[k], v[(k + 1) % v.size()]}).second)
-        throw fail("edge " + t.vertices[std::size_t(v[k])].name + "-" + t.vertices[std::size_t(v[(k + 1) % v.size()])].name +
+        throw fail("edge " + t.vertices[std::size_t(v[k])].name + "-" +
+                   t.vertices[std::size_t(v[(k + 1) % v.size()])].name +
                    " is used twice in one direction (overlapping or flipped patches)");
     }
   }
@@ -131,11 +143,14 @@ void validate(const FaceTemplate& t, const std::string& what) {
   const auto ep = t.edge_patches();
   std::vector<int> parent(t.patches.size());
   std::iota(parent.begin(), parent.end(), 0);
-  const std::function<int(int)> find = [&](int x) { return parent[std::size_t(x)] == x ? x : parent[std::size_t(x)] = find(parent[std::size_t(x)]); };
+  const std::function<int(int)> find = [&](int x) {
+    return parent[std::size_t(x)] == x ? x : parent[std::size_t(x)] = find(parent[std::size_t(x)]);
+  };
   for (const auto& e : ep)
     if (e[0] >= 0 && e[1] >= 0) parent[std::size_t(find(e[0]))] = find(e[1]);
   for (std::size_t p = 0; p < t.patches.size(); ++p)
-    if (find(int(p)) != find(0)) throw fail(patch_name(t, p) + " is not connected to the rest of the chart");
+    if (find(int(p)) != find(0))
+      throw fail(patch_name(t, p) + " is not connected to the rest of the chart");
 }
 
 FaceTemplate parse_face_template(const std::string& text, const std::string& what) {
@@ -148,11 +163,11 @@ FaceTemplate parse_face_template(const std::string& text, const std::string& wha
   FaceTemplate t;
   try {
     if (j.value("format", "") != "furrow-face-template")
-      throw InputError("mesh::parse_face_template(): " + what + " has format '" + j.value("format", "") +
-                       "', expected \"furrow-face-template\"");
+      throw InputError("mesh::parse_face_template(): " + what + " has format '" +
+                       j.value("format", "") + "', expected \"furrow-face-template\"");
     if (j.value("version", 0) != 1)
-      throw InputError("mesh::parse_face_template(): " + what + " has version " + std::to_string(j.value("version", 0)) +
-                       ", expected 1");
+      throw InputError("mesh::parse_face_template(): " + what + " has version " +
+                       std::to_string(j.value("version", 0)) + ", expected 1");
     t.name = j.value("name", "");
     t.description = j.value("description", "");
     for (const auto& jv : j.at("vertices")) {
@@ -169,8 +184,8 @@ FaceTemplate parse_face_template(const std::string& text, const std::string& wha
       for (const auto& n : jp.at("vertices")) {
         const int i = t.vertex_index(n.get<std::string>());
         if (i < 0)
-          throw InputError("mesh::parse_face_template(): " + what + ": a patch names vertex '" + n.get<std::string>() +
-                           "', which the template does not define");
+          throw InputError("mesh::parse_face_template(): " + what + ": a patch names vertex '" +
+                           n.get<std::string>() + "', which the template does not define");
         p.vertices.push_back(i);
       }
       p.region = jp.at("region").get<std::string>();
@@ -178,7 +193,8 @@ FaceTemplate parse_face_template(const std::string& text, const std::string& wha
       t.patches.push_back(p);
     }
   } catch (const nlohmann::json::exception& e) {
-    throw InputError("mesh::parse_face_template(): " + what + " does not follow the template format: " + e.what());
+    throw InputError("mesh::parse_face_template(): " + what +
+                     " does not follow the template format: " + e.what());
   }
   validate(t, what);
   return t;
@@ -229,7 +245,8 @@ const std::string& default_face_template_json() {
 }
 
 const FaceTemplate& default_face_template() {
-  static const FaceTemplate t = parse_face_template(default_face_template_json(), "face68 (built in)");
+  static const FaceTemplate t =
+      parse_face_template(default_face_template_json(), "face68 (built in)");
   return t;
 }
 
@@ -274,7 +291,8 @@ PatchPoint PatchLocator::locate(const Vec2& uv) const {
   for (std::size_t k = 0; k < n; ++k) {
     const Vec2& a = t.vertices[std::size_t(vs[k])].uv;
     const Vec2& b = t.vertices[std::size_t(vs[(k + 1) % n])].uv;
-    const double c = cross2(uv, a, b), d = (a[0] - uv[0]) * (b[0] - uv[0]) + (a[1] - uv[1]) * (b[1] - uv[1]);
+    const double c = cross2(uv, a, b),
+                 d = (a[0] - uv[0]) * (b[0] - uv[0]) + (a[1] - uv[1]) * (b[1] - uv[1]);
     tan_half[k] = (r[k] * r[(k + 1) % n] - d) / (std::abs(c) < 1e-300 ? 1e-300 : c);
     if (std::abs(c) < 1e-14 * r[k] * r[(k + 1) % n]) {
       // On edge k: linear between its two ends.

@@ -15,8 +15,8 @@ namespace furrow::mesh {
 namespace {
 
 // Textures are not needed to read the geometry; skipping them keeps a big .glb quick.
-bool skip_image(tinygltf::Image*, const int, std::string*, std::string*, int, int, const unsigned char*,
-                int, void*) {
+bool skip_image(tinygltf::Image*, const int, std::string*, std::string*, int, int,
+                const unsigned char*, int, void*) {
   return true;
 }
 
@@ -26,14 +26,17 @@ struct AccessorView {
   int component = 0, components = 0;
 };
 
-AccessorView view_of(const tinygltf::Model& m, int index, const std::string& path, const char* what) {
+AccessorView view_of(const tinygltf::Model& m, int index, const std::string& path,
+                     const char* what) {
   const auto fail = [&](const std::string& why) {
-    return InputError("mesh::read_glb(): '" + path + "': " + what + " accessor " + std::to_string(index) + " " + why);
+    return InputError("mesh::read_glb(): '" + path + "': " + what + " accessor " +
+                      std::to_string(index) + " " + why);
   };
   if (index < 0 || std::size_t(index) >= m.accessors.size()) throw fail("does not exist");
   const tinygltf::Accessor& a = m.accessors[std::size_t(index)];
   if (a.sparse.isSparse) throw fail("is sparse, which furrow does not read");
-  if (a.bufferView < 0 || std::size_t(a.bufferView) >= m.bufferViews.size()) throw fail("has no buffer view");
+  if (a.bufferView < 0 || std::size_t(a.bufferView) >= m.bufferViews.size())
+    throw fail("has no buffer view");
   const tinygltf::BufferView& bv = m.bufferViews[std::size_t(a.bufferView)];
   if (bv.buffer < 0 || std::size_t(bv.buffer) >= m.buffers.size()) throw fail("has no buffer");
   const tinygltf::Buffer& b = m.buffers[std::size_t(bv.buffer)];
@@ -48,8 +51,8 @@ AccessorView view_of(const tinygltf::Model& m, int index, const std::string& pat
   const std::size_t begin = bv.byteOffset + a.byteOffset;
   const std::size_t end = v.count ? begin + (v.count - 1) * v.stride + elem : begin;
   if (end > b.data.size() || end > bv.byteOffset + bv.byteLength)
-    throw fail("reads bytes " + std::to_string(begin) + ".." + std::to_string(end) + " past its buffer (" +
-               std::to_string(b.data.size()) + " bytes)");
+    throw fail("reads bytes " + std::to_string(begin) + ".." + std::to_string(end) +
+               " past its buffer (" + std::to_string(b.data.size()) + " bytes)");
   v.data = b.data.data() + begin;
   return v;
 }
@@ -61,9 +64,11 @@ Eigen::Matrix4d local_matrix(const tinygltf::Node& n) {
     return m;
   }
   Eigen::Affine3d t = Eigen::Affine3d::Identity();
-  if (n.translation.size() == 3) t.translate(Eigen::Vector3d(n.translation[0], n.translation[1], n.translation[2]));
+  if (n.translation.size() == 3)
+    t.translate(Eigen::Vector3d(n.translation[0], n.translation[1], n.translation[2]));
   if (n.rotation.size() == 4)
-    t.rotate(Eigen::Quaterniond(n.rotation[3], n.rotation[0], n.rotation[1], n.rotation[2]).normalized());
+    t.rotate(Eigen::Quaterniond(n.rotation[3], n.rotation[0], n.rotation[1], n.rotation[2])
+                 .normalized());
   if (n.scale.size() == 3) t.scale(Eigen::Vector3d(n.scale[0], n.scale[1], n.scale[2]));
   return t.matrix();
 }
@@ -77,8 +82,8 @@ Mesh read_glb(const std::string& path) {
   tinygltf::Model model;
   std::string err, warn;
   if (!loader.LoadBinaryFromFile(&model, &err, &warn, path))
-    throw InputError("mesh::read_glb(): '" + path + "' is not a readable binary glTF 2.0 file: " +
-                     (err.empty() ? warn : err));
+    throw InputError("mesh::read_glb(): '" + path +
+                     "' is not a readable binary glTF 2.0 file: " + (err.empty() ? warn : err));
   for (const std::string& ext : model.extensionsRequired)
     throw InputError("mesh::read_glb(): '" + path + "' requires the extension " + ext +
                      " (compressed or quantized geometry), which furrow does not decode; expected "
@@ -90,10 +95,11 @@ Mesh read_glb(const std::string& path) {
   std::vector<Vec3> vertex_n;
   const auto add_primitive = [&](const tinygltf::Primitive& p, const Eigen::Matrix4d& world) {
     if (p.mode != -1 && p.mode != TINYGLTF_MODE_TRIANGLES)
-      throw InputError("mesh::read_glb(): '" + path + "' has a primitive of mode " + std::to_string(p.mode) +
-                       ", expected triangles (mode 4)");
+      throw InputError("mesh::read_glb(): '" + path + "' has a primitive of mode " +
+                       std::to_string(p.mode) + ", expected triangles (mode 4)");
     const auto pos = p.attributes.find("POSITION");
-    if (pos == p.attributes.end()) throw InputError("mesh::read_glb(): '" + path + "' has a primitive without POSITION");
+    if (pos == p.attributes.end())
+      throw InputError("mesh::read_glb(): '" + path + "' has a primitive without POSITION");
     const AccessorView P = view_of(model, pos->second, path, "POSITION");
     if (P.component != TINYGLTF_COMPONENT_TYPE_FLOAT || P.components != 3)
       throw InputError("mesh::read_glb(): '" + path + "': POSITION is not float VEC3");
@@ -109,8 +115,10 @@ Mesh read_glb(const std::string& path) {
       const auto it = p.attributes.find(name);
       if (it == p.attributes.end()) return false;
       const AccessorView A = view_of(model, it->second, path, name);
-      if (A.component != TINYGLTF_COMPONENT_TYPE_FLOAT || A.components != comps || A.count != P.count)
-        throw InputError("mesh::read_glb(): '" + path + "': " + name + " is not float with one value per vertex");
+      if (A.component != TINYGLTF_COMPONENT_TYPE_FLOAT || A.components != comps ||
+          A.count != P.count)
+        throw InputError("mesh::read_glb(): '" + path + "': " + name +
+                         " is not float with one value per vertex");
       for (std::size_t i = 0; i < A.count; ++i) {
         float f[3] = {0, 0, 0};
         std::memcpy(f, A.data + i * A.stride, sizeof(float) * std::size_t(comps));
@@ -136,16 +144,19 @@ Mesh read_glb(const std::string& path) {
       for (std::size_t i = 0; i < I.count; ++i) {
         const unsigned char* d = I.data + i * I.stride;
         std::uint32_t v = 0;
-        if (I.component == TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE) v = *d;
+        if (I.component == TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE)
+          v = *d;
         else if (I.component == TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT) {
           std::uint16_t s;
           std::memcpy(&s, d, 2);
           v = s;
-        } else if (I.component == TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT) std::memcpy(&v, d, 4);
-        else throw InputError("mesh::read_glb(): '" + path + "': indices are not unsigned integers");
+        } else if (I.component == TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT)
+          std::memcpy(&v, d, 4);
+        else
+          throw InputError("mesh::read_glb(): '" + path + "': indices are not unsigned integers");
         if (v >= P.count)
-          throw InputError("mesh::read_glb(): '" + path + "': index " + std::to_string(i) + " is " + std::to_string(v) +
-                           ", expected < " + std::to_string(P.count));
+          throw InputError("mesh::read_glb(): '" + path + "': index " + std::to_string(i) + " is " +
+                           std::to_string(v) + ", expected < " + std::to_string(P.count));
         idx.push_back(v);
       }
     } else {
@@ -163,21 +174,25 @@ Mesh read_glb(const std::string& path) {
     }
   };
 
-  std::function<void(int, const Eigen::Matrix4d&)> visit = [&](int node, const Eigen::Matrix4d& parent) {
+  std::function<void(int, const Eigen::Matrix4d&)> visit = [&](int node,
+                                                               const Eigen::Matrix4d& parent) {
     if (node < 0 || std::size_t(node) >= model.nodes.size())
-      throw InputError("mesh::read_glb(): '" + path + "': node " + std::to_string(node) + " does not exist");
+      throw InputError("mesh::read_glb(): '" + path + "': node " + std::to_string(node) +
+                       " does not exist");
     const tinygltf::Node& n = model.nodes[std::size_t(node)];
     const Eigen::Matrix4d world = parent * local_matrix(n);
     if (n.mesh >= 0) {
       if (std::size_t(n.mesh) >= model.meshes.size())
-        throw InputError("mesh::read_glb(): '" + path + "': node " + std::to_string(node) + " uses a missing mesh");
+        throw InputError("mesh::read_glb(): '" + path + "': node " + std::to_string(node) +
+                         " uses a missing mesh");
       for (const auto& p : model.meshes[std::size_t(n.mesh)].primitives) add_primitive(p, world);
     }
     for (int c : n.children) visit(c, world);
   };
   const int scene = model.defaultScene >= 0 ? model.defaultScene : 0;
   if (std::size_t(scene) < model.scenes.size()) {
-    for (int node : model.scenes[std::size_t(scene)].nodes) visit(node, Eigen::Matrix4d::Identity());
+    for (int node : model.scenes[std::size_t(scene)].nodes)
+      visit(node, Eigen::Matrix4d::Identity());
   }
   if (mesh.triangles.empty())  // no scene, or a scene without meshes: every mesh, untransformed
     for (const auto& m : model.meshes)

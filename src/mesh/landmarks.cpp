@@ -1,7 +1,9 @@
 #include "furrow/mesh/landmarks.hpp"
 
 #include <Eigen/Dense>
+#include <algorithm>
 #include <fstream>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <sstream>
 
@@ -13,7 +15,8 @@ namespace furrow::mesh {
 
 namespace {
 
-Landmark landmark_from_json(const nlohmann::json& j, const std::string& what, const std::string& name) {
+Landmark landmark_from_json(const nlohmann::json& j, const std::string& what,
+                            const std::string& name) {
   Landmark l;
   l.given = true;
   if (j.is_number_integer()) {
@@ -37,7 +40,8 @@ Landmark landmark_from_json(const nlohmann::json& j, const std::string& what, co
 
 }  // namespace
 
-LandmarkSet parse_landmarks(const std::string& text, const FaceTemplate& t, const std::string& what) {
+LandmarkSet parse_landmarks(const std::string& text, const FaceTemplate& t,
+                            const std::string& what) {
   nlohmann::json j;
   try {
     j = nlohmann::json::parse(text);
@@ -55,30 +59,34 @@ LandmarkSet parse_landmarks(const std::string& text, const FaceTemplate& t, cons
       for (const auto& v : j.at("ibug68")) ibug.push_back(v);
     } else {
       if (j.value("format", "") != "furrow-landmarks")
-        throw InputError("mesh::parse_landmarks(): " + what +
-                         " is not a landmark file (expected format \"furrow-landmarks\", an \"ibug68\" "
-                         "list or ICT-FaceKit's idx_to_landmark_verts)");
+        throw InputError(
+            "mesh::parse_landmarks(): " + what +
+            " is not a landmark file (expected format \"furrow-landmarks\", an \"ibug68\" "
+            "list or ICT-FaceKit's idx_to_landmark_verts)");
       set.mesh = j.value("mesh", "");
       const std::string tn = j.value("template", "");
       if (!tn.empty() && !t.name.empty() && tn != t.name)
-        throw InputError("mesh::parse_landmarks(): " + what + " is for template '" + tn + "', expected '" + t.name + "'");
+        throw InputError("mesh::parse_landmarks(): " + what + " is for template '" + tn +
+                         "', expected '" + t.name + "'");
       for (const auto& [name, v] : j.at("landmarks").items()) {
         const int i = t.vertex_index(name);
         if (i < 0)
-          throw InputError("mesh::parse_landmarks(): " + what + " names '" + name + "', which template '" + t.name +
-                           "' does not have");
+          throw InputError("mesh::parse_landmarks(): " + what + " names '" + name +
+                           "', which template '" + t.name + "' does not have");
         set.points[std::size_t(i)] = landmark_from_json(v, what, name);
       }
       return set;
     }
     if (ibug.size() != 68)
-      throw InputError("mesh::parse_landmarks(): " + what + " lists " + std::to_string(ibug.size()) +
-                       " iBUG points, expected 68");
+      throw InputError("mesh::parse_landmarks(): " + what + " lists " +
+                       std::to_string(ibug.size()) + " iBUG points, expected 68");
     for (std::size_t i = 0; i < t.vertices.size(); ++i)
       if (t.vertices[i].ibug68 >= 0)
-        set.points[i] = landmark_from_json(ibug[std::size_t(t.vertices[i].ibug68)], what, t.vertices[i].name);
+        set.points[i] =
+            landmark_from_json(ibug[std::size_t(t.vertices[i].ibug68)], what, t.vertices[i].name);
   } catch (const nlohmann::json::exception& e) {
-    throw InputError("mesh::parse_landmarks(): " + what + " does not follow the landmark format: " + e.what());
+    throw InputError("mesh::parse_landmarks(): " + what +
+                     " does not follow the landmark format: " + e.what());
   }
   return set;
 }
@@ -101,8 +109,10 @@ void write_landmarks(const std::string& path, const LandmarkSet& set, const Face
   for (std::size_t i = 0; i < t.vertices.size() && i < set.points.size(); ++i) {
     const Landmark& p = set.points[i];
     if (!p.given) continue;
-    if (p.vertex >= 0) l[t.vertices[i].name] = {{"vertex", p.vertex}};
-    else l[t.vertices[i].name] = {{"point", {p.point[0], p.point[1], p.point[2]}}};
+    if (p.vertex >= 0)
+      l[t.vertices[i].name] = {{"vertex", p.vertex}};
+    else
+      l[t.vertices[i].name] = {{"point", {p.point[0], p.point[1], p.point[2]}}};
   }
   j["landmarks"] = l;
   map::AtomicFile file(path);
@@ -110,7 +120,8 @@ void write_landmarks(const std::string& path, const LandmarkSet& set, const Face
     std::ofstream out(file.temp_path());
     out << j.dump(1) << "\n";
     out.flush();
-    if (!out) throw OutputError("mesh::write_landmarks(): writing '" + file.temp_path() + "' failed");
+    if (!out)
+      throw OutputError("mesh::write_landmarks(): writing '" + file.temp_path() + "' failed");
   }
   file.commit();
 }
@@ -131,23 +142,25 @@ SurfacePoint vertex_point(const Mesh& mesh, std::uint32_t v) {
   return s;
 }
 
-std::vector<SurfacePoint> place_on_surface(const Mesh& mesh, const SurfaceLocator& locator, const FaceTemplate& t,
-                                           const LandmarkSet& set, const std::string& what) {
+std::vector<SurfacePoint> place_on_surface(const Mesh& mesh, const SurfaceLocator& locator,
+                                           const FaceTemplate& t, const LandmarkSet& set,
+                                           const std::string& what) {
   std::vector<SurfacePoint> out(t.vertices.size());
   std::vector<bool> done(t.vertices.size(), false);
   for (std::size_t i = 0; i < t.vertices.size(); ++i) {
     const Landmark& l = i < set.points.size() ? set.points[i] : Landmark{};
     if (!l.given) {
       if (!t.vertices[i].is_derived())
-        throw InputError("mesh::place_on_surface(): " + what + " has no landmark for template vertex '" +
-                         t.vertices[i].name + "', expected every placed vertex of template '" + t.name + "'");
+        throw InputError("mesh::place_on_surface(): " + what +
+                         " has no landmark for template vertex '" + t.vertices[i].name +
+                         "', expected every placed vertex of template '" + t.name + "'");
       continue;
     }
     if (l.vertex >= 0) {
       if (std::size_t(l.vertex) >= mesh.positions.size())
-        throw InputError("mesh::place_on_surface(): " + what + ": landmark '" + t.vertices[i].name + "' is vertex " +
-                         std::to_string(l.vertex) + ", expected < " + std::to_string(mesh.positions.size()) +
-                         " (the mesh's vertex count)");
+        throw InputError("mesh::place_on_surface(): " + what + ": landmark '" + t.vertices[i].name +
+                         "' is vertex " + std::to_string(l.vertex) + ", expected < " +
+                         std::to_string(mesh.positions.size()) + " (the mesh's vertex count)");
       out[i] = vertex_point(mesh, std::uint32_t(l.vertex));
     } else {
       out[i] = locator.closest(l.point);
@@ -170,7 +183,8 @@ std::vector<SurfacePoint> place_on_surface(const Mesh& mesh, const SurfaceLocato
     Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
     for (std::size_t i = 0; i < t.vertices.size(); ++i)
       if (done[i]) {
-        const Eigen::Vector3d d = Eigen::Vector3d(out[i].position[0], out[i].position[1], out[i].position[2]) - centre;
+        const Eigen::Vector3d d =
+            Eigen::Vector3d(out[i].position[0], out[i].position[1], out[i].position[2]) - centre;
         cov += d * d.transpose();
       }
     const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(cov);
@@ -179,15 +193,41 @@ std::vector<SurfacePoint> place_on_surface(const Mesh& mesh, const SurfaceLocato
     if (n < 3) forward = mean_normal;
     if (dot(forward, mean_normal) < 0) forward = -1.0 * forward;
   }
-  for (std::size_t i = 0; i < t.vertices.size(); ++i) {
-    if (done[i]) continue;
-    // The affine point lies off the surface (inside a curved face): it goes onto the skin along
-    // the face's forward direction (the mean normal at the placed landmarks), which keeps its
-    // place in the face's front view; a local normal can tilt it onto an eyelid or into a socket.
-    Vec3 p{0, 0, 0};
-    for (const auto& [name, w] : t.vertices[i].derived) p = p + w * out[std::size_t(t.vertex_index(name))].position;
-    out[i] = locator.project_along(p, forward);
+  // Border vertices: on an edge that only one triangle uses.
+  std::vector<std::uint8_t> border(mesh.positions.size(), 0);
+  {
+    std::map<std::pair<std::uint32_t, std::uint32_t>, int> uses;
+    for (const Tri& tri : mesh.triangles)
+      for (int k = 0; k < 3; ++k)
+        ++uses[std::minmax(tri[std::size_t(k)], tri[std::size_t((k + 1) % 3)])];
+    for (const auto& [e, n] : uses)
+      if (n == 1) border[e.first] = border[e.second] = 1;
   }
+  // A face that ends short of where derived points reach (a forehead cut below the hairline):
+  // all of them are drawn back towards their main vertex by one common factor, the largest that
+  // puts every one clear of the border, so that they keep their order.
+  const auto place_derived = [&](double f) {
+    bool clear = true;
+    for (std::size_t i = 0; i < t.vertices.size(); ++i) {
+      if (done[i]) continue;
+      // The affine point lies off the surface (inside a curved face): it goes onto the skin
+      // along the face's forward direction (the normal of the landmarks' plane), which keeps its
+      // place in the face's front view; a local normal can tilt it onto an eyelid or into a socket.
+      Vec3 p{0, 0, 0}, anchor{0, 0, 0};
+      double heaviest = -1e300;
+      for (const auto& [name, w] : t.vertices[i].derived) {
+        const Vec3& x = out[std::size_t(t.vertex_index(name))].position;
+        p = p + w * x;
+        if (w > heaviest) heaviest = w, anchor = x;
+      }
+      out[i] = locator.project_along(anchor + f * (p - anchor), forward);
+      const Tri& hit = mesh.triangles[out[i].triangle];
+      clear = clear && !border[hit[0]] && !border[hit[1]] && !border[hit[2]];
+    }
+    return clear;
+  };
+  for (int step = 0; step <= 16; ++step)
+    if (place_derived(1.0 - 0.05 * step)) break;
   return out;
 }
 

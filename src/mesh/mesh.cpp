@@ -8,7 +8,9 @@
 
 namespace furrow::mesh {
 
-double length(const Vec3& a) { return std::sqrt(dot(a, a)); }
+double length(const Vec3& a) {
+  return std::sqrt(dot(a, a));
+}
 
 Vec3 normalized(const Vec3& a) {
   const double l = length(a);
@@ -20,8 +22,9 @@ void validate(const Mesh& mesh, const std::string& what) {
     for (std::size_t t = 0; t < tris.size(); ++t)
       for (auto i : tris[t])
         if (i >= n)
-          throw InputError("mesh::validate(): " + what + ": triangle " + std::to_string(t) + " uses " +
-                           kind + " " + std::to_string(i) + ", expected < " + std::to_string(n));
+          throw InputError("mesh::validate(): " + what + ": triangle " + std::to_string(t) +
+                           " uses " + kind + " " + std::to_string(i) + ", expected < " +
+                           std::to_string(n));
   };
   check(mesh.triangles, mesh.positions.size(), "vertex");
   if (!mesh.triangle_uvs.empty()) {

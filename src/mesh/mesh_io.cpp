@@ -19,7 +19,8 @@ namespace furrow::mesh {
 
 MeshFormat mesh_format_of(const std::string& path) {
   std::string ext = std::filesystem::path(path).extension().string();
-  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return char(std::tolower(c)); });
+  std::transform(ext.begin(), ext.end(), ext.begin(),
+                 [](unsigned char c) { return char(std::tolower(c)); });
   if (ext == ".obj") return MeshFormat::obj;
   if (ext == ".ply") return MeshFormat::ply;
   if (ext == ".off") return MeshFormat::off;
@@ -36,10 +37,16 @@ Mesh read_mesh(const std::string& path) {
   map::detail::require_input_file("mesh::read_mesh()", path);
   Mesh mesh;
   switch (format) {
-    case MeshFormat::obj: mesh = read_obj(path); break;
+    case MeshFormat::obj:
+      mesh = read_obj(path);
+      break;
     case MeshFormat::ply:
-    case MeshFormat::off: mesh = read_ply_or_off(path, format); break;
-    case MeshFormat::glb: mesh = read_glb(path); break;
+    case MeshFormat::off:
+      mesh = read_ply_or_off(path, format);
+      break;
+    case MeshFormat::glb:
+      mesh = read_glb(path);
+      break;
   }
   validate(mesh, "'" + path + "'");
   if (mesh.triangles.empty())
@@ -65,7 +72,8 @@ Mesh read_obj(const std::string& path) {
   for (std::size_t i = 0; i < mesh.positions.size(); ++i)
     mesh.positions[i] = {a.vertices[3 * i], a.vertices[3 * i + 1], a.vertices[3 * i + 2]};
   mesh.uvs.resize(a.texcoords.size() / 2);
-  for (std::size_t i = 0; i < mesh.uvs.size(); ++i) mesh.uvs[i] = {a.texcoords[2 * i], a.texcoords[2 * i + 1]};
+  for (std::size_t i = 0; i < mesh.uvs.size(); ++i)
+    mesh.uvs[i] = {a.texcoords[2 * i], a.texcoords[2 * i + 1]};
   mesh.normals.resize(a.normals.size() / 3);
   for (std::size_t i = 0; i < mesh.normals.size(); ++i)
     mesh.normals[i] = {a.normals[3 * i], a.normals[3 * i + 1], a.normals[3 * i + 2]};
@@ -78,13 +86,50 @@ Mesh read_obj(const std::string& path) {
       all_uv = all_uv && idx.texcoord_index >= 0;
       all_n = all_n && idx.normal_index >= 0;
     }
+  // tinyobjloader takes any positive index; one past the end is the file's error, at its line.
+  const auto line_of_face = [&](std::size_t face) {
+    std::ifstream in(path);
+    std::size_t line_no = 0, seen = 0;
+    for (std::string line; std::getline(in, line);) {
+      ++line_no;
+      const auto first = line.find_first_not_of(" \t");
+      if (first != std::string::npos && line.compare(first, 2, "f ") == 0 && seen++ == face)
+        return line_no;
+    }
+    return line_no;
+  };
+  {
+    std::size_t face = 0;
+    for (const auto& shape : reader.GetShapes()) {
+      std::size_t base = 0;
+      for (unsigned char fv : shape.mesh.num_face_vertices) {
+        for (unsigned k = 0; k < fv; ++k) {
+          const auto& idx = shape.mesh.indices[base + k];
+          const auto bad = [&](const char* what, int i, std::size_t n) {
+            return InputError("mesh::read_obj(): '" + path + "' line " +
+                              std::to_string(line_of_face(face)) + ": the face uses " + what + " " +
+                              std::to_string(i + 1) + ", but the file has " + std::to_string(n));
+          };
+          if (idx.vertex_index < 0 || std::size_t(idx.vertex_index) >= mesh.positions.size())
+            throw bad("vertex", idx.vertex_index, mesh.positions.size());
+          if (idx.texcoord_index >= 0 && std::size_t(idx.texcoord_index) >= mesh.uvs.size())
+            throw bad("texture coordinate", idx.texcoord_index, mesh.uvs.size());
+          if (idx.normal_index >= 0 && std::size_t(idx.normal_index) >= mesh.normals.size())
+            throw bad("normal", idx.normal_index, mesh.normals.size());
+        }
+        base += fv;
+        ++face;
+      }
+    }
+  }
   std::uint32_t polygon = 0;
   std::vector<std::uint32_t> corners;
   for (const auto& shape : reader.GetShapes()) {
     std::size_t base = 0;
     for (unsigned char fv : shape.mesh.num_face_vertices) {
       std::vector<Vec3> ring;
-      for (unsigned k = 0; k < fv; ++k) ring.push_back(mesh.positions[std::size_t(shape.mesh.indices[base + k].vertex_index)]);
+      for (unsigned k = 0; k < fv; ++k)
+        ring.push_back(mesh.positions[std::size_t(shape.mesh.indices[base + k].vertex_index)]);
       for (const auto& t : triangulate_polygon(ring)) {
         Tri v, uv, n;
         for (int c = 0; c < 3; ++c) {
@@ -111,7 +156,8 @@ void write_obj(const std::string& path, const Mesh& mesh, const std::string& hea
   map::AtomicFile file(path);
   {
     std::ofstream out(file.temp_path());
-    if (!out) throw OutputError("mesh::write_obj(): cannot open '" + file.temp_path() + "' for writing");
+    if (!out)
+      throw OutputError("mesh::write_obj(): cannot open '" + file.temp_path() + "' for writing");
     out << std::setprecision(9);
     std::istringstream lines(header);
     for (std::string line; std::getline(lines, line);) out << "# " << line << "\n";
@@ -130,7 +176,9 @@ void write_obj(const std::string& path, const Mesh& mesh, const std::string& hea
       out << '\n';
     }
     out.flush();
-    if (!out) throw OutputError("mesh::write_obj(): writing '" + file.temp_path() + "' failed (disk full?)");
+    if (!out)
+      throw OutputError("mesh::write_obj(): writing '" + file.temp_path() +
+                        "' failed (disk full?)");
   }
   file.commit();
 }

@@ -30,7 +30,8 @@ std::vector<std::array<unsigned, 3>> triangulate_polygon(const std::vector<Vec3>
   for (unsigned s = 0; s < n; ++s) {
     double worst = -2;
     for (unsigned k = 1; k + 1 < n; ++k)
-      worst = std::max(worst, smallest_angle_cos(ring[s], ring[(s + k) % n], ring[(s + k + 1) % n]));
+      worst =
+          std::max(worst, smallest_angle_cos(ring[s], ring[(s + k) % n], ring[(s + k + 1) % n]));
     if (worst < best_cos) best_cos = worst, best = s;
   }
   for (unsigned k = 1; k + 1 < n; ++k) out.push_back({best, (best + k) % n, (best + k + 1) % n});

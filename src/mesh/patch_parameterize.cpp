@@ -1,7 +1,7 @@
 #include "patch_parameterize.hpp"
 
-#include <CGAL/Polygon_mesh_processing/border.h>
 #include <CGAL/Eigen_solver_traits.h>
+#include <CGAL/Polygon_mesh_processing/border.h>
 #include <CGAL/Simple_cartesian.h>
 #include <CGAL/Surface_mesh.h>
 #include <CGAL/Surface_mesh_parameterization/Barycentric_mapping_parameterizer_3.h>
@@ -9,6 +9,7 @@
 #include <CGAL/Surface_mesh_parameterization/Mean_value_coordinates_parameterizer_3.h>
 #include <CGAL/Surface_mesh_parameterization/parameterize.h>
 
+#include <algorithm>
 #include <cmath>
 #include <unordered_map>
 
@@ -34,8 +35,8 @@ struct PolygonBorderParameterizer {
   const std::vector<Kernel::Point_2>* border_uv;  // by local vertex index
 
   template <typename VertexUVMap, typename VertexIndexMap, typename VertexParameterizedMap>
-  SMP::Error_code parameterize(const SurfaceMesh& mesh, HalfedgeDescriptor bhd, VertexUVMap uvmap, VertexIndexMap,
-                               VertexParameterizedMap vpmap) {
+  SMP::Error_code parameterize(const SurfaceMesh& mesh, HalfedgeDescriptor bhd, VertexUVMap uvmap,
+                               VertexIndexMap, VertexParameterizedMap vpmap) {
     for (VertexDescriptor v : CGAL::vertices_around_face(bhd, mesh)) {
       put(uvmap, v, (*border_uv)[std::size_t(v.idx())]);
       put(vpmap, v, true);
@@ -45,26 +46,33 @@ struct PolygonBorderParameterizer {
   bool is_border_convex() const { return true; }
 };
 
-void measure(const Mesh& mesh, const Tri& tri, const std::vector<Vec2>& uv, PatchReport& r, double& area3, double& area2,
-             double& l2sum) {
-  const Vec3 &q1 = mesh.positions[tri[0]], &q2 = mesh.positions[tri[1]], &q3 = mesh.positions[tri[2]];
+void measure(const Mesh& mesh, const Tri& tri, const std::vector<Vec2>& uv, PatchReport& r,
+             double& area3, double& area2, double& l2sum) {
+  const Vec3 &q1 = mesh.positions[tri[0]], &q2 = mesh.positions[tri[1]],
+             &q3 = mesh.positions[tri[2]];
   const Vec2 &p1 = uv[tri[0]], &p2 = uv[tri[1]], &p3 = uv[tri[2]];
   const double a = ((p2[0] - p1[0]) * (p3[1] - p1[1]) - (p3[0] - p1[0]) * (p2[1] - p1[1])) / 2;
   const double a3 = length(cross(q2 - q1, q3 - q1)) / 2;
   ++r.triangles;
-  // The cut leaves slivers of no area (an intersection on a vertex): they cover nothing and
-  // cannot fold. Folded means a triangle with area whose image is reversed or flat.
-  if (a3 <= 1e-12 * (dot(q2 - q1, q2 - q1) + dot(q3 - q1, q3 - q1))) return;
+  // The cut leaves needles (an intersection next to a vertex): they cover next to nothing and
+  // their orientation is rounding. Folded means a triangle of some width whose image is
+  // reversed or flat.
+  const double longest2 =
+      std::max({dot(q2 - q1, q2 - q1), dot(q3 - q1, q3 - q1), dot(q3 - q2, q3 - q2)});
+  if (a3 <= 1e-6 * longest2) return;
   if (!(a > 0)) {
     ++r.flipped;
     return;
   }
   // Sander et al. 2001: the Jacobian's columns Ss, St and their singular values.
-  const Vec3 Ss = (1 / (2 * a)) * (((p2[1] - p3[1]) * q1) + ((p3[1] - p1[1]) * q2) + ((p1[1] - p2[1]) * q3));
-  const Vec3 St = (1 / (2 * a)) * (((p3[0] - p2[0]) * q1) + ((p1[0] - p3[0]) * q2) + ((p2[0] - p1[0]) * q3));
+  const Vec3 Ss =
+      (1 / (2 * a)) * (((p2[1] - p3[1]) * q1) + ((p3[1] - p1[1]) * q2) + ((p1[1] - p2[1]) * q3));
+  const Vec3 St =
+      (1 / (2 * a)) * (((p3[0] - p2[0]) * q1) + ((p1[0] - p3[0]) * q2) + ((p2[0] - p1[0]) * q3));
   const double A = dot(Ss, Ss), B = dot(Ss, St), C = dot(St, St);
   const double root = std::sqrt((A - C) * (A - C) + 4 * B * B);
-  const double big = std::sqrt(std::max(0.0, (A + C + root) / 2)), small = std::sqrt(std::max(0.0, (A + C - root) / 2));
+  const double big = std::sqrt(std::max(0.0, (A + C + root) / 2)),
+               small = std::sqrt(std::max(0.0, (A + C - root) / 2));
   if (small > 0) r.max_anisotropy = std::max(r.max_anisotropy, big / small);
   area3 += a3;
   area2 += a;
@@ -78,8 +86,9 @@ void finish(PatchReport& r, double area3, double area2, double l2sum) {
 
 }  // namespace
 
-PatchReport parameterize_patch(const Mesh& mesh, const std::vector<std::uint32_t>& triangles, std::vector<Vec2>& atlas_uv,
-                               std::vector<std::uint8_t>& in_atlas, const std::string& what) {
+PatchReport parameterize_patch(const Mesh& mesh, const std::vector<std::uint32_t>& triangles,
+                               std::vector<Vec2>& atlas_uv, std::vector<std::uint8_t>& in_atlas,
+                               const std::string& what) {
   SurfaceMesh sm;
   std::unordered_map<std::uint32_t, VertexDescriptor> local;
   std::vector<std::uint32_t> global;
@@ -96,22 +105,27 @@ PatchReport parameterize_patch(const Mesh& mesh, const std::vector<std::uint32_t
     const Tri& tri = mesh.triangles[t];
     const VertexDescriptor a = vertex(tri[0]), b = vertex(tri[1]), c = vertex(tri[2]);
     if (sm.add_face(a, b, c) == SurfaceMesh::null_face())
-      throw InputError("mesh::correspond(): " + what + " is not a manifold piece of surface (triangle " +
-                       std::to_string(t) + " cannot be joined); expected a clean face mesh");
+      throw InputError("mesh::correspond(): " + what +
+                       " is not a manifold piece of surface (triangle " + std::to_string(t) +
+                       " cannot be joined); expected a clean face mesh");
   }
   std::vector<HalfedgeDescriptor> borders;
   CGAL::Polygon_mesh_processing::extract_boundary_cycles(sm, std::back_inserter(borders));
-  const long euler = long(sm.number_of_vertices()) - long(sm.number_of_edges()) + long(sm.number_of_faces());
+  const long euler =
+      long(sm.number_of_vertices()) - long(sm.number_of_edges()) + long(sm.number_of_faces());
   if (borders.size() != 1 || euler != 1)
-    throw InputError("mesh::correspond(): " + what + " is not a disk on the surface (" + std::to_string(borders.size()) +
-                     " borders, Euler characteristic " + std::to_string(euler) +
-                     "); expected one border (a hole in the mesh inside a patch, or paths around the wrong side)");
+    throw InputError("mesh::correspond(): " + what + " is not a disk on the surface (" +
+                     std::to_string(borders.size()) + " borders, Euler characteristic " +
+                     std::to_string(euler) +
+                     "); expected one border (a hole in the mesh inside a patch, or paths around "
+                     "the wrong side)");
   std::vector<Kernel::Point_2> border_uv(global.size(), Kernel::Point_2(0, 0));
   std::vector<std::uint8_t> border_vertex(global.size(), 0);
   for (VertexDescriptor v : CGAL::vertices_around_face(borders[0], sm)) {
     const std::uint32_t g = global[std::size_t(v.idx())];
     if (!in_atlas[g])
-      throw InputError("mesh::correspond(): " + what + " has a border vertex that is on none of its template edges; "
+      throw InputError("mesh::correspond(): " + what +
+                       " has a border vertex that is on none of its template edges; "
                        "its paths do not enclose it");
     border_uv[std::size_t(v.idx())] = Kernel::Point_2(atlas_uv[g][0], atlas_uv[g][1]);
     border_vertex[std::size_t(v.idx())] = 1;
@@ -120,16 +134,19 @@ PatchReport parameterize_patch(const Mesh& mesh, const std::vector<std::uint32_t
   const auto solve = [&](auto parameterizer) {
     const SMP::Error_code status = SMP::parameterize(sm, parameterizer, borders[0], uvmap);
     if (status != SMP::OK)
-      throw InputError("mesh::correspond(): " + what + " could not be parameterized: " + SMP::get_error_message(status));
+      throw InputError("mesh::correspond(): " + what +
+                       " could not be parameterized: " + SMP::get_error_message(status));
     for (VertexDescriptor v : sm.vertices()) {
       const std::uint32_t g = global[std::size_t(v.idx())];
-      if (border_vertex[std::size_t(v.idx())]) continue;  // border vertices keep their path UVs exactly
+      if (border_vertex[std::size_t(v.idx())])
+        continue;  // border vertices keep their path UVs exactly
       atlas_uv[g] = {uvmap[v].x(), uvmap[v].y()};
       in_atlas[g] = 1;
     }
     PatchReport r;
     double area3 = 0, area2 = 0, l2 = 0;
-    for (std::uint32_t t : triangles) measure(mesh, mesh.triangles[t], atlas_uv, r, area3, area2, l2);
+    for (std::uint32_t t : triangles)
+      measure(mesh, mesh.triangles[t], atlas_uv, r, area3, area2, l2);
     finish(r, area3, area2, l2);
     return r;
   };
@@ -137,10 +154,13 @@ PatchReport parameterize_patch(const Mesh& mesh, const std::vector<std::uint32_t
   // map is one-to-one in exact arithmetic, but a needle left by the cut makes them so uneven
   // that rounding can fold a triangle. Such a patch is solved again with Tutte's uniform
   // weights, which keep every triangle unfolded.
-  PatchReport r = solve(SMP::Mean_value_coordinates_parameterizer_3<SurfaceMesh, PolygonBorderParameterizer, DirectSolver>(
-      PolygonBorderParameterizer{&border_uv}));
+  PatchReport r =
+      solve(SMP::Mean_value_coordinates_parameterizer_3<SurfaceMesh, PolygonBorderParameterizer,
+                                                        DirectSolver>(
+          PolygonBorderParameterizer{&border_uv}));
   if (r.flipped > 0) {
-    r = solve(SMP::Barycentric_mapping_parameterizer_3<SurfaceMesh, PolygonBorderParameterizer, DirectSolver>(
+    r = solve(SMP::Barycentric_mapping_parameterizer_3<SurfaceMesh, PolygonBorderParameterizer,
+                                                       DirectSolver>(
         PolygonBorderParameterizer{&border_uv}));
     r.uniform_weights = true;
   }
@@ -148,14 +168,15 @@ PatchReport parameterize_patch(const Mesh& mesh, const std::vector<std::uint32_t
 }
 
 std::vector<PatchReport> measure_patches(const Mesh& mesh, const std::vector<int>& triangle_patch,
-                                         const std::vector<Vec2>& atlas_uv, std::size_t patch_count) {
+                                         const std::vector<Vec2>& atlas_uv,
+                                         std::size_t patch_count) {
   std::vector<PatchReport> out(patch_count);
   std::vector<double> area3(patch_count, 0), area2(patch_count, 0), l2(patch_count, 0);
   for (std::size_t t = 0; t < mesh.triangles.size(); ++t) {
     const int p = triangle_patch[t];
     if (p < 0 || std::size_t(p) >= patch_count) continue;
-    measure(mesh, mesh.triangles[t], atlas_uv, out[std::size_t(p)], area3[std::size_t(p)], area2[std::size_t(p)],
-            l2[std::size_t(p)]);
+    measure(mesh, mesh.triangles[t], atlas_uv, out[std::size_t(p)], area3[std::size_t(p)],
+            area2[std::size_t(p)], l2[std::size_t(p)]);
   }
   for (std::size_t p = 0; p < patch_count; ++p) finish(out[p], area3[p], area2[p], l2[p]);
   return out;

@@ -18,6 +18,7 @@ PatchReport parameterize_patch(const Mesh& mesh, const std::vector<std::uint32_t
 
 // Flips and stretch of every patch, from the UVs as they are.
 std::vector<PatchReport> measure_patches(const Mesh& mesh, const std::vector<int>& triangle_patch,
-                                         const std::vector<Vec2>& atlas_uv, std::size_t patch_count);
+                                         const std::vector<Vec2>& atlas_uv,
+                                         std::size_t patch_count);
 
 }  // namespace furrow::mesh

@@ -26,7 +26,8 @@ Mesh read_ply_or_off(const std::string& path, MeshFormat format) {
     ok = format == MeshFormat::ply ? CGAL::IO::read_PLY(in, points, polygons)
                                    : CGAL::IO::read_OFF(in, points, polygons);
   } catch (const std::exception& e) {
-    throw InputError("mesh::read_ply_or_off(): '" + path + "' is not a readable " + kind + " file: " + e.what());
+    throw InputError("mesh::read_ply_or_off(): '" + path + "' is not a readable " + kind +
+                     " file: " + e.what());
   }
   if (!ok) {
     // Where the reader stopped is the nearest thing to a line that CGAL reports.
@@ -45,7 +46,8 @@ Mesh read_ply_or_off(const std::string& path, MeshFormat format) {
     for (std::size_t i : polygons[f]) {
       if (i >= points.size())
         throw InputError("mesh::read_ply_or_off(): '" + path + "': face " + std::to_string(f) +
-                         " uses vertex " + std::to_string(i) + ", expected < " + std::to_string(points.size()));
+                         " uses vertex " + std::to_string(i) + ", expected < " +
+                         std::to_string(points.size()));
       ring.push_back(mesh.positions[i]);
     }
     for (const auto& t : triangulate_polygon(ring)) {

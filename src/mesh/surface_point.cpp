@@ -66,7 +66,8 @@ SurfacePoint SurfaceLocator::closest(const Vec3& p) const {
 Vec3 SurfaceLocator::triangle_normal(std::uint32_t t) const {
   const Mesh& mesh = *m->mesh;
   const Tri& tri = mesh.triangles[t];
-  return normalized(cross(mesh.positions[tri[1]] - mesh.positions[tri[0]], mesh.positions[tri[2]] - mesh.positions[tri[0]]));
+  return normalized(cross(mesh.positions[tri[1]] - mesh.positions[tri[0]],
+                          mesh.positions[tri[2]] - mesh.positions[tri[0]]));
 }
 
 SurfacePoint SurfaceLocator::project_along(const Vec3& p, const Vec3& direction) const {

@@ -29,13 +29,17 @@ constexpr std::int64_t k_new = -1;
 // Which triangle of the disk map holds a point: a uniform grid over the disk.
 class DomainLocator {
  public:
-  DomainLocator(const DiskMap& d, int grid) : m_d(d), m_grid(grid), m_cells(std::size_t(grid) * std::size_t(grid)) {
+  DomainLocator(const DiskMap& d, int grid)
+      : m_d(d), m_grid(grid), m_cells(std::size_t(grid) * std::size_t(grid)) {
     for (std::uint32_t t = 0; t < d.closed.triangles.size(); ++t) {
       double lo[2] = {1e9, 1e9}, hi[2] = {-1e9, -1e9};
       for (auto v : d.closed.triangles[t])
-        for (int a = 0; a < 2; ++a) lo[a] = std::min(lo[a], d.uv[v][std::size_t(a)]), hi[a] = std::max(hi[a], d.uv[v][std::size_t(a)]);
+        for (int a = 0; a < 2; ++a)
+          lo[a] = std::min(lo[a], d.uv[v][std::size_t(a)]),
+          hi[a] = std::max(hi[a], d.uv[v][std::size_t(a)]);
       for (int y = cell(lo[1]); y <= cell(hi[1]); ++y)
-        for (int x = cell(lo[0]); x <= cell(hi[0]); ++x) m_cells[std::size_t(y * m_grid + x)].push_back(t);
+        for (int x = cell(lo[0]); x <= cell(hi[0]); ++x)
+          m_cells[std::size_t(y * m_grid + x)].push_back(t);
     }
   }
   // The triangle with p inside or nearest inside, and p's barycentric coordinates there.
@@ -62,7 +66,9 @@ class DomainLocator {
   }
 
  private:
-  int cell(double x) const { return std::clamp(int(std::floor((x + 1.0) * 0.5 * m_grid)), 0, m_grid - 1); }
+  int cell(double x) const {
+    return std::clamp(int(std::floor((x + 1.0) * 0.5 * m_grid)), 0, m_grid - 1);
+  }
   const DiskMap& m_d;
   int m_grid;
   std::vector<std::vector<std::uint32_t>> m_cells;
@@ -70,8 +76,8 @@ class DomainLocator {
 
 }  // namespace
 
-Overlay overlay_template(const DiskMap& disk, const FaceTemplate& t, const std::vector<Vec2>& landmarks,
-                         const std::string& what) {
+Overlay overlay_template(const DiskMap& disk, const FaceTemplate& t,
+                         const std::vector<Vec2>& landmarks, const std::string& what) {
   CDTPlus cdt;
   std::vector<CDTPlus::Vertex_handle> vh(disk.closed.positions.size());
   // Which disk-map vertex a triangulation vertex is (vertices made by intersections have none;
@@ -89,7 +95,8 @@ Overlay overlay_template(const DiskMap& disk, const FaceTemplate& t, const std::
   for (const Tri& x : disk.closed.triangles)
     for (int k = 0; k < 3; ++k) {
       const std::uint32_t a = x[std::size_t(k)], b = x[std::size_t((k + 1) % 3)];
-      if (seen.emplace(std::minmax(a, b), true).second && vh[a] != vh[b]) cdt.insert_constraint(vh[a], vh[b]);
+      if (seen.emplace(std::minmax(a, b), true).second && vh[a] != vh[b])
+        cdt.insert_constraint(vh[a], vh[b]);
     }
   std::vector<CDTPlus::Vertex_handle> lh;
   for (std::size_t i = 0; i < landmarks.size(); ++i) {
@@ -98,11 +105,13 @@ Overlay overlay_template(const DiskMap& disk, const FaceTemplate& t, const std::
   for (std::size_t i = 0; i < lh.size(); ++i)
     for (std::size_t j = 0; j < i; ++j)
       if (lh[i] == lh[j])
-        throw InputError("mesh::correspond(): " + what + ": landmarks '" + t.vertices[i].name + "' and '" +
-                         t.vertices[j].name + "' fall on the same point of the surface; expected distinct landmarks");
+        throw InputError("mesh::correspond(): " + what + ": landmarks '" + t.vertices[i].name +
+                         "' and '" + t.vertices[j].name +
+                         "' fall on the same point of the surface; expected distinct landmarks");
   const auto edges = t.edges();
   std::vector<CDTPlus::Constraint_id> cids;
-  for (const auto& e : edges) cids.push_back(cdt.insert_constraint(lh[std::size_t(e[0])], lh[std::size_t(e[1])]));
+  for (const auto& e : edges)
+    cids.push_back(cdt.insert_constraint(lh[std::size_t(e[0])], lh[std::size_t(e[1])]));
 
   // Number the vertices; new ones (intersections, landmarks) get their place on the surface
   // from the disk-map triangle that holds them.
@@ -117,28 +126,37 @@ Overlay overlay_template(const DiskMap& disk, const FaceTemplate& t, const std::
     o.source.push_back(src);
     if (src >= 0) {
       o.mesh.positions.push_back(disk.closed.positions[std::size_t(src)]);
+      o.weights.push_back({{std::uint32_t(src), 1.0}});
     } else {
-      std::array<double, 3> b;
+      std::array<double, 3> b{1, 0, 0};
       const Tri& x = disk.closed.triangles[locator.locate(p, b)];
       for (double& c : b) c = std::max(c, 0.0);
       const double s = b[0] + b[1] + b[2];
-      o.mesh.positions.push_back((b[0] / s) * disk.closed.positions[x[0]] + (b[1] / s) * disk.closed.positions[x[1]] +
+      o.mesh.positions.push_back((b[0] / s) * disk.closed.positions[x[0]] +
+                                 (b[1] / s) * disk.closed.positions[x[1]] +
                                  (b[2] / s) * disk.closed.positions[x[2]]);
+      o.weights.push_back({{x[0], b[0] / s}, {x[1], b[1] / s}, {x[2], b[2] / s}});
     }
   }
   for (auto f = cdt.finite_faces_begin(); f != cdt.finite_faces_end(); ++f) {
     const Tri tri{index.at(f->vertex(0)), index.at(f->vertex(1)), index.at(f->vertex(2))};
     const Vec2 c{(o.domain[tri[0]][0] + o.domain[tri[1]][0] + o.domain[tri[2]][0]) / 3,
                  (o.domain[tri[0]][1] + o.domain[tri[1]][1] + o.domain[tri[2]][1]) / 3};
-    std::array<double, 3> b;
-    o.parent.push_back(locator.locate(c, b));
+    std::array<double, 3> b{1, 0, 0};
+    const std::uint32_t parent = locator.locate(c, b);
+    // A free-border domain is not convex: the triangulation's faces in its concavities lie on
+    // no surface.
+    if (std::min({b[0], b[1], b[2]}) < -1e-7) continue;
+    o.parent.push_back(parent);
     o.mesh.triangles.push_back(tri);
   }
   for (std::size_t i = 0; i < edges.size(); ++i) {
     std::vector<std::uint32_t> path;
-    for (auto it = cdt.vertices_in_constraint_begin(cids[i]); it != cdt.vertices_in_constraint_end(cids[i]); ++it)
+    for (auto it = cdt.vertices_in_constraint_begin(cids[i]);
+         it != cdt.vertices_in_constraint_end(cids[i]); ++it)
       path.push_back(index.at(*it));
-    if (path.front() != index.at(lh[std::size_t(edges[i][0])])) std::reverse(path.begin(), path.end());
+    if (path.front() != index.at(lh[std::size_t(edges[i][0])]))
+      std::reverse(path.begin(), path.end());
     o.paths.push_back(std::move(path));
   }
   for (const auto& h : lh) o.landmark_vertex.push_back(index.at(h));

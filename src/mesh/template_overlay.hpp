@@ -13,16 +13,20 @@
 namespace furrow::mesh {
 
 struct Overlay {
-  Mesh mesh;                           // the cut surface: every triangle inside one input triangle
-  std::vector<Vec2> domain;            // per vertex, in the disk
-  std::vector<std::int64_t> source;    // per vertex: the disk map's vertex it is, or -1
-  std::vector<std::uint32_t> parent;   // per triangle: the disk map's triangle it lies in
-  std::vector<std::vector<std::uint32_t>> paths;  // per template edge (t.edges() order): its vertices, low to high
-  std::vector<std::uint32_t> landmark_vertex;     // per template vertex
+  Mesh mesh;                         // the cut surface: every triangle inside one input triangle
+  std::vector<Vec2> domain;          // per vertex, in the disk
+  std::vector<std::int64_t> source;  // per vertex: the disk map's vertex it is, or -1
+  // Per vertex: the disk map's vertices it is made of and their weights (one of weight 1 for a
+  // vertex of the disk map; a triangle's corners for an intersection).
+  std::vector<std::vector<std::pair<std::uint32_t, double>>> weights;
+  std::vector<std::uint32_t> parent;  // per triangle: the disk map's triangle it lies in
+  std::vector<std::vector<std::uint32_t>>
+      paths;  // per template edge (t.edges() order): its vertices, low to high
+  std::vector<std::uint32_t> landmark_vertex;  // per template vertex
 };
 
 // `landmarks` are the template vertices' positions in the domain.
-Overlay overlay_template(const DiskMap& disk, const FaceTemplate& t, const std::vector<Vec2>& landmarks,
-                         const std::string& what);
+Overlay overlay_template(const DiskMap& disk, const FaceTemplate& t,
+                         const std::vector<Vec2>& landmarks, const std::string& what);
 
 }  // namespace furrow::mesh

@@ -18,32 +18,40 @@ int cmd_correspond_error(const Args& args) {
   po::options_description options("furrow correspond-error");
   std::string mesh_a, atlas_a, mesh_b, corr_b, template_path;
   double unit_mm = 10.0;
-  options.add_options()                                                                      //
-      ("mesh-a", po::value(&mesh_a)->required(), "face A as given")                           //
-      ("atlas-a", po::value(&atlas_a)->required(), "face A in the atlas (PREFIX.obj of furrow correspond)")  //
-      ("mesh-b", po::value(&mesh_b)->required(), "face B as given (same topology as A)")     //
-      ("correspondence-b", po::value(&corr_b)->required(), "face B's correspondence (PREFIX.json)")  //
-      ("template,t", po::value(&template_path), "face template JSON (default: the built-in face68)")  //
+  options.add_options()                                              //
+      ("mesh-a", po::value(&mesh_a)->required(), "face A as given")  //
+      ("atlas-a", po::value(&atlas_a)->required(),
+       "face A in the atlas (PREFIX.obj of furrow correspond)")                           //
+      ("mesh-b", po::value(&mesh_b)->required(), "face B as given (same topology as A)")  //
+      ("correspondence-b", po::value(&corr_b)->required(),
+       "face B's correspondence (PREFIX.json)")  //
+      ("template,t", po::value(&template_path),
+       "face template JSON (default: the built-in face68)")  //
       ("unit-mm", po::value(&unit_mm)->default_value(unit_mm), "millimetres per mesh unit");
   po::positional_options_description pos;
   po::variables_map vm;
-  if (!parse_args(args, options, pos, vm,
-                  "furrow correspond-error --mesh-a A.obj --atlas-a A.atlas.obj --mesh-b B.obj --correspondence-b B.atlas.json",
-                  "furrow correspond-error --mesh-a generic_neutral_mesh.obj --atlas-a neutral.atlas.obj "
-                  "--mesh-b identity000.obj --correspondence-b identity000.atlas.json"))
+  if (!parse_args(
+          args, options, pos, vm,
+          "furrow correspond-error --mesh-a A.obj --atlas-a A.atlas.obj --mesh-b B.obj "
+          "--correspondence-b B.atlas.json",
+          "furrow correspond-error --mesh-a generic_neutral_mesh.obj --atlas-a neutral.atlas.obj "
+          "--mesh-b identity000.obj --correspondence-b identity000.atlas.json"))
     return 0;
   const mesh::FaceTemplate t = load_template(template_path);
-  const mesh::Mesh a = mesh::read_mesh(mesh_a), a_atlas = mesh::read_mesh(atlas_a), b = mesh::read_mesh(mesh_b);
+  const mesh::Mesh a = mesh::read_mesh(mesh_a), a_atlas = mesh::read_mesh(atlas_a),
+                   b = mesh::read_mesh(mesh_b);
   if (a.positions.size() != b.positions.size())
-    throw InputError("furrow correspond-error: '" + mesh_a + "' has " + std::to_string(a.positions.size()) +
-                     " vertices and '" + mesh_b + "' " + std::to_string(b.positions.size()) +
+    throw InputError("furrow correspond-error: '" + mesh_a + "' has " +
+                     std::to_string(a.positions.size()) + " vertices and '" + mesh_b + "' " +
+                     std::to_string(b.positions.size()) +
                      "; expected one topology (vertex i is vertex i)");
   const auto a_uv = mesh::vertex_uvs_without_seams(a_atlas);
   if (a_uv.empty())
-    throw InputError("furrow correspond-error: '" + atlas_a + "' has no UVs or UV seams; expected the atlas mesh "
+    throw InputError("furrow correspond-error: '" + atlas_a +
+                     "' has no UVs or UV seams; expected the atlas mesh "
                      "that furrow correspond writes");
-  const mesh::Correspondence ca =
-      mesh::correspond_like(a_atlas, t, a_uv, std::vector<std::uint8_t>(a_uv.size(), 1), "'" + atlas_a + "'");
+  const mesh::Correspondence ca = mesh::correspond_by_uvs(
+      a_atlas, t, a_uv, std::vector<std::uint8_t>(a_uv.size(), 1), "'" + atlas_a + "'");
   const mesh::Correspondence cb = mesh::read_correspondence(corr_b, b, t);
   const mesh::AtlasLocator locator(ca);
   const auto b_uv = cb.input_uv();
@@ -69,9 +77,10 @@ int cmd_correspond_error(const Args& args) {
     std::sort(e.begin(), e.end());
     double sum = 0;
     for (double x : e) sum += x;
-    std::printf("%-34s %7zu vertices: mean %.2f mm, median %.2f mm, 95th percentile %.2f mm, max %.2f mm\n", what,
-                e.size(), sum / double(e.size()), e[e.size() / 2], e[std::min(e.size() - 1, e.size() * 95 / 100)],
-                e.back());
+    std::printf(
+        "%-34s %7zu vertices: mean %.2f mm, median %.2f mm, 95th percentile %.2f mm, max %.2f mm\n",
+        what, e.size(), sum / double(e.size()), e[e.size() / 2],
+        e[std::min(e.size() - 1, e.size() * 95 / 100)], e.back());
   };
   report("face region (all patches)", all);
   report("wrinkle region (unmasked patches)", unmasked);

@@ -39,70 +39,59 @@ std::pair<std::string, mesh::Vec3> parse_pick(const std::string& text, const mes
   }
   if (xs.size() == 1) {
     if (xs[0] < 0 || xs[0] >= double(face.positions.size()) || xs[0] != std::floor(xs[0]))
-      throw UsageError("furrow landmarks: --pick \"" + text + "\": vertex " + value + " is not in 0.." +
-                       std::to_string(face.positions.size() - 1));
+      throw UsageError("furrow landmarks: --pick \"" + text + "\": vertex " + value +
+                       " is not in 0.." + std::to_string(face.positions.size() - 1));
     return {name, face.positions[std::size_t(xs[0])]};
   }
   if (xs.size() == 3) return {name, {xs[0], xs[1], xs[2]}};
   throw UsageError("furrow landmarks: --pick \"" + text + "\" is not NAME=VERTEX or NAME=X,Y,Z");
 }
 
-// The face's forward direction from its landmarks: the normal of their best-fit plane, turned
-// to agree with the surface there.
-mesh::Vec3 forward_of(const std::vector<mesh::SurfacePoint>& points, const mesh::SurfaceLocator& locator) {
-  mesh::Vec3 c{0, 0, 0}, n{0, 0, 0};
-  for (const auto& p : points) c = c + p.position, n = n + locator.triangle_normal(p.triangle);
-  c = (1.0 / double(points.size())) * c;
-  // Power iteration on (trace I - covariance) finds the direction of least spread.
-  double cov[3][3] = {};
-  for (const auto& p : points) {
-    const mesh::Vec3 d = p.position - c;
-    for (int i = 0; i < 3; ++i)
-      for (int j = 0; j < 3; ++j) cov[i][j] += d[std::size_t(i)] * d[std::size_t(j)];
-  }
-  const double tr = cov[0][0] + cov[1][1] + cov[2][2];
-  mesh::Vec3 v = mesh::normalized(n);
-  for (int it = 0; it < 200; ++it) {
-    mesh::Vec3 w{0, 0, 0};
-    for (int i = 0; i < 3; ++i)
-      for (int j = 0; j < 3; ++j) w[std::size_t(i)] += ((i == j ? tr : 0.0) - cov[i][j]) * v[std::size_t(j)];
-    v = mesh::normalized(w);
-  }
-  return mesh::dot(v, n) < 0 ? -1.0 * v : v;
-}
-
 }  // namespace
 
 int cmd_landmarks(const Args& args) {
   po::options_description options("furrow landmarks");
-  std::string mesh_path, reference_path, reference_landmarks_path, output, template_path, truth_path;
+  std::string mesh_path, reference_path, reference_landmarks_path, output, template_path,
+      truth_path;
   std::vector<std::string> picks;
   double scale = 1.0, unit_mm = 10.0;
   mesh::IcpOptions icp;
-  options.add_options()                                                                               //
-      ("mesh", po::value(&mesh_path)->required(), "the face to place landmarks on (OBJ, PLY, OFF, GLB)")  //
-      ("reference,r", po::value(&reference_path)->required(), "a face that has landmarks (e.g. ICT-FaceKit's generic neutral)")  //
+  options.add_options()  //
+      ("mesh", po::value(&mesh_path)->required(),
+       "the face to place landmarks on (OBJ, PLY, OFF, GLB)")  //
+      ("reference,r", po::value(&reference_path)->required(),
+       "a face that has landmarks (e.g. ICT-FaceKit's generic neutral)")  //
       ("reference-landmarks", po::value(&reference_landmarks_path)->required(),
        "its landmark file (ICT-FaceKit's vertex_indices.json is one)")  //
-      ("output,o", po::value(&output)->required(), "landmark file to write (JSON), for the user to correct")  //
-      ("template,t", po::value(&template_path), "face template JSON (default: the built-in face68)")     //
+      ("output,o", po::value(&output)->required(),
+       "landmark file to write (JSON), for the user to correct")  //
+      ("template,t", po::value(&template_path),
+       "face template JSON (default: the built-in face68)")  //
       ("pick,p", po::value(&picks)->composing(),
-       "NAME=VERTEX or NAME=X,Y,Z: a template vertex on this face; 3 or more start the alignment from "
+       "NAME=VERTEX or NAME=X,Y,Z: a template vertex on this face; 3 or more start the alignment "
+       "from "
        "them instead of the default (same orientation, frontmost points together)")  //
-      ("scale", po::value(&scale)->default_value(scale), "this face's units per reference unit, for the default start")  //
-      ("iterations", po::value(&icp.iterations)->default_value(icp.iterations), "ICP iterations at most")  //
+      ("scale", po::value(&scale)->default_value(scale),
+       "this face's units per reference unit, for the default start")  //
+      ("iterations", po::value(&icp.iterations)->default_value(icp.iterations),
+       "ICP iterations at most")        //
       ("rigid", "ICP without scaling")  //
-      ("truth", po::value(&truth_path), "landmarks known on this face: print the placement error")  //
-      ("unit-mm", po::value(&unit_mm)->default_value(unit_mm), "millimetres per mesh unit, for the report");
+      ("truth", po::value(&truth_path),
+       "landmarks known on this face: print the placement error")  //
+      ("unit-mm", po::value(&unit_mm)->default_value(unit_mm),
+       "millimetres per mesh unit, for the report");
   po::positional_options_description pos;
   pos.add("mesh", 1);
   po::variables_map vm;
-  if (!parse_args(args, options, pos, vm,
-                  "furrow landmarks MESH -r REFERENCE --reference-landmarks L.json -o OUT.json [--pick NAME=V...]",
-                  "furrow landmarks identity000.obj -r generic_neutral_mesh.obj --reference-landmarks "
-                  "vertex_indices.json -o identity000.landmarks.json --truth vertex_indices.json"))
+  if (!parse_args(
+          args, options, pos, vm,
+          "furrow landmarks MESH -r REFERENCE --reference-landmarks L.json -o OUT.json [--pick "
+          "NAME=V...]",
+          "furrow landmarks identity000.obj -r generic_neutral_mesh.obj --reference-landmarks "
+          "vertex_indices.json -o identity000.landmarks.json --truth vertex_indices.json"))
     return 0;
-  if (!(scale > 0)) throw UsageError("furrow landmarks: --scale " + std::to_string(scale) + ", expected > 0");
+  if (!(scale > 0))
+    throw UsageError("furrow landmarks: --scale " + std::to_string(scale) + ", expected > 0");
   if (icp.iterations < 0) throw UsageError("furrow landmarks: --iterations must be >= 0");
   icp.with_scale = !vm.count("rigid");
   const auto start_time = std::chrono::steady_clock::now();
@@ -111,8 +100,8 @@ int cmd_landmarks(const Args& args) {
   const mesh::Mesh face = mesh::read_mesh(mesh_path);
   const mesh::SurfaceLocator reference_locator(reference), face_locator(face);
   const auto reference_set = mesh::read_landmarks(reference_landmarks_path, t);
-  const auto reference_points = mesh::place_on_surface(reference, reference_locator, t, reference_set,
-                                                       "'" + reference_landmarks_path + "'");
+  const auto reference_points = mesh::place_on_surface(
+      reference, reference_locator, t, reference_set, "'" + reference_landmarks_path + "'");
 
   mesh::Similarity start;
   if (!picks.empty()) {
@@ -120,36 +109,28 @@ int cmd_landmarks(const Args& args) {
     for (const auto& p : picks) {
       const auto [name, at] = parse_pick(p, face);
       const int i = t.vertex_index(name);
-      if (i < 0) throw UsageError("furrow landmarks: --pick names '" + name + "', which template '" + t.name + "' does not have");
+      if (i < 0)
+        throw UsageError("furrow landmarks: --pick names '" + name + "', which template '" +
+                         t.name + "' does not have");
       from.push_back(reference_points[std::size_t(i)].position);
       to.push_back(at);
     }
     start = mesh::fit_similarity(from, to, true, "--pick");
   } else {
-    // Same orientation and the given scale; the frontmost points (the nose tip on a face)
-    // brought together.
-    const mesh::Vec3 f = forward_of(reference_points, reference_locator);
-    const auto frontmost = [&](const mesh::Mesh& m, double s) {
-      mesh::Vec3 best = m.positions.front();
-      for (const auto& p : m.positions)
-        if (mesh::dot(p, f) > mesh::dot(best, f)) best = p;
-      return s * best;
-    };
-    double lo = 1e300;
-    std::size_t tip = 0;
-    for (std::size_t i = 0; i < reference_points.size(); ++i)
-      if (-mesh::dot(reference_points[i].position, f) < lo) lo = -mesh::dot(reference_points[i].position, f), tip = i;
-    start.scale = scale;
-    start.translation = frontmost(face, 1.0) - scale * reference_points[tip].position;
+    start = mesh::frontmost_start(reference_points, reference_locator, face, scale);
   }
   mesh::LandmarkTransferReport report;
-  mesh::LandmarkSet placed = mesh::transfer_landmarks(reference, reference_points, t, face, face_locator, start, icp, report);
+  mesh::LandmarkSet placed = mesh::transfer_landmarks(reference, reference_points, t, face,
+                                                      face_locator, start, icp, report);
   placed.mesh = mesh_path;
   mesh::write_landmarks(output, placed, t);
-  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start_time).count();
-  std::printf("%s: ICP over %zu reference points, %d iterations, scale %.4f, rms %.3f mm (%zu pairs kept)\n",
-              mesh_path.c_str(), report.samples, report.icp.iterations, report.icp.transform.scale,
-              report.icp.rms * unit_mm, report.icp.pairs);
+  const double seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start_time).count();
+  std::printf(
+      "%s: ICP over %zu reference points, %d iterations, scale %.4f, rms %.3f mm (%zu pairs "
+      "kept)\n",
+      mesh_path.c_str(), report.samples, report.icp.iterations, report.icp.transform.scale,
+      report.icp.rms * unit_mm, report.icp.pairs);
   if (!truth_path.empty()) {
     const auto truth_set = mesh::read_landmarks(truth_path, t);
     double sum = 0, worst = 0;
@@ -159,8 +140,9 @@ int cmd_landmarks(const Args& args) {
       const auto& l = truth_set.points[i];
       if (!l.given) continue;
       if (l.vertex >= 0 && std::size_t(l.vertex) >= face.positions.size())
-        throw InputError("furrow landmarks: --truth '" + truth_path + "' names vertex " + std::to_string(l.vertex) +
-                         ", but the mesh has " + std::to_string(face.positions.size()));
+        throw InputError("furrow landmarks: --truth '" + truth_path + "' names vertex " +
+                         std::to_string(l.vertex) + ", but the mesh has " +
+                         std::to_string(face.positions.size()));
       const mesh::Vec3 truth = l.vertex >= 0 ? face.positions[std::size_t(l.vertex)] : l.point;
       const double e = mesh::length(placed.points[i].point - truth) * unit_mm;
       sum += e;
@@ -168,8 +150,8 @@ int cmd_landmarks(const Args& args) {
       if (e > worst) worst = e, worst_name = t.vertices[i].name;
     }
     if (n)
-      std::printf("placement error over %zu landmarks: mean %.2f mm, max %.2f mm (%s)\n", n, sum / double(n), worst,
-                  worst_name.c_str());
+      std::printf("placement error over %zu landmarks: mean %.2f mm, max %.2f mm (%s)\n", n,
+                  sum / double(n), worst, worst_name.c_str());
   }
   std::printf("wrote %s in %.1f s\n", output.c_str(), seconds);
   return 0;

@@ -18,14 +18,21 @@ struct Similarity {
   double scale = 1;
   Vec3 translation{0, 0, 0};
   Vec3 apply(const Vec3& x) const;
-  Vec3 rotate(const Vec3& n) const;  // a direction: rotation only
+  Vec3 rotate(const Vec3& n) const;               // a direction: rotation only
   Similarity then(const Similarity& next) const;  // next(this(x))
 };
 
 // The least-squares similarity taking `from` to `to` (at least 3 pairs, not all on one line);
 // throws InputError naming `what` otherwise.
-Similarity fit_similarity(const std::vector<Vec3>& from, const std::vector<Vec3>& to, bool with_scale,
-                          const std::string& what);
+Similarity fit_similarity(const std::vector<Vec3>& from, const std::vector<Vec3>& to,
+                          bool with_scale, const std::string& what);
+
+// The default start when no points are picked: the face is taken to look the same way as the
+// reference, in units `scale` times the reference's, and the frontmost points of both along
+// the reference's forward direction (the nose tip on a face) are brought together.
+Similarity frontmost_start(const std::vector<SurfacePoint>& reference_landmarks,
+                           const SurfaceLocator& reference_locator, const Mesh& face,
+                           double scale = 1.0);
 
 struct IcpOptions {
   int iterations = 50;
@@ -35,14 +42,15 @@ struct IcpOptions {
 
 struct IcpResult {
   Similarity transform;
-  double rms = 0;          // of the kept pairs, in target units
+  double rms = 0;  // of the kept pairs, in target units
   int iterations = 0;
   std::size_t pairs = 0;
 };
 
 // Aligns `points` (with their unit normals) onto the surface of `target`, starting from `start`.
-IcpResult icp(const std::vector<Vec3>& points, const std::vector<Vec3>& normals, const SurfaceLocator& target,
-              const Similarity& start, const IcpOptions& options = {});
+IcpResult icp(const std::vector<Vec3>& points, const std::vector<Vec3>& normals,
+              const SurfaceLocator& target, const Similarity& start,
+              const IcpOptions& options = {});
 
 struct LandmarkTransferReport {
   IcpResult icp;
@@ -52,9 +60,12 @@ struct LandmarkTransferReport {
 // Places template `t`'s vertices on `face` from `reference` (a face with its landmarks placed):
 // `start` brings the reference near the face (identity, picked pairs, ...), ICP over the
 // reference's face region refines it, and each reference landmark is carried over and put onto
-// the face along its carried normal. Returns every template vertex as a point on `face`.
-LandmarkSet transfer_landmarks(const Mesh& reference, const std::vector<SurfacePoint>& reference_landmarks,
-                               const FaceTemplate& t, const Mesh& face, const SurfaceLocator& face_locator,
-                               const Similarity& start, const IcpOptions& options, LandmarkTransferReport& report);
+// the face along its carried normal. Returns the template's placed (not derived) vertices as
+// points on `face`; place_on_surface derives the rest.
+LandmarkSet transfer_landmarks(const Mesh& reference,
+                               const std::vector<SurfacePoint>& reference_landmarks,
+                               const FaceTemplate& t, const Mesh& face,
+                               const SurfaceLocator& face_locator, const Similarity& start,
+                               const IcpOptions& options, LandmarkTransferReport& report);
 
 }  // namespace furrow::mesh

@@ -28,28 +28,37 @@ struct CorrespondOptions {
 
 struct PatchReport {
   std::size_t triangles = 0;
-  std::size_t flipped = 0;        // triangles whose atlas image is reversed or degenerate
-  double l2_stretch = 1;          // Sander et al. 2001, normalized so that 1 is isometric up to scale
-  double max_anisotropy = 1;      // the largest ratio of a triangle's singular values
-  bool uniform_weights = false;   // solved with Tutte's weights (mean value ones folded a needle)
+  std::size_t flipped = 0;    // triangles whose atlas image is reversed or degenerate
+  double l2_stretch = 1;      // Sander et al. 2001, normalized so that 1 is isometric up to scale
+  double max_anisotropy = 1;  // the largest ratio of a triangle's singular values
+  bool uniform_weights = false;  // solved with Tutte's weights (mean value ones folded a needle)
 };
 
 struct CorrespondReport {
-  std::size_t region_triangles = 0;   // input triangles kept around the face
-  std::size_t closed_holes = 0;       // holes of the region closed to make it a disk
+  std::size_t region_triangles = 0;  // input triangles kept around the face
+  std::size_t closed_holes = 0;      // holes of the region closed to make it a disk
   std::size_t faces_in_atlas = 0, faces_dropped = 0;  // dropped: outside the chart or in openings
   std::size_t flipped = 0;
-  bool flipped_orientation = false;   // the mesh's winding faced inwards
+  bool flipped_orientation = false;  // the mesh's winding faced inwards
   std::vector<PatchReport> patches;
 };
 
 struct Correspondence {
-  Mesh mesh;                          // the working mesh: the face region cut along the template
+  // The working mesh: the face region cut along the template, with the face's own UVs per
+  // corner when it has them.
+  Mesh mesh;
+  std::vector<std::int64_t>
+      input_triangle;  // per working triangle: the input triangle it lies in, or -1
   std::size_t input_vertices = 0;
   std::vector<std::int64_t> input_vertex;  // per working vertex: the input vertex it is, or -1
-  std::vector<Vec2> atlas_uv;              // per working vertex (meaningful where in_atlas)
+  // Per working vertex: the input vertices it is made of, with weights summing to 1 (a point
+  // inside an input triangle: its corners). A face of the same topology rebuilds the working
+  // mesh from them exactly, and smooth normals interpolate through them.
+  std::vector<std::vector<std::pair<std::uint32_t, double>>> vertex_weights;
+  std::vector<Vec3> vertex_normal;  // per working vertex: the input's smooth normal there
+  std::vector<Vec2> atlas_uv;       // per working vertex (meaningful where in_atlas)
   std::vector<std::uint8_t> in_atlas;
-  std::vector<int> triangle_patch;         // per working triangle: its patch, or -1 (not in the atlas)
+  std::vector<int> triangle_patch;  // per working triangle: its patch, or -1 (not in the atlas)
   std::vector<std::int64_t> landmark_vertex;  // per template vertex: its working vertex
   CorrespondReport report;
 
@@ -62,14 +71,21 @@ struct Correspondence {
 
 // Throws InputError naming `what` when a template edge cannot be traced, a patch's paths do
 // not enclose a disk, or the parameterization fails.
-Correspondence correspond(const Mesh& face, const FaceTemplate& t, const std::vector<SurfacePoint>& landmarks,
-                          const std::string& what, const CorrespondOptions& options = {});
+Correspondence correspond(const Mesh& face, const FaceTemplate& t,
+                          const std::vector<SurfacePoint>& landmarks, const std::string& what,
+                          const CorrespondOptions& options = {});
 
-// The fast path: `face` has the topology of the face `input_uv` came from (per input vertex,
-// valid where `valid`); its working mesh is its own triangles that lie in the atlas. Throws
-// InputError naming `what` when the vertex counts differ.
-Correspondence correspond_like(const Mesh& face, const FaceTemplate& t, const std::vector<Vec2>& input_uv,
-                               const std::vector<std::uint8_t>& valid, const std::string& what);
+// The fast path: `face` has the topology of `reference`'s input (blendshapes, registered
+// scans): the reference's working mesh is rebuilt on it from the vertex weights, with the same
+// atlas UVs and patches. Throws InputError naming `what` when the vertex counts differ.
+Correspondence correspond_like(const Mesh& face, const Correspondence& reference,
+                               const std::string& what);
+
+// A face whose own per-vertex UVs are the atlas (`input_uv`, valid where `valid`): its working
+// mesh is its own triangles that lie in the atlas.
+Correspondence correspond_by_uvs(const Mesh& face, const FaceTemplate& t,
+                                 const std::vector<Vec2>& input_uv,
+                                 const std::vector<std::uint8_t>& valid, const std::string& what);
 
 // Where atlas point `uv` lies on a face in the atlas: the working triangle and barycentric
 // coordinates (triangle -1 when no triangle covers it), found through a uniform grid.
@@ -77,7 +93,8 @@ class AtlasLocator {
  public:
   explicit AtlasLocator(const Correspondence& c, int grid = 256);
   // Nearest covering triangle; within `tolerance` (atlas units) of a triangle counts as on it.
-  bool locate(const Vec2& uv, std::uint32_t& triangle, std::array<double, 3>& bary, double tolerance = 1e-6) const;
+  bool locate(const Vec2& uv, std::uint32_t& triangle, std::array<double, 3>& bary,
+              double tolerance = 1e-6) const;
   Vec3 position(std::uint32_t triangle, const std::array<double, 3>& bary) const;
 
  private:
@@ -87,11 +104,13 @@ class AtlasLocator {
 };
 
 // Saving a correspondence (JSON, docs/templates.md): per input vertex its atlas UV, patch and
-// barycentric coordinates in the patch, and the report.
+// barycentric coordinates in the patch; the working mesh (triangles, vertex weights, atlas UVs,
+// patches, own UVs per corner); the report.
 void write_correspondence(const std::string& path, const Correspondence& c, const FaceTemplate& t,
                           const std::string& mesh_path);
 // Reads it back for `face` (the mesh it was made from, or one of the same topology), through
 // correspond_like.
-Correspondence read_correspondence(const std::string& path, const Mesh& face, const FaceTemplate& t);
+Correspondence read_correspondence(const std::string& path, const Mesh& face,
+                                   const FaceTemplate& t);
 
 }  // namespace furrow::mesh

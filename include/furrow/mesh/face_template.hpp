@@ -26,15 +26,15 @@ namespace furrow::mesh {
 struct TemplateVertex {
   std::string name;
   Vec2 uv{0, 0};
-  int ibug68 = -1;                         // index in the iBUG 68-point scheme, or -1
-  std::map<std::string, double> derived;   // empty for a placed vertex
+  int ibug68 = -1;                        // index in the iBUG 68-point scheme, or -1
+  std::map<std::string, double> derived;  // empty for a placed vertex
   bool is_derived() const { return !derived.empty(); }
 };
 
 struct TemplatePatch {
   std::vector<int> vertices;  // 3 or 4 template vertex indices, counter-clockwise in the atlas
   std::string region;
-  bool masked = false;        // no expression wrinkles here (nose, eyes, lips)
+  bool masked = false;  // no expression wrinkles here (nose, eyes, lips)
 };
 
 struct FaceTemplate {

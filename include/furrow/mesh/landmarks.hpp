@@ -30,7 +30,8 @@ struct LandmarkSet {
 };
 
 LandmarkSet read_landmarks(const std::string& path, const FaceTemplate& t);
-LandmarkSet parse_landmarks(const std::string& json_text, const FaceTemplate& t, const std::string& what);
+LandmarkSet parse_landmarks(const std::string& json_text, const FaceTemplate& t,
+                            const std::string& what);
 void write_landmarks(const std::string& path, const LandmarkSet& set, const FaceTemplate& t);
 
 // Every template vertex on the surface: given vertices as they are, given points snapped,

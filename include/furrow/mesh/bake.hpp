@@ -1,0 +1,51 @@
+// Baking a face into maps (METHOD.md 1.4): every triangle rasterized in atlas space (or in the
+// face's own UV layout) into the object-space unit normal, the support mask, the feathered
+// transfer weight and region weights, the region id, the position and the tangent dP/du; then
+// padded outward so that bilinear lookups and mipmaps never see background. On host threads.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "furrow/map/map.hpp"
+#include "furrow/mesh/correspondence.hpp"
+
+namespace furrow::mesh {
+
+enum class BakeSpace { atlas, own_uvs };
+
+struct BakeOptions {
+  int size = 4096;
+  BakeSpace space = BakeSpace::atlas;
+  int padding = 4;       // texels grown outward from the surface (support stays 0 there)
+  double feather = 0.5;  // transfer and region feathering, in mesh units (5 mm for centimetres)
+  int threads = 0;       // 0: all hardware threads
+  // Optional displacement map in the face's own UV layout: normals of P + scale * (d - mid) n.
+  const map::Map* displacement = nullptr;
+  double displacement_scale = 0;
+  double displacement_mid = 0.5;
+};
+
+struct BakedMaps {
+  map::Map normal;     // 3 channels: unit object-space normal (padded)
+  map::Map support;    // 1: 1 on the surface, 0 elsewhere
+  map::Map transfer;   // 1: 0 on masked patches, ramping to 1 over `feather`
+  map::Map region_id;  // 1: the region's index in FaceTemplate::regions(), -1 off the surface
+  std::vector<map::Map> region_weights;  // one per region, 1 channel, summing to 1 on the surface
+  map::Map position;                     // 3
+  map::Map tangent;                      // 3: dP/du in the bake's UV space
+  std::size_t covered = 0;               // texels on the surface
+};
+
+// Throws InputError naming `what` when the bake space needs UVs the face does not have, or
+// the displacement's UV layout is missing.
+BakedMaps bake(const Correspondence& c, const FaceTemplate& t, const BakeOptions& options,
+               const std::string& what);
+
+// An atlas map carried into the face's own UV layout (the pipeline's outputs): each own-UV
+// texel takes the atlas map's bilinear value where its surface point lies in the atlas; seams
+// are dilated by `padding` texels. Texels off the face region (not in the atlas) stay 0.
+map::Map resample_to_own_uvs(const Correspondence& c, const map::Map& atlas_map, int size,
+                             int padding, const std::string& what);
+
+}  // namespace furrow::mesh

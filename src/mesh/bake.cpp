@@ -1,0 +1,334 @@
+#include "furrow/mesh/bake.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <functional>
+#include <limits>
+#include <queue>
+#include <thread>
+
+#include "furrow/error.hpp"
+
+namespace furrow::mesh {
+
+namespace {
+
+// One triangle in texel space with the attributes it carries.
+struct Raster {
+  std::array<Vec2, 3> at;  // texel coordinates of the corners (x right, y down)
+};
+
+// Texel (x, y) centre in UV: u = (x + 0.5) / size, v = 1 - (y + 0.5) / size (OBJ's v runs up,
+// rows run down).
+Vec2 to_texel(const Vec2& uv, int size) {
+  return {uv[0] * size, (1.0 - uv[1]) * size};
+}
+
+// Calls fn(x, y, barycentric) for every texel centre inside the triangle (edges included).
+template <class Fn>
+void rasterize(const std::array<Vec2, 3>& p, int size, int y0, int y1, Fn&& fn) {
+  const double den =
+      (p[1][0] - p[0][0]) * (p[2][1] - p[0][1]) - (p[1][1] - p[0][1]) * (p[2][0] - p[0][0]);
+  if (std::abs(den) < 1e-18) return;
+  const double minx = std::min({p[0][0], p[1][0], p[2][0]}),
+               maxx = std::max({p[0][0], p[1][0], p[2][0]});
+  const double miny = std::min({p[0][1], p[1][1], p[2][1]}),
+               maxy = std::max({p[0][1], p[1][1], p[2][1]});
+  const int xa = std::max(0, int(std::floor(minx - 0.5))),
+            xb = std::min(size - 1, int(std::ceil(maxx - 0.5)));
+  const int ya = std::max(y0, int(std::floor(miny - 0.5))),
+            yb = std::min(y1 - 1, int(std::ceil(maxy - 0.5)));
+  const double eps = -1e-9;
+  for (int y = ya; y <= yb; ++y)
+    for (int x = xa; x <= xb; ++x) {
+      const double px = x + 0.5, py = y + 0.5;
+      const double l1 =
+          ((px - p[0][0]) * (p[2][1] - p[0][1]) - (py - p[0][1]) * (p[2][0] - p[0][0])) / den;
+      const double l2 =
+          ((p[1][0] - p[0][0]) * (py - p[0][1]) - (p[1][1] - p[0][1]) * (px - p[0][0])) / den;
+      const double l0 = 1 - l1 - l2;
+      if (l0 < eps || l1 < eps || l2 < eps) continue;
+      fn(x, y, std::array<double, 3>{l0, l1, l2});
+    }
+}
+
+// Rows split into bands, one per thread; each thread rasterizes the triangles over its band.
+void for_bands(int size, int threads, const std::function<void(int, int)>& band) {
+  const int n = std::max(1, threads > 0 ? threads : int(std::thread::hardware_concurrency()));
+  std::vector<std::thread> pool;
+  for (int i = 0; i < n; ++i) {
+    const int y0 = size * i / n, y1 = size * (i + 1) / n;
+    pool.emplace_back([&, y0, y1] { band(y0, y1); });
+  }
+  for (auto& t : pool) t.join();
+}
+
+// Distances along mesh edges from the vertices marked in `source` (Dijkstra).
+std::vector<double> distance_from(const Mesh& m, const std::vector<std::uint8_t>& source) {
+  std::vector<std::vector<std::pair<std::uint32_t, double>>> adj(m.positions.size());
+  for (const Tri& t : m.triangles)
+    for (int k = 0; k < 3; ++k) {
+      const std::uint32_t a = t[std::size_t(k)], b = t[std::size_t((k + 1) % 3)];
+      const double l = length(m.positions[a] - m.positions[b]);
+      adj[a].push_back({b, l});
+      adj[b].push_back({a, l});
+    }
+  std::vector<double> d(m.positions.size(), std::numeric_limits<double>::infinity());
+  using Item = std::pair<double, std::uint32_t>;
+  std::priority_queue<Item, std::vector<Item>, std::greater<Item>> q;
+  for (std::uint32_t v = 0; v < source.size(); ++v)
+    if (source[v]) d[v] = 0, q.push({0.0, v});
+  while (!q.empty()) {
+    const auto [dv, v] = q.top();
+    q.pop();
+    if (dv > d[v]) continue;
+    for (const auto& [w, l] : adj[v])
+      if (dv + l < d[w]) d[w] = dv + l, q.push({d[w], w});
+  }
+  return d;
+}
+
+double smoothstep(double x) {
+  x = std::clamp(x, 0.0, 1.0);
+  return x * x * (3 - 2 * x);
+}
+
+// Grows every map outward from the covered texels by `rounds` texels: an empty texel next to
+// covered ones takes their mean (normals renormalized), so that filtering near the border reads
+// surface values.
+void pad(std::vector<map::Map*> maps, std::vector<std::uint8_t> covered, int size, int rounds,
+         const map::Map* renorm) {
+  int total = 0;
+  for (const map::Map* m : maps) total += m->channels();
+  std::vector<double> sum(static_cast<std::size_t>(total), 0.0);
+  std::vector<std::size_t> fill;
+  for (int r = 0; r < rounds; ++r) {
+    fill.clear();
+    for (int y = 0; y < size; ++y)
+      for (int x = 0; x < size; ++x) {
+        const std::size_t i = std::size_t(y) * std::size_t(size) + std::size_t(x);
+        if (covered[i]) continue;
+        bool next_to = false;
+        for (int dy = -1; dy <= 1 && !next_to; ++dy)
+          for (int dx = -1; dx <= 1 && !next_to; ++dx) {
+            const int xx = x + dx, yy = y + dy;
+            next_to = xx >= 0 && yy >= 0 && xx < size && yy < size &&
+                      covered[std::size_t(yy) * std::size_t(size) + std::size_t(xx)];
+          }
+        if (next_to) fill.push_back(i);
+      }
+    for (std::size_t i : fill) {
+      const int x = int(i % std::size_t(size)), y = int(i / std::size_t(size));
+      std::fill(sum.begin(), sum.end(), 0.0);
+      int n = 0;
+      for (int dy = -1; dy <= 1; ++dy)
+        for (int dx = -1; dx <= 1; ++dx) {
+          const int xx = x + dx, yy = y + dy;
+          if (xx < 0 || yy < 0 || xx >= size || yy >= size) continue;
+          if (!covered[std::size_t(yy) * std::size_t(size) + std::size_t(xx)]) continue;
+          std::size_t k = 0;
+          for (const map::Map* m : maps)
+            for (int c = 0; c < m->channels(); ++c) sum[k++] += m->get(xx, yy, c);
+          ++n;
+        }
+      std::size_t k = 0;
+      for (map::Map* m : maps) {
+        double scale = 1.0 / n;
+        if (m == renorm) {
+          double s2 = 0;
+          for (int c = 0; c < 3; ++c) s2 += sum[k + std::size_t(c)] * sum[k + std::size_t(c)];
+          scale = s2 > 0 ? 1.0 / std::sqrt(s2) : 0.0;
+        }
+        for (int c = 0; c < m->channels(); ++c, ++k) m->set(x, y, c, float(sum[k] * scale));
+      }
+    }
+    // Filled after the round, so that a round grows by one texel everywhere.
+    for (std::size_t i : fill) covered[i] = 1;
+  }
+}
+
+float bilinear(const map::Map& m, double u, double v, int c) {
+  const double x = std::clamp(u * m.width() - 0.5, 0.0, double(m.width() - 1));
+  const double y = std::clamp((1.0 - v) * m.height() - 0.5, 0.0, double(m.height() - 1));
+  const int x0 = int(x), y0 = int(y), x1 = std::min(x0 + 1, m.width() - 1),
+            y1 = std::min(y0 + 1, m.height() - 1);
+  const double fx = x - x0, fy = y - y0;
+  return float((1 - fy) * ((1 - fx) * m.get(x0, y0, c) + fx * m.get(x1, y0, c)) +
+               fy * ((1 - fx) * m.get(x0, y1, c) + fx * m.get(x1, y1, c)));
+}
+
+// The triangle's UV Jacobian: dP/du and dP/dv for UVs `uv` at its corners.
+std::pair<Vec3, Vec3> tangents(const std::array<Vec3, 3>& p, const std::array<Vec2, 3>& uv) {
+  const double du1 = uv[1][0] - uv[0][0], du2 = uv[2][0] - uv[0][0];
+  const double dv1 = uv[1][1] - uv[0][1], dv2 = uv[2][1] - uv[0][1];
+  const double det = du1 * dv2 - du2 * dv1;
+  if (std::abs(det) < 1e-300) return {Vec3{0, 0, 0}, Vec3{0, 0, 0}};
+  const Vec3 e1 = p[1] - p[0], e2 = p[2] - p[0];
+  return {(1 / det) * ((dv2 * e1) - (dv1 * e2)), (1 / det) * ((du1 * e2) - (du2 * e1))};
+}
+
+}  // namespace
+
+BakedMaps bake(const Correspondence& c, const FaceTemplate& t, const BakeOptions& o,
+               const std::string& what) {
+  if (o.size < 1 || o.size > 32768)
+    throw InputError("mesh::bake(): size " + std::to_string(o.size) + ", expected 1..32768");
+  const Mesh& m = c.mesh;
+  const bool own = o.space == BakeSpace::own_uvs;
+  if ((own || o.displacement) && !m.has_uvs())
+    throw InputError(
+        "mesh::bake(): " + what + " has no UVs of its own, which " +
+        (own ? std::string("baking in its own layout") : std::string("a displacement map")) +
+        " needs");
+  const int N = o.size;
+  BakedMaps b;
+  b.normal = map::Map(N, N, 3);
+  b.support = map::Map(N, N, 1);
+  b.transfer = map::Map(N, N, 1);
+  b.region_id = map::Map(N, N, 1);
+  b.position = map::Map(N, N, 3);
+  b.tangent = map::Map(N, N, 3);
+  const auto regions = t.regions();
+  for (std::size_t r = 0; r < regions.size(); ++r) b.region_weights.emplace_back(N, N, 1);
+  for (std::size_t i = 0; i < b.region_id.value_count(); ++i) b.region_id.set(i, -1.0f);
+
+  // Per-vertex fields: normals, the transfer weight and the region weights, feathered along the
+  // surface from the masked patches and from each region.
+  const auto normals =
+      c.vertex_normal.size() == m.positions.size() ? c.vertex_normal : vertex_normals(m);
+  std::vector<std::uint8_t> masked(m.positions.size(), 0);
+  std::vector<std::vector<std::uint8_t>> in_region(
+      regions.size(), std::vector<std::uint8_t>(m.positions.size(), 0));
+  for (std::size_t ti = 0; ti < m.triangles.size(); ++ti) {
+    const int p = c.triangle_patch[ti];
+    if (p < 0) continue;
+    const auto& patch = t.patches[std::size_t(p)];
+    const std::size_t r = std::size_t(t.region_id(patch.region));
+    for (auto v : m.triangles[ti]) {
+      if (patch.masked) masked[v] = 1;
+      in_region[r][v] = 1;
+    }
+  }
+  const double feather = std::max(o.feather, 1e-12);
+  std::vector<float> transfer(m.positions.size(), 1.0f);
+  {
+    const auto d = distance_from(m, masked);
+    for (std::size_t v = 0; v < d.size(); ++v) transfer[v] = float(smoothstep(d[v] / feather));
+  }
+  std::vector<std::vector<float>> weight(regions.size(),
+                                         std::vector<float>(m.positions.size(), 0.0f));
+  for (std::size_t r = 0; r < regions.size(); ++r) {
+    const auto d = distance_from(m, in_region[r]);
+    for (std::size_t v = 0; v < d.size(); ++v)
+      weight[r][v] = float(1.0 - smoothstep(d[v] / feather));
+  }
+  for (std::size_t v = 0; v < m.positions.size(); ++v) {
+    double s = 0;
+    for (std::size_t r = 0; r < regions.size(); ++r) s += weight[r][v];
+    for (std::size_t r = 0; r < regions.size(); ++r)
+      weight[r][v] = s > 0 ? float(weight[r][v] / s) : 0.0f;
+  }
+
+  std::vector<std::uint8_t> covered(std::size_t(N) * std::size_t(N), 0);
+  std::vector<std::size_t> bake_triangles;
+  for (std::size_t ti = 0; ti < m.triangles.size(); ++ti)
+    if (own || c.triangle_patch[ti] >= 0) bake_triangles.push_back(ti);
+  const auto uv_of = [&](std::size_t ti, int k) {
+    return own ? m.uvs[m.triangle_uvs[ti][std::size_t(k)]]
+               : c.atlas_uv[m.triangles[ti][std::size_t(k)]];
+  };
+  for_bands(N, o.threads, [&](int y0, int y1) {
+    for (std::size_t ti : bake_triangles) {
+      const Tri& tri = m.triangles[ti];
+      std::array<Vec2, 3> uv, px, own_uv;
+      std::array<Vec3, 3> p;
+      for (int k = 0; k < 3; ++k) {
+        uv[std::size_t(k)] = uv_of(ti, k);
+        px[std::size_t(k)] = to_texel(uv[std::size_t(k)], N);
+        p[std::size_t(k)] = m.positions[tri[std::size_t(k)]];
+        if (m.has_uvs()) own_uv[std::size_t(k)] = m.uvs[m.triangle_uvs[ti][std::size_t(k)]];
+      }
+      const auto [dpdu, dpdv] = tangents(p, uv);
+      const auto [own_du, own_dv] = m.has_uvs() ? tangents(p, own_uv) : std::pair<Vec3, Vec3>{};
+      const int patch = ti < c.triangle_patch.size() ? c.triangle_patch[ti] : -1;
+      const float rid =
+          patch >= 0 ? float(t.region_id(t.patches[std::size_t(patch)].region)) : -1.0f;
+      rasterize(px, N, y0, y1, [&](int x, int y, const std::array<double, 3>& l) {
+        Vec3 n =
+            normalized(l[0] * normals[tri[0]] + l[1] * normals[tri[1]] + l[2] * normals[tri[2]]);
+        const Vec3 pos = l[0] * p[0] + l[1] * p[1] + l[2] * p[2];
+        if (o.displacement) {
+          // The displaced surface P + s (d - mid) n: its tangents P_u + s d_u n and P_v + s d_v n.
+          const Vec2 ouv{l[0] * own_uv[0][0] + l[1] * own_uv[1][0] + l[2] * own_uv[2][0],
+                         l[0] * own_uv[0][1] + l[1] * own_uv[1][1] + l[2] * own_uv[2][1]};
+          const double h = 1.0 / o.displacement->width();
+          const double du = (bilinear(*o.displacement, ouv[0] + h, ouv[1], 0) -
+                             bilinear(*o.displacement, ouv[0] - h, ouv[1], 0)) /
+                            (2 * h);
+          const double dv = (bilinear(*o.displacement, ouv[0], ouv[1] + h, 0) -
+                             bilinear(*o.displacement, ouv[0], ouv[1] - h, 0)) /
+                            (2 * h);
+          const Vec3 a = own_du + (o.displacement_scale * du) * n,
+                     bb = own_dv + (o.displacement_scale * dv) * n;
+          Vec3 nd = normalized(cross(a, bb));
+          if (dot(nd, n) < 0) nd = -1.0 * nd;  // a mirrored UV layout
+          if (length(nd) > 0) n = nd;
+        }
+        const std::size_t i = std::size_t(y) * std::size_t(N) + std::size_t(x);
+        covered[i] = 1;
+        for (int k = 0; k < 3; ++k) {
+          b.normal.set(x, y, k, float(n[std::size_t(k)]));
+          b.position.set(x, y, k, float(pos[std::size_t(k)]));
+          b.tangent.set(x, y, k, float(dpdu[std::size_t(k)]));
+        }
+        b.support.set(x, y, 0, 1.0f);
+        b.transfer.set(
+            x, y, 0,
+            float(l[0] * transfer[tri[0]] + l[1] * transfer[tri[1]] + l[2] * transfer[tri[2]]));
+        b.region_id.set(x, y, 0, rid);
+        for (std::size_t r = 0; r < regions.size(); ++r)
+          b.region_weights[r].set(x, y, 0,
+                                  float(l[0] * weight[r][tri[0]] + l[1] * weight[r][tri[1]] +
+                                        l[2] * weight[r][tri[2]]));
+      });
+      (void)dpdv;
+    }
+  });
+  b.covered = std::size_t(std::count(covered.begin(), covered.end(), std::uint8_t(1)));
+  std::vector<map::Map*> grow{&b.normal, &b.position, &b.tangent, &b.transfer};
+  for (auto& w : b.region_weights) grow.push_back(&w);
+  pad(grow, covered, N, o.padding, &b.normal);
+  return b;
+}
+
+map::Map resample_to_own_uvs(const Correspondence& c, const map::Map& atlas_map, int size,
+                             int padding, const std::string& what) {
+  const Mesh& m = c.mesh;
+  if (!m.has_uvs())
+    throw InputError("mesh::resample_to_own_uvs(): " + what +
+                     " has no UVs of its own to resample into");
+  map::Map out(size, size, atlas_map.channels());
+  std::vector<std::uint8_t> covered(std::size_t(size) * std::size_t(size), 0);
+  for_bands(size, 0, [&](int y0, int y1) {
+    for (std::size_t ti = 0; ti < m.triangles.size(); ++ti) {
+      if (c.triangle_patch[ti] < 0) continue;
+      const Tri& tri = m.triangles[ti];
+      std::array<Vec2, 3> px, atlas;
+      for (int k = 0; k < 3; ++k) {
+        px[std::size_t(k)] = to_texel(m.uvs[m.triangle_uvs[ti][std::size_t(k)]], size);
+        atlas[std::size_t(k)] = c.atlas_uv[tri[std::size_t(k)]];
+      }
+      rasterize(px, size, y0, y1, [&](int x, int y, const std::array<double, 3>& l) {
+        const double u = l[0] * atlas[0][0] + l[1] * atlas[1][0] + l[2] * atlas[2][0];
+        const double v = l[0] * atlas[0][1] + l[1] * atlas[1][1] + l[2] * atlas[2][1];
+        for (int ch = 0; ch < atlas_map.channels(); ++ch)
+          out.set(x, y, ch, bilinear(atlas_map, u, v, ch));
+        covered[std::size_t(y) * std::size_t(size) + std::size_t(x)] = 1;
+      });
+    }
+  });
+  pad({&out}, covered, size, padding, nullptr);
+  return out;
+}
+
+}  // namespace furrow::mesh

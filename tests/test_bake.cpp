@@ -1,0 +1,214 @@
+#include <doctest/doctest.h>
+
+#include <cmath>
+
+#include "furrow/error.hpp"
+#include "furrow/map/image_io.hpp"
+#include "furrow/mesh/align.hpp"
+#include "furrow/mesh/bake.hpp"
+#include "furrow/mesh/correspondence.hpp"
+#include "furrow/mesh/landmarks.hpp"
+#include "furrow/mesh/mesh_io.hpp"
+#include "mesh_fixtures.hpp"
+#include "test_support.hpp"
+
+using namespace furrow;
+using mesh::operator-;
+using mesh::operator+;
+using mesh::operator*;
+
+namespace {
+
+mesh::Correspondence grid_correspondence(const mesh::Mesh& face, const mesh::FaceTemplate& t,
+                                         bool sphere, const mesh::Vec3& centre, double radius) {
+  const mesh::SurfaceLocator locator(face);
+  std::vector<mesh::SurfacePoint> lm;
+  for (const auto& v : t.vertices) {
+    const double x = 2 * v.uv[0] - 1, y = 2 * v.uv[1] - 1;
+    mesh::Vec3 p{x, y, 0};
+    if (sphere) p = centre + radius * mesh::normalized({std::tan(x * 0.5), std::tan(y * 0.5), 1.0});
+    lm.push_back(locator.closest(p));
+  }
+  return mesh::correspond(face, t, lm, "test face");
+}
+
+double angle_deg(const mesh::Vec3& a, const mesh::Vec3& b) {
+  return std::acos(std::clamp(mesh::dot(mesh::normalized(a), mesh::normalized(b)), -1.0, 1.0)) *
+         180 / M_PI;
+}
+
+}  // namespace
+
+TEST_CASE(
+    "a baked sphere's normals are within 0.1 degree of the truth, with mask, padding and regions") {
+  mesh::Vec3 centre;
+  const mesh::Mesh cap = test::sphere_cap(80, 2.0, centre);
+  const mesh::FaceTemplate t = test::grid_template();
+  const auto c = grid_correspondence(cap, t, true, centre, 2.0);
+  mesh::BakeOptions o;
+  o.size = 256;
+  o.padding = 3;
+  o.feather = 0.1;
+  const auto b = mesh::bake(c, t, o, "cap");
+  double worst = 0;
+  std::size_t on = 0, padded = 0;
+  for (int y = 0; y < o.size; ++y)
+    for (int x = 0; x < o.size; ++x) {
+      const mesh::Vec3 n{b.normal.get(x, y, 0), b.normal.get(x, y, 1), b.normal.get(x, y, 2)};
+      if (b.support.get(x, y, 0) > 0) {
+        ++on;
+        const mesh::Vec3 p{b.position.get(x, y, 0), b.position.get(x, y, 1),
+                           b.position.get(x, y, 2)};
+        worst = std::max(worst, angle_deg(n, p - centre));
+        CHECK(b.region_id.get(x, y, 0) >= 0);
+        float sum = 0;
+        for (const auto& w : b.region_weights) sum += w.get(x, y, 0);
+        CHECK(sum == doctest::Approx(1).epsilon(1e-4));
+      } else if (mesh::length(n) > 0.5) {
+        ++padded;  // grown outward: a unit normal where there is no surface
+        CHECK(mesh::length(n) == doctest::Approx(1).epsilon(1e-4));
+      }
+    }
+  MESSAGE("sphere: worst normal error " << worst << " degrees over " << on << " texels, " << padded
+                                        << " padded");
+  CHECK(worst < 0.1);
+  CHECK(on == b.covered);
+  CHECK(padded > 0);
+  // The atlas chart covers [0.1, 0.9]^2: 64% of the map.
+  CHECK(double(on) / (256.0 * 256.0) == doctest::Approx(0.64).epsilon(0.02));
+}
+
+TEST_CASE("the transfer weight is zero on masked patches and ramps to one over the feather") {
+  const mesh::Mesh plane = test::plane_grid(40);
+  const mesh::FaceTemplate t = test::grid_template();
+  const auto c = grid_correspondence(plane, t, false, {}, 1);
+  mesh::BakeOptions o;
+  o.size = 200;
+  o.feather = 0.2;  // mesh units: 0.1 of the atlas
+  const auto b = mesh::bake(c, t, o, "plane");
+  // The masked pair is the lower left square of the chart: atlas [0.1, 0.5]^2.
+  const auto at = [&](double u, double v) {
+    return b.transfer.get(int(u * 200), int((1 - v) * 200), 0);
+  };
+  CHECK(at(0.3, 0.3) == doctest::Approx(0));
+  CHECK(at(0.8, 0.8) == doctest::Approx(1));
+  const float mid = at(0.55, 0.3);  // 0.05 atlas = 0.1 mesh units from the mask: half way
+  CHECK(mid > 0.2f);
+  CHECK(mid < 0.8f);
+}
+
+TEST_CASE("normals from a displacement map in the face's own UVs follow the displaced surface") {
+  const mesh::Mesh plane = test::plane_grid(20);
+  const mesh::FaceTemplate t = test::grid_template();
+  const auto c = grid_correspondence(plane, t, false, {}, 1);
+  // d(u, v) = 0.5 + 0.25 sin(2 pi 3 u): with scale s the surface is z = s (d - 0.5).
+  map::Map disp(512, 512, 1);
+  for (int y = 0; y < 512; ++y)
+    for (int x = 0; x < 512; ++x)
+      disp.set(x, y, 0, float(0.5 + 0.25 * std::sin(2 * M_PI * 3 * (x + 0.5) / 512)));
+  mesh::BakeOptions o;
+  o.size = 128;
+  o.space = mesh::BakeSpace::own_uvs;
+  o.displacement = &disp;
+  o.displacement_scale = 0.05;
+  const auto b = mesh::bake(c, t, o, "plane");
+  double worst = 0;
+  for (int y = 20; y < 108; ++y)
+    for (int x = 20; x < 108; ++x) {
+      if (b.support.get(x, y, 0) == 0) continue;
+      const double u = (x + 0.5) / 128;
+      // z = s * 0.25 sin(6 pi u), x = 2u - 1: dz/dx = s * 0.25 * 6 pi cos(6 pi u) / 2.
+      const double slope = 0.05 * 0.25 * 6 * M_PI * std::cos(6 * M_PI * u) / 2;
+      worst = std::max(
+          worst, angle_deg({b.normal.get(x, y, 0), b.normal.get(x, y, 1), b.normal.get(x, y, 2)},
+                           {-slope, 0, 1}));
+    }
+  MESSAGE("displacement normals: worst error " << worst << " degrees");
+  CHECK(worst < 0.5);
+}
+
+TEST_CASE("an atlas map resampled into the face's own UVs matches the own-UV bake") {
+  const mesh::Mesh plane = test::plane_grid(30);
+  const mesh::FaceTemplate t = test::grid_template();
+  const auto c = grid_correspondence(plane, t, false, {}, 1);
+  mesh::BakeOptions atlas;
+  atlas.size = 256;
+  const auto in_atlas = mesh::bake(c, t, atlas, "plane");
+  const map::Map own = mesh::resample_to_own_uvs(c, in_atlas.position, 128, 2, "plane");
+  mesh::BakeOptions own_o = atlas;
+  own_o.size = 128;
+  own_o.space = mesh::BakeSpace::own_uvs;
+  const auto direct = mesh::bake(c, t, own_o, "plane");
+  double worst = 0;
+  for (int y = 0; y < 128; ++y)
+    for (int x = 0; x < 128; ++x)
+      if (x > 0.15 * 128 && x < 0.85 * 128 && y > 0.15 * 128 && y < 0.85 * 128)  // inside the chart
+        for (int k = 0; k < 3; ++k)
+          worst =
+              std::max(worst, double(std::abs(own.get(x, y, k) - direct.position.get(x, y, k))));
+  CHECK(worst < 2.0 / 256);  // within a texel of the atlas map
+  mesh::Mesh bare = test::plane_grid(4);
+  bare.uvs.clear();
+  bare.triangle_uvs.clear();
+  const auto cb = mesh::correspond_by_uvs(
+      bare, t, std::vector<mesh::Vec2>(bare.positions.size(), mesh::Vec2{0.5, 0.5}),
+      std::vector<std::uint8_t>(bare.positions.size(), 1), "bare");
+  CHECK_THROWS_AS(mesh::resample_to_own_uvs(cb, in_atlas.position, 64, 1, "bare"), InputError);
+}
+
+TEST_CASE("the shared faces bake in the atlas and in their own UVs") {
+  const auto data = test::shared_data_dir();
+  if (data.empty()) {
+    MESSAGE("skipped: ../shared/data is not here");
+    return;
+  }
+  const mesh::FaceTemplate& t = mesh::default_face_template();
+  const std::string ict = (data / "ict-facekit").string();
+  const mesh::Mesh neutral = mesh::read_mesh(ict + "/generic_neutral_mesh.obj");
+  const mesh::SurfaceLocator locator(neutral);
+  const auto points = mesh::place_on_surface(
+      neutral, locator, t, mesh::read_landmarks(ict + "/vertex_indices.json", t), "ICT");
+  const auto c = mesh::correspond(neutral, t, points, "ICT neutral");
+  mesh::BakeOptions o;
+  o.size = 256;
+  const auto b = mesh::bake(c, t, o, "ICT neutral");
+  CHECK(double(b.covered) / (256.0 * 256.0) > 0.5);
+  // An expression of the same topology: the fast path, then the bake.
+  const mesh::Mesh smile = mesh::read_mesh(ict + "/mouthSmile_L.obj");
+  const auto cs = mesh::correspond_like(smile, c, "smile");
+  CHECK(cs.report.flipped == 0);
+  const auto bs = mesh::bake(cs, t, o, "smile");
+  CHECK(bs.covered > b.covered * 9 / 10);
+
+  // Lee Perry-Smith with its scanned displacement, in the atlas.
+  const std::string lps_dir = (data / "leeperrysmith").string();
+  const mesh::Mesh lps = mesh::read_mesh(lps_dir + "/LPSHead_head_quads_mcguire.obj");
+  const mesh::SurfaceLocator lps_locator(lps);
+  mesh::LandmarkTransferReport report;
+  const auto set =
+      mesh::transfer_landmarks(neutral, points, t, lps, lps_locator,
+                               mesh::frontmost_start(points, locator, lps), {}, report);
+  const auto cl =
+      mesh::correspond(lps, t, mesh::place_on_surface(lps, lps_locator, t, set, "LPS"), "LPS");
+  CHECK(cl.report.flipped == 0);
+  const map::Map disp = map::read_image(lps_dir + "/Infinite-Level_02_Disp_NoSmoothUV-4096.jpg");
+  o.displacement = &disp;
+  o.displacement_scale = 0.3;
+  const auto bl = mesh::bake(cl, t, o, "LPS");
+  CHECK(double(bl.covered) / (256.0 * 256.0) > 0.5);
+
+  // Jerry (a registered blendshape set with its own UVs) and the MediaPipe face, in their own UVs.
+  for (const char* rel :
+       {"jerry/bs_rest.obj", "jerry/bs_smile.obj", "mediapipe/canonical_face_model.obj"}) {
+    const mesh::Mesh m = mesh::read_mesh((data / rel).string());
+    mesh::Correspondence own;
+    own.mesh = m;
+    own.input_vertices = m.positions.size();
+    own.triangle_patch.assign(m.triangles.size(), -1);
+    mesh::BakeOptions oo;
+    oo.size = 128;
+    oo.space = mesh::BakeSpace::own_uvs;
+    const auto bo = mesh::bake(own, t, oo, rel);
+    CHECK_MESSAGE(bo.covered > 128 * 128 / 4, rel);
+  }
+}

@@ -1,0 +1,186 @@
+#include <doctest/doctest.h>
+
+#include <cstring>
+#include <fstream>
+
+#include "furrow/error.hpp"
+#include "furrow/mesh/mesh_io.hpp"
+#include "mesh_fixtures.hpp"
+#include "test_support.hpp"
+
+using namespace furrow;
+
+namespace {
+
+void write_text(const std::string& path, const std::string& text) {
+  std::ofstream(path) << text;
+}
+
+std::string error_of(const std::function<void()>& fn) {
+  try {
+    fn();
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+// A binary glTF with one triangle (positions, normals, UVs, 16-bit indices), built by hand so
+// that the test needs no writer; `extra` goes into the JSON's top level.
+std::string tiny_glb(const std::string& extra = "") {
+  const float pos[9] = {0, 0, 0, 1, 0, 0, 0, 1, 0};
+  const float nrm[9] = {0, 0, 1, 0, 0, 1, 0, 0, 1};
+  const float uv[6] = {0, 1, 1, 1, 0, 0};
+  const std::uint16_t idx[4] = {0, 1, 2, 0};  // padded to 4 bytes
+  std::string bin;
+  bin.append(reinterpret_cast<const char*>(pos), sizeof pos);
+  bin.append(reinterpret_cast<const char*>(nrm), sizeof nrm);
+  bin.append(reinterpret_cast<const char*>(uv), sizeof uv);
+  bin.append(reinterpret_cast<const char*>(idx), sizeof idx);
+  std::string json =
+      R"({"asset":{"version":"2.0"},"scene":0,"scenes":[{"nodes":[0]}],"nodes":[{"mesh":0,"translation":[0,0,5]}],)"
+      R"("meshes":[{"primitives":[{"attributes":{"POSITION":0,"NORMAL":1,"TEXCOORD_0":2},"indices":3}]}],)"
+      R"("buffers":[{"byteLength":)" +
+      std::to_string(bin.size()) +
+      R"(}],)"
+      R"("bufferViews":[{"buffer":0,"byteOffset":0,"byteLength":36},{"buffer":0,"byteOffset":36,"byteLength":36},)"
+      R"({"buffer":0,"byteOffset":72,"byteLength":24},{"buffer":0,"byteOffset":96,"byteLength":6}],)"
+      R"("accessors":[{"bufferView":0,"componentType":5126,"count":3,"type":"VEC3","min":[0,0,0],"max":[1,1,0]},)"
+      R"({"bufferView":1,"componentType":5126,"count":3,"type":"VEC3"},)"
+      R"({"bufferView":2,"componentType":5126,"count":3,"type":"VEC2"},)"
+      R"({"bufferView":3,"componentType":5123,"count":3,"type":"SCALAR"}])" +
+      extra + "}";
+  while (json.size() % 4) json += ' ';
+  std::string out = "glTF";
+  const auto u32 = [&](std::uint32_t v) { out.append(reinterpret_cast<const char*>(&v), 4); };
+  u32(2);
+  u32(std::uint32_t(12 + 8 + json.size() + 8 + bin.size()));
+  u32(std::uint32_t(json.size()));
+  out += "JSON";
+  out += json;
+  u32(std::uint32_t(bin.size()));
+  out.append("BIN\0", 4);
+  out += bin;
+  return out;
+}
+
+}  // namespace
+
+TEST_CASE("OBJ round trip keeps positions, per-corner UVs and normals") {
+  test::ScratchDir dir;
+  mesh::Mesh m = test::plane_grid(3);
+  m.normals = {{0, 0, 1}};
+  m.triangle_normals.assign(m.triangles.size(), mesh::Tri{0, 0, 0});
+  mesh::write_obj(dir.file("plane.obj"), m, "a test plane");
+  const mesh::Mesh r = mesh::read_mesh(dir.file("plane.obj"));
+  REQUIRE(r.positions.size() == m.positions.size());
+  REQUIRE(r.triangles == m.triangles);
+  REQUIRE(r.has_uvs());
+  REQUIRE(r.has_normals());
+  for (std::size_t i = 0; i < m.positions.size(); ++i)
+    for (int c = 0; c < 3; ++c)
+      CHECK(r.positions[i][std::size_t(c)] == doctest::Approx(m.positions[i][std::size_t(c)]));
+  for (std::size_t t = 0; t < m.triangles.size(); ++t)
+    for (int c = 0; c < 3; ++c) {
+      const auto& a = r.uvs[r.triangle_uvs[t][std::size_t(c)]];
+      const auto& b = m.uvs[m.triangle_uvs[t][std::size_t(c)]];
+      CHECK(a[0] == doctest::Approx(b[0]));
+      CHECK(a[1] == doctest::Approx(b[1]));
+    }
+}
+
+TEST_CASE("OBJ quads and polygons are triangulated, UV seams kept, source polygons recorded") {
+  test::ScratchDir dir;
+  // A quad and a pentagon sharing an edge; the shared vertices 2 and 3 have two UVs each (a seam).
+  write_text(dir.file("poly.obj"),
+             "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nv 2 0 0\nv 2.5 0.5 0\nv 2 1 0\n"
+             "vt 0 0\nvt .5 0\nvt .5 .5\nvt 0 .5\nvt .6 0\nvt .6 .5\nvt 1 0\nvt 1 .25\nvt 1 .5\n"
+             "f 1/1 2/2 3/3 4/4\nf 2/5 5/7 6/8 7/9 3/6\n");
+  const mesh::Mesh m = mesh::read_mesh(dir.file("poly.obj"));
+  CHECK(m.triangles.size() == 2 + 3);
+  CHECK(m.triangle_polygon == std::vector<std::uint32_t>{0, 0, 1, 1, 1});
+  CHECK(mesh::vertex_uvs_without_seams(m).empty());  // the seam is there
+}
+
+TEST_CASE("a malformed OBJ names the file and the line") {
+  test::ScratchDir dir;
+  write_text(dir.file("bad.obj"), "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 9\n");
+  const std::string e = error_of([&] { mesh::read_mesh(dir.file("bad.obj")); });
+  CHECK(e.find("bad.obj") != std::string::npos);
+  CHECK(e.find("line 4") != std::string::npos);
+  CHECK(error_of([&] { mesh::read_mesh(dir.file("missing.obj")); }).find("does not exist") !=
+        std::string::npos);
+  CHECK(error_of([&] { mesh::read_mesh(dir.file("mesh.stl")); }).find(".stl") != std::string::npos);
+  write_text(dir.file("empty.obj"), "# nothing\n");
+  CHECK(error_of([&] { mesh::read_mesh(dir.file("empty.obj")); }).find("no faces") !=
+        std::string::npos);
+}
+
+TEST_CASE(
+    "PLY and OFF read through CGAL, quads triangulated; malformed files give the byte offset") {
+  test::ScratchDir dir;
+  write_text(dir.file("q.off"), "OFF\n4 1 0\n0 0 0\n1 0 0\n1 1 0\n0 1 0\n4 0 1 2 3\n");
+  const mesh::Mesh off = mesh::read_mesh(dir.file("q.off"));
+  CHECK(off.positions.size() == 4);
+  CHECK(off.triangles.size() == 2);
+  write_text(dir.file("t.ply"),
+             "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float "
+             "y\nproperty float z\n"
+             "element face 1\nproperty list uchar int vertex_indices\nend_header\n0 0 0\n1 0 0\n0 "
+             "1 0\n3 0 1 2\n");
+  const mesh::Mesh ply = mesh::read_mesh(dir.file("t.ply"));
+  CHECK(ply.positions.size() == 3);
+  CHECK(ply.triangles.size() == 1);
+  write_text(dir.file("bad.off"), "OFF\n4 1 0\n0 0 0\n1 0 zero\n");
+  const std::string e = error_of([&] { mesh::read_mesh(dir.file("bad.off")); });
+  CHECK(e.find("bad.off") != std::string::npos);
+  CHECK(e.find("byte") != std::string::npos);
+  write_text(dir.file("range.off"), "OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 7\n");
+  CHECK(!error_of([&] { mesh::read_mesh(dir.file("range.off")); }).empty());
+}
+
+TEST_CASE("binary glTF: positions with the node transform, normals, UVs flipped to OBJ's v") {
+  test::ScratchDir dir;
+  std::ofstream(dir.file("t.glb"), std::ios::binary) << tiny_glb();
+  const mesh::Mesh m = mesh::read_mesh(dir.file("t.glb"));
+  REQUIRE(m.positions.size() == 3);
+  REQUIRE(m.triangles.size() == 1);
+  CHECK(m.positions[1][0] == doctest::Approx(1));
+  CHECK(m.positions[1][2] == doctest::Approx(5));  // translated by the node
+  REQUIRE(m.has_uvs());
+  CHECK(m.uvs[0][1] == doctest::Approx(0));  // glTF v = 1 is OBJ v = 0
+  CHECK(m.uvs[2][1] == doctest::Approx(1));
+  REQUIRE(m.has_normals());
+  CHECK(m.normals[0][2] == doctest::Approx(1));
+}
+
+TEST_CASE("compressed glTF is refused with the extension's name; truncated glTF is refused") {
+  test::ScratchDir dir;
+  std::ofstream(dir.file("draco.glb"), std::ios::binary) << tiny_glb(
+      R"(,"extensionsUsed":["KHR_draco_mesh_compression"],"extensionsRequired":["KHR_draco_mesh_compression"])");
+  const std::string e = error_of([&] { mesh::read_mesh(dir.file("draco.glb")); });
+  CHECK(e.find("KHR_draco_mesh_compression") != std::string::npos);
+  const std::string whole = tiny_glb();
+  std::ofstream(dir.file("cut.glb"), std::ios::binary) << whole.substr(0, whole.size() / 2);
+  CHECK(error_of([&] { mesh::read_mesh(dir.file("cut.glb")); }).find("cut.glb") !=
+        std::string::npos);
+}
+
+TEST_CASE("the shared faces load: ICT-FaceKit, Lee Perry-Smith (OBJ and GLB), Jerry, MediaPipe") {
+  const auto data = test::shared_data_dir();
+  if (data.empty()) {
+    MESSAGE("skipped: ../shared/data is not here");
+    return;
+  }
+  const auto load = [&](const char* rel, std::size_t vertices) {
+    const mesh::Mesh m = mesh::read_mesh((data / rel).string());
+    CHECK_MESSAGE(m.positions.size() == vertices, rel);
+    CHECK(m.triangles.size() > 0);
+    return m;
+  };
+  CHECK(load("ict-facekit/generic_neutral_mesh.obj", 26719).has_uvs());
+  load("leeperrysmith/LPSHead_head_quads_mcguire.obj", 8844);
+  CHECK(load("leeperrysmith/LeePerrySmith.glb", 9279).has_uvs());
+  CHECK(load("jerry/bs_rest.obj", 19985).has_normals());
+  load("mediapipe/canonical_face_model.obj", 468);
+}

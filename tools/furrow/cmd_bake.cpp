@@ -1,0 +1,169 @@
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+
+#include "atlas_source.hpp"
+#include "command.hpp"
+#include "furrow/error.hpp"
+#include "furrow/map/exr_io.hpp"
+#include "furrow/map/image_io.hpp"
+#include "furrow/mesh/bake.hpp"
+#include "furrow/mesh/mesh_io.hpp"
+#include "template_option.hpp"
+
+namespace furrow::tools {
+namespace po = boost::program_options;
+
+int cmd_bake(const Args& args) {
+  po::options_description options("furrow bake");
+  std::string mesh_path, out_dir, template_path, displacement_path, storage = "float";
+  mesh::BakeOptions bo;
+  double feather_mm = 5.0, unit_mm = 10.0;
+  bool own_uvs = false, tangent = false;
+  AtlasSource source;
+  options.add_options()                                                                          //
+      ("mesh", po::value(&mesh_path)->required(), "the face (OBJ, PLY, OFF, GLB)")               //
+      ("output,o", po::value(&out_dir)->required(), "folder for the maps (created if missing)")  //
+      ("size", po::value(&bo.size)->default_value(bo.size), "map width and height in texels")    //
+      ("own-uvs", po::bool_switch(&own_uvs),
+       "bake in the face's own UV layout instead of the atlas")  //
+      ("padding", po::value(&bo.padding)->default_value(bo.padding),
+       "texels grown outward from the surface")  //
+      ("feather-mm", po::value(&feather_mm)->default_value(feather_mm),
+       "transfer and region feathering (mm)")  //
+      ("unit-mm", po::value(&unit_mm)->default_value(unit_mm),
+       "millimetres per mesh unit (10: centimetres)")  //
+      ("displacement", po::value(&displacement_path),
+       "a displacement map in the face's own UVs: normals from it")  //
+      ("displacement-scale", po::value(&bo.displacement_scale)->default_value(0.1),
+       "mesh units per unit of the displacement map's value")  //
+      ("displacement-mid", po::value(&bo.displacement_mid)->default_value(0.5),
+       "the map value of no displacement")                                                     //
+      ("tangent", po::bool_switch(&tangent), "also write tangent.exr (dP/du)")                 //
+      ("storage", po::value(&storage)->default_value(storage), "EXR channels: float or half")  //
+      ("threads", po::value(&bo.threads)->default_value(0), "host threads (0: all)")           //
+      ("template,t", po::value(&template_path),
+       "face template JSON (default: the built-in face68)");
+  source.add_options(options);
+  po::positional_options_description pos;
+  pos.add("mesh", 1);
+  po::variables_map vm;
+  if (!parse_args(
+          args, options, pos, vm,
+          "furrow bake MESH (--landmarks L.json | --like C.json | --atlas-uvs) -o DIR",
+          "furrow bake identity000.obj --landmarks identity000.landmarks.json -o identity000.maps"))
+    return 0;
+  if (bo.size < 16 || bo.size > 16384)
+    throw UsageError("furrow bake: --size " + std::to_string(bo.size) + ", expected 16..16384");
+  if (bo.padding < 0 || bo.padding > 256)
+    throw UsageError("furrow bake: --padding " + std::to_string(bo.padding) + ", expected 0..256");
+  if (!(feather_mm >= 0) || !(unit_mm > 0))
+    throw UsageError("furrow bake: --feather-mm must be >= 0 and --unit-mm > 0");
+  bo.space = own_uvs ? mesh::BakeSpace::own_uvs : mesh::BakeSpace::atlas;
+  bo.feather = feather_mm / unit_mm;
+  map::ExrWriteOptions w;
+  w.precision = map::parse_precision(storage);
+
+  const auto start = std::chrono::steady_clock::now();
+  const mesh::FaceTemplate t = load_template(template_path);
+  const mesh::Mesh face = mesh::read_mesh(mesh_path);
+  const mesh::Correspondence c = source.load(face, t, mesh_path, vm, "bake");
+  map::Map displacement;
+  if (!displacement_path.empty()) {
+    displacement = map::read_image(displacement_path);
+    bo.displacement = &displacement;
+  }
+  const mesh::BakedMaps b = mesh::bake(c, t, bo, "'" + mesh_path + "'");
+  std::error_code ec;
+  std::filesystem::create_directories(out_dir, ec);
+  if (!std::filesystem::is_directory(out_dir))
+    throw OutputError("furrow bake: cannot create the folder '" + out_dir + "'");
+  w.attributes = {{"furrow.version", FURROW_VERSION},
+                  {"furrow.command", "bake"},
+                  {"furrow.mesh", mesh_path},
+                  {"furrow.template", t.name},
+                  {"furrow.space", own_uvs ? "the face's own UVs" : "atlas"}};
+  if (!displacement_path.empty()) w.attributes["furrow.displacement"] = displacement_path;
+  const auto file = [&](const char* name) {
+    return (std::filesystem::path(out_dir) / name).string();
+  };
+  map::write_exr(file("normal.exr"), b.normal, w);
+  map::write_exr(file("support.exr"), b.support, w);
+  map::write_exr(file("transfer.exr"), b.transfer, w);
+  std::vector<map::NamedLayer> layers{{"id", b.region_id}};
+  const auto regions = t.regions();
+  for (std::size_t r = 0; r < regions.size(); ++r)
+    layers.push_back({regions[r], b.region_weights[r]});
+  map::ExrWriteOptions rw = w;
+  rw.attributes["furrow.regions"] = [&] {
+    std::string s;
+    for (std::size_t r = 0; r < regions.size(); ++r) s += (r ? "," : "") + regions[r];
+    return s;
+  }();
+  map::write_exr(file("regions.exr"), layers, rw);
+  map::ExrWriteOptions pw = w;
+  pw.precision = map::Precision::f32;  // positions need float
+  map::write_exr(file("position.exr"), b.position, pw);
+  if (tangent) map::write_exr(file("tangent.exr"), b.tangent, pw);
+  map::write_png(file("normal.png"), b.normal, 8, map::Encoding::normal);
+  const double seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  std::printf(
+      "%s: %dx%d %s maps, %zu texels on the surface (%.1f%%), %zu regions; %zu triangles flipped "
+      "in the "
+      "atlas; wrote %s/{normal,support,transfer,regions,position%s}.exr and normal.png in %.1f s\n",
+      mesh_path.c_str(), bo.size, bo.size, own_uvs ? "own-UV" : "atlas", b.covered,
+      100.0 * double(b.covered) / (double(bo.size) * bo.size), regions.size(), c.report.flipped,
+      out_dir.c_str(), tangent ? ",tangent" : "", seconds);
+  return 0;
+}
+
+int cmd_resample(const Args& args) {
+  po::options_description options("furrow resample");
+  std::string map_path, mesh_path, output, template_path, storage = "float";
+  int size = 4096, padding = 4;
+  AtlasSource source;
+  options.add_options()                                                                    //
+      ("map", po::value(&map_path)->required(), "an atlas map (EXR, PNG, JPEG)")           //
+      ("mesh", po::value(&mesh_path)->required(), "the face, with its own UVs")            //
+      ("output,o", po::value(&output)->required(), "the map in the face's own UVs (EXR)")  //
+      ("size", po::value(&size)->default_value(size), "output width and height")           //
+      ("padding", po::value(&padding)->default_value(padding),
+       "texels the UV seams are dilated by")                                                   //
+      ("storage", po::value(&storage)->default_value(storage), "EXR channels: float or half")  //
+      ("template,t", po::value(&template_path),
+       "face template JSON (default: the built-in face68)");
+  source.add_options(options);
+  po::positional_options_description pos;
+  pos.add("map", 1).add("mesh", 1);
+  po::variables_map vm;
+  if (!parse_args(args, options, pos, vm,
+                  "furrow resample ATLAS_MAP MESH (--landmarks L.json | --like C.json) -o OUT.exr",
+                  "furrow resample detail.exr LeePerrySmith.obj --like lps.atlas.json -o "
+                  "detail_own_uv.exr"))
+    return 0;
+  if (size < 16 || size > 16384)
+    throw UsageError("furrow resample: --size " + std::to_string(size) + ", expected 16..16384");
+  if (padding < 0 || padding > 256)
+    throw UsageError("furrow resample: --padding " + std::to_string(padding) + ", expected 0..256");
+  if (source.atlas_uvs)
+    throw UsageError(
+        "furrow resample: --atlas-uvs leaves no own UVs to resample into; use --landmarks or "
+        "--like");
+  const mesh::FaceTemplate t = load_template(template_path);
+  const mesh::Mesh face = mesh::read_mesh(mesh_path);
+  const mesh::Correspondence c = source.load(face, t, mesh_path, vm, "resample");
+  const map::Map atlas = map::read_image(map_path);
+  map::ExrWriteOptions w;
+  w.precision = map::parse_precision(storage);
+  w.attributes = {{"furrow.version", FURROW_VERSION},
+                  {"furrow.command", "resample"},
+                  {"furrow.source", map_path},
+                  {"furrow.mesh", mesh_path}};
+  map::write_exr(output, mesh::resample_to_own_uvs(c, atlas, size, padding, "'" + mesh_path + "'"),
+                 w);
+  std::printf("%s\n", output.c_str());
+  return 0;
+}
+
+}  // namespace furrow::tools
