@@ -46,20 +46,20 @@ struct PolygonBorderParameterizer {
   bool is_border_convex() const { return true; }
 };
 
-void measure(const Mesh& mesh, const Tri& tri, const std::vector<Vec2>& uv, PatchReport& r,
-             double& area3, double& area2, double& l2sum) {
+void measure(const Mesh& mesh, const Tri& tri, const std::vector<Vec2>& uv, double dust,
+             PatchReport& r, double& area3, double& area2, double& l2sum) {
   const Vec3 &q1 = mesh.positions[tri[0]], &q2 = mesh.positions[tri[1]],
              &q3 = mesh.positions[tri[2]];
   const Vec2 &p1 = uv[tri[0]], &p2 = uv[tri[1]], &p3 = uv[tri[2]];
   const double a = ((p2[0] - p1[0]) * (p3[1] - p1[1]) - (p3[0] - p1[0]) * (p2[1] - p1[1])) / 2;
   const double a3 = length(cross(q2 - q1, q3 - q1)) / 2;
   ++r.triangles;
-  // The cut leaves needles (an intersection next to a vertex): they cover next to nothing and
-  // their orientation is rounding. Folded means a triangle of some width whose image is
-  // reversed or flat.
+  // The cut leaves needles and dust (intersections next to a vertex or to each other): they
+  // cover next to nothing and their orientation is rounding. Folded means a triangle of some
+  // size and width whose image is reversed or flat.
   const double longest2 =
       std::max({dot(q2 - q1, q2 - q1), dot(q3 - q1, q3 - q1), dot(q3 - q2, q3 - q2)});
-  if (a3 <= 1e-6 * longest2) return;
+  if (a3 <= 1e-4 * longest2 || longest2 < dust) return;
   if (!(a > 0)) {
     ++r.flipped;
     return;
@@ -77,6 +77,17 @@ void measure(const Mesh& mesh, const Tri& tri, const std::vector<Vec2>& uv, Patc
   area3 += a3;
   area2 += a;
   l2sum += a3 * (A + C) / 2;
+}
+
+// Squared edge length below which a triangle is dust: a ten-thousandth of the mean edge.
+double dust_of(const Mesh& mesh, const std::vector<std::uint32_t>& triangles) {
+  double sum = 0;
+  for (std::uint32_t t : triangles)
+    for (int k = 0; k < 3; ++k)
+      sum += length(mesh.positions[mesh.triangles[t][std::size_t(k)]] -
+                    mesh.positions[mesh.triangles[t][std::size_t((k + 1) % 3)]]);
+  const double mean = triangles.empty() ? 0 : sum / (3.0 * double(triangles.size()));
+  return (1e-4 * mean) * (1e-4 * mean);
 }
 
 void finish(PatchReport& r, double area3, double area2, double l2sum) {
@@ -145,8 +156,9 @@ PatchReport parameterize_patch(const Mesh& mesh, const std::vector<std::uint32_t
     }
     PatchReport r;
     double area3 = 0, area2 = 0, l2 = 0;
+    const double dust = dust_of(mesh, triangles);
     for (std::uint32_t t : triangles)
-      measure(mesh, mesh.triangles[t], atlas_uv, r, area3, area2, l2);
+      measure(mesh, mesh.triangles[t], atlas_uv, dust, r, area3, area2, l2);
     finish(r, area3, area2, l2);
     return r;
   };
@@ -172,10 +184,13 @@ std::vector<PatchReport> measure_patches(const Mesh& mesh, const std::vector<int
                                          std::size_t patch_count) {
   std::vector<PatchReport> out(patch_count);
   std::vector<double> area3(patch_count, 0), area2(patch_count, 0), l2(patch_count, 0);
+  std::vector<std::uint32_t> all(mesh.triangles.size());
+  for (std::uint32_t t = 0; t < all.size(); ++t) all[t] = t;
+  const double dust = dust_of(mesh, all);
   for (std::size_t t = 0; t < mesh.triangles.size(); ++t) {
     const int p = triangle_patch[t];
     if (p < 0 || std::size_t(p) >= patch_count) continue;
-    measure(mesh, mesh.triangles[t], atlas_uv, out[std::size_t(p)], area3[std::size_t(p)],
+    measure(mesh, mesh.triangles[t], atlas_uv, dust, out[std::size_t(p)], area3[std::size_t(p)],
             area2[std::size_t(p)], l2[std::size_t(p)]);
   }
   for (std::size_t p = 0; p < patch_count; ++p) finish(out[p], area3[p], area2[p], l2[p]);
