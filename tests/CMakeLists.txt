@@ -79,3 +79,17 @@ add_test(NAME ops.square_tiles_without_zero_copy
 set_tests_properties(program_cache.cold_process program_cache.warm_process_compiles_nothing
   install.find_package_consumer_builds_and_runs graph.two_pocl_devices
   ops.square_tiles_without_zero_copy PROPERTIES ENVIRONMENT "${FURROW_TEST_ENV}")
+
+# The default face template regenerates from ICT-FaceKit byte for byte.
+add_test(NAME template.regenerates
+  COMMAND ${CMAKE_COMMAND} -DGENERATOR=$<TARGET_FILE:furrow_make_face_template>
+          -DICT=${PROJECT_SOURCE_DIR}/../shared/data/ict-facekit
+          -DEXPECTED=${PROJECT_SOURCE_DIR}/templates/face68.json
+          -DOUTPUT=${CMAKE_CURRENT_BINARY_DIR}/face68.regenerated.json
+          -P ${PROJECT_SOURCE_DIR}/cmake/regenerate_template.cmake)
+
+# The mesh-side command line on the shared faces, end to end.
+add_test(NAME cli.faces_to_atlas_maps
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_faces.sh $<TARGET_FILE:furrow_cli>
+          ${PROJECT_SOURCE_DIR}/../shared/data ${CMAKE_CURRENT_BINARY_DIR}/cli_faces)
+set_tests_properties(cli.faces_to_atlas_maps PROPERTIES PASS_REGULAR_EXPRESSION "cli faces: ok|skipped")

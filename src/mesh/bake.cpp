@@ -268,8 +268,11 @@ BakedMaps bake(const Correspondence& c, const FaceTemplate& t, const BakeOptions
           const double dv = (bilinear(*o.displacement, ouv[0], ouv[1] + h, 0) -
                              bilinear(*o.displacement, ouv[0], ouv[1] - h, 0)) /
                             (2 * h);
-          const Vec3 a = own_du + (o.displacement_scale * du) * n,
-                     bb = own_dv + (o.displacement_scale * dv) * n;
+          // The tangents in the plane of the smooth normal, so that no displacement gives n
+          // itself (the triangle's own plane would facet the map).
+          const Vec3 tu = own_du - dot(own_du, n) * n, tv = own_dv - dot(own_dv, n) * n;
+          const Vec3 a = tu + (o.displacement_scale * du) * n,
+                     bb = tv + (o.displacement_scale * dv) * n;
           Vec3 nd = normalized(cross(a, bb));
           if (dot(nd, n) < 0) nd = -1.0 * nd;  // a mirrored UV layout
           if (length(nd) > 0) n = nd;

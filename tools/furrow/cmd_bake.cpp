@@ -1,6 +1,7 @@
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
+#include <thread>
 
 #include "atlas_source.hpp"
 #include "command.hpp"
@@ -73,7 +74,10 @@ int cmd_bake(const Args& args) {
     displacement = map::read_image(displacement_path);
     bo.displacement = &displacement;
   }
+  const auto baking = std::chrono::steady_clock::now();
   const mesh::BakedMaps b = mesh::bake(c, t, bo, "'" + mesh_path + "'");
+  const auto baked = std::chrono::steady_clock::now();
+  map::set_exr_threads(bo.threads > 0 ? bo.threads : int(std::thread::hardware_concurrency()));
   std::error_code ec;
   std::filesystem::create_directories(out_dir, ec);
   if (!std::filesystem::is_directory(out_dir))
@@ -106,15 +110,16 @@ int cmd_bake(const Args& args) {
   map::write_exr(file("position.exr"), b.position, pw);
   if (tangent) map::write_exr(file("tangent.exr"), b.tangent, pw);
   map::write_png(file("normal.png"), b.normal, 8, map::Encoding::normal);
-  const double seconds =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  const auto now = std::chrono::steady_clock::now();
+  const auto secs = [](auto a, auto b) { return std::chrono::duration<double>(b - a).count(); };
   std::printf(
-      "%s: %dx%d %s maps, %zu texels on the surface (%.1f%%), %zu regions; %zu triangles flipped "
-      "in the "
-      "atlas; wrote %s/{normal,support,transfer,regions,position%s}.exr and normal.png in %.1f s\n",
+      "%s: %dx%d %s maps, %zu texels on the surface (%.1f%%), %zu regions; %zu triangles "
+      "flipped in the atlas; wrote %s/{normal,support,transfer,regions,position%s}.exr and "
+      "normal.png in %.1f s (mesh and atlas %.1f s, bake %.1f s, files %.1f s)\n",
       mesh_path.c_str(), bo.size, bo.size, own_uvs ? "own-UV" : "atlas", b.covered,
       100.0 * double(b.covered) / (double(bo.size) * bo.size), regions.size(), c.report.flipped,
-      out_dir.c_str(), tangent ? ",tangent" : "", seconds);
+      out_dir.c_str(), tangent ? ",tangent" : "", secs(start, now), secs(start, baking),
+      secs(baking, baked), secs(baked, now));
   return 0;
 }
 

@@ -1,0 +1,33 @@
+#!/usr/bin/env bash
+# ctest cli.faces_to_atlas_maps: the README's mesh-side commands on the shared faces (ICT
+# identity000 and Lee Perry-Smith), landmarks -> correspondence -> maps, at a small size.
+# Skipped (passing) where ../shared/data is absent.
+set -euo pipefail
+furrow=$1 data=$2 out=$3
+ict=$data/ict-facekit lps=$data/leeperrysmith
+if [ ! -f "$ict/generic_neutral_mesh.obj" ]; then echo "skipped: $data is not here"; exit 0; fi
+rm -rf "$out" && mkdir -p "$out" && cd "$out"
+"$furrow" landmarks "$ict/identity000.obj" -r "$ict/generic_neutral_mesh.obj" \
+  --reference-landmarks "$ict/vertex_indices.json" -o id0.landmarks.json --truth "$ict/vertex_indices.json"
+"$furrow" correspond "$ict/generic_neutral_mesh.obj" -l "$ict/vertex_indices.json" -o neutral.atlas
+"$furrow" correspond "$ict/identity000.obj" -l id0.landmarks.json -o id0.atlas | tee id0.txt
+grep -q "flipped triangles 0;" id0.txt
+"$furrow" correspond-error --mesh-a "$ict/generic_neutral_mesh.obj" --atlas-a neutral.atlas.obj \
+  --mesh-b "$ict/identity000.obj" --correspondence-b id0.atlas.json
+"$furrow" correspond "$ict/jawOpen.obj" --like neutral.atlas.json -o jaw.atlas
+"$furrow" bake "$ict/identity000.obj" --like id0.atlas.json -o id0.maps --size 256
+"$furrow" landmarks "$lps/LPSHead_head_quads_mcguire.obj" -r "$ict/generic_neutral_mesh.obj" \
+  --reference-landmarks "$ict/vertex_indices.json" -o lps.landmarks.json
+"$furrow" bake "$lps/LPSHead_head_quads_mcguire.obj" -l lps.landmarks.json -o lps.maps --size 256 \
+  --displacement "$lps/Infinite-Level_02_Disp_NoSmoothUV-4096.jpg" --displacement-scale 0.3 | tee lps.txt
+grep -q "0 triangles flipped" lps.txt
+"$furrow" info lps.maps/regions.exr > /dev/null
+"$furrow" resample lps.maps/normal.exr "$lps/LPSHead_head_quads_mcguire.obj" -l lps.landmarks.json \
+  -o lps.normal.own-uv.exr --size 256
+# Bad input: one clear error and exit code 3.
+set +e
+"$furrow" correspond "$ict/identity000.obj" -l "$ict/README.md" -o bad 2> bad.txt
+rc=$?
+set -e
+[ "$rc" = 3 ] && grep -q "README.md" bad.txt
+echo "cli faces: ok"
