@@ -197,6 +197,17 @@ TEST_CASE("the shared faces bake in the atlas and in their own UVs") {
   const auto bl = mesh::bake(cl, t, o, "LPS");
   CHECK(double(bl.covered) / (256.0 * 256.0) > 0.5);
 
+  // The MediaPipe face (coarse, its forehead cut short): landmarks, atlas, bake.
+  const mesh::Mesh mp = mesh::read_mesh((data / "mediapipe/canonical_face_model.obj").string());
+  const mesh::SurfaceLocator mp_locator(mp);
+  const auto mp_set = mesh::transfer_landmarks(neutral, points, t, mp, mp_locator,
+                                               mesh::frontmost_start(points, locator, mp), {}, report);
+  const auto cm = mesh::correspond(mp, t, mesh::place_on_surface(mp, mp_locator, t, mp_set, "MediaPipe"), "MediaPipe");
+  CHECK(cm.report.flipped == 0);
+  mesh::BakeOptions om;
+  om.size = 256;
+  CHECK(double(mesh::bake(cm, t, om, "MediaPipe").covered) / (256.0 * 256.0) > 0.5);
+
   // Jerry (a registered blendshape set with its own UVs) and the MediaPipe face, in their own UVs.
   for (const char* rel :
        {"jerry/bs_rest.obj", "jerry/bs_smile.obj", "mediapipe/canonical_face_model.obj"}) {
