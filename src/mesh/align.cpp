@@ -190,16 +190,8 @@ LandmarkSet transfer_landmarks(const Mesh& reference,
 
   // Landmarks go onto the piece of the face that the reference landed on (most samples' nearest
   // points), not onto an eyeball or a tooth that lies closer to a lid or a lip.
-  std::vector<std::uint32_t> parent(face.positions.size());
-  for (std::uint32_t v = 0; v < parent.size(); ++v) parent[v] = v;
-  const auto find = [&](std::uint32_t x) {
-    while (parent[x] != x) x = parent[x] = parent[parent[x]];
-    return x;
-  };
-  for (const Tri& tri : face.triangles) {
-    parent[find(tri[1])] = find(tri[0]);
-    parent[find(tri[2])] = find(tri[0]);
-  }
+  const auto piece_of = connected_pieces(face);
+  const auto find = [&](std::uint32_t v) { return piece_of[v]; };
   std::map<std::uint32_t, std::size_t> votes;
   for (const Vec3& p : points)
     ++votes[find(face.triangles[face_locator.closest(s.apply(p)).triangle][0])];

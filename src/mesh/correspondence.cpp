@@ -88,16 +88,8 @@ Correspondence correspond(const Mesh& face, const FaceTemplate& t,
 
   // 1. The face region: the connected pieces that carry landmarks (eyeballs and teeth are
   // apart), cropped to what lies near the landmarks.
-  std::vector<std::uint32_t> parent(face.positions.size());
-  for (std::uint32_t v = 0; v < parent.size(); ++v) parent[v] = v;
-  const auto find = [&](std::uint32_t x) {
-    while (parent[x] != x) x = parent[x] = parent[parent[x]];
-    return x;
-  };
-  for (const Tri& tri : face.triangles) {
-    parent[find(tri[1])] = find(tri[0]);
-    parent[find(tri[2])] = find(tri[0]);
-  }
+  const auto whole = connected_pieces(face);
+  const auto find = [&](std::uint32_t v) { return whole[v]; };
   std::vector<std::uint8_t> carries(face.positions.size(), 0);
   for (const auto& l : landmarks) carries[find(face.triangles[l.triangle][0])] = 1;
   // A point of a triangle patch lies within 1/sqrt(3) of its longest edge from a corner.
@@ -126,16 +118,10 @@ Correspondence correspond(const Mesh& face, const FaceTemplate& t,
     const Tri& tri = face.triangles[ti];
     kept[ti] = carries[find(tri[0])] && (near[tri[0]] || near[tri[1]] || near[tri[2]]);
   }
-  for (std::uint32_t v = 0; v < parent.size(); ++v) parent[v] = v;
-  for (std::uint32_t ti = 0; ti < face.triangles.size(); ++ti)
-    if (kept[ti]) {
-      const Tri& tri = face.triangles[ti];
-      parent[find(tri[1])] = find(tri[0]);
-      parent[find(tri[2])] = find(tri[0]);
-    }
+  const auto cropped = connected_pieces(face, &kept);
   std::unordered_map<std::uint32_t, std::size_t> votes;
   for (const auto& l : landmarks)
-    if (kept[l.triangle]) ++votes[find(face.triangles[l.triangle][0])];
+    if (kept[l.triangle]) ++votes[cropped[face.triangles[l.triangle][0]]];
   std::uint32_t main_piece = 0;
   std::size_t most = 0;
   for (const auto& [piece, n] : votes)
@@ -146,7 +132,7 @@ Correspondence correspond(const Mesh& face, const FaceTemplate& t,
   std::vector<std::int64_t> local_triangle(face.triangles.size(), -1);
   for (std::uint32_t ti = 0; ti < face.triangles.size(); ++ti) {
     const Tri& tri = face.triangles[ti];
-    if (!kept[ti] || find(tri[0]) != main_piece) continue;
+    if (!kept[ti] || cropped[tri[0]] != main_piece) continue;
     Tri lt;
     for (int k = 0; k < 3; ++k) {
       const std::uint32_t v = tri[std::size_t(k)];

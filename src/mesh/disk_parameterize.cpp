@@ -1,9 +1,6 @@
 #include "disk_parameterize.hpp"
 
-#include <CGAL/Eigen_solver_traits.h>
 #include <CGAL/Polygon_mesh_processing/border.h>
-#include <CGAL/Simple_cartesian.h>
-#include <CGAL/Surface_mesh.h>
 #include <CGAL/Surface_mesh_parameterization/Circular_border_parameterizer_3.h>
 #include <CGAL/Surface_mesh_parameterization/Error_code.h>
 #include <CGAL/Surface_mesh_parameterization/LSCM_parameterizer_3.h>
@@ -11,20 +8,14 @@
 #include <CGAL/Surface_mesh_parameterization/Two_vertices_parameterizer_3.h>
 #include <CGAL/Surface_mesh_parameterization/parameterize.h>
 
+#include "cgal_surface_mesh.hpp"
 #include "furrow/error.hpp"
 
 namespace furrow::mesh {
 
 namespace {
-using Kernel = CGAL::Simple_cartesian<double>;
-using SurfaceMesh = CGAL::Surface_mesh<Kernel::Point_3>;
-using VertexDescriptor = boost::graph_traits<SurfaceMesh>::vertex_descriptor;
-using HalfedgeDescriptor = boost::graph_traits<SurfaceMesh>::halfedge_descriptor;
+using namespace cgal;
 namespace SMP = CGAL::Surface_mesh_parameterization;
-// A direct sparse LU: the mean value system is not symmetric, and an iterative solve stopped
-// short can fold slivers that the exact solution keeps unfolded.
-using DirectSolver = CGAL::Eigen_solver_traits<
-    Eigen::SparseLU<CGAL::Eigen_sparse_matrix<double>::EigenType, Eigen::COLAMDOrdering<int>>>;
 }  // namespace
 
 DiskMap parameterize_disk(const Mesh& region, const std::string& what) {

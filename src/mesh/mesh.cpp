@@ -76,6 +76,24 @@ std::vector<Vec2> vertex_uvs_without_seams(const Mesh& mesh) {
   return out;
 }
 
+std::vector<std::uint32_t> connected_pieces(const Mesh& mesh,
+                                            const std::vector<std::uint8_t>* use) {
+  std::vector<std::uint32_t> parent(mesh.positions.size());
+  for (std::uint32_t v = 0; v < parent.size(); ++v) parent[v] = v;
+  const auto find = [&](std::uint32_t x) {
+    while (parent[x] != x) x = parent[x] = parent[parent[x]];
+    return x;
+  };
+  for (std::size_t t = 0; t < mesh.triangles.size(); ++t) {
+    if (use && !(*use)[t]) continue;
+    const Tri& tri = mesh.triangles[t];
+    parent[find(tri[1])] = find(tri[0]);
+    parent[find(tri[2])] = find(tri[0]);
+  }
+  for (std::uint32_t v = 0; v < parent.size(); ++v) parent[v] = find(v);
+  return parent;
+}
+
 double mean_edge_length(const Mesh& mesh) {
   double sum = 0;
   std::size_t n = 0;

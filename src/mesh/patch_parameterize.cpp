@@ -1,9 +1,6 @@
 #include "patch_parameterize.hpp"
 
-#include <CGAL/Eigen_solver_traits.h>
 #include <CGAL/Polygon_mesh_processing/border.h>
-#include <CGAL/Simple_cartesian.h>
-#include <CGAL/Surface_mesh.h>
 #include <CGAL/Surface_mesh_parameterization/Barycentric_mapping_parameterizer_3.h>
 #include <CGAL/Surface_mesh_parameterization/Error_code.h>
 #include <CGAL/Surface_mesh_parameterization/Mean_value_coordinates_parameterizer_3.h>
@@ -13,21 +10,15 @@
 #include <cmath>
 #include <unordered_map>
 
+#include "cgal_surface_mesh.hpp"
 #include "furrow/error.hpp"
 
 namespace furrow::mesh {
 
 namespace {
 
-using Kernel = CGAL::Simple_cartesian<double>;
-using SurfaceMesh = CGAL::Surface_mesh<Kernel::Point_3>;
-using VertexDescriptor = boost::graph_traits<SurfaceMesh>::vertex_descriptor;
-using HalfedgeDescriptor = boost::graph_traits<SurfaceMesh>::halfedge_descriptor;
+using namespace cgal;
 namespace SMP = CGAL::Surface_mesh_parameterization;
-// A direct sparse LU: the mean value system is not symmetric, and an iterative solve stopped
-// short can fold slivers that the exact solution keeps unfolded.
-using DirectSolver = CGAL::Eigen_solver_traits<
-    Eigen::SparseLU<CGAL::Eigen_sparse_matrix<double>::EigenType, Eigen::COLAMDOrdering<int>>>;
 
 // CGAL ships square and circle borders only; ours puts every border vertex where the traced
 // template edges put it (arc length along each edge of the convex atlas polygon).

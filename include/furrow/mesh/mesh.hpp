@@ -47,6 +47,11 @@ std::vector<Vec3> vertex_normals(const Mesh& mesh);
 // Per-vertex UVs when every vertex has exactly one UV (no seams); empty otherwise.
 std::vector<Vec2> vertex_uvs_without_seams(const Mesh& mesh);
 
+// The connected piece of every vertex (a label shared by the vertices of one piece), joining
+// through the triangles, or only those with `use[t]` set when `use` is given.
+std::vector<std::uint32_t> connected_pieces(const Mesh& mesh,
+                                            const std::vector<std::uint8_t>* use = nullptr);
+
 // The mean edge length, for scale-aware defaults.
 double mean_edge_length(const Mesh& mesh);
 
