@@ -200,13 +200,31 @@ TEST_CASE("the shared faces bake in the atlas and in their own UVs") {
   // The MediaPipe face (coarse, its forehead cut short): landmarks, atlas, bake.
   const mesh::Mesh mp = mesh::read_mesh((data / "mediapipe/canonical_face_model.obj").string());
   const mesh::SurfaceLocator mp_locator(mp);
-  const auto mp_set = mesh::transfer_landmarks(neutral, points, t, mp, mp_locator,
-                                               mesh::frontmost_start(points, locator, mp), {}, report);
-  const auto cm = mesh::correspond(mp, t, mesh::place_on_surface(mp, mp_locator, t, mp_set, "MediaPipe"), "MediaPipe");
+  const auto mp_set = mesh::transfer_landmarks(
+      neutral, points, t, mp, mp_locator, mesh::frontmost_start(points, locator, mp), {}, report);
+  const auto cm = mesh::correspond(
+      mp, t, mesh::place_on_surface(mp, mp_locator, t, mp_set, "MediaPipe"), "MediaPipe");
   CHECK(cm.report.flipped == 0);
   mesh::BakeOptions om;
   om.size = 256;
   CHECK(double(mesh::bake(cm, t, om, "MediaPipe").covered) / (256.0 * 256.0) > 0.5);
+
+  // Jerry (an ogre: a human reference cannot place its landmarks) lays flat one-to-one as the
+  // correspondence's first step does, and shares one topology across its blendshapes.
+  {
+    const mesh::Mesh jerry = mesh::read_mesh((data / "jerry/bs_rest.obj").string());
+    bool conformal = false;
+    const auto uv = mesh::flatten_disk(jerry, "Jerry", &conformal);
+    std::size_t positive = 0, negative = 0;
+    for (const auto& tri : jerry.triangles) {
+      const auto &a = uv[tri[0]], &b = uv[tri[1]], &c = uv[tri[2]];
+      ((b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0]) > 0 ? positive : negative)++;
+    }
+    MESSAGE("Jerry flattened (" << std::string(conformal ? "conformal" : "mean value") << "): "
+                                << positive << " triangles one way, " << negative << " the other");
+    CHECK((positive == 0 || negative == 0));
+    CHECK(mesh::read_mesh((data / "jerry/bs_smile.obj").string()).triangles == jerry.triangles);
+  }
 
   // Jerry (a registered blendshape set with its own UVs) and the MediaPipe face, in their own UVs.
   for (const char* rel :

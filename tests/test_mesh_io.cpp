@@ -1,5 +1,6 @@
 #include <doctest/doctest.h>
 
+#include <algorithm>
 #include <cstring>
 #include <fstream>
 
@@ -100,6 +101,41 @@ TEST_CASE("OBJ quads and polygons are triangulated, UV seams kept, source polygo
   CHECK(m.triangles.size() == 2 + 3);
   CHECK(m.triangle_polygon == std::vector<std::uint32_t>{0, 0, 1, 1, 1});
   CHECK(mesh::vertex_uvs_without_seams(m).empty());  // the seam is there
+}
+
+TEST_CASE(
+    "a quad strip: each quad split along its shorter diagonal, and the split survives a round "
+    "trip") {
+  test::ScratchDir dir;
+  // Four quads in a row, bent so that every quad's diagonals differ in length.
+  std::string obj;
+  for (int i = 0; i <= 4; ++i)
+    obj += "v " + std::to_string(i) + " 0 0\nv " + std::to_string(i + 0.3) + " 1 " +
+           std::to_string(0.1 * i) + "\n";
+  for (int i = 0; i < 4; ++i) {
+    const int a = 2 * i + 1, b = 2 * i + 3, c = 2 * i + 4, d = 2 * i + 2;
+    obj += "f " + std::to_string(a) + " " + std::to_string(b) + " " + std::to_string(c) + " " +
+           std::to_string(d) + "\n";
+  }
+  write_text(dir.file("strip.obj"), obj);
+  const mesh::Mesh m = mesh::read_mesh(dir.file("strip.obj"));
+  REQUIRE(m.triangles.size() == 8);
+  for (std::size_t q = 0; q < 4; ++q) {
+    // The diagonal shared by the quad's two triangles is the shorter one.
+    const auto& t0 = m.triangles[2 * q];
+    const auto& t1 = m.triangles[2 * q + 1];
+    std::vector<std::uint32_t> shared;
+    for (auto v : t0)
+      if (std::find(t1.begin(), t1.end(), v) != t1.end()) shared.push_back(v);
+    REQUIRE(shared.size() == 2);
+    const std::uint32_t a = std::uint32_t(2 * q), b = a + 2, c = a + 3, d = a + 1;
+    const double ac = mesh::length(mesh::operator-(m.positions[a], m.positions[c]));
+    const double bd = mesh::length(mesh::operator-(m.positions[b], m.positions[d]));
+    CHECK(mesh::length(mesh::operator-(m.positions[shared[0]], m.positions[shared[1]])) ==
+          doctest::Approx(std::min(ac, bd)));
+  }
+  mesh::write_obj(dir.file("again.obj"), m);
+  CHECK(mesh::read_mesh(dir.file("again.obj")).triangles == m.triangles);
 }
 
 TEST_CASE("a malformed OBJ names the file and the line") {

@@ -420,6 +420,12 @@ Correspondence correspond_by_uvs(const Mesh& face, const FaceTemplate& t,
   return c;
 }
 
+std::vector<Vec2> flatten_disk(const Mesh& face, const std::string& what, bool* conformal) {
+  const DiskMap d = parameterize_disk(face, what);
+  if (conformal) *conformal = d.conformal;
+  return std::vector<Vec2>(d.uv.begin(), d.uv.begin() + long(d.region_vertices));
+}
+
 AtlasLocator::AtlasLocator(const Correspondence& c, int grid) : m_c(&c), m_grid(grid) {
   m_cells.resize(std::size_t(grid) * std::size_t(grid));
   for (std::uint32_t ti = 0; ti < c.mesh.triangles.size(); ++ti) {

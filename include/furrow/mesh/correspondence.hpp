@@ -87,6 +87,13 @@ Correspondence correspond_by_uvs(const Mesh& face, const FaceTemplate& t,
                                  const std::vector<Vec2>& input_uv,
                                  const std::vector<std::uint8_t>& valid, const std::string& what);
 
+// A face of disk topology (one piece, one border once holes are closed) laid flat, as the
+// correspondence does before tracing: least squares conformal, or mean value coordinates onto
+// a circle where that would fold. Per vertex of `face`, in [-1, 1]^2 (vertices on no triangle
+// get (0, 0)); `conformal` tells which map was used. Throws InputError naming `what` otherwise.
+std::vector<Vec2> flatten_disk(const Mesh& face, const std::string& what,
+                               bool* conformal = nullptr);
+
 // Where atlas point `uv` lies on a face in the atlas: the working triangle and barycentric
 // coordinates (triangle -1 when no triangle covers it), found through a uniform grid.
 class AtlasLocator {
