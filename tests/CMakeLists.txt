@@ -25,6 +25,7 @@ add_executable(furrow_tests
   test_face_template.cpp
   test_correspondence.cpp
   test_bake.cpp
+  test_deformation_transfer.cpp
 )
 target_link_libraries(furrow_tests PRIVATE furrow::furrow doctest::doctest furrow_warnings
                       OpenEXR::OpenEXR PNG::PNG nlohmann_json::nlohmann_json)

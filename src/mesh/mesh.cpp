@@ -94,6 +94,35 @@ std::vector<std::uint32_t> connected_pieces(const Mesh& mesh,
   return parent;
 }
 
+bool adopt_triangulation(Mesh& mesh, const Mesh& like) {
+  if (mesh.positions.size() != like.positions.size() ||
+      mesh.triangle_polygon.size() != like.triangle_polygon.size() ||
+      mesh.triangle_polygon != like.triangle_polygon)
+    return false;
+  if (mesh.triangles == like.triangles) return true;
+  // Same polygons: each polygon's triangles use the same vertex set on both.
+  for (std::size_t t = 0; t < mesh.triangles.size();) {
+    std::size_t e = t;
+    std::set<std::uint32_t> a, b;
+    while (e < mesh.triangles.size() && mesh.triangle_polygon[e] == mesh.triangle_polygon[t]) {
+      a.insert(mesh.triangles[e].begin(), mesh.triangles[e].end());
+      b.insert(like.triangles[e].begin(), like.triangles[e].end());
+      ++e;
+    }
+    if (a != b) return false;
+    t = e;
+  }
+  const bool corners = mesh.has_uvs() && like.has_uvs() && mesh.uvs.size() == like.uvs.size();
+  mesh.triangles = like.triangles;
+  if (corners)
+    mesh.triangle_uvs = like.triangle_uvs;
+  else
+    mesh.triangle_uvs.clear(), mesh.uvs.clear();
+  mesh.triangle_normals.clear();
+  mesh.normals.clear();
+  return true;
+}
+
 double mean_edge_length(const Mesh& mesh) {
   double sum = 0;
   std::size_t n = 0;

@@ -55,6 +55,17 @@ void measure(const Mesh& mesh, const Tri& tri, const std::vector<Vec2>& uv, doub
     ++r.flipped;
     return;
   }
+  // Three points of one traced path (a kink the cut left) lie on the straight atlas edge: the
+  // triangle keeps its orientation but covers no atlas area. Counted apart, kept out of the
+  // stretch (which it would make infinite).
+  const double uv_longest2 =
+      std::max({(p2[0] - p1[0]) * (p2[0] - p1[0]) + (p2[1] - p1[1]) * (p2[1] - p1[1]),
+                (p3[0] - p1[0]) * (p3[0] - p1[0]) + (p3[1] - p1[1]) * (p3[1] - p1[1]),
+                (p3[0] - p2[0]) * (p3[0] - p2[0]) + (p3[1] - p2[1]) * (p3[1] - p2[1])});
+  if (a <= 1e-6 * uv_longest2) {
+    ++r.collapsed;
+    return;
+  }
   // Sander et al. 2001: the Jacobian's columns Ss, St and their singular values.
   const Vec3 Ss =
       (1 / (2 * a)) * (((p2[1] - p3[1]) * q1) + ((p3[1] - p1[1]) * q2) + ((p1[1] - p2[1]) * q3));

@@ -29,6 +29,7 @@ struct CorrespondOptions {
 struct PatchReport {
   std::size_t triangles = 0;
   std::size_t flipped = 0;    // triangles whose atlas image is reversed or degenerate
+  std::size_t collapsed = 0;  // unfolded, but flat onto a traced edge in the atlas (no area)
   double l2_stretch = 1;      // Sander et al. 2001, normalized so that 1 is isometric up to scale
   double max_anisotropy = 1;  // the largest ratio of a triangle's singular values
   bool uniform_weights = false;  // solved with Tutte's weights (mean value ones folded a needle)

@@ -52,6 +52,11 @@ std::vector<Vec2> vertex_uvs_without_seams(const Mesh& mesh);
 std::vector<std::uint32_t> connected_pieces(const Mesh& mesh,
                                             const std::vector<std::uint8_t>* use = nullptr);
 
+// Quads and polygons split by their shape on reading, so two faces of one topology (a neutral
+// and its blendshape) can differ in their triangles. Gives `mesh` the triangles of `like` when
+// both come from the same polygons (the same vertices per source polygon); false otherwise.
+bool adopt_triangulation(Mesh& mesh, const Mesh& like);
+
 // The mean edge length, for scale-aware defaults.
 double mean_edge_length(const Mesh& mesh);
 
