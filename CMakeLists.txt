@@ -129,8 +129,8 @@ furrow_layer(mesh
 target_compile_definitions(furrow_mesh PRIVATE CGAL_EIGEN3_ENABLED)
 
 furrow_layer(pipeline
-  SOURCES src/pipeline/extract.cpp src/pipeline/extract_files.cpp
-  PUBLIC_DEPS furrow_ops)
+  SOURCES src/pipeline/extract.cpp src/pipeline/extract_files.cpp src/pipeline/transfer.cpp
+  PUBLIC_DEPS furrow_ops furrow_mesh)
 target_compile_definitions(furrow_pipeline PRIVATE FURROW_VERSION="${PROJECT_VERSION}")
 
 add_library(furrow INTERFACE)

@@ -24,6 +24,29 @@ grep -q "0 triangles flipped" lps.txt
 "$furrow" info lps.maps/regions.exr > /dev/null
 "$furrow" resample lps.maps/normal.exr "$lps/LPSHead_head_quads_mcguire.obj" -l lps.landmarks.json \
   -o lps.normal.own-uv.exr --size 256
+# Details from the ICT neutral and a smile (256 texels), transferred onto identity000.
+"$furrow" bake "$ict/generic_neutral_mesh.obj" --like neutral.atlas.json -o n.maps --size 256
+"$furrow" bake "$ict/mouthSmile_L.obj" --like neutral.atlas.json -o s.maps --size 256
+mkdir -p details
+"$furrow" extract --neutral n.maps/normal.exr -e smile=s.maps/normal.exr --mask n.maps/support.exr -o details
+"$furrow" transfer -D smile=details/detail_smile.exr --neutral "$ict/generic_neutral_mesh.obj" \
+  -e smile="$ict/mouthSmile_L.obj" --neutral-like neutral.atlas.json -t "$ict/identity000.obj" \
+  --target-landmarks id0.landmarks.json -w smile=1 -o smile.out --own-size 256
+test -s smile.out/normal.exr && test -s smile.out/mesh.obj && test -s smile.out/normal_atlas.exr
+# Bad weights and names: usage errors (exit 2) naming the value.
+set +e
+"$furrow" transfer -D smile=details/detail_smile.exr --neutral "$ict/generic_neutral_mesh.obj" \
+  -e smile="$ict/mouthSmile_L.obj" --neutral-like neutral.atlas.json -t "$ict/identity000.obj" \
+  --target-landmarks id0.landmarks.json -w frown=1 -o bad.out 2> bad_name.txt
+rc_name=$?
+"$furrow" transfer -D smile=details/detail_smile.exr --neutral "$ict/generic_neutral_mesh.obj" \
+  -e smile="$ict/mouthSmile_L.obj" --neutral-like neutral.atlas.json -t "$ict/identity000.obj" \
+  --target-landmarks id0.landmarks.json -w smile=lots -o bad.out 2> bad_weight.txt
+rc_weight=$?
+set -e
+[ "$rc_name" = 2 ] && grep -q "frown" bad_name.txt
+[ "$rc_weight" = 2 ] && grep -q "lots" bad_weight.txt
+[ ! -e bad.out ]
 # Bad input: one clear error and exit code 3.
 set +e
 "$furrow" correspond "$ict/identity000.obj" -l "$ict/README.md" -o bad 2> bad.txt

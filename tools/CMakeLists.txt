@@ -10,6 +10,7 @@ add_executable(furrow_cli
   furrow/cmd_landmarks.cpp
   furrow/cmd_correspond_error.cpp
   furrow/cmd_bake.cpp
+  furrow/cmd_transfer.cpp
   furrow/atlas_source.cpp
   furrow/schedule_options.cpp
 )

@@ -7,44 +7,11 @@
 #include "furrow/map/image_io.hpp"
 #include "furrow/pipeline/extract.hpp"
 #include "furrow/pipeline/extract_files.hpp"
+#include "named_args.hpp"
 #include "schedule_options.hpp"
 
 namespace furrow::tools {
 namespace po = boost::program_options;
-
-namespace {
-
-std::vector<float> parse_sigmas(const std::string& text) {
-  std::vector<float> out;
-  std::istringstream in(text);
-  std::string item;
-  while (std::getline(in, item, ',')) {
-    try {
-      std::size_t used = 0;
-      out.push_back(std::stof(item, &used));
-      if (used != item.size()) throw std::invalid_argument(item);
-    } catch (const std::exception&) {
-      throw UsageError("furrow extract: --sigmas \"" + text +
-                       "\" is not a comma-separated list of numbers, e.g. 2,8,32");
-    }
-  }
-  return out;
-}
-
-// NAME=FILE
-std::pair<std::string, std::string> parse_named(const std::string& text) {
-  const auto eq = text.find('=');
-  if (eq == std::string::npos || eq == 0 || eq + 1 == text.size())
-    throw UsageError("furrow extract: --expression \"" + text + "\" is not NAME=FILE");
-  const std::string name = text.substr(0, eq);
-  for (char c : name)
-    if (!std::isalnum(static_cast<unsigned char>(c)) && c != '_' && c != '-')
-      throw UsageError("furrow extract: expression name \"" + name +
-                       "\" may hold only letters, digits, _ and -");
-  return {name, text.substr(eq + 1)};
-}
-
-}  // namespace
 
 int cmd_extract(const Args& args) {
   po::options_description options("furrow extract");
@@ -76,13 +43,14 @@ int cmd_extract(const Args& args) {
     return 0;
 
   pipeline::ExtractOptions opt;
-  opt.sigmas = sigmas.empty() ? std::vector<float>{} : parse_sigmas(sigmas);
+  opt.sigmas =
+      sigmas.empty() ? std::vector<float>{} : parse_numbers(sigmas, "furrow extract: --sigmas");
   opt.form = ops::parse_cancel_form(form);
   opt.confidence_threshold = threshold;
   opt.numerics = dev.numerics();
   opt.schedule = dev.schedule;
   std::vector<std::pair<std::string, std::string>> named;
-  for (const auto& e : expressions) named.push_back(parse_named(e));
+  for (const auto& e : expressions) named.push_back(parse_named(e, "furrow extract: --expression"));
   if (!std::filesystem::is_directory(out_dir))
     throw UsageError("furrow extract: output folder " + out_dir + " does not exist");
   if (band_rows < 0 || bands_in_flight < 1)

@@ -9,6 +9,8 @@ const std::vector<Command>& commands() {
       {"devices", "list OpenCL platforms and devices, and the one furrow picks", cmd_devices},
       {"info", "describe map files (EXR, PNG, JPEG): size, channels, windows, ranges", cmd_info},
       {"extract", "example normal maps -> cancelled multi-scale detail maps (EXR)", cmd_extract},
+      {"transfer", "detail maps + target face -> its enhanced normal map and deformed mesh",
+       cmd_transfer},
       {"normals", "a displacement map -> a normal map (EXR)", cmd_normals},
       {"landmarks", "place a template's landmarks on a new face by aligning a reference face to it",
        cmd_landmarks},

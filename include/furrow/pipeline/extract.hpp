@@ -20,7 +20,8 @@
 
 namespace furrow::pipeline {
 
-// {2, 8, 32} * size / 4096, at least 0.5 texel each.
+// {2, 8, 32} * size / 4096; on small maps at least 0.5 texel, each at least 1.5 times the one
+// before.
 std::vector<float> default_sigmas(int map_size);
 
 struct ExtractOptions {

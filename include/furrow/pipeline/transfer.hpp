@@ -1,0 +1,60 @@
+// Transfer (METHOD.md 4 and 5) for one weight vector: the target deformed by the blend of the
+// transferred expressions (deformation transfer), its normals baked in the atlas, rotated by the
+// blended, composed detail quaternions, and carried back into the target's own UV layout.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "furrow/mesh/bake.hpp"
+#include "furrow/mesh/deformation_transfer.hpp"
+#include "furrow/ops/quaternion_ops.hpp"
+#include "furrow/ops/target.hpp"
+#include "furrow/pipeline/extract.hpp"
+
+namespace furrow::pipeline {
+
+// The examples and the target, put into the atlas, with the expressions' large-scale shapes on
+// the target computed once (they blend linearly per frame).
+struct TransferSetup {
+  std::vector<std::string> names;                 // expressions, in order
+  std::vector<DetailMaps> details;                // per expression, all of one size and sigmas
+  ops::CancelForm form = ops::CancelForm::frame;  // from the detail files
+  const mesh::FaceTemplate* face_template = nullptr;
+  mesh::Mesh target;
+  mesh::Correspondence target_atlas;
+  std::vector<std::vector<mesh::Vec3>> shapes;  // per expression: the target's transferred shape
+  bool shared_topology = false;                 // shapes by the shared topology, not the atlas
+};
+
+// Checks the details agree (size, sigmas, template) and transfers each expression's shape.
+// Throws InputError naming the file or expression at fault.
+TransferSetup prepare_transfer(std::vector<std::string> names, std::vector<DetailMaps> details,
+                               const std::vector<std::string>& detail_paths,
+                               const mesh::FaceTemplate& t, const mesh::Mesh& neutral,
+                               const mesh::Correspondence& neutral_atlas,
+                               std::vector<mesh::Mesh> expressions, const mesh::Mesh& target,
+                               const mesh::Correspondence& target_atlas);
+
+struct TransferOptions {
+  std::vector<float> gains;  // per scale (empty: 1)
+  ops::BlendMode mode = ops::BlendMode::log;
+  int own_size = 0;  // the target's own-UV maps (0: the details' size)
+  int padding = 4;
+  double feather = 0.5;  // mesh units (transfer weight feathering)
+  ops::Numerics numerics;
+  ops::Schedule schedule;
+};
+
+struct TransferResult {
+  std::vector<mesh::Vec3> deformed;  // the target's vertices
+  map::Map large_scale_atlas;        // deformed target's normals (4: n, support), atlas
+  map::Map normal_atlas;             // with the details (4: n, support), atlas
+  map::Map normal_own;               // the same in the target's own UVs (4), empty if it has none
+};
+
+// `weights`: one per expression (additive, METHOD.md 5).
+TransferResult transfer_frame(const ops::Target& target, const TransferSetup& setup,
+                              const std::vector<float>& weights, const TransferOptions& options);
+
+}  // namespace furrow::pipeline

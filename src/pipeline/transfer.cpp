@@ -1,0 +1,139 @@
+#include "furrow/pipeline/transfer.hpp"
+
+#include <cmath>
+
+#include "furrow/error.hpp"
+
+namespace furrow::pipeline {
+
+TransferSetup prepare_transfer(std::vector<std::string> names, std::vector<DetailMaps> details,
+                               const std::vector<std::string>& detail_paths,
+                               const mesh::FaceTemplate& t, const mesh::Mesh& neutral,
+                               const mesh::Correspondence& neutral_atlas,
+                               std::vector<mesh::Mesh> expressions, const mesh::Mesh& target,
+                               const mesh::Correspondence& target_atlas) {
+  if (names.empty())
+    throw InputError("pipeline::prepare_transfer(): no expressions; expected at least one");
+  if (details.size() != names.size() || expressions.size() != names.size() ||
+      detail_paths.size() != names.size())
+    throw InternalError(
+        "pipeline::prepare_transfer(): names, details and expressions disagree in number");
+  TransferSetup s;
+  for (std::size_t i = 0; i < details.size(); ++i) {
+    const auto& d = details[i];
+    if (d.details.empty())
+      throw InputError("pipeline::prepare_transfer(): '" + detail_paths[i] +
+                       "' has no detail layers");
+    if (d.details[0].width() != d.details[0].height())
+      throw InputError("pipeline::prepare_transfer(): '" + detail_paths[i] + "' is " +
+                       std::to_string(d.details[0].width()) + " x " +
+                       std::to_string(d.details[0].height()) + ", expected a square atlas map");
+    if (i > 0 &&
+        (d.details[0].width() != details[0].details[0].width() || d.sigmas != details[0].sigmas))
+      throw InputError("pipeline::prepare_transfer(): '" + detail_paths[i] +
+                       "' has another size or other sigmas than '" + detail_paths[0] +
+                       "'; expected detail maps extracted together");
+    const auto tmpl = d.attributes.find("furrow.template");
+    if (tmpl != d.attributes.end() && tmpl->second != t.name)
+      throw InputError("pipeline::prepare_transfer(): '" + detail_paths[i] +
+                       "' was made in the atlas of template '" + tmpl->second + "', expected '" +
+                       t.name + "'");
+    const auto form = d.attributes.find("furrow.cancel");
+    if (form != d.attributes.end()) s.form = ops::parse_cancel_form(form->second);
+  }
+  s.names = std::move(names);
+  s.details = std::move(details);
+  s.face_template = &t;
+  s.target = target;
+  s.target_atlas = target_atlas;
+  mesh::Mesh tgt = target;
+  s.shared_topology = mesh::adopt_triangulation(tgt, neutral) && tgt.triangles == neutral.triangles;
+  const mesh::DeformationTransfer dt(s.shared_topology ? tgt : target);
+  for (std::size_t i = 0; i < expressions.size(); ++i) {
+    if (!mesh::adopt_triangulation(expressions[i], neutral))
+      throw InputError("pipeline::prepare_transfer(): expression '" + s.names[i] +
+                       "' does not share the neutral's topology (its vertices or polygons differ)");
+    s.shapes.push_back(s.shared_topology
+                           ? mesh::transfer_shared_topology(neutral, expressions[i], tgt, dt)
+                           : mesh::transfer_through_atlas(neutral_atlas, neutral, expressions[i],
+                                                          target_atlas, target, dt));
+  }
+  return s;
+}
+
+TransferResult transfer_frame(const ops::Target& target, const TransferSetup& s,
+                              const std::vector<float>& weights, const TransferOptions& o) {
+  if (weights.size() != s.names.size())
+    throw InternalError("pipeline::transfer_frame(): " + std::to_string(weights.size()) +
+                        " weights for " + std::to_string(s.names.size()) + " expressions");
+  for (std::size_t i = 0; i < weights.size(); ++i)
+    if (!std::isfinite(weights[i]))
+      throw InputError("pipeline::transfer_frame(): the weight of '" + s.names[i] +
+                       "' is not a number");
+  TransferResult r;
+  // 1. Large scale: the blend of the transferred shapes (deformation transfer is linear).
+  r.deformed = s.target.positions;
+  for (std::size_t i = 0; i < weights.size(); ++i)
+    for (std::size_t v = 0; v < r.deformed.size(); ++v)
+      for (int c = 0; c < 3; ++c)
+        r.deformed[v][std::size_t(c)] +=
+            weights[i] * (s.shapes[i][v][std::size_t(c)] - s.target.positions[v][std::size_t(c)]);
+  // 2. The deformed target's normals in the atlas, at the details' size.
+  mesh::Mesh deformed = s.target;
+  deformed.positions = r.deformed;
+  const mesh::Correspondence c =
+      mesh::correspond_like(deformed, s.target_atlas, "the deformed target");
+  mesh::BakeOptions bo;
+  bo.size = s.details[0].details[0].width();
+  bo.padding = o.padding;
+  bo.feather = o.feather;
+  const mesh::BakedMaps b = mesh::bake(c, *s.face_template, bo, "the deformed target");
+  map::Map n4(bo.size, bo.size, 4);
+  for (int y = 0; y < bo.size; ++y)
+    for (int x = 0; x < bo.size; ++x) {
+      for (int k = 0; k < 3; ++k) n4.set(x, y, k, b.normal.get(x, y, k));
+      n4.set(x, y, 3, b.support.get(x, y, 0));
+    }
+  r.large_scale_atlas = n4;
+  // 3. Details per scale: blended over the expressions, gained, carried into the target's
+  // frame (frame form), composed (coarsest applied first) and applied under the transfer weight.
+  const std::size_t scales = s.details[0].details.size();
+  std::vector<map::Map> per_scale;
+  ScaleStack target_scales;
+  if (s.form == ops::CancelForm::frame) {
+    ExtractOptions eo;
+    eo.sigmas = s.details[0].sigmas;
+    eo.numerics = o.numerics;
+    eo.schedule = o.schedule;
+    target_scales = build_scales(target, b.normal, &b.support, eo);
+  }
+  for (std::size_t sc = 0; sc < scales; ++sc) {
+    std::vector<map::Map> carried;
+    for (std::size_t i = 0; i < s.details.size(); ++i) {
+      const map::Map& q = s.details[i].details[sc];
+      if (s.form == ops::CancelForm::frame && sc < s.details[i].frames.size())
+        carried.push_back(ops::frame_carry(target, q, s.details[i].frames[sc],
+                                           target_scales.normals[sc + 1], o.numerics, o.schedule));
+      else
+        carried.push_back(q);
+    }
+    ops::BlendInput in;
+    in.details = std::move(carried);
+    in.mode = o.mode;
+    for (float w : weights) in.weights.push_back({w});
+    map::Map blended = ops::blend(target, in, o.numerics, o.schedule);
+    if (sc < o.gains.size() && o.gains[sc] != 1.0f)
+      blended = ops::gain(target, blended, o.gains[sc], o.numerics, o.schedule);
+    per_scale.push_back(std::move(blended));
+  }
+  const map::Map Q = ops::compose(target, per_scale, o.numerics, o.schedule);
+  r.normal_atlas =
+      ops::apply(target, n4, Q, &b.transfer, o.numerics, o.schedule).converted(map::Precision::f32);
+  // 4. Back into the target's own UVs.
+  if (c.mesh.has_uvs())
+    r.normal_own = mesh::resample_to_own_uvs(
+        c, r.normal_atlas, o.own_size > 0 ? o.own_size : bo.size, o.padding, "the target");
+  return r;
+}
+
+}  // namespace furrow::pipeline

@@ -1,0 +1,76 @@
+#include <doctest/doctest.h>
+
+#include "furrow/error.hpp"
+#include "furrow/mesh/landmarks.hpp"
+#include "furrow/mesh/mesh_io.hpp"
+#include "furrow/pipeline/transfer.hpp"
+#include "test_support.hpp"
+
+using namespace furrow;
+
+namespace {
+
+// Details of one expression made here: the neutral and the expression baked in the atlas at
+// `size`, then extracted.
+pipeline::DetailMaps details_of(const ops::Target& target, const mesh::Correspondence& neutral_c,
+                                const mesh::Mesh& expression, const mesh::FaceTemplate& t,
+                                int size) {
+  mesh::BakeOptions bo;
+  bo.size = size;
+  const auto n = mesh::bake(neutral_c, t, bo, "neutral");
+  const auto e =
+      mesh::bake(mesh::correspond_like(expression, neutral_c, "expression"), t, bo, "expression");
+  pipeline::ExtractOptions eo;
+  const auto s0 = pipeline::build_scales(target, n.normal, &n.support, eo);
+  const auto si = pipeline::build_scales(target, e.normal, &e.support, eo);
+  return pipeline::extract_expression(target, s0, si, eo);
+}
+
+}  // namespace
+
+TEST_CASE(
+    "transfer: weight 0 leaves the target as it is, weight 1 moves it and turns its normals") {
+  const auto data = test::shared_data_dir();
+  if (data.empty()) {
+    MESSAGE("skipped: ../shared/data is not here");
+    return;
+  }
+  const std::string ict = (data / "ict-facekit").string();
+  const mesh::FaceTemplate& t = mesh::default_face_template();
+  const mesh::Mesh e0 = mesh::read_mesh(ict + "/generic_neutral_mesh.obj");
+  const mesh::Mesh smile = mesh::read_mesh(ict + "/mouthSmile_L.obj");
+  const mesh::SurfaceLocator l0(e0);
+  const auto c0 =
+      mesh::correspond(e0, t,
+                       mesh::place_on_surface(
+                           e0, l0, t, mesh::read_landmarks(ict + "/vertex_indices.json", t), "ICT"),
+                       "neutral");
+  const ops::Target target(test::cpu_runtime());
+  auto d = details_of(target, c0, smile, t, 128);
+  // The target is identity000, through its shared topology.
+  const mesh::Mesh id0 = mesh::read_mesh(ict + "/identity000.obj");
+  const auto c1 = mesh::correspond_like(id0, c0, "identity000");
+  const auto setup =
+      pipeline::prepare_transfer({"smile"}, {d}, {"smile.exr"}, t, e0, c0, {smile}, id0, c1);
+  CHECK(setup.shared_topology);
+  pipeline::TransferOptions o;
+  const auto still = pipeline::transfer_frame(target, setup, {0.0f}, o);
+  double moved = 0;
+  for (std::size_t v = 0; v < id0.positions.size(); ++v)
+    moved = std::max(moved, mesh::length(mesh::operator-(still.deformed[v], id0.positions[v])));
+  CHECK(moved < 1e-6);
+  CHECK(test::max_abs_diff(still.normal_atlas, still.large_scale_atlas) < 1e-5);
+  REQUIRE_FALSE(still.normal_own.empty());
+  const auto smiling = pipeline::transfer_frame(target, setup, {1.0f}, o);
+  double lip = 0;
+  for (std::size_t v = 0; v < id0.positions.size(); ++v)
+    lip = std::max(lip, mesh::length(mesh::operator-(smiling.deformed[v], id0.positions[v])));
+  MESSAGE("smile on identity000: largest motion " << 10 * lip << " mm");
+  CHECK(lip > 0.5);  // centimetres: the mouth corner moves
+  // Detail maps of another size are refused naming the file.
+  auto small = details_of(target, c0, smile, t, 64);
+  CHECK_THROWS_AS(
+      pipeline::prepare_transfer({"smile", "small"}, {d, small}, {"smile.exr", "small.exr"}, t, e0,
+                                 c0, {smile, smile}, id0, c1),
+      InputError);
+}

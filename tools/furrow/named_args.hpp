@@ -1,0 +1,44 @@
+// Parsing the NAME=VALUE and comma-list arguments of the commands, with one clear message.
+#pragma once
+
+#include <cctype>
+#include <sstream>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "furrow/error.hpp"
+
+namespace furrow::tools {
+
+// NAME=VALUE; NAME of letters, digits, _ and -. `what` names the option in messages, e.g.
+// "furrow extract: --expression".
+inline std::pair<std::string, std::string> parse_named(const std::string& text,
+                                                       const std::string& what) {
+  const auto eq = text.find('=');
+  if (eq == std::string::npos || eq == 0 || eq + 1 == text.size())
+    throw UsageError(what + " \"" + text + "\" is not NAME=VALUE");
+  const std::string name = text.substr(0, eq);
+  for (char c : name)
+    if (!std::isalnum(static_cast<unsigned char>(c)) && c != '_' && c != '-')
+      throw UsageError(what + ": name \"" + name + "\" may hold only letters, digits, _ and -");
+  return {name, text.substr(eq + 1)};
+}
+
+// "1,2.5,3" -> numbers.
+inline std::vector<float> parse_numbers(const std::string& text, const std::string& what) {
+  std::vector<float> out;
+  std::istringstream in(text);
+  for (std::string item; std::getline(in, item, ',');) {
+    try {
+      std::size_t used = 0;
+      out.push_back(std::stof(item, &used));
+      if (used != item.size()) throw std::invalid_argument(item);
+    } catch (const std::exception&) {
+      throw UsageError(what + " \"" + text + "\" is not a comma-separated list of numbers");
+    }
+  }
+  return out;
+}
+
+}  // namespace furrow::tools
