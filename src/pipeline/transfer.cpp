@@ -129,10 +129,27 @@ TransferResult transfer_frame(const ops::Target& target, const TransferSetup& s,
   const map::Map Q = ops::compose(target, per_scale, o.numerics, o.schedule);
   r.normal_atlas =
       ops::apply(target, n4, Q, &b.transfer, o.numerics, o.schedule).converted(map::Precision::f32);
-  // 4. Back into the target's own UVs.
-  if (c.mesh.has_uvs())
-    r.normal_own = mesh::resample_to_own_uvs(
-        c, r.normal_atlas, o.own_size > 0 ? o.own_size : bo.size, o.padding, "the target");
+  // 4. Back into the target's own UVs; where the atlas does not reach (the back of the head,
+  // the neck, inside the mouth) the deformed target's own normals, so the map is whole.
+  if (c.mesh.has_uvs() && deformed.has_uvs()) {
+    const int own = o.own_size > 0 ? o.own_size : bo.size;
+    r.normal_own = mesh::resample_to_own_uvs(c, r.normal_atlas, own, o.padding, "the target");
+    mesh::Correspondence whole;
+    whole.mesh = deformed;
+    whole.input_vertices = deformed.positions.size();
+    whole.triangle_patch.assign(deformed.triangles.size(), -1);
+    mesh::BakeOptions ob;
+    ob.size = own;
+    ob.space = mesh::BakeSpace::own_uvs;
+    ob.padding = o.padding;
+    const mesh::BakedMaps base = mesh::bake(whole, *s.face_template, ob, "the deformed target");
+    for (int y = 0; y < own; ++y)
+      for (int x = 0; x < own; ++x) {
+        if (r.normal_own.get(x, y, 3) > 0.999f) continue;  // wholly from the atlas surface
+        for (int k = 0; k < 3; ++k) r.normal_own.set(x, y, k, base.normal.get(x, y, k));
+        r.normal_own.set(x, y, 3, base.support.get(x, y, 0));
+      }
+  }
   return r;
 }
 

@@ -50,7 +50,9 @@ struct TransferResult {
   std::vector<mesh::Vec3> deformed;  // the target's vertices
   map::Map large_scale_atlas;        // deformed target's normals (4: n, support), atlas
   map::Map normal_atlas;             // with the details (4: n, support), atlas
-  map::Map normal_own;               // the same in the target's own UVs (4), empty if it has none
+  // The same in the target's own UVs (4), the deformed target's own normals where the atlas
+  // does not reach; empty if the target has no UVs.
+  map::Map normal_own;
 };
 
 // `weights`: one per expression (additive, METHOD.md 5).
