@@ -2,8 +2,6 @@
 
 #include <Eigen/Dense>
 #include <algorithm>
-#include <cstdio>
-#include <cstdlib>
 #include <fstream>
 #include <map>
 #include <nlohmann/json.hpp>
@@ -229,11 +227,7 @@ std::vector<SurfacePoint> place_on_surface(const Mesh& mesh, const SurfaceLocato
     return clear;
   };
   for (int step = 0; step <= 16; ++step)
-    if (place_derived(1.0 - 0.05 * step)) {
-      if (std::getenv("FURROW_DEBUG_DERIVED"))
-        std::fprintf(stderr, "derived factor %g\n", 1.0 - 0.05 * step);
-      break;
-    }
+    if (place_derived(1.0 - 0.05 * step)) break;
   return out;
 }
 
