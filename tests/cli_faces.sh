@@ -33,6 +33,11 @@ mkdir -p details
   -e smile="$ict/mouthSmile_L.obj" --neutral-like neutral.atlas.json -t "$ict/identity000.obj" \
   --target-landmarks id0.landmarks.json -w smile=1 -o smile.out --own-size 256
 test -s smile.out/normal.exr && test -s smile.out/mesh.obj && test -s smile.out/normal_atlas.exr
+# The smile's details on the mouth only.
+"$furrow" transfer -D smile=details/detail_smile.exr --neutral "$ict/generic_neutral_mesh.obj" \
+  -e smile="$ict/mouthSmile_L.obj" --neutral-like neutral.atlas.json -t "$ict/identity000.obj" \
+  --target-landmarks id0.landmarks.json -w smile=0 --region-weight mouth:smile=1 -o mouth.out --own-size 128
+test -s mouth.out/normal.exr
 # Bad weights and names: usage errors (exit 2) naming the value.
 set +e
 "$furrow" transfer -D smile=details/detail_smile.exr --neutral "$ict/generic_neutral_mesh.obj" \
@@ -44,6 +49,13 @@ rc_name=$?
   --target-landmarks id0.landmarks.json -w smile=lots -o bad.out 2> bad_weight.txt
 rc_weight=$?
 set -e
+set +e
+"$furrow" transfer -D smile=details/detail_smile.exr --neutral "$ict/generic_neutral_mesh.obj" \
+  -e smile="$ict/mouthSmile_L.obj" --neutral-like neutral.atlas.json -t "$ict/identity000.obj" \
+  --target-landmarks id0.landmarks.json -w smile=1 --region-weight ears:smile=1 -o bad.out 2> bad_region.txt
+rc_region=$?
+set -e
+[ "$rc_region" = 2 ] && grep -q "ears" bad_region.txt
 [ "$rc_name" = 2 ] && grep -q "frown" bad_name.txt
 [ "$rc_weight" = 2 ] && grep -q "lots" bad_weight.txt
 [ ! -e bad.out ]

@@ -67,6 +67,18 @@ TEST_CASE(
     lip = std::max(lip, mesh::length(mesh::operator-(smiling.deformed[v], id0.positions[v])));
   MESSAGE("smile on identity000: largest motion " << 10 * lip << " mm");
   CHECK(lip > 0.5);  // centimetres: the mouth corner moves
+  // Region weights: every region at the frame's weight is the frame itself (the feathered
+  // region weights sum to 1); an unknown region or expression is refused.
+  pipeline::TransferOptions everywhere;
+  for (const auto& region : t.regions()) everywhere.region_weights[region]["smile"] = 1.0f;
+  const auto same = pipeline::transfer_frame(target, setup, {1.0f}, everywhere);
+  CHECK(test::max_abs_diff(same.normal_atlas, smiling.normal_atlas) < 1e-4);
+  pipeline::TransferOptions unknown;
+  unknown.region_weights["ears"]["smile"] = 1.0f;
+  CHECK_THROWS_AS(pipeline::transfer_frame(target, setup, {1.0f}, unknown), InputError);
+  pipeline::TransferOptions stranger;
+  stranger.region_weights["mouth"]["frown"] = 1.0f;
+  CHECK_THROWS_AS(pipeline::transfer_frame(target, setup, {1.0f}, stranger), InputError);
   // Detail maps of another size are refused naming the file.
   auto small = details_of(target, c0, smile, t, 64);
   CHECK_THROWS_AS(

@@ -1,5 +1,6 @@
 #include "furrow/pipeline/transfer.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 #include "furrow/error.hpp"
@@ -98,6 +99,20 @@ TransferResult transfer_frame(const ops::Target& target, const TransferSetup& s,
   // 3. Details per scale: blended over the expressions, gained, carried into the target's
   // frame (frame form), composed (coarsest applied first) and applied under the transfer weight.
   const std::size_t scales = s.details[0].details.size();
+  const auto regions = s.face_template->regions();
+  for (const auto& [region, per] : o.region_weights) {
+    if (std::find(regions.begin(), regions.end(), region) == regions.end())
+      throw InputError("pipeline::transfer_frame(): region '" + region +
+                       "' is not a region of template '" + s.face_template->name + "'");
+    for (const auto& [name, w] : per) {
+      if (std::find(s.names.begin(), s.names.end(), name) == s.names.end())
+        throw InputError("pipeline::transfer_frame(): region '" + region + "' names expression '" +
+                         name + "', which is not among the expressions");
+      if (!std::isfinite(w))
+        throw InputError("pipeline::transfer_frame(): the weight of '" + name + "' in region '" +
+                         region + "' is not a number");
+    }
+  }
   std::vector<map::Map> per_scale;
   ScaleStack target_scales;
   if (s.form == ops::CancelForm::frame) {
@@ -120,7 +135,25 @@ TransferResult transfer_frame(const ops::Target& target, const TransferSetup& s,
     ops::BlendInput in;
     in.details = std::move(carried);
     in.mode = o.mode;
-    for (float w : weights) in.weights.push_back({w});
+    if (o.region_weights.empty()) {
+      for (float w : weights) in.weights.push_back({w});
+    } else {
+      // One weight per expression and region: the override where given, else the frame's.
+      in.regions = b.region_weights;
+      for (std::size_t i = 0; i < weights.size(); ++i) {
+        std::vector<float> row;
+        for (const auto& region : regions) {
+          float w = weights[i];
+          const auto r = o.region_weights.find(region);
+          if (r != o.region_weights.end()) {
+            const auto e = r->second.find(s.names[i]);
+            if (e != r->second.end()) w = e->second;
+          }
+          row.push_back(w);
+        }
+        in.weights.push_back(std::move(row));
+      }
+    }
     map::Map blended = ops::blend(target, in, o.numerics, o.schedule);
     if (sc < o.gains.size() && o.gains[sc] != 1.0f)
       blended = ops::gain(target, blended, o.gains[sc], o.numerics, o.schedule);

@@ -1,3 +1,4 @@
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
@@ -19,7 +20,7 @@ namespace po = boost::program_options;
 
 int cmd_transfer(const Args& args) {
   po::options_description options("furrow transfer");
-  std::vector<std::string> detail_args, expression_args, weight_args;
+  std::vector<std::string> detail_args, expression_args, weight_args, region_args;
   std::string neutral_path, target_path, out_dir, template_path, gains, blend = "log";
   AtlasSource neutral_src, target_src;
   pipeline::TransferOptions to;
@@ -38,7 +39,10 @@ int cmd_transfer(const Args& args) {
       ("target-like", po::value(&target_src.like), "F's correspondence")                         //
       ("weights,w", po::value(&weight_args)->composing(),
        "NAME=W: the expression's weight (additive; those not named are 0); e.g. -w smile=1 -w "
-       "brows=0.5")                                                              //
+       "brows=0.5")  //
+      ("region-weight", po::value(&region_args)->composing(),
+       "REGION:NAME=W: the expression's weight in one template region (brow, mouth, cheek, ...), "
+       "overriding -w there")                                                    //
       ("gain", po::value(&gains), "per-scale gain, finest first, e.g. 1,1.5,1")  //
       ("blend", po::value(&blend)->default_value(blend),
        "log (additive) or nlerp (the paper's)")  //
@@ -97,6 +101,21 @@ int cmd_transfer(const Args& args) {
       throw UsageError("furrow transfer: --weights " + n + "=" + value + " is not one number");
     weights[std::size_t(it - names.begin())] = v[0];
   }
+  for (const auto& rw : region_args) {
+    const auto colon = rw.find(':');
+    if (colon == std::string::npos || colon == 0)
+      throw UsageError("furrow transfer: --region-weight \"" + rw + "\" is not REGION:NAME=W");
+    const std::string region = rw.substr(0, colon);
+    const auto [n, value] =
+        parse_named(rw.substr(colon + 1), "furrow transfer: --region-weight " + region);
+    if (std::find(names.begin(), names.end(), n) == names.end())
+      throw UsageError("furrow transfer: --region-weight names '" + n +
+                       "', which is not among the expressions given (-D)");
+    const auto v = parse_numbers(value, "furrow transfer: --region-weight " + region + ":" + n);
+    if (v.size() != 1)
+      throw UsageError("furrow transfer: --region-weight " + rw + " is not one number");
+    to.region_weights[region][n] = v[0];
+  }
   if (!gains.empty()) to.gains = parse_numbers(gains, "furrow transfer: --gain");
   to.mode = ops::parse_blend_mode(blend);
   if (!(unit_mm > 0) || !(feather_mm >= 0))
@@ -106,6 +125,13 @@ int cmd_transfer(const Args& args) {
   const auto start = std::chrono::steady_clock::now();
   dev.open();
   const mesh::FaceTemplate t = load_template(template_path);
+  for (const auto& [region, per] : to.region_weights)
+    if (t.region_id(region) < 0) {
+      std::string known;
+      for (const auto& r : t.regions()) known += (known.empty() ? "" : ", ") + r;
+      throw UsageError("furrow transfer: --region-weight names region '" + region +
+                       "'; template '" + t.name + "' has " + known);
+    }
   const mesh::Mesh neutral = mesh::read_mesh(neutral_path), target = mesh::read_mesh(target_path);
   const mesh::Correspondence neutral_c =
       neutral_src.load(neutral, t, neutral_path, vm, "transfer (neutral)");

@@ -3,6 +3,7 @@
 // blended, composed detail quaternions, and carried back into the target's own UV layout.
 #pragma once
 
+#include <map>
 #include <string>
 #include <vector>
 
@@ -37,6 +38,10 @@ TransferSetup prepare_transfer(std::vector<std::string> names, std::vector<Detai
                                const mesh::Correspondence& target_atlas);
 
 struct TransferOptions {
+  // Per-region weights (METHOD.md "Beyond the paper"): region label -> expression -> weight,
+  // overriding the frame's weight there, so that brows can follow one expression while the
+  // mouth follows another. Regions blend through the template's feathered region weights.
+  std::map<std::string, std::map<std::string, float>> region_weights;
   std::vector<float> gains;  // per scale (empty: 1)
   ops::BlendMode mode = ops::BlendMode::log;
   int own_size = 0;  // the target's own-UV maps (0: the details' size)
