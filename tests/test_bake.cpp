@@ -163,12 +163,12 @@ TEST_CASE("the shared faces bake in the atlas and in their own UVs") {
     return;
   }
   const mesh::FaceTemplate& t = mesh::default_face_template();
-  const std::string ict = (data / "ict-facekit").string();
-  const mesh::Mesh neutral = mesh::read_mesh(ict + "/generic_neutral_mesh.obj");
-  const mesh::SurfaceLocator locator(neutral);
-  const auto points = mesh::place_on_surface(
-      neutral, locator, t, mesh::read_landmarks(ict + "/vertex_indices.json", t), "ICT");
-  const auto c = mesh::correspond(neutral, t, points, "ICT neutral");
+  const auto ict_neutral = test::ict_neutral(data);
+  const std::string& ict = ict_neutral->dir;
+  const mesh::Mesh& neutral = ict_neutral->mesh;
+  const mesh::SurfaceLocator& locator = *ict_neutral->locator;
+  const auto& points = ict_neutral->landmarks;
+  const auto& c = ict_neutral->atlas;
   mesh::BakeOptions o;
   o.size = 256;
   const auto b = mesh::bake(c, t, o, "ICT neutral");

@@ -166,13 +166,13 @@ TEST_CASE("the shared faces correspond without flips; identity000's accuracy aga
     return;
   }
   const mesh::FaceTemplate& t = mesh::default_face_template();
-  const std::string ict = (data / "ict-facekit").string();
-  const mesh::Mesh neutral = mesh::read_mesh(ict + "/generic_neutral_mesh.obj");
-  const mesh::SurfaceLocator neutral_locator(neutral);
-  const auto truth = mesh::read_landmarks(ict + "/vertex_indices.json", t);
-  const auto neutral_points =
-      mesh::place_on_surface(neutral, neutral_locator, t, truth, "ICT indices");
-  const auto cn = mesh::correspond(neutral, t, neutral_points, "ICT neutral");
+  const auto ict_neutral = test::ict_neutral(data);
+  const std::string& ict = ict_neutral->dir;
+  const mesh::Mesh& neutral = ict_neutral->mesh;
+  const mesh::SurfaceLocator& neutral_locator = *ict_neutral->locator;
+  const auto& truth = ict_neutral->truth;
+  const auto& neutral_points = ict_neutral->landmarks;
+  const auto& cn = ict_neutral->atlas;
   CHECK(cn.report.flipped == 0);
 
   // identity000 placed from the neutral as if its topology differed.

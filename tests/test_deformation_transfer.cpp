@@ -100,16 +100,16 @@ TEST_CASE("ICT-FaceKit expressions onto identity000: shared topology and through
     MESSAGE("skipped: ../shared/data is not here");
     return;
   }
-  const std::string ict = (data / "ict-facekit").string();
   const mesh::FaceTemplate& t = mesh::default_face_template();
-  const mesh::Mesh e0 = mesh::read_mesh(ict + "/generic_neutral_mesh.obj");
+  // Both faces into the atlas on their own (identity000's landmarks placed from the neutral).
+  const auto ict_neutral = test::ict_neutral(data);
+  const std::string& ict = ict_neutral->dir;
+  const mesh::Mesh& e0 = ict_neutral->mesh;
+  const auto& p0 = ict_neutral->landmarks;
+  const auto& c0 = ict_neutral->atlas;
   mesh::Mesh id0 = mesh::read_mesh(ict + "/identity000.obj");
   REQUIRE(mesh::adopt_triangulation(id0, e0));
-  // Both faces into the atlas on their own (identity000's landmarks placed from the neutral).
-  const mesh::SurfaceLocator l0(e0), l1(id0);
-  const auto p0 = mesh::place_on_surface(
-      e0, l0, t, mesh::read_landmarks(ict + "/vertex_indices.json", t), "ICT");
-  const auto c0 = mesh::correspond(e0, t, p0, "neutral");
+  const mesh::SurfaceLocator l1(id0);
   mesh::LandmarkTransferReport report;
   const auto set = mesh::transfer_landmarks(e0, p0, t, id0, l1, {}, {}, report);
   const auto c1 =

@@ -4,6 +4,7 @@
 #include "furrow/mesh/landmarks.hpp"
 #include "furrow/mesh/mesh_io.hpp"
 #include "furrow/pipeline/transfer.hpp"
+#include "mesh_fixtures.hpp"
 #include "test_support.hpp"
 
 using namespace furrow;
@@ -35,16 +36,12 @@ TEST_CASE(
     MESSAGE("skipped: ../shared/data is not here");
     return;
   }
-  const std::string ict = (data / "ict-facekit").string();
   const mesh::FaceTemplate& t = mesh::default_face_template();
-  const mesh::Mesh e0 = mesh::read_mesh(ict + "/generic_neutral_mesh.obj");
+  const auto ict_neutral = test::ict_neutral(data);
+  const std::string& ict = ict_neutral->dir;
+  const mesh::Mesh& e0 = ict_neutral->mesh;
+  const auto& c0 = ict_neutral->atlas;
   const mesh::Mesh smile = mesh::read_mesh(ict + "/mouthSmile_L.obj");
-  const mesh::SurfaceLocator l0(e0);
-  const auto c0 =
-      mesh::correspond(e0, t,
-                       mesh::place_on_surface(
-                           e0, l0, t, mesh::read_landmarks(ict + "/vertex_indices.json", t), "ICT"),
-                       "neutral");
   const ops::Target target(test::cpu_runtime());
   auto d = details_of(target, c0, smile, t, 128);
   // The target is identity000, through its shared topology.

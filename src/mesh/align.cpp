@@ -31,33 +31,12 @@ Similarity from_matrix(const Eigen::Matrix4d& m) {
   return s;
 }
 
-// The face's forward direction from its landmarks: the normal of their best-fit plane, turned
-// to agree with the surface there.
-Vec3 forward_of(const std::vector<SurfacePoint>& points, const SurfaceLocator& locator) {
-  Eigen::Vector3d c = Eigen::Vector3d::Zero();
-  Vec3 n{0, 0, 0};
-  for (const auto& p : points) {
-    c += Eigen::Vector3d(p.position[0], p.position[1], p.position[2]);
-    n = n + locator.triangle_normal(p.triangle);
-  }
-  c /= double(points.size());
-  Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
-  for (const auto& p : points) {
-    const Eigen::Vector3d d = Eigen::Vector3d(p.position[0], p.position[1], p.position[2]) - c;
-    cov += d * d.transpose();
-  }
-  const Eigen::Vector3d f =
-      Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(cov).eigenvectors().col(0);
-  const Vec3 v{f.x(), f.y(), f.z()};
-  return dot(v, n) < 0 ? -1.0 * v : v;
-}
-
 }  // namespace
 
 Similarity frontmost_start(const std::vector<SurfacePoint>& reference_landmarks,
                            const SurfaceLocator& reference_locator, const Mesh& face,
                            double scale) {
-  const Vec3 f = forward_of(reference_landmarks, reference_locator);
+  const Vec3 f = face_forward(reference_landmarks, reference_locator);
   Vec3 front = face.positions.front();
   for (const auto& p : face.positions)
     if (dot(p, f) > dot(front, f)) front = p;

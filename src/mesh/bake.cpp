@@ -14,10 +14,6 @@ namespace furrow::mesh {
 namespace {
 
 // One triangle in texel space with the attributes it carries.
-struct Raster {
-  std::array<Vec2, 3> at;  // texel coordinates of the corners (x right, y down)
-};
-
 // Texel (x, y) centre in UV: u = (x + 0.5) / size, v = 1 - (y + 0.5) / size (OBJ's v runs up,
 // rows run down).
 Vec2 to_texel(const Vec2& uv, int size) {
@@ -63,9 +59,11 @@ void for_bands(int size, int threads, const std::function<void(int, int)>& band)
   for (auto& t : pool) t.join();
 }
 
-// Distances along mesh edges from the vertices marked in `source` (Dijkstra).
-std::vector<double> distance_from(const Mesh& m, const std::vector<std::uint8_t>& source) {
-  std::vector<std::vector<std::pair<std::uint32_t, double>>> adj(m.positions.size());
+// The mesh's edges with their lengths, per vertex: built once for all the distance fields.
+using EdgeGraph = std::vector<std::vector<std::pair<std::uint32_t, double>>>;
+
+EdgeGraph edge_graph(const Mesh& m) {
+  EdgeGraph adj(m.positions.size());
   for (const Tri& t : m.triangles)
     for (int k = 0; k < 3; ++k) {
       const std::uint32_t a = t[std::size_t(k)], b = t[std::size_t((k + 1) % 3)];
@@ -73,7 +71,12 @@ std::vector<double> distance_from(const Mesh& m, const std::vector<std::uint8_t>
       adj[a].push_back({b, l});
       adj[b].push_back({a, l});
     }
-  std::vector<double> d(m.positions.size(), std::numeric_limits<double>::infinity());
+  return adj;
+}
+
+// Distances along mesh edges from the vertices marked in `source` (Dijkstra).
+std::vector<double> distance_from(const EdgeGraph& adj, const std::vector<std::uint8_t>& source) {
+  std::vector<double> d(adj.size(), std::numeric_limits<double>::infinity());
   using Item = std::pair<double, std::uint32_t>;
   std::priority_queue<Item, std::vector<Item>, std::greater<Item>> q;
   for (std::uint32_t v = 0; v < source.size(); ++v)
@@ -196,6 +199,9 @@ BakedMaps bake(const Correspondence& c, const FaceTemplate& t, const BakeOptions
   // surface from the masked patches and from each region.
   const auto normals =
       c.vertex_normal.size() == m.positions.size() ? c.vertex_normal : vertex_normals(m);
+  std::vector<int> patch_region(t.patches.size());
+  for (std::size_t p = 0; p < t.patches.size(); ++p)
+    patch_region[p] = t.region_id(t.patches[p].region);
   std::vector<std::uint8_t> masked(m.positions.size(), 0);
   std::vector<std::vector<std::uint8_t>> in_region(
       regions.size(), std::vector<std::uint8_t>(m.positions.size(), 0));
@@ -203,22 +209,23 @@ BakedMaps bake(const Correspondence& c, const FaceTemplate& t, const BakeOptions
     const int p = c.triangle_patch[ti];
     if (p < 0) continue;
     const auto& patch = t.patches[std::size_t(p)];
-    const std::size_t r = std::size_t(t.region_id(patch.region));
+    const std::size_t r = std::size_t(patch_region[std::size_t(p)]);
     for (auto v : m.triangles[ti]) {
       if (patch.masked) masked[v] = 1;
       in_region[r][v] = 1;
     }
   }
   const double feather = std::max(o.feather, 1e-12);
+  const EdgeGraph graph = edge_graph(m);
   std::vector<float> transfer(m.positions.size(), 1.0f);
   {
-    const auto d = distance_from(m, masked);
+    const auto d = distance_from(graph, masked);
     for (std::size_t v = 0; v < d.size(); ++v) transfer[v] = float(smoothstep(d[v] / feather));
   }
   std::vector<std::vector<float>> weight(regions.size(),
                                          std::vector<float>(m.positions.size(), 0.0f));
   for (std::size_t r = 0; r < regions.size(); ++r) {
-    const auto d = distance_from(m, in_region[r]);
+    const auto d = distance_from(graph, in_region[r]);
     for (std::size_t v = 0; v < d.size(); ++v)
       weight[r][v] = float(1.0 - smoothstep(d[v] / feather));
   }
@@ -248,11 +255,10 @@ BakedMaps bake(const Correspondence& c, const FaceTemplate& t, const BakeOptions
         p[std::size_t(k)] = m.positions[tri[std::size_t(k)]];
         if (m.has_uvs()) own_uv[std::size_t(k)] = m.uvs[m.triangle_uvs[ti][std::size_t(k)]];
       }
-      const auto [dpdu, dpdv] = tangents(p, uv);
+      const Vec3 dpdu = tangents(p, uv).first;
       const auto [own_du, own_dv] = m.has_uvs() ? tangents(p, own_uv) : std::pair<Vec3, Vec3>{};
       const int patch = ti < c.triangle_patch.size() ? c.triangle_patch[ti] : -1;
-      const float rid =
-          patch >= 0 ? float(t.region_id(t.patches[std::size_t(patch)].region)) : -1.0f;
+      const float rid = patch >= 0 ? float(patch_region[std::size_t(patch)]) : -1.0f;
       rasterize(px, N, y0, y1, [&](int x, int y, const std::array<double, 3>& l) {
         Vec3 n =
             normalized(l[0] * normals[tri[0]] + l[1] * normals[tri[1]] + l[2] * normals[tri[2]]);
@@ -294,7 +300,6 @@ BakedMaps bake(const Correspondence& c, const FaceTemplate& t, const BakeOptions
                                   float(l[0] * weight[r][tri[0]] + l[1] * weight[r][tri[1]] +
                                         l[2] * weight[r][tri[2]]));
       });
-      (void)dpdv;
     }
   });
   b.covered = std::size_t(std::count(covered.begin(), covered.end(), std::uint8_t(1)));

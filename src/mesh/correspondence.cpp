@@ -393,8 +393,7 @@ Correspondence correspond_by_uvs(const Mesh& face, const FaceTemplate& t,
   c.vertex_normal = vertex_normals(face);
   c.atlas_uv = input_uv;
   c.in_atlas = valid;
-  std::vector<Vec2> corner;
-  for (const auto& v : t.vertices) corner.push_back(v.uv);
+  const PatchLocator patches(t);
   for (std::size_t ti = 0; ti < face.triangles.size(); ++ti) {
     const Tri& tri = face.triangles[ti];
     if (!valid[tri[0]] || !valid[tri[1]] || !valid[tri[2]]) {
@@ -404,7 +403,7 @@ Correspondence correspond_by_uvs(const Mesh& face, const FaceTemplate& t,
     // A triangle across an opening (upper to lower lip) has its centre in no patch.
     const Vec2 m{(input_uv[tri[0]][0] + input_uv[tri[1]][0] + input_uv[tri[2]][0]) / 3,
                  (input_uv[tri[0]][1] + input_uv[tri[1]][1] + input_uv[tri[2]][1]) / 3};
-    const int p = patch_at(t, corner, m);
+    const int p = patches.locate(m).patch;
     if (p < 0) {
       ++c.report.faces_dropped;
       continue;

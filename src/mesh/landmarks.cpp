@@ -126,6 +126,26 @@ void write_landmarks(const std::string& path, const LandmarkSet& set, const Face
   file.commit();
 }
 
+Vec3 face_forward(const std::vector<SurfacePoint>& points, const SurfaceLocator& locator) {
+  Vec3 mean_normal{0, 0, 0};
+  Eigen::Vector3d centre = Eigen::Vector3d::Zero();
+  for (const auto& p : points) {
+    centre += Eigen::Vector3d(p.position[0], p.position[1], p.position[2]);
+    mean_normal = mean_normal + locator.triangle_normal(p.triangle);
+  }
+  if (points.size() < 3) return normalized(mean_normal);
+  centre /= double(points.size());
+  Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
+  for (const auto& p : points) {
+    const Eigen::Vector3d d = Eigen::Vector3d(p.position[0], p.position[1], p.position[2]) - centre;
+    cov += d * d.transpose();
+  }
+  const Eigen::Vector3d f =
+      Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(cov).eigenvectors().col(0);
+  const Vec3 forward{f.x(), f.y(), f.z()};  // the smallest eigenvalue's vector
+  return dot(forward, mean_normal) < 0 ? -1.0 * forward : forward;
+}
+
 SurfacePoint vertex_point(const Mesh& mesh, std::uint32_t v) {
   for (std::uint32_t t = 0; t < mesh.triangles.size(); ++t)
     for (int c = 0; c < 3; ++c)
@@ -167,32 +187,10 @@ std::vector<SurfacePoint> place_on_surface(const Mesh& mesh, const SurfaceLocato
     }
     done[i] = true;
   }
-  // The face's forward direction: the normal of the plane that fits the placed landmarks best
-  // (their direction of least spread), turned to agree with the surface normals there.
-  Vec3 forward{0, 0, 0}, mean_normal{0, 0, 0};
-  {
-    Eigen::Vector3d centre = Eigen::Vector3d::Zero();
-    int n = 0;
-    for (std::size_t i = 0; i < t.vertices.size(); ++i)
-      if (done[i]) {
-        centre += Eigen::Vector3d(out[i].position[0], out[i].position[1], out[i].position[2]);
-        mean_normal = mean_normal + locator.triangle_normal(out[i].triangle);
-        ++n;
-      }
-    centre /= std::max(n, 1);
-    Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
-    for (std::size_t i = 0; i < t.vertices.size(); ++i)
-      if (done[i]) {
-        const Eigen::Vector3d d =
-            Eigen::Vector3d(out[i].position[0], out[i].position[1], out[i].position[2]) - centre;
-        cov += d * d.transpose();
-      }
-    const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(cov);
-    const Eigen::Vector3d f = eig.eigenvectors().col(0);  // smallest eigenvalue first
-    forward = {f.x(), f.y(), f.z()};
-    if (n < 3) forward = mean_normal;
-    if (dot(forward, mean_normal) < 0) forward = -1.0 * forward;
-  }
+  std::vector<SurfacePoint> placed;
+  for (std::size_t i = 0; i < t.vertices.size(); ++i)
+    if (done[i]) placed.push_back(out[i]);
+  const Vec3 forward = face_forward(placed, locator);
   // Border vertices: on an edge that only one triangle uses.
   std::vector<std::uint8_t> border(mesh.positions.size(), 0);
   {

@@ -17,8 +17,7 @@ void AtlasSource::add_options(po::options_description& options) {
 }
 
 mesh::Correspondence AtlasSource::load(const mesh::Mesh& face, const mesh::FaceTemplate& t,
-                                       const std::string& mesh_path, const po::variables_map&,
-                                       const char* command) const {
+                                       const std::string& mesh_path, const char* command) const {
   const int given = int(!landmarks.empty()) + int(!like.empty()) + int(atlas_uvs);
   if (given != 1)
     throw UsageError(std::string("furrow ") + command +

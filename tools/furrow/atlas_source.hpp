@@ -18,9 +18,7 @@ struct AtlasSource {
   void add_options(boost::program_options::options_description& options);
   // Throws UsageError unless exactly one source is given.
   mesh::Correspondence load(const mesh::Mesh& face, const mesh::FaceTemplate& t,
-                            const std::string& mesh_path,
-                            const boost::program_options::variables_map& vm,
-                            const char* command) const;
+                            const std::string& mesh_path, const char* command) const;
 };
 
 }  // namespace furrow::tools

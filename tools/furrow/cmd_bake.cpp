@@ -68,7 +68,7 @@ int cmd_bake(const Args& args) {
   const auto start = std::chrono::steady_clock::now();
   const mesh::FaceTemplate t = load_template(template_path);
   const mesh::Mesh face = mesh::read_mesh(mesh_path);
-  const mesh::Correspondence c = source.load(face, t, mesh_path, vm, "bake");
+  const mesh::Correspondence c = source.load(face, t, mesh_path, "bake");
   map::Map displacement;
   if (!displacement_path.empty()) {
     displacement = map::read_image(displacement_path);
@@ -157,7 +157,7 @@ int cmd_resample(const Args& args) {
         "--like");
   const mesh::FaceTemplate t = load_template(template_path);
   const mesh::Mesh face = mesh::read_mesh(mesh_path);
-  const mesh::Correspondence c = source.load(face, t, mesh_path, vm, "resample");
+  const mesh::Correspondence c = source.load(face, t, mesh_path, "resample");
   const map::Map atlas = map::read_image(map_path);
   map::ExrWriteOptions w;
   w.precision = map::parse_precision(storage);

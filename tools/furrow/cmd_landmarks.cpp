@@ -2,13 +2,13 @@
 #include <chrono>
 #include <cstdio>
 #include <iostream>
-#include <sstream>
 
 #include "command.hpp"
 #include "furrow/error.hpp"
 #include "furrow/mesh/align.hpp"
 #include "furrow/mesh/landmarks.hpp"
 #include "furrow/mesh/mesh_io.hpp"
+#include "named_args.hpp"
 #include "template_option.hpp"
 
 namespace furrow::tools {
@@ -22,21 +22,8 @@ namespace {
 
 // NAME=VERTEX or NAME=X,Y,Z: a template vertex picked on the new face.
 std::pair<std::string, mesh::Vec3> parse_pick(const std::string& text, const mesh::Mesh& face) {
-  const auto eq = text.find('=');
-  if (eq == std::string::npos || eq == 0)
-    throw UsageError("furrow landmarks: --pick \"" + text + "\" is not NAME=VERTEX or NAME=X,Y,Z");
-  const std::string name = text.substr(0, eq), value = text.substr(eq + 1);
-  std::vector<double> xs;
-  std::stringstream ss(value);
-  for (std::string item; std::getline(ss, item, ',');) {
-    try {
-      std::size_t used = 0;
-      xs.push_back(std::stod(item, &used));
-      if (used != item.size()) throw std::invalid_argument(item);
-    } catch (const std::exception&) {
-      throw UsageError("furrow landmarks: --pick \"" + text + "\": '" + item + "' is not a number");
-    }
-  }
+  const auto [name, value] = parse_named(text, "furrow landmarks: --pick");
+  const auto xs = parse_numbers<double>(value, "furrow landmarks: --pick " + name);
   if (xs.size() == 1) {
     if (xs[0] < 0 || xs[0] >= double(face.positions.size()) || xs[0] != std::floor(xs[0]))
       throw UsageError("furrow landmarks: --pick \"" + text + "\": vertex " + value +

@@ -134,9 +134,9 @@ int cmd_transfer(const Args& args) {
     }
   const mesh::Mesh neutral = mesh::read_mesh(neutral_path), target = mesh::read_mesh(target_path);
   const mesh::Correspondence neutral_c =
-      neutral_src.load(neutral, t, neutral_path, vm, "transfer (neutral)");
+      neutral_src.load(neutral, t, neutral_path, "transfer (neutral)");
   const mesh::Correspondence target_c =
-      target_src.load(target, t, target_path, vm, "transfer (target)");
+      target_src.load(target, t, target_path, "transfer (target)");
   std::vector<pipeline::DetailMaps> maps;
   std::vector<mesh::Mesh> meshes;
   std::vector<std::string> paths;

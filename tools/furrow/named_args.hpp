@@ -25,14 +25,15 @@ inline std::pair<std::string, std::string> parse_named(const std::string& text,
   return {name, text.substr(eq + 1)};
 }
 
-// "1,2.5,3" -> numbers.
-inline std::vector<float> parse_numbers(const std::string& text, const std::string& what) {
-  std::vector<float> out;
+// "1,2.5,3" -> numbers (parsed as double, then given as T).
+template <class T = float>
+std::vector<T> parse_numbers(const std::string& text, const std::string& what) {
+  std::vector<T> out;
   std::istringstream in(text);
   for (std::string item; std::getline(in, item, ',');) {
     try {
       std::size_t used = 0;
-      out.push_back(std::stof(item, &used));
+      out.push_back(T(std::stod(item, &used)));
       if (used != item.size()) throw std::invalid_argument(item);
     } catch (const std::exception&) {
       throw UsageError(what + " \"" + text + "\" is not a comma-separated list of numbers");

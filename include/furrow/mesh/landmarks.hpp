@@ -41,6 +41,10 @@ std::vector<SurfacePoint> place_on_surface(const Mesh& mesh, const SurfaceLocato
                                            const FaceTemplate& t, const LandmarkSet& set,
                                            const std::string& what);
 
+// A face's forward direction from points on it: the normal of the plane that fits them best
+// (their direction of least spread), turned to agree with the surface normals there.
+Vec3 face_forward(const std::vector<SurfacePoint>& points, const SurfaceLocator& locator);
+
 // The surface point of mesh vertex v (a corner of one of its triangles).
 SurfacePoint vertex_point(const Mesh& mesh, std::uint32_t v);
 
