@@ -120,6 +120,7 @@ furrow_layer(mesh
           src/mesh/surface_point.cpp src/mesh/landmarks.cpp src/mesh/align.cpp src/mesh/disk_parameterize.cpp
           src/mesh/template_overlay.cpp src/mesh/bake.cpp src/mesh/deformation_transfer.cpp
           src/mesh/correspondence.cpp src/mesh/correspondence_io.cpp src/mesh/patch_parameterize.cpp
+          src/mesh/blend_fit.cpp
           ${FURROW_FACE68_CPP}
   PUBLIC_DEPS furrow_map
   PRIVATE_DEPS CGAL::CGAL Eigen3::Eigen tinyobjloader::tinyobjloader TinyGLTF::TinyGLTF
@@ -130,7 +131,9 @@ target_compile_definitions(furrow_mesh PRIVATE CGAL_EIGEN3_ENABLED)
 
 furrow_layer(pipeline
   SOURCES src/pipeline/extract.cpp src/pipeline/extract_files.cpp src/pipeline/transfer.cpp
-  PUBLIC_DEPS furrow_ops furrow_mesh)
+          src/pipeline/sequence.cpp
+  PUBLIC_DEPS furrow_ops furrow_mesh
+  PRIVATE_DEPS nlohmann_json::nlohmann_json)
 target_compile_definitions(furrow_pipeline PRIVATE FURROW_VERSION="${PROJECT_VERSION}")
 
 add_library(furrow INTERFACE)

@@ -27,6 +27,7 @@ add_executable(furrow_tests
   test_bake.cpp
   test_deformation_transfer.cpp
   test_transfer.cpp
+  test_sequence.cpp
 )
 target_link_libraries(furrow_tests PRIVATE furrow::furrow doctest::doctest furrow_warnings
                       OpenEXR::OpenEXR PNG::PNG nlohmann_json::nlohmann_json)

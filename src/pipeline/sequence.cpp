@@ -1,0 +1,488 @@
+#include "furrow/pipeline/sequence.hpp"
+
+#include <algorithm>
+#include <cerrno>
+#include <cmath>
+#include <cstdlib>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <set>
+#include <sstream>
+
+#include "furrow/error.hpp"
+#include "furrow/map/atomic_file.hpp"
+
+namespace furrow::pipeline {
+namespace {
+
+std::string trim(const std::string& s) {
+  const auto a = s.find_first_not_of(" \t\r\n\"");
+  if (a == std::string::npos) return {};
+  const auto b = s.find_last_not_of(" \t\r\n\"");
+  return s.substr(a, b - a + 1);
+}
+
+bool parse_int(const std::string& s, int* out) {
+  if (s.empty()) return false;
+  char* end = nullptr;
+  errno = 0;
+  const long v = std::strtol(s.c_str(), &end, 10);
+  if (errno || *end || v < -1000000000L || v > 1000000000L) return false;
+  *out = int(v);
+  return true;
+}
+
+bool parse_float(const std::string& s, float* out) {
+  if (s.empty()) return false;
+  char* end = nullptr;
+  const double v = std::strtod(s.c_str(), &end);
+  if (*end || !std::isfinite(v)) return false;
+  *out = float(v);
+  return true;
+}
+
+std::string lower(std::string s) {
+  for (auto& c : s) c = char(std::tolower(static_cast<unsigned char>(c)));
+  return s;
+}
+
+std::string joined(const std::vector<std::string>& names) {
+  std::string out;
+  for (const auto& n : names) out += (out.empty() ? "" : ", ") + n;
+  return out;
+}
+
+int index_of(const std::vector<std::string>& names, const std::string& n) {
+  const auto it = std::find(names.begin(), names.end(), n);
+  return it == names.end() ? -1 : int(it - names.begin());
+}
+
+nlohmann::json read_json(const std::string& path, const char* what) {
+  std::ifstream in(path);
+  if (!in) throw InputError(std::string("pipeline::") + what + "(): cannot open '" + path + "'");
+  try {
+    return nlohmann::json::parse(in);
+  } catch (const nlohmann::json::parse_error& e) {
+    throw InputError(std::string("pipeline::") + what + "(): '" + path + "' is not JSON (" +
+                     e.what() + ")");
+  }
+}
+
+// Weights over a dense [frame][...] array: the shared core of smoothing and resampling.
+template <class F>
+Sequence map_frames(const Sequence& s, std::vector<int> frames, double fps, const F& sample) {
+  Sequence out;
+  out.names = s.names;
+  out.fps = fps;
+  out.regions = s.regions;
+  out.warnings = s.warnings;
+  out.source = s.source;
+  out.frames = std::move(frames);
+  for (std::size_t i = 0; i < out.frames.size(); ++i) {
+    std::vector<float> w(s.names.size());
+    std::vector<std::vector<float>> rw(s.regions.size(), std::vector<float>(s.names.size()));
+    sample(i, w, rw);
+    out.weights.push_back(std::move(w));
+    if (!s.regions.empty()) out.region_weights.push_back(std::move(rw));
+  }
+  return out;
+}
+
+}  // namespace
+
+std::vector<int> parse_frame_range(const std::string& text, const std::string& what) {
+  const auto bad = [&](const std::string& why) {
+    return InputError(what + ": frame range \"" + text + "\" " + why +
+                      "; expected e.g. 1-100, 1-100x2 or 1,5,9-12");
+  };
+  std::set<int> frames;
+  std::stringstream in(text);
+  std::string part;
+  bool any = false;
+  while (std::getline(in, part, ',')) {
+    part = trim(part);
+    any = true;
+    if (part.empty()) throw bad("has an empty part");
+    int step = 1;
+    const auto x = part.find('x');
+    std::string span = part;
+    if (x != std::string::npos) {
+      if (!parse_int(part.substr(x + 1), &step) || step < 1)
+        throw bad("has step \"" + part.substr(x + 1) + "\", not a whole number >= 1");
+      span = part.substr(0, x);
+    }
+    const auto dash = span.find('-', 1);  // a leading '-' is a sign
+    int first = 0, last = 0;
+    if (dash == std::string::npos) {
+      span = trim(span);
+      if (!parse_int(span, &first)) throw bad("has \"" + span + "\", not a frame number");
+      last = first;
+    } else if (!parse_int(trim(span.substr(0, dash)), &first) ||
+               !parse_int(trim(span.substr(dash + 1)), &last)) {
+      throw bad("has \"" + span + "\", not FIRST-LAST");
+    }
+    if (last < first) throw bad("has " + span + ", which runs backwards");
+    if (std::int64_t(last) - first > 10000000) throw bad("has more than 10 million frames");
+    for (std::int64_t f = first; f <= last; f += step) frames.insert(int(f));
+  }
+  if (!any || frames.empty()) throw bad("selects no frame");
+  return {frames.begin(), frames.end()};
+}
+
+std::map<std::string, std::map<std::string, float>> Sequence::region_map(std::size_t i) const {
+  std::map<std::string, std::map<std::string, float>> out;
+  if (i >= region_weights.size()) return out;
+  for (std::size_t r = 0; r < regions.size(); ++r)
+    for (std::size_t e = 0; e < names.size(); ++e)
+      out[regions[r]][names[e]] = region_weights[i][r][e];
+  return out;
+}
+
+Sequence read_keyframes(const std::string& path, const std::vector<std::string>& names) {
+  const auto j = read_json(path, "read_keyframes");
+  const std::string where = "pipeline::read_keyframes(): '" + path + "'";
+  if (!j.is_object() || !j.contains("keyframes") || !j["keyframes"].is_array())
+    throw InputError(where +
+                     " has no \"keyframes\" list; expected {\"keyframes\": [{\"frame\": "
+                     "1, \"weights\": {...}}, ...]}");
+  Sequence s;
+  s.names = names;
+  s.source = "keyframes " + path;
+  if (j.contains("fps")) {
+    if (!j["fps"].is_number() || !(j["fps"].get<double>() > 0))
+      throw InputError(where + ": \"fps\" is " + j["fps"].dump() + ", expected a number > 0");
+    s.fps = j["fps"].get<double>();
+  }
+  bool smooth_steps = false;
+  if (j.contains("interpolation")) {
+    const auto v = j["interpolation"].is_string() ? j["interpolation"].get<std::string>() : "";
+    if (v != "linear" && v != "smooth")
+      throw InputError(where + ": \"interpolation\" is " + j["interpolation"].dump() +
+                       ", expected \"linear\" or \"smooth\"");
+    smooth_steps = v == "smooth";
+  }
+  struct Key {
+    int frame;
+    std::vector<float> w;
+    std::map<std::string, std::vector<float>> regions;  // given per region
+  };
+  std::vector<Key> keys;
+  std::set<std::string> region_names;
+  const auto weights_of = [&](const nlohmann::json& o, const std::string& at) {
+    std::vector<float> w(names.size(), 0.0f);
+    if (!o.is_object()) throw InputError(where + ": " + at + " is not an object of weights");
+    for (const auto& [n, v] : o.items()) {
+      const int e = index_of(names, n);
+      if (e < 0)
+        throw InputError(where + ": " + at + " names '" + n +
+                         "', which is not an expression of the example set (" + joined(names) +
+                         ")");
+      if (!v.is_number() || !std::isfinite(v.get<double>()))
+        throw InputError(where + ": " + at + " gives '" + n + "' the weight " + v.dump() +
+                         ", expected a number");
+      w[std::size_t(e)] = v.get<float>();
+    }
+    return w;
+  };
+  for (std::size_t k = 0; k < j["keyframes"].size(); ++k) {
+    const auto& kj = j["keyframes"][k];
+    const std::string at = "keyframe " + std::to_string(k + 1);
+    if (!kj.is_object() || !kj.contains("frame") || !kj["frame"].is_number_integer())
+      throw InputError(where + ": " + at + " has no whole \"frame\" number");
+    Key key{kj["frame"].get<int>(), {}, {}};
+    key.w = weights_of(kj.value("weights", nlohmann::json::object()),
+                       at + " (frame " + std::to_string(key.frame) + ") \"weights\"");
+    if (kj.contains("regions")) {
+      if (!kj["regions"].is_object())
+        throw InputError(where + ": " + at + " \"regions\" is not an object");
+      for (const auto& [r, o] : kj["regions"].items()) {
+        // Names not given in a region keep the keyframe's weight there.
+        std::vector<float> rw = key.w;
+        const auto given = weights_of(o, at + " region '" + r + "'");
+        for (const auto& [n, v] : o.items())
+          rw[std::size_t(index_of(names, n))] = given[std::size_t(index_of(names, n))];
+        key.regions[r] = rw;
+        region_names.insert(r);
+      }
+    }
+    if (!keys.empty() && key.frame <= keys.back().frame)
+      throw InputError(where + ": " + at + " is frame " + std::to_string(key.frame) +
+                       ", expected frames in increasing order (after " +
+                       std::to_string(keys.back().frame) + ")");
+    keys.push_back(std::move(key));
+  }
+  if (keys.empty()) throw InputError(where + " has no keyframes; a sequence needs at least one");
+  s.regions.assign(region_names.begin(), region_names.end());
+  const auto effective = [&](const Key& k, std::size_t r) -> const std::vector<float>& {
+    const auto it = k.regions.find(s.regions[r]);
+    return it == k.regions.end() ? k.w : it->second;
+  };
+  std::size_t seg = 0;
+  for (int f = keys.front().frame; f <= keys.back().frame; ++f) {
+    while (seg + 1 < keys.size() && keys[seg + 1].frame <= f) ++seg;
+    const Key& a = keys[seg];
+    const Key& b = seg + 1 < keys.size() ? keys[seg + 1] : keys[seg];
+    double t = b.frame > a.frame ? double(f - a.frame) / double(b.frame - a.frame) : 0.0;
+    if (smooth_steps) t = t * t * (3 - 2 * t);
+    const auto lerp = [&](const std::vector<float>& x, const std::vector<float>& y) {
+      std::vector<float> out(x.size());
+      for (std::size_t e = 0; e < x.size(); ++e) out[e] = float((1 - t) * x[e] + t * y[e]);
+      return out;
+    };
+    s.frames.push_back(f);
+    s.weights.push_back(lerp(a.w, b.w));
+    if (!s.regions.empty()) {
+      std::vector<std::vector<float>> rw;
+      for (std::size_t r = 0; r < s.regions.size(); ++r)
+        rw.push_back(lerp(effective(a, r), effective(b, r)));
+      s.region_weights.push_back(std::move(rw));
+    }
+  }
+  return s;
+}
+
+NameMap read_name_map(const std::string& path) {
+  const auto j = read_json(path, "read_name_map");
+  const std::string where = "pipeline::read_name_map(): '" + path + "'";
+  if (!j.is_object())
+    throw InputError(where + " is not an object; expected {\"Column\": \"expression\", ...}");
+  NameMap map;
+  for (const auto& [column, v] : j.items()) {
+    auto& targets = map[column];
+    const auto one = [&](const nlohmann::json& t) {
+      if (t.is_string()) {
+        targets.emplace_back(t.get<std::string>(), 1.0f);
+      } else if (t.is_object() && t.contains("expression") && t["expression"].is_string()) {
+        float scale = 1;
+        if (t.contains("scale")) {
+          if (!t["scale"].is_number())
+            throw InputError(where + ": column '" + column + "' has scale " + t["scale"].dump() +
+                             ", expected a number");
+          scale = t["scale"].get<float>();
+        }
+        targets.emplace_back(t["expression"].get<std::string>(), scale);
+      } else {
+        throw InputError(where + ": column '" + column + "' maps to " + t.dump() +
+                         "; expected an expression name, {\"expression\": NAME, \"scale\": S} "
+                         "or a list of these");
+      }
+    };
+    if (v.is_array()) {
+      for (const auto& t : v) one(t);
+    } else {
+      one(v);
+    }
+  }
+  return map;
+}
+
+Sequence read_weight_curves(const std::string& path, const std::vector<std::string>& names,
+                            const CurveOptions& o) {
+  const std::string where = "pipeline::read_weight_curves(): '" + path + "'";
+  if (!(o.fps > 0)) throw InputError(where + ": fps must be > 0");
+  std::ifstream in(path);
+  if (!in) throw InputError(where + " cannot be opened");
+  const auto split = [](const std::string& line) {
+    std::vector<std::string> cells;
+    std::stringstream ss(line);
+    std::string c;
+    while (std::getline(ss, c, ',')) cells.push_back(trim(c));
+    if (!line.empty() && line.back() == ',') cells.emplace_back();
+    return cells;
+  };
+  std::string line;
+  int line_no = 0;
+  std::vector<std::string> header;
+  while (header.empty() && std::getline(in, line)) {
+    ++line_no;
+    if (line_no == 1 && line.rfind("\xEF\xBB\xBF", 0) == 0) line = line.substr(3);  // BOM
+    if (trim(line).empty()) continue;
+    header = split(line);
+  }
+  if (header.empty()) throw InputError(where + " is empty; expected a header of column names");
+  // Column -> (expression, scale) pairs.
+  std::vector<std::vector<std::pair<int, float>>> drives(header.size());
+  std::vector<std::string> unknown;
+  std::vector<bool> skipped(header.size(), false);
+  bool any = false;
+  for (std::size_t c = 0; c < header.size(); ++c) {
+    const std::string& col = header[c];
+    const std::string lc = lower(col);
+    if (lc == "timecode" || lc == "blendshapecount" || lc == "frame" || lc == "time") {
+      skipped[c] = true;
+      continue;
+    }
+    if (o.name_map) {
+      const auto it = o.name_map->find(col);
+      if (it != o.name_map->end()) {
+        for (const auto& [n, scale] : it->second) {
+          const int e = index_of(names, n);
+          if (e < 0)
+            throw InputError(where + ": the name map sends column '" + col + "' to '" + n +
+                             "', which is not an expression of the example set (" + joined(names) +
+                             ")");
+          drives[c].emplace_back(e, scale);
+        }
+      }
+    } else {
+      for (std::size_t e = 0; e < names.size(); ++e)
+        if (lower(names[e]) == lc) drives[c].emplace_back(int(e), 1.0f);
+    }
+    if (drives[c].empty()) {
+      unknown.push_back(col);
+      skipped[c] = true;
+    } else {
+      any = true;
+    }
+  }
+  if (!any)
+    throw InputError(where + ": no column maps to an expression of the example set (" +
+                     joined(names) + "); columns: " + joined(header) +
+                     (o.name_map ? "" : "; give a name map (--name-map)"));
+  Sequence s;
+  s.names = names;
+  s.fps = o.fps;
+  s.source = "weight curves " + path;
+  if (!unknown.empty())
+    s.warnings.push_back("'" + path + "': " + std::to_string(unknown.size()) +
+                         " column(s) drive no expression and are ignored: " + joined(unknown));
+  while (std::getline(in, line)) {
+    ++line_no;
+    if (trim(line).empty()) continue;
+    const auto cells = split(line);
+    if (cells.size() != header.size())
+      throw InputError(where + " line " + std::to_string(line_no) + " has " +
+                       std::to_string(cells.size()) + " cells, expected " +
+                       std::to_string(header.size()) + " (as the header)");
+    std::vector<float> w(names.size(), 0.0f);
+    for (std::size_t c = 0; c < cells.size(); ++c) {
+      if (skipped[c]) continue;
+      float v = 0;
+      if (!parse_float(cells[c], &v))
+        throw InputError(where + " line " + std::to_string(line_no) + " column '" + header[c] +
+                         "' is \"" + cells[c] + "\", expected a number");
+      for (const auto& [e, scale] : drives[c]) w[std::size_t(e)] += scale * v;
+    }
+    s.frames.push_back(o.first_frame + int(s.frames.size()));
+    s.weights.push_back(std::move(w));
+  }
+  if (s.frames.empty())
+    throw InputError(where + " has a header but no frames (no rows after line " +
+                     std::to_string(line_no) + ")");
+  return s;
+}
+
+Sequence smooth(const Sequence& s, double sigma) {
+  if (!(sigma > 0) || s.size() < 2) return s;
+  const int radius = int(std::ceil(3 * sigma));
+  std::vector<double> kernel(std::size_t(2 * radius + 1));
+  for (int d = -radius; d <= radius; ++d)
+    kernel[std::size_t(d + radius)] = std::exp(-0.5 * d * d / (sigma * sigma));
+  const int n = int(s.size());
+  return map_frames(s, s.frames, s.fps,
+                    [&](std::size_t i, std::vector<float>& w, std::vector<std::vector<float>>& rw) {
+                      std::vector<double> acc(w.size(), 0.0);
+                      std::vector<std::vector<double>> racc(rw.size(),
+                                                            std::vector<double>(w.size(), 0.0));
+                      double total = 0;
+                      for (int d = -radius; d <= radius; ++d) {
+                        const int j = std::clamp(int(i) + d, 0, n - 1);  // ends held
+                        const double k = kernel[std::size_t(d + radius)];
+                        total += k;
+                        for (std::size_t e = 0; e < w.size(); ++e) {
+                          acc[e] += k * s.weights[std::size_t(j)][e];
+                          for (std::size_t r = 0; r < rw.size(); ++r)
+                            racc[r][e] += k * s.region_weights[std::size_t(j)][r][e];
+                        }
+                      }
+                      for (std::size_t e = 0; e < w.size(); ++e) {
+                        w[e] = float(acc[e] / total);
+                        for (std::size_t r = 0; r < rw.size(); ++r)
+                          rw[r][e] = float(racc[r][e] / total);
+                      }
+                    });
+}
+
+Sequence resample(const Sequence& s, double fps) {
+  if (!(fps > 0))
+    throw InputError("pipeline::resample(): fps " + std::to_string(fps) + ", expected > 0");
+  if (s.size() == 0 || std::abs(fps - s.fps) < 1e-9) {
+    Sequence out = s;
+    out.fps = fps;
+    return out;
+  }
+  // Time of each source frame from its number (a frame range may have left gaps).
+  const double t0 = s.frames.front() / s.fps, t1 = s.frames.back() / s.fps;
+  const int count = int(std::floor((t1 - t0) * fps + 1e-6)) + 1;
+  std::vector<int> frames;
+  for (int i = 0; i < count; ++i) frames.push_back(s.frames.front() + i);
+  std::size_t seg = 0;
+  return map_frames(
+      s, frames, fps,
+      [&](std::size_t i, std::vector<float>& w, std::vector<std::vector<float>>& rw) {
+        const double t = t0 + double(i) / fps;
+        while (seg + 1 < s.size() && s.frames[seg + 1] / s.fps <= t) ++seg;
+        const std::size_t a = seg, b = std::min(seg + 1, s.size() - 1);
+        const double ta = s.frames[a] / s.fps, tb = s.frames[b] / s.fps;
+        const double u = tb > ta ? std::clamp((t - ta) / (tb - ta), 0.0, 1.0) : 0.0;
+        for (std::size_t e = 0; e < w.size(); ++e) {
+          w[e] = float((1 - u) * s.weights[a][e] + u * s.weights[b][e]);
+          for (std::size_t r = 0; r < rw.size(); ++r)
+            rw[r][e] = float((1 - u) * s.region_weights[a][r][e] + u * s.region_weights[b][r][e]);
+        }
+      });
+}
+
+Sequence select_frames(const Sequence& s, const std::vector<int>& frames) {
+  Sequence out = s;
+  out.frames.clear();
+  out.weights.clear();
+  out.region_weights.clear();
+  for (int f : frames) {
+    const auto it = std::lower_bound(s.frames.begin(), s.frames.end(), f);
+    if (it == s.frames.end() || *it != f)
+      throw InputError("pipeline::select_frames(): frame " + std::to_string(f) +
+                       " is not in the sequence (" + s.source + ": frames " +
+                       (s.frames.empty() ? std::string("none")
+                                         : std::to_string(s.frames.front()) + "-" +
+                                               std::to_string(s.frames.back())) +
+                       ")");
+    const std::size_t i = std::size_t(it - s.frames.begin());
+    out.frames.push_back(f);
+    out.weights.push_back(s.weights[i]);
+    if (!s.region_weights.empty()) out.region_weights.push_back(s.region_weights[i]);
+  }
+  return out;
+}
+
+void write_weights_csv(const std::string& path, const Sequence& s) {
+  map::AtomicFile file(path);
+  {
+    std::ofstream out(file.temp_path());
+    out << "frame";
+    for (const auto& n : s.names) out << ',' << n;
+    for (const auto& r : s.regions)
+      for (const auto& n : s.names) out << ',' << r << ':' << n;
+    out << '\n';
+    char buf[32];
+    for (std::size_t i = 0; i < s.size(); ++i) {
+      out << s.frames[i];
+      for (float w : s.weights[i]) {
+        std::snprintf(buf, sizeof buf, ",%.6g", double(w));
+        out << buf;
+      }
+      if (i < s.region_weights.size())
+        for (const auto& rw : s.region_weights[i])
+          for (float w : rw) {
+            std::snprintf(buf, sizeof buf, ",%.6g", double(w));
+            out << buf;
+          }
+      out << '\n';
+    }
+    out.flush();
+    if (!out) throw OutputError("pipeline::write_weights_csv(): cannot write '" + path + "'");
+  }
+  file.commit();
+}
+
+}  // namespace furrow::pipeline
