@@ -120,7 +120,7 @@ furrow_layer(mesh
           src/mesh/surface_point.cpp src/mesh/landmarks.cpp src/mesh/align.cpp src/mesh/disk_parameterize.cpp
           src/mesh/template_overlay.cpp src/mesh/bake.cpp src/mesh/deformation_transfer.cpp
           src/mesh/correspondence.cpp src/mesh/correspondence_io.cpp src/mesh/patch_parameterize.cpp
-          src/mesh/blend_fit.cpp
+          src/mesh/blend_fit.cpp src/mesh/mikktspace.cpp src/mesh/tangent_space_map.cpp
           ${FURROW_FACE68_CPP}
   PUBLIC_DEPS furrow_map
   PRIVATE_DEPS CGAL::CGAL Eigen3::Eigen tinyobjloader::tinyobjloader TinyGLTF::TinyGLTF

@@ -1,0 +1,96 @@
+#include "furrow/mesh/tangent_space_map.hpp"
+
+#include <Eigen/Dense>
+#include <algorithm>
+#include <cctype>
+
+#include "furrow/error.hpp"
+#include "texel_raster.hpp"
+
+namespace furrow::mesh {
+namespace {
+
+// The interpolated frame at barycentric l: T and N as a renderer's rasterizer hands them to
+// the pixel shader (interpolated, not renormalized), B = sign * cross(N, T).
+struct Frame {
+  Vec3 t, b, n;
+};
+
+Frame frame_at(const Mesh& m, const std::vector<Tangent>& tangents, std::size_t tri,
+               const std::array<double, 3>& l) {
+  Vec3 t{0, 0, 0}, n{0, 0, 0};
+  double sign = 0;
+  for (int c = 0; c < 3; ++c) {
+    const Tangent& tg = tangents[3 * tri + std::size_t(c)];
+    const double w = l[std::size_t(c)];
+    t = t + w * Vec3{tg[0], tg[1], tg[2]};
+    n = n + w * normalized(m.normals[m.triangle_normals[tri][std::size_t(c)]]);
+    sign += w * tg[3];
+  }
+  const Vec3 b = (sign < 0 ? -1.0 : 1.0) * cross(n, t);
+  return {t, b, n};
+}
+
+}  // namespace
+
+GreenAxis parse_green_axis(const std::string& text) {
+  std::string s = text;
+  for (auto& c : s) c = char(std::tolower(static_cast<unsigned char>(c)));
+  if (s == "y+" || s == "opengl") return GreenAxis::y_up;
+  if (s == "y-" || s == "directx") return GreenAxis::y_down;
+  throw InputError("mesh::parse_green_axis(): \"" + text +
+                   "\" is not a green-axis convention; expected y+ (OpenGL, Blender, glTF) or y- "
+                   "(DirectX, Unreal)");
+}
+
+Vec3 decode_tangent_space(const Mesh& m, const std::vector<Tangent>& tangents, std::size_t tri,
+                          const std::array<double, 3>& l, const Vec3& ts, GreenAxis green) {
+  const Frame f = frame_at(m, tangents, tri, l);
+  const double y = green == GreenAxis::y_down ? -ts[1] : ts[1];
+  return normalized(ts[0] * f.t + y * f.b + ts[2] * f.n);
+}
+
+map::Map tangent_space_map(const Mesh& m, const std::vector<Tangent>& tangents,
+                           const map::Map& object_normals, GreenAxis green, int padding,
+                           const std::string& what) {
+  if (!m.has_uvs() || !m.has_normals())
+    throw InputError("mesh::tangent_space_map(): " + what + " has no UVs or no normals");
+  if (tangents.size() != 3 * m.triangles.size())
+    throw InternalError("mesh::tangent_space_map(): one tangent per corner expected");
+  if (object_normals.channels() < 3 || object_normals.width() != object_normals.height())
+    throw InputError("mesh::tangent_space_map(): the object-space map of " + what +
+                     " must be square with 3 or more channels");
+  const int size = object_normals.width();
+  map::Map out(size, size, 4);
+  for (int y = 0; y < size; ++y)
+    for (int x = 0; x < size; ++x) out.set(x, y, 2, 1.0f);
+  std::vector<std::uint8_t> covered(std::size_t(size) * std::size_t(size), 0);
+  raster::for_bands(size, 0, [&](int y0, int y1) {
+    for (std::size_t ti = 0; ti < m.triangles.size(); ++ti) {
+      std::array<Vec2, 3> px;
+      for (int k = 0; k < 3; ++k)
+        px[std::size_t(k)] = raster::to_texel(m.uvs[m.triangle_uvs[ti][std::size_t(k)]], size);
+      raster::rasterize(px, size, y0, y1, [&](int x, int y, const std::array<double, 3>& l) {
+        const Frame f = frame_at(m, tangents, ti, l);
+        Eigen::Matrix3d M;
+        M << f.t[0], f.b[0], f.n[0], f.t[1], f.b[1], f.n[1], f.t[2], f.b[2], f.n[2];
+        const Eigen::Vector3d target(object_normals.get(x, y, 0), object_normals.get(x, y, 1),
+                                     object_normals.get(x, y, 2));
+        // The exact inverse of the decoding: M ts = target up to scale, then unit length.
+        Eigen::Vector3d ts = M.fullPivLu().solve(target);
+        if (!ts.allFinite() || ts.norm() == 0) ts = Eigen::Vector3d(0, 0, 1);
+        ts.normalize();
+        if (green == GreenAxis::y_down) ts.y() = -ts.y();
+        out.set(x, y, 0, float(ts.x()));
+        out.set(x, y, 1, float(ts.y()));
+        out.set(x, y, 2, float(ts.z()));
+        out.set(x, y, 3, 1.0f);
+        covered[std::size_t(y) * std::size_t(size) + std::size_t(x)] = 1;
+      });
+    }
+  });
+  raster::pad({&out}, covered, size, padding, nullptr);
+  return out;
+}
+
+}  // namespace furrow::mesh
