@@ -1,8 +1,12 @@
 #include <doctest/doctest.h>
 
+#include <cmath>
+
 #include "furrow/error.hpp"
 #include "furrow/mesh/landmarks.hpp"
 #include "furrow/mesh/mesh_io.hpp"
+#include "furrow/mesh/tangent_space_map.hpp"
+#include "furrow/pipeline/frame_output.hpp"
 #include "furrow/pipeline/transfer.hpp"
 #include "mesh_fixtures.hpp"
 #include "test_support.hpp"
@@ -58,6 +62,24 @@ TEST_CASE(
   CHECK(moved < 1e-6);
   CHECK(test::max_abs_diff(still.normal_atlas, still.large_scale_atlas) < 1e-5);
   REQUIRE_FALSE(still.normal_own.empty());
+  {
+    // At weight 0 the own-UV map is the target's own shading: in tangent space under its own
+    // normals, straight up, over the skin too (ICT's eyes and teeth share the skin's UV space;
+    // the skin must win there, or the map is made against the wrong triangles).
+    const mesh::Mesh written = pipeline::deformed_mesh(id0, still.deformed);
+    const auto ts = mesh::tangent_space_map(written, mesh::mikktspace_tangents(written),
+                                            still.normal_own, mesh::GreenAxis::y_up, 0, "id0",
+                                            &setup.skin);
+    std::size_t flat = 0, total = 0;
+    for (int y = 0; y < ts.height(); ++y)
+      for (int x = 0; x < ts.width(); ++x) {
+        if (ts.get(x, y, 3) < 1) continue;
+        ++total;
+        flat += ts.get(x, y, 2) > std::cos(5 * 3.14159265 / 180);
+      }
+    MESSAGE("weight 0, tangent space within 5 deg of straight up: " << flat << " of " << total);
+    CHECK(double(flat) > 0.95 * double(total));
+  }
   const auto smiling = pipeline::transfer_frame(target, setup, {1.0f}, o);
   double lip = 0;
   for (std::size_t v = 0; v < id0.positions.size(); ++v)

@@ -11,6 +11,9 @@ add_executable(furrow_cli
   furrow/cmd_correspond_error.cpp
   furrow/cmd_bake.cpp
   furrow/cmd_transfer.cpp
+  furrow/cmd_animate.cpp
+  furrow/transfer_inputs.cpp
+  furrow/sequence_source.cpp
   furrow/atlas_source.cpp
   furrow/schedule_options.cpp
 )

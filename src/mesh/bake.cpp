@@ -6,6 +6,7 @@
 #include <limits>
 #include <queue>
 #include <thread>
+#include <unordered_map>
 
 #include "furrow/error.hpp"
 #include "texel_raster.hpp"
@@ -136,6 +137,9 @@ BakedMaps bake(const Correspondence& c, const FaceTemplate& t, const BakeOptions
   std::vector<std::size_t> bake_triangles;
   for (std::size_t ti = 0; ti < m.triangles.size(); ++ti)
     if (own || c.triangle_patch[ti] >= 0) bake_triangles.push_back(ti);
+  if (o.on_top && o.on_top->size() == m.triangles.size())
+    std::stable_partition(bake_triangles.begin(), bake_triangles.end(),
+                          [&](std::size_t ti) { return !(*o.on_top)[ti]; });
   const auto uv_of = [&](std::size_t ti, int k) {
     return own ? m.uvs[m.triangle_uvs[ti][std::size_t(k)]]
                : c.atlas_uv[m.triangles[ti][std::size_t(k)]];
@@ -203,6 +207,25 @@ BakedMaps bake(const Correspondence& c, const FaceTemplate& t, const BakeOptions
   for (auto& w : b.region_weights) grow.push_back(&w);
   pad(grow, covered, N, o.padding, &b.normal);
   return b;
+}
+
+std::vector<std::uint8_t> skin_triangles(const Mesh& mesh, const Correspondence& c) {
+  const auto piece = connected_pieces(mesh);
+  std::unordered_map<std::uint32_t, std::size_t> votes;
+  for (std::size_t ti = 0; ti < c.mesh.triangles.size(); ++ti) {
+    if (c.triangle_patch[ti] < 0 || ti >= c.input_triangle.size() || c.input_triangle[ti] < 0)
+      continue;
+    const auto it = std::size_t(c.input_triangle[ti]);
+    if (it < mesh.triangles.size()) ++votes[piece[mesh.triangles[it][0]]];
+  }
+  std::uint32_t skin = 0;
+  std::size_t most = 0;
+  for (const auto& [p, n] : votes)
+    if (n > most) most = n, skin = p;
+  std::vector<std::uint8_t> out(mesh.triangles.size(), 0);
+  for (std::size_t t = 0; t < mesh.triangles.size(); ++t)
+    out[t] = most > 0 && piece[mesh.triangles[t][0]] == skin;
+  return out;
 }
 
 map::Map resample_to_own_uvs(const Correspondence& c, const map::Map& atlas_map, int size,

@@ -52,7 +52,7 @@ Vec3 decode_tangent_space(const Mesh& m, const std::vector<Tangent>& tangents, s
 
 map::Map tangent_space_map(const Mesh& m, const std::vector<Tangent>& tangents,
                            const map::Map& object_normals, GreenAxis green, int padding,
-                           const std::string& what) {
+                           const std::string& what, const std::vector<std::uint8_t>* on_top) {
   if (!m.has_uvs() || !m.has_normals())
     throw InputError("mesh::tangent_space_map(): " + what + " has no UVs or no normals");
   if (tangents.size() != 3 * m.triangles.size())
@@ -65,8 +65,12 @@ map::Map tangent_space_map(const Mesh& m, const std::vector<Tangent>& tangents,
   for (int y = 0; y < size; ++y)
     for (int x = 0; x < size; ++x) out.set(x, y, 2, 1.0f);
   std::vector<std::uint8_t> covered(std::size_t(size) * std::size_t(size), 0);
+  std::vector<std::size_t> order(m.triangles.size());
+  for (std::size_t t = 0; t < order.size(); ++t) order[t] = t;
+  if (on_top && on_top->size() == order.size())
+    std::stable_partition(order.begin(), order.end(), [&](std::size_t t) { return !(*on_top)[t]; });
   raster::for_bands(size, 0, [&](int y0, int y1) {
-    for (std::size_t ti = 0; ti < m.triangles.size(); ++ti) {
+    for (std::size_t ti : order) {
       std::array<Vec2, 3> px;
       for (int k = 0; k < 3; ++k)
         px[std::size_t(k)] = raster::to_texel(m.uvs[m.triangle_uvs[ti][std::size_t(k)]], size);

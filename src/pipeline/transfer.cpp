@@ -47,6 +47,7 @@ TransferSetup prepare_transfer(std::vector<std::string> names, std::vector<Detai
   s.face_template = &t;
   s.target = target;
   s.target_atlas = target_atlas;
+  s.skin = mesh::skin_triangles(target, target_atlas);
   mesh::Mesh tgt = target;
   s.shared_topology = mesh::adopt_triangulation(tgt, neutral) && tgt.triangles == neutral.triangles;
   const mesh::DeformationTransfer dt(s.shared_topology ? tgt : target);
@@ -63,7 +64,8 @@ TransferSetup prepare_transfer(std::vector<std::string> names, std::vector<Detai
 }
 
 TransferResult transfer_frame(const ops::Target& target, const TransferSetup& s,
-                              const std::vector<float>& weights, const TransferOptions& o) {
+                              const std::vector<float>& weights, const TransferOptions& o,
+                              const CaptureFrame* capture) {
   if (weights.size() != s.names.size())
     throw InternalError("pipeline::transfer_frame(): " + std::to_string(weights.size()) +
                         " weights for " + std::to_string(s.names.size()) + " expressions");
@@ -73,12 +75,20 @@ TransferResult transfer_frame(const ops::Target& target, const TransferSetup& s,
                        "' is not a number");
   TransferResult r;
   // 1. Large scale: the blend of the transferred shapes (deformation transfer is linear).
-  r.deformed = s.target.positions;
-  for (std::size_t i = 0; i < weights.size(); ++i)
-    for (std::size_t v = 0; v < r.deformed.size(); ++v)
-      for (int c = 0; c < 3; ++c)
-        r.deformed[v][std::size_t(c)] +=
-            weights[i] * (s.shapes[i][v][std::size_t(c)] - s.target.positions[v][std::size_t(c)]);
+  if (capture) {
+    if (capture->unposed.size() != s.target.positions.size())
+      throw InputError("pipeline::transfer_frame(): the capture frame has " +
+                       std::to_string(capture->unposed.size()) + " vertices, expected " +
+                       std::to_string(s.target.positions.size()) + " (the target's)");
+    r.deformed = capture->unposed;
+  } else {
+    r.deformed = s.target.positions;
+    for (std::size_t i = 0; i < weights.size(); ++i)
+      for (std::size_t v = 0; v < r.deformed.size(); ++v)
+        for (int c = 0; c < 3; ++c)
+          r.deformed[v][std::size_t(c)] +=
+              weights[i] * (s.shapes[i][v][std::size_t(c)] - s.target.positions[v][std::size_t(c)]);
+  }
   // 2. The deformed target's normals in the atlas, at the details' size.
   mesh::Mesh deformed = s.target;
   deformed.positions = r.deformed;
@@ -175,13 +185,27 @@ TransferResult transfer_frame(const ops::Target& target, const TransferSetup& s,
     ob.size = own;
     ob.space = mesh::BakeSpace::own_uvs;
     ob.padding = o.padding;
+    ob.on_top = &s.skin;
     const mesh::BakedMaps base = mesh::bake(whole, *s.face_template, ob, "the deformed target");
+    r.large_scale_own = map::Map(own, own, 4);
     for (int y = 0; y < own; ++y)
       for (int x = 0; x < own; ++x) {
+        for (int k = 0; k < 3; ++k) r.large_scale_own.set(x, y, k, base.normal.get(x, y, k));
+        r.large_scale_own.set(x, y, 3, base.support.get(x, y, 0));
         if (r.normal_own.get(x, y, 3) > 0.999f) continue;  // wholly from the atlas surface
-        for (int k = 0; k < 3; ++k) r.normal_own.set(x, y, k, base.normal.get(x, y, k));
-        r.normal_own.set(x, y, 3, base.support.get(x, y, 0));
+        for (int k = 0; k < 4; ++k) r.normal_own.set(x, y, k, r.large_scale_own.get(x, y, k));
       }
+  }
+  // 5. A capture frame: everything turned by its head motion.
+  if (capture) {
+    for (auto& p : r.deformed) p = capture->head.apply(p);
+    for (map::Map* m : {&r.large_scale_atlas, &r.normal_atlas, &r.normal_own, &r.large_scale_own})
+      for (int y = 0; y < m->height(); ++y)
+        for (int x = 0; x < m->width(); ++x) {
+          const mesh::Vec3 n =
+              capture->head.rotate({m->get(x, y, 0), m->get(x, y, 1), m->get(x, y, 2)});
+          for (int k = 0; k < 3; ++k) m->set(x, y, k, float(n[std::size_t(k)]));
+        }
   }
   return r;
 }

@@ -36,6 +36,7 @@ int cmd_landmarks(const Args& args);
 int cmd_correspond_error(const Args& args);
 int cmd_bake(const Args& args);
 int cmd_transfer(const Args& args);
+int cmd_animate(const Args& args);
 int cmd_resample(const Args& args);
 
 }  // namespace furrow::tools

@@ -24,6 +24,10 @@ struct BakeOptions {
   const map::Map* displacement = nullptr;
   double displacement_scale = 0;
   double displacement_mid = 0.5;
+  // Own-UV bakes of meshes whose pieces share UV space (ICT-FaceKit's eyes and teeth overlap
+  // its skin's UVs; they belong to other texture sets): triangles marked here are drawn last,
+  // so that they win where pieces overlap (see skin_triangles()).
+  const std::vector<std::uint8_t>* on_top = nullptr;
 };
 
 struct BakedMaps {
@@ -45,6 +49,11 @@ BakedMaps bake(const Correspondence& c, const FaceTemplate& t, const BakeOptions
 // An atlas map carried into the face's own UV layout (the pipeline's outputs): each own-UV
 // texel takes the atlas map's bilinear value where its surface point lies in the atlas; seams
 // are dilated by `padding` texels. Texels off the face region (not in the atlas) stay 0.
+// The triangles of the connected piece of `mesh` that holds most of `c`'s atlas triangles (the
+// skin of a head, not its eyes, teeth or lashes), for BakeOptions::on_top. `c` is a
+// correspondence of `mesh`.
+std::vector<std::uint8_t> skin_triangles(const Mesh& mesh, const Correspondence& c);
+
 map::Map resample_to_own_uvs(const Correspondence& c, const map::Map& atlas_map, int size,
                              int padding, const std::string& what);
 

@@ -20,10 +20,12 @@ GreenAxis parse_green_axis(const std::string& text);  // "y+" / "y-" (any case);
 // its own UVs (furrow transfer's normal.exr). `mesh`: UVs and the per-corner normals the
 // renderer will shade with; `tangents`: mikktspace_tangents(mesh). Returns 4 channels: the
 // tangent-space normal (x y z, z out of the surface) and coverage; texels no triangle covers
-// are (0, 0, 1) after `padding` texels grown outward.
+// are (0, 0, 1) after `padding` texels grown outward. `on_top`: triangles drawn last, where
+// pieces share UV space (BakeOptions::on_top).
 map::Map tangent_space_map(const Mesh& mesh, const std::vector<Tangent>& tangents,
                            const map::Map& object_normals, GreenAxis green, int padding,
-                           const std::string& what);
+                           const std::string& what,
+                           const std::vector<std::uint8_t>* on_top = nullptr);
 
 // The decoding a renderer does (the inverse of the above), for tests and previews: the
 // object-space normal at barycentric `l` of triangle `t` from tangent-space value `ts`.

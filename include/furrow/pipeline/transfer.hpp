@@ -26,6 +26,7 @@ struct TransferSetup {
   mesh::Correspondence target_atlas;
   std::vector<std::vector<mesh::Vec3>> shapes;  // per expression: the target's transferred shape
   bool shared_topology = false;                 // shapes by the shared topology, not the atlas
+  std::vector<std::uint8_t> skin;  // per target triangle: the skin piece (mesh::skin_triangles)
 };
 
 // Checks the details agree (size, sigmas, template) and transfers each expression's shape.
@@ -58,10 +59,23 @@ struct TransferResult {
   // The same in the target's own UVs (4), the deformed target's own normals where the atlas
   // does not reach; empty if the target has no UVs.
   map::Map normal_own;
+  map::Map large_scale_own;  // the deformed target's own normals in its own UVs (4)
+};
+
+// A frame of a coarse capture (the paper's input animation) as the large-scale shape: the
+// frame's vertices with its head motion removed, and that motion (mesh::fit_blend). The
+// details are applied to the unposed frame and the results turned by the head, so that they
+// follow it in either form (METHOD.md 3, 4.3).
+struct CaptureFrame {
+  std::vector<mesh::Vec3> unposed;
+  mesh::Similarity head;
 };
 
 // `weights`: one per expression (additive, METHOD.md 5).
+// `capture`: the large-scale shape of a capture frame instead of the blend of the transferred
+// shapes (the weights then drive the details only).
 TransferResult transfer_frame(const ops::Target& target, const TransferSetup& setup,
-                              const std::vector<float>& weights, const TransferOptions& options);
+                              const std::vector<float>& weights, const TransferOptions& options,
+                              const CaptureFrame* capture = nullptr);
 
 }  // namespace furrow::pipeline

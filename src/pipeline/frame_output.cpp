@@ -1,0 +1,75 @@
+#include "furrow/pipeline/frame_output.hpp"
+
+#include <cstdio>
+#include <filesystem>
+
+#include "furrow/error.hpp"
+#include "furrow/map/exr_io.hpp"
+#include "furrow/map/image_io.hpp"
+#include "furrow/mesh/mesh_io.hpp"
+#include "furrow/pipeline/preview.hpp"
+
+namespace furrow::pipeline {
+
+mesh::Mesh deformed_mesh(const mesh::Mesh& target, const std::vector<mesh::Vec3>& positions) {
+  mesh::Mesh m = target;
+  m.positions = positions;
+  // Smooth normals per vertex, written with the mesh, so that a renderer shades with the very
+  // normals the tangent-space map was made for.
+  m.normals = mesh::vertex_normals(m);
+  m.triangle_normals = m.triangles;
+  return m;
+}
+
+std::vector<std::string> write_frame(const std::string& dir, int frame, const mesh::Mesh& target,
+                                     const TransferResult& r, const FrameOutputOptions& o,
+                                     const std::vector<std::uint8_t>* skin) {
+  std::error_code ec;
+  std::filesystem::create_directories(dir, ec);
+  if (!std::filesystem::is_directory(dir))
+    throw OutputError("pipeline::write_frame(): cannot create the folder '" + dir + "'");
+  const auto name = [&](const char* stem, const char* ext) {
+    char buf[64];
+    if (frame >= 0)
+      std::snprintf(buf, sizeof buf, "%s.%04d.%s", stem, frame, ext);
+    else
+      std::snprintf(buf, sizeof buf, "%s.%s", stem, ext);
+    return (std::filesystem::path(dir) / buf).string();
+  };
+  std::vector<std::string> written;
+  const mesh::Mesh m = deformed_mesh(target, r.deformed);
+  map::ExrWriteOptions w;
+  w.precision = map::Precision::f16;
+  w.attributes = o.attributes;
+  if (!r.normal_own.empty()) {
+    auto wo = w;
+    wo.attributes["furrow.space"] = "object space";
+    written.push_back(name("normal", "exr"));
+    map::write_exr(written.back(), r.normal_own, wo);
+    if (o.tangent_space && m.has_uvs()) {
+      const auto tangents = mesh::mikktspace_tangents(m);
+      auto wt = w;
+      wt.attributes["furrow.space"] =
+          std::string("tangent space, MikkTSpace, ") +
+          (o.green == mesh::GreenAxis::y_up ? "Y+ (OpenGL)" : "Y- (DirectX)") +
+          ", for the mesh's own normals";
+      const map::Map ts = mesh::tangent_space_map(m, tangents, r.normal_own, o.green, o.padding,
+                                                  "the deformed target", skin);
+      written.push_back(name("normal_ts", "exr"));
+      map::write_exr(written.back(), ts, wt);
+      if (o.previews) {
+        written.push_back(name("normal_ts", "png"));
+        map::write_png(written.back(), ts, 8, map::Encoding::normal);
+      }
+    }
+    if (o.previews) {
+      written.push_back(name("shaded", "png"));
+      map::write_png(written.back(), shade_normals(r.normal_own), 8, map::Encoding::value);
+    }
+  }
+  written.push_back(name("mesh", "obj"));
+  mesh::write_obj(written.back(), m, "furrow: the deformed target");
+  return written;
+}
+
+}  // namespace furrow::pipeline

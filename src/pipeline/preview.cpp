@@ -1,0 +1,136 @@
+#include "furrow/pipeline/preview.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "furrow/error.hpp"
+#include "glyphs_5x7.hpp"
+
+namespace furrow::pipeline {
+namespace {
+
+constexpr float kBackground = 0.12f;
+
+std::array<float, 3> inferno(double t) {
+  // Matplotlib's "inferno" at eight stops, linearly interpolated between them.
+  static const float stops[8][3] = {{0.001f, 0.000f, 0.014f}, {0.155f, 0.044f, 0.325f},
+                                    {0.397f, 0.083f, 0.433f}, {0.634f, 0.165f, 0.390f},
+                                    {0.847f, 0.298f, 0.246f}, {0.968f, 0.510f, 0.069f},
+                                    {0.979f, 0.772f, 0.200f}, {0.988f, 0.998f, 0.645f}};
+  t = std::clamp(t, 0.0, 1.0) * 7.0;
+  const int i = std::min(6, int(t));
+  const double f = t - i;
+  return {float((1 - f) * stops[i][0] + f * stops[i + 1][0]),
+          float((1 - f) * stops[i][1] + f * stops[i + 1][1]),
+          float((1 - f) * stops[i][2] + f * stops[i + 1][2])};
+}
+
+// The mean of `image` over the source box of cell pixel (x, y) (or its nearest texel).
+float sample_box(const map::Map& image, int x, int y, int cell, int c) {
+  const double sx = double(image.width()) / cell, sy = double(image.height()) / cell;
+  const int x0 = int(x * sx), x1 = std::max(x0 + 1, int((x + 1) * sx));
+  const int y0 = int(y * sy), y1 = std::max(y0 + 1, int((y + 1) * sy));
+  double sum = 0;
+  int n = 0;
+  const int ch = image.channels() >= 3 ? c : 0;
+  for (int yy = y0; yy < std::min(y1, image.height()); ++yy)
+    for (int xx = x0; xx < std::min(x1, image.width()); ++xx) sum += image.get(xx, yy, ch), ++n;
+  return n ? float(sum / n) : kBackground;
+}
+
+void draw_text(map::Map& out, int x, int y, const std::string& text, int scale) {
+  for (std::size_t i = 0; i < text.size(); ++i) {
+    const auto* g = glyphs::find(text[i]);
+    if (!g) continue;
+    for (int r = 0; r < 7; ++r)
+      for (int col = 0; col < 5; ++col) {
+        if (g->rows[std::size_t(r)][col] != '#') continue;
+        for (int dy = 0; dy < scale; ++dy)
+          for (int dx = 0; dx < scale; ++dx) {
+            const int px = x + (int(i) * 6 + col) * scale + dx, py = y + r * scale + dy;
+            if (px < 0 || py < 0 || px >= out.width() || py >= out.height()) continue;
+            for (int c = 0; c < 3; ++c) out.set(px, py, c, 0.92f);
+          }
+      }
+  }
+}
+
+}  // namespace
+
+map::Map shade_normals(const map::Map& n, const mesh::Vec3& light) {
+  if (n.channels() < 3)
+    throw InputError("pipeline::shade_normals(): a normal map has 3 or 4 channels, not " +
+                     std::to_string(n.channels()));
+  const mesh::Vec3 l = mesh::normalized(light);
+  map::Map out(n.width(), n.height(), 3);
+  for (int y = 0; y < n.height(); ++y)
+    for (int x = 0; x < n.width(); ++x) {
+      const bool on = n.channels() < 4 || n.get(x, y, 3) > 0.5f;
+      float v = kBackground;
+      if (on) {
+        const double d = n.get(x, y, 0) * l[0] + n.get(x, y, 1) * l[1] + n.get(x, y, 2) * l[2];
+        v = float(std::pow(std::clamp(0.08 + 0.92 * std::max(0.0, d), 0.0, 1.0), 1 / 2.2));
+      }
+      for (int c = 0; c < 3; ++c) out.set(x, y, c, v);
+    }
+  return out;
+}
+
+map::Map angle_heat(const map::Map& q, float max_degrees) {
+  if (q.channels() != 4)
+    throw InputError("pipeline::angle_heat(): a quaternion map has 4 channels, not " +
+                     std::to_string(q.channels()));
+  if (!(max_degrees > 0)) throw InputError("pipeline::angle_heat(): max_degrees must be > 0");
+  map::Map out(q.width(), q.height(), 3);
+  for (int y = 0; y < q.height(); ++y)
+    for (int x = 0; x < q.width(); ++x) {
+      const double w = std::min(1.0, std::abs(double(q.get(x, y, 3))));
+      const double deg = std::isfinite(w) ? 2 * std::acos(w) * 180 / 3.14159265358979 : 0.0;
+      const auto rgb = inferno(deg / max_degrees);
+      for (int c = 0; c < 3; ++c) out.set(x, y, c, rgb[std::size_t(c)]);
+    }
+  return out;
+}
+
+map::Map heat_legend(int width, int height) {
+  map::Map out(std::max(1, width), std::max(1, height), 3);
+  for (int y = 0; y < out.height(); ++y)
+    for (int x = 0; x < out.width(); ++x) {
+      const auto rgb = inferno((x + 0.5) / out.width());
+      for (int c = 0; c < 3; ++c) out.set(x, y, c, rgb[std::size_t(c)]);
+    }
+  return out;
+}
+
+map::Map contact_sheet(const std::vector<std::vector<SheetCell>>& rows, int cell,
+                       const std::string& title, int text_scale) {
+  if (cell < 8)
+    throw InputError("pipeline::contact_sheet(): cell size " + std::to_string(cell) +
+                     ", expected at least 8 pixels");
+  const int gap = 8, line = 7 * text_scale + 6;
+  std::size_t columns = 0;
+  for (const auto& r : rows) columns = std::max(columns, r.size());
+  const int title_h = title.empty() ? 0 : line + gap;
+  const int width = gap + int(columns) * (cell + gap);
+  const int height = title_h + gap + int(rows.size()) * (line + cell + gap);
+  map::Map out(std::max(width, 1), std::max(height, 1), 3);
+  for (std::size_t i = 0; i < out.value_count(); ++i) out.set(i, kBackground * 0.6f);
+  if (!title.empty()) draw_text(out, gap, gap, title, text_scale);
+  for (std::size_t r = 0; r < rows.size(); ++r)
+    for (std::size_t c = 0; c < rows[r].size(); ++c) {
+      const SheetCell& sc = rows[r][c];
+      const int x0 = gap + int(c) * (cell + gap);
+      const int y0 = title_h + gap + int(r) * (line + cell + gap);
+      // Labels longer than the cell are cut, not spilled into the next one.
+      const std::size_t fit = std::size_t(std::max(1, (cell + text_scale) / (6 * text_scale)));
+      draw_text(out, x0, y0, sc.label.substr(0, fit), text_scale);
+      if (!sc.image || sc.image->empty()) continue;
+      for (int y = 0; y < cell; ++y)
+        for (int x = 0; x < cell; ++x)
+          for (int k = 0; k < 3; ++k)
+            out.set(x0 + x, y0 + line + y, k, sample_box(*sc.image, x, y, cell, k));
+    }
+  return out;
+}
+
+}  // namespace furrow::pipeline

@@ -1,0 +1,94 @@
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+
+#include "command.hpp"
+#include "furrow/error.hpp"
+#include "schedule_options.hpp"
+#include "sequence_source.hpp"
+#include "template_option.hpp"
+#include "transfer_inputs.hpp"
+
+namespace furrow::tools {
+namespace po = boost::program_options;
+
+int cmd_animate(const Args& args) {
+  po::options_description options("furrow animate");
+  TransferInputs in;
+  SequenceSource seq;
+  std::string out_dir;
+  DeviceOptions dev;
+  in.add_options(options);
+  seq.add_options(options);
+  options.add_options()  //
+      ("output,o", po::value(&out_dir)->required(),
+       "folder for normal.NNNN.exr, normal_ts.NNNN.exr, mesh.NNNN.obj and weights.csv");
+  dev.add_to(options);
+  po::positional_options_description pos;
+  po::variables_map vm;
+  if (!parse_args(args, options, pos, vm,
+                  "furrow animate -D NAME=DETAILS.exr... --neutral E0 -e NAME=Ei... "
+                  "--neutral-like C0.json -t TARGET --target-landmarks L.json "
+                  "(--keyframes K.json | --curves C.csv [--name-map M.json] | --capture "
+                  "frame.####.obj) [--frames 1-100] -o DIR",
+                  "furrow animate -D smile=detail_smile.exr --neutral neutral.obj -e "
+                  "smile=smile.obj --neutral-like neutral.atlas.json -t id0.obj --target-like "
+                  "id0.atlas.json --curves take.csv --name-map arkit.json --fps 30 --frames "
+                  "1-100 -o frames"))
+    return 0;
+  const std::string command = "furrow animate";
+  in.finish_parsing(command);
+  const auto start = std::chrono::steady_clock::now();
+  dev.open();
+  auto loaded = in.load(command);
+  in.options.numerics = dev.numerics();
+  in.options.schedule = dev.schedule;
+  const auto source = seq.load(loaded.setup, command);
+  const auto& s = source.sequence;
+  for (const auto& w : s.warnings)
+    std::fprintf(stderr, "%s: warning: %s\n", command.c_str(), w.c_str());
+  std::printf("furrow animate: %zu frame(s) (%d-%d at %g fps) from %s onto %s, %s form, on %s\n",
+              s.size(), s.frames.front(), s.frames.back(), s.fps, s.source.c_str(),
+              in.target.c_str(), loaded.form.c_str(), dev.runtime().info().name.c_str());
+  std::error_code ec;
+  std::filesystem::create_directories(out_dir, ec);
+  if (!std::filesystem::is_directory(out_dir))
+    throw OutputError(command + ": cannot create the folder '" + out_dir + "'");
+  pipeline::write_weights_csv((std::filesystem::path(out_dir) / "weights.csv").string(), s);
+  auto output = in.output;
+  output.padding = in.options.padding;
+  const ops::Target target(dev.executor());
+  const auto frames_start = std::chrono::steady_clock::now();
+  for (std::size_t i = 0; i < s.size(); ++i) {
+    auto to = in.options;
+    const auto rm = s.region_map(i);
+    if (!rm.empty()) to.region_weights = rm;
+    const auto c = source.capture.find(s.frames[i]);
+    const pipeline::CaptureFrame* capture = c == source.capture.end() ? nullptr : &c->second;
+    const auto r = pipeline::transfer_frame(target, loaded.setup, s.weights[i], to, capture);
+    output.attributes = {{"furrow.version", FURROW_VERSION},
+                         {"furrow.command", "animate"},
+                         {"furrow.target", in.target},
+                         {"furrow.sequence", s.source},
+                         {"furrow.frame", std::to_string(s.frames[i])},
+                         {"furrow.template", loaded.face_template->name}};
+    pipeline::write_frame(out_dir, s.frames[i], loaded.setup.target, r, output, &loaded.setup.skin);
+    const double spent =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - frames_start).count();
+    std::printf("\rfurrow animate: frame %d (%zu/%zu), %.2f s a frame, %.0f s left   ", s.frames[i],
+                i + 1, s.size(), spent / double(i + 1),
+                spent / double(i + 1) * double(s.size() - i - 1));
+    std::fflush(stdout);
+  }
+  const double seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  std::printf(
+      "\nwrote %zu frame(s) to %s in %.1f s (%.2f frames/s over the frames)\n", s.size(),
+      out_dir.c_str(), seconds,
+      double(s.size()) /
+          std::chrono::duration<double>(std::chrono::steady_clock::now() - frames_start).count());
+  dev.finish();
+  return 0;
+}
+
+}  // namespace furrow::tools
