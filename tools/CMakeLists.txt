@@ -14,11 +14,15 @@ add_executable(furrow_cli
   furrow/cmd_animate.cpp
   furrow/transfer_inputs.cpp
   furrow/sequence_source.cpp
+  furrow/frame_loop.cpp
+  furrow/cmd_run.cpp
+  furrow/cmd_preview.cpp
   furrow/atlas_source.cpp
   furrow/schedule_options.cpp
 )
 set_target_properties(furrow_cli PROPERTIES OUTPUT_NAME furrow)
-target_link_libraries(furrow_cli PRIVATE furrow::furrow Boost::program_options furrow_warnings)
+target_link_libraries(furrow_cli PRIVATE furrow::furrow Boost::program_options
+                      nlohmann_json::nlohmann_json furrow_warnings)
 target_compile_definitions(furrow_cli PRIVATE FURROW_VERSION="${PROJECT_VERSION}")
 install(TARGETS furrow_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 

@@ -25,9 +25,10 @@ std::array<float, 3> inferno(double t) {
           float((1 - f) * stops[i][2] + f * stops[i + 1][2])};
 }
 
-// The mean of `image` over the source box of cell pixel (x, y) (or its nearest texel).
-float sample_box(const map::Map& image, int x, int y, int cell, int c) {
-  const double sx = double(image.width()) / cell, sy = double(image.height()) / cell;
+// The mean of `image` over the source box of pixel (x, y) of its w x h drawing (or its nearest
+// texel).
+float sample_box(const map::Map& image, int x, int y, int w, int h, int c) {
+  const double sx = double(image.width()) / w, sy = double(image.height()) / h;
   const int x0 = int(x * sx), x1 = std::max(x0 + 1, int((x + 1) * sx));
   const int y0 = int(y * sy), y1 = std::max(y0 + 1, int((y + 1) * sy));
   double sum = 0;
@@ -125,10 +126,14 @@ map::Map contact_sheet(const std::vector<std::vector<SheetCell>>& rows, int cell
       const std::size_t fit = std::size_t(std::max(1, (cell + text_scale) / (6 * text_scale)));
       draw_text(out, x0, y0, sc.label.substr(0, fit), text_scale);
       if (!sc.image || sc.image->empty()) continue;
-      for (int y = 0; y < cell; ++y)
-        for (int x = 0; x < cell; ++x)
+      // Fitted into the cell with its aspect kept (a legend is a strip).
+      const double fit_scale = double(cell) / std::max(sc.image->width(), sc.image->height());
+      const int w = std::max(1, int(sc.image->width() * fit_scale)),
+                h = std::max(1, int(sc.image->height() * fit_scale));
+      for (int y = 0; y < h; ++y)
+        for (int x = 0; x < w; ++x)
           for (int k = 0; k < 3; ++k)
-            out.set(x0 + x, y0 + line + y, k, sample_box(*sc.image, x, y, cell, k));
+            out.set(x0 + x, y0 + line + y, k, sample_box(*sc.image, x, y, w, h, k));
     }
   return out;
 }

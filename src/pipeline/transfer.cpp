@@ -176,7 +176,9 @@ TransferResult transfer_frame(const ops::Target& target, const TransferSetup& s,
   // the neck, inside the mouth) the deformed target's own normals, so the map is whole.
   if (c.mesh.has_uvs() && deformed.has_uvs()) {
     const int own = o.own_size > 0 ? o.own_size : bo.size;
-    r.normal_own = mesh::resample_to_own_uvs(c, r.normal_atlas, own, o.padding, "the target");
+    // Unpadded: texels the atlas does not cover take the own bake below (padded), not normals
+    // extrapolated from the atlas's border.
+    r.normal_own = mesh::resample_to_own_uvs(c, r.normal_atlas, own, 0, "the target");
     mesh::Correspondence whole;
     whole.mesh = deformed;
     whole.input_vertices = deformed.positions.size();

@@ -3,6 +3,7 @@
 #include <filesystem>
 
 #include "command.hpp"
+#include "frame_loop.hpp"
 #include "furrow/error.hpp"
 #include "schedule_options.hpp"
 #include "sequence_source.hpp"
@@ -50,43 +51,24 @@ int cmd_animate(const Args& args) {
   std::printf("furrow animate: %zu frame(s) (%d-%d at %g fps) from %s onto %s, %s form, on %s\n",
               s.size(), s.frames.front(), s.frames.back(), s.fps, s.source.c_str(),
               in.target.c_str(), loaded.form.c_str(), dev.runtime().info().name.c_str());
-  std::error_code ec;
-  std::filesystem::create_directories(out_dir, ec);
-  if (!std::filesystem::is_directory(out_dir))
-    throw OutputError(command + ": cannot create the folder '" + out_dir + "'");
-  pipeline::write_weights_csv((std::filesystem::path(out_dir) / "weights.csv").string(), s);
-  auto output = in.output;
-  output.padding = in.options.padding;
+  FrameLoop loop;
+  loop.setup = &loaded.setup;
+  loop.options = in.options;
+  loop.output = in.output;
+  loop.command = command;
+  loop.target_path = in.target;
+  loop.out_dir = out_dir;
   const ops::Target target(dev.executor());
-  const auto frames_start = std::chrono::steady_clock::now();
-  for (std::size_t i = 0; i < s.size(); ++i) {
-    auto to = in.options;
-    const auto rm = s.region_map(i);
-    if (!rm.empty()) to.region_weights = rm;
-    const auto c = source.capture.find(s.frames[i]);
-    const pipeline::CaptureFrame* capture = c == source.capture.end() ? nullptr : &c->second;
-    const auto r = pipeline::transfer_frame(target, loaded.setup, s.weights[i], to, capture);
-    output.attributes = {{"furrow.version", FURROW_VERSION},
-                         {"furrow.command", "animate"},
-                         {"furrow.target", in.target},
-                         {"furrow.sequence", s.source},
-                         {"furrow.frame", std::to_string(s.frames[i])},
-                         {"furrow.template", loaded.face_template->name}};
-    pipeline::write_frame(out_dir, s.frames[i], loaded.setup.target, r, output, &loaded.setup.skin);
-    const double spent =
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - frames_start).count();
-    std::printf("\rfurrow animate: frame %d (%zu/%zu), %.2f s a frame, %.0f s left   ", s.frames[i],
-                i + 1, s.size(), spent / double(i + 1),
-                spent / double(i + 1) * double(s.size() - i - 1));
-    std::fflush(stdout);
+  const double frames_seconds = render_frames(target, loop, source);
+  if (in.output.previews) {
+    const auto sheet = (std::filesystem::path(out_dir) / "sheet.png").string();
+    write_preview_sheet(target, loop, loaded.setup.names, sheet);
+    std::printf("%s: preview sheet %s\n", command.c_str(), sheet.c_str());
   }
   const double seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  std::printf(
-      "\nwrote %zu frame(s) to %s in %.1f s (%.2f frames/s over the frames)\n", s.size(),
-      out_dir.c_str(), seconds,
-      double(s.size()) /
-          std::chrono::duration<double>(std::chrono::steady_clock::now() - frames_start).count());
+  std::printf("wrote %zu frame(s) to %s in %.1f s (%.2f frames/s over the frames)\n", s.size(),
+              out_dir.c_str(), seconds, double(s.size()) / frames_seconds);
   dev.finish();
   return 0;
 }

@@ -37,6 +37,8 @@ int cmd_correspond_error(const Args& args);
 int cmd_bake(const Args& args);
 int cmd_transfer(const Args& args);
 int cmd_animate(const Args& args);
+int cmd_run(const Args& args);
+int cmd_preview(const Args& args);
 int cmd_resample(const Args& args);
 
 }  // namespace furrow::tools

@@ -28,7 +28,8 @@ struct SheetCell {
   std::string label;                // drawn above the image
 };
 
-// Rows of cells, each image scaled to `cell` x `cell` pixels (box filter down, nearest up),
+// Rows of cells, each image fitted into `cell` x `cell` pixels, its aspect kept (box filter
+// down, nearest up),
 // labels in a 5 x 7 pixel font at `text_scale`, on a dark background.
 map::Map contact_sheet(const std::vector<std::vector<SheetCell>>& rows, int cell,
                        const std::string& title = {}, int text_scale = 2);

@@ -1,0 +1,69 @@
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+
+#include "command.hpp"
+#include "furrow/error.hpp"
+#include "furrow/map/exr_io.hpp"
+#include "furrow/map/image_io.hpp"
+#include "furrow/pipeline/extract.hpp"
+#include "furrow/pipeline/preview.hpp"
+
+namespace furrow::tools {
+namespace po = boost::program_options;
+
+// furrow preview: a normal map -> shaded PNG; a detail file -> one heat map per scale.
+int cmd_preview(const Args& args) {
+  po::options_description options("furrow preview");
+  std::string input, output;
+  float max_degrees = 0;
+  options.add_options()  //
+      ("input", po::value(&input)->required(),
+       "a normal map (EXR, PNG) or a detail file (furrow extract)")  //
+      ("output,o", po::value(&output)->required(),
+       "PNG to write (a detail file: OUTPUT with _s1, _s2, ... before .png)")  //
+      ("max-degrees", po::value(&max_degrees)->default_value(0),
+       "detail heat maps: the angle drawn at the top of the ramp (0: the 99th percentile)");
+  po::positional_options_description pos;
+  pos.add("input", 1);
+  po::variables_map vm;
+  if (!parse_args(args, options, pos, vm, "furrow preview INPUT -o OUT.png [--max-degrees D]",
+                  "furrow preview out/normal.exr -o shaded.png"))
+    return 0;
+  const bool exr = map::detect_format(input) == map::FileFormat::exr;
+  const auto layers = exr ? map::list_exr_layers(input) : std::vector<std::string>{};
+  if (std::find(layers.begin(), layers.end(), "s1") != layers.end()) {
+    const auto d = pipeline::read_detail_maps(input);
+    float top = max_degrees;
+    if (!(top > 0)) {
+      std::vector<float> a;
+      for (const auto& q : d.details)
+        for (std::size_t i = 0; i < q.texel_count(); i += 7)
+          a.push_back(
+              float(2 * std::acos(std::min(1.0f, std::abs(q.get(i * 4 + 3)))) * 180 / M_PI));
+      std::nth_element(a.begin(), a.begin() + std::ptrdiff_t(a.size() * 99 / 100), a.end());
+      top = std::max(0.1f, a[a.size() * 99 / 100]);
+    }
+    const std::filesystem::path out(output);
+    for (std::size_t s = 0; s < d.details.size(); ++s) {
+      const auto path =
+          (out.parent_path() / (out.stem().string() + "_s" + std::to_string(s + 1) + ".png"))
+              .string();
+      map::write_png(path, pipeline::angle_heat(d.details[s], top), 8, map::Encoding::value);
+      std::printf("%s: scale %zu (sigma %g texels), 0 to %.2f deg\n", path.c_str(), s + 1,
+                  double(d.sigmas[s]), double(top));
+    }
+    return 0;
+  }
+  const map::Map n = map::read_image(input, exr ? map::Encoding::value : map::Encoding::normal);
+  if (n.channels() < 3)
+    throw InputError("furrow preview: '" + input + "' has " + std::to_string(n.channels()) +
+                     " channel(s); expected a normal map (3 or 4) or a detail file");
+  map::write_png(output, pipeline::shade_normals(n), 8, map::Encoding::value);
+  std::printf("%s: %s shaded under a light from the upper left front\n", output.c_str(),
+              input.c_str());
+  return 0;
+}
+
+}  // namespace furrow::tools

@@ -1,0 +1,120 @@
+#include "frame_loop.hpp"
+
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+
+#include "furrow/error.hpp"
+#include "furrow/map/image_io.hpp"
+#include "furrow/pipeline/preview.hpp"
+
+namespace furrow::tools {
+
+double render_frames(const ops::Target& target, const FrameLoop& loop,
+                     const SequenceSource::Loaded& source) {
+  const auto& s = source.sequence;
+  std::error_code ec;
+  std::filesystem::create_directories(loop.out_dir, ec);
+  if (!std::filesystem::is_directory(loop.out_dir))
+    throw OutputError(loop.command + ": cannot create the folder '" + loop.out_dir + "'");
+  pipeline::write_weights_csv((std::filesystem::path(loop.out_dir) / "weights.csv").string(), s);
+  auto output = loop.output;
+  output.padding = loop.options.padding;
+  const bool tty = isatty(fileno(stdout));
+  const auto start = std::chrono::steady_clock::now();
+  for (std::size_t i = 0; i < s.size(); ++i) {
+    auto to = loop.options;
+    const auto rm = s.region_map(i);
+    if (!rm.empty()) to.region_weights = rm;
+    const auto c = source.capture.find(s.frames[i]);
+    const pipeline::CaptureFrame* capture = c == source.capture.end() ? nullptr : &c->second;
+    const auto r = pipeline::transfer_frame(target, *loop.setup, s.weights[i], to, capture);
+    output.attributes = {{"furrow.version", FURROW_VERSION},
+                         {"furrow.command", loop.command},
+                         {"furrow.target", loop.target_path},
+                         {"furrow.sequence", s.source},
+                         {"furrow.frame", std::to_string(s.frames[i])},
+                         {"furrow.template", loop.setup->face_template->name}};
+    pipeline::write_frame(loop.out_dir, s.frames[i], loop.setup->target, r, output,
+                          &loop.setup->skin);
+    const double spent =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    // A line per tenth of the run in a log, one updating line on a terminal.
+    const std::size_t step = std::max<std::size_t>(1, s.size() / 10);
+    if (tty || (i + 1) % step == 0 || i + 1 == s.size()) {
+      std::printf("%s%s: frame %d (%zu/%zu), %.2f s a frame, %.0f s left%s", tty ? "\r" : "",
+                  loop.command.c_str(), s.frames[i], i + 1, s.size(), spent / double(i + 1),
+                  spent / double(i + 1) * double(s.size() - i - 1), tty ? "   " : "\n");
+      std::fflush(stdout);
+    }
+  }
+  if (tty) std::printf("\n");
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+}
+
+void write_preview_sheet(const ops::Target& target, const FrameLoop& loop,
+                         const std::vector<std::string>& names, const std::string& path, int cell) {
+  const auto& setup = *loop.setup;
+  std::vector<map::Map> images;
+  std::vector<std::vector<std::pair<std::size_t, std::string>>> layout;  // image index, label
+  images.reserve(8 * 8);
+  // The details' scale for the heat maps: the 99th percentile angle of the first expression's
+  // coarsest scale, rounded up, so that the sheet's colours mean the same in every row.
+  float top = 1.0f;
+  {
+    std::vector<float> angles;
+    for (const auto& d : setup.details)
+      for (const auto& q : d.details)
+        for (int y = 0; y < q.height(); y += 4)
+          for (int x = 0; x < q.width(); x += 4)
+            angles.push_back(
+                float(2 * std::acos(std::min(1.0f, std::abs(q.get(x, y, 3)))) * 180 / M_PI));
+    if (!angles.empty()) {
+      std::nth_element(angles.begin(), angles.begin() + std::ptrdiff_t(angles.size() * 99 / 100),
+                       angles.end());
+      top = std::max(0.5f, std::ceil(angles[angles.size() * 99 / 100]));
+    }
+  }
+  const std::size_t shown = std::min<std::size_t>(names.size(), 8);
+  for (std::size_t k = 0; k < shown; ++k) {
+    const auto it = std::find(setup.names.begin(), setup.names.end(), names[k]);
+    if (it == setup.names.end())
+      throw InputError(loop.command + ": the preview names '" + names[k] +
+                       "', which is not an expression of the example set");
+    const std::size_t e = std::size_t(it - setup.names.begin());
+    std::vector<float> w(setup.names.size(), 0.0f);
+    w[e] = 1.0f;
+    const auto r = pipeline::transfer_frame(target, setup, w, loop.options);
+    std::vector<std::pair<std::size_t, std::string>> row;
+    const bool own = !r.normal_own.empty();
+    images.push_back(pipeline::shade_normals(own ? r.large_scale_own : r.large_scale_atlas));
+    row.push_back({images.size() - 1, names[k] + ": large scale"});
+    images.push_back(pipeline::shade_normals(own ? r.normal_own : r.normal_atlas));
+    row.push_back({images.size() - 1, names[k] + ": transferred"});
+    for (std::size_t sc = 0; sc < setup.details[e].details.size(); ++sc) {
+      images.push_back(pipeline::angle_heat(setup.details[e].details[sc], top));
+      char label[64];
+      std::snprintf(label, sizeof label, "detail s%zu (atlas)", sc + 1);
+      row.push_back({images.size() - 1, label});
+    }
+    layout.push_back(std::move(row));
+  }
+  const map::Map legend = pipeline::heat_legend(cell, cell / 8);
+  std::vector<std::vector<pipeline::SheetCell>> rows;
+  for (const auto& r : layout) {
+    std::vector<pipeline::SheetCell> cells;
+    for (const auto& [i, label] : r) cells.push_back({&images[i], label});
+    rows.push_back(std::move(cells));
+  }
+  char title[160];
+  const std::string t = std::filesystem::path(loop.target_path).filename().string();
+  std::snprintf(title, sizeof title, "%s - heat maps 0 to %g deg", t.c_str(), double(top));
+  rows.push_back({{&legend, "0 deg ... " + std::to_string(int(top)) + " deg"}});
+  map::write_png(path, pipeline::contact_sheet(rows, cell, title), 8, map::Encoding::value);
+}
+
+}  // namespace furrow::tools
