@@ -17,6 +17,7 @@ add_executable(furrow_cli
   furrow/frame_loop.cpp
   furrow/cmd_run.cpp
   furrow/cmd_preview.cpp
+  furrow/cmd_smooth.cpp
   furrow/atlas_source.cpp
   furrow/schedule_options.cpp
 )

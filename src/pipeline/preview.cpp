@@ -108,33 +108,57 @@ map::Map contact_sheet(const std::vector<std::vector<SheetCell>>& rows, int cell
   if (cell < 8)
     throw InputError("pipeline::contact_sheet(): cell size " + std::to_string(cell) +
                      ", expected at least 8 pixels");
-  const int gap = 8, line = 7 * text_scale + 6;
+  const int gap = 8, line = 7 * text_scale + 4;
+  const auto fitted = [&](const map::Map& m) {
+    // Fitted into the cell with its aspect kept (a legend is a strip).
+    const double f = double(cell) / std::max(m.width(), m.height());
+    return std::pair<int, int>{std::max(1, int(m.width() * f)), std::max(1, int(m.height() * f))};
+  };
+  const auto lines_of = [](const std::string& label) {
+    std::vector<std::string> out;
+    std::size_t start = 0;
+    for (std::size_t i = 0; i <= label.size(); ++i)
+      if (i == label.size() || label[i] == '\n') {
+        out.push_back(label.substr(start, i - start));
+        start = i + 1;
+      }
+    return out;
+  };
   std::size_t columns = 0;
-  for (const auto& r : rows) columns = std::max(columns, r.size());
+  std::vector<int> label_h(rows.size(), 0), image_h(rows.size(), 0);
+  for (std::size_t r = 0; r < rows.size(); ++r) {
+    columns = std::max(columns, rows[r].size());
+    for (const auto& c : rows[r]) {
+      label_h[r] = std::max(label_h[r], int(lines_of(c.label).size()) * line + 2);
+      if (c.image && !c.image->empty()) image_h[r] = std::max(image_h[r], fitted(*c.image).second);
+    }
+  }
   const int title_h = title.empty() ? 0 : line + gap;
   const int width = gap + int(columns) * (cell + gap);
-  const int height = title_h + gap + int(rows.size()) * (line + cell + gap);
+  int height = title_h + gap;
+  for (std::size_t r = 0; r < rows.size(); ++r) height += label_h[r] + image_h[r] + gap;
   map::Map out(std::max(width, 1), std::max(height, 1), 3);
   for (std::size_t i = 0; i < out.value_count(); ++i) out.set(i, kBackground * 0.6f);
   if (!title.empty()) draw_text(out, gap, gap, title, text_scale);
-  for (std::size_t r = 0; r < rows.size(); ++r)
+  int y0 = title_h + gap;
+  // Labels longer than the cell are cut, not spilled into the next one.
+  const std::size_t fit = std::size_t(std::max(1, (cell + text_scale) / (6 * text_scale)));
+  for (std::size_t r = 0; r < rows.size(); ++r) {
     for (std::size_t c = 0; c < rows[r].size(); ++c) {
       const SheetCell& sc = rows[r][c];
       const int x0 = gap + int(c) * (cell + gap);
-      const int y0 = title_h + gap + int(r) * (line + cell + gap);
-      // Labels longer than the cell are cut, not spilled into the next one.
-      const std::size_t fit = std::size_t(std::max(1, (cell + text_scale) / (6 * text_scale)));
-      draw_text(out, x0, y0, sc.label.substr(0, fit), text_scale);
+      const auto lines = lines_of(sc.label);
+      for (std::size_t l = 0; l < lines.size(); ++l)
+        draw_text(out, x0, y0 + int(l) * line, lines[l].substr(0, fit), text_scale);
       if (!sc.image || sc.image->empty()) continue;
-      // Fitted into the cell with its aspect kept (a legend is a strip).
-      const double fit_scale = double(cell) / std::max(sc.image->width(), sc.image->height());
-      const int w = std::max(1, int(sc.image->width() * fit_scale)),
-                h = std::max(1, int(sc.image->height() * fit_scale));
+      const auto [w, h] = fitted(*sc.image);
       for (int y = 0; y < h; ++y)
         for (int x = 0; x < w; ++x)
           for (int k = 0; k < 3; ++k)
-            out.set(x0 + x, y0 + line + y, k, sample_box(*sc.image, x, y, w, h, k));
+            out.set(x0 + x, y0 + label_h[r] + y, k, sample_box(*sc.image, x, y, w, h, k));
     }
+    y0 += label_h[r] + image_h[r] + gap;
+  }
   return out;
 }
 

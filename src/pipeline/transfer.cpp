@@ -123,18 +123,35 @@ TransferResult transfer_frame(const ops::Target& target, const TransferSetup& s,
                          region + "' is not a number");
     }
   }
+  // Only the expressions that weigh anything in this frame (anywhere) are carried and blended:
+  // a zero weight adds nothing in either blend mode, and most frames of a long take use few.
+  const auto weight_in = [&](std::size_t i, const std::string& region) {
+    const auto r = o.region_weights.find(region);
+    if (r != o.region_weights.end()) {
+      const auto e = r->second.find(s.names[i]);
+      if (e != r->second.end()) return e->second;
+    }
+    return weights[i];
+  };
+  std::vector<std::size_t> active;
+  for (std::size_t i = 0; i < weights.size(); ++i) {
+    bool any = weights[i] != 0.0f && o.region_weights.empty();
+    if (!o.region_weights.empty())
+      for (const auto& region : regions) any = any || weight_in(i, region) != 0.0f;
+    if (any) active.push_back(i);
+  }
   std::vector<map::Map> per_scale;
   ScaleStack target_scales;
-  if (s.form == ops::CancelForm::frame) {
+  if (s.form == ops::CancelForm::frame && !active.empty()) {
     ExtractOptions eo;
     eo.sigmas = s.details[0].sigmas;
     eo.numerics = o.numerics;
     eo.schedule = o.schedule;
     target_scales = build_scales(target, b.normal, &b.support, eo);
   }
-  for (std::size_t sc = 0; sc < scales; ++sc) {
+  for (std::size_t sc = 0; sc < scales && !active.empty(); ++sc) {
     std::vector<map::Map> carried;
-    for (std::size_t i = 0; i < s.details.size(); ++i) {
+    for (std::size_t i : active) {
       const map::Map& q = s.details[i].details[sc];
       if (s.form == ops::CancelForm::frame && sc < s.details[i].frames.size())
         carried.push_back(ops::frame_carry(target, q, s.details[i].frames[sc],
@@ -146,21 +163,13 @@ TransferResult transfer_frame(const ops::Target& target, const TransferSetup& s,
     in.details = std::move(carried);
     in.mode = o.mode;
     if (o.region_weights.empty()) {
-      for (float w : weights) in.weights.push_back({w});
+      for (std::size_t i : active) in.weights.push_back({weights[i]});
     } else {
       // One weight per expression and region: the override where given, else the frame's.
       in.regions = b.region_weights;
-      for (std::size_t i = 0; i < weights.size(); ++i) {
+      for (std::size_t i : active) {
         std::vector<float> row;
-        for (const auto& region : regions) {
-          float w = weights[i];
-          const auto r = o.region_weights.find(region);
-          if (r != o.region_weights.end()) {
-            const auto e = r->second.find(s.names[i]);
-            if (e != r->second.end()) w = e->second;
-          }
-          row.push_back(w);
-        }
+        for (const auto& region : regions) row.push_back(weight_in(i, region));
         in.weights.push_back(std::move(row));
       }
     }
@@ -169,9 +178,13 @@ TransferResult transfer_frame(const ops::Target& target, const TransferSetup& s,
       blended = ops::gain(target, blended, o.gains[sc], o.numerics, o.schedule);
     per_scale.push_back(std::move(blended));
   }
-  const map::Map Q = ops::compose(target, per_scale, o.numerics, o.schedule);
-  r.normal_atlas =
-      ops::apply(target, n4, Q, &b.transfer, o.numerics, o.schedule).converted(map::Precision::f32);
+  if (active.empty()) {
+    r.normal_atlas = n4;  // no details in this frame: the large scale as it is
+  } else {
+    const map::Map Q = ops::compose(target, per_scale, o.numerics, o.schedule);
+    r.normal_atlas = ops::apply(target, n4, Q, &b.transfer, o.numerics, o.schedule)
+                         .converted(map::Precision::f32);
+  }
   // 4. Back into the target's own UVs; where the atlas does not reach (the back of the head,
   // the neck, inside the mouth) the deformed target's own normals, so the map is whole.
   if (c.mesh.has_uvs() && deformed.has_uvs()) {

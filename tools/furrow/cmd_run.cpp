@@ -14,6 +14,7 @@
 #include "furrow/mesh/bake.hpp"
 #include "furrow/mesh/landmarks.hpp"
 #include "furrow/mesh/mesh_io.hpp"
+#include "furrow/mesh/smooth.hpp"
 #include "furrow/pipeline/extract.hpp"
 #include "schedule_options.hpp"
 #include "sequence_source.hpp"
@@ -184,7 +185,7 @@ int cmd_run(const Args& args) {
         job.fail("examples.details." + n, "has no mesh in examples.expressions");
   }
   const json& tj = job.object(root, "target", "");
-  job.keys(tj, "target", {"mesh", "landmarks", "correspondence", "place_landmarks"});
+  job.keys(tj, "target", {"mesh", "smooth", "landmarks", "correspondence", "place_landmarks"});
   const std::string target_path = job.path(tj, "mesh", "target");
   const json& sj = job.object(root, "sequence", "");
   job.keys(sj, "sequence", {"keyframes", "curves", "name_map", "fps", "capture", "weights"});
@@ -339,7 +340,22 @@ int cmd_run(const Args& args) {
                 std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
   }
   // 3. The target in the atlas; the expressions' shapes transferred onto it.
-  const mesh::Mesh f = mesh::read_mesh(target_path);
+  mesh::Mesh f = mesh::read_mesh(target_path);
+  if (tj.contains("smooth")) {
+    // A coarse target made here from a detailed face (e.g. a sculpt's rest shape), so that the
+    // transferred details are not the target's own.
+    const json& sm = job.object(tj, "smooth", "target");
+    job.keys(sm, "target.smooth", {"time", "iterations"});
+    const double time = job.number(sm, "time", "target.smooth", 1e-4);
+    const int iterations = int(job.number(sm, "iterations", "target.smooth", 10));
+    f.positions = mesh::smooth_shape(f, time, iterations, "'" + target_path + "'");
+    f.normals.clear();
+    f.triangle_normals.clear();
+    mesh::write_obj((fs::path(out_dir) / "target.smoothed.obj").string(), f,
+                    "furrow run: " + target_path + " smoothed");
+    std::printf("furrow run: target smoothed (time %g, %d iterations): %s/target.smoothed.obj\n",
+                time, iterations, out_dir.c_str());
+  }
   const auto f_c = atlas_of(job, tj, "target", f, target_path, t, out_dir, "target");
   const auto t1 = std::chrono::steady_clock::now();
   const auto setup = pipeline::prepare_transfer(names, std::move(details), detail_paths, t, e0,

@@ -17,6 +17,8 @@ const std::vector<Command>& commands() {
       {"run", "a job file (JSON): meshes or detail maps -> frames, the whole chain", cmd_run},
       {"preview", "a normal map -> shaded PNG; a detail file -> heat maps of its angle per scale",
        cmd_preview},
+      {"smooth", "a detailed mesh -> its coarse shape (mean curvature flow, borders held)",
+       cmd_smooth},
       {"normals", "a displacement map -> a normal map (EXR)", cmd_normals},
       {"landmarks", "place a template's landmarks on a new face by aligning a reference face to it",
        cmd_landmarks},

@@ -39,6 +39,7 @@ int cmd_transfer(const Args& args);
 int cmd_animate(const Args& args);
 int cmd_run(const Args& args);
 int cmd_preview(const Args& args);
+int cmd_smooth(const Args& args);
 int cmd_resample(const Args& args);
 
 }  // namespace furrow::tools

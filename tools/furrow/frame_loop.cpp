@@ -92,13 +92,14 @@ void write_preview_sheet(const ops::Target& target, const FrameLoop& loop,
     std::vector<std::pair<std::size_t, std::string>> row;
     const bool own = !r.normal_own.empty();
     images.push_back(pipeline::shade_normals(own ? r.large_scale_own : r.large_scale_atlas));
-    row.push_back({images.size() - 1, names[k] + ": large scale"});
+    row.push_back({images.size() - 1, names[k] + "\nlarge scale only"});
     images.push_back(pipeline::shade_normals(own ? r.normal_own : r.normal_atlas));
-    row.push_back({images.size() - 1, names[k] + ": transferred"});
+    row.push_back({images.size() - 1, names[k] + "\ntransferred"});
     for (std::size_t sc = 0; sc < setup.details[e].details.size(); ++sc) {
       images.push_back(pipeline::angle_heat(setup.details[e].details[sc], top));
       char label[64];
-      std::snprintf(label, sizeof label, "detail s%zu (atlas)", sc + 1);
+      std::snprintf(label, sizeof label, "detail s%zu\nsigma %g (atlas)", sc + 1,
+                    double(setup.details[e].sigmas[sc]));
       row.push_back({images.size() - 1, label});
     }
     layout.push_back(std::move(row));
@@ -113,7 +114,7 @@ void write_preview_sheet(const ops::Target& target, const FrameLoop& loop,
   char title[160];
   const std::string t = std::filesystem::path(loop.target_path).filename().string();
   std::snprintf(title, sizeof title, "%s - heat maps 0 to %g deg", t.c_str(), double(top));
-  rows.push_back({{&legend, "0 deg ... " + std::to_string(int(top)) + " deg"}});
+  rows.push_back({{&legend, "heat: 0 to " + std::to_string(int(top)) + " deg"}});
   map::write_png(path, pipeline::contact_sheet(rows, cell, title), 8, map::Encoding::value);
 }
 

@@ -25,7 +25,7 @@ map::Map heat_legend(int width, int height);
 
 struct SheetCell {
   const map::Map* image = nullptr;  // RGB (3 channels) or grey (1); any size, fitted to the cell
-  std::string label;                // drawn above the image
+  std::string label;                // drawn above the image; '\n' starts a second line
 };
 
 // Rows of cells, each image fitted into `cell` x `cell` pixels, its aspect kept (box filter
