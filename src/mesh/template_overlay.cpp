@@ -46,11 +46,19 @@ class DomainLocator {
   std::uint32_t locate(const Vec2& p, std::array<double, 3>& bary) const {
     double best = -std::numeric_limits<double>::infinity();
     std::uint32_t found = 0;
-    for (std::uint32_t t : m_cells[std::size_t(cell(p[1]) * m_grid + cell(p[0]))]) {
+    const auto consider = [&](std::uint32_t t) {
       const auto b = coords(t, p);
       const double worst = std::min({b[0], b[1], b[2]});
       if (worst > best) best = worst, found = t, bary = b;
-    }
+    };
+    // The point's cell, then rings of cells around it: a point just off the disk (a landmark
+    // on the region's border, rounding) lies in a cell no triangle reaches.
+    const int cx = cell(p[0]), cy = cell(p[1]);
+    for (int ring = 0; ring < m_grid && best == -std::numeric_limits<double>::infinity(); ++ring)
+      for (int y = std::max(0, cy - ring); y <= std::min(m_grid - 1, cy + ring); ++y)
+        for (int x = std::max(0, cx - ring); x <= std::min(m_grid - 1, cx + ring); ++x)
+          if (std::max(std::abs(x - cx), std::abs(y - cy)) == ring)
+            for (std::uint32_t t : m_cells[std::size_t(y * m_grid + x)]) consider(t);
     if (best == -std::numeric_limits<double>::infinity())
       throw InternalError("mesh::overlay_template(): a point of the domain lies in no triangle");
     return found;
