@@ -97,3 +97,10 @@ add_test(NAME cli.faces_to_atlas_maps
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_faces.sh $<TARGET_FILE:furrow_cli>
           ${PROJECT_SOURCE_DIR}/../shared/data ${CMAKE_CURRENT_BINARY_DIR}/cli_faces)
 set_tests_properties(cli.faces_to_atlas_maps PROPERTIES PASS_REGULAR_EXPRESSION "cli faces: ok|skipped")
+
+# furrow run / animate end to end, sequences, captures and their error paths (tests/cli_sequences.sh).
+add_test(NAME cli.sequences_and_jobs
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_sequences.sh $<TARGET_FILE:furrow_cli>
+          ${PROJECT_SOURCE_DIR}/../shared/data ${CMAKE_CURRENT_BINARY_DIR}/cli_sequences
+          ${PROJECT_SOURCE_DIR})
+set_tests_properties(cli.sequences_and_jobs PROPERTIES PASS_REGULAR_EXPRESSION "cli sequences: ok|skipped")

@@ -145,12 +145,17 @@ TEST_CASE("weight curves: Live Link Face columns through a name map, warnings an
   expect("JawOpen,BrowInnerUp\n0.1,abc\n", "line 2 column 'BrowInnerUp' is \"abc\"");
   expect("JawOpen,BrowInnerUp\n0.1,nan\n", "\"nan\"");
   expect("JawOpen,BrowInnerUp\n0.1\n", "line 2 has 1 cells, expected 2");
-  const auto bad_map = write_file(dir, "badmap.json", R"({"JawOpen": "mouthOpen"})");
+  const auto bad_map =
+      write_file(dir, "badmap.json", R"({"JawOpen": "mouthOpen", "BrowInnerUp": "browInnerUp_L"})");
   const auto bm = pipeline::read_name_map(bad_map);
   pipeline::CurveOptions ob;
   ob.name_map = &bm;
-  CHECK(error_of([&] { pipeline::read_weight_curves(csv, names, ob); }).find("'mouthOpen'") !=
-        std::string::npos);
+  // A name map sending a column to an expression the set lacks: that column drives nothing.
+  const auto partly = pipeline::read_weight_curves(csv, names, ob);
+  REQUIRE(partly.warnings.size() == 1);
+  CHECK(partly.warnings[0].find("JawOpen") != std::string::npos);
+  CHECK(partly.weights[0][0] == 0.0f);
+  CHECK(partly.weights[0][1] == doctest::Approx(0.4));
   CHECK(error_of([&] {
           pipeline::read_name_map(write_file(dir, "m2.json", R"({"JawOpen": 3})"));
         }).find("column 'JawOpen'") != std::string::npos);

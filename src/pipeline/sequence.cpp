@@ -315,13 +315,11 @@ Sequence read_weight_curves(const std::string& path, const std::vector<std::stri
     if (o.name_map) {
       const auto it = o.name_map->find(col);
       if (it != o.name_map->end()) {
+        // A name map may cover more expressions than this example set has (one ARKit map for
+        // any subset of ICT's shapes): those columns drive nothing here, and say so below.
         for (const auto& [n, scale] : it->second) {
           const int e = index_of(names, n);
-          if (e < 0)
-            throw InputError(where + ": the name map sends column '" + col + "' to '" + n +
-                             "', which is not an expression of the example set (" + joined(names) +
-                             ")");
-          drives[c].emplace_back(e, scale);
+          if (e >= 0) drives[c].emplace_back(e, scale);
         }
       }
     } else {

@@ -16,6 +16,7 @@
 #include "furrow/mesh/mesh_io.hpp"
 #include "furrow/mesh/smooth.hpp"
 #include "furrow/pipeline/extract.hpp"
+#include "furrow/pipeline/sequence.hpp"
 #include "schedule_options.hpp"
 #include "sequence_source.hpp"
 #include "template_option.hpp"
@@ -195,7 +196,14 @@ int cmd_run(const Args& args) {
   if (sj.contains("name_map")) seq.name_map = job.path(sj, "name_map", "sequence");
   if (sj.contains("capture")) seq.capture = job.resolve(job.string(sj, "capture", "sequence"));
   seq.curve_fps = job.number(sj, "fps", "sequence", seq.curve_fps);
-  if (root.contains("frames")) seq.frames = job.string(root, "frames", "");
+  if (root.contains("frames")) {
+    seq.frames = job.string(root, "frames", "");
+    try {
+      pipeline::parse_frame_range(seq.frames, "frames");
+    } catch (const InputError& e) {
+      job.fail("frames", std::string("is bad: ") + e.what());
+    }
+  }
   seq.smooth = job.number(root, "smooth", "", 0);
   seq.fps = job.number(root, "fps", "", 0);
   const double unit_mm = job.number(root, "unit_mm", "", 10);

@@ -1,5 +1,8 @@
 #include "sequence_source.hpp"
 
+#include <unistd.h>
+
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <regex>
@@ -91,6 +94,19 @@ std::vector<int> vertex_regions(const mesh::Correspondence& c, const mesh::FaceT
   return region;
 }
 
+namespace {
+
+// A frame range given on the command line: a bad one is a usage error (exit 2).
+std::vector<int> parse_frames(const std::string& text, const std::string& command) {
+  try {
+    return pipeline::parse_frame_range(text, command + " --frames");
+  } catch (const InputError& e) {
+    throw UsageError(e.what());
+  }
+}
+
+}  // namespace
+
 SequenceSource::Loaded SequenceSource::load(const pipeline::TransferSetup& setup,
                                             const std::string& command) const {
   const int given = int(!keyframes.empty()) + int(!curves.empty()) + int(!capture.empty());
@@ -118,8 +134,7 @@ SequenceSource::Loaded SequenceSource::load(const pipeline::TransferSetup& setup
                        ": --fps resamples weights, and a capture's meshes cannot be resampled; "
                        "give the capture at the frame rate wanted");
     const std::vector<int> wanted =
-        frames.empty() ? frames_on_disk(capture)
-                       : pipeline::parse_frame_range(frames, command + " --frames");
+        frames.empty() ? frames_on_disk(capture) : parse_frames(frames, command);
     if (wanted.empty()) throw InputError(command + ": no capture frames match \"" + capture + "\"");
     const mesh::FaceTemplate& t = *setup.face_template;
     const auto groups = vertex_regions(setup.target_atlas, t);
@@ -152,15 +167,20 @@ SequenceSource::Loaded SequenceSource::load(const pipeline::TransferSetup& setup
       }
       l.capture[wanted[i]] = std::move(cf);
       l.capture_rms.push_back(fit.rms);
-      std::printf("\r%s: fitted capture frame %zu/%zu", command.c_str(), i + 1, wanted.size());
-      std::fflush(stdout);
+      if (isatty(fileno(stdout))) {
+        std::printf("\r%s: fitted capture frame %zu/%zu", command.c_str(), i + 1, wanted.size());
+        std::fflush(stdout);
+      }
     }
-    std::printf("\n");
+    double rms = 0;
+    for (double r : l.capture_rms) rms = std::max(rms, r);
+    std::printf("%s%s: fitted %zu capture frame(s); largest residual %.4g mesh units\n",
+                isatty(fileno(stdout)) ? "\n" : "", command.c_str(), wanted.size(), rms);
   }
   if (smooth > 0) s = pipeline::smooth(s, smooth);
   if (fps > 0) s = pipeline::resample(s, fps);
   if (!frames.empty() && capture.empty())
-    s = pipeline::select_frames(s, pipeline::parse_frame_range(frames, command + " --frames"));
+    s = pipeline::select_frames(s, parse_frames(frames, command));
   if (s.size() == 0) throw InputError(command + ": the sequence has no frames");
   return l;
 }

@@ -52,8 +52,9 @@ struct CurveOptions {
 };
 
 // A CSV of weight curves: a header of column names, then one row per frame. Columns named
-// Timecode or BlendShapeCount are bookkeeping; other columns that map to no expression are
-// listed in one warning; none mapping at all, a cell that is not a number, a row of another
+// Timecode or BlendShapeCount are bookkeeping; other columns that map to no expression of the
+// example set (not in the name map, or mapped to expressions the set lacks) are listed in one
+// warning; none mapping at all, a cell that is not a number, a row of another
 // length or no rows is an InputError naming the file, the line and the value. Columns mapped
 // to one expression add up.
 Sequence read_weight_curves(const std::string& path, const std::vector<std::string>& names,

@@ -1,0 +1,97 @@
+#!/usr/bin/env bash
+# ctest cli.sequences_and_jobs: furrow run / animate end to end on ICT-FaceKit at a small size
+# (a job from meshes, keyframes, the Live Link style CSV through the ARKit name map, a capture
+# driving fitted weights) and their error paths (exit codes and messages naming file and value,
+# nothing half-written). Skipped (passing) where ../shared/data is absent.
+set -euo pipefail
+furrow=$1 data=$2 out=$3 src=$4
+ict=$data/ict-facekit
+if [ ! -f "$ict/generic_neutral_mesh.obj" ]; then echo "skipped: $data is not here"; exit 0; fi
+rm -rf "$out" && mkdir -p "$out" && cd "$out"
+cp "$src/examples/take.csv" take.csv
+cat > job.json <<JSON
+{
+  "examples": {
+    "neutral": "$ict/generic_neutral_mesh.obj",
+    "landmarks": "$ict/vertex_indices.json",
+    "expressions": {"mouthSmile_L": "$ict/mouthSmile_L.obj", "jawOpen": "$ict/jawOpen.obj",
+                    "browInnerUp_L": "$ict/browInnerUp_L.obj"}
+  },
+  "target": {"mesh": "$ict/identity000.obj",
+             "place_landmarks": {"reference": "$ict/generic_neutral_mesh.obj",
+                                 "reference_landmarks": "$ict/vertex_indices.json"}},
+  "sequence": {"curves": "take.csv", "name_map": "$src/templates/namemaps/arkit52-to-ict-facekit.json"},
+  "frames": "1-100x33",
+  "maps": {"size": 128},
+  "output": {"folder": "run", "previews": true, "sheet": ["mouthSmile_L"]}
+}
+JSON
+"$furrow" run job.json > run.txt 2> run.err
+cat run.txt
+grep -q "drive no expression" run.err                   # one warning for the unmapped columns
+[ "$(grep -c "warning" run.err)" = 1 ]
+for f in 0001 0034 0067 0100; do
+  test -s run/frames/normal.$f.exr && test -s run/frames/normal_ts.$f.exr && test -s run/frames/mesh.$f.obj
+done
+test -s run/sheet.png && test -s run/details/detail_jawOpen.exr && test -s run/target.atlas.json
+[ "$(wc -l < run/frames/weights.csv)" = 5 ]
+# The same examples, by detail files and correspondences, through animate with keyframes.
+common=(-D mouthSmile_L=run/details/detail_mouthSmile_L.exr -D jawOpen=run/details/detail_jawOpen.exr
+  -D browInnerUp_L=run/details/detail_browInnerUp_L.exr --neutral "$ict/generic_neutral_mesh.obj"
+  -e mouthSmile_L="$ict/mouthSmile_L.obj" -e jawOpen="$ict/jawOpen.obj" -e browInnerUp_L="$ict/browInnerUp_L.obj"
+  --neutral-like run/neutral.atlas.json -t "$ict/identity000.obj" --target-like run/target.atlas.json)
+cat > keys.json <<'JSON'
+{"fps": 24, "keyframes": [{"frame": 1, "weights": {}}, {"frame": 5, "weights": {"jawOpen": 1}},
+ {"frame": 9, "weights": {"mouthSmile_L": 1}, "regions": {"brow": {"browInnerUp_L": 1}}}]}
+JSON
+"$furrow" animate "${common[@]}" --keyframes keys.json --frames 1-9x4 --green y- -o keyed
+test -s keyed/normal.0005.exr && test -s keyed/mesh.0009.obj && [ ! -e keyed/normal.0002.exr ]
+grep -q "^frame,mouthSmile_L,jawOpen,browInnerUp_L,brow:mouthSmile_L" keyed/weights.csv
+# A capture: the keyed meshes as a coarse performance; the fitted weights give the keys back.
+"$furrow" animate "${common[@]}" --capture 'keyed/mesh.####.obj' -o captured
+python3 - <<'PY'
+import csv
+a = {r[0]: r for r in csv.reader(open("keyed/weights.csv"))}
+b = {r[0]: r for r in csv.reader(open("captured/weights.csv"))}
+assert sorted(b) == sorted(a), (sorted(a), sorted(b))
+worst = max(abs(float(x) - float(y)) for f in a if f != "frame" for x, y in zip(a[f][1:4], b[f][1:4]))
+print("capture: fitted weights within %.2e of the keyed ones" % worst)
+assert worst < 1e-3, worst
+PY
+
+# Bad input: one clear message, the documented exit code, nothing half-written.
+expect() {  # expect CODE TEXT command...
+  local code=$1 text=$2; shift 2
+  set +e; "$@" > /dev/null 2> err.txt; local rc=$?; set -e
+  if [ "$rc" != "$code" ] || ! grep -qF -- "$text" err.txt; then
+    echo "expected exit $code and \"$text\" from: $*"; echo "got exit $rc:"; cat err.txt; exit 1
+  fi
+}
+sed 's|"take.csv"|"missing.csv"|' job.json > bad_path.json
+expect 3 "sequence.curves names" "$furrow" run bad_path.json
+sed 's|"frames": "1-100x33"|"frame": "1-100x33"|' job.json > bad_key.json
+expect 3 '"frame" is not a known key' "$furrow" run bad_key.json
+sed 's|"frames": "1-100x33"|"frames": "9-1"|' job.json > bad_range.json
+expect 3 "frames is bad" "$furrow" run bad_range.json
+printf 'JawOpen,BrowInnerUp\n' > empty.csv
+expect 3 "no frames" "$furrow" animate "${common[@]}" --curves empty.csv -o bad1
+printf 'JawOpen\n0.5\nlots\n' > nan.csv
+expect 3 'line 3 column '"'"'JawOpen'"'"' is "lots"' "$furrow" animate "${common[@]}" --curves nan.csv -o bad2
+printf '{"keyframes": [{"frame": 1, "weights": {"grin": 1}}]}' > grin.json
+expect 3 "'grin'" "$furrow" animate "${common[@]}" --keyframes grin.json -o bad3
+expect 2 'frame range "5-1"' "$furrow" animate "${common[@]}" --keyframes keys.json --frames 5-1 -o bad4
+expect 2 "exactly one of --keyframes" "$furrow" animate "${common[@]}" -o bad5
+# Detail maps of another size are refused, naming the file.
+mkdir -p small && "$furrow" bake "$ict/generic_neutral_mesh.obj" --like run/neutral.atlas.json -o small/n --size 64 > /dev/null
+"$furrow" bake "$ict/jawOpen.obj" --like run/neutral.atlas.json -o small/j --size 64 > /dev/null
+"$furrow" extract --neutral small/n/normal.exr -e jawOpen=small/j/normal.exr --mask small/n/support.exr -o small > /dev/null
+expect 3 "small/detail_jawOpen.exr' has another size" "$furrow" transfer -D mouthSmile_L=run/details/detail_mouthSmile_L.exr \
+  -D jawOpen=small/detail_jawOpen.exr --neutral "$ict/generic_neutral_mesh.obj" -e mouthSmile_L="$ict/mouthSmile_L.obj" \
+  -e jawOpen="$ict/jawOpen.obj" --neutral-like run/neutral.atlas.json -t "$ict/identity000.obj" \
+  --target-like run/target.atlas.json -w jawOpen=1 -o bad6
+# A landmark file of another template.
+sed 's|"template": "face68"|"template": "face51"|' run/target.landmarks.json > other.landmarks.json
+expect 3 "face51" "$furrow" correspond "$ict/identity000.obj" -l other.landmarks.json -o bad7
+for d in bad1 bad2 bad3 bad4 bad5 bad6; do [ ! -e "$d" ] || [ -z "$(ls -A "$d")" ]; done
+[ -z "$(find . -name '*.tmp*' -o -name '.furrow-*')" ]
+echo "cli sequences: ok"
