@@ -81,7 +81,11 @@ map::Map tangent_space_map(const Mesh& m, const std::vector<Tangent>& tangents,
         const Eigen::Vector3d target(object_normals.get(x, y, 0), object_normals.get(x, y, 1),
                                      object_normals.get(x, y, 2));
         // The exact inverse of the decoding: M ts = target up to scale, then unit length.
-        Eigen::Vector3d ts = M.fullPivLu().solve(target);
+        // Closed-form 3 x 3 inverse: the frame is never near singular on a sane mesh (T and B
+        // are perpendicular to N); a degenerate one leaves the texel straight up.
+        const double det = M.determinant();
+        Eigen::Vector3d ts = std::abs(det) > 1e-12 ? Eigen::Vector3d(M.inverse() * target)
+                                                   : Eigen::Vector3d(0, 0, 1);
         if (!ts.allFinite() || ts.norm() == 0) ts = Eigen::Vector3d(0, 0, 1);
         ts.normalize();
         if (green == GreenAxis::y_down) ts.y() = -ts.y();
