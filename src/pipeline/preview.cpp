@@ -93,6 +93,23 @@ map::Map angle_heat(const map::Map& q, float max_degrees) {
   return out;
 }
 
+float angle_percentile(const std::vector<const map::Map*>& quaternions, double percentile,
+                       std::size_t stride) {
+  std::vector<float> a;
+  for (const map::Map* q : quaternions) {
+    if (!q || q->channels() != 4) continue;
+    for (std::size_t i = 0; i < q->texel_count(); i += std::max<std::size_t>(1, stride)) {
+      const double w = std::min(1.0, std::abs(double(q->get(i * 4 + 3))));
+      if (std::isfinite(w)) a.push_back(float(2 * std::acos(w) * 180 / 3.14159265358979));
+    }
+  }
+  if (a.empty()) return 0.0f;
+  const std::size_t k =
+      std::min(a.size() - 1, std::size_t(std::clamp(percentile, 0.0, 100.0) / 100 * a.size()));
+  std::nth_element(a.begin(), a.begin() + std::ptrdiff_t(k), a.end());
+  return a[k];
+}
+
 map::Map heat_legend(int width, int height) {
   map::Map out(std::max(1, width), std::max(1, height), 3);
   for (int y = 0; y < out.height(); ++y)

@@ -36,15 +36,9 @@ int cmd_preview(const Args& args) {
   if (std::find(layers.begin(), layers.end(), "s1") != layers.end()) {
     const auto d = pipeline::read_detail_maps(input);
     float top = max_degrees;
-    if (!(top > 0)) {
-      std::vector<float> a;
-      for (const auto& q : d.details)
-        for (std::size_t i = 0; i < q.texel_count(); i += 7)
-          a.push_back(
-              float(2 * std::acos(std::min(1.0f, std::abs(q.get(i * 4 + 3)))) * 180 / M_PI));
-      std::nth_element(a.begin(), a.begin() + std::ptrdiff_t(a.size() * 99 / 100), a.end());
-      top = std::max(0.1f, a[a.size() * 99 / 100]);
-    }
+    std::vector<const map::Map*> all;
+    for (const auto& q : d.details) all.push_back(&q);
+    if (!(top > 0)) top = std::max(0.1f, pipeline::angle_percentile(all, 99.0));
     const std::filesystem::path out(output);
     for (std::size_t s = 0; s < d.details.size(); ++s) {
       const auto path =

@@ -62,23 +62,12 @@ void write_preview_sheet(const ops::Target& target, const FrameLoop& loop,
   std::vector<map::Map> images;
   std::vector<std::vector<std::pair<std::size_t, std::string>>> layout;  // image index, label
   images.reserve(8 * 8);
-  // The details' scale for the heat maps: the 99th percentile angle of the first expression's
-  // coarsest scale, rounded up, so that the sheet's colours mean the same in every row.
-  float top = 1.0f;
-  {
-    std::vector<float> angles;
-    for (const auto& d : setup.details)
-      for (const auto& q : d.details)
-        for (int y = 0; y < q.height(); y += 4)
-          for (int x = 0; x < q.width(); x += 4)
-            angles.push_back(
-                float(2 * std::acos(std::min(1.0f, std::abs(q.get(x, y, 3)))) * 180 / M_PI));
-    if (!angles.empty()) {
-      std::nth_element(angles.begin(), angles.begin() + std::ptrdiff_t(angles.size() * 99 / 100),
-                       angles.end());
-      top = std::max(0.5f, std::ceil(angles[angles.size() * 99 / 100]));
-    }
-  }
+  // The heat maps' top: the 99th percentile angle over every expression and scale, rounded
+  // up, so that the sheet's colours mean the same in every row.
+  std::vector<const map::Map*> all;
+  for (const auto& d : setup.details)
+    for (const auto& q : d.details) all.push_back(&q);
+  const float top = std::max(0.5f, std::ceil(pipeline::angle_percentile(all, 99.0, 16)));
   const std::size_t shown = std::min<std::size_t>(names.size(), 8);
   for (std::size_t k = 0; k < shown; ++k) {
     const auto it = std::find(setup.names.begin(), setup.names.end(), names[k]);

@@ -20,6 +20,11 @@ map::Map shade_normals(const map::Map& normals, const mesh::Vec3& light = {-0.35
 // colour ramp (black, purple, orange, pale yellow); values past the top are drawn at the top.
 map::Map angle_heat(const map::Map& quaternions, float max_degrees);
 
+// The `percentile` (0..100) of the rotation angle in degrees over the texels of `quaternions`
+// (every `stride`-th texel, for speed): the top of a heat map's ramp that the maps fill.
+float angle_percentile(const std::vector<const map::Map*>& quaternions, double percentile,
+                       std::size_t stride = 7);
+
 // A row of the ramp angle_heat() uses, `width` x `height`, for a legend.
 map::Map heat_legend(int width, int height);
 
