@@ -12,7 +12,7 @@ TransferSetup prepare_transfer(std::vector<std::string> names, std::vector<Detai
                                const mesh::FaceTemplate& t, const mesh::Mesh& neutral,
                                const mesh::Correspondence& neutral_atlas,
                                std::vector<mesh::Mesh> expressions, const mesh::Mesh& target,
-                               const mesh::Correspondence& target_atlas) {
+                               const mesh::Correspondence& target_atlas, bool through_atlas) {
   if (names.empty())
     throw InputError("pipeline::prepare_transfer(): no expressions; expected at least one");
   if (details.size() != names.size() || expressions.size() != names.size() ||
@@ -49,7 +49,8 @@ TransferSetup prepare_transfer(std::vector<std::string> names, std::vector<Detai
   s.target_atlas = target_atlas;
   s.skin = mesh::skin_triangles(target, target_atlas);
   mesh::Mesh tgt = target;
-  s.shared_topology = mesh::adopt_triangulation(tgt, neutral) && tgt.triangles == neutral.triangles;
+  s.shared_topology = !through_atlas && mesh::adopt_triangulation(tgt, neutral) &&
+                      tgt.triangles == neutral.triangles;
   const mesh::DeformationTransfer dt(s.shared_topology ? tgt : target);
   for (std::size_t i = 0; i < expressions.size(); ++i) {
     if (!mesh::adopt_triangulation(expressions[i], neutral))

@@ -230,7 +230,15 @@ int cmd_run(const Args& args) {
     }
   }
   json tr = root.value("transfer", json::object());
-  job.keys(tr, "transfer", {"blend", "gain", "feather_mm", "own_size", "region_weights"});
+  job.keys(tr, "transfer",
+           {"blend", "gain", "feather_mm", "own_size", "region_weights", "large_scale"});
+  bool through_atlas = false;
+  if (tr.contains("large_scale")) {
+    const std::string v = job.string(tr, "large_scale", "transfer");
+    if (v != "auto" && v != "atlas")
+      job.fail("transfer.large_scale", "is \"" + v + "\", expected \"auto\" or \"atlas\"");
+    through_atlas = v == "atlas";
+  }
   FrameLoop loop;
   auto& to = loop.options;
   if (tr.contains("blend")) to.mode = ops::parse_blend_mode(job.string(tr, "blend", "transfer"));
@@ -367,7 +375,7 @@ int cmd_run(const Args& args) {
   const auto f_c = atlas_of(job, tj, "target", f, target_path, t, out_dir, "target");
   const auto t1 = std::chrono::steady_clock::now();
   const auto setup = pipeline::prepare_transfer(names, std::move(details), detail_paths, t, e0,
-                                                e0_c, std::move(meshes), f, f_c);
+                                                e0_c, std::move(meshes), f, f_c, through_atlas);
   std::printf("furrow run: %zu shape(s) transferred %s in %.1f s\n", names.size(),
               setup.shared_topology ? "by the shared topology" : "through the atlas",
               std::chrono::duration<double>(std::chrono::steady_clock::now() - t1).count());

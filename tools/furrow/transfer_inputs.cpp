@@ -36,6 +36,9 @@ void TransferInputs::add_options(po::options_description& o) {
       ("no-tangent-space", po::bool_switch(&no_tangent_space),
        "skip the tangent-space normal maps")                                             //
       ("previews", po::bool_switch(&output.previews), "also write shaded PNG previews")  //
+      ("through-atlas", po::bool_switch(&through_atlas),
+       "large-scale transfer through the atlas even where the target shares the examples' "
+       "topology")  //
       ("template", po::value(&template_path), "face template JSON (default: the built-in face68)");
 }
 
@@ -99,7 +102,7 @@ TransferInputs::Loaded TransferInputs::load(const std::string& command) const {
   const auto attr = maps[0].attributes.find("furrow.cancel");
   l.form = attr != maps[0].attributes.end() ? attr->second : "frame";
   l.setup = pipeline::prepare_transfer(names(), std::move(maps), paths, t, e0, e0_c,
-                                       std::move(meshes), f, f_c);
+                                       std::move(meshes), f, f_c, through_atlas);
   return l;
 }
 

@@ -25,6 +25,7 @@ struct TransferInputs {
   pipeline::FrameOutputOptions output;
   double feather_mm = 5.0, unit_mm = 10.0;
   bool no_tangent_space = false;
+  bool through_atlas = false;  // large scale through the atlas even where topology is shared
 
   void add_options(boost::program_options::options_description& options);
   // Parses the NAME=FILE lists and checks names and numbers; `command` names the command in

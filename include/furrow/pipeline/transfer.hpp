@@ -29,14 +29,17 @@ struct TransferSetup {
   std::vector<std::uint8_t> skin;  // per target triangle: the skin piece (mesh::skin_triangles)
 };
 
-// Checks the details agree (size, sigmas, template) and transfers each expression's shape.
+// Checks the details agree (size, sigmas, template) and transfers each expression's shape: by
+// the shared topology where the target has the examples' (a registered face), else through the
+// atlas; `through_atlas` forces the atlas path (how a face of another topology would go).
 // Throws InputError naming the file or expression at fault.
 TransferSetup prepare_transfer(std::vector<std::string> names, std::vector<DetailMaps> details,
                                const std::vector<std::string>& detail_paths,
                                const mesh::FaceTemplate& t, const mesh::Mesh& neutral,
                                const mesh::Correspondence& neutral_atlas,
                                std::vector<mesh::Mesh> expressions, const mesh::Mesh& target,
-                               const mesh::Correspondence& target_atlas);
+                               const mesh::Correspondence& target_atlas,
+                               bool through_atlas = false);
 
 struct TransferOptions {
   // Per-region weights (METHOD.md "Beyond the paper"): region label -> expression -> weight,
