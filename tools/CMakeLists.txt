@@ -18,6 +18,7 @@ add_executable(furrow_cli
   furrow/cmd_run.cpp
   furrow/cmd_preview.cpp
   furrow/cmd_smooth.cpp
+  furrow/cmd_synth.cpp
   furrow/atlas_source.cpp
   furrow/schedule_options.cpp
 )

@@ -19,6 +19,8 @@ const std::vector<Command>& commands() {
        cmd_preview},
       {"smooth", "a detailed mesh -> its coarse shape (mean curvature flow, borders held)",
        cmd_smooth},
+      {"synth", "ground-truth faces: an example and a target person, neutral and in expressions",
+       cmd_synth},
       {"normals", "a displacement map -> a normal map (EXR)", cmd_normals},
       {"landmarks", "place a template's landmarks on a new face by aligning a reference face to it",
        cmd_landmarks},
