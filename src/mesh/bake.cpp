@@ -75,7 +75,7 @@ BakedMaps bake(const Correspondence& c, const FaceTemplate& t, const BakeOptions
     throw InputError("mesh::bake(): size " + std::to_string(o.size) + ", expected 1..32768");
   const Mesh& m = c.mesh;
   const bool own = o.space == BakeSpace::own_uvs;
-  if ((own || o.displacement) && !m.has_uvs())
+  if ((own || o.displacement || o.normal_map) && !m.has_uvs())
     throw InputError(
         "mesh::bake(): " + what + " has no UVs of its own, which " +
         (own ? std::string("baking in its own layout") : std::string("a displacement map")) +
@@ -163,7 +163,14 @@ BakedMaps bake(const Correspondence& c, const FaceTemplate& t, const BakeOptions
         Vec3 n =
             normalized(l[0] * normals[tri[0]] + l[1] * normals[tri[1]] + l[2] * normals[tri[2]]);
         const Vec3 pos = l[0] * p[0] + l[1] * p[1] + l[2] * p[2];
-        if (o.displacement) {
+        if (o.normal_map) {
+          const Vec2 ouv{l[0] * own_uv[0][0] + l[1] * own_uv[1][0] + l[2] * own_uv[2][0],
+                         l[0] * own_uv[0][1] + l[1] * own_uv[1][1] + l[2] * own_uv[2][1]};
+          const Vec3 nm = normalized({bilinear(*o.normal_map, ouv[0], ouv[1], 0),
+                                      bilinear(*o.normal_map, ouv[0], ouv[1], 1),
+                                      bilinear(*o.normal_map, ouv[0], ouv[1], 2)});
+          if (length(nm) > 0) n = nm;
+        } else if (o.displacement) {
           // The displaced surface P + s (d - mid) n: its tangents P_u + s d_u n and P_v + s d_v n.
           const Vec2 ouv{l[0] * own_uv[0][0] + l[1] * own_uv[1][0] + l[2] * own_uv[2][0],
                          l[0] * own_uv[0][1] + l[1] * own_uv[1][1] + l[2] * own_uv[2][1]};

@@ -17,7 +17,8 @@ namespace po = boost::program_options;
 
 int cmd_bake(const Args& args) {
   po::options_description options("furrow bake");
-  std::string mesh_path, out_dir, template_path, displacement_path, storage = "float";
+  std::string mesh_path, out_dir, template_path, displacement_path, normal_map_path,
+      storage = "float";
   mesh::BakeOptions bo;
   double feather_mm = 5.0, unit_mm = 10.0;
   bool own_uvs = false, tangent = false;
@@ -34,6 +35,8 @@ int cmd_bake(const Args& args) {
        "transfer and region feathering (mm)")  //
       ("unit-mm", po::value(&unit_mm)->default_value(unit_mm),
        "millimetres per mesh unit (10: centimetres)")  //
+      ("normal-map", po::value(&normal_map_path),
+       "a normal map in the face's own UVs (object space): the atlas normals from it")  //
       ("displacement", po::value(&displacement_path),
        "a displacement map in the face's own UVs: normals from it")  //
       ("displacement-scale", po::value(&bo.displacement_scale)->default_value(0.1),
@@ -69,6 +72,19 @@ int cmd_bake(const Args& args) {
   const mesh::FaceTemplate t = load_template(template_path);
   const mesh::Mesh face = mesh::read_mesh(mesh_path);
   const mesh::Correspondence c = source.load(face, t, mesh_path, "bake");
+  if (!normal_map_path.empty() && !displacement_path.empty())
+    throw UsageError("furrow bake: give --normal-map or --displacement, not both");
+  map::Map normal_map;
+  if (!normal_map_path.empty()) {
+    normal_map =
+        map::read_image(normal_map_path, map::detect_format(normal_map_path) == map::FileFormat::exr
+                                             ? map::Encoding::value
+                                             : map::Encoding::normal);
+    if (normal_map.channels() < 3)
+      throw InputError("furrow bake: --normal-map '" + normal_map_path + "' has " +
+                       std::to_string(normal_map.channels()) + " channel(s), expected 3 or 4");
+    bo.normal_map = &normal_map;
+  }
   map::Map displacement;
   if (!displacement_path.empty()) {
     displacement = map::read_image(displacement_path);

@@ -24,6 +24,10 @@ struct BakeOptions {
   const map::Map* displacement = nullptr;
   double displacement_scale = 0;
   double displacement_mid = 0.5;
+  // Optional normal map in the face's own UV layout (object space, 3 or more channels): the
+  // baked normal is its normalized bilinear sample (a scan's detailed normals carried into the
+  // atlas) instead of the mesh's smooth normal.
+  const map::Map* normal_map = nullptr;
   // Own-UV bakes of meshes whose pieces share UV space (ICT-FaceKit's eyes and teeth overlap
   // its skin's UVs; they belong to other texture sets): triangles marked here are drawn last,
   // so that they win where pieces overlap (see skin_triangles()).
