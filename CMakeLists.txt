@@ -133,7 +133,7 @@ target_compile_definitions(furrow_mesh PRIVATE CGAL_EIGEN3_ENABLED)
 furrow_layer(pipeline
   SOURCES src/pipeline/extract.cpp src/pipeline/extract_files.cpp src/pipeline/transfer.cpp
           src/pipeline/sequence.cpp src/pipeline/preview.cpp src/pipeline/frame_output.cpp
-          src/pipeline/synth.cpp
+          src/pipeline/synth.cpp src/pipeline/metrics.cpp
   PUBLIC_DEPS furrow_ops furrow_mesh
   PRIVATE_DEPS nlohmann_json::nlohmann_json)
 target_compile_definitions(furrow_pipeline PRIVATE FURROW_VERSION="${PROJECT_VERSION}")

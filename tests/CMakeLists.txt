@@ -30,6 +30,7 @@ add_executable(furrow_tests
   test_sequence.cpp
   test_tangent_space.cpp
   test_preview.cpp
+  test_metrics_synth.cpp
 )
 target_link_libraries(furrow_tests PRIVATE furrow::furrow doctest::doctest furrow_warnings
                       OpenEXR::OpenEXR PNG::PNG nlohmann_json::nlohmann_json)
