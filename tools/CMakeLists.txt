@@ -19,6 +19,7 @@ add_executable(furrow_cli
   furrow/cmd_preview.cpp
   furrow/cmd_smooth.cpp
   furrow/cmd_synth.cpp
+  furrow/cmd_demo.cpp
   furrow/atlas_source.cpp
   furrow/schedule_options.cpp
 )

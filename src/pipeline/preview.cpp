@@ -110,6 +110,17 @@ float angle_percentile(const std::vector<const map::Map*>& quaternions, double p
   return a[k];
 }
 
+map::Map value_heat(const map::Map& v, float top) {
+  if (!(top > 0)) throw InputError("pipeline::value_heat(): top must be > 0");
+  map::Map out(v.width(), v.height(), 3);
+  for (std::size_t i = 0; i < v.texel_count(); ++i) {
+    const double x = v.get(i * std::size_t(v.channels()));
+    const auto rgb = inferno(std::isfinite(x) ? x / top : 0.0);
+    for (int c = 0; c < 3; ++c) out.set(i * 3 + std::size_t(c), rgb[std::size_t(c)]);
+  }
+  return out;
+}
+
 map::Map heat_legend(int width, int height) {
   map::Map out(std::max(1, width), std::max(1, height), 3);
   for (int y = 0; y < out.height(); ++y)

@@ -138,7 +138,7 @@ class Generator {
     const double a = 8.6 * m_p.width, b = 10.0;
     double r = 1.0 / std::sqrt(std::pow(std::sin(th) / a, 2) + std::pow(std::cos(th) / b, 2));
     const double y_brow = 0.5 * (m_brow[0][1] + m_brow[1][1]);
-    if (y > y_brow + 1) r -= 0.035 * std::pow(y - y_brow - 1, 2);  // the forehead slopes back
+    if (y > y_brow + 1) r -= 0.01 * std::pow(y - y_brow - 1, 2);  // the forehead slopes back
     const double y_m = m_mouth[1];
     if (y < y_m) r -= 0.05 * std::pow(y_m - y, 2) * (0.35 + std::pow(std::sin(th), 2));  // jaw
     for (int k = 0; k < 2; ++k) {
@@ -177,7 +177,8 @@ class Generator {
       case Expression::neutral:
         break;
       case Expression::brows_up: {
-        const double f = gauss(s, y - (y_brow + 1.2), 6.0, 2.2);
+        const double f =
+            gauss(s, y - (y_brow + 1.2 * m_p.height), 6.0 * m_p.width, 2.2 * m_p.height);
         m = {0, 0.45 * f, 0.04 * f};
         break;
       }
@@ -202,30 +203,38 @@ class Generator {
 
   // Expression wrinkles (cm, along the normal; negative: grooves), laid out in atlas terms.
   double wrinkles(double s, double y) const {
+    // Laid out in template terms: every offset scales with the person's face (W across, H up),
+    // so that a wrinkle sits at the same template coordinates on every person; only the widths
+    // and depths are physical.
+    const double W = m_p.width, H = m_p.height;
+    const auto at = [&](const Vec2& origin, double dx, double dy) {
+      return Vec2{origin[0] + dx * W, origin[1] + dy * H};
+    };
     const Vec2 p{s, y};
     double d = 0;
-    const double y_brow = 0.5 * (m_brow[0][1] + m_brow[1][1]);
+    const Vec2 brow_mid{0, 0.5 * (m_brow[0][1] + m_brow[1][1])};
     const double brow_w = std::abs(m_lm[26][0] - m_lm[17][0]) * 0.5;
     switch (m_e) {
       case Expression::neutral:
         break;
       case Expression::brows_up:
         for (int i = 0; i < 5; ++i) {
-          const double yy = y_brow + 1.1 + 0.75 * i;
           std::vector<Vec2> line;
           for (int k = 0; k <= 8; ++k) {
-            const double x = -brow_w * 0.9 + 1.8 * brow_w * k / 8.0;
-            line.push_back({x, yy + 0.12 * std::cos(x / brow_w * 1.6) + 0.05 * (i % 2)});
+            const double x = -0.9 + 1.8 * k / 8.0;  // across the brows
+            line.push_back(at({x * brow_w, brow_mid[1]}, 0,
+                              1.1 + 0.75 * i + 0.12 * std::cos(x * 1.6) + 0.05 * (i % 2)));
           }
-          d += groove(p, line, 0.05, 0.07);
+          d += groove(p, line, 0.06, 0.16);
         }
         break;
       case Expression::frown:
         for (int k = -1; k <= 1; k += 2)
           d += groove(p,
-                      {{0.3 * k, y_brow - 0.6}, {0.36 * k, y_brow + 0.4}, {0.3 * k, y_brow + 1.3}},
-                      0.05, 0.06);
-        d += groove(p, {{-0.6, y_brow - 1.0}, {0.6, y_brow - 1.0}}, 0.03, 0.05);
+                      {at(brow_mid, 0.3 * k, -0.6), at(brow_mid, 0.36 * k, 0.4),
+                       at(brow_mid, 0.3 * k, 1.3)},
+                      0.06, 0.13);
+        d += groove(p, {at(brow_mid, -0.6, -1.0), at(brow_mid, 0.6, -1.0)}, 0.04, 0.12);
         break;
       case Expression::smile:
         for (int k = 0; k < 2; ++k) {
@@ -233,19 +242,15 @@ class Generator {
           const double out = k == 0 ? -1 : 1;
           for (double a : {-0.45, 0.0, 0.45}) {
             const Vec2 dir{out * std::cos(a), std::sin(a)};
-            d += groove(p,
-                        {{c[0] + 0.25 * dir[0], c[1] + 0.25 * dir[1]},
-                         {c[0] + 1.6 * dir[0], c[1] + 1.6 * dir[1]}},
-                        0.04, 0.05);
+            d += groove(p, {at(c, 0.25 * dir[0], 0.25 * dir[1]), at(c, 1.6 * dir[0], 1.6 * dir[1])},
+                        0.045, 0.11);
           }
           // Nasolabial fold: from above the nose wing, round the mouth corner.
           const Vec2 w = cm(m_l.wing[std::size_t(k)]), mc = m_lm[k == 0 ? 48 : 54];
           d += groove(p,
-                      {{w[0] + out * 0.2, w[1] + 0.5},
-                       {w[0] + out * 0.6, w[1] - 0.5},
-                       {mc[0] + out * 0.5, mc[1] + 0.1},
-                       {mc[0] + out * 0.6, mc[1] - 1.0}},
-                      0.10, 0.12);
+                      {at(w, out * 0.2, 0.5), at(w, out * 0.6, -0.5), at(mc, out * 0.5, 0.1),
+                       at(mc, out * 0.6, -1.0)},
+                      0.12, 0.25);
         }
         break;
     }
@@ -372,7 +377,8 @@ Person target_person() {
   return p;
 }
 
-Face make_face(const Person& p, Expression e, const mesh::FaceTemplate& t) {
+Face make_face(const Person& p, Expression e, const mesh::FaceTemplate& t, bool displaced,
+               bool own_details) {
   const Generator g(p, e, t);
   Face f;
   auto& m = f.mesh;
@@ -384,8 +390,8 @@ Face make_face(const Person& p, Expression e, const mesh::FaceTemplate& t) {
     for (int i = 0; i < C; ++i) {
       const double uo = double(i) / (C - 1), vo = double(j) / (R - 1);
       const Vec2 sy = g.own_to_cm(uo, vo);
-      Vec3 pos;
-      g.sample(sy[0], sy[1], true, &pos, nullptr, nullptr);
+      Vec3 pos = g.base(sy[0], sy[1]);
+      if (displaced) g.sample(sy[0], sy[1], own_details, &pos, nullptr, nullptr);
       const std::size_t k = std::size_t(j) * std::size_t(C) + std::size_t(i);
       m.positions[k] = pos;
       m.uvs[k] = {uo, vo};
@@ -410,8 +416,8 @@ Face make_face(const Person& p, Expression e, const mesh::FaceTemplate& t) {
   f.landmarks.points.resize(t.vertices.size());
   for (std::size_t v = 0; v < t.vertices.size(); ++v) {
     const Vec2 sy = g.cm(t.vertices[v].uv);
-    Vec3 pos;
-    g.sample(sy[0], sy[1], true, &pos, nullptr, nullptr);
+    Vec3 pos = g.base(sy[0], sy[1]);
+    if (displaced) g.sample(sy[0], sy[1], own_details, &pos, nullptr, nullptr);
     f.landmarks.points[v].given = true;
     f.landmarks.points[v].point = pos;
   }

@@ -21,6 +21,8 @@ const std::vector<Command>& commands() {
        cmd_smooth},
       {"synth", "ground-truth faces: an example and a target person, neutral and in expressions",
        cmd_synth},
+      {"demo", "the whole method on generated faces, measured against their truth, with a report",
+       cmd_demo},
       {"normals", "a displacement map -> a normal map (EXR)", cmd_normals},
       {"landmarks", "place a template's landmarks on a new face by aligning a reference face to it",
        cmd_landmarks},

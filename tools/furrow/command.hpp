@@ -41,6 +41,7 @@ int cmd_run(const Args& args);
 int cmd_preview(const Args& args);
 int cmd_smooth(const Args& args);
 int cmd_synth(const Args& args);
+int cmd_demo(const Args& args);
 int cmd_resample(const Args& args);
 
 }  // namespace furrow::tools

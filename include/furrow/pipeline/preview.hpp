@@ -25,6 +25,9 @@ map::Map angle_heat(const map::Map& quaternions, float max_degrees);
 float angle_percentile(const std::vector<const map::Map*>& quaternions, double percentile,
                        std::size_t stride = 7);
 
+// A 1-channel map (e.g. an angle in degrees) in the same ramp, 0 .. `top`.
+map::Map value_heat(const map::Map& values, float top);
+
 // A row of the ramp angle_heat() uses, `width` x `height`, for a legend.
 map::Map heat_legend(int width, int height);
 

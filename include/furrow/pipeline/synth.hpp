@@ -58,9 +58,14 @@ struct Face {
   mesh::LandmarkSet landmarks;
 };
 
-// `with_details`: pores and aging lines (the person's own details) included in the mesh's
-// positions; expression wrinkles are always included.
-Face make_face(const Person& p, Expression e, const mesh::FaceTemplate& t);
+// The mesh is the large-scale face (the head moved by the expression), as a capture's tracked
+// mesh is; the fine geometry (pores, aging lines, wrinkles) is in the normal maps. With
+// `displaced`, the mesh carries the displacement too (with the person's own details or not):
+// its vertices are 0.6 mm apart, so it resolves wrinkles but not pores. A large-scale transfer
+// of displaced meshes would carry their wrinkles as shape, which the details then add again
+// (METHOD.md 2: the coarsest scale must stay finer than what the deformed target carries).
+Face make_face(const Person& p, Expression e, const mesh::FaceTemplate& t, bool displaced = false,
+               bool own_details = true);
 
 // The face's true object-space normal map in its own UVs, size x size, 4 channels (n, 1 on the
 // surface). `own_details`: with the person's pores and aging lines (an example's scan) or
