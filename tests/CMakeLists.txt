@@ -106,3 +106,9 @@ add_test(NAME cli.sequences_and_jobs
           ${PROJECT_SOURCE_DIR}/../shared/data ${CMAKE_CURRENT_BINARY_DIR}/cli_sequences
           ${PROJECT_SOURCE_DIR})
 set_tests_properties(cli.sequences_and_jobs PROPERTIES PASS_REGULAR_EXPRESSION "cli sequences: ok|skipped")
+
+# furrow demo end to end on generated faces (tests/cli_demo.sh): nothing downloaded.
+add_test(NAME cli.demo
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_demo.sh $<TARGET_FILE:furrow_cli>
+          ${CMAKE_CURRENT_BINARY_DIR}/cli_demo)
+set_tests_properties(cli.demo PROPERTIES PASS_REGULAR_EXPRESSION "cli demo: ok" TIMEOUT 600)

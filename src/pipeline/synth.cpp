@@ -455,30 +455,56 @@ map::Map true_normals(const Person& p, Expression e, int size, bool own_details)
                     });
 }
 
+namespace {
+
+// Texels within `radius_cm` (a square window) of a set texel.
+map::Map dilate(const map::Map& m, double texel_cm, double radius_cm) {
+  const int r = std::max(0, int(std::ceil(radius_cm / texel_cm)));
+  const int W = m.width(), H = m.height();
+  map::Map rows(W, H, 1), out(W, H, 1);
+  for (int y = 0; y < H; ++y) {
+    int last = -1000000;  // the latest set texel at or left of x + r
+    for (int x = 0; x < W + r; ++x) {
+      if (x < W && m.get(x, y, 0) > 0.5f) last = x;
+      const int at = x - r;
+      if (at >= 0 && at < W) rows.set(at, y, 0, x - last <= 2 * r ? 1.0f : 0.0f);
+    }
+  }
+  for (int x = 0; x < W; ++x) {
+    int last = -1000000;
+    for (int y = 0; y < H + r; ++y) {
+      if (y < H && rows.get(x, y, 0) > 0.5f) last = y;
+      const int at = y - r;
+      if (at >= 0 && at < H) out.set(x, at, 0, y - last <= 2 * r ? 1.0f : 0.0f);
+    }
+  }
+  return out;
+}
+
+double texel_cm(const Person& p, int size) {
+  return std::min((kU1 - kU0) * kSpan * p.width, (kV1 - kV0) * kSpan * p.height) / size;
+}
+
+}  // namespace
+
 map::Map wrinkle_region(const Person& p, Expression e, int size) {
-  return own_uv_map(p, e, size, 1,
-                    [&](const Generator& g, double s, double y, int x, int r, map::Map& out) {
-                      // Within 3 mm of where the expression's wrinkles are at least a tenth of a
-                      // millimetre deep.
-                      double deepest = 0;
-                      for (double dy = -0.3; dy <= 0.3; dy += 0.15)
-                        for (double dx = -0.3; dx <= 0.3; dx += 0.15)
-                          deepest = std::max(deepest, -g.wrinkles(s + dx, y + dy));
-                      out.set(x, r, 0, deepest > 0.01 ? 1.0f : 0.0f);
-                    });
+  // Within 3 mm of where the expression's wrinkles are at least a tenth of a millimetre deep.
+  const map::Map deep = own_uv_map(
+      p, e, size, 1, [&](const Generator& g, double s, double y, int x, int r, map::Map& out) {
+        out.set(x, r, 0, -g.wrinkles(s, y) > 0.01 ? 1.0f : 0.0f);
+      });
+  return dilate(deep, texel_cm(p, size), 0.3);
 }
 
 map::Map aging_region(const Person& p, int size) {
   Person lines = p;
   lines.pores = 0;
-  return own_uv_map(lines, Expression::neutral, size, 1,
-                    [&](const Generator& g, double s, double y, int x, int r, map::Map& out) {
-                      double deepest = 0;
-                      for (double dy = -0.2; dy <= 0.2; dy += 0.1)
-                        for (double dx = -0.2; dx <= 0.2; dx += 0.1)
-                          deepest = std::max(deepest, -g.own_details(s + dx, y + dy));
-                      out.set(x, r, 0, deepest > 0.005 ? 1.0f : 0.0f);
-                    });
+  const map::Map deep =
+      own_uv_map(lines, Expression::neutral, size, 1,
+                 [&](const Generator& g, double s, double y, int x, int r, map::Map& out) {
+                   out.set(x, r, 0, -g.own_details(s, y) > 0.005 ? 1.0f : 0.0f);
+                 });
+  return dilate(deep, texel_cm(p, size), 0.2);
 }
 
 map::Map texel_area(const Person& p, Expression e, int size) {

@@ -4,6 +4,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <future>
 #include <map>
 
 #include "command.hpp"
@@ -53,7 +54,7 @@ struct Row {
 int cmd_demo(const Args& args) {
   po::options_description options("furrow demo");
   std::string out_dir = "furrow-demo";
-  int size = 1024, frames = 12;
+  int size = 1024, frames = 8;
   DeviceOptions dev;
   options.add_options()  //
       ("out", po::value(&out_dir)->default_value(out_dir),
@@ -119,8 +120,11 @@ int cmd_demo(const Args& args) {
 
   // 2. Both neutrals into the atlas; the examples' maps there; details, cancelled and not.
   t0 = std::chrono::steady_clock::now();
+  // The two are independent: one on each core.
+  auto target_c =
+      std::async(std::launch::async, [&] { return correspond_face(f0, t, "the target neutral"); });
   const auto e0_c = correspond_face(e0, t, "the example neutral");
-  const auto f0_c = correspond_face(f0, t, "the target neutral");
+  const auto f0_c = target_c.get();
   std::printf("furrow demo: correspondences in %.1f s (flipped: %zu and %zu)\n", since(t0),
               e0_c.report.flipped, f0_c.report.flipped);
   // How far furrow's atlas places each vertex from where the generator laid it out (the
@@ -161,26 +165,28 @@ int cmd_demo(const Args& args) {
     const pipeline::ExtractOptions* options;
     bool raw = false;
   };
-  std::vector<float> finer, coarser, coarsest;
-  for (float s : sigmas)
-    finer.push_back(0.5f * s), coarser.push_back(2.0f * s), coarsest.push_back(4.0f * s);
+  std::vector<float> coarser, coarsest;
+  for (float s : sigmas) coarser.push_back(2.0f * s), coarsest.push_back(4.0f * s);
   const std::vector<Variant> variants{
       {"furrow", "furrow (frame form, default sigmas)", sigmas, &frame_form},
       {"object form", "furrow, object-space cancelling", sigmas, &object_form},
-      {"sigmas x0.5", "furrow, frame form, half the sigmas", finer, &frame_form},
       {"sigmas x2", "furrow, frame form, twice the sigmas", coarser, &frame_form},
       {"sigmas x4", "furrow, frame form, four times the sigmas", coarsest, &frame_form},
       {"raw details", "details not cancelled (the paper's Figure 4, middle)", sigmas, &frame_form,
        true}};
+  std::vector<mesh::BakedMaps> baked;  // each expression once, for every variant
+  for (std::size_t i = 0; i < exprs.size(); ++i) {
+    mesh::BakeOptions bi = bo;
+    bi.normal_map = &ei_normals[i];
+    baked.push_back(mesh::bake(mesh::correspond_like(ei[i].mesh, e0_c, names[i]), t, bi, names[i]));
+  }
   std::vector<std::vector<pipeline::DetailMaps>> details(variants.size());
   for (std::size_t v = 0; v < variants.size(); ++v) {
     auto o = *variants[v].options;
     o.sigmas = variants[v].sigmas;
     const auto s0 = pipeline::build_scales(target, b0.normal, &b0.support, o);
     for (std::size_t i = 0; i < exprs.size(); ++i) {
-      mesh::BakeOptions bi = bo;
-      bi.normal_map = &ei_normals[i];
-      const auto b = mesh::bake(mesh::correspond_like(ei[i].mesh, e0_c, names[i]), t, bi, names[i]);
+      const auto& b = baked[i];
       const auto si = pipeline::build_scales(target, b.normal, &b.support, o);
       pipeline::DetailMaps d;
       if (variants[v].raw) {
@@ -345,6 +351,20 @@ int cmd_demo(const Args& args) {
        << "-frame animation is in `frames/` (normal maps, tangent-space maps, meshes, previews).\n";
   md.close();
   fs::rename(file("report.md.tmp"), file("report.md"));
+  // The same as JSON lines, for scripts and tracking.
+  {
+    std::ofstream js(file("results.jsonl.tmp"));
+    for (const auto& r : rows) {
+      std::snprintf(buf, sizeof buf,
+                    "{\"expression\": \"%s\", \"method\": \"%s\", \"face_mean\": %.4f, "
+                    "\"face_p95\": %.4f, \"wrinkles_mean\": %.4f, \"wrinkles_p95\": %.4f, "
+                    "\"leak_mean\": %.4f}\n",
+                    r.expression.c_str(), r.method.c_str(), r.face.mean, r.face.p95,
+                    r.wrinkles.mean, r.wrinkles.p95, r.leak.mean);
+      js << buf;
+    }
+  }
+  fs::rename(file("results.jsonl.tmp"), file("results.jsonl"));
   // The table on the terminal too.
   std::printf("\n%-10s %-18s %10s %10s %10s %10s %10s\n", "expression", "method", "face", "face95",
               "wrinkles", "wrinkle95", "leak");
