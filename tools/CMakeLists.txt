@@ -20,6 +20,7 @@ add_executable(furrow_cli
   furrow/cmd_smooth.cpp
   furrow/cmd_synth.cpp
   furrow/cmd_demo.cpp
+  furrow/cmd_evaluate_jerry.cpp
   furrow/atlas_source.cpp
   furrow/schedule_options.cpp
 )

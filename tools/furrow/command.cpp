@@ -23,6 +23,8 @@ const std::vector<Command>& commands() {
        cmd_synth},
       {"demo", "the whole method on generated faces, measured against their truth, with a report",
        cmd_demo},
+      {"evaluate-jerry", "the ground-truth measures on Jerry the Ogre's sculpted expressions",
+       cmd_evaluate_jerry},
       {"normals", "a displacement map -> a normal map (EXR)", cmd_normals},
       {"landmarks", "place a template's landmarks on a new face by aligning a reference face to it",
        cmd_landmarks},

@@ -42,6 +42,7 @@ int cmd_preview(const Args& args);
 int cmd_smooth(const Args& args);
 int cmd_synth(const Args& args);
 int cmd_demo(const Args& args);
+int cmd_evaluate_jerry(const Args& args);
 int cmd_resample(const Args& args);
 
 }  // namespace furrow::tools
