@@ -112,3 +112,10 @@ add_test(NAME cli.demo
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_demo.sh $<TARGET_FILE:furrow_cli>
           ${CMAKE_CURRENT_BINARY_DIR}/cli_demo)
 set_tests_properties(cli.demo PROPERTIES PASS_REGULAR_EXPRESSION "cli demo: ok" TIMEOUT 600)
+
+# The real-face evaluation on Jerry the Ogre (tests/cli_evaluate_jerry.sh).
+add_test(NAME cli.evaluate_jerry
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_evaluate_jerry.sh $<TARGET_FILE:furrow_cli>
+          ${PROJECT_SOURCE_DIR}/../shared/data ${CMAKE_CURRENT_BINARY_DIR}/cli_evaluate_jerry
+          ${PROJECT_SOURCE_DIR})
+set_tests_properties(cli.evaluate_jerry PROPERTIES PASS_REGULAR_EXPRESSION "cli evaluate-jerry: ok|skipped")

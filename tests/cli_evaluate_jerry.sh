@@ -1,0 +1,23 @@
+#!/usr/bin/env bash
+# ctest cli.evaluate_jerry: the real-face evaluation runs and furrow beats both baselines in
+# every expression's wrinkle region. Skipped (passing) where ../shared/data is absent.
+set -euo pipefail
+furrow=$1 data=$2 out=$3 src=$4
+if [ ! -f "$data/jerry/bs_rest.obj" ]; then echo "skipped: $data is not here"; exit 0; fi
+"$furrow" evaluate-jerry --data "$data/jerry" --landmarks "$src/examples/jerry.landmarks.json" \
+  --out "$out" --size 1024 | tee "$out.txt"
+python3 - "$out.txt" <<'PY'
+import sys
+rows = {}
+for line in open(sys.argv[1]):
+    f = line.split()
+    if len(f) >= 6 and f[0] in ("smile", "blink", "ears"):
+        method = " ".join(f[1:-4])
+        rows[(f[0], method)] = float(f[-2])  # wrinkle region mean
+for e in ("smile", "blink", "ears"):
+    ours, large, raw = rows[(e, "furrow")], rows[(e, "large scale only")], rows[(e, "raw details")]
+    print(f"{e}: wrinkle region furrow {ours:.2f}, large scale {large:.2f}, raw {raw:.2f}")
+    assert ours < large and ours < raw, e
+PY
+test -s "$out/report.md"
+echo "cli evaluate-jerry: ok"
