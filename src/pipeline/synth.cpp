@@ -507,6 +507,15 @@ map::Map aging_region(const Person& p, int size) {
   return dilate(deep, texel_cm(p, size), 0.2);
 }
 
+mesh::Vec2 atlas_uv_of_vertex(const Person& p, std::size_t v) {
+  const int i = int(v % std::size_t(p.columns)), j = int(v / std::size_t(p.columns));
+  return {kU0 + (kU1 - kU0) * i / (p.columns - 1), kV0 + (kV1 - kV0) * j / (p.rows - 1)};
+}
+
+mesh::Vec2 cm_per_atlas_unit(const Person& p) {
+  return {kSpan * p.width, kSpan * p.height};
+}
+
 map::Map texel_area(const Person& p, Expression e, int size) {
   const double du = (kU1 - kU0) * kSpan * p.width / size,
                dv = (kV1 - kV0) * kSpan * p.height / size;

@@ -136,10 +136,10 @@ int cmd_demo(const Args& args) {
     for (std::size_t v = 0; v < pc->mesh.positions.size(); ++v) {
       const auto iv = pc->input_vertex[v];
       if (iv < 0 || !pc->in_atlas[v]) continue;
-      const int i = int(iv % pp.columns), j = int(iv / pp.columns);
-      const double u = -0.15 + 1.30 * i / (pp.columns - 1), vv = -0.12 + 1.22 * j / (pp.rows - 1);
-      const double du = (pc->atlas_uv[v][0] - u) * 24 * pp.width,
-                   dv = (pc->atlas_uv[v][1] - vv) * 24 * pp.height;
+      const auto uv = synth::atlas_uv_of_vertex(pp, std::size_t(iv));
+      const auto cm = synth::cm_per_atlas_unit(pp);
+      const double du = (pc->atlas_uv[v][0] - uv[0]) * cm[0],
+                   dv = (pc->atlas_uv[v][1] - uv[1]) * cm[1];
       const double e = 10 * std::sqrt(du * du + dv * dv);
       sum += e, ++n, worst = std::max(worst, e);
     }

@@ -75,6 +75,11 @@ map::Map true_normals(const Person& p, Expression e, int size, bool own_details)
 // Where the wrinkles of `e` are (1) and where the person's aging lines are (1), in own UVs.
 map::Map wrinkle_region(const Person& p, Expression e, int size);
 map::Map aging_region(const Person& p, int size);
+// Where the generator laid mesh vertex `v` out in the template's atlas, and the centimetres per
+// atlas unit (across, up): the registration a correspondence can be measured against.
+mesh::Vec2 atlas_uv_of_vertex(const Person& p, std::size_t v);
+mesh::Vec2 cm_per_atlas_unit(const Person& p);
+
 // Per texel: the surface area it covers (cm^2), for area-weighted measures.
 map::Map texel_area(const Person& p, Expression e, int size);
 
