@@ -129,6 +129,11 @@ furrow_layer(mesh
 
 # CGAL's parameterization solves through Eigen.
 target_compile_definitions(furrow_mesh PRIVATE CGAL_EIGEN3_ENABLED)
+# CGAL 5.5's Eigen_sparse_matrix(rows, columns) reads its bool m_is_symmetric before setting it
+# (a precondition check only); smooth_shape builds one, so UBSan's bool check is off there alone.
+if(FURROW_SANITIZE MATCHES "undefined")
+  set_source_files_properties(src/mesh/smooth.cpp PROPERTIES COMPILE_OPTIONS -fno-sanitize=bool)
+endif()
 
 furrow_layer(pipeline
   SOURCES src/pipeline/extract.cpp src/pipeline/extract_files.cpp src/pipeline/transfer.cpp
