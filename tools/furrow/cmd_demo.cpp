@@ -39,11 +39,6 @@ mesh::Correspondence correspond_face(const synth::Face& f, const mesh::FaceTempl
   return mesh::correspond(f.mesh, t, placed, what);
 }
 
-struct Method {
-  std::string name;
-  std::string what;  // for the report
-};
-
 struct Row {
   std::string expression, method;
   pipeline::AngleStats face, wrinkles, leak;
@@ -229,14 +224,14 @@ int cmd_demo(const Args& args) {
     std::vector<float> w(exprs.size(), 0.0f);
     w[i] = 1.0f;
     map::Map face_mask;
-    map::Map mask_w, mask_l;
+    map::Map wrinkle_mask, leak_mask;
     const auto measure = [&](const std::string& method, const map::Map& out) {
       Row r;
       r.expression = names[i];
       r.method = method;
       r.face = pipeline::angle_error(out, truth[i], area[i], &face_mask);
-      r.wrinkles = pipeline::angle_error(out, truth[i], area[i], &mask_w);
-      r.leak = pipeline::angle_error(out, truth[i], area[i], &mask_l);
+      r.wrinkles = pipeline::angle_error(out, truth[i], area[i], &wrinkle_mask);
+      r.leak = pipeline::angle_error(out, truth[i], area[i], &leak_mask);
       rows.push_back(r);
     };
     shown[i].push_back(pipeline::shade_normals(truth[i]));
@@ -250,13 +245,13 @@ int cmd_demo(const Args& args) {
         const map::Map support = mesh::resample_to_own_uvs(setup.target_atlas, r.large_scale_atlas,
                                                            size, 0, "the target");
         face_mask = map::Map(size, size, 1);
-        mask_w = map::Map(size, size, 1);
-        mask_l = map::Map(size, size, 1);
+        wrinkle_mask = map::Map(size, size, 1);
+        leak_mask = map::Map(size, size, 1);
         for (std::size_t k = 0; k < face_mask.texel_count(); ++k) {
           const bool on = support.get(k * 4 + 3) > 0.999f;
           face_mask.set(k, on ? 1.0f : 0.0f);
-          mask_w.set(k, on && wrinkles[i].get(k) > 0.5f ? 1.0f : 0.0f);
-          mask_l.set(k, on && leak_region.get(k) > 0.5f ? 1.0f : 0.0f);
+          wrinkle_mask.set(k, on && wrinkles[i].get(k) > 0.5f ? 1.0f : 0.0f);
+          leak_mask.set(k, on && leak_region.get(k) > 0.5f ? 1.0f : 0.0f);
         }
         measure("large scale only", r.large_scale_own);
         shown[i].push_back(pipeline::shade_normals(r.large_scale_own));
