@@ -111,7 +111,14 @@ set_tests_properties(cli.sequences_and_jobs PROPERTIES PASS_REGULAR_EXPRESSION "
 add_test(NAME cli.demo
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_demo.sh $<TARGET_FILE:furrow_cli>
           ${CMAKE_CURRENT_BINARY_DIR}/cli_demo)
-set_tests_properties(cli.demo PROPERTIES PASS_REGULAR_EXPRESSION "cli demo: ok" TIMEOUT 600)
+# Its 224k-vertex faces take minutes in an unoptimized sanitizer build.
+if(FURROW_SANITIZE)
+  set(FURROW_DEMO_TIMEOUT 3000)
+else()
+  set(FURROW_DEMO_TIMEOUT 600)
+endif()
+set_tests_properties(cli.demo PROPERTIES PASS_REGULAR_EXPRESSION "cli demo: ok"
+                     TIMEOUT ${FURROW_DEMO_TIMEOUT})
 
 # The real-face evaluation on Jerry the Ogre (tests/cli_evaluate_jerry.sh).
 add_test(NAME cli.evaluate_jerry
