@@ -216,6 +216,25 @@ BakedMaps bake(const Correspondence& c, const FaceTemplate& t, const BakeOptions
   return b;
 }
 
+map::Map BakedMaps::normal_and_support() const {
+  map::Map out(normal.width(), normal.height(), 4);
+  for (std::size_t i = 0; i < out.texel_count(); ++i) {
+    for (std::size_t k = 0; k < 3; ++k) out.set(i * 4 + k, normal.get(i * 3 + k));
+    out.set(i * 4 + 3, support.get(i));
+  }
+  return out;
+}
+
+BakedMaps bake_own_uvs(const Mesh& mesh, const FaceTemplate& t, BakeOptions o,
+                       const std::string& what) {
+  Correspondence whole;
+  whole.mesh = mesh;
+  whole.input_vertices = mesh.positions.size();
+  whole.triangle_patch.assign(mesh.triangles.size(), -1);
+  o.space = BakeSpace::own_uvs;
+  return bake(whole, t, o, what);
+}
+
 std::vector<std::uint8_t> skin_triangles(const Mesh& mesh, const Correspondence& c) {
   const auto piece = connected_pieces(mesh);
   std::unordered_map<std::uint32_t, std::size_t> votes;

@@ -100,12 +100,7 @@ TransferResult transfer_frame(const ops::Target& target, const TransferSetup& s,
   bo.padding = o.padding;
   bo.feather = o.feather;
   const mesh::BakedMaps b = mesh::bake(c, *s.face_template, bo, "the deformed target");
-  map::Map n4(bo.size, bo.size, 4);
-  for (int y = 0; y < bo.size; ++y)
-    for (int x = 0; x < bo.size; ++x) {
-      for (int k = 0; k < 3; ++k) n4.set(x, y, k, b.normal.get(x, y, k));
-      n4.set(x, y, 3, b.support.get(x, y, 0));
-    }
+  const map::Map n4 = b.normal_and_support();
   r.large_scale_atlas = n4;
   // 3. Details per scale: blended over the expressions, gained, carried into the target's
   // frame (frame form), composed (coarsest applied first) and applied under the transfer weight.
@@ -193,21 +188,14 @@ TransferResult transfer_frame(const ops::Target& target, const TransferSetup& s,
     // Unpadded: texels the atlas does not cover take the own bake below (padded), not normals
     // extrapolated from the atlas's border.
     r.normal_own = mesh::resample_to_own_uvs(c, r.normal_atlas, own, 0, "the target");
-    mesh::Correspondence whole;
-    whole.mesh = deformed;
-    whole.input_vertices = deformed.positions.size();
-    whole.triangle_patch.assign(deformed.triangles.size(), -1);
     mesh::BakeOptions ob;
     ob.size = own;
-    ob.space = mesh::BakeSpace::own_uvs;
     ob.padding = o.padding;
     ob.on_top = &s.skin;
-    const mesh::BakedMaps base = mesh::bake(whole, *s.face_template, ob, "the deformed target");
-    r.large_scale_own = map::Map(own, own, 4);
+    r.large_scale_own = mesh::bake_own_uvs(deformed, *s.face_template, ob, "the deformed target")
+                            .normal_and_support();
     for (int y = 0; y < own; ++y)
       for (int x = 0; x < own; ++x) {
-        for (int k = 0; k < 3; ++k) r.large_scale_own.set(x, y, k, base.normal.get(x, y, k));
-        r.large_scale_own.set(x, y, 3, base.support.get(x, y, 0));
         if (r.normal_own.get(x, y, 3) > 0.999f) continue;  // wholly from the atlas surface
         for (int k = 0; k < 4; ++k) r.normal_own.set(x, y, k, r.large_scale_own.get(x, y, k));
       }

@@ -105,7 +105,6 @@ int cmd_evaluate_jerry(const Args& args) {
   // methods; the wrinkle region is where the sculpt's normals differ from the capture's by more
   // than 2 degrees.
   const auto rest_smooth = mesh::smooth_shape(rest, time, iterations, "the rest");
-  mesh::Correspondence whole;
   std::ofstream md(fs::path(out_dir) / "report.md");
   md << "# furrow on Jerry the Ogre\n\nThe sculpted expressions are the truth; the coarse capture "
         "of "
@@ -124,18 +123,9 @@ int cmd_evaluate_jerry(const Args& args) {
       capture.unposed.push_back({rest.positions[v][0] + smooth_e[v][0] - rest_smooth[v][0],
                                  rest.positions[v][1] + smooth_e[v][1] - rest_smooth[v][1],
                                  rest.positions[v][2] + smooth_e[v][2] - rest_smooth[v][2]});
-    whole.mesh = sculpt[i];
-    whole.input_vertices = sculpt[i].positions.size();
-    whole.triangle_patch.assign(sculpt[i].triangles.size(), -1);
-    mesh::BakeOptions ob = bo;
-    ob.space = mesh::BakeSpace::own_uvs;
-    const auto truth_b = mesh::bake(whole, t, ob, names[i]);
-    map::Map truth(size, size, 4), area(size, size, 1);
-    for (std::size_t k = 0; k < truth.texel_count(); ++k) {
-      for (int c = 0; c < 3; ++c)
-        truth.set(k * 4 + std::size_t(c), truth_b.normal.get(k * 3 + std::size_t(c)));
-      area.set(k, truth_b.support.get(k));
-    }
+    const auto truth_b = mesh::bake_own_uvs(sculpt[i], t, bo, names[i]);
+    const map::Map truth = truth_b.normal_and_support();
+    const map::Map& area = truth_b.support;
     std::vector<float> w(names.size(), 0.0f);
     w[i] = 1.0f;
     setup.details = details;

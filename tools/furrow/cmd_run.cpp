@@ -381,7 +381,7 @@ int cmd_run(const Args& args) {
               std::chrono::duration<double>(std::chrono::steady_clock::now() - t1).count());
   // 4. The sequence, the frames, the sheet.
   SequenceSource::Loaded source;
-  if (!fixed_weights.empty() || sj.contains("weights")) {
+  if (sj.contains("weights")) {
     auto& s = source.sequence;
     s.names = names;
     s.source = "job weights";

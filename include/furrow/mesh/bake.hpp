@@ -43,6 +43,9 @@ struct BakedMaps {
   map::Map position;                     // 3
   map::Map tangent;                      // 3: dP/du in the bake's UV space
   std::size_t covered = 0;               // texels on the surface
+
+  // The normal with the support as a 4th channel (n, m): the form the ops take.
+  map::Map normal_and_support() const;
 };
 
 // Throws InputError naming `what` when the bake space needs UVs the face does not have, or
@@ -57,6 +60,12 @@ BakedMaps bake(const Correspondence& c, const FaceTemplate& t, const BakeOptions
 // skin of a head, not its eyes, teeth or lashes), for BakeOptions::on_top. `c` is a
 // correspondence of `mesh`.
 std::vector<std::uint8_t> skin_triangles(const Mesh& mesh, const Correspondence& c);
+
+// The whole mesh in its own UVs, every triangle (no atlas, no patches: no transfer weight or
+// regions), e.g. a deformed target's own normals where the atlas does not reach, or a sculpt's.
+// `options.space` is taken as own UVs.
+BakedMaps bake_own_uvs(const Mesh& mesh, const FaceTemplate& t, BakeOptions options,
+                       const std::string& what);
 
 map::Map resample_to_own_uvs(const Correspondence& c, const map::Map& atlas_map, int size,
                              int padding, const std::string& what);
