@@ -97,10 +97,12 @@ furrow_layer(map
   PRIVATE_DEPS OpenEXR::OpenEXR Imath::Imath PNG::PNG JPEG::JPEG)
 
 furrow_layer(ops
-  SOURCES src/ops/op_options.cpp src/ops/support.cpp src/ops/target.cpp src/ops/tile_io.cpp
+  SOURCES src/ops/op_options.cpp src/ops/tuning_profile.cpp src/ops/support.cpp src/ops/target.cpp
+          src/ops/tile_io.cpp
           src/ops/blur.cpp
           src/ops/quaternion_ops.cpp src/ops/height_to_normals.cpp
-  PUBLIC_DEPS furrow_cl furrow_graph furrow_map)
+  PUBLIC_DEPS furrow_cl furrow_graph furrow_map
+  PRIVATE_DEPS nlohmann_json::nlohmann_json)
 
 # The default face template, embedded (cmake/embed_text.cmake).
 set(FURROW_FACE68_CPP ${CMAKE_CURRENT_BINARY_DIR}/generated/face68_json.cpp)
@@ -138,7 +140,7 @@ endif()
 furrow_layer(pipeline
   SOURCES src/pipeline/extract.cpp src/pipeline/extract_files.cpp src/pipeline/transfer.cpp
           src/pipeline/sequence.cpp src/pipeline/preview.cpp src/pipeline/frame_output.cpp
-          src/pipeline/synth.cpp src/pipeline/metrics.cpp
+          src/pipeline/synth.cpp src/pipeline/metrics.cpp src/pipeline/tune.cpp
   PUBLIC_DEPS furrow_ops furrow_mesh
   PRIVATE_DEPS nlohmann_json::nlohmann_json)
 target_compile_definitions(furrow_pipeline PRIVATE FURROW_VERSION="${PROJECT_VERSION}")

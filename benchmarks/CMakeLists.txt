@@ -4,3 +4,7 @@ find_package(OpenCV REQUIRED COMPONENTS core imgproc)
 add_executable(furrow_bench_ops bench_ops.cpp)
 target_link_libraries(furrow_bench_ops PRIVATE furrow::furrow furrow_warnings ${OpenCV_LIBS})
 target_include_directories(furrow_bench_ops SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
+
+# The pipeline's host-and-device steps on generated faces: correspondence, bake, frames.
+add_executable(furrow_bench_pipeline bench_pipeline.cpp)
+target_link_libraries(furrow_bench_pipeline PRIVATE furrow::furrow furrow_warnings)

@@ -31,6 +31,8 @@ add_executable(furrow_tests
   test_tangent_space.cpp
   test_preview.cpp
   test_metrics_synth.cpp
+  test_tuning_profile.cpp
+  test_tune.cpp
 )
 target_link_libraries(furrow_tests PRIVATE furrow::furrow doctest::doctest furrow_warnings
                       OpenEXR::OpenEXR PNG::PNG nlohmann_json::nlohmann_json)
@@ -39,7 +41,8 @@ target_compile_definitions(furrow_tests PRIVATE
 
 # Each doctest case becomes one ctest test.
 # PoCL's and LLVM's own allocations live until exit; the sanitizer build suppresses only those.
-set(FURROW_TEST_ENV "FURROW_SOURCE_DIR=${PROJECT_SOURCE_DIR}"
+# A tuning profile of the user's (~/.config/furrow) never changes what a test computes.
+set(FURROW_TEST_ENV "FURROW_SOURCE_DIR=${PROJECT_SOURCE_DIR}" "FURROW_PROFILES=off"
     "LSAN_OPTIONS=suppressions=${PROJECT_SOURCE_DIR}/tools/lsan.supp")
 doctest_discover_tests(furrow_tests PROPERTIES ENVIRONMENT "${FURROW_TEST_ENV}")
 
@@ -126,3 +129,9 @@ add_test(NAME cli.evaluate_jerry
           ${PROJECT_SOURCE_DIR}/../shared/data ${CMAKE_CURRENT_BINARY_DIR}/cli_evaluate_jerry
           ${PROJECT_SOURCE_DIR})
 set_tests_properties(cli.evaluate_jerry PROPERTIES PASS_REGULAR_EXPRESSION "cli evaluate-jerry: ok|skipped")
+
+# furrow tune, profiles and their lookup from the command line (tests/cli_tune.sh).
+add_test(NAME cli.tune_and_profiles
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_tune.sh $<TARGET_FILE:furrow_cli>
+          ${CMAKE_CURRENT_BINARY_DIR}/cli_tune)
+set_tests_properties(cli.tune_and_profiles PROPERTIES PASS_REGULAR_EXPRESSION "cli tune: ok")

@@ -4,6 +4,7 @@ add_executable(furrow_cli
   furrow/cmd_devices.cpp
   furrow/cmd_info.cpp
   furrow/cmd_kernels.cpp
+  furrow/cmd_tune.cpp
   furrow/cmd_extract.cpp
   furrow/cmd_normals.cpp
   furrow/cmd_correspond.cpp

@@ -220,16 +220,22 @@ map::Map blur_once(const Target& target, const map::Map& in, float sigma, bool n
   std::string options = detail::base_options(nu, sc) + " -DRADIUS=" + std::to_string(r);
   if (normalize_xyz) options += " -DNORMALIZE_XYZ";
   const std::size_t tpi = std::size_t(sc.texels_per_item);
-  const std::size_t wg = sc.work_group_size > 0 ? std::size_t(sc.work_group_size) : 0;
+  // Groups are one row high. Work-group size 0 takes the driver's preferred width: left to
+  // itself, PoCL 3.1 picks 256 x 16 groups for these 2D ranges, whose private rows overflow its
+  // worker thread's stack in blur_v at 16 texels per item (a segfault).
+  auto width_of = [wg_size = sc.work_group_size](const ::cl::Kernel& k, graph::DeviceCall& c) {
+    if (wg_size > 0) return std::size_t(wg_size);
+    return std::max<std::size_t>(
+        1, k.getWorkGroupInfo<CL_KERNEL_PREFERRED_WORK_GROUP_SIZE_MULTIPLE>(c.runtime().device()));
+  };
   // Work-items make 4 texels along x; in the vertical pass also TPI rows (kernels/blur.cl).
-  auto round_up = [=](std::size_t items) { return wg ? (items + wg - 1) / wg * wg : items; };
-  auto range_h = [=](int w, int hh) {
-    return ::cl::NDRange(round_up((std::size_t(w) + 3) / 4), std::size_t(hh));
+  auto range_h = [=](int w, int hh, std::size_t wg) {
+    return ::cl::NDRange(((std::size_t(w) + 3) / 4 + wg - 1) / wg * wg, std::size_t(hh));
   };
-  auto range_v = [=](int w, int hh) {
-    return ::cl::NDRange(round_up((std::size_t(w) + 3) / 4), (std::size_t(hh) + tpi - 1) / tpi);
+  auto range_v = [=](int w, int hh, std::size_t wg) {
+    return ::cl::NDRange(((std::size_t(w) + 3) / 4 + wg - 1) / wg * wg,
+                         (std::size_t(hh) + tpi - 1) / tpi);
   };
-  const ::cl::NDRange local = wg ? ::cl::NDRange(wg, 1) : ::cl::NullRange;
   std::map<int, ::cl::Buffer> weights;  // per device; only the scheduler thread touches it
   auto weights_on = [&](graph::DeviceCall& c) -> ::cl::Buffer& {
     auto it = weights.find(c.device());
@@ -259,8 +265,9 @@ map::Map blur_once(const Target& target, const map::Map& in, float sigma, bool n
       h.setArg(3, cl_int(hr.height));
       h.setArg(4, weights_on(c));
       ::cl::Event e;
-      c.queue().enqueueNDRangeKernel(h, ::cl::NullRange, range_h(hr.width, hr.height), local,
-                                     c.wait_list(), &e);
+      const std::size_t wg = width_of(h, c);
+      c.queue().enqueueNDRangeKernel(h, ::cl::NullRange, range_h(hr.width, hr.height, wg),
+                                     ::cl::NDRange(wg, 1), c.wait_list(), &e);
       return e;
     });
     auto vertical = g.device("blur_v", group, [=, &weights_on, &out](graph::DeviceCall& c) {
@@ -275,8 +282,9 @@ map::Map blur_once(const Target& target, const map::Map& in, float sigma, bool n
       v.setArg(7, cl_int(core.height));
       v.setArg(8, weights_on(c));
       ::cl::Event e;
-      c.queue().enqueueNDRangeKernel(v, ::cl::NullRange, range_v(core.width, core.height), local,
-                                     c.wait_list(), &e);
+      const std::size_t wg = width_of(v, c);
+      c.queue().enqueueNDRangeKernel(v, ::cl::NullRange, range_v(core.width, core.height, wg),
+                                     ::cl::NDRange(wg, 1), c.wait_list(), &e);
       return e;
     });
     auto down = detail::download_task(g, group, "download blur", buffers, 2, out, core);
@@ -293,8 +301,9 @@ map::Map blur(const Target& target, const map::Map& in, float sigma, bool normal
               const Numerics& nu, const Schedule& sc) {
   validate(sc);
   return detail::with_smaller_tiles_on_oom("ops::blur()", sc, [&](const Schedule& s) {
-    return nu.blur == BlurAlgorithm::box5 ? box_blur_once(target, in, sigma, normalize_xyz, nu, s)
-                                          : blur_once(target, in, sigma, normalize_xyz, nu, s);
+    return blur_algorithm_for(nu.blur, sigma) == BlurAlgorithm::box5
+               ? box_blur_once(target, in, sigma, normalize_xyz, nu, s)
+               : blur_once(target, in, sigma, normalize_xyz, nu, s);
   });
 }
 

@@ -10,15 +10,23 @@ const char* to_string(BlurAlgorithm a) {
       return "direct";
     case BlurAlgorithm::box5:
       return "box5";
+    case BlurAlgorithm::automatic:
+      return "auto";
   }
   return "?";
+}
+
+BlurAlgorithm blur_algorithm_for(BlurAlgorithm a, float sigma) {
+  if (a != BlurAlgorithm::automatic) return a;
+  return sigma > kAutoBox5Above ? BlurAlgorithm::box5 : BlurAlgorithm::direct;
 }
 
 BlurAlgorithm parse_blur_algorithm(const std::string& text) {
   if (text == "direct") return BlurAlgorithm::direct;
   if (text == "box5") return BlurAlgorithm::box5;
+  if (text == "auto") return BlurAlgorithm::automatic;
   throw UsageError("ops::parse_blur_algorithm(): unknown blur algorithm \"" + text +
-                   "\"; expected direct or box5");
+                   "\"; expected direct, box5 or auto");
 }
 
 void validate(const Schedule& s) {

@@ -15,7 +15,7 @@ std::vector<float> default_sigmas(int map_size) {
   // On small maps the finer scales would fall under half a texel: they are held at half a texel
   // and then at least 1.5 times the scale before, so that the scales still increase.
   const float k = float(map_size) / 4096.0f;
-  std::vector<float> s{2.0f * k, 8.0f * k, 32.0f * k};
+  std::vector<float> s{4.0f * k, 16.0f * k, 64.0f * k};
   s[0] = std::max(0.5f, s[0]);
   for (std::size_t i = 1; i < s.size(); ++i) s[i] = std::max(s[i], 1.5f * s[i - 1]);
   return s;

@@ -43,7 +43,7 @@ int cmd_animate(const Args& args) {
   dev.open();
   auto loaded = in.load(command);
   in.options.numerics = dev.numerics();
-  in.options.schedule = dev.schedule;
+  in.options.schedule = dev.schedule();
   const auto source = seq.load(loaded.setup, command);
   const auto& s = source.sequence;
   for (const auto& w : s.warnings)

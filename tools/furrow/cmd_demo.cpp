@@ -151,7 +151,7 @@ int cmd_demo(const Args& args) {
   object_form.form = ops::CancelForm::object;
   for (auto* o : {&frame_form, &object_form}) {
     o->numerics = dev.numerics();
-    o->schedule = dev.schedule;
+    o->schedule = dev.schedule();
   }
   const std::vector<float> sigmas = pipeline::default_sigmas(size);
   struct Variant {
@@ -160,13 +160,16 @@ int cmd_demo(const Args& args) {
     const pipeline::ExtractOptions* options;
     bool raw = false;
   };
-  std::vector<float> coarser, coarsest;
-  for (float s : sigmas) coarser.push_back(2.0f * s), coarsest.push_back(4.0f * s);
+  // The sigma variants pick the default: half of it ({2, 8, 32} at 4K, furrow's first default)
+  // and twice it frame the chosen one (the defaults of a map half or twice as large, so that
+  // the small-map floor of half a texel holds for them too).
+  const std::vector<float> finer = pipeline::default_sigmas(size / 2),
+                           coarser = pipeline::default_sigmas(2 * size);
   const std::vector<Variant> variants{
       {"furrow", "furrow (frame form, default sigmas)", sigmas, &frame_form},
       {"object form", "furrow, object-space cancelling", sigmas, &object_form},
+      {"sigmas /2", "furrow, frame form, half the sigmas", finer, &frame_form},
       {"sigmas x2", "furrow, frame form, twice the sigmas", coarser, &frame_form},
-      {"sigmas x4", "furrow, frame form, four times the sigmas", coarsest, &frame_form},
       {"raw details", "details not cancelled (the paper's Figure 4, middle)", sigmas, &frame_form,
        true}};
   std::vector<mesh::BakedMaps> baked;  // each expression once, for every variant
@@ -213,7 +216,7 @@ int cmd_demo(const Args& args) {
   t0 = std::chrono::steady_clock::now();
   pipeline::TransferOptions to;
   to.numerics = dev.numerics();
-  to.schedule = dev.schedule;
+  to.schedule = dev.schedule();
   to.feather = 0.5;
   to.own_size = size;
   std::vector<Row> rows;

@@ -3,6 +3,7 @@
 
 #include "command.hpp"
 #include "furrow/cl/device.hpp"
+#include "furrow/ops/tuning_profile.hpp"
 
 namespace furrow::tools {
 namespace po = boost::program_options;
@@ -25,6 +26,8 @@ int cmd_devices(const Args& args) {
     return 0;
 
   const auto devices = cl::list_devices();
+  const std::string path = ops::profile_path();
+  const auto profiles = ops::read_profiles(path);
   const int chosen = cl::select_device(devices, cl::device_selector(device));
   int platform = -1;
   for (const auto& d : devices) {
@@ -43,6 +46,20 @@ int cmd_devices(const Args& args) {
               << "       fp16 (cl_khr_fp16) " << (d.fp16 ? "yes" : "no") << ", host-unified memory "
               << (d.host_unified_memory ? "yes" : "no") << ", max work-group "
               << d.max_work_group_size << "\n";
+    const auto p = ops::find_profile(profiles, ops::DeviceKey::of(d));
+    std::cout << "       tuning profile: ";
+    if (p.match == ops::ProfileMatch::built_in)
+      std::cout << "none (built-in schedule; `furrow tune` measures one)\n";
+    else
+      std::cout << ops::to_string(p.match) << " (" << path << ", tuned " << p.profile.record.date
+                << " at " << p.profile.record.map_size << "): tile " << p.profile.schedule.tile_size
+                << ", work-group " << p.profile.schedule.work_group_size << ", texels per item "
+                << p.profile.schedule.texels_per_item
+                << (p.profile.numerics
+                        ? std::string(", numerics ") + map::to_string(p.profile.numerics->storage) +
+                              " " + ops::to_string(p.profile.numerics->blur)
+                        : std::string())
+                << "\n";
   }
   std::cout << "furrow uses device " << chosen << ": " << devices[std::size_t(chosen)].name << "\n";
   return 0;

@@ -73,7 +73,7 @@ int cmd_evaluate_jerry(const Args& args) {
   pipeline::ExtractOptions eo;
   eo.sigmas = sigmas;
   eo.numerics = dev.numerics();
-  eo.schedule = dev.schedule;
+  eo.schedule = dev.schedule();
   mesh::BakeOptions bo;
   bo.size = size;
   bo.feather = 5.0 / 190.0;  // 5 mm; Jerry's units are about 19 cm
@@ -97,7 +97,7 @@ int cmd_evaluate_jerry(const Args& args) {
       pipeline::prepare_transfer(names, details, names, t, rest, rest_c, sculpt, rest, rest_c);
   pipeline::TransferOptions to;
   to.numerics = dev.numerics();
-  to.schedule = dev.schedule;
+  to.schedule = dev.schedule();
   to.feather = bo.feather;
   to.own_size = size;
 

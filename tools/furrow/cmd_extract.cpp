@@ -47,8 +47,6 @@ int cmd_extract(const Args& args) {
       sigmas.empty() ? std::vector<float>{} : parse_numbers(sigmas, "furrow extract: --sigmas");
   opt.form = ops::parse_cancel_form(form);
   opt.confidence_threshold = threshold;
-  opt.numerics = dev.numerics();
-  opt.schedule = dev.schedule;
   std::vector<std::pair<std::string, std::string>> named;
   for (const auto& e : expressions) named.push_back(parse_named(e, "furrow extract: --expression"));
   if (!std::filesystem::is_directory(out_dir))
@@ -57,6 +55,8 @@ int cmd_extract(const Args& args) {
     throw UsageError("furrow extract: --band-rows must be >= 0 and --bands-in-flight >= 1");
 
   dev.open();
+  opt.numerics = dev.numerics();
+  opt.schedule = dev.schedule();
   pipeline::ExtractFiles job;
   job.neutral = neutral;
   job.expressions = named;

@@ -309,7 +309,7 @@ int cmd_run(const Args& args) {
   dev.open();
   const ops::Target target(dev.executor());
   eo.numerics = to.numerics = dev.numerics();
-  eo.schedule = to.schedule = dev.schedule;
+  eo.schedule = to.schedule = dev.schedule();
   const mesh::FaceTemplate t =
       load_template(root.contains("template") ? job.path(root, "template", "") : "");
   for (const auto& [region, per] : to.region_weights)

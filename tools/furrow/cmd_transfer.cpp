@@ -70,7 +70,7 @@ int cmd_transfer(const Args& args) {
     return in.load(command);
   }();
   in.options.numerics = dev.numerics();
-  in.options.schedule = dev.schedule;
+  in.options.schedule = dev.schedule();
   std::printf("furrow transfer: %zu expression(s) onto %s, %s form, on %s\n", names.size(),
               in.target.c_str(), loaded.form.c_str(), dev.runtime().info().name.c_str());
   const auto r =

@@ -38,6 +38,8 @@ const std::vector<Command>& commands() {
        "how far two faces of one topology, put into the atlas apart, disagree (mm)",
        cmd_correspond_error},
       {"kernels", "build every kernel for a device, filling the program cache", cmd_kernels},
+      {"tune", "measure the fastest exact schedule for a device and write its tuning profile",
+       cmd_tune},
   };
   return list;
 }

@@ -44,5 +44,6 @@ int cmd_synth(const Args& args);
 int cmd_demo(const Args& args);
 int cmd_evaluate_jerry(const Args& args);
 int cmd_resample(const Args& args);
+int cmd_tune(const Args& args);
 
 }  // namespace furrow::tools

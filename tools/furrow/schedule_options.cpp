@@ -23,22 +23,28 @@ void DeviceOptions::add_to(po::options_description& options) {
       ("trace", po::value(&trace),
        "write a Chrome trace JSON of the run (Perfetto, chrome://tracing)")      //
       ("summary", po::bool_switch(&summary), "print a summary line of the run")  //
-      ("storage", po::value(&storage)->default_value(storage),
-       "numerics: map storage precision, float or half")  //
-      ("blur", po::value(&blur)->default_value(blur),
-       "numerics: blur algorithm, direct or box5 (README: its bound)")  //
-      ("tile-size", po::value(&schedule.tile_size)->default_value(schedule.tile_size),
-       "schedule: tile size in texels")  //
-      ("work-group", po::value(&schedule.work_group_size)->default_value(schedule.work_group_size),
-       "schedule: work-group size (0: the driver's choice)")  //
-      ("texels-per-item",
-       po::value(&schedule.texels_per_item)->default_value(schedule.texels_per_item),
-       "schedule: texels per work-item (1, 2, 4, 8, 16)");
+      ("storage", po::value(&storage),
+       "numerics: map storage precision, float or half (default: the device's profile, else "
+       "float)")  //
+      ("blur", po::value(&blur),
+       "numerics: blur algorithm: direct, box5 (README: its bound) or auto, box5 above sigma 16 "
+       "(default: the device's profile, else auto)")  //
+      ("tile-size", po::value(&tile_size),
+       "schedule: tile size in texels (default: the device's profile, else 2048)")  //
+      ("work-group", po::value(&work_group_size),
+       "schedule: work-group size, 0 the driver's choice (default: the profile's, else 64)")  //
+      ("texels-per-item", po::value(&texels_per_item),
+       "schedule: texels per work-item, 1, 2, 4, 8 or 16 (default: the profile's, else 4)");
 }
 
 ops::Numerics DeviceOptions::numerics() const {
-  ops::validate(schedule);
-  return ops::Numerics{map::parse_precision(storage), ops::parse_blur_algorithm(blur)};
+  if (!m_open) throw InternalError("DeviceOptions::numerics(): called before open()");
+  return m_numerics;
+}
+
+const ops::Schedule& DeviceOptions::schedule() const {
+  if (!m_open) throw InternalError("DeviceOptions::schedule(): called before open()");
+  return m_schedule;
 }
 
 namespace {
@@ -60,6 +66,24 @@ void DeviceOptions::open() {
   setenv("POCL_MAX_PTHREAD_COUNT", std::to_string(n).c_str(), 0);
   map::set_exr_threads(n);
   m_runtime = std::make_unique<cl::Runtime>(cl::RuntimeOptions{device, ""});
+
+  // The schedule and numerics: each option given wins, then the device's profile, then the
+  // built-in defaults; the result is validated as a whole.
+  m_profile = ops::load_profile(m_runtime->info());
+  m_schedule = m_profile.profile.schedule;
+  if (tile_size != 0) m_schedule.tile_size = tile_size;
+  if (work_group_size != -1) m_schedule.work_group_size = work_group_size;
+  if (texels_per_item != 0) m_schedule.texels_per_item = texels_per_item;
+  ops::validate(m_schedule);
+  m_numerics = m_profile.profile.numerics.value_or(ops::Numerics{});
+  if (m_profile.profile.numerics && (storage.empty() || blur.empty()))
+    std::cerr << "furrow: numerics from the tuning profile " << m_profile.path << ": storage "
+              << map::to_string(m_numerics.storage) << ", blur " << ops::to_string(m_numerics.blur)
+              << " (--storage / --blur choose others)\n";
+  if (!storage.empty()) m_numerics.storage = map::parse_precision(storage);
+  if (!blur.empty()) m_numerics.blur = ops::parse_blur_algorithm(blur);
+  m_open = true;
+
   graph::ExecutorOptions o;
   o.memory_budget = std::size_t(memory_budget_mb * 1024 * 1024);
   o.threads = n;
@@ -75,7 +99,11 @@ void DeviceOptions::finish() {
     std::cerr << "trace: " << trace << "\n";
   }
   if (summary)
-    std::cerr << m_executor->totals().summary() << ", peak host map memory "
+    std::cerr << "tuning profile: " << ops::to_string(m_profile.match)
+              << (m_profile.path.empty() ? "" : " (" + m_profile.path + ")") << ", tile "
+              << m_schedule.tile_size << ", work-group " << m_schedule.work_group_size
+              << ", texels per item " << m_schedule.texels_per_item << "\n"
+              << m_executor->totals().summary() << ", peak host map memory "
               << map::MapMemory::peak_bytes() / 1000000 << " MB\n";
 }
 

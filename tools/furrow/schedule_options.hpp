@@ -9,6 +9,7 @@
 #include "furrow/cl/runtime.hpp"
 #include "furrow/graph/executor.hpp"
 #include "furrow/ops/op_options.hpp"
+#include "furrow/ops/tuning_profile.hpp"
 
 namespace furrow::tools {
 
@@ -20,24 +21,34 @@ struct DeviceOptions {
   int threads = 0;              // 0: the core count
   std::string trace;            // Chrome trace JSON to write at the end
   bool summary = false;
-  std::string storage = "float";
-  std::string blur = "direct";
-  ops::Schedule schedule;
+  // Numerics and schedule as given on the command line; unset ones come from the device's
+  // tuning profile (ops/tuning_profile.hpp), else the built-in defaults.
+  std::string storage, blur;
+  int tile_size = 0, work_group_size = -1, texels_per_item = 0;
 
   void add_to(boost::program_options::options_description& options);
-  ops::Numerics numerics() const;
 
   // Applies --threads to PoCL (POCL_MAX_PTHREAD_COUNT, unless already set) and to OpenEXR's
-  // codec threads, then opens the device and its executor. Call before any other OpenCL use.
+  // codec threads, then opens the device and its executor and loads its tuning profile. Call
+  // before any other OpenCL use.
   void open();
   cl::Runtime& runtime() { return *m_runtime; }
   graph::Executor& executor() { return *m_executor; }
+  // After open(): the options given, else the profile's, else the built-in ones. A profile's
+  // numerics (only `furrow tune --numerics` writes them) are announced on stderr when used.
+  ops::Numerics numerics() const;
+  const ops::Schedule& schedule() const;
+  const ops::ProfileChoice& profile() const { return m_profile; }
   // Writes the trace and prints the summary line, as asked.
   void finish();
 
  private:
   std::unique_ptr<cl::Runtime> m_runtime;
   std::unique_ptr<graph::Executor> m_executor;
+  ops::ProfileChoice m_profile;
+  ops::Numerics m_numerics;
+  ops::Schedule m_schedule;
+  bool m_open = false;
 };
 
 }  // namespace furrow::tools

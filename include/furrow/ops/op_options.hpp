@@ -11,16 +11,24 @@
 namespace furrow::ops {
 
 enum class BlurAlgorithm {
-  direct,  // the separable convolution itself, radius ceil(3 sigma): the exact reference
-  box5,    // five box passes per axis (running sums): cost independent of sigma, within the
-           // bound of direct stated in README.md (shown by tests/test_blur_box5.cpp)
+  direct,     // the separable convolution itself, radius ceil(3 sigma): the exact reference
+  box5,       // five box passes per axis (running sums): cost independent of sigma, within the
+              // bound of direct stated in README.md (shown by tests/test_blur_box5.cpp)
+  automatic,  // "auto", the default: direct up to kAutoBox5Above, box5 above it, where the
+              // direct blur's cost, growing with its radius, passes box5's constant one
 };
 const char* to_string(BlurAlgorithm a);
 BlurAlgorithm parse_blur_algorithm(const std::string& text);
 
+// The sigma (texels) above which `automatic` runs box5: measured on PoCL's CPU device at 2048 and
+// 4096 texels, direct costs 0.7x box5 at sigma 16 and 1.9x at 32 (README, Benchmarks).
+constexpr float kAutoBox5Above = 16.0f;
+// The algorithm that runs for `sigma`: `a` itself, or what `automatic` picks.
+BlurAlgorithm blur_algorithm_for(BlurAlgorithm a, float sigma);
+
 struct Numerics {
   map::Precision storage = map::Precision::f32;  // device maps: float, or half via vload_half
-  BlurAlgorithm blur = BlurAlgorithm::direct;
+  BlurAlgorithm blur = BlurAlgorithm::automatic;
 };
 
 struct Schedule {

@@ -3,9 +3,10 @@
 //
 // For a face: N_0 = (m n, m) and N_s = blur(N_0, sigma_s) normalized, s = 1..n; the detail at
 // scale s is q_s = rot(n_s -> n_{s-1}); an expression's details are cancelled against the
-// neutral's (object or frame form). Default sigmas for a 4096 map are 2, 8 and 32 texels
-// (pores, then fine wrinkles, then furrows); they scale with the map's size
-// (default_sigmas(size)), so that they stay the same distance on the skin.
+// neutral's (object or frame form). Default sigmas for a 4096 map are 4, 16 and 64 texels
+// (pores, then fine wrinkles, then furrows; picked on the ground-truth faces, README "Proof that
+// it works"); they scale with the map's size (default_sigmas(size)), so that they stay the same
+// distance on the skin.
 #pragma once
 
 #include <map>

@@ -1,0 +1,257 @@
+// furrow_bench_pipeline [--size N] [--frames F] [--repeats R] [--device SEL] [--json FILE]
+//                       [--codec zip|piz|...] [--skip-1m]
+//
+// The host-and-device side of the method at map size N (default 4096) on generated faces
+// (pipeline/synth.hpp, so that nothing is downloaded): correspondence of a 1M-vertex face, the
+// bake of a 1M-triangle face, and frames of animation onto that face (2 expressions blended,
+// the deformed target re-baked, details applied, carried into its own UVs, written as a half
+// EXR with the named codec, plus the tangent-space map and the mesh as `furrow animate` writes
+// them). Each frame's compute (transfer_frame) and writing are timed apart, and the half EXR
+// encoding alone, so that the frame's wall time can be read against the encoding's; frames
+// run once in sequence and once overlapped (frame k written while k+1 is computed, as
+// `furrow animate` runs them). Median, min and max ms, table and JSON lines.
+#include <malloc.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <functional>
+#include <future>
+#include <string>
+#include <vector>
+
+#include "furrow/cl/runtime.hpp"
+#include "furrow/graph/executor.hpp"
+#include "furrow/map/exr_io.hpp"
+#include "furrow/mesh/bake.hpp"
+#include "furrow/mesh/correspondence.hpp"
+#include "furrow/mesh/landmarks.hpp"
+#include "furrow/pipeline/extract.hpp"
+#include "furrow/pipeline/frame_output.hpp"
+#include "furrow/pipeline/synth.hpp"
+#include "furrow/pipeline/transfer.hpp"
+
+using namespace furrow;
+namespace synth = pipeline::synth;
+namespace fs = std::filesystem;
+
+namespace {
+
+struct Stats {
+  double median = 0, min = 0, max = 0;
+  static Stats of(std::vector<double> ms) {
+    std::sort(ms.begin(), ms.end());
+    return {ms[ms.size() / 2], ms.front(), ms.back()};
+  }
+};
+
+double ms_since(std::chrono::steady_clock::time_point t) {
+  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t).count();
+}
+
+double time_once(const std::function<void()>& f) {
+  const auto t0 = std::chrono::steady_clock::now();
+  f();
+  return ms_since(t0);
+}
+
+mesh::Correspondence correspond_face(const synth::Face& f, const mesh::FaceTemplate& t,
+                                     const std::string& what) {
+  const mesh::SurfaceLocator locator(f.mesh);
+  const auto placed = mesh::place_on_surface(f.mesh, locator, t, f.landmarks, what);
+  return mesh::correspond(f.mesh, t, placed, what);
+}
+
+// A person whose mesh grid has about `vertices` vertices (the face's aspect kept).
+synth::Person with_vertices(synth::Person p, double vertices) {
+  const double aspect = double(p.columns) / p.rows;
+  p.rows = int(std::sqrt(vertices / aspect) + 0.5);
+  p.columns = int(aspect * p.rows + 0.5);
+  return p;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  mallopt(M_MMAP_MAX, 0);  // as tools/furrow/main.cpp: keep freed maps in the process
+  mallopt(M_TRIM_THRESHOLD, 1 << 30);
+  int size = 4096, frames = 4, repeats = 3;
+  bool skip_1m = false;
+  std::string device, json, codec = "zip";
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    const bool has_value = i + 1 < argc;
+    if (a == "--skip-1m")
+      skip_1m = true;
+    else if (a == "--size" && has_value)
+      size = std::atoi(argv[++i]);
+    else if (a == "--frames" && has_value)
+      frames = std::atoi(argv[++i]);
+    else if (a == "--repeats" && has_value)
+      repeats = std::atoi(argv[++i]);
+    else if (a == "--device" && has_value)
+      device = argv[++i];
+    else if (a == "--json" && has_value)
+      json = argv[++i];
+    else if (a == "--codec" && has_value)
+      codec = argv[++i];
+    else {
+      std::fprintf(stderr, "furrow_bench_pipeline: unknown option or missing value: %s\n", argv[i]);
+      return 2;
+    }
+  }
+  if (size < 256 || frames < 2 || repeats < 1) {
+    std::fprintf(stderr,
+                 "furrow_bench_pipeline: expected --size >= 256, --frames >= 2, --repeats >= 1\n");
+    return 2;
+  }
+  furrow::cl::Runtime rt(furrow::cl::RuntimeOptions{device, ""});
+  graph::Executor ex({&rt});
+  const ops::Target target(ex);
+  const mesh::FaceTemplate& t = mesh::default_face_template();
+  map::ExrWriteOptions half;
+  half.precision = map::Precision::f16;
+  half.compression = map::parse_exr_compression(codec);
+  std::printf("device: %s, maps %dx%d, %d frames, EXR codec %s\n", rt.info().name.c_str(), size,
+              size, frames, codec.c_str());
+  std::ofstream out;
+  if (!json.empty()) out.open(json, std::ios::app);
+  std::printf("%-44s %10s %9s %9s %12s\n", "step", "median ms", "min", "max", "per second");
+  auto report = [&](const std::string& name, const Stats& s, const std::string& rate_unit,
+                    double per, const std::string& extra = "") {
+    const double rate = per / (s.median / 1e3);
+    std::printf("%-44s %10.1f %9.1f %9.1f %8.2f %s %s\n", name.c_str(), s.median, s.min, s.max,
+                rate, rate_unit.c_str(), extra.c_str());
+    std::fflush(stdout);
+    if (out)
+      out << "{\"op\":\"" << name << "\",\"size\":" << size << ",\"median_ms\":" << s.median
+          << ",\"min_ms\":" << s.min << ",\"max_ms\":" << s.max << ",\"per_second\":" << rate
+          << ",\"unit\":\"" << rate_unit << "\"}\n";
+  };
+
+  // The faces: the example person at its own resolution (a capture's mesh), the target at
+  // about 512k vertices (1M triangles, a 4K scan's mesh).
+  const synth::Person ex_p = synth::example_person();
+  const synth::Person tg_p = with_vertices(synth::target_person(), 512000);
+  const std::vector<synth::Expression> exprs{synth::Expression::brows_up, synth::Expression::smile};
+  std::vector<std::string> names;
+  for (auto e : exprs) names.push_back(synth::to_string(e));
+  auto t0 = std::chrono::steady_clock::now();
+  const synth::Face e0 = synth::make_face(ex_p, synth::Expression::neutral, t);
+  std::vector<synth::Face> ei;
+  for (auto e : exprs) ei.push_back(synth::make_face(ex_p, e, t));
+  const synth::Face f0 = synth::make_face(tg_p, synth::Expression::neutral, t);
+  std::printf("(setup: faces of %zu and %zu vertices, %zu target triangles, in %.1f s)\n",
+              e0.mesh.positions.size(), f0.mesh.positions.size(), f0.mesh.triangles.size(),
+              ms_since(t0) / 1e3);
+
+  if (!skip_1m) {
+    const synth::Face big = synth::make_face(with_vertices(synth::target_person(), 1.0e6),
+                                             synth::Expression::neutral, t);
+    const double ms = time_once([&] { (void)correspond_face(big, t, "the 1M-vertex face"); });
+    report("correspond, " + std::to_string(big.mesh.positions.size()) + " vertices", {ms, ms, ms},
+           "faces/s", 1);
+  }
+  mesh::Correspondence e0_c, f0_c;
+  const double ct = time_once([&] { f0_c = correspond_face(f0, t, "the target"); });
+  report("correspond, " + std::to_string(f0.mesh.positions.size()) + " vertices", {ct, ct, ct},
+         "faces/s", 1);
+  e0_c = correspond_face(e0, t, "the example");
+
+  mesh::BakeOptions bo;
+  bo.size = size;
+  bo.feather = 0.5;
+  {
+    std::vector<double> ms;
+    for (int r = 0; r < repeats; ++r)
+      ms.push_back(time_once([&] { (void)mesh::bake(f0_c, t, bo, "the target"); }));
+    report("bake, " + std::to_string(f0.mesh.triangles.size()) + " triangles", Stats::of(ms),
+           "Mpix/s", double(size) * size / 1e6);
+  }
+
+  // The example's maps and details (setup, untimed here: bench_ops times extraction).
+  t0 = std::chrono::steady_clock::now();
+  const map::Map n0 = synth::true_normals(ex_p, synth::Expression::neutral, size, true);
+  mesh::BakeOptions b0 = bo;
+  b0.normal_map = &n0;
+  const auto baked0 = mesh::bake(e0_c, t, b0, "the example neutral");
+  pipeline::ExtractOptions eo;
+  const auto s0 = pipeline::build_scales(target, baked0.normal, &baked0.support, eo);
+  std::vector<pipeline::DetailMaps> details;
+  std::vector<mesh::Mesh> expression_meshes;
+  for (std::size_t i = 0; i < exprs.size(); ++i) {
+    const map::Map ni = synth::true_normals(ex_p, exprs[i], size, true);
+    mesh::BakeOptions bi = bo;
+    bi.normal_map = &ni;
+    const auto b = mesh::bake(mesh::correspond_like(ei[i].mesh, e0_c, names[i]), t, bi, names[i]);
+    const auto si = pipeline::build_scales(target, b.normal, &b.support, eo);
+    details.push_back(pipeline::extract_expression(target, s0, si, eo));
+    details.back().attributes["furrow.template"] = t.name;
+    expression_meshes.push_back(ei[i].mesh);
+  }
+  const pipeline::TransferSetup setup = pipeline::prepare_transfer(
+      names, details, names, t, e0.mesh, e0_c, expression_meshes, f0.mesh, f0_c);
+  std::printf("(setup: example maps, details and deformation transfer in %.1f s)\n",
+              ms_since(t0) / 1e3);
+
+  // Frames: compute and writing apart, then the EXR encoding alone.
+  const fs::path scratch = fs::temp_directory_path() / "furrow-bench-pipeline";
+  fs::create_directories(scratch);
+  pipeline::TransferOptions to;
+  to.own_size = size;
+  pipeline::FrameOutputOptions fo;
+  auto weights_of = [&](int f) {
+    const float a = float(f + 1) / float(frames);
+    return std::vector<float>{0.8f * a, 0.6f * (1 - a) + 0.2f};
+  };
+  (void)pipeline::transfer_frame(target, setup, weights_of(0), to);  // warm-up: program builds
+  std::vector<double> compute, write, encode, sequential;
+  pipeline::TransferResult last;
+  for (int f = 0; f < frames; ++f) {
+    const auto start = std::chrono::steady_clock::now();
+    pipeline::TransferResult r;
+    compute.push_back(
+        time_once([&] { r = pipeline::transfer_frame(target, setup, weights_of(f), to); }));
+    write.push_back(time_once(
+        [&] { pipeline::write_frame(scratch.string(), f, setup.target, r, fo, &setup.skin); }));
+    sequential.push_back(ms_since(start));
+    last = std::move(r);
+  }
+  for (int f = 0; f < frames; ++f)
+    encode.push_back(time_once(
+        [&] { map::write_exr((scratch / "alone.exr").string(), last.normal_own, half); }));
+  // Overlapped: frame k written on another thread while k+1 is computed.
+  std::vector<double> overlapped;
+  {
+    std::future<void> writing;
+    auto start = std::chrono::steady_clock::now();
+    const auto begin = start;
+    for (int f = 0; f < frames; ++f) {
+      auto r = std::make_shared<pipeline::TransferResult>(
+          pipeline::transfer_frame(target, setup, weights_of(f), to));
+      if (writing.valid()) writing.get();
+      writing = std::async(std::launch::async, [&, r, f] {
+        pipeline::write_frame(scratch.string(), f, setup.target, *r, fo, &setup.skin);
+      });
+      if (f > 0) overlapped.push_back(ms_since(start)), start = std::chrono::steady_clock::now();
+    }
+    writing.get();
+    overlapped.push_back(ms_since(start));
+    (void)begin;
+  }
+  const Stats c = Stats::of(compute), w = Stats::of(write), e = Stats::of(encode),
+              s = Stats::of(sequential), o = Stats::of(overlapped);
+  char ratio[96];
+  report("frame: compute (transfer_frame)", c, "frames/s", 1);
+  report("frame: write (ts map, 2 half EXRs, OBJ)", w, "frames/s", 1);
+  report("frame: half EXR alone (" + codec + ")", e, "frames/s", 1);
+  std::snprintf(ratio, sizeof ratio, "x EXR alone %.2f (target 1.2)", s.median / e.median);
+  report("frame: wall, in sequence", s, "frames/s", 1, ratio);
+  std::snprintf(ratio, sizeof ratio, "x EXR alone %.2f (target 1.2)", o.median / e.median);
+  report("frame: wall, write overlapped", o, "frames/s", 1, ratio);
+  fs::remove_all(scratch);
+  return 0;
+}

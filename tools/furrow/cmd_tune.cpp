@@ -1,0 +1,137 @@
+// furrow tune: the schedule (and, when asked, the numerics) for the chosen device, measured on
+// the real kernels and checked against the CPU reference, written as that device's profile.
+#include <chrono>
+#include <cstdio>
+#include <ctime>
+#include <iostream>
+
+#include "command.hpp"
+#include "furrow/error.hpp"
+#include "furrow/ops/tuning_profile.hpp"
+#include "furrow/pipeline/extract.hpp"
+#include "furrow/pipeline/tune.hpp"
+#include "schedule_options.hpp"
+
+namespace furrow::tools {
+namespace po = boost::program_options;
+
+namespace {
+std::string list(const std::vector<int>& v) {
+  std::string s;
+  for (std::size_t i = 0; i < v.size(); ++i) s += (i ? ", " : "") + std::to_string(v[i]);
+  return "{" + s + "}";
+}
+
+std::string numerics_name(const ops::Numerics& n) {
+  return std::string(map::to_string(n.storage)) + " " + ops::to_string(n.blur);
+}
+
+void print_row(const pipeline::TuneCandidate& c) {
+  std::printf("%6d %6d %5d  %-12s", c.schedule.tile_size, c.schedule.work_group_size,
+              c.schedule.texels_per_item, numerics_name(c.numerics).c_str());
+  if (c.median_ms > 0)
+    std::printf(" %9.1f %8.1f %8.1f  %9.2g %9.2g", c.median_ms, c.min_ms, c.max_ms,
+                c.schedule_error_max, c.schedule_error_p999);
+  else
+    std::printf(" %9s %8s %8s  %9s %9s", "-", "-", "-", "-", "-");
+  if (c.numerics_error_inner > 0 || c.numerics_error_border > 0)
+    std::printf(" %7.3f/%-6.3f", c.numerics_error_inner, c.numerics_error_border);
+  else
+    std::printf(" %14s", "");
+  std::printf("  %s\n", c.accepted ? "ok" : ("rejected: " + c.rejected_because).c_str());
+  std::fflush(stdout);
+}
+
+std::string utc_now() {
+  const std::time_t t = std::time(nullptr);
+  char buf[32];
+  std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%SZ", std::gmtime(&t));
+  return buf;
+}
+}  // namespace
+
+int cmd_tune(const Args& args) {
+  po::options_description options("furrow tune");
+  DeviceOptions dev;
+  pipeline::TuneOptions opt;
+  bool numerics = false, dry_run = false;
+  std::string profile_file;
+  dev.add_to(options);
+  options.add_options()  //
+      ("size", po::value(&opt.map_size)->default_value(opt.map_size),
+       "the workload's map, texels a side")  //
+      ("repeats", po::value(&opt.repeats)->default_value(opt.repeats),
+       "timed runs per candidate (their median counts)")  //
+      ("exhaustive", po::bool_switch(&opt.exhaustive),
+       "try every schedule (default: a coordinate search, each axis in turn)")  //
+      ("numerics", po::bool_switch(&numerics),
+       "also try every storage precision and blur algorithm, each held to its accuracy bound")  //
+      ("profile", po::value(&profile_file),
+       "the profile file to write (default: $FURROW_PROFILES, else "
+       "$XDG_CONFIG_HOME/furrow/profiles.json, else ~/.config/furrow/profiles.json)")  //
+      ("dry-run", po::bool_switch(&dry_run), "measure and print, write no profile");
+  po::variables_map vm;
+  if (!parse_args(args, options, {}, vm, "furrow tune [--size N] [--numerics] [options]",
+                  "furrow tune --device cpu --size 2048"))
+    return 0;
+  if (dev.tile_size || dev.work_group_size != -1 || dev.texels_per_item || !dev.storage.empty() ||
+      !dev.blur.empty())
+    throw UsageError(
+        "furrow tune: --tile-size, --work-group, --texels-per-item, --storage and --blur are what "
+        "it searches; give none of them");
+  if (profile_file.empty()) profile_file = ops::profile_path();
+  if (profile_file.empty() && !dry_run)
+    throw UsageError("furrow tune: $FURROW_PROFILES is off: pass --profile FILE or --dry-run");
+  dev.open();
+  const auto& info = dev.runtime().info();
+  const auto space = pipeline::tune_space(info.max_work_group_size, opt.map_size, numerics);
+
+  std::printf("furrow tune: %s (%s, driver %s)\n", info.name.c_str(), info.platform_name.c_str(),
+              info.driver_version.c_str());
+  std::printf(
+      "search space: tile size %s x work-group %s x texels per work-item %s = %zu "
+      "schedules; %s\n",
+      list(space.tile_sizes).c_str(), list(space.work_group_sizes).c_str(),
+      list(space.texels_per_item).c_str(), space.schedule_count(),
+      opt.exhaustive ? "trying all" : "coordinate search (each axis in turn, twice)");
+  std::printf("numerics: %s\n",
+              numerics ? "storage {float, half} x blur {auto, direct, box5}, each held to its bound"
+                       : "the built-in ones (float, auto); --numerics to search them too");
+  const auto sigmas = pipeline::default_sigmas(opt.map_size);
+  std::printf("workload: a %d x %d skin-like normal map on an elliptic chart: blur at sigmas",
+              opt.map_size, opt.map_size);
+  for (float s : sigmas) std::printf(" %g", s);
+  std::printf(", build_detail at each scale, apply; %d timed runs each, after one untimed\n",
+              opt.repeats);
+  std::printf(
+      "bounds (deg): schedules max %g in float storage, %g in half; other numerics "
+      "p99.9 %g inside the chart, %g at its border\n\n",
+      pipeline::TuneBounds{}.schedule_float_max, pipeline::TuneBounds{}.schedule_half_max,
+      pipeline::TuneBounds{}.numerics_inner_p999, pipeline::TuneBounds{}.numerics_border_p999);
+  std::printf("%6s %6s %5s  %-12s %9s %8s %8s  %9s %9s %14s\n", "tile", "group", "tpi", "numerics",
+              "median ms", "min", "max", "err max", "err p99.9", "bound in/edge");
+  const auto t0 = std::chrono::steady_clock::now();
+  const auto r = pipeline::tune(dev.executor(), space, opt, print_row);
+  const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+
+  std::printf("\n%zu candidates in %.0f s\n", r.tried.size(), secs);
+  std::printf(
+      "| | tile | work-group | texels/item | numerics | median ms |\n|---|---|---|---|---|---|\n");
+  for (const auto* c : {&r.built_in, &r.best})
+    std::printf("| %s | %d | %d | %d | %s | %.1f |\n", c == &r.built_in ? "built-in" : "tuned",
+                c->schedule.tile_size, c->schedule.work_group_size, c->schedule.texels_per_item,
+                numerics_name(c->numerics).c_str(), c->median_ms);
+  std::printf("speed-up: %.2fx\n", r.built_in.median_ms / r.best.median_ms);
+
+  if (dry_run) return 0;
+  ops::TuningProfile p;
+  p.key = ops::DeviceKey::of(info);
+  p.schedule = r.best.schedule;
+  if (numerics) p.numerics = r.best.numerics;
+  p.record = {utc_now(), FURROW_VERSION, opt.map_size, r.built_in.median_ms, r.best.median_ms};
+  ops::write_profile(profile_file, p);
+  std::printf("profile written: %s\n", profile_file.c_str());
+  return 0;
+}
+
+}  // namespace furrow::tools
