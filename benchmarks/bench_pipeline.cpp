@@ -29,6 +29,7 @@
 #include "furrow/mesh/bake.hpp"
 #include "furrow/mesh/correspondence.hpp"
 #include "furrow/mesh/landmarks.hpp"
+#include "furrow/ops/tuning_profile.hpp"
 #include "furrow/pipeline/extract.hpp"
 #include "furrow/pipeline/frame_output.hpp"
 #include "furrow/pipeline/synth.hpp"
@@ -115,8 +116,10 @@ int main(int argc, char** argv) {
   map::ExrWriteOptions half;
   half.precision = map::Precision::f16;
   half.compression = map::parse_exr_compression(codec);
-  std::printf("device: %s, maps %dx%d, %d frames, EXR codec %s\n", rt.info().name.c_str(), size,
-              size, frames, codec.c_str());
+  const ops::ProfileChoice profile = ops::load_profile(rt.info());  // as every command does
+  std::printf("device: %s, maps %dx%d, %d frames, EXR codec %s, tuning profile: %s\n",
+              rt.info().name.c_str(), size, size, frames, codec.c_str(),
+              ops::to_string(profile.match));
   std::ofstream out;
   if (!json.empty()) out.open(json, std::ios::app);
   std::printf("%-44s %10s %9s %9s %12s\n", "step", "median ms", "min", "max", "per second");
@@ -179,6 +182,7 @@ int main(int argc, char** argv) {
   b0.normal_map = &n0;
   const auto baked0 = mesh::bake(e0_c, t, b0, "the example neutral");
   pipeline::ExtractOptions eo;
+  eo.schedule = profile.profile.schedule;
   const auto s0 = pipeline::build_scales(target, baked0.normal, &baked0.support, eo);
   std::vector<pipeline::DetailMaps> details;
   std::vector<mesh::Mesh> expression_meshes;
@@ -202,6 +206,7 @@ int main(int argc, char** argv) {
   fs::create_directories(scratch);
   pipeline::TransferOptions to;
   to.own_size = size;
+  to.schedule = profile.profile.schedule;
   pipeline::FrameOutputOptions fo;
   auto weights_of = [&](int f) {
     const float a = float(f + 1) / float(frames);

@@ -136,10 +136,12 @@ map::Map box_blur_reference(const map::Map& in, float sigma, bool normalize_xyz)
 
 namespace {
 
-// box5 on the device: per tile, the box_h passes, then the box_v passes, ping-ponging between
-// two buffers (never the input, which may be the host map itself), the last writing the core.
+// box5 on the device: per tile, one kernel for the five passes along x (a work-item per four
+// rows) and one for the five along y (per four columns of the core), ping-ponging between two
+// buffers (never the input, which may be the host map itself); the last pass writes the core.
 map::Map box_blur_once(const Target& target, const map::Map& in, float sigma, bool normalize_xyz,
                        const Numerics& nu, const Schedule& sc) {
+  static_assert(k_box_passes == 5, "kernels/box_blur.cl runs five passes per axis");
   const auto radii = box_radii(sigma);
   int halo = 0;
   for (int r : radii) halo += r;
@@ -148,12 +150,16 @@ map::Map box_blur_once(const Target& target, const map::Map& in, float sigma, bo
   const map::TileGrid grid = detail::op_grid(target, in.width(), in.height(), sc, halo);
   const std::size_t texel = 4 * map::bytes_per_channel(nu.storage);
   map::Map out(in.width(), in.height(), 4, nu.storage);
-  const std::string base = detail::base_options(nu, sc);
+  std::string options = detail::base_options(nu, sc);
+  if (normalize_xyz) options += " -DNORMALIZE_XYZ";
   const std::size_t wg = sc.work_group_size > 0 ? std::size_t(sc.work_group_size) : 0;
   auto range = [=](int items) {
     return ::cl::NDRange(wg ? (std::size_t(items) + wg - 1) / wg * wg : std::size_t(items));
   };
   const ::cl::NDRange local = wg ? ::cl::NDRange(wg) : ::cl::NullRange;
+  auto set_radii = [radii](::cl::Kernel& k, cl_uint first) {
+    for (cl_uint i = 0; i < cl_uint(k_box_passes); ++i) k.setArg(first + i, cl_int(radii[i]));
+  };
   graph::TaskGraph g;
   for (const auto& tile : grid.tiles()) {
     const map::Rect hr = tile.halo, core = tile.core;
@@ -163,42 +169,42 @@ map::Map box_blur_once(const Target& target, const map::Map& in, float sigma, bo
                                      (detail::aliases(target, out, core) ? 0 : core_bytes);
     const auto group = g.group("box blur tile " + std::to_string(tile.index), device_bytes);
     auto buffers = std::make_shared<detail::TileBuffers>();
-    graph::Task last =
-        detail::upload_task(g, group, "upload halo", buffers, 0, halo_bytes, 0, src, hr);
     // Slots: 0 the input, 1 and 2 the ping-pong buffers, 3 the core output.
-    std::size_t from = 0, to = 1;
-    for (int pass = 0; pass < 2 * k_box_passes; ++pass) {
-      const bool along_x = pass < k_box_passes, final_pass = pass == 2 * k_box_passes - 1;
-      const int r = radii[std::size_t(pass % k_box_passes)];
-      std::string options = base + " -DRADIUS=" + std::to_string(r);
-      if (final_pass && normalize_xyz) options += " -DNORMALIZE_XYZ -DFINISH";
-      auto task = g.device(along_x ? "box_h" : "box_v", group, [=, &out](graph::DeviceCall& c) {
-        ::cl::Kernel k = c.runtime().kernel("box_blur.cl", along_x ? "box_h" : "box_v", options);
-        k.setArg(0, buffers->slots[from]);
-        k.setArg(1, final_pass ? buffers->in_place(c, 3, core_bytes, out, core)
-                               : buffers->get(c, to, halo_bytes));
-        k.setArg(2, cl_int(hr.width));
-        k.setArg(3, cl_int(hr.height));
-        int items = hr.height;
-        if (!along_x) {
-          const bool crop = final_pass;
-          k.setArg(4, cl_int(crop ? core.x - hr.x : 0));
-          k.setArg(5, cl_int(crop ? core.width : hr.width));
-          k.setArg(6, cl_int(crop ? core.y - hr.y : 0));
-          k.setArg(7, cl_int(crop ? core.y - hr.y + core.height : hr.height));
-          k.setArg(8, cl_int(crop ? core.width : hr.width));
-          items = crop ? core.width : hr.width;
-        }
-        ::cl::Event e;
-        c.queue().enqueueNDRangeKernel(k, ::cl::NullRange, range(items), local, c.wait_list(), &e);
-        return e;
-      });
-      last.precede(task);
-      last = task;
-      from = to;
-      to = to == 1 ? 2 : 1;
-    }
-    last.precede(detail::download_task(g, group, "download blur", buffers, 3, out, core));
+    auto up = detail::upload_task(g, group, "upload halo", buffers, 0, halo_bytes, 0, src, hr);
+    auto along_x = g.device("box5_h", group, [=](graph::DeviceCall& c) {
+      ::cl::Kernel k = c.runtime().kernel("box_blur.cl", "box5_h", options);
+      k.setArg(0, buffers->slots[0]);
+      k.setArg(1, buffers->get(c, 1, halo_bytes));
+      k.setArg(2, buffers->get(c, 2, halo_bytes));
+      k.setArg(3, cl_int(hr.width));
+      k.setArg(4, cl_int(hr.height));
+      set_radii(k, 5);
+      ::cl::Event e;
+      c.queue().enqueueNDRangeKernel(k, ::cl::NullRange, range((hr.height + 3) / 4), local,
+                                     c.wait_list(), &e);
+      return e;
+    });
+    auto along_y = g.device("box5_v", group, [=, &out](graph::DeviceCall& c) {
+      ::cl::Kernel k = c.runtime().kernel("box_blur.cl", "box5_v", options);
+      k.setArg(0, buffers->slots[1]);
+      k.setArg(1, buffers->slots[2]);
+      k.setArg(2, buffers->in_place(c, 3, core_bytes, out, core));
+      k.setArg(3, cl_int(hr.width));
+      k.setArg(4, cl_int(hr.height));
+      k.setArg(5, cl_int(core.x - hr.x));
+      k.setArg(6, cl_int(core.width));
+      k.setArg(7, cl_int(core.y - hr.y));
+      k.setArg(8, cl_int(core.y - hr.y + core.height));
+      k.setArg(9, cl_int(core.width));
+      set_radii(k, 10);
+      ::cl::Event e;
+      c.queue().enqueueNDRangeKernel(k, ::cl::NullRange, range((core.width + 3) / 4), local,
+                                     c.wait_list(), &e);
+      return e;
+    });
+    up.precede(along_x);
+    along_x.precede(along_y);
+    along_y.precede(detail::download_task(g, group, "download blur", buffers, 3, out, core));
   }
   target.run(g);
   return out;

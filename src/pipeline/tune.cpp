@@ -68,8 +68,14 @@ Workload make_workload(int n, unsigned seed) {
 struct Outputs {
   std::vector<map::Map> scales;   // N_1..N_n (4 channels)
   std::vector<map::Map> details;  // q_1..q_n
+  map::Map blended;               // two scales' details blended as two expressions (log)
+  map::Map composed;              // every scale composed
   map::Map applied;
 };
+
+ops::BlendInput blend_input(const std::vector<map::Map>& details) {
+  return {{details[0], details.back()}, {}, {{0.7f}, {0.4f}}, ops::BlendMode::log};
+}
 
 Outputs run_workload(graph::Executor& ex, const Workload& w, const std::vector<float>& sigmas,
                      const ops::Numerics& nu, const ops::Schedule& sc) {
@@ -78,7 +84,9 @@ Outputs run_workload(graph::Executor& ex, const Workload& w, const std::vector<f
   for (std::size_t s = 0; s < sigmas.size(); ++s)
     o.details.push_back(ops::build_detail(ex, o.scales[s], s ? o.scales[s - 1] : w.prepared.map,
                                           kConfidence, nu, sc));
-  o.applied = ops::apply(ex, w.normals, o.details[0], nullptr, nu, sc);
+  o.blended = ops::blend(ex, blend_input(o.details), nu, sc);
+  o.composed = ops::compose(ex, o.details, nu, sc);
+  o.applied = ops::apply(ex, w.normals, o.composed, nullptr, nu, sc);
   return o;
 }
 
@@ -220,7 +228,13 @@ TuneResult tune(graph::Executor& ex, const TuneSpace& space, const TuneOptions& 
         for (std::size_t i = 0; i < texels; ++i)
           if (w.support.get(i) > 0.5f) err.push_back(quat_angle_deg(out.details[s], r, i));
       }
-      const map::Map ra = ops::apply_reference(w.normals, out.details[0]);
+      const map::Map rb = ops::blend_reference(blend_input(out.details));
+      const map::Map rc = ops::compose_reference(out.details);
+      for (std::size_t i = 0; i < texels; ++i)
+        if (w.support.get(i) > 0.5f)
+          err.push_back(quat_angle_deg(out.blended, rb, i)),
+              err.push_back(quat_angle_deg(out.composed, rc, i));
+      const map::Map ra = ops::apply_reference(w.normals, out.composed);
       for (std::size_t i = 0; i < texels; ++i)
         if (w.support.get(i) > 0.5f) err.push_back(angle_deg(out.applied, ra, i));
       std::tie(c.schedule_error_max, c.schedule_error_p999) = max_and_p999(err);

@@ -101,8 +101,10 @@ int cmd_tune(const Args& args) {
   std::printf("workload: a %d x %d skin-like normal map on an elliptic chart: blur at sigmas",
               opt.map_size, opt.map_size);
   for (float s : sigmas) std::printf(" %g", s);
-  std::printf(", build_detail at each scale, apply; %d timed runs each, after one untimed\n",
-              opt.repeats);
+  std::printf(
+      ", build_detail at each scale, blend of 2 (log), compose, apply; %d timed runs "
+      "each, after one untimed\n",
+      opt.repeats);
   std::printf(
       "bounds (deg): schedules max %g in float storage, %g in half; other numerics "
       "p99.9 %g inside the chart, %g at its border\n\n",

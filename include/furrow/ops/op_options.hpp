@@ -14,14 +14,15 @@ enum class BlurAlgorithm {
   direct,     // the separable convolution itself, radius ceil(3 sigma): the exact reference
   box5,       // five box passes per axis (running sums): cost independent of sigma, within the
               // bound of direct stated in README.md (shown by tests/test_blur_box5.cpp)
-  automatic,  // "auto", the default: direct up to kAutoBox5Above, box5 above it, where the
-              // direct blur's cost, growing with its radius, passes box5's constant one
+  automatic,  // "auto", the default: direct up to kAutoBox5Above, box5 above it
 };
 const char* to_string(BlurAlgorithm a);
 BlurAlgorithm parse_blur_algorithm(const std::string& text);
 
-// The sigma (texels) above which `automatic` runs box5: measured on PoCL's CPU device at 2048 and
-// 4096 texels, direct costs 0.7x box5 at sigma 16 and 1.9x at 32 (README, Benchmarks).
+// The sigma (texels) above which `automatic` runs box5. Up to it the exact blur is affordable
+// (at 4096 texels on PoCL's CPU device, direct at sigma 16 costs 1.8x its sigma 8 and 2.4x
+// box5); above it the direct blur's cost grows with its radius (sigma 64: 14x box5) while
+// box5's stays flat (README, Benchmarks), within its bound of README, Numerics.
 constexpr float kAutoBox5Above = 16.0f;
 // The algorithm that runs for `sigma`: `a` itself, or what `automatic` picks.
 BlurAlgorithm blur_algorithm_for(BlurAlgorithm a, float sigma);

@@ -7,7 +7,8 @@
 // The workload is one extraction scale stack and one frame's last step on an N x N skin-like
 // normal map (a seeded height field with pore-, wrinkle- and furrow-sized bumps on an elliptic
 // chart, so that the blur meets the chart's border as on a face): the masked blur at the
-// default sigmas for N, build_detail at each scale, and apply.
+// default sigmas for N, build_detail at each scale, a blend of two scales' details as two
+// expressions (log), their composition over every scale, and apply.
 #pragma once
 
 #include <functional>
