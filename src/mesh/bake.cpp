@@ -69,6 +69,49 @@ std::pair<Vec3, Vec3> tangents(const std::array<Vec3, 3>& p, const std::array<Ve
 
 }  // namespace
 
+VertexFields vertex_fields(const Correspondence& c, const FaceTemplate& t, double feather_in) {
+  const Mesh& m = c.mesh;
+  const auto regions = t.regions();
+  std::vector<int> patch_region(t.patches.size());
+  for (std::size_t p = 0; p < t.patches.size(); ++p)
+    patch_region[p] = t.region_id(t.patches[p].region);
+  std::vector<std::uint8_t> masked(m.positions.size(), 0);
+  std::vector<std::vector<std::uint8_t>> in_region(
+      regions.size(), std::vector<std::uint8_t>(m.positions.size(), 0));
+  for (std::size_t ti = 0; ti < m.triangles.size(); ++ti) {
+    const int p = ti < c.triangle_patch.size() ? c.triangle_patch[ti] : -1;
+    if (p < 0) continue;
+    const auto& patch = t.patches[std::size_t(p)];
+    const std::size_t r = std::size_t(patch_region[std::size_t(p)]);
+    for (auto v : m.triangles[ti]) {
+      if (patch.masked) masked[v] = 1;
+      in_region[r][v] = 1;
+    }
+  }
+  const double feather = std::max(feather_in, 1e-12);
+  const EdgeGraph graph = edge_graph(m);
+  VertexFields f;
+  f.transfer.assign(m.positions.size(), 1.0f);
+  {
+    const auto d = distance_from(graph, masked);
+    for (std::size_t v = 0; v < d.size(); ++v) f.transfer[v] = float(smoothstep(d[v] / feather));
+  }
+  auto& weight = f.region_weights;
+  weight.assign(regions.size(), std::vector<float>(m.positions.size(), 0.0f));
+  for (std::size_t r = 0; r < regions.size(); ++r) {
+    const auto d = distance_from(graph, in_region[r]);
+    for (std::size_t v = 0; v < d.size(); ++v)
+      weight[r][v] = float(1.0 - smoothstep(d[v] / feather));
+  }
+  for (std::size_t v = 0; v < m.positions.size(); ++v) {
+    double s = 0;
+    for (std::size_t r = 0; r < regions.size(); ++r) s += weight[r][v];
+    for (std::size_t r = 0; r < regions.size(); ++r)
+      weight[r][v] = s > 0 ? float(weight[r][v] / s) : 0.0f;
+  }
+  return f;
+}
+
 BakedMaps bake(const Correspondence& c, const FaceTemplate& t, const BakeOptions& o,
                const std::string& what) {
   if (o.size < 1 || o.size > 32768)
@@ -92,46 +135,18 @@ BakedMaps bake(const Correspondence& c, const FaceTemplate& t, const BakeOptions
   for (std::size_t r = 0; r < regions.size(); ++r) b.region_weights.emplace_back(N, N, 1);
   for (std::size_t i = 0; i < b.region_id.value_count(); ++i) b.region_id.set(i, -1.0f);
 
-  // Per-vertex fields: normals, the transfer weight and the region weights, feathered along the
-  // surface from the masked patches and from each region.
   const auto normals =
       c.vertex_normal.size() == m.positions.size() ? c.vertex_normal : vertex_normals(m);
   std::vector<int> patch_region(t.patches.size());
   for (std::size_t p = 0; p < t.patches.size(); ++p)
     patch_region[p] = t.region_id(t.patches[p].region);
-  std::vector<std::uint8_t> masked(m.positions.size(), 0);
-  std::vector<std::vector<std::uint8_t>> in_region(
-      regions.size(), std::vector<std::uint8_t>(m.positions.size(), 0));
-  for (std::size_t ti = 0; ti < m.triangles.size(); ++ti) {
-    const int p = c.triangle_patch[ti];
-    if (p < 0) continue;
-    const auto& patch = t.patches[std::size_t(p)];
-    const std::size_t r = std::size_t(patch_region[std::size_t(p)]);
-    for (auto v : m.triangles[ti]) {
-      if (patch.masked) masked[v] = 1;
-      in_region[r][v] = 1;
-    }
-  }
-  const double feather = std::max(o.feather, 1e-12);
-  const EdgeGraph graph = edge_graph(m);
-  std::vector<float> transfer(m.positions.size(), 1.0f);
-  {
-    const auto d = distance_from(graph, masked);
-    for (std::size_t v = 0; v < d.size(); ++v) transfer[v] = float(smoothstep(d[v] / feather));
-  }
-  std::vector<std::vector<float>> weight(regions.size(),
-                                         std::vector<float>(m.positions.size(), 0.0f));
-  for (std::size_t r = 0; r < regions.size(); ++r) {
-    const auto d = distance_from(graph, in_region[r]);
-    for (std::size_t v = 0; v < d.size(); ++v)
-      weight[r][v] = float(1.0 - smoothstep(d[v] / feather));
-  }
-  for (std::size_t v = 0; v < m.positions.size(); ++v) {
-    double s = 0;
-    for (std::size_t r = 0; r < regions.size(); ++r) s += weight[r][v];
-    for (std::size_t r = 0; r < regions.size(); ++r)
-      weight[r][v] = s > 0 ? float(weight[r][v] / s) : 0.0f;
-  }
+  // The transfer and region weights: given (a face's frames share them), else feathered here.
+  const bool given = o.fields && o.fields->transfer.size() == m.positions.size() &&
+                     o.fields->region_weights.size() == regions.size();
+  const VertexFields computed = given ? VertexFields{} : vertex_fields(c, t, o.feather);
+  const VertexFields& fields = given ? *o.fields : computed;
+  const std::vector<float>& transfer = fields.transfer;
+  const std::vector<std::vector<float>>& weight = fields.region_weights;
 
   std::vector<std::uint8_t> covered(std::size_t(N) * std::size_t(N), 0);
   std::vector<std::size_t> bake_triangles;

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cctype>
+#include <charconv>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -152,28 +153,72 @@ Mesh read_obj(const std::string& path) {
   return mesh;
 }
 
+namespace {
+// An OBJ's text, built with std::to_chars (9 significant digits, as before with iostreams, at a
+// fifth of the time: a 512k-vertex frame's mesh was a tenth of its frame) and written in chunks.
+class ObjText {
+ public:
+  explicit ObjText(std::ofstream& out) : m_out(out) { m_buf.reserve(kChunk + 256); }
+  ~ObjText() { flush(); }
+  ObjText& operator<<(const char* s) { return m_buf += s, spill(); }
+  ObjText& operator<<(char c) { return m_buf += c, spill(); }
+  ObjText& number(double v) {
+    char tmp[32];
+    const auto r = std::to_chars(tmp, tmp + sizeof tmp, v, std::chars_format::general, 9);
+    m_buf.append(tmp, r.ptr);
+    return spill();
+  }
+  ObjText& index(std::uint64_t v) {
+    char tmp[24];
+    const auto r = std::to_chars(tmp, tmp + sizeof tmp, v);
+    m_buf.append(tmp, r.ptr);
+    return spill();
+  }
+  void flush() {
+    m_out.write(m_buf.data(), std::streamsize(m_buf.size()));
+    m_buf.clear();
+  }
+
+ private:
+  static constexpr std::size_t kChunk = 1 << 20;
+  ObjText& spill() {
+    if (m_buf.size() >= kChunk) flush();
+    return *this;
+  }
+  std::ofstream& m_out;
+  std::string m_buf;
+};
+}  // namespace
+
 void write_obj(const std::string& path, const Mesh& mesh, const std::string& header) {
   map::AtomicFile file(path);
   {
-    std::ofstream out(file.temp_path());
+    std::ofstream out(file.temp_path(), std::ios::binary);
     if (!out)
       throw OutputError("mesh::write_obj(): cannot open '" + file.temp_path() + "' for writing");
-    out << std::setprecision(9);
-    std::istringstream lines(header);
-    for (std::string line; std::getline(lines, line);) out << "# " << line << "\n";
-    for (const Vec3& p : mesh.positions) out << "v " << p[0] << ' ' << p[1] << ' ' << p[2] << '\n';
-    for (const Vec2& t : mesh.uvs) out << "vt " << t[0] << ' ' << t[1] << '\n';
-    for (const Vec3& n : mesh.normals) out << "vn " << n[0] << ' ' << n[1] << ' ' << n[2] << '\n';
-    const bool uv = mesh.has_uvs(), nn = mesh.has_normals();
-    for (std::size_t t = 0; t < mesh.triangles.size(); ++t) {
-      out << 'f';
-      for (int c = 0; c < 3; ++c) {
-        out << ' ' << mesh.triangles[t][c] + 1;
-        if (uv || nn) out << '/';
-        if (uv) out << mesh.triangle_uvs[t][c] + 1;
-        if (nn) out << '/' << mesh.triangle_normals[t][c] + 1;
+    {
+      ObjText text(out);
+      std::istringstream lines(header);
+      for (std::string line; std::getline(lines, line);) text << "# " << line.c_str() << '\n';
+      for (const Vec3& p : mesh.positions)
+        text << "v ", text.number(p[0]) << ' ', text.number(p[1]) << ' ', text.number(p[2]) << '\n';
+      for (const Vec2& t : mesh.uvs)
+        text << "vt ", text.number(t[0]) << ' ', text.number(t[1]) << '\n';
+      for (const Vec3& n : mesh.normals)
+        text << "vn ", text.number(n[0]) << ' ', text.number(n[1]) << ' ',
+            text.number(n[2]) << '\n';
+      const bool uv = mesh.has_uvs(), nn = mesh.has_normals();
+      for (std::size_t t = 0; t < mesh.triangles.size(); ++t) {
+        text << 'f';
+        for (int c = 0; c < 3; ++c) {
+          text << ' ';
+          text.index(std::uint64_t(mesh.triangles[t][c]) + 1);
+          if (uv || nn) text << '/';
+          if (uv) text.index(std::uint64_t(mesh.triangle_uvs[t][c]) + 1);
+          if (nn) text << '/', text.index(std::uint64_t(mesh.triangle_normals[t][c]) + 1);
+        }
+        text << '\n';
       }
-      out << '\n';
     }
     out.flush();
     if (!out)

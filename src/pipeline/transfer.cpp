@@ -99,6 +99,15 @@ TransferResult transfer_frame(const ops::Target& target, const TransferSetup& s,
   bo.size = s.details[0].details[0].width();
   bo.padding = o.padding;
   bo.feather = o.feather;
+  if (s.target_fields) {
+    std::lock_guard<std::mutex> lock(s.target_fields->mutex);
+    auto it = s.target_fields->by_feather.find(o.feather);
+    if (it == s.target_fields->by_feather.end())
+      it = s.target_fields->by_feather
+               .emplace(o.feather, mesh::vertex_fields(s.target_atlas, *s.face_template, o.feather))
+               .first;
+    bo.fields = &it->second;  // std::map nodes stay put
+  }
   const mesh::BakedMaps b = mesh::bake(c, *s.face_template, bo, "the deformed target");
   const map::Map n4 = b.normal_and_support();
   r.large_scale_atlas = n4;

@@ -14,6 +14,17 @@ namespace furrow::mesh {
 
 enum class BakeSpace { atlas, own_uvs };
 
+// The per-vertex fields a bake interpolates besides the normal: the transfer weight (0 on masked
+// patches, ramping to 1 over `feather` along the surface) and the region weights (1 inside a
+// region, feathered over `feather` at its borders, summing to 1), by Dijkstra along the mesh's
+// edges. They depend on the mesh, its patches and the feather, not on the shape's small
+// motions: a face's frames compute them once (BakeOptions::fields).
+struct VertexFields {
+  std::vector<float> transfer;                     // per vertex of c.mesh
+  std::vector<std::vector<float>> region_weights;  // per FaceTemplate::regions(), per vertex
+};
+VertexFields vertex_fields(const Correspondence& c, const FaceTemplate& t, double feather);
+
 struct BakeOptions {
   int size = 4096;
   BakeSpace space = BakeSpace::atlas;
@@ -32,6 +43,9 @@ struct BakeOptions {
   // its skin's UVs; they belong to other texture sets): triangles marked here are drawn last,
   // so that they win where pieces overlap (see skin_triangles()).
   const std::vector<std::uint8_t>* on_top = nullptr;
+  // Precomputed vertex_fields() for this correspondence's mesh (same vertex count and regions),
+  // used instead of feathering anew; `feather` is then theirs.
+  const VertexFields* fields = nullptr;
 };
 
 struct BakedMaps {

@@ -4,6 +4,8 @@
 #pragma once
 
 #include <map>
+#include <memory>
+#include <mutex>
 #include <string>
 #include <vector>
 
@@ -27,6 +29,14 @@ struct TransferSetup {
   std::vector<std::vector<mesh::Vec3>> shapes;  // per expression: the target's transferred shape
   bool shared_topology = false;                 // shapes by the shared topology, not the atlas
   std::vector<std::uint8_t> skin;  // per target triangle: the skin piece (mesh::skin_triangles)
+  // The target's transfer and region weights (mesh::vertex_fields), feathered on its neutral
+  // once per feather by the first frame that asks and shared by every later one (and by copies
+  // of the setup): the face's layout, which its expressions do not move.
+  struct FieldsCache {
+    std::mutex mutex;
+    std::map<double, mesh::VertexFields> by_feather;
+  };
+  std::shared_ptr<FieldsCache> target_fields = std::make_shared<FieldsCache>();
 };
 
 // Checks the details agree (size, sigmas, template) and transfers each expression's shape: by
