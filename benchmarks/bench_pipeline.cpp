@@ -156,12 +156,12 @@ int main(int argc, char** argv) {
                                              synth::Expression::neutral, t);
     const double ms = time_once([&] { (void)correspond_face(big, t, "the 1M-vertex face"); });
     report("correspond, " + std::to_string(big.mesh.positions.size()) + " vertices", {ms, ms, ms},
-           "faces/s", 1);
+           "Mvert/s", double(big.mesh.positions.size()) / 1e6);
   }
   mesh::Correspondence e0_c, f0_c;
   const double ct = time_once([&] { f0_c = correspond_face(f0, t, "the target"); });
   report("correspond, " + std::to_string(f0.mesh.positions.size()) + " vertices", {ct, ct, ct},
-         "faces/s", 1);
+         "Mvert/s", double(f0.mesh.positions.size()) / 1e6);
   e0_c = correspond_face(e0, t, "the example");
 
   mesh::BakeOptions bo;
