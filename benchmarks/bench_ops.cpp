@@ -122,8 +122,8 @@ void print_targets(const std::map<std::string, std::pair<double, double>>& rows)
     line(base + " (the default): sigma 64 / sigma 8",
          get(base + " sigma 64").first / get(base + " sigma 8").first, 1.5);
   }
-  for (const char* op :
-       {"build_detail", "cancel object", "gain", "compose 3", "blend 2 log", "apply"})
+  for (const char* op : {"build_detail", "cancel object", "cancel frame", "frame_carry", "gain",
+                         "compose 3", "blend 2 log", "apply"})
     line(std::string(op) + ": x a copy of its bytes", get(op).second, 1.5);
 }
 
@@ -131,8 +131,6 @@ void print_targets(const std::map<std::string, std::pair<double, double>>& rows)
 
 int main(int argc, char** argv) {
   // As tools/furrow/main.cpp: keep freed maps in the process instead of faulting them in anew.
-  mallopt(M_MMAP_MAX, 0);
-  mallopt(M_TRIM_THRESHOLD, 1 << 30);
   int size = 4096, repeats = 3;
   int tile_size = 0, work_group = -1, texels_per_item = 0;
   bool skip_extract = false;
@@ -167,6 +165,10 @@ int main(int argc, char** argv) {
       return 2;
     }
   }
+  // As tools/furrow/main.cpp: freed maps stay in the process, so that no output is faulted in
+  // anew (without it, 8192 runs took 5x as long, in page faults).
+  mallopt(M_MMAP_MAX, 0);
+  mallopt(M_TRIM_THRESHOLD, 1 << 30);
   fcl::Runtime rt(fcl::RuntimeOptions{device, ""});
   graph::Executor ex({&rt});  // one executor: buffer pools reused across calls, as in a pipeline
   const ops::ProfileChoice profile = ops::load_profile(rt.info());
@@ -183,14 +185,16 @@ int main(int argc, char** argv) {
               profile.path.empty() ? "" : (", " + profile.path).c_str());
   const map::Map a = random_quats(size, 1), b = random_quats(size, 2);
   const std::size_t bytes = a.byte_size();
-  ::cl::Buffer src(rt.context(), CL_MEM_READ_WRITE, bytes),
-      dst(rt.context(), CL_MEM_READ_WRITE, bytes);
-  rt.queue().enqueueFillBuffer(src, 0.0f, 0, bytes);
-  rt.queue().finish();
-  const Stats copy = time_it(repeats, [&] {
-    rt.queue().enqueueCopyBuffer(src, dst, 0, 0, bytes);
+  const Stats copy = [&] {  // the two buffers are released after (2 GB at 8192)
+    ::cl::Buffer src(rt.context(), CL_MEM_READ_WRITE, bytes),
+        dst(rt.context(), CL_MEM_READ_WRITE, bytes);
+    rt.queue().enqueueFillBuffer(src, 0.0f, 0, bytes);
     rt.queue().finish();
-  });
+    return time_it(repeats, [&] {
+      rt.queue().enqueueCopyBuffer(src, dst, 0, 0, bytes);
+      rt.queue().finish();
+    });
+  }();
   const double mpix = double(size) * size / 1e6;
   std::ofstream out;
   if (!json.empty()) out.open(json, std::ios::app);
@@ -254,6 +258,14 @@ int main(int argc, char** argv) {
                    ops::cancel(ex, a, b, ops::CancelForm::object, nullptr, nullptr, nu, schedule);
                  }),
          3, 0);
+  // The frame form's ops read the neutral's and the expression's blurred normals too (a and b
+  // stand in for them: any unit float4 maps).
+  report("cancel frame",
+         time_it(repeats,
+                 [&] { ops::cancel(ex, a, b, ops::CancelForm::frame, &a, &b, nu, schedule); }),
+         5, 0);
+  report("frame_carry", time_it(repeats, [&] { ops::frame_carry(ex, a, b, a, nu, schedule); }), 4,
+         0);
   report("gain", time_it(repeats, [&] { ops::gain(ex, a, 2.0f, nu, schedule); }), 2, 0);
   const std::vector<map::Map> scales{a, b, a};
   report("compose 3", time_it(repeats, [&] { ops::compose(ex, scales, nu, schedule); }), 4, 0);

@@ -233,7 +233,6 @@ int main(int argc, char** argv) {
   {
     std::future<void> writing;
     auto start = std::chrono::steady_clock::now();
-    const auto begin = start;
     for (int f = 0; f < frames; ++f) {
       auto r = std::make_shared<pipeline::TransferResult>(
           pipeline::transfer_frame(target, setup, weights_of(f), to));
@@ -245,7 +244,6 @@ int main(int argc, char** argv) {
     }
     writing.get();
     overlapped.push_back(ms_since(start));
-    (void)begin;
   }
   const Stats c = Stats::of(compute), w = Stats::of(write), e = Stats::of(encode),
               s = Stats::of(sequential), o = Stats::of(overlapped);
