@@ -27,8 +27,8 @@ int cmd_extract(const Args& args) {
       ("mask", po::value(&mask), "support mask, 1 channel, > 0.5 on the surface")  //
       ("out,o", po::value(&out_dir)->default_value(out_dir), "output folder")      //
       ("sigmas", po::value(&sigmas),
-       "blur sigmas in texels, e.g. 2,8,32 (default scales with size)")                //
-      ("form", po::value(&form)->default_value(form), "cancel form: object or frame")  //
+       "blur sigmas in texels, e.g. 4,16,64 (default: 4, 16, 64 at 4096, scaled with the size)")  //
+      ("form", po::value(&form)->default_value(form), "cancel form: object or frame")             //
       ("threshold", po::value(&threshold)->default_value(threshold),
        "confidence below which a scale carries no detail")  //
       ("band-rows", po::value(&band_rows),
