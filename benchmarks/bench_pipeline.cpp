@@ -59,13 +59,6 @@ double time_once(const std::function<void()>& f) {
   return ms_since(t0);
 }
 
-mesh::Correspondence correspond_face(const synth::Face& f, const mesh::FaceTemplate& t,
-                                     const std::string& what) {
-  const mesh::SurfaceLocator locator(f.mesh);
-  const auto placed = mesh::place_on_surface(f.mesh, locator, t, f.landmarks, what);
-  return mesh::correspond(f.mesh, t, placed, what);
-}
-
 // A person whose mesh grid has about `vertices` vertices (the face's aspect kept).
 synth::Person with_vertices(synth::Person p, double vertices) {
   const double aspect = double(p.columns) / p.rows;
@@ -154,15 +147,15 @@ int main(int argc, char** argv) {
   if (!skip_1m) {
     const synth::Face big = synth::make_face(with_vertices(synth::target_person(), 1.0e6),
                                              synth::Expression::neutral, t);
-    const double ms = time_once([&] { (void)correspond_face(big, t, "the 1M-vertex face"); });
+    const double ms = time_once([&] { (void)synth::correspond(big, t, "the 1M-vertex face"); });
     report("correspond, " + std::to_string(big.mesh.positions.size()) + " vertices", {ms, ms, ms},
            "Mvert/s", double(big.mesh.positions.size()) / 1e6);
   }
   mesh::Correspondence e0_c, f0_c;
-  const double ct = time_once([&] { f0_c = correspond_face(f0, t, "the target"); });
+  const double ct = time_once([&] { f0_c = synth::correspond(f0, t, "the target"); });
   report("correspond, " + std::to_string(f0.mesh.positions.size()) + " vertices", {ct, ct, ct},
          "Mvert/s", double(f0.mesh.positions.size()) / 1e6);
-  e0_c = correspond_face(e0, t, "the example");
+  e0_c = synth::correspond(e0, t, "the example");
 
   mesh::BakeOptions bo;
   bo.size = size;

@@ -445,6 +445,13 @@ map::Map own_uv_map(const Person& p, Expression e, int size, int channels, Fn&& 
 
 }  // namespace
 
+mesh::Correspondence correspond(const Face& face, const mesh::FaceTemplate& t,
+                                const std::string& what) {
+  const mesh::SurfaceLocator locator(face.mesh);
+  const auto placed = mesh::place_on_surface(face.mesh, locator, t, face.landmarks, what);
+  return mesh::correspond(face.mesh, t, placed, what);
+}
+
 map::Map true_normals(const Person& p, Expression e, int size, bool own_details) {
   return own_uv_map(p, e, size, 4,
                     [&](const Generator& g, double s, double y, int x, int r, map::Map& out) {

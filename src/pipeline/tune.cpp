@@ -143,6 +143,14 @@ Key key_of(const ops::Schedule& s, const ops::Numerics& n) {
   return {s.tile_size, s.work_group_size, s.texels_per_item, int(n.storage), int(n.blur)};
 }
 
+// Float storage with the direct blur at every sigma (auto below its switch): the reference.
+bool exact_at(const ops::Numerics& nu, const std::vector<float>& sigmas) {
+  return nu.storage == map::Precision::f32 &&
+         std::all_of(sigmas.begin(), sigmas.end(), [&](float s) {
+           return ops::blur_algorithm_for(nu.blur, s) == ops::BlurAlgorithm::direct;
+         });
+}
+
 bool same_numerics(const ops::Numerics& a, const ops::Numerics& b) {
   return a.storage == b.storage && a.blur == b.blur;
 }
@@ -242,12 +250,8 @@ TuneResult tune(graph::Executor& ex, const TuneSpace& space, const TuneOptions& 
       if (c.schedule_error_max > (half ? bounds.schedule_half_max : bounds.schedule_float_max))
         c.rejected_because = "differs from the reference beyond float rounding";
 
-      // Numerics other than the exact ones: the ops' bounds against float, direct.
-      if (!same_numerics(nu, ops::Numerics{map::Precision::f32, ops::BlurAlgorithm::direct}) &&
-          !(nu.storage == map::Precision::f32 &&
-            std::all_of(result.sigmas.begin(), result.sigmas.end(), [&](float s) {
-              return ops::blur_algorithm_for(nu.blur, s) == ops::BlurAlgorithm::direct;
-            }))) {
+      // Numerics that differ from float direct at some sigma: the ops' bounds against it.
+      if (!exact_at(nu, result.sigmas)) {
         if (exact.empty())
           exact =
               reference_scales(w, result.sigmas, {map::Precision::f32, ops::BlurAlgorithm::direct});

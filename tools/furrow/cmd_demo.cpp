@@ -32,13 +32,6 @@ double since(std::chrono::steady_clock::time_point t) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
 }
 
-mesh::Correspondence correspond_face(const synth::Face& f, const mesh::FaceTemplate& t,
-                                     const std::string& what) {
-  const mesh::SurfaceLocator locator(f.mesh);
-  const auto placed = mesh::place_on_surface(f.mesh, locator, t, f.landmarks, what);
-  return mesh::correspond(f.mesh, t, placed, what);
-}
-
 struct Row {
   std::string expression, method;
   pipeline::AngleStats face, wrinkles, leak;
@@ -116,9 +109,9 @@ int cmd_demo(const Args& args) {
   // 2. Both neutrals into the atlas; the examples' maps there; details, cancelled and not.
   t0 = std::chrono::steady_clock::now();
   // The two are independent: one on each core.
-  auto target_c =
-      std::async(std::launch::async, [&] { return correspond_face(f0, t, "the target neutral"); });
-  const auto e0_c = correspond_face(e0, t, "the example neutral");
+  auto target_c = std::async(std::launch::async,
+                             [&] { return synth::correspond(f0, t, "the target neutral"); });
+  const auto e0_c = synth::correspond(e0, t, "the example neutral");
   const auto f0_c = target_c.get();
   std::printf("furrow demo: correspondences in %.1f s (flipped: %zu and %zu)\n", since(t0),
               e0_c.report.flipped, f0_c.report.flipped);

@@ -21,6 +21,7 @@
 #include <vector>
 
 #include "furrow/map/map.hpp"
+#include "furrow/mesh/correspondence.hpp"
 #include "furrow/mesh/face_template.hpp"
 #include "furrow/mesh/landmarks.hpp"
 #include "furrow/mesh/mesh.hpp"
@@ -66,6 +67,11 @@ struct Face {
 // (METHOD.md 2: the coarsest scale must stay finer than what the deformed target carries).
 Face make_face(const Person& p, Expression e, const mesh::FaceTemplate& t, bool displaced = false,
                bool own_details = true);
+
+// The face into the template's atlas from its own landmark set, as a scan with landmarks goes
+// (mesh::place_on_surface, then mesh::correspond); `what` names it in errors.
+mesh::Correspondence correspond(const Face& face, const mesh::FaceTemplate& t,
+                                const std::string& what);
 
 // The face's true object-space normal map in its own UVs, size x size, 4 channels (n, 1 on the
 // surface). `own_details`: with the person's pores and aging lines (an example's scan) or
