@@ -135,3 +135,9 @@ add_test(NAME cli.tune_and_profiles
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_tune.sh $<TARGET_FILE:furrow_cli>
           ${CMAKE_CURRENT_BINARY_DIR}/cli_tune)
 set_tests_properties(cli.tune_and_profiles PROPERTIES PASS_REGULAR_EXPRESSION "cli tune: ok")
+
+# The command-line contract of docs/cli.md over every command (tests/cli_contract.sh).
+add_test(NAME cli.contract
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_contract.sh $<TARGET_FILE:furrow_cli>
+          ${CMAKE_CURRENT_BINARY_DIR}/cli_contract)
+set_tests_properties(cli.contract PROPERTIES PASS_REGULAR_EXPRESSION "cli contract: ok")

@@ -5,7 +5,7 @@
 set -euo pipefail
 furrow=$1 out=$2
 rm -rf "$out"
-"$furrow" demo --out "$out" --size 256 --frames 2
+"$furrow" demo -o "$out" --size 256 --frames 1-2
 test -s "$out/report.md" && test -s "$out/comparison.png" && test -s "$out/frames/normal.0002.exr"
 test -s "$out/faces/target_neutral.obj" && test -s "$out/faces/example_smile.normal.exr"
 python3 - "$out/results.jsonl" <<'PY'

@@ -5,7 +5,7 @@ set -euo pipefail
 furrow=$1 data=$2 out=$3 src=$4
 if [ ! -f "$data/jerry/bs_rest.obj" ]; then echo "skipped: $data is not here"; exit 0; fi
 "$furrow" evaluate-jerry --data "$data/jerry" --landmarks "$src/examples/jerry.landmarks.json" \
-  --out "$out" --size 1024 | tee "$out.txt"
+  -o "$out" --size 1024 2>&1 | tee "$out.txt"
 python3 - "$out.txt" <<'PY'
 import sys
 rows = {}

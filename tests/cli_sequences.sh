@@ -39,7 +39,7 @@ test -s run/sheet.png && test -s run/details/detail_jawOpen.exr && test -s run/t
 common=(-D mouthSmile_L=run/details/detail_mouthSmile_L.exr -D jawOpen=run/details/detail_jawOpen.exr
   -D browInnerUp_L=run/details/detail_browInnerUp_L.exr --neutral "$ict/generic_neutral_mesh.obj"
   -e mouthSmile_L="$ict/mouthSmile_L.obj" -e jawOpen="$ict/jawOpen.obj" -e browInnerUp_L="$ict/browInnerUp_L.obj"
-  --neutral-like run/neutral.atlas.json -t "$ict/identity000.obj" --target-like run/target.atlas.json)
+  --neutral-correspondence run/neutral.atlas.json -t "$ict/identity000.obj" --target-correspondence run/target.atlas.json)
 cat > keys.json <<'JSON'
 {"fps": 24, "keyframes": [{"frame": 1, "weights": {}}, {"frame": 5, "weights": {"jawOpen": 1}},
  {"frame": 9, "weights": {"mouthSmile_L": 1}, "regions": {"brow": {"browInnerUp_L": 1}}}]}
@@ -82,13 +82,13 @@ expect 3 "'grin'" "$furrow" animate "${common[@]}" --keyframes grin.json -o bad3
 expect 2 'frame range "5-1"' "$furrow" animate "${common[@]}" --keyframes keys.json --frames 5-1 -o bad4
 expect 2 "exactly one of --keyframes" "$furrow" animate "${common[@]}" -o bad5
 # Detail maps of another size are refused, naming the file.
-mkdir -p small && "$furrow" bake "$ict/generic_neutral_mesh.obj" --like run/neutral.atlas.json -o small/n --size 64 > /dev/null
-"$furrow" bake "$ict/jawOpen.obj" --like run/neutral.atlas.json -o small/j --size 64 > /dev/null
-"$furrow" extract --neutral small/n/normal.exr -e jawOpen=small/j/normal.exr --mask small/n/support.exr -o small > /dev/null
+mkdir -p small && "$furrow" bake "$ict/generic_neutral_mesh.obj" --correspondence run/neutral.atlas.json -o small/n --size 64 > /dev/null
+"$furrow" bake "$ict/jawOpen.obj" --correspondence run/neutral.atlas.json -o small/j --size 64 > /dev/null
+"$furrow" extract --neutral-map small/n/normal.exr -m jawOpen=small/j/normal.exr --mask small/n/support.exr -o small > /dev/null
 expect 3 "small/detail_jawOpen.exr' has another size" "$furrow" transfer -D mouthSmile_L=run/details/detail_mouthSmile_L.exr \
   -D jawOpen=small/detail_jawOpen.exr --neutral "$ict/generic_neutral_mesh.obj" -e mouthSmile_L="$ict/mouthSmile_L.obj" \
-  -e jawOpen="$ict/jawOpen.obj" --neutral-like run/neutral.atlas.json -t "$ict/identity000.obj" \
-  --target-like run/target.atlas.json -w jawOpen=1 -o bad6
+  -e jawOpen="$ict/jawOpen.obj" --neutral-correspondence run/neutral.atlas.json -t "$ict/identity000.obj" \
+  --target-correspondence run/target.atlas.json -w jawOpen=1 -o bad6
 # A landmark file of another template.
 sed 's|"template": "face68"|"template": "face51"|' run/target.landmarks.json > other.landmarks.json
 expect 3 "face51" "$furrow" correspond "$ict/identity000.obj" -l other.landmarks.json -o bad7

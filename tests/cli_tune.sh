@@ -23,10 +23,10 @@ expect_exit() {  # expect_exit CODE TEXT -- command...: the exit code and a line
 "$furrow" devices | tee "$out/devices0.txt"
 grep -q "tuning profile: none" "$out/devices0.txt"
 
-"$furrow" tune --size 128 --repeats 1 | tee "$out/tune.txt"
+"$furrow" tune --size 128 --repeats 1 2>&1 | tee "$out/tune.txt"
 grep -q "search space: tile size" "$out/tune.txt"
 grep -q "speed-up:" "$out/tune.txt"
-grep -q "profile written: $FURROW_PROFILES" "$out/tune.txt"
+grep -qx "$FURROW_PROFILES" "$out/tune.txt"
 python3 - "$FURROW_PROFILES" <<'PY'
 import json, sys
 p = json.load(open(sys.argv[1]))
@@ -41,11 +41,11 @@ grep -q "tuning profile: exact" "$out/devices1.txt"
 
 # Every command loads it (--summary says so); an option given wins over it.
 "$furrow" synth -o "$out/faces" --size 64 >/dev/null
-"$furrow" extract --neutral "$out/faces/example_neutral.normal.exr" \
-  -e smile="$out/faces/example_smile.normal.exr" -o "$out" --summary 2>"$out/extract.txt" >/dev/null
+"$furrow" extract --neutral-map "$out/faces/example_neutral.normal.exr" \
+  -m smile="$out/faces/example_smile.normal.exr" -o "$out" --summary 2>"$out/extract.txt" >/dev/null
 grep -q "tuning profile: exact ($FURROW_PROFILES)" "$out/extract.txt"
-"$furrow" extract --neutral "$out/faces/example_neutral.normal.exr" \
-  -e smile="$out/faces/example_smile.normal.exr" -o "$out" --summary --tile-size 48 \
+"$furrow" extract --neutral-map "$out/faces/example_neutral.normal.exr" \
+  -m smile="$out/faces/example_smile.normal.exr" -o "$out" --summary --tile-size 48 \
   2>"$out/extract2.txt" >/dev/null
 grep -q "tile 48," "$out/extract2.txt"
 
@@ -56,15 +56,15 @@ p = json.load(open(sys.argv[1]))
 p["profiles"][0]["numerics"] = {"storage": "half", "blur": "auto"}
 json.dump(p, open(sys.argv[1], "w"))
 PY
-"$furrow" extract --neutral "$out/faces/example_neutral.normal.exr" \
-  -e smile="$out/faces/example_smile.normal.exr" -o "$out" 2>"$out/extract3.txt" >/dev/null
+"$furrow" extract --neutral-map "$out/faces/example_neutral.normal.exr" \
+  -m smile="$out/faces/example_smile.normal.exr" -o "$out" 2>"$out/extract3.txt" >/dev/null
 grep -q "numerics from the tuning profile" "$out/extract3.txt"
 
 # Errors.
 echo '{"furrow_profiles": 1, "profiles": [{"platform": 1}]}' >"$FURROW_PROFILES"
 expect_exit 3 "profiles.json" -- "$furrow" devices
-expect_exit 3 "profiles.json" -- "$furrow" extract --neutral "$out/faces/example_neutral.normal.exr" \
-  -e smile="$out/faces/example_smile.normal.exr" -o "$out"
+expect_exit 3 "profiles.json" -- "$furrow" extract --neutral-map "$out/faces/example_neutral.normal.exr" \
+  -m smile="$out/faces/example_smile.normal.exr" -o "$out"
 expect_exit 2 "give none of them" -- "$furrow" tune --size 128 --tile-size 512
 FURROW_PROFILES=off expect_exit 2 "FURROW_PROFILES is off" -- "$furrow" tune --size 128
 echo "cli tune: ok"

@@ -1,6 +1,8 @@
 add_executable(furrow_cli
   furrow/main.cpp
   furrow/command.cpp
+  furrow/results.cpp
+  furrow/progress.cpp
   furrow/cmd_devices.cpp
   furrow/cmd_info.cpp
   furrow/cmd_kernels.cpp

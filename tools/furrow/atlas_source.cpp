@@ -1,5 +1,6 @@
 #include "atlas_source.hpp"
 
+#include "command.hpp"
 #include "furrow/error.hpp"
 #include "furrow/mesh/landmarks.hpp"
 
@@ -7,12 +8,13 @@ namespace furrow::tools {
 namespace po = boost::program_options;
 
 void AtlasSource::add_options(po::options_description& options) {
-  options.add_options()                                                                          //
-      ("landmarks,l", po::value(&landmarks), "the face's landmark file: correspond it here")     //
-      ("like", po::value(&like), "a correspondence (JSON) of a face with this face's topology")  //
+  options.add_options()                                                                       //
+      ("landmarks,l", po::value(&landmarks), "the face's landmark file: correspond it here")  //
+      ("correspondence", po::value(&like),
+       "a correspondence (JSON) of a face with this face's topology")  //
       ("atlas-uvs", po::bool_switch(&atlas_uvs),
        "the mesh's own UVs are the atlas (furrow correspond's OBJ)")  //
-      ("keep-radius", po::value(&keep_radius)->default_value(keep_radius),
+      ("keep-radius", po::value(&keep_radius)->default_value(keep_radius, shown(keep_radius)),
        "with --landmarks: the surface kept around each landmark, in longest template edges");
 }
 
@@ -20,8 +22,9 @@ mesh::Correspondence AtlasSource::load(const mesh::Mesh& face, const mesh::FaceT
                                        const std::string& mesh_path, const char* command) const {
   const int given = int(!landmarks.empty()) + int(!like.empty()) + int(atlas_uvs);
   if (given != 1)
-    throw UsageError(std::string("furrow ") + command +
-                     ": give exactly one of --landmarks, --like and --atlas-uvs");
+    throw UsageError(std::string(command) + ": give exactly one of --" + role + "landmarks" +
+                     (role.empty() ? ", --correspondence and --atlas-uvs"
+                                   : " and --" + role + "correspondence"));
   if (!landmarks.empty()) {
     const mesh::SurfaceLocator locator(face);
     const auto set = mesh::read_landmarks(landmarks, t);

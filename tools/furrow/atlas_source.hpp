@@ -1,6 +1,6 @@
 // How a mesh command finds a face's place in the atlas: from its landmarks (corresponded here),
-// from a correspondence of a face of its topology (--like), or from its own UVs when they are
-// the atlas already (--atlas-uvs, e.g. the PREFIX.obj that furrow correspond writes).
+// from a correspondence of a face of its topology (--correspondence), or from its own UVs when they
+// are the atlas already (--atlas-uvs, e.g. the PREFIX.obj that furrow correspond writes).
 #pragma once
 
 #include <boost/program_options.hpp>
@@ -14,6 +14,9 @@ struct AtlasSource {
   std::string landmarks, like;
   bool atlas_uvs = false;
   double keep_radius = mesh::CorrespondOptions{}.keep_radius;
+  // The options' prefix where a command takes several faces ("neutral-", "target-"): their
+  // spellings in messages. Such commands have no --atlas-uvs or --keep-radius of their own.
+  std::string role;
 
   void add_options(boost::program_options::options_description& options);
   // Throws UsageError unless exactly one source is given.

@@ -5,6 +5,7 @@
 #include "command.hpp"
 #include "frame_loop.hpp"
 #include "furrow/error.hpp"
+#include "results.hpp"
 #include "schedule_options.hpp"
 #include "sequence_source.hpp"
 #include "template_option.hpp"
@@ -29,11 +30,12 @@ int cmd_animate(const Args& args) {
   po::variables_map vm;
   if (!parse_args(args, options, pos, vm,
                   "furrow animate -D NAME=DETAILS.exr... --neutral E0 -e NAME=Ei... "
-                  "--neutral-like C0.json -t TARGET --target-landmarks L.json "
+                  "--neutral-correspondence C0.json -t TARGET --target-landmarks L.json "
                   "(--keyframes K.json | --curves C.csv [--name-map M.json] | --capture "
                   "frame.####.obj) [--frames 1-100] -o DIR",
                   "furrow animate -D smile=detail_smile.exr --neutral neutral.obj -e "
-                  "smile=smile.obj --neutral-like neutral.atlas.json -t id0.obj --target-like "
+                  "smile=smile.obj --neutral-correspondence neutral.atlas.json -t id0.obj "
+                  "--target-correspondence "
                   "id0.atlas.json --curves take.csv --name-map arkit.json --fps 30 --frames "
                   "1-100 -o frames"))
     return 0;
@@ -48,9 +50,10 @@ int cmd_animate(const Args& args) {
   const auto& s = source.sequence;
   for (const auto& w : s.warnings)
     std::fprintf(stderr, "%s: warning: %s\n", command.c_str(), w.c_str());
-  std::printf("furrow animate: %zu frame(s) (%d-%d at %g fps) from %s onto %s, %s form, on %s\n",
-              s.size(), s.frames.front(), s.frames.back(), s.fps, s.source.c_str(),
-              in.target.c_str(), loaded.form.c_str(), dev.runtime().info().name.c_str());
+  std::fprintf(stderr,
+               "furrow animate: %zu frame(s) (%d-%d at %g fps) from %s onto %s, %s form, on %s\n",
+               s.size(), s.frames.front(), s.frames.back(), s.fps, s.source.c_str(),
+               in.target.c_str(), loaded.form.c_str(), dev.runtime().info().name.c_str());
   FrameLoop loop;
   loop.setup = &loaded.setup;
   loop.options = in.options;
@@ -63,12 +66,13 @@ int cmd_animate(const Args& args) {
   if (in.output.previews) {
     const auto sheet = (std::filesystem::path(out_dir) / "sheet.png").string();
     write_preview_sheet(target, loop, loaded.setup.names, sheet);
-    std::printf("%s: preview sheet %s\n", command.c_str(), sheet.c_str());
+    std::fprintf(stderr, "%s: preview sheet %s\n", command.c_str(), sheet.c_str());
   }
   const double seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  std::printf("wrote %zu frame(s) to %s in %.1f s (%.2f frames/s over the frames)\n", s.size(),
-              out_dir.c_str(), seconds, double(s.size()) / frames_seconds);
+  std::fprintf(stderr, "wrote %zu frame(s) to %s in %.1f s (%.2f frames/s over the frames)\n",
+               s.size(), out_dir.c_str(), seconds, double(s.size()) / frames_seconds);
+  results().path(out_dir);
   dev.finish();
   return 0;
 }

@@ -10,6 +10,7 @@
 #include "furrow/map/image_io.hpp"
 #include "furrow/mesh/bake.hpp"
 #include "furrow/mesh/mesh_io.hpp"
+#include "results.hpp"
 #include "template_option.hpp"
 
 namespace furrow::tools {
@@ -20,49 +21,52 @@ int cmd_bake(const Args& args) {
   std::string mesh_path, out_dir, template_path, displacement_path, normal_map_path,
       storage = "float";
   mesh::BakeOptions bo;
+  bo.size = default_map_size;
   double feather_mm = 5.0, unit_mm = 10.0;
   bool own_uvs = false, tangent = false;
   AtlasSource source;
   options.add_options()                                                                          //
       ("mesh", po::value(&mesh_path)->required(), "the face (OBJ, PLY, OFF, GLB)")               //
       ("output,o", po::value(&out_dir)->required(), "folder for the maps (created if missing)")  //
-      ("size", po::value(&bo.size)->default_value(bo.size), "map width and height in texels")    //
+      ("size", po::value(&bo.size)->default_value(bo.size, shown(bo.size)),
+       "map width and height in texels")  //
       ("own-uvs", po::bool_switch(&own_uvs),
        "bake in the face's own UV layout instead of the atlas")  //
-      ("padding", po::value(&bo.padding)->default_value(bo.padding),
+      ("padding", po::value(&bo.padding)->default_value(bo.padding, shown(bo.padding)),
        "texels grown outward from the surface")  //
-      ("feather-mm", po::value(&feather_mm)->default_value(feather_mm),
+      ("feather-mm", po::value(&feather_mm)->default_value(feather_mm, shown(feather_mm)),
        "transfer and region feathering (mm)")  //
-      ("unit-mm", po::value(&unit_mm)->default_value(unit_mm),
+      ("unit-mm", po::value(&unit_mm)->default_value(unit_mm, shown(unit_mm)),
        "millimetres per mesh unit (10: centimetres)")  //
       ("normal-map", po::value(&normal_map_path),
        "a normal map in the face's own UVs (object space): the atlas normals from it")  //
       ("displacement", po::value(&displacement_path),
        "a displacement map in the face's own UVs: normals from it")  //
-      ("displacement-scale", po::value(&bo.displacement_scale)->default_value(0.1),
+      ("displacement-scale", po::value(&bo.displacement_scale)->default_value(0.1, shown(0.1)),
        "mesh units per unit of the displacement map's value")  //
-      ("displacement-mid", po::value(&bo.displacement_mid)->default_value(0.5),
-       "the map value of no displacement")                                                     //
-      ("tangent", po::bool_switch(&tangent), "also write tangent.exr (dP/du)")                 //
-      ("storage", po::value(&storage)->default_value(storage), "EXR channels: float or half")  //
-      ("threads", po::value(&bo.threads)->default_value(0), "host threads (0: all)")           //
-      ("template,t", po::value(&template_path),
-       "face template JSON (default: the built-in face68)");
+      ("displacement-mid", po::value(&bo.displacement_mid)->default_value(0.5, shown(0.5)),
+       "the map value of no displacement")                                          //
+      ("tangent-map", po::bool_switch(&tangent), "also write tangent.exr (dP/du)")  //
+      ("file-precision", po::value(&storage)->default_value(storage, shown(storage)),
+       "EXR channels: float or half")                                                           //
+      ("threads", po::value(&bo.threads)->default_value(0, shown(0)), "host threads (0: all)")  //
+      ("template", po::value(&template_path), "face template JSON (default: the built-in face68)");
   source.add_options(options);
   po::positional_options_description pos;
   pos.add("mesh", 1);
   po::variables_map vm;
   if (!parse_args(
           args, options, pos, vm,
-          "furrow bake MESH (--landmarks L.json | --like C.json | --atlas-uvs) -o DIR",
+          "furrow bake MESH (--landmarks L.json | --correspondence C.json | --atlas-uvs) -o DIR "
+          "[--size N]",
           "furrow bake identity000.obj --landmarks identity000.landmarks.json -o identity000.maps"))
     return 0;
   if (bo.size < 16 || bo.size > 16384)
-    throw UsageError("furrow bake: --size " + std::to_string(bo.size) + ", expected 16..16384");
+    throw UsageError("--size " + std::to_string(bo.size) + ", expected 16..16384");
   if (bo.padding < 0 || bo.padding > 256)
-    throw UsageError("furrow bake: --padding " + std::to_string(bo.padding) + ", expected 0..256");
+    throw UsageError("--padding " + std::to_string(bo.padding) + ", expected 0..256");
   if (!(feather_mm >= 0) || !(unit_mm > 0))
-    throw UsageError("furrow bake: --feather-mm must be >= 0 and --unit-mm > 0");
+    throw UsageError("--feather-mm must be >= 0 and --unit-mm > 0");
   bo.space = own_uvs ? mesh::BakeSpace::own_uvs : mesh::BakeSpace::atlas;
   bo.feather = feather_mm / unit_mm;
   map::ExrWriteOptions w;
@@ -73,7 +77,7 @@ int cmd_bake(const Args& args) {
   const mesh::Mesh face = mesh::read_mesh(mesh_path);
   const mesh::Correspondence c = source.load(face, t, mesh_path, "bake");
   if (!normal_map_path.empty() && !displacement_path.empty())
-    throw UsageError("furrow bake: give --normal-map or --displacement, not both");
+    throw UsageError("give --normal-map or --displacement, not both");
   map::Map normal_map;
   if (!normal_map_path.empty()) {
     normal_map =
@@ -81,7 +85,7 @@ int cmd_bake(const Args& args) {
                                              ? map::Encoding::value
                                              : map::Encoding::normal);
     if (normal_map.channels() < 3)
-      throw InputError("furrow bake: --normal-map '" + normal_map_path + "' has " +
+      throw InputError("--normal-map '" + normal_map_path + "' has " +
                        std::to_string(normal_map.channels()) + " channel(s), expected 3 or 4");
     bo.normal_map = &normal_map;
   }
@@ -97,7 +101,7 @@ int cmd_bake(const Args& args) {
   std::error_code ec;
   std::filesystem::create_directories(out_dir, ec);
   if (!std::filesystem::is_directory(out_dir))
-    throw OutputError("furrow bake: cannot create the folder '" + out_dir + "'");
+    throw OutputError("cannot create the folder '" + out_dir + "'");
   w.attributes = {{"furrow.version", FURROW_VERSION},
                   {"furrow.command", "bake"},
                   {"furrow.mesh", mesh_path},
@@ -128,7 +132,8 @@ int cmd_bake(const Args& args) {
   map::write_png(file("normal.png"), b.normal, 8, map::Encoding::normal);
   const auto now = std::chrono::steady_clock::now();
   const auto secs = [](auto a, auto b) { return std::chrono::duration<double>(b - a).count(); };
-  std::printf(
+  std::fprintf(
+      stderr,
       "%s: %dx%d %s maps, %zu texels on the surface (%.1f%%), %zu regions; %zu triangles "
       "flipped in the atlas; wrote %s/{normal,support,transfer,regions,position%s}.exr and "
       "normal.png in %.1f s (mesh and atlas %.1f s, bake %.1f s, files %.1f s)\n",
@@ -136,41 +141,43 @@ int cmd_bake(const Args& args) {
       100.0 * double(b.covered) / (double(bo.size) * bo.size), regions.size(), c.report.flipped,
       out_dir.c_str(), tangent ? ",tangent" : "", secs(start, now), secs(start, baking),
       secs(baking, baked), secs(baked, now));
+  results().path(out_dir);
   return 0;
 }
 
 int cmd_resample(const Args& args) {
   po::options_description options("furrow resample");
   std::string map_path, mesh_path, output, template_path, storage = "float";
-  int size = 4096, padding = 4;
+  int size = default_map_size, padding = 4;
   AtlasSource source;
-  options.add_options()                                                                    //
-      ("map", po::value(&map_path)->required(), "an atlas map (EXR, PNG, JPEG)")           //
-      ("mesh", po::value(&mesh_path)->required(), "the face, with its own UVs")            //
-      ("output,o", po::value(&output)->required(), "the map in the face's own UVs (EXR)")  //
-      ("size", po::value(&size)->default_value(size), "output width and height")           //
-      ("padding", po::value(&padding)->default_value(padding),
-       "texels the UV seams are dilated by")                                                   //
-      ("storage", po::value(&storage)->default_value(storage), "EXR channels: float or half")  //
-      ("template,t", po::value(&template_path),
-       "face template JSON (default: the built-in face68)");
+  options.add_options()                                                                        //
+      ("map", po::value(&map_path)->required(), "an atlas map (EXR, PNG, JPEG)")               //
+      ("mesh", po::value(&mesh_path)->required(), "the face, with its own UVs")                //
+      ("output,o", po::value(&output)->required(), "the map in the face's own UVs (EXR)")      //
+      ("size", po::value(&size)->default_value(size, shown(size)), "output width and height")  //
+      ("padding", po::value(&padding)->default_value(padding, shown(padding)),
+       "texels the UV seams are dilated by")  //
+      ("file-precision", po::value(&storage)->default_value(storage, shown(storage)),
+       "EXR channels: float or half")  //
+      ("template", po::value(&template_path), "face template JSON (default: the built-in face68)");
   source.add_options(options);
   po::positional_options_description pos;
   pos.add("map", 1).add("mesh", 1);
   po::variables_map vm;
   if (!parse_args(args, options, pos, vm,
-                  "furrow resample ATLAS_MAP MESH (--landmarks L.json | --like C.json) -o OUT.exr",
-                  "furrow resample detail.exr LeePerrySmith.obj --like lps.atlas.json -o "
+                  "furrow resample ATLAS_MAP MESH (--landmarks L.json | --correspondence C.json) "
+                  "-o OUT.exr",
+                  "furrow resample detail.exr LeePerrySmith.obj --correspondence lps.atlas.json -o "
                   "detail_own_uv.exr"))
     return 0;
   if (size < 16 || size > 16384)
-    throw UsageError("furrow resample: --size " + std::to_string(size) + ", expected 16..16384");
+    throw UsageError("--size " + std::to_string(size) + ", expected 16..16384");
   if (padding < 0 || padding > 256)
-    throw UsageError("furrow resample: --padding " + std::to_string(padding) + ", expected 0..256");
+    throw UsageError("--padding " + std::to_string(padding) + ", expected 0..256");
   if (source.atlas_uvs)
     throw UsageError(
-        "furrow resample: --atlas-uvs leaves no own UVs to resample into; use --landmarks or "
-        "--like");
+        "--atlas-uvs leaves no own UVs to resample into; use --landmarks or "
+        "--correspondence");
   const mesh::FaceTemplate t = load_template(template_path);
   const mesh::Mesh face = mesh::read_mesh(mesh_path);
   const mesh::Correspondence c = source.load(face, t, mesh_path, "resample");
@@ -183,7 +190,7 @@ int cmd_resample(const Args& args) {
                   {"furrow.mesh", mesh_path}};
   map::write_exr(output, mesh::resample_to_own_uvs(c, atlas, size, padding, "'" + mesh_path + "'"),
                  w);
-  std::printf("%s\n", output.c_str());
+  results().path(output);
   return 0;
 }
 

@@ -8,6 +8,7 @@
 #include "furrow/mesh/correspondence.hpp"
 #include "furrow/mesh/landmarks.hpp"
 #include "furrow/mesh/mesh_io.hpp"
+#include "results.hpp"
 #include "template_option.hpp"
 
 namespace furrow::tools {
@@ -21,28 +22,28 @@ int cmd_correspond(const Args& args) {
       ("mesh", po::value(&mesh_path)->required(), "the face (OBJ, PLY, OFF, GLB)")  //
       ("landmarks,l", po::value(&landmarks_path),
        "its landmark file (furrow landmarks writes one)")  //
-      ("like", po::value(&like_path),
+      ("correspondence", po::value(&like_path),
        "a correspondence of a face with this face's topology: take its atlas UVs, no tracing")  //
       ("output,o", po::value(&output)->required(),
        "output prefix: PREFIX.obj (the face region, UVs = atlas) and PREFIX.json (the "
        "correspondence)")  //
-      ("template,t", po::value(&template_path),
+      ("template", po::value(&template_path),
        "face template JSON (default: the built-in face68)")  //
-      ("keep-radius", po::value(&co.keep_radius)->default_value(co.keep_radius),
+      ("keep-radius",
+       po::value(&co.keep_radius)->default_value(co.keep_radius, shown(co.keep_radius)),
        "keep the surface within this multiple of a landmark's longest template edge");
   po::positional_options_description pos;
   pos.add("mesh", 1);
   po::variables_map vm;
   if (!parse_args(
           args, options, pos, vm,
-          "furrow correspond MESH (--landmarks L.json | --like REF.json) -o PREFIX",
+          "furrow correspond MESH (--landmarks L.json | --correspondence REF.json) -o PREFIX",
           "furrow correspond identity000.obj -l identity000.landmarks.json -o identity000.atlas"))
     return 0;
   if (landmarks_path.empty() == like_path.empty())
-    throw UsageError("furrow correspond: give exactly one of --landmarks and --like");
+    throw UsageError("give exactly one of --landmarks and --correspondence");
   if (!(co.keep_radius > 0))
-    throw UsageError("furrow correspond: --keep-radius " + std::to_string(co.keep_radius) +
-                     ", expected > 0");
+    throw UsageError("--keep-radius " + std::to_string(co.keep_radius) + ", expected > 0");
   const mesh::FaceTemplate t = load_template(template_path);
   const auto start = std::chrono::steady_clock::now();
   const mesh::Mesh face = mesh::read_mesh(mesh_path);
@@ -62,7 +63,8 @@ int cmd_correspond(const Args& args) {
   const double seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 
-  std::printf(
+  std::fprintf(
+      stderr,
       "%s: %zu input vertices, %zu region triangles (%zu holes closed) -> %zu cut triangles: %zu "
       "in the "
       "atlas, %zu dropped%s\n",
@@ -78,13 +80,16 @@ int cmd_correspond(const Args& args) {
       worst_aniso = std::max(worst_aniso, r.max_anisotropy);
       if (r.l2_stretch > worst_l2) worst_l2 = r.l2_stretch, worst_patch = p;
     }
-    std::printf(
+    std::fprintf(
+        stderr,
         "%zu patches: flipped triangles %zu; L2 stretch mean %.3f, worst %.3f (patch %zu, %s); "
         "worst triangle anisotropy %.1f\n",
         c.report.patches.size(), c.report.flipped, sum_l2 / double(c.report.patches.size()),
         worst_l2, worst_patch, t.patches[worst_patch].region.c_str(), worst_aniso);
   }
-  std::printf("wrote %s.obj and %s.json in %.1f s\n", output.c_str(), output.c_str(), seconds);
+  std::fprintf(stderr, "correspond: done in %.1f s\n", seconds);
+  results().path(output + ".obj");
+  results().path(output + ".json");
   return 0;
 }
 

@@ -25,9 +25,10 @@ int cmd_correspond_error(const Args& args) {
       ("mesh-b", po::value(&mesh_b)->required(), "face B as given (same topology as A)")  //
       ("correspondence-b", po::value(&corr_b)->required(),
        "face B's correspondence (PREFIX.json)")  //
-      ("template,t", po::value(&template_path),
+      ("template", po::value(&template_path),
        "face template JSON (default: the built-in face68)")  //
-      ("unit-mm", po::value(&unit_mm)->default_value(unit_mm), "millimetres per mesh unit");
+      ("unit-mm", po::value(&unit_mm)->default_value(unit_mm, shown(unit_mm)),
+       "millimetres per mesh unit");
   po::positional_options_description pos;
   po::variables_map vm;
   if (!parse_args(
@@ -41,13 +42,12 @@ int cmd_correspond_error(const Args& args) {
   const mesh::Mesh a = mesh::read_mesh(mesh_a), a_atlas = mesh::read_mesh(atlas_a),
                    b = mesh::read_mesh(mesh_b);
   if (a.positions.size() != b.positions.size())
-    throw InputError("furrow correspond-error: '" + mesh_a + "' has " +
-                     std::to_string(a.positions.size()) + " vertices and '" + mesh_b + "' " +
-                     std::to_string(b.positions.size()) +
+    throw InputError("'" + mesh_a + "' has " + std::to_string(a.positions.size()) +
+                     " vertices and '" + mesh_b + "' " + std::to_string(b.positions.size()) +
                      "; expected one topology (vertex i is vertex i)");
   const auto a_uv = mesh::vertex_uvs_without_seams(a_atlas);
   if (a_uv.empty())
-    throw InputError("furrow correspond-error: '" + atlas_a +
+    throw InputError("'" + atlas_a +
                      "' has no UVs or UV seams; expected the atlas mesh "
                      "that furrow correspond writes");
   const mesh::Correspondence ca = mesh::correspond_by_uvs(

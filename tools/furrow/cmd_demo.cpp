@@ -18,7 +18,9 @@
 #include "furrow/pipeline/extract.hpp"
 #include "furrow/pipeline/metrics.hpp"
 #include "furrow/pipeline/preview.hpp"
+#include "furrow/pipeline/sequence.hpp"
 #include "furrow/pipeline/synth.hpp"
+#include "results.hpp"
 #include "schedule_options.hpp"
 
 namespace furrow::tools {
@@ -42,33 +44,43 @@ struct Row {
 int cmd_demo(const Args& args) {
   po::options_description options("furrow demo");
   std::string out_dir = "furrow-demo";
-  int size = 1024, frames = 8;
+  int size = default_map_size;
+  std::string frame_range = "1-8";
+  bool no_animation = false;
   DeviceOptions dev;
   options.add_options()  //
-      ("out", po::value(&out_dir)->default_value(out_dir),
+      ("output,o", po::value(&out_dir)->default_value(out_dir, shown(out_dir)),
        "folder for the faces, outputs and report")  //
-      ("size", po::value(&size)->default_value(size),
+      ("size", po::value(&size)->default_value(size, shown(size)),
        "map size (atlas and the target's own UVs)")  //
-      ("frames", po::value(&frames)->default_value(frames),
-       "frames of the short animation (0: none)");
+      ("frames", po::value(&frame_range)->default_value(frame_range, shown(frame_range)),
+       "frames of the short animation, e.g. 1-8 (each expression in turn across them)")  //
+      ("no-animation", po::bool_switch(&no_animation), "skip the short animation");
   dev.add_to(options);
   po::positional_options_description pos;
   po::variables_map vm;
-  if (!parse_args(args, options, pos, vm, "furrow demo [--out DIR] [--size N]",
-                  "furrow demo --out demo --size 1024"))
+  if (!parse_args(args, options, pos, vm, "furrow demo [-o DIR] [--size N] [--frames RANGE]",
+                  "furrow demo -o demo --size 1024"))
     return 0;
-  if (size < 128 || size > 8192) throw UsageError("furrow demo: --size must be 128..8192");
-  if (frames < 0 || frames > 1000) throw UsageError("furrow demo: --frames must be 0..1000");
+  if (size < 128 || size > 8192) throw UsageError("--size must be 128..8192");
+  if (frame_range.find_first_not_of("0123456789") == std::string::npos)
+    throw UsageError("--frames " + frame_range +
+                     ": --frames is a range now, e.g. 1-8, as in furrow animate (was a count); "
+                     "--no-animation for none");
+  const std::vector<int> frames =
+      no_animation ? std::vector<int>{} : pipeline::parse_frame_range(frame_range, "--frames");
+  if (frames.size() > 1000)
+    throw UsageError("--frames " + frame_range + ": " + std::to_string(frames.size()) +
+                     " frames, expected at most 1000");
   const auto start = std::chrono::steady_clock::now();
   fs::create_directories(fs::path(out_dir) / "faces");
-  if (!fs::is_directory(out_dir))
-    throw OutputError("furrow demo: cannot create the folder '" + out_dir + "'");
+  if (!fs::is_directory(out_dir)) throw OutputError("cannot create the folder '" + out_dir + "'");
   const auto file = [&](const std::string& name) { return (fs::path(out_dir) / name).string(); };
   dev.open();
   const ops::Target target(dev.executor());
   const mesh::FaceTemplate& t = mesh::default_face_template();
-  std::printf("furrow demo: ground-truth faces, maps %d x %d, on %s\n", size, size,
-              dev.runtime().info().name.c_str());
+  std::fprintf(stderr, "furrow demo: ground-truth faces, maps %d x %d, on %s\n", size, size,
+               dev.runtime().info().name.c_str());
 
   // 1. The faces: the example person (a scan: meshes of one topology with detailed normal
   // maps), the target person (a clean neutral mesh of another topology; its true expression
@@ -103,8 +115,8 @@ int cmd_demo(const Args& args) {
     map::write_exr(file("faces/example_" + names[i] + ".normal.exr"), ei_normals[i], half);
     map::write_exr(file("faces/target_" + names[i] + ".truth.exr"), truth[i], half);
   }
-  std::printf("furrow demo: faces (%zu and %zu vertices) in %.1f s -> %s/faces\n",
-              e0.mesh.positions.size(), f0.mesh.positions.size(), since(t0), out_dir.c_str());
+  std::fprintf(stderr, "furrow demo: faces (%zu and %zu vertices) in %.1f s -> %s/faces\n",
+               e0.mesh.positions.size(), f0.mesh.positions.size(), since(t0), out_dir.c_str());
 
   // 2. Both neutrals into the atlas; the examples' maps there; details, cancelled and not.
   t0 = std::chrono::steady_clock::now();
@@ -113,8 +125,8 @@ int cmd_demo(const Args& args) {
                              [&] { return synth::correspond(f0, t, "the target neutral"); });
   const auto e0_c = synth::correspond(e0, t, "the example neutral");
   const auto f0_c = target_c.get();
-  std::printf("furrow demo: correspondences in %.1f s (flipped: %zu and %zu)\n", since(t0),
-              e0_c.report.flipped, f0_c.report.flipped);
+  std::fprintf(stderr, "furrow demo: correspondences in %.1f s (flipped: %zu and %zu)\n", since(t0),
+               e0_c.report.flipped, f0_c.report.flipped);
   // How far furrow's atlas places each vertex from where the generator laid it out (the
   // template's coordinates), in mm: the registration the transfer can hope for.
   for (const auto* pc : {&e0_c, &f0_c}) {
@@ -131,8 +143,8 @@ int cmd_demo(const Args& args) {
       const double e = 10 * std::sqrt(du * du + dv * dv);
       sum += e, ++n, worst = std::max(worst, e);
     }
-    std::printf("furrow demo: %s registration: mean %.2f mm, max %.2f mm\n", pp.name.c_str(),
-                sum / double(n), worst);
+    std::fprintf(stderr, "furrow demo: %s registration: mean %.2f mm, max %.2f mm\n",
+                 pp.name.c_str(), sum / double(n), worst);
   }
   t0 = std::chrono::steady_clock::now();
   mesh::BakeOptions bo;
@@ -193,8 +205,9 @@ int cmd_demo(const Args& args) {
       details[v].push_back(std::move(d));
     }
   }
-  std::printf("furrow demo: baked and extracted %zu expressions x %zu variants in %.1f s\n",
-              exprs.size(), variants.size(), since(t0));
+  std::fprintf(stderr,
+               "furrow demo: baked and extracted %zu expressions x %zu variants in %.1f s\n",
+               exprs.size(), variants.size(), since(t0));
 
   // 3. The expressions' shapes onto the target (another topology: through the atlas).
   t0 = std::chrono::steady_clock::now();
@@ -202,8 +215,8 @@ int cmd_demo(const Args& args) {
   for (const auto& f : ei) expression_meshes.push_back(f.mesh);
   pipeline::TransferSetup setup = pipeline::prepare_transfer(
       names, details[0], names, t, e0.mesh, e0_c, expression_meshes, f0.mesh, f0_c);
-  std::printf("furrow demo: deformation transfer of %zu shapes in %.1f s\n", exprs.size(),
-              since(t0));
+  std::fprintf(stderr, "furrow demo: deformation transfer of %zu shapes in %.1f s\n", exprs.size(),
+               since(t0));
 
   // 4. Every variant per expression at weight 1, against the truth.
   t0 = std::chrono::steady_clock::now();
@@ -266,8 +279,8 @@ int cmd_demo(const Args& args) {
         labels[i].push_back("its error");
       }
     }
-    std::printf("furrow demo: %s measured (%zu variants) at %.1f s\n", names[i].c_str(),
-                variants.size() + 1, since(t0));
+    std::fprintf(stderr, "furrow demo: %s measured (%zu variants) at %.1f s\n", names[i].c_str(),
+                 variants.size() + 1, since(t0));
   }
   setup.details = details[0];
   setup.form = ops::CancelForm::frame;
@@ -285,7 +298,7 @@ int cmd_demo(const Args& args) {
                  pipeline::contact_sheet(sheet, 256, "furrow demo: the target person"), 8,
                  map::Encoding::value);
   double anim_seconds = 0;
-  if (frames > 0) {
+  if (!frames.empty()) {
     FrameLoop loop;
     loop.setup = &setup;
     loop.options = to;
@@ -297,12 +310,13 @@ int cmd_demo(const Args& args) {
     auto& s = source.sequence;
     s.names = names;
     s.source = "furrow demo keys";
-    for (int f = 1; f <= frames; ++f) {
-      const double x = double(f - 1) / std::max(1, frames - 1) * 3.0;  // 0..3: each in turn
+    const std::size_t n = frames.size();
+    for (std::size_t f = 0; f < n; ++f) {
+      const double x = double(f) / double(std::max<std::size_t>(1, n - 1)) * 3.0;  // each in turn
       std::vector<float> w(names.size(), 0.0f);
       for (std::size_t k = 0; k < names.size(); ++k)
         w[k] = float(std::max(0.0, 1.0 - std::abs(x - double(k) - 0.5) * 1.6));
-      s.frames.push_back(f);
+      s.frames.push_back(frames[f]);
       s.weights.push_back(w);
     }
     anim_seconds = render_frames(target, loop, source);
@@ -337,8 +351,8 @@ int cmd_demo(const Args& args) {
   md << "\n\n![comparison](comparison.png)\n\nPer expression: the truth, the large scale only and "
         "its error, "
         "furrow and its error, the raw details and their error (0 to 10 degrees).\n";
-  if (frames > 0)
-    md << "\nA " << frames
+  if (!frames.empty())
+    md << "\nA " << frames.size()
        << "-frame animation is in `frames/` (normal maps, tangent-space maps, meshes, previews).\n";
   md.close();
   fs::rename(file("report.md.tmp"), file("report.md"));
@@ -357,14 +371,15 @@ int cmd_demo(const Args& args) {
   }
   fs::rename(file("results.jsonl.tmp"), file("results.jsonl"));
   // The table on the terminal too.
-  std::printf("\n%-10s %-18s %10s %10s %10s %10s %10s\n", "expression", "method", "face", "face95",
-              "wrinkles", "wrinkle95", "leak");
+  std::fprintf(stderr, "\n%-10s %-18s %10s %10s %10s %10s %10s\n", "expression", "method", "face",
+               "face95", "wrinkles", "wrinkle95", "leak");
   for (const auto& r : rows)
-    std::printf("%-10s %-18s %10.2f %10.2f %10.2f %10.2f %10.2f\n", r.expression.c_str(),
-                r.method.c_str(), r.face.mean, r.face.p95, r.wrinkles.mean, r.wrinkles.p95,
-                r.leak.mean);
-  std::printf("\nfurrow demo: done in %.1f s (animation %.1f s); the report is %s\n", since(start),
-              anim_seconds, file("report.md").c_str());
+    std::fprintf(stderr, "%-10s %-18s %10.2f %10.2f %10.2f %10.2f %10.2f\n", r.expression.c_str(),
+                 r.method.c_str(), r.face.mean, r.face.p95, r.wrinkles.mean, r.wrinkles.p95,
+                 r.leak.mean);
+  std::fprintf(stderr, "\nfurrow demo: done in %.1f s (animation %.1f s); the report is %s\n",
+               since(start), anim_seconds, file("report.md").c_str());
+  results().path(file("report.md"));
   dev.finish();
   return 0;
 }

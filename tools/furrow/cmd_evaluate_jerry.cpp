@@ -19,6 +19,7 @@
 #include "furrow/pipeline/metrics.hpp"
 #include "furrow/pipeline/preview.hpp"
 #include "furrow/pipeline/transfer.hpp"
+#include "results.hpp"
 #include "schedule_options.hpp"
 
 namespace furrow::tools {
@@ -35,21 +36,26 @@ int cmd_evaluate_jerry(const Args& args) {
   std::vector<float> sigmas{4, 12, 36};
   DeviceOptions dev;
   options.add_options()  //
-      ("data", po::value(&data)->default_value(data),
-       "the folder with bs_rest.obj and the expressions")                                         //
-      ("landmarks", po::value(&landmarks)->default_value(landmarks), "Jerry's landmark file")     //
-      ("out", po::value(&out_dir)->default_value(out_dir), "folder for the report")               //
-      ("size", po::value(&size)->default_value(size), "map size")                                 //
-      ("smooth-time", po::value(&time)->default_value(time), "smoothing of the coarse captures")  //
-      ("iterations", po::value(&iterations)->default_value(iterations), "smoothing iterations");
+      ("data", po::value(&data)->default_value(data, shown(data)),
+       "the folder with bs_rest.obj and the expressions")  //
+      ("landmarks", po::value(&landmarks)->default_value(landmarks, shown(landmarks)),
+       "Jerry's landmark file")  //
+      ("output,o", po::value(&out_dir)->default_value(out_dir, shown(out_dir)),
+       "folder for the report")                                                 //
+      ("size", po::value(&size)->default_value(size, shown(size)), "map size")  //
+      ("smooth-time", po::value(&time)->default_value(time, shown(time)),
+       "smoothing of the coarse captures")  //
+      ("iterations", po::value(&iterations)->default_value(iterations, shown(iterations)),
+       "smoothing iterations");
   dev.add_to(options);
   po::positional_options_description pos;
   po::variables_map vm;
-  if (!parse_args(args, options, pos, vm, "furrow evaluate-jerry [--data DIR] [--out DIR]",
-                  "furrow evaluate-jerry --data ../shared/data/jerry --out jerry-evaluation"))
+  if (!parse_args(args, options, pos, vm, "furrow evaluate-jerry [--data DIR] [-o DIR]",
+                  "furrow evaluate-jerry --data ../shared/data/jerry -o jerry-evaluation"))
     return 0;
   if (!fs::exists(fs::path(data) / "bs_rest.obj")) {
-    std::printf("furrow evaluate-jerry: skipped: %s/bs_rest.obj is not here\n", data.c_str());
+    std::fprintf(stderr, "furrow evaluate-jerry: skipped: %s/bs_rest.obj is not here\n",
+                 data.c_str());
     return 0;
   }
   const auto start = std::chrono::steady_clock::now();
@@ -114,8 +120,8 @@ int cmd_evaluate_jerry(const Args& args) {
      << "| expression | method | face mean | face 95th | wrinkle region mean | wrinkle region 95th "
         "|\n"
      << "| --- | --- | --- | --- | --- | --- |\n";
-  std::printf("\n%-8s %-18s %10s %10s %10s %10s\n", "", "method", "face", "face95", "wrinkles",
-              "wrinkle95");
+  std::fprintf(stderr, "\n%-8s %-18s %10s %10s %10s %10s\n", "", "method", "face", "face95",
+               "wrinkles", "wrinkle95");
   for (std::size_t i = 0; i < names.size(); ++i) {
     const auto smooth_e = mesh::smooth_shape(sculpt[i], time, iterations, names[i]);
     pipeline::CaptureFrame capture;
@@ -153,18 +159,19 @@ int cmd_evaluate_jerry(const Args& args) {
       std::snprintf(buf, sizeof buf, "| %s | %s | %.2f | %.2f | %.2f | %.2f |\n", names[i].c_str(),
                     m, f.mean, f.p95, r.mean, r.p95);
       md << buf;
-      std::printf("%-8s %-18s %10.2f %10.2f %10.2f %10.2f\n", names[i].c_str(), m, f.mean, f.p95,
-                  r.mean, r.p95);
+      std::fprintf(stderr, "%-8s %-18s %10.2f %10.2f %10.2f %10.2f\n", names[i].c_str(), m, f.mean,
+                   f.p95, r.mean, r.p95);
     }
     map::write_png((fs::path(out_dir) / (names[i] + ".furrow.png")).string(),
                    pipeline::shade_normals(ours.normal_own), 8, map::Encoding::value);
     map::write_png((fs::path(out_dir) / (names[i] + ".truth.png")).string(),
                    pipeline::shade_normals(truth), 8, map::Encoding::value);
   }
-  std::printf("\nfurrow evaluate-jerry: done in %.1f s; the report is %s/report.md\n",
-              std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(),
-              out_dir.c_str());
+  std::fprintf(stderr, "\nfurrow evaluate-jerry: done in %.1f s; the report is %s/report.md\n",
+               std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(),
+               out_dir.c_str());
   dev.finish();
+  results().path((fs::path(out_dir) / "report.md").string());
   return 0;
 }
 

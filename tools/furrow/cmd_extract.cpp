@@ -1,5 +1,6 @@
 #include <filesystem>
 #include <iostream>
+#include <memory>
 #include <sstream>
 
 #include "command.hpp"
@@ -8,6 +9,8 @@
 #include "furrow/pipeline/extract.hpp"
 #include "furrow/pipeline/extract_files.hpp"
 #include "named_args.hpp"
+#include "progress.hpp"
+#include "results.hpp"
 #include "schedule_options.hpp"
 
 namespace furrow::tools {
@@ -20,39 +23,42 @@ int cmd_extract(const Args& args) {
   float threshold = 0.5f;
   int band_rows = 0, bands_in_flight = 2;
   DeviceOptions dev;
-  options.add_options()                                                                          //
-      ("neutral", po::value(&neutral)->required(), "the neutral's normal map (EXR, PNG, JPEG)")  //
-      ("expression,e", po::value(&expressions)->required(),
-       "NAME=FILE, an expression's normal map (repeat for several)")               //
-      ("mask", po::value(&mask), "support mask, 1 channel, > 0.5 on the surface")  //
-      ("out,o", po::value(&out_dir)->default_value(out_dir), "output folder")      //
+  options.add_options()  //
+      ("neutral-map", po::value(&neutral)->required(),
+       "the neutral's normal map (EXR, PNG, JPEG)")  //
+      ("expression-map,m", po::value(&expressions)->required(),
+       "NAME=FILE, an expression's normal map (repeat for several)")                              //
+      ("mask", po::value(&mask), "support mask, 1 channel, > 0.5 on the surface")                 //
+      ("output,o", po::value(&out_dir)->default_value(out_dir, shown(out_dir)), "output folder")  //
       ("sigmas", po::value(&sigmas),
        "blur sigmas in texels, e.g. 4,16,64 (default: 4, 16, 64 at 4096, scaled with the size)")  //
-      ("form", po::value(&form)->default_value(form), "cancel form: object or frame")             //
-      ("threshold", po::value(&threshold)->default_value(threshold),
+      ("form", po::value(&form)->default_value(form, shown(form)),
+       "cancel form: object or frame")  //
+      ("threshold", po::value(&threshold)->default_value(threshold, shown(threshold)),
        "confidence below which a scale carries no detail")  //
       ("band-rows", po::value(&band_rows),
        "rows per band of work (default: about tile-size^2 texels, a multiple of 64)")  //
-      ("bands-in-flight", po::value(&bands_in_flight)->default_value(bands_in_flight),
+      ("bands-in-flight",
+       po::value(&bands_in_flight)->default_value(bands_in_flight, shown(bands_in_flight)),
        "bands processed at once; host memory grows with it");
   dev.add_to(options);
   po::variables_map vm;
-  if (!parse_args(args, options, {}, vm, "furrow extract --neutral FILE -e NAME=FILE... [options]",
-                  "furrow extract --neutral neutral.exr -e smile=smile.exr -e brows=brows.exr "
+  if (!parse_args(args, options, {}, vm,
+                  "furrow extract --neutral-map FILE -m NAME=FILE... [options]",
+                  "furrow extract --neutral-map neutral.exr -m smile=smile.exr -m brows=brows.exr "
                   "--mask support.png -o details/"))
     return 0;
 
   pipeline::ExtractOptions opt;
-  opt.sigmas =
-      sigmas.empty() ? std::vector<float>{} : parse_numbers(sigmas, "furrow extract: --sigmas");
+  opt.sigmas = sigmas.empty() ? std::vector<float>{} : parse_numbers(sigmas, "--sigmas");
   opt.form = ops::parse_cancel_form(form);
   opt.confidence_threshold = threshold;
   std::vector<std::pair<std::string, std::string>> named;
-  for (const auto& e : expressions) named.push_back(parse_named(e, "furrow extract: --expression"));
+  for (const auto& e : expressions) named.push_back(parse_named(e, "--expression-map"));
   if (!std::filesystem::is_directory(out_dir))
-    throw UsageError("furrow extract: output folder " + out_dir + " does not exist");
+    throw UsageError("output folder " + out_dir + " does not exist");
   if (band_rows < 0 || bands_in_flight < 1)
-    throw UsageError("furrow extract: --band-rows must be >= 0 and --bands-in-flight >= 1");
+    throw UsageError("--band-rows must be >= 0 and --bands-in-flight >= 1");
 
   dev.open();
   opt.numerics = dev.numerics();
@@ -65,9 +71,10 @@ int cmd_extract(const Args& args) {
   job.band_rows = band_rows;
   job.bands_in_flight = bands_in_flight;
   job.attributes = {{"furrow.command", "extract"}};
-  job.progress = [](int done, int total) {
-    std::cerr << "\rextract: band " << done << "/" << total << (done == total ? "\n" : "")
-              << std::flush;
+  std::unique_ptr<Progress> progress;
+  job.progress = [&](int done, int total) {
+    if (!progress) progress = std::make_unique<Progress>("extract", std::size_t(total));
+    progress->update(std::size_t(done), "band " + std::to_string(done));
   };
   std::cerr << "extract: " << neutral << " and " << named.size() << " expression(s) on "
             << dev.runtime().info().name << "\n";
@@ -75,7 +82,7 @@ int cmd_extract(const Args& args) {
   for (const auto& [file, count] : report.bad_normals)
     std::cerr << "warning: " << file << ": " << count
               << " NaN, infinite or zero-length normals treated as masked\n";
-  for (const auto& out : report.outputs) std::cout << out << "\n";
+  for (const auto& out : report.outputs) results().path(out);
   dev.finish();
   return 0;
 }

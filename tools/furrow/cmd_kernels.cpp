@@ -3,6 +3,7 @@
 #include "command.hpp"
 #include "furrow/cl/kernel_source.hpp"
 #include "furrow/cl/runtime.hpp"
+#include "results.hpp"
 
 namespace furrow::tools {
 namespace po = boost::program_options;
@@ -22,12 +23,13 @@ int cmd_kernels(const Args& args) {
   const auto names = cl::embedded_kernel_names();
   for (const auto& name : names) runtime.programs().get(name);
   const auto stats = runtime.programs().stats();
-  std::cout << "device: " << runtime.info().name << "\n"
+  std::cerr << "device: " << runtime.info().name << "\n"
             << "cache: "
             << (runtime.programs().cache_dir().empty() ? "off" : runtime.programs().cache_dir())
             << "\n"
             << "programs: " << names.size() << ", compiled: " << stats.compiled
             << ", disk hits: " << stats.disk_hits << "\n";
+  if (!runtime.programs().cache_dir().empty()) results().path(runtime.programs().cache_dir());
   return 0;
 }
 

@@ -9,6 +9,7 @@
 #include "furrow/mesh/landmarks.hpp"
 #include "furrow/mesh/mesh_io.hpp"
 #include "named_args.hpp"
+#include "results.hpp"
 #include "template_option.hpp"
 
 namespace furrow::tools {
@@ -22,16 +23,16 @@ namespace {
 
 // NAME=VERTEX or NAME=X,Y,Z: a template vertex picked on the new face.
 std::pair<std::string, mesh::Vec3> parse_pick(const std::string& text, const mesh::Mesh& face) {
-  const auto [name, value] = parse_named(text, "furrow landmarks: --pick");
-  const auto xs = parse_numbers<double>(value, "furrow landmarks: --pick " + name);
+  const auto [name, value] = parse_named(text, "--pick");
+  const auto xs = parse_numbers<double>(value, "--pick " + name);
   if (xs.size() == 1) {
     if (xs[0] < 0 || xs[0] >= double(face.positions.size()) || xs[0] != std::floor(xs[0]))
-      throw UsageError("furrow landmarks: --pick \"" + text + "\": vertex " + value +
-                       " is not in 0.." + std::to_string(face.positions.size() - 1));
+      throw UsageError("--pick \"" + text + "\": vertex " + value + " is not in 0.." +
+                       std::to_string(face.positions.size() - 1));
     return {name, face.positions[std::size_t(xs[0])]};
   }
   if (xs.size() == 3) return {name, {xs[0], xs[1], xs[2]}};
-  throw UsageError("furrow landmarks: --pick \"" + text + "\" is not NAME=VERTEX or NAME=X,Y,Z");
+  throw UsageError("--pick \"" + text + "\" is not NAME=VERTEX or NAME=X,Y,Z");
 }
 
 }  // namespace
@@ -52,20 +53,21 @@ int cmd_landmarks(const Args& args) {
        "its landmark file (ICT-FaceKit's vertex_indices.json is one)")  //
       ("output,o", po::value(&output)->required(),
        "landmark file to write (JSON), for the user to correct")  //
-      ("template,t", po::value(&template_path),
+      ("template", po::value(&template_path),
        "face template JSON (default: the built-in face68)")  //
       ("pick,p", po::value(&picks)->composing(),
        "NAME=VERTEX or NAME=X,Y,Z: a template vertex on this face; 3 or more start the alignment "
        "from "
        "them instead of the default (same orientation, frontmost points together)")  //
-      ("scale", po::value(&scale)->default_value(scale),
+      ("scale", po::value(&scale)->default_value(scale, shown(scale)),
        "this face's units per reference unit, for the default start")  //
-      ("iterations", po::value(&icp.iterations)->default_value(icp.iterations),
+      ("iterations",
+       po::value(&icp.iterations)->default_value(icp.iterations, shown(icp.iterations)),
        "ICP iterations at most")        //
       ("rigid", "ICP without scaling")  //
       ("truth", po::value(&truth_path),
        "landmarks known on this face: print the placement error")  //
-      ("unit-mm", po::value(&unit_mm)->default_value(unit_mm),
+      ("unit-mm", po::value(&unit_mm)->default_value(unit_mm, shown(unit_mm)),
        "millimetres per mesh unit, for the report");
   po::positional_options_description pos;
   pos.add("mesh", 1);
@@ -77,9 +79,8 @@ int cmd_landmarks(const Args& args) {
           "furrow landmarks identity000.obj -r generic_neutral_mesh.obj --reference-landmarks "
           "vertex_indices.json -o identity000.landmarks.json --truth vertex_indices.json"))
     return 0;
-  if (!(scale > 0))
-    throw UsageError("furrow landmarks: --scale " + std::to_string(scale) + ", expected > 0");
-  if (icp.iterations < 0) throw UsageError("furrow landmarks: --iterations must be >= 0");
+  if (!(scale > 0)) throw UsageError("--scale " + std::to_string(scale) + ", expected > 0");
+  if (icp.iterations < 0) throw UsageError("--iterations must be >= 0");
   icp.with_scale = !vm.count("rigid");
   const auto start_time = std::chrono::steady_clock::now();
   const mesh::FaceTemplate t = load_template(template_path);
@@ -97,8 +98,8 @@ int cmd_landmarks(const Args& args) {
       const auto [name, at] = parse_pick(p, face);
       const int i = t.vertex_index(name);
       if (i < 0)
-        throw UsageError("furrow landmarks: --pick names '" + name + "', which template '" +
-                         t.name + "' does not have");
+        throw UsageError("--pick names '" + name + "', which template '" + t.name +
+                         "' does not have");
       from.push_back(reference_points[std::size_t(i)].position);
       to.push_back(at);
     }
@@ -113,7 +114,8 @@ int cmd_landmarks(const Args& args) {
   mesh::write_landmarks(output, placed, t);
   const double seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start_time).count();
-  std::printf(
+  std::fprintf(
+      stderr,
       "%s: ICP over %zu reference points, %d iterations, scale %.4f, rms %.3f mm (%zu pairs "
       "kept)\n",
       mesh_path.c_str(), report.samples, report.icp.iterations, report.icp.transform.scale,
@@ -127,9 +129,8 @@ int cmd_landmarks(const Args& args) {
       const auto& l = truth_set.points[i];
       if (!l.given) continue;
       if (l.vertex >= 0 && std::size_t(l.vertex) >= face.positions.size())
-        throw InputError("furrow landmarks: --truth '" + truth_path + "' names vertex " +
-                         std::to_string(l.vertex) + ", but the mesh has " +
-                         std::to_string(face.positions.size()));
+        throw InputError("--truth '" + truth_path + "' names vertex " + std::to_string(l.vertex) +
+                         ", but the mesh has " + std::to_string(face.positions.size()));
       const mesh::Vec3 truth = l.vertex >= 0 ? face.positions[std::size_t(l.vertex)] : l.point;
       const double e = mesh::length(placed.points[i].point - truth) * unit_mm;
       sum += e;
@@ -137,10 +138,11 @@ int cmd_landmarks(const Args& args) {
       if (e > worst) worst = e, worst_name = t.vertices[i].name;
     }
     if (n)
-      std::printf("placement error over %zu landmarks: mean %.2f mm, max %.2f mm (%s)\n", n,
-                  sum / double(n), worst, worst_name.c_str());
+      std::fprintf(stderr, "placement error over %zu landmarks: mean %.2f mm, max %.2f mm (%s)\n",
+                   n, sum / double(n), worst, worst_name.c_str());
   }
-  std::printf("wrote %s in %.1f s\n", output.c_str(), seconds);
+  std::fprintf(stderr, "landmarks: done in %.1f s\n", seconds);
+  results().path(output);
   return 0;
 }
 

@@ -1,9 +1,8 @@
-#include <iostream>
-
 #include "command.hpp"
 #include "furrow/map/exr_io.hpp"
 #include "furrow/map/image_io.hpp"
 #include "furrow/ops/height_to_normals.hpp"
+#include "results.hpp"
 
 namespace furrow::tools {
 namespace po = boost::program_options;
@@ -14,15 +13,16 @@ int cmd_normals(const Args& args) {
   float strength = 8.0f;
   options.add_options()                                                                      //
       ("input", po::value(&in)->required(), "displacement map (EXR, PNG, JPEG; channel 0)")  //
-      ("output", po::value(&out)->required(), "normal map to write (EXR)")                   //
-      ("strength,s", po::value(&strength)->default_value(strength),
+      ("output,o", po::value(&out)->required(), "normal map to write (EXR)")                 //
+      ("strength,s", po::value(&strength)->default_value(strength, shown(strength)),
        "height units per texel, e.g. 8 for an 8-bit map in [0, 1]")  //
-      ("storage", po::value(&storage)->default_value(storage), "EXR channels: half or float");
+      ("file-precision", po::value(&storage)->default_value(storage, shown(storage)),
+       "EXR channels: half or float");
   po::positional_options_description pos;
-  pos.add("input", 1).add("output", 1);
+  pos.add("input", 1);
   po::variables_map vm;
-  if (!parse_args(args, options, pos, vm, "furrow normals INPUT OUTPUT.exr [--strength S]",
-                  "furrow normals displacement.jpg normals.exr --strength 8"))
+  if (!parse_args(args, options, pos, vm, "furrow normals INPUT -o OUTPUT.exr [--strength S]",
+                  "furrow normals displacement.jpg -o normals.exr --strength 8"))
     return 0;
   const map::Map height = map::read_image(in);
   map::ExrWriteOptions w;
@@ -33,7 +33,7 @@ int cmd_normals(const Args& args) {
                   {"furrow.strength", std::to_string(strength)},
                   {"furrow.space", "tangent plane (x right, y down the rows, z out)"}};
   map::write_exr(out, ops::height_to_normals(height, strength), w);
-  std::cout << out << "\n";
+  results().path(out);
   return 0;
 }
 

@@ -9,6 +9,7 @@
 #include "furrow/map/image_io.hpp"
 #include "furrow/pipeline/extract.hpp"
 #include "furrow/pipeline/preview.hpp"
+#include "results.hpp"
 
 namespace furrow::tools {
 namespace po = boost::program_options;
@@ -23,7 +24,7 @@ int cmd_preview(const Args& args) {
        "a normal map (EXR, PNG) or a detail file (furrow extract)")  //
       ("output,o", po::value(&output)->required(),
        "PNG to write (a detail file: OUTPUT with _s1, _s2, ... before .png)")  //
-      ("max-degrees", po::value(&max_degrees)->default_value(0),
+      ("max-degrees", po::value(&max_degrees)->default_value(0, shown(0)),
        "detail heat maps: the angle drawn at the top of the ramp (0: the 99th percentile)");
   po::positional_options_description pos;
   pos.add("input", 1);
@@ -45,18 +46,20 @@ int cmd_preview(const Args& args) {
           (out.parent_path() / (out.stem().string() + "_s" + std::to_string(s + 1) + ".png"))
               .string();
       map::write_png(path, pipeline::angle_heat(d.details[s], top), 8, map::Encoding::value);
-      std::printf("%s: scale %zu (sigma %g texels), 0 to %.2f deg\n", path.c_str(), s + 1,
-                  double(d.sigmas[s]), double(top));
+      std::fprintf(stderr, "%s: scale %zu (sigma %g texels), 0 to %.2f deg\n", path.c_str(), s + 1,
+                   double(d.sigmas[s]), double(top));
+      results().path(path);
     }
     return 0;
   }
   const map::Map n = map::read_image(input, exr ? map::Encoding::value : map::Encoding::normal);
   if (n.channels() < 3)
-    throw InputError("furrow preview: '" + input + "' has " + std::to_string(n.channels()) +
+    throw InputError("'" + input + "' has " + std::to_string(n.channels()) +
                      " channel(s); expected a normal map (3 or 4) or a detail file");
   map::write_png(output, pipeline::shade_normals(n), 8, map::Encoding::value);
-  std::printf("%s: %s shaded under a light from the upper left front\n", output.c_str(),
-              input.c_str());
+  std::fprintf(stderr, "%s: %s shaded under a light from the upper left front\n", output.c_str(),
+               input.c_str());
+  results().path(output);
   return 0;
 }
 

@@ -17,6 +17,7 @@
 #include "furrow/mesh/smooth.hpp"
 #include "furrow/pipeline/extract.hpp"
 #include "furrow/pipeline/sequence.hpp"
+#include "results.hpp"
 #include "schedule_options.hpp"
 #include "sequence_source.hpp"
 #include "template_option.hpp"
@@ -33,17 +34,17 @@ class Job {
  public:
   explicit Job(const std::string& path) : m_path(path), m_dir(fs::path(path).parent_path()) {
     std::ifstream in(path);
-    if (!in) throw InputError("furrow run: cannot open the job file '" + path + "'");
+    if (!in) throw InputError("cannot open the job file '" + path + "'");
     try {
       m_root = json::parse(in);
     } catch (const json::parse_error& e) {
-      throw InputError("furrow run: '" + path + "' is not JSON (" + e.what() + ")");
+      throw InputError("'" + path + "' is not JSON (" + e.what() + ")");
     }
-    if (!m_root.is_object()) throw InputError("furrow run: '" + path + "' is not a JSON object");
+    if (!m_root.is_object()) throw InputError("'" + path + "' is not a JSON object");
   }
   const json& root() const { return m_root; }
   [[noreturn]] void fail(const std::string& key, const std::string& why) const {
-    throw InputError("furrow run: '" + m_path + "': " + key + " " + why);
+    throw InputError("'" + m_path + "': " + key + " " + why);
   }
   // Unknown keys are refused, so that a typo does not silently fall back to a default.
   void keys(const json& o, const std::string& where, std::set<std::string> allowed) const {
@@ -131,8 +132,8 @@ mesh::Correspondence atlas_of(const Job& job, const json& face, const std::strin
     placed.mesh = mesh_path;
     src.landmarks = (fs::path(out_dir) / (stem + ".landmarks.json")).string();
     mesh::write_landmarks(src.landmarks, placed, t);
-    std::printf("furrow run: placed %s's landmarks from %s (written to %s)\n", stem.c_str(),
-                ref_path.c_str(), src.landmarks.c_str());
+    std::fprintf(stderr, "furrow run: placed %s's landmarks from %s (written to %s)\n",
+                 stem.c_str(), ref_path.c_str(), src.landmarks.c_str());
   }
   auto c = src.load(mesh, t, mesh_path, "run");
   if (face.contains("landmarks") || face.contains("place_landmarks")) {
@@ -211,7 +212,7 @@ int cmd_run(const Args& args) {
 
   json maps = root.value("maps", json::object());
   job.keys(maps, "maps", {"size", "sigmas", "cancel"});
-  const int size = int(job.number(maps, "size", "maps", 512));
+  const int size = int(job.number(maps, "size", "maps", default_map_size));
   if (size < 64 || size > 16384)
     job.fail("maps.size", "is " + std::to_string(size) + ", expected 64..16384");
   pipeline::ExtractOptions eo;
@@ -273,7 +274,7 @@ int cmd_run(const Args& args) {
       job.fail("output.green", e.what());
     }
   }
-  loop.output.previews = job.flag(out, "previews", "output", true);
+  loop.output.previews = job.flag(out, "previews", "output", false);
   std::vector<std::string> sheet = names;
   if (out.contains("sheet")) {
     sheet.clear();
@@ -305,7 +306,7 @@ int cmd_run(const Args& args) {
   std::error_code ec;
   fs::create_directories(out_dir, ec);
   if (!fs::is_directory(out_dir))
-    throw OutputError("furrow run: cannot create the output folder '" + out_dir + "'");
+    throw OutputError("cannot create the output folder '" + out_dir + "'");
   dev.open();
   const ops::Target target(dev.executor());
   eo.numerics = to.numerics = dev.numerics();
@@ -317,8 +318,8 @@ int cmd_run(const Args& args) {
       job.fail("transfer.region_weights." + region, "is not a region of template '" + t.name + "'");
 
   // 2. The examples in the atlas, and their details (baked and extracted here unless given).
-  std::printf("furrow run: %s: %zu expression(s) onto %s, on %s\n", job.file().c_str(),
-              names.size(), target_path.c_str(), dev.runtime().info().name.c_str());
+  std::fprintf(stderr, "furrow run: %s: %zu expression(s) onto %s, on %s\n", job.file().c_str(),
+               names.size(), target_path.c_str(), dev.runtime().info().name.c_str());
   const mesh::Mesh e0 = mesh::read_mesh(neutral_path);
   const auto e0_c = atlas_of(job, ex, "examples", e0, neutral_path, t, out_dir, "neutral");
   std::vector<mesh::Mesh> meshes;
@@ -349,11 +350,12 @@ int cmd_run(const Args& args) {
       d.attributes["furrow.template"] = t.name;
       d.attributes["furrow.cancel"] = eo.form == ops::CancelForm::frame ? "frame" : "object";
       details.push_back(std::move(d));
-      std::printf("furrow run: details of '%s' (%d texels): %s\n", names[i].c_str(), size,
-                  path.c_str());
+      std::fprintf(stderr, "furrow run: details of '%s' (%d texels): %s\n", names[i].c_str(), size,
+                   path.c_str());
     }
-    std::printf("furrow run: baked and extracted %zu expression(s) in %.1f s\n", names.size(),
-                std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+    std::fprintf(stderr, "furrow run: baked and extracted %zu expression(s) in %.1f s\n",
+                 names.size(),
+                 std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
   }
   // 3. The target in the atlas; the expressions' shapes transferred onto it.
   mesh::Mesh f = mesh::read_mesh(target_path);
@@ -369,16 +371,17 @@ int cmd_run(const Args& args) {
     f.triangle_normals.clear();
     mesh::write_obj((fs::path(out_dir) / "target.smoothed.obj").string(), f,
                     "furrow run: " + target_path + " smoothed");
-    std::printf("furrow run: target smoothed (time %g, %d iterations): %s/target.smoothed.obj\n",
-                time, iterations, out_dir.c_str());
+    std::fprintf(stderr,
+                 "furrow run: target smoothed (time %g, %d iterations): %s/target.smoothed.obj\n",
+                 time, iterations, out_dir.c_str());
   }
   const auto f_c = atlas_of(job, tj, "target", f, target_path, t, out_dir, "target");
   const auto t1 = std::chrono::steady_clock::now();
   const auto setup = pipeline::prepare_transfer(names, std::move(details), detail_paths, t, e0,
                                                 e0_c, std::move(meshes), f, f_c, through_atlas);
-  std::printf("furrow run: %zu shape(s) transferred %s in %.1f s\n", names.size(),
-              setup.shared_topology ? "by the shared topology" : "through the atlas",
-              std::chrono::duration<double>(std::chrono::steady_clock::now() - t1).count());
+  std::fprintf(stderr, "furrow run: %zu shape(s) transferred %s in %.1f s\n", names.size(),
+               setup.shared_topology ? "by the shared topology" : "through the atlas",
+               std::chrono::duration<double>(std::chrono::steady_clock::now() - t1).count());
   // 4. The sequence, the frames, the sheet.
   SequenceSource::Loaded source;
   if (sj.contains("weights")) {
@@ -403,12 +406,13 @@ int cmd_run(const Args& args) {
   if (loop.output.previews && !sheet.empty()) {
     const std::string path = (fs::path(out_dir) / "sheet.png").string();
     write_preview_sheet(target, loop, sheet, path);
-    std::printf("furrow run: preview sheet %s\n", path.c_str());
+    std::fprintf(stderr, "furrow run: preview sheet %s\n", path.c_str());
   }
-  std::printf("furrow run: %zu frame(s) in %s (%.2f s a frame); done in %.1f s\n",
-              source.sequence.size(), loop.out_dir.c_str(),
-              frames_seconds / double(std::max<std::size_t>(1, source.sequence.size())),
-              std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
+  std::fprintf(stderr, "furrow run: %zu frame(s) in %s (%.2f s a frame); done in %.1f s\n",
+               source.sequence.size(), loop.out_dir.c_str(),
+               frames_seconds / double(std::max<std::size_t>(1, source.sequence.size())),
+               std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
+  results().path(out_dir);
   dev.finish();
   return 0;
 }

@@ -18,9 +18,10 @@ int cmd_smooth(const Args& args) {
   options.add_options()                                                                         //
       ("input", po::value(&input)->required(), "the mesh (OBJ, PLY, OFF, GLB)")                 //
       ("output,o", po::value(&output)->required(), "the smoothed mesh (OBJ, the input's UVs)")  //
-      ("time", po::value(&time)->default_value(time),
+      ("time", po::value(&time)->default_value(time, shown(time)),
        "flow step per iteration, in squared mesh units (more smooths more)")  //
-      ("iterations", po::value(&iterations)->default_value(iterations), "flow steps");
+      ("iterations", po::value(&iterations)->default_value(iterations, shown(iterations)),
+       "flow steps");
   po::positional_options_description pos;
   pos.add("input", 1);
   po::variables_map vm;
@@ -28,8 +29,7 @@ int cmd_smooth(const Args& args) {
                   "furrow smooth MESH -o OUT.obj [--time T] [--iterations N]",
                   "furrow smooth jerry/bs_smile.obj -o smile.coarse.obj --time 1e-4"))
     return 0;
-  if (!(time > 0) || iterations < 1)
-    throw UsageError("furrow smooth: --time must be > 0 and --iterations >= 1");
+  if (!(time > 0) || iterations < 1) throw UsageError("--time must be > 0 and --iterations >= 1");
   const auto start = std::chrono::steady_clock::now();
   mesh::Mesh m = mesh::read_mesh(input);
   m.positions = mesh::smooth_shape(m, time, iterations, "'" + input + "'");
@@ -38,9 +38,9 @@ int cmd_smooth(const Args& args) {
   mesh::write_obj(output, m,
                   "furrow smooth: " + input + " (time " + std::to_string(time) + ", " +
                       std::to_string(iterations) + " iterations)");
-  std::printf("%s: %s smoothed (%zu vertices) in %.1f s\n", output.c_str(), input.c_str(),
-              m.positions.size(),
-              std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
+  std::fprintf(stderr, "%s: %s smoothed (%zu vertices) in %.1f s\n", output.c_str(), input.c_str(),
+               m.positions.size(),
+               std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
   return 0;
 }
 

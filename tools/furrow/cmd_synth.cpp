@@ -10,6 +10,7 @@
 #include "furrow/mesh/mesh_io.hpp"
 #include "furrow/pipeline/preview.hpp"
 #include "furrow/pipeline/synth.hpp"
+#include "results.hpp"
 
 namespace furrow::tools {
 namespace po = boost::program_options;
@@ -19,18 +20,18 @@ namespace fs = std::filesystem;
 int cmd_synth(const Args& args) {
   po::options_description options("furrow synth");
   std::string out_dir;
-  int size = 1024;
+  int size = default_map_size;
   bool previews = false;
-  options.add_options()                                                              //
-      ("output,o", po::value(&out_dir)->required(), "folder to write the faces to")  //
-      ("size", po::value(&size)->default_value(size), "size of the normal maps")     //
+  options.add_options()                                                                        //
+      ("output,o", po::value(&out_dir)->required(), "folder to write the faces to")            //
+      ("size", po::value(&size)->default_value(size, shown(size)), "size of the normal maps")  //
       ("previews", po::bool_switch(&previews), "also shaded PNGs of the true normal maps");
   po::positional_options_description pos;
   po::variables_map vm;
   if (!parse_args(args, options, pos, vm, "furrow synth -o DIR [--size N]",
                   "furrow synth -o faces --size 1024"))
     return 0;
-  if (size < 64 || size > 16384) throw UsageError("furrow synth: --size must be 64..16384");
+  if (size < 64 || size > 16384) throw UsageError("--size must be 64..16384");
   const auto start = std::chrono::steady_clock::now();
   fs::create_directories(out_dir);
   const mesh::FaceTemplate& t = mesh::default_face_template();
@@ -54,12 +55,13 @@ int cmd_synth(const Args& args) {
       map::write_exr(stem + ".normal.exr", n, w);
       if (previews)
         map::write_png(stem + ".shaded.png", pipeline::shade_normals(n), 8, map::Encoding::value);
-      std::printf("%s.{obj,landmarks.json,normal.exr}: %zu vertices, %zu triangles\n", stem.c_str(),
-                  face.mesh.positions.size(), face.mesh.triangles.size());
+      std::fprintf(stderr, "%s.{obj,landmarks.json,normal.exr}: %zu vertices, %zu triangles\n",
+                   stem.c_str(), face.mesh.positions.size(), face.mesh.triangles.size());
     }
   }
-  std::printf("furrow synth: wrote the faces to %s in %.1f s\n", out_dir.c_str(),
-              std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
+  std::fprintf(stderr, "furrow synth: wrote the faces to %s in %.1f s\n", out_dir.c_str(),
+               std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
+  results().path(out_dir);
   return 0;
 }
 

@@ -8,6 +8,7 @@
 #include "furrow/map/exr_io.hpp"
 #include "furrow/map/image_io.hpp"
 #include "named_args.hpp"
+#include "results.hpp"
 #include "schedule_options.hpp"
 #include "template_option.hpp"
 #include "transfer_inputs.hpp"
@@ -36,10 +37,11 @@ int cmd_transfer(const Args& args) {
   po::variables_map vm;
   if (!parse_args(
           args, options, pos, vm,
-          "furrow transfer -D NAME=DETAILS.exr... --neutral E0 -e NAME=Ei... --neutral-like "
+          "furrow transfer -D NAME=DETAILS.exr... --neutral E0 -e NAME=Ei... "
+          "--neutral-correspondence "
           "C0.json -t TARGET --target-landmarks L.json -w NAME=W... -o DIR",
           "furrow transfer -D smile=maps/detail_smile.exr --neutral neutral.obj -e smile=smile.obj "
-          "--neutral-like neutral.atlas.json -t identity000.obj --target-landmarks "
+          "--neutral-correspondence neutral.atlas.json -t identity000.obj --target-landmarks "
           "id0.landmarks.json -w smile=1 -o out"))
     return 0;
   const std::string command = "furrow transfer";
@@ -71,8 +73,8 @@ int cmd_transfer(const Args& args) {
   }();
   in.options.numerics = dev.numerics();
   in.options.schedule = dev.schedule();
-  std::printf("furrow transfer: %zu expression(s) onto %s, %s form, on %s\n", names.size(),
-              in.target.c_str(), loaded.form.c_str(), dev.runtime().info().name.c_str());
+  std::fprintf(stderr, "furrow transfer: %zu expression(s) onto %s, %s form, on %s\n", names.size(),
+               in.target.c_str(), loaded.form.c_str(), dev.runtime().info().name.c_str());
   const auto r =
       pipeline::transfer_frame(ops::Target(dev.executor()), loaded.setup, weights, in.options);
 
@@ -101,11 +103,16 @@ int cmd_transfer(const Args& args) {
     map::write_png(file("normal.png"), r.normal_own, 8, map::Encoding::normal);
   const double seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  std::printf("wrote %zu files to %s (normal_atlas.exr, large_scale_atlas.exr, normal.png",
-              written.size() + 3, out_dir.c_str());
-  for (const auto& p : written) std::printf(", %s", std::filesystem::path(p).filename().c_str());
-  std::printf(") in %.1f s (large scale %s)\n", seconds,
-              loaded.setup.shared_topology ? "by the shared topology" : "through the atlas");
+  std::fprintf(stderr, "wrote %zu files to %s (normal_atlas.exr, large_scale_atlas.exr, normal.png",
+               written.size() + 3, out_dir.c_str());
+  for (const auto& p : written)
+    std::fprintf(stderr, ", %s", std::filesystem::path(p).filename().c_str());
+  std::fprintf(stderr, ") in %.1f s (large scale %s)\n", seconds,
+               loaded.setup.shared_topology ? "by the shared topology" : "through the atlas");
+  for (const auto& p : written) results().path(p);
+  results().path(file("normal_atlas.exr"));
+  results().path(file("large_scale_atlas.exr"));
+  if (!r.normal_own.empty()) results().path(file("normal.png"));
   dev.finish();
   return 0;
 }

@@ -1,6 +1,10 @@
 #include "command.hpp"
 
+#include <algorithm>
+#include <cctype>
 #include <iostream>
+
+#include "furrow/error.hpp"
 
 namespace furrow::tools {
 
@@ -44,18 +48,119 @@ const std::vector<Command>& commands() {
   return list;
 }
 
+const std::vector<RenamedOption>& renamed_options() {
+  // docs/cli.md "Renamed options": one spelling per concept.
+  static const std::vector<RenamedOption> list = {
+      {"demo", "--out", "-o/--output"},
+      {"evaluate-jerry", "--out", "-o/--output"},
+      {"extract", "--out", "-o/--output"},
+      {"bake", "--like", "--correspondence"},
+      {"resample", "--like", "--correspondence"},
+      {"correspond", "--like", "--correspondence"},
+      {"transfer", "--neutral-like", "--neutral-correspondence"},
+      {"animate", "--neutral-like", "--neutral-correspondence"},
+      {"transfer", "--target-like", "--target-correspondence"},
+      {"animate", "--target-like", "--target-correspondence"},
+      {"bake", "-t", "--template (-t is --target)"},
+      {"resample", "-t", "--template (-t is --target)"},
+      {"correspond", "-t", "--template (-t is --target)"},
+      {"correspond-error", "-t", "--template (-t is --target)"},
+      {"landmarks", "-t", "--template (-t is --target)"},
+      {"extract", "--neutral", "--neutral-map (--neutral is a mesh)"},
+      {"extract", "-e", "-m/--expression-map (-e is an expression's mesh)"},
+      {"extract", "--expression", "-m/--expression-map (--expression is an expression's mesh)"},
+      {"bake", "--tangent", "--tangent-map"},
+      {"bake", "--storage", "--file-precision (--storage is the device's numerics)"},
+      {"resample", "--storage", "--file-precision (--storage is the device's numerics)"},
+      {"normals", "--storage", "--file-precision (--storage is the device's numerics)"},
+  };
+  return list;
+}
+
 namespace po = boost::program_options;
+
+namespace {
+
+std::string upper(std::string s) {
+  for (char& c : s) c = c == '-' ? '_' : char(std::toupper(static_cast<unsigned char>(c)));
+  return s;
+}
+
+// The option name as typed: "--out" of "--out=x", "-t" of "-tfoo".
+std::string spelled(const std::string& arg) {
+  if (arg.rfind("--", 0) == 0) return arg.substr(0, arg.find('='));
+  return arg.substr(0, 2);
+}
+
+[[noreturn]] void refuse_renamed(const std::string& command, const std::string& option) {
+  for (const auto& r : renamed_options())
+    if ((!*r.command || command == r.command) && option == r.old_spelling)
+      throw UsageError(option + " was renamed: use " + r.new_spelling + " (see furrow " + command +
+                       " --help)");
+  throw UsageError("unknown option " + option + " (see furrow " + command + " --help)");
+}
+
+}  // namespace
 
 bool parse_args(const Args& args, po::options_description& options,
                 const po::positional_options_description& positionals, po::variables_map& vm,
                 const std::string& usage, const std::string& example) {
+  // "furrow demo [--output DIR]" -> "demo"
+  const std::string command = usage.substr(7, usage.find(' ', 7) - 7);
   options.add_options()("help,h", "show this help");
-  po::store(po::command_line_parser(args).options(options).positional(positionals).run(), vm);
+  std::vector<std::string> positional_keys;
+  for (unsigned i = 0; i < positionals.max_total_count() && i < 16; ++i) {
+    const std::string& key = positionals.name_for_position(i);
+    if (positional_keys.empty() || positional_keys.back() != key) positional_keys.push_back(key);
+  }
+  const auto is_positional = [&](const std::string& key) {
+    return std::find(positional_keys.begin(), positional_keys.end(), key) != positional_keys.end();
+  };
+  // Arguments are arguments: `--mesh FILE` for a positional MESH is refused.
+  for (const auto& a : args) {
+    if (a == "--") break;
+    if (a.rfind("--", 0) == 0 && is_positional(spelled(a).substr(2)))
+      throw UsageError(upper(spelled(a).substr(2)) + " is an argument, not an option: give it " +
+                       "without " + spelled(a) + " (see furrow " + command + " --help)");
+  }
+  const int style = po::command_line_style::default_style & ~po::command_line_style::allow_guessing;
+  try {
+    po::store(
+        po::command_line_parser(args).options(options).positional(positionals).style(style).run(),
+        vm);
+  } catch (const po::unknown_option& e) {
+    refuse_renamed(command, e.get_option_name());
+  } catch (const po::too_many_positional_options_error&) {
+    throw UsageError("too many arguments: usage: " + usage + " (see furrow " + command +
+                     " --help)");
+  }
   if (vm.count("help")) {
-    std::cout << "usage: " << usage << "\n\n" << options << "\nexample:\n  " << example << "\n";
+    po::options_description shown_options("options");
+    std::string arguments;
+    for (const auto& o : options.options()) {
+      if (!is_positional(o->long_name())) {
+        shown_options.add(o);
+        continue;
+      }
+      std::string line = "  " + upper(o->long_name());
+      line.resize(std::max<std::size_t>(line.size() + 2, 24), ' ');
+      arguments += line + o->description() + "\n";
+    }
+    std::cout << "usage: " << usage << "\n\n";
+    if (!arguments.empty()) std::cout << "arguments:\n" << arguments << "\n";
+    std::cout << shown_options << "\nexample:\n  " << example << "\n";
     return false;
   }
-  po::notify(vm);
+  try {
+    po::notify(vm);
+  } catch (const po::required_option& e) {
+    std::string name = e.get_option_name();  // "--mesh"
+    while (!name.empty() && name[0] == '-') name.erase(0, 1);
+    if (is_positional(name))
+      throw UsageError("missing argument " + upper(name) + " (see furrow " + command + " --help)");
+    throw UsageError("missing option " + e.get_option_name() + " (see furrow " + command +
+                     " --help)");
+  }
   return true;
 }
 

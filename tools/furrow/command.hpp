@@ -1,10 +1,13 @@
 // The `furrow` subcommands: each is a function from its arguments to an exit code, registered in
 // command.cpp. Errors are thrown (furrow/error.hpp) and turned into one line and an exit code by
-// main.cpp.
+// main.cpp. The contract every command keeps (option spellings, stdout and stderr, exit codes)
+// is docs/cli.md; tests/cli_contract.sh checks it over every command's --help.
 #pragma once
 
 #include <boost/program_options.hpp>
+#include <charconv>
 #include <string>
+#include <type_traits>
 #include <vector>
 
 namespace furrow::tools {
@@ -19,12 +22,44 @@ struct Command {
 
 const std::vector<Command>& commands();
 
-// Parses `args` against `options` (a --help flag is added) and the positionals; prints the usage
-// line, the options and the example and returns false on --help.
+// The one default map size (docs/cli.md "Map size"): every command that makes maps from meshes
+// (bake, resample, synth, demo, a job's maps.size) makes them 1024 texels a side unless told
+// otherwise; 4096 is the production size. Commands that read maps keep their size.
+constexpr int default_map_size = 1024;
+
+// An option spelling that the CLI contract (docs/cli.md) replaced: given, it is refused with a
+// message that names the new spelling.
+struct RenamedOption {
+  const char* command;  // "" for every command
+  const char* old_spelling;
+  const char* new_spelling;
+};
+const std::vector<RenamedOption>& renamed_options();
+
+// Parses `args` against `options` (a --help flag is added) and the positionals, which are
+// options of `options` too but shown and reported as arguments (`MESH`, not `--mesh arg`).
+// Abbreviated option names are not guessed. Prints the usage line, the arguments, the options
+// and the example, and returns false, on --help. A missing argument, an unknown or renamed
+// option is a UsageError naming it.
 bool parse_args(const Args& args, boost::program_options::options_description& options,
                 const boost::program_options::positional_options_description& positionals,
                 boost::program_options::variables_map& vm, const std::string& usage,
                 const std::string& example);
+
+// A default as the user would write it: "0.8", not "0.80000000000000004" (Boost prints
+// floating-point defaults with every digit). Use as `->default_value(x, shown(x))`.
+template <class T>
+std::string shown(const T& value) {
+  if constexpr (std::is_same_v<T, bool>) {
+    return value ? "true" : "false";
+  } else if constexpr (std::is_arithmetic_v<T>) {
+    char buf[64];
+    const auto r = std::to_chars(buf, buf + sizeof buf, value);
+    return std::string(buf, r.ptr);
+  } else {
+    return std::string(value);
+  }
+}
 
 int cmd_devices(const Args& args);
 int cmd_info(const Args& args);

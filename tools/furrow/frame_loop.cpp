@@ -1,7 +1,5 @@
 #include "frame_loop.hpp"
 
-#include <unistd.h>
-
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -11,6 +9,7 @@
 #include "furrow/error.hpp"
 #include "furrow/map/image_io.hpp"
 #include "furrow/pipeline/preview.hpp"
+#include "progress.hpp"
 
 namespace furrow::tools {
 
@@ -24,7 +23,7 @@ double render_frames(const ops::Target& target, const FrameLoop& loop,
   pipeline::write_weights_csv((std::filesystem::path(loop.out_dir) / "weights.csv").string(), s);
   auto output = loop.output;
   output.padding = loop.options.padding;
-  const bool tty = isatty(fileno(stdout));
+  Progress progress(loop.command, s.size());
   const auto start = std::chrono::steady_clock::now();
   for (std::size_t i = 0; i < s.size(); ++i) {
     auto to = loop.options;
@@ -41,18 +40,8 @@ double render_frames(const ops::Target& target, const FrameLoop& loop,
                          {"furrow.template", loop.setup->face_template->name}};
     pipeline::write_frame(loop.out_dir, s.frames[i], loop.setup->target, r, output,
                           &loop.setup->skin);
-    const double spent =
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    // A line per tenth of the run in a log, one updating line on a terminal.
-    const std::size_t step = std::max<std::size_t>(1, s.size() / 10);
-    if (tty || (i + 1) % step == 0 || i + 1 == s.size()) {
-      std::printf("%s%s: frame %d (%zu/%zu), %.2f s a frame, %.0f s left%s", tty ? "\r" : "",
-                  loop.command.c_str(), s.frames[i], i + 1, s.size(), spent / double(i + 1),
-                  spent / double(i + 1) * double(s.size() - i - 1), tty ? "   " : "\n");
-      std::fflush(stdout);
-    }
+    progress.update(i + 1, "frame " + std::to_string(s.frames[i]));
   }
-  if (tty) std::printf("\n");
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 }
 

@@ -9,6 +9,7 @@
 
 #include "command.hpp"
 #include "furrow/error.hpp"
+#include "results.hpp"
 
 namespace {
 
@@ -21,8 +22,16 @@ void usage(std::ostream& out) {
     for (std::size_t i = std::char_traits<char>::length(c.name); i < 18; ++i) out << ' ';
     out << c.summary << '\n';
   }
-  out << "\nexit codes: 0 ok, 1 internal error, 2 usage, 3 bad input, 4 device, 5 output, "
-         "6 cancelled\n";
+  out << "\nexit codes (docs/cli.md): 0 ok, 1 internal error, 2 usage, 3 bad input, 4 device, "
+         "5 output, 6 cancelled\n";
+}
+
+// One prefix per error line: "furrow run: error: cannot open ...", never the command twice,
+// whatever layer phrased the message.
+std::string without_prefix(std::string message, const std::string& command) {
+  for (const std::string& p : {"furrow " + command + ": ", command + ": "})
+    while (message.rfind(p, 0) == 0) message.erase(0, p.size());
+  return message;
 }
 
 }  // namespace
@@ -34,6 +43,8 @@ int main(int argc, char** argv) {
   // map to the kernel (mmap) and fault it in again for the next one.
   mallopt(M_MMAP_MAX, 0);
   mallopt(M_TRIM_THRESHOLD, 1 << 30);
+  // Logs and progress are whole lines on stderr, also where it is a pipe or a file.
+  std::setvbuf(stderr, nullptr, _IOLBF, 1 << 12);
   if (argc < 2) {
     usage(std::cerr);
     return static_cast<int>(ExitCode::usage);
@@ -51,13 +62,15 @@ int main(int argc, char** argv) {
   for (const auto& c : furrow::tools::commands()) {
     if (name != c.name) continue;
     try {
-      return c.run(args);
+      const int rc = c.run(args);
+      if (rc == 0) furrow::tools::results().finish(name);
+      return rc;
     } catch (const furrow::Error& e) {
-      std::cerr << "furrow " << name << ": error: " << e.what() << '\n';
+      std::cerr << "furrow " << name << ": error: " << without_prefix(e.what(), name) << '\n';
       return static_cast<int>(e.code());
     } catch (const boost::program_options::error& e) {
-      std::cerr << "furrow " << name << ": error: " << e.what() << " (see furrow " << name
-                << " --help)\n";
+      std::cerr << "furrow " << name << ": error: " << without_prefix(e.what(), name)
+                << " (see furrow " << name << " --help)\n";
       return static_cast<int>(ExitCode::usage);
     } catch (const std::bad_alloc&) {
       std::cerr << "furrow " << name << ": error: out of host memory\n";

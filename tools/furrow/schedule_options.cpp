@@ -9,6 +9,9 @@
 #include "furrow/graph/trace.hpp"
 #include "furrow/map/exr_io.hpp"
 #include "furrow/map/map.hpp"
+#include "results.hpp"
+
+#include <nlohmann/json.hpp>
 
 namespace furrow::tools {
 namespace po = boost::program_options;
@@ -21,8 +24,11 @@ void DeviceOptions::add_to(po::options_description& options) {
       ("threads", po::value(&threads),
        "threads for PoCL, OpenEXR and host tasks (default: cores)")  //
       ("trace", po::value(&trace),
-       "write a Chrome trace JSON of the run (Perfetto, chrome://tracing)")      //
-      ("summary", po::bool_switch(&summary), "print a summary line of the run")  //
+       "write a Chrome trace JSON of the run (Perfetto, chrome://tracing)")  //
+      ("summary", po::bool_switch(&summary),
+       "print a summary of the run on stderr (with --json: also in the JSON)")  //
+      ("json", po::bool_switch(&json),
+       "print one JSON document on stdout: the outputs and the run's summary (docs/cli.md)")  //
       ("storage", po::value(&storage),
        "numerics: map storage precision, float or half (default: the device's profile, else "
        "float)")  //
@@ -55,6 +61,7 @@ extern "C" void on_signal(int) {
 }  // namespace
 
 void DeviceOptions::open() {
+  results().use_json(json);
   // Ctrl-C or a farm's SIGTERM cancels what has not started; the command exits with code 6
   // ("cancelled") once the tasks in flight are done, leaving no half-written outputs.
   std::signal(SIGINT, on_signal);
@@ -98,13 +105,39 @@ void DeviceOptions::finish() {
     graph::write_chrome_trace(trace, m_executor->totals().trace);
     std::cerr << "trace: " << trace << "\n";
   }
+  const auto& t = m_executor->totals();
   if (summary)
     std::cerr << "tuning profile: " << ops::to_string(m_profile.match)
               << (m_profile.path.empty() ? "" : " (" + m_profile.path + ")") << ", tile "
               << m_schedule.tile_size << ", work-group " << m_schedule.work_group_size
               << ", texels per item " << m_schedule.texels_per_item << "\n"
-              << m_executor->totals().summary() << ", peak host map memory "
-              << map::MapMemory::peak_bytes() / 1000000 << " MB\n";
+              << t.summary() << ", peak host map memory " << map::MapMemory::peak_bytes() / 1000000
+              << " MB\n";
+  if (summary || json) {
+    nlohmann::json devices = nlohmann::json::array();
+    for (std::size_t d = 0; d < t.busy_ms_per_device.size(); ++d)
+      devices.push_back(
+          {{"busy_ms", t.busy_ms_per_device[d]},
+           {"groups", d < t.groups_per_device.size() ? t.groups_per_device[d] : 0},
+           {"peak_bytes", d < t.peak_device_bytes.size() ? t.peak_device_bytes[d] : 0}});
+    results().set("summary", {{"tasks", t.tasks_done + t.tasks_failed + t.tasks_cancelled},
+                              {"tasks_failed", t.tasks_failed},
+                              {"tasks_cancelled", t.tasks_cancelled},
+                              {"devices", devices},
+                              {"host_busy_ms", t.host_busy_ms},
+                              {"bytes_moved", t.bytes_moved},
+                              {"wall_ms", t.wall_ms},
+                              {"peak_host_map_bytes", map::MapMemory::peak_bytes()},
+                              {"tuning_profile", ops::to_string(m_profile.match)},
+                              {"profile_path", m_profile.path},
+                              {"schedule",
+                               {{"tile_size", m_schedule.tile_size},
+                                {"work_group_size", m_schedule.work_group_size},
+                                {"texels_per_item", m_schedule.texels_per_item}}},
+                              {"numerics",
+                               {{"storage", map::to_string(m_numerics.storage)},
+                                {"blur", ops::to_string(m_numerics.blur)}}}});
+  }
 }
 
 }  // namespace furrow::tools

@@ -21,6 +21,7 @@ struct DeviceOptions {
   int threads = 0;              // 0: the core count
   std::string trace;            // Chrome trace JSON to write at the end
   bool summary = false;
+  bool json = false;  // --json: stdout is one JSON document (results.hpp)
   // Numerics and schedule as given on the command line; unset ones come from the device's
   // tuning profile (ops/tuning_profile.hpp), else the built-in defaults.
   std::string storage, blur;

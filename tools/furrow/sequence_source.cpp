@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <regex>
 
+#include "command.hpp"
 #include "furrow/error.hpp"
 #include "furrow/mesh/blend_fit.hpp"
 #include "furrow/mesh/mesh_io.hpp"
@@ -21,16 +22,16 @@ void SequenceSource::add_options(po::options_description& o) {
        "weight curves (CSV with a header of names, e.g. a Live Link Face export)")  //
       ("name-map", po::value(&name_map),
        "with --curves: column name -> expression(s) (JSON; docs/sequences.md)")  //
-      ("curve-fps", po::value(&curve_fps)->default_value(curve_fps),
+      ("curve-fps", po::value(&curve_fps)->default_value(curve_fps, shown(curve_fps)),
        "with --curves: the curves' frame rate")  //
       ("capture", po::value(&capture),
        "a coarse capture of the target, one mesh per frame: PATTERN with #### or %04d for the "
        "frame number; weights are fitted per frame and region")  //
       ("frames", po::value(&frames),
        "the frames to make: 1-100, 1-100x2, 1,5,9-12 (default: all)")  //
-      ("smooth", po::value(&smooth)->default_value(smooth),
+      ("smooth", po::value(&smooth)->default_value(smooth, shown(smooth)),
        "temporal smoothing of the weights: Gaussian sigma in frames (0: none)")  //
-      ("fps", po::value(&fps)->default_value(fps),
+      ("fps", po::value(&fps)->default_value(fps, shown(fps)),
        "resample the weights to this frame rate (0: keep the source's)");
 }
 
@@ -168,14 +169,15 @@ SequenceSource::Loaded SequenceSource::load(const pipeline::TransferSetup& setup
       l.capture[wanted[i]] = std::move(cf);
       l.capture_rms.push_back(fit.rms);
       if (isatty(fileno(stdout))) {
-        std::printf("\r%s: fitted capture frame %zu/%zu", command.c_str(), i + 1, wanted.size());
-        std::fflush(stdout);
+        std::fprintf(stderr, "\r%s: fitted capture frame %zu/%zu", command.c_str(), i + 1,
+                     wanted.size());
+        std::fflush(stderr);
       }
     }
     double rms = 0;
     for (double r : l.capture_rms) rms = std::max(rms, r);
-    std::printf("%s%s: fitted %zu capture frame(s); largest residual %.4g mesh units\n",
-                isatty(fileno(stdout)) ? "\n" : "", command.c_str(), wanted.size(), rms);
+    std::fprintf(stderr, "%s%s: fitted %zu capture frame(s); largest residual %.4g mesh units\n",
+                 isatty(fileno(stdout)) ? "\n" : "", command.c_str(), wanted.size(), rms);
   }
   if (smooth > 0) s = pipeline::smooth(s, smooth);
   if (fps > 0) s = pipeline::resample(s, fps);

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 
+#include "command.hpp"
 #include "furrow/error.hpp"
 #include "furrow/mesh/mesh_io.hpp"
 #include "named_args.hpp"
@@ -11,6 +12,8 @@ namespace furrow::tools {
 namespace po = boost::program_options;
 
 void TransferInputs::add_options(po::options_description& o) {
+  neutral_atlas.role = "neutral-";
+  target_atlas.role = "target-";
   o.add_options()  //
       ("details,D", po::value(&m_detail_args)->composing(),
        "NAME=FILE: an expression's detail maps (furrow extract)")                    //
@@ -18,20 +21,21 @@ void TransferInputs::add_options(po::options_description& o) {
       ("expression,e", po::value(&m_expression_args)->composing(),
        "NAME=FILE: the expression's mesh Ei (E0's topology)")                           //
       ("neutral-landmarks", po::value(&neutral_atlas.landmarks), "E0's landmark file")  //
-      ("neutral-like", po::value(&neutral_atlas.like),
-       "E0's correspondence (furrow correspond)")                                    //
-      ("target,t", po::value(&target)->required(), "the target face F, neutral")     //
-      ("target-landmarks", po::value(&target_atlas.landmarks), "F's landmark file")  //
-      ("target-like", po::value(&target_atlas.like), "F's correspondence")           //
-      ("gain", po::value(&gains), "per-scale gain, finest first, e.g. 1,1.5,1")      //
-      ("blend", po::value(&blend)->default_value(blend),
+      ("neutral-correspondence", po::value(&neutral_atlas.like),
+       "E0's correspondence (furrow correspond)")                                     //
+      ("target,t", po::value(&target)->required(), "the target face F, neutral")      //
+      ("target-landmarks", po::value(&target_atlas.landmarks), "F's landmark file")   //
+      ("target-correspondence", po::value(&target_atlas.like), "F's correspondence")  //
+      ("gain", po::value(&gains), "per-scale gain, finest first, e.g. 1,1.5,1")       //
+      ("blend", po::value(&blend)->default_value(blend, shown(blend)),
        "log (additive) or nlerp (the paper's)")  //
-      ("own-size", po::value(&options.own_size)->default_value(0),
+      ("own-size", po::value(&options.own_size)->default_value(0, shown(0)),
        "size of the target's own-UV maps (0: the details')")  //
-      ("feather-mm", po::value(&feather_mm)->default_value(feather_mm),
-       "transfer weight feathering (mm)")                                                    //
-      ("unit-mm", po::value(&unit_mm)->default_value(unit_mm), "millimetres per mesh unit")  //
-      ("green", po::value(&green)->default_value(green),
+      ("feather-mm", po::value(&feather_mm)->default_value(feather_mm, shown(feather_mm)),
+       "transfer weight feathering (mm)")  //
+      ("unit-mm", po::value(&unit_mm)->default_value(unit_mm, shown(unit_mm)),
+       "millimetres per mesh unit")  //
+      ("green", po::value(&green)->default_value(green, shown(green)),
        "tangent-space green axis: y+ (OpenGL, Blender, glTF) or y- (DirectX, Unreal)")  //
       ("no-tangent-space", po::bool_switch(&no_tangent_space),
        "skip the tangent-space normal maps")                                             //
@@ -88,9 +92,8 @@ TransferInputs::Loaded TransferInputs::load(const std::string& command) const {
   const mesh::FaceTemplate& t = *l.face_template;
   const mesh::Mesh e0 = mesh::read_mesh(neutral), f = mesh::read_mesh(target);
   const std::string cmd = command.substr(command.find(' ') + 1);  // "transfer" of "furrow transfer"
-  const mesh::Correspondence e0_c =
-      neutral_atlas.load(e0, t, neutral, (cmd + " (neutral)").c_str());
-  const mesh::Correspondence f_c = target_atlas.load(f, t, target, (cmd + " (target)").c_str());
+  const mesh::Correspondence e0_c = neutral_atlas.load(e0, t, neutral, cmd.c_str());
+  const mesh::Correspondence f_c = target_atlas.load(f, t, target, cmd.c_str());
   std::vector<pipeline::DetailMaps> maps;
   std::vector<mesh::Mesh> meshes;
   std::vector<std::string> paths;

@@ -1,0 +1,136 @@
+#!/usr/bin/env bash
+# ctest cli.contract: the command-line contract of docs/cli.md, over every command's --help and
+# a few behaviours of each kind (arguments, renamed options, errors, stdout, --json).
+set -uo pipefail
+furrow=$1 out=$2
+rm -rf "$out" && mkdir -p "$out" && cd "$out" || exit 1
+failures=0
+fail() {
+  echo "FAIL: $*"
+  failures=$((failures + 1))
+}
+
+# --- every command's --help -------------------------------------------------------------------
+commands=$("$furrow" --help | sed -n '/^commands:/,/^$/p' | awk 'NF && $1 != "commands:" {print $1}')
+[ "$(echo "$commands" | wc -w)" -ge 19 ] || fail "furrow --help lists $(echo "$commands" | wc -w) commands"
+for c in $commands; do
+  help=$("$furrow" "$c" --help 2>&1) || fail "$c --help exits $?"
+  echo "$help" > "help_$c.txt"
+  echo "$help" | head -1 | grep -q "^usage: furrow $c" || fail "$c: help does not start with its usage"
+  echo "$help" | grep -q '^example:' || fail "$c: help has no example"
+  # Defaults as written: no 0.80000000000000004.
+  if echo "$help" | grep -Eq '\(=-?[0-9]*\.[0-9]{7,}'; then
+    fail "$c: a default printed with every digit: $(echo "$help" | grep -Eo '\(=-?[0-9]*\.[0-9]{7,}[^)]*\)' | head -1)"
+  fi
+  # Arguments are shown as arguments, never as options.
+  for a in $(echo "$help" | sed -n '/^arguments:/,/^$/p' | awk 'NF && $1 != "arguments:" {print $1}'); do
+    opt=--$(echo "$a" | tr 'A-Z_' 'a-z-')
+    echo "$help" | sed '/^arguments:/,/^$/d' | grep -q -- "$opt \| $opt\]" &&
+      fail "$c: argument $a is also listed as the option $opt"
+  done
+  # One spelling per concept.
+  for old in --out --like --neutral-like --target-like --tangent --correspondence-a; do
+    echo "$help" | grep -Eq -- "(^| )$old( |$)" && fail "$c: has $old (docs/cli.md: one spelling per concept)"
+  done
+  echo "$help" | grep -q -- '-t \[ --template \]' && fail "$c: -t is --target, not --template"
+  if echo "$help" | grep -q -- '--target \]\|--target arg'; then
+    echo "$help" | grep -q -- '-t \[ --target \]' || fail "$c: --target without -t"
+  fi
+  if echo "$help" | grep -q -- '--output'; then
+    echo "$help" | grep -q -- '-o \[ --output \]' || fail "$c: --output without -o"
+  fi
+  if echo "$help" | grep -q -- '--storage'; then
+    echo "$help" | grep -A1 -- '--storage' | grep -q numerics || fail "$c: --storage is not the device numerics"
+  fi
+  if echo "$help" | grep -q -- '--frames'; then
+    echo "$help" | grep -A2 -- '--frames' | grep -Eq '[0-9]+-[0-9]+' || fail "$c: --frames is not a range"
+  fi
+  if echo "$help" | grep -Eq -- '--size arg \(=[0-9]+\)'; then
+    size=$(echo "$help" | grep -Eo -- '--size arg \(=[0-9]+\)' | grep -Eo '[0-9]+')
+    [ "$c" = tune ] || [ "$size" = 1024 ] || fail "$c: --size defaults to $size, not 1024 (docs/cli.md: Map size)"
+  fi
+done
+# Every device command has --json and --summary.
+for c in extract transfer animate run demo evaluate-jerry tune info devices; do
+  grep -q -- '--json' "help_$c.txt" || fail "$c: no --json"
+done
+
+# --- errors: one line, one prefix, the documented code ------------------------------------------
+check_error() {  # expected-code pattern command...
+  local code=$1 pattern=$2
+  shift 2
+  "$furrow" "$@" > stdout.txt 2> stderr.txt
+  local rc=$?
+  [ "$rc" = "$code" ] || fail "furrow $*: exit $rc, expected $code ($(cat stderr.txt))"
+  grep -q -- "$pattern" stderr.txt || fail "furrow $*: stderr '$(cat stderr.txt)' lacks '$pattern'"
+  [ "$(wc -l < stderr.txt)" = 1 ] || fail "furrow $*: the error is $(wc -l < stderr.txt) lines"
+  [ "$(grep -o "furrow $1: " stderr.txt | wc -l)" = 1 ] || fail "furrow $*: the prefix is not once: $(cat stderr.txt)"
+  [ -s stdout.txt ] && fail "furrow $*: an error printed on stdout: $(cat stdout.txt)"
+  return 0
+}
+check_error 2 "missing argument MESH" bake
+check_error 2 "missing argument JOB" run
+check_error 2 "missing argument FILE" info
+check_error 2 "MESH is an argument, not an option" bake --mesh x.obj -o maps
+check_error 2 "use -o/--output" demo --out somewhere
+check_error 2 "use -o/--output" extract --neutral-map a.exr -m s=b.exr --out x
+check_error 2 "use --neutral-map" extract --neutral a.exr
+check_error 2 "use -m/--expression-map" extract --neutral-map a.exr -e s=b.exr
+check_error 2 "use --correspondence" bake face.obj --like c.json -o maps
+check_error 2 "use --template" correspond face.obj -t t.json -o x
+check_error 2 "use --neutral-correspondence" transfer --neutral-like c.json
+check_error 2 "use --file-precision" normals d.png --storage half -o n.exr
+check_error 2 "too many arguments" normals d.png n.exr
+check_error 2 "unknown option --outp" synth --outp x
+check_error 2 "--frames is a range now" demo --frames 8
+check_error 3 "cannot open the job file" run /nonexistent/job.json
+check_error 3 "nothing.png" info nothing.png
+
+# --- stdout is the result -------------------------------------------------------------------
+# A 4x4 grey PNG, made here (no data needed).
+base64 -d > height.png <<'EOF'
+iVBORw0KGgoAAAANSUhEUgAAAAQAAAAECAAAAACMmsGiAAAAGElEQVR4nGNg0AioYBCxSekBMRYwABlbAC1kBaFmX7SKAAAAAElFTkSuQmCC
+EOF
+"$furrow" normals height.png -o n.exr > stdout.txt 2> stderr.txt || fail "normals: exit $? ($(cat stderr.txt))"
+[ "$(cat stdout.txt)" = n.exr ] || fail "normals: stdout is '$(cat stdout.txt)', expected the path written"
+"$furrow" info n.exr > info.txt || fail "info: exit $?"
+grep -q "4 x 4\|4x4" info.txt || fail "info: no size in '$(head -3 info.txt)'"
+"$furrow" info n.exr height.png --json > info.json || fail "info --json: exit $?"
+python3 - info.json <<'EOF' || fail "info --json: $(cat info.json | head -5)"
+import json, sys
+d = json.load(open(sys.argv[1]))
+assert d["schema_version"] == 1 and d["command"] == "info", d
+assert [f["path"] for f in d["files"]] == ["n.exr", "height.png"], d["files"]
+p = d["files"][0]["parts"][0]
+assert p["width"] == 4 and p["height"] == 4, p
+assert {c["name"] for c in p["channels"]} >= {"R", "G", "B"}, p["channels"]
+EOF
+"$furrow" devices --json > devices.json || fail "devices --json: exit $?"
+python3 - devices.json <<'EOF' || fail "devices --json: $(head -5 devices.json)"
+import json, sys
+d = json.load(open(sys.argv[1]))
+assert d["schema_version"] == 1 and d["devices"], d
+assert sum(1 for x in d["devices"] if x["chosen"]) == 1, d["devices"]
+assert d["devices"][d["chosen"]]["chosen"], d
+EOF
+# A device command's --json: its outputs and the run's summary.
+"$furrow" normals height.png -o m.exr --file-precision float > /dev/null || fail "normals --file-precision: exit $?"
+"$furrow" extract --neutral-map n.exr -m same=m.exr -o . --json > extract.json 2> extract.log ||
+  fail "extract --json: exit $? ($(cat extract.log))"
+python3 - extract.json <<'EOF' || fail "extract --json: $(head -20 extract.json)"
+import json, os, sys
+d = json.load(open(sys.argv[1]))
+assert d["schema_version"] == 1 and d["command"] == "extract", d
+assert d["outputs"] == ["./detail_same.exr"] and os.path.exists(d["outputs"][0]), d["outputs"]
+s = d["summary"]
+assert s["tasks"] > 0 and s["tasks_failed"] == 0 and len(s["devices"]) == 1, s
+assert s["numerics"]["storage"] in ("float", "half") and s["schedule"]["tile_size"] > 0, s
+EOF
+"$furrow" extract --neutral-map n.exr -m same=m.exr -o . > extract.txt 2> /dev/null || fail "extract: exit $?"
+[ "$(cat extract.txt)" = ./detail_same.exr ] || fail "extract: stdout is '$(cat extract.txt)'"
+
+if [ "$failures" -gt 0 ]; then
+  echo "cli contract: $failures failure(s)"
+  exit 1
+fi
+echo "cli contract: ok"
