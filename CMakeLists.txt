@@ -75,7 +75,7 @@ function(furrow_layer name)
                         $<BUILD_INTERFACE:furrow_warnings>)
 endfunction()
 
-# Layers, bottom up (ARCHITECTURE.md): dependencies point down the table.
+# Layers, bottom up (docs/architecture.md "Layers"): dependencies point down the table.
 furrow_layer(cl
   SOURCES src/cl/cl_error.cpp src/cl/device.cpp src/cl/runtime.cpp src/cl/kernel_source.cpp
           src/cl/program_cache.cpp ${FURROW_EMBEDDED_KERNELS_CPP}

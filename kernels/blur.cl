@@ -3,11 +3,12 @@
 // count as zero: a buffer edge is either the map's edge (off the surface) or at least RADIUS
 // away from every texel that is kept, so tiles give the untiled result.
 //
-// Speed on PoCL, which does not vectorize float4 code across work-items (PERFORMANCE.md): a
-// work-item blurs four neighbouring texels at once as one float16, and the vertical pass slides
-// a window of TPI rows in registers (one load per tap for TPI rows). Every output sums its taps
-// in the order k = -RADIUS .. RADIUS with fma(), in the float16 and the per-texel (edge) paths
-// alike, so the schedule and the tiling never change a bit of the result.
+// Speed on PoCL, which does not vectorize float4 code across work-items
+// (docs/performance.md 3.1): a work-item blurs four neighbouring texels at once as one float16,
+// and the vertical pass slides a window of TPI rows in registers (one load per tap for TPI
+// rows). Every output sums its taps in the order k = -RADIUS .. RADIUS with fma(), in the
+// float16 and the per-texel (edge) paths alike, so the schedule and the tiling never change a
+// bit of the result.
 #include "common.cl"
 
 // Ops always pass -DRADIUS; this default only lets the file build alone (furrow kernels).

@@ -29,8 +29,8 @@ float3 v_normalize(float3 a) {
   return l > 0.0f ? (1.0f / l) * a : (float3)(0.0f);
 }
 
-// Shortest arc from unit `from` to unit `to`; METHOD.md's deterministic half turn for opposite
-// vectors.
+// Shortest arc from unit `from` to unit `to`, with docs/method.md 2's deterministic half turn
+// for opposite vectors.
 float4 q_shortest_arc(float3 from, float3 to) {
   const float d = 1.0f + dot(from, to);
   if (d < 1e-6f) {
@@ -59,7 +59,7 @@ float4 q_exp(float3 u) {
 }
 
 // Sixteen quaternions at once, as a structure of float16s: PoCL runs atan2, sin, cos and sqrt
-// on float16 as vector code, where on float4 they stay scalar (PERFORMANCE.md). The same
+// on float16 as vector code, where on float4 they stay scalar (docs/performance.md 3.2). The same
 // formulas as q_log and q_exp, lane by lane.
 typedef struct {
   float16 x, y, z, w;

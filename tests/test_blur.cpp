@@ -1,4 +1,4 @@
-// ops/blur.hpp: the support-masked separable Gaussian blur (METHOD.md section 2), on the
+// ops/blur.hpp: the support-masked separable Gaussian blur (docs/method.md 2), on the
 // device against blur_reference, and the reference against an independent 2D sum.
 #include <doctest/doctest.h>
 
@@ -28,7 +28,7 @@ fcl::Runtime& runtime() {
   return furrow::test::cpu_runtime();
 }
 
-// The float4 (m n, m) of METHOD.md section 2: unit normals in the upper hemisphere (so that a
+// The float4 (m n, m) of docs/method.md 2: unit normals in the upper hemisphere (so that a
 // blurred normal keeps a length well away from zero), support on with probability p_on.
 fmap::Map random_supported(int w, int h, unsigned seed, double p_on = 0.8) {
   std::mt19937 rng(seed);

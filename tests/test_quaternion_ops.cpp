@@ -1,5 +1,5 @@
 // ops/quaternion_ops.hpp: every elementwise op on the device against its CPU reference on
-// random maps, and the analytic facts of METHOD.md sections 2 to 5 that the ops stand for.
+// random maps, and the analytic facts of docs/method.md 2 to 5 that the ops stand for.
 #include <doctest/doctest.h>
 
 #include <algorithm>

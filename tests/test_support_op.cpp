@@ -1,4 +1,4 @@
-// ops/support.hpp: supported_normals, the float4 (m n, m) that the blur takes (METHOD.md 2).
+// ops/support.hpp: supported_normals, the float4 (m n, m) that the blur takes (docs/method.md 2).
 #include <doctest/doctest.h>
 
 #include <algorithm>

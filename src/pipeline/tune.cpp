@@ -16,7 +16,7 @@
 namespace furrow::pipeline {
 namespace {
 
-constexpr float kConfidence = 0.5f;  // METHOD.md 2: texels below it get no detail
+constexpr float kConfidence = 0.5f;  // docs/method.md 2: texels below it get no detail
 constexpr double kPi = 3.14159265358979323846;
 
 // The skin-like workload: a sum of seeded plane waves with wavelengths from pores (4 texels at

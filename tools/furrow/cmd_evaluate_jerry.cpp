@@ -1,4 +1,5 @@
-// furrow evaluate-jerry: the real-face half of the ground-truth evaluation (issue 7, METHOD.md):
+// furrow evaluate-jerry: the real-face half of the ground-truth evaluation (issue 7,
+// docs/method.md "Ground-truth evaluation"):
 // Jerry the Ogre's sculpted expressions are the truth; the coarse capture of each is the
 // detailed rest shape moved by the smoothed motion, rest + smooth(expression) - smooth(rest),
 // smoothed enough to remove the wrinkles. furrow's details (extracted from the examples) are

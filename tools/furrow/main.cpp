@@ -30,8 +30,8 @@ void usage(std::ostream& out) {
 int main(int argc, char** argv) {
   using furrow::ExitCode;
   // Keep freed memory in the process: maps are hundreds of MB, and in the VMs furrow is measured
-  // on, touching fresh pages costs ~3 ms per MB (PERFORMANCE.md). glibc would return each freed
-  // map to the kernel (mmap) and fault it in again for the next one.
+  // on, touching fresh pages costs ~3 ms per MB (docs/performance.md 2.4). glibc would return
+  // each freed map to the kernel (mmap) and fault it in again for the next one.
   mallopt(M_MMAP_MAX, 0);
   mallopt(M_TRIM_THRESHOLD, 1 << 30);
   if (argc < 2) {

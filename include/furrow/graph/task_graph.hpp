@@ -1,6 +1,6 @@
-// The task graph (ARCHITECTURE.md, layer `graph`): device tasks (one OpenCL command each: an
-// upload, a kernel, a download, on one tile) and host tasks (CPU work, file I/O), joined by
-// explicit edges, read like the diagram they describe:
+// The task graph (docs/architecture.md "Layers", layer `graph`): device tasks (one OpenCL
+// command each: an upload, a kernel, a download, on one tile) and host tasks (CPU work, file
+// I/O), joined by explicit edges, read like the diagram they describe:
 //
 //   graph::TaskGraph g;
 //   auto tile = g.group("tile 3", bytes_needed);

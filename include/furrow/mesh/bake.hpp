@@ -1,4 +1,4 @@
-// Baking a face into maps (METHOD.md 1.4): every triangle rasterized in atlas space (or in the
+// Baking a face into maps (docs/method.md 1.4): every triangle rasterized in atlas space (or in the
 // face's own UV layout) into the object-space unit normal, the support mask, the feathered
 // transfer weight and region weights, the region id, the position and the tangent dP/du; then
 // padded outward so that bilinear lookups and mipmaps never see background. On host threads.

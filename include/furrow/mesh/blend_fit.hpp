@@ -1,4 +1,4 @@
-// Weights of a coarse capture frame (METHOD.md 5, the paper's input animation): the frame's
+// Weights of a coarse capture frame (docs/method.md 5, the paper's input animation): the frame's
 // rigid head motion is removed, then the non-negative blend of the transferred expressions
 // that best explains what is left is found, over the whole face and per template region, so
 // that the brows can follow one expression while the mouth follows another.

@@ -1,4 +1,4 @@
-// Bringing a face into the template's atlas (METHOD.md 1.1-1.3). The face region (the
+// Bringing a face into the template's atlas (docs/method.md 1.1-1.3). The face region (the
 // connected piece that carries the landmarks, cropped near them) is laid flat onto a disk
 // (CGAL, mean value coordinates); the template's edges are traced as straight segments between
 // the landmarks there, which cannot cross while every template triangle keeps its orientation,

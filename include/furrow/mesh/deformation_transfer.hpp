@@ -1,4 +1,4 @@
-// Large-scale deformation transfer (Sumner & Popovic 2004; METHOD.md 4.1): the deformation
+// Large-scale deformation transfer (Sumner & Popovic 2004; docs/method.md 4.1): the deformation
 // gradients of a source expression (E0 -> Ei) reproduced on a target face F. The least-squares
 // system depends on the target alone, so it is factored once (sparse Cholesky, Eigen) and every
 // expression is one back-substitution; the solve is linear in the gradients, so a frame's shape

@@ -1,7 +1,7 @@
 // Shape smoothing by mean curvature flow (CGAL's Polygon_mesh_processing::smooth_shape,
 // Desbrun et al. 1999): a mesh's fine geometry (wrinkles, folds) flattened while its large
 // shape stays, border vertices held. Used to make the coarse face of a detailed one (a coarse
-// capture of a sculpted expression, METHOD.md "Ground-truth evaluation").
+// capture of a sculpted expression, docs/method.md "Ground-truth evaluation").
 #pragma once
 
 #include <string>

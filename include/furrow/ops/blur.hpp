@@ -1,4 +1,4 @@
-// The support-masked separable Gaussian blur (METHOD.md section 2).
+// The support-masked separable Gaussian blur (docs/method.md 2).
 //
 // Input: a float4 map of (m nx, m ny, m nz, m), m the support (0 off the surface). Output: the
 // blurred float4 B = G_sigma * input, optionally normalized to (normalize(B.xyz), B.w) so that

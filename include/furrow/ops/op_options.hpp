@@ -1,6 +1,7 @@
-// The uniform tail of every op's arguments (ARCHITECTURE.md, after Halide): the numerics,
-// which change results and are recorded in outputs, and the schedule, which never changes
-// results beyond float rounding. Both are passed in, never constants inside an op.
+// The uniform tail of every op's arguments (docs/architecture.md "An op's arguments", after
+// Halide): the numerics, which change results and are recorded in outputs, and the schedule,
+// which never changes results beyond float rounding. Both are passed in, never constants inside
+// an op.
 #pragma once
 
 #include <map>

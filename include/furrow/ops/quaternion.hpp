@@ -64,7 +64,7 @@ inline Vec3 rotate(Quat q, Vec3 v) {
   return v + q.w * t + cross(u, t);
 }
 
-// The shortest-arc rotation taking unit `from` to unit `to` (METHOD.md section 2):
+// The shortest-arc rotation taking unit `from` to unit `to` (docs/method.md 2):
 // normalize([from x to, 1 + from . to]); for opposite vectors (1 + from . to < 1e-6) a half
 // turn about normalize(from x e_k), e_k the basis axis least aligned with `from`, so that
 // device and reference agree.

@@ -1,4 +1,4 @@
-// The elementwise quaternion operations of METHOD.md sections 2 to 5, each as a CPU reference
+// The elementwise quaternion operations of docs/method.md 2 to 5, each as a CPU reference
 // (`*_reference`) and a device op over tiles. Maps are 4-channel (x, y, z, w) quaternion maps
 // or 4-channel normal maps (nx, ny, nz, c), c the confidence or support. A texel whose normal
 // map has c <= 0 (off the support) passes through untouched (quaternions: the identity).
@@ -15,13 +15,13 @@
 
 namespace furrow::ops {
 
-// --- build: q_s = shortest arc from n_s to n_{s-1} (METHOD.md 2). Texels where n_s's
+// --- build: q_s = shortest arc from n_s to n_{s-1} (docs/method.md 2). Texels where n_s's
 // confidence n_s.w < threshold, or n_{s-1}.w <= 0, get the identity.
 map::Map build_detail_reference(const map::Map& n_s, const map::Map& n_prev, float threshold);
 map::Map build_detail(const Target& target, const map::Map& n_s, const map::Map& n_prev,
                       float threshold, const Numerics& nu = {}, const Schedule& sc = {});
 
-// --- cancel (METHOD.md 3). Object space: q_i (x) conj(q_0). Frame form: q_i (x) conj(r q_0
+// --- cancel (docs/method.md 3). Object space: q_i (x) conj(q_0). Frame form: q_i (x) conj(r q_0
 // conj(r)), r = rot(n_0 -> n_i), the shortest arc between the neutral's and the expression's
 // normals at this scale (4-channel maps as blur() gives them).
 enum class CancelForm { object, frame };
@@ -34,19 +34,19 @@ map::Map cancel(const Target& target, const map::Map& q_i, const map::Map& q_0, 
                 const map::Map* n_0 = nullptr, const map::Map* n_i = nullptr,
                 const Numerics& nu = {}, const Schedule& sc = {});
 
-// --- frame carry (METHOD.md 4.3): q -> r q conj(r), r = rot(n_from -> n_to): a detail from the
-// example's frame (its blurred normal n_from) into the target's (n_to).
+// --- frame carry (docs/method.md 4.3): q -> r q conj(r), r = rot(n_from -> n_to): a detail
+// from the example's frame (its blurred normal n_from) into the target's (n_to).
 map::Map frame_carry_reference(const map::Map& q, const map::Map& n_from, const map::Map& n_to);
 map::Map frame_carry(const Target& target, const map::Map& q, const map::Map& n_from,
                      const map::Map& n_to, const Numerics& nu = {}, const Schedule& sc = {});
 
 // --- compose across scales: Q = q_1 (x) q_2 (x) ... (x) q_n with scales[0] = q_1 the finest, so
-// that Q n conj(Q) applies the coarsest detail q_n first (METHOD.md 4.3).
+// that Q n conj(Q) applies the coarsest detail q_n first (docs/method.md 4.3).
 map::Map compose_reference(const std::vector<map::Map>& scales);
 map::Map compose(const Target& target, const std::vector<map::Map>& scales, const Numerics& nu = {},
                  const Schedule& sc = {});
 
-// --- blend (METHOD.md 5). The weight of expression i at a texel is
+// --- blend (docs/method.md 5). The weight of expression i at a texel is
 //   w_i(x) = sum_r regions[r](x) * weights[i][r]
 // with `regions` 1-channel feathered region weight maps (none: one region of weight 1, so
 // weights[i] has one entry). Log mode: exp(sum_i w_i log q_i), additive. Nlerp mode, the
@@ -71,7 +71,7 @@ map::Map gain_reference(const map::Map& q, float g);
 map::Map gain(const Target& target, const map::Map& q, float g, const Numerics& nu = {},
               const Schedule& sc = {});
 
-// --- apply (METHOD.md 4.3): n_out = Q^t n conj(Q^t), Q^t = exp(t log Q), t the transfer
+// --- apply (docs/method.md 4.3): n_out = Q^t n conj(Q^t), Q^t = exp(t log Q), t the transfer
 // weight map (1 channel, in [0, 1]; none: 1). `normals` has 3 or 4 channels; the output has
 // the same channels, .w (the support) copied, and off-support texels (w <= 0 when present)
 // untouched.

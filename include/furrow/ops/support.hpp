@@ -1,4 +1,4 @@
-// Preparing a normal map for the blur: the float4 (m n, m) of METHOD.md section 2.
+// Preparing a normal map for the blur: the float4 (m n, m) of docs/method.md 2.
 //
 // normals: 3 or 4 channels (xyz used); support: optional 1-channel map, > 0.5 = on the surface
 // (else the normals' validity mask, else every texel). NaN, infinite or zero-length normals are

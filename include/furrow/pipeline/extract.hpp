@@ -1,4 +1,4 @@
-// Extraction (METHOD.md sections 2 and 3): example normal maps -> multi-scale detail
+// Extraction (docs/method.md 2 and 3): example normal maps -> multi-scale detail
 // quaternions, cancelled against the neutral.
 //
 // For a face: N_0 = (m n, m) and N_s = blur(N_0, sigma_s) normalized, s = 1..n; the detail at

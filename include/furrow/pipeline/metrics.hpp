@@ -1,4 +1,5 @@
-// How far two normal maps are apart, as the ground-truth evaluation measures it (METHOD.md):
+// How far two normal maps are apart, as the ground-truth evaluation measures it
+// (docs/method.md "Ground-truth evaluation"):
 // the angle in degrees between unit normals, area-weighted over a region, its mean and 95th
 // percentile.
 #pragma once

@@ -1,4 +1,4 @@
-// Animation sequences (METHOD.md 5): the expression weights of every frame, from keyframes,
+// Animation sequences (docs/method.md 5): the expression weights of every frame, from keyframes,
 // from weight curves (Live Link Face style CSV), or fitted to a coarse capture; smoothed,
 // resampled between frame rates and cut to a frame range in the usual farm forms.
 #pragma once

@@ -1,4 +1,4 @@
-// Ground-truth faces (METHOD.md "Ground-truth evaluation"): an example person and a target
+// Ground-truth faces (docs/method.md "Ground-truth evaluation"): an example person and a target
 // person, each neutral and in expressions, generated so that the target's true expression
 // normals exist. Deterministic for a seed.
 //
@@ -64,7 +64,7 @@ struct Face {
 // `displaced`, the mesh carries the displacement too (with the person's own details or not):
 // its vertices are 0.6 mm apart, so it resolves wrinkles but not pores. A large-scale transfer
 // of displaced meshes would carry their wrinkles as shape, which the details then add again
-// (METHOD.md 2: the coarsest scale must stay finer than what the deformed target carries).
+// (docs/method.md 2: the coarsest scale must stay finer than what the deformed target carries).
 Face make_face(const Person& p, Expression e, const mesh::FaceTemplate& t, bool displaced = false,
                bool own_details = true);
 

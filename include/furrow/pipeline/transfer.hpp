@@ -1,4 +1,4 @@
-// Transfer (METHOD.md 4 and 5) for one weight vector: the target deformed by the blend of the
+// Transfer (docs/method.md 4 and 5) for one weight vector: the target deformed by the blend of the
 // transferred expressions (deformation transfer), its normals baked in the atlas, rotated by the
 // blended, composed detail quaternions, and carried back into the target's own UV layout.
 #pragma once
@@ -52,7 +52,7 @@ TransferSetup prepare_transfer(std::vector<std::string> names, std::vector<Detai
                                bool through_atlas = false);
 
 struct TransferOptions {
-  // Per-region weights (METHOD.md "Beyond the paper"): region label -> expression -> weight,
+  // Per-region weights (docs/method.md "Beyond the paper"): region label -> expression -> weight,
   // overriding the frame's weight there, so that brows can follow one expression while the
   // mouth follows another. Regions blend through the template's feathered region weights.
   std::map<std::string, std::map<std::string, float>> region_weights;
@@ -78,13 +78,13 @@ struct TransferResult {
 // A frame of a coarse capture (the paper's input animation) as the large-scale shape: the
 // frame's vertices with its head motion removed, and that motion (mesh::fit_blend). The
 // details are applied to the unposed frame and the results turned by the head, so that they
-// follow it in either form (METHOD.md 3, 4.3).
+// follow it in either form (docs/method.md 3, 4.3).
 struct CaptureFrame {
   std::vector<mesh::Vec3> unposed;
   mesh::Similarity head;
 };
 
-// `weights`: one per expression (additive, METHOD.md 5).
+// `weights`: one per expression (additive, docs/method.md 5).
 // `capture`: the large-scale shape of a capture frame instead of the blend of the transferred
 // shapes (the weights then drive the details only).
 TransferResult transfer_frame(const ops::Target& target, const TransferSetup& setup,
