@@ -135,3 +135,9 @@ add_test(NAME cli.tune_and_profiles
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_tune.sh $<TARGET_FILE:furrow_cli>
           ${CMAKE_CURRENT_BINARY_DIR}/cli_tune)
 set_tests_properties(cli.tune_and_profiles PROPERTIES PASS_REGULAR_EXPRESSION "cli tune: ok")
+
+# Every docs/<file>.md reference in the code and the docs resolves to a heading, and nothing
+# cites the project notes outside the repository (tests/check_doc_references.sh).
+add_test(NAME docs.references
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/check_doc_references.sh ${PROJECT_SOURCE_DIR})
+set_tests_properties(docs.references PROPERTIES PASS_REGULAR_EXPRESSION "doc references: ok")
