@@ -141,3 +141,8 @@ add_test(NAME cli.contract
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_contract.sh $<TARGET_FILE:furrow_cli>
           ${CMAKE_CURRENT_BINARY_DIR}/cli_contract)
 set_tests_properties(cli.contract PROPERTIES PASS_REGULAR_EXPRESSION "cli contract: ok")
+# Every docs/<file>.md reference in the code and the docs resolves to a heading, and nothing
+# cites the project notes outside the repository (tests/check_doc_references.sh).
+add_test(NAME docs.references
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/check_doc_references.sh ${PROJECT_SOURCE_DIR})
+set_tests_properties(docs.references PROPERTIES PASS_REGULAR_EXPRESSION "doc references: ok")
