@@ -205,6 +205,10 @@ TEST_CASE("the shared faces bake in the atlas and in their own UVs") {
   const auto cm = mesh::correspond(
       mp, t, mesh::place_on_surface(mp, mp_locator, t, mp_set, "MediaPipe"), "MediaPipe");
   CHECK(cm.report.flipped == 0);
+  // Its forehead ends below the temples: the border patches it does not reach are left out
+  // (and reported), never an inner one, which would be an error.
+  CHECK(cm.report.missing_patches.size() < 4);
+  for (std::size_t p : cm.report.missing_patches) CHECK(t.patches[p].region == "brow");
   mesh::BakeOptions om;
   om.size = 256;
   CHECK(double(mesh::bake(cm, t, om, "MediaPipe").covered) / (256.0 * 256.0) > 0.5);

@@ -337,7 +337,28 @@ Correspondence correspond(const Mesh& face, const FaceTemplate& t,
   for (std::uint32_t ti = 0; ti < c.mesh.triangles.size(); ++ti)
     if (c.triangle_patch[ti] >= 0) members[std::size_t(c.triangle_patch[ti])].push_back(ti);
   c.report.patches.resize(t.patches.size());
+  // A patch on the template's outer border that covers no surface is where the face ends
+  // short of the template (a forehead cut below the temples, a coarse scan): it is left out of
+  // the atlas and reported. An inner patch with no surface means broken landmarks: an error.
+  std::map<std::pair<int, int>, int> edge_uses;
+  for (const auto& tp : t.patches)
+    for (std::size_t k = 0; k < tp.vertices.size(); ++k) {
+      const int a = tp.vertices[k], b = tp.vertices[(k + 1) % tp.vertices.size()];
+      ++edge_uses[{std::min(a, b), std::max(a, b)}];
+    }
+  const auto on_border = [&](std::size_t p) {
+    const auto& vs = t.patches[p].vertices;
+    for (std::size_t k = 0; k < vs.size(); ++k) {
+      const int a = vs[k], b = vs[(k + 1) % vs.size()];
+      if (edge_uses[{std::min(a, b), std::max(a, b)}] == 1) return true;
+    }
+    return false;
+  };
   for (std::size_t p = 0; p < t.patches.size(); ++p) {
+    if (members[p].empty() && on_border(p)) {
+      c.report.missing_patches.push_back(p);
+      continue;
+    }
     if (members[p].empty())
       throw InputError("mesh::correspond(): " + what + ": " + patch_label(t, p) +
                        " covers no surface");

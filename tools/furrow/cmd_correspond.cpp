@@ -87,6 +87,15 @@ int cmd_correspond(const Args& args) {
         c.report.patches.size(), c.report.flipped, sum_l2 / double(c.report.patches.size()),
         worst_l2, worst_patch, t.patches[worst_patch].region.c_str(), worst_aniso);
   }
+  if (!c.report.missing_patches.empty()) {
+    std::string list;
+    for (std::size_t p : c.report.missing_patches)
+      list += (list.empty() ? "" : ", ") + std::to_string(p) + " (" + t.patches[p].region + ")";
+    std::fprintf(stderr,
+                 "warning: %zu border patch(es) of the template that the face does not reach, "
+                 "left out of the atlas: %s\n",
+                 c.report.missing_patches.size(), list.c_str());
+  }
   std::fprintf(stderr, "correspond: done in %.1f s\n", seconds);
   results().path(output + ".obj");
   results().path(output + ".json");

@@ -42,6 +42,9 @@ struct CorrespondReport {
   std::size_t flipped = 0;
   bool flipped_orientation = false;  // the mesh's winding faced inwards
   std::vector<PatchReport> patches;
+  // Template patches on the atlas's outer border that the face does not reach (a forehead cut
+  // short): left out of the atlas, their texels uncovered. An inner patch is never missing.
+  std::vector<std::size_t> missing_patches;
 };
 
 struct Correspondence {
