@@ -141,6 +141,9 @@ furrow_layer(pipeline
   SOURCES src/pipeline/extract.cpp src/pipeline/extract_files.cpp src/pipeline/transfer.cpp
           src/pipeline/sequence.cpp src/pipeline/preview.cpp src/pipeline/frame_output.cpp
           src/pipeline/synth.cpp src/pipeline/metrics.cpp src/pipeline/tune.cpp
+          src/pipeline/face_placement.cpp src/pipeline/sequence_input.cpp src/pipeline/render.cpp
+          src/pipeline/examples.cpp src/pipeline/job.cpp src/pipeline/run_job.cpp
+          src/pipeline/evaluation.cpp src/pipeline/demo.cpp
   PUBLIC_DEPS furrow_ops furrow_mesh
   PRIVATE_DEPS nlohmann_json::nlohmann_json)
 target_compile_definitions(furrow_pipeline PRIVATE FURROW_VERSION="${PROJECT_VERSION}")

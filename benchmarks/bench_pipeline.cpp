@@ -30,6 +30,7 @@
 #include "furrow/mesh/correspondence.hpp"
 #include "furrow/mesh/landmarks.hpp"
 #include "furrow/ops/tuning_profile.hpp"
+#include "furrow/pipeline/examples.hpp"
 #include "furrow/pipeline/extract.hpp"
 #include "furrow/pipeline/frame_output.hpp"
 #include "furrow/pipeline/synth.hpp"
@@ -173,24 +174,22 @@ int main(int argc, char** argv) {
   const map::Map n0 = synth::true_normals(ex_p, synth::Expression::neutral, size, true);
   mesh::BakeOptions b0 = bo;
   b0.normal_map = &n0;
-  const auto baked0 = mesh::bake(e0_c, t, b0, "the example neutral");
   pipeline::ExtractOptions eo;
   eo.schedule = profile.profile.schedule;
-  const auto s0 = pipeline::build_scales(target, baked0.normal, &baked0.support, eo);
-  std::vector<pipeline::DetailMaps> details;
+  std::vector<map::Map> expression_normals;
   std::vector<mesh::Mesh> expression_meshes;
   for (std::size_t i = 0; i < exprs.size(); ++i) {
-    const map::Map ni = synth::true_normals(ex_p, exprs[i], size, true);
-    mesh::BakeOptions bi = bo;
-    bi.normal_map = &ni;
-    const auto b = mesh::bake(mesh::correspond_like(ei[i].mesh, e0_c, names[i]), t, bi, names[i]);
-    const auto si = pipeline::build_scales(target, b.normal, &b.support, eo);
-    details.push_back(pipeline::extract_expression(target, s0, si, eo));
-    details.back().attributes["furrow.template"] = t.name;
+    expression_normals.push_back(synth::true_normals(ex_p, exprs[i], size, true));
     expression_meshes.push_back(ei[i].mesh);
   }
-  const pipeline::TransferSetup setup = pipeline::prepare_transfer(
-      names, details, names, t, e0.mesh, e0_c, expression_meshes, f0.mesh, f0_c);
+  std::vector<const map::Map*> normal_maps;
+  for (const auto& n : expression_normals) normal_maps.push_back(&n);
+  const auto baked = pipeline::bake_examples(t, e0_c, names, expression_meshes, b0, normal_maps);
+  auto details = pipeline::extract_details(target, baked, t, eo);
+  pipeline::TransferSources sources{&t, &e0.mesh, &e0_c, {}, &f0.mesh, &f0_c};
+  for (std::size_t i = 0; i < exprs.size(); ++i)
+    sources.expressions.push_back({names[i], std::move(details[i]), names[i], ei[i].mesh});
+  const pipeline::TransferSetup setup = pipeline::prepare_transfer(std::move(sources));
   std::printf("(setup: example maps, details and deformation transfer in %.1f s)\n",
               ms_since(t0) / 1e3);
 

@@ -51,8 +51,10 @@ TEST_CASE(
   // The target is identity000, through its shared topology.
   const mesh::Mesh id0 = mesh::read_mesh(ict + "/identity000.obj");
   const auto c1 = mesh::correspond_like(id0, c0, "identity000");
-  const auto setup =
-      pipeline::prepare_transfer({"smile"}, {d}, {"smile.exr"}, t, e0, c0, {smile}, id0, c1);
+  const auto sources = [&](std::vector<pipeline::ExampleExpression> e) {
+    return pipeline::TransferSources{&t, &e0, &c0, std::move(e), &id0, &c1};
+  };
+  const auto setup = pipeline::prepare_transfer(sources({{"smile", d, "smile.exr", smile}}));
   CHECK(setup.shared_topology);
   pipeline::TransferOptions o;
   const auto still = pipeline::transfer_frame(target, setup, {0.0f}, o);
@@ -100,8 +102,7 @@ TEST_CASE(
   CHECK_THROWS_AS(pipeline::transfer_frame(target, setup, {1.0f}, stranger), InputError);
   // Detail maps of another size are refused naming the file.
   auto small = details_of(target, c0, smile, t, 64);
-  CHECK_THROWS_AS(
-      pipeline::prepare_transfer({"smile", "small"}, {d, small}, {"smile.exr", "small.exr"}, t, e0,
-                                 c0, {smile, smile}, id0, c1),
-      InputError);
+  CHECK_THROWS_AS(pipeline::prepare_transfer(sources(
+                      {{"smile", d, "smile.exr", smile}, {"small", small, "small.exr", smile}})),
+                  InputError);
 }

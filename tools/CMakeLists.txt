@@ -17,7 +17,6 @@ add_executable(furrow_cli
   furrow/cmd_animate.cpp
   furrow/transfer_inputs.cpp
   furrow/sequence_source.cpp
-  furrow/frame_loop.cpp
   furrow/cmd_run.cpp
   furrow/cmd_preview.cpp
   furrow/cmd_smooth.cpp

@@ -7,18 +7,26 @@
 
 namespace furrow::pipeline {
 
-TransferSetup prepare_transfer(std::vector<std::string> names, std::vector<DetailMaps> details,
-                               const std::vector<std::string>& detail_paths,
-                               const mesh::FaceTemplate& t, const mesh::Mesh& neutral,
-                               const mesh::Correspondence& neutral_atlas,
-                               std::vector<mesh::Mesh> expressions, const mesh::Mesh& target,
-                               const mesh::Correspondence& target_atlas, bool through_atlas) {
-  if (names.empty())
+TransferSetup prepare_transfer(TransferSources sources) {
+  if (!sources.face_template || !sources.neutral || !sources.neutral_atlas || !sources.target ||
+      !sources.target_atlas)
+    throw InternalError("pipeline::prepare_transfer(): a source is missing");
+  if (sources.expressions.empty())
     throw InputError("pipeline::prepare_transfer(): no expressions; expected at least one");
-  if (details.size() != names.size() || expressions.size() != names.size() ||
-      detail_paths.size() != names.size())
-    throw InternalError(
-        "pipeline::prepare_transfer(): names, details and expressions disagree in number");
+  const mesh::FaceTemplate& t = *sources.face_template;
+  const mesh::Mesh &neutral = *sources.neutral, &target = *sources.target;
+  const mesh::Correspondence &neutral_atlas = *sources.neutral_atlas,
+                             &target_atlas = *sources.target_atlas;
+  const bool through_atlas = sources.through_atlas;
+  std::vector<std::string> names, detail_paths;
+  std::vector<DetailMaps> details;
+  std::vector<mesh::Mesh> expressions;
+  for (auto& e : sources.expressions) {
+    names.push_back(e.name);
+    detail_paths.push_back(e.details_source);
+    details.push_back(std::move(e.details));
+    expressions.push_back(std::move(e.mesh));
+  }
   TransferSetup s;
   for (std::size_t i = 0; i < details.size(); ++i) {
     const auto& d = details[i];

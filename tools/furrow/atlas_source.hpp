@@ -1,17 +1,18 @@
-// How a mesh command finds a face's place in the atlas: from its landmarks (corresponded here),
-// from a correspondence of a face of its topology (--correspondence), or from its own UVs when they
-// are the atlas already (--atlas-uvs, e.g. the PREFIX.obj that furrow correspond writes).
+// The options that say where a face is in the atlas (pipeline/face_placement.hpp): its
+// landmarks (corresponded here), a correspondence of a face of its topology
+// (--correspondence), or its own UVs when they are the atlas already (--atlas-uvs, e.g. the
+// PREFIX.obj that furrow correspond writes).
 #pragma once
 
 #include <boost/program_options.hpp>
 #include <string>
 
-#include "furrow/mesh/correspondence.hpp"
+#include "furrow/pipeline/face_placement.hpp"
 
 namespace furrow::tools {
 
 struct AtlasSource {
-  std::string landmarks, like;
+  std::string landmarks, correspondence;
   bool atlas_uvs = false;
   double keep_radius = mesh::CorrespondOptions{}.keep_radius;
   // The options' prefix where a command takes several faces ("neutral-", "target-"): their
@@ -19,9 +20,11 @@ struct AtlasSource {
   std::string role;
 
   void add_options(boost::program_options::options_description& options);
-  // Throws UsageError unless exactly one source is given.
+  // The placement given; UsageError unless exactly one way is.
+  pipeline::FacePlacement placement() const;
+  // The face in the atlas.
   mesh::Correspondence load(const mesh::Mesh& face, const mesh::FaceTemplate& t,
-                            const std::string& mesh_path, const char* command) const;
+                            const std::string& mesh_path) const;
 };
 
 }  // namespace furrow::tools

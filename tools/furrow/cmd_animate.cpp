@@ -1,14 +1,10 @@
 #include <chrono>
-#include <cstdio>
-#include <filesystem>
 
 #include "command.hpp"
-#include "frame_loop.hpp"
-#include "furrow/error.hpp"
+#include "furrow/pipeline/run_job.hpp"
 #include "results.hpp"
 #include "schedule_options.hpp"
 #include "sequence_source.hpp"
-#include "template_option.hpp"
 #include "transfer_inputs.hpp"
 
 namespace furrow::tools {
@@ -35,43 +31,26 @@ int cmd_animate(const Args& args) {
                   "frame.####.obj) [--frames 1-100] -o DIR",
                   "furrow animate -D smile=detail_smile.exr --neutral neutral.obj -e "
                   "smile=smile.obj --neutral-correspondence neutral.atlas.json -t id0.obj "
-                  "--target-correspondence "
-                  "id0.atlas.json --curves take.csv --name-map arkit.json --fps 30 --frames "
-                  "1-100 -o frames"))
+                  "--target-correspondence id0.atlas.json --curves take.csv --name-map "
+                  "arkit.json --fps 30 --frames 1-100 -o frames"))
     return 0;
-  const std::string command = "furrow animate";
-  in.finish_parsing(command);
+  in.finish_parsing();
+  pipeline::Job job = in.job(out_dir);
+  job.sequence = seq.checked();
+  job.command = "animate";
   const auto start = std::chrono::steady_clock::now();
   dev.open();
-  auto loaded = in.load(command);
-  in.options.numerics = dev.numerics();
-  in.options.schedule = dev.schedule();
-  const auto source = seq.load(loaded.setup, command);
-  const auto& s = source.sequence;
-  for (const auto& w : s.warnings)
-    std::fprintf(stderr, "%s: warning: %s\n", command.c_str(), w.c_str());
-  std::fprintf(stderr,
-               "furrow animate: %zu frame(s) (%d-%d at %g fps) from %s onto %s, %s form, on %s\n",
-               s.size(), s.frames.front(), s.frames.back(), s.fps, s.source.c_str(),
-               in.target.c_str(), loaded.form.c_str(), dev.runtime().info().name.c_str());
-  FrameLoop loop;
-  loop.setup = &loaded.setup;
-  loop.options = in.options;
-  loop.output = in.output;
-  loop.command = command;
-  loop.target_path = in.target;
-  loop.out_dir = out_dir;
-  const ops::Target target(dev.executor());
-  const double frames_seconds = render_frames(target, loop, source);
-  if (in.output.previews) {
-    const auto sheet = (std::filesystem::path(out_dir) / "sheet.png").string();
-    write_preview_sheet(target, loop, loaded.setup.names, sheet);
-    std::fprintf(stderr, "%s: preview sheet %s\n", command.c_str(), sheet.c_str());
-  }
+  job.transfer.numerics = dev.numerics();
+  job.transfer.schedule = dev.schedule();
+  const auto callbacks = DeviceOptions::callbacks("animate");
+  callbacks.log(std::to_string(job.expressions.size()) + " expression(s) onto " + job.target +
+                " on " + dev.runtime().info().name);
+  const auto r = pipeline::run_job(ops::Target(dev.executor()), job, callbacks);
   const double seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  std::fprintf(stderr, "wrote %zu frame(s) to %s in %.1f s (%.2f frames/s over the frames)\n",
-               s.size(), out_dir.c_str(), seconds, double(s.size()) / frames_seconds);
+  callbacks.log("wrote " + std::to_string(r.frames) + " frame(s) to " + out_dir + " in " +
+                fixed(seconds, 1) + " s (" + fixed(double(r.frames) / r.frames_seconds, 2) +
+                " frames/s over the frames)");
   results().path(out_dir);
   dev.finish();
   return 0;

@@ -75,7 +75,7 @@ int cmd_bake(const Args& args) {
   const auto start = std::chrono::steady_clock::now();
   const mesh::FaceTemplate t = load_template(template_path);
   const mesh::Mesh face = mesh::read_mesh(mesh_path);
-  const mesh::Correspondence c = source.load(face, t, mesh_path, "bake");
+  const mesh::Correspondence c = source.load(face, t, mesh_path);
   if (!normal_map_path.empty() && !displacement_path.empty())
     throw UsageError("give --normal-map or --displacement, not both");
   map::Map normal_map;
@@ -180,7 +180,7 @@ int cmd_resample(const Args& args) {
         "--correspondence");
   const mesh::FaceTemplate t = load_template(template_path);
   const mesh::Mesh face = mesh::read_mesh(mesh_path);
-  const mesh::Correspondence c = source.load(face, t, mesh_path, "resample");
+  const mesh::Correspondence c = source.load(face, t, mesh_path);
   const map::Map atlas = map::read_image(map_path);
   map::ExrWriteOptions w;
   w.precision = map::parse_precision(storage);

@@ -8,6 +8,7 @@
 #include "furrow/mesh/correspondence.hpp"
 #include "furrow/mesh/landmarks.hpp"
 #include "furrow/mesh/mesh_io.hpp"
+#include "furrow/pipeline/face_placement.hpp"
 #include "results.hpp"
 #include "template_option.hpp"
 
@@ -47,15 +48,11 @@ int cmd_correspond(const Args& args) {
   const mesh::FaceTemplate t = load_template(template_path);
   const auto start = std::chrono::steady_clock::now();
   const mesh::Mesh face = mesh::read_mesh(mesh_path);
-  mesh::Correspondence c;
-  if (!like_path.empty()) {
-    c = mesh::read_correspondence(like_path, face, t);
-  } else {
-    const mesh::SurfaceLocator locator(face);
-    const auto set = mesh::read_landmarks(landmarks_path, t);
-    const auto placed = mesh::place_on_surface(face, locator, t, set, "'" + landmarks_path + "'");
-    c = mesh::correspond(face, t, placed, "'" + mesh_path + "'", co);
-  }
+  pipeline::FacePlacement placement;
+  placement.landmarks = landmarks_path;
+  placement.correspondence = like_path;
+  placement.keep_radius = co.keep_radius;
+  const mesh::Correspondence c = pipeline::place_in_atlas(face, mesh_path, t, placement);
   mesh::write_obj(output + ".obj", c.atlas_mesh(),
                   "furrow correspond: " + mesh_path + " in the atlas of template " + t.name +
                       " (vt = atlas UV)");

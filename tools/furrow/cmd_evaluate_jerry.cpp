@@ -16,7 +16,9 @@
 #include "furrow/mesh/landmarks.hpp"
 #include "furrow/mesh/mesh_io.hpp"
 #include "furrow/mesh/smooth.hpp"
+#include "furrow/pipeline/examples.hpp"
 #include "furrow/pipeline/extract.hpp"
+#include "furrow/pipeline/face_placement.hpp"
 #include "furrow/pipeline/metrics.hpp"
 #include "furrow/pipeline/preview.hpp"
 #include "furrow/pipeline/transfer.hpp"
@@ -71,10 +73,9 @@ int cmd_evaluate_jerry(const Args& args) {
   const std::vector<std::string> names{"smile", "blink", "ears"};
   std::vector<mesh::Mesh> sculpt;
   for (const auto& n : names) sculpt.push_back(mesh::read_mesh(path(n)));
-  const mesh::SurfaceLocator locator(rest);
-  const auto placed = mesh::place_on_surface(rest, locator, t, mesh::read_landmarks(landmarks, t),
-                                             "'" + landmarks + "'");
-  const mesh::Correspondence rest_c = mesh::correspond(rest, t, placed, "'" + path("rest") + "'");
+  pipeline::FacePlacement placement;
+  placement.landmarks = landmarks;
+  const mesh::Correspondence rest_c = pipeline::place_in_atlas(rest, path("rest"), t, placement);
 
   // The examples' details (the sculpts in the atlas, cancelled against the rest).
   pipeline::ExtractOptions eo;
@@ -84,24 +85,13 @@ int cmd_evaluate_jerry(const Args& args) {
   mesh::BakeOptions bo;
   bo.size = size;
   bo.feather = 5.0 / 190.0;  // 5 mm; Jerry's units are about 19 cm
-  const auto b0 = mesh::bake(rest_c, t, bo, "the rest");
-  const auto s0 = pipeline::build_scales(target, b0.normal, &b0.support, eo);
-  std::vector<pipeline::DetailMaps> details, raw;
-  for (std::size_t i = 0; i < names.size(); ++i) {
-    const auto b = mesh::bake(mesh::correspond_like(sculpt[i], rest_c, names[i]), t, bo, names[i]);
-    const auto si = pipeline::build_scales(target, b.normal, &b.support, eo);
-    auto d = pipeline::extract_expression(target, s0, si, eo);
-    d.attributes["furrow.template"] = t.name;
-    details.push_back(d);
-    pipeline::DetailMaps r;
-    r.sigmas = si.sigmas;
-    r.details = pipeline::raw_details(target, si, eo);
-    for (std::size_t s = 1; s < si.normals.size(); ++s) r.frames.push_back(si.normals[s]);
-    r.attributes = d.attributes;
-    raw.push_back(std::move(r));
-  }
-  pipeline::TransferSetup setup =
-      pipeline::prepare_transfer(names, details, names, t, rest, rest_c, sculpt, rest, rest_c);
+  const auto baked = pipeline::bake_examples(t, rest_c, names, sculpt, bo);
+  const auto details = pipeline::extract_details(target, baked, t, eo);
+  const auto raw = pipeline::extract_details(target, baked, t, eo, pipeline::DetailKind::raw);
+  pipeline::TransferSources sources{&t, &rest, &rest_c, {}, &rest, &rest_c};
+  for (std::size_t i = 0; i < names.size(); ++i)
+    sources.expressions.push_back({names[i], details[i], names[i], sculpt[i]});
+  pipeline::TransferSetup setup = pipeline::prepare_transfer(std::move(sources));
   pipeline::TransferOptions to;
   to.numerics = dev.numerics();
   to.schedule = dev.schedule();

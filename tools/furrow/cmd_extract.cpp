@@ -71,10 +71,9 @@ int cmd_extract(const Args& args) {
   job.band_rows = band_rows;
   job.bands_in_flight = bands_in_flight;
   job.attributes = {{"furrow.command", "extract"}};
-  std::unique_ptr<Progress> progress;
+  const auto progress = stderr_progress("extract");
   job.progress = [&](int done, int total) {
-    if (!progress) progress = std::make_unique<Progress>("extract", std::size_t(total));
-    progress->update(std::size_t(done), "band " + std::to_string(done));
+    progress(std::size_t(done), std::size_t(total), "band " + std::to_string(done));
   };
   std::cerr << "extract: " << neutral << " and " << named.size() << " expression(s) on "
             << dev.runtime().info().name << "\n";

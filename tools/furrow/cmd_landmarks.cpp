@@ -8,6 +8,7 @@
 #include "furrow/mesh/align.hpp"
 #include "furrow/mesh/landmarks.hpp"
 #include "furrow/mesh/mesh_io.hpp"
+#include "furrow/pipeline/face_placement.hpp"
 #include "named_args.hpp"
 #include "results.hpp"
 #include "template_option.hpp"
@@ -86,30 +87,15 @@ int cmd_landmarks(const Args& args) {
   const mesh::FaceTemplate t = load_template(template_path);
   const mesh::Mesh reference = mesh::read_mesh(reference_path);
   const mesh::Mesh face = mesh::read_mesh(mesh_path);
-  const mesh::SurfaceLocator reference_locator(reference), face_locator(face);
-  const auto reference_set = mesh::read_landmarks(reference_landmarks_path, t);
-  const auto reference_points = mesh::place_on_surface(
-      reference, reference_locator, t, reference_set, "'" + reference_landmarks_path + "'");
-
-  mesh::Similarity start;
-  if (!picks.empty()) {
-    std::vector<mesh::Vec3> from, to;
-    for (const auto& p : picks) {
-      const auto [name, at] = parse_pick(p, face);
-      const int i = t.vertex_index(name);
-      if (i < 0)
-        throw UsageError("--pick names '" + name + "', which template '" + t.name +
-                         "' does not have");
-      from.push_back(reference_points[std::size_t(i)].position);
-      to.push_back(at);
-    }
-    start = mesh::fit_similarity(from, to, true, "--pick");
-  } else {
-    start = mesh::frontmost_start(reference_points, reference_locator, face, scale);
-  }
-  mesh::LandmarkTransferReport report;
-  mesh::LandmarkSet placed = mesh::transfer_landmarks(reference, reference_points, t, face,
-                                                      face_locator, start, icp, report);
+  pipeline::PlaceLandmarksOptions po;
+  po.scale = scale;
+  po.icp = icp;
+  for (const auto& p : picks) po.picks.push_back(parse_pick(p, face));
+  auto placed_landmarks =
+      pipeline::place_landmarks(reference, mesh::read_landmarks(reference_landmarks_path, t),
+                                "'" + reference_landmarks_path + "'", face, t, po);
+  const auto& report = placed_landmarks.report;
+  mesh::LandmarkSet& placed = placed_landmarks.landmarks;
   placed.mesh = mesh_path;
   mesh::write_landmarks(output, placed, t);
   const double seconds =

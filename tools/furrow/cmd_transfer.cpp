@@ -5,8 +5,7 @@
 
 #include "command.hpp"
 #include "furrow/error.hpp"
-#include "furrow/map/exr_io.hpp"
-#include "furrow/map/image_io.hpp"
+#include "furrow/pipeline/run_job.hpp"
 #include "named_args.hpp"
 #include "results.hpp"
 #include "schedule_options.hpp"
@@ -44,75 +43,50 @@ int cmd_transfer(const Args& args) {
           "--neutral-correspondence neutral.atlas.json -t identity000.obj --target-landmarks "
           "id0.landmarks.json -w smile=1 -o out"))
     return 0;
-  const std::string command = "furrow transfer";
-  in.finish_parsing(command);
+  in.finish_parsing();
   const auto names = in.names();
   std::vector<float> weights(names.size(), 0.0f);
-  if (weight_args.empty())
-    throw UsageError(command + ": give at least one weight, e.g. -w " + names[0] + "=1");
+  if (weight_args.empty()) throw UsageError("give at least one weight, e.g. -w " + names[0] + "=1");
   for (const auto& w : weight_args) {
-    const auto [n, value] = parse_named(w, command + ": --weights");
+    const auto [n, value] = parse_named(w, "--weights");
     const auto it = std::find(names.begin(), names.end(), n);
     if (it == names.end())
-      throw UsageError(command + ": --weights names '" + n +
+      throw UsageError("--weights names '" + n +
                        "', which is not among the expressions given (-D)");
-    const auto v = parse_numbers(value, command + ": --weights " + n);
-    if (v.size() != 1)
-      throw UsageError(command + ": --weights " + n + "=" + value + " is not one number");
+    const auto v = parse_numbers(value, "--weights " + n);
+    if (v.size() != 1) throw UsageError("--weights " + n + "=" + value + " is not one number");
     weights[std::size_t(it - names.begin())] = v[0];
   }
-  parse_region_weights(region_args, names, command, in.options.region_weights);
+  parse_region_weights(region_args, names, in.options.region_weights);
+  check_regions(in.options.region_weights, load_template(in.template_path));
+  pipeline::Job job = in.job(out_dir);
 
   const auto start = std::chrono::steady_clock::now();
   dev.open();
-  auto loaded = [&] {
-    // The template's regions are checked before the slow loading.
-    const auto t = load_template(in.template_path);
-    check_regions(in.options.region_weights, t, command);
-    return in.load(command);
-  }();
-  in.options.numerics = dev.numerics();
-  in.options.schedule = dev.schedule();
-  std::fprintf(stderr, "furrow transfer: %zu expression(s) onto %s, %s form, on %s\n", names.size(),
-               in.target.c_str(), loaded.form.c_str(), dev.runtime().info().name.c_str());
-  const auto r =
-      pipeline::transfer_frame(ops::Target(dev.executor()), loaded.setup, weights, in.options);
-
+  job.transfer.numerics = dev.numerics();
+  job.transfer.schedule = dev.schedule();
+  const ops::Target target(dev.executor());
+  const auto callbacks = DeviceOptions::callbacks("transfer");
+  callbacks.log(std::to_string(names.size()) + " expression(s) onto " + in.target + " on " +
+                dev.runtime().info().name);
+  const auto prepared = pipeline::prepare_job(target, job, callbacks);
   std::string wtext;
   for (std::size_t i = 0; i < names.size(); ++i)
-    wtext += (i ? "," : "") + names[i] + "=" + std::to_string(weights[i]);
-  auto output = in.output;
-  output.padding = in.options.padding;
-  output.attributes = {{"furrow.version", FURROW_VERSION},
-                       {"furrow.command", "transfer"},
-                       {"furrow.target", in.target},
-                       {"furrow.weights", wtext},
-                       {"furrow.template", loaded.face_template->name}};
-  const auto written =
-      pipeline::write_frame(out_dir, -1, loaded.setup.target, r, output, &loaded.setup.skin);
-  const auto file = [&](const char* name) {
-    return (std::filesystem::path(out_dir) / name).string();
-  };
-  map::ExrWriteOptions w;
-  w.precision = map::Precision::f16;
-  w.attributes = output.attributes;
-  w.attributes["furrow.space"] = "object space, atlas";
-  map::write_exr(file("normal_atlas.exr"), r.normal_atlas, w);
-  map::write_exr(file("large_scale_atlas.exr"), r.large_scale_atlas, w);
-  if (!r.normal_own.empty())
-    map::write_png(file("normal.png"), r.normal_own, 8, map::Encoding::normal);
+    wtext += (i ? "," : "") + names[i] + "=" + shown(weights[i]);
+  pipeline::RenderOptions ro;
+  ro.transfer = job.transfer;
+  ro.output = job.output;
+  ro.out_dir = out_dir;
+  ro.attributes = {
+      {"furrow.command", "transfer"}, {"furrow.target", in.target}, {"furrow.weights", wtext}};
+  const auto written = pipeline::render_still(target, prepared.setup, weights, ro);
   const double seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  std::fprintf(stderr, "wrote %zu files to %s (normal_atlas.exr, large_scale_atlas.exr, normal.png",
-               written.size() + 3, out_dir.c_str());
-  for (const auto& p : written)
-    std::fprintf(stderr, ", %s", std::filesystem::path(p).filename().c_str());
-  std::fprintf(stderr, ") in %.1f s (large scale %s)\n", seconds,
-               loaded.setup.shared_topology ? "by the shared topology" : "through the atlas");
+  callbacks.log("wrote " + std::to_string(written.size()) + " files in " + fixed(seconds, 1) +
+                " s (large scale " +
+                (prepared.setup.shared_topology ? "by the shared topology" : "through the atlas") +
+                ")");
   for (const auto& p : written) results().path(p);
-  results().path(file("normal_atlas.exr"));
-  results().path(file("large_scale_atlas.exr"));
-  if (!r.normal_own.empty()) results().path(file("normal.png"));
   dev.finish();
   return 0;
 }

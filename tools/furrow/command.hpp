@@ -6,6 +6,7 @@
 
 #include <boost/program_options.hpp>
 #include <charconv>
+#include <cstdio>
 #include <string>
 #include <type_traits>
 #include <vector>
@@ -59,6 +60,13 @@ std::string shown(const T& value) {
   } else {
     return std::string(value);
   }
+}
+
+// A measure for a log line: `digits` after the point ("12.3").
+inline std::string fixed(double value, int digits) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.*f", digits, value);
+  return buf;
 }
 
 int cmd_devices(const Args& args);

@@ -14,32 +14,55 @@ double now_s() {
 }
 }  // namespace
 
-Progress::Progress(std::string label, std::size_t total)
-    : m_label(std::move(label)), m_total(total), m_tty(isatty(fileno(stderr))), m_start(now_s()) {}
+Progress::Progress(std::string label) : m_label(std::move(label)), m_tty(isatty(fileno(stderr))) {}
 
 Progress::~Progress() {
-  if (m_drawn && m_tty) std::fputc('\n', stderr);
+  end_line();
 }
 
-void Progress::update(std::size_t done, const std::string& note) {
+void Progress::end_line() {
+  if (m_drawn && m_tty) std::fputc('\n', stderr);
+  m_drawn = false;
+}
+
+void Progress::update(std::size_t done, std::size_t total, const std::string& note) {
+  if (total != m_total || done <= 1) {
+    if (total != m_total) end_line();
+    if (total != m_total || done <= 1) m_start = now_s();
+    m_total = total;
+  }
   const double spent = now_s() - m_start;
   const double each = done ? spent / double(done) : 0.0;
-  const double left = each * double(m_total - std::min(done, m_total));
+  const double left = each * double(total - std::min(done, total));
   if (m_tty) {
     constexpr int width = 30;
-    const int filled = m_total ? int(double(width) * double(done) / double(m_total)) : width;
+    const int filled = total ? int(double(width) * double(done) / double(total)) : width;
     std::string bar(std::size_t(filled), '=');
     bar.resize(width, ' ');
     std::fprintf(stderr, "\r%s [%s] %zu/%zu %s, %.2f s each, %.0f s left   ", m_label.c_str(),
-                 bar.c_str(), done, m_total, note.c_str(), each, left);
+                 bar.c_str(), done, total, note.c_str(), each, left);
     m_drawn = true;
+    if (done == total) end_line();
   } else {
-    const std::size_t step = std::max<std::size_t>(1, m_total / 10);
-    if (done % step != 0 && done != m_total) return;
+    const std::size_t step = std::max<std::size_t>(1, total / 10);
+    if (done % step != 0 && done != total) return;
     std::fprintf(stderr, "%s: %s (%zu/%zu), %.2f s each, %.0f s left\n", m_label.c_str(),
-                 note.c_str(), done, m_total, each, left);
+                 note.c_str(), done, total, each, left);
   }
   std::fflush(stderr);
+}
+
+pipeline::Log stderr_log(const std::string& command) {
+  return [command](const std::string& message) {
+    std::fprintf(stderr, "furrow %s: %s\n", command.c_str(), message.c_str());
+  };
+}
+
+pipeline::Progress stderr_progress(const std::string& command) {
+  auto bar = std::make_shared<Progress>("furrow " + command);
+  return [bar](std::size_t done, std::size_t total, const std::string& note) {
+    bar->update(done, total, note);
+  };
 }
 
 }  // namespace furrow::tools

@@ -9,6 +9,7 @@
 #include "furrow/graph/trace.hpp"
 #include "furrow/map/exr_io.hpp"
 #include "furrow/map/map.hpp"
+#include "progress.hpp"
 #include "results.hpp"
 
 #include <nlohmann/json.hpp>
@@ -97,6 +98,10 @@ void DeviceOptions::open() {
   o.trace = !trace.empty();
   o.cancel = &g_cancel;
   m_executor = std::make_unique<graph::Executor>(std::vector<cl::Runtime*>{m_runtime.get()}, o);
+}
+
+pipeline::JobCallbacks DeviceOptions::callbacks(const std::string& command) {
+  return {stderr_log(command), stderr_progress(command), [] { return g_cancel.cancelled(); }};
 }
 
 void DeviceOptions::finish() {

@@ -10,6 +10,7 @@
 #include "furrow/graph/executor.hpp"
 #include "furrow/ops/op_options.hpp"
 #include "furrow/ops/tuning_profile.hpp"
+#include "furrow/pipeline/run_job.hpp"
 
 namespace furrow::tools {
 
@@ -42,6 +43,8 @@ struct DeviceOptions {
   const ops::ProfileChoice& profile() const { return m_profile; }
   // Writes the trace and prints the summary line, as asked.
   void finish();
+  // Logs and progress on stderr as "furrow COMMAND: ...", and cancellation by Ctrl-C/SIGTERM.
+  static pipeline::JobCallbacks callbacks(const std::string& command);
 
  private:
   std::unique_ptr<cl::Runtime> m_runtime;

@@ -21,12 +21,12 @@ void TransferInputs::add_options(po::options_description& o) {
       ("expression,e", po::value(&m_expression_args)->composing(),
        "NAME=FILE: the expression's mesh Ei (E0's topology)")                           //
       ("neutral-landmarks", po::value(&neutral_atlas.landmarks), "E0's landmark file")  //
-      ("neutral-correspondence", po::value(&neutral_atlas.like),
-       "E0's correspondence (furrow correspond)")                                     //
-      ("target,t", po::value(&target)->required(), "the target face F, neutral")      //
-      ("target-landmarks", po::value(&target_atlas.landmarks), "F's landmark file")   //
-      ("target-correspondence", po::value(&target_atlas.like), "F's correspondence")  //
-      ("gain", po::value(&gains), "per-scale gain, finest first, e.g. 1,1.5,1")       //
+      ("neutral-correspondence", po::value(&neutral_atlas.correspondence),
+       "E0's correspondence (furrow correspond)")                                               //
+      ("target,t", po::value(&target)->required(), "the target face F, neutral")                //
+      ("target-landmarks", po::value(&target_atlas.landmarks), "F's landmark file")             //
+      ("target-correspondence", po::value(&target_atlas.correspondence), "F's correspondence")  //
+      ("gain", po::value(&gains), "per-scale gain, finest first, e.g. 1,1.5,1")                 //
       ("blend", po::value(&blend)->default_value(blend, shown(blend)),
        "log (additive) or nlerp (the paper's)")  //
       ("own-size", po::value(&options.own_size)->default_value(0, shown(0)),
@@ -52,90 +52,83 @@ std::vector<std::string> TransferInputs::names() const {
   return out;
 }
 
-void TransferInputs::finish_parsing(const std::string& command) {
+void TransferInputs::finish_parsing() {
   for (const auto& d : m_detail_args) {
-    const auto [n, f] = parse_named(d, command + ": --details");
+    const auto [n, f] = parse_named(d, "--details");
     for (const auto& [m, g] : details)
-      if (m == n) throw UsageError(command + ": --details names '" + n + "' twice");
+      if (m == n) throw UsageError("--details names '" + n + "' twice");
     details.emplace_back(n, f);
   }
   for (const auto& e : m_expression_args) {
-    const auto [n, f] = parse_named(e, command + ": --expression");
+    const auto [n, f] = parse_named(e, "--expression");
     expressions[n] = f;
   }
-  if (details.empty())
-    throw UsageError(command + ": give the expressions' detail maps with -D NAME=FILE");
+  if (details.empty()) throw UsageError("give the expressions' detail maps with -D NAME=FILE");
   const auto known = names();
   for (const auto& [n, f] : expressions)
     if (std::find(known.begin(), known.end(), n) == known.end())
-      throw UsageError(command + ": --expression '" + n + "' has no detail maps (-D " + n +
-                       "=FILE)");
+      throw UsageError("--expression '" + n + "' has no detail maps (-D " + n + "=FILE)");
   for (const auto& n : known)
     if (!expressions.count(n))
-      throw UsageError(command + ": expression '" + n + "' has no mesh (-e " + n + "=FILE)");
-  if (!gains.empty()) options.gains = parse_numbers<float>(gains, command + ": --gain");
+      throw UsageError("expression '" + n + "' has no mesh (-e " + n + "=FILE)");
+  if (!gains.empty()) options.gains = parse_numbers<float>(gains, "--gain");
   options.mode = ops::parse_blend_mode(blend);
   if (!(unit_mm > 0) || !(feather_mm >= 0))
-    throw UsageError(command + ": --unit-mm must be > 0 and --feather-mm >= 0");
+    throw UsageError("--unit-mm must be > 0 and --feather-mm >= 0");
   options.feather = feather_mm / unit_mm;
   try {
     output.green = mesh::parse_green_axis(green);
   } catch (const InputError& e) {
-    throw UsageError(command + ": --green: " + e.what());
+    throw UsageError(std::string("--green: ") + e.what());
   }
   output.tangent_space = !no_tangent_space;
 }
 
-TransferInputs::Loaded TransferInputs::load(const std::string& command) const {
-  Loaded l;
-  l.face_template = std::make_unique<mesh::FaceTemplate>(load_template(template_path));
-  const mesh::FaceTemplate& t = *l.face_template;
-  const mesh::Mesh e0 = mesh::read_mesh(neutral), f = mesh::read_mesh(target);
-  const std::string cmd = command.substr(command.find(' ') + 1);  // "transfer" of "furrow transfer"
-  const mesh::Correspondence e0_c = neutral_atlas.load(e0, t, neutral, cmd.c_str());
-  const mesh::Correspondence f_c = target_atlas.load(f, t, target, cmd.c_str());
-  std::vector<pipeline::DetailMaps> maps;
-  std::vector<mesh::Mesh> meshes;
-  std::vector<std::string> paths;
-  for (const auto& [n, file] : details) {
-    maps.push_back(pipeline::read_detail_maps(file));
-    paths.push_back(file);
-    meshes.push_back(mesh::read_mesh(expressions.at(n)));
-  }
-  const auto attr = maps[0].attributes.find("furrow.cancel");
-  l.form = attr != maps[0].attributes.end() ? attr->second : "frame";
-  l.setup = pipeline::prepare_transfer(names(), std::move(maps), paths, t, e0, e0_c,
-                                       std::move(meshes), f, f_c, through_atlas);
-  return l;
+pipeline::Job TransferInputs::job(const std::string& out_dir) const {
+  pipeline::Job j;
+  j.template_path = template_path;
+  j.unit_mm = unit_mm;
+  j.neutral = neutral;
+  j.neutral_placement = neutral_atlas.placement();
+  for (const auto& [n, file] : details) j.expressions.push_back({n, expressions.at(n), file});
+  j.target = target;
+  j.target_placement = target_atlas.placement();
+  j.transfer = options;
+  j.through_atlas = through_atlas;
+  j.output_folder = out_dir;
+  j.frames_subfolder = "";
+  j.keep_intermediates = false;
+  j.output = output;
+  j.sheet = names();
+  return j;
 }
 
 void parse_region_weights(const std::vector<std::string>& args,
-                          const std::vector<std::string>& names, const std::string& command,
+                          const std::vector<std::string>& names,
                           std::map<std::string, std::map<std::string, float>>& out) {
   for (const auto& rw : args) {
     const auto colon = rw.find(':');
     if (colon == std::string::npos || colon == 0)
-      throw UsageError(command + ": --region-weight \"" + rw + "\" is not REGION:NAME=W");
+      throw UsageError("--region-weight \"" + rw + "\" is not REGION:NAME=W");
     const std::string region = rw.substr(0, colon);
-    const auto [n, value] =
-        parse_named(rw.substr(colon + 1), command + ": --region-weight " + region);
+    const auto [n, value] = parse_named(rw.substr(colon + 1), "--region-weight " + region);
     if (std::find(names.begin(), names.end(), n) == names.end())
-      throw UsageError(command + ": --region-weight names '" + n +
+      throw UsageError("--region-weight names '" + n +
                        "', which is not among the expressions given (-D)");
-    const auto v = parse_numbers<float>(value, command + ": --region-weight " + region + ":" + n);
-    if (v.size() != 1) throw UsageError(command + ": --region-weight " + rw + " is not one number");
+    const auto v = parse_numbers<float>(value, "--region-weight " + region + ":" + n);
+    if (v.size() != 1) throw UsageError("--region-weight " + rw + " is not one number");
     out[region][n] = v[0];
   }
 }
 
 void check_regions(const std::map<std::string, std::map<std::string, float>>& region_weights,
-                   const mesh::FaceTemplate& t, const std::string& command) {
+                   const mesh::FaceTemplate& t) {
   for (const auto& [region, per] : region_weights)
     if (t.region_id(region) < 0) {
       std::string known;
       for (const auto& r : t.regions()) known += (known.empty() ? "" : ", ") + r;
-      throw UsageError(command + ": --region-weight names region '" + region + "'; template '" +
-                       t.name + "' has " + known);
+      throw UsageError("--region-weight names region '" + region + "'; template '" + t.name +
+                       "' has " + known);
     }
 }
 

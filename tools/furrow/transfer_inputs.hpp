@@ -1,6 +1,6 @@
-// What `furrow transfer`, `furrow animate` and `furrow run` share: the detail maps, the example
-// meshes, the target and their places in the atlas, the transfer options and the per-frame
-// outputs; parsed from options (or filled in by a job file) and loaded into a TransferSetup.
+// What `furrow transfer` and `furrow animate` share: the detail maps, the example meshes, the
+// target and their places in the atlas, the transfer options and the per-frame outputs,
+// parsed from options into a pipeline::Job.
 #pragma once
 
 #include <boost/program_options.hpp>
@@ -10,13 +10,12 @@
 #include <vector>
 
 #include "atlas_source.hpp"
-#include "furrow/pipeline/frame_output.hpp"
-#include "furrow/pipeline/transfer.hpp"
+#include "furrow/pipeline/job.hpp"
 
 namespace furrow::tools {
 
 struct TransferInputs {
-  // Filled by add_options() + finish_parsing(), or directly (furrow run).
+  // Filled by add_options() + finish_parsing().
   std::vector<std::pair<std::string, std::string>> details;  // name, detail maps
   std::map<std::string, std::string> expressions;            // name -> mesh
   std::string neutral, target, template_path, gains, blend = "log", green = "y+";
@@ -28,18 +27,12 @@ struct TransferInputs {
   bool through_atlas = false;  // large scale through the atlas even where topology is shared
 
   void add_options(boost::program_options::options_description& options);
-  // Parses the NAME=FILE lists and checks names and numbers; `command` names the command in
-  // messages. Throws UsageError.
-  void finish_parsing(const std::string& command);
+  // Parses the NAME=FILE lists and checks names and numbers. Throws UsageError.
+  void finish_parsing();
   std::vector<std::string> names() const;
-
-  struct Loaded {
-    std::unique_ptr<mesh::FaceTemplate> face_template;
-    pipeline::TransferSetup setup;
-    std::string form;  // the detail files' cancel form
-  };
-  // Reads every file and transfers the expressions' shapes onto the target.
-  Loaded load(const std::string& command) const;
+  // The job these options describe (pipeline/job.hpp), writing into `out_dir`; nothing but
+  // the frames is written there (no placed landmarks or correspondences).
+  pipeline::Job job(const std::string& out_dir) const;
 
  private:
   std::vector<std::string> m_detail_args, m_expression_args;
@@ -47,11 +40,11 @@ struct TransferInputs {
 
 // "--region-weight REGION:NAME=W" values into `out` (names checked against `names`).
 void parse_region_weights(const std::vector<std::string>& args,
-                          const std::vector<std::string>& names, const std::string& command,
+                          const std::vector<std::string>& names,
                           std::map<std::string, std::map<std::string, float>>& out);
 
 // Throws UsageError naming the region when the template has no such region.
 void check_regions(const std::map<std::string, std::map<std::string, float>>& region_weights,
-                   const mesh::FaceTemplate& t, const std::string& command);
+                   const mesh::FaceTemplate& t);
 
 }  // namespace furrow::tools

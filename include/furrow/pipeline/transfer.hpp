@@ -39,17 +39,32 @@ struct TransferSetup {
   std::shared_ptr<FieldsCache> target_fields = std::make_shared<FieldsCache>();
 };
 
+// One expression of the example set: its name, its detail maps (and where they came from, for
+// messages) and its mesh Ei, of the neutral's topology.
+struct ExampleExpression {
+  std::string name;
+  DetailMaps details;
+  std::string details_source;  // a file, or a description ("baked here")
+  mesh::Mesh mesh;
+};
+
+// Everything the transfer is prepared from.
+struct TransferSources {
+  const mesh::FaceTemplate* face_template = nullptr;
+  const mesh::Mesh* neutral = nullptr;  // E0
+  const mesh::Correspondence* neutral_atlas = nullptr;
+  std::vector<ExampleExpression> expressions;
+  const mesh::Mesh* target = nullptr;  // F
+  const mesh::Correspondence* target_atlas = nullptr;
+  // The large-scale transfer through the atlas even where the target has the examples'
+  // topology (how a face of another topology would go).
+  bool through_atlas = false;
+};
+
 // Checks the details agree (size, sigmas, template) and transfers each expression's shape: by
 // the shared topology where the target has the examples' (a registered face), else through the
-// atlas; `through_atlas` forces the atlas path (how a face of another topology would go).
-// Throws InputError naming the file or expression at fault.
-TransferSetup prepare_transfer(std::vector<std::string> names, std::vector<DetailMaps> details,
-                               const std::vector<std::string>& detail_paths,
-                               const mesh::FaceTemplate& t, const mesh::Mesh& neutral,
-                               const mesh::Correspondence& neutral_atlas,
-                               std::vector<mesh::Mesh> expressions, const mesh::Mesh& target,
-                               const mesh::Correspondence& target_atlas,
-                               bool through_atlas = false);
+// atlas. Throws InputError naming the file or expression at fault.
+TransferSetup prepare_transfer(TransferSources sources);
 
 struct TransferOptions {
   // Per-region weights (docs/method.md "Beyond the paper"): region label -> expression -> weight,

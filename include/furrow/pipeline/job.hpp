@@ -1,0 +1,71 @@
+// A job: the whole chain from example meshes (or their detail files) and a target face to
+// frames, as one value. Read from a job file (docs/jobs.md) or built from a command's options,
+// validated in one place; `furrow run`, `transfer` and `animate` all run one.
+#pragma once
+
+#include <map>
+#include <optional>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "furrow/pipeline/extract.hpp"
+#include "furrow/pipeline/face_placement.hpp"
+#include "furrow/pipeline/frame_output.hpp"
+#include "furrow/pipeline/sequence_input.hpp"
+#include "furrow/pipeline/transfer.hpp"
+
+namespace furrow::pipeline {
+
+struct ExampleExpressionSource {
+  std::string name;
+  std::string mesh;     // Ei, of E0's topology
+  std::string details;  // its detail file (furrow extract); empty: baked and extracted here
+};
+
+struct Job {
+  std::string file;  // the job file (empty for a job built from options), named in errors
+  std::string command = "run";  // furrow.command in the outputs' provenance
+  std::string template_path;    // empty: the built-in face68
+  double unit_mm = 10;          // millimetres per mesh unit
+
+  std::string neutral;  // E0
+  FacePlacement neutral_placement;
+  std::vector<ExampleExpressionSource> expressions;
+
+  std::string target;  // F
+  FacePlacement target_placement;
+  // A coarse target made from a detailed one (mean curvature flow), so that the details the
+  // transfer adds are not the target's own: {time, iterations}.
+  std::optional<std::pair<double, int>> smooth_target;
+
+  SequenceInput sequence;
+  std::map<std::string, float> fixed_weights;  // one frame at these weights, instead of a sequence
+
+  int map_size = 1024;  // the atlas maps the examples are baked into (docs/cli.md "Map size")
+  ExtractOptions extract;
+  TransferOptions transfer;  // feather in mesh units
+  bool through_atlas = false;
+
+  std::string output_folder;
+  std::string frames_subfolder = "frames";  // where the frames go in it ("": the folder itself)
+  // Write what the job derives beside the frames: placed landmarks, correspondences, baked
+  // details (a job file's run); off where the command line gave those inputs.
+  bool keep_intermediates = true;
+  FrameOutputOptions output;
+  std::vector<std::string> sheet;  // the expressions on the preview sheet
+
+  std::vector<std::string> names() const;
+  // Whether every expression comes with its detail file (nothing to bake).
+  bool has_details() const;
+};
+
+// Reads and validates a job file: unknown keys are refused, paths are resolved against the
+// job file's folder and must exist (the output folder need not), every value is checked.
+// Throws InputError naming the file and the key.
+Job read_job(const std::string& path);
+
+// The checks that need the template (region names); InputError naming the job file.
+void validate(const Job& job, const mesh::FaceTemplate& t);
+
+}  // namespace furrow::pipeline

@@ -1,0 +1,58 @@
+// Running a job (pipeline/job.hpp): the examples into details (read, or baked and extracted
+// here), both faces into the atlas, the expressions' shapes transferred onto the target, the
+// sequence loaded, every frame rendered and the preview sheet drawn. `furrow run`, `animate`
+// and `transfer` are this with their options mapped onto a Job.
+#pragma once
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "furrow/ops/target.hpp"
+#include "furrow/pipeline/callbacks.hpp"
+#include "furrow/pipeline/job.hpp"
+#include "furrow/pipeline/render.hpp"
+
+namespace furrow::pipeline {
+
+struct JobCallbacks {
+  Log log;
+  Progress progress;  // frames rendered (and capture frames fitted)
+  Cancelled cancelled;
+};
+
+// What a job's frames are made from; the template is owned here because the setup points to
+// it.
+struct PreparedJob {
+  std::unique_ptr<mesh::FaceTemplate> face_template;
+  TransferSetup setup;
+  std::vector<std::string> detail_files;  // per expression: given, or written here
+};
+
+// Everything up to the frames. With job.output_folder set, details baked here are written to
+// its details/ folder and placed landmarks and correspondences beside them.
+PreparedJob prepare_job(const ops::Target& target, const Job& job,
+                        const JobCallbacks& callbacks = {});
+
+// The job's frames: its fixed weights as one frame, or its sequence loaded.
+LoadedSequence job_sequence(const Job& job, const TransferSetup& setup,
+                            const JobCallbacks& callbacks = {});
+
+struct JobResult {
+  std::size_t frames = 0;
+  double frames_seconds = 0;
+  std::string frames_folder;
+  std::string sheet;  // the preview sheet written, or empty
+};
+
+// prepare_job, job_sequence, render_sequence and the sheet (with previews on).
+JobResult run_job(const ops::Target& target, const Job& job, const JobCallbacks& callbacks = {});
+
+// One frame at `weights` written into `out_dir` like a frame of a sequence but without a frame
+// number (normal.exr, normal_ts.exr, mesh.obj, ...), and the atlas maps normal_atlas.exr and
+// large_scale_atlas.exr: `furrow transfer`. Returns the files written.
+std::vector<std::string> render_still(const ops::Target& target, const TransferSetup& setup,
+                                      const std::vector<float>& weights,
+                                      const RenderOptions& options);
+
+}  // namespace furrow::pipeline

@@ -1,0 +1,305 @@
+#include "furrow/pipeline/job.hpp"
+
+#include <algorithm>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <set>
+
+#include "furrow/error.hpp"
+#include "furrow/mesh/tangent_space_map.hpp"
+#include "furrow/ops/quaternion_ops.hpp"
+
+namespace furrow::pipeline {
+namespace fs = std::filesystem;
+using json = nlohmann::ordered_json;
+
+std::vector<std::string> Job::names() const {
+  std::vector<std::string> out;
+  for (const auto& e : expressions) out.push_back(e.name);
+  return out;
+}
+
+bool Job::has_details() const {
+  return !expressions.empty() &&
+         std::all_of(expressions.begin(), expressions.end(),
+                     [](const ExampleExpressionSource& e) { return !e.details.empty(); });
+}
+
+namespace {
+
+// The job file's values, with messages that name the file and the key.
+class JobFile {
+ public:
+  explicit JobFile(const std::string& path) : m_path(path), m_dir(fs::path(path).parent_path()) {
+    std::ifstream in(path);
+    if (!in) throw InputError("cannot open the job file '" + path + "'");
+    try {
+      m_root = json::parse(in);
+    } catch (const json::parse_error& e) {
+      throw InputError("'" + path + "' is not JSON (" + e.what() + ")");
+    }
+    if (!m_root.is_object()) throw InputError("'" + path + "' is not a JSON object");
+  }
+  const json& root() const { return m_root; }
+  [[noreturn]] void fail(const std::string& key, const std::string& why) const {
+    throw InputError("'" + m_path + "': " + key + " " + why);
+  }
+  // Unknown keys are refused, so that a typo does not silently fall back to a default.
+  void keys(const json& o, const std::string& where, const std::set<std::string>& allowed) const {
+    if (!o.is_object()) fail(where, "is not an object");
+    for (const auto& [k, v] : o.items())
+      if (!allowed.count(k)) {
+        std::string list;
+        for (const auto& a : allowed) list += (list.empty() ? "" : ", ") + a;
+        fail(where.empty() ? "\"" + k + "\"" : where + "." + k,
+             "is not a known key (" + list + ")");
+      }
+  }
+  std::string string(const json& o, const std::string& key, const std::string& where) const {
+    if (!o.contains(key)) fail(where + "." + key, "is missing");
+    if (!o[key].is_string()) fail(where + "." + key, "is " + o[key].dump() + ", expected a string");
+    return o[key].get<std::string>();
+  }
+  // A path resolved against the job file's folder; `must_exist` checks it is there.
+  std::string path(const json& o, const std::string& key, const std::string& where,
+                   bool must_exist = true) const {
+    const std::string resolved = resolve(string(o, key, where));
+    if (must_exist && !fs::exists(resolved))
+      fail(where + "." + key, "names '" + resolved + "', which does not exist");
+    return resolved;
+  }
+  std::string resolve(const std::string& p) const {
+    return (fs::path(p).is_absolute() ? fs::path(p) : m_dir / p).lexically_normal().string();
+  }
+  double number(const json& o, const std::string& key, const std::string& where,
+                double fallback) const {
+    if (!o.contains(key)) return fallback;
+    if (!o[key].is_number()) fail(where + "." + key, "is " + o[key].dump() + ", expected a number");
+    return o[key].get<double>();
+  }
+  bool flag(const json& o, const std::string& key, const std::string& where, bool fallback) const {
+    if (!o.contains(key)) return fallback;
+    if (!o[key].is_boolean())
+      fail(where + "." + key, "is " + o[key].dump() + ", expected true or false");
+    return o[key].get<bool>();
+  }
+  const json& object(const json& o, const std::string& key, const std::string& where) const {
+    if (!o.contains(key)) fail(where + "." + key, "is missing");
+    if (!o[key].is_object()) fail(where + "." + key, "is not an object");
+    return o[key];
+  }
+  std::vector<float> numbers(const json& o, const std::string& key,
+                             const std::string& where) const {
+    std::vector<float> out;
+    if (!o[key].is_array()) fail(where + "." + key, "is not a list of numbers");
+    for (const auto& v : o[key]) {
+      if (!v.is_number()) fail(where + "." + key, "has " + v.dump() + ", expected numbers");
+      out.push_back(v.get<float>());
+    }
+    return out;
+  }
+
+  // A face's place in the atlas: landmarks, a correspondence, or landmarks placed from a
+  // reference face by ICP.
+  FacePlacement placement(const json& face, const std::string& where) const {
+    FacePlacement p;
+    if (face.contains("landmarks")) p.landmarks = path(face, "landmarks", where);
+    if (face.contains("correspondence")) p.correspondence = path(face, "correspondence", where);
+    if (face.contains("place_landmarks")) {
+      const json& pl = object(face, "place_landmarks", where);
+      const std::string w = where + ".place_landmarks";
+      keys(pl, w, {"reference", "reference_landmarks", "scale"});
+      p.place =
+          FacePlacement::FromReference{path(pl, "reference", w), path(pl, "reference_landmarks", w),
+                                       number(pl, "scale", w, 1.0)};
+      if (!(p.place->scale > 0)) fail(w + ".scale", "must be > 0");
+    }
+    if (p.given() != 1)
+      fail(where, "needs exactly one of \"landmarks\", \"correspondence\" and \"place_landmarks\"");
+    return p;
+  }
+
+ private:
+  std::string m_path;
+  fs::path m_dir;
+  json m_root;
+};
+
+}  // namespace
+
+Job read_job(const std::string& path) {
+  const JobFile f(path);
+  Job job;
+  job.file = path;
+  const json& root = f.root();
+  f.keys(root, "",
+         {"template", "unit_mm", "examples", "target", "sequence", "frames", "smooth", "fps",
+          "maps", "transfer", "output", "comment"});
+  if (root.contains("template")) job.template_path = f.path(root, "template", "");
+  job.unit_mm = f.number(root, "unit_mm", "", 10);
+  if (!(job.unit_mm > 0)) f.fail("unit_mm", "must be > 0");
+
+  // The examples: meshes, and their details where given.
+  const json& ex = f.object(root, "examples", "");
+  f.keys(ex, "examples",
+         {"neutral", "landmarks", "correspondence", "place_landmarks", "expressions", "details"});
+  job.neutral = f.path(ex, "neutral", "examples");
+  job.neutral_placement = f.placement(ex, "examples");
+  const json& exprs = f.object(ex, "expressions", "examples");
+  if (exprs.empty()) f.fail("examples.expressions", "is empty; expected NAME: MESH pairs");
+  for (const auto& [n, v] : exprs.items())
+    job.expressions.push_back({n, f.path(exprs, n, "examples.expressions"), ""});
+  if (ex.contains("details")) {
+    const json& d = f.object(ex, "details", "examples");
+    for (auto& e : job.expressions) e.details = f.path(d, e.name, "examples.details");
+    for (const auto& [n, v] : d.items())
+      if (!exprs.contains(n))
+        f.fail("examples.details." + n, "has no mesh in examples.expressions");
+  }
+  const auto names = job.names();
+  const auto known = [&](const std::string& n) {
+    return std::find(names.begin(), names.end(), n) != names.end();
+  };
+
+  // The target.
+  const json& tj = f.object(root, "target", "");
+  f.keys(tj, "target", {"mesh", "smooth", "landmarks", "correspondence", "place_landmarks"});
+  job.target = f.path(tj, "mesh", "target");
+  job.target_placement = f.placement(tj, "target");
+  if (tj.contains("smooth")) {
+    const json& sm = f.object(tj, "smooth", "target");
+    f.keys(sm, "target.smooth", {"time", "iterations"});
+    const double time = f.number(sm, "time", "target.smooth", 1e-4);
+    const double iterations = f.number(sm, "iterations", "target.smooth", 10);
+    if (!(time > 0)) f.fail("target.smooth.time", "must be > 0");
+    if (!(iterations >= 1 && iterations <= 10000))
+      f.fail("target.smooth.iterations", "must be 1..10000");
+    job.smooth_target = std::make_pair(time, int(iterations));
+  }
+
+  // The sequence.
+  const json& sj = f.object(root, "sequence", "");
+  f.keys(sj, "sequence", {"keyframes", "curves", "name_map", "fps", "capture", "weights"});
+  auto& seq = job.sequence;
+  if (sj.contains("keyframes")) seq.keyframes = f.path(sj, "keyframes", "sequence");
+  if (sj.contains("curves")) seq.curves = f.path(sj, "curves", "sequence");
+  if (sj.contains("name_map")) seq.name_map = f.path(sj, "name_map", "sequence");
+  if (sj.contains("capture")) seq.capture = f.resolve(f.string(sj, "capture", "sequence"));
+  seq.curve_fps = f.number(sj, "fps", "sequence", seq.curve_fps);
+  if (!(seq.curve_fps > 0)) f.fail("sequence.fps", "must be > 0");
+  if (sj.contains("weights")) {
+    for (const auto& [n, w] : f.object(sj, "weights", "sequence").items()) {
+      if (!known(n)) f.fail("sequence.weights." + n, "is not an expression of the examples");
+      if (!w.is_number()) f.fail("sequence.weights." + n, "is " + w.dump() + ", expected a number");
+      job.fixed_weights[n] = w.get<float>();
+    }
+  }
+  if (seq.given() + int(sj.contains("weights")) != 1)
+    f.fail("sequence",
+           "needs exactly one of \"keyframes\", \"curves\", \"capture\" and \"weights\"");
+  if (!seq.name_map.empty() && seq.curves.empty())
+    f.fail("sequence.name_map", "goes with \"curves\"");
+  if (root.contains("frames")) {
+    seq.frames = f.string(root, "frames", "");
+    try {
+      parse_frame_range(seq.frames, "frames");
+    } catch (const InputError& e) {
+      f.fail("frames", std::string("is bad: ") + e.what());
+    }
+  }
+  seq.smooth = f.number(root, "smooth", "", 0);
+  seq.fps = f.number(root, "fps", "", 0);
+  if (!(seq.smooth >= 0)) f.fail("smooth", "must be >= 0");
+  if (!(seq.fps >= 0)) f.fail("fps", "must be >= 0");
+  if (seq.fps > 0 && !seq.capture.empty())
+    f.fail("fps", "resamples weights, and a capture's meshes cannot be resampled");
+
+  // The maps and the transfer.
+  const json maps = root.value("maps", json::object());
+  f.keys(maps, "maps", {"size", "sigmas", "cancel"});
+  const double size = f.number(maps, "size", "maps", job.map_size);
+  if (!(size >= 64 && size <= 16384))
+    f.fail("maps.size", "is " + maps["size"].dump() + ", expected 64..16384");
+  job.map_size = int(size);
+  if (maps.contains("sigmas")) job.extract.sigmas = f.numbers(maps, "sigmas", "maps");
+  if (maps.contains("cancel")) {
+    try {
+      job.extract.form = ops::parse_cancel_form(f.string(maps, "cancel", "maps"));
+    } catch (const Error& e) {
+      f.fail("maps.cancel", e.what());
+    }
+  }
+  const json tr = root.value("transfer", json::object());
+  f.keys(tr, "transfer",
+         {"blend", "gain", "feather_mm", "own_size", "region_weights", "large_scale"});
+  if (tr.contains("large_scale")) {
+    const std::string v = f.string(tr, "large_scale", "transfer");
+    if (v != "auto" && v != "atlas")
+      f.fail("transfer.large_scale", "is \"" + v + "\", expected \"auto\" or \"atlas\"");
+    job.through_atlas = v == "atlas";
+  }
+  auto& to = job.transfer;
+  if (tr.contains("blend")) {
+    try {
+      to.mode = ops::parse_blend_mode(f.string(tr, "blend", "transfer"));
+    } catch (const Error& e) {
+      f.fail("transfer.blend", e.what());
+    }
+  }
+  if (tr.contains("gain")) to.gains = f.numbers(tr, "gain", "transfer");
+  const double feather_mm = f.number(tr, "feather_mm", "transfer", 5.0);
+  if (!(feather_mm >= 0)) f.fail("transfer.feather_mm", "must be >= 0");
+  to.feather = feather_mm / job.unit_mm;
+  const double own_size = f.number(tr, "own_size", "transfer", 0);
+  if (!(own_size == 0 || (own_size >= 16 && own_size <= 16384)))
+    f.fail("transfer.own_size", "is " + tr["own_size"].dump() + ", expected 0 or 16..16384");
+  to.own_size = int(own_size);
+  if (tr.contains("region_weights")) {
+    const json& rw = f.object(tr, "region_weights", "transfer");
+    for (const auto& [region, per] : rw.items()) {
+      if (!per.is_object()) f.fail("transfer.region_weights." + region, "is not an object");
+      for (const auto& [n, w] : per.items()) {
+        const std::string key = "transfer.region_weights." + region + "." + n;
+        if (!known(n)) f.fail(key, "is not an expression of the examples");
+        if (!w.is_number()) f.fail(key, "is not a number");
+        to.region_weights[region][n] = w.get<float>();
+      }
+    }
+  }
+
+  // The outputs.
+  const json& out = f.object(root, "output", "");
+  f.keys(out, "output", {"folder", "tangent_space", "green", "previews", "sheet"});
+  job.output_folder = f.path(out, "folder", "output", false);
+  job.output.tangent_space = f.flag(out, "tangent_space", "output", true);
+  if (out.contains("green")) {
+    try {
+      job.output.green = mesh::parse_green_axis(f.string(out, "green", "output"));
+    } catch (const Error& e) {
+      f.fail("output.green", e.what());
+    }
+  }
+  // Previews are off unless asked for, as on the command line (docs/cli.md).
+  job.output.previews = f.flag(out, "previews", "output", false);
+  job.sheet = names;
+  if (out.contains("sheet")) {
+    job.sheet.clear();
+    if (!out["sheet"].is_array()) f.fail("output.sheet", "is not a list of expression names");
+    for (const auto& v : out["sheet"]) {
+      if (!v.is_string() || !known(v.get<std::string>()))
+        f.fail("output.sheet", "has " + v.dump() + ", which is not an expression of the examples");
+      job.sheet.push_back(v.get<std::string>());
+    }
+  }
+  return job;
+}
+
+void validate(const Job& job, const mesh::FaceTemplate& t) {
+  for (const auto& [region, per] : job.transfer.region_weights)
+    if (t.region_id(region) < 0)
+      throw InputError("'" + job.file + "': transfer.region_weights." + region +
+                       " is not a region of template '" + t.name + "'");
+}
+
+}  // namespace furrow::pipeline

@@ -1,0 +1,195 @@
+#include "furrow/pipeline/run_job.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+
+#include "furrow/error.hpp"
+#include "furrow/map/exr_io.hpp"
+#include "furrow/map/image_io.hpp"
+#include "furrow/mesh/mesh_io.hpp"
+#include "furrow/mesh/smooth.hpp"
+#include "furrow/pipeline/examples.hpp"
+
+namespace furrow::pipeline {
+namespace fs = std::filesystem;
+
+namespace {
+
+double since(std::chrono::steady_clock::time_point t) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
+}
+
+void say(const JobCallbacks& c, const std::string& text) {
+  if (c.log) c.log(text);
+}
+
+std::string seconds(double s) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.1f s", s);
+  return buf;
+}
+
+}  // namespace
+
+PreparedJob prepare_job(const ops::Target& target, const Job& job, const JobCallbacks& callbacks) {
+  PreparedJob p;
+  p.face_template = std::make_unique<mesh::FaceTemplate>(
+      job.template_path.empty() ? mesh::default_face_template()
+                                : mesh::read_face_template(job.template_path));
+  const mesh::FaceTemplate& t = *p.face_template;
+  validate(job, t);
+  const std::string out = job.keep_intermediates ? job.output_folder : std::string();
+  if (!job.output_folder.empty()) {
+    std::error_code ec;
+    fs::create_directories(job.output_folder, ec);
+    if (!fs::is_directory(job.output_folder))
+      throw OutputError("pipeline::prepare_job(): cannot create the output folder '" +
+                        job.output_folder + "'");
+  }
+  const auto names = job.names();
+
+  // 1. The examples in the atlas, and their details (baked and extracted here unless given).
+  const mesh::Mesh e0 = mesh::read_mesh(job.neutral);
+  const auto e0_c =
+      place_in_atlas(e0, job.neutral, t, job.neutral_placement, {out, "neutral"}, callbacks.log);
+  std::vector<mesh::Mesh> meshes;
+  for (const auto& e : job.expressions) meshes.push_back(mesh::read_mesh(e.mesh));
+  std::vector<DetailMaps> details;
+  if (job.has_details()) {
+    for (const auto& e : job.expressions) {
+      details.push_back(read_detail_maps(e.details));
+      p.detail_files.push_back(e.details);
+    }
+  } else {
+    const auto t0 = std::chrono::steady_clock::now();
+    mesh::BakeOptions bo;
+    bo.size = job.map_size;
+    bo.feather = job.transfer.feather;
+    const auto baked = bake_examples(t, e0_c, names, meshes, bo);
+    details = extract_details(target, baked, t, job.extract);
+    const std::string dir = (fs::path(out) / "details").string();
+    if (!out.empty()) fs::create_directories(dir);
+    for (std::size_t i = 0; i < names.size(); ++i) {
+      const std::string path = (fs::path(dir) / ("detail_" + names[i] + ".exr")).string();
+      if (!out.empty()) {
+        write_detail_maps(path, details[i], job.extract,
+                          {{"furrow.template", t.name},
+                           {"furrow.neutral", job.neutral},
+                           {"furrow.expression", job.expressions[i].mesh}});
+        say(callbacks,
+            "details of '" + names[i] + "' (" + std::to_string(job.map_size) + " texels): " + path);
+      }
+      p.detail_files.push_back(out.empty() ? "the details of '" + names[i] + "'" : path);
+    }
+    say(callbacks, "baked and extracted " + std::to_string(names.size()) + " expression(s) in " +
+                       seconds(since(t0)));
+  }
+
+  // 2. The target in the atlas; the expressions' shapes transferred onto it.
+  mesh::Mesh f = mesh::read_mesh(job.target);
+  if (job.smooth_target) {
+    // A coarse target made here from a detailed face (e.g. a sculpt's rest shape), so that the
+    // transferred details are not the target's own.
+    const auto [time, iterations] = *job.smooth_target;
+    f.positions = mesh::smooth_shape(f, time, iterations, "'" + job.target + "'");
+    f.normals.clear();
+    f.triangle_normals.clear();
+    if (!out.empty()) {
+      const std::string path = (fs::path(out) / "target.smoothed.obj").string();
+      mesh::write_obj(path, f, "furrow: " + job.target + " smoothed");
+      char buf[64];
+      std::snprintf(buf, sizeof buf, "target smoothed (time %g, %d iterations): ", time,
+                    iterations);
+      say(callbacks, buf + path);
+    }
+  }
+  const auto f_c =
+      place_in_atlas(f, job.target, t, job.target_placement, {out, "target"}, callbacks.log);
+  const auto t1 = std::chrono::steady_clock::now();
+  TransferSources sources{&t, &e0, &e0_c, {}, &f, &f_c, job.through_atlas};
+  for (std::size_t i = 0; i < names.size(); ++i)
+    sources.expressions.push_back(
+        {names[i], std::move(details[i]), p.detail_files[i], std::move(meshes[i])});
+  p.setup = prepare_transfer(std::move(sources));
+  say(callbacks, std::to_string(names.size()) + " shape(s) transferred " +
+                     (p.setup.shared_topology ? "by the shared topology" : "through the atlas") +
+                     " in " + seconds(since(t1)));
+  return p;
+}
+
+LoadedSequence job_sequence(const Job& job, const TransferSetup& setup,
+                            const JobCallbacks& callbacks) {
+  LoadedSequence source;
+  if (!job.fixed_weights.empty() || job.sequence.given() == 0) {
+    auto& s = source.sequence;
+    s.names = setup.names;
+    s.source = "job weights";
+    s.frames = {1};
+    std::vector<float> w(setup.names.size(), 0.0f);
+    for (const auto& [n, v] : job.fixed_weights) {
+      const auto it = std::find(setup.names.begin(), setup.names.end(), n);
+      if (it == setup.names.end())
+        throw InputError("'" + job.file + "': sequence.weights." + n +
+                         " is not an expression of the examples");
+      w[std::size_t(it - setup.names.begin())] = v;
+    }
+    s.weights = {w};
+  } else {
+    source = load_sequence(job.sequence, setup, callbacks.log, callbacks.progress);
+  }
+  for (const auto& w : source.sequence.warnings) say(callbacks, "warning: " + w);
+  return source;
+}
+
+JobResult run_job(const ops::Target& target, const Job& job, const JobCallbacks& callbacks) {
+  const PreparedJob prepared = prepare_job(target, job, callbacks);
+  const LoadedSequence source = job_sequence(job, prepared.setup, callbacks);
+  RenderOptions ro;
+  ro.transfer = job.transfer;
+  ro.output = job.output;
+  ro.out_dir = (fs::path(job.output_folder) / job.frames_subfolder).string();
+  ro.attributes = {{"furrow.command", job.command}, {"furrow.target", job.target}};
+  if (!job.file.empty()) ro.attributes["furrow.job"] = job.file;
+  JobResult r;
+  r.frames = source.sequence.size();
+  r.frames_folder = ro.out_dir;
+  r.frames_seconds = render_sequence(target, prepared.setup, source, ro,
+                                     {callbacks.progress, callbacks.cancelled});
+  if (job.output.previews && !job.sheet.empty()) {
+    r.sheet = (fs::path(job.output_folder) / "sheet.png").string();
+    write_transfer_sheet(target, prepared.setup, job.transfer, job.sheet,
+                         fs::path(job.target).filename().string(), r.sheet);
+    say(callbacks, "preview sheet " + r.sheet);
+  }
+  return r;
+}
+
+std::vector<std::string> render_still(const ops::Target& target, const TransferSetup& setup,
+                                      const std::vector<float>& weights,
+                                      const RenderOptions& options) {
+  const auto r = transfer_frame(target, setup, weights, options.transfer);
+  auto output = options.output;
+  output.padding = options.transfer.padding;
+  output.attributes = options.attributes;
+  output.attributes["furrow.version"] = FURROW_VERSION;
+  output.attributes["furrow.template"] = setup.face_template->name;
+  auto written = write_frame(options.out_dir, -1, setup.target, r, output, &setup.skin);
+  const auto file = [&](const char* name) { return (fs::path(options.out_dir) / name).string(); };
+  map::ExrWriteOptions w;
+  w.precision = map::Precision::f16;
+  w.attributes = output.attributes;
+  w.attributes["furrow.space"] = "object space, atlas";
+  map::write_exr(file("normal_atlas.exr"), r.normal_atlas, w);
+  map::write_exr(file("large_scale_atlas.exr"), r.large_scale_atlas, w);
+  written.push_back(file("normal_atlas.exr"));
+  written.push_back(file("large_scale_atlas.exr"));
+  if (!r.normal_own.empty()) {
+    map::write_png(file("normal.png"), r.normal_own, 8, map::Encoding::normal);
+    written.push_back(file("normal.png"));
+  }
+  return written;
+}
+
+}  // namespace furrow::pipeline
