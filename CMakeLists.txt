@@ -143,7 +143,8 @@ furrow_layer(pipeline
           src/pipeline/synth.cpp src/pipeline/metrics.cpp src/pipeline/tune.cpp
           src/pipeline/face_placement.cpp src/pipeline/sequence_input.cpp src/pipeline/render.cpp
           src/pipeline/examples.cpp src/pipeline/job.cpp src/pipeline/run_job.cpp
-          src/pipeline/evaluation.cpp src/pipeline/demo.cpp
+          src/pipeline/evaluation.cpp src/pipeline/demo.cpp src/pipeline/sculpt_evaluation.cpp
+          src/pipeline/baked_maps_files.cpp
   PUBLIC_DEPS furrow_ops furrow_mesh
   PRIVATE_DEPS nlohmann_json::nlohmann_json)
 target_compile_definitions(furrow_pipeline PRIVATE FURROW_VERSION="${PROJECT_VERSION}")

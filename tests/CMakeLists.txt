@@ -33,6 +33,7 @@ add_executable(furrow_tests
   test_metrics_synth.cpp
   test_tuning_profile.cpp
   test_tune.cpp
+  test_job.cpp
 )
 target_link_libraries(furrow_tests PRIVATE furrow::furrow doctest::doctest furrow_warnings
                       OpenEXR::OpenEXR PNG::PNG nlohmann_json::nlohmann_json)

@@ -13,6 +13,7 @@ add_executable(furrow_cli
   furrow/cmd_landmarks.cpp
   furrow/cmd_correspond_error.cpp
   furrow/cmd_bake.cpp
+  furrow/cmd_resample.cpp
   furrow/cmd_transfer.cpp
   furrow/cmd_animate.cpp
   furrow/transfer_inputs.cpp

@@ -1,5 +1,7 @@
 #include "furrow/pipeline/tune.hpp"
 
+#include <cstdio>
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -332,6 +334,31 @@ TuneResult tune(graph::Executor& ex, const TuneSpace& space, const TuneOptions& 
   }
   result.best = best;
   return result;
+}
+
+std::string numerics_name(const ops::Numerics& n) {
+  return std::string(map::to_string(n.storage)) + " " + ops::to_string(n.blur);
+}
+
+std::string format_tune_row(const TuneCandidate& c) {
+  char buf[160];
+  std::snprintf(buf, sizeof buf, "%6d %6d %5d  %-12s", c.schedule.tile_size,
+                c.schedule.work_group_size, c.schedule.texels_per_item,
+                numerics_name(c.numerics).c_str());
+  std::string line = buf;
+  if (c.median_ms > 0)
+    std::snprintf(buf, sizeof buf, " %9.1f %8.1f %8.1f  %9.2g %9.2g", c.median_ms, c.min_ms,
+                  c.max_ms, c.schedule_error_max, c.schedule_error_p999);
+  else
+    std::snprintf(buf, sizeof buf, " %9s %8s %8s  %9s %9s", "-", "-", "-", "-", "-");
+  line += buf;
+  if (c.numerics_error_inner > 0 || c.numerics_error_border > 0)
+    std::snprintf(buf, sizeof buf, " %7.3f/%-6.3f", c.numerics_error_inner,
+                  c.numerics_error_border);
+  else
+    std::snprintf(buf, sizeof buf, " %14s", "");
+  line += buf;
+  return line + "  " + (c.accepted ? "ok" : "rejected: " + c.rejected_because);
 }
 
 }  // namespace furrow::pipeline

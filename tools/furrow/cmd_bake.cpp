@@ -10,6 +10,7 @@
 #include "furrow/map/image_io.hpp"
 #include "furrow/mesh/bake.hpp"
 #include "furrow/mesh/mesh_io.hpp"
+#include "furrow/pipeline/baked_maps_files.hpp"
 #include "results.hpp"
 #include "template_option.hpp"
 
@@ -98,38 +99,18 @@ int cmd_bake(const Args& args) {
   const mesh::BakedMaps b = mesh::bake(c, t, bo, "'" + mesh_path + "'");
   const auto baked = std::chrono::steady_clock::now();
   map::set_exr_threads(bo.threads > 0 ? bo.threads : int(std::thread::hardware_concurrency()));
-  std::error_code ec;
-  std::filesystem::create_directories(out_dir, ec);
-  if (!std::filesystem::is_directory(out_dir))
-    throw OutputError("cannot create the folder '" + out_dir + "'");
   w.attributes = {{"furrow.version", FURROW_VERSION},
                   {"furrow.command", "bake"},
                   {"furrow.mesh", mesh_path},
                   {"furrow.template", t.name},
                   {"furrow.space", own_uvs ? "the face's own UVs" : "atlas"}};
   if (!displacement_path.empty()) w.attributes["furrow.displacement"] = displacement_path;
-  const auto file = [&](const char* name) {
-    return (std::filesystem::path(out_dir) / name).string();
-  };
-  map::write_exr(file("normal.exr"), b.normal, w);
-  map::write_exr(file("support.exr"), b.support, w);
-  map::write_exr(file("transfer.exr"), b.transfer, w);
-  std::vector<map::NamedLayer> layers{{"id", b.region_id}};
+  pipeline::BakedMapsFiles files;
+  files.precision = w.precision;
+  files.attributes = w.attributes;
+  files.tangent = tangent;
+  pipeline::write_baked_maps(out_dir, b, t, files);
   const auto regions = t.regions();
-  for (std::size_t r = 0; r < regions.size(); ++r)
-    layers.push_back({regions[r], b.region_weights[r]});
-  map::ExrWriteOptions rw = w;
-  rw.attributes["furrow.regions"] = [&] {
-    std::string s;
-    for (std::size_t r = 0; r < regions.size(); ++r) s += (r ? "," : "") + regions[r];
-    return s;
-  }();
-  map::write_exr(file("regions.exr"), layers, rw);
-  map::ExrWriteOptions pw = w;
-  pw.precision = map::Precision::f32;  // positions need float
-  map::write_exr(file("position.exr"), b.position, pw);
-  if (tangent) map::write_exr(file("tangent.exr"), b.tangent, pw);
-  map::write_png(file("normal.png"), b.normal, 8, map::Encoding::normal);
   const auto now = std::chrono::steady_clock::now();
   const auto secs = [](auto a, auto b) { return std::chrono::duration<double>(b - a).count(); };
   std::fprintf(
@@ -142,55 +123,6 @@ int cmd_bake(const Args& args) {
       out_dir.c_str(), tangent ? ",tangent" : "", secs(start, now), secs(start, baking),
       secs(baking, baked), secs(baked, now));
   results().path(out_dir);
-  return 0;
-}
-
-int cmd_resample(const Args& args) {
-  po::options_description options("furrow resample");
-  std::string map_path, mesh_path, output, template_path, storage = "float";
-  int size = default_map_size, padding = 4;
-  AtlasSource source;
-  options.add_options()                                                                        //
-      ("map", po::value(&map_path)->required(), "an atlas map (EXR, PNG, JPEG)")               //
-      ("mesh", po::value(&mesh_path)->required(), "the face, with its own UVs")                //
-      ("output,o", po::value(&output)->required(), "the map in the face's own UVs (EXR)")      //
-      ("size", po::value(&size)->default_value(size, shown(size)), "output width and height")  //
-      ("padding", po::value(&padding)->default_value(padding, shown(padding)),
-       "texels the UV seams are dilated by")  //
-      ("file-precision", po::value(&storage)->default_value(storage, shown(storage)),
-       "EXR channels: float or half")  //
-      ("template", po::value(&template_path), "face template JSON (default: the built-in face68)");
-  source.add_options(options);
-  po::positional_options_description pos;
-  pos.add("map", 1).add("mesh", 1);
-  po::variables_map vm;
-  if (!parse_args(args, options, pos, vm,
-                  "furrow resample ATLAS_MAP MESH (--landmarks L.json | --correspondence C.json) "
-                  "-o OUT.exr",
-                  "furrow resample detail.exr LeePerrySmith.obj --correspondence lps.atlas.json -o "
-                  "detail_own_uv.exr"))
-    return 0;
-  if (size < 16 || size > 16384)
-    throw UsageError("--size " + std::to_string(size) + ", expected 16..16384");
-  if (padding < 0 || padding > 256)
-    throw UsageError("--padding " + std::to_string(padding) + ", expected 0..256");
-  if (source.atlas_uvs)
-    throw UsageError(
-        "--atlas-uvs leaves no own UVs to resample into; use --landmarks or "
-        "--correspondence");
-  const mesh::FaceTemplate t = load_template(template_path);
-  const mesh::Mesh face = mesh::read_mesh(mesh_path);
-  const mesh::Correspondence c = source.load(face, t, mesh_path);
-  const map::Map atlas = map::read_image(map_path);
-  map::ExrWriteOptions w;
-  w.precision = map::parse_precision(storage);
-  w.attributes = {{"furrow.version", FURROW_VERSION},
-                  {"furrow.command", "resample"},
-                  {"furrow.source", map_path},
-                  {"furrow.mesh", mesh_path}};
-  map::write_exr(output, mesh::resample_to_own_uvs(c, atlas, size, padding, "'" + mesh_path + "'"),
-                 w);
-  results().path(output);
   return 0;
 }
 

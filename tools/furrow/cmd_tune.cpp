@@ -25,26 +25,6 @@ std::string list(const std::vector<int>& v) {
   return "{" + s + "}";
 }
 
-std::string numerics_name(const ops::Numerics& n) {
-  return std::string(map::to_string(n.storage)) + " " + ops::to_string(n.blur);
-}
-
-void print_row(const pipeline::TuneCandidate& c) {
-  std::fprintf(stderr, "%6d %6d %5d  %-12s", c.schedule.tile_size, c.schedule.work_group_size,
-               c.schedule.texels_per_item, numerics_name(c.numerics).c_str());
-  if (c.median_ms > 0)
-    std::fprintf(stderr, " %9.1f %8.1f %8.1f  %9.2g %9.2g", c.median_ms, c.min_ms, c.max_ms,
-                 c.schedule_error_max, c.schedule_error_p999);
-  else
-    std::fprintf(stderr, " %9s %8s %8s  %9s %9s", "-", "-", "-", "-", "-");
-  if (c.numerics_error_inner > 0 || c.numerics_error_border > 0)
-    std::fprintf(stderr, " %7.3f/%-6.3f", c.numerics_error_inner, c.numerics_error_border);
-  else
-    std::fprintf(stderr, " %14s", "");
-  std::fprintf(stderr, "  %s\n", c.accepted ? "ok" : ("rejected: " + c.rejected_because).c_str());
-  std::fflush(stderr);
-}
-
 std::string utc_now() {
   const std::time_t t = std::time(nullptr);
   char buf[32];
@@ -119,7 +99,9 @@ int cmd_tune(const Args& args) {
   std::fprintf(stderr, "%6s %6s %5s  %-12s %9s %8s %8s  %9s %9s %14s\n", "tile", "group", "tpi",
                "numerics", "median ms", "min", "max", "err max", "err p99.9", "bound in/edge");
   const auto t0 = std::chrono::steady_clock::now();
-  const auto r = pipeline::tune(dev.executor(), space, opt, print_row);
+  const auto r = pipeline::tune(dev.executor(), space, opt, [](const pipeline::TuneCandidate& c) {
+    std::fprintf(stderr, "%s\n", pipeline::format_tune_row(c).c_str());
+  });
   const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 
   std::fprintf(stderr, "\n%zu candidates in %.0f s\n", r.tried.size(), secs);
@@ -130,7 +112,7 @@ int cmd_tune(const Args& args) {
     std::fprintf(stderr, "| %s | %d | %d | %d | %s | %.1f |\n",
                  c == &r.built_in ? "built-in" : "tuned", c->schedule.tile_size,
                  c->schedule.work_group_size, c->schedule.texels_per_item,
-                 numerics_name(c->numerics).c_str(), c->median_ms);
+                 pipeline::numerics_name(c->numerics).c_str(), c->median_ms);
   std::fprintf(stderr, "speed-up: %.2fx\n", r.built_in.median_ms / r.best.median_ms);
 
   const auto candidate_json = [&](const pipeline::TuneCandidate& c) {

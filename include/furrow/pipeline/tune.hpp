@@ -76,4 +76,10 @@ struct TuneBounds {
   double numerics_border_p999 = 0.35;  // box5 near the chart's border (confidence 0.5 to 1)
 };
 
+// "float auto": a candidate's numerics as the table and the profile name them.
+std::string numerics_name(const ops::Numerics& n);
+// One line of `furrow tune`'s table: tile, group, texels per item, numerics, median/min/max ms,
+// the schedule's error against the reference, the numerics' error against their bound, verdict.
+std::string format_tune_row(const TuneCandidate& c);
+
 }  // namespace furrow::pipeline

@@ -1,0 +1,47 @@
+#include "furrow/pipeline/baked_maps_files.hpp"
+
+#include <filesystem>
+
+#include "furrow/error.hpp"
+#include "furrow/map/image_io.hpp"
+
+namespace furrow::pipeline {
+
+std::vector<std::string> write_baked_maps(const std::string& dir, const mesh::BakedMaps& b,
+                                          const mesh::FaceTemplate& t,
+                                          const BakedMapsFiles& files) {
+  std::error_code ec;
+  std::filesystem::create_directories(dir, ec);
+  if (!std::filesystem::is_directory(dir))
+    throw OutputError("pipeline::write_baked_maps(): cannot create the folder '" + dir + "'");
+  std::vector<std::string> written;
+  const auto file = [&](const char* name) {
+    written.push_back((std::filesystem::path(dir) / name).string());
+    return written.back();
+  };
+  map::ExrWriteOptions w;
+  w.precision = files.precision;
+  w.attributes = files.attributes;
+  map::write_exr(file("normal.exr"), b.normal, w);
+  map::write_exr(file("support.exr"), b.support, w);
+  map::write_exr(file("transfer.exr"), b.transfer, w);
+  std::vector<map::NamedLayer> layers{{"id", b.region_id}};
+  const auto regions = t.regions();
+  for (std::size_t r = 0; r < regions.size(); ++r)
+    layers.push_back({regions[r], b.region_weights[r]});
+  map::ExrWriteOptions rw = w;
+  rw.attributes["furrow.regions"] = [&] {
+    std::string s;
+    for (std::size_t r = 0; r < regions.size(); ++r) s += (r ? "," : "") + regions[r];
+    return s;
+  }();
+  map::write_exr(file("regions.exr"), layers, rw);
+  map::ExrWriteOptions pw = w;
+  pw.precision = map::Precision::f32;  // positions need float
+  map::write_exr(file("position.exr"), b.position, pw);
+  if (files.tangent) map::write_exr(file("tangent.exr"), b.tangent, pw);
+  map::write_png(file("normal.png"), b.normal, 8, map::Encoding::normal);
+  return written;
+}
+
+}  // namespace furrow::pipeline

@@ -1,0 +1,135 @@
+#include "furrow/pipeline/job.hpp"
+
+#include <doctest/doctest.h>
+
+#include <fstream>
+
+#include "furrow/error.hpp"
+#include "furrow/mesh/face_template.hpp"
+#include "furrow/pipeline/sculpt_evaluation.hpp"
+#include "test_support.hpp"
+
+using namespace furrow;
+
+namespace {
+
+// A job folder with the files a job names (their content is never read by read_job).
+struct JobFolder {
+  test::ScratchDir dir;
+  JobFolder() {
+    for (const char* f : {"e0.obj", "smile.obj", "frown.obj", "target.obj", "e0.landmarks.json",
+                          "t.landmarks.json", "keys.json", "smile.exr"})
+      std::ofstream(dir.file(f)) << "x";
+  }
+  std::string job(const std::string& text) const {
+    const std::string path = dir.file("job.json");
+    std::ofstream(path) << text;
+    return path;
+  }
+};
+
+const char* k_minimal = R"({
+  "examples": {"neutral": "e0.obj", "landmarks": "e0.landmarks.json",
+               "expressions": {"smile": "smile.obj", "frown": "frown.obj"}},
+  "target": {"mesh": "target.obj", "landmarks": "t.landmarks.json"},
+  "sequence": {"keyframes": "keys.json"},
+  "output": {"folder": "out"}
+})";
+
+std::string input_error(const std::string& path) {
+  try {
+    pipeline::read_job(path);
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+std::string with(const std::string& base, const std::string& from, const std::string& to) {
+  std::string s = base;
+  s.replace(s.find(from), from.size(), to);
+  return s;
+}
+
+}  // namespace
+
+TEST_CASE("a job file: paths resolved against its folder, the contract's defaults") {
+  const JobFolder f;
+  const auto job = pipeline::read_job(f.job(k_minimal));
+  CHECK(job.neutral == f.dir.file("e0.obj"));
+  CHECK(job.neutral_placement.landmarks == f.dir.file("e0.landmarks.json"));
+  CHECK(job.names() == std::vector<std::string>{"smile", "frown"});  // in the file's order
+  CHECK_FALSE(job.has_details());
+  CHECK(job.target == f.dir.file("target.obj"));
+  CHECK(job.sequence.keyframes == f.dir.file("keys.json"));
+  CHECK(job.output_folder == f.dir.file("out"));
+  CHECK(job.map_size == 1024);       // docs/cli.md "Map size"
+  CHECK_FALSE(job.output.previews);  // off unless asked, as on the command line
+  CHECK(job.output.tangent_space);
+  CHECK(job.transfer.feather == doctest::Approx(0.5));  // 5 mm in cm
+  CHECK(job.sheet == job.names());
+  CHECK_NOTHROW(pipeline::validate(job, mesh::default_face_template()));
+}
+
+TEST_CASE("a job file: unknown keys, missing files and bad values are refused naming the key") {
+  const JobFolder f;
+  const std::string m = k_minimal;
+  CHECK(input_error(f.job(with(m, "\"output\"", "\"outputs\": {}, \"output\"")))
+            .find("\"outputs\"") != std::string::npos);
+  CHECK(input_error(f.job(with(m, "\"folder\": \"out\"", "\"folder\": \"out\", \"preview\": true")))
+            .find("output.preview is not a known key") != std::string::npos);
+  CHECK(input_error(f.job(with(m, "smile.obj", "nothing.obj"))).find("nothing.obj") !=
+        std::string::npos);
+  CHECK(input_error(f.job(with(m, "\"landmarks\": \"t.landmarks.json\"", "\"mesh2\": 1")))
+            .find("target") != std::string::npos);
+  CHECK(input_error(f.job(with(m, "\"output\"", "\"maps\": {\"size\": 10}, \"output\"")))
+            .find("maps.size") != std::string::npos);
+  CHECK(
+      input_error(f.job(with(m, "\"output\"", "\"frames\": \"9-1\", \"output\""))).find("frames") !=
+      std::string::npos);
+  CHECK(input_error(f.job(with(m, "{\"keyframes\": \"keys.json\"}",
+                               "{\"keyframes\": \"keys.json\", \"weights\": {\"smile\": 1}}")))
+            .find("exactly one of") != std::string::npos);
+  CHECK(
+      input_error(f.job(with(m, "{\"keyframes\": \"keys.json\"}", "{\"weights\": {\"grin\": 1}}")))
+          .find("sequence.weights.grin") != std::string::npos);
+  CHECK(input_error(f.job(with(m, "\"output\"",
+                               "\"transfer\": {\"region_weights\": {\"brow\": {\"grin\": 1}}}, "
+                               "\"output\"")))
+            .find("grin") != std::string::npos);
+  CHECK(input_error(f.job("[1, 2]")).find("not a JSON object") != std::string::npos);
+  CHECK(input_error(f.dir.file("none.json")).find("cannot open") != std::string::npos);
+  // A region the template does not have is caught with the template.
+  const auto job = pipeline::read_job(
+      f.job(with(m, "\"output\"",
+                 "\"transfer\": {\"region_weights\": {\"ears\": {\"smile\": 1}}}, \"output\"")));
+  CHECK_THROWS_AS(pipeline::validate(job, mesh::default_face_template()), InputError);
+}
+
+TEST_CASE("a job file: details given for every expression, weights as one frame") {
+  const JobFolder f;
+  std::ofstream(f.dir.file("frown.exr")) << "x";
+  const auto job = pipeline::read_job(f.job(with(
+      with(k_minimal, "\"expressions\"",
+           "\"details\": {\"smile\": \"smile.exr\", \"frown\": \"frown.exr\"}, \"expressions\""),
+      "{\"keyframes\": \"keys.json\"}", "{\"weights\": {\"smile\": 0.5}}")));
+  CHECK(job.has_details());
+  CHECK(job.expressions[0].details == f.dir.file("smile.exr"));
+  CHECK(job.fixed_weights.at("smile") == 0.5f);
+  CHECK(job.sequence.given() == 0);
+}
+
+TEST_CASE("a sculpt set: the rest and every other PREFIX_NAME mesh beside it") {
+  test::ScratchDir dir;
+  for (const char* f : {"bs_rest.obj", "bs_smile.obj", "bs_blink.OBJ", "notes.txt", "other.obj"})
+    std::ofstream(dir.file(f)) << "x";
+  const auto s = pipeline::find_sculpts(dir.path().string(), "bs_rest.obj");
+  CHECK(s.rest == dir.file("bs_rest.obj"));
+  REQUIRE(s.expressions.size() == 2);
+  CHECK(s.expressions[0].first == "blink");
+  CHECK(s.expressions[1].first == "smile");
+  CHECK_THROWS_AS(pipeline::find_sculpts(dir.path().string(), "rest.obj"), InputError);
+  test::ScratchDir lonely;
+  std::ofstream(lonely.file("bs_rest.obj")) << "x";
+  CHECK_THROWS_AS(pipeline::find_sculpts(lonely.path().string(), "bs_rest.obj"), InputError);
+}
