@@ -2,6 +2,7 @@
 
 #include <doctest/doctest.h>
 
+#include <filesystem>
 #include <fstream>
 
 #include "furrow/error.hpp"
@@ -132,4 +133,34 @@ TEST_CASE("a sculpt set: the rest and every other PREFIX_NAME mesh beside it") {
   test::ScratchDir lonely;
   std::ofstream(lonely.file("bs_rest.obj")) << "x";
   CHECK_THROWS_AS(pipeline::find_sculpts(lonely.path().string(), "bs_rest.obj"), InputError);
+}
+
+TEST_CASE("the example jobs read and validate") {
+  if (test::shared_data_dir().empty()) {
+    MESSAGE("skipped: ../shared/data is not here");
+    return;
+  }
+  const std::filesystem::path examples = std::filesystem::path(FURROW_SOURCE_DIR) / "examples";
+  int read = 0;
+  for (const auto& e : std::filesystem::directory_iterator(examples)) {
+    const std::string name = e.path().filename().string();
+    // Keyframe and landmark files live beside the jobs; a job names an output folder.
+    if (e.path().extension() != ".json" || name.find("keyframes") != std::string::npos ||
+        name.find("landmarks") != std::string::npos)
+      continue;
+    INFO(name);
+    try {
+      const auto job = pipeline::read_job(e.path().string());
+      CHECK_NOTHROW(pipeline::validate(job, mesh::default_face_template()));
+      CHECK_FALSE(job.expressions.empty());
+      ++read;
+    } catch (const InputError& error) {
+      // A job that takes another job's outputs (ict-capture.json the correspondence that
+      // ict-to-identity000.json writes) reads once that one has run.
+      const std::string what = error.what();
+      if (what.find("/examples/out/") == std::string::npos) FAIL(what);
+      MESSAGE(name << " needs another job's outputs: " << what);
+    }
+  }
+  CHECK(read >= 3);
 }
