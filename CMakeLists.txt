@@ -76,19 +76,19 @@ function(furrow_layer name)
 endfunction()
 
 # Layers, bottom up (ARCHITECTURE.md): dependencies point down the table.
-furrow_layer(cl
-  SOURCES src/cl/cl_error.cpp src/cl/device.cpp src/cl/runtime.cpp src/cl/kernel_source.cpp
-          src/cl/program_cache.cpp ${FURROW_EMBEDDED_KERNELS_CPP}
+furrow_layer(opencl
+  SOURCES src/opencl/cl_error.cpp src/opencl/device.cpp src/opencl/runtime.cpp src/opencl/kernel_source.cpp
+          src/opencl/program_cache.cpp ${FURROW_EMBEDDED_KERNELS_CPP}
   PUBLIC_DEPS OpenCL::OpenCL
   PRIVATE_DEPS Threads::Threads)
-target_compile_definitions(furrow_cl PUBLIC CL_HPP_TARGET_OPENCL_VERSION=120
+target_compile_definitions(furrow_opencl PUBLIC CL_HPP_TARGET_OPENCL_VERSION=120
   CL_HPP_MINIMUM_OPENCL_VERSION=120 CL_TARGET_OPENCL_VERSION=120 CL_HPP_ENABLE_EXCEPTIONS)
-target_compile_definitions(furrow_cl PRIVATE FURROW_VERSION="${PROJECT_VERSION}")
+target_compile_definitions(furrow_opencl PRIVATE FURROW_VERSION="${PROJECT_VERSION}")
 
 furrow_layer(graph
   SOURCES src/graph/task_graph.cpp src/graph/buffer_pool.cpp src/graph/executor.cpp
           src/graph/trace.cpp
-  PUBLIC_DEPS furrow_cl
+  PUBLIC_DEPS furrow_opencl
   PRIVATE_DEPS nlohmann_json::nlohmann_json Threads::Threads)
 
 furrow_layer(map
@@ -101,7 +101,7 @@ furrow_layer(ops
           src/ops/tile_io.cpp
           src/ops/blur.cpp
           src/ops/quaternion_ops.cpp src/ops/height_to_normals.cpp
-  PUBLIC_DEPS furrow_cl furrow_graph furrow_map
+  PUBLIC_DEPS furrow_opencl furrow_graph furrow_map
   PRIVATE_DEPS nlohmann_json::nlohmann_json)
 
 # The default face template, embedded (cmake/embed_text.cmake).
@@ -147,7 +147,7 @@ target_compile_definitions(furrow_pipeline PRIVATE FURROW_VERSION="${PROJECT_VER
 
 add_library(furrow INTERFACE)
 add_library(furrow::furrow ALIAS furrow)
-target_link_libraries(furrow INTERFACE furrow_cl furrow_graph furrow_map furrow_ops furrow_mesh
+target_link_libraries(furrow INTERFACE furrow_opencl furrow_graph furrow_map furrow_ops furrow_mesh
                       furrow_pipeline)
 
 add_subdirectory(tools)
@@ -161,7 +161,7 @@ if(FURROW_BUILD_BENCHMARKS)
 endif()
 
 # Install: the executable, the public headers and a CMake package (find_package(furrow)).
-install(TARGETS furrow furrow_cl furrow_graph furrow_map furrow_ops furrow_mesh furrow_pipeline
+install(TARGETS furrow furrow_opencl furrow_graph furrow_map furrow_ops furrow_mesh furrow_pipeline
   EXPORT furrowTargets
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
   LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}

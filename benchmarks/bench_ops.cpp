@@ -25,9 +25,9 @@
 #include <string>
 #include <vector>
 
-#include "furrow/cl/runtime.hpp"
 #include "furrow/graph/executor.hpp"
 #include "furrow/map/exr_io.hpp"
+#include "furrow/opencl/runtime.hpp"
 #include "furrow/ops/blur.hpp"
 #include "furrow/ops/quaternion_ops.hpp"
 #include "furrow/ops/tuning_profile.hpp"
@@ -38,7 +38,7 @@
 #include <thread>
 
 using namespace furrow;
-namespace fcl = furrow::cl;
+namespace opencl = furrow::opencl;
 
 namespace {
 
@@ -169,7 +169,7 @@ int main(int argc, char** argv) {
   // anew (without it, 8192 runs took 5x as long, in page faults).
   mallopt(M_MMAP_MAX, 0);
   mallopt(M_TRIM_THRESHOLD, 1 << 30);
-  fcl::Runtime rt(fcl::RuntimeOptions{device, ""});
+  opencl::Runtime rt(opencl::RuntimeOptions{device, ""});
   graph::Executor ex({&rt});  // one executor: buffer pools reused across calls, as in a pipeline
   const ops::ProfileChoice profile = ops::load_profile(rt.info());
   ops::Schedule schedule = profile.profile.schedule;
@@ -186,7 +186,7 @@ int main(int argc, char** argv) {
   const map::Map a = random_quats(size, 1), b = random_quats(size, 2);
   const std::size_t bytes = a.byte_size();
   const Stats copy = [&] {  // the two buffers are released after (2 GB at 8192)
-    ::cl::Buffer src(rt.context(), CL_MEM_READ_WRITE, bytes),
+    cl::Buffer src(rt.context(), CL_MEM_READ_WRITE, bytes),
         dst(rt.context(), CL_MEM_READ_WRITE, bytes);
     rt.queue().enqueueFillBuffer(src, 0.0f, 0, bytes);
     rt.queue().finish();

@@ -23,12 +23,12 @@
 #include <string>
 #include <vector>
 
-#include "furrow/cl/runtime.hpp"
 #include "furrow/graph/executor.hpp"
 #include "furrow/map/exr_io.hpp"
 #include "furrow/mesh/bake.hpp"
 #include "furrow/mesh/correspondence.hpp"
 #include "furrow/mesh/landmarks.hpp"
+#include "furrow/opencl/runtime.hpp"
 #include "furrow/ops/tuning_profile.hpp"
 #include "furrow/pipeline/extract.hpp"
 #include "furrow/pipeline/frame_output.hpp"
@@ -102,7 +102,7 @@ int main(int argc, char** argv) {
                  "furrow_bench_pipeline: expected --size >= 256, --frames >= 2, --repeats >= 1\n");
     return 2;
   }
-  furrow::cl::Runtime rt(furrow::cl::RuntimeOptions{device, ""});
+  furrow::opencl::Runtime rt(furrow::opencl::RuntimeOptions{device, ""});
   graph::Executor ex({&rt});
   const ops::Target target(ex);
   const mesh::FaceTemplate& t = mesh::default_face_template();

@@ -8,15 +8,15 @@
 #include <random>
 #include <vector>
 
-#include "furrow/cl/runtime.hpp"
 #include "furrow/error.hpp"
 #include "furrow/map/map.hpp"
+#include "furrow/opencl/runtime.hpp"
 #include "furrow/ops/blur.hpp"
 #include "furrow/ops/op_options.hpp"
 #include "furrow/ops/support.hpp"
 #include "test_support.hpp"
 
-namespace fcl = furrow::cl;
+namespace opencl = furrow::opencl;
 namespace fmap = furrow::map;
 namespace ops = furrow::ops;
 using furrow::InputError;
@@ -24,7 +24,7 @@ using furrow::UsageError;
 
 namespace {
 
-fcl::Runtime& runtime() {
+opencl::Runtime& runtime() {
   return furrow::test::cpu_runtime();
 }
 

@@ -11,7 +11,7 @@
 #include "test_support.hpp"
 
 using namespace furrow;
-namespace fcl = furrow::cl;
+namespace opencl = furrow::opencl;
 
 namespace {
 

@@ -2,22 +2,22 @@
 
 #include <string>
 
-#include "furrow/cl/cl_error.hpp"
+#include "furrow/opencl/cl_error.hpp"
 
 using namespace furrow;
-namespace fcl = furrow::cl;
+namespace opencl = furrow::opencl;
 
 TEST_CASE("cl error codes are named symbolically") {
-  CHECK(fcl::error_name(CL_OUT_OF_RESOURCES) == "CL_OUT_OF_RESOURCES");
-  CHECK(fcl::error_name(CL_INVALID_KERNEL_NAME) == "CL_INVALID_KERNEL_NAME");
-  CHECK(fcl::error_name(-9999) == "CL_UNKNOWN_ERROR(-9999)");
+  CHECK(opencl::error_name(CL_OUT_OF_RESOURCES) == "CL_OUT_OF_RESOURCES");
+  CHECK(opencl::error_name(CL_INVALID_KERNEL_NAME) == "CL_INVALID_KERNEL_NAME");
+  CHECK(opencl::error_name(-9999) == "CL_UNKNOWN_ERROR(-9999)");
 }
 
 TEST_CASE("a failed OpenCL call throws a device error naming the call and the error") {
   try {
-    fcl::check(CL_MEM_OBJECT_ALLOCATION_FAILURE, "ops::blur()", "clCreateBuffer");
+    opencl::check(CL_MEM_OBJECT_ALLOCATION_FAILURE, "ops::blur()", "clCreateBuffer");
     FAIL("check() did not throw");
-  } catch (const fcl::ClError& e) {
+  } catch (const opencl::ClError& e) {
     const std::string what = e.what();
     CHECK(what.find("ops::blur()") != std::string::npos);
     CHECK(what.find("clCreateBuffer") != std::string::npos);

@@ -8,20 +8,20 @@
 #include <nlohmann/json.hpp>
 #include <stdexcept>
 
-#include "furrow/cl/cl_error.hpp"
-#include "furrow/cl/runtime.hpp"
 #include "furrow/error.hpp"
 #include "furrow/graph/executor.hpp"
+#include "furrow/opencl/cl_error.hpp"
+#include "furrow/opencl/runtime.hpp"
 #include "test_support.hpp"
 
 using namespace furrow;
-namespace fcl = furrow::cl;
+namespace opencl = furrow::opencl;
 using furrow::DeviceError;
 using furrow::InputError;
 
 namespace {
 
-fcl::Runtime& runtime() {
+opencl::Runtime& runtime() {
   return furrow::test::cpu_runtime();
 }
 
@@ -33,29 +33,29 @@ struct TileChain {
 TileChain scale_tile(graph::TaskGraph& g, const std::string& name, const std::vector<float>& in,
                      std::vector<float>& out, std::size_t offset, std::size_t n) {
   auto group = g.group(name, 2 * n * sizeof(float));
-  auto buffers = std::make_shared<std::vector<::cl::Buffer>>();
+  auto buffers = std::make_shared<std::vector<cl::Buffer>>();
   auto up = g.device(name + " upload", group, [=, &in](graph::DeviceCall& c) {
     buffers->push_back(c.buffer(n * sizeof(float)));
     buffers->push_back(c.buffer(n * sizeof(float)));
-    ::cl::Event e;
+    cl::Event e;
     c.queue().enqueueWriteBuffer((*buffers)[0], CL_FALSE, 0, n * sizeof(float), in.data() + offset,
                                  c.wait_list(), &e);
     c.moved(n * sizeof(float));
     return e;
   });
   auto k = g.device(name + " kernel", group, [=](graph::DeviceCall& c) {
-    ::cl::Kernel kernel = c.runtime().kernel("smoke.cl", "scale_add");
+    cl::Kernel kernel = c.runtime().kernel("smoke.cl", "scale_add");
     kernel.setArg(0, (*buffers)[0]);
     kernel.setArg(1, (*buffers)[0]);
     kernel.setArg(2, (*buffers)[1]);
     kernel.setArg(3, 2.0f);
-    ::cl::Event e;
-    c.queue().enqueueNDRangeKernel(kernel, ::cl::NullRange, ::cl::NDRange(n), ::cl::NullRange,
+    cl::Event e;
+    c.queue().enqueueNDRangeKernel(kernel, cl::NullRange, cl::NDRange(n), cl::NullRange,
                                    c.wait_list(), &e);
     return e;
   });
   auto down = g.device(name + " download", group, [=, &out](graph::DeviceCall& c) {
-    ::cl::Event e;
+    cl::Event e;
     c.queue().enqueueReadBuffer((*buffers)[1], CL_FALSE, 0, n * sizeof(float), out.data() + offset,
                                 c.wait_list(), &e);
     c.moved(n * sizeof(float));
@@ -165,10 +165,10 @@ TEST_CASE("an error stops its dependents and not the rest") {
 TEST_CASE("a failing device command cancels what depends on it") {
   graph::TaskGraph g;
   auto group = g.group("tile", 256);
-  auto bad = g.device("download", group, [](graph::DeviceCall& c) -> ::cl::Event {
-    ::cl::Buffer b = c.buffer(256);
+  auto bad = g.device("download", group, [](graph::DeviceCall& c) -> cl::Event {
+    cl::Buffer b = c.buffer(256);
     std::vector<char> host(1024);
-    ::cl::Event e;  // reads past the buffer's end: CL_INVALID_VALUE
+    cl::Event e;  // reads past the buffer's end: CL_INVALID_VALUE
     c.queue().enqueueReadBuffer(b, CL_FALSE, 0, 1024, host.data(), c.wait_list(), &e);
     return e;
   });
@@ -180,8 +180,8 @@ TEST_CASE("a failing device command cancels what depends on it") {
   CHECK_FALSE(ran);
   CHECK(stats.tasks_failed == 1);
   CHECK(stats.tasks_cancelled == 1);
-  CHECK_THROWS_WITH_AS(stats.wait(), doctest::Contains("CL_INVALID_VALUE"), fcl::ClError);
-  CHECK_THROWS_WITH_AS(stats.wait(), doctest::Contains("download"), fcl::ClError);
+  CHECK_THROWS_WITH_AS(stats.wait(), doctest::Contains("CL_INVALID_VALUE"), opencl::ClError);
+  CHECK_THROWS_WITH_AS(stats.wait(), doctest::Contains("download"), opencl::ClError);
 }
 
 TEST_CASE("cancellation is a state: tasks not yet started are cancelled") {
@@ -229,11 +229,11 @@ TEST_CASE("a run writes a Chrome trace with every task and a summary") {
 TEST_CASE("two devices share the tiles and give the same bytes as one") {
   const auto cpus = test::two_cpu_devices();
   if (cpus.empty()) return;
-  fcl::Runtime a(cpus[0], ""), b(cpus[1], "");
+  opencl::Runtime a(cpus[0], ""), b(cpus[1], "");
   const std::size_t tiles = 12, n = 8192;
   std::vector<float> in(tiles * n), one(tiles * n), two(tiles * n);
   for (std::size_t i = 0; i < in.size(); ++i) in[i] = float(i % 313) * 0.37f;
-  auto run = [&](std::vector<fcl::Runtime*> devs, std::vector<float>& out) {
+  auto run = [&](std::vector<opencl::Runtime*> devs, std::vector<float>& out) {
     graph::TaskGraph g;
     for (std::size_t t = 0; t < tiles; ++t)
       scale_tile(g, "tile " + std::to_string(t), in, out, t * n, n);

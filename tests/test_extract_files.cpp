@@ -14,11 +14,11 @@
 #include "test_support.hpp"
 
 using namespace furrow;
-namespace fcl = furrow::cl;
+namespace opencl = furrow::opencl;
 
 namespace {
 
-fcl::Runtime& runtime() {
+opencl::Runtime& runtime() {
   return furrow::test::cpu_runtime();
 }
 

@@ -8,15 +8,15 @@
 #include <random>
 #include <vector>
 
-#include "furrow/cl/runtime.hpp"
 #include "furrow/error.hpp"
 #include "furrow/map/map.hpp"
+#include "furrow/opencl/runtime.hpp"
 #include "furrow/ops/op_options.hpp"
 #include "furrow/ops/quaternion.hpp"
 #include "furrow/ops/quaternion_ops.hpp"
 #include "test_support.hpp"
 
-namespace fcl = furrow::cl;
+namespace opencl = furrow::opencl;
 namespace fmap = furrow::map;
 namespace ops = furrow::ops;
 using furrow::InputError;
@@ -29,7 +29,7 @@ namespace {
 constexpr float kPi = 3.14159265358979f;
 constexpr float kDeg = kPi / 180.0f;
 
-fcl::Runtime& runtime() {
+opencl::Runtime& runtime() {
   return furrow::test::cpu_runtime();
 }
 
@@ -672,7 +672,7 @@ TEST_CASE("half storage keeps every elementwise op within half rounding of its r
 
 TEST_CASE("shape mismatches are InputErrors") {
   const fmap::Map q(8, 6, 4), q_wide(9, 6, 4), q3(8, 6, 3), s1(8, 6, 1), s1_tall(8, 7, 1);
-  fcl::Runtime& rt = runtime();
+  opencl::Runtime& rt = runtime();
   CHECK_THROWS_AS(ops::build_detail(rt, q, q_wide, 0.5f), InputError);
   CHECK_THROWS_AS(ops::build_detail(rt, q3, q3, 0.5f), InputError);
   CHECK_THROWS_AS(ops::build_detail_reference(q, q_wide, 0.5f), InputError);

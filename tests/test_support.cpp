@@ -22,14 +22,14 @@ std::filesystem::path shared_data_dir() {
   return {};
 }
 
-cl::Runtime& cpu_runtime() {
-  static cl::Runtime rt(cl::RuntimeOptions{"cpu", ""});
+opencl::Runtime& cpu_runtime() {
+  static opencl::Runtime rt(opencl::RuntimeOptions{"cpu", ""});
   return rt;
 }
 
-std::vector<cl::DeviceInfo> two_cpu_devices() {
-  std::vector<cl::DeviceInfo> cpus;
-  for (const auto& d : cl::list_devices())
+std::vector<opencl::DeviceInfo> two_cpu_devices() {
+  std::vector<opencl::DeviceInfo> cpus;
+  for (const auto& d : opencl::list_devices())
     if (d.type == "CPU") cpus.push_back(d);
   if (cpus.size() >= 2) return cpus;
   if (std::getenv("FURROW_EXPECT_TWO_DEVICES")) FAIL("POCL_DEVICES did not give two devices");

@@ -5,8 +5,8 @@
 #include <string>
 #include <vector>
 
-#include "furrow/cl/runtime.hpp"
 #include "furrow/map/map.hpp"
+#include "furrow/opencl/runtime.hpp"
 
 namespace furrow::test {
 
@@ -15,11 +15,11 @@ namespace furrow::test {
 std::filesystem::path shared_data_dir();
 
 // One runtime on PoCL's CPU device shared by a test file's cases (kernels build once).
-cl::Runtime& cpu_runtime();
+opencl::Runtime& cpu_runtime();
 
 // The CPU devices when there are two or more; else empty, after FAILing when ctest asked for two
 // (FURROW_EXPECT_TWO_DEVICES, set with POCL_DEVICES="pthread pthread") or a skip MESSAGE.
-std::vector<cl::DeviceInfo> two_cpu_devices();
+std::vector<opencl::DeviceInfo> two_cpu_devices();
 
 // Largest |a - b| over every value of two maps; infinity on a shape mismatch or a NaN.
 double max_abs_diff(const map::Map& a, const map::Map& b);

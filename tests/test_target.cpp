@@ -12,11 +12,11 @@
 #include "test_support.hpp"
 
 using namespace furrow;
-namespace fcl = furrow::cl;
+namespace opencl = furrow::opencl;
 
 namespace {
 
-fcl::Runtime& runtime() {
+opencl::Runtime& runtime() {
   return furrow::test::cpu_runtime();
 }
 
@@ -76,9 +76,9 @@ TEST_CASE("an extraction under a budget smaller than one map gives the same maps
 }
 
 TEST_CASE("separate upload, compute and download queues give the same bytes as one queue") {
-  const auto devices = fcl::list_devices();
-  const auto& cpu = devices[std::size_t(fcl::select_device(devices, "cpu"))];
-  fcl::Runtime one(cpu, "", 0), three(cpu, "", 1);
+  const auto devices = opencl::list_devices();
+  const auto& cpu = devices[std::size_t(opencl::select_device(devices, "cpu"))];
+  opencl::Runtime one(cpu, "", 0), three(cpu, "", 1);
   CHECK_FALSE(one.separate_queues());
   CHECK(three.separate_queues());
   const auto in = ops::supported_normals(random_normals(70, 50, 7)).map;
@@ -99,7 +99,7 @@ TEST_CASE("separate upload, compute and download queues give the same bytes as o
 TEST_CASE("two devices give the same blur and details as one") {
   const auto cpus = test::two_cpu_devices();
   if (cpus.empty()) return;
-  fcl::Runtime a(cpus[0], ""), b(cpus[1], "");
+  opencl::Runtime a(cpus[0], ""), b(cpus[1], "");
   const map::Map neutral = random_normals(96, 80, 11), expression = random_normals(96, 80, 12);
   pipeline::ExtractOptions opt;
   opt.sigmas = {1.0f, 2.5f};

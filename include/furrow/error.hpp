@@ -49,7 +49,7 @@ class OutputError : public Error {
   explicit OutputError(const std::string& what) : Error(ExitCode::output, what) {}
 };
 
-// A device that could not be found or used; cl::ClError derives from it.
+// A device that could not be found or used; opencl::ClError derives from it.
 class DeviceError : public Error {
  public:
   explicit DeviceError(const std::string& what) : Error(ExitCode::device, what) {}

@@ -1,17 +1,17 @@
 #include "furrow/graph/buffer_pool.hpp"
 
-#include "furrow/cl/cl_error.hpp"
 #include "furrow/error.hpp"
+#include "furrow/opencl/cl_error.hpp"
 
 namespace furrow::graph {
 
-BufferPool::BufferPool(::cl::Context context, std::size_t budget_bytes)
+BufferPool::BufferPool(cl::Context context, std::size_t budget_bytes)
     : m_context(std::move(context)), m_budget(budget_bytes) {}
 
-::cl::Buffer BufferPool::acquire(std::size_t bytes) {
+cl::Buffer BufferPool::acquire(std::size_t bytes) {
   std::lock_guard<std::mutex> lock(m_mutex);
   if (auto it = m_free.find(bytes); it != m_free.end()) {
-    ::cl::Buffer b = it->second;
+    cl::Buffer b = it->second;
     m_free.erase(it);
     return b;
   }
@@ -25,11 +25,11 @@ BufferPool::BufferPool(::cl::Context context, std::size_t budget_bytes)
     throw InternalError("graph::BufferPool::acquire(): " + std::to_string(bytes) +
                         " bytes would pass the budget of " + std::to_string(m_budget) +
                         " bytes with " + std::to_string(m_allocated) + " in use");
-  ::cl::Buffer b;
+  cl::Buffer b;
   try {
-    b = ::cl::Buffer(m_context, CL_MEM_READ_WRITE, bytes);
-  } catch (const ::cl::Error& e) {
-    cl::rethrow(e, "graph::BufferPool::acquire()");
+    b = cl::Buffer(m_context, CL_MEM_READ_WRITE, bytes);
+  } catch (const cl::Error& e) {
+    opencl::rethrow(e, "graph::BufferPool::acquire()");
   }
   m_allocated += bytes;
   m_peak = std::max(m_peak, m_allocated);
@@ -37,7 +37,7 @@ BufferPool::BufferPool(::cl::Context context, std::size_t budget_bytes)
   return b;
 }
 
-void BufferPool::release(const ::cl::Buffer& buffer, std::size_t bytes) {
+void BufferPool::release(const cl::Buffer& buffer, std::size_t bytes) {
   std::lock_guard<std::mutex> lock(m_mutex);
   m_free.emplace(bytes, buffer);
 }

@@ -8,14 +8,14 @@
 #include <sstream>
 #include <thread>
 
-#include "furrow/cl/cl_error.hpp"
-#include "furrow/cl/runtime.hpp"
 #include "furrow/error.hpp"
 #include "furrow/graph/buffer_pool.hpp"
+#include "furrow/opencl/cl_error.hpp"
+#include "furrow/opencl/runtime.hpp"
 
 namespace furrow::graph {
 
-std::size_t default_budget(const cl::Runtime& device) {
+std::size_t default_budget(const opencl::Runtime& device) {
   return std::min<std::size_t>(device.info().global_memory / 2, std::size_t(4) << 30);
 }
 
@@ -27,8 +27,8 @@ void RunStats::wait() const {
     std::rethrow_exception(f.error);
   } catch (const BudgetError& e) {
     throw BudgetError(where + e.what());
-  } catch (const cl::ClError& e) {
-    throw cl::ClError("task \"" + f.name + "\"", e.what(), e.code());
+  } catch (const opencl::ClError& e) {
+    throw opencl::ClError("task \"" + f.name + "\"", e.what(), e.code());
   } catch (const Error& e) {
     // The same kind of error (and so the same exit code), its message naming the task.
     switch (e.code()) {
@@ -45,8 +45,8 @@ void RunStats::wait() const {
       default:
         throw Error(e.code(), where + e.what());
     }
-  } catch (const ::cl::Error& e) {
-    throw cl::ClError("task \"" + f.name + "\"", e.what(), e.err());
+  } catch (const cl::Error& e) {
+    throw opencl::ClError("task \"" + f.name + "\"", e.what(), e.err());
   } catch (const std::exception& e) {
     throw InternalError("task \"" + f.name + "\": " + e.what());
   }
@@ -91,7 +91,7 @@ struct Executor::Impl {
     bool admitted = false;
     int device = 0;
     std::size_t remaining = 0;
-    std::vector<::cl::Buffer> buffers;
+    std::vector<cl::Buffer> buffers;
     std::size_t used_bytes = 0;
   };
 
@@ -103,9 +103,9 @@ struct Executor::Impl {
   std::vector<bool> doomed;
   std::vector<std::size_t> unsatisfied;
   std::vector<std::vector<char>> satisfied;  // per node, per predecessor position
-  std::vector<::cl::Event> events;
+  std::vector<cl::Event> events;
   std::vector<double> queued_us;
-  std::vector<cl::QueueRole> roles;
+  std::vector<opencl::QueueRole> roles;
   std::vector<GroupState> groups;
   std::size_t next_group = 1, round_robin = 0;
   std::size_t device_in_flight = 0, host_running = 0, groups_in_flight = 0;
@@ -128,7 +128,7 @@ struct Executor::Impl {
     satisfied.resize(n);
     events.resize(n);
     queued_us.assign(n, 0.0);
-    roles.assign(n, cl::QueueRole::compute);
+    roles.assign(n, opencl::QueueRole::compute);
     groups.resize(g.groups().size());
     for (std::size_t i = 0; i < n; ++i) {
       unsatisfied[i] = g.nodes()[i].predecessors.size();
@@ -208,7 +208,7 @@ struct Executor::Impl {
     auto* d = static_cast<CallbackData*>(data);
     Message m{d->node, status == CL_COMPLETE, nullptr, Clock::now(), d->moved};
     if (!m.ok)
-      m.error = std::make_exception_ptr(cl::ClError(
+      m.error = std::make_exception_ptr(opencl::ClError(
           "graph::Executor", "the command of task " + d->impl->g.nodes()[d->node].name, status));
     d->impl->post(std::move(m));
   }
@@ -346,7 +346,7 @@ struct Executor::Impl {
                      "--memory-budget or use smaller tiles")));
       return;
     }
-    std::vector<::cl::Event> wait;
+    std::vector<cl::Event> wait;
     for (auto p : n.predecessors)
       if (g.nodes()[p].kind == TaskGraph::Kind::device && device_of(p) == device &&
           (state[p] == State::started || state[p] == State::done) && events[p]() != nullptr)
@@ -378,9 +378,9 @@ struct Executor::Impl {
 
   std::string queue_name(std::size_t node) const {
     const auto r = roles[node];
-    return r == cl::QueueRole::upload     ? "upload"
-           : r == cl::QueueRole::download ? "download"
-                                          : "compute";
+    return r == opencl::QueueRole::upload     ? "upload"
+           : r == opencl::QueueRole::download ? "download"
+                                              : "compute";
   }
 
   void complete(const Message& m) {
@@ -400,7 +400,7 @@ struct Executor::Impl {
               n.name, "device " + std::to_string(device_of(m.node)) + " " + queue_name(m.node),
               queued_us[m.node], now_us(m.at) - ms * 1e3, now_us(m.at), m.moved,
               m.ok ? "done" : "failed"});
-      } catch (const ::cl::Error&) {
+      } catch (const cl::Error&) {
         // A failed command may have no profiling data.
       }
     }
@@ -462,7 +462,7 @@ struct Executor::Impl {
   }
 };
 
-Executor::Executor(std::vector<cl::Runtime*> devices, ExecutorOptions options)
+Executor::Executor(std::vector<opencl::Runtime*> devices, ExecutorOptions options)
     : m_devices(std::move(devices)), m_options(options), m_t0(Clock::now()) {
   if (m_devices.empty()) throw InternalError("graph::Executor(): no device");
   m_in_flight.assign(m_devices.size(), 0);

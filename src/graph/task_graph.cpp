@@ -1,14 +1,15 @@
 #include "furrow/graph/task_graph.hpp"
 
-#include "furrow/cl/runtime.hpp"
 #include "furrow/error.hpp"
 #include "furrow/graph/buffer_pool.hpp"
+#include "furrow/opencl/runtime.hpp"
 
 namespace furrow::graph {
 
-DeviceCall::DeviceCall(cl::Runtime& runtime, int device, const std::vector<::cl::Event>& wait_list,
-                       BufferPool& pool, std::vector<::cl::Buffer>& group_buffers,
-                       std::size_t& group_bytes, std::size_t group_budget)
+DeviceCall::DeviceCall(opencl::Runtime& runtime, int device,
+                       const std::vector<cl::Event>& wait_list, BufferPool& pool,
+                       std::vector<cl::Buffer>& group_buffers, std::size_t& group_bytes,
+                       std::size_t group_budget)
     : m_runtime(runtime),
       m_device(device),
       m_wait_list(wait_list),
@@ -17,17 +18,17 @@ DeviceCall::DeviceCall(cl::Runtime& runtime, int device, const std::vector<::cl:
       m_group_bytes(group_bytes),
       m_group_budget(group_budget) {}
 
-::cl::CommandQueue& DeviceCall::queue(cl::QueueRole role) {
+cl::CommandQueue& DeviceCall::queue(opencl::QueueRole role) {
   m_role = role;
   return m_runtime.queue(role);
 }
 
-::cl::Buffer DeviceCall::buffer(std::size_t bytes) {
+cl::Buffer DeviceCall::buffer(std::size_t bytes) {
   if (m_group_bytes + bytes > m_group_budget)
     throw InternalError("graph::DeviceCall::buffer(): the group asks for " +
                         std::to_string(m_group_bytes + bytes) + " bytes but declared " +
                         std::to_string(m_group_budget));
-  ::cl::Buffer b = m_pool.acquire(bytes);
+  cl::Buffer b = m_pool.acquire(bytes);
   m_group_bytes += bytes;
   m_group_buffers.push_back(b);
   return b;

@@ -154,10 +154,10 @@ map::Map box_blur_once(const Target& target, const map::Map& in, float sigma, bo
   if (normalize_xyz) options += " -DNORMALIZE_XYZ";
   const std::size_t wg = sc.work_group_size > 0 ? std::size_t(sc.work_group_size) : 0;
   auto range = [=](int items) {
-    return ::cl::NDRange(wg ? (std::size_t(items) + wg - 1) / wg * wg : std::size_t(items));
+    return cl::NDRange(wg ? (std::size_t(items) + wg - 1) / wg * wg : std::size_t(items));
   };
-  const ::cl::NDRange local = wg ? ::cl::NDRange(wg) : ::cl::NullRange;
-  auto set_radii = [radii](::cl::Kernel& k, cl_uint first) {
+  const cl::NDRange local = wg ? cl::NDRange(wg) : cl::NullRange;
+  auto set_radii = [radii](cl::Kernel& k, cl_uint first) {
     for (cl_uint i = 0; i < cl_uint(k_box_passes); ++i) k.setArg(first + i, cl_int(radii[i]));
   };
   graph::TaskGraph g;
@@ -172,20 +172,20 @@ map::Map box_blur_once(const Target& target, const map::Map& in, float sigma, bo
     // Slots: 0 the input, 1 and 2 the ping-pong buffers, 3 the core output.
     auto up = detail::upload_task(g, group, "upload halo", buffers, 0, halo_bytes, 0, src, hr);
     auto along_x = g.device("box5_h", group, [=](graph::DeviceCall& c) {
-      ::cl::Kernel k = c.runtime().kernel("box_blur.cl", "box5_h", options);
+      cl::Kernel k = c.runtime().kernel("box_blur.cl", "box5_h", options);
       k.setArg(0, buffers->slots[0]);
       k.setArg(1, buffers->get(c, 1, halo_bytes));
       k.setArg(2, buffers->get(c, 2, halo_bytes));
       k.setArg(3, cl_int(hr.width));
       k.setArg(4, cl_int(hr.height));
       set_radii(k, 5);
-      ::cl::Event e;
-      c.queue().enqueueNDRangeKernel(k, ::cl::NullRange, range((hr.height + 3) / 4), local,
+      cl::Event e;
+      c.queue().enqueueNDRangeKernel(k, cl::NullRange, range((hr.height + 3) / 4), local,
                                      c.wait_list(), &e);
       return e;
     });
     auto along_y = g.device("box5_v", group, [=, &out](graph::DeviceCall& c) {
-      ::cl::Kernel k = c.runtime().kernel("box_blur.cl", "box5_v", options);
+      cl::Kernel k = c.runtime().kernel("box_blur.cl", "box5_v", options);
       k.setArg(0, buffers->slots[1]);
       k.setArg(1, buffers->slots[2]);
       k.setArg(2, buffers->in_place(c, 3, core_bytes, out, core));
@@ -197,8 +197,8 @@ map::Map box_blur_once(const Target& target, const map::Map& in, float sigma, bo
       k.setArg(8, cl_int(core.y - hr.y + core.height));
       k.setArg(9, cl_int(core.width));
       set_radii(k, 10);
-      ::cl::Event e;
-      c.queue().enqueueNDRangeKernel(k, ::cl::NullRange, range((core.width + 3) / 4), local,
+      cl::Event e;
+      c.queue().enqueueNDRangeKernel(k, cl::NullRange, range((core.width + 3) / 4), local,
                                      c.wait_list(), &e);
       return e;
     });
@@ -229,27 +229,27 @@ map::Map blur_once(const Target& target, const map::Map& in, float sigma, bool n
   // Groups are one row high. Work-group size 0 takes the driver's preferred width: left to
   // itself, PoCL 3.1 picks 256 x 16 groups for these 2D ranges, whose private rows overflow its
   // worker thread's stack in blur_v at 16 texels per item (a segfault).
-  auto width_of = [wg_size = sc.work_group_size](const ::cl::Kernel& k, graph::DeviceCall& c) {
+  auto width_of = [wg_size = sc.work_group_size](const cl::Kernel& k, graph::DeviceCall& c) {
     if (wg_size > 0) return std::size_t(wg_size);
     return std::max<std::size_t>(
         1, k.getWorkGroupInfo<CL_KERNEL_PREFERRED_WORK_GROUP_SIZE_MULTIPLE>(c.runtime().device()));
   };
   // Work-items make 4 texels along x; in the vertical pass also TPI rows (kernels/blur.cl).
   auto range_h = [=](int w, int hh, std::size_t wg) {
-    return ::cl::NDRange(((std::size_t(w) + 3) / 4 + wg - 1) / wg * wg, std::size_t(hh));
+    return cl::NDRange(((std::size_t(w) + 3) / 4 + wg - 1) / wg * wg, std::size_t(hh));
   };
   auto range_v = [=](int w, int hh, std::size_t wg) {
-    return ::cl::NDRange(((std::size_t(w) + 3) / 4 + wg - 1) / wg * wg,
-                         (std::size_t(hh) + tpi - 1) / tpi);
+    return cl::NDRange(((std::size_t(w) + 3) / 4 + wg - 1) / wg * wg,
+                       (std::size_t(hh) + tpi - 1) / tpi);
   };
-  std::map<int, ::cl::Buffer> weights;  // per device; only the scheduler thread touches it
-  auto weights_on = [&](graph::DeviceCall& c) -> ::cl::Buffer& {
+  std::map<int, cl::Buffer> weights;  // per device; only the scheduler thread touches it
+  auto weights_on = [&](graph::DeviceCall& c) -> cl::Buffer& {
     auto it = weights.find(c.device());
     if (it == weights.end())
       it = weights
                .emplace(c.device(),
-                        ::cl::Buffer(c.runtime().context(), CL_MEM_READ_ONLY | CL_MEM_COPY_HOST_PTR,
-                                     wt.size() * sizeof(float), const_cast<float*>(wt.data())))
+                        cl::Buffer(c.runtime().context(), CL_MEM_READ_ONLY | CL_MEM_COPY_HOST_PTR,
+                                   wt.size() * sizeof(float), const_cast<float*>(wt.data())))
                .first;
     return it->second;
   };
@@ -264,20 +264,20 @@ map::Map blur_once(const Target& target, const map::Map& in, float sigma, bool n
     auto buffers = std::make_shared<detail::TileBuffers>();
     auto up = detail::upload_task(g, group, "upload halo", buffers, 0, halo_bytes, 0, src, hr);
     auto horizontal = g.device("blur_h", group, [=, &weights_on](graph::DeviceCall& c) {
-      ::cl::Kernel h = c.runtime().kernel("blur.cl", "blur_h", options);
+      cl::Kernel h = c.runtime().kernel("blur.cl", "blur_h", options);
       h.setArg(0, buffers->slots[0]);
       h.setArg(1, buffers->get(c, 1, halo_bytes));
       h.setArg(2, cl_int(hr.width));
       h.setArg(3, cl_int(hr.height));
       h.setArg(4, weights_on(c));
-      ::cl::Event e;
+      cl::Event e;
       const std::size_t wg = width_of(h, c);
-      c.queue().enqueueNDRangeKernel(h, ::cl::NullRange, range_h(hr.width, hr.height, wg),
-                                     ::cl::NDRange(wg, 1), c.wait_list(), &e);
+      c.queue().enqueueNDRangeKernel(h, cl::NullRange, range_h(hr.width, hr.height, wg),
+                                     cl::NDRange(wg, 1), c.wait_list(), &e);
       return e;
     });
     auto vertical = g.device("blur_v", group, [=, &weights_on, &out](graph::DeviceCall& c) {
-      ::cl::Kernel v = c.runtime().kernel("blur.cl", "blur_v", options);
+      cl::Kernel v = c.runtime().kernel("blur.cl", "blur_v", options);
       v.setArg(0, buffers->slots[1]);
       v.setArg(1, buffers->in_place(c, 2, core_bytes, out, core));
       v.setArg(2, cl_int(hr.width));
@@ -287,10 +287,10 @@ map::Map blur_once(const Target& target, const map::Map& in, float sigma, bool n
       v.setArg(6, cl_int(core.width));
       v.setArg(7, cl_int(core.height));
       v.setArg(8, weights_on(c));
-      ::cl::Event e;
+      cl::Event e;
       const std::size_t wg = width_of(v, c);
-      c.queue().enqueueNDRangeKernel(v, ::cl::NullRange, range_v(core.width, core.height, wg),
-                                     ::cl::NDRange(wg, 1), c.wait_list(), &e);
+      c.queue().enqueueNDRangeKernel(v, cl::NullRange, range_v(core.width, core.height, wg),
+                                     cl::NDRange(wg, 1), c.wait_list(), &e);
       return e;
     });
     auto down = detail::download_task(g, group, "download blur", buffers, 2, out, core);

@@ -77,7 +77,7 @@ map::Map build_detail(const Target& target, const map::Map& n_s, const map::Map&
   return detail::run_elementwise(
       target, "build_detail", {PlaneGroup{{&n_s}}, PlaneGroup{{&n_prev}}}, n_s.width(),
       n_s.height(), 4, nu, sc,
-      [&](graph::DeviceCall&, ::cl::Kernel& k, int a) { k.setArg(a, threshold); });
+      [&](graph::DeviceCall&, cl::Kernel& k, int a) { k.setArg(a, threshold); });
 }
 
 // --- cancel
@@ -166,7 +166,7 @@ map::Map compose(const Target& target, const std::vector<map::Map>& scales, cons
   }
   return detail::run_elementwise(
       target, "compose", {group}, scales[0].width(), scales[0].height(), 4, nu, sc,
-      [&](graph::DeviceCall&, ::cl::Kernel& k, int a) { k.setArg(a, cl_int(scales.size())); });
+      [&](graph::DeviceCall&, cl::Kernel& k, int a) { k.setArg(a, cl_int(scales.size())); });
 }
 
 // --- blend
@@ -226,22 +226,23 @@ map::Map blend(const Target& target, const BlendInput& in, const Numerics& nu, c
   for (const auto& r : in.regions) regions.maps.push_back(&r);
   std::vector<float> flat;
   for (const auto& row : in.weights) flat.insert(flat.end(), row.begin(), row.end());
-  std::map<int, ::cl::Buffer> weights;  // per device; the scheduler thread alone touches it
+  std::map<int, cl::Buffer> weights;  // per device; the scheduler thread alone touches it
   return detail::run_elementwise(
       target, "blend", {details, regions}, in.details[0].width(), in.details[0].height(), 4, nu, sc,
-      [&](graph::DeviceCall& c, ::cl::Kernel& k, int a) {
+      [&](graph::DeviceCall& c, cl::Kernel& k, int a) {
         auto it = weights.find(c.device());
         if (it == weights.end())
           it = weights
-                   .emplace(c.device(), ::cl::Buffer(c.runtime().context(),
-                                                     CL_MEM_READ_ONLY | CL_MEM_COPY_HOST_PTR,
-                                                     flat.size() * sizeof(float), flat.data()))
+                   .emplace(c.device(), cl::Buffer(c.runtime().context(),
+                                                   CL_MEM_READ_ONLY | CL_MEM_COPY_HOST_PTR,
+                                                   flat.size() * sizeof(float), flat.data()))
                    .first;
         k.setArg(a++, cl_int(in.details.size()));
         k.setArg(a++, cl_int(in.regions.size()));
         k.setArg(a++, it->second);
         k.setArg(a, cl_int(in.mode == BlendMode::nlerp ? 1 : 0));
-      }, 16);
+      },
+      16);
 }
 
 // --- gain
@@ -255,7 +256,7 @@ map::Map gain(const Target& target, const map::Map& q, float g, const Numerics& 
   require_shape("gain", "q", q, q.width(), q.height(), 4);
   return detail::run_elementwise(
       target, "gain", {PlaneGroup{{&q}}}, q.width(), q.height(), 4, nu, sc,
-      [&](graph::DeviceCall&, ::cl::Kernel& k, int a) { k.setArg(a, g); }, 16);
+      [&](graph::DeviceCall&, cl::Kernel& k, int a) { k.setArg(a, g); }, 16);
 }
 
 // --- apply
@@ -314,7 +315,7 @@ map::Map apply(const Target& target, const map::Map& normals, const map::Map& Q,
   if (t) tg.maps.push_back(t);
   map::Map out = detail::run_elementwise(
       target, "apply", {PlaneGroup{{&n4}}, PlaneGroup{{&Q}}, tg}, w, h, 4, nu, sc,
-      [&](graph::DeviceCall&, ::cl::Kernel& k, int a) { k.setArg(a, cl_int(t ? 1 : 0)); });
+      [&](graph::DeviceCall&, cl::Kernel& k, int a) { k.setArg(a, cl_int(t ? 1 : 0)); });
   return drop_support(out, normals.channels());
 }
 

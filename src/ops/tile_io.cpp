@@ -6,9 +6,9 @@
 #include <memory>
 
 #include <cstdio>
-#include "furrow/cl/cl_error.hpp"
 #include "furrow/error.hpp"
 #include "furrow/graph/executor.hpp"
+#include "furrow/opencl/cl_error.hpp"
 
 namespace furrow::ops::detail {
 
@@ -24,13 +24,13 @@ std::string base_options(const Numerics& nu, const Schedule& sc) {
   return o;
 }
 
-::cl::NDRange global_1d(std::size_t items, const Schedule& sc) {
+cl::NDRange global_1d(std::size_t items, const Schedule& sc) {
   const std::size_t wg = sc.work_group_size > 0 ? std::size_t(sc.work_group_size) : 1;
-  return ::cl::NDRange((items + wg - 1) / wg * wg);
+  return cl::NDRange((items + wg - 1) / wg * wg);
 }
 
-::cl::NDRange local_1d(const Schedule& sc) {
-  return sc.work_group_size > 0 ? ::cl::NDRange(std::size_t(sc.work_group_size)) : ::cl::NullRange;
+cl::NDRange local_1d(const Schedule& sc) {
+  return sc.work_group_size > 0 ? cl::NDRange(std::size_t(sc.work_group_size)) : cl::NullRange;
 }
 
 namespace {
@@ -39,7 +39,7 @@ bool out_of_device_memory(std::exception_ptr e) {
     std::rethrow_exception(e);
   } catch (const graph::BudgetError&) {
     return true;
-  } catch (const cl::ClError& c) {
+  } catch (const opencl::ClError& c) {
     return c.code() == CL_MEM_OBJECT_ALLOCATION_FAILURE || c.code() == CL_OUT_OF_RESOURCES ||
            c.code() == CL_OUT_OF_HOST_MEMORY;
   } catch (...) {
@@ -82,7 +82,7 @@ void require_shape(const char* op, const char* what, const map::Map& m, int widt
                      (channels > 0 ? " with " + std::to_string(channels) + " channel(s)" : ""));
 }
 
-::cl::Buffer& TileBuffers::get(graph::DeviceCall& call, std::size_t slot, std::size_t bytes) {
+cl::Buffer& TileBuffers::get(graph::DeviceCall& call, std::size_t slot, std::size_t bytes) {
   if (slots.size() <= slot) {
     slots.resize(slot + 1);
     aliased.resize(slot + 1, 0);
@@ -92,7 +92,7 @@ void require_shape(const char* op, const char* what, const map::Map& m, int widt
 }
 
 namespace {
-bool zero_copy_device(const cl::Runtime& rt) {
+bool zero_copy_device(const opencl::Runtime& rt) {
   const char* env = std::getenv("FURROW_ZERO_COPY");
   return rt.info().host_unified_memory && !(env && std::string(env) == "0");
 }
@@ -101,8 +101,8 @@ bool contiguous(const map::Map& m, const map::Rect& r) {
 }
 }  // namespace
 
-::cl::Buffer& TileBuffers::in_place(graph::DeviceCall& call, std::size_t slot, std::size_t bytes,
-                                    const map::Map& m, const map::Rect& r) {
+cl::Buffer& TileBuffers::in_place(graph::DeviceCall& call, std::size_t slot, std::size_t bytes,
+                                  const map::Map& m, const map::Rect& r) {
   if (slots.size() <= slot) {
     slots.resize(slot + 1);
     aliased.resize(slot + 1, 0);
@@ -111,8 +111,8 @@ bool contiguous(const map::Map& m, const map::Rect& r) {
   const std::size_t texel = std::size_t(m.channels()) * map::bytes_per_channel(m.precision());
   if (zero_copy_device(call.runtime()) && contiguous(m, r) && r.area() * texel == bytes) {
     auto* base = static_cast<unsigned char*>(const_cast<void*>(m.data()));
-    slots[slot] = ::cl::Buffer(call.runtime().context(), CL_MEM_USE_HOST_PTR | CL_MEM_READ_WRITE,
-                               bytes, base + std::size_t(r.y) * std::size_t(m.width()) * texel);
+    slots[slot] = cl::Buffer(call.runtime().context(), CL_MEM_USE_HOST_PTR | CL_MEM_READ_WRITE,
+                             bytes, base + std::size_t(r.y) * std::size_t(m.width()) * texel);
     aliased[slot] = 1;
     return slots[slot];
   }
@@ -149,16 +149,16 @@ graph::Task upload_task(graph::TaskGraph& g, graph::GroupId group, const std::st
                         const map::Rect& r) {
   return g.device(name, group, [=, &m](graph::DeviceCall& c) {
     const std::size_t texel = std::size_t(m.channels()) * map::bytes_per_channel(m.precision());
-    ::cl::Event e;
+    cl::Event e;
     if (offset == 0) {
       buffers->in_place(c, slot, slot_bytes, m, r);
       if (buffers->is_aliased(slot)) {  // zero copy: nothing to move, only the order to keep
-        c.queue(cl::QueueRole::upload).enqueueMarkerWithWaitList(c.wait_list(), &e);
+        c.queue(opencl::QueueRole::upload).enqueueMarkerWithWaitList(c.wait_list(), &e);
         return e;
       }
     }
-    ::cl::Buffer& b = buffers->get(c, slot, slot_bytes);
-    c.queue(cl::QueueRole::upload)
+    cl::Buffer& b = buffers->get(c, slot, slot_bytes);
+    c.queue(opencl::QueueRole::upload)
         .enqueueWriteBufferRect(b, CL_FALSE, {offset, 0, 0}, rect_origin(r, texel),
                                 rect_region(r, texel), std::size_t(r.width) * texel, 0,
                                 std::size_t(m.width()) * texel, 0, m.data(), c.wait_list(), &e);
@@ -172,18 +172,18 @@ graph::Task download_task(graph::TaskGraph& g, graph::GroupId group, const std::
                           const map::Rect& r) {
   return g.device(name, group, [=, &m](graph::DeviceCall& c) {
     const std::size_t texel = std::size_t(m.channels()) * map::bytes_per_channel(m.precision());
-    ::cl::Event e;
+    cl::Event e;
     if (buffers->is_aliased(slot)) {
       // Zero copy: mapping makes the device's writes visible in the host map; nothing moves.
-      auto& q = c.queue(cl::QueueRole::download);
-      ::cl::Event mapped;
+      auto& q = c.queue(opencl::QueueRole::download);
+      cl::Event mapped;
       void* p = q.enqueueMapBuffer(buffers->slots[slot], CL_FALSE, CL_MAP_READ, 0, r.area() * texel,
                                    c.wait_list(), &mapped);
-      const std::vector<::cl::Event> after{mapped};
+      const std::vector<cl::Event> after{mapped};
       q.enqueueUnmapMemObject(buffers->slots[slot], p, &after, &e);
       return e;
     }
-    c.queue(cl::QueueRole::download)
+    c.queue(opencl::QueueRole::download)
         .enqueueReadBufferRect(buffers->slots.at(slot), CL_FALSE, {0, 0, 0}, rect_origin(r, texel),
                                rect_region(r, texel), std::size_t(r.width) * texel, 0,
                                std::size_t(m.width()) * texel, 0, m.data(), c.wait_list(), &e);
@@ -233,17 +233,18 @@ map::Map run_elementwise_once(const Target& target, const std::string& kernel_na
     }
     const std::size_t out_slot = host.size();
     auto launch = g.device(kernel_name, group, [=, &set_extra, &out](graph::DeviceCall& c) {
-      ::cl::Kernel kernel = c.runtime().kernel("quaternion_ops.cl", kernel_name, options);
+      cl::Kernel kernel = c.runtime().kernel("quaternion_ops.cl", kernel_name, options);
       for (std::size_t gi = 0; gi < out_slot; ++gi) buffers->get(c, gi, slot_bytes[gi]);
       buffers->in_place(c, out_slot, slot_bytes[out_slot], out, tile.core);
       int arg = 0;
       for (std::size_t gi = 0; gi <= out_slot; ++gi) kernel.setArg(arg++, buffers->slots[gi]);
       kernel.setArg(arg++, cl_int(n));
       if (set_extra) set_extra(c, kernel, arg);
-      const std::size_t per = std::size_t(texels_per_item > 0 ? texels_per_item : sc.texels_per_item);
+      const std::size_t per =
+          std::size_t(texels_per_item > 0 ? texels_per_item : sc.texels_per_item);
       const std::size_t items = (n + per - 1) / per;
-      ::cl::Event e;
-      c.queue().enqueueNDRangeKernel(kernel, ::cl::NullRange, global_1d(items, sc), local_1d(sc),
+      cl::Event e;
+      c.queue().enqueueNDRangeKernel(kernel, cl::NullRange, global_1d(items, sc), local_1d(sc),
                                      c.wait_list(), &e);
       return e;
     });

@@ -7,10 +7,10 @@
 #include <string>
 #include <vector>
 
-#include "furrow/cl/runtime.hpp"
 #include "furrow/graph/task_graph.hpp"
 #include "furrow/map/map.hpp"
 #include "furrow/map/tile_grid.hpp"
+#include "furrow/opencl/runtime.hpp"
 #include "furrow/ops/op_options.hpp"
 #include "furrow/ops/target.hpp"
 
@@ -24,19 +24,19 @@ std::string base_options(const Numerics& nu, const Schedule& sc);
 
 // Global size along x for `items` work-items rounded up to the work-group size, and the local
 // size (NullRange when the schedule leaves it to the driver).
-::cl::NDRange global_1d(std::size_t items, const Schedule& sc);
-::cl::NDRange local_1d(const Schedule& sc);
+cl::NDRange global_1d(std::size_t items, const Schedule& sc);
+cl::NDRange local_1d(const Schedule& sc);
 
 // The device buffers of one tile, created by whichever of the tile's tasks needs them first
 // (all of a tile's tasks run on one device, enqueued by the executor's one scheduler thread).
 struct TileBuffers {
-  std::vector<::cl::Buffer> slots;
+  std::vector<cl::Buffer> slots;
   std::vector<char> aliased;  // per slot: the buffer is the host map's own memory
-  ::cl::Buffer& get(graph::DeviceCall& call, std::size_t slot, std::size_t bytes);
+  cl::Buffer& get(graph::DeviceCall& call, std::size_t slot, std::size_t bytes);
   // Zero copy: on a host-unified device, rect r of m, when it is contiguous (full rows), becomes
   // a buffer over m's own memory (CL_MEM_USE_HOST_PTR); else a pooled buffer as get().
-  ::cl::Buffer& in_place(graph::DeviceCall& call, std::size_t slot, std::size_t bytes,
-                         const map::Map& m, const map::Rect& r);
+  cl::Buffer& in_place(graph::DeviceCall& call, std::size_t slot, std::size_t bytes,
+                       const map::Map& m, const map::Rect& r);
   bool is_aliased(std::size_t slot) const { return slot < aliased.size() && aliased[slot]; }
 };
 
@@ -60,7 +60,7 @@ graph::Task download_task(graph::TaskGraph& g, graph::GroupId group, const std::
                           const map::Rect& r);
 
 // Extra kernel arguments after (inputs..., out, n), set on the device the tile runs on.
-using ExtraArgs = std::function<void(graph::DeviceCall&, ::cl::Kernel&, int)>;
+using ExtraArgs = std::function<void(graph::DeviceCall&, cl::Kernel&, int)>;
 
 // One input of an elementwise op: one map, or several uploaded as planes of one buffer.
 struct PlaneGroup {

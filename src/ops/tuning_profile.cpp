@@ -76,7 +76,7 @@ TuningProfile from_json(const json& j, const std::string& path, std::size_t inde
 }
 }  // namespace
 
-DeviceKey DeviceKey::of(const cl::DeviceInfo& d) {
+DeviceKey DeviceKey::of(const opencl::DeviceInfo& d) {
   return DeviceKey{d.platform_name, d.name, d.driver_version, d.vendor, d.type};
 }
 
@@ -173,7 +173,7 @@ ProfileChoice find_profile(const std::vector<TuningProfile>& profiles, const Dev
   return c;
 }
 
-ProfileChoice load_profile(const cl::DeviceInfo& device) {
+ProfileChoice load_profile(const opencl::DeviceInfo& device) {
   const std::string path = profile_path();
   ProfileChoice c = find_profile(read_profiles(path), DeviceKey::of(device));
   if (c.match != ProfileMatch::built_in) c.path = path;

@@ -1,11 +1,11 @@
 // Links the installed library and runs a real op: the quaternion gain on the default device.
 #include <cstdio>
 
-#include "furrow/cl/runtime.hpp"
+#include "furrow/opencl/runtime.hpp"
 #include "furrow/ops/quaternion_ops.hpp"
 
 int main() {
-  furrow::cl::Runtime rt(furrow::cl::RuntimeOptions{"cpu", "off"});
+  furrow::opencl::Runtime rt(furrow::opencl::RuntimeOptions{"cpu", "off"});
   furrow::map::Map q(3, 2, 4);
   for (std::size_t i = 0; i < q.texel_count(); ++i) {
     q.set(4 * i + 0, 0.6f);

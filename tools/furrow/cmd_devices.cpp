@@ -2,7 +2,7 @@
 #include <iostream>
 
 #include "command.hpp"
-#include "furrow/cl/device.hpp"
+#include "furrow/opencl/device.hpp"
 #include "furrow/ops/tuning_profile.hpp"
 
 namespace furrow::tools {
@@ -25,10 +25,10 @@ int cmd_devices(const Args& args) {
                   "furrow devices --device cpu"))
     return 0;
 
-  const auto devices = cl::list_devices();
+  const auto devices = opencl::list_devices();
   const std::string path = ops::profile_path();
   const auto profiles = ops::read_profiles(path);
-  const int chosen = cl::select_device(devices, cl::device_selector(device));
+  const int chosen = opencl::select_device(devices, opencl::device_selector(device));
   int platform = -1;
   for (const auto& d : devices) {
     if (d.platform_index != platform) {

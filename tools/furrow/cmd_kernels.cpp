@@ -1,8 +1,8 @@
 #include <iostream>
 
 #include "command.hpp"
-#include "furrow/cl/kernel_source.hpp"
-#include "furrow/cl/runtime.hpp"
+#include "furrow/opencl/kernel_source.hpp"
+#include "furrow/opencl/runtime.hpp"
 
 namespace furrow::tools {
 namespace po = boost::program_options;
@@ -18,8 +18,8 @@ int cmd_kernels(const Args& args) {
                   "FURROW_CACHE_DIR=/tmp/furrow-cache furrow kernels --device cpu"))
     return 0;
 
-  cl::Runtime runtime(cl::RuntimeOptions{device, ""});
-  const auto names = cl::embedded_kernel_names();
+  opencl::Runtime runtime(opencl::RuntimeOptions{device, ""});
+  const auto names = opencl::embedded_kernel_names();
   for (const auto& name : names) runtime.programs().get(name);
   const auto stats = runtime.programs().stats();
   std::cout << "device: " << runtime.info().name << "\n"

@@ -65,7 +65,7 @@ void DeviceOptions::open() {
   const int n = threads > 0 ? threads : int(std::max(1u, std::thread::hardware_concurrency()));
   setenv("POCL_MAX_PTHREAD_COUNT", std::to_string(n).c_str(), 0);
   map::set_exr_threads(n);
-  m_runtime = std::make_unique<cl::Runtime>(cl::RuntimeOptions{device, ""});
+  m_runtime = std::make_unique<opencl::Runtime>(opencl::RuntimeOptions{device, ""});
 
   // The schedule and numerics: each option given wins, then the device's profile, then the
   // built-in defaults; the result is validated as a whole.
@@ -89,7 +89,7 @@ void DeviceOptions::open() {
   o.threads = n;
   o.trace = !trace.empty();
   o.cancel = &g_cancel;
-  m_executor = std::make_unique<graph::Executor>(std::vector<cl::Runtime*>{m_runtime.get()}, o);
+  m_executor = std::make_unique<graph::Executor>(std::vector<opencl::Runtime*>{m_runtime.get()}, o);
 }
 
 void DeviceOptions::finish() {

@@ -6,8 +6,8 @@
 
 #include <memory>
 
-#include "furrow/cl/runtime.hpp"
 #include "furrow/graph/executor.hpp"
+#include "furrow/opencl/runtime.hpp"
 #include "furrow/ops/op_options.hpp"
 #include "furrow/ops/tuning_profile.hpp"
 
@@ -32,7 +32,7 @@ struct DeviceOptions {
   // codec threads, then opens the device and its executor and loads its tuning profile. Call
   // before any other OpenCL use.
   void open();
-  cl::Runtime& runtime() { return *m_runtime; }
+  opencl::Runtime& runtime() { return *m_runtime; }
   graph::Executor& executor() { return *m_executor; }
   // After open(): the options given, else the profile's, else the built-in ones. A profile's
   // numerics (only `furrow tune --numerics` writes them) are announced on stderr when used.
@@ -43,7 +43,7 @@ struct DeviceOptions {
   void finish();
 
  private:
-  std::unique_ptr<cl::Runtime> m_runtime;
+  std::unique_ptr<opencl::Runtime> m_runtime;
   std::unique_ptr<graph::Executor> m_executor;
   ops::ProfileChoice m_profile;
   ops::Numerics m_numerics;

@@ -9,15 +9,15 @@
 #include <mutex>
 #include <vector>
 
-#include "furrow/cl/opencl.hpp"
+#include "furrow/opencl/opencl.hpp"
 
 namespace furrow::graph {
 
 class BufferPool {
  public:
-  BufferPool(::cl::Context context, std::size_t budget_bytes);
-  ::cl::Buffer acquire(std::size_t bytes);
-  void release(const ::cl::Buffer& buffer, std::size_t bytes);
+  BufferPool(cl::Context context, std::size_t budget_bytes);
+  cl::Buffer acquire(std::size_t bytes);
+  void release(const cl::Buffer& buffer, std::size_t bytes);
 
   std::size_t budget() const { return m_budget; }
   std::size_t allocated() const;       // bytes of every live buffer, in use or free
@@ -25,10 +25,10 @@ class BufferPool {
   std::size_t allocations() const;     // buffers created (reuse keeps this low)
 
  private:
-  ::cl::Context m_context;
+  cl::Context m_context;
   std::size_t m_budget;
   mutable std::mutex m_mutex;
-  std::multimap<std::size_t, ::cl::Buffer> m_free;
+  std::multimap<std::size_t, cl::Buffer> m_free;
   std::size_t m_allocated = 0, m_peak = 0, m_allocations = 0;
 };
 

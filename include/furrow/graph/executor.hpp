@@ -32,7 +32,7 @@
 #include "furrow/graph/task_graph.hpp"
 #include "furrow/graph/trace.hpp"
 
-namespace furrow::cl {
+namespace furrow::opencl {
 class Runtime;
 }
 
@@ -62,7 +62,7 @@ struct ExecutorOptions {
 };
 
 // Half the device's global memory, at most 4 GiB.
-std::size_t default_budget(const cl::Runtime& device);
+std::size_t default_budget(const opencl::Runtime& device);
 
 struct TaskFailure {
   std::size_t task;
@@ -94,7 +94,7 @@ struct RunStats {
 
 class Executor {
  public:
-  Executor(std::vector<cl::Runtime*> devices, ExecutorOptions options = {});
+  Executor(std::vector<opencl::Runtime*> devices, ExecutorOptions options = {});
   ~Executor();
   Executor(const Executor&) = delete;
   Executor& operator=(const Executor&) = delete;
@@ -103,12 +103,12 @@ class Executor {
   // Everything this executor ran so far, its trace on one clock (since construction): what
   // `--trace` writes and the summary line prints.
   const RunStats& totals() const { return m_totals; }
-  const std::vector<cl::Runtime*>& devices() const { return m_devices; }
+  const std::vector<opencl::Runtime*>& devices() const { return m_devices; }
   std::size_t budget(std::size_t device) const;
 
  private:
   struct Impl;
-  std::vector<cl::Runtime*> m_devices;
+  std::vector<opencl::Runtime*> m_devices;
   ExecutorOptions m_options;
   std::vector<std::unique_ptr<BufferPool>> m_pools;
   std::chrono::steady_clock::time_point m_t0;

@@ -19,8 +19,8 @@
 #include <string>
 #include <vector>
 
-#include "furrow/cl/opencl.hpp"
-#include "furrow/cl/runtime.hpp"
+#include "furrow/opencl/opencl.hpp"
+#include "furrow/opencl/runtime.hpp"
 
 namespace furrow::graph {
 
@@ -32,40 +32,39 @@ class TaskGraph;
 // buffers.
 class DeviceCall {
  public:
-  DeviceCall(cl::Runtime& runtime, int device, const std::vector<::cl::Event>& wait_list,
-             BufferPool& pool, std::vector<::cl::Buffer>& group_buffers, std::size_t& group_bytes,
+  DeviceCall(opencl::Runtime& runtime, int device, const std::vector<cl::Event>& wait_list,
+             BufferPool& pool, std::vector<cl::Buffer>& group_buffers, std::size_t& group_bytes,
              std::size_t group_budget);
-  cl::Runtime& runtime() { return m_runtime; }
+  opencl::Runtime& runtime() { return m_runtime; }
   // The queue for this command's role: uploads, kernels and downloads go on separate in-order
-  // queues on devices with their own memory (cl::Runtime), so that transfers overlap compute.
-  ::cl::CommandQueue& queue(cl::QueueRole role = cl::QueueRole::compute);
-  cl::QueueRole role() const { return m_role; }  // of the last queue() asked for
+  // queues on devices with their own memory (opencl::Runtime), so that transfers overlap compute.
+  cl::CommandQueue& queue(opencl::QueueRole role = opencl::QueueRole::compute);
+  opencl::QueueRole role() const { return m_role; }  // of the last queue() asked for
   int device() const { return m_device; }
   // Pass this to the enqueue call, so that the command waits for its predecessors.
-  const std::vector<::cl::Event>* wait_list() const {
+  const std::vector<cl::Event>* wait_list() const {
     return m_wait_list.empty() ? nullptr : &m_wait_list;
   }
   // A buffer of `bytes` from the device's pool, the group's until the group completes. The
   // group's buffers together may not exceed the bytes the group declared.
-  ::cl::Buffer buffer(std::size_t bytes);
+  cl::Buffer buffer(std::size_t bytes);
   // Bytes this command moves between host and device (for the trace and the summary).
   void moved(std::size_t bytes) { m_moved += bytes; }
   std::size_t moved_bytes() const { return m_moved; }
 
  private:
-  cl::Runtime& m_runtime;
+  opencl::Runtime& m_runtime;
   int m_device;
-  const std::vector<::cl::Event>& m_wait_list;
+  const std::vector<cl::Event>& m_wait_list;
   BufferPool& m_pool;
-  std::vector<::cl::Buffer>& m_group_buffers;
+  std::vector<cl::Buffer>& m_group_buffers;
   std::size_t& m_group_bytes;
   std::size_t m_group_budget;
   std::size_t m_moved = 0;
-  cl::QueueRole m_role = cl::QueueRole::compute;
+  opencl::QueueRole m_role = opencl::QueueRole::compute;
 };
 
-using DeviceFn =
-    std::function<::cl::Event(DeviceCall&)>;  // enqueues one command, returns its event
+using DeviceFn = std::function<cl::Event(DeviceCall&)>;  // enqueues one command, returns its event
 using HostFn = std::function<void()>;
 
 struct GroupId {

@@ -5,21 +5,21 @@
 
 #include <memory>
 
-#include "furrow/cl/runtime.hpp"
 #include "furrow/graph/executor.hpp"
+#include "furrow/opencl/runtime.hpp"
 
 namespace furrow::ops {
 
 class Target {
  public:
   Target(graph::Executor& executor) : m_executor(&executor) {}  // NOLINT: implicit by design
-  Target(cl::Runtime& runtime)                                  // NOLINT: implicit by design
-      : m_owned(std::make_shared<graph::Executor>(std::vector<cl::Runtime*>{&runtime})),
+  Target(opencl::Runtime& runtime)                              // NOLINT: implicit by design
+      : m_owned(std::make_shared<graph::Executor>(std::vector<opencl::Runtime*>{&runtime})),
         m_executor(m_owned.get()) {}
 
   graph::Executor& executor() const { return *m_executor; }
   // The first device: where shared programs are looked up before a graph runs.
-  cl::Runtime& first_device() const { return *m_executor->devices().front(); }
+  opencl::Runtime& first_device() const { return *m_executor->devices().front(); }
 
   // Runs `graph` (its statistics go into the executor's totals) and rethrows the first error.
   void run(const graph::TaskGraph& graph) const;

@@ -14,7 +14,7 @@
 #include <string>
 #include <vector>
 
-#include "furrow/cl/device.hpp"
+#include "furrow/opencl/device.hpp"
 #include "furrow/ops/op_options.hpp"
 
 namespace furrow::ops {
@@ -22,7 +22,7 @@ namespace furrow::ops {
 struct DeviceKey {
   std::string platform, device, driver;  // the exact key
   std::string vendor, type;              // the fallback key ("CPU", "GPU", ...)
-  static DeviceKey of(const cl::DeviceInfo& info);
+  static DeviceKey of(const opencl::DeviceInfo& info);
   bool same_device(const DeviceKey& o) const {
     return platform == o.platform && device == o.device && driver == o.driver;
   }
@@ -73,6 +73,6 @@ void write_profile(const std::string& path, const TuningProfile& profile);
 ProfileChoice find_profile(const std::vector<TuningProfile>& profiles, const DeviceKey& key);
 
 // find_profile() over the profiles in profile_path() (none when it is off or absent).
-ProfileChoice load_profile(const cl::DeviceInfo& device);
+ProfileChoice load_profile(const opencl::DeviceInfo& device);
 
 }  // namespace furrow::ops

@@ -12,9 +12,9 @@
 #include <mutex>
 #include <string>
 
-#include "furrow/cl/opencl.hpp"
+#include "furrow/opencl/opencl.hpp"
 
-namespace furrow::cl {
+namespace furrow::opencl {
 
 struct ProgramCacheStats {
   std::size_t memory_hits = 0;  // already built in this process
@@ -25,11 +25,11 @@ struct ProgramCacheStats {
 class ProgramCache {
  public:
   // `cache_dir` "" means the default folder above; "off" disables the disk cache.
-  ProgramCache(::cl::Context context, ::cl::Device device, std::string cache_dir = "");
+  ProgramCache(cl::Context context, cl::Device device, std::string cache_dir = "");
 
   // The program of kernels/<name> built with `options` (e.g. "-DRADIUS=6"). Throws BuildError
   // with the build log when it does not compile.
-  ::cl::Program get(const std::string& name, const std::string& options = "");
+  cl::Program get(const std::string& name, const std::string& options = "");
 
   ProgramCacheStats stats() const;
   const std::string& cache_dir() const { return m_dir; }
@@ -37,15 +37,15 @@ class ProgramCache {
   static std::string default_dir();
 
  private:
-  ::cl::Program build_from_source(const std::string& name, const std::string& source,
-                                  const std::string& options);
+  cl::Program build_from_source(const std::string& name, const std::string& source,
+                                const std::string& options);
   std::string m_dir;  // empty when the disk cache is off
-  ::cl::Context m_context;
-  ::cl::Device m_device;
+  cl::Context m_context;
+  cl::Device m_device;
   std::string m_device_key;
   mutable std::mutex m_mutex;
-  std::map<std::string, ::cl::Program> m_programs;  // by name + options
+  std::map<std::string, cl::Program> m_programs;  // by name + options
   ProgramCacheStats m_stats;
 };
 
-}  // namespace furrow::cl
+}  // namespace furrow::opencl

@@ -1,13 +1,13 @@
-#include "furrow/cl/device.hpp"
+#include "furrow/opencl/device.hpp"
 
 #include <algorithm>
 #include <cctype>
 #include <cstdlib>
 
-#include "furrow/cl/cl_error.hpp"
 #include "furrow/error.hpp"
+#include "furrow/opencl/cl_error.hpp"
 
-namespace furrow::cl {
+namespace furrow::opencl {
 namespace {
 
 std::string lower(std::string s) {
@@ -41,17 +41,17 @@ std::string device_list(const std::vector<DeviceInfo>& devices) {
 
 std::vector<DeviceInfo> list_devices() {
   std::vector<DeviceInfo> out;
-  std::vector<::cl::Platform> platforms;
+  std::vector<cl::Platform> platforms;
   // With no ICD installed the loader reports CL_PLATFORM_NOT_FOUND_KHR: that is "no devices".
   cl_uint count = 0;
   if (clGetPlatformIDs(0, nullptr, &count) != CL_SUCCESS || count == 0) return out;
   try {
-    ::cl::Platform::get(&platforms);
+    cl::Platform::get(&platforms);
     for (std::size_t p = 0; p < platforms.size(); ++p) {
-      std::vector<::cl::Device> devices;
+      std::vector<cl::Device> devices;
       try {
         platforms[p].getDevices(CL_DEVICE_TYPE_ALL, &devices);
-      } catch (const ::cl::Error& e) {
+      } catch (const cl::Error& e) {
         if (e.err() == CL_DEVICE_NOT_FOUND) continue;
         throw;
       }
@@ -79,8 +79,8 @@ std::vector<DeviceInfo> list_devices() {
         out.push_back(std::move(info));
       }
     }
-  } catch (const ::cl::Error& e) {
-    rethrow(e, "cl::list_devices()");
+  } catch (const cl::Error& e) {
+    rethrow(e, "opencl::list_devices()");
   }
   return out;
 }
@@ -88,7 +88,7 @@ std::vector<DeviceInfo> list_devices() {
 int select_device(const std::vector<DeviceInfo>& devices, const std::string& selector) {
   if (devices.empty())
     throw DeviceError(
-        "cl::select_device(): no OpenCL device found; install a driver (on Debian: "
+        "opencl::select_device(): no OpenCL device found; install a driver (on Debian: "
         "pocl-opencl-icd for the CPU, or your GPU vendor's OpenCL ICD)");
   const std::string s = lower(selector);
   if (s.empty()) {
@@ -101,21 +101,21 @@ int select_device(const std::vector<DeviceInfo>& devices, const std::string& sel
   if (std::all_of(s.begin(), s.end(), [](unsigned char c) { return std::isdigit(c); })) {
     const long index = std::strtol(s.c_str(), nullptr, 10);
     if (index >= 0 && index < static_cast<long>(devices.size())) return static_cast<int>(index);
-    throw UsageError("cl::select_device(): device index " + selector +
+    throw UsageError("opencl::select_device(): device index " + selector +
                      " is out of range; expected 0.." + std::to_string(devices.size() - 1) + ":" +
                      device_list(devices));
   }
   if (s == "cpu" || s == "gpu") {
     for (const auto& d : devices)
       if (lower(d.type) == s) return d.index;
-    throw UsageError("cl::select_device(): no " + s +
+    throw UsageError("opencl::select_device(): no " + s +
                      " device; the devices are:" + device_list(devices));
   }
   for (const auto& d : devices)
     if (lower(d.name).find(s) != std::string::npos ||
         lower(d.platform_name).find(s) != std::string::npos)
       return d.index;
-  throw UsageError("cl::select_device(): no device or platform name contains \"" + selector +
+  throw UsageError("opencl::select_device(): no device or platform name contains \"" + selector +
                    "\"; expected an index, cpu, gpu or a name among:" + device_list(devices));
 }
 
@@ -125,4 +125,4 @@ std::string device_selector(const std::string& option_value) {
   return "";
 }
 
-}  // namespace furrow::cl
+}  // namespace furrow::opencl

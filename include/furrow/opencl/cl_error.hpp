@@ -5,10 +5,10 @@
 
 #include <string>
 
-#include "furrow/cl/opencl.hpp"
 #include "furrow/error.hpp"
+#include "furrow/opencl/opencl.hpp"
 
-namespace furrow::cl {
+namespace furrow::opencl {
 
 // "CL_OUT_OF_RESOURCES" for -5; "CL_UNKNOWN_ERROR(<code>)" for codes OpenCL does not define.
 std::string error_name(cl_int code);
@@ -40,6 +40,6 @@ class BuildError : public DeviceError {
 void check(cl_int code, const char* where, const char* call);
 
 // Turns OpenCL-CLHPP's cl::Error into ClError; use in catch blocks at API boundaries.
-[[noreturn]] void rethrow(const ::cl::Error& error, const char* where);
+[[noreturn]] void rethrow(const cl::Error& error, const char* where);
 
-}  // namespace furrow::cl
+}  // namespace furrow::opencl

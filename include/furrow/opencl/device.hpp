@@ -11,9 +11,9 @@
 #include <string>
 #include <vector>
 
-#include "furrow/cl/opencl.hpp"
+#include "furrow/opencl/opencl.hpp"
 
-namespace furrow::cl {
+namespace furrow::opencl {
 
 struct DeviceInfo {
   int index = 0;  // position in list_devices(), the number --device takes
@@ -28,7 +28,7 @@ struct DeviceInfo {
   std::size_t max_work_group_size = 0;
   bool fp16 = false;                 // cl_khr_fp16 (half arithmetic; half storage works anyway)
   bool host_unified_memory = false;  // CL_DEVICE_HOST_UNIFIED_MEMORY: map, don't copy
-  ::cl::Device device;
+  cl::Device device;
 };
 
 // Every device of every platform; empty when no OpenCL platform is installed.
@@ -41,4 +41,4 @@ int select_device(const std::vector<DeviceInfo>& devices, const std::string& sel
 // The option's value when given, else $FURROW_DEVICE, else "".
 std::string device_selector(const std::string& option_value);
 
-}  // namespace furrow::cl
+}  // namespace furrow::opencl

@@ -1,4 +1,4 @@
-#include "furrow/cl/program_cache.hpp"
+#include "furrow/opencl/program_cache.hpp"
 
 #include <unistd.h>
 
@@ -8,11 +8,11 @@
 #include <fstream>
 #include <sstream>
 
-#include "furrow/cl/cl_error.hpp"
-#include "furrow/cl/kernel_source.hpp"
 #include "furrow/error.hpp"
+#include "furrow/opencl/cl_error.hpp"
+#include "furrow/opencl/kernel_source.hpp"
 
-namespace furrow::cl {
+namespace furrow::opencl {
 namespace {
 
 constexpr const char* k_magic = "furrow-program-binary 1\n";
@@ -81,10 +81,10 @@ void write_binary(const std::filesystem::path& path, const std::string& key,
   if (ec) std::filesystem::remove(temp, ec);
 }
 
-std::string build_log(const ::cl::Program& program, const ::cl::Device& device) {
+std::string build_log(const cl::Program& program, const cl::Device& device) {
   try {
     return program.getBuildInfo<CL_PROGRAM_BUILD_LOG>(device);
-  } catch (const ::cl::Error&) {
+  } catch (const cl::Error&) {
     return "(no build log)";
   }
 }
@@ -100,35 +100,35 @@ std::string ProgramCache::default_dir() {
   return "";
 }
 
-ProgramCache::ProgramCache(::cl::Context context, ::cl::Device device, std::string cache_dir)
+ProgramCache::ProgramCache(cl::Context context, cl::Device device, std::string cache_dir)
     : m_dir(cache_dir.empty() ? default_dir() : std::move(cache_dir)),
       m_context(std::move(context)),
       m_device(std::move(device)) {
   if (m_dir == "off") m_dir.clear();
   try {
-    const ::cl::Platform platform(m_device.getInfo<CL_DEVICE_PLATFORM>());
+    const cl::Platform platform(m_device.getInfo<CL_DEVICE_PLATFORM>());
     m_device_key =
         m_device.getInfo<CL_DEVICE_NAME>() + "|" + platform.getInfo<CL_PLATFORM_VERSION>() + "|" +
         m_device.getInfo<CL_DRIVER_VERSION>() + "|" + m_device.getInfo<CL_DEVICE_VERSION>();
-  } catch (const ::cl::Error& e) {
-    rethrow(e, "cl::ProgramCache::ProgramCache()");
+  } catch (const cl::Error& e) {
+    rethrow(e, "opencl::ProgramCache::ProgramCache()");
   }
 }
 
-::cl::Program ProgramCache::build_from_source(const std::string& name, const std::string& source,
-                                              const std::string& options) {
-  ::cl::Program program(m_context, source);
+cl::Program ProgramCache::build_from_source(const std::string& name, const std::string& source,
+                                            const std::string& options) {
+  cl::Program program(m_context, source);
   try {
-    program.build(std::vector<::cl::Device>{m_device}, options.c_str());
-  } catch (const ::cl::Error& e) {
+    program.build(std::vector<cl::Device>{m_device}, options.c_str());
+  } catch (const cl::Error& e) {
     if (e.err() == CL_BUILD_PROGRAM_FAILURE || e.err() == CL_INVALID_BUILD_OPTIONS)
       throw BuildError(name, options, build_log(program, m_device));
-    rethrow(e, "cl::ProgramCache::get()");
+    rethrow(e, "opencl::ProgramCache::get()");
   }
   return program;
 }
 
-::cl::Program ProgramCache::get(const std::string& name, const std::string& options) {
+cl::Program ProgramCache::get(const std::string& name, const std::string& options) {
   const std::string source = kernel_source(name);
   const std::string memory_key = name + "\n" + options + "\n" + hex(fnv1a(source));
   std::lock_guard<std::mutex> lock(m_mutex);
@@ -144,17 +144,17 @@ ProgramCache::ProgramCache(::cl::Context context, ::cl::Device device, std::stri
     std::vector<unsigned char> binary;
     if (!m_dir.empty() && read_binary(file, disk_key, binary)) {
       try {
-        ::cl::Program program(m_context, std::vector<::cl::Device>{m_device},
-                              ::cl::Program::Binaries{binary});
-        program.build(std::vector<::cl::Device>{m_device}, options.c_str());
+        cl::Program program(m_context, std::vector<cl::Device>{m_device},
+                            cl::Program::Binaries{binary});
+        program.build(std::vector<cl::Device>{m_device}, options.c_str());
         ++m_stats.disk_hits;
         m_programs.emplace(memory_key, program);
         return program;
-      } catch (const ::cl::Error&) {
+      } catch (const cl::Error&) {
         // A binary the driver no longer accepts: fall through, compile, overwrite.
       }
     }
-    ::cl::Program program = build_from_source(name, source, options);
+    cl::Program program = build_from_source(name, source, options);
     ++m_stats.compiled;
     if (!m_dir.empty()) {
       auto binaries = program.getInfo<CL_PROGRAM_BINARIES>();
@@ -163,8 +163,8 @@ ProgramCache::ProgramCache(::cl::Context context, ::cl::Device device, std::stri
     }
     m_programs.emplace(memory_key, program);
     return program;
-  } catch (const ::cl::Error& e) {
-    rethrow(e, "cl::ProgramCache::get()");
+  } catch (const cl::Error& e) {
+    rethrow(e, "opencl::ProgramCache::get()");
   }
 }
 
@@ -173,4 +173,4 @@ ProgramCacheStats ProgramCache::stats() const {
   return m_stats;
 }
 
-}  // namespace furrow::cl
+}  // namespace furrow::opencl

@@ -1,6 +1,6 @@
-#include "furrow/cl/cl_error.hpp"
+#include "furrow/opencl/cl_error.hpp"
 
-namespace furrow::cl {
+namespace furrow::opencl {
 
 std::string error_name(cl_int code) {
   switch (code) {
@@ -83,7 +83,7 @@ ClError::ClError(const std::string& where, const std::string& call, cl_int code,
 
 BuildError::BuildError(const std::string& program, const std::string& options,
                        const std::string& log)
-    : DeviceError("cl::ProgramCache::get(): building kernels/" + program + " with options \"" +
+    : DeviceError("opencl::ProgramCache::get(): building kernels/" + program + " with options \"" +
                   options + "\" failed; build log:\n" + log),
       m_log(log) {}
 
@@ -91,8 +91,8 @@ void check(cl_int code, const char* where, const char* call) {
   if (code != CL_SUCCESS) throw ClError(where, call, code);
 }
 
-void rethrow(const ::cl::Error& error, const char* where) {
+void rethrow(const cl::Error& error, const char* where) {
   throw ClError(where, error.what(), error.err());
 }
 
-}  // namespace furrow::cl
+}  // namespace furrow::opencl

@@ -7,11 +7,11 @@
 #include <mutex>
 #include <string>
 
-#include "furrow/cl/device.hpp"
-#include "furrow/cl/opencl.hpp"
-#include "furrow/cl/program_cache.hpp"
+#include "furrow/opencl/device.hpp"
+#include "furrow/opencl/opencl.hpp"
+#include "furrow/opencl/program_cache.hpp"
 
-namespace furrow::cl {
+namespace furrow::opencl {
 
 struct RuntimeOptions {
   std::string device;     // a selector (device.hpp); "" = $FURROW_DEVICE, else the default
@@ -32,12 +32,12 @@ class Runtime {
   Runtime(const DeviceInfo& device, const std::string& cache_dir = "", int separate_queues = -1);
 
   const DeviceInfo& info() const { return m_info; }
-  const ::cl::Context& context() const { return m_context; }
-  const ::cl::Device& device() const { return m_info.device; }
+  const cl::Context& context() const { return m_context; }
+  const cl::Device& device() const { return m_info.device; }
   // The compute queue; queue(role) the one for uploads, kernels or downloads (all the same
   // queue unless separate_queues()).
-  ::cl::CommandQueue& queue() { return m_queue; }
-  ::cl::CommandQueue& queue(QueueRole role);
+  cl::CommandQueue& queue() { return m_queue; }
+  cl::CommandQueue& queue(QueueRole role);
   bool separate_queues() const { return m_upload() != nullptr; }
   // Flushes every queue, so that enqueued commands start.
   void flush();
@@ -47,17 +47,17 @@ class Runtime {
   // prepares a kernel's work-group function per kernel object and local size, so a fresh
   // object per launch costs milliseconds. Each thread gets its own objects, since setArg on a
   // shared kernel from two threads (two graphs running at once) would mix their arguments.
-  ::cl::Kernel kernel(const std::string& program, const std::string& kernel_name,
-                      const std::string& options = "");
+  cl::Kernel kernel(const std::string& program, const std::string& kernel_name,
+                    const std::string& options = "");
 
  private:
   void init(const std::string& cache_dir, int separate_queues);
   DeviceInfo m_info;
-  ::cl::Context m_context;
-  ::cl::CommandQueue m_queue, m_upload, m_download;
+  cl::Context m_context;
+  cl::CommandQueue m_queue, m_upload, m_download;
   std::unique_ptr<ProgramCache> m_programs;
   std::mutex m_kernels_mutex;
-  std::map<std::string, ::cl::Kernel> m_kernels;  // by thread, program, options, kernel name
+  std::map<std::string, cl::Kernel> m_kernels;  // by thread, program, options, kernel name
 };
 
-}  // namespace furrow::cl
+}  // namespace furrow::opencl

@@ -9,7 +9,7 @@
 #include <string>
 #include <vector>
 
-namespace furrow::cl {
+namespace furrow::opencl {
 
 // The source of kernels/<name> with its includes expanded; throws InternalError for an unknown
 // name, InputError when FURROW_KERNEL_DIR is set and the file cannot be read.
@@ -18,4 +18,4 @@ std::string kernel_source(const std::string& name);
 // Names of the embedded kernel files, e.g. "blur.cl".
 std::vector<std::string> embedded_kernel_names();
 
-}  // namespace furrow::cl
+}  // namespace furrow::opencl

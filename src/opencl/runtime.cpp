@@ -1,12 +1,12 @@
-#include "furrow/cl/runtime.hpp"
+#include "furrow/opencl/runtime.hpp"
 
-#include "furrow/cl/cl_error.hpp"
+#include "furrow/opencl/cl_error.hpp"
 
 #include <cstdlib>
 #include <sstream>
 #include <thread>
 
-namespace furrow::cl {
+namespace furrow::opencl {
 
 Runtime::Runtime(const RuntimeOptions& options) {
   const auto devices = list_devices();
@@ -27,19 +27,19 @@ void Runtime::init(const std::string& cache_dir, int separate_queues) {
       separate_queues = std::string(env) == "1" ? 1 : 0;
   }
   try {
-    m_context = ::cl::Context(m_info.device);
-    m_queue = ::cl::CommandQueue(m_context, m_info.device, CL_QUEUE_PROFILING_ENABLE);
+    m_context = cl::Context(m_info.device);
+    m_queue = cl::CommandQueue(m_context, m_info.device, CL_QUEUE_PROFILING_ENABLE);
     if (separate_queues) {
-      m_upload = ::cl::CommandQueue(m_context, m_info.device, CL_QUEUE_PROFILING_ENABLE);
-      m_download = ::cl::CommandQueue(m_context, m_info.device, CL_QUEUE_PROFILING_ENABLE);
+      m_upload = cl::CommandQueue(m_context, m_info.device, CL_QUEUE_PROFILING_ENABLE);
+      m_download = cl::CommandQueue(m_context, m_info.device, CL_QUEUE_PROFILING_ENABLE);
     }
-  } catch (const ::cl::Error& e) {
-    rethrow(e, "cl::Runtime::Runtime()");
+  } catch (const cl::Error& e) {
+    rethrow(e, "opencl::Runtime::Runtime()");
   }
   m_programs = std::make_unique<ProgramCache>(m_context, m_info.device, cache_dir);
 }
 
-::cl::CommandQueue& Runtime::queue(QueueRole role) {
+cl::CommandQueue& Runtime::queue(QueueRole role) {
   if (!separate_queues() || role == QueueRole::compute) return m_queue;
   return role == QueueRole::upload ? m_upload : m_download;
 }
@@ -52,8 +52,8 @@ void Runtime::flush() {
   }
 }
 
-::cl::Kernel Runtime::kernel(const std::string& program, const std::string& kernel_name,
-                             const std::string& options) {
+cl::Kernel Runtime::kernel(const std::string& program, const std::string& kernel_name,
+                           const std::string& options) {
   std::ostringstream thread;
   thread << std::this_thread::get_id();
   const std::string key = thread.str() + "\n" + program + "\n" + options + "\n" + kernel_name;
@@ -61,15 +61,15 @@ void Runtime::flush() {
     std::lock_guard<std::mutex> lock(m_kernels_mutex);
     if (auto it = m_kernels.find(key); it != m_kernels.end()) return it->second;
   }
-  ::cl::Program built = m_programs->get(program, options);
+  cl::Program built = m_programs->get(program, options);
   try {
-    ::cl::Kernel k(built, kernel_name.c_str());
+    cl::Kernel k(built, kernel_name.c_str());
     std::lock_guard<std::mutex> lock(m_kernels_mutex);
     return m_kernels.emplace(key, k).first->second;
-  } catch (const ::cl::Error& e) {
-    throw ClError("cl::Runtime::kernel()", "clCreateKernel(" + kernel_name + " in " + program + ")",
-                  e.err());
+  } catch (const cl::Error& e) {
+    throw ClError("opencl::Runtime::kernel()",
+                  "clCreateKernel(" + kernel_name + " in " + program + ")", e.err());
   }
 }
 
-}  // namespace furrow::cl
+}  // namespace furrow::opencl

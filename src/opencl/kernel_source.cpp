@@ -1,4 +1,4 @@
-#include "furrow/cl/kernel_source.hpp"
+#include "furrow/opencl/kernel_source.hpp"
 
 #include <cstdlib>
 #include <fstream>
@@ -7,7 +7,7 @@
 
 #include "furrow/error.hpp"
 
-namespace furrow::cl {
+namespace furrow::opencl {
 namespace detail {
 struct EmbeddedKernel {
   const char* name;
@@ -24,7 +24,7 @@ std::string raw_source(const std::string& name) {
     const std::string path = std::string(dir) + "/" + name;
     std::ifstream in(path, std::ios::binary);
     if (!in)
-      throw InputError("cl::kernel_source(): FURROW_KERNEL_DIR is set but " + path +
+      throw InputError("opencl::kernel_source(): FURROW_KERNEL_DIR is set but " + path +
                        " cannot be read; expected the kernel file there (unset the variable to "
                        "use the embedded kernels)");
     std::ostringstream text;
@@ -33,7 +33,7 @@ std::string raw_source(const std::string& name) {
   }
   for (const auto* k = detail::g_embedded_kernels; k->name; ++k)
     if (name == k->name) return std::string(reinterpret_cast<const char*>(k->data), k->size);
-  throw InternalError("cl::kernel_source(): no embedded kernel named \"" + name +
+  throw InternalError("opencl::kernel_source(): no embedded kernel named \"" + name +
                       "\"; is it listed in FURROW_KERNELS in CMakeLists.txt?");
 }
 
@@ -68,4 +68,4 @@ std::vector<std::string> embedded_kernel_names() {
   return names;
 }
 
-}  // namespace furrow::cl
+}  // namespace furrow::opencl
