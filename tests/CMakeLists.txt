@@ -20,7 +20,9 @@ add_executable(furrow_tests
   test_executor.cpp
   test_target.cpp
   test_extract_files.cpp
-  test_exr_streaming.cpp
+  test_exr_compression.cpp
+  test_exr_row_reader.cpp
+  test_exr_tile_writer.cpp
   test_mesh_io.cpp
   test_face_template.cpp
   test_correspondence.cpp

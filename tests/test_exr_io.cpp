@@ -179,20 +179,6 @@ void write_multi_part(const std::string& path, bool with_deep) {
 
 }  // namespace
 
-TEST_CASE("every EXR compression name parses back to itself - unknown ones give UsageError") {
-  for (ExrCompression c : k_lossless) CHECK(parse_exr_compression(to_string(c)) == c);
-  for (ExrCompression c : k_lossy) CHECK(parse_exr_compression(to_string(c)) == c);
-  const std::string msg = message_of<furrow::UsageError>([] { parse_exr_compression("ZIP"); });
-  CHECK(contains(msg, "'ZIP'"));
-  CHECK(contains(msg, "map::parse_exr_compression()"));
-  CHECK(contains(msg, "dwab"));
-}
-
-TEST_CASE("is_lossless holds exactly for none, rle, zips, zip and piz") {
-  for (ExrCompression c : k_lossless) CHECK(is_lossless(c));
-  for (ExrCompression c : k_lossy) CHECK_FALSE(is_lossless(c));
-}
-
 TEST_CASE(
     "every lossless compression round-trips float and half bits exactly, scanline and tiled") {
   ScratchDir dir;

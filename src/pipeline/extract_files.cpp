@@ -8,7 +8,10 @@
 
 #include "furrow/error.hpp"
 #include "furrow/map/exr_io.hpp"
+#include "furrow/map/exr_row_reader.hpp"
+#include "furrow/map/exr_tile_writer.hpp"
 #include "furrow/map/image_io.hpp"
+#include "furrow/map/tile_grid.hpp"
 #include "furrow/ops/blur.hpp"
 #include "furrow/ops/support.hpp"
 

@@ -1,4 +1,6 @@
-// OpenEXR reading and writing of host maps, with named layers and provenance attributes.
+// OpenEXR reading and writing of whole host maps, with named layers and provenance attributes.
+// Bands of rows are read by ExrRowReader (exr_row_reader.hpp), tiles written as they are
+// computed by ExrTileWriter (exr_tile_writer.hpp); both name channels as described here.
 //
 // Windows: furrow's maps cover an EXR file's data window. On reading, a data window unlike the
 // display window is read as it is (the map is the data window's size) and the windows are
@@ -17,22 +19,14 @@
 #pragma once
 
 #include <map>
-#include <memory>
 #include <string>
 #include <vector>
 
+#include "furrow/map/exr_compression.hpp"
 #include "furrow/map/map.hpp"
 #include "furrow/map/map_info.hpp"
-#include "furrow/map/tile_grid.hpp"
 
 namespace furrow::map {
-
-enum class ExrCompression { none, rle, zips, zip, piz, pxr24, b44, b44a, dwaa, dwab };
-const char* to_string(ExrCompression c);
-// Parses the lower-case names above; throws UsageError naming the value otherwise.
-ExrCompression parse_exr_compression(const std::string& text);
-// True when the codec reproduces half and float values exactly.
-bool is_lossless(ExrCompression c);
 
 struct ExrWriteOptions {
   Precision precision = Precision::f32;              // stored channel type (half or float)
@@ -78,48 +72,6 @@ Map read_exr(const std::string& path, const std::string& layer_name = "",
 
 // The layer names present in a file ("" for the main layer), in file order.
 std::vector<std::string> list_exr_layers(const std::string& path);
-
-// An EXR file's main layer read in row ranges (of its data window, 0-based), so that a band
-// of a large map is decoded when it is needed. Thread-safe.
-class ExrRowReader {
- public:
-  explicit ExrRowReader(const std::string& path);
-  ~ExrRowReader();
-  int width() const;
-  int height() const;
-  int channels() const;
-  // Rows [y0, y1) as a float map of width x (y1 - y0).
-  Map read_rows(int y0, int y1);
-
- private:
-  struct Impl;
-  std::unique_ptr<Impl> m;
-};
-
-// A tiled EXR file written tile by tile as the tiles are computed (so that encoding overlaps
-// device work), in any order, from several threads. Declared layers (name, channels) are
-// written from full-size maps of options.precision; the file appears under its name at
-// commit(), once every tile is written; without commit() nothing does.
-class ExrTileWriter {
- public:
-  ExrTileWriter(const std::string& path, int width, int height,
-                std::vector<std::pair<std::string, int>> layers, const ExrWriteOptions& options);
-  ~ExrTileWriter();
-  ExrTileWriter(const ExrTileWriter&) = delete;
-  ExrTileWriter& operator=(const ExrTileWriter&) = delete;
-  // Records that rect r of `maps` (full-size, one per layer) is final, and encodes every file
-  // tile that is now complete. Throws OutputError on a write failure.
-  void write(const Rect& r, const std::vector<const Map*>& maps);
-  // The same from maps holding only rect r (r.width x r.height), which must cover whole file
-  // tiles (a band whose rows are a multiple of the file's tile height, or reach the bottom).
-  void write_local(const Rect& r, const std::vector<const Map*>& maps);
-  void commit();
-
- private:
-  void write_from(const Rect& r, const std::vector<const Map*>& maps, const Rect& held);
-  struct Impl;
-  std::unique_ptr<Impl> m;
-};
 
 // Sets OpenEXR's global codec thread count (part of the shared --threads budget).
 void set_exr_threads(int threads);

@@ -4,6 +4,8 @@
 
 #include "furrow/error.hpp"
 #include "furrow/map/exr_io.hpp"
+#include "furrow/map/exr_tile_writer.hpp"
+#include "furrow/map/tile_grid.hpp"
 #include "test_support.hpp"
 
 using namespace furrow;
@@ -15,23 +17,6 @@ map::Map ramp(int w, int h, int channels, float k) {
   return m;
 }
 }  // namespace
-
-TEST_CASE("ExrRowReader reads row ranges equal to the whole file's rows") {
-  test::ScratchDir dir;
-  const map::Map m = ramp(37, 90, 3, 0.25f);
-  map::write_exr(dir.file("rows.exr"), m);
-  map::ExrRowReader reader(dir.file("rows.exr"));
-  CHECK(reader.width() == 37);
-  CHECK(reader.height() == 90);
-  CHECK(reader.channels() == 3);
-  const map::Map band = reader.read_rows(20, 53);
-  REQUIRE(band.height() == 33);
-  for (int y = 0; y < 33; ++y)
-    for (int x = 0; x < 37; ++x)
-      for (int c = 0; c < 3; ++c) REQUIRE(band.get(x, y, c) == m.get(x, y + 20, c));
-  CHECK_THROWS_AS(reader.read_rows(80, 91), InternalError);
-  CHECK_THROWS_AS(map::ExrRowReader(dir.file("missing.exr")), InputError);
-}
 
 TEST_CASE("ExrTileWriter assembles a file from bands and rectangles in any order") {
   test::ScratchDir dir;
