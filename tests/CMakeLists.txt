@@ -4,6 +4,7 @@ include(${doctest_DIR}/doctest.cmake)
 add_executable(furrow_tests
   main.cpp
   test_support.cpp
+  test_name_table.cpp
   test_map.cpp
   test_atomic_file.cpp
   test_exr_io.cpp

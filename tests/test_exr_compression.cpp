@@ -20,7 +20,9 @@ const ExrCompression k_all[] = {ExrCompression::none, ExrCompression::rle,  ExrC
 TEST_CASE("every EXR compression name parses back to itself - unknown ones give UsageError") {
   for (ExrCompression c : k_all) CHECK(parse_exr_compression(to_string(c)) == c);
   const std::string msg = message_of<furrow::UsageError>([] { parse_exr_compression("ZIP"); });
-  CHECK(contains(msg, "'ZIP'"));
+  CHECK(contains(msg,
+                 "EXR compression \"ZIP\": expected one of none, rle, zips, zip, piz, pxr24, b44, "
+                 "b44a, dwaa, dwab"));
   CHECK(contains(msg, "map::parse_exr_compression()"));
   CHECK(contains(msg, "dwab"));
 }

@@ -157,7 +157,8 @@ TEST_CASE("precision names parse and print - a bad name gives UsageError naming 
     parse_precision("double");
     FAIL("expected UsageError");
   } catch (const furrow::UsageError& e) {
-    CHECK(std::string(e.what()).find("'double'") != std::string::npos);
+    CHECK(std::string(e.what()).find(
+              "precision \"double\": expected one of float, half, f32, f16") != std::string::npos);
     CHECK(e.code() == furrow::ExitCode::usage);
   }
 }

@@ -8,6 +8,7 @@
 #include <cstring>
 
 #include "furrow/error.hpp"
+#include "furrow/name_table.hpp"
 
 namespace furrow::map {
 
@@ -32,21 +33,22 @@ void MapMemory::reset_peak() {
   g_peak.store(g_live.load());
 }
 
+namespace {
+
+// "float" and "half" are the names; "f32" and "f16" (the enum's own spelling) are accepted too.
+constexpr auto k_precision_names = name_table<Precision>("precision", {{Precision::f32, "float"},
+                                                                       {Precision::f16, "half"},
+                                                                       {Precision::f32, "f32"},
+                                                                       {Precision::f16, "f16"}});
+
+}  // namespace
+
 const char* to_string(Precision p) {
-  switch (p) {
-    case Precision::f32:
-      return "float";
-    case Precision::f16:
-      return "half";
-  }
-  throw InternalError("map::to_string(Precision): unknown precision " + std::to_string(int(p)));
+  return k_precision_names.name(p);
 }
 
 Precision parse_precision(const std::string& text) {
-  if (text == "float" || text == "f32") return Precision::f32;
-  if (text == "half" || text == "f16") return Precision::f16;
-  throw UsageError("map::parse_precision(): unknown precision '" + text +
-                   "', expected 'float' (or 'f32') or 'half' (or 'f16')");
+  return k_precision_names.parse<UsageError>(text, "map::parse_precision()");
 }
 
 std::size_t bytes_per_channel(Precision p) {

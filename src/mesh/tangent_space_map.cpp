@@ -2,9 +2,9 @@
 
 #include <Eigen/Dense>
 #include <algorithm>
-#include <cctype>
 
 #include "furrow/error.hpp"
+#include "furrow/name_table.hpp"
 #include "texel_raster.hpp"
 
 namespace furrow::mesh {
@@ -34,13 +34,14 @@ Frame frame_at(const Mesh& m, const std::vector<Tangent>& tangents, std::size_t 
 }  // namespace
 
 GreenAxis parse_green_axis(const std::string& text) {
-  std::string s = text;
-  for (auto& c : s) c = char(std::tolower(static_cast<unsigned char>(c)));
-  if (s == "y+" || s == "opengl") return GreenAxis::y_up;
-  if (s == "y-" || s == "directx") return GreenAxis::y_down;
-  throw InputError("mesh::parse_green_axis(): \"" + text +
-                   "\" is not a green-axis convention; expected y+ (OpenGL, Blender, glTF) or y- "
-                   "(DirectX, Unreal)");
+  // y+ is OpenGL's, Blender's and glTF's convention, y- DirectX's and Unreal's.
+  static constexpr auto k_names = name_table<GreenAxis>("green axis",
+                                                        {{GreenAxis::y_up, "y+"},
+                                                         {GreenAxis::y_down, "y-"},
+                                                         {GreenAxis::y_up, "opengl"},
+                                                         {GreenAxis::y_down, "directx"}},
+                                                        NameCase::ignore);
+  return k_names.parse<InputError>(text, "mesh::parse_green_axis()");
 }
 
 Vec3 decode_tangent_space(const Mesh& m, const std::vector<Tangent>& tangents, std::size_t tri,

@@ -1,19 +1,21 @@
 #include "furrow/ops/op_options.hpp"
 
 #include "furrow/error.hpp"
+#include "furrow/name_table.hpp"
 
 namespace furrow::ops {
 
+namespace {
+
+constexpr auto k_blur_names =
+    name_table<BlurAlgorithm>("blur algorithm", {{BlurAlgorithm::direct, "direct"},
+                                                 {BlurAlgorithm::box5, "box5"},
+                                                 {BlurAlgorithm::automatic, "auto"}});
+
+}  // namespace
+
 const char* to_string(BlurAlgorithm a) {
-  switch (a) {
-    case BlurAlgorithm::direct:
-      return "direct";
-    case BlurAlgorithm::box5:
-      return "box5";
-    case BlurAlgorithm::automatic:
-      return "auto";
-  }
-  return "?";
+  return k_blur_names.name(a);
 }
 
 BlurAlgorithm blur_algorithm_for(BlurAlgorithm a, float sigma) {
@@ -22,11 +24,7 @@ BlurAlgorithm blur_algorithm_for(BlurAlgorithm a, float sigma) {
 }
 
 BlurAlgorithm parse_blur_algorithm(const std::string& text) {
-  if (text == "direct") return BlurAlgorithm::direct;
-  if (text == "box5") return BlurAlgorithm::box5;
-  if (text == "auto") return BlurAlgorithm::automatic;
-  throw UsageError("ops::parse_blur_algorithm(): unknown blur algorithm \"" + text +
-                   "\"; expected direct, box5 or auto");
+  return k_blur_names.parse<UsageError>(text, "ops::parse_blur_algorithm()");
 }
 
 void validate(const Schedule& s) {

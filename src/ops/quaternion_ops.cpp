@@ -5,6 +5,7 @@
 #include <map>
 
 #include "furrow/error.hpp"
+#include "furrow/name_table.hpp"
 #include "furrow/ops/quaternion.hpp"
 #include "tile_io.hpp"
 
@@ -40,23 +41,26 @@ map::Map per_texel(const map::Map& like, const std::function<Quat(std::size_t)>&
 
 }  // namespace
 
+namespace {
+
+constexpr auto k_cancel_form_names = name_table<CancelForm>(
+    "cancel form", {{CancelForm::object, "object"}, {CancelForm::frame, "frame"}});
+constexpr auto k_blend_mode_names =
+    name_table<BlendMode>("blend mode", {{BlendMode::log, "log"}, {BlendMode::nlerp, "nlerp"}});
+
+}  // namespace
+
 const char* to_string(CancelForm f) {
-  return f == CancelForm::object ? "object" : "frame";
+  return k_cancel_form_names.name(f);
 }
 CancelForm parse_cancel_form(const std::string& text) {
-  if (text == "object") return CancelForm::object;
-  if (text == "frame") return CancelForm::frame;
-  throw UsageError("ops::parse_cancel_form(): unknown cancel form \"" + text +
-                   "\"; expected object or frame");
+  return k_cancel_form_names.parse<UsageError>(text, "ops::parse_cancel_form()");
 }
 const char* to_string(BlendMode m) {
-  return m == BlendMode::log ? "log" : "nlerp";
+  return k_blend_mode_names.name(m);
 }
 BlendMode parse_blend_mode(const std::string& text) {
-  if (text == "log") return BlendMode::log;
-  if (text == "nlerp") return BlendMode::nlerp;
-  throw UsageError("ops::parse_blend_mode(): unknown blend mode \"" + text +
-                   "\"; expected log or nlerp");
+  return k_blend_mode_names.parse<UsageError>(text, "ops::parse_blend_mode()");
 }
 
 // --- build

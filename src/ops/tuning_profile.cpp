@@ -7,6 +7,7 @@
 
 #include "furrow/error.hpp"
 #include "furrow/map/atomic_file.hpp"
+#include "furrow/name_table.hpp"
 
 namespace furrow::ops {
 namespace fs = std::filesystem;
@@ -81,15 +82,11 @@ DeviceKey DeviceKey::of(const opencl::DeviceInfo& d) {
 }
 
 const char* to_string(ProfileMatch m) {
-  switch (m) {
-    case ProfileMatch::exact:
-      return "exact";
-    case ProfileMatch::vendor_and_type:
-      return "vendor and type";
-    case ProfileMatch::built_in:
-      return "built-in";
-  }
-  return "?";
+  static constexpr auto k_names =
+      name_table<ProfileMatch>("profile match", {{ProfileMatch::exact, "exact"},
+                                                 {ProfileMatch::vendor_and_type, "vendor and type"},
+                                                 {ProfileMatch::built_in, "built-in"}});
+  return k_names.name(m);
 }
 
 std::string profile_path() {

@@ -7,6 +7,7 @@
 #include <thread>
 
 #include "furrow/error.hpp"
+#include "furrow/name_table.hpp"
 
 namespace furrow::pipeline::synth {
 namespace {
@@ -330,17 +331,12 @@ void for_rows(int size, const std::function<void(int)>& row) {
 }  // namespace
 
 const char* to_string(Expression e) {
-  switch (e) {
-    case Expression::neutral:
-      return "neutral";
-    case Expression::brows_up:
-      return "brows_up";
-    case Expression::frown:
-      return "frown";
-    case Expression::smile:
-      return "smile";
-  }
-  return "?";
+  static constexpr auto k_names =
+      name_table<Expression>("expression", {{Expression::neutral, "neutral"},
+                                            {Expression::brows_up, "brows_up"},
+                                            {Expression::frown, "frown"},
+                                            {Expression::smile, "smile"}});
+  return k_names.name(e);
 }
 
 const std::vector<Expression>& expressions() {
