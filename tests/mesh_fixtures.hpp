@@ -3,15 +3,10 @@
 #pragma once
 
 #include <cmath>
-#include <filesystem>
-#include <memory>
 #include <string>
 
-#include "furrow/mesh/correspondence.hpp"
 #include "furrow/mesh/face_template.hpp"
-#include "furrow/mesh/landmarks.hpp"
 #include "furrow/mesh/mesh.hpp"
-#include "furrow/mesh/mesh_io.hpp"
 
 namespace furrow::test {
 
@@ -70,30 +65,6 @@ inline mesh::FaceTemplate grid_template() {
       t.patches.push_back({{at(i, j), at(i + 1, j + 1), at(i, j + 1)}, region, masked});
     }
   return t;
-}
-
-// ICT-FaceKit's generic neutral (in `data`/ict-facekit) in the default atlas, by its own 68
-// landmark indices: what the tests on the shared faces start from. On the heap, because the
-// locator refers to the mesh.
-struct IctNeutral {
-  std::string dir;  // the ict-facekit folder
-  mesh::Mesh mesh;
-  mesh::LandmarkSet truth;  // vertex_indices.json: the 68 points as vertex indices
-  std::unique_ptr<mesh::SurfaceLocator> locator;
-  std::vector<mesh::SurfacePoint> landmarks;  // every template vertex on the neutral
-  mesh::Correspondence atlas;
-};
-
-inline std::unique_ptr<IctNeutral> ict_neutral(const std::filesystem::path& data) {
-  auto n = std::make_unique<IctNeutral>();
-  const mesh::FaceTemplate& t = mesh::default_face_template();
-  n->dir = (data / "ict-facekit").string();
-  n->mesh = mesh::read_mesh(n->dir + "/generic_neutral_mesh.obj");
-  n->truth = mesh::read_landmarks(n->dir + "/vertex_indices.json", t);
-  n->locator = std::make_unique<mesh::SurfaceLocator>(n->mesh);
-  n->landmarks = mesh::place_on_surface(n->mesh, *n->locator, t, n->truth, "ICT indices");
-  n->atlas = mesh::correspond(n->mesh, t, n->landmarks, "ICT neutral");
-  return n;
 }
 
 }  // namespace furrow::test

@@ -9,6 +9,7 @@
 #include "furrow/mesh/correspondence.hpp"
 #include "furrow/mesh/landmarks.hpp"
 #include "furrow/mesh/mesh_io.hpp"
+#include "ict_neutral.hpp"
 #include "mesh_fixtures.hpp"
 #include "test_support.hpp"
 
@@ -157,13 +158,10 @@ TEST_CASE("an atlas map resampled into the face's own UVs matches the own-UV bak
 }
 
 TEST_CASE("the shared faces bake in the atlas and in their own UVs") {
-  const auto data = test::shared_data_dir();
-  if (data.empty()) {
-    MESSAGE("skipped: ../shared/data is not here");
-    return;
-  }
+  const auto ict_neutral = test::ict_neutral_or_skip();
+  if (!ict_neutral) return;
+  const auto data = test::shared_data_dir();  // the other shared faces beside ICT-FaceKit
   const mesh::FaceTemplate& t = mesh::default_face_template();
-  const auto ict_neutral = test::ict_neutral(data);
   const std::string& ict = ict_neutral->dir;
   const mesh::Mesh& neutral = ict_neutral->mesh;
   const mesh::SurfaceLocator& locator = *ict_neutral->locator;

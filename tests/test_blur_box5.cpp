@@ -96,13 +96,10 @@ TEST_CASE("box5 keeps a constant surface constant") {
 // The stated bound of box5 against the direct convolution (README, "Numerics and schedule"),
 // on real skin: a 512 x 512 crop of the Lee Perry-Smith 4K displacement, as normals.
 TEST_CASE("box5 stays within its stated bound of the direct blur on real skin") {
-  const auto dir = test::shared_data_dir();
-  if (dir.empty()) {
-    MESSAGE("skipped: ../shared/data is absent");
-    return;
-  }
-  const map::Map disp = map::read_image(
-      (dir / "leeperrysmith" / "Infinite-Level_02_Disp_NoSmoothUV-4096.jpg").string());
+  const auto path =
+      test::shared_data_or_skip("leeperrysmith/Infinite-Level_02_Disp_NoSmoothUV-4096.jpg");
+  if (path.empty()) return;
+  const map::Map disp = map::read_image(path.string());
   map::Map crop(512, 512, 1);
   for (int y = 0; y < 512; ++y)
     for (int x = 0; x < 512; ++x) crop.set(x, y, 0, disp.get(1700 + x, 1100 + y, 0));

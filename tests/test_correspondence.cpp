@@ -7,6 +7,7 @@
 #include "furrow/mesh/correspondence.hpp"
 #include "furrow/mesh/landmarks.hpp"
 #include "furrow/mesh/mesh_io.hpp"
+#include "ict_neutral.hpp"
 #include "mesh_fixtures.hpp"
 #include "test_support.hpp"
 
@@ -160,13 +161,10 @@ TEST_CASE("landmark transfer: a reference moved, turned and scaled gets its land
 }
 
 TEST_CASE("the shared faces correspond without flips; identity000's accuracy against the truth") {
-  const auto data = test::shared_data_dir();
-  if (data.empty()) {
-    MESSAGE("skipped: ../shared/data is not here");
-    return;
-  }
+  const auto ict_neutral = test::ict_neutral_or_skip();
+  if (!ict_neutral) return;
+  const auto data = test::shared_data_dir();  // the other shared faces beside ICT-FaceKit
   const mesh::FaceTemplate& t = mesh::default_face_template();
-  const auto ict_neutral = test::ict_neutral(data);
   const std::string& ict = ict_neutral->dir;
   const mesh::Mesh& neutral = ict_neutral->mesh;
   const mesh::SurfaceLocator& neutral_locator = *ict_neutral->locator;

@@ -7,6 +7,7 @@
 #include "furrow/mesh/deformation_transfer.hpp"
 #include "furrow/mesh/landmarks.hpp"
 #include "furrow/mesh/mesh_io.hpp"
+#include "ict_neutral.hpp"
 #include "mesh_fixtures.hpp"
 #include "test_support.hpp"
 
@@ -95,14 +96,10 @@ TEST_CASE("an expression of another topology is refused naming it") {
 }
 
 TEST_CASE("ICT-FaceKit expressions onto identity000: shared topology and through the atlas") {
-  const auto data = test::shared_data_dir();
-  if (data.empty()) {
-    MESSAGE("skipped: ../shared/data is not here");
-    return;
-  }
-  const mesh::FaceTemplate& t = mesh::default_face_template();
   // Both faces into the atlas on their own (identity000's landmarks placed from the neutral).
-  const auto ict_neutral = test::ict_neutral(data);
+  const auto ict_neutral = test::ict_neutral_or_skip();
+  if (!ict_neutral) return;
+  const mesh::FaceTemplate& t = mesh::default_face_template();
   const std::string& ict = ict_neutral->dir;
   const mesh::Mesh& e0 = ict_neutral->mesh;
   const auto& p0 = ict_neutral->landmarks;

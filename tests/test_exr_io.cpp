@@ -689,13 +689,10 @@ TEST_CASE("codec threads change neither the written values nor the read ones") {
 }
 
 TEST_CASE("the shared sample EXR files read as their headers say, or are refused clearly") {
-  const fs::path root = furrow::test::shared_data_dir();
-  if (root.empty() || !fs::is_directory(root / "exr")) {
-    MESSAGE("skipped: no shared data folder (../shared/data/exr)");
-    return;
-  }
+  const fs::path exr = furrow::test::shared_data_or_skip("exr");
+  if (exr.empty()) return;
   int files = 0;
-  for (const auto& entry : fs::recursive_directory_iterator(root / "exr")) {
+  for (const auto& entry : fs::recursive_directory_iterator(exr)) {
     if (entry.path().extension() != ".exr") continue;
     ++files;
     const std::string path = entry.path().string();
@@ -720,8 +717,8 @@ TEST_CASE("the shared sample EXR files read as their headers say, or are refused
   }
   CHECK(files > 0);
 
-  const auto sample = [&](const char* name) { return (root / "exr" / name).string(); };
-  const auto have = [&](const char* name) { return fs::exists(root / "exr" / name); };
+  const auto sample = [&](const char* name) { return (exr / name).string(); };
+  const auto have = [&](const char* name) { return fs::exists(exr / name); };
   if (have("Beachball_singlepart.0001.exr")) {
     const std::string path = sample("Beachball_singlepart.0001.exr");
     ExrLayout layout;

@@ -98,12 +98,12 @@ TEST_CASE("detail maps round trip through one EXR with a layer per scale and pro
 namespace {
 
 // A crop of the real 4K Lee Perry-Smith displacement turned into normals: real skin (pores,
-// creases) for the bounds below. Empty when ../shared/data is absent.
+// creases) for the bounds below. Empty, after the skip MESSAGE, when the shared data is absent.
 map::Map real_face_crop(int x0, int y0, int size) {
-  const auto dir = test::shared_data_dir();
-  if (dir.empty()) return {};
-  static const map::Map disp = map::read_image(
-      (dir / "leeperrysmith" / "Infinite-Level_02_Disp_NoSmoothUV-4096.jpg").string());
+  const auto path =
+      test::shared_data_or_skip("leeperrysmith/Infinite-Level_02_Disp_NoSmoothUV-4096.jpg");
+  if (path.empty()) return {};
+  static const map::Map disp = map::read_image(path.string());
   map::Map crop(size, size, 1);
   for (int y = 0; y < size; ++y)
     for (int x = 0; x < size; ++x) crop.set(x, y, 0, disp.get(x0 + x, y0 + y, 0));
@@ -148,10 +148,7 @@ std::vector<map::Map> reference_extract(const map::Map& neutral, const map::Map&
 
 TEST_CASE("device extraction matches the CPU reference pipeline on real skin") {
   const map::Map neutral = real_face_crop(1800, 1200, 96);
-  if (neutral.empty()) {
-    MESSAGE("skipped: ../shared/data is absent");
-    return;
-  }
+  if (neutral.empty()) return;
   const map::Map expression = real_face_crop(1830, 1190, 96);  // another patch of skin
   for (auto form : {ops::CancelForm::object, ops::CancelForm::frame}) {
     pipeline::ExtractOptions opt;
@@ -173,10 +170,7 @@ TEST_CASE("device extraction matches the CPU reference pipeline on real skin") {
 // degrees at the 99.9th percentile of the detail angle, per scale, on real skin.
 TEST_CASE("half storage details stay within the stated bound of float on real skin") {
   const map::Map neutral = real_face_crop(2000, 1500, 128);
-  if (neutral.empty()) {
-    MESSAGE("skipped: ../shared/data is absent");
-    return;
-  }
+  if (neutral.empty()) return;
   const map::Map expression = real_face_crop(2040, 1480, 128);
   pipeline::ExtractOptions f32, f16;
   f32.sigmas = f16.sigmas = {2.0f, 8.0f, 32.0f};

@@ -68,12 +68,6 @@ void write_png_raw(const std::string& path, int w, int h, int depth, int color_t
   std::fclose(fp);
 }
 
-std::string shared_file(const char* relative) {
-  const fs::path root = furrow::test::shared_data_dir();
-  if (root.empty() || !fs::exists(root / relative)) return {};
-  return (root / relative).string();
-}
-
 }  // namespace
 
 TEST_CASE("the file format is told by magic bytes, not by the name") {
@@ -340,11 +334,10 @@ TEST_CASE("a failed PNG write leaves no file and keeps the file it would have re
 }
 
 TEST_CASE("the shared tangent-space JPEG reads as a 1024 x 1024 RGB normal map") {
-  const std::string path = shared_file("leeperrysmith/Infinite-Level_02_Tangent_SmoothUV.jpg");
-  if (path.empty()) {
-    MESSAGE("skipped: shared leeperrysmith/Infinite-Level_02_Tangent_SmoothUV.jpg is absent");
-    return;
-  }
+  const std::string path =
+      furrow::test::shared_data_or_skip("leeperrysmith/Infinite-Level_02_Tangent_SmoothUV.jpg")
+          .string();
+  if (path.empty()) return;
   CHECK(detect_format(path) == FileFormat::jpeg);
   const Map stored = read_image(path);
   CHECK(stored.width() == 1024);
@@ -377,11 +370,11 @@ TEST_CASE("truncated and corrupt JPEG files give InputError naming the file") {
   write_bytes(dir.file("magic.jpg"), std::string("\xff\xd8\xff", 3));
   CHECK_THROWS_AS(read_image(dir.file("magic.jpg")), furrow::InputError);
 
-  const std::string shared = shared_file("leeperrysmith/Infinite-Level_02_Tangent_SmoothUV.jpg");
-  if (shared.empty()) {
-    MESSAGE("skipped the truncation check: the shared tangent-space JPEG is absent");
-    return;
-  }
+  // The rest truncates a real JPEG.
+  const std::string shared =
+      furrow::test::shared_data_or_skip("leeperrysmith/Infinite-Level_02_Tangent_SmoothUV.jpg")
+          .string();
+  if (shared.empty()) return;
   const std::string whole = read_bytes(shared);
   for (std::size_t keep : {whole.size() / 2, std::size_t(600), std::size_t(100)}) {
     CAPTURE(keep);

@@ -261,12 +261,9 @@ TEST_CASE("PNG files give one part of uint8 or uint16 channels with ranges in [0
 }
 
 TEST_CASE("the shared tangent-space JPEG inspects as 1024 x 1024 uint8 RGB") {
-  const fs::path root = furrow::test::shared_data_dir();
-  const fs::path path = root / "leeperrysmith" / "Infinite-Level_02_Tangent_SmoothUV.jpg";
-  if (root.empty() || !fs::exists(path)) {
-    MESSAGE("skipped: shared leeperrysmith/Infinite-Level_02_Tangent_SmoothUV.jpg is absent");
-    return;
-  }
+  const fs::path path =
+      furrow::test::shared_data_or_skip("leeperrysmith/Infinite-Level_02_Tangent_SmoothUV.jpg");
+  if (path.empty()) return;
   const MapInfo info = inspect_map(path.string());
   CHECK(info.format == "jpeg");
   CHECK(info.bit_depth == 8);
@@ -327,13 +324,10 @@ TEST_CASE("inspect_map of missing, empty, foreign, truncated or corrupt files gi
 }
 
 TEST_CASE("every shared sample EXR is inspected with its real sizes, channels and ranges") {
-  const fs::path root = furrow::test::shared_data_dir();
-  if (root.empty() || !fs::is_directory(root / "exr")) {
-    MESSAGE("skipped: no shared data folder (../shared/data/exr)");
-    return;
-  }
+  const fs::path exr = furrow::test::shared_data_or_skip("exr");
+  if (exr.empty()) return;
   int files = 0;
-  for (const auto& entry : fs::recursive_directory_iterator(root / "exr")) {
+  for (const auto& entry : fs::recursive_directory_iterator(exr)) {
     if (entry.path().extension() != ".exr") continue;
     ++files;
     const std::string path = entry.path().string();
@@ -356,8 +350,8 @@ TEST_CASE("every shared sample EXR is inspected with its real sizes, channels an
   CHECK(files > 0);
 
   const auto inspect = [&](const char* name, MapInfo& out) {
-    if (!fs::exists(root / "exr" / name)) return false;
-    out = inspect_map((root / "exr" / name).string());
+    if (!fs::exists(exr / name)) return false;
+    out = inspect_map((exr / name).string());
     return true;
   };
   MapInfo info;

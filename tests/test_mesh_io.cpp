@@ -203,11 +203,8 @@ TEST_CASE("compressed glTF is refused with the extension's name; truncated glTF 
 }
 
 TEST_CASE("the shared faces load: ICT-FaceKit, Lee Perry-Smith (OBJ and GLB), Jerry, MediaPipe") {
-  const auto data = test::shared_data_dir();
-  if (data.empty()) {
-    MESSAGE("skipped: ../shared/data is not here");
-    return;
-  }
+  const auto data = test::shared_data_or_skip();
+  if (data.empty()) return;
   const auto load = [&](const char* rel, std::size_t vertices) {
     const mesh::Mesh m = mesh::read_mesh((data / rel).string());
     CHECK_MESSAGE(m.positions.size() == vertices, rel);

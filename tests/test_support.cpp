@@ -22,6 +22,17 @@ std::filesystem::path shared_data_dir() {
   return {};
 }
 
+std::filesystem::path shared_data_or_skip(const std::string& sub) {
+  const std::filesystem::path root = shared_data_dir();
+  const std::filesystem::path p = sub.empty() || root.empty() ? root : root / sub;
+  std::error_code ec;
+  if (!p.empty() && std::filesystem::exists(p, ec)) return p;
+  const std::string skipped =
+      "skipped: ../shared/data" + (sub.empty() ? std::string() : "/" + sub) + " is absent";
+  MESSAGE(skipped);
+  return {};
+}
+
 opencl::Runtime& cpu_runtime() {
   static opencl::Runtime rt(opencl::RuntimeOptions{"cpu", ""});
   return rt;

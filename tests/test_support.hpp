@@ -14,6 +14,13 @@ namespace furrow::test {
 // tests using it skip with a message instead of failing in a clone elsewhere.
 std::filesystem::path shared_data_dir();
 
+// The shared data's folder or file `sub` ("ict-facekit", "exr", ...; "" for the data folder
+// itself); an empty path, after a MESSAGE that the calling test case is skipped, when it is
+// absent. Use as
+//   const auto dir = test::shared_data_or_skip("exr");
+//   if (dir.empty()) return;
+std::filesystem::path shared_data_or_skip(const std::string& sub = "");
+
 // One runtime on PoCL's CPU device shared by a test file's cases (kernels build once).
 opencl::Runtime& cpu_runtime();
 

@@ -8,7 +8,7 @@
 #include "furrow/mesh/tangent_space_map.hpp"
 #include "furrow/pipeline/frame_output.hpp"
 #include "furrow/pipeline/transfer.hpp"
-#include "mesh_fixtures.hpp"
+#include "ict_neutral.hpp"
 #include "test_support.hpp"
 
 using namespace furrow;
@@ -35,13 +35,9 @@ pipeline::DetailMaps details_of(const ops::Target& target, const mesh::Correspon
 
 TEST_CASE(
     "transfer: weight 0 leaves the target as it is, weight 1 moves it and turns its normals") {
-  const auto data = test::shared_data_dir();
-  if (data.empty()) {
-    MESSAGE("skipped: ../shared/data is not here");
-    return;
-  }
+  const auto ict_neutral = test::ict_neutral_or_skip();
+  if (!ict_neutral) return;
   const mesh::FaceTemplate& t = mesh::default_face_template();
-  const auto ict_neutral = test::ict_neutral(data);
   const std::string& ict = ict_neutral->dir;
   const mesh::Mesh& e0 = ict_neutral->mesh;
   const auto& c0 = ict_neutral->atlas;
@@ -67,9 +63,9 @@ TEST_CASE(
     // normals, straight up, over the skin too (ICT's eyes and teeth share the skin's UV space;
     // the skin must win there, or the map is made against the wrong triangles).
     const mesh::Mesh written = pipeline::deformed_mesh(id0, still.deformed);
-    const auto ts = mesh::tangent_space_map(written, mesh::mikktspace_tangents(written),
-                                            still.normal_own, mesh::GreenAxis::y_up, 0, "id0",
-                                            &setup.skin);
+    const auto ts =
+        mesh::tangent_space_map(written, mesh::mikktspace_tangents(written), still.normal_own,
+                                mesh::GreenAxis::y_up, 0, "id0", &setup.skin);
     std::size_t flat = 0, total = 0;
     for (int y = 0; y < ts.height(); ++y)
       for (int x = 0; x < ts.width(); ++x) {
