@@ -6,6 +6,7 @@ add_executable(furrow_tests
   test_support.cpp
   test_name_table.cpp
   test_map.cpp
+  test_tile_grid.cpp
   test_atomic_file.cpp
   test_exr_io.cpp
   test_image_io.cpp
@@ -18,6 +19,7 @@ add_executable(furrow_tests
   test_support_op.cpp
   test_quaternion_ops.cpp
   test_extract.cpp
+  test_task_graph.cpp
   test_executor.cpp
   test_target.cpp
   test_extract_files.cpp
@@ -29,6 +31,7 @@ add_executable(furrow_tests
   test_correspondence.cpp
   test_bake.cpp
   test_deformation_transfer.cpp
+  test_smooth.cpp
   test_transfer.cpp
   test_sequence.cpp
   test_tangent_space.cpp
