@@ -4,7 +4,9 @@ include(${doctest_DIR}/doctest.cmake)
 add_executable(furrow_tests
   main.cpp
   test_support.cpp
+  test_name_table.cpp
   test_map.cpp
+  test_tile_grid.cpp
   test_atomic_file.cpp
   test_exr_io.cpp
   test_image_io.cpp
@@ -17,15 +19,19 @@ add_executable(furrow_tests
   test_support_op.cpp
   test_quaternion_ops.cpp
   test_extract.cpp
+  test_task_graph.cpp
   test_executor.cpp
   test_target.cpp
   test_extract_files.cpp
-  test_exr_streaming.cpp
+  test_exr_compression.cpp
+  test_exr_row_reader.cpp
+  test_exr_tile_writer.cpp
   test_mesh_io.cpp
   test_face_template.cpp
   test_correspondence.cpp
   test_bake.cpp
   test_deformation_transfer.cpp
+  test_smooth.cpp
   test_transfer.cpp
   test_sequence.cpp
   test_tangent_space.cpp

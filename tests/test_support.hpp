@@ -5,8 +5,8 @@
 #include <string>
 #include <vector>
 
-#include "furrow/cl/runtime.hpp"
 #include "furrow/map/map.hpp"
+#include "furrow/opencl/runtime.hpp"
 
 namespace furrow::test {
 
@@ -14,12 +14,19 @@ namespace furrow::test {
 // tests using it skip with a message instead of failing in a clone elsewhere.
 std::filesystem::path shared_data_dir();
 
+// The shared data's folder or file `sub` ("ict-facekit", "exr", ...; "" for the data folder
+// itself); an empty path, after a MESSAGE that the calling test case is skipped, when it is
+// absent. Use as
+//   const auto dir = test::shared_data_or_skip("exr");
+//   if (dir.empty()) return;
+std::filesystem::path shared_data_or_skip(const std::string& sub = "");
+
 // One runtime on PoCL's CPU device shared by a test file's cases (kernels build once).
-cl::Runtime& cpu_runtime();
+opencl::Runtime& cpu_runtime();
 
 // The CPU devices when there are two or more; else empty, after FAILing when ctest asked for two
 // (FURROW_EXPECT_TWO_DEVICES, set with POCL_DEVICES="pthread pthread") or a skip MESSAGE.
-std::vector<cl::DeviceInfo> two_cpu_devices();
+std::vector<opencl::DeviceInfo> two_cpu_devices();
 
 // Largest |a - b| over every value of two maps; infinity on a shape mismatch or a NaN.
 double max_abs_diff(const map::Map& a, const map::Map& b);

@@ -7,6 +7,7 @@
 
 #include "furrow/error.hpp"
 #include "furrow/map/atomic_file.hpp"
+#include "furrow/name_table.hpp"
 
 namespace furrow::ops {
 namespace fs = std::filesystem;
@@ -76,20 +77,16 @@ TuningProfile from_json(const json& j, const std::string& path, std::size_t inde
 }
 }  // namespace
 
-DeviceKey DeviceKey::of(const cl::DeviceInfo& d) {
+DeviceKey DeviceKey::of(const opencl::DeviceInfo& d) {
   return DeviceKey{d.platform_name, d.name, d.driver_version, d.vendor, d.type};
 }
 
 const char* to_string(ProfileMatch m) {
-  switch (m) {
-    case ProfileMatch::exact:
-      return "exact";
-    case ProfileMatch::vendor_and_type:
-      return "vendor and type";
-    case ProfileMatch::built_in:
-      return "built-in";
-  }
-  return "?";
+  static constexpr auto k_names =
+      name_table<ProfileMatch>("profile match", {{ProfileMatch::exact, "exact"},
+                                                 {ProfileMatch::vendor_and_type, "vendor and type"},
+                                                 {ProfileMatch::built_in, "built-in"}});
+  return k_names.name(m);
 }
 
 std::string profile_path() {
@@ -173,7 +170,7 @@ ProfileChoice find_profile(const std::vector<TuningProfile>& profiles, const Dev
   return c;
 }
 
-ProfileChoice load_profile(const cl::DeviceInfo& device) {
+ProfileChoice load_profile(const opencl::DeviceInfo& device) {
   const std::string path = profile_path();
   ProfileChoice c = find_profile(read_profiles(path), DeviceKey::of(device));
   if (c.match != ProfileMatch::built_in) c.path = path;
