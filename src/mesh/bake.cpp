@@ -171,7 +171,11 @@ BakedMaps bake(const Correspondence& c, const FaceTemplate& t, const BakeOptions
         if (m.has_uvs()) own_uv[std::size_t(k)] = m.uvs[m.triangle_uvs[ti][std::size_t(k)]];
       }
       const Vec3 dpdu = tangents(p, uv).first;
-      const auto [own_du, own_dv] = m.has_uvs() ? tangents(p, own_uv) : std::pair<Vec3, Vec3>{};
+      // Plain variables, not a structured binding: the lambda below captures them, which C++17
+      // does not allow for bindings (clang refuses it).
+      const std::pair<Vec3, Vec3> own_tangents =
+          m.has_uvs() ? tangents(p, own_uv) : std::pair<Vec3, Vec3>{};
+      const Vec3 own_du = own_tangents.first, own_dv = own_tangents.second;
       const int patch = ti < c.triangle_patch.size() ? c.triangle_patch[ti] : -1;
       const float rid = patch >= 0 ? float(patch_region[std::size_t(patch)]) : -1.0f;
       rasterize(px, N, y0, y1, [&](int x, int y, const std::array<double, 3>& l) {

@@ -247,7 +247,11 @@ NameMap read_name_map(const std::string& path) {
   if (!j.is_object())
     throw InputError(where + " is not an object; expected {\"Column\": \"expression\", ...}");
   NameMap map;
-  for (const auto& [column, v] : j.items()) {
+  for (const auto& item : j.items()) {
+    // Named copies, not a structured binding: the lambda below captures them, which C++17 does
+    // not allow for bindings (clang refuses it).
+    const std::string column = item.key();
+    const nlohmann::json& v = item.value();
     auto& targets = map[column];
     const auto one = [&](const nlohmann::json& t) {
       if (t.is_string()) {
