@@ -6,6 +6,8 @@
 #   BUILD_DIR=build-asan CMAKE_ARGS="-DFURROW_SANITIZE=address,undefined -DCMAKE_BUILD_TYPE=Debug" \
 #     bash tools/install.sh          # a sanitizer build
 #   FURROW_BENCHMARKS=1 bash tools/install.sh   # also the benchmarks (adds OpenCV)
+#   BUILD_DIR=build-clang CMAKE_ARGS="-DCMAKE_CXX_COMPILER=clang++" bash tools/install.sh
+#                                    # a clang build (adds clang; CXX=clang++ works too)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -17,6 +19,8 @@ packages=(
   libboost-program-options-dev doctest-dev
 )
 if [ "${FURROW_BENCHMARKS:-0}" = 1 ]; then packages+=(libopencv-dev); fi
+# A compiler asked for by name: clang through CXX or CMAKE_CXX_COMPILER in CMAKE_ARGS.
+case "${CXX:-} ${CMAKE_ARGS:-}" in *clang*) packages+=(clang) ;; esac
 
 missing=()
 for p in "${packages[@]}"; do
