@@ -136,10 +136,7 @@ TEST_CASE("a sculpt set: the rest and every other PREFIX_NAME mesh beside it") {
 }
 
 TEST_CASE("the example jobs read and validate") {
-  if (test::shared_data_dir().empty()) {
-    MESSAGE("skipped: ../shared/data is not here");
-    return;
-  }
+  if (test::shared_data_or_skip().empty()) return;
   const std::filesystem::path examples = std::filesystem::path(FURROW_SOURCE_DIR) / "examples";
   int read = 0;
   for (const auto& e : std::filesystem::directory_iterator(examples)) {

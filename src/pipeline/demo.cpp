@@ -31,6 +31,70 @@ double since(std::chrono::steady_clock::time_point t) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
 }
 
+// The generated faces (pipeline/synth.hpp) and their truths: the example person (a scan:
+// meshes of one topology with detailed normal maps), the target person (a clean neutral mesh
+// of another topology; its true expression normals are what the method should produce).
+struct DemoFaces {
+  synth::Person example = synth::example_person(), target = synth::target_person();
+  std::vector<synth::Expression> expressions = synth::expressions();
+  std::vector<std::string> names;
+  synth::Face e0, f0;
+  std::vector<synth::Face> ei;
+  map::Map e0_normals, leak_region;
+  std::vector<map::Map> ei_normals, truth, wrinkles, area;  // per expression
+};
+
+DemoFaces make_faces(const mesh::FaceTemplate& t, int size) {
+  DemoFaces f;
+  for (auto e : f.expressions) f.names.push_back(synth::to_string(e));
+  f.e0 = synth::make_face(f.example, synth::Expression::neutral, t);
+  for (auto e : f.expressions) f.ei.push_back(synth::make_face(f.example, e, t));
+  f.f0 = synth::make_face(f.target, synth::Expression::neutral, t);
+  f.e0_normals = synth::true_normals(f.example, synth::Expression::neutral, size, true);
+  for (auto e : f.expressions) {
+    f.ei_normals.push_back(synth::true_normals(f.example, e, size, true));
+    f.truth.push_back(synth::true_normals(f.target, e, size, false));
+    f.wrinkles.push_back(synth::wrinkle_region(f.target, e, size));
+    f.area.push_back(synth::texel_area(f.target, e, size));
+  }
+  f.leak_region = synth::aging_region(f.example, size);
+  return f;
+}
+
+// The faces as files in faces/, for a user to run the commands on.
+template <class File>
+void write_faces(const DemoFaces& f, const mesh::FaceTemplate& t, const File& file) {
+  map::ExrWriteOptions half;
+  half.precision = map::Precision::f16;
+  mesh::write_obj(file("faces/example_neutral.obj"), f.e0.mesh, "furrow demo: the example person");
+  mesh::write_obj(file("faces/target_neutral.obj"), f.f0.mesh, "furrow demo: the target person");
+  mesh::write_landmarks(file("faces/example_neutral.landmarks.json"), f.e0.landmarks, t);
+  mesh::write_landmarks(file("faces/target_neutral.landmarks.json"), f.f0.landmarks, t);
+  map::write_exr(file("faces/example_neutral.normal.exr"), f.e0_normals, half);
+  for (std::size_t i = 0; i < f.names.size(); ++i) {
+    mesh::write_obj(file("faces/example_" + f.names[i] + ".obj"), f.ei[i].mesh, "furrow demo");
+    map::write_exr(file("faces/example_" + f.names[i] + ".normal.exr"), f.ei_normals[i], half);
+    map::write_exr(file("faces/target_" + f.names[i] + ".truth.exr"), f.truth[i], half);
+  }
+}
+
+// How far furrow's atlas places each vertex from where the generator laid it out (the
+// template's coordinates), in mm: the registration the transfer can hope for. {mean, max}.
+std::pair<double, double> registration_mm(const mesh::Correspondence& c, const synth::Person& p) {
+  double sum = 0, worst = 0;
+  std::size_t n = 0;
+  const auto cm = synth::cm_per_atlas_unit(p);
+  for (std::size_t v = 0; v < c.mesh.positions.size(); ++v) {
+    const auto iv = c.input_vertex[v];
+    if (iv < 0 || !c.in_atlas[v]) continue;
+    const auto uv = synth::atlas_uv_of_vertex(p, std::size_t(iv));
+    const double du = (c.atlas_uv[v][0] - uv[0]) * cm[0], dv = (c.atlas_uv[v][1] - uv[1]) * cm[1];
+    const double e = 10 * std::sqrt(du * du + dv * dv);
+    sum += e, ++n, worst = std::max(worst, e);
+  }
+  return {n ? sum / double(n) : 0.0, worst};
+}
+
 }  // namespace
 
 DemoResult run_demo(const ops::Target& target, const DemoOptions& o, const Log& log,
@@ -60,39 +124,21 @@ DemoResult run_demo(const ops::Target& target, const DemoOptions& o, const Log& 
   const mesh::FaceTemplate& t = mesh::default_face_template();
   say("ground-truth faces, maps %d x %d, on %s\n", size, size, o.device_name.c_str());
 
-  // 1. The faces: the example person (a scan: meshes of one topology with detailed normal
-  // maps), the target person (a clean neutral mesh of another topology; its true expression
-  // normals are what the method should produce).
+  // 1. The faces (DemoFaces).
   auto t0 = std::chrono::steady_clock::now();
-  const synth::Person ex = synth::example_person(), tg = synth::target_person();
-  std::vector<synth::Expression> exprs = synth::expressions();
-  std::vector<std::string> names;
-  for (auto e : exprs) names.push_back(synth::to_string(e));
+  const DemoFaces faces = make_faces(t, size);
+  write_faces(faces, t, file);
+  const synth::Person &ex = faces.example, &tg = faces.target;
+  const std::vector<synth::Expression>& exprs = faces.expressions;
+  const std::vector<std::string>& names = faces.names;
+  const synth::Face &e0 = faces.e0, &f0 = faces.f0;
+  const std::vector<synth::Face>& ei = faces.ei;
+  const map::Map& e0_normals = faces.e0_normals;
+  const std::vector<map::Map>&ei_normals = faces.ei_normals, &truth = faces.truth,
+        &wrinkles = faces.wrinkles, &area = faces.area;
+  const map::Map& leak_region = faces.leak_region;
   map::ExrWriteOptions half;
   half.precision = map::Precision::f16;
-  const synth::Face e0 = synth::make_face(ex, synth::Expression::neutral, t);
-  std::vector<synth::Face> ei;
-  for (auto e : exprs) ei.push_back(synth::make_face(ex, e, t));
-  const synth::Face f0 = synth::make_face(tg, synth::Expression::neutral, t);
-  const map::Map e0_normals = synth::true_normals(ex, synth::Expression::neutral, size, true);
-  std::vector<map::Map> ei_normals, truth, wrinkles, area;
-  for (auto e : exprs) {
-    ei_normals.push_back(synth::true_normals(ex, e, size, true));
-    truth.push_back(synth::true_normals(tg, e, size, false));
-    wrinkles.push_back(synth::wrinkle_region(tg, e, size));
-    area.push_back(synth::texel_area(tg, e, size));
-  }
-  const map::Map leak_region = synth::aging_region(ex, size);
-  mesh::write_obj(file("faces/example_neutral.obj"), e0.mesh, "furrow demo: the example person");
-  mesh::write_obj(file("faces/target_neutral.obj"), f0.mesh, "furrow demo: the target person");
-  mesh::write_landmarks(file("faces/example_neutral.landmarks.json"), e0.landmarks, t);
-  mesh::write_landmarks(file("faces/target_neutral.landmarks.json"), f0.landmarks, t);
-  map::write_exr(file("faces/example_neutral.normal.exr"), e0_normals, half);
-  for (std::size_t i = 0; i < exprs.size(); ++i) {
-    mesh::write_obj(file("faces/example_" + names[i] + ".obj"), ei[i].mesh, "furrow demo");
-    map::write_exr(file("faces/example_" + names[i] + ".normal.exr"), ei_normals[i], half);
-    map::write_exr(file("faces/target_" + names[i] + ".truth.exr"), truth[i], half);
-  }
   say("faces (%zu and %zu vertices) in %.1f s -> %s/faces\n", e0.mesh.positions.size(),
       f0.mesh.positions.size(), since(t0), out_dir.c_str());
 
@@ -105,23 +151,10 @@ DemoResult run_demo(const ops::Target& target, const DemoOptions& o, const Log& 
   const auto f0_c = target_c.get();
   say("correspondences in %.1f s (flipped: %zu and %zu)\n", since(t0), e0_c.report.flipped,
       f0_c.report.flipped);
-  // How far furrow's atlas places each vertex from where the generator laid it out (the
-  // template's coordinates), in mm: the registration the transfer can hope for.
   for (const auto* pc : {&e0_c, &f0_c}) {
     const synth::Person& pp = pc == &e0_c ? ex : tg;
-    double sum = 0, worst = 0;
-    std::size_t n = 0;
-    for (std::size_t v = 0; v < pc->mesh.positions.size(); ++v) {
-      const auto iv = pc->input_vertex[v];
-      if (iv < 0 || !pc->in_atlas[v]) continue;
-      const auto uv = synth::atlas_uv_of_vertex(pp, std::size_t(iv));
-      const auto cm = synth::cm_per_atlas_unit(pp);
-      const double du = (pc->atlas_uv[v][0] - uv[0]) * cm[0],
-                   dv = (pc->atlas_uv[v][1] - uv[1]) * cm[1];
-      const double e = 10 * std::sqrt(du * du + dv * dv);
-      sum += e, ++n, worst = std::max(worst, e);
-    }
-    say("%s registration: mean %.2f mm, max %.2f mm\n", pp.name.c_str(), sum / double(n), worst);
+    const auto [mean, worst] = registration_mm(*pc, pp);
+    say("%s registration: mean %.2f mm, max %.2f mm\n", pp.name.c_str(), mean, worst);
   }
   t0 = std::chrono::steady_clock::now();
   mesh::BakeOptions bo;

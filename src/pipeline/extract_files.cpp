@@ -101,6 +101,7 @@ ExtractFilesReport extract_files(const ops::Target& target, const ExtractFiles& 
   rows = std::max(64, (rows + 63) / 64 * 64);  // whole 64-row file tiles per band
   report.band_rows = rows;
   report.bands = (report.height + rows - 1) / rows;
+  if (job.progress) job.progress(0, report.bands);  // the loop starts (its clock, a bar)
 
   // The output files, encoded tile by tile as the bands finish.
   std::vector<std::unique_ptr<map::ExrTileWriter>> writers;

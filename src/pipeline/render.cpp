@@ -25,6 +25,7 @@ double render_sequence(const ops::Target& target, const TransferSetup& setup,
   auto output = options.output;
   output.padding = options.transfer.padding;
   const auto start = std::chrono::steady_clock::now();
+  if (callbacks.progress) callbacks.progress(0, s.size(), "");
   for (std::size_t i = 0; i < s.size(); ++i) {
     if (callbacks.cancelled && callbacks.cancelled())
       throw Error(ExitCode::cancelled, "cancelled after " + std::to_string(i) + " of " +

@@ -114,6 +114,7 @@ LoadedSequence load_sequence(const SequenceInput& input, const TransferSetup& se
     s.names = setup.names;
     s.regions = t.regions();
     s.source = "capture " + capture;
+    if (progress) progress(0, wanted.size(), "");
     for (std::size_t i = 0; i < wanted.size(); ++i) {
       const std::string path = frame_path(capture, wanted[i]);
       if (!std::filesystem::exists(path))

@@ -26,10 +26,13 @@ void Progress::end_line() {
 }
 
 void Progress::update(std::size_t done, std::size_t total, const std::string& note) {
-  if (total != m_total || done <= 1) {
-    if (total != m_total) end_line();
-    if (total != m_total || done <= 1) m_start = now_s();
+  // A loop announces itself with done == 0 (the pipeline's loops do), which starts its clock;
+  // a loop that does not starts it at its first report.
+  if (done == 0 || total != m_total) {
+    end_line();
+    m_start = now_s();
     m_total = total;
+    if (done == 0) return;
   }
   const double spent = now_s() - m_start;
   const double each = done ? spent / double(done) : 0.0;

@@ -24,7 +24,7 @@ struct ExtractFiles {
   std::map<std::string, std::string> attributes;                 // extra provenance
   int band_rows = 0;        // 0: about tile_size^2 texels a band, a multiple of 64 rows
   int bands_in_flight = 2;  // bands processed at once (host memory: this many bands)
-  std::function<void(int done, int total)> progress;
+  std::function<void(int done, int total)> progress;  // done == 0 first: the loop starts
 };
 
 struct ExtractFilesReport {
