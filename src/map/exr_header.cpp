@@ -9,7 +9,7 @@
 
 #include "exr_channels.hpp"
 #include "furrow/error.hpp"
-#include "input_file.hpp"
+#include "furrow/map/input_file.hpp"
 
 namespace furrow::map::detail {
 

@@ -20,7 +20,7 @@
 #include "furrow/error.hpp"
 #include "furrow/map/atomic_file.hpp"
 #include "furrow/map/exr_io.hpp"
-#include "input_file.hpp"
+#include "furrow/map/input_file.hpp"
 
 namespace furrow::map {
 
@@ -251,7 +251,7 @@ bool encode_png(PngWriter& w, std::FILE* fp, const Decoded& d) {
 
 FileFormat detect_format(const std::string& path) {
   const char* fn = "map::detect_format()";
-  detail::require_input_file(fn, path);
+  require_input_file(fn, path);
   std::ifstream in(path, std::ios::binary);
   if (!in) throw InputError(std::string(fn) + ": cannot open '" + path + "'");
   unsigned char m[8] = {0};

@@ -4,9 +4,9 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
-#include "../map/input_file.hpp"
 #include "furrow/error.hpp"
 #include "furrow/map/atomic_file.hpp"
+#include "furrow/map/input_file.hpp"
 #include "furrow/mesh/correspondence.hpp"
 
 namespace furrow::mesh {
@@ -94,7 +94,7 @@ void write_correspondence(const std::string& path, const Correspondence& c, cons
 
 Correspondence read_correspondence(const std::string& path, const Mesh& face,
                                    const FaceTemplate& t) {
-  map::detail::require_input_file("mesh::read_correspondence()", path);
+  map::require_input_file("mesh::read_correspondence()", path);
   std::ifstream in(path);
   nlohmann::json j;
   try {

@@ -8,8 +8,8 @@
 #include <set>
 #include <sstream>
 
-#include "../map/input_file.hpp"
 #include "furrow/error.hpp"
+#include "furrow/map/input_file.hpp"
 
 namespace furrow::mesh {
 
@@ -201,7 +201,7 @@ FaceTemplate parse_face_template(const std::string& text, const std::string& wha
 }
 
 FaceTemplate read_face_template(const std::string& path) {
-  map::detail::require_input_file("mesh::read_face_template()", path);
+  map::require_input_file("mesh::read_face_template()", path);
   std::ifstream in(path);
   std::stringstream ss;
   ss << in.rdbuf();

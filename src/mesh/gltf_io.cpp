@@ -6,8 +6,8 @@
 #include <cstring>
 #include <functional>
 
-#include "../map/input_file.hpp"
 #include "furrow/error.hpp"
+#include "furrow/map/input_file.hpp"
 #include "furrow/mesh/mesh_io.hpp"
 
 namespace furrow::mesh {
@@ -76,7 +76,7 @@ Eigen::Matrix4d local_matrix(const tinygltf::Node& n) {
 }  // namespace
 
 Mesh read_glb(const std::string& path) {
-  map::detail::require_input_file("mesh::read_glb()", path);
+  map::require_input_file("mesh::read_glb()", path);
   tinygltf::TinyGLTF loader;
   loader.SetImageLoader(skip_image, nullptr);
   tinygltf::Model model;

@@ -7,9 +7,9 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
-#include "../map/input_file.hpp"
 #include "furrow/error.hpp"
 #include "furrow/map/atomic_file.hpp"
+#include "furrow/map/input_file.hpp"
 
 namespace furrow::mesh {
 
@@ -92,7 +92,7 @@ LandmarkSet parse_landmarks(const std::string& text, const FaceTemplate& t,
 }
 
 LandmarkSet read_landmarks(const std::string& path, const FaceTemplate& t) {
-  map::detail::require_input_file("mesh::read_landmarks()", path);
+  map::require_input_file("mesh::read_landmarks()", path);
   std::ifstream in(path);
   std::stringstream ss;
   ss << in.rdbuf();

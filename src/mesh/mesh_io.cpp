@@ -11,9 +11,9 @@
 #include <iomanip>
 #include <sstream>
 
-#include "../map/input_file.hpp"
 #include "furrow/error.hpp"
 #include "furrow/map/atomic_file.hpp"
+#include "furrow/map/input_file.hpp"
 #include "mesh_triangulate.hpp"
 
 namespace furrow::mesh {
@@ -35,7 +35,7 @@ MeshFormat mesh_format_of(const std::string& path) {
 
 Mesh read_mesh(const std::string& path) {
   const MeshFormat format = mesh_format_of(path);
-  map::detail::require_input_file("mesh::read_mesh()", path);
+  map::require_input_file("mesh::read_mesh()", path);
   Mesh mesh;
   switch (format) {
     case MeshFormat::obj:
@@ -56,7 +56,7 @@ Mesh read_mesh(const std::string& path) {
 }
 
 Mesh read_obj(const std::string& path) {
-  map::detail::require_input_file("mesh::read_obj()", path);
+  map::require_input_file("mesh::read_obj()", path);
   tinyobj::ObjReaderConfig config;
   config.triangulate = false;  // ours keeps the source polygon of every triangle
   config.vertex_color = false;

@@ -6,15 +6,15 @@
 
 #include <fstream>
 
-#include "../map/input_file.hpp"
 #include "furrow/error.hpp"
+#include "furrow/map/input_file.hpp"
 #include "furrow/mesh/mesh_io.hpp"
 #include "mesh_triangulate.hpp"
 
 namespace furrow::mesh {
 
 Mesh read_ply_or_off(const std::string& path, MeshFormat format) {
-  map::detail::require_input_file("mesh::read_ply_or_off()", path);
+  map::require_input_file("mesh::read_ply_or_off()", path);
   using Point = CGAL::Simple_cartesian<double>::Point_3;
   std::vector<Point> points;
   std::vector<std::vector<std::size_t>> polygons;

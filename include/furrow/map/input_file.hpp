@@ -1,5 +1,6 @@
-// Private to the map layer: the first check of every input file, so that a missing file or a
-// folder gets one clear message before a codec gives a vaguer one.
+// The first check of every input file, for every reader (maps here; meshes, landmarks,
+// templates and correspondences in the mesh layer above), so that a missing file or a folder
+// gets one clear message before a codec gives a vaguer one.
 #pragma once
 
 #include <filesystem>
@@ -7,7 +8,7 @@
 
 #include "furrow/error.hpp"
 
-namespace furrow::map::detail {
+namespace furrow::map {
 
 // Throws InputError naming `fn` and `path` unless path is an existing regular file.
 inline void require_input_file(const char* fn, const std::string& path) {
@@ -18,4 +19,4 @@ inline void require_input_file(const char* fn, const std::string& path) {
     throw InputError(std::string(fn) + ": '" + path + "' is not a regular file");
 }
 
-}  // namespace furrow::map::detail
+}  // namespace furrow::map
