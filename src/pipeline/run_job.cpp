@@ -137,7 +137,8 @@ LoadedSequence job_sequence(const Job& job, const TransferSetup& setup,
     }
     s.weights = {w};
   } else {
-    source = load_sequence(job.sequence, setup, callbacks.log, callbacks.progress);
+    source =
+        load_sequence(job.sequence, setup, callbacks.log, callbacks.progress, callbacks.cancelled);
   }
   for (const auto& w : source.sequence.warnings) say(callbacks, "warning: " + w);
   return source;

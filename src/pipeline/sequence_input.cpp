@@ -76,7 +76,7 @@ std::vector<int> vertex_regions(const mesh::Correspondence& c, const mesh::FaceT
 }
 
 LoadedSequence load_sequence(const SequenceInput& input, const TransferSetup& setup, const Log& log,
-                             const Progress& progress) {
+                             const Progress& progress, const Cancelled& cancelled) {
   const std::string &keyframes = input.keyframes, &curves = input.curves,
                     &name_map = input.name_map, &capture = input.capture, &frames = input.frames;
   const double curve_fps = input.curve_fps, smooth = input.smooth, fps = input.fps;
@@ -116,6 +116,9 @@ LoadedSequence load_sequence(const SequenceInput& input, const TransferSetup& se
     s.source = "capture " + capture;
     if (progress) progress(0, wanted.size(), "");
     for (std::size_t i = 0; i < wanted.size(); ++i) {
+      if (cancelled && cancelled())
+        throw Error(ExitCode::cancelled, "cancelled after fitting " + std::to_string(i) + " of " +
+                                             std::to_string(wanted.size()) + " capture frames");
       const std::string path = frame_path(capture, wanted[i]);
       if (!std::filesystem::exists(path))
         throw InputError("pipeline::load_sequence(): capture frame " + std::to_string(wanted[i]) +

@@ -32,9 +32,10 @@ struct LoadedSequence {
 
 // `setup`: the transferred expressions (a capture is fitted to them). The caller checks the
 // combination of sources; bad files and values are InputErrors naming them. `progress`
-// reports capture frames fitted.
+// reports capture frames fitted; `cancelled` is asked before each (true: exit code 6).
 LoadedSequence load_sequence(const SequenceInput& input, const TransferSetup& setup,
-                             const Log& log = {}, const Progress& progress = {});
+                             const Log& log = {}, const Progress& progress = {},
+                             const Cancelled& cancelled = {});
 
 // "frames/f.####.obj" or "frames/f.%04d.obj" with frame 7 -> "frames/f.0007.obj".
 std::string frame_path(const std::string& pattern, int frame);
