@@ -38,10 +38,11 @@ PlacedLandmarks place_landmarks(const mesh::Mesh& reference,
 
 mesh::Correspondence correspond_from_landmarks(const mesh::Mesh& face, const mesh::FaceTemplate& t,
                                                const mesh::LandmarkSet& landmarks,
+                                               const std::string& landmarks_what,
                                                const std::string& what,
                                                const mesh::CorrespondOptions& options) {
   const mesh::SurfaceLocator locator(face);
-  const auto placed = mesh::place_on_surface(face, locator, t, landmarks, what);
+  const auto placed = mesh::place_on_surface(face, locator, t, landmarks, landmarks_what);
   return mesh::correspond(face, t, placed, what, options);
 }
 
@@ -94,9 +95,7 @@ mesh::Correspondence place_in_atlas(const mesh::Mesh& face, const std::string& m
   }
   mesh::CorrespondOptions co;
   co.keep_radius = placement.keep_radius;
-  const mesh::SurfaceLocator locator(face);
-  const auto points = mesh::place_on_surface(face, locator, t, landmarks, landmarks_what);
-  auto c = mesh::correspond(face, t, points, what, co);
+  auto c = correspond_from_landmarks(face, t, landmarks, landmarks_what, what, co);
   if (!outputs.folder.empty()) mesh::write_correspondence(file(".atlas.json"), c, t, mesh_path);
   for (std::size_t p : c.report.missing_patches)
     if (log)

@@ -36,9 +36,10 @@ PlacedLandmarks place_landmarks(const mesh::Mesh& reference,
                                 const PlaceLandmarksOptions& options = {});
 
 // The face cut along the template from its landmarks (the traced patches, CGAL
-// parameterization). `what` names the face in errors.
+// parameterization). `landmarks_what` names the landmarks, `what` the face in errors.
 mesh::Correspondence correspond_from_landmarks(const mesh::Mesh& face, const mesh::FaceTemplate& t,
                                                const mesh::LandmarkSet& landmarks,
+                                               const std::string& landmarks_what,
                                                const std::string& what,
                                                const mesh::CorrespondOptions& options = {});
 
