@@ -32,6 +32,7 @@ add_executable(furrow_tests
   test_bake.cpp
   test_deformation_transfer.cpp
   test_smooth.cpp
+  test_large_scale.cpp
   test_transfer.cpp
   test_sequence.cpp
   test_tangent_space.cpp

@@ -1,0 +1,115 @@
+#include <doctest/doctest.h>
+
+#include <cmath>
+#include <random>
+#include <vector>
+
+#include "furrow/error.hpp"
+#include "furrow/mesh/large_scale.hpp"
+#include "mesh_fixtures.hpp"
+
+using namespace furrow;
+using mesh::Vec3;
+
+namespace {
+
+// The amplitude of z ~ sin(k x) over the vertices well inside the grid (|x|, |y| < 0.5), by
+// projection on the sine.
+double sine_amplitude(const std::vector<Vec3>& p, double k) {
+  double num = 0, den = 0;
+  for (const auto& v : p) {
+    if (std::fabs(v[0]) > 0.5 || std::fabs(v[1]) > 0.5) continue;
+    num += v[2] * std::sin(k * v[0]);
+    den += std::sin(k * v[0]) * std::sin(k * v[0]);
+  }
+  return num / den;
+}
+
+}  // namespace
+
+TEST_CASE("diffusing for sigma^2 / 2 damps a sine like a Gaussian of sigma") {
+  mesh::Mesh plane = test::plane_grid(80);  // spacing 0.025
+  const double k = 2 * M_PI / 0.25, sigma = 0.04;
+  for (auto& p : plane.positions) p[2] = 0.002 * std::sin(k * p[0]);
+  const mesh::LargeScaleFilter L(plane, mesh::diffusion_time(sigma), 8, "the plane");
+  CHECK(L.time() == doctest::Approx(sigma * sigma / 2));
+  CHECK(L.steps() == 8);
+  const auto after = L.apply(plane.positions, "the plane");
+  // A Gaussian of sigma keeps exp(-sigma^2 k^2 / 2) = 0.60 of the sine; eight implicit steps of
+  // the grid's Laplacian keep a little more (0.62).
+  const double kept = sine_amplitude(after, k) / 0.002;
+  CHECK(kept > 0.55);
+  CHECK(kept < 0.68);
+  // A wave four times as long is nearly kept, one a quarter as long (2.5 vertices a wavelength)
+  // nearly gone: eight implicit steps keep 0.026 of it, where the Gaussian would keep nothing.
+  mesh::Mesh waves = plane;
+  for (auto& p : waves.positions) p[2] = 0.002 * std::sin(k / 4 * p[0]);
+  CHECK(sine_amplitude(L.apply(waves.positions, "long"), k / 4) / 0.002 > 0.95);
+  for (auto& p : waves.positions) p[2] = 0.002 * std::sin(k * 4 * p[0]);
+  CHECK(std::fabs(sine_amplitude(L.apply(waves.positions, "short"), k * 4)) / 0.002 < 0.05);
+}
+
+TEST_CASE("the large-scale filter is one linear operator: registered shapes stay registered") {
+  mesh::Mesh base = test::plane_grid(30);
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> noise(-0.01, 0.01);
+  std::vector<Vec3> a = base.positions, b = base.positions, sum = base.positions;
+  for (std::size_t v = 0; v < a.size(); ++v) {
+    a[v][2] = noise(rng);
+    b[v] = {b[v][0] + noise(rng), b[v][1] + 0.3 * b[v][0], noise(rng)};
+    for (int c = 0; c < 3; ++c)
+      sum[v][std::size_t(c)] = a[v][std::size_t(c)] + b[v][std::size_t(c)];
+  }
+  const mesh::LargeScaleFilter L(base, 1e-3, 4, "the base");
+  const auto la = L.apply(a, "a"), lb = L.apply(b, "b"), ls = L.apply(sum, "a + b");
+  double worst = 0;
+  for (std::size_t v = 0; v < a.size(); ++v)
+    for (int c = 0; c < 3; ++c)
+      worst = std::max(
+          worst, std::fabs(ls[v][std::size_t(c)] - la[v][std::size_t(c)] - lb[v][std::size_t(c)]));
+  CHECK(worst < 1e-9);
+  // A plane stays in its plane (its normal direction has nothing to diffuse), border included.
+  const auto flat = L.apply(base.positions, "the flat base");
+  for (const auto& p : flat) CHECK(std::fabs(p[2]) < 1e-12);
+}
+
+TEST_CASE("the free border is smoothed too, not held") {
+  mesh::Mesh plane = test::plane_grid(40);
+  std::mt19937 rng(9);
+  std::uniform_real_distribution<double> noise(-0.01, 0.01);
+  for (auto& p : plane.positions) p[2] = noise(rng);
+  const mesh::LargeScaleFilter L(plane, 2e-3, 4, "the plane");
+  const auto after = L.apply(plane.positions, "the plane");
+  double before_rms = 0, after_rms = 0;
+  std::size_t n = 0;
+  for (std::size_t v = 0; v < after.size(); ++v) {
+    const auto& p = plane.positions[v];
+    if (std::fabs(std::fabs(p[0]) - 1) > 1e-9 && std::fabs(std::fabs(p[1]) - 1) > 1e-9) continue;
+    before_rms += p[2] * p[2];
+    after_rms += after[v][2] * after[v][2];
+    ++n;
+  }
+  REQUIRE(n > 100);
+  // (Border vertices have half the neighbours: they keep a little more than the interior.)
+  CHECK(std::sqrt(after_rms / double(n)) < 0.4 * std::sqrt(before_rms / double(n)));
+  // What the smoothing removed shows in the normals.
+  const auto change = mesh::normal_change(plane, after);
+  CHECK(change.mean_degrees > 3);
+  CHECK(change.p95_degrees >= change.mean_degrees);
+  const auto none = mesh::normal_change(plane, plane.positions);
+  CHECK(none.mean_degrees < 1e-5);
+}
+
+TEST_CASE("the large-scale filter refuses bad times, steps and shapes of another topology") {
+  const mesh::Mesh plane = test::plane_grid(4);
+  CHECK_THROWS_AS(mesh::LargeScaleFilter(plane, 0.0, 4, "p"), InputError);
+  CHECK_THROWS_AS(mesh::LargeScaleFilter(plane, std::nan(""), 4, "p"), InputError);
+  CHECK_THROWS_AS(mesh::LargeScaleFilter(plane, 1e-3, 0, "p"), InputError);
+  mesh::Mesh empty;
+  empty.positions = {{0, 0, 0}, {1, 0, 0}};
+  CHECK_THROWS_WITH_AS(mesh::LargeScaleFilter(empty, 1e-3, 4, "the points"),
+                       doctest::Contains("the points"), InputError);
+  const mesh::LargeScaleFilter L(plane, 1e-3, 4, "p");
+  CHECK_THROWS_WITH_AS(L.apply({{0, 0, 0}}, "the other face"), doctest::Contains("the other face"),
+                       InputError);
+}
