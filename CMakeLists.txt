@@ -145,7 +145,7 @@ furrow_layer(pipeline
           src/pipeline/sequence.cpp src/pipeline/preview.cpp src/pipeline/frame_output.cpp
           src/pipeline/synth.cpp src/pipeline/metrics.cpp src/pipeline/tune.cpp
           src/pipeline/face_placement.cpp src/pipeline/sequence_input.cpp src/pipeline/render.cpp
-          src/pipeline/examples.cpp src/pipeline/job.cpp src/pipeline/run_job.cpp
+          src/pipeline/examples.cpp src/pipeline/large_scale.cpp src/pipeline/job.cpp src/pipeline/run_job.cpp
           src/pipeline/evaluation.cpp src/pipeline/demo.cpp src/pipeline/sculpt_evaluation.cpp
           src/pipeline/baked_maps_files.cpp
   PUBLIC_DEPS furrow_ops furrow_mesh

@@ -184,11 +184,16 @@ int main(int argc, char** argv) {
   }
   std::vector<const map::Map*> normal_maps;
   for (const auto& n : expression_normals) normal_maps.push_back(&n);
-  const auto baked = pipeline::bake_examples(t, e0_c, names, expression_meshes, b0, normal_maps);
+  auto baked = pipeline::bake_examples(t, e0_c, names, expression_meshes, b0, normal_maps);
+  // The default path's large scale (docs/method.md 4.1).
+  auto large = pipeline::split_examples(e0.mesh, e0_c, names, expression_meshes,
+                                        pipeline::coarsest_sigma(baked, eo), {});
+  pipeline::bake_large_scale(baked, large, t, e0_c, b0);
   auto details = pipeline::extract_details(target, baked, t, eo);
-  pipeline::TransferSources sources{&t, &e0.mesh, &e0_c, {}, &f0.mesh, &f0_c};
+  pipeline::TransferSources sources{&t, &large.neutral, &e0_c, {}, &f0.mesh, &f0_c};
   for (std::size_t i = 0; i < exprs.size(); ++i)
-    sources.expressions.push_back({names[i], std::move(details[i]), names[i], ei[i].mesh});
+    sources.expressions.push_back(
+        {names[i], std::move(details[i]), names[i], std::move(large.expressions[i])});
   const pipeline::TransferSetup setup = pipeline::prepare_transfer(std::move(sources));
   std::printf("(setup: example maps, details and deformation transfer in %.1f s)\n",
               ms_since(t0) / 1e3);

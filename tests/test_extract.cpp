@@ -188,3 +188,48 @@ TEST_CASE("half storage details stay within the stated bound of float on real sk
     CHECK(p999 < 0.02f);
   }
 }
+
+TEST_CASE(
+    "with the large scale's normals as the coarsest scale, large scale and details add up "
+    "to the face exactly") {
+  // The face: ripples on a dome; its large scale: the dome alone (another map, as a smoothed
+  // mesh's normals are).
+  const map::Map face = bumpy_normals(48, 40, 0.3f, 4);
+  const map::Map dome = bumpy_normals(48, 40, 0.0f, 4);
+  map::Map large(48, 40, 4);
+  for (std::size_t i = 0; i < large.texel_count(); ++i) {
+    for (int c = 0; c < 3; ++c) large.set(4 * i + std::size_t(c), dome.get(3 * i + std::size_t(c)));
+    large.set(4 * i + 3, 1.0f);
+  }
+  pipeline::ExtractOptions opt;
+  opt.sigmas = {1.0f, 3.0f, 6.0f};
+  opt.schedule.tile_size = 32;
+  const auto stack = pipeline::build_scales(runtime(), face, nullptr, opt, &large);
+  REQUIRE(stack.normals.size() == 4);
+  CHECK(test::max_abs_diff(stack.normals.back(), large) < 1e-6);
+  const auto raw = pipeline::raw_details(runtime(), stack, opt);
+  // Q = q_1 (x) q_2 (x) q_3 takes the large scale's normal to the face's: nothing lost, nothing
+  // twice (the blur's coarsest scale would leave out what lies between it and the dome).
+  const map::Map Q = ops::compose(runtime(), raw);
+  const map::Map out = ops::apply(runtime(), large, Q);
+  // Measured away from the map's edges, where the blurred scales lose confidence (the kernel's
+  // share on the map falls under the threshold) and those scales give no detail.
+  const auto worst_angle = [&](const map::Map& m) {
+    float worst = 0;
+    for (int y = 8; y < 40 - 8; ++y)
+      for (int x = 8; x < 48 - 8; ++x) {
+        const ops::Vec3 a{m.get(x, y, 0), m.get(x, y, 1), m.get(x, y, 2)};
+        const ops::Vec3 b{face.get(x, y, 0), face.get(x, y, 1), face.get(x, y, 2)};
+        worst =
+            std::max(worst, std::acos(std::min(1.0f, ops::dot(ops::normalize(a), b))) * 57.29578f);
+      }
+    return worst;
+  };
+  const float worst = worst_angle(out);
+  CHECK(worst < 0.05f);
+  // The blur's coarsest scale instead: the composition ends at the blurred face, not at the dome.
+  const auto blurred = pipeline::build_scales(runtime(), face, nullptr, opt);
+  const map::Map Qb = ops::compose(runtime(), pipeline::raw_details(runtime(), blurred, opt));
+  const map::Map off = ops::apply(runtime(), large, Qb);
+  CHECK(worst_angle(off) > 1.0f);
+}

@@ -40,6 +40,10 @@ struct DemoFaces {
   std::vector<std::string> names;
   synth::Face e0, f0;
   std::vector<synth::Face> ei;
+  // The dense example set: the same person scanned, its meshes carrying the wrinkles, pores
+  // and aging lines in their geometry (synth::make_face's `displaced`), its normal maps the same.
+  synth::Face dense_e0;
+  std::vector<synth::Face> dense_ei;
   map::Map e0_normals, leak_region;
   std::vector<map::Map> ei_normals, truth, wrinkles, area;  // per expression
 };
@@ -49,6 +53,8 @@ DemoFaces make_faces(const mesh::FaceTemplate& t, int size) {
   for (auto e : f.expressions) f.names.push_back(synth::to_string(e));
   f.e0 = synth::make_face(f.example, synth::Expression::neutral, t);
   for (auto e : f.expressions) f.ei.push_back(synth::make_face(f.example, e, t));
+  f.dense_e0 = synth::make_face(f.example, synth::Expression::neutral, t, true);
+  for (auto e : f.expressions) f.dense_ei.push_back(synth::make_face(f.example, e, t, true));
   f.f0 = synth::make_face(f.target, synth::Expression::neutral, t);
   f.e0_normals = synth::true_normals(f.example, synth::Expression::neutral, size, true);
   for (auto e : f.expressions) {
@@ -67,12 +73,18 @@ void write_faces(const DemoFaces& f, const mesh::FaceTemplate& t, const File& fi
   map::ExrWriteOptions half;
   half.precision = map::Precision::f16;
   mesh::write_obj(file("faces/example_neutral.obj"), f.e0.mesh, "furrow demo: the example person");
+  mesh::write_obj(file("faces/dense_example_neutral.obj"), f.dense_e0.mesh,
+                  "furrow demo: the example person, dense (a scan's geometry)");
+  mesh::write_landmarks(file("faces/dense_example_neutral.landmarks.json"), f.dense_e0.landmarks,
+                        t);
   mesh::write_obj(file("faces/target_neutral.obj"), f.f0.mesh, "furrow demo: the target person");
   mesh::write_landmarks(file("faces/example_neutral.landmarks.json"), f.e0.landmarks, t);
   mesh::write_landmarks(file("faces/target_neutral.landmarks.json"), f.f0.landmarks, t);
   map::write_exr(file("faces/example_neutral.normal.exr"), f.e0_normals, half);
   for (std::size_t i = 0; i < f.names.size(); ++i) {
     mesh::write_obj(file("faces/example_" + f.names[i] + ".obj"), f.ei[i].mesh, "furrow demo");
+    mesh::write_obj(file("faces/dense_example_" + f.names[i] + ".obj"), f.dense_ei[i].mesh,
+                    "furrow demo, dense");
     map::write_exr(file("faces/example_" + f.names[i] + ".normal.exr"), f.ei_normals[i], half);
     map::write_exr(file("faces/target_" + f.names[i] + ".truth.exr"), f.truth[i], half);
   }
@@ -191,8 +203,15 @@ DemoResult run_demo(const ops::Target& target, const DemoOptions& o, const Log& 
     expression_meshes.push_back(ei[i].mesh);
     expression_normals.push_back(&ei_normals[i]);
   }
-  // Each expression baked once, for every variant.
-  const auto baked = bake_examples(t, e0_c, names, expression_meshes, bo, expression_normals);
+  // Each expression baked once, for every variant; the large scale split off as the default
+  // path does (docs/method.md 4.1: these meshes are coarse, so it leaves them as they are).
+  auto baked = bake_examples(t, e0_c, names, expression_meshes, bo, expression_normals);
+  const LargeScaleOptions split_options;
+  say("the coarse example set:");
+  const ExampleLargeScale large =
+      split_examples(e0.mesh, e0_c, names, expression_meshes, coarsest_sigma(baked, frame_form),
+                     split_options, log);
+  bake_large_scale(baked, large, t, e0_c, bo);
   std::vector<std::vector<DetailMaps>> details(variants.size());
   for (std::size_t v = 0; v < variants.size(); ++v) {
     auto o = *variants[v].options;
@@ -208,9 +227,9 @@ DemoResult run_demo(const ops::Target& target, const DemoOptions& o, const Log& 
 
   // 3. The expressions' shapes onto the target (another topology: through the atlas).
   t0 = std::chrono::steady_clock::now();
-  TransferSources sources{&t, &e0.mesh, &e0_c, {}, &f0.mesh, &f0_c};
+  TransferSources sources{&t, &large.neutral, &e0_c, {}, &f0.mesh, &f0_c};
   for (std::size_t i = 0; i < exprs.size(); ++i)
-    sources.expressions.push_back({names[i], details[0][i], names[i], ei[i].mesh});
+    sources.expressions.push_back({names[i], details[0][i], names[i], large.expressions[i]});
   TransferSetup setup = prepare_transfer(std::move(sources));
   say("deformation transfer of %zu shapes in %.1f s\n", exprs.size(), since(t0));
 
@@ -222,6 +241,7 @@ DemoResult run_demo(const ops::Target& target, const DemoOptions& o, const Log& 
   to.feather = 0.5;
   to.own_size = size;
   std::vector<EvaluationRow> rows;
+  std::vector<EvaluationMasks> masks_of(exprs.size());     // per expression, for the dense set too
   std::vector<std::vector<map::Map>> shown(exprs.size());  // per expression: pictures
   std::vector<std::vector<std::string>> labels(exprs.size());
   const float error_top = 10.0f;
@@ -231,6 +251,7 @@ DemoResult run_demo(const ops::Target& target, const DemoOptions& o, const Log& 
     EvaluationMasks masks;
     const auto measure_one = [&](const std::string& method, const map::Map& out) {
       rows.push_back(measure(names[i], method, out, truth[i], area[i], masks));
+      rows.back().examples = "coarse";
     };
     shown[i].push_back(shade_normals(truth[i]));
     labels[i].push_back(names[i] + "\ntruth");
@@ -243,6 +264,7 @@ DemoResult run_demo(const ops::Target& target, const DemoOptions& o, const Log& 
         const map::Map support = mesh::resample_to_own_uvs(setup.target_atlas, r.large_scale_atlas,
                                                            size, 0, "the target");
         masks = evaluation_masks(support, wrinkles[i], leak_region);
+        masks_of[i] = masks;
         measure_one("large scale only", r.large_scale_own);
         shown[i].push_back(shade_normals(r.large_scale_own));
         labels[i].push_back("large scale\nonly");
@@ -262,6 +284,65 @@ DemoResult run_demo(const ops::Target& target, const DemoOptions& o, const Log& 
   }
   setup.details = details[0];
   setup.form = ops::CancelForm::frame;
+
+  // 4b. The dense example set (a scan's meshes): its large scale split off by default, against
+  // the same path without the split and the raw details.
+  {
+    t0 = std::chrono::steady_clock::now();
+    const auto d0_c = synth::correspond(faces.dense_e0, t, "the dense example neutral");
+    std::vector<mesh::Mesh> dense_meshes;
+    for (const auto& f : faces.dense_ei) dense_meshes.push_back(f.mesh);
+    auto dense_baked = bake_examples(t, d0_c, names, dense_meshes, bo, expression_normals);
+    say("the dense example set:");
+    const ExampleLargeScale dense_large =
+        split_examples(faces.dense_e0.mesh, d0_c, names, dense_meshes,
+                       coarsest_sigma(dense_baked, frame_form), split_options, log);
+    if (!dense_large.record.split())
+      throw InternalError(
+          "pipeline::run_demo(): the dense examples were not split; the bound on the normal "
+          "change is above what a scan's wrinkles turn");
+    const auto unsplit_details = extract_details(target, dense_baked, t, frame_form);
+    bake_large_scale(dense_baked, dense_large, t, d0_c, bo);
+    const auto dense_details = extract_details(target, dense_baked, t, frame_form);
+    const auto dense_raw_split =
+        extract_details(target, dense_baked, t, frame_form, DetailKind::raw);
+    const auto setup_of = [&](const mesh::Mesh& n, const std::vector<mesh::Mesh>& shapes,
+                              const std::vector<DetailMaps>& d) {
+      TransferSources src{&t, &n, &d0_c, {}, &f0.mesh, &f0_c};
+      for (std::size_t i = 0; i < exprs.size(); ++i)
+        src.expressions.push_back({names[i], d[i], names[i] + " (dense)", shapes[i]});
+      return prepare_transfer(std::move(src));
+    };
+    TransferSetup split_setup =
+        setup_of(dense_large.neutral, dense_large.expressions, dense_details);
+    TransferSetup unsplit_setup = setup_of(faces.dense_e0.mesh, dense_meshes, unsplit_details);
+    say("dense examples: corresponded, baked, split, extracted and transferred in %.1f s\n",
+        since(t0));
+    for (std::size_t i = 0; i < exprs.size(); ++i) {
+      std::vector<float> w(exprs.size(), 0.0f);
+      w[i] = 1.0f;
+      const auto measure_dense = [&](const std::string& method, const map::Map& out) {
+        rows.push_back(measure(names[i], method, out, truth[i], area[i], masks_of[i]));
+        rows.back().examples = "dense";
+      };
+      split_setup.details = dense_details;
+      const auto r = transfer_frame(target, split_setup, w, to);
+      measure_dense("large scale only", r.large_scale_own);
+      measure_dense("furrow", r.normal_own);
+      split_setup.details = dense_raw_split;
+      measure_dense("raw details", transfer_frame(target, split_setup, w, to).normal_own);
+      const auto u = transfer_frame(target, unsplit_setup, w, to);
+      measure_dense("unsplit large scale", u.large_scale_own);
+      measure_dense("without the split", u.normal_own);
+      shown[i].push_back(shade_normals(r.normal_own));
+      labels[i].push_back("dense examples:\nfurrow");
+      shown[i].push_back(value_heat(angle_map(r.normal_own, truth[i]), error_top));
+      labels[i].push_back("its error");
+      shown[i].push_back(value_heat(angle_map(u.normal_own, truth[i]), error_top));
+      labels[i].push_back("without the split:\nits error");
+    }
+    say("dense examples measured at %.1f s\n", since(t0));
+  }
 
   // 5. The table, the pictures, a short animation, the report.
   std::vector<std::vector<SheetCell>> sheet;

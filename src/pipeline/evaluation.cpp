@@ -41,27 +41,41 @@ void write_results_jsonl(const std::string& path, const std::vector<EvaluationRo
   map::AtomicFile file(path);
   {
     std::ofstream out(file.temp_path());
-    for (const auto& r : rows)
-      out << nlohmann::ordered_json{{"expression", r.expression},
-                                    {"method", r.method},
-                                    {"face_mean", r.face.mean},
-                                    {"face_p95", r.face.p95},
-                                    {"wrinkles_mean", r.wrinkles.mean},
-                                    {"wrinkles_p95", r.wrinkles.p95},
-                                    {"leak_mean", r.leak.mean}}
-                 .dump()
-          << "\n";
+    for (const auto& r : rows) {
+      nlohmann::ordered_json j;
+      if (!r.examples.empty()) j["examples"] = r.examples;
+      j["expression"] = r.expression;
+      j["method"] = r.method;
+      j["face_mean"] = r.face.mean;
+      j["face_p95"] = r.face.p95;
+      j["wrinkles_mean"] = r.wrinkles.mean;
+      j["wrinkles_p95"] = r.wrinkles.p95;
+      j["leak_mean"] = r.leak.mean;
+      out << j.dump() << "\n";
+    }
     if (!out) throw OutputError("pipeline::write_results_jsonl(): cannot write '" + path + "'");
   }
   file.commit();
 }
 
+namespace {
+bool name_sets(const std::vector<EvaluationRow>& rows) {
+  for (const auto& r : rows)
+    if (!r.examples.empty()) return true;
+  return false;
+}
+}  // namespace
+
 std::string results_markdown(const std::vector<EvaluationRow>& rows, bool leak) {
-  std::string s = "| expression | method | face mean | face 95th | wrinkles mean | wrinkles 95th |";
+  const bool sets = name_sets(rows);
+  std::string s = sets ? "| examples " : "";
+  s += "| expression | method | face mean | face 95th | wrinkles mean | wrinkles 95th |";
   s += leak ? " leak mean |\n" : "\n";
-  s += std::string("| --- | --- | --- | --- | --- | --- |") + (leak ? " --- |\n" : "\n");
+  s += std::string(sets ? "| --- " : "") + "| --- | --- | --- | --- | --- | --- |" +
+       (leak ? " --- |\n" : "\n");
   char buf[256];
   for (const auto& r : rows) {
+    if (sets) s += "| " + r.examples + " ";
     std::snprintf(buf, sizeof buf, "| %s | %s | %.2f | %.2f | %.2f | %.2f |", r.expression.c_str(),
                   r.method.c_str(), r.face.mean, r.face.p95, r.wrinkles.mean, r.wrinkles.p95);
     s += buf;
@@ -76,10 +90,16 @@ std::string results_markdown(const std::vector<EvaluationRow>& rows, bool leak) 
 
 std::string results_text(const std::vector<EvaluationRow>& rows, bool leak) {
   char buf[256];
-  std::snprintf(buf, sizeof buf, "%-10s %-18s %10s %10s %10s %10s%s\n", "expression", "method",
-                "face", "face95", "wrinkles", "wrinkle95", leak ? "       leak" : "");
+  const bool sets = name_sets(rows);
+  std::snprintf(buf, sizeof buf, "%s%-10s %-18s %10s %10s %10s %10s%s\n", sets ? "examples " : "",
+                "expression", "method", "face", "face95", "wrinkles", "wrinkle95",
+                leak ? "       leak" : "");
   std::string s = buf;
   for (const auto& r : rows) {
+    if (sets) {
+      std::snprintf(buf, sizeof buf, "%-8s ", r.examples.c_str());
+      s += buf;
+    }
     std::snprintf(buf, sizeof buf, "%-10s %-18s %10.2f %10.2f %10.2f %10.2f", r.expression.c_str(),
                   r.method.c_str(), r.face.mean, r.face.p95, r.wrinkles.mean, r.wrinkles.p95);
     s += buf;

@@ -27,14 +27,47 @@ BakedExamples bake_examples(const mesh::FaceTemplate& t, const mesh::Corresponde
   return b;
 }
 
+double coarsest_sigma(const BakedExamples& baked, const ExtractOptions& options) {
+  const auto sigmas =
+      resolve_sigmas(options, baked.neutral.normal.width(), baked.neutral.normal.height());
+  return double(sigmas.back()) * texel_size(baked.neutral);
+}
+
+void bake_large_scale(BakedExamples& baked, const ExampleLargeScale& large,
+                      const mesh::FaceTemplate& t, const mesh::Correspondence& neutral_atlas,
+                      const mesh::BakeOptions& options) {
+  baked.large_scale = large.record;
+  baked.neutral_large_scale = map::Map();
+  baked.expressions_large_scale.clear();
+  if (!large.record.split()) return;
+  if (large.expressions.size() != baked.expressions.size())
+    throw InternalError(
+        "pipeline::bake_large_scale(): " + std::to_string(large.expressions.size()) +
+        " large-scale shapes for " + std::to_string(baked.expressions.size()) + " expressions");
+  mesh::BakeOptions o = options;
+  o.normal_map = nullptr;  // the shape's own normals
+  o.displacement = nullptr;
+  const auto bake_one = [&](const mesh::Mesh& m, const std::string& what) {
+    return mesh::bake(mesh::correspond_like(m, neutral_atlas, what), t, o, what)
+        .normal_and_support();
+  };
+  baked.neutral_large_scale = bake_one(large.neutral, "the neutral's large scale");
+  for (std::size_t i = 0; i < large.expressions.size(); ++i)
+    baked.expressions_large_scale.push_back(
+        bake_one(large.expressions[i], "the large scale of '" + baked.names[i] + "'"));
+}
+
 std::vector<DetailMaps> extract_details(const ops::Target& target, const BakedExamples& baked,
                                         const mesh::FaceTemplate& t, const ExtractOptions& options,
                                         DetailKind kind, const Progress& progress) {
-  const auto s0 = build_scales(target, baked.neutral.normal, &baked.neutral.support, options);
+  const bool split = baked.large_scale.split();
+  const auto s0 = build_scales(target, baked.neutral.normal, &baked.neutral.support, options,
+                               split ? &baked.neutral_large_scale : nullptr);
   std::vector<DetailMaps> out;
   for (std::size_t i = 0; i < baked.expressions.size(); ++i) {
     const auto& b = baked.expressions[i];
-    const auto si = build_scales(target, b.normal, &b.support, options);
+    const auto si = build_scales(target, b.normal, &b.support, options,
+                                 split ? &baked.expressions_large_scale[i] : nullptr);
     DetailMaps d;
     if (kind == DetailKind::raw) {
       d.sigmas = si.sigmas;
@@ -45,6 +78,7 @@ std::vector<DetailMaps> extract_details(const ops::Target& target, const BakedEx
     }
     d.attributes["furrow.template"] = t.name;
     d.attributes["furrow.cancel"] = options.form == ops::CancelForm::frame ? "frame" : "object";
+    d.attributes["furrow.large_scale"] = baked.large_scale.attribute();
     out.push_back(std::move(d));
     if (progress) progress(i + 1, baked.expressions.size(), baked.names[i]);
   }

@@ -40,7 +40,7 @@ std::string join(const std::vector<float>& v) {
 }  // namespace
 
 ScaleStack build_scales(const ops::Target& target, const map::Map& normals, const map::Map* support,
-                        const ExtractOptions& options) {
+                        const ExtractOptions& options, const map::Map* large_scale) {
   auto prepared = ops::supported_normals(normals, support);
   ScaleStack stack;
   stack.sigmas = resolve_sigmas(options, normals.width(), normals.height());
@@ -49,6 +49,21 @@ ScaleStack build_scales(const ops::Target& target, const map::Map& normals, cons
   for (float sigma : stack.sigmas)
     stack.normals.push_back(
         ops::blur(target, prepared.map, sigma, true, options.numerics, options.schedule));
+  if (large_scale) {
+    if (large_scale->width() != normals.width() || large_scale->height() != normals.height() ||
+        large_scale->channels() != 4)
+      throw InternalError(
+          "pipeline::build_scales(): the large scale's normals are " +
+          std::to_string(large_scale->width()) + " x " + std::to_string(large_scale->height()) +
+          " x " + std::to_string(large_scale->channels()) + ", expected the face's size, 4");
+    // Its own support as the confidence: the large scale reaches the surface's border, where
+    // the blur's share of the kernel falls, so that detail there is counted once too.
+    map::Map support_of(large_scale->width(), large_scale->height(), 1);
+    for (std::size_t k = 0; k < support_of.texel_count(); ++k)
+      support_of.set(k, large_scale->get(4 * k + 3));
+    stack.normals.back() =
+        ops::supported_normals(*large_scale, &support_of).map.converted(options.numerics.storage);
+  }
   return stack;
 }
 

@@ -143,7 +143,8 @@ Job read_job(const std::string& path) {
   // The examples: meshes, and their details where given.
   const json& ex = f.object(root, "examples", "");
   f.keys(ex, "examples",
-         {"neutral", "landmarks", "correspondence", "place_landmarks", "expressions", "details"});
+         {"neutral", "landmarks", "correspondence", "place_landmarks", "expressions", "details",
+          "large_scale", "coarse"});
   job.neutral = f.path(ex, "neutral", "examples");
   job.neutral_placement = f.placement(ex, "examples");
   const json& exprs = f.object(ex, "expressions", "examples");
@@ -156,6 +157,21 @@ Job read_job(const std::string& path) {
     for (const auto& [n, v] : d.items())
       if (!exprs.contains(n))
         f.fail("examples.details." + n, "has no mesh in examples.expressions");
+  }
+  if (ex.contains("large_scale")) {
+    const std::string v = f.string(ex, "large_scale", "examples");
+    if (v != "auto" && v != "smooth" && v != "off")
+      f.fail("examples.large_scale", "is '" + v + "', expected auto, smooth or off");
+    job.large_scale.mode = parse_large_scale_mode(v, "examples.large_scale");
+  }
+  if (ex.contains("coarse")) {
+    // Coarse meshes (a capture's tracked meshes) beside the detailed ones: all of them.
+    const json& c = f.object(ex, "coarse", "examples");
+    job.coarse_neutral = f.path(c, "neutral", "examples.coarse");
+    for (auto& e : job.expressions) e.coarse = f.path(c, e.name, "examples.coarse");
+    for (const auto& [n, v] : c.items())
+      if (n != "neutral" && !exprs.contains(n))
+        f.fail("examples.coarse." + n, "has no mesh in examples.expressions");
   }
   const auto names = job.names();
   const auto known = [&](const std::string& n) {

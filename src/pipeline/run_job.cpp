@@ -56,18 +56,54 @@ PreparedJob prepare_job(const ops::Target& target, const Job& job, const JobCall
       place_in_atlas(e0, job.neutral, t, job.neutral_placement, {out, "neutral"}, callbacks.log);
   std::vector<mesh::Mesh> meshes;
   for (const auto& e : job.expressions) meshes.push_back(mesh::read_mesh(e.mesh));
+  // Coarse meshes given beside the detailed ones: the large scale (docs/method.md 4.1).
+  const bool coarse_given = !job.coarse_neutral.empty();
+  std::vector<mesh::Mesh> coarse;
+  if (coarse_given)
+    for (const auto& e : job.expressions) coarse.push_back(mesh::read_mesh(e.coarse));
+  const auto given = [&] {
+    return given_large_scale(e0, mesh::read_mesh(job.coarse_neutral), names, coarse);
+  };
   std::vector<DetailMaps> details;
+  ExampleLargeScale large;
   if (job.has_details()) {
     for (const auto& e : job.expressions) {
       details.push_back(read_detail_maps(e.details));
       p.detail_files.push_back(e.details);
     }
+    // The large scale the detail files were extracted against, all the same one.
+    const auto recorded = [&](std::size_t i) {
+      const auto it = details[i].attributes.find("furrow.large_scale");
+      return it == details[i].attributes.end() ? std::string("none") : it->second;
+    };
+    for (std::size_t i = 1; i < details.size(); ++i)
+      if (recorded(i) != recorded(0))
+        throw InputError("'" + p.detail_files[i] + "' was extracted against another large scale (" +
+                         recorded(i) + ") than '" + p.detail_files[0] + "' (" + recorded(0) +
+                         "); expected detail files extracted together");
+    const auto record = LargeScaleRecord::parse(recorded(0), "'" + p.detail_files[0] + "'");
+    if (record.kind == LargeScaleRecord::Kind::given && coarse_given)
+      large = given();
+    else if (coarse_given)
+      throw InputError("coarse example meshes are given, but '" + p.detail_files[0] +
+                       "' was not extracted against them (furrow.large_scale: " + recorded(0) +
+                       "); expected the detail files of those coarse meshes");
+    else
+      large = replay_large_scale(record, e0, names, meshes, p.detail_files[0]);
+    if (record.split())
+      say(callbacks,
+          "large scale of the examples as the detail files record it: " + record.attribute());
   } else {
     const auto t0 = std::chrono::steady_clock::now();
     mesh::BakeOptions bo;
     bo.size = job.map_size;
     bo.feather = job.transfer.feather;
-    const auto baked = bake_examples(t, e0_c, names, meshes, bo);
+    auto baked = bake_examples(t, e0_c, names, meshes, bo);
+    large = coarse_given
+                ? given()
+                : split_examples(e0, e0_c, names, meshes, coarsest_sigma(baked, job.extract),
+                                 job.large_scale, callbacks.log);
+    bake_large_scale(baked, large, t, e0_c, bo);
     details = extract_details(target, baked, t, job.extract);
     const std::string dir = (fs::path(out) / "details").string();
     if (!out.empty()) fs::create_directories(dir);
@@ -77,7 +113,8 @@ PreparedJob prepare_job(const ops::Target& target, const Job& job, const JobCall
         write_detail_maps(path, details[i], job.extract,
                           {{"furrow.template", t.name},
                            {"furrow.neutral", job.neutral},
-                           {"furrow.expression", job.expressions[i].mesh}});
+                           {"furrow.expression", job.expressions[i].mesh},
+                           {"furrow.large_scale", large.record.attribute()}});
         say(callbacks,
             "details of '" + names[i] + "' (" + std::to_string(job.map_size) + " texels): " + path);
       }
@@ -86,6 +123,7 @@ PreparedJob prepare_job(const ops::Target& target, const Job& job, const JobCall
     say(callbacks, "baked and extracted " + std::to_string(names.size()) + " expression(s) in " +
                        seconds(since(t0)));
   }
+  p.large_scale = large.record;
 
   // 2. The target in the atlas; the expressions' shapes transferred onto it.
   mesh::Mesh f = mesh::read_mesh(job.target);
@@ -108,10 +146,11 @@ PreparedJob prepare_job(const ops::Target& target, const Job& job, const JobCall
   const auto f_c =
       place_in_atlas(f, job.target, t, job.target_placement, {out, "target"}, callbacks.log);
   const auto t1 = std::chrono::steady_clock::now();
-  TransferSources sources{&t, &e0, &e0_c, {}, &f, &f_c, job.through_atlas};
+  // The examples' large scale is what the deformation transfer takes (docs/method.md 4.1).
+  TransferSources sources{&t, &large.neutral, &e0_c, {}, &f, &f_c, job.through_atlas};
   for (std::size_t i = 0; i < names.size(); ++i)
     sources.expressions.push_back(
-        {names[i], std::move(details[i]), p.detail_files[i], std::move(meshes[i])});
+        {names[i], std::move(details[i]), p.detail_files[i], std::move(large.expressions[i])});
   p.setup = prepare_transfer(std::move(sources));
   say(callbacks, std::to_string(names.size()) + " shape(s) transferred " +
                      (p.setup.shared_topology ? "by the shared topology" : "through the atlas") +

@@ -81,12 +81,34 @@ SculptEvaluation evaluate_sculpts(const ops::Target& target, const SculptSet& sc
   mesh::BakeOptions bo;
   bo.size = size;
   bo.feather = o.feather;
-  const auto baked = bake_examples(t, rest_c, names, sculpt, bo);
+  auto baked = bake_examples(t, rest_c, names, sculpt, bo);
+  // The coarse captures' smoothing (fixed, so that the split cannot move the truth): the rest
+  // and each sculpt flowed alike. A capture comes with its tracked meshes of the examples, so
+  // these are the examples' large scale given beside the detailed ones (docs/method.md 4.1).
+  const auto smoothed = [&](const mesh::Mesh& m, const std::string& what) {
+    mesh::Mesh out = m;
+    out.positions = mesh::smooth_shape(m, o.smooth_time, o.smooth_iterations, what);
+    out.normals.clear();
+    out.triangle_normals.clear();
+    return out;
+  };
+  const mesh::Mesh rest_coarse = smoothed(rest, "the rest");
+  std::vector<mesh::Mesh> sculpt_coarse;
+  for (std::size_t i = 0; i < names.size(); ++i)
+    sculpt_coarse.push_back(smoothed(sculpt[i], names[i]));
+  const ExampleLargeScale large =
+      o.large_scale.mode == LargeScaleMode::off
+          ? split_examples(rest, rest_c, names, sculpt, 1.0, o.large_scale, log)
+          : given_large_scale(rest, rest_coarse, names, sculpt_coarse);
+  std::vector<DetailMaps> unsplit;
+  if (large.record.split()) unsplit = extract_details(target, baked, t, eo);
+  bake_large_scale(baked, large, t, rest_c, bo);
   const auto details = extract_details(target, baked, t, eo);
   const auto raw = extract_details(target, baked, t, eo, DetailKind::raw);
-  TransferSources sources{&t, &rest, &rest_c, {}, &rest, &rest_c};
+  TransferSources sources{&t, &large.neutral, &rest_c, {}, &rest, &rest_c};
   for (std::size_t i = 0; i < names.size(); ++i)
-    sources.expressions.push_back({names[i], details[i], sculpts.expressions[i].second, sculpt[i]});
+    sources.expressions.push_back(
+        {names[i], details[i], sculpts.expressions[i].second, large.expressions[i]});
   TransferSetup setup = prepare_transfer(std::move(sources));
   TransferOptions to;
   to.numerics = o.numerics;
@@ -96,11 +118,10 @@ SculptEvaluation evaluate_sculpts(const ops::Target& target, const SculptSet& sc
 
   // Per expression: the coarse capture, the truth (the sculpt's normals in its own UVs), the
   // methods; the wrinkle region is where the sculpt's normals differ from the capture's.
-  const auto rest_smooth = mesh::smooth_shape(rest, o.smooth_time, o.smooth_iterations, "the rest");
+  const auto& rest_smooth = rest_coarse.positions;
   SculptEvaluation result;
   for (std::size_t i = 0; i < names.size(); ++i) {
-    const auto smooth_e =
-        mesh::smooth_shape(sculpt[i], o.smooth_time, o.smooth_iterations, names[i]);
+    const auto& smooth_e = sculpt_coarse[i].positions;
     CaptureFrame capture;
     for (std::size_t v = 0; v < rest.positions.size(); ++v)
       capture.unposed.push_back({rest.positions[v][0] + smooth_e[v][0] - rest_smooth[v][0],
@@ -129,6 +150,13 @@ SculptEvaluation evaluate_sculpts(const ops::Target& target, const SculptSet& sc
         measure(names[i], "large scale only", ours.large_scale_own, truth, area, masks));
     result.rows.push_back(measure(names[i], "raw details", theirs.normal_own, truth, area, masks));
     result.rows.push_back(measure(names[i], "furrow", ours.normal_own, truth, area, masks));
+    if (!unsplit.empty()) {
+      setup.details = unsplit;
+      const auto before = transfer_frame(target, setup, w, to, &capture);
+      setup.details = details;
+      result.rows.push_back(
+          measure(names[i], "without the split", before.normal_own, truth, area, masks));
+    }
     map::write_png(file(names[i] + ".furrow.png"), shade_normals(ours.normal_own), 8,
                    map::Encoding::value);
     map::write_png(file(names[i] + ".truth.png"), shade_normals(truth), 8, map::Encoding::value);

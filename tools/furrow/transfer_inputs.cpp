@@ -19,7 +19,12 @@ void TransferInputs::add_options(po::options_description& o) {
        "NAME=FILE: an expression's detail maps (furrow extract)")                    //
       ("neutral", po::value(&neutral)->required(), "the examples' neutral mesh E0")  //
       ("expression,e", po::value(&m_expression_args)->composing(),
-       "NAME=FILE: the expression's mesh Ei (E0's topology)")                           //
+       "NAME=FILE: the expression's mesh Ei (E0's topology)")  //
+      ("coarse-neutral", po::value(&coarse_neutral),
+       "E0's coarse mesh (a capture's tracked mesh), when the details were extracted against "
+       "coarse meshes")  //
+      ("coarse-expression", po::value(&m_coarse_args)->composing(),
+       "NAME=FILE: Ei's coarse mesh, with --coarse-neutral")                            //
       ("neutral-landmarks", po::value(&neutral_atlas.landmarks), "E0's landmark file")  //
       ("neutral-correspondence", po::value(&neutral_atlas.correspondence),
        "E0's correspondence (furrow correspond)")                                               //
@@ -63,6 +68,10 @@ void TransferInputs::finish_parsing() {
     const auto [n, f] = parse_named(e, "--expression");
     expressions[n] = f;
   }
+  for (const auto& e : m_coarse_args) {
+    const auto [n, f] = parse_named(e, "--coarse-expression");
+    coarse_expressions[n] = f;
+  }
   if (details.empty()) throw UsageError("give the expressions' detail maps with -D NAME=FILE");
   const auto known = names();
   for (const auto& [n, f] : expressions)
@@ -71,6 +80,16 @@ void TransferInputs::finish_parsing() {
   for (const auto& n : known)
     if (!expressions.count(n))
       throw UsageError("expression '" + n + "' has no mesh (-e " + n + "=FILE)");
+  if (coarse_neutral.empty() && !coarse_expressions.empty())
+    throw UsageError("--coarse-expression needs --coarse-neutral");
+  for (const auto& [n, f] : coarse_expressions)
+    if (std::find(known.begin(), known.end(), n) == known.end())
+      throw UsageError("--coarse-expression '" + n + "' has no detail maps (-D " + n + "=FILE)");
+  if (!coarse_neutral.empty())
+    for (const auto& n : known)
+      if (!coarse_expressions.count(n))
+        throw UsageError("expression '" + n + "' has no coarse mesh (--coarse-expression " + n +
+                         "=FILE), which --coarse-neutral needs");
   if (!gains.empty()) options.gains = parse_numbers<float>(gains, "--gain");
   options.mode = ops::parse_blend_mode(blend);
   if (!(unit_mm > 0) || !(feather_mm >= 0))
@@ -90,7 +109,10 @@ pipeline::Job TransferInputs::job(const std::string& out_dir) const {
   j.unit_mm = unit_mm;
   j.neutral = neutral;
   j.neutral_placement = neutral_atlas.placement();
-  for (const auto& [n, file] : details) j.expressions.push_back({n, expressions.at(n), file});
+  j.coarse_neutral = coarse_neutral;
+  for (const auto& [n, file] : details)
+    j.expressions.push_back({n, expressions.at(n), file,
+                             coarse_neutral.empty() ? std::string() : coarse_expressions.at(n)});
   j.target = target;
   j.target_placement = target_atlas.placement();
   j.transfer = options;

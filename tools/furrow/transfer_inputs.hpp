@@ -18,6 +18,9 @@ struct TransferInputs {
   // Filled by add_options() + finish_parsing().
   std::vector<std::pair<std::string, std::string>> details;  // name, detail maps
   std::map<std::string, std::string> expressions;            // name -> mesh
+  // Coarse example meshes beside the detailed ones (docs/method.md 4.1): both or neither.
+  std::string coarse_neutral;
+  std::map<std::string, std::string> coarse_expressions;  // name -> mesh
   std::string neutral, target, template_path, gains, blend = "log", green = "y+";
   AtlasSource neutral_atlas, target_atlas;
   pipeline::TransferOptions options;
@@ -35,7 +38,7 @@ struct TransferInputs {
   pipeline::Job job(const std::string& out_dir) const;
 
  private:
-  std::vector<std::string> m_detail_args, m_expression_args;
+  std::vector<std::string> m_detail_args, m_expression_args, m_coarse_args;
 };
 
 // "--region-weight REGION:NAME=W" values into `out` (names checked against `names`).

@@ -13,6 +13,7 @@
 namespace furrow::pipeline {
 
 struct EvaluationRow {
+  std::string examples;  // which example set (the demo's coarse and dense ones); may be empty
   std::string expression, method;
   AngleStats face, wrinkles, leak;
 };
@@ -32,11 +33,12 @@ EvaluationRow measure(const std::string& expression, const std::string& method,
                       const map::Map& output, const map::Map& truth, const map::Map& area,
                       const EvaluationMasks& masks);
 
-// One JSON object per row (expression, method, face_mean, face_p95, wrinkles_mean,
-// wrinkles_p95, leak_mean), written atomically.
+// One JSON object per row (examples where set, expression, method, face_mean, face_p95,
+// wrinkles_mean, wrinkles_p95, leak_mean), written atomically.
 void write_results_jsonl(const std::string& path, const std::vector<EvaluationRow>& rows);
 
-// A Markdown table (with the leak column when `leak`), and the same as fixed-width text.
+// A Markdown table (with the leak column when `leak`, the examples column when a row names its
+// example set), and the same as fixed-width text.
 std::string results_markdown(const std::vector<EvaluationRow>& rows, bool leak);
 std::string results_text(const std::vector<EvaluationRow>& rows, bool leak);
 

@@ -12,6 +12,7 @@
 #include "furrow/ops/target.hpp"
 #include "furrow/pipeline/callbacks.hpp"
 #include "furrow/pipeline/extract.hpp"
+#include "furrow/pipeline/large_scale.hpp"
 
 namespace furrow::pipeline {
 
@@ -19,6 +20,11 @@ struct BakedExamples {
   std::vector<std::string> names;  // the expressions, in order
   mesh::BakedMaps neutral;
   std::vector<mesh::BakedMaps> expressions;
+  // The large scale's normals (n, support) in the atlas when the examples were split
+  // (docs/method.md 4.1): the coarsest detail is taken against them. Empty otherwise.
+  LargeScaleRecord large_scale;
+  map::Map neutral_large_scale;
+  std::vector<map::Map> expressions_large_scale;
 };
 
 // E0 in the atlas by `neutral_atlas`, each Ei corresponded like it (vertex i is vertex i),
@@ -31,13 +37,25 @@ BakedExamples bake_examples(const mesh::FaceTemplate& t, const mesh::Corresponde
                             const mesh::BakeOptions& options,
                             const std::vector<const map::Map*>& expression_normal_maps = {});
 
+// The coarsest detail scale on the skin, in mesh units: the last of `options`' sigmas (texels)
+// times the atlas's texel size measured on the baked neutral.
+double coarsest_sigma(const BakedExamples& baked, const ExtractOptions& options);
+
+// The large scale of the examples (split_examples, given_large_scale or replay_large_scale)
+// baked into the atlas like the examples, its mesh normals only, for extract_details. Nothing
+// when `large.record` is none.
+void bake_large_scale(BakedExamples& baked, const ExampleLargeScale& large,
+                      const mesh::FaceTemplate& t, const mesh::Correspondence& neutral_atlas,
+                      const mesh::BakeOptions& options);
+
 enum class DetailKind {
   cancelled,  // the method: each expression's detail with the neutral's cancelled
   raw,        // not cancelled (the paper's Figure 4, middle): a baseline for the evaluation
 };
 
-// Per expression its detail maps at `options`' sigmas, with the attributes furrow.template and
-// furrow.cancel set. `progress` reports expressions done.
+// Per expression its detail maps at `options`' sigmas, with the attributes furrow.template,
+// furrow.cancel and furrow.large_scale set; the coarsest scale against the large scale's
+// normals where `baked` has them. `progress` reports expressions done.
 std::vector<DetailMaps> extract_details(const ops::Target& target, const BakedExamples& baked,
                                         const mesh::FaceTemplate& t, const ExtractOptions& options,
                                         DetailKind kind = DetailKind::cancelled,

@@ -46,8 +46,11 @@ struct ScaleStack {
 // The sigmas of `options` for a width x height map (checked: increasing, at least one).
 std::vector<float> resolve_sigmas(const ExtractOptions& options, int width, int height);
 
+// `large_scale`: optional normals (n, support) of the face's large scale (docs/method.md 4.1),
+// which then stand for the coarsest scale N_n instead of the blur at the last sigma, so that
+// the details add up from the large scale to the face exactly.
 ScaleStack build_scales(const ops::Target& target, const map::Map& normals, const map::Map* support,
-                        const ExtractOptions& options);
+                        const ExtractOptions& options, const map::Map* large_scale = nullptr);
 
 // An expression's cancelled detail maps: details[s-1] = qhat_s, frames[s-1] = its N_s (the
 // example's frame at that scale, which the frame-form transfer carries from).

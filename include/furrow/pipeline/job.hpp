@@ -12,6 +12,7 @@
 #include "furrow/pipeline/extract.hpp"
 #include "furrow/pipeline/face_placement.hpp"
 #include "furrow/pipeline/frame_output.hpp"
+#include "furrow/pipeline/large_scale.hpp"
 #include "furrow/pipeline/sequence_input.hpp"
 #include "furrow/pipeline/transfer.hpp"
 
@@ -21,6 +22,7 @@ struct ExampleExpressionSource {
   std::string name;
   std::string mesh;     // Ei, of E0's topology
   std::string details;  // its detail file (furrow extract); empty: baked and extracted here
+  std::string coarse;   // its coarse mesh beside the detailed one (empty: none given)
 };
 
 struct Job {
@@ -32,6 +34,10 @@ struct Job {
   std::string neutral;  // E0
   FacePlacement neutral_placement;
   std::vector<ExampleExpressionSource> expressions;
+  // The examples' large scale (docs/method.md 4.1): smoothed here (by `large_scale`), or given
+  // as coarse meshes, `coarse_neutral` and each expression's `coarse`.
+  LargeScaleOptions large_scale;
+  std::string coarse_neutral;
 
   std::string target;  // F
   FacePlacement target_placement;

@@ -27,6 +27,7 @@ struct PreparedJob {
   std::unique_ptr<mesh::FaceTemplate> face_template;
   TransferSetup setup;
   std::vector<std::string> detail_files;  // per expression: given, or written here
+  LargeScaleRecord large_scale;           // the examples' large scale the transfer took
 };
 
 // Everything up to the frames. With job.output_folder set, details baked here are written to

@@ -14,6 +14,7 @@
 #include "furrow/ops/target.hpp"
 #include "furrow/pipeline/callbacks.hpp"
 #include "furrow/pipeline/evaluation.hpp"
+#include "furrow/pipeline/large_scale.hpp"
 
 namespace furrow::pipeline {
 
@@ -38,13 +39,18 @@ struct SculptEvaluationOptions {
   double feather = 5.0 / 190.0;  // mesh units (5 mm; Jerry's units are about 19 cm)
   // The wrinkle region: where the sculpt's normals differ from the capture's by more than this.
   double wrinkle_degrees = 2.0;
+  // The examples' split into large scale and details (docs/method.md 4.1), as `furrow run`
+  // does it; the captures' own smoothing above stays fixed, so that it cannot move the truth.
+  LargeScaleOptions large_scale;
   ops::Numerics numerics;
   ops::Schedule schedule;
 };
 
 struct SculptEvaluation {
-  std::vector<EvaluationRow> rows;  // per expression: large scale only, raw details, furrow
-  std::string report;               // report.md
+  // Per expression: large scale only, raw details, furrow and, where the examples were split,
+  // furrow without the split.
+  std::vector<EvaluationRow> rows;
+  std::string report;  // report.md
 };
 
 SculptEvaluation evaluate_sculpts(const ops::Target& target, const SculptSet& sculpts,
