@@ -7,6 +7,7 @@
 
 #include "furrow/error.hpp"
 #include "furrow/mesh/face_template.hpp"
+#include "furrow/pipeline/large_scale.hpp"
 #include "furrow/pipeline/sculpt_evaluation.hpp"
 #include "test_support.hpp"
 
@@ -118,6 +119,55 @@ TEST_CASE("a job file: details given for every expression, weights as one frame"
   CHECK(job.expressions[0].details == f.dir.file("smile.exr"));
   CHECK(job.fixed_weights.at("smile") == 0.5f);
   CHECK(job.sequence.given() == 0);
+}
+
+TEST_CASE("a job file: the examples' split and their coarse meshes") {
+  const JobFolder f;
+  for (const char* c : {"c0.obj", "c_smile.obj", "c_frown.obj"})
+    std::ofstream(f.dir.file(c)) << "x";
+  CHECK(pipeline::read_job(f.job(k_minimal)).large_scale.mode ==
+        pipeline::LargeScaleMode::automatic);
+  const std::string ex = R"("expressions": {"smile": "smile.obj", "frown": "frown.obj"})";
+  const auto off = pipeline::read_job(f.job(with(k_minimal, ex, ex + R"(, "split": "off")")));
+  CHECK(off.large_scale.mode == pipeline::LargeScaleMode::off);
+  CHECK(input_error(f.job(with(k_minimal, ex, ex + R"(, "split": "blur")"))) ==
+        "'" + f.dir.file("job.json") + "': examples.split is 'blur', expected auto, smooth or off");
+  const auto coarse = pipeline::read_job(f.job(with(
+      k_minimal, ex,
+      ex +
+          R"(, "coarse": {"neutral": "c0.obj", "smile": "c_smile.obj", "frown": "c_frown.obj"})")));
+  CHECK(coarse.coarse_neutral == f.dir.file("c0.obj"));
+  CHECK(coarse.expressions[0].coarse == f.dir.file("c_smile.obj"));
+  // Every expression needs its coarse mesh, and no other name is taken.
+  CHECK(
+      input_error(f.job(with(k_minimal, ex,
+                             ex + R"(, "coarse": {"neutral": "c0.obj", "smile": "c_smile.obj"})")))
+          .find("examples.coarse.frown is missing") != std::string::npos);
+  CHECK(input_error(f.job(with(k_minimal, ex,
+                               ex + R"(, "coarse": {"neutral": "c0.obj", "smile": "c_smile.obj",
+                                  "frown": "c_frown.obj", "jaw": "c0.obj"})")))
+            .find("examples.coarse.jaw has no mesh") != std::string::npos);
+}
+
+TEST_CASE("the large scale a detail file records reads back, and nothing else does") {
+  pipeline::LargeScaleRecord r;
+  CHECK(r.attribute() == "none");
+  CHECK(!pipeline::LargeScaleRecord::parse("none", "f").split());
+  r.kind = pipeline::LargeScaleRecord::Kind::diffusion;
+  r.sigma = 0.375;
+  r.time = 0.0703125;
+  r.steps = 4;
+  const auto back = pipeline::LargeScaleRecord::parse(r.attribute(), "f");
+  CHECK(back.kind == pipeline::LargeScaleRecord::Kind::diffusion);
+  CHECK(back.sigma == r.sigma);
+  CHECK(back.time == r.time);
+  CHECK(back.steps == 4);
+  CHECK(pipeline::LargeScaleRecord::parse("given coarse meshes", "f").kind ==
+        pipeline::LargeScaleRecord::Kind::given);
+  for (const char* bad : {"", "diffusion", "diffusion sigma=1 time=-1 steps=4",
+                          "diffusion sigma=1 time=1 steps=4 more", "smooth"})
+    CHECK_THROWS_WITH_AS(pipeline::LargeScaleRecord::parse(bad, "'d.exr'"),
+                         doctest::Contains("'d.exr': furrow.large_scale is"), InputError);
 }
 
 TEST_CASE("a sculpt set: the rest and every other PREFIX_NAME mesh beside it") {

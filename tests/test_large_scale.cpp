@@ -6,6 +6,7 @@
 
 #include "furrow/error.hpp"
 #include "furrow/mesh/large_scale.hpp"
+#include "furrow/pipeline/large_scale.hpp"
 #include "mesh_fixtures.hpp"
 
 using namespace furrow;
@@ -112,4 +113,73 @@ TEST_CASE("the large-scale filter refuses bad times, steps and shapes of another
   const mesh::LargeScaleFilter L(plane, 1e-3, 4, "p");
   CHECK_THROWS_WITH_AS(L.apply({{0, 0, 0}}, "the other face"), doctest::Contains("the other face"),
                        InputError);
+}
+
+TEST_CASE("split_examples smooths examples that carry detail in their geometry, not coarse ones") {
+  // A gently curved face (a cap) as the coarse meshes, and the same with ripples of a few
+  // spacings as the detailed ones; the coarsest detail scale two spacings.
+  mesh::Vec3 centre;
+  const mesh::Mesh cap = test::sphere_cap(40, 3.0, centre);
+  mesh::Mesh rippled = cap, rippled_expr = cap;
+  for (std::size_t v = 0; v < cap.positions.size(); ++v) {
+    const auto& p = cap.positions[v];
+    const double r = 0.004 * std::sin(p[0] * 22) * std::sin(p[1] * 19);
+    rippled.positions[v] = {p[0], p[1], p[2] + r};
+    rippled_expr.positions[v] = {p[0], p[1] + 0.01, p[2] + 1.5 * r};
+  }
+  mesh::Mesh cap_expr = cap;
+  for (auto& p : cap_expr.positions) p[1] += 0.01;
+  // The face: the vertices away from the free border (which the diffusion curls a little).
+  mesh::Correspondence face;
+  face.input_vertices = cap.positions.size();
+  for (std::size_t v = 0; v < cap.positions.size(); ++v) {
+    face.input_vertex.push_back(std::int64_t(v));
+    const auto& p = test::plane_grid(40).positions[v];
+    face.in_atlas.push_back(std::fabs(p[0]) < 0.8 && std::fabs(p[1]) < 0.8 ? 1 : 0);
+  }
+  const mesh::Correspondence& whole = face;
+  const double sigma = 0.1;
+  pipeline::LargeScaleOptions o;
+  std::vector<std::string> log;
+  const auto coarse = pipeline::split_examples(cap, whole, {"up"}, {cap_expr}, sigma, o,
+                                               [&](const std::string& l) { log.push_back(l); });
+  CHECK(!coarse.record.split());
+  CHECK(coarse.expressions[0].positions == cap_expr.positions);  // as given
+  CHECK(log.size() == 4);  // the measure, the neutral and 'up', the decision
+  const auto dense = pipeline::split_examples(rippled, whole, {"up"}, {rippled_expr}, sigma, o);
+  REQUIRE(dense.record.split());
+  CHECK(dense.record.time == doctest::Approx(sigma * sigma / 2));
+  REQUIRE(dense.removed.size() == 2);
+  CHECK(dense.removed[1].p95_degrees > o.bound_degrees);
+  // The ripples are gone from the large scale (it is the cap's, which the diffusion shrinks by
+  // t 2 / R), the expression's motion stays.
+  const auto cap_large = mesh::LargeScaleFilter(cap, dense.record.time, o.steps, "the cap")
+                             .apply(cap.positions, "the cap");
+  double worst = 0, moved = 0;
+  for (std::size_t v = 0; v < cap.positions.size(); ++v) {
+    const auto& p = cap.positions[v];
+    if (std::fabs(p[0]) > 0.5 || std::fabs(p[1]) > 0.5) continue;
+    worst = std::max(worst, std::fabs(dense.neutral.positions[v][2] - cap_large[v][2]));
+    moved += (dense.expressions[0].positions[v][1] - dense.neutral.positions[v][1]);
+  }
+  CHECK(worst < 0.0008);  // of ripples 0.004 deep
+  CHECK(moved > 0);
+  // `smooth` always smooths, `off` never; a detail file's record makes the same shapes again.
+  o.mode = pipeline::LargeScaleMode::smooth;
+  CHECK(pipeline::split_examples(cap, whole, {"up"}, {cap_expr}, sigma, o).record.split());
+  o.mode = pipeline::LargeScaleMode::off;
+  CHECK(!pipeline::split_examples(rippled, whole, {"up"}, {rippled_expr}, sigma, o).record.split());
+  const auto again = pipeline::replay_large_scale(
+      pipeline::LargeScaleRecord::parse(dense.record.attribute(), "d.exr"), rippled, {"up"},
+      {rippled_expr}, "d.exr");
+  double replay_diff = 0;
+  for (std::size_t v = 0; v < cap.positions.size(); ++v)
+    for (int c = 0; c < 3; ++c)
+      replay_diff =
+          std::max(replay_diff, std::fabs(again.expressions[0].positions[v][std::size_t(c)] -
+                                          dense.expressions[0].positions[v][std::size_t(c)]));
+  CHECK(replay_diff < 1e-9);
+  // Coarse meshes given must be of the neutral's topology.
+  CHECK_THROWS_WITH_AS(pipeline::given_large_scale(cap, cap, {"up"}, {test::plane_grid(3)}),
+                       doctest::Contains("'up'"), InputError);
 }

@@ -144,7 +144,7 @@ Job read_job(const std::string& path) {
   const json& ex = f.object(root, "examples", "");
   f.keys(ex, "examples",
          {"neutral", "landmarks", "correspondence", "place_landmarks", "expressions", "details",
-          "large_scale", "coarse"});
+          "split", "coarse"});
   job.neutral = f.path(ex, "neutral", "examples");
   job.neutral_placement = f.placement(ex, "examples");
   const json& exprs = f.object(ex, "expressions", "examples");
@@ -158,11 +158,11 @@ Job read_job(const std::string& path) {
       if (!exprs.contains(n))
         f.fail("examples.details." + n, "has no mesh in examples.expressions");
   }
-  if (ex.contains("large_scale")) {
-    const std::string v = f.string(ex, "large_scale", "examples");
+  if (ex.contains("split")) {
+    const std::string v = f.string(ex, "split", "examples");
     if (v != "auto" && v != "smooth" && v != "off")
-      f.fail("examples.large_scale", "is '" + v + "', expected auto, smooth or off");
-    job.large_scale.mode = parse_large_scale_mode(v, "examples.large_scale");
+      f.fail("examples.split", "is '" + v + "', expected auto, smooth or off");
+    job.large_scale.mode = parse_large_scale_mode(v, "examples.split");
   }
   if (ex.contains("coarse")) {
     // Coarse meshes (a capture's tracked meshes) beside the detailed ones: all of them.

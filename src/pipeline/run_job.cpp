@@ -71,6 +71,7 @@ PreparedJob prepare_job(const ops::Target& target, const Job& job, const JobCall
       details.push_back(read_detail_maps(e.details));
       p.detail_files.push_back(e.details);
     }
+    check_detail_maps(details, p.detail_files, t);
     // The large scale the detail files were extracted against, all the same one.
     const auto recorded = [&](std::size_t i) {
       const auto it = details[i].attributes.find("furrow.large_scale");

@@ -7,6 +7,35 @@
 
 namespace furrow::pipeline {
 
+ops::CancelForm check_detail_maps(const std::vector<DetailMaps>& details,
+                                  const std::vector<std::string>& detail_paths,
+                                  const mesh::FaceTemplate& t) {
+  ops::CancelForm form = ops::CancelForm::frame;
+  for (std::size_t i = 0; i < details.size(); ++i) {
+    const auto& d = details[i];
+    if (d.details.empty())
+      throw InputError("pipeline::prepare_transfer(): '" + detail_paths[i] +
+                       "' has no detail layers");
+    if (d.details[0].width() != d.details[0].height())
+      throw InputError("pipeline::prepare_transfer(): '" + detail_paths[i] + "' is " +
+                       std::to_string(d.details[0].width()) + " x " +
+                       std::to_string(d.details[0].height()) + ", expected a square atlas map");
+    if (i > 0 &&
+        (d.details[0].width() != details[0].details[0].width() || d.sigmas != details[0].sigmas))
+      throw InputError("pipeline::prepare_transfer(): '" + detail_paths[i] +
+                       "' has another size or other sigmas than '" + detail_paths[0] +
+                       "'; expected detail maps extracted together");
+    const auto tmpl = d.attributes.find("furrow.template");
+    if (tmpl != d.attributes.end() && tmpl->second != t.name)
+      throw InputError("pipeline::prepare_transfer(): '" + detail_paths[i] +
+                       "' was made in the atlas of template '" + tmpl->second + "', expected '" +
+                       t.name + "'");
+    const auto cancel = d.attributes.find("furrow.cancel");
+    if (cancel != d.attributes.end()) form = ops::parse_cancel_form(cancel->second);
+  }
+  return form;
+}
+
 TransferSetup prepare_transfer(TransferSources sources) {
   if (!sources.face_template || !sources.neutral || !sources.neutral_atlas || !sources.target ||
       !sources.target_atlas)
@@ -28,28 +57,7 @@ TransferSetup prepare_transfer(TransferSources sources) {
     expressions.push_back(std::move(e.mesh));
   }
   TransferSetup s;
-  for (std::size_t i = 0; i < details.size(); ++i) {
-    const auto& d = details[i];
-    if (d.details.empty())
-      throw InputError("pipeline::prepare_transfer(): '" + detail_paths[i] +
-                       "' has no detail layers");
-    if (d.details[0].width() != d.details[0].height())
-      throw InputError("pipeline::prepare_transfer(): '" + detail_paths[i] + "' is " +
-                       std::to_string(d.details[0].width()) + " x " +
-                       std::to_string(d.details[0].height()) + ", expected a square atlas map");
-    if (i > 0 &&
-        (d.details[0].width() != details[0].details[0].width() || d.sigmas != details[0].sigmas))
-      throw InputError("pipeline::prepare_transfer(): '" + detail_paths[i] +
-                       "' has another size or other sigmas than '" + detail_paths[0] +
-                       "'; expected detail maps extracted together");
-    const auto tmpl = d.attributes.find("furrow.template");
-    if (tmpl != d.attributes.end() && tmpl->second != t.name)
-      throw InputError("pipeline::prepare_transfer(): '" + detail_paths[i] +
-                       "' was made in the atlas of template '" + tmpl->second + "', expected '" +
-                       t.name + "'");
-    const auto form = d.attributes.find("furrow.cancel");
-    if (form != d.attributes.end()) s.form = ops::parse_cancel_form(form->second);
-  }
+  s.form = check_detail_maps(details, detail_paths, t);
   s.names = std::move(names);
   s.details = std::move(details);
   s.face_template = &t;

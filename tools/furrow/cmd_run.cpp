@@ -12,13 +12,13 @@ namespace po = boost::program_options;
 
 int cmd_run(const Args& args) {
   po::options_description options("furrow run");
-  std::string job_path, large_scale;
+  std::string job_path, split;
   DeviceOptions dev;
   options.add_options()("job", po::value(&job_path)->required(),
                         "the job file (JSON; docs/jobs.md)")  //
-      ("large-scale", po::value(&large_scale),
-       "the examples' large scale, instead of the job's examples.large_scale: auto (smoothed "
-       "when their meshes carry detail), smooth or off (docs/method.md 4.1)");
+      ("split", po::value(&split),
+       "the examples' split into large scale and details, instead of the job's examples.split: "
+       "auto (their meshes smoothed when they carry detail), smooth or off (docs/method.md 4.1)");
   dev.add_to(options);
   po::positional_options_description pos;
   pos.add("job", 1);
@@ -29,8 +29,7 @@ int cmd_run(const Args& args) {
   const auto start = std::chrono::steady_clock::now();
   // Everything the job names is checked before any slow work.
   pipeline::Job job = pipeline::read_job(job_path);
-  if (!large_scale.empty())
-    job.large_scale.mode = pipeline::parse_large_scale_mode(large_scale, "--large-scale");
+  if (!split.empty()) job.large_scale.mode = pipeline::parse_large_scale_mode(split, "--split");
   dev.open();
   job.extract.numerics = job.transfer.numerics = dev.numerics();
   job.extract.schedule = job.transfer.schedule = dev.schedule();

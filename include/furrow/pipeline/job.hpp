@@ -35,7 +35,8 @@ struct Job {
   FacePlacement neutral_placement;
   std::vector<ExampleExpressionSource> expressions;
   // The examples' large scale (docs/method.md 4.1): smoothed here (by `large_scale`), or given
-  // as coarse meshes, `coarse_neutral` and each expression's `coarse`.
+  // as coarse meshes, `coarse_neutral` and each expression's `coarse` (keys examples.split and
+  // examples.coarse).
   LargeScaleOptions large_scale;
   std::string coarse_neutral;
 

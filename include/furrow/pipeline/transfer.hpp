@@ -61,7 +61,13 @@ struct TransferSources {
   bool through_atlas = false;
 };
 
-// Checks the details agree (size, sigmas, template) and transfers each expression's shape: by
+// Checks that detail maps were extracted together (one size, one set of sigmas) in `t`'s
+// atlas, naming the file at fault (`detail_paths`) in an InputError; returns their cancel form.
+ops::CancelForm check_detail_maps(const std::vector<DetailMaps>& details,
+                                  const std::vector<std::string>& detail_paths,
+                                  const mesh::FaceTemplate& t);
+
+// Checks the details agree (check_detail_maps) and transfers each expression's shape: by
 // the shared topology where the target has the examples' (a registered face), else through the
 // atlas. Throws InputError naming the file or expression at fault.
 TransferSetup prepare_transfer(TransferSources sources);
