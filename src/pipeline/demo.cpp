@@ -384,8 +384,11 @@ DemoResult run_demo(const ops::Target& target, const DemoOptions& o, const Log& 
         "brows up, frown, smile; meshes of "
      << e0.mesh.positions.size() << " vertices with detailed normal maps) and a target person ("
      << f0.mesh.positions.size()
-     << " vertices, another topology and shape, its own details not given). Maps " << size << " x "
-     << size
+     << " vertices, another topology and shape, its own details not given). Two example sets: "
+        "coarse (tracked meshes, the large scale only) and dense (the same person's meshes "
+        "carrying the wrinkles, aging lines and pores in their geometry, as a scan does; same "
+        "normal maps). Maps "
+     << size << " x " << size
      << ". The error is the angle between the output and the true normals, area-weighted, in "
         "degrees.\n\n"
      << "- face: where the atlas reaches on the target;\n- wrinkles: the expression's wrinkle "
@@ -396,6 +399,9 @@ DemoResult run_demo(const ops::Target& target, const DemoOptions& o, const Log& 
   md << "\nMethods: large scale only = deformation transfer, no details (the paper's Figure 4, "
         "left); ";
   for (const auto& v : variants) md << v.name << " = " << v.what << "; ";
+  md << "without the split = the dense meshes transferred as they are and the coarsest detail "
+        "the blur (docs/method.md 4.1); unsplit large scale = the dense meshes transferred, no "
+        "details.";
   md << "\n\n![comparison](comparison.png)\n\nPer expression: the truth, the large scale only and "
         "its error, "
         "furrow and its error, the raw details and their error (0 to 10 degrees).\n";

@@ -121,7 +121,11 @@ void write_detail_maps(const std::string& path, const DetailMaps& maps,
     layers.push_back({"s" + std::to_string(s + 1), maps.details[s]});
   for (std::size_t s = 0; s < maps.frames.size(); ++s)
     layers.push_back({"f" + std::to_string(s + 1), maps.frames[s]});
-  map::write_exr(path, layers, detail_write_options(maps.sigmas, options, extra_attributes));
+  auto w = detail_write_options(maps.sigmas, options, extra_attributes);
+  // What the maps say of themselves (furrow.template, furrow.large_scale: extract_details), where
+  // this writer and the caller say nothing else.
+  for (const auto& [k, v] : maps.attributes) w.attributes.emplace(k, v);
+  map::write_exr(path, layers, w);
 }
 
 DetailMaps read_detail_maps(const std::string& path) {

@@ -150,12 +150,20 @@ SculptEvaluation evaluate_sculpts(const ops::Target& target, const SculptSet& sc
         measure(names[i], "large scale only", ours.large_scale_own, truth, area, masks));
     result.rows.push_back(measure(names[i], "raw details", theirs.normal_own, truth, area, masks));
     result.rows.push_back(measure(names[i], "furrow", ours.normal_own, truth, area, masks));
+    // Where each method is off, 0 to 20 degrees (the wrinkle region's errors reach that).
+    const auto error_png = [&](const std::string& name, const map::Map& out) {
+      map::write_png(file(names[i] + "." + name + "_error.png"),
+                     value_heat(angle_map(out, truth), 20.0f), 8, map::Encoding::value);
+    };
+    error_png("capture", ours.large_scale_own);
+    error_png("furrow", ours.normal_own);
     if (!unsplit.empty()) {
       setup.details = unsplit;
       const auto before = transfer_frame(target, setup, w, to, &capture);
       setup.details = details;
       result.rows.push_back(
           measure(names[i], "without the split", before.normal_own, truth, area, masks));
+      error_png("unsplit", before.normal_own);
     }
     map::write_png(file(names[i] + ".furrow.png"), shade_normals(ours.normal_own), 8,
                    map::Encoding::value);

@@ -2,8 +2,9 @@
 // against their true normals (pipeline/evaluation.hpp), with a report. An example person
 // (meshes of one topology with detailed normal maps, its own aging lines) and a target person
 // of another topology; every expression transferred by furrow and by the baselines (the large
-// scale only, the raw details), the object form and two other sigma sets; a comparison sheet,
-// a short animation, report.md and results.jsonl. `furrow demo` is this.
+// scale only, the raw details), the object form and two other sigma sets; the same for a dense
+// example set (a scan's meshes) with and without the split (docs/method.md 4.1); a comparison
+// sheet, a short animation, report.md and results.jsonl. `furrow demo` is this.
 #pragma once
 
 #include <string>

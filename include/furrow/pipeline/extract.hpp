@@ -69,7 +69,8 @@ DetailMaps extract_expression(const ops::Target& target, const ScaleStack& neutr
                               const ScaleStack& expression, const ExtractOptions& options);
 
 // One EXR per expression: layers s1..sn (qhat, x y z w) and f1..fn (frame normal, x y z w),
-// plus provenance attributes (furrow version, sigmas, form, numerics, coordinate space).
+// plus provenance attributes (furrow version, sigmas, form, numerics, coordinate space), then
+// `extra_attributes`, then the maps' own attributes where neither sets the key.
 void write_detail_maps(const std::string& path, const DetailMaps& maps,
                        const ExtractOptions& options,
                        const std::map<std::string, std::string>& extra_attributes = {});

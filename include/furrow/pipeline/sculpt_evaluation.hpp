@@ -31,7 +31,9 @@ SculptSet find_sculpts(const std::string& folder, const std::string& rest_file);
 
 struct SculptEvaluationOptions {
   std::string landmarks;  // the rest's landmark file
-  std::string out_dir;    // report.md, results.jsonl, NAME.furrow.png, NAME.truth.png
+  // report.md, results.jsonl, NAME.furrow.png, NAME.truth.png and error heat maps (0 to 20
+  // degrees) NAME.capture_error.png, NAME.furrow_error.png, NAME.unsplit_error.png
+  std::string out_dir;
   int size = 1024;
   double smooth_time = 2e-5;  // mean curvature flow making the coarse captures
   int smooth_iterations = 10;

@@ -62,9 +62,9 @@ struct Face {
 // The mesh is the large-scale face (the head moved by the expression), as a capture's tracked
 // mesh is; the fine geometry (pores, aging lines, wrinkles) is in the normal maps. With
 // `displaced`, the mesh carries the displacement too (with the person's own details or not):
-// its vertices are 0.6 mm apart, so it resolves wrinkles but not pores. A large-scale transfer
-// of displaced meshes would carry their wrinkles as shape, which the details then add again
-// (docs/method.md 2: the coarsest scale must stay finer than what the deformed target carries).
+// its vertices are 0.6 mm apart, so it resolves wrinkles and aging lines and pores only in part:
+// the demo's dense example set, a scan's meshes. Transferred as they are, their wrinkles would
+// move as shape while the details add them again; the split (docs/method.md 4.1) prevents it.
 Face make_face(const Person& p, Expression e, const mesh::FaceTemplate& t, bool displaced = false,
                bool own_details = true);
 
