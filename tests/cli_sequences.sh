@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # ctest cli.sequences_and_jobs: furrow run / animate end to end on ICT-FaceKit at a small size
 # (a job from meshes, keyframes, the Live Link style CSV through the ARKit name map, a capture
-# driving fitted weights) and their error paths (exit codes and messages naming file and value,
+# driving fitted weights; the examples' split into large scale and details, smoothed and given as
+# coarse meshes, recorded in the detail files and replayed) and their error paths (exit codes and messages naming file and value,
 # nothing half-written). Skipped (passing) where ../shared/data is absent.
 set -euo pipefail
 furrow=$1 data=$2 out=$3 src=$4
@@ -34,6 +35,28 @@ for f in 0001 0034 0067 0100; do
   test -s run/frames/normal.$f.exr && test -s run/frames/normal_ts.$f.exr && test -s run/frames/mesh.$f.obj
 done
 test -s run/sheet.png && test -s run/details/detail_jawOpen.exr && test -s run/target.atlas.json
+# The split (docs/method.md 4.1): the log says per example how far smoothing turns its normals,
+# and the detail files record the large scale they were taken against.
+[ "$(grep -c "^furrow run:   '" run.err)" = 3 ] && grep -q "^furrow run:   the neutral: mean" run.err
+"$furrow" info run/details/detail_jawOpen.exr | grep -q "furrow.large_scale = diffusion sigma="
+# Coarse meshes given beside the detailed ones (here the same meshes, as a capture's tracked ones).
+cat > coarse.json <<JSON
+{
+  "examples": {
+    "neutral": "$ict/generic_neutral_mesh.obj", "correspondence": "run/neutral.atlas.json",
+    "expressions": {"mouthSmile_L": "$ict/mouthSmile_L.obj", "jawOpen": "$ict/jawOpen.obj"},
+    "coarse": {"neutral": "$ict/generic_neutral_mesh.obj", "mouthSmile_L": "$ict/mouthSmile_L.obj",
+               "jawOpen": "$ict/jawOpen.obj"}
+  },
+  "target": {"mesh": "$ict/identity000.obj", "correspondence": "run/target.atlas.json"},
+  "sequence": {"weights": {"jawOpen": 1}},
+  "maps": {"size": 128},
+  "output": {"folder": "coarse"}
+}
+JSON
+"$furrow" run coarse.json > /dev/null 2> coarse.err
+"$furrow" info coarse/details/detail_jawOpen.exr | grep -q "furrow.large_scale = given coarse meshes"
+test -s coarse/frames/normal.0001.exr
 [ "$(wc -l < run/frames/weights.csv)" = 5 ]
 # The same examples, by detail files and correspondences, through animate with keyframes.
 common=(-D mouthSmile_L=run/details/detail_mouthSmile_L.exr -D jawOpen=run/details/detail_jawOpen.exr
@@ -73,6 +96,15 @@ sed 's|"frames": "1-100x33"|"frame": "1-100x33"|' job.json > bad_key.json
 expect 3 '"frame" is not a known key' "$furrow" run bad_key.json
 sed 's|"frames": "1-100x33"|"frames": "9-1"|' job.json > bad_range.json
 expect 3 "frames is bad" "$furrow" run bad_range.json
+sed 's|"examples": {|"examples": {"split": "blur",|' job.json > bad_split.json
+expect 3 "examples.split is 'blur', expected auto, smooth or off" "$furrow" run bad_split.json
+expect 2 "--split: 'blur', expected auto, smooth or off" "$furrow" run job.json --split blur
+expect 2 "--coarse-expression needs --coarse-neutral" "$furrow" transfer "${common[@]}" \
+  --coarse-expression jawOpen="$ict/jawOpen.obj" -w jawOpen=1 -o bad8
+expect 3 "was not extracted against them" "$furrow" transfer "${common[@]}" \
+  --coarse-neutral "$ict/generic_neutral_mesh.obj" --coarse-expression jawOpen="$ict/jawOpen.obj" \
+  --coarse-expression mouthSmile_L="$ict/mouthSmile_L.obj" --coarse-expression browInnerUp_L="$ict/browInnerUp_L.obj" \
+  -w jawOpen=1 -o bad9
 printf 'JawOpen,BrowInnerUp\n' > empty.csv
 expect 3 "no frames" "$furrow" animate "${common[@]}" --curves empty.csv -o bad1
 printf 'JawOpen\n0.5\nlots\n' > nan.csv
@@ -89,9 +121,18 @@ expect 3 "small/detail_jawOpen.exr' has another size" "$furrow" transfer -D mout
   -D jawOpen=small/detail_jawOpen.exr --neutral "$ict/generic_neutral_mesh.obj" -e mouthSmile_L="$ict/mouthSmile_L.obj" \
   -e jawOpen="$ict/jawOpen.obj" --neutral-correspondence run/neutral.atlas.json -t "$ict/identity000.obj" \
   --target-correspondence run/target.atlas.json -w jawOpen=1 -o bad6
+# Detail files taken against different large scales are refused, naming both.
+mkdir -p plain && "$furrow" bake "$ict/generic_neutral_mesh.obj" --correspondence run/neutral.atlas.json -o plain/n --size 128 > /dev/null
+"$furrow" bake "$ict/jawOpen.obj" --correspondence run/neutral.atlas.json -o plain/j --size 128 > /dev/null
+"$furrow" extract --neutral-map plain/n/normal.exr -m jawOpen=plain/j/normal.exr --mask plain/n/support.exr -o plain > /dev/null
+expect 3 "plain/detail_jawOpen.exr' was extracted against another large scale (none)" "$furrow" transfer \
+  -D mouthSmile_L=run/details/detail_mouthSmile_L.exr -D jawOpen=plain/detail_jawOpen.exr \
+  --neutral "$ict/generic_neutral_mesh.obj" -e mouthSmile_L="$ict/mouthSmile_L.obj" -e jawOpen="$ict/jawOpen.obj" \
+  --neutral-correspondence run/neutral.atlas.json -t "$ict/identity000.obj" \
+  --target-correspondence run/target.atlas.json -w jawOpen=1 -o bad10
 # A landmark file of another template.
 sed 's|"template": "face68"|"template": "face51"|' run/target.landmarks.json > other.landmarks.json
 expect 3 "face51" "$furrow" correspond "$ict/identity000.obj" -l other.landmarks.json -o bad7
-for d in bad1 bad2 bad3 bad4 bad5 bad6; do [ ! -e "$d" ] || [ -z "$(ls -A "$d")" ]; done
+for d in bad1 bad2 bad3 bad4 bad5 bad6 bad8 bad9 bad10; do [ ! -e "$d" ] || [ -z "$(ls -A "$d")" ]; done
 [ -z "$(find . -name '*.tmp*' -o -name '.furrow-*')" ]
 echo "cli sequences: ok"

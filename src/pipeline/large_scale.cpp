@@ -1,6 +1,7 @@
 #include "furrow/pipeline/large_scale.hpp"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <sstream>
@@ -128,6 +129,7 @@ ExampleLargeScale split_examples(const mesh::Mesh& neutral,
   if (!(sigma > 0) || !std::isfinite(sigma))
     throw InternalError("pipeline::split_examples(): sigma " + std::to_string(sigma));
   const double time = mesh::diffusion_time(sigma);
+  const auto start = std::chrono::steady_clock::now();
   const mesh::LargeScaleFilter L(neutral, time, o.steps, "the neutral");
   const auto on_face = neutral_atlas.input_in_atlas();
   std::vector<std::vector<mesh::Vec3>> smoothed{L.apply(neutral.positions, "the neutral")};
@@ -141,11 +143,12 @@ ExampleLargeScale split_examples(const mesh::Mesh& neutral,
   for (const auto& r : out.removed) worst = std::max(worst, r.p95_degrees);
   const bool apply = o.mode == LargeScaleMode::smooth || worst > o.bound_degrees;
   if (log) {
-    char buf[200];
+    char buf[240];
     std::snprintf(buf, sizeof buf,
                   "large scale: smoothing for the coarsest detail scale (%.4g mesh units, "
-                  "diffusion time %.4g) turns the examples' normals by:",
-                  sigma, time);
+                  "diffusion time %.4g; %zu vertices, %.1f s) turns the examples' normals by:",
+                  sigma, time, neutral.positions.size(),
+                  std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
     log(buf);
     for (std::size_t k = 0; k < out.removed.size(); ++k)
       log("  " + (k == 0 ? std::string("the neutral") : "'" + names[k - 1] + "'") + ": " +
