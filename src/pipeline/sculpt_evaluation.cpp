@@ -175,7 +175,10 @@ SculptEvaluation evaluate_sculpts(const ops::Target& target, const SculptSet& sc
   md << "# furrow on sculpted expressions\n\nThe sculpted expressions of " << sculpts.rest
      << " are the truth; the coarse capture of each is rest + smooth(expression) - smooth(rest) "
         "(mean curvature flow, time "
-     << o.smooth_time << ", " << o.smooth_iterations << " iterations); sigmas";
+     << o.smooth_time << ", " << o.smooth_iterations
+     << " iterations), and those smoothed meshes are the examples' coarse meshes (their large "
+        "scale, docs/method.md 4.1: "
+     << large.record.attribute() << "); sigmas";
   for (float s : o.sigmas) md << " " << s;
   md << " texels; maps " << size
      << ". Angle to the sculpt's normals, area-weighted (degrees); the wrinkle region is where "
