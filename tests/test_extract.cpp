@@ -233,3 +233,23 @@ TEST_CASE(
   const map::Map off = ops::apply(runtime(), large, Qb);
   CHECK(worst_angle(off) > 1.0f);
 }
+
+TEST_CASE("the neutral's details follow the expression's stretch: a unit scale changes nothing") {
+  const map::Map n0 = bumpy_normals(32, 24, 0.3f, 5), ni = bumpy_normals(32, 24, 0.2f, 6);
+  pipeline::ExtractOptions opt;
+  opt.sigmas = {1.0f, 3.0f};
+  opt.schedule.tile_size = 32;
+  const auto s0 = pipeline::build_scales(runtime(), n0, nullptr, opt);
+  const auto si = pipeline::build_scales(runtime(), ni, nullptr, opt);
+  map::Map ones(32, 24, 1), zeros(32, 24, 1);
+  for (std::size_t k = 0; k < ones.texel_count(); ++k) ones.set(k, 1.0f);
+  const auto plain = pipeline::extract_expression(runtime(), s0, si, opt);
+  const auto same = pipeline::extract_expression(runtime(), s0, si, opt, &ones);
+  for (std::size_t s = 0; s < plain.details.size(); ++s)
+    CHECK(test::max_abs_diff(plain.details[s], same.details[s]) < 1e-5);
+  // A scale of 0: nothing of the neutral is cancelled, the expression's raw details stay.
+  const auto none = pipeline::extract_expression(runtime(), s0, si, opt, &zeros);
+  const auto raw = pipeline::raw_details(runtime(), si, opt);
+  for (std::size_t s = 0; s < raw.size(); ++s)
+    CHECK(test::max_abs_diff(none.details[s], raw[s]) < 1e-5);
+}

@@ -6,6 +6,7 @@
 
 #include "furrow/error.hpp"
 #include "furrow/mesh/large_scale.hpp"
+#include "furrow/pipeline/examples.hpp"
 #include "furrow/pipeline/large_scale.hpp"
 #include "mesh_fixtures.hpp"
 
@@ -182,4 +183,30 @@ TEST_CASE("split_examples smooths examples that carry detail in their geometry, 
   // Coarse meshes given must be of the neutral's topology.
   CHECK_THROWS_WITH_AS(pipeline::given_large_scale(cap, cap, {"up"}, {test::plane_grid(3)}),
                        doctest::Contains("'up'"), InputError);
+}
+
+TEST_CASE("the neutral's details scale by the inverse of the expression's stretch, held to [0, 2]") {
+  // Bakes of a plane: the expression's skin stretched 4 times along x in the left half and
+  // compressed 16 times in the right; off the surface in the last row.
+  const int w = 16, h = 8;
+  mesh::BakedMaps n, e;
+  n.position = map::Map(w, h, 3);
+  e.position = map::Map(w, h, 3);
+  n.support = map::Map(w, h, 1);
+  e.support = map::Map(w, h, 1);
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x) {
+      n.position.set(x, y, 0, float(x));
+      n.position.set(x, y, 1, float(y));
+      e.position.set(x, y, 0, x < 8 ? 4.0f * x : 28.0f + (x - 7) / 16.0f);
+      e.position.set(x, y, 1, float(y));
+      n.support.set(x, y, 0, 1.0f);
+      e.support.set(x, y, 0, y < h - 1 ? 1.0f : 0.0f);
+    }
+  const map::Map f = pipeline::neutral_detail_scale(n, e);
+  CHECK(f.get(2, 2, 0) == doctest::Approx(0.5));  // stretched 4 times: half the angle
+  CHECK(f.get(12, 2, 0) == doctest::Approx(2.0));  // compressed 16 times: held at twice
+  CHECK(f.get(2, h - 1, 0) == 1.0f);               // off the expression's surface: as it is
+  const map::Map same = pipeline::neutral_detail_scale(n, n);
+  for (std::size_t k = 0; k < same.texel_count(); ++k) CHECK(same.get(k) == doctest::Approx(1.0));
 }

@@ -301,7 +301,10 @@ DemoResult run_demo(const ops::Target& target, const DemoOptions& o, const Log& 
       throw InternalError(
           "pipeline::run_demo(): the dense examples were not split; the bound on the normal "
           "change is above what a scan's wrinkles turn");
-    const auto unsplit_details = extract_details(target, dense_baked, t, frame_form);
+    // Without the split: furrow 0.1's path (the neutral's details not following the stretch).
+    ExtractOptions before_split = frame_form;
+    before_split.follow_stretch = false;
+    const auto unsplit_details = extract_details(target, dense_baked, t, before_split);
     bake_large_scale(dense_baked, dense_large, t, d0_c, bo);
     const auto dense_details = extract_details(target, dense_baked, t, frame_form);
     const auto dense_raw_split =

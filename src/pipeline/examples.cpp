@@ -1,5 +1,8 @@
 #include "furrow/pipeline/examples.hpp"
 
+#include <algorithm>
+#include <cmath>
+
 #include "furrow/error.hpp"
 
 namespace furrow::pipeline {
@@ -25,6 +28,39 @@ BakedExamples bake_examples(const mesh::FaceTemplate& t, const mesh::Corresponde
         mesh::bake(mesh::correspond_like(expressions[i], neutral_atlas, what), t, o, what));
   }
   return b;
+}
+
+map::Map neutral_detail_scale(const mesh::BakedMaps& neutral, const mesh::BakedMaps& expression) {
+  const map::Map &P0 = neutral.position, &Pi = expression.position;
+  const int w = P0.width(), h = P0.height();
+  if (Pi.width() != w || Pi.height() != h)
+    throw InternalError("pipeline::neutral_detail_scale(): bakes of different sizes");
+  // The texel's surface: the cross product of the position's forward differences (the bake pads
+  // positions outward, so the last row and column use their neighbour before).
+  const auto area = [&](const map::Map& P, int x, int y) {
+    const int x0 = std::min(x, w - 2), y0 = std::min(y, h - 2);
+    double u[3], v[3];
+    for (int c = 0; c < 3; ++c) {
+      u[c] = double(P.get(x0 + 1, y0, c)) - P.get(x0, y0, c);
+      v[c] = double(P.get(x0, y0 + 1, c)) - P.get(x0, y0, c);
+    }
+    return std::sqrt(std::pow(u[1] * v[2] - u[2] * v[1], 2) +
+                     std::pow(u[2] * v[0] - u[0] * v[2], 2) +
+                     std::pow(u[0] * v[1] - u[1] * v[0], 2));
+  };
+  map::Map f(w, h, 1);
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x) {
+      float g = 1.0f;
+      if (w > 1 && h > 1 && neutral.support.get(x, y, 0) > 0.5f &&
+          expression.support.get(x, y, 0) > 0.5f) {
+        const double a0 = area(P0, x, y), ai = area(Pi, x, y);
+        if (a0 > 0 && ai > 0 && std::isfinite(a0 / ai))
+          g = float(std::clamp(std::sqrt(a0 / ai), 0.0, 2.0));
+      }
+      f.set(x, y, 0, g);
+    }
+  return f;
 }
 
 double coarsest_sigma(const BakedExamples& baked, const ExtractOptions& options) {
@@ -74,11 +110,15 @@ std::vector<DetailMaps> extract_details(const ops::Target& target, const BakedEx
       d.details = raw_details(target, si, options);
       for (std::size_t s = 1; s < si.normals.size(); ++s) d.frames.push_back(si.normals[s]);
     } else {
-      d = extract_expression(target, s0, si, options);
+      const map::Map stretch =
+          options.follow_stretch ? neutral_detail_scale(baked.neutral, b) : map::Map();
+      d = extract_expression(target, s0, si, options, options.follow_stretch ? &stretch : nullptr);
     }
     d.attributes["furrow.template"] = t.name;
     d.attributes["furrow.cancel"] = options.form == ops::CancelForm::frame ? "frame" : "object";
     d.attributes["furrow.large_scale"] = baked.large_scale.attribute();
+    if (kind == DetailKind::cancelled)
+      d.attributes["furrow.follow_stretch"] = options.follow_stretch ? "yes" : "no";
     out.push_back(std::move(d));
     if (progress) progress(i + 1, baked.expressions.size(), baked.names[i]);
   }

@@ -78,12 +78,23 @@ std::vector<map::Map> raw_details(const ops::Target& target, const ScaleStack& f
 }
 
 DetailMaps extract_expression(const ops::Target& target, const ScaleStack& neutral,
-                              const ScaleStack& expression, const ExtractOptions& options) {
+                              const ScaleStack& expression, const ExtractOptions& options,
+                              const map::Map* stretch) {
   if (neutral.normals.size() != expression.normals.size())
     throw InternalError(
         "pipeline::extract_expression(): neutral and expression have different "
         "scale counts");
-  const auto q0 = raw_details(target, neutral, options);
+  auto q0 = raw_details(target, neutral, options);
+  if (stretch)
+    for (auto& q : q0) {
+      // q_0^f(x) = exp(f(x) log q_0(x)): the log blend of one map with the stretch as its
+      // only region weight.
+      ops::BlendInput in;
+      in.details.push_back(std::move(q));
+      in.regions.push_back(*stretch);
+      in.weights = {{1.0f}};
+      q = ops::blend(target, in, options.numerics, options.schedule);
+    }
   const auto qi = raw_details(target, expression, options);
   DetailMaps out;
   out.sigmas = expression.sigmas;

@@ -101,7 +101,11 @@ SculptEvaluation evaluate_sculpts(const ops::Target& target, const SculptSet& sc
           ? split_examples(rest, rest_c, names, sculpt, 1.0, o.large_scale, log)
           : given_large_scale(rest, rest_coarse, names, sculpt_coarse);
   std::vector<DetailMaps> unsplit;
-  if (large.record.split()) unsplit = extract_details(target, baked, t, eo);
+  if (large.record.split()) {
+    ExtractOptions before_split = eo;  // furrow 0.1's path
+    before_split.follow_stretch = false;
+    unsplit = extract_details(target, baked, t, before_split);
+  }
   bake_large_scale(baked, large, t, rest_c, bo);
   const auto details = extract_details(target, baked, t, eo);
   const auto raw = extract_details(target, baked, t, eo, DetailKind::raw);

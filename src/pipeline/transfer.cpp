@@ -36,6 +36,11 @@ ops::CancelForm check_detail_maps(const std::vector<DetailMaps>& details,
   return form;
 }
 
+bool taken_against_large_scale(const DetailMaps& details) {
+  const auto it = details.attributes.find("furrow.large_scale");
+  return it != details.attributes.end() && it->second != "none";
+}
+
 TransferSetup prepare_transfer(TransferSources sources) {
   if (!sources.face_template || !sources.neutral || !sources.neutral_atlas || !sources.target ||
       !sources.target_atlas)
@@ -175,8 +180,12 @@ TransferResult transfer_frame(const ops::Target& target, const TransferSetup& s,
     for (std::size_t i : active) {
       const map::Map& q = s.details[i].details[sc];
       if (s.form == ops::CancelForm::frame && sc < s.details[i].frames.size())
-        carried.push_back(ops::frame_carry(target, q, s.details[i].frames[sc],
-                                           target_scales.normals[sc + 1], o.numerics, o.schedule));
+        carried.push_back(
+            ops::frame_carry(target, q, s.details[i].frames[sc],
+                             taken_against_large_scale(s.details[i]) && sc + 1 == scales
+                                 ? target_scales.normals[0]
+                                 : target_scales.normals[sc + 1],
+                             o.numerics, o.schedule));
       else
         carried.push_back(q);
     }

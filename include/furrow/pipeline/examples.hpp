@@ -48,6 +48,12 @@ void bake_large_scale(BakedExamples& baked, const ExampleLargeScale& large,
                       const mesh::FaceTemplate& t, const mesh::Correspondence& neutral_atlas,
                       const mesh::BakeOptions& options);
 
+// Per texel of the atlas, how much of the neutral's detail survives on the expression's skin
+// (docs/method.md 3): a detail carried onto skin stretched by lambda is flattened by it, so the
+// factor is sqrt(area_0 / area_i) of the texel's surface in the two bakes (from their baked
+// positions), held to [0, 2]; 1 where either is off the surface.
+map::Map neutral_detail_scale(const mesh::BakedMaps& neutral, const mesh::BakedMaps& expression);
+
 enum class DetailKind {
   cancelled,  // the method: each expression's detail with the neutral's cancelled
   raw,        // not cancelled (the paper's Figure 4, middle): a baseline for the evaluation

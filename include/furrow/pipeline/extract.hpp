@@ -30,6 +30,9 @@ struct ExtractOptions {
   float confidence_threshold = 0.5f;  // c_s below it: no detail at that scale
   // Provisional default; issue 7's ground-truth table decides between the forms.
   ops::CancelForm form = ops::CancelForm::frame;
+  // The neutral's details follow the expression's skin stretch before they are cancelled
+  // (docs/method.md 3, beyond the paper): where extract_details has both faces' positions.
+  bool follow_stretch = true;
   ops::Numerics numerics;
   ops::Schedule schedule;
 };
@@ -65,8 +68,11 @@ struct DetailMaps {
 std::vector<map::Map> raw_details(const ops::Target& target, const ScaleStack& face,
                                   const ExtractOptions& options);
 
+// `stretch`: optional 1-channel map, per texel the factor by which the neutral's detail angles
+// are scaled before cancelling (q_0^f: neutral_detail_scale()); none: 1 everywhere.
 DetailMaps extract_expression(const ops::Target& target, const ScaleStack& neutral,
-                              const ScaleStack& expression, const ExtractOptions& options);
+                              const ScaleStack& expression, const ExtractOptions& options,
+                              const map::Map* stretch = nullptr);
 
 // One EXR per expression: layers s1..sn (qhat, x y z w) and f1..fn (frame normal, x y z w),
 // plus provenance attributes (furrow version, sigmas, form, numerics, coordinate space), then

@@ -72,6 +72,11 @@ ops::CancelForm check_detail_maps(const std::vector<DetailMaps>& details,
 // atlas. Throws InputError naming the file or expression at fault.
 TransferSetup prepare_transfer(TransferSources sources);
 
+// Whether the details' coarsest scale was taken against the examples' large scale
+// (furrow.large_scale not none): the frame form then carries it into the deformed target's own
+// normal, the target's large scale, rather than into its blur (docs/method.md 4.1).
+bool taken_against_large_scale(const DetailMaps& details);
+
 struct TransferOptions {
   // Per-region weights (docs/method.md "Beyond the paper"): region label -> expression -> weight,
   // overriding the frame's weight there, so that brows can follow one expression while the
