@@ -82,6 +82,13 @@ print("capture: fitted weights within %.2e of the keyed ones" % worst)
 assert worst < 1e-3, worst
 PY
 
+# A target whose own UVs are the atlas (furrow correspond's OBJ): --target-atlas-uvs.
+"$furrow" correspond "$ict/identity000.obj" --correspondence run/target.atlas.json -o id0.atlas > /dev/null
+uvs=("${common[@]:0:${#common[@]}-4}")  # without -t and --target-correspondence
+[ "${common[${#common[@]}-4]}" = -t ]
+"$furrow" transfer "${uvs[@]}" -t id0.atlas.obj --target-atlas-uvs -w jawOpen=1 -o by_uvs > /dev/null
+test -s by_uvs/normal.exr
+
 # Bad input: one clear message, the documented exit code, nothing half-written.
 expect() {  # expect CODE TEXT command...
   local code=$1 text=$2; shift 2
@@ -113,6 +120,8 @@ printf '{"keyframes": [{"frame": 1, "weights": {"grin": 1}}]}' > grin.json
 expect 3 "'grin'" "$furrow" animate "${common[@]}" --keyframes grin.json -o bad3
 expect 2 'frame range "5-1"' "$furrow" animate "${common[@]}" --keyframes keys.json --frames 5-1 -o bad4
 expect 2 "exactly one of --keyframes" "$furrow" animate "${common[@]}" -o bad5
+expect 2 "give exactly one of --target-landmarks, --target-correspondence and --target-atlas-uvs" \
+  "$furrow" transfer "${common[@]}" --target-atlas-uvs -w jawOpen=1 -o bad11
 # Detail maps of another size are refused, naming the file.
 mkdir -p small && "$furrow" bake "$ict/generic_neutral_mesh.obj" --correspondence run/neutral.atlas.json -o small/n --size 64 > /dev/null
 "$furrow" bake "$ict/jawOpen.obj" --correspondence run/neutral.atlas.json -o small/j --size 64 > /dev/null
@@ -133,6 +142,6 @@ expect 3 "plain/detail_jawOpen.exr' was extracted against another large scale (n
 # A landmark file of another template.
 sed 's|"template": "face68"|"template": "face51"|' run/target.landmarks.json > other.landmarks.json
 expect 3 "face51" "$furrow" correspond "$ict/identity000.obj" -l other.landmarks.json -o bad7
-for d in bad1 bad2 bad3 bad4 bad5 bad6 bad8 bad9 bad10; do [ ! -e "$d" ] || [ -z "$(ls -A "$d")" ]; done
+for d in bad1 bad2 bad3 bad4 bad5 bad6 bad8 bad9 bad10 bad11; do [ ! -e "$d" ] || [ -z "$(ls -A "$d")" ]; done
 [ -z "$(find . -name '*.tmp*' -o -name '.furrow-*')" ]
 echo "cli sequences: ok"

@@ -149,6 +149,18 @@ TEST_CASE("a job file: the examples' split and their coarse meshes") {
             .find("examples.coarse.jaw has no mesh") != std::string::npos);
 }
 
+TEST_CASE("a job file: a face whose own UVs are the atlas") {
+  const JobFolder f;
+  const std::string lm = R"("landmarks": "t.landmarks.json")";
+  const auto job = pipeline::read_job(f.job(with(k_minimal, lm, R"("atlas_uvs": true)")));
+  CHECK(job.target_placement.atlas_uvs);
+  CHECK(job.target_placement.given() == 1);
+  CHECK(input_error(f.job(with(k_minimal, lm, lm + R"(, "atlas_uvs": true)")))
+            .find("target needs exactly one of") != std::string::npos);
+  CHECK(input_error(f.job(with(k_minimal, lm, R"("atlas_uvs": "yes")")))
+            .find("target.atlas_uvs is \"yes\", expected true or false") != std::string::npos);
+}
+
 TEST_CASE("the large scale a detail file records reads back, and nothing else does") {
   pipeline::LargeScaleRecord r;
   CHECK(r.attribute() == "none");

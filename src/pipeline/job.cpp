@@ -106,6 +106,7 @@ class JobFile {
     FacePlacement p;
     if (face.contains("landmarks")) p.landmarks = path(face, "landmarks", where);
     if (face.contains("correspondence")) p.correspondence = path(face, "correspondence", where);
+    p.atlas_uvs = flag(face, "atlas_uvs", where, false);
     if (face.contains("place_landmarks")) {
       const json& pl = object(face, "place_landmarks", where);
       const std::string w = where + ".place_landmarks";
@@ -116,7 +117,9 @@ class JobFile {
       if (!(p.place->scale > 0)) fail(w + ".scale", "must be > 0");
     }
     if (p.given() != 1)
-      fail(where, "needs exactly one of \"landmarks\", \"correspondence\" and \"place_landmarks\"");
+      fail(where,
+           "needs exactly one of \"landmarks\", \"correspondence\", \"atlas_uvs\": true and "
+           "\"place_landmarks\"");
     return p;
   }
 
@@ -143,8 +146,8 @@ Job read_job(const std::string& path) {
   // The examples: meshes, and their details where given.
   const json& ex = f.object(root, "examples", "");
   f.keys(ex, "examples",
-         {"neutral", "landmarks", "correspondence", "place_landmarks", "expressions", "details",
-          "split", "coarse"});
+         {"neutral", "landmarks", "correspondence", "atlas_uvs", "place_landmarks", "expressions",
+          "details", "split", "coarse"});
   job.neutral = f.path(ex, "neutral", "examples");
   job.neutral_placement = f.placement(ex, "examples");
   const json& exprs = f.object(ex, "expressions", "examples");
@@ -180,7 +183,8 @@ Job read_job(const std::string& path) {
 
   // The target.
   const json& tj = f.object(root, "target", "");
-  f.keys(tj, "target", {"mesh", "smooth", "landmarks", "correspondence", "place_landmarks"});
+  f.keys(tj, "target",
+         {"mesh", "smooth", "landmarks", "correspondence", "atlas_uvs", "place_landmarks"});
   job.target = f.path(tj, "mesh", "target");
   job.target_placement = f.placement(tj, "target");
   if (tj.contains("smooth")) {

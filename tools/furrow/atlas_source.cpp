@@ -24,9 +24,8 @@ pipeline::FacePlacement AtlasSource::placement() const {
   p.atlas_uvs = atlas_uvs;
   p.keep_radius = keep_radius;
   if (p.given() != 1)
-    throw UsageError("give exactly one of --" + role + "landmarks" +
-                     (role.empty() ? ", --correspondence and --atlas-uvs"
-                                   : " and --" + role + "correspondence"));
+    throw UsageError("give exactly one of --" + role + "landmarks, --" + role +
+                     "correspondence and --" + role + "atlas-uvs");
   if (!(keep_radius > 0))
     throw UsageError("--keep-radius " + shown(keep_radius) + ", expected > 0");
   return p;

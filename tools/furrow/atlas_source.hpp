@@ -16,7 +16,8 @@ struct AtlasSource {
   bool atlas_uvs = false;
   double keep_radius = mesh::CorrespondOptions{}.keep_radius;
   // The options' prefix where a command takes several faces ("neutral-", "target-"): their
-  // spellings in messages. Such commands have no --atlas-uvs or --keep-radius of their own.
+  // spellings in messages (--neutral-landmarks, --neutral-correspondence,
+  // --neutral-atlas-uvs). Such commands have no --keep-radius of their own.
   std::string role;
 
   void add_options(boost::program_options::options_description& options);

@@ -31,7 +31,11 @@ void TransferInputs::add_options(po::options_description& o) {
       ("target,t", po::value(&target)->required(), "the target face F, neutral")                //
       ("target-landmarks", po::value(&target_atlas.landmarks), "F's landmark file")             //
       ("target-correspondence", po::value(&target_atlas.correspondence), "F's correspondence")  //
-      ("gain", po::value(&gains), "per-scale gain, finest first, e.g. 1,1.5,1")                 //
+      ("neutral-atlas-uvs", po::bool_switch(&neutral_atlas.atlas_uvs),
+       "E0's own UVs are the atlas (a shared UV layout, or furrow correspond's OBJ)")  //
+      ("target-atlas-uvs", po::bool_switch(&target_atlas.atlas_uvs),
+       "F's own UVs are the atlas (a shared UV layout, or furrow correspond's OBJ)")  //
+      ("gain", po::value(&gains), "per-scale gain, finest first, e.g. 1,1.5,1")       //
       ("blend", po::value(&blend)->default_value(blend, shown(blend)),
        "log (additive) or nlerp (the paper's)")  //
       ("own-size", po::value(&options.own_size)->default_value(0, shown(0)),
