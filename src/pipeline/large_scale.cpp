@@ -112,6 +112,13 @@ mesh::Mesh with_positions(const mesh::Mesh& m, std::vector<mesh::Vec3> positions
 
 }  // namespace
 
+ExampleLargeScale as_given(const mesh::Mesh& neutral, const std::vector<mesh::Mesh>& expressions) {
+  ExampleLargeScale out;
+  out.neutral = neutral;
+  out.expressions = expressions;
+  return out;
+}
+
 ExampleLargeScale split_examples(const mesh::Mesh& neutral,
                                  const mesh::Correspondence& neutral_atlas,
                                  const std::vector<std::string>& names,
@@ -119,9 +126,7 @@ ExampleLargeScale split_examples(const mesh::Mesh& neutral,
                                  const LargeScaleOptions& o, const Log& log) {
   if (names.size() != expressions.size())
     throw InternalError("pipeline::split_examples(): names and expressions differ in count");
-  ExampleLargeScale out;
-  out.neutral = neutral;
-  out.expressions = expressions;
+  ExampleLargeScale out = as_given(neutral, expressions);
   if (o.mode == LargeScaleMode::off) {
     if (log) log("large scale: the example meshes as they are (the split is off)");
     return out;
@@ -200,10 +205,8 @@ ExampleLargeScale replay_large_scale(const LargeScaleRecord& record, const mesh:
                                      const std::vector<std::string>& names,
                                      const std::vector<mesh::Mesh>& expressions,
                                      const std::string& detail_file) {
-  ExampleLargeScale out;
+  ExampleLargeScale out = as_given(neutral, expressions);
   out.record = record;
-  out.neutral = neutral;
-  out.expressions = expressions;
   if (record.kind == LargeScaleRecord::Kind::given)
     throw InputError("'" + detail_file +
                      "' was extracted with coarse example meshes given beside the detailed ones "

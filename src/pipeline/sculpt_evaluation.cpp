@@ -96,10 +96,9 @@ SculptEvaluation evaluate_sculpts(const ops::Target& target, const SculptSet& sc
   std::vector<mesh::Mesh> sculpt_coarse;
   for (std::size_t i = 0; i < names.size(); ++i)
     sculpt_coarse.push_back(smoothed(sculpt[i], names[i]));
-  const ExampleLargeScale large =
-      o.large_scale.mode == LargeScaleMode::off
-          ? split_examples(rest, rest_c, names, sculpt, 1.0, o.large_scale, log)
-          : given_large_scale(rest, rest_coarse, names, sculpt_coarse);
+  const ExampleLargeScale large = o.large_scale.mode == LargeScaleMode::off
+                                      ? as_given(rest, sculpt)
+                                      : given_large_scale(rest, rest_coarse, names, sculpt_coarse);
   std::vector<DetailMaps> unsplit;
   if (large.record.split()) {
     ExtractOptions before_split = eo;  // furrow 0.1's path

@@ -64,6 +64,9 @@ struct ExampleLargeScale {
   std::vector<mesh::NormalChange> removed;
 };
 
+// The examples as they are: their meshes are the large scale (record none).
+ExampleLargeScale as_given(const mesh::Mesh& neutral, const std::vector<mesh::Mesh>& expressions);
+
 // The atlas's texel on the skin, in mesh units: the median distance between neighbouring
 // texels' baked positions, over the surface.
 double texel_size(const mesh::BakedMaps& baked);
