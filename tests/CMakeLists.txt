@@ -29,6 +29,7 @@ add_executable(furrow_tests
   test_mesh_io.cpp
   test_face_template.cpp
   test_correspondence.cpp
+  test_correspondence_check.cpp
   test_bake.cpp
   test_deformation_transfer.cpp
   test_smooth.cpp

@@ -14,6 +14,13 @@ rm -rf "$out" && mkdir -p "$out" && cd "$out"
 grep -q "flipped triangles 0;" id0.txt
 "$furrow" correspond-error --mesh-a "$ict/generic_neutral_mesh.obj" --atlas-a neutral.atlas.obj \
   --mesh-b "$ict/identity000.obj" --correspondence-b id0.atlas.json
+# Shared UVs: a face whose own UVs are the atlas (here the atlas OBJ itself) against itself.
+"$furrow" correspond-error --mesh-a neutral.atlas.obj --atlas-a neutral.atlas.obj \
+  --mesh-b neutral.atlas.obj --atlas-uvs-b | tee self.txt
+grep -q "face region (all patches).*mean 0.00 mm" self.txt
+"$furrow" landmarks "$ict/identity000.obj" -r "$ict/generic_neutral_mesh.obj" \
+  --reference-landmarks "$ict/vertex_indices.json" -o id0b.landmarks.json 2> id0b.txt
+grep -q "^confidence: rms" id0b.txt
 "$furrow" correspond "$ict/jawOpen.obj" --correspondence neutral.atlas.json -o jaw.atlas
 "$furrow" bake "$ict/identity000.obj" --correspondence id0.atlas.json -o id0.maps --size 256
 "$furrow" landmarks "$lps/LPSHead_head_quads_mcguire.obj" -r "$ict/generic_neutral_mesh.obj" \

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
 
 #include "furrow/error.hpp"
 #include "furrow/mesh/deformation_transfer.hpp"
@@ -95,8 +96,96 @@ TEST_CASE("an expression of another topology is refused naming it") {
   CHECK_THROWS_AS(mesh::deformation_gradients(e0, other, "smile.obj"), InputError);
 }
 
+namespace {
+
+// ICT-FaceKit's expression files beside the neutral (every OBJ but the neutral and identity000).
+std::vector<std::string> ict_expressions(const std::string& dir) {
+  std::vector<std::string> names;
+  for (const auto& f : std::filesystem::directory_iterator(dir)) {
+    const std::string stem = f.path().stem().string();
+    if (f.path().extension() == ".obj" && stem != "generic_neutral_mesh" && stem != "identity000")
+      names.push_back(stem);
+  }
+  std::sort(names.begin(), names.end());
+  return names;
+}
+
+struct ErrorFigures {
+  double mean = 0, p95 = 0;
+};
+
+// Millimetres (ICT-FaceKit is in centimetres) over the vertices with `in_face` set.
+ErrorFigures error_mm(const std::vector<mesh::Vec3>& out, const std::vector<mesh::Vec3>& truth,
+                      const std::vector<std::uint8_t>& in_face) {
+  std::vector<double> e;
+  for (std::size_t v = 0; v < truth.size(); ++v)
+    if (in_face[v]) e.push_back(10 * mesh::length(out[v] - truth[v]));
+  std::sort(e.begin(), e.end());
+  ErrorFigures f;
+  for (double x : e) f.mean += x / double(e.size());
+  f.p95 = e[e.size() * 95 / 100];
+  return f;
+}
+
+}  // namespace
+
+TEST_CASE("through the atlas onto the example's own neutral, every expression comes back") {
+  // The neutral with every quad split along its other diagonal: the same surface in another
+  // topology, so the transfer has to go through the atlas. Onto it each ICT-FaceKit expression
+  // must come back (the truth is the expression's own vertices): no drift of the whole face.
+  const auto ict_neutral = test::ict_neutral_or_skip();
+  if (!ict_neutral) return;
+  const mesh::FaceTemplate& t = mesh::default_face_template();
+  const mesh::Mesh& e0 = ict_neutral->mesh;
+  mesh::Mesh other = e0;
+  std::size_t flipped = 0;
+  for (std::size_t k = 0; k + 1 < other.triangles.size(); ++k) {
+    if (other.triangle_polygon[k] != other.triangle_polygon[k + 1]) continue;
+    mesh::Tri &a = other.triangles[k], &b = other.triangles[k + 1];
+    // Two triangles of one quad share an edge: rebuild them on the quad's other diagonal.
+    std::vector<std::uint32_t> shared, apart;
+    for (auto v : a) (std::find(b.begin(), b.end(), v) != b.end() ? shared : apart).push_back(v);
+    for (auto v : b)
+      if (std::find(a.begin(), a.end(), v) == a.end()) apart.push_back(v);
+    if (shared.size() != 2 || apart.size() != 2) continue;
+    // Keep the winding: a = (p, s0, s1) in a's order with p the apex.
+    int ia = 0;
+    while (a[std::size_t(ia)] != apart[0]) ++ia;
+    const std::uint32_t p = a[std::size_t(ia)], s0 = a[std::size_t((ia + 1) % 3)],
+                        s1 = a[std::size_t((ia + 2) % 3)], q = apart[1];
+    a = {p, s0, q};
+    b = {p, q, s1};
+    ++flipped, ++k;
+  }
+  REQUIRE(flipped > 10000);
+  REQUIRE(other.triangles != e0.triangles);
+  const mesh::SurfaceLocator locator(other);
+  const auto c1 = mesh::correspond(
+      other, t, mesh::place_on_surface(other, locator, t, ict_neutral->truth, "ICT indices"),
+      "the neutral, quads split otherwise");
+  const auto in_face = c1.input_in_atlas();
+  const mesh::DeformationTransfer dt(other);
+  const mesh::AtlasTransfer through(ict_neutral->atlas, e0, c1, other, dt);
+  const auto& r = through.report();
+  MESSAGE("triangles by atlas " << r.atlas_triangles << ", nearest " << r.nearest_triangles
+                                << ", interpolated " << r.smoothed_triangles);
+  const auto names = ict_expressions(ict_neutral->dir);
+  REQUIRE(names.size() >= 17);
+  for (const auto& name : names) {
+    mesh::Mesh ei = mesh::read_mesh(ict_neutral->dir + "/" + name + ".obj");
+    REQUIRE(mesh::adopt_triangulation(ei, e0));
+    const ErrorFigures f = error_mm(through.transfer(ei), ei.positions, in_face);
+    const ErrorFigures still = error_mm(e0.positions, ei.positions, in_face);
+    MESSAGE(name << ": mean " << f.mean << " mm, 95th percentile " << f.p95
+                 << " mm (not deforming: mean " << still.mean << " mm)");
+    CHECK(f.mean < 0.2);
+  }
+}
+
 TEST_CASE("ICT-FaceKit expressions onto identity000: shared topology and through the atlas") {
   // Both faces into the atlas on their own (identity000's landmarks placed from the neutral).
+  // ICT-FaceKit is linear: identity000 + (expression - neutral) is a fair truth. Every
+  // expression through the atlas must beat not deforming the target at all.
   const auto ict_neutral = test::ict_neutral_or_skip();
   if (!ict_neutral) return;
   const mesh::FaceTemplate& t = mesh::default_face_template();
@@ -113,36 +202,21 @@ TEST_CASE("ICT-FaceKit expressions onto identity000: shared topology and through
       mesh::correspond(id0, t, mesh::place_on_surface(id0, l1, t, set, "id0"), "identity000");
   const auto in_face = c1.input_in_atlas();
   const mesh::DeformationTransfer dt(id0);
-  MESSAGE("identity000: " << dt.anchors().size() << " connected pieces anchored");
-  for (const char* name :
-       {"jawOpen", "mouthSmile_L", "browInnerUp_L", "eyeBlink_R", "cheekSquint_L"}) {
+  const mesh::AtlasTransfer through(c0, e0, c1, id0, dt);
+  MESSAGE("identity000: " << dt.anchors().size() << " connected pieces");
+  for (const auto& name : ict_expressions(ict)) {
     mesh::Mesh ei = mesh::read_mesh(ict + "/" + name + ".obj");
     REQUIRE(mesh::adopt_triangulation(ei, e0));  // its quads split as the neutral's
-    // ICT-FaceKit is linear: identity000 + (expression - neutral) is a fair truth.
     std::vector<mesh::Vec3> truth(id0.positions.size());
     for (std::size_t v = 0; v < truth.size(); ++v)
       truth[v] = id0.positions[v] + (ei.positions[v] - e0.positions[v]);
-    const auto report_error = [&](const std::string& path, const std::vector<mesh::Vec3>& out) {
-      std::vector<double> e;
-      double moved = 0;
-      for (std::size_t v = 0; v < truth.size(); ++v)
-        if (in_face[v]) {
-          e.push_back(10 * mesh::length(out[v] - truth[v]));
-          moved = std::max(moved, 10 * mesh::length(ei.positions[v] - e0.positions[v]));
-        }
-      std::sort(e.begin(), e.end());
-      double mean = 0;
-      for (double x : e) mean += x;
-      mean /= double(e.size());
-      MESSAGE(std::string(name) << " " << path << ": mean " << mean << " mm, 95th percentile "
-                                << e[e.size() * 95 / 100] << " mm over " << e.size()
-                                << " face vertices (largest motion " << moved << " mm)");
-      return mean;
-    };
-    CHECK(report_error("shared topology", mesh::transfer_shared_topology(e0, ei, id0, dt)) < 0.5);
-    // Through the atlas, triangles off the atlas (under the chin, inside the mouth) keep their
-    // shape, which a wide jaw opening fights: a larger error there.
-    CHECK(report_error("through the atlas", mesh::transfer_through_atlas(c0, e0, ei, c1, id0, dt)) <
-          3.5);
+    const ErrorFigures shared =
+        error_mm(mesh::transfer_shared_topology(e0, ei, id0, dt), truth, in_face);
+    const ErrorFigures atlas = error_mm(through.transfer(ei), truth, in_face);
+    const ErrorFigures still = error_mm(id0.positions, truth, in_face);
+    MESSAGE("| " << name << " | " << shared.mean << " / " << shared.p95 << " mm | " << atlas.mean
+                 << " / " << atlas.p95 << " mm | " << still.mean << " / " << still.p95 << " mm |");
+    CHECK(shared.mean < 0.5);
+    CHECK(atlas.mean < still.mean);
   }
 }

@@ -130,6 +130,114 @@ IcpResult icp(const std::vector<Vec3>& points, const std::vector<Vec3>& normals,
   return r;
 }
 
+namespace {
+
+Vec3 closest_on_segment(const Vec3& p, const Vec3& a, const Vec3& b) {
+  const Vec3 d = b - a;
+  const double l = dot(d, d);
+  const double f = l > 0 ? std::clamp(dot(p - a, d) / l, 0.0, 1.0) : 0.0;
+  return a + f * d;
+}
+
+// The inner lips' and the lids' placed points onto the opening's edge where the mesh has one (a
+// border loop: an open mouth, an eye hole). A point a few tenths of a millimetre inside the
+// opening is enough to let a lip patch take in the hole; on its edge it cannot. Paired points
+// (upper and lower lip or lid) that would meet are left as placed: a slit closed in the mesh.
+void snap_to_openings(const Mesh& piece, const SurfaceLocator& locator, const FaceTemplate& t,
+                      LandmarkSet& set, LandmarkTransferReport& report) {
+  const auto index = [&](int ibug) {
+    for (std::size_t i = 0; i < t.vertices.size(); ++i)
+      if (t.vertices[i].ibug68 == ibug) return int(i);
+    return -1;
+  };
+  Vec3 centre{0, 0, 0};
+  std::size_t n = 0;
+  for (const auto& p : set.points)
+    if (p.given) centre = centre + p.point, ++n;
+  if (n < 3) return;
+  centre = (1.0 / double(n)) * centre;
+  for (const auto& p : set.points)
+    if (p.given) report.face_size += length(p.point - centre) / double(n);
+  std::vector<SurfacePoint> placed;
+  for (const auto& p : set.points)
+    if (p.given) placed.push_back(locator.closest(p.point));
+  const Vec3 forward = face_forward(placed, locator);
+  const auto facing = [&](std::uint32_t ti) {
+    const Tri& x = piece.triangles[ti];
+    return dot(cross(piece.positions[x[1]] - piece.positions[x[0]],
+                     piece.positions[x[2]] - piece.positions[x[0]]),
+               forward) > 0;
+  };
+  std::map<std::pair<std::uint32_t, std::uint32_t>, std::vector<std::uint32_t>> by_edge;
+  for (std::uint32_t ti = 0; ti < piece.triangles.size(); ++ti)
+    for (int k = 0; k < 3; ++k) {
+      const std::uint32_t a = piece.triangles[ti][std::size_t(k)],
+                          b = piece.triangles[ti][std::size_t((k + 1) % 3)];
+      by_edge[{std::min(a, b), std::max(a, b)}].push_back(ti);
+    }
+  // Border edges; and the rim seen from the front (between a triangle facing forward and one
+  // facing away), for a point that landed on surface facing away: inside the mouth or socket.
+  std::vector<std::array<std::uint32_t, 2>> border, rim;
+  for (const auto& [e, ts] : by_edge) {
+    if (ts.size() == 1) border.push_back({e.first, e.second});
+    if (ts.size() == 2 && facing(ts[0]) != facing(ts[1])) rim.push_back({e.first, e.second});
+  }
+  // Which points, the feature whose width bounds how far each may move, and the pairs across
+  // the opening.
+  struct Feature {
+    int first, last, width_a, width_b;
+    std::vector<std::array<int, 2>> pairs;
+  };
+  const Feature features[] = {{60, 67, 48, 54, {{61, 67}, {62, 66}, {63, 65}}},
+                              {36, 41, 36, 39, {{37, 41}, {38, 40}}},
+                              {42, 47, 42, 45, {{43, 47}, {44, 46}}}};
+  for (const Feature& f : features) {
+    const int wa = index(f.width_a), wb = index(f.width_b);
+    if (wa < 0 || wb < 0 || !set.points[std::size_t(wa)].given ||
+        !set.points[std::size_t(wb)].given)
+      continue;
+    const double width =
+        length(set.points[std::size_t(wa)].point - set.points[std::size_t(wb)].point);
+    std::map<int, std::pair<Vec3, double>> moved;  // ibug -> (where, how far)
+    for (int ibug = f.first; ibug <= f.last; ++ibug) {
+      const int i = index(ibug);
+      if (i < 0 || !set.points[std::size_t(i)].given) continue;
+      const Vec3 p = set.points[std::size_t(i)].point;
+      double best = 0.25 * width;
+      Vec3 to = p;
+      const bool inside = dot(locator.triangle_normal(locator.closest(p).triangle), forward) < 0;
+      for (const auto* edges : {&border, inside ? &rim : nullptr}) {
+        if (!edges) continue;
+        for (const auto& e : *edges) {
+          const Vec3 q = closest_on_segment(p, piece.positions[e[0]], piece.positions[e[1]]);
+          const double d = length(q - p);
+          if (d < best) best = d, to = q;
+        }
+      }
+      if (to != p) moved[ibug] = {to, best};
+    }
+    for (const auto& pr : f.pairs) {
+      const auto a = moved.find(pr[0]), b = moved.find(pr[1]);
+      const int ia = index(pr[0]), ib = index(pr[1]);
+      if (ia < 0 || ib < 0) continue;
+      const Vec3 pa = a != moved.end() ? a->second.first : set.points[std::size_t(ia)].point;
+      const Vec3 pb = b != moved.end() ? b->second.first : set.points[std::size_t(ib)].point;
+      if (length(pa - pb) < 0.05 * width) {
+        if (a != moved.end()) moved.erase(a);
+        if (b != moved.end()) moved.erase(b);
+      }
+    }
+    for (const auto& [ibug, m] : moved) {
+      set.points[std::size_t(index(ibug))].point = m.first;
+      report.snapped.push_back({std::size_t(index(ibug)), m.second});
+    }
+  }
+  std::sort(report.snapped.begin(), report.snapped.end(),
+            [](const auto& a, const auto& b) { return a.second > b.second; });
+}
+
+}  // namespace
+
 LandmarkSet transfer_landmarks(const Mesh& reference,
                                const std::vector<SurfacePoint>& reference_landmarks,
                                const FaceTemplate& t, const Mesh& face,
@@ -210,6 +318,7 @@ LandmarkSet transfer_landmarks(const Mesh& reference,
     set.points[i].given = true;
     set.points[i].point = placed.position;
   }
+  snap_to_openings(main_piece, piece_locator, t, set, report);
   return set;
 }
 

@@ -9,6 +9,7 @@
 
 #include "disk_parameterize.hpp"
 #include "furrow/error.hpp"
+#include "furrow/mesh/correspondence_check.hpp"
 #include "patch_parameterize.hpp"
 #include "template_overlay.hpp"
 
@@ -365,6 +366,24 @@ Correspondence correspond(const Mesh& face, const FaceTemplate& t,
     c.report.patches[p] = parameterize_patch(c.mesh, members[p], c.atlas_uv, c.in_atlas,
                                              what + ": " + patch_label(t, p));
     c.report.flipped += c.report.patches[p].flipped;
+  }
+  // 5. The result checks itself: a misplaced landmark gives a valid but broken atlas (a lip
+  // patch that swallows the mouth's inside), which must not pass silently.
+  const CorrespondCheck check = check_correspondence(c, t);
+  c.report.warnings = check.warnings;
+  if (!check.passed()) {
+    if (!options.force) {
+      std::string list;
+      for (std::size_t i = 0; i < check.problems.size() && i < 6; ++i)
+        list += "\n  " + check.problems[i];
+      if (check.problems.size() > 6)
+        list += "\n  ... and " + std::to_string(check.problems.size() - 6) + " more";
+      throw InputError("mesh::correspond(): " + what + ": the correspondence is broken (" +
+                       std::to_string(check.problems.size()) + " finding(s)):" + list +
+                       "\nfix the landmarks (furrow landmarks, or by hand in the landmark file; "
+                       "docs/templates.md) or keep the result anyway (furrow correspond --force)");
+    }
+    c.report.problems = check.problems;
   }
   return c;
 }

@@ -95,8 +95,13 @@ mesh::Correspondence place_in_atlas(const mesh::Mesh& face, const std::string& m
   }
   mesh::CorrespondOptions co;
   co.keep_radius = placement.keep_radius;
+  co.force = placement.force;
   auto c = correspond_from_landmarks(face, t, landmarks, landmarks_what, what, co);
   if (!outputs.folder.empty()) mesh::write_correspondence(file(".atlas.json"), c, t, mesh_path);
+  for (const std::string& problem : c.report.problems)
+    if (log) log("warning: " + what + ": kept though broken: " + problem);
+  for (const std::string& w : c.report.warnings)
+    if (log) log("warning: " + what + ": " + w);
   for (std::size_t p : c.report.missing_patches)
     if (log)
       log("warning: " + what + " does not reach the template's border patch " + std::to_string(p) +

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <memory>
 
 #include "furrow/error.hpp"
 
@@ -73,14 +74,17 @@ TransferSetup prepare_transfer(TransferSources sources) {
   s.shared_topology = !through_atlas && mesh::adopt_triangulation(tgt, neutral) &&
                       tgt.triangles == neutral.triangles;
   const mesh::DeformationTransfer dt(s.shared_topology ? tgt : target);
+  std::unique_ptr<mesh::AtlasTransfer> through;
+  if (!s.shared_topology)
+    through =
+        std::make_unique<mesh::AtlasTransfer>(neutral_atlas, neutral, target_atlas, target, dt);
   for (std::size_t i = 0; i < expressions.size(); ++i) {
     if (!mesh::adopt_triangulation(expressions[i], neutral))
       throw InputError("pipeline::prepare_transfer(): expression '" + s.names[i] +
                        "' does not share the neutral's topology (its vertices or polygons differ)");
     s.shapes.push_back(s.shared_topology
                            ? mesh::transfer_shared_topology(neutral, expressions[i], tgt, dt)
-                           : mesh::transfer_through_atlas(neutral_atlas, neutral, expressions[i],
-                                                          target_atlas, target, dt));
+                           : through->transfer(expressions[i]));
   }
   return s;
 }

@@ -19,6 +19,7 @@ int cmd_correspond(const Args& args) {
   po::options_description options("furrow correspond");
   std::string mesh_path, landmarks_path, like_path, output, template_path;
   mesh::CorrespondOptions co;
+  bool force = false;
   options.add_options()                                                             //
       ("mesh", po::value(&mesh_path)->required(), "the face (OBJ, PLY, OFF, GLB)")  //
       ("landmarks,l", po::value(&landmarks_path),
@@ -32,7 +33,11 @@ int cmd_correspond(const Args& args) {
        "face template JSON (default: the built-in face68)")  //
       ("keep-radius",
        po::value(&co.keep_radius)->default_value(co.keep_radius, shown(co.keep_radius)),
-       "keep the surface within this multiple of a landmark's longest template edge");
+       "keep the surface within this multiple of a landmark's longest template edge")  //
+      ("force", po::bool_switch(&force),
+       "keep a result that the correspondence's own check finds broken (flipped or "
+       "overstretched patches, a patch across an opening); its findings are printed as "
+       "warnings");
   po::positional_options_description pos;
   pos.add("mesh", 1);
   po::variables_map vm;
@@ -52,6 +57,7 @@ int cmd_correspond(const Args& args) {
   placement.landmarks = landmarks_path;
   placement.correspondence = like_path;
   placement.keep_radius = co.keep_radius;
+  placement.force = force;
   const mesh::Correspondence c = pipeline::place_in_atlas(face, mesh_path, t, placement);
   mesh::write_obj(output + ".obj", c.atlas_mesh(),
                   "furrow correspond: " + mesh_path + " in the atlas of template " + t.name +
@@ -84,6 +90,10 @@ int cmd_correspond(const Args& args) {
         c.report.patches.size(), c.report.flipped, sum_l2 / double(c.report.patches.size()),
         worst_l2, worst_patch, t.patches[worst_patch].region.c_str(), worst_aniso);
   }
+  for (const std::string& problem : c.report.problems)
+    std::fprintf(stderr, "warning: kept with --force though broken: %s\n", problem.c_str());
+  for (const std::string& w : c.report.warnings)
+    std::fprintf(stderr, "warning: %s\n", w.c_str());
   if (!c.report.missing_patches.empty()) {
     std::string list;
     for (std::size_t p : c.report.missing_patches)

@@ -8,6 +8,7 @@
 #include "furrow/error.hpp"
 #include "furrow/mesh/correspondence.hpp"
 #include "furrow/mesh/mesh_io.hpp"
+#include "furrow/pipeline/face_placement.hpp"
 #include "template_option.hpp"
 
 namespace furrow::tools {
@@ -18,13 +19,16 @@ int cmd_correspond_error(const Args& args) {
   po::options_description options("furrow correspond-error");
   std::string mesh_a, atlas_a, mesh_b, corr_b, template_path;
   double unit_mm = 10.0;
+  bool atlas_uvs_b = false;
   options.add_options()                                              //
       ("mesh-a", po::value(&mesh_a)->required(), "face A as given")  //
       ("atlas-a", po::value(&atlas_a)->required(),
        "face A in the atlas (PREFIX.obj of furrow correspond)")                           //
       ("mesh-b", po::value(&mesh_b)->required(), "face B as given (same topology as A)")  //
-      ("correspondence-b", po::value(&corr_b)->required(),
-       "face B's correspondence (PREFIX.json)")  //
+      ("correspondence-b", po::value(&corr_b), "face B's correspondence (PREFIX.json)")   //
+      ("atlas-uvs-b", po::bool_switch(&atlas_uvs_b),
+       "instead: face B's own UVs are the atlas (a shared topology or a studio's common UV "
+       "layout, or the PREFIX.obj of furrow correspond)")  //
       ("template", po::value(&template_path),
        "face template JSON (default: the built-in face68)")  //
       ("unit-mm", po::value(&unit_mm)->default_value(unit_mm, shown(unit_mm)),
@@ -34,10 +38,12 @@ int cmd_correspond_error(const Args& args) {
   if (!parse_args(
           args, options, pos, vm,
           "furrow correspond-error --mesh-a A.obj --atlas-a A.atlas.obj --mesh-b B.obj "
-          "--correspondence-b B.atlas.json",
+          "(--correspondence-b B.atlas.json | --atlas-uvs-b)",
           "furrow correspond-error --mesh-a generic_neutral_mesh.obj --atlas-a neutral.atlas.obj "
           "--mesh-b identity000.obj --correspondence-b identity000.atlas.json"))
     return 0;
+  if (corr_b.empty() == !atlas_uvs_b)
+    throw UsageError("give exactly one of --correspondence-b and --atlas-uvs-b");
   const mesh::FaceTemplate t = load_template(template_path);
   const mesh::Mesh a = mesh::read_mesh(mesh_a), a_atlas = mesh::read_mesh(atlas_a),
                    b = mesh::read_mesh(mesh_b);
@@ -52,7 +58,10 @@ int cmd_correspond_error(const Args& args) {
                      "that furrow correspond writes");
   const mesh::Correspondence ca = mesh::correspond_by_uvs(
       a_atlas, t, a_uv, std::vector<std::uint8_t>(a_uv.size(), 1), "'" + atlas_a + "'");
-  const mesh::Correspondence cb = mesh::read_correspondence(corr_b, b, t);
+  pipeline::FacePlacement placement_b;
+  placement_b.correspondence = corr_b;
+  placement_b.atlas_uvs = atlas_uvs_b;
+  const mesh::Correspondence cb = pipeline::place_in_atlas(b, mesh_b, t, placement_b);
   const mesh::AtlasLocator locator(ca);
   const auto b_uv = cb.input_uv();
   const auto b_in = cb.input_in_atlas();

@@ -106,6 +106,27 @@ int cmd_landmarks(const Args& args) {
       "kept)\n",
       mesh_path.c_str(), report.samples, report.icp.iterations, report.icp.transform.scale,
       report.icp.rms * unit_mm, report.icp.pairs);
+  // How far to trust the placement: the fit against the face's size, and the points moved
+  // onto an opening's edge afterwards.
+  const double relative = report.face_size > 0 ? report.icp.rms / report.face_size : 0;
+  std::string moved;
+  for (std::size_t k = 0; k < report.snapped.size() && k < 4; ++k) {
+    char b[96];
+    std::snprintf(b, sizeof b, "%s%s %.2f mm", k ? ", " : "",
+                  t.vertices[report.snapped[k].first].name.c_str(),
+                  report.snapped[k].second * unit_mm);
+    moved += b;
+  }
+  std::fprintf(stderr,
+               "confidence: rms %.1f%% of the face's size; %zu lip and lid point(s) moved onto "
+               "the opening's edge%s%s%s\n",
+               100 * relative, report.snapped.size(),
+               moved.empty() ? "" : " (farthest: ", moved.c_str(), moved.empty() ? "" : ")");
+  if (relative > 0.02)
+    std::fprintf(stderr,
+                 "warning: the fit is poor (rms above 2%% of the face's size): the reference may "
+                 "not look like this face or not be in its units (--scale); check the landmarks "
+                 "in a viewer and pick a few by hand (--pick NAME=X,Y,Z) where they are off\n");
   if (!truth_path.empty()) {
     const auto truth_set = mesh::read_landmarks(truth_path, t);
     double sum = 0, worst = 0;

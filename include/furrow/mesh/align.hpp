@@ -55,13 +55,21 @@ IcpResult icp(const std::vector<Vec3>& points, const std::vector<Vec3>& normals,
 struct LandmarkTransferReport {
   IcpResult icp;
   std::size_t samples = 0;
+  // The face's size for judging the fit: the mean distance of the placed points from their
+  // centre (the same units as rms).
+  double face_size = 0;
+  // Lip and lid points moved onto the opening's edge after placement (template vertex, how
+  // far), farthest first.
+  std::vector<std::pair<std::size_t, double>> snapped;
 };
 
 // Places template `t`'s vertices on `face` from `reference` (a face with its landmarks placed):
 // `start` brings the reference near the face (identity, picked pairs, ...), ICP over the
 // reference's face region refines it, and each reference landmark is carried over and put onto
-// the face along its carried normal. Returns the template's placed (not derived) vertices as
-// points on `face`; place_on_surface derives the rest.
+// the face along its carried normal; points of the inner lips and the lids are then moved onto
+// the opening's edge (its border loop where the mesh has one, else the rim where the surface
+// turns away into the mouth or socket) so that no patch can reach inside. Returns the template's
+// placed (not derived) vertices as points on `face`; place_on_surface derives the rest.
 LandmarkSet transfer_landmarks(const Mesh& reference,
                                const std::vector<SurfacePoint>& reference_landmarks,
                                const FaceTemplate& t, const Mesh& face,

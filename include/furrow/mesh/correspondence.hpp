@@ -24,6 +24,9 @@ struct CorrespondOptions {
   // Keep input triangles within this multiple of a landmark's longest template edge (a head's
   // back, neck and sockets stay out of the flattening).
   double keep_radius = 0.8;
+  // Keep a result that check_correspondence finds broken (its findings go to
+  // CorrespondReport::problems) instead of refusing it.
+  bool force = false;
 };
 
 struct PatchReport {
@@ -45,6 +48,9 @@ struct CorrespondReport {
   // Template patches on the atlas's outer border that the face does not reach (a forehead cut
   // short): left out of the atlas, their texels uncovered. An inner patch is never missing.
   std::vector<std::size_t> missing_patches;
+  // What check_correspondence found wrong, kept with `force` (empty when it passed), and what it
+  // warns about (mesh/correspondence_check.hpp).
+  std::vector<std::string> problems, warnings;
 };
 
 struct Correspondence {

@@ -53,6 +53,7 @@ struct FacePlacement {
   };
   std::optional<FromReference> place;  // landmarks placed from a reference face by ICP
   double keep_radius = mesh::CorrespondOptions{}.keep_radius;
+  bool force = false;  // keep a correspondence from landmarks that its check finds broken
 
   // How many of the four ways are given; exactly one is expected.
   int given() const;

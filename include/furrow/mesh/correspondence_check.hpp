@@ -1,0 +1,56 @@
+// Whether a correspondence is broken (docs/templates.md "Checks"): measures that a good face
+// keeps within bounds and a misplaced landmark breaks (a lip patch that takes in the mouth's
+// inside, a lid patch over the eye). mesh::correspond runs it on every face it traces, refuses a
+// broken result unless told to keep it (CorrespondOptions::force, `--force`) and reports the
+// warnings (CorrespondReport::warnings).
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "furrow/mesh/correspondence.hpp"
+
+namespace furrow::mesh {
+
+struct CorrespondCheckBounds {
+  // Refused (the result is broken beyond doubt):
+  // Sander's L2 stretch of a patch's atlas map (1: isometric up to scale); every good face
+  // tried stays within 4.2, a lip patch that takes in the mouth's inside reaches 7 to 27.
+  double l2_stretch = 6.0;
+  // (and any flipped triangle in a patch's atlas image.)
+
+  // Warned about (a patch likely takes in what it should not):
+  // A patch's surface against the flat polygon its corner landmarks span: a curved nose or lip
+  // stays within 9 on every good face tried, a patch that swallows the mouth's inside reaches
+  // 100 and more.
+  double area_ratio = 20.0;
+  // The share of a patch's atlas area on triangles that close a hole of the cropped face (an
+  // opening: the mouth, an eye, a hole in a scan): a patch across an opening.
+  double opening_share = 0.3;
+  // The surface in the atlas against all patches' landmark polygons together (good faces:
+  // 1.03 to 1.28).
+  double region_area_ratio = 1.4;
+};
+
+struct PatchCheck {
+  double area = 0;           // surface in the patch
+  double landmark_area = 0;  // the flat polygon of its corner landmarks
+  double area_ratio = 1;     // area / landmark_area
+  double opening_share = 0;  // of area, on triangles that close a hole
+  std::size_t flipped = 0;
+  double l2_stretch = 1;
+};
+
+struct CorrespondCheck {
+  std::vector<PatchCheck> patches;  // per template patch (zero area where missing)
+  double region_area_ratio = 1;
+  // One line per finding, naming the patch, the measure, its value and its bound: problems
+  // break the correspondence, warnings are reported beside it.
+  std::vector<std::string> problems, warnings;
+  bool passed() const { return problems.empty(); }
+};
+
+CorrespondCheck check_correspondence(const Correspondence& c, const FaceTemplate& t,
+                                     const CorrespondCheckBounds& bounds = {});
+
+}  // namespace furrow::mesh
