@@ -1,5 +1,6 @@
 #include "furrow/mesh/correspondence_check.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 
@@ -56,6 +57,7 @@ CorrespondCheck check_correspondence(const Correspondence& c, const FaceTemplate
     PatchCheck& k = r.patches[p];
     if (p < c.report.patches.size()) {
       k.flipped = c.report.patches[p].flipped;
+      k.triangles = c.report.patches[p].triangles;
       k.l2_stretch = c.report.patches[p].l2_stretch;
     }
     const auto& vs = t.patches[p].vertices;
@@ -93,7 +95,14 @@ CorrespondCheck check_correspondence(const Correspondence& c, const FaceTemplate
                      : "its corner landmarks are likely misplaced: check them in the landmark "
                        "file";
     if (k.flipped)
-      add(r.problems, p, std::to_string(k.flipped) + " flipped triangle(s) in the atlas", hint);
+      add(k.flipped > std::max(double(bounds.flipped), bounds.flipped_share * double(k.triangles))
+              ? r.problems
+              : r.warnings,
+          p,
+          std::to_string(k.flipped) + " of " + std::to_string(k.triangles) +
+              " triangles flipped in the atlas (at most " + std::to_string(bounds.flipped) +
+              " or " + shown(100 * bounds.flipped_share) + "% expected)",
+          hint);
     if (k.area_ratio > bounds.area_ratio)
       add(r.warnings, p,
           "its surface is " + shown(k.area_ratio) + " times the area its landmarks span (at most " +

@@ -17,7 +17,12 @@ struct CorrespondCheckBounds {
   // Sander's L2 stretch of a patch's atlas map (1: isometric up to scale); every good face
   // tried stays within 4.2, a lip patch that takes in the mouth's inside reaches 7 to 27.
   double l2_stretch = 6.0;
-  // (and any flipped triangle in a patch's atlas image.)
+  // Flipped triangles in a patch's atlas image beyond this many, or this share of its
+  // triangles, whichever is more (rounding next to a cut can flip one or two on a good face,
+  // and does so on one compiler and not another; a broken lip patch flips dozens). Fewer are
+  // warned about.
+  std::size_t flipped = 4;
+  double flipped_share = 0.01;
 
   // Warned about (a patch likely takes in what it should not):
   // A patch's surface against the flat polygon its corner landmarks span: a curved nose or lip
@@ -37,7 +42,7 @@ struct PatchCheck {
   double landmark_area = 0;  // the flat polygon of its corner landmarks
   double area_ratio = 1;     // area / landmark_area
   double opening_share = 0;  // of area, on triangles that close a hole
-  std::size_t flipped = 0;
+  std::size_t flipped = 0, triangles = 0;
   double l2_stretch = 1;
 };
 
