@@ -148,9 +148,12 @@ int main(int argc, char** argv) {
   if (!skip_1m) {
     const synth::Face big = synth::make_face(with_vertices(synth::target_person(), 1.0e6),
                                              synth::Expression::neutral, t);
-    const double ms = time_once([&] { (void)synth::correspond(big, t, "the 1M-vertex face"); });
+    mesh::Correspondence big_c;
+    const double ms = time_once([&] { big_c = synth::correspond(big, t, "the 1M-vertex face"); });
     report("correspond, " + std::to_string(big.mesh.positions.size()) + " vertices", {ms, ms, ms},
            "Mvert/s", double(big.mesh.positions.size()) / 1e6);
+    for (const auto& [name, seconds] : big_c.report.stages)
+      std::printf("  correspond stage %-24s %8.2f s\n", name.c_str(), seconds);
   }
   mesh::Correspondence e0_c, f0_c;
   const double ct = time_once([&] { f0_c = synth::correspond(f0, t, "the target"); });

@@ -1,6 +1,7 @@
 #include "furrow/mesh/correspondence.hpp"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <limits>
 #include <map>
@@ -86,6 +87,13 @@ Correspondence correspond(const Mesh& face, const FaceTemplate& t,
                         " landmarks for " + std::to_string(t.vertices.size()) +
                         " template vertices");
   const auto edges = t.edges();
+  std::vector<std::pair<std::string, double>> stages;
+  auto stage_start = std::chrono::steady_clock::now();
+  const auto stage = [&](const char* name) {
+    const auto now = std::chrono::steady_clock::now();
+    stages.push_back({name, std::chrono::duration<double>(now - stage_start).count()});
+    stage_start = now;
+  };
 
   // 1. The face region: the connected pieces that carry landmarks (eyeballs and teeth are
   // apart), cropped to what lies near the landmarks.
@@ -155,8 +163,10 @@ Correspondence correspond(const Mesh& face, const FaceTemplate& t,
           "' lies apart from the others (on another piece of the mesh); expected every landmark on "
           "one connected face");
 
+  stage("face region");
   // 2. Flat onto a disk; the landmarks there.
   DiskMap disk = parameterize_disk(region, what);
+  stage("flattening");
   std::vector<Vec2> corner(landmarks.size());
   for (std::size_t i = 0; i < landmarks.size(); ++i) {
     const Tri& lt = region.triangles[std::size_t(local_triangle[landmarks[i].triangle])];
@@ -316,6 +326,7 @@ Correspondence correspond(const Mesh& face, const FaceTemplate& t,
   c.report.region_triangles = disk.region_triangles;
   c.report.closed_holes = disk.closed.positions.size() - disk.region_vertices;
 
+  stage("cut along the template");
   // 4. Borders by arc length along each template edge, then each patch's interior.
   c.atlas_uv.assign(c.mesh.positions.size(), Vec2{0, 0});
   c.in_atlas.assign(c.mesh.positions.size(), 0);
@@ -367,9 +378,12 @@ Correspondence correspond(const Mesh& face, const FaceTemplate& t,
                                              what + ": " + patch_label(t, p));
     c.report.flipped += c.report.patches[p].flipped;
   }
+  stage("patches");
   // 5. The result checks itself: a misplaced landmark gives a valid but broken atlas (a lip
   // patch that swallows the mouth's inside), which must not pass silently.
   const CorrespondCheck check = check_correspondence(c, t);
+  stage("check");
+  c.report.stages = stages;
   c.report.warnings = check.warnings;
   if (!check.passed()) {
     if (!options.force) {

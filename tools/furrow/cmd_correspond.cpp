@@ -92,8 +92,7 @@ int cmd_correspond(const Args& args) {
   }
   for (const std::string& problem : c.report.problems)
     std::fprintf(stderr, "warning: kept with --force though broken: %s\n", problem.c_str());
-  for (const std::string& w : c.report.warnings)
-    std::fprintf(stderr, "warning: %s\n", w.c_str());
+  for (const std::string& w : c.report.warnings) std::fprintf(stderr, "warning: %s\n", w.c_str());
   if (!c.report.missing_patches.empty()) {
     std::string list;
     for (std::size_t p : c.report.missing_patches)
@@ -103,7 +102,13 @@ int cmd_correspond(const Args& args) {
                  "left out of the atlas: %s\n",
                  c.report.missing_patches.size(), list.c_str());
   }
-  std::fprintf(stderr, "correspond: done in %.1f s\n", seconds);
+  std::string stages;
+  for (const auto& [name, s] : c.report.stages) {
+    char b[96];
+    std::snprintf(b, sizeof b, "%s%s %.2f s", stages.empty() ? "" : ", ", name.c_str(), s);
+    stages += b;
+  }
+  std::fprintf(stderr, "correspond: done in %.1f s (%s)\n", seconds, stages.c_str());
   results().path(output + ".obj");
   results().path(output + ".json");
   return 0;

@@ -51,6 +51,9 @@ struct CorrespondReport {
   // What check_correspondence found wrong, kept with `force` (empty when it passed), and what it
   // warns about (mesh/correspondence_check.hpp).
   std::vector<std::string> problems, warnings;
+  // Where correspond()'s time went, stage by stage (seconds): the face region, the flattening,
+  // the cut along the template, the patches' parameterization, the check.
+  std::vector<std::pair<std::string, double>> stages;
 };
 
 struct Correspondence {
