@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <map>
+#include <unordered_map>
 
 #include "furrow/error.hpp"
 
@@ -150,17 +151,10 @@ void snap_to_openings(const Mesh& piece, const SurfaceLocator& locator, const Fa
       if (t.vertices[i].ibug68 == ibug) return int(i);
     return -1;
   };
-  Vec3 centre{0, 0, 0};
-  std::size_t n = 0;
-  for (const auto& p : set.points)
-    if (p.given) centre = centre + p.point, ++n;
-  if (n < 3) return;
-  centre = (1.0 / double(n)) * centre;
-  for (const auto& p : set.points)
-    if (p.given) report.face_size += length(p.point - centre) / double(n);
   std::vector<SurfacePoint> placed;
   for (const auto& p : set.points)
     if (p.given) placed.push_back(locator.closest(p.point));
+  if (placed.size() < 3) return;
   const Vec3 forward = face_forward(placed, locator);
   const auto facing = [&](std::uint32_t ti) {
     const Tri& x = piece.triangles[ti];
@@ -168,19 +162,22 @@ void snap_to_openings(const Mesh& piece, const SurfaceLocator& locator, const Fa
                      piece.positions[x[2]] - piece.positions[x[0]]),
                forward) > 0;
   };
-  std::map<std::pair<std::uint32_t, std::uint32_t>, std::vector<std::uint32_t>> by_edge;
+  // Edges keyed by their two vertices (smaller first), with the triangles on them.
+  std::unordered_map<std::uint64_t, std::vector<std::uint32_t>> by_edge;
+  by_edge.reserve(2 * piece.triangles.size());
   for (std::uint32_t ti = 0; ti < piece.triangles.size(); ++ti)
     for (int k = 0; k < 3; ++k) {
       const std::uint32_t a = piece.triangles[ti][std::size_t(k)],
                           b = piece.triangles[ti][std::size_t((k + 1) % 3)];
-      by_edge[{std::min(a, b), std::max(a, b)}].push_back(ti);
+      by_edge[(std::uint64_t(std::min(a, b)) << 32) | std::max(a, b)].push_back(ti);
     }
   // Border edges; and the rim seen from the front (between a triangle facing forward and one
   // facing away), for a point that landed on surface facing away: inside the mouth or socket.
   std::vector<std::array<std::uint32_t, 2>> border, rim;
-  for (const auto& [e, ts] : by_edge) {
-    if (ts.size() == 1) border.push_back({e.first, e.second});
-    if (ts.size() == 2 && facing(ts[0]) != facing(ts[1])) rim.push_back({e.first, e.second});
+  for (const auto& [key, ts] : by_edge) {
+    const std::array<std::uint32_t, 2> e{std::uint32_t(key >> 32), std::uint32_t(key)};
+    if (ts.size() == 1) border.push_back(e);
+    if (ts.size() == 2 && facing(ts[0]) != facing(ts[1])) rim.push_back(e);
   }
   // Which points, the feature whose width bounds how far each may move, and the pairs across
   // the opening.
@@ -318,6 +315,15 @@ LandmarkSet transfer_landmarks(const Mesh& reference,
     set.points[i].given = true;
     set.points[i].point = placed.position;
   }
+  // The face's size, to judge the fit's residual by: the placed points' mean distance from
+  // their centre.
+  Vec3 centre{0, 0, 0};
+  std::size_t n = 0;
+  for (const auto& p : set.points)
+    if (p.given) centre = centre + p.point, ++n;
+  if (n) centre = (1.0 / double(n)) * centre;
+  for (const auto& p : set.points)
+    if (p.given) report.face_size += length(p.point - centre) / double(n);
   snap_to_openings(main_piece, piece_locator, t, set, report);
   return set;
 }

@@ -18,12 +18,6 @@ namespace furrow::mesh {
 
 namespace {
 
-std::string patch_label(const FaceTemplate& t, std::size_t p) {
-  std::string s = "patch " + std::to_string(p) + " (" + t.patches[p].region + ":";
-  for (int v : t.patches[p].vertices) s += " " + t.vertices[std::size_t(v)].name;
-  return s + ")";
-}
-
 double signed_area(const Vec2& a, const Vec2& b, const Vec2& c) {
   return 0.5 * ((b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0]));
 }

@@ -16,12 +16,6 @@ double triangle_area(const Vec3& a, const Vec3& b, const Vec3& c) {
   return 0.5 * length(cross(b - a, c - a));
 }
 
-std::string label(const FaceTemplate& t, std::size_t p) {
-  std::string s = "patch " + std::to_string(p) + " (" + t.patches[p].region + ":";
-  for (int v : t.patches[p].vertices) s += " " + t.vertices[std::size_t(v)].name;
-  return s + ")";
-}
-
 std::string shown(double x) {
   char b[32];
   std::snprintf(b, sizeof b, "%.2f", x);
@@ -29,6 +23,12 @@ std::string shown(double x) {
 }
 
 }  // namespace
+
+std::string patch_label(const FaceTemplate& t, std::size_t p) {
+  std::string s = "patch " + std::to_string(p) + " (" + t.patches[p].region + ":";
+  for (int v : t.patches[p].vertices) s += " " + t.vertices[std::size_t(v)].name;
+  return s + ")";
+}
 
 CorrespondCheck check_correspondence(const Correspondence& c, const FaceTemplate& t,
                                      const CorrespondCheckBounds& bounds) {
@@ -81,7 +81,7 @@ CorrespondCheck check_correspondence(const Correspondence& c, const FaceTemplate
 
   const auto add = [&](std::vector<std::string>& to, std::size_t p, const std::string& what,
                        const std::string& hint) {
-    to.push_back(label(t, p) + ": " + what + "; " + hint);
+    to.push_back(patch_label(t, p) + ": " + what + "; " + hint);
   };
   for (std::size_t p = 0; p < t.patches.size(); ++p) {
     const PatchCheck& k = r.patches[p];

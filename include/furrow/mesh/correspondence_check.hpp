@@ -55,6 +55,9 @@ struct CorrespondCheck {
   bool passed() const { return problems.empty(); }
 };
 
+// "patch P (region: its corner names)", as every correspondence message names a patch.
+std::string patch_label(const FaceTemplate& t, std::size_t p);
+
 CorrespondCheck check_correspondence(const Correspondence& c, const FaceTemplate& t,
                                      const CorrespondCheckBounds& bounds = {});
 
