@@ -25,13 +25,14 @@ TEST_CASE(
   CHECK(ibug.size() == 68);
   CHECK(derived >= 12);
   CHECK(t.patches.size() >= 24);
-  const auto region_list = t.regions();
-  std::set<std::string> regions(region_list.begin(), region_list.end());
+  // Every region on both sides of the midline (tests/test_template_coverage.cpp measures them).
   for (const char* r :
        {"forehead", "brow", "glabella", "eye", "cheek", "nose", "mouth", "lips", "chin"})
-    CHECK_MESSAGE(regions.count(r), r);
-  for (const auto& p : t.patches)
-    if (p.region == "nose" || p.region == "eye" || p.region == "lips") CHECK(p.masked);
+    CHECK_MESSAGE(t.regions_named(r).size() == 2, r);
+  for (const auto& p : t.patches) {
+    const std::string r = mesh::region_without_side(p.region);
+    if (r == "nose" || r == "eye" || r == "lips") CHECK(p.masked);
+  }
   // The eye and mouth openings are holes bounded by patch borders: the inner eye contour edges
   // and the inner lip edges have a patch on one side only.
   const auto sides = t.edge_patches();

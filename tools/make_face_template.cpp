@@ -85,8 +85,18 @@ int main(int argc, char** argv) try {
   const int brows[6] = {17, 19, 21, 22, 24, 26};
   for (int k = 0; k < 6; ++k)
     derived("forehead_" + std::to_string(k + 1), above({{ibug_name(brows[k]), 1.0}}, 0.2));
+  // The hairline row at 0.46 of the brow-to-chin height above the brows: nearly as high as
+  // ICT-FaceKit's brow expressions move the forehead (0.5, where its skin meets the hair). Above
+  // 0.46 the forehead turns back to the scalp, and points put onto it along the face's forward
+  // direction graze it: small changes of the landmarks move them far. Faces cut lower draw the
+  // row back (docs/templates.md).
   for (int k = 0; k < 6; ++k)
-    derived("hairline_" + std::to_string(k + 1), above({{ibug_name(brows[k]), 1.0}}, 0.42));
+    derived("hairline_" + std::to_string(k + 1), above({{ibug_name(brows[k]), 1.0}}, 0.46));
+  // The midline above the nose, so that no patch straddles it: regions split into sides.
+  const std::map<std::string, double> between_brows{{ibug_name(21), 0.5}, {ibug_name(22), 0.5}};
+  derived("glabella_mid", between_brows);
+  derived("forehead_mid", above(between_brows, 0.2));
+  derived("hairline_mid", above(between_brows, 0.46));
   derived("temple_r", above({{ibug_name(0), 1.0}}, 0.22));
   derived("temple_l", above({{ibug_name(16), 1.0}}, 0.22));
   derived("cheek_r", {{ibug_name(2), 0.4}, {ibug_name(41), 0.3}, {ibug_name(31), 0.3}});
@@ -97,12 +107,14 @@ int main(int argc, char** argv) try {
   // patches are not slivers reaching from the lid to the brow.
   derived("lid_r_1", {{ibug_name(37), 0.5}, {ibug_name(19), 0.5}});
   derived("lid_r_2", {{ibug_name(38), 0.5}, {ibug_name(20), 0.5}});
-  derived("lid_r_out", {{ibug_name(36), 0.5}, {ibug_name(17), 0.5}});
+  // The outer lid points sit just above the eye's corner (by 0.15 of the lid-to-brow height):
+  // the skin beyond the corner is where crow's feet form, and only the lids are masked.
+  derived("lid_r_out", {{ibug_name(36), 1.0}, {ibug_name(19), 0.15}, {ibug_name(41), -0.15}});
   derived("under_r_1", {{ibug_name(41), 1.35}, {ibug_name(19), -0.35}});
   derived("under_r_2", {{ibug_name(40), 1.35}, {ibug_name(20), -0.35}});
   derived("lid_l_1", {{ibug_name(44), 0.5}, {ibug_name(24), 0.5}});
   derived("lid_l_2", {{ibug_name(43), 0.5}, {ibug_name(23), 0.5}});
-  derived("lid_l_out", {{ibug_name(45), 0.5}, {ibug_name(26), 0.5}});
+  derived("lid_l_out", {{ibug_name(45), 1.0}, {ibug_name(24), 0.15}, {ibug_name(46), -0.15}});
   derived("under_l_1", {{ibug_name(46), 1.35}, {ibug_name(24), -0.35}});
   derived("under_l_2", {{ibug_name(47), 1.35}, {ibug_name(23), -0.35}});
   derived("chin_mid", {{ibug_name(8), 0.5}, {ibug_name(57), 0.5}});
@@ -130,12 +142,19 @@ int main(int argc, char** argv) try {
   std::vector<int> border;
   for (int i = 0; i <= 16; ++i) border.push_back(i);
   border.push_back(idx("temple_l"));
-  for (int k = 6; k >= 1; --k) border.push_back(idx("hairline_" + std::to_string(k)));
+  for (int k = 6; k >= 1; --k) {
+    border.push_back(idx("hairline_" + std::to_string(k)));
+    if (k == 4) border.push_back(idx("hairline_mid"));
+  }
   border.push_back(idx("temple_r"));
   const std::vector<int> eye_r{36, 37, 38, 39, 40, 41}, eye_l{42, 43, 44, 45, 46, 47};
   const std::vector<int> mouth{60, 61, 62, 63, 64, 65, 66, 67};
   std::vector<int> outer_lip;
   for (int i = 48; i <= 59; ++i) outer_lip.push_back(i);
+  // The midline, top to bottom, through the mouth opening.
+  const std::vector<std::vector<int>> midline{
+      {idx("hairline_mid"), idx("forehead_mid"), idx("glabella_mid"), 27, 28, 29, 30, 33, 51, 62},
+      {66, 57, idx("chin_mid"), 8}};
 
   CDT cdt;
   std::vector<CDT::Vertex_handle> vh;
@@ -148,6 +167,14 @@ int main(int argc, char** argv) try {
     for (std::size_t k = 0; k < loop->size(); ++k)
       cdt.insert_constraint(vh[std::size_t((*loop)[k])],
                             vh[std::size_t((*loop)[(k + 1) % loop->size()])]);
+  for (const auto& path : midline)
+    for (std::size_t k = 0; k + 1 < path.size(); ++k)
+      cdt.insert_constraint(vh[std::size_t(path[k])], vh[std::size_t(path[k + 1])]);
+  double mid_u = 0;
+  std::size_t mid_n = 0;
+  for (const auto& path : midline)
+    for (int i : path) mid_u += t.vertices[std::size_t(i)].uv[0], ++mid_n;
+  mid_u /= double(mid_n);
 
   const auto poly = [&](const std::vector<int>& loop) {
     std::vector<Vec2> p;
@@ -183,7 +210,10 @@ int main(int argc, char** argv) try {
       p.region = "lips", p.masked = true;
     else if (count([&](int i) { return nose.count(i) > 0; }) == 3)
       p.region = "nose", p.masked = true;
-    else if (count(in(eye_r)) >= 2 || count(in(eye_l)) >= 2)
+    else if (count(in(eye_r)) >= 2 || count(in(eye_l)) >= 2 ||
+             count([&](int i) {
+               return in(eye_r)(i) || in(eye_l)(i) || named("lid")(i) || named("under")(i);
+             }) == 3)
       p.region = "eye", p.masked = true;
     else if (count(named("forehead")) + count(named("hairline")) > 0)
       p.region = "forehead";
@@ -204,6 +234,19 @@ int main(int argc, char** argv) try {
       p.region = "temple";
     else
       p.region = "cheek";
+    // The side: ICT-FaceKit's left (+x, its _L expressions) is u above the midline's. The
+    // midline is a constraint, so no patch has corners on both sides.
+    const auto side = [&](int i) {
+      const double d = t.vertices[std::size_t(i)].uv[0] - mid_u;
+      return d > 1e-3 ? 1 : d < -1e-3 ? -1 : 0;
+    };
+    const int lo_side = std::min({side(a), side(b), side(c)}),
+              hi_side = std::max({side(a), side(b), side(c)});
+    if (lo_side < 0 && hi_side > 0)
+      throw furrow::InternalError("patch " + t.vertices[std::size_t(a)].name + ", " +
+                                  t.vertices[std::size_t(b)].name + ", " +
+                                  t.vertices[std::size_t(c)].name + " straddles the midline");
+    p.region += hi_side > 0 ? "_l" : "_r";
     // Counter-clockwise in the atlas.
     const Vec2 &A = t.vertices[std::size_t(a)].uv, &B = t.vertices[std::size_t(b)].uv,
                &C = t.vertices[std::size_t(c)].uv;

@@ -120,6 +120,26 @@ DeformationTransfer::DeformationTransfer(const Mesh& target) : m(std::make_uniqu
   m->anchor_weight = 1e4 * std::max(total_area / double(std::max<std::size_t>(T, 1)), 1e-30);
   Eigen::SparseMatrix<double> A = m->G.transpose() * m->G;
   for (auto v : m->anchors) A.coeffRef(int(v), int(v)) += m->anchor_weight;
+  // A faint graph Laplacian (1e-9 of the gradient terms, which are of order one): a vertex that
+  // only zero-area triangles hold (a cut along a template edge through a mesh vertex makes
+  // them) follows its neighbours instead of leaving the system singular; elsewhere it changes
+  // the solution by about as little.
+  {
+    std::vector<Eigen::Triplet<double>> lap;
+    lap.reserve(T * 12);
+    const double eps = 1e-9;
+    for (const Tri& x : target.triangles)
+      for (int k = 0; k < 3; ++k) {
+        const int a = int(x[std::size_t(k)]), b = int(x[std::size_t((k + 1) % 3)]);
+        lap.emplace_back(a, a, eps);
+        lap.emplace_back(b, b, eps);
+        lap.emplace_back(a, b, -eps);
+        lap.emplace_back(b, a, -eps);
+      }
+    Eigen::SparseMatrix<double> L(int(m->n), int(m->n));
+    L.setFromTriplets(lap.begin(), lap.end());
+    A += L;
+  }
   // Vertices on no triangle: pinned where they are.
   for (std::uint32_t v = 0; v < m->n; ++v)
     if (!used[v]) A.coeffRef(int(v), int(v)) += 1.0;

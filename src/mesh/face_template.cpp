@@ -51,6 +51,35 @@ int FaceTemplate::region_id(const std::string& label) const {
   return it == r.end() ? -1 : int(it - r.begin());
 }
 
+std::string region_without_side(const std::string& label) {
+  const std::size_t n = label.size();
+  if (n > 2 && label[n - 2] == '_' && (label[n - 1] == 'l' || label[n - 1] == 'r'))
+    return label.substr(0, n - 2);
+  return label;
+}
+
+std::string region_list(const FaceTemplate& t) {
+  std::string out;
+  bool sided = false;
+  for (const auto& r : t.regions()) {
+    out += (out.empty() ? "" : ", ") + r;
+    sided = sided || region_without_side(r) != r;
+  }
+  return sided ? out + " (a name without _l or _r names both sides)" : out;
+}
+
+std::vector<int> FaceTemplate::regions_named(const std::string& label) const {
+  const auto r = regions();
+  std::vector<int> out;
+  for (std::size_t i = 0; i < r.size(); ++i)
+    if (r[i] == label) return {int(i)};
+  for (const char* side : {"_l", "_r"}) {
+    const auto it = std::find(r.begin(), r.end(), label + side);
+    if (it != r.end()) out.push_back(int(it - r.begin()));
+  }
+  return out;
+}
+
 std::vector<std::array<int, 2>> FaceTemplate::edges() const {
   std::vector<std::array<int, 2>> out;
   std::set<std::array<int, 2>> seen;

@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <fstream>
 #include <map>
+#include <unordered_map>
 #include <nlohmann/json.hpp>
 #include <sstream>
 
@@ -191,19 +192,74 @@ std::vector<SurfacePoint> place_on_surface(const Mesh& mesh, const SurfaceLocato
   for (std::size_t i = 0; i < t.vertices.size(); ++i)
     if (done[i]) placed.push_back(out[i]);
   const Vec3 forward = face_forward(placed, locator);
-  // Border vertices: on an edge that only one triangle uses.
+  // The face's own piece: the connected triangles that hold most placed landmarks. Derived
+  // points land on it, never on an eyeball or the teeth that a projection line meets first.
+  std::vector<std::uint8_t> face_piece;
+  {
+    std::vector<std::uint32_t> parent(mesh.positions.size());
+    for (std::uint32_t v = 0; v < parent.size(); ++v) parent[v] = v;
+    const auto root = [&](std::uint32_t v) {
+      while (parent[v] != v) v = parent[v] = parent[parent[v]];
+      return v;
+    };
+    for (const Tri& tri : mesh.triangles)
+      for (int k = 1; k < 3; ++k) parent[root(tri[std::size_t(k)])] = root(tri[0]);
+    std::map<std::uint32_t, int> votes;
+    for (const auto& p : placed)
+      if (p.triangle < mesh.triangles.size()) ++votes[root(mesh.triangles[p.triangle][0])];
+    std::uint32_t piece = 0;
+    int most = -1;
+    for (const auto& [r, n] : votes)
+      if (n > most) most = n, piece = r;
+    face_piece.resize(mesh.triangles.size());
+    for (std::size_t ti = 0; ti < mesh.triangles.size(); ++ti)
+      face_piece[ti] = most > 0 && root(mesh.triangles[ti][0]) == piece;
+  }
+  // The face's outer border: of the face piece's border loops (edges that only one triangle
+  // uses), the longest. The others are openings (eyes, mouth), which a derived point next to
+  // an eye's corner may well touch.
   std::vector<std::uint8_t> border(mesh.positions.size(), 0);
   {
-    std::map<std::pair<std::uint32_t, std::uint32_t>, int> uses;
-    for (const Tri& tri : mesh.triangles)
-      for (int k = 0; k < 3; ++k)
-        ++uses[std::minmax(tri[std::size_t(k)], tri[std::size_t((k + 1) % 3)])];
-    for (const auto& [e, n] : uses)
-      if (n == 1) border[e.first] = border[e.second] = 1;
+    std::unordered_map<std::uint64_t, int> uses;
+    for (std::size_t ti = 0; ti < mesh.triangles.size(); ++ti) {
+      if (!face_piece[ti]) continue;
+      const Tri& tri = mesh.triangles[ti];
+      for (int k = 0; k < 3; ++k) {
+        const auto [a, b] = std::minmax(tri[std::size_t(k)], tri[std::size_t((k + 1) % 3)]);
+        ++uses[(std::uint64_t(a) << 32) | b];
+      }
+    }
+    std::vector<std::uint32_t> parent(mesh.positions.size());
+    for (std::uint32_t v = 0; v < parent.size(); ++v) parent[v] = v;
+    const auto root = [&](std::uint32_t v) {
+      while (parent[v] != v) v = parent[v] = parent[parent[v]];
+      return v;
+    };
+    std::vector<std::pair<std::uint32_t, std::uint32_t>> edges;
+    for (const auto& [key, n] : uses)
+      if (n == 1) {
+        const auto a = std::uint32_t(key >> 32), b = std::uint32_t(key & 0xffffffffu);
+        edges.push_back({a, b});
+        parent[root(a)] = root(b);
+      }
+    std::unordered_map<std::uint32_t, double> loop_length;
+    for (const auto& [a, b] : edges)
+      loop_length[root(a)] += length(mesh.positions[a] - mesh.positions[b]);
+    std::uint32_t outer = 0;
+    double longest = -1;
+    for (const auto& [r, l] : loop_length)
+      if (l > longest || (l == longest && r < outer)) longest = l, outer = r;
+    for (const auto& [a, b] : edges)
+      if (root(a) == outer) border[a] = border[b] = 1;
   }
   // A face that ends short of where derived points reach (a forehead cut below the hairline):
   // all of them are drawn back towards their main vertex by one common factor, the largest that
-  // puts every one clear of the border, so that they keep their order.
+  // puts every one clear of the border, so that they keep their order (a forehead column drawn
+  // back alone would fold its patches against the temple's).
+  const auto on_border = [&](std::uint32_t ti) {
+    const Tri& tri = mesh.triangles[ti];
+    return border[tri[0]] || border[tri[1]] || border[tri[2]];
+  };
   const auto place_derived = [&](double f) {
     bool clear = true;
     for (std::size_t i = 0; i < t.vertices.size(); ++i) {
@@ -213,14 +269,16 @@ std::vector<SurfacePoint> place_on_surface(const Mesh& mesh, const SurfaceLocato
       // place in the face's front view; a local normal can tilt it onto an eyelid or into a socket.
       Vec3 p{0, 0, 0}, anchor{0, 0, 0};
       double heaviest = -1e300;
+      std::uint32_t anchor_triangle = 0;
       for (const auto& [name, w] : t.vertices[i].derived) {
-        const Vec3& x = out[std::size_t(t.vertex_index(name))].position;
-        p = p + w * x;
-        if (w > heaviest) heaviest = w, anchor = x;
+        const SurfacePoint& x = out[std::size_t(t.vertex_index(name))];
+        p = p + w * x.position;
+        if (w > heaviest) heaviest = w, anchor = x.position, anchor_triangle = x.triangle;
       }
-      out[i] = locator.project_along(anchor + f * (p - anchor), forward);
-      const Tri& hit = mesh.triangles[out[i].triangle];
-      clear = clear && !border[hit[0]] && !border[hit[1]] && !border[hit[2]];
+      out[i] = locator.project_along(anchor + f * (p - anchor), forward, &face_piece);
+      // A point whose main vertex is on the border itself (a temple above a jaw line that ends
+      // the mesh) cannot be helped by drawing back.
+      if (!on_border(anchor_triangle)) clear = clear && !on_border(out[i].triangle);
     }
     return clear;
   };

@@ -70,7 +70,8 @@ Vec3 SurfaceLocator::triangle_normal(std::uint32_t t) const {
                           mesh.positions[tri[2]] - mesh.positions[tri[0]]));
 }
 
-SurfacePoint SurfaceLocator::project_along(const Vec3& p, const Vec3& direction) const {
+SurfacePoint SurfaceLocator::project_along(const Vec3& p, const Vec3& direction,
+                                           const std::vector<std::uint8_t>* allowed) const {
   const Vec3 n = normalized(direction);
   if (length(n) == 0) return closest(p);
   const Kernel::Line_3 line(Kernel::Point_3(p[0], p[1], p[2]), Kernel::Vector_3(n[0], n[1], n[2]));
@@ -85,6 +86,7 @@ SurfacePoint SurfaceLocator::project_along(const Vec3& p, const Vec3& direction)
     if (!q) continue;  // the line runs inside a triangle's plane
     const std::uint32_t t = std::uint32_t(h.second - m->triangles.cbegin());
     if (dot(triangle_normal(t), n) <= 0) continue;
+    if (allowed && (t >= allowed->size() || !(*allowed)[t])) continue;
     const Vec3 x{q->x(), q->y(), q->z()};
     const double d = length(x - p);
     if (d < best) {

@@ -317,9 +317,10 @@ Job read_job(const std::string& path) {
 
 void validate(const Job& job, const mesh::FaceTemplate& t) {
   for (const auto& [region, per] : job.transfer.region_weights)
-    if (t.region_id(region) < 0)
+    if (t.regions_named(region).empty())
       throw InputError("'" + job.file + "': transfer.region_weights." + region +
-                       " is not a region of template '" + t.name + "'");
+                       " is not a region of template '" + t.name +
+                       "'; its regions: " + mesh::region_list(t));
 }
 
 }  // namespace furrow::pipeline

@@ -141,7 +141,7 @@ TransferResult transfer_frame(const ops::Target& target, const TransferSetup& s,
   const std::size_t scales = s.details[0].details.size();
   const auto regions = s.face_template->regions();
   for (const auto& [region, per] : o.region_weights) {
-    if (std::find(regions.begin(), regions.end(), region) == regions.end())
+    if (s.face_template->regions_named(region).empty())
       throw InputError("pipeline::transfer_frame(): region '" + region +
                        "' is not a region of template '" + s.face_template->name + "'");
     for (const auto& [name, w] : per) {
@@ -155,9 +155,12 @@ TransferResult transfer_frame(const ops::Target& target, const TransferSetup& s,
   }
   // Only the expressions that weigh anything in this frame (anywhere) are carried and blended:
   // a zero weight adds nothing in either blend mode, and most frames of a long take use few.
+  // A region's override is given by its own name, else by its side-less name ("brow" for
+  // "brow_l", FaceTemplate::regions_named).
   const auto weight_in = [&](std::size_t i, const std::string& region) {
-    const auto r = o.region_weights.find(region);
-    if (r != o.region_weights.end()) {
+    for (const std::string& name : {region, mesh::region_without_side(region)}) {
+      const auto r = o.region_weights.find(name);
+      if (r == o.region_weights.end()) continue;
       const auto e = r->second.find(s.names[i]);
       if (e != r->second.end()) return e->second;
     }

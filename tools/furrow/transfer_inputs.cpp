@@ -150,12 +150,9 @@ void parse_region_weights(const std::vector<std::string>& args,
 void check_regions(const std::map<std::string, std::map<std::string, float>>& region_weights,
                    const mesh::FaceTemplate& t) {
   for (const auto& [region, per] : region_weights)
-    if (t.region_id(region) < 0) {
-      std::string known;
-      for (const auto& r : t.regions()) known += (known.empty() ? "" : ", ") + r;
+    if (t.regions_named(region).empty())
       throw UsageError("--region-weight names region '" + region + "'; template '" + t.name +
-                       "' has " + known);
-    }
+                       "' has " + mesh::region_list(t));
 }
 
 }  // namespace furrow::tools

@@ -47,6 +47,10 @@ struct FaceTemplate {
   // The region labels in first-use order; region_id(label) is the index in it.
   std::vector<std::string> regions() const;
   int region_id(const std::string& label) const;
+  // The regions a label names: the region of that name, else both sides of a region split at
+  // the midline ("brow" names "brow_l" and "brow_r"), so that weights written for a whole
+  // region keep working; empty when it names none.
+  std::vector<int> regions_named(const std::string& label) const;
   // Template edges (vertex pairs, smaller index first), each once, in a stable order.
   std::vector<std::array<int, 2>> edges() const;
   // The patch(es) on each side of every edge of edges(): {left, right}, -1 for a chart border.
@@ -58,6 +62,13 @@ struct FaceTemplate {
 // an edge shared by more than two patches or used twice in one direction, patches not forming
 // one connected chart, derived weights that do not sum to 1 or name derived vertices.
 void validate(const FaceTemplate& t, const std::string& what);
+
+// A region label without its side ("brow" for "brow_l" or "brow_r"); the label itself when it
+// has none.
+std::string region_without_side(const std::string& label);
+// The template's regions for a message: "brow_l, brow_r, cheek_l, ... (a name without _l or _r
+// names both sides)".
+std::string region_list(const FaceTemplate& t);
 
 FaceTemplate read_face_template(const std::string& path);
 FaceTemplate parse_face_template(const std::string& json_text, const std::string& what);

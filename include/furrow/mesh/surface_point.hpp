@@ -28,8 +28,11 @@ class SurfaceLocator {
   SurfacePoint closest(const Vec3& p) const;
   // Where the line through p along `direction` meets the surface nearest p, among triangles
   // facing that way (so that a point inside a head lands on its skin, not on an eye socket or
-  // the teeth behind it); closest(p) when the line meets none.
-  SurfacePoint project_along(const Vec3& p, const Vec3& direction) const;
+  // the teeth behind it); closest(p) when the line meets none. With `allowed` (per triangle),
+  // only the triangles it marks count: a point near an eye lands on the face's own piece, not
+  // on an eyeball in front of the socket.
+  SurfacePoint project_along(const Vec3& p, const Vec3& direction,
+                             const std::vector<std::uint8_t>* allowed = nullptr) const;
   // The unit normal of triangle t.
   Vec3 triangle_normal(std::uint32_t t) const;
 
