@@ -143,7 +143,8 @@ TransferResult transfer_frame(const ops::Target& target, const TransferSetup& s,
   for (const auto& [region, per] : o.region_weights) {
     if (s.face_template->regions_named(region).empty())
       throw InputError("pipeline::transfer_frame(): region '" + region +
-                       "' is not a region of template '" + s.face_template->name + "'");
+                       "' is not a region of template '" + s.face_template->name +
+                       "'; its regions: " + mesh::region_list(*s.face_template));
     for (const auto& [name, w] : per) {
       if (std::find(s.names.begin(), s.names.end(), name) == s.names.end())
         throw InputError("pipeline::transfer_frame(): region '" + region + "' names expression '" +
