@@ -227,3 +227,21 @@ TEST_CASE("the shared faces correspond without flips; identity000's accuracy aga
   CHECK(clps.report.flipped == 0);
   CHECK(clps.report.faces_in_atlas > 10000);
 }
+
+TEST_CASE("a patch that the midline's trace leaves as two disks touching at a vertex is solved") {
+  // Landmarks on the MediaPipe face as a clang build placed them: face68's midline, traced
+  // exactly through a vertex of the symmetric mesh, leaves one patch as two disks that share
+  // that vertex. Each is parameterized on its own (one solve over both read outside CGAL's
+  // matrix).
+  const auto data = test::shared_data_or_skip("mediapipe");
+  if (data.empty()) return;
+  const mesh::FaceTemplate& t = mesh::default_face_template();
+  const mesh::Mesh mp = mesh::read_mesh((data / "canonical_face_model.obj").string());
+  const mesh::SurfaceLocator locator(mp);
+  const auto set = mesh::read_landmarks(
+      std::string(FURROW_SOURCE_DIR) + "/tests/data/mediapipe_midline_pinch.landmarks.json", t);
+  const auto c = mesh::correspond(mp, t, mesh::place_on_surface(mp, locator, t, set, "MediaPipe"),
+                                  "MediaPipe");
+  CHECK(c.report.flipped == 0);
+  CHECK(c.report.problems.empty());
+}

@@ -99,7 +99,10 @@ void finish(PatchReport& r, double area3, double area2, double l2sum) {
 
 }  // namespace
 
-PatchReport parameterize_patch(const Mesh& mesh, const std::vector<std::uint32_t>& triangles,
+namespace {
+
+// One edge-connected piece of a patch: a disk whose border vertices lie on its template edges.
+PatchReport parameterize_piece(const Mesh& mesh, const std::vector<std::uint32_t>& triangles,
                                std::vector<Vec2>& atlas_uv, std::vector<std::uint8_t>& in_atlas,
                                const std::string& what) {
   SurfaceMesh sm;
@@ -132,6 +135,13 @@ PatchReport parameterize_patch(const Mesh& mesh, const std::vector<std::uint32_t
                      std::to_string(euler) +
                      "); expected one border (a hole in the mesh inside a patch, or paths around "
                      "the wrong side)");
+  // A vertex on the border twice (two umbrellas touching) would leave CGAL an unindexed vertex.
+  std::vector<int> border_in(sm.number_of_vertices(), 0);
+  for (HalfedgeDescriptor h : sm.halfedges())
+    if (sm.is_border(h) && ++border_in[std::size_t(sm.target(h).idx())] > 1)
+      throw InputError("mesh::correspond(): " + what +
+                       " touches itself at a vertex; expected a disk (a template edge traced "
+                       "through the mesh twice)");
   std::vector<Kernel::Point_2> border_uv(global.size(), Kernel::Point_2(0, 0));
   std::vector<std::uint8_t> border_vertex(global.size(), 0);
   for (VertexDescriptor v : CGAL::vertices_around_face(borders[0], sm)) {
@@ -178,6 +188,49 @@ PatchReport parameterize_patch(const Mesh& mesh, const std::vector<std::uint32_t
         PolygonBorderParameterizer{&border_uv}));
     r.uniform_weights = true;
   }
+  return r;
+}
+
+}  // namespace
+
+PatchReport parameterize_patch(const Mesh& mesh, const std::vector<std::uint32_t>& triangles,
+                               std::vector<Vec2>& atlas_uv, std::vector<std::uint8_t>& in_atlas,
+                               const std::string& what) {
+  // A template edge traced exactly through a mesh vertex (a symmetric face's midline) can leave
+  // a patch as two disks that touch at that vertex. One solve over both would see a vertex with
+  // two umbrellas, which CGAL's parameterization cannot index; each piece is a disk bounded by
+  // its template edges and is solved on its own.
+  std::unordered_map<std::uint64_t, std::uint32_t> edge_owner;
+  std::vector<std::uint32_t> parent(triangles.size());
+  for (std::uint32_t i = 0; i < parent.size(); ++i) parent[i] = i;
+  const auto root = [&](std::uint32_t i) {
+    while (parent[i] != i) i = parent[i] = parent[parent[i]];
+    return i;
+  };
+  for (std::uint32_t i = 0; i < triangles.size(); ++i) {
+    const Tri& tri = mesh.triangles[triangles[i]];
+    for (int k = 0; k < 3; ++k) {
+      const auto [a, b] = std::minmax(tri[std::size_t(k)], tri[std::size_t((k + 1) % 3)]);
+      const auto [it, fresh] = edge_owner.emplace((std::uint64_t(a) << 32) | b, i);
+      if (!fresh) parent[root(i)] = root(it->second);
+    }
+  }
+  std::unordered_map<std::uint32_t, std::vector<std::uint32_t>> pieces;
+  for (std::uint32_t i = 0; i < triangles.size(); ++i) pieces[root(i)].push_back(triangles[i]);
+  if (pieces.size() == 1) return parameterize_piece(mesh, triangles, atlas_uv, in_atlas, what);
+  std::vector<std::vector<std::uint32_t>> ordered;
+  for (auto& [r, piece] : pieces) ordered.push_back(std::move(piece));
+  std::sort(ordered.begin(), ordered.end());  // a stable order, whatever the hash
+  bool uniform = false;
+  for (const auto& piece : ordered)
+    uniform = parameterize_piece(mesh, piece, atlas_uv, in_atlas, what).uniform_weights || uniform;
+  PatchReport r;
+  double area3 = 0, area2 = 0, l2 = 0;
+  const double dust = dust_of(mesh, triangles);
+  for (std::uint32_t t : triangles)
+    measure(mesh, mesh.triangles[t], atlas_uv, dust, r, area3, area2, l2);
+  finish(r, area3, area2, l2);
+  r.uniform_weights = uniform;
   return r;
 }
 
