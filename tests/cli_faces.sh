@@ -72,4 +72,43 @@ set +e
 rc=$?
 set -e
 [ "$rc" = 3 ] && grep -q "README.md" bad.txt
+# A correspondence that checks itself: the upper inner lip's points 2 mm behind the lips (on the
+# mouth's inside, along the face's forward direction) send the lip patches into the mouth;
+# correspond refuses it with exit 3 naming the landmark file, the patches and --force, and
+# --force keeps it with the findings as warnings.
+python3 - "$ict" <<'PY'
+import json, math, sys
+d = sys.argv[1]
+v = [tuple(map(float, l.split()[1:4])) for l in open(d + "/generic_neutral_mesh.obj") if l.startswith("v ")]
+lm = json.load(open(d + "/vertex_indices.json"))["idx_to_landmark_verts"]
+p = [v[i] for i in lm]
+c = [sum(q[k] for q in p) / len(p) for k in range(3)]
+cov = [[sum((q[a] - c[a]) * (q[b] - c[b]) for q in p) for b in range(3)] for a in range(3)]
+def solve(m, b):  # Gauss-Jordan, 3 x 3
+    m = [row[:] + [b[i]] for i, row in enumerate(m)]
+    for i in range(3):
+        k = max(range(i, 3), key=lambda r: abs(m[r][i])); m[i], m[k] = m[k], m[i]
+        for r in range(3):
+            if r != i:
+                f = m[r][i] / m[i][i]
+                m[r] = [x - f * y for x, y in zip(m[r], m[i])]
+    return [m[i][3] / m[i][i] for i in range(3)]
+f = [0.0, 0.0, 1.0]  # the landmarks' plane normal (inverse iteration), towards +z
+for _ in range(50):
+    f = solve(cov, f); n = math.sqrt(sum(x * x for x in f)); f = [x / n for x in f]
+if f[2] < 0: f = [-x for x in f]
+out = [[v[i][k] - 0.2 * f[k] for k in range(3)] if 61 <= n <= 63 else i for n, i in enumerate(lm)]
+json.dump({"ibug68": out}, open("lips_inside.landmarks.json", "w"))
+PY
+set +e
+"$furrow" correspond "$ict/generic_neutral_mesh.obj" -l lips_inside.landmarks.json -o inside 2> inside.txt
+rc=$?
+set -e
+cat inside.txt
+[ "$rc" = 3 ] && grep -q "lips_inside.landmarks.json" inside.txt && grep -q "lips_" inside.txt &&
+  grep -q -- "--force" inside.txt
+[ ! -e inside.json ]
+"$furrow" correspond "$ict/generic_neutral_mesh.obj" -l lips_inside.landmarks.json -o inside \
+  --force 2>&1 | tee inside_forced.txt
+grep -q "warning" inside_forced.txt && [ -s inside.json ]
 echo "cli faces: ok"
