@@ -33,10 +33,11 @@ find_package(Boost 1.74 REQUIRED COMPONENTS program_options)
 find_package(Threads REQUIRED)
 find_package(CGAL CONFIG REQUIRED)
 find_package(Eigen3 3.3 CONFIG REQUIRED)
-# METIS orders the flattening's sparse factorization (nested dissection: 2.4x faster than
-# Eigen's default AMD on a 1M-vertex face, README "Benchmarks").
-find_path(METIS_INCLUDE_DIR metis.h REQUIRED)
-find_library(METIS_LIBRARY metis REQUIRED)
+# CHOLMOD (SuiteSparse) factors the flattening's system supernodally, ordered by its own AMD
+# and METIS, with dense blocks through BLAS (OpenBLAS here) where Eigen's simplicial LDL^T goes
+# column by column: a 1M-vertex face flattens in 31 s instead of 81 (README "Benchmarks").
+find_path(CHOLMOD_INCLUDE_DIR cholmod.h PATH_SUFFIXES suitesparse REQUIRED)
+find_library(CHOLMOD_LIBRARY cholmod REQUIRED)
 find_package(tinyobjloader CONFIG REQUIRED)
 find_package(TinyGLTF CONFIG REQUIRED)
 
@@ -134,8 +135,8 @@ furrow_layer(mesh
           ${FURROW_FACE68_CPP}
   PUBLIC_DEPS furrow_map
   PRIVATE_DEPS CGAL::CGAL Eigen3::Eigen tinyobjloader::tinyobjloader TinyGLTF::TinyGLTF
-               nlohmann_json::nlohmann_json Threads::Threads ${METIS_LIBRARY})
-target_include_directories(furrow_mesh PRIVATE ${METIS_INCLUDE_DIR})
+               nlohmann_json::nlohmann_json Threads::Threads ${CHOLMOD_LIBRARY})
+target_include_directories(furrow_mesh PRIVATE ${CHOLMOD_INCLUDE_DIR})
 
 # CGAL's parameterization solves through Eigen.
 target_compile_definitions(furrow_mesh PRIVATE CGAL_EIGEN3_ENABLED)

@@ -15,7 +15,7 @@ packages=(
   build-essential cmake ninja-build pkg-config
   ocl-icd-opencl-dev opencl-headers opencl-clhpp-headers pocl-opencl-icd clinfo
   libopenexr-dev libpng-dev libjpeg-dev nlohmann-json3-dev
-  libcgal-dev libgmp-dev libmpfr-dev libeigen3-dev libmetis-dev libtinyobjloader-dev libtinygltf-dev
+  libcgal-dev libgmp-dev libmpfr-dev libeigen3-dev libsuitesparse-dev libopenblas-dev libtinyobjloader-dev libtinygltf-dev
   libboost-program-options-dev doctest-dev
 )
 if [ "${FURROW_BENCHMARKS:-0}" = 1 ]; then packages+=(libopencv-dev); fi
