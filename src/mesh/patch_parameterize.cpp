@@ -97,9 +97,17 @@ void finish(PatchReport& r, double area3, double area2, double l2sum) {
   r.l2_stretch = area3 > 0 ? std::sqrt(l2sum / area3) * std::sqrt(area2 / area3) : 1;
 }
 
-}  // namespace
-
-namespace {
+// The report of `triangles` as they lie in the atlas now.
+PatchReport measure_all(const Mesh& mesh, const std::vector<std::uint32_t>& triangles,
+                        const std::vector<Vec2>& atlas_uv) {
+  PatchReport r;
+  double area3 = 0, area2 = 0, l2 = 0;
+  const double dust = dust_of(mesh, triangles);
+  for (std::uint32_t t : triangles)
+    measure(mesh, mesh.triangles[t], atlas_uv, dust, r, area3, area2, l2);
+  finish(r, area3, area2, l2);
+  return r;
+}
 
 // One edge-connected piece of a patch: a disk whose border vertices lie on its template edges.
 PatchReport parameterize_piece(const Mesh& mesh, const std::vector<std::uint32_t>& triangles,
@@ -166,13 +174,7 @@ PatchReport parameterize_piece(const Mesh& mesh, const std::vector<std::uint32_t
       atlas_uv[g] = {uvmap[v].x(), uvmap[v].y()};
       in_atlas[g] = 1;
     }
-    PatchReport r;
-    double area3 = 0, area2 = 0, l2 = 0;
-    const double dust = dust_of(mesh, triangles);
-    for (std::uint32_t t : triangles)
-      measure(mesh, mesh.triangles[t], atlas_uv, dust, r, area3, area2, l2);
-    finish(r, area3, area2, l2);
-    return r;
+    return measure_all(mesh, triangles, atlas_uv);
   };
   // Mean value coordinates follow the surface's shape best; their weights are positive, so the
   // map is one-to-one in exact arithmetic, but a needle left by the cut makes them so uneven
@@ -224,12 +226,7 @@ PatchReport parameterize_patch(const Mesh& mesh, const std::vector<std::uint32_t
   bool uniform = false;
   for (const auto& piece : ordered)
     uniform = parameterize_piece(mesh, piece, atlas_uv, in_atlas, what).uniform_weights || uniform;
-  PatchReport r;
-  double area3 = 0, area2 = 0, l2 = 0;
-  const double dust = dust_of(mesh, triangles);
-  for (std::uint32_t t : triangles)
-    measure(mesh, mesh.triangles[t], atlas_uv, dust, r, area3, area2, l2);
-  finish(r, area3, area2, l2);
+  PatchReport r = measure_all(mesh, triangles, atlas_uv);
   r.uniform_weights = uniform;
   return r;
 }
