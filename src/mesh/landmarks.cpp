@@ -4,9 +4,9 @@
 #include <algorithm>
 #include <fstream>
 #include <map>
-#include <unordered_map>
 #include <nlohmann/json.hpp>
 #include <sstream>
+#include <unordered_map>
 
 #include "furrow/error.hpp"
 #include "furrow/map/atomic_file.hpp"
@@ -196,24 +196,17 @@ std::vector<SurfacePoint> place_on_surface(const Mesh& mesh, const SurfaceLocato
   // points land on it, never on an eyeball or the teeth that a projection line meets first.
   std::vector<std::uint8_t> face_piece;
   {
-    std::vector<std::uint32_t> parent(mesh.positions.size());
-    for (std::uint32_t v = 0; v < parent.size(); ++v) parent[v] = v;
-    const auto root = [&](std::uint32_t v) {
-      while (parent[v] != v) v = parent[v] = parent[parent[v]];
-      return v;
-    };
-    for (const Tri& tri : mesh.triangles)
-      for (int k = 1; k < 3; ++k) parent[root(tri[std::size_t(k)])] = root(tri[0]);
+    const auto piece_of = connected_pieces(mesh);
     std::map<std::uint32_t, int> votes;
     for (const auto& p : placed)
-      if (p.triangle < mesh.triangles.size()) ++votes[root(mesh.triangles[p.triangle][0])];
+      if (p.triangle < mesh.triangles.size()) ++votes[piece_of[mesh.triangles[p.triangle][0]]];
     std::uint32_t piece = 0;
     int most = -1;
     for (const auto& [r, n] : votes)
       if (n > most) most = n, piece = r;
     face_piece.resize(mesh.triangles.size());
     for (std::size_t ti = 0; ti < mesh.triangles.size(); ++ti)
-      face_piece[ti] = most > 0 && root(mesh.triangles[ti][0]) == piece;
+      face_piece[ti] = most > 0 && piece_of[mesh.triangles[ti][0]] == piece;
   }
   // The face's outer border: of the face piece's border loops (edges that only one triangle
   // uses), the longest. The others are openings (eyes, mouth), which a derived point next to
