@@ -23,15 +23,20 @@ double signed_area(const Vec2& a, const Vec2& b, const Vec2& c) {
 }
 
 // Which template patch holds point p, given the patches' corners at `corner` (-1: none).
-int patch_at(const FaceTemplate& t, const std::vector<Vec2>& corner, const Vec2& p) {
-  for (std::size_t q = 0; q < t.patches.size(); ++q) {
+// `first`, where not -1, is tried before the others.
+int patch_at(const FaceTemplate& t, const std::vector<Vec2>& corner, const Vec2& p,
+             int first = -1) {
+  const auto inside = [&](std::size_t q) {
     const auto& vs = t.patches[q].vertices;
-    bool inside = true;
-    for (std::size_t k = 0; k < vs.size() && inside; ++k)
-      inside = signed_area(corner[std::size_t(vs[k])], corner[std::size_t(vs[(k + 1) % vs.size()])],
-                           p) >= 0;
-    if (inside) return int(q);
-  }
+    for (std::size_t k = 0; k < vs.size(); ++k)
+      if (signed_area(corner[std::size_t(vs[k])], corner[std::size_t(vs[(k + 1) % vs.size()])], p) <
+          0)
+        return false;
+    return true;
+  };
+  if (first >= 0 && inside(std::size_t(first))) return first;
+  for (std::size_t q = 0; q < t.patches.size(); ++q)
+    if (inside(q)) return int(q);
   return -1;
 }
 
@@ -215,6 +220,13 @@ Correspondence correspond(const Mesh& face, const FaceTemplate& t,
     c.vertex_weights.resize(c.mesh.positions.size());
     c.vertex_normal.resize(c.mesh.positions.size());
     for (std::size_t v = 0; v < c.mesh.positions.size(); ++v) {
+      // Most vertices are one vertex of the region: no blend to gather.
+      if (o.weights[v].size() == 1 && o.weights[v][0].first < disk.region_vertices) {
+        const std::uint32_t iv = region_vertex_input[o.weights[v][0].first];
+        c.vertex_weights[v].push_back({iv, o.weights[v][0].second});
+        c.vertex_normal[v] = normalized(o.weights[v][0].second * input_normals[iv]);
+        continue;
+      }
       std::map<std::uint32_t, double> w;
       for (const auto& [d, wd] : o.weights[v]) {
         if (d < disk.region_vertices) {
@@ -278,12 +290,16 @@ Correspondence correspond(const Mesh& face, const FaceTemplate& t,
     std::unordered_set<std::uint64_t> cut;
     for (const auto& path : o.paths)
       for (std::size_t k = 0; k + 1 < path.size(); ++k) cut.insert(key(path[k], path[k + 1]));
-    std::unordered_map<std::uint64_t, std::vector<std::uint32_t>> by_edge;
+    // Every triangle's edges, sorted by edge: a triangle's neighbours are its edges' runs.
+    std::vector<std::pair<std::uint64_t, std::uint32_t>> by_edge;
+    by_edge.reserve(3 * c.mesh.triangles.size());
     for (std::uint32_t ti = 0; ti < c.mesh.triangles.size(); ++ti)
       for (int k = 0; k < 3; ++k)
-        by_edge[key(c.mesh.triangles[ti][std::size_t(k)],
-                    c.mesh.triangles[ti][std::size_t((k + 1) % 3)])]
-            .push_back(ti);
+        by_edge.push_back({key(c.mesh.triangles[ti][std::size_t(k)],
+                               c.mesh.triangles[ti][std::size_t((k + 1) % 3)]),
+                           ti});
+    std::sort(by_edge.begin(), by_edge.end());
+    int last_patch = -1;  // neighbouring triangles mostly lie in one patch: it is tried first
     c.triangle_patch.assign(c.mesh.triangles.size(), -1);
     std::vector<int> piece(c.mesh.triangles.size(), -1);
     int pieces = 0;
@@ -299,13 +315,16 @@ Correspondence correspond(const Mesh& face, const FaceTemplate& t,
         const Tri& tri = c.mesh.triangles[ti];
         const Vec2 m{(o.domain[tri[0]][0] + o.domain[tri[1]][0] + o.domain[tri[2]][0]) / 3,
                      (o.domain[tri[0]][1] + o.domain[tri[1]][1] + o.domain[tri[2]][1]) / 3};
-        area[patch_at(t, corner, m)] +=
+        last_patch = patch_at(t, corner, m, last_patch);
+        area[last_patch] +=
             std::abs(signed_area(o.domain[tri[0]], o.domain[tri[1]], o.domain[tri[2]]));
         for (int k = 0; k < 3; ++k) {
           const std::uint64_t e = key(tri[std::size_t(k)], tri[std::size_t((k + 1) % 3)]);
           if (cut.count(e)) continue;
-          for (std::uint32_t nb : by_edge[e])
-            if (piece[nb] < 0) piece[nb] = pieces, stack.push_back(nb);
+          for (auto it = std::lower_bound(by_edge.begin(), by_edge.end(),
+                                          std::pair<std::uint64_t, std::uint32_t>{e, 0});
+               it != by_edge.end() && it->first == e; ++it)
+            if (piece[it->second] < 0) piece[it->second] = pieces, stack.push_back(it->second);
         }
       }
       int best = -1;
