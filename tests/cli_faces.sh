@@ -73,9 +73,11 @@ rc=$?
 set -e
 [ "$rc" = 3 ] && grep -q "README.md" bad.txt
 # A correspondence that checks itself: the upper inner lip's points 2 mm behind the lips (on the
-# mouth's inside, along the face's forward direction) send the lip patches into the mouth;
-# correspond refuses it with exit 3 naming the landmark file, the patches and --force, and
-# --force keeps it with the findings as warnings.
+# mouth's inside, along the face's forward direction) send the lip patches into the mouth.
+# ICT-FaceKit's mesh closes its mouth with a mouth bag: correspond traces again with the bag cut
+# away (the lip points then on the cut's edge) and that passes. With --keep-closed-openings the
+# first tracing stands: refused with exit 3 naming the landmark file, the patches and --force,
+# and --force keeps it with the findings as warnings.
 python3 - "$ict" <<'PY'
 import json, math, sys
 d = sys.argv[1]
@@ -100,8 +102,12 @@ if f[2] < 0: f = [-x for x in f]
 out = [[v[i][k] - 0.2 * f[k] for k in range(3)] if 61 <= n <= 63 else i for n, i in enumerate(lm)]
 json.dump({"ibug68": out}, open("lips_inside.landmarks.json", "w"))
 PY
+"$furrow" correspond "$ict/generic_neutral_mesh.obj" -l lips_inside.landmarks.json -o cut 2> cut.txt
+cat cut.txt
+grep -q "^mouth: closed in the mesh" cut.txt && [ -s cut.json ]
 set +e
-"$furrow" correspond "$ict/generic_neutral_mesh.obj" -l lips_inside.landmarks.json -o inside 2> inside.txt
+"$furrow" correspond "$ict/generic_neutral_mesh.obj" -l lips_inside.landmarks.json -o inside \
+  --keep-closed-openings 2> inside.txt
 rc=$?
 set -e
 cat inside.txt
@@ -109,6 +115,12 @@ cat inside.txt
   grep -q -- "--force" inside.txt
 [ ! -e inside.json ]
 "$furrow" correspond "$ict/generic_neutral_mesh.obj" -l lips_inside.landmarks.json -o inside \
-  --force 2>&1 | tee inside_forced.txt
+  --keep-closed-openings --force 2>&1 | tee inside_forced.txt
 grep -q "warning" inside_forced.txt && [ -s inside.json ]
+# Lee Perry-Smith closes its mouth and eyes over the inside of its head: traced again with them
+# cut open, it passes (the lip patches took in the head's inside before: area 152 times the
+# landmarks').
+"$furrow" correspond "$lps/LPSHead_head_quads_mcguire.obj" -l lps.landmarks.json -o lps.atlas \
+  2>&1 | tee lps_atlas.txt
+grep -q "^mouth: closed in the mesh" lps_atlas.txt && ! grep -q "warning" lps_atlas.txt
 echo "cli faces: ok"

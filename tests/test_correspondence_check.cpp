@@ -26,9 +26,8 @@ struct Worst {
 
 // The correspondence without its check (force), then the check's figures, printed.
 mesh::CorrespondCheck measured(const mesh::Mesh& face, const std::vector<mesh::SurfacePoint>& at,
-                               const std::string& what) {
+                               const std::string& what, mesh::CorrespondOptions o = {}) {
   const mesh::FaceTemplate& t = mesh::default_face_template();
-  mesh::CorrespondOptions o;
   o.force = true;
   const auto c = mesh::correspond(face, t, at, what, o);
   const auto k = mesh::check_correspondence(c, t);
@@ -133,11 +132,12 @@ TEST_CASE(
   for (std::size_t i = 0; i < t.vertices.size(); ++i)
     if (t.vertices[i].ibug68 >= 61 && t.vertices[i].ibug68 <= 63)
       at[i] = ict_neutral->locator->closest(at[i].position - 0.2 * forward);
-  const auto k = measured(neutral, at, "upper inner lip 2 mm inside the mouth");
+  mesh::CorrespondOptions first;  // the first tracing, not traced again with the mouth cut
+  first.cut_closed_openings = false;
+  const auto k = measured(neutral, at, "upper inner lip 2 mm inside the mouth", first);
   CHECK_FALSE(k.passed());
-  CHECK_FALSE(k.warnings.empty());
   try {
-    mesh::correspond(neutral, t, at, "broken.landmarks.json");
+    mesh::correspond(neutral, t, at, "broken.landmarks.json", first);
     FAIL("a broken correspondence passed");
   } catch (const InputError& e) {
     const std::string m = e.what();
@@ -145,7 +145,23 @@ TEST_CASE(
     CHECK(m.find("lips") != std::string::npos);
     CHECK(m.find("--force") != std::string::npos);
   }
-  mesh::CorrespondOptions o;
+  mesh::CorrespondOptions o = first;
   o.force = true;
   CHECK_FALSE(mesh::correspond(neutral, t, at, "kept", o).report.problems.empty());
+  // By default the mouth bag behind the lips is cut away and the face traced again: the lip
+  // points move onto the cut's edge and the result passes, close to the one from the right
+  // landmarks.
+  const auto cut = mesh::correspond(neutral, t, at, "cut");
+  REQUIRE(cut.report.pockets_cut.size() >= 1);
+  CHECK(cut.report.pockets_cut[0].first == "mouth");
+  CHECK(cut.report.problems.empty());
+  const auto right = mesh::correspond(neutral, t, ict_neutral->landmarks, "right");
+  for (std::size_t i = 0; i < t.vertices.size(); ++i)
+    if (t.vertices[i].ibug68 >= 61 && t.vertices[i].ibug68 <= 63) {
+      const double d = mesh::length(cut.mesh.positions[cut.landmark_vertex[i]] -
+                                    right.mesh.positions[right.landmark_vertex[i]]);
+      MESSAGE(t.vertices[i].name << ": " << d << " from the right landmark");
+      // The cut ends where the lips still see out, up to 2 mm behind their crease.
+      CHECK(d < 0.2);
+    }
 }

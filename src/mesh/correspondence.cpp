@@ -12,6 +12,7 @@
 #include "furrow/error.hpp"
 #include "furrow/mesh/correspondence_check.hpp"
 #include "patch_parameterize.hpp"
+#include "pocket_cut.hpp"
 #include "template_overlay.hpp"
 
 namespace furrow::mesh {
@@ -78,9 +79,14 @@ std::vector<std::uint8_t> Correspondence::input_in_atlas() const {
   return out;
 }
 
-Correspondence correspond(const Mesh& face, const FaceTemplate& t,
-                          const std::vector<SurfacePoint>& landmarks, const std::string& what,
-                          const CorrespondOptions& options) {
+namespace {
+
+// The correspondence and its check's findings (in report.problems); with `pockets`, the
+// openings the mesh closes are cut away first.
+Correspondence correspond_traced(const Mesh& face, const FaceTemplate& t,
+                                 const std::vector<SurfacePoint>& given, const std::string& what,
+                                 const CorrespondOptions& options, bool pockets) {
+  std::vector<SurfacePoint> landmarks = given;  // a pocket's cut moves those on it
   if (landmarks.size() != t.vertices.size())
     throw InternalError("mesh::correspond(): " + std::to_string(landmarks.size()) +
                         " landmarks for " + std::to_string(t.vertices.size()) +
@@ -126,6 +132,12 @@ Correspondence correspond(const Mesh& face, const FaceTemplate& t,
     const Tri& tri = face.triangles[ti];
     kept[ti] = carries[find(tri[0])] && (near[tri[0]] || near[tri[1]] || near[tri[2]]);
   }
+  // Openings the mesh closes with a pocket (a mouth bag, eye sockets) are cut away: holes then,
+  // as an open mouth is.
+  std::vector<std::pair<std::string, std::size_t>> pockets_cut;
+  if (pockets)
+    for (const auto& cut : cut_pockets(face, t, landmarks, kept))
+      pockets_cut.push_back({cut.opening, cut.triangles});
   const auto cropped = connected_pieces(face, &kept);
   std::unordered_map<std::uint32_t, std::size_t> votes;
   for (const auto& l : landmarks)
@@ -178,6 +190,7 @@ Correspondence correspond(const Mesh& face, const FaceTemplate& t,
   // The atlas is counter-clockwise seen from outside; a mesh wound inwards lays the template
   // out mirrored: mirror the domain back.
   Correspondence c;
+  c.report.pockets_cut = std::move(pockets_cut);
   double total = 0;
   for (const auto& p : t.patches)
     total += signed_area(corner[std::size_t(p.vertices[0])], corner[std::size_t(p.vertices[1])],
@@ -398,19 +411,36 @@ Correspondence correspond(const Mesh& face, const FaceTemplate& t,
   stage("check");
   c.report.stages = stages;
   c.report.warnings = check.warnings;
-  if (!check.passed()) {
-    if (!options.force) {
-      std::string list;
-      for (std::size_t i = 0; i < check.problems.size() && i < 6; ++i)
-        list += "\n  " + check.problems[i];
-      if (check.problems.size() > 6)
-        list += "\n  ... and " + std::to_string(check.problems.size() - 6) + " more";
-      throw InputError("mesh::correspond(): " + what + ": the correspondence is broken (" +
-                       std::to_string(check.problems.size()) + " finding(s)):" + list +
-                       "\nfix the landmarks (furrow landmarks, or by hand in the landmark file; "
-                       "docs/templates.md) or keep the result anyway (furrow correspond --force)");
+  c.report.problems = check.problems;
+  return c;
+}
+
+}  // namespace
+
+Correspondence correspond(const Mesh& face, const FaceTemplate& t,
+                          const std::vector<SurfacePoint>& landmarks, const std::string& what,
+                          const CorrespondOptions& options) {
+  Correspondence c = correspond_traced(face, t, landmarks, what, options, false);
+  // A broken result on a mesh that closes its mouth or eyes (a mouth bag, sockets, the inside
+  // of a closed head): the patches around an opening took in what lies behind it. Traced again
+  // with that cut away; kept when it passes. Faces that pass as they are stay as they were.
+  if (!c.report.problems.empty() && options.cut_closed_openings) {
+    try {
+      Correspondence cut = correspond_traced(face, t, landmarks, what, options, true);
+      if (!cut.report.pockets_cut.empty() && cut.report.problems.empty()) c = std::move(cut);
+    } catch (const InputError&) {
+      // The face with its openings cut does not correspond at all: the first result stands.
     }
-    c.report.problems = check.problems;
+  }
+  if (!c.report.problems.empty() && !options.force) {
+    const auto& problems = c.report.problems;
+    std::string list;
+    for (std::size_t i = 0; i < problems.size() && i < 6; ++i) list += "\n  " + problems[i];
+    if (problems.size() > 6) list += "\n  ... and " + std::to_string(problems.size() - 6) + " more";
+    throw InputError("mesh::correspond(): " + what + ": the correspondence is broken (" +
+                     std::to_string(problems.size()) + " finding(s)):" + list +
+                     "\nfix the landmarks (furrow landmarks, or by hand in the landmark file; "
+                     "docs/templates.md) or keep the result anyway (furrow correspond --force)");
   }
   return c;
 }

@@ -86,7 +86,7 @@ CorrespondCheck check_correspondence(const Correspondence& c, const FaceTemplate
   for (std::size_t p = 0; p < t.patches.size(); ++p) {
     const PatchCheck& k = r.patches[p];
     if (k.area <= 0) continue;
-    const std::string& region = t.patches[p].region;
+    const std::string region = region_without_side(t.patches[p].region);
     const bool opening_side = region == "lips" || region == "mouth" || region == "eye";
     const std::string hint =
         opening_side ? "the landmarks on the " + region +
@@ -104,7 +104,7 @@ CorrespondCheck check_correspondence(const Correspondence& c, const FaceTemplate
               " or " + shown(100 * bounds.flipped_share) + "% expected)",
           hint);
     if (k.area_ratio > bounds.area_ratio)
-      add(r.warnings, p,
+      add(r.problems, p,
           "its surface is " + shown(k.area_ratio) + " times the area its landmarks span (at most " +
               shown(bounds.area_ratio) + " expected)",
           hint);
@@ -114,13 +114,13 @@ CorrespondCheck check_correspondence(const Correspondence& c, const FaceTemplate
               " expected)",
           hint);
     if (k.opening_share > bounds.opening_share)
-      add(r.warnings, p,
+      add(r.problems, p,
           shown(100 * k.opening_share) + "% of it closes a hole of the mesh (at most " +
               shown(100 * bounds.opening_share) + "% expected): it crosses an opening",
           hint);
   }
   if (r.region_area_ratio > bounds.region_area_ratio)
-    r.warnings.push_back("the face region in the atlas is " + shown(r.region_area_ratio) +
+    r.problems.push_back("the face region in the atlas is " + shown(r.region_area_ratio) +
                          " times the area its landmarks span (at most " +
                          shown(bounds.region_area_ratio) +
                          " expected): the patches take in surface beyond the face's landmarks");

@@ -73,6 +73,12 @@ void write_correspondence(const std::string& path, const Correspondence& c, cons
   rep["faces_dropped"] = c.report.faces_dropped;
   rep["flipped"] = c.report.flipped;
   rep["flipped_orientation"] = c.report.flipped_orientation;
+  if (!c.report.pockets_cut.empty()) {
+    nlohmann::ordered_json pockets = nlohmann::ordered_json::array();
+    for (const auto& [opening, triangles] : c.report.pockets_cut)
+      pockets.push_back({{"opening", opening}, {"triangles", triangles}});
+    rep["pockets_cut"] = pockets;
+  }
   nlohmann::ordered_json patches = nlohmann::ordered_json::array();
   for (const auto& p : c.report.patches)
     patches.push_back({{"triangles", p.triangles},
@@ -179,6 +185,10 @@ Correspondence read_correspondence(const std::string& path, const Mesh& face,
     ref.report.faces_in_atlas = rep.at("faces_in_atlas").get<std::size_t>();
     ref.report.faces_dropped = rep.at("faces_dropped").get<std::size_t>();
     ref.report.flipped_orientation = rep.at("flipped_orientation").get<bool>();
+    if (rep.contains("pockets_cut"))
+      for (const auto& p : rep.at("pockets_cut"))
+        ref.report.pockets_cut.push_back(
+            {p.at("opening").get<std::string>(), p.at("triangles").get<std::size_t>()});
     ref.report.patches.resize(t.patches.size());
     return correspond_like(face, ref, what);
   } catch (const nlohmann::json::exception& e) {

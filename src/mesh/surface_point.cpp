@@ -63,6 +63,12 @@ SurfacePoint SurfaceLocator::closest(const Vec3& p) const {
   return s;
 }
 
+bool SurfaceLocator::segment_hits(const Vec3& p, const Vec3& direction) const {
+  const Vec3 q = p + direction;
+  return m->tree.do_intersect(
+      Kernel::Segment_3(Kernel::Point_3(p[0], p[1], p[2]), Kernel::Point_3(q[0], q[1], q[2])));
+}
+
 Vec3 SurfaceLocator::triangle_normal(std::uint32_t t) const {
   const Mesh& mesh = *m->mesh;
   const Tri& tri = mesh.triangles[t];

@@ -96,6 +96,7 @@ mesh::Correspondence place_in_atlas(const mesh::Mesh& face, const std::string& m
   mesh::CorrespondOptions co;
   co.keep_radius = placement.keep_radius;
   co.force = placement.force;
+  co.cut_closed_openings = !placement.keep_closed_openings;
   auto c = correspond_from_landmarks(face, t, landmarks, landmarks_what, what, co);
   if (!outputs.folder.empty()) mesh::write_correspondence(file(".atlas.json"), c, t, mesh_path);
   for (const std::string& problem : c.report.problems)

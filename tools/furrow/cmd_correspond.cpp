@@ -19,7 +19,7 @@ int cmd_correspond(const Args& args) {
   po::options_description options("furrow correspond");
   std::string mesh_path, landmarks_path, like_path, output, template_path;
   mesh::CorrespondOptions co;
-  bool force = false;
+  bool force = false, keep_closed_openings = false;
   options.add_options()                                                             //
       ("mesh", po::value(&mesh_path)->required(), "the face (OBJ, PLY, OFF, GLB)")  //
       ("landmarks,l", po::value(&landmarks_path),
@@ -37,7 +37,11 @@ int cmd_correspond(const Args& args) {
       ("force", po::bool_switch(&force),
        "keep a result that the correspondence's own check finds broken (flipped or "
        "overstretched patches, a patch across an opening); its findings are printed as "
-       "warnings");
+       "warnings")  //
+      ("keep-closed-openings", po::bool_switch(&keep_closed_openings),
+       "where the mesh closes its mouth or eyes (a mouth bag, sockets, a closed head's "
+       "inside) and the first tracing is broken, do not trace again with what lies behind "
+       "them cut away: the first result is refused (or kept with --force)");
   po::positional_options_description pos;
   pos.add("mesh", 1);
   po::variables_map vm;
@@ -58,6 +62,7 @@ int cmd_correspond(const Args& args) {
   placement.correspondence = like_path;
   placement.keep_radius = co.keep_radius;
   placement.force = force;
+  placement.keep_closed_openings = keep_closed_openings;
   const mesh::Correspondence c = pipeline::place_in_atlas(face, mesh_path, t, placement);
   mesh::write_obj(output + ".obj", c.atlas_mesh(),
                   "furrow correspond: " + mesh_path + " in the atlas of template " + t.name +
@@ -74,6 +79,12 @@ int cmd_correspond(const Args& args) {
       mesh_path.c_str(), c.input_vertices, c.report.region_triangles, c.report.closed_holes,
       c.mesh.triangles.size(), c.report.faces_in_atlas, c.report.faces_dropped,
       c.report.flipped_orientation ? " (winding was inward)" : "");
+  for (const auto& [opening, triangles] : c.report.pockets_cut)
+    std::fprintf(stderr,
+                 "%s: closed in the mesh (a pocket, or the inside of a closed head behind it): "
+                 "the first tracing took it in; traced again with %zu triangles behind it cut "
+                 "away\n",
+                 opening.c_str(), triangles);
   if (!c.report.patches.empty()) {
     double worst_l2 = 1, sum_l2 = 0, worst_aniso = 1;
     std::size_t worst_patch = 0;

@@ -2,7 +2,7 @@
 // keeps within bounds and a misplaced landmark breaks (a lip patch that takes in the mouth's
 // inside, a lid patch over the eye). mesh::correspond runs it on every face it traces, refuses a
 // broken result unless told to keep it (CorrespondOptions::force, `--force`) and reports the
-// warnings (CorrespondReport::warnings).
+// warnings (CorrespondReport::warnings): a few flipped triangles.
 #pragma once
 
 #include <string>
@@ -24,16 +24,17 @@ struct CorrespondCheckBounds {
   std::size_t flipped = 4;
   double flipped_share = 0.01;
 
-  // Warned about (a patch likely takes in what it should not):
   // A patch's surface against the flat polygon its corner landmarks span: a curved nose or lip
-  // stays within 9 on every good face tried, a patch that swallows the mouth's inside reaches
-  // 100 and more.
+  // stays within 10 on every good face tried, a patch that swallows the mouth's inside reaches
+  // 100 and more (Lee Perry-Smith's upper lip before its closed mouth was cut open: 152).
   double area_ratio = 20.0;
   // The share of a patch's atlas area on triangles that close a hole of the cropped face (an
-  // opening: the mouth, an eye, a hole in a scan): a patch across an opening.
-  double opening_share = 0.3;
+  // opening: the mouth, an eye, a hole in a scan): a patch across an opening. Good faces reach
+  // 0.28 (ICT-FaceKit's frowns) and 0.38 (a lid band of Lee Perry-Smith's, whose eyes are cut
+  // open); a lip patch across the mouth 0.5 to 0.7.
+  double opening_share = 0.45;
   // The surface in the atlas against all patches' landmark polygons together (good faces:
-  // 1.03 to 1.28).
+  // 1.03 to 1.28; Lee Perry-Smith with the inside of its closed head: 1.62).
   double region_area_ratio = 1.4;
 };
 

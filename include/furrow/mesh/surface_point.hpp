@@ -33,6 +33,9 @@ class SurfaceLocator {
   // on an eyeball in front of the socket.
   SurfacePoint project_along(const Vec3& p, const Vec3& direction,
                              const std::vector<std::uint8_t>* allowed = nullptr) const;
+  // Whether the segment from p along `direction` (not normalized) to p + direction meets the
+  // surface.
+  bool segment_hits(const Vec3& p, const Vec3& direction) const;
   // The unit normal of triangle t.
   Vec3 triangle_normal(std::uint32_t t) const;
 

@@ -54,6 +54,9 @@ struct FacePlacement {
   std::optional<FromReference> place;  // landmarks placed from a reference face by ICP
   double keep_radius = mesh::CorrespondOptions{}.keep_radius;
   bool force = false;  // keep a correspondence from landmarks that its check finds broken
+  // Never trace again with a closed mouth's or eye's inside cut away
+  // (mesh::CorrespondOptions::cut_closed_openings).
+  bool keep_closed_openings = false;
 
   // How many of the four ways are given; exactly one is expected.
   int given() const;
