@@ -132,8 +132,8 @@ Correspondence correspond_traced(const Mesh& face, const FaceTemplate& t,
     const Tri& tri = face.triangles[ti];
     kept[ti] = carries[find(tri[0])] && (near[tri[0]] || near[tri[1]] || near[tri[2]]);
   }
-  // Openings the mesh closes with a pocket (a mouth bag, eye sockets) are cut away: holes then,
-  // as an open mouth is.
+  // A mouth the mesh closes (a mouth bag, the inside of a closed head) is cut open: a hole
+  // then, as an open mouth is.
   std::vector<std::pair<std::string, std::size_t>> pockets_cut;
   if (pockets)
     for (const auto& cut : cut_pockets(face, t, landmarks, kept))
@@ -421,9 +421,9 @@ Correspondence correspond(const Mesh& face, const FaceTemplate& t,
                           const std::vector<SurfacePoint>& landmarks, const std::string& what,
                           const CorrespondOptions& options) {
   Correspondence c = correspond_traced(face, t, landmarks, what, options, false);
-  // A broken result on a mesh that closes its mouth or eyes (a mouth bag, sockets, the inside
-  // of a closed head): the patches around an opening took in what lies behind it. Traced again
-  // with that cut away; kept when it passes. Faces that pass as they are stay as they were.
+  // A broken result on a mesh that closes its mouth (a mouth bag, the inside of a closed
+  // head): the lip patches may have taken in what lies behind the lips. Traced again with that
+  // cut away; kept when it passes. Faces that pass as they are stay as they were.
   if (!c.report.problems.empty() && options.cut_closed_openings) {
     try {
       Correspondence cut = correspond_traced(face, t, landmarks, what, options, true);

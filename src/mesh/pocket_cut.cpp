@@ -9,17 +9,17 @@ namespace furrow::mesh {
 
 namespace {
 
-// An opening of the face by its landmarks in the iBUG 68-point scheme: the loop around it and
-// the two points whose distance is its width.
-// Its loop runs from one corner (`first`) over the upper side to the other corner (`corner_b`)
-// and back over the lower side; `above` is a point above it (the nose's base, a brow's middle).
+// An opening of the face by its landmarks in the iBUG 68-point scheme: the loop around it, which
+// runs from one corner (`first`) over the upper side to the other corner (`corner_b`) and back
+// over the lower side; the two points whose distance is its width; a point above it. Only the
+// mouth: lid bands that take in the fold under a lid stay within the check's bounds, and
+// cutting behind the lids of Lee Perry-Smith's open eyes moved their corners and folded the
+// brow patch next to them.
 struct Opening {
   const char* name;
   int first, last, corner_b, width_a, width_b, above;
 };
-constexpr Opening k_openings[] = {{"mouth", 60, 67, 64, 48, 54, 33},
-                                  {"right eye", 36, 41, 39, 36, 39, 19},
-                                  {"left eye", 42, 47, 45, 42, 45, 24}};
+constexpr Opening k_openings[] = {{"mouth", 60, 67, 64, 48, 54, 33}};
 
 // Distances in the opening's widths. A border of the mesh this near the opening's landmarks
 // makes it open (the reach within which `furrow landmarks` moves them onto a border).
@@ -31,6 +31,49 @@ constexpr double k_look_reach = 0.5, k_start_reach = 0.1;
 // mesh: the walls of a closed mouth, of a socket or of the inside of a closed head look at other
 // surface wherever they look, while skin, even in a fold, sees out in some direction.
 constexpr double k_cone_degrees = 40;
+// Behind the opening: seen along its loop's normal, within this margin of its polygon (in
+// widths), so that a closed mouth's slit of a polygon still has room around it.
+constexpr double k_behind_margin = 0.1;
+
+// How far outside the opening a point lies, seen along its loop's normal (Newell's): 0 inside
+// the loop's polygon.
+class LoopView {
+ public:
+  LoopView(const std::vector<SurfacePoint>& landmarks, const std::vector<int>& loop) {
+    Vec3 n{0, 0, 0}, c{0, 0, 0};
+    for (std::size_t k = 0; k < loop.size(); ++k) {
+      const Vec3& a = landmarks[std::size_t(loop[k])].position;
+      const Vec3& b = landmarks[std::size_t(loop[(k + 1) % loop.size()])].position;
+      n = n + cross(a, b);
+      c = c + (1.0 / double(loop.size())) * a;
+    }
+    n = normalized(n);
+    const Vec3 any = std::abs(n[0]) < 0.9 ? Vec3{1, 0, 0} : Vec3{0, 1, 0};
+    m_u = normalized(cross(n, any)), m_v = cross(n, m_u), m_c = c;
+    for (int i : loop) m_polygon.push_back(flat(landmarks[std::size_t(i)].position));
+  }
+  double distance_outside(const Vec3& p) const {
+    const Vec2 q = flat(p);
+    bool inside = false;
+    double d = std::numeric_limits<double>::infinity();
+    for (std::size_t k = 0, j = m_polygon.size() - 1; k < m_polygon.size(); j = k++) {
+      const Vec2 &a = m_polygon[k], &b = m_polygon[j];
+      if ((a[1] > q[1]) != (b[1] > q[1]) &&
+          q[0] < (b[0] - a[0]) * (q[1] - a[1]) / (b[1] - a[1]) + a[0])
+        inside = !inside;
+      const double ex = b[0] - a[0], ey = b[1] - a[1], l = ex * ex + ey * ey;
+      const double f =
+          l > 0 ? std::clamp(((q[0] - a[0]) * ex + (q[1] - a[1]) * ey) / l, 0.0, 1.0) : 0;
+      d = std::min(d, std::hypot(q[0] - a[0] - f * ex, q[1] - a[1] - f * ey));
+    }
+    return inside ? 0 : d;
+  }
+
+ private:
+  Vec2 flat(const Vec3& p) const { return {dot(p - m_c, m_u), dot(p - m_c, m_v)}; }
+  Vec3 m_u, m_v, m_c;
+  std::vector<Vec2> m_polygon;
+};
 
 // The triangles around each vertex, compressed (CSR).
 struct VertexTriangles {
@@ -134,10 +177,15 @@ std::vector<PocketCut> cut_pockets(const Mesh& face, const FaceTemplate& t,
       });
     }
     if (open) continue;
-    // Which of the region's triangles near the opening are enclosed.
+    // Which of the region's triangles near the opening, and behind it (seen along the normal of
+    // its landmarks' loop, within a margin of it), are enclosed: what lies behind the skin
+    // around the opening (a lid's fold at the eye's corner) stays.
+    const LoopView view(landmarks, loop);
     std::vector<std::uint32_t> looked;
     for (std::uint32_t ti = 0; ti < face.triangles.size(); ++ti)
-      if (kept[ti] && nearest(centroid(face, ti)) < k_look_reach) looked.push_back(ti);
+      if (kept[ti] && nearest(centroid(face, ti)) < k_look_reach &&
+          view.distance_outside(centroid(face, ti)) < k_behind_margin * width)
+        looked.push_back(ti);
     if (!locator) locator = std::make_unique<SurfaceLocator>(face);
     std::vector<std::uint8_t> shut(face.triangles.size(), 0);
     for (std::uint32_t ti : looked) shut[ti] = enclosed(face, ti, *locator, reach);

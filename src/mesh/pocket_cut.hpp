@@ -1,7 +1,7 @@
-// Private to the mesh layer: openings that a closed mesh models as pockets (closed lips that fold
-// into a mouth bag, lids that fold into the eye sockets) are cut away from the face region along
-// the crease through the opening's landmarks. The pocket is then a hole of the region, as an open
-// mouth is, and no patch around it can take in the pocket's surface.
+// Private to the mesh layer: a mouth that the mesh closes (closed lips that fold into a mouth bag,
+// or into the inside of a closed head) is cut open: the region's enclosed surface behind it is
+// cut away. The mouth is then a hole of the region, as an open mouth is, and no lip patch can
+// take in what lay behind it.
 #pragma once
 
 #include <cstdint>
@@ -14,7 +14,7 @@
 namespace furrow::mesh {
 
 struct PocketCut {
-  std::string opening;        // "mouth", "right eye", "left eye"
+  std::string opening;        // "mouth"
   std::size_t triangles = 0;  // input triangles cut away
 };
 

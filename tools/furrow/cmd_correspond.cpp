@@ -39,9 +39,9 @@ int cmd_correspond(const Args& args) {
        "overstretched patches, a patch across an opening); its findings are printed as "
        "warnings")  //
       ("keep-closed-openings", po::bool_switch(&keep_closed_openings),
-       "where the mesh closes its mouth or eyes (a mouth bag, sockets, a closed head's "
-       "inside) and the first tracing is broken, do not trace again with what lies behind "
-       "them cut away: the first result is refused (or kept with --force)");
+       "where the mesh closes its mouth (a mouth bag, a closed head's inside) and the first "
+       "tracing is broken, do not trace again with what lies behind the lips cut away: the "
+       "first result is refused (or kept with --force)");
   po::positional_options_description pos;
   pos.add("mesh", 1);
   po::variables_map vm;

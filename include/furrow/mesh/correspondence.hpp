@@ -27,9 +27,9 @@ struct CorrespondOptions {
   // Keep a result that check_correspondence finds broken (its findings go to
   // CorrespondReport::problems) instead of refusing it.
   bool force = false;
-  // Where the first tracing is broken and the mesh closes its mouth or eyes (a mouth bag,
-  // sockets, the inside of a closed head), trace again with what lies behind them cut away
-  // (their landmarks moved onto the cut's edge), and keep that when it passes.
+  // Where the first tracing is broken and the mesh closes its mouth (a mouth bag, the inside of
+  // a closed head), trace again with what lies behind the lips cut away (the inner-lip points
+  // moved onto the cut's edge), and keep that when it passes.
   bool cut_closed_openings = true;
 };
 
@@ -45,8 +45,8 @@ struct PatchReport {
 struct CorrespondReport {
   std::size_t region_triangles = 0;  // input triangles kept around the face
   std::size_t closed_holes = 0;      // holes of the region closed to make it a disk
-  // Openings the mesh closed with a pocket (a mouth bag, eye sockets), cut away from the region
-  // along their crease before the holes were closed: the opening and the triangles cut.
+  // Openings the mesh closed (a mouth bag, the inside of a closed head), their enclosed surface
+  // cut away before the second tracing: the opening and the triangles cut.
   std::vector<std::pair<std::string, std::size_t>> pockets_cut;
   std::size_t faces_in_atlas = 0, faces_dropped = 0;  // dropped: outside the chart or in openings
   std::size_t flipped = 0;

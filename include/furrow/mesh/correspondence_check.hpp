@@ -25,13 +25,13 @@ struct CorrespondCheckBounds {
   double flipped_share = 0.01;
 
   // A patch's surface against the flat polygon its corner landmarks span: a curved nose or lip
-  // stays within 10 on every good face tried, a patch that swallows the mouth's inside reaches
-  // 100 and more (Lee Perry-Smith's upper lip before its closed mouth was cut open: 152).
-  double area_ratio = 20.0;
+  // stays within 10 on the ICT-FaceKit faces; the thin bands under Lee Perry-Smith's lower lids
+  // reach 29 (they take in the fold under the lid; masked). A patch that swallows the mouth's
+  // inside reaches 54 to 152 (Lee Perry-Smith's upper lip before its closed mouth was cut open).
+  double area_ratio = 40.0;
   // The share of a patch's atlas area on triangles that close a hole of the cropped face (an
   // opening: the mouth, an eye, a hole in a scan): a patch across an opening. Good faces reach
-  // 0.28 (ICT-FaceKit's frowns) and 0.38 (a lid band of Lee Perry-Smith's, whose eyes are cut
-  // open); a lip patch across the mouth 0.5 to 0.7.
+  // 0.28 (ICT-FaceKit's frowns); a lip patch across the mouth 0.48 to 0.7.
   double opening_share = 0.45;
   // The surface in the atlas against all patches' landmark polygons together (good faces:
   // 1.03 to 1.28; Lee Perry-Smith with the inside of its closed head: 1.62).
