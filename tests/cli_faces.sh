@@ -117,7 +117,7 @@ cat inside.txt
 "$furrow" correspond "$ict/generic_neutral_mesh.obj" -l lips_inside.landmarks.json -o inside \
   --keep-closed-openings --force 2>&1 | tee inside_forced.txt
 grep -q "warning" inside_forced.txt && [ -s inside.json ]
-# Lee Perry-Smith closes its mouth and eyes over the inside of its head: traced again with them
+# Lee Perry-Smith closes its mouth over the inside of its head: traced again with it
 # cut open, it passes (the lip patches took in the head's inside before: area 152 times the
 # landmarks').
 "$furrow" correspond "$lps/LPSHead_head_quads_mcguire.obj" -l lps.landmarks.json -o lps.atlas \

@@ -27,8 +27,20 @@ cat > job.json <<JSON
   "output": {"folder": "run", "previews": true, "sheet": ["mouthSmile_L"]}
 }
 JSON
-"$furrow" run job.json > run.txt 2> run.err
+"$furrow" run job.json --trace run.trace.json > run.txt 2> run.err
 cat run.txt
+# The trace holds the host work around the device's (docs/performance.md "Traces"): the setup's
+# stages, each frame and its writing, on the host tracks, beside the device tasks.
+python3 - run.trace.json <<'PY'
+import json, sys
+events = json.load(open(sys.argv[1]))["traceEvents"]
+tracks = {e["tid"]: e["args"]["name"] for e in events if e["ph"] == "M"}
+spans = {e["name"]: tracks[e["tid"]] for e in events if e["ph"] == "X"}
+for name in ["setup", "correspond the target", "bake the examples", "extract the details",
+             "transfer the shapes", "load the sequence", "frame 1", "write frame 100"]:
+    assert spans.get(name) == "host main", (name, spans.get(name))
+assert any(t.startswith("device") for t in tracks.values()), tracks
+PY
 grep -q "drive no expression" run.err                   # one warning for the unmapped columns
 [ "$(grep -c "warning" run.err)" = 1 ]
 for f in 0001 0034 0067 0100; do

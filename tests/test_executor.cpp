@@ -1,15 +1,19 @@
 #include <doctest/doctest.h>
 
+#include <algorithm>
 #include <atomic>
+#include <chrono>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <mutex>
 #include <nlohmann/json.hpp>
 #include <stdexcept>
+#include <thread>
 
 #include "furrow/error.hpp"
 #include "furrow/graph/executor.hpp"
+#include "furrow/graph/host_span.hpp"
 #include "furrow/opencl/cl_error.hpp"
 #include "furrow/opencl/runtime.hpp"
 #include "test_support.hpp"
@@ -223,6 +227,58 @@ TEST_CASE("a run writes a Chrome trace with every task and a summary") {
   const std::string summary = stats.summary();
   CHECK(summary.find("tasks 4 (0 failed, 0 cancelled)") != std::string::npos);
   CHECK(summary.find("peak device 0 memory") != std::string::npos);
+}
+
+TEST_CASE("host work outside the graphs is in the trace by stage, beside the graphs' tasks") {
+  std::vector<float> in(2048, 1.0f), out(2048);
+  graph::Executor ex({&runtime()}, {0, 0, true});
+  {
+    const graph::HostSpan stage(ex, "setup");
+    graph::in_span(ex, "decode", graph::HostSpan::Kind::work,
+                   [] { std::this_thread::sleep_for(std::chrono::milliseconds(20)); });
+    graph::TaskGraph g;
+    scale_tile(g, "tile", in, out, 0, 2048);
+    ex.run(g).wait();
+  }
+  // A span on another thread gets its own track; one that an exception leaves is "failed".
+  std::thread([&] {
+    try {
+      const graph::HostSpan span(ex, "write", graph::HostSpan::Kind::work);
+      throw std::runtime_error("disk full");
+    } catch (const std::exception&) {
+    }
+  }).join();
+  const auto& t = ex.totals();
+  const auto find = [&](const std::string& name) {
+    const auto it = std::find_if(t.trace.begin(), t.trace.end(),
+                                 [&](const graph::TraceEvent& e) { return e.name == name; });
+    REQUIRE(it != t.trace.end());
+    return *it;
+  };
+  const auto setup = find("setup"), decode = find("decode"), write = find("write");
+  CHECK(setup.track == "host main");
+  CHECK(decode.track == "host main");
+  CHECK(write.track == "host thread 1");
+  CHECK(write.status == "failed");
+  CHECK(decode.status == "done");
+  // Nested in time, so that Perfetto draws the stage's parts inside it; the graph's tasks lie
+  // within the stage too.
+  CHECK(setup.start_us <= decode.start_us);
+  CHECK(decode.end_us <= setup.end_us);
+  CHECK(decode.end_us - decode.start_us >= 19000);
+  const auto tile = std::find_if(t.trace.begin(), t.trace.end(), [](const graph::TraceEvent& e) {
+    return e.track.find("device") != std::string::npos;
+  });
+  REQUIRE(tile != t.trace.end());
+  CHECK(tile->start_us >= setup.start_us);
+  CHECK(tile->end_us <= setup.end_us);
+  // Work spans count as host busy; the stage around them does not count twice.
+  CHECK(t.host_busy_ms >= 20);
+  CHECK(t.host_busy_ms < (setup.end_us - setup.start_us) / 1000 + 5);
+  // Without tracing, nothing is recorded but the busy time.
+  graph::Executor quiet({&runtime()});
+  graph::in_span(quiet, "decode", graph::HostSpan::Kind::work, [] {});
+  CHECK(quiet.totals().trace.empty());
 }
 
 // Run by ctest with POCL_DEVICES="pthread pthread" (tests/CMakeLists.txt).

@@ -463,7 +463,10 @@ struct Executor::Impl {
 };
 
 Executor::Executor(std::vector<opencl::Runtime*> devices, ExecutorOptions options)
-    : m_devices(std::move(devices)), m_options(options), m_t0(Clock::now()) {
+    : m_devices(std::move(devices)),
+      m_options(options),
+      m_t0(Clock::now()),
+      m_host_threads{std::this_thread::get_id()} {
   if (m_devices.empty()) throw InternalError("graph::Executor(): no device");
   m_in_flight.assign(m_devices.size(), 0);
   for (auto* d : m_devices)
@@ -475,6 +478,28 @@ Executor::~Executor() = default;
 
 std::size_t Executor::budget(std::size_t device) const {
   return m_pools.at(device)->budget();
+}
+
+void Executor::record_host(const std::string& name, Clock::time_point start, Clock::time_point end,
+                           bool busy, bool failed) noexcept {
+  try {
+    std::lock_guard<std::mutex> lock(m_admission);
+    if (busy)
+      m_totals.host_busy_ms += std::chrono::duration<double, std::milli>(end - start).count();
+    if (!m_options.trace) return;
+    const auto id = std::this_thread::get_id();
+    auto it = std::find(m_host_threads.begin(), m_host_threads.end(), id);
+    if (it == m_host_threads.end()) it = m_host_threads.insert(m_host_threads.end(), id);
+    const std::size_t index = std::size_t(it - m_host_threads.begin());
+    const auto us = [&](Clock::time_point t) {
+      return std::chrono::duration<double, std::micro>(t - m_t0).count();
+    };
+    m_totals.trace.push_back(
+        TraceEvent{name, index == 0 ? "host main" : "host thread " + std::to_string(index),
+                   us(start), us(start), us(end), 0, failed ? "failed" : "done"});
+  } catch (...) {
+    // A span that cannot be recorded (out of memory) is left out of the trace.
+  }
 }
 
 RunStats Executor::run(const TaskGraph& graph) {

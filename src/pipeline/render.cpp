@@ -7,6 +7,7 @@
 #include <filesystem>
 
 #include "furrow/error.hpp"
+#include "furrow/graph/host_span.hpp"
 #include "furrow/map/image_io.hpp"
 #include "furrow/pipeline/preview.hpp"
 
@@ -35,13 +36,18 @@ double render_sequence(const ops::Target& target, const TransferSetup& setup,
     if (!rm.empty()) to.region_weights = rm;
     const auto c = source.capture.find(s.frames[i]);
     const CaptureFrame* capture = c == source.capture.end() ? nullptr : &c->second;
-    const auto r = transfer_frame(target, setup, s.weights[i], to, capture);
+    const std::string frame = "frame " + std::to_string(s.frames[i]);
+    const auto r = graph::in_span(target.executor(), frame, graph::HostSpan::Kind::stage, [&] {
+      return transfer_frame(target, setup, s.weights[i], to, capture);
+    });
     output.attributes = options.attributes;
     output.attributes["furrow.version"] = FURROW_VERSION;
     output.attributes["furrow.sequence"] = s.source;
     output.attributes["furrow.frame"] = std::to_string(s.frames[i]);
     output.attributes["furrow.template"] = setup.face_template->name;
-    write_frame(options.out_dir, s.frames[i], setup.target, r, output, &setup.skin);
+    graph::in_span(target.executor(), "write " + frame, graph::HostSpan::Kind::work, [&] {
+      write_frame(options.out_dir, s.frames[i], setup.target, r, output, &setup.skin);
+    });
     if (callbacks.progress)
       callbacks.progress(i + 1, s.size(), "frame " + std::to_string(s.frames[i]));
   }

@@ -6,6 +6,7 @@
 #include <filesystem>
 
 #include "furrow/error.hpp"
+#include "furrow/graph/host_span.hpp"
 #include "furrow/map/exr_io.hpp"
 #include "furrow/map/image_io.hpp"
 #include "furrow/mesh/mesh_io.hpp"
@@ -31,6 +32,10 @@ std::string seconds(double s) {
   return buf;
 }
 
+using graph::HostSpan;
+using graph::in_span;
+constexpr auto work = HostSpan::Kind::work;
+
 }  // namespace
 
 PreparedJob prepare_job(const ops::Target& target, const Job& job, const JobCallbacks& callbacks) {
@@ -51,11 +56,16 @@ PreparedJob prepare_job(const ops::Target& target, const Job& job, const JobCall
   const auto names = job.names();
 
   // 1. The examples in the atlas, and their details (baked and extracted here unless given).
-  const mesh::Mesh e0 = mesh::read_mesh(job.neutral);
-  const auto e0_c =
-      place_in_atlas(e0, job.neutral, t, job.neutral_placement, {out, "neutral"}, callbacks.log);
+  graph::Executor& ex = target.executor();
+  const mesh::Mesh e0 =
+      in_span(ex, "read the neutral", work, [&] { return mesh::read_mesh(job.neutral); });
+  const auto e0_c = in_span(ex, "correspond the neutral", work, [&] {
+    return place_in_atlas(e0, job.neutral, t, job.neutral_placement, {out, "neutral"},
+                          callbacks.log);
+  });
   std::vector<mesh::Mesh> meshes;
-  for (const auto& e : job.expressions) meshes.push_back(mesh::read_mesh(e.mesh));
+  for (const auto& e : job.expressions)
+    meshes.push_back(in_span(ex, "read " + e.name, work, [&] { return mesh::read_mesh(e.mesh); }));
   // Coarse meshes given beside the detailed ones: the large scale (docs/method.md 4.1).
   const bool coarse_given = !job.coarse_neutral.empty();
   std::vector<mesh::Mesh> coarse;
@@ -68,7 +78,8 @@ PreparedJob prepare_job(const ops::Target& target, const Job& job, const JobCall
   ExampleLargeScale large;
   if (job.has_details()) {
     for (const auto& e : job.expressions) {
-      details.push_back(read_detail_maps(e.details));
+      details.push_back(in_span(ex, "read the details of " + e.name, work,
+                                [&] { return read_detail_maps(e.details); }));
       p.detail_files.push_back(e.details);
     }
     check_detail_maps(details, p.detail_files, t);
@@ -90,7 +101,9 @@ PreparedJob prepare_job(const ops::Target& target, const Job& job, const JobCall
                        "' was not extracted against them (furrow.large_scale: " + recorded(0) +
                        "); expected the detail files of those coarse meshes");
     else
-      large = replay_large_scale(record, e0, names, meshes, p.detail_files[0]);
+      large = in_span(ex, "replay the large scale", work, [&] {
+        return replay_large_scale(record, e0, names, meshes, p.detail_files[0]);
+      });
     if (record.split())
       say(callbacks,
           "large scale of the examples as the detail files record it: " + record.attribute());
@@ -99,18 +112,23 @@ PreparedJob prepare_job(const ops::Target& target, const Job& job, const JobCall
     mesh::BakeOptions bo;
     bo.size = job.map_size;
     bo.feather = job.transfer.feather;
-    auto baked = bake_examples(t, e0_c, names, meshes, bo);
-    large = coarse_given
-                ? given()
-                : split_examples(e0, e0_c, names, meshes, coarsest_sigma(baked, job.extract),
-                                 job.large_scale, callbacks.log);
-    bake_large_scale(baked, large, t, e0_c, bo);
-    details = extract_details(target, baked, t, job.extract);
+    auto baked = in_span(ex, "bake the examples", work,
+                         [&] { return bake_examples(t, e0_c, names, meshes, bo); });
+    large = in_span(ex, "split the large scale", work, [&] {
+      return coarse_given
+                 ? given()
+                 : split_examples(e0, e0_c, names, meshes, coarsest_sigma(baked, job.extract),
+                                  job.large_scale, callbacks.log);
+    });
+    in_span(ex, "bake the large scale", work, [&] { bake_large_scale(baked, large, t, e0_c, bo); });
+    details = in_span(ex, "extract the details", HostSpan::Kind::stage,
+                      [&] { return extract_details(target, baked, t, job.extract); });
     const std::string dir = (fs::path(out) / "details").string();
     if (!out.empty()) fs::create_directories(dir);
     for (std::size_t i = 0; i < names.size(); ++i) {
       const std::string path = (fs::path(dir) / ("detail_" + names[i] + ".exr")).string();
       if (!out.empty()) {
+        const HostSpan span(ex, "write the details of " + names[i], work);
         write_detail_maps(path, details[i], job.extract,
                           {{"furrow.template", t.name},
                            {"furrow.neutral", job.neutral},
@@ -127,11 +145,12 @@ PreparedJob prepare_job(const ops::Target& target, const Job& job, const JobCall
   p.large_scale = large.record;
 
   // 2. The target in the atlas; the expressions' shapes transferred onto it.
-  mesh::Mesh f = mesh::read_mesh(job.target);
+  mesh::Mesh f = in_span(ex, "read the target", work, [&] { return mesh::read_mesh(job.target); });
   if (job.smooth_target) {
     // A coarse target made here from a detailed face (e.g. a sculpt's rest shape), so that the
     // transferred details are not the target's own.
     const auto [time, iterations] = *job.smooth_target;
+    const HostSpan span(ex, "smooth the target", work);
     f.positions = mesh::smooth_shape(f, time, iterations, "'" + job.target + "'");
     f.normals.clear();
     f.triangle_normals.clear();
@@ -144,15 +163,17 @@ PreparedJob prepare_job(const ops::Target& target, const Job& job, const JobCall
       say(callbacks, buf + path);
     }
   }
-  const auto f_c =
-      place_in_atlas(f, job.target, t, job.target_placement, {out, "target"}, callbacks.log);
+  const auto f_c = in_span(ex, "correspond the target", work, [&] {
+    return place_in_atlas(f, job.target, t, job.target_placement, {out, "target"}, callbacks.log);
+  });
   const auto t1 = std::chrono::steady_clock::now();
   // The examples' large scale is what the deformation transfer takes (docs/method.md 4.1).
   TransferSources sources{&t, &large.neutral, &e0_c, {}, &f, &f_c, job.through_atlas};
   for (std::size_t i = 0; i < names.size(); ++i)
     sources.expressions.push_back(
         {names[i], std::move(details[i]), p.detail_files[i], std::move(large.expressions[i])});
-  p.setup = prepare_transfer(std::move(sources));
+  p.setup = in_span(ex, "transfer the shapes", work,
+                    [&] { return prepare_transfer(std::move(sources)); });
   say(callbacks, std::to_string(names.size()) + " shape(s) transferred " +
                      (p.setup.shared_topology ? "by the shared topology" : "through the atlas") +
                      " in " + seconds(since(t1)));
@@ -185,8 +206,11 @@ LoadedSequence job_sequence(const Job& job, const TransferSetup& setup,
 }
 
 JobResult run_job(const ops::Target& target, const Job& job, const JobCallbacks& callbacks) {
-  const PreparedJob prepared = prepare_job(target, job, callbacks);
-  const LoadedSequence source = job_sequence(job, prepared.setup, callbacks);
+  const PreparedJob prepared = in_span(target.executor(), "setup", HostSpan::Kind::stage,
+                                       [&] { return prepare_job(target, job, callbacks); });
+  const LoadedSequence source = in_span(target.executor(), "load the sequence", work, [&] {
+    return job_sequence(job, prepared.setup, callbacks);
+  });
   RenderOptions ro;
   ro.transfer = job.transfer;
   ro.output = job.output;
@@ -199,6 +223,7 @@ JobResult run_job(const ops::Target& target, const Job& job, const JobCallbacks&
   r.frames_seconds = render_sequence(target, prepared.setup, source, ro,
                                      {callbacks.progress, callbacks.cancelled});
   if (job.output.previews && !job.sheet.empty()) {
+    const HostSpan span(target.executor(), "preview sheet");
     r.sheet = (fs::path(job.output_folder) / "sheet.png").string();
     write_transfer_sheet(target, prepared.setup, job.transfer, job.sheet,
                          fs::path(job.target).filename().string(), r.sheet);

@@ -26,6 +26,7 @@
 #include <memory>
 #include <mutex>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "furrow/error.hpp"
@@ -104,6 +105,11 @@ class Executor {
   // `--trace` writes and the summary line prints.
   const RunStats& totals() const { return m_totals; }
   const std::vector<opencl::Runtime*>& devices() const { return m_devices; }
+  // Host work outside the graphs, from start to end on the calling thread (graph::HostSpan
+  // records its spans here): into the trace when tracing, and into host_busy_ms when `busy`.
+  // Safe from any thread; never throws.
+  void record_host(const std::string& name, std::chrono::steady_clock::time_point start,
+                   std::chrono::steady_clock::time_point end, bool busy, bool failed) noexcept;
   std::size_t budget(std::size_t device) const;
 
  private:
@@ -118,6 +124,9 @@ class Executor {
   std::mutex m_admission;
   std::vector<std::size_t> m_in_flight;  // bytes admitted per device, all runs
   std::vector<Impl*> m_runs;
+  // The threads that recorded host spans, in first-use order (the executor's own thread first):
+  // their tracks.
+  std::vector<std::thread::id> m_host_threads;
 };
 
 }  // namespace furrow::graph
