@@ -8,3 +8,7 @@ target_include_directories(furrow_bench_ops SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS
 # The pipeline's host-and-device steps on generated faces: correspondence, bake, frames.
 add_executable(furrow_bench_pipeline bench_pipeline.cpp)
 target_link_libraries(furrow_bench_pipeline PRIVATE furrow::furrow furrow_warnings)
+
+# What each OpenEXR codec costs on a given file: size, encode and decode time, exactness.
+add_executable(furrow_bench_codecs bench_codecs.cpp)
+target_link_libraries(furrow_bench_codecs PRIVATE furrow::furrow furrow_warnings)
