@@ -21,6 +21,7 @@ add_executable(furrow_tests
   test_extract.cpp
   test_task_graph.cpp
   test_executor.cpp
+  test_trace_picture.cpp
   test_target.cpp
   test_extract_files.cpp
   test_exr_compression.cpp

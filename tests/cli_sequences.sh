@@ -27,7 +27,7 @@ cat > job.json <<JSON
   "output": {"folder": "run", "previews": true, "sheet": ["mouthSmile_L"]}
 }
 JSON
-"$furrow" run job.json --trace run.trace.json > run.txt 2> run.err
+"$furrow" run job.json --trace run.trace.json --trace-picture run.trace.png > run.txt 2> run.err
 cat run.txt
 # The trace holds the host work around the device's (docs/performance.md "Traces"): the setup's
 # stages, each frame and its writing, on the host tracks, beside the device tasks.
@@ -41,6 +41,7 @@ for name in ["setup", "correspond the target", "bake the examples", "extract the
     assert spans.get(name) == "host main", (name, spans.get(name))
 assert any(t.startswith("device") for t in tracks.values()), tracks
 PY
+test -s run.trace.png && grep -q "^trace picture: run.trace.png" run.err
 grep -q "drive no expression" run.err                   # one warning for the unmapped columns
 [ "$(grep -c "warning" run.err)" = 1 ]
 for f in 0001 0034 0067 0100; do

@@ -5,6 +5,9 @@
 
 #include <array>
 #include <cctype>
+#include <string>
+
+#include "furrow/map/map.hpp"
 
 namespace furrow::pipeline::glyphs {
 
@@ -68,6 +71,26 @@ inline const Glyph* find(char c) {
   for (const auto& g : font)
     if (g.c == u) return &g;
   return nullptr;  // a space, or a character the font does not have: drawn blank
+}
+
+// Draws `text` with its top left at (x, y), each font pixel `scale` x `scale`, in grey `value`
+// (channels 0-2); what falls outside the image is left out.
+inline void draw_text(map::Map& out, int x, int y, const std::string& text, int scale,
+                      float value = 0.92f) {
+  for (std::size_t i = 0; i < text.size(); ++i) {
+    const auto* g = find(text[i]);
+    if (!g) continue;
+    for (int r = 0; r < 7; ++r)
+      for (int col = 0; col < 5; ++col) {
+        if (g->rows[std::size_t(r)][col] != '#') continue;
+        for (int dy = 0; dy < scale; ++dy)
+          for (int dx = 0; dx < scale; ++dx) {
+            const int px = x + (int(i) * 6 + col) * scale + dx, py = y + r * scale + dy;
+            if (px < 0 || py < 0 || px >= out.width() || py >= out.height()) continue;
+            for (int c = 0; c < 3; ++c) out.set(px, py, c, value);
+          }
+      }
+  }
 }
 
 }  // namespace furrow::pipeline::glyphs

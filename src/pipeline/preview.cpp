@@ -39,23 +39,6 @@ float sample_box(const map::Map& image, int x, int y, int w, int h, int c) {
   return n ? float(sum / n) : kBackground;
 }
 
-void draw_text(map::Map& out, int x, int y, const std::string& text, int scale) {
-  for (std::size_t i = 0; i < text.size(); ++i) {
-    const auto* g = glyphs::find(text[i]);
-    if (!g) continue;
-    for (int r = 0; r < 7; ++r)
-      for (int col = 0; col < 5; ++col) {
-        if (g->rows[std::size_t(r)][col] != '#') continue;
-        for (int dy = 0; dy < scale; ++dy)
-          for (int dx = 0; dx < scale; ++dx) {
-            const int px = x + (int(i) * 6 + col) * scale + dx, py = y + r * scale + dy;
-            if (px < 0 || py < 0 || px >= out.width() || py >= out.height()) continue;
-            for (int c = 0; c < 3; ++c) out.set(px, py, c, 0.92f);
-          }
-      }
-  }
-}
-
 }  // namespace
 
 map::Map shade_normals(const map::Map& n, const mesh::Vec3& light) {
@@ -167,7 +150,7 @@ map::Map contact_sheet(const std::vector<std::vector<SheetCell>>& rows, int cell
   for (std::size_t r = 0; r < rows.size(); ++r) height += label_h[r] + image_h[r] + gap;
   map::Map out(std::max(width, 1), std::max(height, 1), 3);
   for (std::size_t i = 0; i < out.value_count(); ++i) out.set(i, kBackground * 0.6f);
-  if (!title.empty()) draw_text(out, gap, gap, title, text_scale);
+  if (!title.empty()) glyphs::draw_text(out, gap, gap, title, text_scale);
   int y0 = title_h + gap;
   // Labels longer than the cell are cut, not spilled into the next one.
   const std::size_t fit = std::size_t(std::max(1, (cell + text_scale) / (6 * text_scale)));
@@ -177,7 +160,7 @@ map::Map contact_sheet(const std::vector<std::vector<SheetCell>>& rows, int cell
       const int x0 = gap + int(c) * (cell + gap);
       const auto lines = lines_of(sc.label);
       for (std::size_t l = 0; l < lines.size(); ++l)
-        draw_text(out, x0, y0 + int(l) * line, lines[l].substr(0, fit), text_scale);
+        glyphs::draw_text(out, x0, y0 + int(l) * line, lines[l].substr(0, fit), text_scale);
       if (!sc.image || sc.image->empty()) continue;
       const auto [w, h] = fitted(*sc.image);
       for (int y = 0; y < h; ++y)

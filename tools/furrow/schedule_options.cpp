@@ -8,7 +8,9 @@
 #include "furrow/error.hpp"
 #include "furrow/graph/trace.hpp"
 #include "furrow/map/exr_io.hpp"
+#include "furrow/map/image_io.hpp"
 #include "furrow/map/map.hpp"
+#include "furrow/pipeline/trace_picture.hpp"
 #include "progress.hpp"
 #include "results.hpp"
 
@@ -26,6 +28,9 @@ void DeviceOptions::add_to(po::options_description& options) {
        "threads for PoCL, OpenEXR and host tasks (default: cores)")  //
       ("trace", po::value(&trace),
        "write a Chrome trace JSON of the run (Perfetto, chrome://tracing)")  //
+      ("trace-picture", po::value(&trace_picture),
+       "write a PNG picture of the run's trace: a row per host and device track, a bar per "
+       "task or stage")  //
       ("summary", po::bool_switch(&summary),
        "print a summary of the run on stderr (with --json: also in the JSON)")  //
       ("json", po::bool_switch(&json),
@@ -95,7 +100,7 @@ void DeviceOptions::open() {
   graph::ExecutorOptions o;
   o.memory_budget = std::size_t(memory_budget_mb * 1024 * 1024);
   o.threads = n;
-  o.trace = !trace.empty();
+  o.trace = !trace.empty() || !trace_picture.empty();
   o.cancel = &g_cancel;
   m_executor = std::make_unique<graph::Executor>(std::vector<opencl::Runtime*>{m_runtime.get()}, o);
 }
@@ -109,6 +114,10 @@ void DeviceOptions::finish() {
   if (!trace.empty()) {
     graph::write_chrome_trace(trace, m_executor->totals().trace);
     std::cerr << "trace: " << trace << "\n";
+  }
+  if (!trace_picture.empty()) {
+    map::write_png(trace_picture, pipeline::trace_picture(m_executor->totals().trace));
+    std::cerr << "trace picture: " << trace_picture << "\n";
   }
   const auto& t = m_executor->totals();
   if (summary)

@@ -21,6 +21,7 @@ struct DeviceOptions {
   double memory_budget_mb = 0;  // 0: graph::default_budget()
   int threads = 0;              // 0: the core count
   std::string trace;            // Chrome trace JSON to write at the end
+  std::string trace_picture;    // PNG of the trace to write at the end
   bool summary = false;
   bool json = false;  // --json: stdout is one JSON document (results.hpp)
   // Numerics and schedule as given on the command line; unset ones come from the device's
