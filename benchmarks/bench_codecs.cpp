@@ -84,13 +84,9 @@ int main(int argc, char** argv) {
     for (const auto precision : {map::Precision::f32, map::Precision::f16}) {
       // Half storage is compared against the half values: what a lossless codec must return.
       std::vector<map::NamedLayer> reference = layers;
-      if (precision == map::Precision::f16) {
-        map::ExrWriteOptions w;
-        w.precision = precision;
-        w.compression = map::ExrCompression::none;
-        map::write_exr(temp, layers, w);
-        reference = map::read_exr_layers(temp, names, map::Precision::f32);
-      }
+      if (precision == map::Precision::f16)
+        for (auto& l : reference)
+          l.map = l.map.converted(map::Precision::f16).converted(map::Precision::f32);
       Row zip{0, 0, 0};
       std::vector<std::pair<map::ExrCompression, Row>> rows;
       for (const auto codec :

@@ -133,13 +133,6 @@ IcpResult icp(const std::vector<Vec3>& points, const std::vector<Vec3>& normals,
 
 namespace {
 
-Vec3 closest_on_segment(const Vec3& p, const Vec3& a, const Vec3& b) {
-  const Vec3 d = b - a;
-  const double l = dot(d, d);
-  const double f = l > 0 ? std::clamp(dot(p - a, d) / l, 0.0, 1.0) : 0.0;
-  return a + f * d;
-}
-
 // The inner lips' and the lids' placed points onto the opening's edge where the mesh has one (a
 // border loop: an open mouth, an eye hole). A point a few tenths of a millimetre inside the
 // opening is enough to let a lip patch take in the hole; on its edge it cannot. Paired points

@@ -135,9 +135,7 @@ Correspondence correspond_traced(const Mesh& face, const FaceTemplate& t,
   // A mouth the mesh closes (a mouth bag, the inside of a closed head) is cut open: a hole
   // then, as an open mouth is.
   std::vector<std::pair<std::string, std::size_t>> pockets_cut;
-  if (pockets)
-    for (const auto& cut : cut_pockets(face, t, landmarks, kept))
-      pockets_cut.push_back({cut.opening, cut.triangles});
+  if (pockets) pockets_cut = cut_pockets(face, t, landmarks, kept);
   const auto cropped = connected_pieces(face, &kept);
   std::unordered_map<std::uint32_t, std::size_t> votes;
   for (const auto& l : landmarks)

@@ -1,5 +1,7 @@
 #include "furrow/mesh/mesh.hpp"
 
+#include <algorithm>
+
 #include <cmath>
 #include <set>
 #include <utility>
@@ -15,6 +17,13 @@ double length(const Vec3& a) {
 Vec3 normalized(const Vec3& a) {
   const double l = length(a);
   return l > 0 ? (1.0 / l) * a : Vec3{0, 0, 0};
+}
+
+Vec3 closest_on_segment(const Vec3& p, const Vec3& a, const Vec3& b) {
+  const Vec3 d = b - a;
+  const double l = dot(d, d);
+  const double f = l > 0 ? std::clamp(dot(p - a, d) / l, 0.0, 1.0) : 0.0;
+  return a + f * d;
 }
 
 void validate(const Mesh& mesh, const std::string& what) {

@@ -93,13 +93,6 @@ struct VertexTriangles {
   }
 };
 
-Vec3 closest_on_segment(const Vec3& p, const Vec3& a, const Vec3& b) {
-  const Vec3 d = b - a;
-  const double l = dot(d, d);
-  const double f = l > 0 ? std::clamp(dot(p - a, d) / l, 0.0, 1.0) : 0.0;
-  return a + f * d;
-}
-
 bool holds(const Tri& x, std::uint32_t v) {
   return x[0] == v || x[1] == v || x[2] == v;
 }
@@ -135,10 +128,11 @@ bool enclosed(const Mesh& m, std::uint32_t ti, const SurfaceLocator& near, doubl
 
 }  // namespace
 
-std::vector<PocketCut> cut_pockets(const Mesh& face, const FaceTemplate& t,
-                                   std::vector<SurfacePoint>& landmarks,
-                                   std::vector<std::uint8_t>& kept) {
-  std::vector<PocketCut> cuts;
+std::vector<std::pair<std::string, std::size_t>> cut_pockets(const Mesh& face,
+                                                             const FaceTemplate& t,
+                                                             std::vector<SurfacePoint>& landmarks,
+                                                             std::vector<std::uint8_t>& kept) {
+  std::vector<std::pair<std::string, std::size_t>> cuts;
   const auto index = [&](int ibug) {
     for (std::size_t i = 0; i < t.vertices.size(); ++i)
       if (t.vertices[i].ibug68 == ibug) return int(i);

@@ -6,6 +6,7 @@
 
 #include <cstdint>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "furrow/mesh/face_template.hpp"
@@ -13,17 +14,15 @@
 
 namespace furrow::mesh {
 
-struct PocketCut {
-  std::string opening;        // "mouth"
-  std::size_t triangles = 0;  // input triangles cut away
-};
-
-// `kept` (per triangle of `face`) is the region so far; the pockets' triangles leave it, and an
-// opening's landmarks that lay on them move to their nearest vertex on the pocket's edge. An
+// `kept` (per triangle of `face`) is the region so far; the pockets' triangles leave it, and the
+// opening's landmarks move onto the cut's edge (upper ones onto its upper arc). An
 // opening with a border of the mesh near its landmarks is open and stays as it is. What is left
 // of a pocket beyond the cut is an island of the region, which the region drops.
-std::vector<PocketCut> cut_pockets(const Mesh& face, const FaceTemplate& t,
-                                   std::vector<SurfacePoint>& landmarks,
-                                   std::vector<std::uint8_t>& kept);
+// Returns the openings cut, each with the number of triangles cut away (CorrespondReport::
+// pockets_cut).
+std::vector<std::pair<std::string, std::size_t>> cut_pockets(const Mesh& face,
+                                                             const FaceTemplate& t,
+                                                             std::vector<SurfacePoint>& landmarks,
+                                                             std::vector<std::uint8_t>& kept);
 
 }  // namespace furrow::mesh

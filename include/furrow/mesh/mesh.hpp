@@ -78,5 +78,7 @@ inline Vec3 cross(const Vec3& a, const Vec3& b) {
 }
 double length(const Vec3& a);
 Vec3 normalized(const Vec3& a);
+// The point of segment ab nearest p.
+Vec3 closest_on_segment(const Vec3& p, const Vec3& a, const Vec3& b);
 
 }  // namespace furrow::mesh
