@@ -108,7 +108,8 @@ furrow_layer(ops
   SOURCES src/ops/op_options.cpp src/ops/tuning_profile.cpp src/ops/support.cpp src/ops/target.cpp
           src/ops/tile_io.cpp
           src/ops/blur.cpp
-          src/ops/quaternion_ops.cpp src/ops/height_to_normals.cpp
+          src/ops/quaternion_ops.cpp src/ops/quaternion_log_maps.cpp
+          src/ops/height_to_normals.cpp
   PUBLIC_DEPS furrow_opencl furrow_graph furrow_map
   PRIVATE_DEPS nlohmann_json::nlohmann_json)
 
@@ -147,7 +148,8 @@ if(FURROW_SANITIZE MATCHES "undefined")
 endif()
 
 furrow_layer(pipeline
-  SOURCES src/pipeline/extract.cpp src/pipeline/extract_files.cpp src/pipeline/transfer.cpp
+  SOURCES src/pipeline/extract.cpp src/pipeline/detail_file.cpp src/pipeline/extract_files.cpp
+          src/pipeline/transfer.cpp
           src/pipeline/sequence.cpp src/pipeline/preview.cpp src/pipeline/trace_picture.cpp src/pipeline/frame_output.cpp
           src/pipeline/synth.cpp src/pipeline/metrics.cpp src/pipeline/tune.cpp
           src/pipeline/face_placement.cpp src/pipeline/sequence_input.cpp src/pipeline/render.cpp

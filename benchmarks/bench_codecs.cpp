@@ -1,12 +1,14 @@
-// furrow_bench_codecs FILE.exr [--repeats R] [--threads T] [--tile N] [--json OUT]
+// furrow_bench_codecs FILE.exr [--repeats R] [--threads T] [--tile N] [--codecs LIST]
+//                    [--precisions LIST] [--json OUT]
 //
 // What each OpenEXR codec costs on a file furrow writes (a detail file of `furrow extract`, a
 // frame's normal map): every layer of FILE is written again with each codec, as float and as
 // half, then read back. Prints per codec and precision the file size, the encode and decode
 // times (median of R) and whether the values came back exactly; the ratios are against zip, the
-// default. `--tile N` writes N x N tiles, as `furrow extract` writes its detail files (64): the
-// codecs compare differently on tiles than on scanlines. The data decides the sizes: run it on a
-// real file (docs/performance.md 6.3).
+// default; zip-1 and zip-9 are zip at those zlib levels (OpenEXR's default is 4). `--tile N` writes
+// N x N tiles, as `furrow extract` writes its detail files (64): the codecs compare differently on
+// tiles than on scanlines. The data decides the sizes: run it on a real file
+// (docs/performance.md 6.3).
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -34,7 +36,7 @@ double median(std::vector<double> v) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  std::string file, json;
+  std::string file, json, only_codecs, only_precisions;
   int repeats = 3, threads = 0, tile = 0;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
@@ -45,6 +47,10 @@ int main(int argc, char** argv) {
       threads = std::atoi(argv[++i]);
     else if (a == "--tile" && has_value)
       tile = std::atoi(argv[++i]);
+    else if (a == "--codecs" && has_value)
+      only_codecs = "," + std::string(argv[++i]) + ",";  // e.g. zip,zip-1,none
+    else if (a == "--precisions" && has_value)
+      only_precisions = "," + std::string(argv[++i]) + ",";  // float, half or both
     else if (a == "--json" && has_value)
       json = argv[++i];
     else if (file.empty() && a.rfind("--", 0) != 0)
@@ -57,7 +63,7 @@ int main(int argc, char** argv) {
   if (file.empty() || repeats < 1 || tile < 0) {
     std::fprintf(stderr,
                  "usage: furrow_bench_codecs FILE.exr [--repeats R] [--threads T] "
-                 "[--tile N] [--json OUT]\n");
+                 "[--tile N] [--codecs zip,zip-1,...] [--precisions float,half] [--json OUT]\n");
     return 2;
   }
   try {
@@ -82,19 +88,36 @@ int main(int argc, char** argv) {
       double mb, enc, dec;
     };
     for (const auto precision : {map::Precision::f32, map::Precision::f16}) {
+      const std::string precision_name = precision == map::Precision::f32 ? "float" : "half";
+      if (!only_precisions.empty() &&
+          only_precisions.find("," + precision_name + ",") == std::string::npos)
+        continue;
       // Half storage is compared against the half values: what a lossless codec must return.
       std::vector<map::NamedLayer> reference = layers;
       if (precision == map::Precision::f16)
         for (auto& l : reference)
           l.map = l.map.converted(map::Precision::f16).converted(map::Precision::f32);
       Row zip{0, 0, 0};
-      std::vector<std::pair<map::ExrCompression, Row>> rows;
-      for (const auto codec :
-           {map::ExrCompression::zip, map::ExrCompression::none, map::ExrCompression::rle,
-            map::ExrCompression::zips, map::ExrCompression::piz, map::ExrCompression::pxr24}) {
+      // zip and zips at zlib levels 1 and 9 besides OpenEXR's default (4): the level trades
+      // encode time for size, and decoding costs about the same at every level.
+      struct Codec {
+        map::ExrCompression codec;
+        int level;
+      };
+      const Codec codecs[] = {{map::ExrCompression::zip, 0},  {map::ExrCompression::zip, 1},
+                              {map::ExrCompression::zip, 9},  {map::ExrCompression::none, 0},
+                              {map::ExrCompression::rle, 0},  {map::ExrCompression::zips, 0},
+                              {map::ExrCompression::zips, 1}, {map::ExrCompression::piz, 0},
+                              {map::ExrCompression::pxr24, 0}};
+      for (const auto& [codec, level] : codecs) {
         map::ExrWriteOptions w;
         w.precision = precision;
         w.compression = codec;
+        w.zip_level = level;
+        const std::string label =
+            std::string(map::to_string(codec)) + (level > 0 ? "-" + std::to_string(level) : "");
+        if (!only_codecs.empty() && only_codecs.find("," + label + ",") == std::string::npos)
+          continue;
         w.tiled = tile > 0;
         w.tile_width = w.tile_height = std::max(tile, 1);
         std::vector<double> enc, dec;
@@ -117,22 +140,25 @@ int main(int argc, char** argv) {
             worst = std::max(worst, double(std::abs(a[k] - b[k])));
         }
         const Row row{double(std::filesystem::file_size(temp)) / 1e6, median(enc), median(dec)};
-        if (codec == map::ExrCompression::zip) zip = row;
+        if (codec == map::ExrCompression::zip && level == 0) zip = row;
         const char* stored = precision == map::Precision::f32 ? "float" : "half";
         char exact[32];
         if (worst == 0)
           std::snprintf(exact, sizeof exact, "yes");
         else
           std::snprintf(exact, sizeof exact, "%.1e", worst);
-        std::printf("%-8s %-6s %12.1f %8.2f %11.0f %11.0f %6s %.2fx %.2fx %.2fx\n",
-                    map::to_string(codec), stored, row.mb,
+        std::printf("%-8s %-6s %12.1f %8.2f %11.0f %11.0f %6s ", label.c_str(), stored, row.mb,
                     double(values) * (precision == map::Precision::f32 ? 4 : 2) / 1e6 / row.mb,
-                    row.enc, row.dec, exact, row.mb / zip.mb, row.enc / zip.enc, row.dec / zip.dec);
+                    row.enc, row.dec, exact);
+        if (zip.mb > 0)  // zip itself was measured (not left out by --codecs)
+          std::printf("%.2fx %.2fx %.2fx\n", row.mb / zip.mb, row.enc / zip.enc, row.dec / zip.dec);
+        else
+          std::printf("-\n");
         std::fflush(stdout);
         if (out)
-          out << "{\"codec\":\"" << map::to_string(codec) << "\",\"stored\":\"" << stored
-              << "\",\"mb\":" << row.mb << ",\"encode_ms\":" << row.enc
-              << ",\"decode_ms\":" << row.dec << ",\"max_error\":" << worst << "}\n";
+          out << "{\"codec\":\"" << label << "\",\"stored\":\"" << stored << "\",\"mb\":" << row.mb
+              << ",\"encode_ms\":" << row.enc << ",\"decode_ms\":" << row.dec
+              << ",\"max_error\":" << worst << "}\n";
       }
     }
     std::filesystem::remove(temp);

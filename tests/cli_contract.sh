@@ -128,6 +128,23 @@ assert s["numerics"]["storage"] in ("float", "half") and s["schedule"]["tile_siz
 EOF
 "$furrow" extract --neutral-map n.exr -m same=m.exr -o . > extract.txt 2> /dev/null || fail "extract: exit $?"
 [ "$(cat extract.txt)" = ./detail_same.exr ] || fail "extract: stdout is '$(cat extract.txt)'"
+# The detail file's storage: half logs in rle by default; a lossy codec is refused before any work.
+"$furrow" info --json detail_same.exr > detail_info.json || fail "info detail_same.exr: exit $?"
+python3 - detail_info.json <<'EOF' || fail "extract: the detail file's channels and codec: $(head -c 600 detail_info.json)"
+import json, sys
+p = json.load(open(sys.argv[1]))["files"][0]["parts"][0]
+names = {c["name"]: c for c in p["channels"]}
+assert {"l1.x", "l1.y", "l1.z", "f1.x", "f1.w"} <= set(names) and "l1.w" not in names, names
+assert all(c["type"] == "half" for c in p["channels"]), p["channels"]
+assert p["compression"] == "rle", p
+EOF
+"$furrow" extract --neutral-map n.exr -m zipped=m.exr -o . --compression zip --zip-level 9 \
+  --file-precision float > /dev/null 2>&1 || fail "extract --compression zip --zip-level 9: exit $?"
+check_error 2 "compression dwaa with half channels would change the details" extract \
+  --neutral-map n.exr -m same=m.exr -o . --compression dwaa
+check_error 2 "compression pxr24 with float channels" extract \
+  --neutral-map n.exr -m same=m.exr -o . --compression pxr24 --file-precision float
+check_error 2 "zip-level 0: expected 1 to 9" extract --neutral-map n.exr -m same=m.exr -o . --zip-level 0
 
 if [ "$failures" -gt 0 ]; then
   echo "cli contract: $failures failure(s)"

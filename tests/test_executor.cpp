@@ -117,6 +117,47 @@ TEST_CASE(
   CHECK(stats.bytes_moved == 2 * tiles * n * sizeof(float));
 }
 
+TEST_CASE("host workers live as long as the executor: every run uses the same threads") {
+  graph::Executor ex({&runtime()}, {0, 2});
+  std::mutex m;
+  std::vector<std::thread::id> seen;
+  for (int run = 0; run < 6; ++run) {
+    graph::TaskGraph g;
+    for (int t = 0; t < 4; ++t)
+      g.host("t" + std::to_string(t), [&] {
+        std::this_thread::sleep_for(std::chrono::milliseconds(2));
+        std::lock_guard<std::mutex> lock(m);
+        if (std::find(seen.begin(), seen.end(), std::this_thread::get_id()) == seen.end())
+          seen.push_back(std::this_thread::get_id());
+      });
+    ex.run(g).wait();
+  }
+  CHECK(seen.size() >= 1);
+  CHECK(seen.size() <= 2);  // the executor's two workers, not two new ones per run
+  CHECK(std::find(seen.begin(), seen.end(), std::this_thread::get_id()) == seen.end());
+}
+
+TEST_CASE("host tasks that run graphs with host tasks of their own finish, even on one worker") {
+  graph::Executor ex({&runtime()}, {0, 1});
+  std::atomic<int> inner_done{0};
+  graph::TaskGraph outer;
+  std::vector<graph::Task> tasks;
+  for (int b = 0; b < 3; ++b)
+    tasks.push_back(outer.host("band " + std::to_string(b), [&] {
+      // What extract_files' band tasks do: run ops (graphs) from inside a host task.
+      graph::TaskGraph inner;
+      auto x = inner.host("decode", [&] { ++inner_done; });
+      auto y = inner.host("encode", [&] { ++inner_done; });
+      x.precede(y);
+      ex.run(inner).wait();
+    }));
+  const auto stats = ex.run(outer);
+  stats.wait();
+  CHECK(stats.tasks_done == 3);
+  CHECK(inner_done == 6);
+  CHECK(ex.totals().tasks_done == 9);
+}
+
 TEST_CASE("the memory budget holds while data 16 times the budget goes through") {
   const std::size_t n = 1 << 14, tiles = 32;               // each tile needs 2 n floats = 128 KiB
   const std::size_t budget = 2 * (2 * n * sizeof(float));  // two tiles at a time

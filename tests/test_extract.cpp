@@ -12,6 +12,7 @@
 #include "furrow/ops/height_to_normals.hpp"
 #include "furrow/ops/quaternion.hpp"
 #include "furrow/ops/support.hpp"
+#include "furrow/pipeline/detail_file.hpp"
 #include "furrow/pipeline/extract.hpp"
 #include "test_support.hpp"
 
@@ -71,28 +72,86 @@ TEST_CASE("an expression equal to the neutral extracts identity details in both 
   }
 }
 
-TEST_CASE("detail maps round trip through one EXR with a layer per scale and provenance") {
+TEST_CASE("detail maps round trip through one EXR with a log layer per scale and provenance") {
   test::ScratchDir dir;
   pipeline::ExtractOptions opt;
   opt.sigmas = {1.0f, 2.0f};
+  opt.file_precision = map::Precision::f32;
   const auto n0 = pipeline::build_scales(runtime(), bumpy_normals(20, 13, 0.2f, 2), nullptr, opt);
   const auto n1 = pipeline::build_scales(runtime(), bumpy_normals(20, 13, 0.3f, 3), nullptr, opt);
   const auto d = pipeline::extract_expression(runtime(), n0, n1, opt);
   const std::string path = dir.file("detail_smile.exr");
   pipeline::write_detail_maps(path, d, opt, {{"furrow.expression", "smile"}});
   const auto layers = map::list_exr_layers(path);
-  CHECK(layers == std::vector<std::string>{"f1", "f2", "s1", "s2"});
+  CHECK(layers == std::vector<std::string>{"f1", "f2", "l1", "l2"});
+  CHECK(pipeline::is_detail_file(layers));
   const auto back = pipeline::read_detail_maps(path);
   REQUIRE(back.details.size() == 2);
   CHECK(back.sigmas == std::vector<float>{1.0f, 2.0f});
   CHECK(back.attributes.at("furrow.expression") == "smile");
   CHECK(back.attributes.at("furrow.cancel") == "frame");
   CHECK(back.attributes.at("furrow.storage") == "float");
+  CHECK(back.attributes.at("furrow.detail_format") == "2");
+  // Stored as logs: the rotation comes back to float rounding; the frames bit for bit.
+  for (std::size_t s = 0; s < 2; ++s) {
+    REQUIRE(back.details[s].channels() == 4);
+    for (std::size_t t = 0; t < d.details[s].texel_count(); ++t) {
+      const ops::Quat a{d.details[s].get(4 * t), d.details[s].get(4 * t + 1),
+                        d.details[s].get(4 * t + 2), d.details[s].get(4 * t + 3)};
+      const ops::Quat b{back.details[s].get(4 * t), back.details[s].get(4 * t + 1),
+                        back.details[s].get(4 * t + 2), back.details[s].get(4 * t + 3)};
+      REQUIRE(ops::angle(ops::mul(a, ops::conj(b))) * 57.29578f < 1e-4f);
+      REQUIRE(b.w >= 0.0f);  // the canonical sign
+    }
+    for (std::size_t i = 0; i < d.frames[s].value_count(); ++i)
+      REQUIRE(back.frames[s].get(i) == d.frames[s].get(i));
+  }
+}
+
+TEST_CASE("detail files of format 1 (quaternion layers s1..sn) are still read") {
+  test::ScratchDir dir;
+  pipeline::ExtractOptions opt;
+  opt.sigmas = {1.0f, 2.0f};
+  const auto n0 = pipeline::build_scales(runtime(), bumpy_normals(20, 13, 0.2f, 2), nullptr, opt);
+  const auto n1 = pipeline::build_scales(runtime(), bumpy_normals(20, 13, 0.3f, 3), nullptr, opt);
+  const auto d = pipeline::extract_expression(runtime(), n0, n1, opt);
+  // As furrow wrote them before format 2.
+  map::ExrWriteOptions w;
+  w.attributes = {{"furrow.sigmas", "1,2"}, {"furrow.cancel", "frame"}};
+  const std::string path = dir.file("detail_old.exr");
+  map::write_exr(
+      path, {{"s1", d.details[0]}, {"s2", d.details[1]}, {"f1", d.frames[0]}, {"f2", d.frames[1]}},
+      w);
+  CHECK(pipeline::is_detail_file(map::list_exr_layers(path)));
+  const auto back = pipeline::read_detail_maps(path);
+  REQUIRE(back.details.size() == 2);
+  CHECK(back.sigmas == std::vector<float>{1.0f, 2.0f});
   for (std::size_t s = 0; s < 2; ++s)
     for (std::size_t i = 0; i < d.details[s].value_count(); ++i) {
       REQUIRE(back.details[s].get(i) == d.details[s].get(i));
       REQUIRE(back.frames[s].get(i) == d.frames[s].get(i));
     }
+}
+
+TEST_CASE("a detail file without its frames or with the wrong sigma count is refused by name") {
+  test::ScratchDir dir;
+  map::Map logs(8, 8, 3), frames(8, 8, 4);
+  map::ExrWriteOptions w;
+  w.attributes = {{"furrow.sigmas", "1"}};
+  const std::string no_frames = dir.file("no_frames.exr");
+  map::write_exr(no_frames, {{"l1", logs}}, w);
+  CHECK_THROWS_WITH_AS(pipeline::read_detail_maps(no_frames),
+                       doctest::Contains("no_frames.exr has l1 but no frame layer f1"), InputError);
+  w.attributes = {{"furrow.sigmas", "1,2"}};
+  const std::string sigmas = dir.file("sigmas.exr");
+  map::write_exr(sigmas, {{"l1", logs}, {"f1", frames}}, w);
+  CHECK_THROWS_WITH_AS(pipeline::read_detail_maps(sigmas),
+                       doctest::Contains("lists 2 sigmas in furrow.sigmas for 1 scales"),
+                       InputError);
+  const std::string none = dir.file("none.exr");
+  map::write_exr(none, {{"n", frames}}, w);
+  CHECK_THROWS_WITH_AS(pipeline::read_detail_maps(none), doctest::Contains("has no layer l1"),
+                       InputError);
 }
 
 namespace {
@@ -186,6 +245,47 @@ TEST_CASE("half storage details stay within the stated bound of float on real sk
     const float p999 = percentile(err, 0.999);
     MESSAGE("scale " << s + 1 << ": half vs float, 99.9th percentile " << p999 << " degrees");
     CHECK(p999 < 0.02f);
+  }
+}
+
+// The stated bound of half detail files (README "Detail files"): the details read back from a
+// half file stay within 0.02 degrees of the float ones at the 99.9th percentile per scale, and
+// within 0.1 everywhere, on real skin; the frames within 0.03 degrees (the rounding of a stored
+// unit vector).
+TEST_CASE("half detail files stay within the stated bound of float on real skin") {
+  const map::Map neutral = real_face_crop(2000, 1500, 128);
+  if (neutral.empty()) return;
+  const map::Map expression = real_face_crop(2040, 1480, 128);
+  pipeline::ExtractOptions opt;
+  opt.sigmas = {2.0f, 8.0f, 32.0f};
+  REQUIRE(opt.file_precision == map::Precision::f16);  // the default
+  const auto d = pipeline::extract_expression(
+      runtime(), pipeline::build_scales(runtime(), neutral, nullptr, opt),
+      pipeline::build_scales(runtime(), expression, nullptr, opt), opt);
+  test::ScratchDir dir;
+  const std::string path = dir.file("detail_half.exr");
+  pipeline::write_detail_maps(path, d, opt);
+  const auto back = pipeline::read_detail_maps(path);
+  REQUIRE(back.details.size() == 3);
+  for (std::size_t s = 0; s < 3; ++s) {
+    const auto err = angle_errors(d.details[s], back.details[s]);
+    const float p999 = percentile(err, 0.999), worst = *std::max_element(err.begin(), err.end());
+    MESSAGE("scale " << s + 1 << ": half file vs float, 99.9th percentile " << p999
+                     << " degrees, worst " << worst);
+    CHECK(p999 < 0.02f);
+    CHECK(worst < 0.1f);
+    float frame_worst = 0;
+    for (std::size_t t = 0; t < d.frames[s].texel_count(); ++t) {
+      const ops::Vec3 a{d.frames[s].get(4 * t), d.frames[s].get(4 * t + 1),
+                        d.frames[s].get(4 * t + 2)};
+      const ops::Vec3 b{back.frames[s].get(4 * t), back.frames[s].get(4 * t + 1),
+                        back.frames[s].get(4 * t + 2)};
+      if (ops::length(a) == 0.0f) continue;
+      frame_worst =
+          std::max(frame_worst,
+                   ops::angle(ops::shortest_arc(ops::normalize(a), ops::normalize(b))) * 57.29578f);
+    }
+    CHECK(frame_worst < 0.03f);
   }
 }
 

@@ -9,6 +9,7 @@
 #include "furrow/graph/executor.hpp"
 #include "furrow/map/exr_io.hpp"
 #include "furrow/ops/quaternion.hpp"
+#include "furrow/pipeline/detail_file.hpp"
 #include "furrow/pipeline/extract.hpp"
 #include "furrow/pipeline/extract_files.hpp"
 #include "test_support.hpp"
@@ -63,9 +64,15 @@ TEST_CASE("extraction in bands from files equals the whole-map extraction bit fo
   CHECK(last == 5);
   CHECK(report.bad_normals.at(dir.file("smile.exr")) == 1);
 
-  const auto whole = pipeline::extract_expression(
-      ex, pipeline::build_scales(ex, map::read_exr(dir.file("neutral.exr")), nullptr, opt),
-      pipeline::build_scales(ex, map::read_exr(dir.file("smile.exr")), nullptr, opt), opt);
+  // The whole-map extraction through the same detail file format (logs, half): both files
+  // read back the same, bit for bit.
+  pipeline::write_detail_maps(
+      dir.file("whole.exr"),
+      pipeline::extract_expression(
+          ex, pipeline::build_scales(ex, map::read_exr(dir.file("neutral.exr")), nullptr, opt),
+          pipeline::build_scales(ex, map::read_exr(dir.file("smile.exr")), nullptr, opt), opt),
+      opt);
+  const auto whole = pipeline::read_detail_maps(dir.file("whole.exr"));
   const auto banded = pipeline::read_detail_maps(report.outputs.at(0));
   CHECK(banded.attributes.at("furrow.expression") == "smile");
   for (std::size_t s = 0; s < 3; ++s) {

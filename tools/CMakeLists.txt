@@ -31,6 +31,18 @@ set_target_properties(furrow_cli PROPERTIES OUTPUT_NAME furrow)
 target_link_libraries(furrow_cli PRIVATE furrow::furrow Boost::program_options
                       nlohmann_json::nlohmann_json furrow_warnings)
 target_compile_definitions(furrow_cli PRIVATE FURROW_VERSION="${PROJECT_VERSION}")
+# jemalloc as the command's allocator (tools/furrow/malloc_conf.cpp says why); the sanitizers
+# bring their own.
+if(NOT FURROW_SANITIZE)
+  find_library(FURROW_JEMALLOC_LIBRARY NAMES jemalloc)
+  if(FURROW_JEMALLOC_LIBRARY)
+    target_sources(furrow_cli PRIVATE furrow/malloc_conf.cpp)
+    target_link_libraries(furrow_cli PRIVATE ${FURROW_JEMALLOC_LIBRARY})
+  else()
+    message(WARNING "jemalloc not found (Debian: libjemalloc-dev, tools/install.sh installs it): "
+                    "furrow will use glibc's allocator, whose page faults cost large maps time")
+  endif()
+endif()
 install(TARGETS furrow_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 
 # Developer tool: regenerates templates/face68.json from ICT-FaceKit (not installed).

@@ -73,6 +73,67 @@ using Clock = std::chrono::steady_clock;
 enum class State { waiting, started, done, failed, cancelled };
 }  // namespace
 
+// The executor's host worker threads, shared by every run: they live as long as the executor.
+// A host task that runs a graph of its own (an op called from a band's task) blocks its worker
+// until that run ends; the pool then starts another worker, so that `threads` workers stay free
+// to run tasks and nested runs cannot starve one another. Workers so started are kept.
+struct Executor::HostPool {
+  struct Job {
+    Impl* run;
+    std::size_t node;
+  };
+  explicit HostPool(int threads) : target(threads) {}
+  ~HostPool() {
+    {
+      std::lock_guard<std::mutex> lock(mutex);
+      stopping = true;
+    }
+    cv.notify_all();
+    for (auto& t : threads) t.join();
+  }
+
+  void submit(Impl* run, std::size_t node) {
+    std::lock_guard<std::mutex> lock(mutex);
+    queue.push_back(Job{run, node});
+    grow_locked();
+    cv.notify_one();
+  }
+
+  // Around a run() called from one of this pool's workers.
+  void block() {
+    std::lock_guard<std::mutex> lock(mutex);
+    ++blocked;
+    grow_locked();
+  }
+  void unblock() {
+    std::lock_guard<std::mutex> lock(mutex);
+    --blocked;
+  }
+
+  static bool is_worker_of(const HostPool* pool) { return t_pool == pool; }
+
+ private:
+  // Starts a worker when a job waits, none is idle and fewer than `target` are free.
+  void grow_locked() {
+    if (queue.empty() || idle > 0 || int(threads.size()) - blocked >= target) return;
+    const int index = int(threads.size());
+    threads.emplace_back([this, index] { work(index); });
+  }
+
+  void work(int index);  // after Impl, whose host tasks it runs
+
+  static thread_local const HostPool* t_pool;
+  std::mutex mutex;
+  std::condition_variable cv;
+  std::deque<Job> queue;
+  std::vector<std::thread> threads;
+  const int target;
+  int blocked = 0, idle = 0;
+  bool stopping = false;
+};
+
+thread_local const Executor::HostPool* Executor::HostPool::t_pool = nullptr;
+
 struct Executor::Impl {
   static constexpr std::size_t k_admit = std::size_t(-1);  // a message: try admitting again
   struct Message {
@@ -113,11 +174,8 @@ struct Executor::Impl {
   std::deque<std::size_t> ready;
 
   std::mutex mutex;
-  std::condition_variable cv, work_cv;
+  std::condition_variable cv;
   std::deque<Message> messages;
-  std::deque<std::size_t> host_queue;
-  bool stopping = false;
-  std::vector<std::thread> workers;
   std::vector<std::unique_ptr<CallbackData>> callbacks;
 
   Impl(Executor& e, const TaskGraph& graph) : ex(e), g(graph), t0(e.m_t0) {
@@ -143,64 +201,47 @@ struct Executor::Impl {
     }
     stats.groups_per_device.assign(devices, 0);
     stats.busy_ms_per_device.assign(devices, 0.0);
-    int threads = ex.m_options.threads > 0 ? ex.m_options.threads
-                                           : int(std::max(1u, std::thread::hardware_concurrency()));
-    for (int t = 0; t < threads; ++t) workers.emplace_back([this, t] { worker(t); });
   }
 
+  // run() returns only once every task's message has arrived, and no worker or OpenCL callback
+  // touches a run after posting its last message (post notifies under the lock).
   ~Impl() {
-    {
-      std::lock_guard<std::mutex> lock(ex.m_admission);
-      ex.m_runs.erase(std::find(ex.m_runs.begin(), ex.m_runs.end(), this));
-    }
-    {
-      std::lock_guard<std::mutex> lock(mutex);
-      stopping = true;
-    }
-    work_cv.notify_all();
-    for (auto& w : workers) w.join();
+    std::lock_guard<std::mutex> lock(ex.m_admission);
+    ex.m_runs.erase(std::find(ex.m_runs.begin(), ex.m_runs.end(), this));
   }
 
   double now_us(Clock::time_point t) const {
     return std::chrono::duration<double, std::micro>(t - t0).count();
   }
 
-  void worker(int index) {
-    for (;;) {
-      std::size_t node;
-      {
-        std::unique_lock<std::mutex> lock(mutex);
-        work_cv.wait(lock, [&] { return stopping || !host_queue.empty(); });
-        if (stopping && host_queue.empty()) return;
-        node = host_queue.front();
-        host_queue.pop_front();
-      }
-      const auto start = Clock::now();
-      Message m{node, true, nullptr, {}, 0};
-      try {
-        g.nodes()[node].host_fn();
-      } catch (...) {
-        m.ok = false;
-        m.error = std::current_exception();
-      }
-      m.at = Clock::now();
-      {
-        std::lock_guard<std::mutex> lock(mutex);
-        stats.host_busy_ms += std::chrono::duration<double, std::milli>(m.at - start).count();
-        if (ex.m_options.trace)
-          stats.trace.push_back(TraceEvent{
-              g.nodes()[node].name, "host worker " + std::to_string(index), queued_us[node],
-              now_us(start), now_us(m.at), 0, m.ok ? "done" : "failed"});
-      }
-      post(std::move(m));
+  // A host task, on worker `index` of the executor's pool.
+  void run_host(std::size_t node, int index) {
+    const auto start = Clock::now();
+    Message m{node, true, nullptr, {}, 0};
+    try {
+      g.nodes()[node].host_fn();
+    } catch (...) {
+      m.ok = false;
+      m.error = std::current_exception();
     }
+    m.at = Clock::now();
+    std::lock_guard<std::mutex> lock(mutex);
+    stats.host_busy_ms += std::chrono::duration<double, std::milli>(m.at - start).count();
+    if (ex.m_options.trace)
+      stats.trace.push_back(TraceEvent{g.nodes()[node].name, "host worker " + std::to_string(index),
+                                       queued_us[node], now_us(start), now_us(m.at), 0,
+                                       m.ok ? "done" : "failed"});
+    post_locked(std::move(m));
   }
 
   void post(Message m) {
-    {
-      std::lock_guard<std::mutex> lock(mutex);
-      messages.push_back(std::move(m));
-    }
+    std::lock_guard<std::mutex> lock(mutex);
+    post_locked(std::move(m));
+  }
+
+  // Notified under the lock: once it is released the run may finish and be destroyed.
+  void post_locked(Message m) {
+    messages.push_back(std::move(m));
     cv.notify_one();
   }
 
@@ -329,11 +370,7 @@ struct Executor::Impl {
       state[node] = State::started;
       ++host_running;
       stats.max_host_tasks_running = std::max(stats.max_host_tasks_running, host_running);
-      {
-        std::lock_guard<std::mutex> lock(mutex);
-        host_queue.push_back(node);
-      }
-      work_cv.notify_one();
+      ex.m_host_pool->submit(this, node);
       return;
     }
     const int device = device_of(node);
@@ -462,12 +499,31 @@ struct Executor::Impl {
   }
 };
 
+void Executor::HostPool::work(int index) {
+  t_pool = this;
+  std::unique_lock<std::mutex> lock(mutex);
+  for (;;) {
+    ++idle;
+    cv.wait(lock, [&] { return stopping || !queue.empty(); });
+    --idle;
+    if (queue.empty()) return;  // stopping
+    const Job job = queue.front();
+    queue.pop_front();
+    lock.unlock();
+    job.run->run_host(job.node, index);
+    lock.lock();
+  }
+}
+
 Executor::Executor(std::vector<opencl::Runtime*> devices, ExecutorOptions options)
     : m_devices(std::move(devices)),
       m_options(options),
       m_t0(Clock::now()),
       m_host_threads{std::this_thread::get_id()} {
   if (m_devices.empty()) throw InternalError("graph::Executor(): no device");
+  m_host_pool = std::make_unique<HostPool>(
+      options.threads > 0 ? options.threads
+                          : int(std::max(1u, std::thread::hardware_concurrency())));
   m_in_flight.assign(m_devices.size(), 0);
   for (auto* d : m_devices)
     m_pools.push_back(std::make_unique<BufferPool>(
@@ -503,8 +559,21 @@ void Executor::record_host(const std::string& name, Clock::time_point start, Clo
 }
 
 RunStats Executor::run(const TaskGraph& graph) {
-  Impl impl(*this, graph);
-  RunStats s = impl.run();
+  // A run from inside a host task holds its worker until it ends (HostPool).
+  struct Blocking {
+    HostPool* pool;
+    explicit Blocking(HostPool* p) : pool(HostPool::is_worker_of(p) ? p : nullptr) {
+      if (pool) pool->block();
+    }
+    ~Blocking() {
+      if (pool) pool->unblock();
+    }
+  } blocking(m_host_pool.get());
+  RunStats s;
+  {
+    Impl impl(*this, graph);
+    s = impl.run();
+  }
   std::lock_guard<std::mutex> lock(m_admission);
   auto& t = m_totals;
   t.tasks_done += s.tasks_done;

@@ -94,6 +94,10 @@ Imf::Header make_header(const char* fn, const std::string& path, int width, int 
     throw UsageError(std::string(fn) + ": tile size " + std::to_string(options.tile_width) + " x " +
                      std::to_string(options.tile_height) + " for '" + path + "' is not positive");
   }
+  if (options.zip_level < 0 || options.zip_level > 9) {
+    throw UsageError(std::string(fn) + ": zip level " + std::to_string(options.zip_level) +
+                     " for '" + path + "', expected 1 to 9 (0: OpenEXR's default)");
+  }
   if (options.threads < 0) {
     throw UsageError(std::string(fn) + ": " + std::to_string(options.threads) +
                      " codec threads for '" + path + "', expected 0 (global setting) or more");
@@ -101,6 +105,7 @@ Imf::Header make_header(const char* fn, const std::string& path, int width, int 
 
   Imf::Header header(to_imath(display_window), to_imath(data_window), 1.0f, Imath::V2f(0, 0), 1.0f,
                      Imf::INCREASING_Y, Imf::Compression(int(options.compression)));
+  if (options.zip_level > 0) header.zipCompressionLevel() = options.zip_level;
   for (const auto& [key, value] : options.attributes) {
     if (key.empty() || k_reserved_attributes.count(key) != 0) {
       throw InputError(std::string(fn) + ": attribute name " + quoted(key) + " for '" + path +

@@ -90,12 +90,16 @@ void ExrTileWriter::write_from(const Rect& r, const std::vector<const Map*>& map
     throw InternalError(std::string(fn) + ": rectangle at (" + std::to_string(r.x) + ", " +
                         std::to_string(r.y) + ") lies outside '" + m->path + "'");
   Imf::FrameBuffer fb;
+  // OpenEXR's tiled files take only slices of the stored type: other maps are converted here.
+  std::vector<Map> converted(maps.size());
   for (std::size_t l = 0; l < maps.size(); ++l) {
-    const Map& map = *maps[l];
+    if (maps[l]->precision() != m->options.precision)
+      converted[l] = maps[l]->converted(m->options.precision);
+    const Map& map = converted[l].empty() ? *maps[l] : converted[l];
     if (map.width() != held.width || map.height() != held.height ||
-        map.channels() != m->layers[l].second || map.precision() != m->options.precision)
+        map.channels() != m->layers[l].second)
       throw InternalError(std::string(fn) + ": " + layer_label(m->layers[l].first) + " of '" +
-                          m->path + "' does not match the declared size, channels or precision");
+                          m->path + "' does not match the declared size or channels");
     const auto names = channel_names_for_write(m->layers[l].first, map.channels());
     const std::size_t bpc = bytes_per_channel(map.precision());
     const std::size_t xs = bpc * std::size_t(map.channels());

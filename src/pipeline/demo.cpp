@@ -17,6 +17,7 @@
 #include "furrow/mesh/bake.hpp"
 #include "furrow/mesh/landmarks.hpp"
 #include "furrow/mesh/mesh_io.hpp"
+#include "furrow/pipeline/detail_file.hpp"
 #include "furrow/pipeline/examples.hpp"
 #include "furrow/pipeline/extract.hpp"
 #include "furrow/pipeline/preview.hpp"

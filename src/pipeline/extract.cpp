@@ -31,14 +31,6 @@ std::vector<float> resolve_sigmas(const ExtractOptions& o, int w, int h) {
   return s;
 }
 
-namespace {
-std::string join(const std::vector<float>& v) {
-  std::ostringstream out;
-  for (std::size_t i = 0; i < v.size(); ++i) out << (i ? "," : "") << v[i];
-  return out.str();
-}
-}  // namespace
-
 ScaleStack build_scales(const ops::Target& target, const map::Map& normals, const map::Map* support,
                         const ExtractOptions& options, const map::Map* large_scale) {
   auto prepared = ops::supported_normals(normals, support);
@@ -104,70 +96,6 @@ DetailMaps extract_expression(const ops::Target& target, const ScaleStack& neutr
     out.details.push_back(ops::cancel(target, qi[s], q0[s], options.form, &n0, &ni,
                                       options.numerics, options.schedule));
     out.frames.push_back(ni);
-  }
-  return out;
-}
-
-map::ExrWriteOptions detail_write_options(const std::vector<float>& sigmas,
-                                          const ExtractOptions& options,
-                                          const std::map<std::string, std::string>& extra) {
-  map::ExrWriteOptions w;
-  w.precision = options.numerics.storage;
-  w.attributes = ops::provenance(options.numerics);
-  w.attributes["furrow.version"] = FURROW_VERSION;
-  w.attributes["furrow.content"] = "detail quaternions (x y z w) s1..sn, frames f1..fn";
-  w.attributes["furrow.space"] = "object";
-  w.attributes["furrow.sigmas"] = join(sigmas);
-  w.attributes["furrow.cancel"] = ops::to_string(options.form);
-  w.attributes["furrow.confidence_threshold"] = std::to_string(options.confidence_threshold);
-  for (const auto& [k, v] : extra) w.attributes[k] = v;
-  return w;
-}
-
-void write_detail_maps(const std::string& path, const DetailMaps& maps,
-                       const ExtractOptions& options,
-                       const std::map<std::string, std::string>& extra_attributes) {
-  std::vector<map::NamedLayer> layers;
-  for (std::size_t s = 0; s < maps.details.size(); ++s)
-    layers.push_back({"s" + std::to_string(s + 1), maps.details[s]});
-  for (std::size_t s = 0; s < maps.frames.size(); ++s)
-    layers.push_back({"f" + std::to_string(s + 1), maps.frames[s]});
-  auto w = detail_write_options(maps.sigmas, options, extra_attributes);
-  // What the maps say of themselves (furrow.template, furrow.large_scale: extract_details), where
-  // this writer and the caller say nothing else.
-  for (const auto& [k, v] : maps.attributes) w.attributes.emplace(k, v);
-  map::write_exr(path, layers, w);
-}
-
-DetailMaps read_detail_maps(const std::string& path) {
-  map::ExrLayout layout;
-  const auto names = map::list_exr_layers(path);
-  std::vector<std::string> wanted;
-  for (int s = 1;; ++s) {
-    const std::string n = "s" + std::to_string(s);
-    if (std::find(names.begin(), names.end(), n) == names.end()) break;
-    wanted.push_back(n);
-  }
-  const std::size_t scales = wanted.size();
-  if (scales == 0)
-    throw InputError("pipeline::read_detail_maps(): " + path +
-                     " has no layer s1; expected a detail map written by furrow extract");
-  for (std::size_t s = 1; s <= scales; ++s) wanted.push_back("f" + std::to_string(s));
-  auto layers = map::read_exr_layers(path, wanted, map::Precision::f32, &layout);
-  DetailMaps out;
-  out.attributes = layout.attributes;
-  for (std::size_t s = 0; s < scales; ++s) {
-    if (layers[s].map.channels() != 4 || layers[scales + s].map.channels() != 4)
-      throw InputError("pipeline::read_detail_maps(): " + path + " layer s" +
-                       std::to_string(s + 1) + " or f" + std::to_string(s + 1) +
-                       " does not have 4 channels (x y z w)");
-    out.details.push_back(std::move(layers[s].map));
-    out.frames.push_back(std::move(layers[scales + s].map));
-  }
-  if (auto it = out.attributes.find("furrow.sigmas"); it != out.attributes.end()) {
-    std::istringstream in(it->second);
-    std::string item;
-    while (std::getline(in, item, ',')) out.sigmas.push_back(std::stof(item));
   }
   return out;
 }

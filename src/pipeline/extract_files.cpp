@@ -14,6 +14,7 @@
 #include "furrow/map/tile_grid.hpp"
 #include "furrow/ops/blur.hpp"
 #include "furrow/ops/support.hpp"
+#include "furrow/pipeline/detail_file.hpp"
 
 namespace furrow::pipeline {
 namespace {
@@ -105,10 +106,7 @@ ExtractFilesReport extract_files(const ops::Target& target, const ExtractFiles& 
 
   // The output files, encoded tile by tile as the bands finish.
   std::vector<std::unique_ptr<map::ExrTileWriter>> writers;
-  std::vector<std::pair<std::string, int>> layers;
-  const std::size_t n = opt.sigmas.size();
-  for (std::size_t s = 1; s <= n; ++s) layers.push_back({"s" + std::to_string(s), 4});
-  for (std::size_t s = 1; s <= n; ++s) layers.push_back({"f" + std::to_string(s), 4});
+  const auto layers = detail_layers(opt.sigmas.size());
   for (const auto& [name, file] : job.expressions) {
     auto attributes = job.attributes;
     attributes["furrow.expression"] = name;
@@ -165,10 +163,14 @@ ExtractFilesReport extract_files(const ops::Target& target, const ExtractFiles& 
       const ScaleStack n0 = build_scales(target, band.neutral, sp, opt);
       for (const auto& e : band.expressions) {
         const DetailMaps d = extract_expression(target, n0, build_scales(target, e, sp, opt), opt);
-        std::vector<map::Map> kept;
-        for (const auto& q : d.details) kept.push_back(crop_rows(q, y0 - h0, y1 - y0));
-        for (const auto& f : d.frames) kept.push_back(crop_rows(f, y0 - h0, y1 - y0));
-        band.kept.push_back(std::move(kept));
+        DetailMaps core;  // the band's own rows, without the halo
+        for (const auto& q : d.details) core.details.push_back(crop_rows(q, y0 - h0, y1 - y0));
+        for (const auto& f : d.frames) core.frames.push_back(crop_rows(f, y0 - h0, y1 - y0));
+        // In the file's precision here, on the band's own thread, not in the ordered writes.
+        auto file_maps = detail_file_maps(core);
+        for (auto& m : file_maps)
+          if (m.precision() != opt.file_precision) m = m.converted(opt.file_precision);
+        band.kept.push_back(std::move(file_maps));
       }
       band.neutral = map::Map();
       band.expressions.clear();

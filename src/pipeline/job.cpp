@@ -153,7 +153,7 @@ Job read_job(const std::string& path) {
   const json& exprs = f.object(ex, "expressions", "examples");
   if (exprs.empty()) f.fail("examples.expressions", "is empty; expected NAME: MESH pairs");
   for (const auto& [n, v] : exprs.items())
-    job.expressions.push_back({n, f.path(exprs, n, "examples.expressions"), ""});
+    job.expressions.push_back({n, f.path(exprs, n, "examples.expressions"), "", ""});
   if (ex.contains("details")) {
     const json& d = f.object(ex, "details", "examples");
     for (auto& e : job.expressions) e.details = f.path(d, e.name, "examples.details");

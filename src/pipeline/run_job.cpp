@@ -11,6 +11,7 @@
 #include "furrow/map/image_io.hpp"
 #include "furrow/mesh/mesh_io.hpp"
 #include "furrow/mesh/smooth.hpp"
+#include "furrow/pipeline/detail_file.hpp"
 #include "furrow/pipeline/examples.hpp"
 
 namespace furrow::pipeline {

@@ -6,6 +6,7 @@
 #include "command.hpp"
 #include "furrow/error.hpp"
 #include "furrow/map/image_io.hpp"
+#include "furrow/pipeline/detail_file.hpp"
 #include "furrow/pipeline/extract.hpp"
 #include "furrow/pipeline/extract_files.hpp"
 #include "named_args.hpp"
@@ -18,7 +19,9 @@ namespace po = boost::program_options;
 
 int cmd_extract(const Args& args) {
   po::options_description options("furrow extract");
-  std::string neutral, mask, out_dir = ".", sigmas, form = "frame";
+  std::string neutral, mask, out_dir = ".", sigmas, form = "frame", file_precision = "half",
+                             compression = "rle";
+  int zip_level = 1;
   std::vector<std::string> expressions;
   float threshold = 0.5f;
   int band_rows = 0, bands_in_flight = 2;
@@ -40,7 +43,16 @@ int cmd_extract(const Args& args) {
        "rows per band of work (default: about tile-size^2 texels, a multiple of 64)")  //
       ("bands-in-flight",
        po::value(&bands_in_flight)->default_value(bands_in_flight, shown(bands_in_flight)),
-       "bands processed at once; host memory grows with it");
+       "bands processed at once; host memory grows with it")  //
+      ("file-precision",
+       po::value(&file_precision)->default_value(file_precision, shown(file_precision)),
+       "the detail files' channels: half (within the stated bound of float, README \"Detail "
+       "files\") or float")  //
+      ("compression", po::value(&compression)->default_value(compression, shown(compression)),
+       "the detail files' codec, lossless: rle (fastest to write and read for its size, README "
+       "\"Detail files\"), zip (smallest), zips, piz, none (pxr24 too for half)")  //
+      ("zip-level", po::value(&zip_level)->default_value(zip_level, shown(zip_level)),
+       "zlib's level for zip and zips, 1 (fastest) to 9 (smallest)");
   dev.add_to(options);
   po::variables_map vm;
   if (!parse_args(args, options, {}, vm,
@@ -53,6 +65,12 @@ int cmd_extract(const Args& args) {
   opt.sigmas = sigmas.empty() ? std::vector<float>{} : parse_numbers(sigmas, "--sigmas");
   opt.form = ops::parse_cancel_form(form);
   opt.confidence_threshold = threshold;
+  opt.file_precision = map::parse_precision(file_precision);
+  opt.file_compression = map::parse_exr_compression(compression);
+  if (zip_level < 1 || zip_level > 9)
+    throw UsageError("--zip-level " + std::to_string(zip_level) + ": expected 1 to 9");
+  opt.file_zip_level = zip_level;
+  pipeline::detail_write_options({}, opt, {});  // a lossy codec is refused before any work
   std::vector<std::pair<std::string, std::string>> named;
   for (const auto& e : expressions) named.push_back(parse_named(e, "--expression-map"));
   if (!std::filesystem::is_directory(out_dir))

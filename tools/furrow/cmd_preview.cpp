@@ -7,6 +7,7 @@
 #include "furrow/error.hpp"
 #include "furrow/map/exr_io.hpp"
 #include "furrow/map/image_io.hpp"
+#include "furrow/pipeline/detail_file.hpp"
 #include "furrow/pipeline/extract.hpp"
 #include "furrow/pipeline/preview.hpp"
 #include "results.hpp"
@@ -34,7 +35,7 @@ int cmd_preview(const Args& args) {
     return 0;
   const bool exr = map::detect_format(input) == map::FileFormat::exr;
   const auto layers = exr ? map::list_exr_layers(input) : std::vector<std::string>{};
-  if (std::find(layers.begin(), layers.end(), "s1") != layers.end()) {
+  if (pipeline::is_detail_file(layers)) {
     const auto d = pipeline::read_detail_maps(input);
     float top = max_degrees;
     std::vector<const map::Map*> all;

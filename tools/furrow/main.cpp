@@ -40,7 +40,9 @@ int main(int argc, char** argv) {
   using furrow::ExitCode;
   // Keep freed memory in the process: maps are hundreds of MB, and in the VMs furrow is measured
   // on, touching fresh pages costs ~3 ms per MB (docs/performance.md 2.4). glibc would return
-  // each freed map to the kernel (mmap) and fault it in again for the next one.
+  // each freed map to the kernel (mmap) and fault it in again for the next one. Where the
+  // command links jemalloc (malloc_conf.cpp, every build but the sanitizers') these set glibc's
+  // unused allocator and change nothing.
   mallopt(M_MMAP_MAX, 0);
   mallopt(M_TRIM_THRESHOLD, 1 << 30);
   // Logs and progress are whole lines on stderr, also where it is a pipe or a file.

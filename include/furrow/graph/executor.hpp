@@ -4,7 +4,10 @@
 // Scheduling: a task starts when its predecessors allow it. A device task waits only for the
 // *enqueueing* of its predecessors on the same device (their events go into its wait list:
 // no clFinish between tasks), and for the completion of every other predecessor. Host tasks
-// run on a pool of worker threads, so host I/O overlaps device work.
+// run on the executor's pool of worker threads (ExecutorOptions::threads of them, started as
+// work comes and kept until the executor ends, shared by every run), so host I/O overlaps device
+// work. A host task may run a graph of its own (nesting): while it waits for that run, the pool
+// keeps `threads` other workers free.
 //
 // Memory and placement: groups are admitted in creation order while their declared device
 // bytes fit the device's budget (backpressure: later tiles wait, nothing fails). Placement
@@ -127,6 +130,8 @@ class Executor {
   // The threads that recorded host spans, in first-use order (the executor's own thread first):
   // their tracks.
   std::vector<std::thread::id> m_host_threads;
+  struct HostPool;
+  std::unique_ptr<HostPool> m_host_pool;  // last: its workers stop before the rest goes
 };
 
 }  // namespace furrow::graph

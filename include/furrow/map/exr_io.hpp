@@ -31,6 +31,8 @@ namespace furrow::map {
 struct ExrWriteOptions {
   Precision precision = Precision::f32;              // stored channel type (half or float)
   ExrCompression compression = ExrCompression::zip;  // lossless default
+  // zlib's level (1 fastest .. 9 smallest) for zip and zips; 0: OpenEXR's default (4 in 3.1).
+  int zip_level = 0;
   bool tiled = false;
   int tile_width = 64, tile_height = 64;
   int threads = 0;                                // OpenEXR codec threads; 0 = the global setting

@@ -14,7 +14,8 @@
 namespace furrow::map {
 
 // Tiles arrive in any order, from several threads. Declared layers (name, channels) are
-// written from full-size maps of options.precision; the file appears under its name at
+// written from full-size maps of any precision, stored as options.precision (converted here,
+// float rounded to the nearest half); the file appears under its name at
 // commit(), once every tile is written; without commit() nothing does.
 class ExrTileWriter {
  public:

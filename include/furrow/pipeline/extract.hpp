@@ -13,6 +13,7 @@
 #include <string>
 #include <vector>
 
+#include "furrow/map/exr_compression.hpp"
 #include "furrow/map/exr_io.hpp"
 #include "furrow/map/map.hpp"
 #include "furrow/ops/op_options.hpp"
@@ -35,6 +36,14 @@ struct ExtractOptions {
   bool follow_stretch = true;
   ops::Numerics numerics;
   ops::Schedule schedule;
+  // The detail files' channel type (pipeline/detail_file.hpp). Half holds the details within
+  // the stated bound of float (README "Detail files": 0.02 degrees at the 99.9th percentile)
+  // at half the bytes to encode and decode.
+  map::Precision file_precision = map::Precision::f16;
+  // Their codec, lossless, and zlib's level for zip and zips (README "Detail files": the table
+  // of what each costs, which chose these defaults).
+  map::ExrCompression file_compression = map::ExrCompression::rle;
+  int file_zip_level = 1;
 };
 
 // One face's scales: normals[0] = N_0 (the supported input), normals[s] = N_s, each float4
@@ -73,18 +82,5 @@ std::vector<map::Map> raw_details(const ops::Target& target, const ScaleStack& f
 DetailMaps extract_expression(const ops::Target& target, const ScaleStack& neutral,
                               const ScaleStack& expression, const ExtractOptions& options,
                               const map::Map* stretch = nullptr);
-
-// One EXR per expression: layers s1..sn (qhat, x y z w) and f1..fn (frame normal, x y z w),
-// plus provenance attributes (furrow version, sigmas, form, numerics, coordinate space), then
-// `extra_attributes`, then the maps' own attributes where neither sets the key.
-void write_detail_maps(const std::string& path, const DetailMaps& maps,
-                       const ExtractOptions& options,
-                       const std::map<std::string, std::string>& extra_attributes = {});
-DetailMaps read_detail_maps(const std::string& path);
-
-// The EXR options and provenance attributes of a detail file.
-map::ExrWriteOptions detail_write_options(const std::vector<float>& sigmas,
-                                          const ExtractOptions& options,
-                                          const std::map<std::string, std::string>& extra);
 
 }  // namespace furrow::pipeline
