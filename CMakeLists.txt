@@ -92,7 +92,7 @@ target_compile_definitions(furrow_opencl PRIVATE FURROW_VERSION="${PROJECT_VERSI
 
 furrow_layer(graph
   SOURCES src/graph/task_graph.cpp src/graph/buffer_pool.cpp src/graph/executor.cpp
-          src/graph/trace.cpp src/graph/host_span.cpp
+          src/graph/trace.cpp src/graph/host_span.cpp src/graph/host_trace.cpp
   PUBLIC_DEPS furrow_opencl
   PRIVATE_DEPS nlohmann_json::nlohmann_json Threads::Threads)
 

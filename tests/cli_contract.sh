@@ -16,7 +16,8 @@ commands=$("$furrow" --help | sed -n '/^commands:/,/^$/p' | awk 'NF && $1 != "co
 for c in $commands; do
   help=$("$furrow" "$c" --help 2>&1) || fail "$c --help exits $?"
   echo "$help" > "help_$c.txt"
-  echo "$help" | head -1 | grep -q "^usage: furrow $c" || fail "$c: help does not start with its usage"
+  first=$(head -n 1 <<< "$help")
+  [[ "$first" == "usage: furrow $c"* ]] || fail "$c: help does not start with its usage: '$first'"
   echo "$help" | grep -q '^example:' || fail "$c: help has no example"
   # Defaults as written: no 0.80000000000000004.
   if echo "$help" | grep -Eq '\(=-?[0-9]*\.[0-9]{7,}'; then

@@ -10,7 +10,7 @@ rm -rf "$out" && mkdir -p "$out" && cd "$out"
 "$furrow" landmarks "$ict/identity000.obj" -r "$ict/generic_neutral_mesh.obj" \
   --reference-landmarks "$ict/vertex_indices.json" -o id0.landmarks.json --truth "$ict/vertex_indices.json"
 "$furrow" correspond "$ict/generic_neutral_mesh.obj" -l "$ict/vertex_indices.json" -o neutral.atlas
-"$furrow" correspond "$ict/identity000.obj" -l id0.landmarks.json -o id0.atlas 2>&1 | tee id0.txt
+"$furrow" correspond "$ict/identity000.obj" -l id0.landmarks.json -o id0.atlas --trace id0.trace.json 2>&1 | tee id0.txt
 grep -q "flipped triangles 0;" id0.txt
 "$furrow" correspond-error --mesh-a "$ict/generic_neutral_mesh.obj" --atlas-a neutral.atlas.obj \
   --mesh-b "$ict/identity000.obj" --correspondence-b id0.atlas.json
@@ -22,7 +22,27 @@ grep -q "face region (all patches).*mean 0.00 mm" self.txt
   --reference-landmarks "$ict/vertex_indices.json" -o id0b.landmarks.json 2> id0b.txt
 grep -q "^confidence: rms" id0b.txt
 "$furrow" correspond "$ict/jawOpen.obj" --correspondence neutral.atlas.json -o jaw.atlas
-"$furrow" bake "$ict/identity000.obj" --correspondence id0.atlas.json -o id0.maps --size 256
+"$furrow" bake "$ict/identity000.obj" --correspondence id0.atlas.json -o id0.maps --size 256 \
+  --trace-picture id0.bake.png --trace id0.bake.json
+# Commands without device work trace their host stages (docs/performance.md "Traces").
+python3 - id0.trace.json id0.bake.json <<'PY'
+import json, sys
+def spans(path):
+    events = json.load(open(path))["traceEvents"]
+    tracks = {e["tid"]: e["args"]["name"] for e in events if e["ph"] == "M"}
+    return {e["name"]: (tracks[e["tid"]], e["ts"], e["dur"]) for e in events if e["ph"] == "X"}
+c = spans(sys.argv[1])
+for name in ["read the face", "place in the atlas", "flattening", "cut along the template",
+             "patches", "check", "write the correspondence"]:
+    assert c.get(name, ("",))[0] == "host main", (name, c.get(name))
+place = c["place in the atlas"]
+for name in ["flattening", "patches"]:  # the correspondence's stages inside its span
+    assert place[1] <= c[name][1] and c[name][1] + c[name][2] <= place[1] + place[2] + 1, (name, c)
+b = spans(sys.argv[2])
+for name in ["read the face", "place in the atlas", "bake", "write the maps"]:
+    assert b.get(name, ("",))[0] == "host main", (name, b.get(name))
+PY
+test -s id0.bake.png
 "$furrow" landmarks "$lps/LPSHead_head_quads_mcguire.obj" -r "$ict/generic_neutral_mesh.obj" \
   --reference-landmarks "$ict/vertex_indices.json" -o lps.landmarks.json
 "$furrow" bake "$lps/LPSHead_head_quads_mcguire.obj" -l lps.landmarks.json -o lps.maps --size 256 \

@@ -37,8 +37,14 @@ events = json.load(open(sys.argv[1]))["traceEvents"]
 tracks = {e["tid"]: e["args"]["name"] for e in events if e["ph"] == "M"}
 spans = {e["name"]: tracks[e["tid"]] for e in events if e["ph"] == "X"}
 for name in ["setup", "correspond the target", "bake the examples", "extract the details",
-             "transfer the shapes", "load the sequence", "frame 1", "write frame 100"]:
+             "transfer the shapes", "load the sequence", "frame 1", "write frame 100",
+             "correspond the deformed target", "bake the deformed target", "the details",
+             "into the own UVs"]:
     assert spans.get(name) == "host main", (name, spans.get(name))
+# A frame's steps lie inside the frame.
+frame = next(e for e in events if e["ph"] == "X" and e["name"] == "frame 1")
+bake = next(e for e in events if e["ph"] == "X" and e["name"] == "bake the deformed target")
+assert frame["ts"] <= bake["ts"] and bake["ts"] + bake["dur"] <= frame["ts"] + frame["dur"] + 1, (frame, bake)
 assert any(t.startswith("device") for t in tracks.values()), tracks
 PY
 test -s run.trace.png && grep -q "^trace picture: run.trace.png" run.err

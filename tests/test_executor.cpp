@@ -158,6 +158,24 @@ TEST_CASE("host tasks that run graphs with host tasks of their own finish, even 
   CHECK(ex.totals().tasks_done == 9);
 }
 
+TEST_CASE("a span inside a host task is on its worker's track and is not counted twice") {
+  graph::Executor ex({&runtime()}, {0, 1, true});
+  graph::TaskGraph g;
+  g.host("band 0", [&] {
+    graph::in_span(ex, "to logs", graph::HostSpan::Kind::work,
+                   [] { std::this_thread::sleep_for(std::chrono::milliseconds(30)); });
+  });
+  ex.run(g).wait();
+  const auto& t = ex.totals();
+  REQUIRE(t.trace.size() == 2);
+  CHECK(t.trace[0].track == t.trace[1].track);
+  CHECK(t.trace[0].track.rfind("host worker ", 0) == 0);
+  const auto& task = t.trace[0].name == "band 0" ? t.trace[0] : t.trace[1];
+  const double task_ms = (task.end_us - task.start_us) / 1e3;
+  CHECK(task_ms >= 30.0);
+  CHECK(t.host_busy_ms == doctest::Approx(task_ms).epsilon(0.01));  // not the task's and the span's
+}
+
 TEST_CASE("the memory budget holds while data 16 times the budget goes through") {
   const std::size_t n = 1 << 14, tiles = 32;               // each tile needs 2 n floats = 128 KiB
   const std::size_t budget = 2 * (2 * n * sizeof(float));  // two tiles at a time

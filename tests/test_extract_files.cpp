@@ -102,26 +102,32 @@ TEST_CASE("inputs of different sizes are refused naming both files") {
                        doctest::Contains("brows.exr is 32x31"), InputError);
 }
 
-TEST_CASE("a rerun writes the same bytes") {
+TEST_CASE("a rerun writes the same bytes, whatever the band rows, bands in flight and threads") {
   test::ScratchDir dir;
   map::write_exr(dir.file("neutral.exr"), wavy_normals(64, 130, 0.2f, 0.3f));
   map::write_exr(dir.file("frown.exr"), wavy_normals(64, 130, 0.3f, 0.9f));
   pipeline::ExtractOptions opt;
   opt.sigmas = {1.0f, 4.0f};
-  auto run = [&](const std::string& out) {
+  auto run = [&](const std::string& out, int band_rows, int in_flight, int threads) {
     std::filesystem::create_directories(dir.path() / out);
     pipeline::ExtractFiles job;
     job.neutral = dir.file("neutral.exr");
     job.expressions = {{"frown", dir.file("frown.exr")}};
     job.out_dir = (dir.path() / out).string();
-    job.band_rows = 64;
-    pipeline::extract_files(runtime(), job, opt);
+    job.band_rows = band_rows;
+    job.bands_in_flight = in_flight;
+    graph::Executor ex({&runtime()}, {0, threads});
+    pipeline::extract_files(ex, job, opt);
     std::ifstream in(dir.path() / out / "detail_frown.exr", std::ios::binary);
     return std::string(std::istreambuf_iterator<char>(in), {});
   };
-  const std::string first = run("a"), second = run("b");
+  const std::string first = run("a", 64, 2, 2), second = run("b", 64, 2, 2);
   CHECK(!first.empty());
   CHECK(first == second);
+  // The same bytes whatever the bands' rows, how many are in flight and the host threads: the
+  // halo makes every band exact and the bands are encoded in order.
+  CHECK(run("c", 128, 1, 1) == first);
+  CHECK(run("d", 64, 3, 3) == first);
 }
 
 TEST_CASE("host memory is bounded by the bands in flight and not by the map size") {

@@ -111,6 +111,8 @@ struct Executor::HostPool {
   }
 
   static bool is_worker_of(const HostPool* pool) { return t_pool == pool; }
+  // The calling worker's index (its trace track "host worker N"); call on a worker only.
+  static int worker_index() { return t_index; }
 
  private:
   // Starts a worker when a job waits, none is idle and fewer than `target` are free.
@@ -123,6 +125,7 @@ struct Executor::HostPool {
   void work(int index);  // after Impl, whose host tasks it runs
 
   static thread_local const HostPool* t_pool;
+  static thread_local int t_index;
   std::mutex mutex;
   std::condition_variable cv;
   std::deque<Job> queue;
@@ -133,6 +136,7 @@ struct Executor::HostPool {
 };
 
 thread_local const Executor::HostPool* Executor::HostPool::t_pool = nullptr;
+thread_local int Executor::HostPool::t_index = -1;
 
 struct Executor::Impl {
   static constexpr std::size_t k_admit = std::size_t(-1);  // a message: try admitting again
@@ -501,6 +505,7 @@ struct Executor::Impl {
 
 void Executor::HostPool::work(int index) {
   t_pool = this;
+  t_index = index;
   std::unique_lock<std::mutex> lock(mutex);
   for (;;) {
     ++idle;
@@ -540,19 +545,27 @@ void Executor::record_host(const std::string& name, Clock::time_point start, Clo
                            bool busy, bool failed) noexcept {
   try {
     std::lock_guard<std::mutex> lock(m_admission);
-    if (busy)
+    // Inside a host task the task's own time counts already.
+    const bool in_task = HostPool::is_worker_of(m_host_pool.get());
+    if (busy && !in_task)
       m_totals.host_busy_ms += std::chrono::duration<double, std::milli>(end - start).count();
     if (!m_options.trace) return;
-    const auto id = std::this_thread::get_id();
-    auto it = std::find(m_host_threads.begin(), m_host_threads.end(), id);
-    if (it == m_host_threads.end()) it = m_host_threads.insert(m_host_threads.end(), id);
-    const std::size_t index = std::size_t(it - m_host_threads.begin());
     const auto us = [&](Clock::time_point t) {
       return std::chrono::duration<double, std::micro>(t - m_t0).count();
     };
+    std::string track;
+    if (in_task) {
+      // Inside a host task: on its worker's track, nested under the task.
+      track = "host worker " + std::to_string(HostPool::worker_index());
+    } else {
+      const auto id = std::this_thread::get_id();
+      auto it = std::find(m_host_threads.begin(), m_host_threads.end(), id);
+      if (it == m_host_threads.end()) it = m_host_threads.insert(m_host_threads.end(), id);
+      const std::size_t index = std::size_t(it - m_host_threads.begin());
+      track = index == 0 ? "host main" : "host thread " + std::to_string(index);
+    }
     m_totals.trace.push_back(
-        TraceEvent{name, index == 0 ? "host main" : "host thread " + std::to_string(index),
-                   us(start), us(start), us(end), 0, failed ? "failed" : "done"});
+        TraceEvent{name, track, us(start), us(start), us(end), 0, failed ? "failed" : "done"});
   } catch (...) {
     // A span that cannot be recorded (out of memory) is left out of the trace.
   }

@@ -7,6 +7,7 @@
 #include <mutex>
 
 #include "furrow/error.hpp"
+#include "furrow/graph/host_span.hpp"
 #include "furrow/map/exr_io.hpp"
 #include "furrow/map/exr_row_reader.hpp"
 #include "furrow/map/exr_tile_writer.hpp"
@@ -167,6 +168,8 @@ ExtractFilesReport extract_files(const ops::Target& target, const ExtractFiles& 
         for (const auto& q : d.details) core.details.push_back(crop_rows(q, y0 - h0, y1 - y0));
         for (const auto& f : d.frames) core.frames.push_back(crop_rows(f, y0 - h0, y1 - y0));
         // In the file's precision here, on the band's own thread, not in the ordered writes.
+        const graph::HostSpan span(target.executor(), "to the file's logs" + name,
+                                   graph::HostSpan::Kind::work);
         auto file_maps = detail_file_maps(core);
         for (auto& m : file_maps)
           if (m.precision() != opt.file_precision) m = m.converted(opt.file_precision);

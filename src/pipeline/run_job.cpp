@@ -236,7 +236,11 @@ JobResult run_job(const ops::Target& target, const Job& job, const JobCallbacks&
 std::vector<std::string> render_still(const ops::Target& target, const TransferSetup& setup,
                                       const std::vector<float>& weights,
                                       const RenderOptions& options) {
-  const auto r = transfer_frame(target, setup, weights, options.transfer);
+  graph::Executor& ex = target.executor();
+  const auto r = graph::in_span(ex, "the frame", graph::HostSpan::Kind::stage, [&] {
+    return transfer_frame(target, setup, weights, options.transfer);
+  });
+  const graph::HostSpan writing(ex, "write the frame", graph::HostSpan::Kind::work);
   auto output = options.output;
   output.padding = options.transfer.padding;
   output.attributes = options.attributes;

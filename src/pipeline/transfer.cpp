@@ -3,8 +3,10 @@
 #include <algorithm>
 #include <cmath>
 #include <memory>
+#include <optional>
 
 #include "furrow/error.hpp"
+#include "furrow/graph/host_span.hpp"
 
 namespace furrow::pipeline {
 
@@ -100,6 +102,9 @@ TransferResult transfer_frame(const ops::Target& target, const TransferSetup& s,
       throw InputError("pipeline::transfer_frame(): the weight of '" + s.names[i] +
                        "' is not a number");
   TransferResult r;
+  // Each step's host work in the trace (graph/host_span.hpp), beside the ops' device tasks.
+  graph::Executor& ex = target.executor();
+  using graph::HostSpan;
   // 1. Large scale: the blend of the transferred shapes (deformation transfer is linear).
   if (capture) {
     if (capture->unposed.size() != s.target.positions.size())
@@ -108,6 +113,7 @@ TransferResult transfer_frame(const ops::Target& target, const TransferSetup& s,
                        std::to_string(s.target.positions.size()) + " (the target's)");
     r.deformed = capture->unposed;
   } else {
+    const HostSpan span(ex, "blend the shapes", HostSpan::Kind::work);
     r.deformed = s.target.positions;
     for (std::size_t i = 0; i < weights.size(); ++i)
       for (std::size_t v = 0; v < r.deformed.size(); ++v)
@@ -118,8 +124,9 @@ TransferResult transfer_frame(const ops::Target& target, const TransferSetup& s,
   // 2. The deformed target's normals in the atlas, at the details' size.
   mesh::Mesh deformed = s.target;
   deformed.positions = r.deformed;
-  const mesh::Correspondence c =
-      mesh::correspond_like(deformed, s.target_atlas, "the deformed target");
+  const mesh::Correspondence c = graph::in_span(
+      ex, "correspond the deformed target", HostSpan::Kind::work,
+      [&] { return mesh::correspond_like(deformed, s.target_atlas, "the deformed target"); });
   mesh::BakeOptions bo;
   bo.size = s.details[0].details[0].width();
   bo.padding = o.padding;
@@ -133,7 +140,9 @@ TransferResult transfer_frame(const ops::Target& target, const TransferSetup& s,
                .first;
     bo.fields = &it->second;  // std::map nodes stay put
   }
-  const mesh::BakedMaps b = mesh::bake(c, *s.face_template, bo, "the deformed target");
+  const mesh::BakedMaps b =
+      graph::in_span(ex, "bake the deformed target", HostSpan::Kind::work,
+                     [&] { return mesh::bake(c, *s.face_template, bo, "the deformed target"); });
   const map::Map n4 = b.normal_and_support();
   r.large_scale_atlas = n4;
   // 3. Details per scale: blended over the expressions, gained, carried into the target's
@@ -175,6 +184,9 @@ TransferResult transfer_frame(const ops::Target& target, const TransferSetup& s,
     if (any) active.push_back(i);
   }
   std::vector<map::Map> per_scale;
+  // A stage: the device runs the details' ops inside it.
+  std::optional<HostSpan> details_span;
+  details_span.emplace(ex, "the details", HostSpan::Kind::stage);
   ScaleStack target_scales;
   if (s.form == ops::CancelForm::frame && !active.empty()) {
     ExtractOptions eo;
@@ -223,9 +235,11 @@ TransferResult transfer_frame(const ops::Target& target, const TransferSetup& s,
     r.normal_atlas = ops::apply(target, n4, Q, &b.transfer, o.numerics, o.schedule)
                          .converted(map::Precision::f32);
   }
+  details_span.reset();
   // 4. Back into the target's own UVs; where the atlas does not reach (the back of the head,
   // the neck, inside the mouth) the deformed target's own normals, so the map is whole.
   if (c.mesh.has_uvs() && deformed.has_uvs()) {
+    const HostSpan span(ex, "into the own UVs", HostSpan::Kind::work);
     const int own = o.own_size > 0 ? o.own_size : bo.size;
     // Unpadded: texels the atlas does not cover take the own bake below (padded), not normals
     // extrapolated from the atlas's border.
@@ -244,6 +258,7 @@ TransferResult transfer_frame(const ops::Target& target, const TransferSetup& s,
   }
   // 5. A capture frame: everything turned by its head motion.
   if (capture) {
+    const HostSpan span(ex, "turn by the head", HostSpan::Kind::work);
     for (auto& p : r.deformed) p = capture->head.apply(p);
     for (map::Map* m : {&r.large_scale_atlas, &r.normal_atlas, &r.normal_own, &r.large_scale_own})
       for (int y = 0; y < m->height(); ++y)

@@ -6,6 +6,7 @@
 #include "atlas_source.hpp"
 #include "command.hpp"
 #include "furrow/error.hpp"
+#include "furrow/graph/host_span.hpp"
 #include "furrow/map/exr_io.hpp"
 #include "furrow/map/image_io.hpp"
 #include "furrow/mesh/bake.hpp"
@@ -13,6 +14,7 @@
 #include "furrow/pipeline/baked_maps_files.hpp"
 #include "results.hpp"
 #include "template_option.hpp"
+#include "trace_options.hpp"
 
 namespace furrow::tools {
 namespace po = boost::program_options;
@@ -53,6 +55,8 @@ int cmd_bake(const Args& args) {
       ("threads", po::value(&bo.threads)->default_value(0, shown(0)), "host threads (0: all)")  //
       ("template", po::value(&template_path), "face template JSON (default: the built-in face68)");
   source.add_options(options);
+  HostTraceOptions traced;
+  traced.add_to(options);
   po::positional_options_description pos;
   pos.add("mesh", 1);
   po::variables_map vm;
@@ -75,8 +79,12 @@ int cmd_bake(const Args& args) {
 
   const auto start = std::chrono::steady_clock::now();
   const mesh::FaceTemplate t = load_template(template_path);
-  const mesh::Mesh face = mesh::read_mesh(mesh_path);
-  const mesh::Correspondence c = source.load(face, t, mesh_path);
+  using graph::HostSpan;
+  auto& rec = traced.recorder();
+  const mesh::Mesh face = graph::in_span(rec, "read the face", HostSpan::Kind::work,
+                                         [&] { return mesh::read_mesh(mesh_path); });
+  const mesh::Correspondence c = graph::in_span(rec, "place in the atlas", HostSpan::Kind::work,
+                                                [&] { return source.load(face, t, mesh_path); });
   if (!normal_map_path.empty() && !displacement_path.empty())
     throw UsageError("give --normal-map or --displacement, not both");
   map::Map normal_map;
@@ -96,7 +104,9 @@ int cmd_bake(const Args& args) {
     bo.displacement = &displacement;
   }
   const auto baking = std::chrono::steady_clock::now();
-  const mesh::BakedMaps b = mesh::bake(c, t, bo, "'" + mesh_path + "'");
+  const mesh::BakedMaps b = graph::in_span(rec, "bake", HostSpan::Kind::work, [&] {
+    return mesh::bake(c, t, bo, "'" + mesh_path + "'");
+  });
   const auto baked = std::chrono::steady_clock::now();
   map::set_exr_threads(bo.threads > 0 ? bo.threads : int(std::thread::hardware_concurrency()));
   w.attributes = {{"furrow.version", FURROW_VERSION},
@@ -109,7 +119,8 @@ int cmd_bake(const Args& args) {
   files.precision = w.precision;
   files.attributes = w.attributes;
   files.tangent = tangent;
-  pipeline::write_baked_maps(out_dir, b, t, files);
+  graph::in_span(rec, "write the maps", HostSpan::Kind::work,
+                 [&] { pipeline::write_baked_maps(out_dir, b, t, files); });
   const auto regions = t.regions();
   const auto now = std::chrono::steady_clock::now();
   const auto secs = [](auto a, auto b) { return std::chrono::duration<double>(b - a).count(); };
@@ -122,6 +133,7 @@ int cmd_bake(const Args& args) {
       100.0 * double(b.covered) / (double(bo.size) * bo.size), regions.size(), c.report.flipped,
       out_dir.c_str(), tangent ? ",tangent" : "", secs(start, now), secs(start, baking),
       secs(baking, baked), secs(baked, now));
+  traced.finish();
   results().path(out_dir);
   return 0;
 }

@@ -5,12 +5,14 @@
 
 #include "command.hpp"
 #include "furrow/error.hpp"
+#include "furrow/graph/host_span.hpp"
 #include "furrow/mesh/correspondence.hpp"
 #include "furrow/mesh/landmarks.hpp"
 #include "furrow/mesh/mesh_io.hpp"
 #include "furrow/pipeline/face_placement.hpp"
 #include "results.hpp"
 #include "template_option.hpp"
+#include "trace_options.hpp"
 
 namespace furrow::tools {
 namespace po = boost::program_options;
@@ -20,6 +22,7 @@ int cmd_correspond(const Args& args) {
   std::string mesh_path, landmarks_path, like_path, output, template_path;
   mesh::CorrespondOptions co;
   bool force = false, keep_closed_openings = false;
+  HostTraceOptions traced;
   options.add_options()                                                             //
       ("mesh", po::value(&mesh_path)->required(), "the face (OBJ, PLY, OFF, GLB)")  //
       ("landmarks,l", po::value(&landmarks_path),
@@ -44,6 +47,7 @@ int cmd_correspond(const Args& args) {
        "first result is refused (or kept with --force)");
   po::positional_options_description pos;
   pos.add("mesh", 1);
+  traced.add_to(options);
   po::variables_map vm;
   if (!parse_args(
           args, options, pos, vm,
@@ -56,18 +60,38 @@ int cmd_correspond(const Args& args) {
     throw UsageError("--keep-radius " + std::to_string(co.keep_radius) + ", expected > 0");
   const mesh::FaceTemplate t = load_template(template_path);
   const auto start = std::chrono::steady_clock::now();
-  const mesh::Mesh face = mesh::read_mesh(mesh_path);
+  using graph::HostSpan;
+  auto& rec = traced.recorder();
+  const mesh::Mesh face = graph::in_span(rec, "read the face", HostSpan::Kind::work,
+                                         [&] { return mesh::read_mesh(mesh_path); });
   pipeline::FacePlacement placement;
   placement.landmarks = landmarks_path;
   placement.correspondence = like_path;
   placement.keep_radius = co.keep_radius;
   placement.force = force;
   placement.keep_closed_openings = keep_closed_openings;
-  const mesh::Correspondence c = pipeline::place_in_atlas(face, mesh_path, t, placement);
-  mesh::write_obj(output + ".obj", c.atlas_mesh(),
-                  "furrow correspond: " + mesh_path + " in the atlas of template " + t.name +
-                      " (vt = atlas UV)");
-  mesh::write_correspondence(output + ".json", c, t, mesh_path);
+  const auto placing = std::chrono::steady_clock::now();
+  const mesh::Correspondence c =
+      graph::in_span(rec, "place in the atlas", HostSpan::Kind::work,
+                     [&] { return pipeline::place_in_atlas(face, mesh_path, t, placement); });
+  // The correspondence's own stages (CorrespondReport::stages), back to back up to its end: the
+  // tracing that was kept (a closed mouth is traced twice; the first lies before them).
+  {
+    auto end = std::chrono::steady_clock::now();
+    for (auto it = c.report.stages.rbegin(); it != c.report.stages.rend(); ++it) {
+      const auto begin =
+          std::max(placing, end - std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                                      std::chrono::duration<double>(it->second)));
+      rec.record_host(it->first, begin, end, false, false);
+      end = begin;
+    }
+  }
+  graph::in_span(rec, "write the correspondence", HostSpan::Kind::work, [&] {
+    mesh::write_obj(output + ".obj", c.atlas_mesh(),
+                    "furrow correspond: " + mesh_path + " in the atlas of template " + t.name +
+                        " (vt = atlas UV)");
+    mesh::write_correspondence(output + ".json", c, t, mesh_path);
+  });
   const double seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 
@@ -120,6 +144,7 @@ int cmd_correspond(const Args& args) {
     stages += b;
   }
   std::fprintf(stderr, "correspond: done in %.1f s (%s)\n", seconds, stages.c_str());
+  traced.finish();
   results().path(output + ".obj");
   results().path(output + ".json");
   return 0;

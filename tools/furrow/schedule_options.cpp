@@ -13,6 +13,7 @@
 #include "furrow/pipeline/trace_picture.hpp"
 #include "progress.hpp"
 #include "results.hpp"
+#include "trace_options.hpp"
 
 #include <nlohmann/json.hpp>
 
@@ -20,17 +21,13 @@ namespace furrow::tools {
 namespace po = boost::program_options;
 
 void DeviceOptions::add_to(po::options_description& options) {
+  add_trace_options(options, trace, trace_picture);
   options.add_options()                                                                       //
       ("device,d", po::value(&device), "OpenCL device: index, cpu, gpu or a name substring")  //
       ("memory-budget", po::value(&memory_budget_mb),
        "device memory for buffers, MB (default: half the device's, at most 4096)")  //
       ("threads", po::value(&threads),
        "threads for PoCL, OpenEXR and host tasks (default: cores)")  //
-      ("trace", po::value(&trace),
-       "write a Chrome trace JSON of the run (Perfetto, chrome://tracing)")  //
-      ("trace-picture", po::value(&trace_picture),
-       "write a PNG picture of the run's trace: a row per host and device track, a bar per "
-       "task or stage")  //
       ("summary", po::bool_switch(&summary),
        "print a summary of the run on stderr (with --json: also in the JSON)")  //
       ("json", po::bool_switch(&json),
@@ -111,14 +108,7 @@ pipeline::JobCallbacks DeviceOptions::callbacks(const std::string& command) {
 
 void DeviceOptions::finish() {
   if (!m_executor) return;
-  if (!trace.empty()) {
-    graph::write_chrome_trace(trace, m_executor->totals().trace);
-    std::cerr << "trace: " << trace << "\n";
-  }
-  if (!trace_picture.empty()) {
-    map::write_png(trace_picture, pipeline::trace_picture(m_executor->totals().trace));
-    std::cerr << "trace picture: " << trace_picture << "\n";
-  }
+  write_traces(trace, trace_picture, m_executor->totals().trace);
   const auto& t = m_executor->totals();
   if (summary)
     std::cerr << "tuning profile: " << ops::to_string(m_profile.match)

@@ -33,6 +33,7 @@
 #include <vector>
 
 #include "furrow/error.hpp"
+#include "furrow/graph/host_span.hpp"
 #include "furrow/graph/task_graph.hpp"
 #include "furrow/graph/trace.hpp"
 
@@ -96,7 +97,7 @@ struct RunStats {
   std::string summary() const;
 };
 
-class Executor {
+class Executor : public HostRecorder {
  public:
   Executor(std::vector<opencl::Runtime*> devices, ExecutorOptions options = {});
   ~Executor();
@@ -108,11 +109,13 @@ class Executor {
   // `--trace` writes and the summary line prints.
   const RunStats& totals() const { return m_totals; }
   const std::vector<opencl::Runtime*>& devices() const { return m_devices; }
-  // Host work outside the graphs, from start to end on the calling thread (graph::HostSpan
-  // records its spans here): into the trace when tracing, and into host_busy_ms when `busy`.
-  // Safe from any thread; never throws.
+  // Host work, from start to end on the calling thread (graph::HostSpan records its spans here):
+  // into the trace when tracing, on the thread's track (inside a host task, its worker's track,
+  // nested under the task), and into host_busy_ms when `busy` and outside a host task (whose
+  // time counts already). Safe from any thread; never throws.
   void record_host(const std::string& name, std::chrono::steady_clock::time_point start,
-                   std::chrono::steady_clock::time_point end, bool busy, bool failed) noexcept;
+                   std::chrono::steady_clock::time_point end, bool busy,
+                   bool failed) noexcept override;
   std::size_t budget(std::size_t device) const;
 
  private:

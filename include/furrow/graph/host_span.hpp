@@ -14,19 +14,31 @@
 
 namespace furrow::graph {
 
-class Executor;
+// Where spans go: an Executor (beside its graphs' tasks), or a HostTrace (host_trace.hpp) for
+// commands that run no device work.
+class HostRecorder {
+ public:
+  // Host work from start to end on the calling thread: into the trace, and into the host busy
+  // time when `busy`. Safe from any thread; never throws.
+  virtual void record_host(const std::string& name, std::chrono::steady_clock::time_point start,
+                           std::chrono::steady_clock::time_point end, bool busy,
+                           bool failed) noexcept = 0;
+
+ protected:
+  ~HostRecorder() = default;
+};
 
 class HostSpan {
  public:
   enum class Kind { stage, work };
-  HostSpan(Executor& executor, std::string name, Kind kind = Kind::stage);
+  HostSpan(HostRecorder& recorder, std::string name, Kind kind = Kind::stage);
   // Records the span: "done", or "failed" when an exception unwinds through it.
   ~HostSpan();
   HostSpan(const HostSpan&) = delete;
   HostSpan& operator=(const HostSpan&) = delete;
 
  private:
-  Executor& m_executor;
+  HostRecorder& m_recorder;
   std::string m_name;
   Kind m_kind;
   std::chrono::steady_clock::time_point m_start;
@@ -35,8 +47,8 @@ class HostSpan {
 
 // f() inside a span: `const auto m = in_span(executor, "read the target", work, [&] {...});`.
 template <typename F>
-auto in_span(Executor& executor, std::string name, HostSpan::Kind kind, F&& f) {
-  const HostSpan span(executor, std::move(name), kind);
+auto in_span(HostRecorder& recorder, std::string name, HostSpan::Kind kind, F&& f) {
+  const HostSpan span(recorder, std::move(name), kind);
   return f();
 }
 
