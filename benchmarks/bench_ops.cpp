@@ -29,6 +29,8 @@
 #include "furrow/map/exr_io.hpp"
 #include "furrow/opencl/runtime.hpp"
 #include "furrow/ops/blur.hpp"
+#include "furrow/ops/quaternion_log_maps.hpp"
+#include "furrow/ops/quaternion_log_ops.hpp"
 #include "furrow/ops/quaternion_ops.hpp"
 #include "furrow/ops/tuning_profile.hpp"
 #include "furrow/pipeline/extract_files.hpp"
@@ -122,8 +124,9 @@ void print_targets(const std::map<std::string, std::pair<double, double>>& rows)
     line(base + " (the default): sigma 64 / sigma 8",
          get(base + " sigma 64").first / get(base + " sigma 8").first, 1.5);
   }
-  for (const char* op : {"build_detail", "cancel object", "cancel frame", "frame_carry", "gain",
-                         "compose 3", "blend 2 log", "apply"})
+  for (const char* op :
+       {"build_detail", "cancel object", "cancel frame", "frame_carry", "gain", "compose 3",
+        "blend 2 log", "apply", "frame_carry_log", "blend_logs 2 + gain"})
     line(std::string(op) + ": x a copy of its bytes", get(op).second, 1.5);
 }
 
@@ -272,6 +275,13 @@ int main(int argc, char** argv) {
   ops::BlendInput in{{a, b}, {}, {{1.0f}, {0.5f}}, ops::BlendMode::log};
   report("blend 2 log", time_it(repeats, [&] { ops::blend(ex, in, nu, schedule); }), 3, 0);
   report("apply", time_it(repeats, [&] { ops::apply(ex, a, b, nullptr, nu, schedule); }), 3, 0);
+  // The transfer's ops on the details' logs (3 channels: 0.75 of a float4 map).
+  const map::Map la = ops::log_map(a), lb = ops::log_map(b);
+  report("frame_carry_log",
+         time_it(repeats, [&] { ops::frame_carry_log(ex, la, a, b, nu, schedule); }), 3.5, 0);
+  ops::BlendLogsInput lin{{la, lb}, {}, {{1.0f}, {0.5f}}, ops::BlendMode::log, 2.0f};
+  report("blend_logs 2 + gain", time_it(repeats, [&] { ops::blend_logs(ex, lin, nu, schedule); }),
+         2.5, 0);
 
   if (!skip_extract) {
     // Extraction as `furrow extract` runs it: a neutral and 3 expressions from half EXR files to

@@ -11,6 +11,8 @@ typedef half storage_t;
 #define STORE4(v, p, i) vstore_half4_rte((v), (i), (p))
 #define LOAD1(p, i) vload_half((i), (p))
 #define STORE1(v, p, i) vstore_half_rte((v), (i), (p))
+#define LOAD3(p, i) vload_half3((i), (p))
+#define STORE3(v, p, i) vstore_half3_rte((v), (i), (p))
 // Four texels (16 values) starting at value offset o, any alignment.
 #define LOAD16(p, o) vload_half16(0, (p) + (o))
 #define STORE16(v, p, o) vstore_half16_rte((v), 0, (p) + (o))
@@ -20,6 +22,8 @@ typedef float storage_t;
 #define STORE4(v, p, i) vstore4((v), (i), (p))
 #define LOAD1(p, i) ((p)[(i)])
 #define STORE1(v, p, i) ((p)[(i)] = (v))
+#define LOAD3(p, i) vload3((i), (p))
+#define STORE3(v, p, i) vstore3((v), (i), (p))
 #define LOAD16(p, o) vload16(0, (p) + (o))
 #define STORE16(v, p, o) vstore16((v), 0, (p) + (o))
 #endif

@@ -105,3 +105,16 @@ void q16_store(quat16 q, __global storage_t* p, const int first, const int n) {
   for (int t = 0; t < 16 && first + t < n; ++t)
     STORE4((float4)(xs[t], ys[t], zs[t], ws[t]), p, first + t);
 }
+
+// Texels first .. first+15 of a 3-channel buffer of n logs; the missing ones read as 0 (the
+// identity's log).
+vec16 v16_load(__global const storage_t* p, const int first, const int n) {
+  float xs[16], ys[16], zs[16];
+  for (int t = 0; t < 16; ++t) {
+    const float3 v = first + t < n ? LOAD3(p, first + t) : (float3)(0.0f);
+    xs[t] = v.x;
+    ys[t] = v.y;
+    zs[t] = v.z;
+  }
+  return (vec16){vload16(0, xs), vload16(0, ys), vload16(0, zs)};
+}

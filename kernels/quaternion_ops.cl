@@ -59,6 +59,38 @@ __kernel void compose(__global const storage_t* planes, __global storage_t* out,
   }
 }
 
+// The blend weight of expression k at texels first .. first+15: weights[k] without regions,
+// else sum_r regions[r] * weights[k * R + r].
+float16 blend_weight16(__global const storage_t* regions, const int first, const int n,
+                       const int k, const int R, __constant float* weights) {
+  float16 w = (float16)(0.0f);
+  if (R == 0) {
+    w = (float16)(weights[k]);
+  } else {
+    for (int r = 0; r < R; ++r) {
+      float ws[16];
+      for (int t = 0; t < 16; ++t) ws[t] = first + t < n ? LOAD1(regions, r * n + first + t) : 0.0f;
+      w += vload16(0, ws) * weights[k * R + r];
+    }
+  }
+  return w;
+}
+
+// The nlerp's end: the identity's share max(0, 1 - total) added, normalized (the identity where
+// the sum vanishes).
+quat16 nlerp_finish16(quat16 sum_q, const float16 total) {
+  sum_q.w += fmax((float16)(0.0f), 1.0f - total);
+  const float16 len =
+      sqrt(sum_q.x * sum_q.x + sum_q.y * sum_q.y + sum_q.z * sum_q.z + sum_q.w * sum_q.w);
+  const int16 zero = len <= 0.0f;
+  quat16 result;
+  result.x = select(sum_q.x / len, (float16)(0.0f), zero);
+  result.y = select(sum_q.y / len, (float16)(0.0f), zero);
+  result.z = select(sum_q.z / len, (float16)(0.0f), zero);
+  result.w = select(sum_q.w / len, (float16)(1.0f), zero);
+  return result;
+}
+
 // details: K planes; regions: R planes (1 channel) or unused when R == 0; weights: K x max(R, 1).
 // Sixteen texels per work-item whatever the schedule (quat16), so that every texel takes the
 // same vector code and tiling never changes a bit.
@@ -71,17 +103,7 @@ __kernel void blend(__global const storage_t* details, __global const storage_t*
   quat16 sum_q = {(float16)(0.0f), (float16)(0.0f), (float16)(0.0f), (float16)(0.0f)};
   float16 total = (float16)(0.0f);
   for (int k = 0; k < K; ++k) {
-    float16 w = (float16)(0.0f);
-    if (R == 0) {
-      w = (float16)(weights[k]);
-    } else {
-      for (int r = 0; r < R; ++r) {
-        float ws[16];
-        for (int t = 0; t < 16; ++t)
-          ws[t] = first + t < n ? LOAD1(regions, r * n + first + t) : 0.0f;
-        w += vload16(0, ws) * weights[k * R + r];
-      }
-    }
+    const float16 w = blend_weight16(regions, first, n, k, R, weights);
     const quat16 q = q16_load(details + 4 * k * n, first, n);
     if (nlerp) {
       const float16 sg = select((float16)(1.0f), (float16)(-1.0f), q.w < 0.0f);
@@ -99,14 +121,7 @@ __kernel void blend(__global const storage_t* details, __global const storage_t*
   }
   quat16 result;
   if (nlerp) {
-    sum_q.w += fmax((float16)(0.0f), 1.0f - total);
-    const float16 len = sqrt(sum_q.x * sum_q.x + sum_q.y * sum_q.y + sum_q.z * sum_q.z +
-                             sum_q.w * sum_q.w);
-    const int16 zero = len <= 0.0f;
-    result.x = select(sum_q.x / len, (float16)(0.0f), zero);
-    result.y = select(sum_q.y / len, (float16)(0.0f), zero);
-    result.z = select(sum_q.z / len, (float16)(0.0f), zero);
-    result.w = select(sum_q.w / len, (float16)(1.0f), zero);
+    result = nlerp_finish16(sum_q, total);
   } else {
     result = q16_exp(sum_log);
   }
@@ -138,4 +153,64 @@ __kernel void apply(__global const storage_t* normals, __global const storage_t*
     }
     STORE4(v, out, i);
   }
+}
+
+// --- On logs (3 channels: log q, ops/quaternion_log_ops.hpp), what the detail files hold.
+
+// Carrying a detail into another frame turns its log: log(r q conj(r)) = r (log q) conj(r).
+__kernel void frame_carry_log(__global const storage_t* l, __global const storage_t* n_from,
+                              __global const storage_t* n_to, __global storage_t* out,
+                              const int n) {
+  FOR_TEXELS(i) {
+    const float4 a = LOAD4(n_from, i), b = LOAD4(n_to, i);
+    float3 v = LOAD3(l, i);
+    if (a.w > 0.0f && b.w > 0.0f) v = q_rotate(q_shortest_arc(a.xyz, b.xyz), v);
+    STORE3(v, out, i);
+  }
+}
+
+// logs: K planes (3 channels); regions and weights as blend's. Log mode: exp(g sum_i w_i l_i),
+// one exp per texel; nlerp mode: blend's nlerp of exp(l_i), then the gain as exp(g log q).
+// Sixteen texels per work-item whatever the schedule, as blend.
+__kernel void blend_logs(__global const storage_t* logs, __global const storage_t* regions,
+                         __global storage_t* out, const int n, const int K, const int R,
+                         __constant float* weights, const int nlerp, const float g) {
+  const int first = (int)get_global_id(0) * 16;
+  if (first >= n) return;
+  vec16 sum_log = {(float16)(0.0f), (float16)(0.0f), (float16)(0.0f)};
+  quat16 sum_q = {(float16)(0.0f), (float16)(0.0f), (float16)(0.0f), (float16)(0.0f)};
+  float16 total = (float16)(0.0f);
+  for (int k = 0; k < K; ++k) {
+    const float16 w = blend_weight16(regions, first, n, k, R, weights);
+    const vec16 l = v16_load(logs + 3 * k * n, first, n);
+    if (nlerp) {
+      const quat16 q = q16_exp(l);  // w = cos|l| >= 0: a log is taken on the canonical sign
+      sum_q.x += w * q.x;
+      sum_q.y += w * q.y;
+      sum_q.z += w * q.z;
+      sum_q.w += w * q.w;
+      total += w;
+    } else {
+      sum_log.x += w * l.x;
+      sum_log.y += w * l.y;
+      sum_log.z += w * l.z;
+    }
+  }
+  quat16 result;
+  if (nlerp) {
+    result = nlerp_finish16(sum_q, total);
+    if (g != 1.0f) {
+      vec16 u = q16_log(result);
+      u.x *= g;
+      u.y *= g;
+      u.z *= g;
+      result = q16_exp(u);
+    }
+  } else {
+    sum_log.x *= g;
+    sum_log.y *= g;
+    sum_log.z *= g;
+    result = q16_exp(sum_log);
+  }
+  q16_store(result, out, first, n);
 }

@@ -18,6 +18,7 @@ add_executable(furrow_tests
   test_blur_box5.cpp
   test_support_op.cpp
   test_quaternion_ops.cpp
+  test_quaternion_log_ops.cpp
   test_extract.cpp
   test_task_graph.cpp
   test_executor.cpp

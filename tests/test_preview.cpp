@@ -3,7 +3,9 @@
 #include <cmath>
 
 #include "furrow/error.hpp"
+#include "furrow/ops/quaternion_log_maps.hpp"
 #include "furrow/pipeline/preview.hpp"
+#include "test_support.hpp"
 
 using namespace furrow;
 
@@ -35,7 +37,13 @@ TEST_CASE("previews: shading follows the light, heat maps the angle, sheets fit 
   const std::vector<const map::Map*> maps{&q};
   CHECK(pipeline::angle_percentile(maps, 100, 1) == doctest::Approx(20.0).epsilon(1e-4));
   CHECK(pipeline::angle_percentile(maps, 0, 1) == doctest::Approx(0.0));
-  CHECK_THROWS_AS(pipeline::angle_heat(map::Map(1, 1, 3), 1.0f), InputError);
+  CHECK_THROWS_AS(pipeline::angle_heat(map::Map(1, 1, 2), 1.0f), InputError);
+  // The same rotations as logs (what the transfer holds) give the same heat and percentiles.
+  const map::Map logs = ops::log_map(q);
+  const auto log_heat = pipeline::angle_heat(logs, 20.0f);
+  CHECK(test::max_abs_diff(log_heat, heat) < 1e-4);
+  const std::vector<const map::Map*> log_maps{&logs};
+  CHECK(pipeline::angle_percentile(log_maps, 100, 1) == doctest::Approx(20.0).epsilon(1e-4));
 
   // Two rows of 32-pixel cells; a strip keeps its aspect (its row is shorter).
   const map::Map wide = pipeline::heat_legend(64, 8);

@@ -178,15 +178,7 @@ namespace {
 void check_blend(const BlendInput& in) {
   if (in.details.empty()) throw InputError("ops::blend(): no detail maps to blend");
   const int w = in.details[0].width(), h = in.details[0].height();
-  const std::size_t cols = std::max<std::size_t>(1, in.regions.size());
-  if (in.weights.size() != in.details.size())
-    throw InputError("ops::blend(): " + std::to_string(in.weights.size()) + " weight rows for " +
-                     std::to_string(in.details.size()) +
-                     " detail maps; expected one row per expression");
-  for (const auto& row : in.weights)
-    if (row.size() != cols)
-      throw InputError("ops::blend(): a weight row has " + std::to_string(row.size()) +
-                       " entries; expected " + std::to_string(cols) + " (one per region)");
+  detail::check_blend_weights("blend", in.weights, in.details.size(), in.regions.size());
   for (const auto& d : in.details) require_shape("blend", "a detail map", d, w, h, 4);
   for (const auto& r : in.regions) require_shape("blend", "a region map", r, w, h, 1);
 }
@@ -194,18 +186,13 @@ void check_blend(const BlendInput& in) {
 
 map::Map blend_reference(const BlendInput& in) {
   check_blend(in);
-  const std::size_t K = in.details.size(), R = in.regions.size();
+  const std::size_t K = in.details.size();
   return per_texel(in.details[0], [&](std::size_t i) {
     Vec3 sum_log{};
     Quat sum_q{0, 0, 0, 0};
     float total = 0.0f;
     for (std::size_t k = 0; k < K; ++k) {
-      float w = 0.0f;
-      if (R == 0) {
-        w = in.weights[k][0];
-      } else {
-        for (std::size_t r = 0; r < R; ++r) w += in.regions[r].get(i) * in.weights[k][r];
-      }
+      const float w = detail::blend_weight_at(in.regions, in.weights, k, i);
       const Quat q = quat_at(in.details[k], i);
       if (in.mode == BlendMode::nlerp) {
         const Quat c = canonical(q);
@@ -228,25 +215,11 @@ map::Map blend(const Target& target, const BlendInput& in, const Numerics& nu, c
   PlaneGroup details, regions;
   for (const auto& d : in.details) details.maps.push_back(&d);
   for (const auto& r : in.regions) regions.maps.push_back(&r);
-  std::vector<float> flat;
-  for (const auto& row : in.weights) flat.insert(flat.end(), row.begin(), row.end());
-  std::map<int, cl::Buffer> weights;  // per device; the scheduler thread alone touches it
-  return detail::run_elementwise(
-      target, "blend", {details, regions}, in.details[0].width(), in.details[0].height(), 4, nu, sc,
-      [&](graph::DeviceCall& c, cl::Kernel& k, int a) {
-        auto it = weights.find(c.device());
-        if (it == weights.end())
-          it = weights
-                   .emplace(c.device(), cl::Buffer(c.runtime().context(),
-                                                   CL_MEM_READ_ONLY | CL_MEM_COPY_HOST_PTR,
-                                                   flat.size() * sizeof(float), flat.data()))
-                   .first;
-        k.setArg(a++, cl_int(in.details.size()));
-        k.setArg(a++, cl_int(in.regions.size()));
-        k.setArg(a++, it->second);
-        k.setArg(a, cl_int(in.mode == BlendMode::nlerp ? 1 : 0));
-      },
-      16);
+  return detail::run_elementwise(target, "blend", {details, regions}, in.details[0].width(),
+                                 in.details[0].height(), 4, nu, sc,
+                                 detail::blend_args(in.weights, in.details.size(),
+                                                    in.regions.size(), in.mode == BlendMode::nlerp),
+                                 16);
 }
 
 // --- gain

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <array>
 #include <cstdlib>
+#include <map>
 #include <memory>
 
 #include <cstdio>
@@ -190,6 +191,55 @@ graph::Task download_task(graph::TaskGraph& g, graph::GroupId group, const std::
     c.moved(r.area() * texel);
     return e;
   });
+}
+
+void check_blend_weights(const char* op, const std::vector<std::vector<float>>& weights,
+                         std::size_t K, std::size_t R) {
+  const std::size_t cols = std::max<std::size_t>(1, R);
+  if (weights.size() != K)
+    throw InputError(std::string("ops::") + op + "(): " + std::to_string(weights.size()) +
+                     " weight rows for " + std::to_string(K) +
+                     " detail maps; expected one row per expression");
+  for (const auto& row : weights)
+    if (row.size() != cols)
+      throw InputError(std::string("ops::") + op + "(): a weight row has " +
+                       std::to_string(row.size()) + " entries; expected " + std::to_string(cols) +
+                       " (one per region)");
+}
+
+float blend_weight_at(const std::vector<map::Map>& regions,
+                      const std::vector<std::vector<float>>& weights, std::size_t k,
+                      std::size_t i) {
+  if (regions.empty()) return weights[k][0];
+  float w = 0.0f;
+  for (std::size_t r = 0; r < regions.size(); ++r) w += regions[r].get(i) * weights[k][r];
+  return w;
+}
+
+ExtraArgs blend_args(const std::vector<std::vector<float>>& weights, std::size_t K, std::size_t R,
+                     bool nlerp, const float* gain) {
+  struct State {
+    std::vector<float> flat;
+    std::map<int, cl::Buffer> buffers;  // per device; the scheduler thread alone touches it
+  };
+  auto state = std::make_shared<State>();
+  for (const auto& row : weights) state->flat.insert(state->flat.end(), row.begin(), row.end());
+  const bool has_gain = gain != nullptr;
+  const float g = gain ? *gain : 1.0f;
+  return [=](graph::DeviceCall& c, cl::Kernel& k, int a) {
+    auto it = state->buffers.find(c.device());
+    if (it == state->buffers.end())
+      it = state->buffers
+               .emplace(c.device(),
+                        cl::Buffer(c.runtime().context(), CL_MEM_READ_ONLY | CL_MEM_COPY_HOST_PTR,
+                                   state->flat.size() * sizeof(float), state->flat.data()))
+               .first;
+    k.setArg(a++, cl_int(K));
+    k.setArg(a++, cl_int(R));
+    k.setArg(a++, it->second);
+    k.setArg(a++, cl_int(nlerp ? 1 : 0));
+    if (has_gain) k.setArg(a, g);
+  };
 }
 
 namespace {

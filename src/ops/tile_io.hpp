@@ -62,6 +62,18 @@ graph::Task download_task(graph::TaskGraph& g, graph::GroupId group, const std::
 // Extra kernel arguments after (inputs..., out, n), set on the device the tile runs on.
 using ExtraArgs = std::function<void(graph::DeviceCall&, cl::Kernel&, int)>;
 
+// The blends' weight rows: K rows of max(R, 1) entries (InputError from `op` otherwise), and
+// expression k's weight at texel i (the CPU references').
+void check_blend_weights(const char* op, const std::vector<std::vector<float>>& weights,
+                         std::size_t K, std::size_t R);
+float blend_weight_at(const std::vector<map::Map>& regions,
+                      const std::vector<std::vector<float>>& weights, std::size_t k, std::size_t i);
+
+// The blend kernels' arguments after (inputs..., out, n): K, R, the weights (K rows of max(R, 1),
+// in a buffer per device), the nlerp flag, then the gain where `gain` is given.
+ExtraArgs blend_args(const std::vector<std::vector<float>>& weights, std::size_t K, std::size_t R,
+                     bool nlerp, const float* gain = nullptr);
+
 // One input of an elementwise op: one map, or several uploaded as planes of one buffer.
 struct PlaneGroup {
   std::vector<const map::Map*> maps;  // all of the output's size, the same channel count

@@ -217,8 +217,9 @@ DemoResult run_demo(const ops::Target& target, const DemoOptions& o, const Log& 
   for (std::size_t v = 0; v < variants.size(); ++v) {
     auto o = *variants[v].options;
     o.sigmas = variants[v].sigmas;
-    details[v] = extract_details(target, baked, t, o,
-                                 variants[v].raw ? DetailKind::raw : DetailKind::cancelled);
+    // As logs, what the transfer consumes, once for every frame below.
+    details[v] = as_logs(extract_details(
+        target, baked, t, o, variants[v].raw ? DetailKind::raw : DetailKind::cancelled));
     if (v == 0)
       for (std::size_t i = 0; i < exprs.size(); ++i)
         write_detail_maps(file("detail_" + names[i] + ".exr"), details[v][i], o);
@@ -307,9 +308,9 @@ DemoResult run_demo(const ops::Target& target, const DemoOptions& o, const Log& 
     before_split.follow_stretch = false;
     const auto unsplit_details = extract_details(target, dense_baked, t, before_split);
     bake_large_scale(dense_baked, dense_large, t, d0_c, bo);
-    const auto dense_details = extract_details(target, dense_baked, t, frame_form);
+    const auto dense_details = as_logs(extract_details(target, dense_baked, t, frame_form));
     const auto dense_raw_split =
-        extract_details(target, dense_baked, t, frame_form, DetailKind::raw);
+        as_logs(extract_details(target, dense_baked, t, frame_form, DetailKind::raw));
     const auto setup_of = [&](const mesh::Mesh& n, const std::vector<mesh::Mesh>& shapes,
                               const std::vector<DetailMaps>& d) {
       TransferSources src{&t, &n, &d0_c, {}, &f0.mesh, &f0_c};

@@ -40,7 +40,8 @@ std::vector<map::Map> detail_file_maps(const DetailMaps& maps) {
     throw InternalError("pipeline::detail_file_maps(): " + std::to_string(maps.details.size()) +
                         " detail scales but " + std::to_string(maps.frames.size()) + " frames");
   std::vector<map::Map> out;
-  for (const auto& q : maps.details) out.push_back(ops::log_map(q));
+  for (const auto& q : maps.details)
+    out.push_back(maps.form == DetailForm::logs ? q : ops::log_map(q));
   for (const auto& f : maps.frames) out.push_back(f);
   return out;
 }
@@ -94,7 +95,7 @@ bool is_detail_file(const std::vector<std::string>& layers) {
   return (has(layers, "l1") || has(layers, "s1")) && has(layers, "f1");
 }
 
-DetailMaps read_detail_maps(const std::string& path) {
+DetailMaps read_detail_maps(const std::string& path, DetailForm form) {
   const char* fn = "pipeline::read_detail_maps()";
   const auto names = map::list_exr_layers(path);
   // Format 2 holds logs (l), format 1 quaternions (s).
@@ -119,13 +120,18 @@ DetailMaps read_detail_maps(const std::string& path) {
   auto layers = map::read_exr_layers(path, wanted, map::Precision::f32, &layout);
   DetailMaps out;
   out.attributes = layout.attributes;
+  out.form = form;
   for (std::size_t s = 0; s < scales; ++s) {
     if (layers[s].map.channels() != channels || layers[scales + s].map.channels() != 4)
       throw InputError(std::string(fn) + ": " + path + " layer " + prefix + std::to_string(s + 1) +
                        " or f" + std::to_string(s + 1) + " does not have " +
                        std::to_string(channels) + " and 4 channels (" +
                        (logs ? "x y z" : "x y z w") + "; x y z confidence)");
-    out.details.push_back(logs ? ops::exp_map(layers[s].map) : std::move(layers[s].map));
+    map::Map& d = layers[s].map;
+    if (form == DetailForm::logs)
+      out.details.push_back(logs ? std::move(d) : ops::log_map(d));
+    else
+      out.details.push_back(logs ? ops::exp_map(d) : std::move(d));
     out.frames.push_back(std::move(layers[scales + s].map));
   }
   if (auto it = out.attributes.find("furrow.sigmas"); it != out.attributes.end()) {

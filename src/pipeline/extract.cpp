@@ -7,6 +7,7 @@
 #include "furrow/error.hpp"
 #include "furrow/map/exr_io.hpp"
 #include "furrow/ops/blur.hpp"
+#include "furrow/ops/quaternion_log_maps.hpp"
 #include "furrow/ops/support.hpp"
 
 namespace furrow::pipeline {
@@ -98,6 +99,18 @@ DetailMaps extract_expression(const ops::Target& target, const ScaleStack& neutr
     out.frames.push_back(ni);
   }
   return out;
+}
+
+DetailMaps as_logs(DetailMaps maps) {
+  if (maps.form == DetailForm::logs) return maps;
+  for (auto& d : maps.details) d = ops::log_map(d);
+  maps.form = DetailForm::logs;
+  return maps;
+}
+
+std::vector<DetailMaps> as_logs(std::vector<DetailMaps> maps) {
+  for (auto& m : maps) m = as_logs(std::move(m));
+  return maps;
 }
 
 }  // namespace furrow::pipeline

@@ -60,19 +60,31 @@ map::Map shade_normals(const map::Map& n, const mesh::Vec3& light) {
   return out;
 }
 
+namespace {
+// The rotation angle in degrees of texel i of a quaternion map (2 acos |w|) or of a log map
+// (2 |l|); NaN where the texel is not finite.
+double rotation_degrees(const map::Map& m, std::size_t i) {
+  constexpr double k_deg = 180 / 3.14159265358979;
+  if (m.channels() == 3) {
+    const double x = m.get(3 * i), y = m.get(3 * i + 1), z = m.get(3 * i + 2);
+    return 2 * std::sqrt(x * x + y * y + z * z) * k_deg;
+  }
+  const double w = std::min(1.0, std::abs(double(m.get(4 * i + 3))));
+  return std::isfinite(w) ? 2 * std::acos(w) * k_deg : NAN;
+}
+}  // namespace
+
 map::Map angle_heat(const map::Map& q, float max_degrees) {
-  if (q.channels() != 4)
-    throw InputError("pipeline::angle_heat(): a quaternion map has 4 channels, not " +
-                     std::to_string(q.channels()));
+  if (q.channels() != 4 && q.channels() != 3)
+    throw InputError("pipeline::angle_heat(): the map has " + std::to_string(q.channels()) +
+                     " channels; expected a quaternion map (4) or a log map (3)");
   if (!(max_degrees > 0)) throw InputError("pipeline::angle_heat(): max_degrees must be > 0");
   map::Map out(q.width(), q.height(), 3);
-  for (int y = 0; y < q.height(); ++y)
-    for (int x = 0; x < q.width(); ++x) {
-      const double w = std::min(1.0, std::abs(double(q.get(x, y, 3))));
-      const double deg = std::isfinite(w) ? 2 * std::acos(w) * 180 / 3.14159265358979 : 0.0;
-      const auto rgb = inferno(deg / max_degrees);
-      for (int c = 0; c < 3; ++c) out.set(x, y, c, rgb[std::size_t(c)]);
-    }
+  for (std::size_t i = 0; i < q.texel_count(); ++i) {
+    const double deg = rotation_degrees(q, i);
+    const auto rgb = inferno(std::isfinite(deg) ? deg / max_degrees : 0.0);
+    for (int c = 0; c < 3; ++c) out.set(3 * i + std::size_t(c), rgb[std::size_t(c)]);
+  }
   return out;
 }
 
@@ -80,10 +92,10 @@ float angle_percentile(const std::vector<const map::Map*>& quaternions, double p
                        std::size_t stride) {
   std::vector<float> a;
   for (const map::Map* q : quaternions) {
-    if (!q || q->channels() != 4) continue;
+    if (!q || (q->channels() != 4 && q->channels() != 3)) continue;
     for (std::size_t i = 0; i < q->texel_count(); i += std::max<std::size_t>(1, stride)) {
-      const double w = std::min(1.0, std::abs(double(q->get(i * 4 + 3))));
-      if (std::isfinite(w)) a.push_back(float(2 * std::acos(w) * 180 / 3.14159265358979));
+      const double deg = rotation_degrees(*q, i);
+      if (std::isfinite(deg)) a.push_back(float(deg));
     }
   }
   if (a.empty()) return 0.0f;

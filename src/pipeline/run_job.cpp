@@ -80,7 +80,7 @@ PreparedJob prepare_job(const ops::Target& target, const Job& job, const JobCall
   if (job.has_details()) {
     for (const auto& e : job.expressions) {
       details.push_back(in_span(ex, "read the details of " + e.name, work,
-                                [&] { return read_detail_maps(e.details); }));
+                                [&] { return read_detail_maps(e.details, DetailForm::logs); }));
       p.detail_files.push_back(e.details);
     }
     check_detail_maps(details, p.detail_files, t);

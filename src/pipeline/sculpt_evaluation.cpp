@@ -103,11 +103,12 @@ SculptEvaluation evaluate_sculpts(const ops::Target& target, const SculptSet& sc
   if (large.record.split()) {
     ExtractOptions before_split = eo;  // furrow 0.1's path
     before_split.follow_stretch = false;
-    unsplit = extract_details(target, baked, t, before_split);
+    unsplit = as_logs(extract_details(target, baked, t, before_split));
   }
   bake_large_scale(baked, large, t, rest_c, bo);
-  const auto details = extract_details(target, baked, t, eo);
-  const auto raw = extract_details(target, baked, t, eo, DetailKind::raw);
+  // As logs, what the transfer consumes, once for every frame below.
+  const auto details = as_logs(extract_details(target, baked, t, eo));
+  const auto raw = as_logs(extract_details(target, baked, t, eo, DetailKind::raw));
   TransferSources sources{&t, &large.neutral, &rest_c, {}, &rest, &rest_c};
   for (std::size_t i = 0; i < names.size(); ++i)
     sources.expressions.push_back(

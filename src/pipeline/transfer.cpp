@@ -7,6 +7,7 @@
 
 #include "furrow/error.hpp"
 #include "furrow/graph/host_span.hpp"
+#include "furrow/ops/quaternion_log_ops.hpp"
 
 namespace furrow::pipeline {
 
@@ -61,7 +62,7 @@ TransferSetup prepare_transfer(TransferSources sources) {
   for (auto& e : sources.expressions) {
     names.push_back(e.name);
     detail_paths.push_back(e.details_source);
-    details.push_back(std::move(e.details));
+    details.push_back(as_logs(std::move(e.details)));  // what the transfer consumes
     expressions.push_back(std::move(e.mesh));
   }
   TransferSetup s;
@@ -101,6 +102,11 @@ TransferResult transfer_frame(const ops::Target& target, const TransferSetup& s,
     if (!std::isfinite(weights[i]))
       throw InputError("pipeline::transfer_frame(): the weight of '" + s.names[i] +
                        "' is not a number");
+  for (const auto& d : s.details)
+    if (d.form != DetailForm::logs)
+      throw InternalError(
+          "pipeline::transfer_frame(): the setup's details are quaternions; give them as logs "
+          "(pipeline::as_logs)");
   TransferResult r;
   // Each step's host work in the trace (graph/host_span.hpp), beside the ops' device tasks.
   graph::Executor& ex = target.executor();
@@ -195,23 +201,27 @@ TransferResult transfer_frame(const ops::Target& target, const TransferSetup& s,
     eo.schedule = o.schedule;
     target_scales = build_scales(target, b.normal, &b.support, eo);
   }
+  // Per scale, on the details' logs: carried into the target's frame (a rotation of the log
+  // vector), blended (a weighted sum), gained (a scale) and turned into a quaternion by one exp
+  // per texel (ops/quaternion_log_ops.hpp).
   for (std::size_t sc = 0; sc < scales && !active.empty(); ++sc) {
     std::vector<map::Map> carried;
     for (std::size_t i : active) {
-      const map::Map& q = s.details[i].details[sc];
+      const map::Map& l = s.details[i].details[sc];
       if (s.form == ops::CancelForm::frame && sc < s.details[i].frames.size())
         carried.push_back(
-            ops::frame_carry(target, q, s.details[i].frames[sc],
-                             taken_against_large_scale(s.details[i]) && sc + 1 == scales
-                                 ? target_scales.normals[0]
-                                 : target_scales.normals[sc + 1],
-                             o.numerics, o.schedule));
+            ops::frame_carry_log(target, l, s.details[i].frames[sc],
+                                 taken_against_large_scale(s.details[i]) && sc + 1 == scales
+                                     ? target_scales.normals[0]
+                                     : target_scales.normals[sc + 1],
+                                 o.numerics, o.schedule));
       else
-        carried.push_back(q);
+        carried.push_back(l);
     }
-    ops::BlendInput in;
-    in.details = std::move(carried);
+    ops::BlendLogsInput in;
+    in.logs = std::move(carried);
     in.mode = o.mode;
+    in.gain = sc < o.gains.size() ? o.gains[sc] : 1.0f;
     if (o.region_weights.empty()) {
       for (std::size_t i : active) in.weights.push_back({weights[i]});
     } else {
@@ -223,10 +233,7 @@ TransferResult transfer_frame(const ops::Target& target, const TransferSetup& s,
         in.weights.push_back(std::move(row));
       }
     }
-    map::Map blended = ops::blend(target, in, o.numerics, o.schedule);
-    if (sc < o.gains.size() && o.gains[sc] != 1.0f)
-      blended = ops::gain(target, blended, o.gains[sc], o.numerics, o.schedule);
-    per_scale.push_back(std::move(blended));
+    per_scale.push_back(ops::blend_logs(target, in, o.numerics, o.schedule));
   }
   if (active.empty()) {
     r.normal_atlas = n4;  // no details in this frame: the large scale as it is

@@ -97,7 +97,7 @@ struct RunStats {
   std::string summary() const;
 };
 
-class Executor : public HostRecorder {
+class Executor final : public HostRecorder {
  public:
   Executor(std::vector<opencl::Runtime*> devices, ExecutorOptions options = {});
   ~Executor();

@@ -15,7 +15,7 @@
 
 namespace furrow::graph {
 
-class HostTrace : public HostRecorder {
+class HostTrace final : public HostRecorder {
  public:
   HostTrace();
   void record_host(const std::string& name, std::chrono::steady_clock::time_point start,

@@ -27,7 +27,8 @@ constexpr int kDetailFormat = 2;
 // (name, channels).
 std::vector<std::pair<std::string, int>> detail_layers(std::size_t scales);
 
-// `maps` as the layers of detail_layers(): logs of the details, then the frames.
+// `maps` as the layers of detail_layers(): logs of the details (as they are, or of the
+// quaternions), then the frames.
 std::vector<map::Map> detail_file_maps(const DetailMaps& maps);
 
 // The EXR options and provenance attributes of a detail file. Throws UsageError on a codec that
@@ -42,9 +43,9 @@ void write_detail_maps(const std::string& path, const DetailMaps& maps,
                        const ExtractOptions& options,
                        const std::map<std::string, std::string>& extra_attributes = {});
 
-// Reads a detail file of either format; the details come back as float unit quaternions.
-// Throws InputError naming the file when it is not one.
-DetailMaps read_detail_maps(const std::string& path);
+// Reads a detail file of either format, its details in `form` (float unit quaternions, or
+// their logs as the file holds them). Throws InputError naming the file when it is not one.
+DetailMaps read_detail_maps(const std::string& path, DetailForm form = DetailForm::quaternions);
 
 // True when the EXR's layers (map::list_exr_layers) are those of a detail file.
 bool is_detail_file(const std::vector<std::string>& layers);

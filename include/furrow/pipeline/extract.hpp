@@ -64,6 +64,11 @@ std::vector<float> resolve_sigmas(const ExtractOptions& options, int width, int 
 ScaleStack build_scales(const ops::Target& target, const map::Map& normals, const map::Map* support,
                         const ExtractOptions& options, const map::Map* large_scale = nullptr);
 
+// How DetailMaps holds its details: unit quaternions (x y z w, 4 channels), as extraction makes
+// them, or their logs (x y z, 3 channels; ops::log_map), what the detail files store and the
+// transfer consumes (ops/quaternion_log_ops.hpp).
+enum class DetailForm { quaternions, logs };
+
 // An expression's cancelled detail maps: details[s-1] = qhat_s, frames[s-1] = its N_s (the
 // example's frame at that scale, which the frame-form transfer carries from).
 struct DetailMaps {
@@ -71,7 +76,12 @@ struct DetailMaps {
   std::vector<map::Map> details;
   std::vector<map::Map> frames;
   std::map<std::string, std::string> attributes;  // provenance read back from a file
+  DetailForm form = DetailForm::quaternions;
 };
+
+// `maps` with its details as logs (converted where they are quaternions).
+DetailMaps as_logs(DetailMaps maps);
+std::vector<DetailMaps> as_logs(std::vector<DetailMaps> maps);
 
 // Raw (uncancelled) details q_s of a face.
 std::vector<map::Map> raw_details(const ops::Target& target, const ScaleStack& face,

@@ -16,12 +16,13 @@ namespace furrow::pipeline {
 // ambient light so that faces turned away stay readable; gamma 2.2 for display.
 map::Map shade_normals(const map::Map& normals, const mesh::Vec3& light = {-0.35, 0.45, 1.0});
 
-// The angle 2 acos|w| of unit quaternions (x y z w), 0 .. `max_degrees`, in the "inferno"
-// colour ramp (black, purple, orange, pale yellow); values past the top are drawn at the top.
+// The angle 2 acos|w| of unit quaternions (x y z w), or 2 |l| of their logs (3 channels),
+// 0 .. `max_degrees`, in the "inferno" colour ramp (black, purple, orange, pale yellow); values
+// past the top are drawn at the top.
 map::Map angle_heat(const map::Map& quaternions, float max_degrees);
 
 // The `percentile` (0..100) of the rotation angle in degrees over the texels of `quaternions`
-// (every `stride`-th texel, for speed): the top of a heat map's ramp that the maps fill.
+// (or logs; every `stride`-th texel, for speed): the top of a heat map's ramp that the maps fill.
 float angle_percentile(const std::vector<const map::Map*>& quaternions, double percentile,
                        std::size_t stride = 7);
 

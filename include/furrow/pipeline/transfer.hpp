@@ -20,8 +20,10 @@ namespace furrow::pipeline {
 // The examples and the target, put into the atlas, with the expressions' large-scale shapes on
 // the target computed once (they blend linearly per frame).
 struct TransferSetup {
-  std::vector<std::string> names;                 // expressions, in order
-  std::vector<DetailMaps> details;                // per expression, all of one size and sigmas
+  std::vector<std::string> names;  // expressions, in order
+  // Per expression, all of one size and sigmas, as logs (pipeline::as_logs): what the ops of
+  // transfer_frame consume.
+  std::vector<DetailMaps> details;
   ops::CancelForm form = ops::CancelForm::frame;  // from the detail files
   const mesh::FaceTemplate* face_template = nullptr;
   mesh::Mesh target;
