@@ -133,6 +133,38 @@ TEST_CASE("detail files of format 1 (quaternion layers s1..sn) are still read") 
     }
 }
 
+TEST_CASE("a detail file whose values furrow would never write is refused naming the texel") {
+  test::ScratchDir dir;
+  map::Map logs(8, 8, 3), frames(8, 8, 4);
+  for (std::size_t i = 0; i < frames.texel_count(); ++i) {
+    frames.set(4 * i + 2, 1.0f);
+    frames.set(4 * i + 3, 1.0f);
+  }
+  map::ExrWriteOptions w;
+  w.attributes = {{"furrow.sigmas", "1"}};
+  const std::string good = dir.file("good.exr");
+  map::write_exr(good, {{"l1", logs}, {"f1", frames}}, w);
+  CHECK(pipeline::read_detail_maps(good).details.size() == 1);
+  map::Map bad = logs;
+  bad.set(3, 2, 1, NAN);
+  const std::string nan = dir.file("nan.exr");
+  map::write_exr(nan, {{"l1", bad}, {"f1", frames}}, w);
+  CHECK_THROWS_WITH_AS(pipeline::read_detail_maps(nan),
+                       doctest::Contains("nan.exr layer l1 at texel (3, 2)"), InputError);
+  bad = logs;
+  bad.set(0, 0, 0, 2.0f);  // a rotation of 229 degrees: no log furrow writes
+  const std::string wide = dir.file("wide.exr");
+  map::write_exr(wide, {{"l1", bad}, {"f1", frames}}, w);
+  CHECK_THROWS_WITH_AS(pipeline::read_detail_maps(wide),
+                       doctest::Contains("expected a log of at most pi/2"), InputError);
+  map::Map bad_frames = frames;
+  bad_frames.set(5, 5, 3, 7.0f);
+  const std::string conf = dir.file("confidence.exr");
+  map::write_exr(conf, {{"l1", logs}, {"f1", bad_frames}}, w);
+  CHECK_THROWS_WITH_AS(pipeline::read_detail_maps(conf),
+                       doctest::Contains("layer f1 at texel (5, 5)"), InputError);
+}
+
 TEST_CASE("a detail file without its frames or with the wrong sigma count is refused by name") {
   test::ScratchDir dir;
   map::Map logs(8, 8, 3), frames(8, 8, 4);

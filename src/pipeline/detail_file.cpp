@@ -1,6 +1,7 @@
 #include "furrow/pipeline/detail_file.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <sstream>
 
 #include "furrow/error.hpp"
@@ -24,6 +25,41 @@ std::size_t count_scales(const std::vector<std::string>& names, const std::strin
   std::size_t s = 0;
   while (has(names, prefix + std::to_string(s + 1))) ++s;
   return s;
+}
+
+// A detail layer's values are what furrow writes: logs no longer than a half turn's pi/2 (with
+// half's rounding), unit quaternions, unit or zero frame normals with a confidence in [0, 1],
+// all finite. A file that holds anything else would put NaN or wild rotations into every frame
+// with exit 0; it is refused naming the file, the layer, the texel and the value.
+void check_values(const char* fn, const std::string& path, const std::string& layer,
+                  const map::Map& m, bool frame) {
+  const int c = m.channels();
+  const float* v = m.f32();
+  for (std::size_t i = 0; i < m.texel_count(); ++i) {
+    const float* t = v + std::size_t(c) * i;
+    double sq = 0;
+    bool finite = true;
+    for (int k = 0; k < c; ++k) finite = finite && std::isfinite(t[k]);
+    for (int k = 0; k < (frame ? 3 : c); ++k) sq += double(t[k]) * t[k];
+    const double len = std::sqrt(sq);
+    const char* expected = nullptr;
+    if (!finite)
+      expected = "finite values";
+    else if (frame &&
+             !((len < 1e-3 || std::abs(len - 1) < 1e-2) && t[3] >= -1e-3f && t[3] <= 1.001f))
+      expected = "a unit (or zero) normal and a confidence in [0, 1]";
+    else if (!frame && c == 3 && len > 1.5707963 + 2e-3)
+      expected = "a log of at most pi/2 (half a turn)";
+    else if (!frame && c == 4 && std::abs(len - 1) > 1e-2)
+      expected = "a unit quaternion";
+    if (!expected) continue;
+    std::string values;
+    for (int k = 0; k < c; ++k) values += (k ? " " : "") + std::to_string(t[k]);
+    throw InputError(std::string(fn) + ": " + path + " layer " + layer + " at texel (" +
+                     std::to_string(i % std::size_t(m.width())) + ", " +
+                     std::to_string(i / std::size_t(m.width())) + ") holds (" + values +
+                     "); expected " + expected + ", as furrow extract writes");
+  }
 }
 
 }  // namespace
@@ -128,6 +164,8 @@ DetailMaps read_detail_maps(const std::string& path, DetailForm form) {
                        std::to_string(channels) + " and 4 channels (" +
                        (logs ? "x y z" : "x y z w") + "; x y z confidence)");
     map::Map& d = layers[s].map;
+    check_values(fn, path, wanted[s], d, false);
+    check_values(fn, path, wanted[scales + s], layers[scales + s].map, true);
     if (form == DetailForm::logs)
       out.details.push_back(logs ? std::move(d) : ops::log_map(d));
     else
