@@ -106,7 +106,8 @@ TEST_CASE("log maps: exp_map inverts log_map to float rounding, on the canonical
 
 TEST_CASE("frame_carry_log and blend_logs on the device match their references") {
   std::mt19937 rng(62);
-  for (const auto& [w, h] : {std::pair{1, 1}, std::pair{7, 5}, std::pair{37, 23}}) {
+  for (const auto& size : {std::pair{1, 1}, std::pair{7, 5}, std::pair{37, 23}}) {
+    const int w = size.first, h = size.second;  // not a structured binding: CAPTURE's lambda
     CAPTURE(w);
     CAPTURE(h);
     const fmap::Map l = ops::log_map(detail_map(w, h, rng, 40.0f));
