@@ -10,6 +10,7 @@
 
 #include "furrow/error.hpp"
 #include "furrow/graph/buffer_pool.hpp"
+#include "furrow/graph/host_trace.hpp"
 #include "furrow/opencl/cl_error.hpp"
 #include "furrow/opencl/runtime.hpp"
 
@@ -558,11 +559,7 @@ void Executor::record_host(const std::string& name, Clock::time_point start, Clo
       // Inside a host task: on its worker's track, nested under the task.
       track = "host worker " + std::to_string(HostPool::worker_index());
     } else {
-      const auto id = std::this_thread::get_id();
-      auto it = std::find(m_host_threads.begin(), m_host_threads.end(), id);
-      if (it == m_host_threads.end()) it = m_host_threads.insert(m_host_threads.end(), id);
-      const std::size_t index = std::size_t(it - m_host_threads.begin());
-      track = index == 0 ? "host main" : "host thread " + std::to_string(index);
+      track = host_thread_track(m_host_threads);
     }
     m_totals.trace.push_back(
         TraceEvent{name, track, us(start), us(start), us(end), 0, failed ? "failed" : "done"});

@@ -71,29 +71,33 @@ std::vector<std::pair<std::string, int>> detail_layers(std::size_t scales) {
   return layers;
 }
 
-std::vector<map::Map> detail_file_maps(const DetailMaps& maps) {
+std::vector<map::Map> detail_file_maps(DetailMaps maps) {
   if (maps.details.size() != maps.frames.size())
     throw InternalError("pipeline::detail_file_maps(): " + std::to_string(maps.details.size()) +
                         " detail scales but " + std::to_string(maps.frames.size()) + " frames");
   std::vector<map::Map> out;
-  for (const auto& q : maps.details)
-    out.push_back(maps.form == DetailForm::logs ? q : ops::log_map(q));
-  for (const auto& f : maps.frames) out.push_back(f);
+  for (auto& q : maps.details)
+    out.push_back(maps.form == DetailForm::logs ? std::move(q) : ops::log_map(q));
+  for (auto& f : maps.frames) out.push_back(std::move(f));
   return out;
+}
+
+void check_detail_codec(const ExtractOptions& options) {
+  const bool exact = map::is_lossless(options.file_compression) ||
+                     (options.file_compression == map::ExrCompression::pxr24 &&
+                      options.file_precision == map::Precision::f16);  // pxr24 keeps half
+  if (!exact)
+    throw UsageError(std::string("pipeline::check_detail_codec(): compression ") +
+                     map::to_string(options.file_compression) + " with " +
+                     map::to_string(options.file_precision) +
+                     " channels would change the details; expected a lossless codec (none, rle, "
+                     "zips, zip, piz; pxr24 for half)");
 }
 
 map::ExrWriteOptions detail_write_options(const std::vector<float>& sigmas,
                                           const ExtractOptions& options,
                                           const std::map<std::string, std::string>& extra) {
-  const bool exact = map::is_lossless(options.file_compression) ||
-                     (options.file_compression == map::ExrCompression::pxr24 &&
-                      options.file_precision == map::Precision::f16);  // pxr24 keeps half
-  if (!exact)
-    throw UsageError(std::string("pipeline::detail_write_options(): compression ") +
-                     map::to_string(options.file_compression) + " with " +
-                     map::to_string(options.file_precision) +
-                     " channels would change the details; expected a lossless codec (none, rle, "
-                     "zips, zip, piz; pxr24 for half)");
+  check_detail_codec(options);
   map::ExrWriteOptions w;
   w.precision = options.file_precision;
   w.compression = options.file_compression;

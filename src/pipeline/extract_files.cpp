@@ -170,7 +170,7 @@ ExtractFilesReport extract_files(const ops::Target& target, const ExtractFiles& 
         // In the file's precision here, on the band's own thread, not in the ordered writes.
         const graph::HostSpan span(target.executor(), "to the file's logs" + name,
                                    graph::HostSpan::Kind::work);
-        auto file_maps = detail_file_maps(core);
+        auto file_maps = detail_file_maps(std::move(core));
         for (auto& m : file_maps)
           if (m.precision() != opt.file_precision) m = m.converted(opt.file_precision);
         band.kept.push_back(std::move(file_maps));

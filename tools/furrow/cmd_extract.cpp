@@ -70,7 +70,7 @@ int cmd_extract(const Args& args) {
   if (zip_level < 1 || zip_level > 9)
     throw UsageError("--zip-level " + std::to_string(zip_level) + ": expected 1 to 9");
   opt.file_zip_level = zip_level;
-  pipeline::detail_write_options({}, opt, {});  // a lossy codec is refused before any work
+  pipeline::check_detail_codec(opt);  // a lossy codec is refused before any work
   std::vector<std::pair<std::string, std::string>> named;
   for (const auto& e : expressions) named.push_back(parse_named(e, "--expression-map"));
   if (!std::filesystem::is_directory(out_dir))

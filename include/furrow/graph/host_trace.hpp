@@ -15,6 +15,10 @@
 
 namespace furrow::graph {
 
+// The calling thread's track among `threads` (first use order, added when new): "host main"
+// for the first, "host thread N" for the others. Not thread-safe: callers hold their lock.
+std::string host_thread_track(std::vector<std::thread::id>& threads);
+
 class HostTrace final : public HostRecorder {
  public:
   HostTrace();

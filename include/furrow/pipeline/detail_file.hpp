@@ -28,8 +28,12 @@ constexpr int kDetailFormat = 2;
 std::vector<std::pair<std::string, int>> detail_layers(std::size_t scales);
 
 // `maps` as the layers of detail_layers(): logs of the details (as they are, or of the
-// quaternions), then the frames.
-std::vector<map::Map> detail_file_maps(const DetailMaps& maps);
+// quaternions), then the frames; what `maps` holds is moved, not copied.
+std::vector<map::Map> detail_file_maps(DetailMaps maps);
+
+// Throws UsageError when the options' codec would not give the stored values back exactly;
+// detail_write_options() checks it too.
+void check_detail_codec(const ExtractOptions& options);
 
 // The EXR options and provenance attributes of a detail file. Throws UsageError on a codec that
 // would not give the stored values back exactly.
