@@ -90,6 +90,19 @@ TEST_CASE("extraction in bands from files equals the whole-map extraction bit fo
   }
 }
 
+TEST_CASE("an input that is no normal map is refused naming the file before any band") {
+  test::ScratchDir dir;
+  map::write_exr(dir.file("neutral.exr"), wavy_normals(32, 31, 0.2f, 0.0f));
+  map::write_exr(dir.file("grey.exr"), map::Map(32, 31, 1));
+  pipeline::ExtractFiles job;
+  job.neutral = dir.file("neutral.exr");
+  job.expressions = {{"grey", dir.file("grey.exr")}};
+  job.out_dir = dir.path().string();
+  CHECK_THROWS_WITH_AS(pipeline::extract_files(runtime(), job, {}),
+                       doctest::Contains("grey.exr has 1 channel(s); expected a normal map"),
+                       InputError);
+}
+
 TEST_CASE("inputs of different sizes are refused naming both files") {
   test::ScratchDir dir;
   map::write_exr(dir.file("neutral.exr"), wavy_normals(32, 32, 0.1f, 0));

@@ -37,6 +37,7 @@ class RowSource {
   }
   int width() const { return m_width; }
   int height() const { return m_height; }
+  int channels() const { return m_exr ? m_exr->channels() : m_whole.channels(); }
   const std::string& path() const { return m_path; }
   map::Map rows(int y0, int y1) {
     if (m_exr) return m_exr->read_rows(y0, y1);
@@ -71,6 +72,14 @@ void require_size(const RowSource& a, const RowSource& b) {
                      "; expected the same size");
 }
 
+// Before any band is read: a file that is no normal map is named, not found inside a band.
+void require_normals(const RowSource& m) {
+  if (m.channels() < 3)
+    throw InputError("pipeline::extract_files(): " + m.path() + " has " +
+                     std::to_string(m.channels()) +
+                     " channel(s); expected a normal map (3 or 4 channels: x y z)");
+}
+
 }  // namespace
 
 ExtractFilesReport extract_files(const ops::Target& target, const ExtractFiles& job,
@@ -80,10 +89,12 @@ ExtractFilesReport extract_files(const ops::Target& target, const ExtractFiles& 
   if (!std::filesystem::is_directory(job.out_dir))
     throw UsageError("pipeline::extract_files(): output folder " + job.out_dir + " does not exist");
   RowSource neutral(job.neutral, map::Encoding::normal);
+  require_normals(neutral);
   std::vector<std::unique_ptr<RowSource>> expressions;
   for (const auto& e : job.expressions) {
     expressions.push_back(std::make_unique<RowSource>(e.second, map::Encoding::normal));
     require_size(neutral, *expressions.back());
+    require_normals(*expressions.back());
   }
   std::unique_ptr<RowSource> mask;
   if (!job.mask.empty()) {
