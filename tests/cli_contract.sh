@@ -13,6 +13,9 @@ fail() {
 # --- every command's --help -------------------------------------------------------------------
 commands=$("$furrow" --help | sed -n '/^commands:/,/^$/p' | awk 'NF && $1 != "commands:" {print $1}')
 [ "$(echo "$commands" | wc -w)" -ge 19 ] || fail "furrow --help lists $(echo "$commands" | wc -w) commands"
+# The checks below pipe the help into grep -q, which may stop reading at its match: under
+# pipefail the writer's SIGPIPE would fail a check that matched (seen under load in CI).
+set +o pipefail
 for c in $commands; do
   help=$("$furrow" "$c" --help 2>&1) || fail "$c --help exits $?"
   echo "$help" > "help_$c.txt"
@@ -51,6 +54,7 @@ for c in $commands; do
     [ "$c" = tune ] || [ "$size" = 1024 ] || fail "$c: --size defaults to $size, not 1024 (docs/cli.md: Map size)"
   fi
 done
+set -o pipefail
 # Every device command has --json and --summary.
 for c in extract transfer animate run demo evaluate-jerry tune info devices; do
   grep -q -- '--json' "help_$c.txt" || fail "$c: no --json"
