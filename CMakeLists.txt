@@ -106,7 +106,7 @@ furrow_layer(map
 
 furrow_layer(ops
   SOURCES src/ops/op_options.cpp src/ops/tuning_profile.cpp src/ops/support.cpp src/ops/target.cpp
-          src/ops/tile_io.cpp
+          src/ops/tile_io.cpp src/ops/tile_chain.cpp
           src/ops/blur.cpp
           src/ops/quaternion_ops.cpp src/ops/quaternion_log_maps.cpp src/ops/quaternion_log_ops.cpp
           src/ops/height_to_normals.cpp

@@ -16,17 +16,20 @@
 #define RADIUS 6
 #endif
 
-// Horizontal pass over the whole w x h buffer; work-item (i, y) makes texels 4i .. 4i+3.
+// Horizontal pass over h rows of width w, from `in` starting at texel `first` (the rows of a
+// larger tile that the vertical pass needs) into the dense w x h `out`; work-item (i, y) makes
+// texels 4i .. 4i+3.
 __kernel void blur_h(__global const storage_t* in, __global storage_t* out, const int w,
-                     const int h, __constant float* weights) {
+                     const int h, __constant float* weights, const int first) {
   const int x0 = (int)get_global_id(0) * 4;
   const int y = (int)get_global_id(1);
   if (y >= h || x0 >= w) return;
   const int row = y * w;
+  const int in_row = first + row;
   if (x0 - RADIUS >= 0 && x0 + 3 + RADIUS < w) {
     float16 acc = (float16)(0.0f);
     for (int k = 0; k <= 2 * RADIUS; ++k)
-      acc = fma((float16)(weights[k]), LOAD16(in, 4 * (row + x0 - RADIUS + k)), acc);
+      acc = fma((float16)(weights[k]), LOAD16(in, 4 * (in_row + x0 - RADIUS + k)), acc);
     STORE16(acc, out, 4 * (row + x0));
     return;
   }
@@ -34,7 +37,7 @@ __kernel void blur_h(__global const storage_t* in, __global storage_t* out, cons
     float4 acc = (float4)(0.0f);
     for (int k = 0; k <= 2 * RADIUS; ++k) {
       const int x = x0 + t - RADIUS + k;
-      const float4 v = (x >= 0 && x < w) ? LOAD4(in, row + x) : (float4)(0.0f);
+      const float4 v = (x >= 0 && x < w) ? LOAD4(in, in_row + x) : (float4)(0.0f);
       acc = fma((float4)(weights[k]), v, acc);
     }
     STORE4(acc, out, row + x0 + t);

@@ -5,27 +5,29 @@
 #include "common.cl"
 
 // One box pass along a line of n texels starting at `start`, `stride` apart: a running sum of
-// radius r. Texels outside the line count as zero.
+// radius r. Texels outside the line count as zero. The input line lies `shift` texels further
+// on in `in` than the output line in `out`.
 inline void box_line(__global const storage_t* in, __global storage_t* out, const int start,
-                     const int stride, const int n, const int r) {
+                     const int stride, const int n, const int r, const int shift) {
   const float inv = 1.0f / (2 * r + 1);
   float4 sum = (float4)(0.0f);
-  for (int k = 0; k <= r && k < n; ++k) sum += LOAD4(in, start + k * stride);
+  for (int k = 0; k <= r && k < n; ++k) sum += LOAD4(in, shift + start + k * stride);
   for (int k = 0; k < n; ++k) {
     STORE4(sum * inv, out, start + k * stride);
-    if (k + r + 1 < n) sum += LOAD4(in, start + (k + r + 1) * stride);
-    if (k - r >= 0) sum -= LOAD4(in, start + (k - r) * stride);
+    if (k + r + 1 < n) sum += LOAD4(in, shift + start + (k + r + 1) * stride);
+    if (k - r >= 0) sum -= LOAD4(in, shift + start + (k - r) * stride);
   }
 }
 
 // The same pass over four adjacent lines at once (start, start + next, ...): four independent
 // running sums in one loop, which PoCL runs four times as fast as four loops one after another.
 inline void box_line_x4(__global const storage_t* in, __global storage_t* out, const int start,
-                        const int next, const int stride, const int n, const int r) {
+                        const int next, const int stride, const int n, const int r,
+                        const int shift) {
   const float inv = 1.0f / (2 * r + 1);
   float4 s0 = (float4)(0.0f), s1 = s0, s2 = s0, s3 = s0;
   for (int k = 0; k <= r && k < n; ++k) {
-    const int o = start + k * stride;
+    const int o = shift + start + k * stride;
     s0 += LOAD4(in, o), s1 += LOAD4(in, o + next), s2 += LOAD4(in, o + 2 * next),
         s3 += LOAD4(in, o + 3 * next);
   }
@@ -34,12 +36,12 @@ inline void box_line_x4(__global const storage_t* in, __global storage_t* out, c
     STORE4(s0 * inv, out, o), STORE4(s1 * inv, out, o + next), STORE4(s2 * inv, out, o + 2 * next),
         STORE4(s3 * inv, out, o + 3 * next);
     if (k + r + 1 < n) {
-      const int p = o + (r + 1) * stride;
+      const int p = shift + o + (r + 1) * stride;
       s0 += LOAD4(in, p), s1 += LOAD4(in, p + next), s2 += LOAD4(in, p + 2 * next),
           s3 += LOAD4(in, p + 3 * next);
     }
     if (k - r >= 0) {
-      const int m = o - r * stride;
+      const int m = shift + o - r * stride;
       s0 -= LOAD4(in, m), s1 -= LOAD4(in, m + next), s2 -= LOAD4(in, m + 2 * next),
           s3 -= LOAD4(in, m + 3 * next);
     }
@@ -63,28 +65,29 @@ inline void box_column_x4(__global const storage_t* in, __global storage_t* out,
 // The five passes along x of one row of the w x h buffer, in -> a -> b -> a -> b -> a: one
 // work-item does all five on its row, so the row stays in the core's cache between passes
 // (five kernels, one pass each, went through memory ten times per tile).
-// A work-item takes four rows (y0 = 4 * id); the last may have fewer.
+// A work-item takes four rows (y0 = 4 * id); the last may have fewer. The rows are read from
+// `in` starting at texel `first` (the rows of a larger tile the vertical passes need).
 __kernel void box5_h(__global const storage_t* in, __global storage_t* a, __global storage_t* b,
                      const int w, const int h, const int r0, const int r1, const int r2,
-                     const int r3, const int r4) {
+                     const int r3, const int r4, const int first) {
   const int y0 = 4 * (int)get_global_id(0);
   if (y0 >= h) return;
   if (y0 + 4 <= h) {
     const int row = y0 * w;
-    box_line_x4(in, a, row, w, 1, w, r0);
-    box_line_x4(a, b, row, w, 1, w, r1);
-    box_line_x4(b, a, row, w, 1, w, r2);
-    box_line_x4(a, b, row, w, 1, w, r3);
-    box_line_x4(b, a, row, w, 1, w, r4);
+    box_line_x4(in, a, row, w, 1, w, r0, first);
+    box_line_x4(a, b, row, w, 1, w, r1, 0);
+    box_line_x4(b, a, row, w, 1, w, r2, 0);
+    box_line_x4(a, b, row, w, 1, w, r3, 0);
+    box_line_x4(b, a, row, w, 1, w, r4, 0);
     return;
   }
   for (int y = y0; y < h; ++y) {
     const int row = y * w;
-    box_line(in, a, row, 1, w, r0);
-    box_line(a, b, row, 1, w, r1);
-    box_line(b, a, row, 1, w, r2);
-    box_line(a, b, row, 1, w, r3);
-    box_line(b, a, row, 1, w, r4);
+    box_line(in, a, row, 1, w, r0, first);
+    box_line(a, b, row, 1, w, r1, 0);
+    box_line(b, a, row, 1, w, r2, 0);
+    box_line(a, b, row, 1, w, r3, 0);
+    box_line(b, a, row, 1, w, r4, 0);
   }
 }
 
@@ -133,10 +136,10 @@ __kernel void box5_v(__global storage_t* a, __global storage_t* b, __global stor
   }
   for (int i = i0; i < x_count; ++i) {
     const int x = x_from + i;
-    box_line(a, b, x, w, h, r0);
-    box_line(b, a, x, w, h, r1);
-    box_line(a, b, x, w, h, r2);
-    box_line(b, a, x, w, h, r3);
+    box_line(a, b, x, w, h, r0, 0);
+    box_line(b, a, x, w, h, r1, 0);
+    box_line(a, b, x, w, h, r2, 0);
+    box_line(b, a, x, w, h, r3, 0);
     const float inv = 1.0f / (2 * r4 + 1);
     float4 sum = (float4)(0.0f);
     for (int y = 0; y <= r4 && y < h; ++y) sum += LOAD4(a, y * w + x);

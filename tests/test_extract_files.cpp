@@ -37,6 +37,19 @@ map::Map wavy_normals(int w, int h, float amplitude, float phase) {
   return m;
 }
 
+// neutral.exr and smile.exr of `dir` extracted as whole maps, through a detail file written with
+// `opt` (whole.exr) and read back.
+pipeline::DetailMaps whole_map_file(graph::Executor& ex, const test::ScratchDir& dir,
+                                    const pipeline::ExtractOptions& opt) {
+  pipeline::write_detail_maps(
+      dir.file("whole.exr"),
+      pipeline::extract_expression(
+          ex, pipeline::build_scales(ex, map::read_exr(dir.file("neutral.exr")), nullptr, opt),
+          pipeline::build_scales(ex, map::read_exr(dir.file("smile.exr")), nullptr, opt), opt),
+      opt);
+  return pipeline::read_detail_maps(dir.file("whole.exr"));
+}
+
 }  // namespace
 
 TEST_CASE("extraction in bands from files equals the whole-map extraction bit for bit") {
@@ -66,13 +79,7 @@ TEST_CASE("extraction in bands from files equals the whole-map extraction bit fo
 
   // The whole-map extraction through the same detail file format (logs, half): both files
   // read back the same, bit for bit.
-  pipeline::write_detail_maps(
-      dir.file("whole.exr"),
-      pipeline::extract_expression(
-          ex, pipeline::build_scales(ex, map::read_exr(dir.file("neutral.exr")), nullptr, opt),
-          pipeline::build_scales(ex, map::read_exr(dir.file("smile.exr")), nullptr, opt), opt),
-      opt);
-  const auto whole = pipeline::read_detail_maps(dir.file("whole.exr"));
+  const auto whole = whole_map_file(ex, dir, opt);
   const auto banded = pipeline::read_detail_maps(report.outputs.at(0));
   CHECK(banded.attributes.at("furrow.expression") == "smile");
   for (std::size_t s = 0; s < 3; ++s) {
@@ -166,4 +173,62 @@ TEST_CASE("host memory is bounded by the bands in flight and not by the map size
                                   << " KiB");
   CHECK(report.bands == 128);
   CHECK(peak < one_map / 2);  // a whole-map extraction holds over 20 such maps
+}
+
+TEST_CASE("bands shrink to fit the device memory budget and give the same bytes") {
+  test::ScratchDir dir;
+  map::write_exr(dir.file("neutral.exr"), wavy_normals(64, 600, 0.2f, 0.3f));
+  map::write_exr(dir.file("frown.exr"), wavy_normals(64, 600, 0.3f, 0.9f));
+  pipeline::ExtractOptions opt;
+  opt.sigmas = {1.0f, 4.0f};
+  auto run = [&](const std::string& out, std::size_t budget, pipeline::ExtractFilesReport* r) {
+    std::filesystem::create_directories(dir.path() / out);
+    pipeline::ExtractFiles job;
+    job.neutral = dir.file("neutral.exr");
+    job.expressions = {{"frown", dir.file("frown.exr")}};
+    job.out_dir = (dir.path() / out).string();
+    graph::Executor ex({&runtime()}, {budget});
+    *r = pipeline::extract_files(ex, job, opt);
+    std::ifstream in(dir.path() / out / "detail_frown.exr", std::ios::binary);
+    return std::string(std::istreambuf_iterator<char>(in), {});
+  };
+  pipeline::ExtractFilesReport roomy, tight;
+  const std::string want = run("roomy", 0, &roomy);
+  CHECK(roomy.bands == 1);  // the default band holds the whole map
+  const std::string got = run("tight", 1 << 20, &tight);
+  CHECK(tight.bands > 1);
+  CHECK(tight.band_rows >= 64);
+  CHECK(tight.band_rows < 600);
+  CHECK(got == want);
+  CHECK_THROWS_WITH_AS(run("tiny", 64 << 10, &tight), doctest::Contains("raise --memory-budget"),
+                       graph::BudgetError);
+}
+
+TEST_CASE("box5 extraction in bands stays within 2e-4 degrees of the whole-map extraction") {
+  // box5's running sums along y start at the first row a band's tile holds, and their rounding
+  // drifts with the distance from there: 1.5e-4 degrees here, not the direct blur's 0.
+  test::ScratchDir dir;
+  const int w = 96, h = 260;
+  map::write_exr(dir.file("neutral.exr"), wavy_normals(w, h, 0.2f, 0.0f));
+  map::write_exr(dir.file("smile.exr"), wavy_normals(w, h, 0.35f, 1.0f));
+  pipeline::ExtractOptions opt;
+  opt.sigmas = {2.0f, 6.0f};
+  opt.numerics.blur = ops::BlurAlgorithm::box5;
+  opt.file_precision = map::Precision::f32;
+  pipeline::ExtractFiles job;
+  job.neutral = dir.file("neutral.exr");
+  job.expressions = {{"smile", dir.file("smile.exr")}};
+  job.out_dir = dir.path().string();
+  job.band_rows = 64;
+  graph::Executor ex({&runtime()});
+  const auto report = pipeline::extract_files(ex, job, opt);
+  CHECK(report.bands == 5);
+  // Both through the same file format (float logs), so that only the banding differs.
+  const auto whole = whole_map_file(ex, dir, opt);
+  const auto banded = pipeline::read_detail_maps(report.outputs.at(0));
+  for (std::size_t s = 0; s < 2; ++s) {
+    const double worst = test::max_rotation_deg(banded.details[s], whole.details[s]);
+    CAPTURE(s);
+    CHECK(worst < 2e-4);
+  }
 }

@@ -74,17 +74,7 @@ fmap::Map scalar_map(int w, int h, std::mt19937& rng) {
   return m;
 }
 
-// The largest angle in degrees between the rotations of two quaternion maps.
-double max_angle_deg(const fmap::Map& a, const fmap::Map& b) {
-  double worst = 0;
-  for (std::size_t i = 0; i < a.texel_count(); ++i) {
-    const Quat p{a.get(4 * i), a.get(4 * i + 1), a.get(4 * i + 2), a.get(4 * i + 3)};
-    const Quat q{b.get(4 * i), b.get(4 * i + 1), b.get(4 * i + 2), b.get(4 * i + 3)};
-    worst = std::max(worst, double(ops::angle(ops::mul(ops::normalize(p), ops::conj(q)))) * 180.0 /
-                                3.14159265358979);
-  }
-  return worst;
-}
+using furrow::test::max_rotation_deg;
 
 bool same_bytes(const fmap::Map& a, const fmap::Map& b) {
   return a.byte_size() == b.byte_size() && std::memcmp(a.data(), b.data(), a.byte_size()) == 0;
@@ -98,7 +88,7 @@ TEST_CASE("log maps: exp_map inverts log_map to float rounding, on the canonical
   const fmap::Map l = ops::log_map(q);
   REQUIRE(l.channels() == 3);
   const fmap::Map back = ops::exp_map(l);
-  CHECK(max_angle_deg(back, q) < 1e-4);
+  CHECK(max_rotation_deg(back, q) < 1e-4);
   for (std::size_t i = 0; i < back.texel_count(); ++i) REQUIRE(back.get(4 * i + 3) >= 0.0f);
   CHECK_THROWS_AS(ops::log_map(l), furrow::InternalError);
   CHECK_THROWS_AS(ops::exp_map(q), furrow::InternalError);
@@ -184,7 +174,7 @@ TEST_CASE("carrying, blending and gaining logs agrees with the quaternion path w
       l.gain = gain;
       fmap::Map before = ops::blend(runtime(), q);
       if (gain != 1.0f) before = ops::gain(runtime(), before, gain);
-      CHECK(max_angle_deg(ops::blend_logs(runtime(), l), before) < 1e-4);
+      CHECK(max_rotation_deg(ops::blend_logs(runtime(), l), before) < 1e-4);
     }
 }
 
@@ -201,8 +191,8 @@ TEST_CASE("the log ops in half storage stay within half rounding of their refere
   ops::BlendLogsInput in;
   for (int k = 0; k < 2; ++k) in.logs.push_back(ops::log_map(detail_map(W, H, rng, 30.0f)));
   in.weights = {{0.7f}, {0.6f}};
-  CHECK(max_angle_deg(ops::blend_logs(runtime(), in, half).converted(fmap::Precision::f32),
-                      ops::blend_logs_reference(in)) < 0.1);
+  CHECK(max_rotation_deg(ops::blend_logs(runtime(), in, half).converted(fmap::Precision::f32),
+                         ops::blend_logs_reference(in)) < 0.1);
 }
 
 TEST_CASE("the log ops refuse maps of the wrong shape naming what was expected") {

@@ -10,7 +10,20 @@
 #include <limits>
 #include <random>
 
+#include "furrow/ops/quaternion.hpp"
+
 namespace furrow::test {
+
+double max_rotation_deg(const map::Map& a, const map::Map& b) {
+  double worst = 0;
+  for (std::size_t i = 0; i < a.texel_count(); ++i) {
+    const ops::Quat p{a.get(4 * i), a.get(4 * i + 1), a.get(4 * i + 2), a.get(4 * i + 3)};
+    const ops::Quat q{b.get(4 * i), b.get(4 * i + 1), b.get(4 * i + 2), b.get(4 * i + 3)};
+    worst = std::max(worst, double(ops::angle(ops::mul(ops::normalize(p), ops::conj(q)))) * 180.0 /
+                                3.14159265358979);
+  }
+  return worst;
+}
 
 std::filesystem::path shared_data_dir() {
   if (const char* env = std::getenv("FURROW_SHARED_DATA")) {

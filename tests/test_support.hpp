@@ -31,6 +31,11 @@ std::vector<opencl::DeviceInfo> two_cpu_devices();
 // Largest |a - b| over every value of two maps; infinity on a shape mismatch or a NaN.
 double max_abs_diff(const map::Map& a, const map::Map& b);
 
+// The largest angle in degrees between the rotations of two quaternion maps (4 channels, the
+// first normalized per texel), from the rotation between them: exact near zero, where the
+// angle from a dot product is not.
+double max_rotation_deg(const map::Map& a, const map::Map& b);
+
 // A fresh, empty folder under the system temp dir, removed when the object dies.
 class ScratchDir {
  public:

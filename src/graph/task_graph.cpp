@@ -53,6 +53,13 @@ GroupId TaskGraph::group(std::string name, std::size_t device_bytes) {
   return GroupId{m_groups.size() - 1};
 }
 
+void TaskGraph::add_bytes(GroupId group, std::size_t device_bytes) {
+  if (group.index == 0 || group.index >= m_groups.size())
+    throw InternalError("graph::TaskGraph::add_bytes(): no group " + std::to_string(group.index) +
+                        " needing device memory");
+  m_groups[group.index].bytes += device_bytes;
+}
+
 Task TaskGraph::device(std::string name, GroupId group, DeviceFn fn) {
   m_nodes.push_back(Node{std::move(name), Kind::device, group, std::move(fn), {}, {}, {}});
   return Task(this, m_nodes.size() - 1);

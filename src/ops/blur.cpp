@@ -7,6 +7,7 @@
 
 #include "furrow/error.hpp"
 #include "furrow/map/tile_grid.hpp"
+#include "furrow/ops/tile_chain.hpp"
 #include "tile_io.hpp"
 
 namespace furrow::ops {
@@ -134,23 +135,43 @@ map::Map box_blur_reference(const map::Map& in, float sigma, bool normalize_xyz)
   return out;
 }
 
+int blur_halo(float sigma, const Numerics& nu) {
+  if (blur_algorithm_for(nu.blur, sigma) == BlurAlgorithm::direct) return blur_radius(sigma);
+  int halo = 0;
+  for (int r : box_radii(sigma)) halo += r;
+  return halo;
+}
+
 namespace {
 
-// box5 on the device: per tile, one kernel for the five passes along x (a work-item per four
-// rows) and one for the five along y (per four columns of the core), ping-ponging between two
-// buffers (never the input, which may be the host map itself); the last pass writes the core.
-map::Map box_blur_once(const Target& target, const map::Map& in, float sigma, bool normalize_xyz,
-                       const Numerics& nu, const Schedule& sc) {
+void require_blur_tiles(const DeviceTile& in, const DeviceTile& out) {
+  const map::Rect &i = in.rect, &o = out.rect;
+  if (in.channels != 4 || out.channels != 4 || in.planes != 1 || out.planes != 1 || o.x < i.x ||
+      o.y < i.y || o.x + o.width > i.x + i.width || o.y + o.height > i.y + i.height)
+    throw InternalError(
+        "ops::blur(): the output tile must lie inside the input tile, both with "
+        "4 channels");
+}
+
+// The rows of `in` that the output's rows need: out's rows grown by `halo`, inside in's.
+map::Rect pass_rows(const DeviceTile& in, const DeviceTile& out, int halo) {
+  const int y0 = std::max(in.rect.y, out.rect.y - halo);
+  const int y1 = std::min(in.rect.y + in.rect.height, out.rect.y + out.rect.height + halo);
+  return {in.rect.x, y0, in.rect.width, y1 - y0};
+}
+
+// box5: one kernel for the five passes along x (a work-item per four rows) and one for the five
+// along y (per four columns of the output), ping-ponging between two buffers (never the input,
+// which may be the host map itself); the last pass writes the output.
+void box_blur_chain(TileChain& chain, const DeviceTile& in, const DeviceTile& out, float sigma,
+                    bool normalize_xyz) {
   static_assert(k_box_passes == 5, "kernels/box_blur.cl runs five passes per axis");
   const auto radii = box_radii(sigma);
   int halo = 0;
   for (int r : radii) halo += r;
-  map::Map tmp;
-  const map::Map& src = detail::in_storage(in, nu.storage, tmp);
-  const map::TileGrid grid = detail::op_grid(target, in.width(), in.height(), sc, halo);
-  const std::size_t texel = 4 * map::bytes_per_channel(nu.storage);
-  map::Map out(in.width(), in.height(), 4, nu.storage);
-  std::string options = detail::base_options(nu, sc);
+  const map::Rect hr = pass_rows(in, out, halo);
+  const Schedule& sc = chain.schedule();
+  std::string options = detail::base_options(chain.numerics(), sc);
   if (normalize_xyz) options += " -DNORMALIZE_XYZ";
   const std::size_t wg = sc.work_group_size > 0 ? std::size_t(sc.work_group_size) : 0;
   auto range = [=](int items) {
@@ -160,70 +181,51 @@ map::Map box_blur_once(const Target& target, const map::Map& in, float sigma, bo
   auto set_radii = [radii](cl::Kernel& k, cl_uint first) {
     for (cl_uint i = 0; i < cl_uint(k_box_passes); ++i) k.setArg(first + i, cl_int(radii[i]));
   };
-  graph::TaskGraph g;
-  for (const auto& tile : grid.tiles()) {
-    const map::Rect hr = tile.halo, core = tile.core;
-    const std::size_t halo_bytes = hr.area() * texel, core_bytes = core.area() * texel;
-    const std::size_t device_bytes = 2 * halo_bytes +
-                                     (detail::aliases(target, src, hr) ? 0 : halo_bytes) +
-                                     (detail::aliases(target, out, core) ? 0 : core_bytes);
-    const auto group = g.group("box blur tile " + std::to_string(tile.index), device_bytes);
-    auto buffers = std::make_shared<detail::TileBuffers>();
-    // Slots: 0 the input, 1 and 2 the ping-pong buffers, 3 the core output.
-    auto up = detail::upload_task(g, group, "upload halo", buffers, 0, halo_bytes, 0, src, hr);
-    auto along_x = g.device("box5_h", group, [=](graph::DeviceCall& c) {
-      cl::Kernel k = c.runtime().kernel("box_blur.cl", "box5_h", options);
-      k.setArg(0, buffers->slots[0]);
-      k.setArg(1, buffers->get(c, 1, halo_bytes));
-      k.setArg(2, buffers->get(c, 2, halo_bytes));
-      k.setArg(3, cl_int(hr.width));
-      k.setArg(4, cl_int(hr.height));
-      set_radii(k, 5);
-      cl::Event e;
-      c.queue().enqueueNDRangeKernel(k, cl::NullRange, range((hr.height + 3) / 4), local,
-                                     c.wait_list(), &e);
-      return e;
-    });
-    auto along_y = g.device("box5_v", group, [=, &out](graph::DeviceCall& c) {
-      cl::Kernel k = c.runtime().kernel("box_blur.cl", "box5_v", options);
-      k.setArg(0, buffers->slots[1]);
-      k.setArg(1, buffers->slots[2]);
-      k.setArg(2, buffers->in_place(c, 3, core_bytes, out, core));
-      k.setArg(3, cl_int(hr.width));
-      k.setArg(4, cl_int(hr.height));
-      k.setArg(5, cl_int(core.x - hr.x));
-      k.setArg(6, cl_int(core.width));
-      k.setArg(7, cl_int(core.y - hr.y));
-      k.setArg(8, cl_int(core.y - hr.y + core.height));
-      k.setArg(9, cl_int(core.width));
-      set_radii(k, 10);
-      cl::Event e;
-      c.queue().enqueueNDRangeKernel(k, cl::NullRange, range((core.width + 3) / 4), local,
-                                     c.wait_list(), &e);
-      return e;
-    });
-    up.precede(along_x);
-    along_x.precede(along_y);
-    along_y.precede(detail::download_task(g, group, "download blur", buffers, 3, out, core));
-  }
-  target.run(g);
-  return out;
+  const DeviceTile a = chain.tile(hr, 4), b = chain.tile(hr, 4);
+  const int first = (hr.y - in.rect.y) * in.rect.width;
+  chain.task("box5_h", {in}, {a, b}, [=](graph::DeviceCall& c, const TileBufferAccess& buf) {
+    cl::Kernel k = c.runtime().kernel("box_blur.cl", "box5_h", options);
+    k.setArg(0, buf[in]);
+    k.setArg(1, buf[a]);
+    k.setArg(2, buf[b]);
+    k.setArg(3, cl_int(hr.width));
+    k.setArg(4, cl_int(hr.height));
+    set_radii(k, 5);
+    k.setArg(10, cl_int(first));
+    cl::Event e;
+    c.queue().enqueueNDRangeKernel(k, cl::NullRange, range((hr.height + 3) / 4), local,
+                                   c.wait_list(), &e);
+    return e;
+  });
+  const map::Rect core = out.rect;
+  chain.task("box5_v", {a, b}, {a, b, out}, [=](graph::DeviceCall& c, const TileBufferAccess& buf) {
+    cl::Kernel k = c.runtime().kernel("box_blur.cl", "box5_v", options);
+    k.setArg(0, buf[a]);
+    k.setArg(1, buf[b]);
+    k.setArg(2, buf[out]);
+    k.setArg(3, cl_int(hr.width));
+    k.setArg(4, cl_int(hr.height));
+    k.setArg(5, cl_int(core.x - hr.x));
+    k.setArg(6, cl_int(core.width));
+    k.setArg(7, cl_int(core.y - hr.y));
+    k.setArg(8, cl_int(core.y - hr.y + core.height));
+    k.setArg(9, cl_int(core.width));
+    set_radii(k, 10);
+    cl::Event e;
+    c.queue().enqueueNDRangeKernel(k, cl::NullRange, range((core.width + 3) / 4), local,
+                                   c.wait_list(), &e);
+    return e;
+  });
+  chain.release(a);
+  chain.release(b);
 }
 
-map::Map blur_once(const Target& target, const map::Map& in, float sigma, bool normalize_xyz,
-                   const Numerics& nu, const Schedule& sc) {
-  validate(sc);
-  if (in.channels() != 4)
-    throw InputError("ops::blur(): the map has " + std::to_string(in.channels()) +
-                     " channel(s); expected 4 (m nx, m ny, m nz, m)");
+void direct_blur_chain(TileChain& chain, const DeviceTile& in, const DeviceTile& out, float sigma,
+                       bool normalize_xyz) {
   const int r = blur_radius(sigma);
-  const auto wt = gaussian_weights(sigma);
-  map::Map tmp;
-  const map::Map& src = detail::in_storage(in, nu.storage, tmp);
-  const map::TileGrid grid = detail::op_grid(target, in.width(), in.height(), sc, r);
-  const std::size_t texel = 4 * map::bytes_per_channel(nu.storage);
-  map::Map out(in.width(), in.height(), 4, nu.storage);
-  std::string options = detail::base_options(nu, sc) + " -DRADIUS=" + std::to_string(r);
+  const Schedule& sc = chain.schedule();
+  std::string options =
+      detail::base_options(chain.numerics(), sc) + " -DRADIUS=" + std::to_string(r);
   if (normalize_xyz) options += " -DNORMALIZE_XYZ";
   const std::size_t tpi = std::size_t(sc.texels_per_item);
   // Groups are one row high. Work-group size 0 takes the driver's preferred width: left to
@@ -242,74 +244,101 @@ map::Map blur_once(const Target& target, const map::Map& in, float sigma, bool n
     return cl::NDRange(((std::size_t(w) + 3) / 4 + wg - 1) / wg * wg,
                        (std::size_t(hh) + tpi - 1) / tpi);
   };
-  std::map<int, cl::Buffer> weights;  // per device; only the scheduler thread touches it
-  auto weights_on = [&](graph::DeviceCall& c) -> cl::Buffer& {
-    auto it = weights.find(c.device());
-    if (it == weights.end())
-      it = weights
-               .emplace(c.device(),
-                        cl::Buffer(c.runtime().context(), CL_MEM_READ_ONLY | CL_MEM_COPY_HOST_PTR,
-                                   wt.size() * sizeof(float), const_cast<float*>(wt.data())))
-               .first;
-    return it->second;
+  // The weights, a buffer per device; only the scheduler thread touches the map.
+  struct Weights {
+    std::vector<float> taps;
+    std::map<int, cl::Buffer> buffers;
+    cl::Buffer& on(graph::DeviceCall& c) {
+      auto it = buffers.find(c.device());
+      if (it == buffers.end())
+        it = buffers
+                 .emplace(c.device(),
+                          cl::Buffer(c.runtime().context(), CL_MEM_READ_ONLY | CL_MEM_COPY_HOST_PTR,
+                                     taps.size() * sizeof(float), taps.data()))
+                 .first;
+      return it->second;
+    }
   };
+  auto weights = std::make_shared<Weights>();
+  weights->taps = gaussian_weights(sigma);
+  const map::Rect hr = pass_rows(in, out, r), core = out.rect;
+  const DeviceTile tmp = chain.tile(hr, 4);
+  const int first = (hr.y - in.rect.y) * in.rect.width;
+  chain.task("blur_h", {in}, {tmp}, [=](graph::DeviceCall& c, const TileBufferAccess& buf) {
+    cl::Kernel h = c.runtime().kernel("blur.cl", "blur_h", options);
+    h.setArg(0, buf[in]);
+    h.setArg(1, buf[tmp]);
+    h.setArg(2, cl_int(hr.width));
+    h.setArg(3, cl_int(hr.height));
+    h.setArg(4, weights->on(c));
+    h.setArg(5, cl_int(first));
+    cl::Event e;
+    const std::size_t wg = width_of(h, c);
+    c.queue().enqueueNDRangeKernel(h, cl::NullRange, range_h(hr.width, hr.height, wg),
+                                   cl::NDRange(wg, 1), c.wait_list(), &e);
+    return e;
+  });
+  chain.task("blur_v", {tmp}, {out}, [=](graph::DeviceCall& c, const TileBufferAccess& buf) {
+    cl::Kernel v = c.runtime().kernel("blur.cl", "blur_v", options);
+    v.setArg(0, buf[tmp]);
+    v.setArg(1, buf[out]);
+    v.setArg(2, cl_int(hr.width));
+    v.setArg(3, cl_int(hr.height));
+    v.setArg(4, cl_int(core.x - hr.x));
+    v.setArg(5, cl_int(core.y - hr.y));
+    v.setArg(6, cl_int(core.width));
+    v.setArg(7, cl_int(core.height));
+    v.setArg(8, weights->on(c));
+    cl::Event e;
+    const std::size_t wg = width_of(v, c);
+    c.queue().enqueueNDRangeKernel(v, cl::NullRange, range_v(core.width, core.height, wg),
+                                   cl::NDRange(wg, 1), c.wait_list(), &e);
+    return e;
+  });
+  chain.release(tmp);
+}
+
+// The one-call blur: a chain per tile of the op's grid (upload the halo, blur, download the
+// core, which on zero-copy devices the blur writes in place).
+map::Map blur_once(const Target& target, const map::Map& in, float sigma, bool normalize_xyz,
+                   const Numerics& nu, const Schedule& sc) {
+  map::Map tmp;
+  const map::Map& src = detail::in_storage(in, nu.storage, tmp);
+  const map::TileGrid grid =
+      detail::op_grid(target, in.width(), in.height(), sc, blur_halo(sigma, nu));
+  map::Map out(in.width(), in.height(), 4, nu.storage);
   graph::TaskGraph g;
   for (const auto& tile : grid.tiles()) {
-    const map::Rect hr = tile.halo, core = tile.core;
-    const std::size_t halo_bytes = hr.area() * texel, core_bytes = core.area() * texel;
-    const std::size_t device_bytes = halo_bytes +
-                                     (detail::aliases(target, src, hr) ? 0 : halo_bytes) +
-                                     (detail::aliases(target, out, core) ? 0 : core_bytes);
-    const auto group = g.group("blur tile " + std::to_string(tile.index), device_bytes);
-    auto buffers = std::make_shared<detail::TileBuffers>();
-    auto up = detail::upload_task(g, group, "upload halo", buffers, 0, halo_bytes, 0, src, hr);
-    auto horizontal = g.device("blur_h", group, [=, &weights_on](graph::DeviceCall& c) {
-      cl::Kernel h = c.runtime().kernel("blur.cl", "blur_h", options);
-      h.setArg(0, buffers->slots[0]);
-      h.setArg(1, buffers->get(c, 1, halo_bytes));
-      h.setArg(2, cl_int(hr.width));
-      h.setArg(3, cl_int(hr.height));
-      h.setArg(4, weights_on(c));
-      cl::Event e;
-      const std::size_t wg = width_of(h, c);
-      c.queue().enqueueNDRangeKernel(h, cl::NullRange, range_h(hr.width, hr.height, wg),
-                                     cl::NDRange(wg, 1), c.wait_list(), &e);
-      return e;
-    });
-    auto vertical = g.device("blur_v", group, [=, &weights_on, &out](graph::DeviceCall& c) {
-      cl::Kernel v = c.runtime().kernel("blur.cl", "blur_v", options);
-      v.setArg(0, buffers->slots[1]);
-      v.setArg(1, buffers->in_place(c, 2, core_bytes, out, core));
-      v.setArg(2, cl_int(hr.width));
-      v.setArg(3, cl_int(hr.height));
-      v.setArg(4, cl_int(core.x - hr.x));
-      v.setArg(5, cl_int(core.y - hr.y));
-      v.setArg(6, cl_int(core.width));
-      v.setArg(7, cl_int(core.height));
-      v.setArg(8, weights_on(c));
-      cl::Event e;
-      const std::size_t wg = width_of(v, c);
-      c.queue().enqueueNDRangeKernel(v, cl::NullRange, range_v(core.width, core.height, wg),
-                                     cl::NDRange(wg, 1), c.wait_list(), &e);
-      return e;
-    });
-    auto down = detail::download_task(g, group, "download blur", buffers, 2, out, core);
-    up.precede(horizontal);
-    horizontal.precede(vertical);
-    vertical.precede(down);
+    TileChain chain(target, g, "blur tile " + std::to_string(tile.index), nu, sc);
+    const DeviceTile halo = chain.upload(src, tile.halo, 4, src.width());
+    const DeviceTile core = chain.host_tile(out, tile.core, 4, out.width());
+    blur(chain, halo, core, sigma, normalize_xyz);
+    chain.download(core, out, tile.core);
   }
   target.run(g);
   return out;
 }
+
 }  // namespace
+
+void blur(TileChain& chain, const DeviceTile& in, const DeviceTile& out, float sigma,
+          bool normalize_xyz) {
+  require_blur_tiles(in, out);
+  if (blur_algorithm_for(chain.numerics().blur, sigma) == BlurAlgorithm::box5)
+    box_blur_chain(chain, in, out, sigma, normalize_xyz);
+  else
+    direct_blur_chain(chain, in, out, sigma, normalize_xyz);
+}
 
 map::Map blur(const Target& target, const map::Map& in, float sigma, bool normalize_xyz,
               const Numerics& nu, const Schedule& sc) {
   validate(sc);
+  if (in.channels() != 4)
+    throw InputError("ops::blur(): the map has " + std::to_string(in.channels()) +
+                     " channel(s); expected 4 (m nx, m ny, m nz, m)");
+  blur_radius(sigma);  // the range check, before any tile
   return detail::with_smaller_tiles_on_oom("ops::blur()", sc, [&](const Schedule& s) {
-    return blur_algorithm_for(nu.blur, sigma) == BlurAlgorithm::box5
-               ? box_blur_once(target, in, sigma, normalize_xyz, nu, s)
-               : blur_once(target, in, sigma, normalize_xyz, nu, s);
+    return blur_once(target, in, sigma, normalize_xyz, nu, s);
   });
 }
 

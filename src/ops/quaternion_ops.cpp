@@ -84,6 +84,13 @@ map::Map build_detail(const Target& target, const map::Map& n_s, const map::Map&
       [&](graph::DeviceCall&, cl::Kernel& k, int a) { k.setArg(a, threshold); });
 }
 
+void build_detail(TileChain& chain, const DeviceTile& n_s, const DeviceTile& n_prev,
+                  const DeviceTile& out, float threshold) {
+  detail::elementwise(
+      chain, "build_detail", {&n_s, &n_prev}, out,
+      [threshold](graph::DeviceCall&, cl::Kernel& k, int a) { k.setArg(a, threshold); });
+}
+
 // --- cancel
 map::Map cancel_reference(const map::Map& q_i, const map::Map& q_0, CancelForm form,
                           const map::Map* n_0, const map::Map* n_i) {
@@ -120,6 +127,16 @@ map::Map cancel(const Target& target, const map::Map& q_i, const map::Map& q_0, 
       target, "cancel_frame",
       {PlaneGroup{{&q_i}}, PlaneGroup{{&q_0}}, PlaneGroup{{n_0}}, PlaneGroup{{n_i}}}, w, h, 4, nu,
       sc);
+}
+
+void cancel(TileChain& chain, const DeviceTile& q_i, const DeviceTile& q_0, CancelForm form,
+            const DeviceTile* n_0, const DeviceTile* n_i, const DeviceTile& out) {
+  if (form == CancelForm::object) {
+    detail::elementwise(chain, "cancel_object", {&q_i, &q_0}, out);
+    return;
+  }
+  if (!n_0 || !n_i) throw InternalError("ops::cancel(): the frame form needs n_0 and n_i");
+  detail::elementwise(chain, "cancel_frame", {&q_i, &q_0, n_0, n_i}, out);
 }
 
 // --- frame carry

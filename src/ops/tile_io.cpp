@@ -92,6 +92,11 @@ cl::Buffer& TileBuffers::get(graph::DeviceCall& call, std::size_t slot, std::siz
   return slots[slot];
 }
 
+cl::Buffer& TileBuffers::at(graph::DeviceCall& call, std::size_t slot) {
+  const SlotInfo& i = info.at(slot);
+  return i.host ? in_place(call, slot, i.bytes, *i.host, i.rect) : get(call, slot, i.bytes);
+}
+
 namespace {
 bool zero_copy_device(const opencl::Runtime& rt) {
   const char* env = std::getenv("FURROW_ZERO_COPY");
@@ -133,64 +138,6 @@ bool aliases(const Target& target, const map::Map& m, const map::Rect& r) {
 map::TileGrid op_grid(const Target& target, int width, int height, const Schedule& sc, int halo) {
   return zero_copy(target) ? map::TileGrid::bands(width, height, sc.tile_size, halo)
                            : map::TileGrid(width, height, sc.tile_size, halo);
-}
-
-namespace {
-std::array<std::size_t, 3> rect_origin(const map::Rect& r, std::size_t texel) {
-  return {std::size_t(r.x) * texel, std::size_t(r.y), 0};
-}
-std::array<std::size_t, 3> rect_region(const map::Rect& r, std::size_t texel) {
-  return {std::size_t(r.width) * texel, std::size_t(r.height), 1};
-}
-}  // namespace
-
-graph::Task upload_task(graph::TaskGraph& g, graph::GroupId group, const std::string& name,
-                        std::shared_ptr<TileBuffers> buffers, std::size_t slot,
-                        std::size_t slot_bytes, std::size_t offset, const map::Map& m,
-                        const map::Rect& r) {
-  return g.device(name, group, [=, &m](graph::DeviceCall& c) {
-    const std::size_t texel = std::size_t(m.channels()) * map::bytes_per_channel(m.precision());
-    cl::Event e;
-    if (offset == 0) {
-      buffers->in_place(c, slot, slot_bytes, m, r);
-      if (buffers->is_aliased(slot)) {  // zero copy: nothing to move, only the order to keep
-        c.queue(opencl::QueueRole::upload).enqueueMarkerWithWaitList(c.wait_list(), &e);
-        return e;
-      }
-    }
-    cl::Buffer& b = buffers->get(c, slot, slot_bytes);
-    c.queue(opencl::QueueRole::upload)
-        .enqueueWriteBufferRect(b, CL_FALSE, {offset, 0, 0}, rect_origin(r, texel),
-                                rect_region(r, texel), std::size_t(r.width) * texel, 0,
-                                std::size_t(m.width()) * texel, 0, m.data(), c.wait_list(), &e);
-    c.moved(r.area() * texel);
-    return e;
-  });
-}
-
-graph::Task download_task(graph::TaskGraph& g, graph::GroupId group, const std::string& name,
-                          std::shared_ptr<TileBuffers> buffers, std::size_t slot, map::Map& m,
-                          const map::Rect& r) {
-  return g.device(name, group, [=, &m](graph::DeviceCall& c) {
-    const std::size_t texel = std::size_t(m.channels()) * map::bytes_per_channel(m.precision());
-    cl::Event e;
-    if (buffers->is_aliased(slot)) {
-      // Zero copy: mapping makes the device's writes visible in the host map; nothing moves.
-      auto& q = c.queue(opencl::QueueRole::download);
-      cl::Event mapped;
-      void* p = q.enqueueMapBuffer(buffers->slots[slot], CL_FALSE, CL_MAP_READ, 0, r.area() * texel,
-                                   c.wait_list(), &mapped);
-      const std::vector<cl::Event> after{mapped};
-      q.enqueueUnmapMemObject(buffers->slots[slot], p, &after, &e);
-      return e;
-    }
-    c.queue(opencl::QueueRole::download)
-        .enqueueReadBufferRect(buffers->slots.at(slot), CL_FALSE, {0, 0, 0}, rect_origin(r, texel),
-                               rect_region(r, texel), std::size_t(r.width) * texel, 0,
-                               std::size_t(m.width()) * texel, 0, m.data(), c.wait_list(), &e);
-    c.moved(r.area() * texel);
-    return e;
-  });
 }
 
 void check_blend_weights(const char* op, const std::vector<std::vector<float>>& weights,
@@ -242,14 +189,51 @@ ExtraArgs blend_args(const std::vector<std::vector<float>>& weights, std::size_t
   };
 }
 
+void elementwise(TileChain& chain, const std::string& kernel_name,
+                 const std::vector<const DeviceTile*>& inputs, const DeviceTile& out,
+                 const ExtraArgs& set_extra, int texels_per_item) {
+  const std::size_t n = out.texels();
+  std::vector<DeviceTile> reads;
+  std::vector<int> present;  // per input: 1 when given
+  for (const DeviceTile* t : inputs) {
+    present.push_back(t != nullptr);
+    if (!t) continue;
+    if (t->rect.width != out.rect.width || t->rect.height != out.rect.height)
+      throw InternalError("ops::" + kernel_name + "(): an input tile is " +
+                          std::to_string(t->rect.width) + "x" + std::to_string(t->rect.height) +
+                          " but the output is " + std::to_string(out.rect.width) + "x" +
+                          std::to_string(out.rect.height));
+    reads.push_back(*t);
+  }
+  const std::string options = base_options(chain.numerics(), chain.schedule());
+  const Schedule sc = chain.schedule();
+  const std::size_t per = std::size_t(texels_per_item > 0 ? texels_per_item : sc.texels_per_item);
+  chain.task(kernel_name, reads, {out}, [=](graph::DeviceCall& c, const TileBufferAccess& b) {
+    cl::Kernel kernel = c.runtime().kernel("quaternion_ops.cl", kernel_name, options);
+    int arg = 0;
+    std::size_t next = 0;
+    // An absent input (no regions) gets the output's buffer, which the kernel never
+    // reads then.
+    for (int p : present) kernel.setArg(arg++, p ? b[reads[next++]] : b[out]);
+    kernel.setArg(arg++, b[out]);
+    kernel.setArg(arg++, cl_int(n));
+    if (set_extra) set_extra(c, kernel, arg);
+    const std::size_t items = (n + per - 1) / per;
+    cl::Event e;
+    c.queue().enqueueNDRangeKernel(kernel, cl::NullRange, global_1d(items, sc), local_1d(sc),
+                                   c.wait_list(), &e);
+    return e;
+  });
+}
+
 namespace {
+// The one-call op: a chain per tile of the op's grid (upload the inputs, the kernel, download
+// the output, which on zero-copy devices the kernel writes in place).
 map::Map run_elementwise_once(const Target& target, const std::string& kernel_name,
                               const std::vector<PlaneGroup>& inputs, int width, int height,
                               int out_channels, const Numerics& nu, const Schedule& sc,
                               const ExtraArgs& set_extra, int texels_per_item) {
   const map::TileGrid grid = op_grid(target, width, height, sc, 0);
-  const std::size_t bpc = map::bytes_per_channel(nu.storage);
-  const std::string options = base_options(nu, sc);
   map::Map out(width, height, out_channels, nu.storage);
   // Inputs converted to the storage precision once, not per tile.
   std::vector<std::vector<map::Map>> converted(inputs.size());
@@ -261,47 +245,20 @@ map::Map run_elementwise_once(const Target& target, const std::string& kernel_na
   }
   graph::TaskGraph g;
   for (const auto& tile : grid.tiles()) {
-    const std::size_t n = tile.core.area();
-    // A slot per input group (4 bytes for an empty one), then the output.
-    std::vector<std::size_t> slot_bytes;
-    std::size_t total = 0;  // device memory: what is not used in place
-    for (const auto& h : host) {
-      slot_bytes.push_back(h.empty() ? 4 : h.size() * n * std::size_t(h[0]->channels()) * bpc);
-      if (!(h.size() == 1 && aliases(target, *h[0], tile.core))) total += slot_bytes.back();
-    }
-    slot_bytes.push_back(n * std::size_t(out_channels) * bpc);
-    if (!aliases(target, out, tile.core)) total += slot_bytes.back();
-    const auto group = g.group(kernel_name + " tile " + std::to_string(tile.index), total);
-    auto buffers = std::make_shared<TileBuffers>();
-    std::vector<graph::Task> uploads;
+    TileChain chain(target, g, kernel_name + " tile " + std::to_string(tile.index), nu, sc);
+    std::vector<DeviceTile> tiles(host.size());
+    std::vector<const DeviceTile*> args;
     for (std::size_t gi = 0; gi < host.size(); ++gi) {
-      const std::size_t channels = host[gi].empty() ? 1 : std::size_t(host[gi][0]->channels());
-      for (std::size_t k = 0; k < host[gi].size(); ++k)
-        uploads.push_back(upload_task(g, group, "upload " + kernel_name, buffers, gi,
-                                      slot_bytes[gi], k * n * channels * bpc, *host[gi][k],
-                                      tile.core));
+      if (host[gi].empty()) {
+        args.push_back(nullptr);
+        continue;
+      }
+      tiles[gi] = chain.upload_planes(host[gi], tile.core, host[gi][0]->channels(), width);
+      args.push_back(&tiles[gi]);
     }
-    const std::size_t out_slot = host.size();
-    auto launch = g.device(kernel_name, group, [=, &set_extra, &out](graph::DeviceCall& c) {
-      cl::Kernel kernel = c.runtime().kernel("quaternion_ops.cl", kernel_name, options);
-      for (std::size_t gi = 0; gi < out_slot; ++gi) buffers->get(c, gi, slot_bytes[gi]);
-      buffers->in_place(c, out_slot, slot_bytes[out_slot], out, tile.core);
-      int arg = 0;
-      for (std::size_t gi = 0; gi <= out_slot; ++gi) kernel.setArg(arg++, buffers->slots[gi]);
-      kernel.setArg(arg++, cl_int(n));
-      if (set_extra) set_extra(c, kernel, arg);
-      const std::size_t per =
-          std::size_t(texels_per_item > 0 ? texels_per_item : sc.texels_per_item);
-      const std::size_t items = (n + per - 1) / per;
-      cl::Event e;
-      c.queue().enqueueNDRangeKernel(kernel, cl::NullRange, global_1d(items, sc), local_1d(sc),
-                                     c.wait_list(), &e);
-      return e;
-    });
-    for (auto& u : uploads) u.precede(launch);
-    auto down =
-        download_task(g, group, "download " + kernel_name, buffers, out_slot, out, tile.core);
-    launch.precede(down);
+    const DeviceTile result = chain.host_tile(out, tile.core, out_channels, width);
+    elementwise(chain, kernel_name, args, result, set_extra, texels_per_item);
+    chain.download(result, out, tile.core);
   }
   target.run(g);
   return out;

@@ -13,6 +13,7 @@
 #include "furrow/opencl/runtime.hpp"
 #include "furrow/ops/op_options.hpp"
 #include "furrow/ops/target.hpp"
+#include "furrow/ops/tile_chain.hpp"
 
 namespace furrow::ops::detail {
 
@@ -32,6 +33,15 @@ cl::NDRange local_1d(const Schedule& sc);
 struct TileBuffers {
   std::vector<cl::Buffer> slots;
   std::vector<char> aliased;  // per slot: the buffer is the host map's own memory
+  // Per slot, as a TileChain laid it out when the graph was built: its bytes and, for a slot in
+  // place over a host map, the map and rect (read only when the tasks run).
+  struct SlotInfo {
+    std::size_t bytes = 0;
+    const map::Map* host = nullptr;
+    map::Rect rect;
+  };
+  std::vector<SlotInfo> info;
+  cl::Buffer& at(graph::DeviceCall& call, std::size_t slot);  // by `info`
   cl::Buffer& get(graph::DeviceCall& call, std::size_t slot, std::size_t bytes);
   // Zero copy: on a host-unified device, rect r of m, when it is contiguous (full rows), becomes
   // a buffer over m's own memory (CL_MEM_USE_HOST_PTR); else a pooled buffer as get().
@@ -48,16 +58,6 @@ bool zero_copy(const Target& target);
 bool aliases(const Target& target, const map::Map& m, const map::Rect& r);
 // The op's tile grid: bands on zero-copy targets, square tiles elsewhere.
 map::TileGrid op_grid(const Target& target, int width, int height, const Schedule& sc, int halo);
-
-// A device task copying rect r of host map m into slot `slot` (of slot_bytes) at `offset`.
-graph::Task upload_task(graph::TaskGraph& g, graph::GroupId group, const std::string& name,
-                        std::shared_ptr<TileBuffers> buffers, std::size_t slot,
-                        std::size_t slot_bytes, std::size_t offset, const map::Map& m,
-                        const map::Rect& r);
-// A device task copying the dense buffer of `slot` into rect r of host map m.
-graph::Task download_task(graph::TaskGraph& g, graph::GroupId group, const std::string& name,
-                          std::shared_ptr<TileBuffers> buffers, std::size_t slot, map::Map& m,
-                          const map::Rect& r);
 
 // Extra kernel arguments after (inputs..., out, n), set on the device the tile runs on.
 using ExtraArgs = std::function<void(graph::DeviceCall&, cl::Kernel&, int)>;
@@ -78,6 +78,14 @@ ExtraArgs blend_args(const std::vector<std::vector<float>>& weights, std::size_t
 struct PlaneGroup {
   std::vector<const map::Map*> maps;  // all of the output's size, the same channel count
 };
+
+// `kernel_name` of kernels/quaternion_ops.cl on a chain (texels_per_item: the kernel's own fixed
+// count, 0 for the schedule's): arguments are the inputs' buffers (nullptr: an input the kernel
+// does not read, such as no regions), the output's, n (out's texels), then
+// `set_extra(kernel, index)`, which is kept until the graph runs.
+void elementwise(TileChain& chain, const std::string& kernel_name,
+                 const std::vector<const DeviceTile*>& inputs, const DeviceTile& out,
+                 const ExtraArgs& set_extra = {}, int texels_per_item = 0);
 
 // Runs `kernel_name` of kernels/quaternion_ops.cl tile by tile (texels_per_item: the kernel's
 // own fixed count, 0 for the schedule's): arguments are the groups'

@@ -2,19 +2,21 @@
 
 #include <algorithm>
 #include <array>
+#include <cstdint>
 #include <filesystem>
 #include <memory>
 #include <mutex>
 
 #include "furrow/error.hpp"
-#include "furrow/graph/host_span.hpp"
 #include "furrow/map/exr_io.hpp"
 #include "furrow/map/exr_row_reader.hpp"
 #include "furrow/map/exr_tile_writer.hpp"
 #include "furrow/map/image_io.hpp"
 #include "furrow/map/tile_grid.hpp"
 #include "furrow/ops/blur.hpp"
+#include "furrow/ops/quaternion_ops.hpp"
 #include "furrow/ops/support.hpp"
+#include "furrow/ops/tile_chain.hpp"
 #include "furrow/pipeline/detail_file.hpp"
 
 namespace furrow::pipeline {
@@ -54,15 +56,6 @@ class RowSource {
   map::Map m_whole;
   int m_width = 0, m_height = 0;
 };
-
-map::Map crop_rows(const map::Map& m, int y0, int rows) {
-  map::Map out(m.width(), rows, m.channels(), m.precision());
-  const std::size_t row =
-      std::size_t(m.width()) * std::size_t(m.channels()) * map::bytes_per_channel(m.precision());
-  std::copy_n(static_cast<const unsigned char*>(m.data()) + std::size_t(y0) * row,
-              std::size_t(rows) * row, static_cast<unsigned char*>(out.data()));
-  return out;
-}
 
 void require_size(const RowSource& a, const RowSource& b) {
   if (a.width() != b.width() || a.height() != b.height())
@@ -108,17 +101,118 @@ ExtractFilesReport extract_files(const ops::Target& target, const ExtractFiles& 
   ExtractOptions opt = options;
   // Sigmas from the whole map's size, not a band's.
   opt.sigmas = report.sigmas = resolve_sigmas(options, report.width, report.height);
-  report.halo = ops::blur_radius(opt.sigmas.back());
+  const std::size_t scales = opt.sigmas.size(), K = expressions.size();
+  report.halo = 0;
+  for (float sigma : opt.sigmas)
+    report.halo = std::max(report.halo, ops::blur_halo(sigma, opt.numerics));
+  const int W = report.width;
+
+  // Per band: read (decode the rows with their halo, as supported normals in the storage
+  // precision), the band's chain on the device (every scale's blur, build and cancel, the maps
+  // staying on the device between ops), then the details as the file's logs, then write
+  // (encode the kept rows). A band reads only once the band bands_in_flight before it is
+  // written, which bounds host memory; the chains run under the memory budget.
+  struct Band {
+    map::Map support, neutral;
+    std::vector<map::Map> expressions;
+    // Per expression and scale, the core rows: the cancelled details and the frames N_s,
+    // which the chain writes (in place on zero-copy devices).
+    std::vector<std::vector<map::Map>> details, frames;
+    std::vector<std::vector<map::Map>> kept;  // per expression: the file's layers
+    long long bad_neutral = 0;
+    std::vector<long long> bad;
+  };
+  auto rows_of = [&](int rows, int b) {
+    const int y0 = b * rows, y1 = std::min(report.height, y0 + rows);
+    return std::array<int, 4>{y0, y1, std::max(0, y0 - report.halo),
+                              std::min(report.height, y1 + report.halo)};
+  };
+  // The band's chain; returns its downloads and the uploads, which its read precedes.
+  struct Chain {
+    std::size_t device_bytes = 0;
+    std::vector<graph::Task> uploads, downloads;
+  };
+  auto add_chain = [&](graph::TaskGraph& g, int rows, int b, Band& band) {
+    const auto [y0, y1, h0, h1] = rows_of(rows, b);
+    ops::TileChain chain(target, g, "band " + std::to_string(b), opt.numerics, opt.schedule);
+    const map::Rect whole{0, 0, W, h1 - h0}, core{0, y0 - h0, W, y1 - y0}, out{0, 0, W, y1 - y0};
+    Chain result;
+    auto upload = [&](const map::Map& m) {
+      const ops::DeviceTile t = chain.upload(m, whole, 4, W);
+      result.uploads.push_back(chain.writer(t));
+      const ops::DeviceTile c = chain.tile(core, 4);
+      chain.copy(t, core, c);
+      return std::make_pair(t, c);
+    };
+    const auto [n0, n0_core] = upload(band.neutral);
+    std::vector<ops::DeviceTile> e0, prev_e;
+    for (std::size_t i = 0; i < K; ++i) {
+      const auto [t, c] = upload(band.expressions[i]);
+      e0.push_back(t);
+      prev_e.push_back(c);
+    }
+    ops::DeviceTile prev_n = n0_core;
+    for (std::size_t s = 0; s < scales; ++s) {
+      const float sigma = opt.sigmas[s];
+      const ops::DeviceTile n_s = chain.tile(core, 4), q0 = chain.tile(core, 4);
+      ops::blur(chain, n0, n_s, sigma, true);
+      ops::build_detail(chain, n_s, prev_n, q0, opt.confidence_threshold);
+      chain.release(prev_n);
+      for (std::size_t i = 0; i < K; ++i) {
+        const ops::DeviceTile e_s = chain.host_tile(band.frames[i][s], out, 4, W, core);
+        ops::blur(chain, e0[i], e_s, sigma, true);
+        const ops::DeviceTile qi = chain.tile(core, 4);
+        ops::build_detail(chain, e_s, prev_e[i], qi, opt.confidence_threshold);
+        chain.release(prev_e[i]);
+        const ops::DeviceTile d = chain.host_tile(band.details[i][s], out, 4, W, core);
+        ops::cancel(chain, qi, q0, opt.form, &n_s, &e_s, d);
+        chain.release(qi);
+        result.downloads.push_back(chain.download(d, band.details[i][s], out));
+        result.downloads.push_back(chain.download(e_s, band.frames[i][s], out));
+        prev_e[i] = e_s;
+      }
+      chain.release(q0);
+      prev_n = n_s;
+    }
+    result.device_bytes = chain.device_bytes();
+    return result;
+  };
+
+  // Band rows: the job's, or about tile_size^2 texels, in whole 64-row file tiles, fewer while
+  // a band's chain would not fit the memory budget.
+  std::size_t budget = SIZE_MAX;
+  for (std::size_t d = 0; d < target.executor().devices().size(); ++d)
+    budget = std::min(budget, target.executor().budget(d));
+  auto chain_bytes = [&](int rows) {  // the most any band's chain needs
+    std::size_t most = 0;
+    for (int b = 0; b * rows < report.height; ++b) {
+      graph::TaskGraph scratch;
+      Band band;
+      band.expressions.resize(K);
+      band.details.assign(K, std::vector<map::Map>(scales));
+      band.frames.assign(K, std::vector<map::Map>(scales));
+      most = std::max(most, add_chain(scratch, rows, b, band).device_bytes);
+    }
+    return most;
+  };
   const long long texels = (long long)opt.schedule.tile_size * opt.schedule.tile_size;
-  int rows = job.band_rows > 0 ? job.band_rows : int(texels / std::max(1, report.width));
-  rows = std::max(64, (rows + 63) / 64 * 64);  // whole 64-row file tiles per band
+  int rows = job.band_rows > 0 ? job.band_rows : int(texels / std::max(1, W));
+  rows = std::max(64, (rows + 63) / 64 * 64);
+  if (job.band_rows <= 0)
+    while (rows > 64 && chain_bytes(rows) > budget) rows -= 64;
+  if (chain_bytes(rows) > budget)
+    throw graph::BudgetError(
+        "pipeline::extract_files(): a band of " + std::to_string(rows) + " rows of " +
+        std::to_string(W) + " texels needs " + std::to_string(chain_bytes(rows) >> 20) +
+        " MiB of device memory but the budget is " + std::to_string(budget >> 20) +
+        " MiB; raise --memory-budget or use smaller bands");
   report.band_rows = rows;
   report.bands = (report.height + rows - 1) / rows;
   if (job.progress) job.progress(0, report.bands);  // the loop starts (its clock, a bar)
 
   // The output files, encoded tile by tile as the bands finish.
   std::vector<std::unique_ptr<map::ExrTileWriter>> writers;
-  const auto layers = detail_layers(opt.sigmas.size());
+  const auto layers = detail_layers(scales);
   for (const auto& [name, file] : job.expressions) {
     auto attributes = job.attributes;
     attributes["furrow.expression"] = name;
@@ -133,64 +227,65 @@ ExtractFilesReport extract_files(const ops::Target& target, const ExtractFiles& 
     report.outputs.push_back(path);
   }
 
-  // Per band: read (decode the rows with their halo), extract (the device work, through
-  // `target`), write (encode the kept rows); a band reads only once the band bands_in_flight
-  // before it is written, which bounds host memory.
-  struct Band {
-    map::Map support, neutral;
-    std::vector<map::Map> expressions;
-    std::vector<std::vector<map::Map>> kept;  // per expression: details then frames, core rows
-    long long bad_neutral = 0;
-    std::vector<long long> bad;
-  };
+  // Sized before the graph is built: the chains hold the addresses of the bands' maps.
   std::vector<Band> bands(std::size_t(report.bands));
   std::mutex mutex;  // guards `done`
   int done = 0;
-  auto rows_of = [&](int b) {
-    const int y0 = b * rows, y1 = std::min(report.height, y0 + rows);
-    return std::array<int, 4>{y0, y1, std::max(0, y0 - report.halo),
-                              std::min(report.height, y1 + report.halo)};
-  };
+  const map::Precision storage = opt.numerics.storage;
   graph::TaskGraph g;
   std::vector<graph::Task> writes;
   const int in_flight = std::max(1, job.bands_in_flight);
   for (int b = 0; b < report.bands; ++b) {
     const std::string name = " band " + std::to_string(b);
+    Band& band = bands[std::size_t(b)];
+    band.expressions.resize(K);
+    band.details.assign(K, std::vector<map::Map>(scales));
+    band.frames.assign(K, std::vector<map::Map>(scales));
     auto read = g.host("read" + name, [&, b] {
-      const auto [y0, y1, h0, h1] = rows_of(b);
+      const auto [y0, y1, h0, h1] = rows_of(rows, b);
       Band& band = bands[std::size_t(b)];
       if (mask) band.support = mask->rows(h0, h1);
       const map::Map* sp = mask ? &band.support : nullptr;
-      band.neutral = neutral.rows(h0, h1);
-      band.bad_neutral = ops::count_bad_normals(band.neutral, sp, y0 - h0, y1 - h0);
-      for (auto& e : expressions) {
-        band.expressions.push_back(e->rows(h0, h1));
-        band.bad.push_back(ops::count_bad_normals(band.expressions.back(), sp, y0 - h0, y1 - h0));
+      auto prepare = [&](const map::Map& normals) {
+        return ops::supported_normals(normals, sp).map.converted(storage);
+      };
+      {
+        const map::Map rows_read = neutral.rows(h0, h1);
+        band.bad_neutral = ops::count_bad_normals(rows_read, sp, y0 - h0, y1 - h0);
+        band.neutral = prepare(rows_read);
+      }
+      for (std::size_t i = 0; i < K; ++i) {
+        const map::Map rows_read = expressions[i]->rows(h0, h1);
+        band.bad.push_back(ops::count_bad_normals(rows_read, sp, y0 - h0, y1 - h0));
+        band.expressions[i] = prepare(rows_read);
+        for (std::size_t s = 0; s < scales; ++s) {
+          band.details[i][s] = map::Map(W, y1 - y0, 4, storage);
+          band.frames[i][s] = map::Map(W, y1 - y0, 4, storage);
+        }
       }
     });
-    auto extract = g.host("extract" + name, [&, b] {
-      const auto [y0, y1, h0, h1] = rows_of(b);
+    const Chain chain = add_chain(g, rows, b, band);
+    for (const auto& u : chain.uploads) read.precede(u);
+    // The device is done with the band's inputs once the chain's downloads are: what is left
+    // becomes the file's layers on this band's own thread, not in the ordered writes.
+    auto logs = g.host("to the file's logs" + name, [&, b] {
       Band& band = bands[std::size_t(b)];
-      const map::Map* sp = mask ? &band.support : nullptr;
-      const ScaleStack n0 = build_scales(target, band.neutral, sp, opt);
-      for (const auto& e : band.expressions) {
-        const DetailMaps d = extract_expression(target, n0, build_scales(target, e, sp, opt), opt);
-        DetailMaps core;  // the band's own rows, without the halo
-        for (const auto& q : d.details) core.details.push_back(crop_rows(q, y0 - h0, y1 - y0));
-        for (const auto& f : d.frames) core.frames.push_back(crop_rows(f, y0 - h0, y1 - y0));
-        // In the file's precision here, on the band's own thread, not in the ordered writes.
-        const graph::HostSpan span(target.executor(), "to the file's logs" + name,
-                                   graph::HostSpan::Kind::work);
+      band.neutral = map::Map();
+      band.support = map::Map();
+      for (auto& e : band.expressions) e = map::Map();
+      for (std::size_t i = 0; i < K; ++i) {
+        DetailMaps core;
+        core.details = std::move(band.details[i]);
+        core.frames = std::move(band.frames[i]);
         auto file_maps = detail_file_maps(std::move(core));
         for (auto& m : file_maps)
           if (m.precision() != opt.file_precision) m = m.converted(opt.file_precision);
         band.kept.push_back(std::move(file_maps));
       }
-      band.neutral = map::Map();
-      band.expressions.clear();
     });
+    for (auto d : chain.downloads) d.precede(logs);
     auto write = g.host("write" + name, [&, b] {
-      const auto [y0, y1, h0, h1] = rows_of(b);
+      const auto [y0, y1, h0, h1] = rows_of(rows, b);
       (void)h0;
       (void)h1;
       Band& band = bands[std::size_t(b)];
@@ -204,16 +299,15 @@ ExtractFilesReport extract_files(const ops::Target& target, const ExtractFiles& 
       ++done;
       if (job.progress) job.progress(done, report.bands);
     });
-    read.precede(extract);
-    extract.precede(write);
+    logs.precede(write);
     if (b >= in_flight) writes[std::size_t(b - in_flight)].precede(read);
     // Bands are encoded in order, so that the file's chunks are laid out the same way on
     // every run: a rerun writes the same bytes.
     if (b > 0) writes.back().precede(write);
     writes.push_back(write);
   }
-  // Host tasks on the target's own executor: the trace shows decoding and encoding beside the
-  // device work of the bands' ops, which run (re-entrantly) on the same executor and budget.
+  // One graph for the whole extraction on the target's executor: the trace shows decoding,
+  // each band's device chain and encoding side by side.
   target.run(g);
   for (auto& w : writers) w->commit();
 

@@ -106,6 +106,9 @@ class TaskGraph {
   TaskGraph();
   // A group needing `device_bytes` of device buffers; admitted in creation order.
   GroupId group(std::string name, std::size_t device_bytes);
+  // More device bytes for a group whose tasks are added one op at a time (ops::TileChain):
+  // the executor reads the total when the graph runs.
+  void add_bytes(GroupId group, std::size_t device_bytes);
   Task device(std::string name, GroupId group, DeviceFn fn);
   Task host(std::string name, HostFn fn, GroupId group = {});
   void edge(std::size_t from, std::size_t to);

@@ -14,6 +14,7 @@
 #include "furrow/map/map.hpp"
 #include "furrow/ops/op_options.hpp"
 #include "furrow/ops/target.hpp"
+#include "furrow/ops/tile_chain.hpp"
 
 namespace furrow::ops {
 
@@ -30,6 +31,16 @@ constexpr int k_box_passes = 5;
 std::vector<int> box_radii(float sigma);
 // The CPU reference of box5: the running-sum box passes along x, then along y.
 map::Map box_blur_reference(const map::Map& in, float sigma, bool normalize_xyz);
+
+// The halo a tile needs around the texels it keeps for a blur of `sigma` with numerics.blur's
+// algorithm: blur_radius(sigma) for the direct blur, the box radii's sum for box5.
+int blur_halo(float sigma, const Numerics& numerics);
+
+// On a chain (ops/tile_chain.hpp): out's rect, inside in's, blurred from in's texels, both 4
+// channels; texels outside in.rect count as zero, so its edges must be the map's or at least
+// blur_halo() from out.rect. The same texels whatever the tiles (box5: within float rounding).
+void blur(TileChain& chain, const DeviceTile& in, const DeviceTile& out, float sigma,
+          bool normalize_xyz);
 
 // On the device, tile by tile, with numerics.blur's algorithm; the result has numerics.storage
 // precision.

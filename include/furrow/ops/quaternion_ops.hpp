@@ -12,6 +12,7 @@
 #include "furrow/map/map.hpp"
 #include "furrow/ops/op_options.hpp"
 #include "furrow/ops/target.hpp"
+#include "furrow/ops/tile_chain.hpp"
 
 namespace furrow::ops {
 
@@ -20,6 +21,9 @@ namespace furrow::ops {
 map::Map build_detail_reference(const map::Map& n_s, const map::Map& n_prev, float threshold);
 map::Map build_detail(const Target& target, const map::Map& n_s, const map::Map& n_prev,
                       float threshold, const Numerics& nu = {}, const Schedule& sc = {});
+// On a chain (ops/tile_chain.hpp): tiles of the same size; the same texels as the call above.
+void build_detail(TileChain& chain, const DeviceTile& n_s, const DeviceTile& n_prev,
+                  const DeviceTile& out, float threshold);
 
 // --- cancel (docs/method.md 3). Object space: q_i (x) conj(q_0). Frame form: q_i (x) conj(r q_0
 // conj(r)), r = rot(n_0 -> n_i), the shortest arc between the neutral's and the expression's
@@ -33,6 +37,8 @@ map::Map cancel_reference(const map::Map& q_i, const map::Map& q_0, CancelForm f
 map::Map cancel(const Target& target, const map::Map& q_i, const map::Map& q_0, CancelForm form,
                 const map::Map* n_0 = nullptr, const map::Map* n_i = nullptr,
                 const Numerics& nu = {}, const Schedule& sc = {});
+void cancel(TileChain& chain, const DeviceTile& q_i, const DeviceTile& q_0, CancelForm form,
+            const DeviceTile* n_0, const DeviceTile* n_i, const DeviceTile& out);
 
 // --- frame carry (docs/method.md 4.3): q -> r q conj(r), r = rot(n_from -> n_to): a detail
 // from the example's frame (its blurred normal n_from) into the target's (n_to).

@@ -1,8 +1,11 @@
-// Extraction from files to files in bands: each band of rows (with a halo of the largest blur
-// radius) is read, extracted and its detail tiles encoded as host tasks of a graph, a few bands
-// in flight, so that decoding and encoding overlap the device's work and host memory is bounded
-// by the bands in flight, not by the map. The result equals extract_expression() on whole maps
-// (the halo makes every kept texel exact).
+// Extraction from files to files as one graph (docs/architecture.md "One graph for a whole
+// job"): each band of rows (with a halo of the largest blur's) is read and decoded by a host
+// task, goes through one device chain (ops/tile_chain.hpp: every scale's blurs, builds and
+// cancels with the maps kept on the device between ops), becomes the file's logs and is encoded
+// by host tasks, a few bands in flight, so that decoding and encoding overlap the device's work
+// and host memory is bounded by the bands in flight, not by the map. The result equals
+// extract_expression() on whole maps (the halo makes every kept texel exact; box5 within float
+// rounding).
 #pragma once
 
 #include <functional>
@@ -22,7 +25,9 @@ struct ExtractFiles {
   std::string mask;                                              // optional support mask
   std::string out_dir;                                           // writes out_dir/detail_<name>.exr
   std::map<std::string, std::string> attributes;                 // extra provenance
-  int band_rows = 0;        // 0: about tile_size^2 texels a band, a multiple of 64 rows
+  // 0: about tile_size^2 texels a band, a multiple of 64 rows, fewer while a band's chain would
+  // not fit the device memory budget (a band that cannot fit: graph::BudgetError).
+  int band_rows = 0;
   int bands_in_flight = 2;  // bands processed at once (host memory: this many bands)
   std::function<void(int done, int total)> progress;  // done == 0 first: the loop starts
 };

@@ -1,0 +1,261 @@
+#include "furrow/ops/tile_chain.hpp"
+
+#include <algorithm>
+#include <array>
+
+#include "furrow/error.hpp"
+#include "tile_io.hpp"
+
+namespace furrow::ops {
+
+cl::Buffer& TileBufferAccess::operator[](const DeviceTile& t) const {
+  return m_buffers.at(m_call, t.slot);
+}
+
+bool TileBufferAccess::in_place(const DeviceTile& t) const {
+  (*this)[t];
+  return m_buffers.is_aliased(t.slot);
+}
+
+TileChain::TileChain(const Target& target, graph::TaskGraph& graph, std::string name,
+                     const Numerics& numerics, const Schedule& schedule)
+    : m_target(target),
+      m_graph(graph),
+      m_group(graph.group(name, 0)),
+      m_name(std::move(name)),
+      m_numerics(numerics),
+      m_schedule(schedule),
+      m_buffers(std::make_shared<detail::TileBuffers>()) {}
+
+TileChain::~TileChain() = default;
+
+std::size_t TileChain::texel_bytes(int channels) const {
+  return std::size_t(channels) * map::bytes_per_channel(m_numerics.storage);
+}
+
+bool TileChain::can_alias(map::Rect r, int map_width) const {
+  return detail::zero_copy(m_target) && r.x == 0 && r.width == map_width;
+}
+
+std::size_t TileChain::new_slot(std::size_t bytes, const map::Map* host, map::Rect host_rect) {
+  Slot s;
+  s.bytes = bytes;
+  s.in_place = host != nullptr;
+  m_slots.push_back(s);
+  m_buffers->info.push_back(detail::TileBuffers::SlotInfo{bytes, host, host_rect});
+  if (!host) {
+    m_bytes += bytes;
+    m_graph.add_bytes(m_group, bytes);
+  }
+  return m_slots.size() - 1;
+}
+
+DeviceTile TileChain::tile(map::Rect rect, int channels, int planes) {
+  DeviceTile t{0, rect, channels, planes};
+  const std::size_t bytes = t.texels() * texel_bytes(channels);
+  // The smallest released buffer that holds it; its last readers and writer order the reuse.
+  std::size_t best = m_slots.size();
+  for (std::size_t i = 0; i < m_slots.size(); ++i)
+    if (m_slots[i].free && m_slots[i].bytes >= bytes &&
+        (best == m_slots.size() || m_slots[i].bytes < m_slots[best].bytes))
+      best = i;
+  if (best < m_slots.size()) {
+    m_slots[best].free = false;
+    t.slot = best;
+    return t;
+  }
+  t.slot = new_slot(bytes);
+  return t;
+}
+
+DeviceTile TileChain::host_tile(map::Map& m, map::Rect r, int channels, int map_width,
+                                std::optional<map::Rect> at) {
+  const map::Rect rect = at ? *at : r;
+  if (rect.width != r.width || rect.height != r.height)
+    throw InternalError("ops::TileChain::host_tile(): the tile's rect is not the host rect's size");
+  if (!can_alias(r, map_width)) return tile(rect, channels);
+  DeviceTile t{0, rect, channels, 1};
+  t.slot = new_slot(t.texels() * texel_bytes(channels), &m, r);
+  return t;
+}
+
+void TileChain::release(const DeviceTile& t) {
+  Slot& s = m_slots.at(t.slot);
+  if (!s.in_place) s.free = true;
+}
+
+graph::Task TileChain::writer(const DeviceTile& t) const {
+  const Slot& s = m_slots.at(t.slot);
+  if (!s.written)
+    throw InternalError("ops::TileChain::writer(): no task of chain \"" + m_name +
+                        "\" wrote tile " + std::to_string(t.slot) + " yet");
+  return s.writer;
+}
+
+graph::Task TileChain::task(std::string name, const std::vector<DeviceTile>& reads,
+                            const std::vector<DeviceTile>& writes, DeviceFn fn) {
+  // Read after write, write after read, write after write: the hazards on each buffer.
+  std::vector<graph::Task> before;
+  for (const auto& r : reads) {
+    const Slot& s = m_slots.at(r.slot);
+    if (!s.written)
+      throw InternalError("ops::TileChain::task(): \"" + name + "\" of chain \"" + m_name +
+                          "\" reads a tile no task wrote");
+    before.push_back(s.writer);
+  }
+  auto buffers = m_buffers;
+  graph::Task t =
+      m_graph.device(std::move(name), m_group, [buffers, fn = std::move(fn)](graph::DeviceCall& c) {
+        const TileBufferAccess access(c, *buffers);
+        return fn(c, access);
+      });
+  for (const auto& w : writes) {
+    const Slot& s = m_slots.at(w.slot);
+    if (s.written) before.push_back(s.writer);
+    before.insert(before.end(), s.readers.begin(), s.readers.end());
+  }
+  std::sort(before.begin(), before.end(),
+            [](const graph::Task& a, const graph::Task& b) { return a.id() < b.id(); });
+  std::size_t last = t.id();
+  for (auto& b : before)
+    if (b.id() != t.id() && b.id() != last) {
+      b.precede(t);
+      last = b.id();
+    }
+  for (const auto& r : reads) m_slots[r.slot].readers.push_back(t);
+  for (const auto& w : writes) {
+    Slot& s = m_slots[w.slot];
+    s.written = true;
+    s.writer = t;
+    s.readers.clear();
+  }
+  return t;
+}
+
+namespace {
+std::size_t host_texel(const map::Map& m) {
+  return std::size_t(m.channels()) * map::bytes_per_channel(m.precision());
+}
+void require_host_map(const char* fn, const map::Map& m, map::Rect r, int channels,
+                      map::Precision p) {
+  if (m.channels() != channels || m.precision() != p || r.x < 0 || r.y < 0 ||
+      r.x + r.width > m.width() || r.y + r.height > m.height())
+    throw InternalError(std::string("ops::TileChain::") + fn + "(): the host map is " +
+                        std::to_string(m.width()) + "x" + std::to_string(m.height()) + "x" +
+                        std::to_string(m.channels()) + ", which does not hold the " +
+                        std::to_string(r.width) + "x" + std::to_string(r.height) + " rect at (" +
+                        std::to_string(r.x) + ", " + std::to_string(r.y) + ") with " +
+                        std::to_string(channels) + " channels in the storage precision");
+}
+}  // namespace
+
+DeviceTile TileChain::upload(const map::Map& m, map::Rect r, int channels, int map_width) {
+  DeviceTile t{0, r, channels, 1};
+  if (can_alias(r, map_width))
+    t.slot = new_slot(t.texels() * texel_bytes(channels), &m, r);
+  else
+    t = tile(r, channels);
+  const map::Precision p = m_numerics.storage;
+  task("upload " + m_name, {}, {t}, [t, &m, p](graph::DeviceCall& c, const TileBufferAccess& b) {
+    require_host_map("upload", m, t.rect, t.channels, p);
+    cl::Event e;
+    if (b.in_place(t)) {  // zero copy: nothing to move, only the order to keep
+      c.queue(opencl::QueueRole::upload).enqueueMarkerWithWaitList(c.wait_list(), &e);
+      return e;
+    }
+    const std::size_t texel = host_texel(m);
+    c.queue(opencl::QueueRole::upload)
+        .enqueueWriteBufferRect(b[t], CL_FALSE, {0, 0, 0},
+                                {std::size_t(t.rect.x) * texel, std::size_t(t.rect.y), 0},
+                                {std::size_t(t.rect.width) * texel, std::size_t(t.rect.height), 1},
+                                std::size_t(t.rect.width) * texel, 0,
+                                std::size_t(m.width()) * texel, 0, m.data(), c.wait_list(), &e);
+    c.moved(t.rect.area() * texel);
+    return e;
+  });
+  return t;
+}
+
+DeviceTile TileChain::upload_planes(const std::vector<const map::Map*>& maps, map::Rect r,
+                                    int channels, int map_width) {
+  if (maps.size() == 1) return upload(*maps[0], r, channels, map_width);
+  const DeviceTile t = tile(r, channels, int(std::max<std::size_t>(1, maps.size())));
+  const std::size_t plane_bytes = r.area() * texel_bytes(channels);
+  const map::Precision p = m_numerics.storage;
+  for (std::size_t k = 0; k < maps.size(); ++k) {
+    const map::Map* m = maps[k];
+    task("upload " + m_name, {}, {t},
+         [t, m, k, plane_bytes, p](graph::DeviceCall& c, const TileBufferAccess& b) {
+           require_host_map("upload_planes", *m, t.rect, t.channels, p);
+           const std::size_t texel = host_texel(*m);
+           cl::Event e;
+           c.queue(opencl::QueueRole::upload)
+               .enqueueWriteBufferRect(
+                   b[t], CL_FALSE, {k * plane_bytes, 0, 0},
+                   {std::size_t(t.rect.x) * texel, std::size_t(t.rect.y), 0},
+                   {std::size_t(t.rect.width) * texel, std::size_t(t.rect.height), 1},
+                   std::size_t(t.rect.width) * texel, 0, std::size_t(m->width()) * texel, 0,
+                   m->data(), c.wait_list(), &e);
+           c.moved(t.rect.area() * texel);
+           return e;
+         });
+  }
+  return t;
+}
+
+graph::Task TileChain::download(const DeviceTile& t, map::Map& m, map::Rect r) {
+  if (r.width != t.rect.width || r.height != t.rect.height || t.planes != 1)
+    throw InternalError("ops::TileChain::download(): a " + std::to_string(t.rect.width) + "x" +
+                        std::to_string(t.rect.height) + " tile into a " + std::to_string(r.width) +
+                        "x" + std::to_string(r.height) + " rect");
+  const map::Precision p = m_numerics.storage;
+  const detail::TileBuffers::SlotInfo info = m_buffers->info.at(t.slot);
+  return task("download " + m_name, {t}, {},
+              [t, &m, r, p, info](graph::DeviceCall& c, const TileBufferAccess& b) {
+                require_host_map("download", m, r, t.channels, p);
+                const std::size_t texel = host_texel(m);
+                auto& q = c.queue(opencl::QueueRole::download);
+                cl::Event e;
+                if (b.in_place(t) && info.host == &m && info.rect == r) {
+                  // Zero copy: mapping makes the device's writes visible in the host map.
+                  cl::Event mapped;
+                  void* ptr = q.enqueueMapBuffer(b[t], CL_FALSE, CL_MAP_READ, 0, r.area() * texel,
+                                                 c.wait_list(), &mapped);
+                  const std::vector<cl::Event> after{mapped};
+                  q.enqueueUnmapMemObject(b[t], ptr, &after, &e);
+                  return e;
+                }
+                q.enqueueReadBufferRect(
+                    b[t], CL_FALSE, {0, 0, 0}, {std::size_t(r.x) * texel, std::size_t(r.y), 0},
+                    {std::size_t(r.width) * texel, std::size_t(r.height), 1},
+                    std::size_t(r.width) * texel, 0, std::size_t(m.width()) * texel, 0, m.data(),
+                    c.wait_list(), &e);
+                c.moved(r.area() * texel);
+                return e;
+              });
+}
+
+void TileChain::copy(const DeviceTile& from, map::Rect part, const DeviceTile& to) {
+  const map::Rect& f = from.rect;
+  if (part.x < f.x || part.y < f.y || part.x + part.width > f.x + f.width ||
+      part.y + part.height > f.y + f.height || to.rect.width != part.width ||
+      to.rect.height != part.height || to.channels != from.channels || from.planes != 1 ||
+      to.planes != 1)
+    throw InternalError(
+        "ops::TileChain::copy(): the part is not inside the tile or not the "
+        "destination's size");
+  const std::size_t texel = texel_bytes(from.channels);
+  task("copy " + m_name, {from}, {to},
+       [from, to, part, texel](graph::DeviceCall& c, const TileBufferAccess& b) {
+         const map::Rect& f = from.rect;
+         cl::Event e;
+         c.queue().enqueueCopyBufferRect(
+             b[from], b[to], {std::size_t(part.x - f.x) * texel, std::size_t(part.y - f.y), 0},
+             {0, 0, 0}, {std::size_t(part.width) * texel, std::size_t(part.height), 1},
+             std::size_t(f.width) * texel, 0, std::size_t(part.width) * texel, 0, c.wait_list(),
+             &e);
+         return e;
+       });
+}
+
+}  // namespace furrow::ops
