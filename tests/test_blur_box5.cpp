@@ -64,19 +64,22 @@ TEST_CASE("the box5 blur on the device matches its CPU reference") {
     const map::Map in = random_supported(61, 47, 5);
     for (bool normalize : {false, true}) {
       const map::Map dev = ops::blur(test::cpu_runtime(), in, sigma, normalize, kBox);
-      CHECK(max_abs_diff(dev, ops::box_blur_reference(in, sigma, normalize)) < 2e-5f);
+      // The fixed-point sums are exact: the same bits before the normalization, which the
+      // device computes its own way.
+      CHECK(max_abs_diff(dev, ops::box_blur_reference(in, sigma, normalize)) <=
+            (normalize ? 2e-7f : 0.0f));
     }
   }
 }
 
-TEST_CASE("box5 in tiles matches box5 untiled to float rounding") {
+TEST_CASE("box5 in tiles gives box5 untiled bit for bit") {
   const map::Map in = random_supported(83, 70, 6);
   ops::Schedule small, whole;
   small.tile_size = 16;
   whole.tile_size = 4096;
   const map::Map a = ops::blur(test::cpu_runtime(), in, 5.0f, true, kBox, small);
   const map::Map b = ops::blur(test::cpu_runtime(), in, 5.0f, true, kBox, whole);
-  CHECK(max_abs_diff(a, b) < 2e-5f);
+  CHECK(max_abs_diff(a, b) == 0.0);
 }
 
 TEST_CASE("box5 keeps a constant surface constant") {

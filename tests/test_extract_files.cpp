@@ -204,9 +204,7 @@ TEST_CASE("bands shrink to fit the device memory budget and give the same bytes"
                        graph::BudgetError);
 }
 
-TEST_CASE("box5 extraction in bands stays within 2e-4 degrees of the whole-map extraction") {
-  // box5's running sums along y start at the first row a band's tile holds, and their rounding
-  // drifts with the distance from there: 1.5e-4 degrees here, not the direct blur's 0.
+TEST_CASE("box5 extraction in bands equals the whole-map extraction bit for bit") {
   test::ScratchDir dir;
   const int w = 96, h = 260;
   map::write_exr(dir.file("neutral.exr"), wavy_normals(w, h, 0.2f, 0.0f));
@@ -227,8 +225,10 @@ TEST_CASE("box5 extraction in bands stays within 2e-4 degrees of the whole-map e
   const auto whole = whole_map_file(ex, dir, opt);
   const auto banded = pipeline::read_detail_maps(report.outputs.at(0));
   for (std::size_t s = 0; s < 2; ++s) {
-    const double worst = test::max_rotation_deg(banded.details[s], whole.details[s]);
     CAPTURE(s);
-    CHECK(worst < 2e-4);
+    CHECK(std::memcmp(banded.details[s].data(), whole.details[s].data(),
+                      whole.details[s].byte_size()) == 0);
+    CHECK(std::memcmp(banded.frames[s].data(), whole.frames[s].data(),
+                      whole.frames[s].byte_size()) == 0);
   }
 }

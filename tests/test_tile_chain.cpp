@@ -8,6 +8,7 @@
 #include "furrow/graph/executor.hpp"
 #include "furrow/ops/blur.hpp"
 #include "furrow/ops/quaternion.hpp"
+#include "furrow/ops/quaternion_log_ops.hpp"
 #include "furrow/ops/quaternion_ops.hpp"
 #include "furrow/ops/support.hpp"
 #include "furrow/ops/tile_chain.hpp"
@@ -103,18 +104,20 @@ TEST_CASE("ops composed on chains give the one-call ops' bytes, whatever the ban
   }
 }
 
-TEST_CASE("box5 on chains agrees with the one-call blur within 1e-4 degrees") {
-  // box5's running sums start at the first row a tile holds, so bands round differently; the
-  // details they give stay within the composed paths' bound.
+TEST_CASE("box5 on chains gives the one-call blur's bytes, whatever the bands") {
+  // box5's running sums are exact (fixed point), so a band's sums started at its first row give
+  // the untiled bits.
   graph::Executor ex({&test::cpu_runtime()});
   const map::Map n0 = random_supported(64, 120, 3), e0 = random_supported(64, 120, 4);
-  const ops::Numerics nu{map::Precision::f32, ops::BlurAlgorithm::box5};
-  const Reference want = one_call(ex, n0, e0, 6.0f, nu);
-  for (const int rows : {120, 50, 23}) {
-    CAPTURE(rows);
-    const Reference got = chained(ex, n0, e0, 6.0f, nu, {}, rows);
-    CHECK(test::max_rotation_deg(got.detail, want.detail) < 1e-4);
-    CHECK(test::max_abs_diff(got.e_s, want.e_s) < 1e-5);
+  for (const auto storage : {map::Precision::f32, map::Precision::f16}) {
+    const ops::Numerics nu{storage, ops::BlurAlgorithm::box5};
+    const Reference want = one_call(ex, n0, e0, 6.0f, nu);
+    for (const int rows : {120, 50, 23}) {
+      CAPTURE(rows);
+      const Reference got = chained(ex, n0, e0, 6.0f, nu, {}, rows);
+      CHECK(same_bytes(got.e_s, want.e_s));
+      CHECK(same_bytes(got.detail, want.detail));
+    }
   }
 }
 
@@ -157,4 +160,55 @@ TEST_CASE("a chain orders each task after the writer it reads and the readers it
   const auto d = chain.tile(r, 4);
   CHECK_THROWS_AS(chain.task("read d", {d}, {}, none), InternalError);
   CHECK_THROWS_AS(chain.writer(d), InternalError);
+}
+
+TEST_CASE("a frame's ops on one chain give the one-call ops' bytes") {
+  // carry two expressions' logs into the target's frame, blend them by region with a gain,
+  // apply to the target's normals: the transfer's chain, with nothing on the host in between.
+  graph::Executor ex({&test::cpu_runtime()});
+  const int W = 45, H = 38;
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<float> u(-0.4f, 0.4f), one(0.0f, 1.0f);
+  auto logs = [&] {
+    map::Map m(W, H, 3);
+    for (std::size_t i = 0; i < m.value_count(); ++i) m.set(i, u(rng));
+    return m;
+  };
+  map::Map region(W, H, 1);
+  for (std::size_t i = 0; i < region.value_count(); ++i) region.set(i, one(rng));
+  const map::Map l1 = logs(), l2 = logs();
+  const map::Map n_from = random_supported(W, H, 8), n_to = random_supported(W, H, 9);
+  const std::vector<std::vector<float>> weights{{0.7f}, {0.4f}};
+  const float gain = 1.3f;
+
+  const map::Map c1 = ops::frame_carry_log(ex, l1, n_from, n_to);
+  const map::Map c2 = ops::frame_carry_log(ex, l2, n_from, n_to);
+  ops::BlendLogsInput in;
+  in.logs = {c1, c2};
+  in.regions = {region};
+  in.weights = weights;
+  in.gain = gain;
+  const map::Map want = ops::apply(ex, n_to, ops::blend_logs(ex, in));
+
+  map::Map got(W, H, 4);
+  graph::TaskGraph g;
+  ops::TileChain chain(ex, g, "frame");
+  const map::Rect all{0, 0, W, H};
+  const auto t1 = chain.upload(l1, all, 3, W), t2 = chain.upload(l2, all, 3, W);
+  const auto from = chain.upload(n_from, all, 4, W), to = chain.upload(n_to, all, 4, W);
+  const auto reg = chain.upload(region, all, 1, W);
+  const auto planes = chain.tile(all, 3, 2);
+  for (int k = 0; k < 2; ++k) {
+    const auto carried = chain.tile(all, 3);
+    ops::frame_carry_log(chain, k == 0 ? t1 : t2, from, to, carried);
+    chain.copy(carried, all, planes, k);
+    chain.release(carried);
+  }
+  const auto Q = chain.tile(all, 4);
+  ops::blend_logs(chain, planes, &reg, weights, ops::BlendMode::log, gain, Q);
+  const auto out = chain.host_tile(got, all, 4, W);
+  ops::apply(chain, to, Q, nullptr, out);
+  chain.download(out, got, all);
+  ex.run(g).wait();
+  CHECK(same_bytes(got, want));
 }

@@ -88,22 +88,30 @@ std::vector<int> box_radii(float sigma) {
 
 namespace {
 
-// One running-sum box pass of radius r along x (dx = 1) or y, as kernels/box_blur.cl.
+// One running-sum box pass of radius r along x (dx = 1) or y, as kernels/box_blur.cl: the sums
+// in fixed point (v 2^S rounded half up, S = 28 - ceil(log2(2 r + 1)), v clamped to [-4, 4]),
+// exact, so that every window's sum is the same integer whichever texel the sum started at.
 void box_pass(const std::vector<float>& in, std::vector<float>& out, int w, int h, int r,
               bool along_x) {
-  const float inv = 1.0f / float(2 * r + 1);
+  int bits = 0;
+  while ((1 << bits) < 2 * r + 1) ++bits;
+  const int S = 28 - bits;
+  const float scale = std::ldexp(1.0f, S), unit = (1.0f / float(2 * r + 1)) * std::ldexp(1.0f, -S);
+  auto fixed = [scale](float v) {
+    return int(std::floor(std::min(4.0f, std::max(-4.0f, v)) * scale + 0.5f));
+  };
   const int lines = along_x ? h : w, len = along_x ? w : h;
   for (int l = 0; l < lines; ++l) {
     auto at = [&](int i) { return along_x ? std::size_t(l) * w + i : std::size_t(i) * w + l; };
-    float sum[4] = {0, 0, 0, 0};
+    int sum[4] = {0, 0, 0, 0};
     for (int i = 0; i <= r && i < len; ++i)
-      for (int c = 0; c < 4; ++c) sum[c] += in[4 * at(i) + c];
+      for (int c = 0; c < 4; ++c) sum[c] += fixed(in[4 * at(i) + c]);
     for (int i = 0; i < len; ++i) {
-      for (int c = 0; c < 4; ++c) out[4 * at(i) + c] = sum[c] * inv;
+      for (int c = 0; c < 4; ++c) out[4 * at(i) + c] = float(sum[c]) * unit;
       if (i + r + 1 < len)
-        for (int c = 0; c < 4; ++c) sum[c] += in[4 * at(i + r + 1) + c];
+        for (int c = 0; c < 4; ++c) sum[c] += fixed(in[4 * at(i + r + 1) + c]);
       if (i - r >= 0)
-        for (int c = 0; c < 4; ++c) sum[c] -= in[4 * at(i - r) + c];
+        for (int c = 0; c < 4; ++c) sum[c] -= fixed(in[4 * at(i - r) + c]);
     }
   }
 }

@@ -50,6 +50,11 @@ map::Map frame_carry_log(const Target& target, const map::Map& logs, const map::
                                  w, h, 3, nu, sc, {});
 }
 
+void frame_carry_log(TileChain& chain, const DeviceTile& logs, const DeviceTile& n_from,
+                     const DeviceTile& n_to, const DeviceTile& out) {
+  detail::elementwise(chain, "frame_carry_log", {&logs, &n_from, &n_to}, out);
+}
+
 // --- blend
 namespace {
 void check_blend_logs(const BlendLogsInput& in) {
@@ -108,6 +113,15 @@ map::Map blend_logs(const Target& target, const BlendLogsInput& in, const Numeri
                                  detail::blend_args(in.weights, in.logs.size(), in.regions.size(),
                                                     in.mode == BlendMode::nlerp, &in.gain),
                                  16);
+}
+
+void blend_logs(TileChain& chain, const DeviceTile& logs, const DeviceTile* regions,
+                const std::vector<std::vector<float>>& weights, BlendMode mode, float gain,
+                const DeviceTile& out) {
+  const std::size_t K = std::size_t(logs.planes), R = regions ? std::size_t(regions->planes) : 0;
+  detail::check_blend_weights("blend_logs", weights, K, R);
+  detail::elementwise(chain, "blend_logs", {&logs, regions}, out,
+                      detail::blend_args(weights, K, R, mode == BlendMode::nlerp, &gain), 16);
 }
 
 }  // namespace furrow::ops

@@ -165,6 +165,11 @@ map::Map frame_carry(const Target& target, const map::Map& q, const map::Map& n_
                                  h, 4, nu, sc);
 }
 
+void frame_carry(TileChain& chain, const DeviceTile& q, const DeviceTile& n_from,
+                 const DeviceTile& n_to, const DeviceTile& out) {
+  detail::elementwise(chain, "frame_carry", {&q, &n_from, &n_to}, out);
+}
+
 // --- compose
 map::Map compose_reference(const std::vector<map::Map>& scales) {
   if (scales.empty()) throw InternalError("ops::compose_reference(): no scales");
@@ -188,6 +193,12 @@ map::Map compose(const Target& target, const std::vector<map::Map>& scales, cons
   return detail::run_elementwise(
       target, "compose", {group}, scales[0].width(), scales[0].height(), 4, nu, sc,
       [&](graph::DeviceCall&, cl::Kernel& k, int a) { k.setArg(a, cl_int(scales.size())); });
+}
+
+void compose(TileChain& chain, const DeviceTile& scales, const DeviceTile& out) {
+  const int n = scales.planes;
+  detail::elementwise(chain, "compose", {&scales}, out,
+                      [n](graph::DeviceCall&, cl::Kernel& k, int a) { k.setArg(a, cl_int(n)); });
 }
 
 // --- blend
@@ -239,6 +250,14 @@ map::Map blend(const Target& target, const BlendInput& in, const Numerics& nu, c
                                  16);
 }
 
+void blend(TileChain& chain, const DeviceTile& details, const DeviceTile* regions,
+           const std::vector<std::vector<float>>& weights, BlendMode mode, const DeviceTile& out) {
+  const std::size_t K = std::size_t(details.planes), R = regions ? std::size_t(regions->planes) : 0;
+  detail::check_blend_weights("blend", weights, K, R);
+  detail::elementwise(chain, "blend", {&details, regions}, out,
+                      detail::blend_args(weights, K, R, mode == BlendMode::nlerp), 16);
+}
+
 // --- gain
 map::Map gain_reference(const map::Map& q, float g) {
   require_shape("gain", "q", q, q.width(), q.height(), 4);
@@ -251,6 +270,12 @@ map::Map gain(const Target& target, const map::Map& q, float g, const Numerics& 
   return detail::run_elementwise(
       target, "gain", {PlaneGroup{{&q}}}, q.width(), q.height(), 4, nu, sc,
       [&](graph::DeviceCall&, cl::Kernel& k, int a) { k.setArg(a, g); }, 16);
+}
+
+void gain(TileChain& chain, const DeviceTile& q, float g, const DeviceTile& out) {
+  detail::elementwise(
+      chain, "gain", {&q}, out, [g](graph::DeviceCall&, cl::Kernel& k, int a) { k.setArg(a, g); },
+      16);
 }
 
 // --- apply
@@ -311,6 +336,16 @@ map::Map apply(const Target& target, const map::Map& normals, const map::Map& Q,
       target, "apply", {PlaneGroup{{&n4}}, PlaneGroup{{&Q}}, tg}, w, h, 4, nu, sc,
       [&](graph::DeviceCall&, cl::Kernel& k, int a) { k.setArg(a, cl_int(t ? 1 : 0)); });
   return drop_support(out, normals.channels());
+}
+
+void apply(TileChain& chain, const DeviceTile& normals, const DeviceTile& Q, const DeviceTile* t,
+           const DeviceTile& out) {
+  if (normals.channels != 4 || out.channels != 4)
+    throw InternalError("ops::apply(): on a chain the normals are 4 channels (n, support)");
+  const int has_t = t ? 1 : 0;
+  detail::elementwise(
+      chain, "apply", {&normals, &Q, t}, out,
+      [has_t](graph::DeviceCall&, cl::Kernel& k, int a) { k.setArg(a, cl_int(has_t)); });
 }
 
 }  // namespace furrow::ops

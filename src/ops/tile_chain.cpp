@@ -235,23 +235,24 @@ graph::Task TileChain::download(const DeviceTile& t, map::Map& m, map::Rect r) {
               });
 }
 
-void TileChain::copy(const DeviceTile& from, map::Rect part, const DeviceTile& to) {
+void TileChain::copy(const DeviceTile& from, map::Rect part, const DeviceTile& to, int to_plane) {
   const map::Rect& f = from.rect;
   if (part.x < f.x || part.y < f.y || part.x + part.width > f.x + f.width ||
       part.y + part.height > f.y + f.height || to.rect.width != part.width ||
       to.rect.height != part.height || to.channels != from.channels || from.planes != 1 ||
-      to.planes != 1)
+      to_plane < 0 || to_plane >= to.planes)
     throw InternalError(
         "ops::TileChain::copy(): the part is not inside the tile or not the "
         "destination's size");
   const std::size_t texel = texel_bytes(from.channels);
+  const std::size_t offset = std::size_t(to_plane) * to.rect.area() * texel;
   task("copy " + m_name, {from}, {to},
-       [from, to, part, texel](graph::DeviceCall& c, const TileBufferAccess& b) {
+       [from, to, part, texel, offset](graph::DeviceCall& c, const TileBufferAccess& b) {
          const map::Rect& f = from.rect;
          cl::Event e;
          c.queue().enqueueCopyBufferRect(
              b[from], b[to], {std::size_t(part.x - f.x) * texel, std::size_t(part.y - f.y), 0},
-             {0, 0, 0}, {std::size_t(part.width) * texel, std::size_t(part.height), 1},
+             {offset, 0, 0}, {std::size_t(part.width) * texel, std::size_t(part.height), 1},
              std::size_t(f.width) * texel, 0, std::size_t(part.width) * texel, 0, c.wait_list(),
              &e);
          return e;

@@ -29,7 +29,9 @@ map::Map blur_reference(const map::Map& in, float sigma, bool normalize_xyz);
 // 2010); a tile's halo is their sum.
 constexpr int k_box_passes = 5;
 std::vector<int> box_radii(float sigma);
-// The CPU reference of box5: the running-sum box passes along x, then along y.
+// The CPU reference of box5: the running-sum box passes along x, then along y. The sums run in
+// fixed point (values clamped to [-4, 4], beyond anything an (m n, m) map holds), so they are
+// exact and the device gives the same bits on any tiling.
 map::Map box_blur_reference(const map::Map& in, float sigma, bool normalize_xyz);
 
 // The halo a tile needs around the texels it keeps for a blur of `sigma` with numerics.blur's
@@ -38,7 +40,7 @@ int blur_halo(float sigma, const Numerics& numerics);
 
 // On a chain (ops/tile_chain.hpp): out's rect, inside in's, blurred from in's texels, both 4
 // channels; texels outside in.rect count as zero, so its edges must be the map's or at least
-// blur_halo() from out.rect. The same texels whatever the tiles (box5: within float rounding).
+// blur_halo() from out.rect. The same texels whatever the tiles, for both algorithms.
 void blur(TileChain& chain, const DeviceTile& in, const DeviceTile& out, float sigma,
           bool normalize_xyz);
 

@@ -22,6 +22,8 @@ map::Map frame_carry_log_reference(const map::Map& logs, const map::Map& n_from,
                                    const map::Map& n_to);
 map::Map frame_carry_log(const Target& target, const map::Map& logs, const map::Map& n_from,
                          const map::Map& n_to, const Numerics& nu = {}, const Schedule& sc = {});
+void frame_carry_log(TileChain& chain, const DeviceTile& logs, const DeviceTile& n_from,
+                     const DeviceTile& n_to, const DeviceTile& out);
 
 // --- blend (docs/method.md 5) of K expressions' logs, then the gain, into a quaternion map.
 // The weight of expression i is blend's (regions times a row of weights). Log mode:
@@ -38,5 +40,10 @@ struct BlendLogsInput {
 map::Map blend_logs_reference(const BlendLogsInput& in);
 map::Map blend_logs(const Target& target, const BlendLogsInput& in, const Numerics& nu = {},
                     const Schedule& sc = {});
+// On a chain: `logs` holds the K expressions' logs as planes, `regions` (or none) the R region
+// maps as planes; the output is a quaternion map.
+void blend_logs(TileChain& chain, const DeviceTile& logs, const DeviceTile* regions,
+                const std::vector<std::vector<float>>& weights, BlendMode mode, float gain,
+                const DeviceTile& out);
 
 }  // namespace furrow::ops

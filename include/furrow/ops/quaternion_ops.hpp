@@ -45,12 +45,16 @@ void cancel(TileChain& chain, const DeviceTile& q_i, const DeviceTile& q_0, Canc
 map::Map frame_carry_reference(const map::Map& q, const map::Map& n_from, const map::Map& n_to);
 map::Map frame_carry(const Target& target, const map::Map& q, const map::Map& n_from,
                      const map::Map& n_to, const Numerics& nu = {}, const Schedule& sc = {});
+void frame_carry(TileChain& chain, const DeviceTile& q, const DeviceTile& n_from,
+                 const DeviceTile& n_to, const DeviceTile& out);
 
 // --- compose across scales: Q = q_1 (x) q_2 (x) ... (x) q_n with scales[0] = q_1 the finest, so
 // that Q n conj(Q) applies the coarsest detail q_n first (docs/method.md 4.3).
 map::Map compose_reference(const std::vector<map::Map>& scales);
 map::Map compose(const Target& target, const std::vector<map::Map>& scales, const Numerics& nu = {},
                  const Schedule& sc = {});
+// On a chain: `scales` holds the scales as planes, the finest first.
+void compose(TileChain& chain, const DeviceTile& scales, const DeviceTile& out);
 
 // --- blend (docs/method.md 5). The weight of expression i at a texel is
 //   w_i(x) = sum_r regions[r](x) * weights[i][r]
@@ -71,11 +75,16 @@ struct BlendInput {
 map::Map blend_reference(const BlendInput& in);
 map::Map blend(const Target& target, const BlendInput& in, const Numerics& nu = {},
                const Schedule& sc = {});
+// On a chain: `details` holds the K expressions as planes, `regions` (or none) the R region
+// maps as planes, 1 channel.
+void blend(TileChain& chain, const DeviceTile& details, const DeviceTile* regions,
+           const std::vector<std::vector<float>>& weights, BlendMode mode, const DeviceTile& out);
 
 // --- gain: q^g = exp(g log q).
 map::Map gain_reference(const map::Map& q, float g);
 map::Map gain(const Target& target, const map::Map& q, float g, const Numerics& nu = {},
               const Schedule& sc = {});
+void gain(TileChain& chain, const DeviceTile& q, float g, const DeviceTile& out);
 
 // --- apply (docs/method.md 4.3): n_out = Q^t n conj(Q^t), Q^t = exp(t log Q), t the transfer
 // weight map (1 channel, in [0, 1]; none: 1). `normals` has 3 or 4 channels; the output has
@@ -84,5 +93,8 @@ map::Map gain(const Target& target, const map::Map& q, float g, const Numerics& 
 map::Map apply_reference(const map::Map& normals, const map::Map& Q, const map::Map* t = nullptr);
 map::Map apply(const Target& target, const map::Map& normals, const map::Map& Q,
                const map::Map* t = nullptr, const Numerics& nu = {}, const Schedule& sc = {});
+// On a chain: 4-channel normals (n, support) and output.
+void apply(TileChain& chain, const DeviceTile& normals, const DeviceTile& Q, const DeviceTile* t,
+           const DeviceTile& out);
 
 }  // namespace furrow::ops

@@ -101,8 +101,10 @@ class TileChain {
   // chain's coordinates where they are not m's (a band's core rows in a map of those rows).
   DeviceTile host_tile(map::Map& m, map::Rect r, int channels, int map_width,
                        std::optional<map::Rect> at = {});
-  // Rect `part` (inside from.rect) of `from` into `to` (part's size, the same channels).
-  void copy(const DeviceTile& from, map::Rect part, const DeviceTile& to);
+  // Rect `part` (inside from.rect) of `from` into plane `to_plane` of `to` (part's size, the
+  // same channels): a band's core out of its rows with the halo, or an op's result into the
+  // planes a blend takes.
+  void copy(const DeviceTile& from, map::Rect part, const DeviceTile& to, int to_plane = 0);
   // The buffer may serve later tiles once the tasks that read it so far are done.
   void release(const DeviceTile& t);
 
