@@ -129,7 +129,7 @@ furrow_layer(mesh
   SOURCES src/mesh/mesh.cpp src/mesh/mesh_triangulate.cpp src/mesh/mesh_io.cpp
           src/mesh/polygon_soup_io.cpp src/mesh/gltf_io.cpp src/mesh/face_template.cpp
           src/mesh/surface_point.cpp src/mesh/landmarks.cpp src/mesh/align.cpp src/mesh/disk_parameterize.cpp
-          src/mesh/template_overlay.cpp src/mesh/pocket_cut.cpp src/mesh/bake.cpp src/mesh/deformation_transfer.cpp
+          src/mesh/template_overlay.cpp src/mesh/pocket_cut.cpp src/mesh/bake.cpp src/mesh/texel_binding.cpp src/mesh/deformation_transfer.cpp
           src/mesh/correspondence.cpp src/mesh/correspondence_check.cpp src/mesh/correspondence_io.cpp src/mesh/patch_parameterize.cpp
           src/mesh/blend_fit.cpp src/mesh/mikktspace.cpp src/mesh/tangent_space_map.cpp
           src/mesh/smooth.cpp src/mesh/large_scale.cpp
@@ -149,7 +149,7 @@ endif()
 
 furrow_layer(pipeline
   SOURCES src/pipeline/extract.cpp src/pipeline/detail_file.cpp src/pipeline/extract_files.cpp
-          src/pipeline/transfer.cpp
+          src/pipeline/transfer.cpp src/pipeline/frame_details.cpp
           src/pipeline/sequence.cpp src/pipeline/preview.cpp src/pipeline/trace_picture.cpp src/pipeline/frame_output.cpp
           src/pipeline/synth.cpp src/pipeline/metrics.cpp src/pipeline/tune.cpp
           src/pipeline/face_placement.cpp src/pipeline/sequence_input.cpp src/pipeline/render.cpp

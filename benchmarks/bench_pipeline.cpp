@@ -212,7 +212,12 @@ int main(int argc, char** argv) {
     const float a = float(f + 1) / float(frames);
     return std::vector<float>{0.8f * a, 0.6f * (1 - a) + 0.2f};
   };
-  (void)pipeline::transfer_frame(target, setup, weights_of(0), to);  // warm-up: program builds
+  // Warm-up: the program builds, and the binding of the target (TransferSetup::Binding), which
+  // the first frame makes for every later one.
+  const double first =
+      time_once([&] { (void)pipeline::transfer_frame(target, setup, weights_of(0), to); });
+  std::size_t binding_bytes = 0;
+  for (const auto& [key, b] : setup.bindings->by_key) binding_bytes += b->bytes();
   std::vector<double> compute, write, encode, sequential;
   pipeline::TransferResult last;
   for (int f = 0; f < frames; ++f) {
@@ -224,6 +229,17 @@ int main(int argc, char** argv) {
         [&] { pipeline::write_frame(scratch.string(), f, setup.target, r, fo, &setup.skin); }));
     sequential.push_back(ms_since(start));
     last = std::move(r);
+  }
+  // The same frames with the target corresponded, baked and resampled anew each frame, as
+  // before it was bound once per setup and the details became one graph
+  // (TransferOptions::reference).
+  std::vector<double> compute_anew;
+  {
+    pipeline::TransferOptions anew = to;
+    anew.reference = true;
+    for (int f = 0; f < frames; ++f)
+      compute_anew.push_back(
+          time_once([&] { (void)pipeline::transfer_frame(target, setup, weights_of(f), anew); }));
   }
   for (int f = 0; f < frames; ++f)
     encode.push_back(time_once(
@@ -248,7 +264,12 @@ int main(int argc, char** argv) {
   const Stats c = Stats::of(compute), w = Stats::of(write), e = Stats::of(encode),
               s = Stats::of(sequential), o = Stats::of(overlapped);
   char ratio[96];
+  const Stats a = Stats::of(compute_anew);
+  std::snprintf(ratio, sizeof ratio, "binding %.0f MB", double(binding_bytes) / 1e6);
+  report("frame: the first (binds the target)", {first, first, first}, "frames/s", 1, ratio);
   report("frame: compute (transfer_frame)", c, "frames/s", 1);
+  std::snprintf(ratio, sizeof ratio, "x bound %.2f", a.median / c.median);
+  report("frame: compute, reference path", a, "frames/s", 1, ratio);
   report("frame: write (ts map, 2 half EXRs, OBJ)", w, "frames/s", 1);
   report("frame: half EXR alone (" + codec + ")", e, "frames/s", 1);
   std::snprintf(ratio, sizeof ratio, "x EXR alone %.2f (target 1.2)", s.median / e.median);

@@ -38,13 +38,20 @@ tracks = {e["tid"]: e["args"]["name"] for e in events if e["ph"] == "M"}
 spans = {e["name"]: tracks[e["tid"]] for e in events if e["ph"] == "X"}
 for name in ["setup", "correspond the target", "bake the examples", "extract the details",
              "transfer the shapes", "load the sequence", "frame 1", "write frame 100",
-             "correspond the deformed target", "bake the deformed target", "the details",
+             "bind the target", "gather the deformed target", "the details",
              "into the own UVs"]:
     assert spans.get(name) == "host main", (name, spans.get(name))
-# A frame's steps lie inside the frame.
-frame = next(e for e in events if e["ph"] == "X" and e["name"] == "frame 1")
-bake = next(e for e in events if e["ph"] == "X" and e["name"] == "bake the deformed target")
-assert frame["ts"] <= bake["ts"] and bake["ts"] + bake["dur"] <= frame["ts"] + frame["dur"] + 1, (frame, bake)
+# A frame's steps lie inside the frame; the target is bound once, by the first transfer that
+# needs it, and no frame corresponds or bakes it again (docs/method.md 4.2).
+def inside(name, outer):
+    e = next(e for e in events if e["ph"] == "X" and e["name"] == name)
+    o = next(e for e in events if e["ph"] == "X" and e["name"] == outer)
+    assert o["ts"] <= e["ts"] and e["ts"] + e["dur"] <= o["ts"] + o["dur"] + 1, (o, e)
+inside("gather the deformed target", "frame 1")
+names = [e["name"] for e in events if e["ph"] == "X"]
+assert names.count("bind the target") == 1, names.count("bind the target")
+assert names.count("gather the deformed target") >= 4, names.count("gather the deformed target")
+assert "correspond the deformed target" not in names and "bake the deformed target" not in names
 assert any(t.startswith("device") for t in tracks.values()), tracks
 PY
 test -s run.trace.png && grep -q "^trace picture: run.trace.png" run.err

@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "furrow/error.hpp"
+#include "furrow/graph/executor.hpp"
 #include "furrow/mesh/landmarks.hpp"
 #include "furrow/mesh/mesh_io.hpp"
 #include "furrow/mesh/tangent_space_map.hpp"
@@ -101,4 +102,86 @@ TEST_CASE(
   CHECK_THROWS_AS(pipeline::prepare_transfer(sources(
                       {{"smile", d, "smile.exr", smile}, {"small", small, "small.exr", smile}})),
                   InputError);
+}
+
+namespace {
+// The largest angle in degrees between the normals (xyz) of two maps, over texels where both
+// have a normal; and whether their 4th channels (supports) agree everywhere.
+double max_normal_deg(const map::Map& a, const map::Map& b) {
+  double worst = 0;
+  for (std::size_t i = 0; i < a.texel_count(); ++i) {
+    const mesh::Vec3 u{a.get(4 * i), a.get(4 * i + 1), a.get(4 * i + 2)},
+        v{b.get(4 * i), b.get(4 * i + 1), b.get(4 * i + 2)};
+    if (mesh::length(u) == 0 && mesh::length(v) == 0) continue;
+    worst = std::max(worst, std::atan2(mesh::length(mesh::cross(u, v)), mesh::dot(u, v)) * 180.0 /
+                                3.14159265358979);
+  }
+  return worst;
+}
+bool same_support(const map::Map& a, const map::Map& b) {
+  for (std::size_t i = 0; i < a.texel_count(); ++i)
+    if (a.get(4 * i + 3) != b.get(4 * i + 3)) return false;
+  return true;
+}
+}  // namespace
+
+TEST_CASE("frames through the target's binding agree with corresponding and baking it anew") {
+  const auto ict_neutral = test::ict_neutral_or_skip();
+  if (!ict_neutral) return;
+  const mesh::FaceTemplate& t = mesh::default_face_template();
+  const std::string& ict = ict_neutral->dir;
+  const mesh::Mesh& e0 = ict_neutral->mesh;
+  const auto& c0 = ict_neutral->atlas;
+  const mesh::Mesh smile = mesh::read_mesh(ict + "/mouthSmile_L.obj");
+  const mesh::Mesh blink = mesh::read_mesh(ict + "/eyeBlink_L.obj");
+  const ops::Target target(test::cpu_runtime());
+  const mesh::Mesh id0 = mesh::read_mesh(ict + "/identity000.obj");
+  const auto c1 = mesh::correspond_like(id0, c0, "identity000");
+  const auto setup = pipeline::prepare_transfer(
+      {&t,
+       &e0,
+       &c0,
+       {{"smile", details_of(target, c0, smile, t, 128), "smile.exr", smile},
+        {"blink", details_of(target, c0, blink, t, 128), "blink.exr", blink}},
+       &id0,
+       &c1});
+  pipeline::TransferOptions bound, anew;
+  bound.own_size = anew.own_size = 96;
+  anew.reference = true;
+  for (const auto& weights : {std::vector<float>{1.0f, 0.0f}, std::vector<float>{0.6f, 0.9f}}) {
+    const auto a = pipeline::transfer_frame(target, setup, weights, bound);
+    const auto b = pipeline::transfer_frame(target, setup, weights, anew);
+    CAPTURE(weights[0]);
+    MESSAGE("bound vs anew: atlas " << max_normal_deg(a.normal_atlas, b.normal_atlas)
+                                    << " deg, own UVs "
+                                    << max_normal_deg(a.normal_own, b.normal_own) << " deg");
+    CHECK(max_normal_deg(a.large_scale_atlas, b.large_scale_atlas) < 1e-4);
+    CHECK(max_normal_deg(a.normal_atlas, b.normal_atlas) < 1e-4);
+    CHECK(max_normal_deg(a.large_scale_own, b.large_scale_own) < 1e-4);
+    CHECK(max_normal_deg(a.normal_own, b.normal_own) < 1e-4);
+    CHECK(same_support(a.normal_atlas, b.normal_atlas));
+    CHECK(same_support(a.normal_own, b.normal_own));
+    CHECK(a.deformed == b.deformed);
+  }
+  // Region weights and gains, through the chains and through the ops one by one.
+  pipeline::TransferOptions regional = bound;
+  regional.region_weights["mouth"]["smile"] = 0.3f;
+  regional.region_weights["brow"]["blink"] = 1.2f;
+  regional.gains = {1.0f, 1.5f, 0.7f};
+  pipeline::TransferOptions regional_anew = regional;
+  regional_anew.reference = true;
+  const std::vector<float> w{0.8f, 0.4f};
+  const auto a = pipeline::transfer_frame(target, setup, w, regional);
+  const auto b = pipeline::transfer_frame(target, setup, w, regional_anew);
+  CHECK(max_normal_deg(a.normal_atlas, b.normal_atlas) < 1e-4);
+  CHECK(max_normal_deg(a.normal_own, b.normal_own) < 1e-4);
+  // Bound once, by the first frame, for every later one with the same sizes: one binding
+  // without the region weights, one with them.
+  CHECK(setup.bindings->by_key.size() == 2);
+  // The details' chains in bands under a small memory budget: the same bytes.
+  graph::Executor small({&test::cpu_runtime()}, {std::size_t(2) << 20});
+  const auto banded = pipeline::transfer_frame(small, setup, w, regional);
+  CHECK(test::max_abs_diff(banded.normal_atlas, a.normal_atlas) == 0.0);
+  CHECK(small.totals().max_groups_in_flight >= 1);
+  CHECK(small.totals().groups_per_device.at(0) > 1);
 }

@@ -12,6 +12,7 @@
 
 #include "furrow/map/map.hpp"
 #include "furrow/mesh/mesh.hpp"
+#include "furrow/mesh/texel_binding.hpp"
 
 namespace furrow::mesh::raster {
 
@@ -61,14 +62,12 @@ inline void for_bands(int size, int threads, const std::function<void(int, int)>
   for (auto& t : pool) t.join();
 }
 
-// Grows every map outward from the covered texels by `rounds` texels: an empty texel next to
-// covered ones takes their mean (normals renormalized), so that filtering near the border reads
-// surface values.
-inline void pad(std::vector<map::Map*> maps, std::vector<std::uint8_t> covered, int size,
-                int rounds, const map::Map* renorm) {
-  int total = 0;
-  for (const map::Map* m : maps) total += m->channels();
-  std::vector<double> sum(static_cast<std::size_t>(total), 0.0);
+// The padding of `rounds` texels outward from the covered texels as a plan (mesh::PadPlan):
+// round by round, every empty texel next to covered ones, with those covered neighbours as its
+// sources (in a fixed order); a round's texels count as covered only after the round, so that a
+// round grows by one texel everywhere.
+inline PadPlan plan_padding(std::vector<std::uint8_t> covered, int size, int rounds) {
+  PadPlan plan;
   std::vector<std::size_t> fill;
   for (int r = 0; r < rounds; ++r) {
     fill.clear();
@@ -87,32 +86,52 @@ inline void pad(std::vector<map::Map*> maps, std::vector<std::uint8_t> covered, 
       }
     for (std::size_t i : fill) {
       const int x = int(i % std::size_t(size)), y = int(i / std::size_t(size));
-      std::fill(sum.begin(), sum.end(), 0.0);
-      int n = 0;
+      plan.texel.push_back(std::uint32_t(i));
+      plan.begin.push_back(std::uint32_t(plan.source.size()));
       for (int dy = -1; dy <= 1; ++dy)
         for (int dx = -1; dx <= 1; ++dx) {
           const int xx = x + dx, yy = y + dy;
           if (xx < 0 || yy < 0 || xx >= size || yy >= size) continue;
-          if (!covered[std::size_t(yy) * std::size_t(size) + std::size_t(xx)]) continue;
-          std::size_t k = 0;
-          for (const map::Map* m : maps)
-            for (int c = 0; c < m->channels(); ++c) sum[k++] += m->get(xx, yy, c);
-          ++n;
+          const std::size_t j = std::size_t(yy) * std::size_t(size) + std::size_t(xx);
+          if (covered[j]) plan.source.push_back(std::uint32_t(j));
         }
-      std::size_t k = 0;
-      for (map::Map* m : maps) {
-        double scale = 1.0 / n;
-        if (m == renorm) {
-          double s2 = 0;
-          for (int c = 0; c < 3; ++c) s2 += sum[k + std::size_t(c)] * sum[k + std::size_t(c)];
-          scale = s2 > 0 ? 1.0 / std::sqrt(s2) : 0.0;
-        }
-        for (int c = 0; c < m->channels(); ++c, ++k) m->set(x, y, c, float(sum[k] * scale));
-      }
     }
-    // Filled after the round, so that a round grows by one texel everywhere.
     for (std::size_t i : fill) covered[i] = 1;
   }
+  plan.begin.push_back(std::uint32_t(plan.source.size()));
+  return plan;
+}
+
+// A padding plan on one map: each padded texel takes its sources' mean (`renorm`: a normal map,
+// whose sums are normalized instead).
+inline void apply_padding(const PadPlan& plan, map::Map& m, bool renorm) {
+  const int channels = m.channels();
+  std::vector<double> sum(static_cast<std::size_t>(channels));
+  for (std::size_t k = 0; k < plan.texel.size(); ++k) {
+    std::fill(sum.begin(), sum.end(), 0.0);
+    const std::uint32_t b = plan.begin[k], e = plan.begin[k + 1];
+    for (std::uint32_t s = b; s < e; ++s)
+      for (int c = 0; c < channels; ++c)
+        sum[std::size_t(c)] += m.get(std::size_t(plan.source[s]) * channels + std::size_t(c));
+    double scale = 1.0 / double(e - b);
+    if (renorm) {
+      double s2 = 0;
+      for (int c = 0; c < 3; ++c) s2 += sum[std::size_t(c)] * sum[std::size_t(c)];
+      scale = s2 > 0 ? 1.0 / std::sqrt(s2) : 0.0;
+    }
+    for (int c = 0; c < channels; ++c)
+      m.set(std::size_t(plan.texel[k]) * channels + std::size_t(c),
+            float(sum[std::size_t(c)] * scale));
+  }
+}
+
+// Grows every map outward from the covered texels by `rounds` texels: an empty texel next to
+// covered ones takes their mean (`renorm`'s normals renormalized), so that filtering near the
+// border reads surface values.
+inline void pad(std::vector<map::Map*> maps, std::vector<std::uint8_t> covered, int size,
+                int rounds, const map::Map* renorm) {
+  const PadPlan plan = plan_padding(std::move(covered), size, rounds);
+  for (map::Map* m : maps) apply_padding(plan, *m, m == renorm);
 }
 
 inline float bilinear(const map::Map& m, double u, double v, int c) {

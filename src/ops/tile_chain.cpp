@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <array>
+#include <cstdint>
 
 #include "furrow/error.hpp"
 #include "tile_io.hpp"
@@ -257,6 +258,23 @@ void TileChain::copy(const DeviceTile& from, map::Rect part, const DeviceTile& t
              &e);
          return e;
        });
+}
+
+int band_rows_within_budget(const Target& target, int start, int step,
+                            const std::function<std::size_t(int rows)>& bytes,
+                            const std::string& what) {
+  std::size_t budget = SIZE_MAX;
+  const auto& ex = target.executor();
+  for (std::size_t d = 0; d < ex.devices().size(); ++d) budget = std::min(budget, ex.budget(d));
+  int rows = std::max(step, (start + step - 1) / step * step);
+  while (rows > step && bytes(rows) > budget) rows -= step;
+  const std::size_t need = bytes(rows);
+  if (need > budget)
+    throw graph::BudgetError(
+        what + ": a band of " + std::to_string(rows) + " rows needs " + std::to_string(need >> 20) +
+        " MiB of device memory but the budget is " + std::to_string(budget >> 20) +
+        " MiB; raise --memory-budget or use smaller bands");
+  return rows;
 }
 
 }  // namespace furrow::ops

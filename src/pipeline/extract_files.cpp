@@ -180,32 +180,24 @@ ExtractFilesReport extract_files(const ops::Target& target, const ExtractFiles& 
 
   // Band rows: the job's, or about tile_size^2 texels, in whole 64-row file tiles, fewer while
   // a band's chain would not fit the memory budget.
-  std::size_t budget = SIZE_MAX;
-  for (std::size_t d = 0; d < target.executor().devices().size(); ++d)
-    budget = std::min(budget, target.executor().budget(d));
-  auto chain_bytes = [&](int rows) {  // the most any band's chain needs
+  const long long texels = (long long)opt.schedule.tile_size * opt.schedule.tile_size;
+  int rows = job.band_rows > 0 ? job.band_rows : int(texels / std::max(1, W));
+  rows = std::max(64, (rows + 63) / 64 * 64);
+  auto chain_bytes = [&](int r) {  // the most any band's chain needs
     std::size_t most = 0;
-    for (int b = 0; b * rows < report.height; ++b) {
+    for (int b = 0; b * r < report.height; ++b) {
       graph::TaskGraph scratch;
       Band band;
       band.expressions.resize(K);
       band.details.assign(K, std::vector<map::Map>(scales));
       band.frames.assign(K, std::vector<map::Map>(scales));
-      most = std::max(most, add_chain(scratch, rows, b, band).device_bytes);
+      most = std::max(most, add_chain(scratch, r, b, band).device_bytes);
     }
     return most;
   };
-  const long long texels = (long long)opt.schedule.tile_size * opt.schedule.tile_size;
-  int rows = job.band_rows > 0 ? job.band_rows : int(texels / std::max(1, W));
-  rows = std::max(64, (rows + 63) / 64 * 64);
-  if (job.band_rows <= 0)
-    while (rows > 64 && chain_bytes(rows) > budget) rows -= 64;
-  if (chain_bytes(rows) > budget)
-    throw graph::BudgetError(
-        "pipeline::extract_files(): a band of " + std::to_string(rows) + " rows of " +
-        std::to_string(W) + " texels needs " + std::to_string(chain_bytes(rows) >> 20) +
-        " MiB of device memory but the budget is " + std::to_string(budget >> 20) +
-        " MiB; raise --memory-budget or use smaller bands");
+  rows = ops::band_rows_within_budget(
+      target, rows, job.band_rows > 0 ? rows : 64, chain_bytes,
+      "pipeline::extract_files() (" + std::to_string(W) + " texels wide)");
   report.band_rows = rows;
   report.bands = (report.height + rows - 1) / rows;
   if (job.progress) job.progress(0, report.bands);  // the loop starts (its clock, a bar)

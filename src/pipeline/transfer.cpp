@@ -5,6 +5,7 @@
 #include <memory>
 #include <optional>
 
+#include "frame_details.hpp"
 #include "furrow/error.hpp"
 #include "furrow/graph/host_span.hpp"
 #include "furrow/ops/quaternion_log_ops.hpp"
@@ -92,6 +93,64 @@ TransferSetup prepare_transfer(TransferSources sources) {
   return s;
 }
 
+std::size_t TransferSetup::Binding::bytes() const {
+  std::size_t maps = support.byte_size() + transfer.byte_size() + own_support.byte_size();
+  for (const auto& m : region_weights) maps += m.byte_size();
+  return atlas.bytes() + own.bytes() + own_from_atlas.bytes() + maps;
+}
+
+namespace {
+
+// A 3-channel normal map with a support as its 4th channel (n, m): the form the ops take.
+map::Map with_support(const map::Map& normal, const map::Map& support) {
+  map::Map out(normal.width(), normal.height(), 4);
+  for (std::size_t i = 0; i < out.texel_count(); ++i) {
+    for (std::size_t k = 0; k < 3; ++k) out.set(i * 4 + k, normal.get(i * 3 + k));
+    out.set(i * 4 + 3, support.get(i));
+  }
+  return out;
+}
+
+// The setup's binding of the target for these sizes and options: made by the first frame that
+// asks (the texels' triangles and weights, and the maps the target's motion does not change),
+// then shared.
+std::shared_ptr<const TransferSetup::Binding> bound_target(graph::Executor& ex,
+                                                           const TransferSetup& s, int size,
+                                                           int own, const TransferOptions& o,
+                                                           bool has_own,
+                                                           const mesh::VertexFields* fields) {
+  std::lock_guard<std::mutex> lock(s.bindings->mutex);
+  const bool regional = !o.region_weights.empty();
+  const auto key = std::make_tuple(size, has_own ? own : 0, o.padding, o.feather, regional);
+  const auto it = s.bindings->by_key.find(key);
+  if (it != s.bindings->by_key.end()) return it->second;
+  const graph::HostSpan span(ex, "bind the target", graph::HostSpan::Kind::work);
+  mesh::VertexFields computed;
+  if (!fields) {
+    computed = mesh::vertex_fields(s.target_atlas, *s.face_template, o.feather);
+    fields = &computed;
+  }
+  auto b = std::make_shared<TransferSetup::Binding>();
+  b->atlas = mesh::bind_atlas(s.target_atlas, size, o.padding);
+  // What a bake of the target gives that its motion does not change: the support, and the
+  // transfer and region weights interpolated from the per-vertex fields (the region weights
+  // only where the frames weigh regions).
+  b->support = mesh::coverage(b->atlas);
+  b->transfer = mesh::gather_field(b->atlas, fields->transfer);
+  if (regional)
+    for (const auto& w : fields->region_weights)
+      b->region_weights.push_back(mesh::gather_field(b->atlas, w));
+  if (has_own) {
+    b->own = mesh::bind_own_uvs(s.target, own, o.padding, &s.skin);
+    b->own_from_atlas = mesh::bind_resample(s.target_atlas, own, size, size, 0);
+    b->own_support = mesh::coverage(b->own);
+  }
+  s.bindings->by_key.emplace(key, b);
+  return b;
+}
+
+}  // namespace
+
 TransferResult transfer_frame(const ops::Target& target, const TransferSetup& s,
                               const std::vector<float>& weights, const TransferOptions& o,
                               const CaptureFrame* capture) {
@@ -127,16 +186,14 @@ TransferResult transfer_frame(const ops::Target& target, const TransferSetup& s,
           r.deformed[v][std::size_t(c)] +=
               weights[i] * (s.shapes[i][v][std::size_t(c)] - s.target.positions[v][std::size_t(c)]);
   }
-  // 2. The deformed target's normals in the atlas, at the details' size.
+  // 2. The deformed target's normals in the atlas, at the details' size: gathered through the
+  // setup's binding of the target (the default), or by corresponding and baking it anew.
   mesh::Mesh deformed = s.target;
   deformed.positions = r.deformed;
-  const mesh::Correspondence c = graph::in_span(
-      ex, "correspond the deformed target", HostSpan::Kind::work,
-      [&] { return mesh::correspond_like(deformed, s.target_atlas, "the deformed target"); });
-  mesh::BakeOptions bo;
-  bo.size = s.details[0].details[0].width();
-  bo.padding = o.padding;
-  bo.feather = o.feather;
+  const int size = s.details[0].details[0].width();
+  const int own = o.own_size > 0 ? o.own_size : size;
+  const bool has_own = s.target_atlas.mesh.has_uvs() && deformed.has_uvs();
+  const mesh::VertexFields* fields = nullptr;
   if (s.target_fields) {
     std::lock_guard<std::mutex> lock(s.target_fields->mutex);
     auto it = s.target_fields->by_feather.find(o.feather);
@@ -144,12 +201,39 @@ TransferResult transfer_frame(const ops::Target& target, const TransferSetup& s,
       it = s.target_fields->by_feather
                .emplace(o.feather, mesh::vertex_fields(s.target_atlas, *s.face_template, o.feather))
                .first;
-    bo.fields = &it->second;  // std::map nodes stay put
+    fields = &it->second;  // std::map nodes stay put
   }
-  const mesh::BakedMaps b =
-      graph::in_span(ex, "bake the deformed target", HostSpan::Kind::work,
-                     [&] { return mesh::bake(c, *s.face_template, bo, "the deformed target"); });
-  const map::Map n4 = b.normal_and_support();
+  std::shared_ptr<const TransferSetup::Binding> binding;
+  std::optional<mesh::Correspondence> c;
+  std::optional<mesh::BakedMaps> baked;
+  std::vector<mesh::Vec3> input_normals;
+  map::Map atlas_normal;  // 3 channels
+  if (!o.reference) {
+    binding = bound_target(ex, s, size, own, o, has_own, fields);
+    atlas_normal = graph::in_span(ex, "gather the deformed target", HostSpan::Kind::work, [&] {
+      input_normals = mesh::vertex_normals(deformed);
+      return mesh::gather_normals(binding->atlas,
+                                  mesh::working_normals(s.target_atlas, input_normals));
+    });
+  } else {
+    c = graph::in_span(ex, "correspond the deformed target", HostSpan::Kind::work, [&] {
+      return mesh::correspond_like(deformed, s.target_atlas, "the deformed target");
+    });
+    mesh::BakeOptions bo;
+    bo.size = size;
+    bo.padding = o.padding;
+    bo.feather = o.feather;
+    bo.fields = fields;
+    baked = graph::in_span(ex, "bake the deformed target", HostSpan::Kind::work, [&] {
+      return mesh::bake(*c, *s.face_template, bo, "the deformed target");
+    });
+    atlas_normal = baked->normal;
+  }
+  const map::Map& support = binding ? binding->support : baked->support;
+  const map::Map& transfer_weight = binding ? binding->transfer : baked->transfer;
+  const std::vector<map::Map>& region_weights =
+      binding ? binding->region_weights : baked->region_weights;
+  const map::Map n4 = with_support(atlas_normal, support);
   r.large_scale_atlas = n4;
   // 3. Details per scale: blended over the expressions, gained, carried into the target's
   // frame (frame form), composed (coarsest applied first) and applied under the transfer weight.
@@ -189,74 +273,98 @@ TransferResult transfer_frame(const ops::Target& target, const TransferSetup& s,
       for (const auto& region : regions) any = any || weight_in(i, region) != 0.0f;
     if (any) active.push_back(i);
   }
-  std::vector<map::Map> per_scale;
   // A stage: the device runs the details' ops inside it.
   std::optional<HostSpan> details_span;
   details_span.emplace(ex, "the details", HostSpan::Kind::stage);
-  ScaleStack target_scales;
-  if (s.form == ops::CancelForm::frame && !active.empty()) {
-    ExtractOptions eo;
-    eo.sigmas = s.details[0].sigmas;
-    eo.numerics = o.numerics;
-    eo.schedule = o.schedule;
-    target_scales = build_scales(target, b.normal, &b.support, eo);
-  }
-  // Per scale, on the details' logs: carried into the target's frame (a rotation of the log
-  // vector), blended (a weighted sum), gained (a scale) and turned into a quaternion by one exp
-  // per texel (ops/quaternion_log_ops.hpp).
-  for (std::size_t sc = 0; sc < scales && !active.empty(); ++sc) {
-    std::vector<map::Map> carried;
-    for (std::size_t i : active) {
-      const map::Map& l = s.details[i].details[sc];
-      if (s.form == ops::CancelForm::frame && sc < s.details[i].frames.size())
-        carried.push_back(
-            ops::frame_carry_log(target, l, s.details[i].frames[sc],
-                                 taken_against_large_scale(s.details[i]) && sc + 1 == scales
-                                     ? target_scales.normals[0]
-                                     : target_scales.normals[sc + 1],
-                                 o.numerics, o.schedule));
-      else
-        carried.push_back(l);
-    }
-    ops::BlendLogsInput in;
-    in.logs = std::move(carried);
-    in.mode = o.mode;
-    in.gain = sc < o.gains.size() ? o.gains[sc] : 1.0f;
+  // Per active expression: one weight, or one per region (the override where given, else the
+  // frame's).
+  std::vector<std::vector<float>> weight_rows;
+  for (std::size_t i : active) {
     if (o.region_weights.empty()) {
-      for (std::size_t i : active) in.weights.push_back({weights[i]});
-    } else {
-      // One weight per expression and region: the override where given, else the frame's.
-      in.regions = b.region_weights;
-      for (std::size_t i : active) {
-        std::vector<float> row;
-        for (const auto& region : regions) row.push_back(weight_in(i, region));
-        in.weights.push_back(std::move(row));
-      }
+      weight_rows.push_back({weights[i]});
+      continue;
     }
-    per_scale.push_back(ops::blend_logs(target, in, o.numerics, o.schedule));
+    std::vector<float> row;
+    for (const auto& region : regions) row.push_back(weight_in(i, region));
+    weight_rows.push_back(std::move(row));
   }
   if (active.empty()) {
     r.normal_atlas = n4;  // no details in this frame: the large scale as it is
+  } else if (!o.reference) {
+    detail::FrameDetails fd;
+    fd.normal = &atlas_normal;
+    fd.support = &support;
+    fd.n4 = &n4;
+    fd.transfer = &transfer_weight;
+    fd.regions = o.region_weights.empty() ? nullptr : &region_weights;
+    for (std::size_t i : active) {
+      fd.details.push_back(&s.details[i]);
+      fd.to_large_scale.push_back(taken_against_large_scale(s.details[i]));
+    }
+    fd.weights = weight_rows;
+    fd.frame_form = s.form == ops::CancelForm::frame;
+    fd.mode = o.mode;
+    fd.gains = o.gains;
+    r.normal_atlas = detail::frame_details(target, fd, o.numerics, o.schedule);
   } else {
+    ScaleStack target_scales;
+    if (s.form == ops::CancelForm::frame) {
+      ExtractOptions eo;
+      eo.sigmas = s.details[0].sigmas;
+      eo.numerics = o.numerics;
+      eo.schedule = o.schedule;
+      target_scales = build_scales(target, atlas_normal, &support, eo);
+    }
+    // Per scale, on the details' logs: carried into the target's frame (a rotation of the log
+    // vector), blended (a weighted sum), gained (a scale) and turned into a quaternion by one
+    // exp per texel (ops/quaternion_log_ops.hpp).
+    std::vector<map::Map> per_scale;
+    for (std::size_t sc = 0; sc < scales; ++sc) {
+      std::vector<map::Map> carried;
+      for (std::size_t i : active) {
+        const map::Map& l = s.details[i].details[sc];
+        if (s.form == ops::CancelForm::frame && sc < s.details[i].frames.size())
+          carried.push_back(
+              ops::frame_carry_log(target, l, s.details[i].frames[sc],
+                                   taken_against_large_scale(s.details[i]) && sc + 1 == scales
+                                       ? target_scales.normals[0]
+                                       : target_scales.normals[sc + 1],
+                                   o.numerics, o.schedule));
+        else
+          carried.push_back(l);
+      }
+      ops::BlendLogsInput in;
+      in.logs = std::move(carried);
+      in.mode = o.mode;
+      in.gain = sc < o.gains.size() ? o.gains[sc] : 1.0f;
+      in.weights = weight_rows;
+      if (!o.region_weights.empty()) in.regions = region_weights;
+      per_scale.push_back(ops::blend_logs(target, in, o.numerics, o.schedule));
+    }
     const map::Map Q = ops::compose(target, per_scale, o.numerics, o.schedule);
-    r.normal_atlas = ops::apply(target, n4, Q, &b.transfer, o.numerics, o.schedule)
+    r.normal_atlas = ops::apply(target, n4, Q, &transfer_weight, o.numerics, o.schedule)
                          .converted(map::Precision::f32);
   }
   details_span.reset();
   // 4. Back into the target's own UVs; where the atlas does not reach (the back of the head,
   // the neck, inside the mouth) the deformed target's own normals, so the map is whole.
-  if (c.mesh.has_uvs() && deformed.has_uvs()) {
+  if (has_own) {
     const HostSpan span(ex, "into the own UVs", HostSpan::Kind::work);
-    const int own = o.own_size > 0 ? o.own_size : bo.size;
-    // Unpadded: texels the atlas does not cover take the own bake below (padded), not normals
-    // extrapolated from the atlas's border.
-    r.normal_own = mesh::resample_to_own_uvs(c, r.normal_atlas, own, 0, "the target");
-    mesh::BakeOptions ob;
-    ob.size = own;
-    ob.padding = o.padding;
-    ob.on_top = &s.skin;
-    r.large_scale_own = mesh::bake_own_uvs(deformed, *s.face_template, ob, "the deformed target")
-                            .normal_and_support();
+    if (binding) {
+      r.normal_own = mesh::resample(binding->own_from_atlas, r.normal_atlas);
+      r.large_scale_own =
+          with_support(mesh::gather_normals(binding->own, input_normals), binding->own_support);
+    } else {
+      // Unpadded: texels the atlas does not cover take the own bake below (padded), not normals
+      // extrapolated from the atlas's border.
+      r.normal_own = mesh::resample_to_own_uvs(*c, r.normal_atlas, own, 0, "the target");
+      mesh::BakeOptions ob;
+      ob.size = own;
+      ob.padding = o.padding;
+      ob.on_top = &s.skin;
+      r.large_scale_own = mesh::bake_own_uvs(deformed, *s.face_template, ob, "the deformed target")
+                              .normal_and_support();
+    }
     for (int y = 0; y < own; ++y)
       for (int x = 0; x < own; ++x) {
         if (r.normal_own.get(x, y, 3) > 0.999f) continue;  // wholly from the atlas surface

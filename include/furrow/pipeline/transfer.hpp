@@ -7,10 +7,12 @@
 #include <memory>
 #include <mutex>
 #include <string>
+#include <tuple>
 #include <vector>
 
 #include "furrow/mesh/bake.hpp"
 #include "furrow/mesh/deformation_transfer.hpp"
+#include "furrow/mesh/texel_binding.hpp"
 #include "furrow/ops/quaternion_ops.hpp"
 #include "furrow/ops/target.hpp"
 #include "furrow/pipeline/extract.hpp"
@@ -39,6 +41,23 @@ struct TransferSetup {
     std::map<double, mesh::VertexFields> by_feather;
   };
   std::shared_ptr<FieldsCache> target_fields = std::make_shared<FieldsCache>();
+  // What the frames' bakes and resampling need that the target's motion does not change
+  // (mesh/texel_binding.hpp), bound by the first frame that asks, per atlas size, own size,
+  // padding, feather and whether the frames weigh regions, and shared by every later frame: a
+  // frame then gathers its normals instead of corresponding and rasterizing the target again.
+  struct Binding {
+    mesh::TexelBinding atlas, own;
+    mesh::ResampleTable own_from_atlas;
+    map::Map support, transfer;            // in the atlas, as a bake of the target gives them
+    std::vector<map::Map> region_weights;  // in the atlas, where the frames weigh regions
+    map::Map own_support;
+    std::size_t bytes() const;
+  };
+  struct BindingCache {
+    std::mutex mutex;
+    std::map<std::tuple<int, int, int, double, bool>, std::shared_ptr<const Binding>> by_key;
+  };
+  std::shared_ptr<BindingCache> bindings = std::make_shared<BindingCache>();
 };
 
 // One expression of the example set: its name, its detail maps (and where they came from, for
@@ -91,6 +110,10 @@ struct TransferOptions {
   double feather = 0.5;  // mesh units (transfer weight feathering)
   ops::Numerics numerics;
   ops::Schedule schedule;
+  // The frame as it was made before the target was bound and the details became one graph:
+  // the deformed target corresponded, baked and resampled anew, and the ops run one call at a
+  // time with host maps between them. The reference the tests hold the default path to.
+  bool reference = false;
 };
 
 struct TransferResult {

@@ -1,0 +1,129 @@
+#include "frame_details.hpp"
+
+#include <algorithm>
+
+#include "furrow/error.hpp"
+#include "furrow/ops/blur.hpp"
+#include "furrow/ops/quaternion_log_ops.hpp"
+#include "furrow/ops/support.hpp"
+#include "furrow/ops/tile_chain.hpp"
+
+namespace furrow::pipeline::detail {
+namespace {
+
+// `m` in precision p: itself, or a converted copy kept in `keep`.
+const map::Map* in_precision(const map::Map& m, map::Precision p, std::vector<map::Map>& keep) {
+  if (m.precision() == p) return &m;
+  keep.push_back(m.converted(p));
+  return &keep.back();
+}
+
+}  // namespace
+
+map::Map frame_details(const ops::Target& target, const FrameDetails& in, const ops::Numerics& nu,
+                       const ops::Schedule& sc) {
+  if (in.details.empty() || !in.normal || !in.support || !in.n4 || !in.transfer)
+    throw InternalError("pipeline::frame_details(): nothing to transfer or a map is missing");
+  const map::Precision p = nu.storage;
+  const int W = in.normal->width(), H = in.normal->height();
+  const std::size_t K = in.details.size(), scales = in.details[0]->details.size();
+  const std::vector<float>& sigmas = in.details[0]->sigmas;
+  // The host maps the chains read, in the storage precision, once for the frame.
+  std::vector<map::Map> keep;
+  keep.reserve(4 + K * scales * 2 + (in.regions ? in.regions->size() : 0));
+  const map::Map* n4_s = in_precision(*in.n4, p, keep);
+  const map::Map* prepared = nullptr;  // N_0 as the blurs take it (ops::supported_normals)
+  if (in.frame_form) {
+    keep.push_back(ops::supported_normals(*in.normal, in.support).map);
+    if (keep.back().precision() != p) keep.back() = keep.back().converted(p);
+    prepared = &keep.back();
+  }
+  const map::Map* transfer = in_precision(*in.transfer, p, keep);
+  std::vector<const map::Map*> regions;
+  if (in.regions)
+    for (const auto& r : *in.regions) regions.push_back(in_precision(r, p, keep));
+  std::vector<std::vector<const map::Map*>> logs(K), frames(K);
+  for (std::size_t k = 0; k < K; ++k)
+    for (std::size_t s = 0; s < scales; ++s) {
+      logs[k].push_back(in_precision(in.details[k]->details[s], p, keep));
+      if (in.frame_form && s < in.details[k]->frames.size())
+        frames[k].push_back(in_precision(in.details[k]->frames[s], p, keep));
+    }
+  int halo = 0;
+  if (in.frame_form)
+    for (float sigma : sigmas) halo = std::max(halo, ops::blur_halo(sigma, nu));
+
+  map::Map result(W, H, 4, p);
+  // One band's chain: rows [y0, y1) with the blurs' halo.
+  auto add_band = [&](graph::TaskGraph& g, int rows, int b) {
+    const int y0 = b * rows, y1 = std::min(H, y0 + rows);
+    const int h0 = std::max(0, y0 - halo), h1 = std::min(H, y1 + halo);
+    const map::Rect with_halo{0, h0, W, h1 - h0}, core{0, y0, W, y1 - y0};
+    ops::TileChain chain(target, g, "frame band " + std::to_string(b), nu, sc);
+    ops::DeviceTile n0, n0_core;
+    if (in.frame_form) {
+      n0 = chain.upload(*prepared, with_halo, 4, W);
+      n0_core = chain.tile(core, 4);
+      chain.copy(n0, core, n0_core);
+    }
+    ops::DeviceTile region_planes;
+    if (!regions.empty()) region_planes = chain.upload_planes(regions, core, 1, W);
+    const ops::DeviceTile per_scale = chain.tile(core, 4, int(scales));
+    for (std::size_t s = 0; s < scales; ++s) {
+      ops::DeviceTile n_s;
+      if (in.frame_form) {
+        n_s = chain.tile(core, 4);
+        ops::blur(chain, n0, n_s, sigmas[s], true);
+      }
+      const ops::DeviceTile carried = chain.tile(core, 3, int(K));
+      for (std::size_t k = 0; k < K; ++k) {
+        const ops::DeviceTile l = chain.upload(*logs[k][s], core, 3, W);
+        if (s < frames[k].size()) {
+          const ops::DeviceTile f = chain.upload(*frames[k][s], core, 4, W);
+          const ops::DeviceTile one = chain.tile(core, 3);
+          const bool large = in.to_large_scale[k] && s + 1 == scales;
+          ops::frame_carry_log(chain, l, f, large ? n0_core : n_s, one);
+          chain.copy(one, core, carried, int(k));
+          chain.release(one);
+          chain.release(f);
+        } else {
+          chain.copy(l, core, carried, int(k));
+        }
+        chain.release(l);
+      }
+      const ops::DeviceTile q = chain.tile(core, 4);
+      ops::blend_logs(chain, carried, regions.empty() ? nullptr : &region_planes, in.weights,
+                      in.mode, s < in.gains.size() ? in.gains[s] : 1.0f, q);
+      chain.copy(q, core, per_scale, int(s));
+      chain.release(q);
+      chain.release(carried);
+      if (in.frame_form) chain.release(n_s);
+    }
+    const ops::DeviceTile Q = chain.tile(core, 4);
+    ops::compose(chain, per_scale, Q);
+    const ops::DeviceTile normals = chain.upload(*n4_s, core, 4, W);
+    const ops::DeviceTile t = chain.upload(*transfer, core, 1, W);
+    const ops::DeviceTile out = chain.host_tile(result, core, 4, W);
+    ops::apply(chain, normals, Q, &t, out);
+    chain.download(out, result, core);
+    return chain.device_bytes();
+  };
+  const long long texels = (long long)sc.tile_size * sc.tile_size;
+  auto band_bytes = [&](int rows) {
+    std::size_t most = 0;
+    for (int b = 0; b * rows < H; ++b) {
+      graph::TaskGraph scratch;
+      most = std::max(most, add_band(scratch, rows, b));
+    }
+    return most;
+  };
+  const int rows = ops::band_rows_within_budget(
+      target, int(std::max<long long>(1, texels / std::max(1, W))), std::min(64, H), band_bytes,
+      "pipeline::transfer_frame()'s details (" + std::to_string(W) + " texels wide)");
+  graph::TaskGraph g;
+  for (int b = 0; b * rows < H; ++b) add_band(g, rows, b);
+  target.run(g);
+  return result.precision() == map::Precision::f32 ? result : result.converted(map::Precision::f32);
+}
+
+}  // namespace furrow::pipeline::detail

@@ -1,0 +1,39 @@
+// A frame's details on the device as one graph (docs/architecture.md "One graph for a whole
+// job"): per band of the atlas map's rows, one chain (ops/tile_chain.hpp) blurs the deformed
+// target's normals to each scale, carries each active expression's logs into that frame, blends
+// them with the region weights and the gain, composes the scales and applies the result under
+// the transfer weight, the maps staying on the device between ops. The same bytes as the ops one
+// call at a time (transfer_frame's reference path). Private to the pipeline layer.
+#pragma once
+
+#include <vector>
+
+#include "furrow/map/map.hpp"
+#include "furrow/ops/quaternion_ops.hpp"
+#include "furrow/ops/target.hpp"
+#include "furrow/pipeline/extract.hpp"
+
+namespace furrow::pipeline::detail {
+
+struct FrameDetails {
+  const map::Map* normal = nullptr;                // the deformed target in the atlas, 3 channels
+  const map::Map* support = nullptr;               // 1 channel
+  const map::Map* n4 = nullptr;                    // both as one map (n, support), as apply takes
+  const map::Map* transfer = nullptr;              // 1 channel, the transfer weight
+  const std::vector<map::Map>* regions = nullptr;  // region weights, or none
+  std::vector<const DetailMaps*> details;          // the active expressions', as logs
+  std::vector<std::vector<float>> weights;         // per active expression: one, or per region
+  // Per active expression: its coarsest scale is carried into the target's large scale (N_0)
+  // rather than its blur (taken_against_large_scale()).
+  std::vector<char> to_large_scale;
+  bool frame_form = true;
+  ops::BlendMode mode = ops::BlendMode::log;
+  std::vector<float> gains;  // per scale (missing: 1)
+};
+
+// The enhanced normals (4 channels, n and the support, float), as
+// apply(n4, compose(blend_logs(carry(...)) per scale), transfer).
+map::Map frame_details(const ops::Target& target, const FrameDetails& in,
+                       const ops::Numerics& numerics, const ops::Schedule& schedule);
+
+}  // namespace furrow::pipeline::detail
