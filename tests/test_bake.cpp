@@ -9,6 +9,7 @@
 #include "furrow/mesh/correspondence.hpp"
 #include "furrow/mesh/landmarks.hpp"
 #include "furrow/mesh/mesh_io.hpp"
+#include "furrow/mesh/texel_binding.hpp"
 #include "ict_neutral.hpp"
 #include "mesh_fixtures.hpp"
 #include "test_support.hpp"
@@ -242,4 +243,70 @@ TEST_CASE("the shared faces bake in the atlas and in their own UVs") {
     const auto bo = mesh::bake(own, t, oo, rel);
     CHECK_MESSAGE(bo.covered > 128 * 128 / 4, rel);
   }
+}
+
+TEST_CASE("a bound sphere gathers the bake's normals, weights and resampling as it moves") {
+  // Bind the cap once, then move it (a squash and a twist): the gathers of its moved normals
+  // give what corresponding and baking the moved cap gives, to the float weights' rounding.
+  mesh::Vec3 centre;
+  const mesh::Mesh cap = test::sphere_cap(40, 2.0, centre);
+  const mesh::FaceTemplate t = test::grid_template();
+  const auto c = grid_correspondence(cap, t, true, centre, 2.0);
+  const int size = 128, own = 96, padding = 3;
+  const auto atlas = mesh::bind_atlas(c, size, padding);
+  const auto own_b = mesh::bind_own_uvs(cap, own, padding);
+  const auto table = mesh::bind_resample(c, own, size, size, 2);
+  CHECK(atlas.bytes() > 0);
+  mesh::Mesh moved = cap;
+  for (auto& p : moved.positions) {
+    const double a = 0.3 * p[1];
+    p = {std::cos(a) * p[0] - std::sin(a) * p[2], 0.8 * p[1],
+         std::sin(a) * p[0] + std::cos(a) * p[2]};
+  }
+  mesh::BakeOptions o;
+  o.size = size;
+  o.padding = padding;
+  o.feather = 0.1;
+  // The fields of the cap at rest, as a take's frames share them (TransferSetup).
+  const auto fields = mesh::vertex_fields(c, t, o.feather);
+  o.fields = &fields;
+  const auto moved_c = mesh::correspond_like(moved, c, "moved cap");
+  const auto want = mesh::bake(moved_c, t, o, "moved cap");
+  const auto normals = mesh::vertex_normals(moved);
+  const map::Map got = mesh::gather_normals(atlas, mesh::working_normals(c, normals));
+  const map::Map transfer = mesh::gather_field(atlas, fields.transfer);
+  const map::Map support = mesh::coverage(atlas);
+  double worst = 0, weight = 0;
+  for (int y = 0; y < size; ++y)
+    for (int x = 0; x < size; ++x) {
+      const mesh::Vec3 a{got.get(x, y, 0), got.get(x, y, 1), got.get(x, y, 2)},
+          b{want.normal.get(x, y, 0), want.normal.get(x, y, 1), want.normal.get(x, y, 2)};
+      CHECK(support.get(x, y, 0) == want.support.get(x, y, 0));
+      if (mesh::length(b) > 0) worst = std::max(worst, angle_deg(a, b));
+      weight =
+          std::max(weight, double(std::abs(transfer.get(x, y, 0) - want.transfer.get(x, y, 0))));
+    }
+  MESSAGE("bound vs baked: normals within " << worst << " degrees, transfer within " << weight);
+  CHECK(worst < 1e-4);
+  CHECK(weight < 1e-6);
+  // The own-UV bake and the resampling into the own UVs, the same way.
+  mesh::BakeOptions oo = o;
+  oo.size = own;
+  const auto own_want = mesh::bake_own_uvs(moved, t, oo, "moved cap");
+  const map::Map own_got = mesh::gather_normals(own_b, normals);
+  const map::Map res_want = mesh::resample_to_own_uvs(moved_c, want.normal, own, 2, "moved cap");
+  const map::Map res_got = mesh::resample(table, want.normal);
+  double own_worst = 0, res_worst = 0;
+  for (int y = 0; y < own; ++y)
+    for (int x = 0; x < own; ++x) {
+      const mesh::Vec3 a{own_got.get(x, y, 0), own_got.get(x, y, 1), own_got.get(x, y, 2)},
+          b{own_want.normal.get(x, y, 0), own_want.normal.get(x, y, 1),
+            own_want.normal.get(x, y, 2)};
+      if (mesh::length(b) > 0) own_worst = std::max(own_worst, angle_deg(a, b));
+      for (int k = 0; k < 3; ++k)
+        res_worst =
+            std::max(res_worst, double(std::abs(res_got.get(x, y, k) - res_want.get(x, y, k))));
+    }
+  CHECK(own_worst < 1e-4);
+  CHECK(res_worst < 1e-6);
 }
