@@ -9,6 +9,8 @@
 #include "furrow/mesh/correspondence.hpp"
 #include "furrow/mesh/landmarks.hpp"
 #include "furrow/mesh/mesh_io.hpp"
+#include "furrow/mesh/mikktspace.hpp"
+#include "furrow/mesh/tangent_space_map.hpp"
 #include "furrow/mesh/texel_binding.hpp"
 #include "ict_neutral.hpp"
 #include "mesh_fixtures.hpp"
@@ -309,4 +311,14 @@ TEST_CASE("a bound sphere gathers the bake's normals, weights and resampling as 
     }
   CHECK(own_worst < 1e-4);
   CHECK(res_worst < 1e-6);
+  // The tangent-space map of the moved cap through the binding, as rasterized.
+  mesh::Mesh shaded = moved;
+  shaded.normals = normals;
+  shaded.triangle_normals = shaded.triangles;
+  const auto tangents = mesh::mikktspace_tangents(shaded);
+  const map::Map ts_want = mesh::tangent_space_map(shaded, tangents, own_want.normal,
+                                                   mesh::GreenAxis::y_up, padding, "moved cap");
+  const map::Map ts_got = mesh::tangent_space_map(shaded, tangents, own_want.normal,
+                                                  mesh::GreenAxis::y_up, own_b, "moved cap");
+  CHECK(test::max_abs_diff(ts_got, ts_want) < 1e-5);
 }

@@ -31,6 +31,40 @@ Frame frame_at(const Mesh& m, const std::vector<Tangent>& tangents, std::size_t 
   return {t, b, n};
 }
 
+// The tangent-space value whose decoding under frame f gives `target`: the exact inverse of
+// the decoding (M ts = target up to scale, then unit length). Closed-form 3 x 3 inverse: the
+// frame is never near singular on a sane mesh (T and B are perpendicular to N); a degenerate
+// one leaves the texel straight up.
+Eigen::Vector3d encode(const Frame& f, const Eigen::Vector3d& target, GreenAxis green) {
+  Eigen::Matrix3d M;
+  M << f.t[0], f.b[0], f.n[0], f.t[1], f.b[1], f.n[1], f.t[2], f.b[2], f.n[2];
+  const double det = M.determinant();
+  Eigen::Vector3d ts =
+      std::abs(det) > 1e-12 ? Eigen::Vector3d(M.inverse() * target) : Eigen::Vector3d(0, 0, 1);
+  if (!ts.allFinite() || ts.norm() == 0) ts = Eigen::Vector3d(0, 0, 1);
+  ts.normalize();
+  if (green == GreenAxis::y_down) ts.y() = -ts.y();
+  return ts;
+}
+
+void require_map_inputs(const Mesh& m, const std::vector<Tangent>& tangents,
+                        const map::Map& object_normals, const std::string& what) {
+  if (!m.has_uvs() || !m.has_normals())
+    throw InputError("mesh::tangent_space_map(): " + what + " has no UVs or no normals");
+  if (tangents.size() != 3 * m.triangles.size())
+    throw InternalError("mesh::tangent_space_map(): one tangent per corner expected");
+  if (object_normals.channels() < 3 || object_normals.width() != object_normals.height())
+    throw InputError("mesh::tangent_space_map(): the object-space map of " + what +
+                     " must be square with 3 or more channels");
+}
+
+// The map's background: straight up.
+map::Map straight_up(int size) {
+  map::Map out(size, size, 4);
+  for (std::size_t i = 0; i < out.texel_count(); ++i) out.set(4 * i + 2, 1.0f);
+  return out;
+}
+
 }  // namespace
 
 GreenAxis parse_green_axis(const std::string& text) {
@@ -54,17 +88,9 @@ Vec3 decode_tangent_space(const Mesh& m, const std::vector<Tangent>& tangents, s
 map::Map tangent_space_map(const Mesh& m, const std::vector<Tangent>& tangents,
                            const map::Map& object_normals, GreenAxis green, int padding,
                            const std::string& what, const std::vector<std::uint8_t>* on_top) {
-  if (!m.has_uvs() || !m.has_normals())
-    throw InputError("mesh::tangent_space_map(): " + what + " has no UVs or no normals");
-  if (tangents.size() != 3 * m.triangles.size())
-    throw InternalError("mesh::tangent_space_map(): one tangent per corner expected");
-  if (object_normals.channels() < 3 || object_normals.width() != object_normals.height())
-    throw InputError("mesh::tangent_space_map(): the object-space map of " + what +
-                     " must be square with 3 or more channels");
+  require_map_inputs(m, tangents, object_normals, what);
   const int size = object_normals.width();
-  map::Map out(size, size, 4);
-  for (int y = 0; y < size; ++y)
-    for (int x = 0; x < size; ++x) out.set(x, y, 2, 1.0f);
+  map::Map out = straight_up(size);
   std::vector<std::uint8_t> covered(std::size_t(size) * std::size_t(size), 0);
   std::vector<std::size_t> order(m.triangles.size());
   for (std::size_t t = 0; t < order.size(); ++t) order[t] = t;
@@ -76,20 +102,9 @@ map::Map tangent_space_map(const Mesh& m, const std::vector<Tangent>& tangents,
       for (int k = 0; k < 3; ++k)
         px[std::size_t(k)] = raster::to_texel(m.uvs[m.triangle_uvs[ti][std::size_t(k)]], size);
       raster::rasterize(px, size, y0, y1, [&](int x, int y, const std::array<double, 3>& l) {
-        const Frame f = frame_at(m, tangents, ti, l);
-        Eigen::Matrix3d M;
-        M << f.t[0], f.b[0], f.n[0], f.t[1], f.b[1], f.n[1], f.t[2], f.b[2], f.n[2];
         const Eigen::Vector3d target(object_normals.get(x, y, 0), object_normals.get(x, y, 1),
                                      object_normals.get(x, y, 2));
-        // The exact inverse of the decoding: M ts = target up to scale, then unit length.
-        // Closed-form 3 x 3 inverse: the frame is never near singular on a sane mesh (T and B
-        // are perpendicular to N); a degenerate one leaves the texel straight up.
-        const double det = M.determinant();
-        Eigen::Vector3d ts = std::abs(det) > 1e-12 ? Eigen::Vector3d(M.inverse() * target)
-                                                   : Eigen::Vector3d(0, 0, 1);
-        if (!ts.allFinite() || ts.norm() == 0) ts = Eigen::Vector3d(0, 0, 1);
-        ts.normalize();
-        if (green == GreenAxis::y_down) ts.y() = -ts.y();
+        const Eigen::Vector3d ts = encode(frame_at(m, tangents, ti, l), target, green);
         out.set(x, y, 0, float(ts.x()));
         out.set(x, y, 1, float(ts.y()));
         out.set(x, y, 2, float(ts.z()));
@@ -99,6 +114,35 @@ map::Map tangent_space_map(const Mesh& m, const std::vector<Tangent>& tangents,
     }
   });
   raster::pad({&out}, covered, size, padding, nullptr);
+  return out;
+}
+
+map::Map tangent_space_map(const Mesh& m, const std::vector<Tangent>& tangents,
+                           const map::Map& object_normals, GreenAxis green,
+                           const TexelBinding& binding, const std::string& what) {
+  require_map_inputs(m, tangents, object_normals, what);
+  const int size = object_normals.width();
+  if (binding.size != size)
+    throw InternalError("mesh::tangent_space_map(): a binding of " + std::to_string(binding.size) +
+                        " texels for a map of " + std::to_string(size));
+  map::Map out = straight_up(size);
+  const int n = int(binding.texel.size());
+  raster::for_bands(n, 0, [&](int k0, int k1) {
+    for (int k = k0; k < k1; ++k) {
+      const std::size_t i = binding.texel[std::size_t(k)];
+      const auto& w = binding.weight[std::size_t(k)];
+      const std::array<double, 3> l{w[0], w[1], w[2]};
+      const Eigen::Vector3d target(
+          object_normals.get(i * std::size_t(object_normals.channels())),
+          object_normals.get(i * std::size_t(object_normals.channels()) + 1),
+          object_normals.get(i * std::size_t(object_normals.channels()) + 2));
+      const Eigen::Vector3d ts =
+          encode(frame_at(m, tangents, binding.triangle[std::size_t(k)], l), target, green);
+      for (std::size_t c = 0; c < 3; ++c) out.set(4 * i + c, float(ts[Eigen::Index(c)]));
+      out.set(4 * i + 3, 1.0f);
+    }
+  });
+  raster::apply_padding(binding.pad, out, false);
   return out;
 }
 

@@ -18,7 +18,8 @@ using raster::plan_padding;
 // Triangles drawn in order into a size x size map, as mesh::bake draws them (row bands on host
 // threads, a later triangle winning a texel): per texel the last triangle and its weights.
 TexelBinding bind_triangles(const std::vector<std::array<Vec2, 3>>& px,
-                            const std::vector<Tri>& corners, int size, int padding) {
+                            const std::vector<Tri>& corners, const std::vector<std::uint32_t>& ids,
+                            int size, int padding) {
   if (size < 1 || size > 32768)
     throw InputError("mesh::bind_texels(): size " + std::to_string(size) + ", expected 1..32768");
   const std::size_t N = std::size_t(size) * std::size_t(size);
@@ -34,11 +35,13 @@ TexelBinding bind_triangles(const std::vector<std::array<Vec2, 3>>& px,
   });
   TexelBinding b;
   b.size = size;
+  b.padding = padding;
   std::vector<std::uint8_t> covered(N, 0);
   for (std::size_t i = 0; i < N; ++i) {
     if (last[i] == k_none) continue;
     covered[i] = 1;
     b.texel.push_back(std::uint32_t(i));
+    b.triangle.push_back(ids[last[i]]);
     b.corner.push_back(corners[last[i]]);
     b.weight.push_back(weights[i]);
   }
@@ -53,7 +56,7 @@ std::size_t plan_bytes(const PadPlan& p) {
 }  // namespace
 
 std::size_t TexelBinding::bytes() const {
-  return texel.size() * (sizeof(std::uint32_t) + sizeof(corner[0]) + sizeof(weight[0])) +
+  return texel.size() * (2 * sizeof(std::uint32_t) + sizeof(corner[0]) + sizeof(weight[0])) +
          plan_bytes(pad);
 }
 
@@ -66,6 +69,7 @@ TexelBinding bind_atlas(const Correspondence& c, int size, int padding) {
   const Mesh& m = c.mesh;
   std::vector<std::array<Vec2, 3>> px;
   std::vector<Tri> corners;
+  std::vector<std::uint32_t> ids;
   for (std::size_t ti = 0; ti < m.triangles.size(); ++ti) {
     if (c.triangle_patch[ti] < 0) continue;
     std::array<Vec2, 3> p;
@@ -73,8 +77,9 @@ TexelBinding bind_atlas(const Correspondence& c, int size, int padding) {
       p[k] = raster::to_texel(c.atlas_uv[m.triangles[ti][k]], size);
     px.push_back(p);
     corners.push_back(m.triangles[ti]);
+    ids.push_back(std::uint32_t(ti));
   }
-  return bind_triangles(px, corners, size, padding);
+  return bind_triangles(px, corners, ids, size, padding);
 }
 
 TexelBinding bind_own_uvs(const Mesh& m, int size, int padding,
@@ -88,13 +93,15 @@ TexelBinding bind_own_uvs(const Mesh& m, int size, int padding,
                           [&](std::size_t ti) { return !(*on_top)[ti]; });
   std::vector<std::array<Vec2, 3>> px;
   std::vector<Tri> corners;
+  std::vector<std::uint32_t> ids;
   for (std::size_t ti : order) {
     std::array<Vec2, 3> p;
     for (std::size_t k = 0; k < 3; ++k) p[k] = raster::to_texel(m.uvs[m.triangle_uvs[ti][k]], size);
     px.push_back(p);
     corners.push_back(m.triangles[ti]);
+    ids.push_back(std::uint32_t(ti));
   }
-  return bind_triangles(px, corners, size, padding);
+  return bind_triangles(px, corners, ids, size, padding);
 }
 
 map::Map gather_normals(const TexelBinding& b, const std::vector<Vec3>& normals) {

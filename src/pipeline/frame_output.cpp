@@ -53,8 +53,16 @@ std::vector<std::string> write_frame(const std::string& dir, int frame, const me
           std::string("tangent space, MikkTSpace, ") +
           (o.green == mesh::GreenAxis::y_up ? "Y+ (OpenGL)" : "Y- (DirectX)") +
           ", for the mesh's own normals";
-      const map::Map ts = mesh::tangent_space_map(m, tangents, r.normal_own, o.green, o.padding,
-                                                  "the deformed target", skin);
+      // Through the frame's own-UV binding where it is the one this map needs (its size and
+      // padding, the skin on top), else rasterized.
+      const mesh::TexelBinding* bound = r.binding ? &r.binding->own : nullptr;
+      const bool use_binding =
+          bound && skin && bound->size == r.normal_own.width() && bound->padding == o.padding;
+      const map::Map ts = use_binding
+                              ? mesh::tangent_space_map(m, tangents, r.normal_own, o.green, *bound,
+                                                        "the deformed target")
+                              : mesh::tangent_space_map(m, tangents, r.normal_own, o.green,
+                                                        o.padding, "the deformed target", skin);
       written.push_back(name("normal_ts", "exr"));
       map::write_exr(written.back(), ts, wt);
       if (o.previews) {

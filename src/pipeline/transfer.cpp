@@ -210,6 +210,7 @@ TransferResult transfer_frame(const ops::Target& target, const TransferSetup& s,
   map::Map atlas_normal;  // 3 channels
   if (!o.reference) {
     binding = bound_target(ex, s, size, own, o, has_own, fields);
+    r.binding = binding;
     atlas_normal = graph::in_span(ex, "gather the deformed target", HostSpan::Kind::work, [&] {
       input_normals = mesh::vertex_normals(deformed);
       return mesh::gather_normals(binding->atlas,

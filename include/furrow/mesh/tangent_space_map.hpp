@@ -10,6 +10,7 @@
 #include "furrow/map/map.hpp"
 #include "furrow/mesh/mesh.hpp"
 #include "furrow/mesh/mikktspace.hpp"
+#include "furrow/mesh/texel_binding.hpp"
 
 namespace furrow::mesh {
 
@@ -26,6 +27,13 @@ map::Map tangent_space_map(const Mesh& mesh, const std::vector<Tangent>& tangent
                            const map::Map& object_normals, GreenAxis green, int padding,
                            const std::string& what,
                            const std::vector<std::uint8_t>* on_top = nullptr);
+
+// The same through `binding` instead of rasterizing: mesh::bind_own_uvs of this mesh's topology
+// at the map's size with the same `on_top` (a take's frames share it, TransferSetup::Binding);
+// its padding is the map's. Equal to the above to the float weights' rounding.
+map::Map tangent_space_map(const Mesh& mesh, const std::vector<Tangent>& tangents,
+                           const map::Map& object_normals, GreenAxis green,
+                           const TexelBinding& binding, const std::string& what);
 
 // The decoding a renderer does (the inverse of the above), for tests and previews: the
 // object-space normal at barycentric `l` of triangle `t` from tangent-space value `ts`.

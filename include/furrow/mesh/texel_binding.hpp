@@ -26,9 +26,10 @@ struct PadPlan {
 };
 
 struct TexelBinding {
-  int size = 0;
+  int size = 0, padding = 0;
   std::vector<std::uint32_t> texel;                  // covered texels (y size + x), increasing
-  std::vector<std::array<std::uint32_t, 3>> corner;  // per covered texel: its triangle's vertices
+  std::vector<std::uint32_t> triangle;               // per covered texel: the triangle drawn there
+  std::vector<std::array<std::uint32_t, 3>> corner;  // and its vertices
   std::vector<std::array<float, 3>> weight;          // and their barycentric weights
   PadPlan pad;
   std::size_t bytes() const;

@@ -124,6 +124,9 @@ struct TransferResult {
   // does not reach; empty if the target has no UVs.
   map::Map normal_own;
   map::Map large_scale_own;  // the deformed target's own normals in its own UVs (4)
+  // The setup's binding the frame was made through (none on the reference path): the writing
+  // draws the tangent-space map through its own-UV binding too.
+  std::shared_ptr<const TransferSetup::Binding> binding;
 };
 
 // A frame of a coarse capture (the paper's input animation) as the large-scale shape: the
