@@ -184,4 +184,12 @@ TEST_CASE("frames through the target's binding agree with corresponding and baki
   CHECK(test::max_abs_diff(banded.normal_atlas, a.normal_atlas) == 0.0);
   CHECK(small.totals().max_groups_in_flight >= 1);
   CHECK(small.totals().groups_per_device.at(0) > 1);
+  // Nor does the schedule change a bit: small tiles (bands of 32 rows), other work-groups.
+  for (const ops::Schedule sc : {ops::Schedule{64, 16, 1}, ops::Schedule{128, 0, 16}}) {
+    pipeline::TransferOptions scheduled = regional;
+    scheduled.schedule = sc;
+    const auto other = pipeline::transfer_frame(target, setup, w, scheduled);
+    CHECK(test::max_abs_diff(other.normal_atlas, a.normal_atlas) == 0.0);
+    CHECK(test::max_abs_diff(other.normal_own, a.normal_own) == 0.0);
+  }
 }
