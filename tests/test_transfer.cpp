@@ -193,3 +193,34 @@ TEST_CASE("frames through the target's binding agree with corresponding and baki
     CHECK(test::max_abs_diff(other.normal_own, a.normal_own) == 0.0);
   }
 }
+
+// Run by ctest with POCL_DEVICES="pthread pthread" (tests/CMakeLists.txt).
+TEST_CASE("two devices make a bound frame's bytes as one") {
+  const auto cpus = test::two_cpu_devices();
+  if (cpus.empty()) return;
+  const auto ict_neutral = test::ict_neutral_or_skip();
+  if (!ict_neutral) return;
+  const mesh::FaceTemplate& t = mesh::default_face_template();
+  const mesh::Mesh& e0 = ict_neutral->mesh;
+  const auto& c0 = ict_neutral->atlas;
+  const mesh::Mesh smile = mesh::read_mesh(ict_neutral->dir + "/mouthSmile_L.obj");
+  const mesh::Mesh id0 = mesh::read_mesh(ict_neutral->dir + "/identity000.obj");
+  const auto c1 = mesh::correspond_like(id0, c0, "identity000");
+  opencl::Runtime a(cpus[0], ""), b(cpus[1], "");
+  // Bands of a few rows each, so that both devices take some.
+  graph::Executor one({&a}, {std::size_t(1) << 20}), two({&a, &b}, {std::size_t(1) << 20});
+  const auto setup = pipeline::prepare_transfer(
+      {&t,
+       &e0,
+       &c0,
+       {{"smile", details_of(one, c0, smile, t, 128), "smile.exr", smile}},
+       &id0,
+       &c1});
+  pipeline::TransferOptions o;
+  o.own_size = 96;
+  const auto x = pipeline::transfer_frame(one, setup, {0.7f}, o);
+  const auto y = pipeline::transfer_frame(two, setup, {0.7f}, o);
+  CHECK(two.totals().groups_per_device.at(1) > 0);
+  CHECK(test::max_abs_diff(x.normal_atlas, y.normal_atlas) == 0.0);
+  CHECK(test::max_abs_diff(x.normal_own, y.normal_own) == 0.0);
+}

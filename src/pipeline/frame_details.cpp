@@ -118,8 +118,8 @@ map::Map frame_details(const ops::Target& target, const FrameDetails& in, const 
     return most;
   };
   const int rows = ops::band_rows_within_budget(
-      target, int(std::max<long long>(1, texels / std::max(1, W))), std::min(64, H), band_bytes,
-      "pipeline::transfer_frame()'s details (" + std::to_string(W) + " texels wide)");
+      target, int(std::clamp<long long>(texels / std::max(1, W), 1, H)), std::min(16, H),
+      band_bytes, "pipeline::transfer_frame()'s details (" + std::to_string(W) + " texels wide)");
   graph::TaskGraph g;
   for (int b = 0; b * rows < H; ++b) add_band(g, rows, b);
   target.run(g);
