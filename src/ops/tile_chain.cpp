@@ -9,7 +9,7 @@
 
 namespace furrow::ops {
 
-cl::Buffer& TileBufferAccess::operator[](const DeviceTile& t) const {
+cl::Buffer TileBufferAccess::operator[](const DeviceTile& t) const {
   return m_buffers.at(m_call, t.slot);
 }
 

@@ -93,6 +93,12 @@ cl::Buffer& TileBuffers::get(graph::DeviceCall& call, std::size_t slot, std::siz
 }
 
 cl::Buffer& TileBuffers::at(graph::DeviceCall& call, std::size_t slot) {
+  // Every slot's place made at once, before any reference into `slots` is handed out: the
+  // table is complete when the graph runs.
+  if (slots.size() < info.size()) {
+    slots.resize(info.size());
+    aliased.resize(info.size(), 0);
+  }
   const SlotInfo& i = info.at(slot);
   return i.host ? in_place(call, slot, i.bytes, *i.host, i.rect) : get(call, slot, i.bytes);
 }

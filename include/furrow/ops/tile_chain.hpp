@@ -56,7 +56,9 @@ class TileBufferAccess {
  public:
   TileBufferAccess(graph::DeviceCall& call, detail::TileBuffers& buffers)
       : m_call(call), m_buffers(buffers) {}
-  cl::Buffer& operator[](const DeviceTile& t) const;
+  // A handle of the buffer (not a reference into the chain's table, which may grow while a
+  // command's arguments are evaluated).
+  cl::Buffer operator[](const DeviceTile& t) const;
   bool in_place(const DeviceTile& t) const;  // the buffer is the host map's own memory
 
  private:
@@ -130,7 +132,7 @@ class TileChain {
   std::size_t new_slot(std::size_t bytes, const map::Map* host = nullptr, map::Rect host_rect = {});
   bool can_alias(map::Rect r, int map_width) const;
 
-  const Target& m_target;
+  Target m_target;  // a copy: a chain may be made from an executor (a temporary Target)
   graph::TaskGraph& m_graph;
   graph::GroupId m_group;
   std::string m_name;
