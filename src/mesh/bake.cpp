@@ -235,13 +235,17 @@ BakedMaps bake(const Correspondence& c, const FaceTemplate& t, const BakeOptions
   return b;
 }
 
-map::Map BakedMaps::normal_and_support() const {
+map::Map normal_and_support(const map::Map& normal, const map::Map& support) {
   map::Map out(normal.width(), normal.height(), 4);
   for (std::size_t i = 0; i < out.texel_count(); ++i) {
     for (std::size_t k = 0; k < 3; ++k) out.set(i * 4 + k, normal.get(i * 3 + k));
     out.set(i * 4 + 3, support.get(i));
   }
   return out;
+}
+
+map::Map BakedMaps::normal_and_support() const {
+  return mesh::normal_and_support(normal, support);
 }
 
 BakedMaps bake_own_uvs(const Mesh& mesh, const FaceTemplate& t, BakeOptions o,

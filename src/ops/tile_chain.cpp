@@ -260,15 +260,20 @@ void TileChain::copy(const DeviceTile& from, map::Rect part, const DeviceTile& t
        });
 }
 
-int band_rows_within_budget(const Target& target, int start, int step,
-                            const std::function<std::size_t(int rows)>& bytes,
+int band_rows_within_budget(const Target& target, int height, int start, int step,
+                            const std::function<std::size_t(int rows, int band)>& bytes,
                             const std::string& what) {
   std::size_t budget = SIZE_MAX;
   const auto& ex = target.executor();
   for (std::size_t d = 0; d < ex.devices().size(); ++d) budget = std::min(budget, ex.budget(d));
+  auto largest = [&](int rows) {  // bands differ (the map's edges clip their halos)
+    std::size_t most = 0;
+    for (int b = 0; b * rows < height; ++b) most = std::max(most, bytes(rows, b));
+    return most;
+  };
   int rows = std::max(step, (start + step - 1) / step * step);
-  while (rows > step && bytes(rows) > budget) rows -= step;
-  const std::size_t need = bytes(rows);
+  while (rows > step && largest(rows) > budget) rows -= step;
+  const std::size_t need = largest(rows);
   if (need > budget)
     throw graph::BudgetError(
         what + ": a band of " + std::to_string(rows) + " rows needs " + std::to_string(need >> 20) +

@@ -183,20 +183,16 @@ ExtractFilesReport extract_files(const ops::Target& target, const ExtractFiles& 
   const long long texels = (long long)opt.schedule.tile_size * opt.schedule.tile_size;
   int rows = job.band_rows > 0 ? job.band_rows : int(texels / std::max(1, W));
   rows = std::max(64, (rows + 63) / 64 * 64);
-  auto chain_bytes = [&](int r) {  // the most any band's chain needs
-    std::size_t most = 0;
-    for (int b = 0; b * r < report.height; ++b) {
-      graph::TaskGraph scratch;
-      Band band;
-      band.expressions.resize(K);
-      band.details.assign(K, std::vector<map::Map>(scales));
-      band.frames.assign(K, std::vector<map::Map>(scales));
-      most = std::max(most, add_chain(scratch, r, b, band).device_bytes);
-    }
-    return most;
+  auto chain_bytes = [&](int r, int b) {  // a dry build of band b's chain
+    graph::TaskGraph scratch;
+    Band band;
+    band.expressions.resize(K);
+    band.details.assign(K, std::vector<map::Map>(scales));
+    band.frames.assign(K, std::vector<map::Map>(scales));
+    return add_chain(scratch, r, b, band).device_bytes;
   };
   rows = ops::band_rows_within_budget(
-      target, rows, job.band_rows > 0 ? rows : 64, chain_bytes,
+      target, report.height, rows, job.band_rows > 0 ? rows : 64, chain_bytes,
       "pipeline::extract_files() (" + std::to_string(W) + " texels wide)");
   report.band_rows = rows;
   report.bands = (report.height + rows - 1) / rows;

@@ -109,16 +109,12 @@ map::Map frame_details(const ops::Target& target, const FrameDetails& in, const 
     return chain.device_bytes();
   };
   const long long texels = (long long)sc.tile_size * sc.tile_size;
-  auto band_bytes = [&](int rows) {
-    std::size_t most = 0;
-    for (int b = 0; b * rows < H; ++b) {
-      graph::TaskGraph scratch;
-      most = std::max(most, add_band(scratch, rows, b));
-    }
-    return most;
+  auto band_bytes = [&](int rows, int b) {  // a dry build of band b's chain
+    graph::TaskGraph scratch;
+    return add_band(scratch, rows, b);
   };
   const int rows = ops::band_rows_within_budget(
-      target, int(std::clamp<long long>(texels / std::max(1, W), 1, H)), std::min(16, H),
+      target, H, int(std::clamp<long long>(texels / std::max(1, W), 1, H)), std::min(16, H),
       band_bytes, "pipeline::transfer_frame()'s details (" + std::to_string(W) + " texels wide)");
   graph::TaskGraph g;
   for (int b = 0; b * rows < H; ++b) add_band(g, rows, b);

@@ -101,16 +101,6 @@ std::size_t TransferSetup::Binding::bytes() const {
 
 namespace {
 
-// A 3-channel normal map with a support as its 4th channel (n, m): the form the ops take.
-map::Map with_support(const map::Map& normal, const map::Map& support) {
-  map::Map out(normal.width(), normal.height(), 4);
-  for (std::size_t i = 0; i < out.texel_count(); ++i) {
-    for (std::size_t k = 0; k < 3; ++k) out.set(i * 4 + k, normal.get(i * 3 + k));
-    out.set(i * 4 + 3, support.get(i));
-  }
-  return out;
-}
-
 // The setup's binding of the target for these sizes and options: made by the first frame that
 // asks (the texels' triangles and weights, and the maps the target's motion does not change),
 // then shared.
@@ -234,7 +224,7 @@ TransferResult transfer_frame(const ops::Target& target, const TransferSetup& s,
   const map::Map& transfer_weight = binding ? binding->transfer : baked->transfer;
   const std::vector<map::Map>& region_weights =
       binding ? binding->region_weights : baked->region_weights;
-  const map::Map n4 = with_support(atlas_normal, support);
+  const map::Map n4 = mesh::normal_and_support(atlas_normal, support);
   r.large_scale_atlas = n4;
   // 3. Details per scale: blended over the expressions, gained, carried into the target's
   // frame (frame form), composed (coarsest applied first) and applied under the transfer weight.
@@ -353,8 +343,8 @@ TransferResult transfer_frame(const ops::Target& target, const TransferSetup& s,
     const HostSpan span(ex, "into the own UVs", HostSpan::Kind::work);
     if (binding) {
       r.normal_own = mesh::resample(binding->own_from_atlas, r.normal_atlas);
-      r.large_scale_own =
-          with_support(mesh::gather_normals(binding->own, input_normals), binding->own_support);
+      r.large_scale_own = mesh::normal_and_support(
+          mesh::gather_normals(binding->own, input_normals), binding->own_support);
     } else {
       // Unpadded: texels the atlas does not cover take the own bake below (padded), not normals
       // extrapolated from the atlas's border.

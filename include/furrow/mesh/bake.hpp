@@ -62,6 +62,9 @@ struct BakedMaps {
   map::Map normal_and_support() const;
 };
 
+// A 3-channel normal map with a 1-channel support as its 4th channel (n, m).
+map::Map normal_and_support(const map::Map& normal, const map::Map& support);
+
 // Throws InputError naming `what` when the bake space needs UVs the face does not have, or
 // the displacement's UV layout is missing.
 BakedMaps bake(const Correspondence& c, const FaceTemplate& t, const BakeOptions& options,

@@ -143,12 +143,12 @@ class TileChain {
   std::size_t m_bytes = 0;
 };
 
-// Rows for bands of a width-wide map whose chains need `bytes(rows)` of device memory: `start`
-// rounded up to a multiple of `step`, then fewer by `step` while the chain would not fit the
-// memory budget of the target's every device; graph::BudgetError naming `what` when even `step`
-// rows do not fit.
-int band_rows_within_budget(const Target& target, int start, int step,
-                            const std::function<std::size_t(int rows)>& bytes,
+// Rows for bands of a map `height` rows high whose chains need `bytes(rows, band)` of device
+// memory: `start` rounded up to a multiple of `step`, then fewer by `step` while the largest
+// band's chain would not fit the memory budget of the target's every device; graph::BudgetError
+// naming `what` when even `step` rows do not fit.
+int band_rows_within_budget(const Target& target, int height, int start, int step,
+                            const std::function<std::size_t(int rows, int band)>& bytes,
                             const std::string& what);
 
 }  // namespace furrow::ops
