@@ -30,17 +30,22 @@ JSON
 "$furrow" run job.json --trace run.trace.json --trace-picture run.trace.png > run.txt 2> run.err
 cat run.txt
 # The trace holds the host work around the device's (docs/performance.md "Traces"): the setup's
-# stages, each frame and its writing, on the host tracks, beside the device tasks.
+# stages on the host track, each frame and its writing on the host workers', beside the device
+# tasks.
 python3 - run.trace.json <<'PY'
 import json, sys
 events = json.load(open(sys.argv[1]))["traceEvents"]
 tracks = {e["tid"]: e["args"]["name"] for e in events if e["ph"] == "M"}
 spans = {e["name"]: tracks[e["tid"]] for e in events if e["ph"] == "X"}
 for name in ["setup", "correspond the target", "bake the examples", "extract the details",
-             "transfer the shapes", "load the sequence", "frame 1", "write frame 100",
-             "bind the target", "gather the deformed target", "the details",
-             "into the own UVs"]:
+             "transfer the shapes", "load the sequence"]:
     assert spans.get(name) == "host main", (name, spans.get(name))
+# The take is one graph: each frame and its writing are host tasks, their steps inside them
+# (the preview sheet's frames come after, on the host track).
+for name in ["frame 1", "write frame 100", "bind the target", "gather the deformed target",
+             "the details", "into the own UVs"]:
+    on = {tracks[e["tid"]] for e in events if e["ph"] == "X" and e["name"] == name}
+    assert any(t.startswith("host worker") for t in on), (name, on)
 # A frame's steps lie inside the frame; the target is bound once, by the first transfer that
 # needs it, and no frame corresponds or bakes it again (docs/method.md 4.2).
 def inside(name, outer):
@@ -93,8 +98,10 @@ cat > keys.json <<'JSON'
 {"fps": 24, "keyframes": [{"frame": 1, "weights": {}}, {"frame": 5, "weights": {"jawOpen": 1}},
  {"frame": 9, "weights": {"mouthSmile_L": 1}, "regions": {"brow": {"browInnerUp_L": 1}}}]}
 JSON
-"$furrow" animate "${common[@]}" --keyframes keys.json --frames 1-9x4 --green y- -o keyed
+"$furrow" animate "${common[@]}" --keyframes keys.json --frames 1-9x4 --green y- --tangents bind-pose -o keyed
 test -s keyed/normal.0005.exr && test -s keyed/mesh.0009.obj && [ ! -e keyed/normal.0002.exr ]
+"$furrow" info keyed/normal_ts.0005.exr > keyed.info
+grep -q "furrow.tangents = bind-pose" keyed.info && grep -q "MikkTSpace of the bind pose" keyed.info
 grep -q "^frame,mouthSmile_L,jawOpen,browInnerUp_L,brow:mouthSmile_L" keyed/weights.csv
 # A capture: the keyed meshes as a coarse performance; the fitted weights give the keys back.
 "$furrow" animate "${common[@]}" --capture 'keyed/mesh.####.obj' -o captured
@@ -146,6 +153,7 @@ printf '{"keyframes": [{"frame": 1, "weights": {"grin": 1}}]}' > grin.json
 expect 3 "'grin'" "$furrow" animate "${common[@]}" --keyframes grin.json -o bad3
 expect 2 'frame range "5-1"' "$furrow" animate "${common[@]}" --keyframes keys.json --frames 5-1 -o bad4
 expect 2 "exactly one of --keyframes" "$furrow" animate "${common[@]}" -o bad5
+expect 2 'tangent basis "rest"' "$furrow" animate "${common[@]}" --keyframes keys.json --tangents rest -o bad12
 expect 2 "give exactly one of --target-landmarks, --target-correspondence and --target-atlas-uvs" \
   "$furrow" transfer "${common[@]}" --target-atlas-uvs -w jawOpen=1 -o bad11
 # Detail maps of another size are refused, naming the file.

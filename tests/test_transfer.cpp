@@ -1,13 +1,19 @@
 #include <doctest/doctest.h>
 
 #include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <map>
 
 #include "furrow/error.hpp"
 #include "furrow/graph/executor.hpp"
+#include "furrow/map/exr_io.hpp"
 #include "furrow/mesh/landmarks.hpp"
 #include "furrow/mesh/mesh_io.hpp"
 #include "furrow/mesh/tangent_space_map.hpp"
 #include "furrow/pipeline/frame_output.hpp"
+#include "furrow/pipeline/render.hpp"
 #include "furrow/pipeline/transfer.hpp"
 #include "ict_neutral.hpp"
 #include "test_support.hpp"
@@ -223,4 +229,136 @@ TEST_CASE("two devices make a bound frame's bytes as one") {
   CHECK(two.totals().groups_per_device.at(1) > 0);
   CHECK(test::max_abs_diff(x.normal_atlas, y.normal_atlas) == 0.0);
   CHECK(test::max_abs_diff(x.normal_own, y.normal_own) == 0.0);
+}
+
+namespace {
+std::string bytes_of(const std::filesystem::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+// Every file of a folder, by name, with its bytes.
+std::map<std::string, std::string> folder_bytes(const std::filesystem::path& dir) {
+  std::map<std::string, std::string> out;
+  for (const auto& e : std::filesystem::directory_iterator(dir))
+    out[e.path().filename().string()] = bytes_of(e.path());
+  return out;
+}
+}  // namespace
+
+TEST_CASE("a take's files are the same bytes for any frames in flight; a cancelled take says so") {
+  const auto ict_neutral = test::ict_neutral_or_skip();
+  if (!ict_neutral) return;
+  const mesh::FaceTemplate& t = mesh::default_face_template();
+  const mesh::Mesh& e0 = ict_neutral->mesh;
+  const auto& c0 = ict_neutral->atlas;
+  const mesh::Mesh smile = mesh::read_mesh(ict_neutral->dir + "/mouthSmile_L.obj");
+  const mesh::Mesh id0 = mesh::read_mesh(ict_neutral->dir + "/identity000.obj");
+  const auto c1 = mesh::correspond_like(id0, c0, "identity000");
+  const ops::Target target(test::cpu_runtime());
+  const auto setup = pipeline::prepare_transfer(
+      {&t,
+       &e0,
+       &c0,
+       {{"smile", details_of(target, c0, smile, t, 64), "smile.exr", smile}},
+       &id0,
+       &c1});
+  pipeline::LoadedSequence take;
+  take.sequence.names = {"smile"};
+  take.sequence.source = "test";
+  for (int f = 1; f <= 5; ++f) {
+    take.sequence.frames.push_back(f);
+    take.sequence.weights.push_back({0.2f * float(f)});
+  }
+  const test::ScratchDir dir;
+  std::vector<std::map<std::string, std::string>> made;
+  for (int in_flight : {1, 2, 4}) {
+    pipeline::RenderOptions ro;
+    ro.transfer.own_size = 64;
+    ro.output.previews = true;
+    ro.frames_in_flight = in_flight;
+    ro.out_dir = dir.file("k" + std::to_string(in_flight));
+    std::vector<std::size_t> progress;
+    pipeline::render_sequence(
+        target, setup, take, ro,
+        {[&](std::size_t done, std::size_t, const std::string&) { progress.push_back(done); }, {}});
+    CHECK(progress == std::vector<std::size_t>{0, 1, 2, 3, 4, 5});  // in order
+    made.push_back(folder_bytes(ro.out_dir));
+  }
+  CHECK(made[0].size() == 1 + 5 * 5);  // weights.csv; per frame 2 EXRs, 2 PNGs, the mesh
+  CHECK(made[0] == made[1]);
+  CHECK(made[0] == made[2]);
+  // Cancelled before the third frame's compute: exit code 6, frames 1 and 2 are written whole.
+  pipeline::RenderOptions ro;
+  ro.transfer.own_size = 64;
+  ro.out_dir = dir.file("cancelled");
+  int asked = 0;
+  try {
+    pipeline::render_sequence(target, setup, take, ro, {{}, [&] { return ++asked > 2; }});
+    FAIL("not cancelled");
+  } catch (const Error& e) {
+    CHECK(e.code() == ExitCode::cancelled);
+    CHECK(std::string(e.what()).find("cancelled after") != std::string::npos);
+  }
+  const auto left = folder_bytes(ro.out_dir);
+  CHECK(left.count("normal.0002.exr") == 1);
+  CHECK(left.count("normal.0003.exr") == 0);
+  CHECK(left.at("normal.0002.exr") == folder_bytes(dir.file("k1")).at("normal.0002.exr"));
+}
+
+TEST_CASE("tangent-space maps against the bind pose's tangents decode to the frame's normals") {
+  const auto ict_neutral = test::ict_neutral_or_skip();
+  if (!ict_neutral) return;
+  const mesh::FaceTemplate& t = mesh::default_face_template();
+  const mesh::Mesh& e0 = ict_neutral->mesh;
+  const auto& c0 = ict_neutral->atlas;
+  const mesh::Mesh smile = mesh::read_mesh(ict_neutral->dir + "/mouthSmile_L.obj");
+  const mesh::Mesh id0 = mesh::read_mesh(ict_neutral->dir + "/identity000.obj");
+  const auto c1 = mesh::correspond_like(id0, c0, "identity000");
+  const ops::Target target(test::cpu_runtime());
+  const auto setup = pipeline::prepare_transfer(
+      {&t,
+       &e0,
+       &c0,
+       {{"smile", details_of(target, c0, smile, t, 128), "smile.exr", smile}},
+       &id0,
+       &c1});
+  pipeline::TransferOptions o;
+  o.own_size = 128;
+  const auto r = pipeline::transfer_frame(target, setup, {1.0f}, o);
+  REQUIRE(r.binding);
+  const test::ScratchDir dir;
+  pipeline::FrameOutputOptions fo;
+  fo.padding = o.padding;
+  std::map<pipeline::TangentBasis, map::Map> maps;
+  for (auto basis : {pipeline::TangentBasis::frame, pipeline::TangentBasis::bind_pose}) {
+    fo.tangents = basis;
+    const std::string out = dir.file(pipeline::tangent_basis_name(basis));
+    pipeline::write_frame(out, 1, setup.target, r, fo, &setup.skin);
+    maps[basis] = map::read_exr(out + "/normal_ts.0001.exr");
+  }
+  // Decoded as an engine does, the bind pose's T with the frame's N (written with its mesh),
+  // B = sign * cross(N, T): the frame's object-space normals, to half precision.
+  const mesh::Mesh m = pipeline::deformed_mesh(setup.target, r.deformed);
+  const auto bind = pipeline::bind_pose_tangents(setup.target);
+  const auto& b = r.binding->own;
+  double worst = 0, moved = 0;
+  for (std::size_t k = 0; k < b.texel.size(); ++k) {
+    const std::size_t i = b.texel[k];
+    const auto& ts = maps[pipeline::TangentBasis::bind_pose];
+    const auto& w = b.weight[k];
+    const mesh::Vec3 n = mesh::decode_tangent_space(
+        m, bind, b.triangle[k], {w[0], w[1], w[2]},
+        {ts.get(4 * i), ts.get(4 * i + 1), ts.get(4 * i + 2)}, mesh::GreenAxis::y_up);
+    const mesh::Vec3 want{r.normal_own.get(4 * i), r.normal_own.get(4 * i + 1),
+                          r.normal_own.get(4 * i + 2)};
+    worst = std::max(worst, std::atan2(mesh::length(mesh::cross(n, want)), mesh::dot(n, want)));
+    const auto& f = maps[pipeline::TangentBasis::frame];
+    moved = std::max(moved, double(std::abs(f.get(4 * i) - ts.get(4 * i))));
+  }
+  MESSAGE("bind pose: worst decoded angle " << worst * 180 / 3.14159265 << " deg; the maps differ "
+                                            << "by up to " << moved);
+  CHECK(worst * 180 / 3.14159265 < 0.1);
+  CHECK(moved > 1e-3);  // the smile turns the mouth's tangents: the two bases differ there
+  CHECK(pipeline::parse_tangent_basis("bind-pose") == pipeline::TangentBasis::bind_pose);
+  CHECK_THROWS_AS(pipeline::parse_tangent_basis("rest"), InputError);
 }

@@ -139,6 +139,10 @@ struct Executor::HostPool {
 thread_local const Executor::HostPool* Executor::HostPool::t_pool = nullptr;
 thread_local int Executor::HostPool::t_index = -1;
 
+// The milliseconds the current host task spent in runs of its own (Executor::run from a
+// worker): not the task's busy time.
+static thread_local double t_nested_ms = 0;
+
 struct Executor::Impl {
   static constexpr std::size_t k_admit = std::size_t(-1);  // a message: try admitting again
   struct Message {
@@ -223,6 +227,7 @@ struct Executor::Impl {
   void run_host(std::size_t node, int index) {
     const auto start = Clock::now();
     Message m{node, true, nullptr, {}, 0};
+    t_nested_ms = 0;
     try {
       g.nodes()[node].host_fn();
     } catch (...) {
@@ -230,8 +235,11 @@ struct Executor::Impl {
       m.error = std::current_exception();
     }
     m.at = Clock::now();
+    // The time it waited in graphs of its own is theirs (their host tasks count themselves).
+    const double busy =
+        std::chrono::duration<double, std::milli>(m.at - start).count() - t_nested_ms;
     std::lock_guard<std::mutex> lock(mutex);
-    stats.host_busy_ms += std::chrono::duration<double, std::milli>(m.at - start).count();
+    stats.host_busy_ms += std::max(0.0, busy);
     if (ex.m_options.trace)
       stats.trace.push_back(TraceEvent{g.nodes()[node].name, "host worker " + std::to_string(index),
                                        queued_us[node], now_us(start), now_us(m.at), 0,
@@ -580,10 +588,13 @@ RunStats Executor::run(const TaskGraph& graph) {
     }
   } blocking(m_host_pool.get());
   RunStats s;
+  const auto started = Clock::now();
   {
     Impl impl(*this, graph);
     s = impl.run();
   }
+  if (blocking.pool)
+    t_nested_ms += std::chrono::duration<double, std::milli>(Clock::now() - started).count();
   std::lock_guard<std::mutex> lock(m_admission);
   auto& t = m_totals;
   t.tasks_done += s.tasks_done;

@@ -7,6 +7,7 @@
 #include "furrow/map/exr_io.hpp"
 #include "furrow/map/image_io.hpp"
 #include "furrow/mesh/mesh_io.hpp"
+#include "furrow/name_table.hpp"
 #include "furrow/pipeline/preview.hpp"
 
 namespace furrow::pipeline {
@@ -19,6 +20,23 @@ mesh::Mesh deformed_mesh(const mesh::Mesh& target, const std::vector<mesh::Vec3>
   m.normals = mesh::vertex_normals(m);
   m.triangle_normals = m.triangles;
   return m;
+}
+
+std::vector<mesh::Tangent> bind_pose_tangents(const mesh::Mesh& target) {
+  return mesh::mikktspace_tangents(deformed_mesh(target, target.positions));
+}
+
+namespace {
+constexpr auto k_tangent_basis_names = name_table<TangentBasis>(
+    "tangent basis", {{TangentBasis::frame, "frame"}, {TangentBasis::bind_pose, "bind-pose"}});
+}  // namespace
+
+TangentBasis parse_tangent_basis(const std::string& text) {
+  return k_tangent_basis_names.parse<InputError>(text, "pipeline::parse_tangent_basis()");
+}
+
+const char* tangent_basis_name(TangentBasis basis) {
+  return k_tangent_basis_names.name(basis);
 }
 
 std::vector<std::string> write_frame(const std::string& dir, int frame, const mesh::Mesh& target,
@@ -47,12 +65,20 @@ std::vector<std::string> write_frame(const std::string& dir, int frame, const me
     written.push_back(name("normal", "exr"));
     map::write_exr(written.back(), r.normal_own, wo);
     if (o.tangent_space && m.has_uvs()) {
-      const auto tangents = mesh::mikktspace_tangents(m);
+      const bool bind = o.tangents == TangentBasis::bind_pose;
+      std::vector<mesh::Tangent> own;
+      if (!bind)
+        own = mesh::mikktspace_tangents(m);
+      else if (!o.bind_pose_tangents)
+        own = bind_pose_tangents(target);
+      const auto& tangents = bind && o.bind_pose_tangents ? *o.bind_pose_tangents : own;
       auto wt = w;
       wt.attributes["furrow.space"] =
-          std::string("tangent space, MikkTSpace, ") +
+          std::string("tangent space, MikkTSpace ") +
+          (bind ? "of the bind pose" : "of this frame's mesh") + ", " +
           (o.green == mesh::GreenAxis::y_up ? "Y+ (OpenGL)" : "Y- (DirectX)") +
           ", for the mesh's own normals";
+      wt.attributes["furrow.tangents"] = tangent_basis_name(o.tangents);
       // Through the frame's own-UV binding where it is the one this map needs (its size and
       // padding, the skin on top), else rasterized.
       const mesh::TexelBinding* bound = r.binding ? &r.binding->own : nullptr;

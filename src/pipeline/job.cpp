@@ -290,7 +290,7 @@ Job read_job(const std::string& path) {
 
   // The outputs.
   const json& out = f.object(root, "output", "");
-  f.keys(out, "output", {"folder", "tangent_space", "green", "previews", "sheet"});
+  f.keys(out, "output", {"folder", "tangent_space", "green", "tangents", "previews", "sheet"});
   job.output_folder = f.path(out, "folder", "output", false);
   job.output.tangent_space = f.flag(out, "tangent_space", "output", true);
   if (out.contains("green")) {
@@ -298,6 +298,13 @@ Job read_job(const std::string& path) {
       job.output.green = mesh::parse_green_axis(f.string(out, "green", "output"));
     } catch (const Error& e) {
       f.fail("output.green", e.what());
+    }
+  }
+  if (out.contains("tangents")) {
+    try {
+      job.output.tangents = parse_tangent_basis(f.string(out, "tangents", "output"));
+    } catch (const Error& e) {
+      f.fail("output.tangents", e.what());
     }
   }
   // Previews are off unless asked for, as on the command line (docs/cli.md).

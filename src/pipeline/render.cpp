@@ -1,10 +1,12 @@
 #include "furrow/pipeline/render.hpp"
 
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <optional>
 
 #include "furrow/error.hpp"
 #include "furrow/graph/host_span.hpp"
@@ -22,35 +24,76 @@ double render_sequence(const ops::Target& target, const TransferSetup& setup,
   if (!std::filesystem::is_directory(options.out_dir))
     throw OutputError("pipeline::render_sequence(): cannot create the folder '" + options.out_dir +
                       "'");
+  if (options.frames_in_flight < 1)
+    throw UsageError("pipeline::render_sequence(): " + std::to_string(options.frames_in_flight) +
+                     " frames in flight, expected 1 or more");
   write_weights_csv((std::filesystem::path(options.out_dir) / "weights.csv").string(), s);
   auto output = options.output;
   output.padding = options.transfer.padding;
+  // The bind pose's tangents do not move: made once for the take.
+  if (output.tangent_space && output.tangents == TangentBasis::bind_pose &&
+      !output.bind_pose_tangents && setup.target.has_uvs())
+    output.bind_pose_tangents = std::make_shared<const std::vector<mesh::Tangent>>(
+        graph::in_span(target.executor(), "the bind pose's tangents", graph::HostSpan::Kind::work,
+                       [&] { return bind_pose_tangents(setup.target); }));
   const auto start = std::chrono::steady_clock::now();
   if (callbacks.progress) callbacks.progress(0, s.size(), "");
+
+  // The take as one graph (docs/architecture.md "One graph for a whole job"): per frame a host
+  // task that computes it (its device work a graph of its own inside, the bands spread over the
+  // devices) and one that writes it. Frames are computed in order, and written in order, so
+  // that the next frame's compute overlaps this frame's encoding; frame i + K waits for frame
+  // i's writing, which bounds the frames whose maps are held to K.
+  const std::size_t k = std::size_t(options.frames_in_flight);
+  std::vector<std::optional<TransferResult>> held(std::min(k, std::max<std::size_t>(1, s.size())));
+  std::atomic<std::size_t> written{0};
+  graph::TaskGraph g;
+  std::vector<graph::Task> computes, writes;
+  computes.reserve(s.size());
+  writes.reserve(s.size());
   for (std::size_t i = 0; i < s.size(); ++i) {
-    if (callbacks.cancelled && callbacks.cancelled())
-      throw Error(ExitCode::cancelled, "cancelled after " + std::to_string(i) + " of " +
-                                           std::to_string(s.size()) + " frames");
-    auto to = options.transfer;
-    const auto rm = s.region_map(i);
-    if (!rm.empty()) to.region_weights = rm;
-    const auto c = source.capture.find(s.frames[i]);
-    const CaptureFrame* capture = c == source.capture.end() ? nullptr : &c->second;
     const std::string frame = "frame " + std::to_string(s.frames[i]);
-    const auto r = graph::in_span(target.executor(), frame, graph::HostSpan::Kind::stage, [&] {
-      return transfer_frame(target, setup, s.weights[i], to, capture);
+    auto compute = g.host(frame, [&, i] {
+      if (callbacks.cancelled && callbacks.cancelled())
+        throw Error(ExitCode::cancelled, "cancelled after " + std::to_string(written.load()) +
+                                             " of " + std::to_string(s.size()) + " frames");
+      auto to = options.transfer;
+      const auto rm = s.region_map(i);
+      if (!rm.empty()) to.region_weights = rm;
+      const auto c = source.capture.find(s.frames[i]);
+      const CaptureFrame* capture = c == source.capture.end() ? nullptr : &c->second;
+      held[i % held.size()] = transfer_frame(target, setup, s.weights[i], to, capture);
     });
-    output.attributes = options.attributes;
-    output.attributes["furrow.version"] = FURROW_VERSION;
-    output.attributes["furrow.sequence"] = s.source;
-    output.attributes["furrow.frame"] = std::to_string(s.frames[i]);
-    output.attributes["furrow.template"] = setup.face_template->name;
-    graph::in_span(target.executor(), "write " + frame, graph::HostSpan::Kind::work, [&] {
-      write_frame(options.out_dir, s.frames[i], setup.target, r, output, &setup.skin);
+    auto write = g.host("write " + frame, [&, i] {
+      auto o = output;
+      o.attributes = options.attributes;
+      o.attributes["furrow.version"] = FURROW_VERSION;
+      o.attributes["furrow.sequence"] = s.source;
+      o.attributes["furrow.frame"] = std::to_string(s.frames[i]);
+      o.attributes["furrow.template"] = setup.face_template->name;
+      auto& slot = held[i % held.size()];
+      write_frame(options.out_dir, s.frames[i], setup.target, *slot, o, &setup.skin);
+      slot.reset();  // the maps go as soon as they are written
+      ++written;
+      if (callbacks.progress)
+        callbacks.progress(i + 1, s.size(), "frame " + std::to_string(s.frames[i]));
     });
-    if (callbacks.progress)
-      callbacks.progress(i + 1, s.size(), "frame " + std::to_string(s.frames[i]));
+    compute.precede(write);
+    if (i > 0) {
+      computes.back().precede(compute);
+      writes.back().precede(write);
+    }
+    if (i >= held.size()) writes[i - held.size()].precede(compute);
+    computes.push_back(compute);
+    writes.push_back(write);
   }
+  const auto stats = target.executor().run(g);
+  stats.wait();
+  // Cancelled through the executor's token (Ctrl-C, SIGTERM), the frames not yet started never
+  // ran: not a finished take.
+  if (stats.tasks_done != g.size())
+    throw Error(ExitCode::cancelled, "cancelled after " + std::to_string(written.load()) + " of " +
+                                         std::to_string(s.size()) + " frames");
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 }
 

@@ -46,6 +46,10 @@ void TransferInputs::add_options(po::options_description& o) {
        "millimetres per mesh unit")  //
       ("green", po::value(&green)->default_value(green, shown(green)),
        "tangent-space green axis: y+ (OpenGL, Blender, glTF) or y- (DirectX, Unreal)")  //
+      ("tangents", po::value(&tangents)->default_value(tangents, shown(tangents)),
+       "the tangent-space maps' MikkTSpace frames: frame (each frame's deformed mesh, for "
+       "renderers that recompute tangents) or bind-pose (the undeformed target's, for engines "
+       "that keep them)")  //
       ("no-tangent-space", po::bool_switch(&no_tangent_space),
        "skip the tangent-space normal maps")                                             //
       ("previews", po::bool_switch(&output.previews), "also write shaded PNG previews")  //
@@ -103,6 +107,11 @@ void TransferInputs::finish_parsing() {
     output.green = mesh::parse_green_axis(green);
   } catch (const InputError& e) {
     throw UsageError(std::string("--green: ") + e.what());
+  }
+  try {
+    output.tangents = pipeline::parse_tangent_basis(tangents);
+  } catch (const InputError& e) {
+    throw UsageError(std::string("--tangents: ") + e.what());
   }
   output.tangent_space = !no_tangent_space;
 }

@@ -6,6 +6,7 @@
 #pragma once
 
 #include <map>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -14,9 +15,23 @@
 
 namespace furrow::pipeline {
 
+// Which MikkTSpace frames a frame's tangent-space map is encoded against. `frame`: each frame's
+// deformed mesh (for renderers that recompute tangents on deformed meshes: Blender, offline
+// renderers). `bind_pose`: the undeformed target's, under each frame's own normals (for engines
+// that keep the bind pose's tangents under blend shapes and skinning, B = sign * cross(N, T)
+// from the frame's N). Recorded in each map's furrow.tangents.
+enum class TangentBasis { frame, bind_pose };
+// "frame" or "bind-pose"; anything else is an InputError listing both.
+TangentBasis parse_tangent_basis(const std::string& text);
+const char* tangent_basis_name(TangentBasis basis);
+
 struct FrameOutputOptions {
   bool tangent_space = true;
   mesh::GreenAxis green = mesh::GreenAxis::y_up;
+  TangentBasis tangents = TangentBasis::frame;
+  // The bind pose's tangents (mikktspace_tangents(deformed_mesh(target, target.positions))),
+  // made once per take by the caller; made here when missing.
+  std::shared_ptr<const std::vector<mesh::Tangent>> bind_pose_tangents;
   bool previews = false;  // shaded.png (the normal map under a light) and normal_ts.png
   int padding = 4;
   std::map<std::string, std::string> attributes;  // provenance added to the EXR headers
@@ -33,5 +48,8 @@ std::vector<std::string> write_frame(const std::string& dir, int frame, const me
 
 // The deformed target as written: its positions, smooth per-vertex normals, its UVs.
 mesh::Mesh deformed_mesh(const mesh::Mesh& target, const std::vector<mesh::Vec3>& positions);
+
+// The MikkTSpace tangents of the target at rest, as written (its smooth normals): the bind pose's.
+std::vector<mesh::Tangent> bind_pose_tangents(const mesh::Mesh& target);
 
 }  // namespace furrow::pipeline

@@ -23,6 +23,10 @@ struct RenderOptions {
   // Provenance written into every frame's files beside furrow.version, furrow.sequence,
   // furrow.frame and furrow.template (e.g. furrow.command, furrow.target).
   std::map<std::string, std::string> attributes;
+  // Frames computed ahead of the one being written (each holds its maps until written): 1
+  // computes and writes each frame in turn; 2 lets the next frame's compute overlap this
+  // frame's writing. The files are the same bytes for any value.
+  int frames_in_flight = 2;
 };
 
 struct RenderCallbacks {
