@@ -12,3 +12,7 @@ target_link_libraries(furrow_bench_pipeline PRIVATE furrow::furrow furrow_warnin
 # What each OpenEXR codec costs on a given file: size, encode and decode time, exactness.
 add_executable(furrow_bench_codecs bench_codecs.cpp)
 target_link_libraries(furrow_bench_codecs PRIVATE furrow::furrow furrow_warnings)
+
+# A whole take as `furrow run` converts it, read back from its trace: per-stage times per frame.
+add_executable(furrow_bench_take bench_take.cpp)
+target_link_libraries(furrow_bench_take PRIVATE furrow::furrow furrow_warnings)

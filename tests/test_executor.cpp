@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <atomic>
 #include <chrono>
+#include <condition_variable>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -135,6 +136,34 @@ TEST_CASE("host workers live as long as the executor: every run uses the same th
   CHECK(seen.size() >= 1);
   CHECK(seen.size() <= 2);  // the executor's two workers, not two new ones per run
   CHECK(std::find(seen.begin(), seen.end(), std::this_thread::get_id()) == seen.end());
+}
+
+TEST_CASE("two host tasks made ready together run together on two workers") {
+  // Each of B and C waits (up to 2 s) for the other to start: they finish at once only if both
+  // run. A worker notified for B but not yet awake must not count as free for C too (a take's
+  // next frame waited so for this frame's writing).
+  graph::Executor ex({&runtime()}, {0, 2});
+  int together = 0;
+  for (int round = 0; round < 20; ++round) {
+    std::mutex m;
+    std::condition_variable cv;
+    int started = 0;
+    bool both = true;
+    const auto meet = [&] {
+      std::unique_lock<std::mutex> lock(m);
+      ++started;
+      cv.notify_all();
+      if (!cv.wait_for(lock, std::chrono::seconds(2), [&] { return started == 2; })) both = false;
+    };
+    graph::TaskGraph g;
+    auto a = g.host("a", [] {});
+    auto b = g.host("b", meet), c = g.host("c", meet);
+    a.precede(b);
+    a.precede(c);
+    ex.run(g).wait();
+    together += both;
+  }
+  CHECK(together == 20);
 }
 
 TEST_CASE("host tasks that run graphs with host tasks of their own finish, even on one worker") {

@@ -116,9 +116,12 @@ struct Executor::HostPool {
   static int worker_index() { return t_index; }
 
  private:
-  // Starts a worker when a job waits, none is idle and fewer than `target` are free.
+  // Starts a worker when more jobs wait than workers are idle and fewer than `target` are
+  // free. Jobs against idle workers, not "any idle worker": a worker notified for one job still
+  // counts as idle until it wakes, and a second job submitted meanwhile would wait for a worker
+  // to finish (the take's next frame waited so for this frame's writing).
   void grow_locked() {
-    if (queue.empty() || idle > 0 || int(threads.size()) - blocked >= target) return;
+    if (int(queue.size()) <= idle || int(threads.size()) - blocked >= target) return;
     const int index = int(threads.size());
     threads.emplace_back([this, index] { work(index); });
   }
