@@ -4,6 +4,7 @@
 #include <filesystem>
 
 #include "furrow/error.hpp"
+#include "furrow/graph/host_span.hpp"
 #include "furrow/map/exr_io.hpp"
 #include "furrow/map/image_io.hpp"
 #include "furrow/mesh/mesh_io.hpp"
@@ -54,8 +55,13 @@ std::vector<std::string> write_frame(const std::string& dir, int frame, const me
       std::snprintf(buf, sizeof buf, "%s.%s", stem, ext);
     return (std::filesystem::path(dir) / buf).string();
   };
+  // Each step in the trace when the caller keeps one.
+  const auto step = [&](const char* what, const auto& f) {
+    if (!o.trace) return f();
+    return graph::in_span(*o.trace, what, graph::HostSpan::Kind::work, f);
+  };
   std::vector<std::string> written;
-  const mesh::Mesh m = deformed_mesh(target, r.deformed);
+  const mesh::Mesh m = step("the frame's mesh", [&] { return deformed_mesh(target, r.deformed); });
   map::ExrWriteOptions w;
   w.precision = map::Precision::f16;
   w.attributes = o.attributes;
@@ -63,14 +69,14 @@ std::vector<std::string> write_frame(const std::string& dir, int frame, const me
     auto wo = w;
     wo.attributes["furrow.space"] = "object space";
     written.push_back(name("normal", "exr"));
-    map::write_exr(written.back(), r.normal_own, wo);
+    step("write normal.exr", [&] { map::write_exr(written.back(), r.normal_own, wo); });
     if (o.tangent_space && m.has_uvs()) {
       const bool bind = o.tangents == TangentBasis::bind_pose;
       std::vector<mesh::Tangent> own;
       if (!bind)
-        own = mesh::mikktspace_tangents(m);
+        own = step("the frame's tangents", [&] { return mesh::mikktspace_tangents(m); });
       else if (!o.bind_pose_tangents)
-        own = bind_pose_tangents(target);
+        own = step("the bind pose's tangents", [&] { return bind_pose_tangents(target); });
       const auto& tangents = bind && o.bind_pose_tangents ? *o.bind_pose_tangents : own;
       auto wt = w;
       wt.attributes["furrow.space"] =
@@ -84,13 +90,14 @@ std::vector<std::string> write_frame(const std::string& dir, int frame, const me
       const mesh::TexelBinding* bound = r.binding ? &r.binding->own : nullptr;
       const bool use_binding =
           bound && skin && bound->size == r.normal_own.width() && bound->padding == o.padding;
-      const map::Map ts = use_binding
-                              ? mesh::tangent_space_map(m, tangents, r.normal_own, o.green, *bound,
-                                                        "the deformed target")
-                              : mesh::tangent_space_map(m, tangents, r.normal_own, o.green,
-                                                        o.padding, "the deformed target", skin);
+      const map::Map ts = step("the tangent-space map", [&] {
+        return use_binding ? mesh::tangent_space_map(m, tangents, r.normal_own, o.green, *bound,
+                                                     "the deformed target")
+                           : mesh::tangent_space_map(m, tangents, r.normal_own, o.green, o.padding,
+                                                     "the deformed target", skin);
+      });
       written.push_back(name("normal_ts", "exr"));
-      map::write_exr(written.back(), ts, wt);
+      step("write normal_ts.exr", [&] { map::write_exr(written.back(), ts, wt); });
       if (o.previews) {
         written.push_back(name("normal_ts", "png"));
         map::write_png(written.back(), ts, 8, map::Encoding::normal);
@@ -102,7 +109,8 @@ std::vector<std::string> write_frame(const std::string& dir, int frame, const me
     }
   }
   written.push_back(name("mesh", "obj"));
-  mesh::write_obj(written.back(), m, "furrow: the deformed target");
+  step("write mesh.obj",
+       [&] { mesh::write_obj(written.back(), m, "furrow: the deformed target"); });
   return written;
 }
 

@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "furrow/graph/host_span.hpp"
 #include "furrow/mesh/tangent_space_map.hpp"
 #include "furrow/pipeline/transfer.hpp"
 
@@ -35,6 +36,7 @@ struct FrameOutputOptions {
   bool previews = false;  // shaded.png (the normal map under a light) and normal_ts.png
   int padding = 4;
   std::map<std::string, std::string> attributes;  // provenance added to the EXR headers
+  graph::HostRecorder* trace = nullptr;           // where the writing's steps are recorded
 };
 
 // `frame` >= 0: names carry it, zero-padded to 4 (normal.0001.exr, normal_ts.0001.exr,
