@@ -127,13 +127,16 @@ BakedMaps bake(const Correspondence& c, const FaceTemplate& t, const BakeOptions
   BakedMaps b;
   b.normal = map::Map(N, N, 3);
   b.support = map::Map(N, N, 1);
-  b.transfer = map::Map(N, N, 1);
-  b.region_id = map::Map(N, N, 1);
   b.position = map::Map(N, N, 3);
-  b.tangent = map::Map(N, N, 3);
+  const bool weights = o.weights;
   const auto regions = t.regions();
-  for (std::size_t r = 0; r < regions.size(); ++r) b.region_weights.emplace_back(N, N, 1);
-  for (std::size_t i = 0; i < b.region_id.value_count(); ++i) b.region_id.set(i, -1.0f);
+  if (weights) {
+    b.transfer = map::Map(N, N, 1);
+    b.region_id = map::Map(N, N, 1);
+    b.tangent = map::Map(N, N, 3);
+    for (std::size_t r = 0; r < regions.size(); ++r) b.region_weights.emplace_back(N, N, 1);
+    for (std::size_t i = 0; i < b.region_id.value_count(); ++i) b.region_id.set(i, -1.0f);
+  }
 
   const auto normals =
       c.vertex_normal.size() == m.positions.size() ? c.vertex_normal : vertex_normals(m);
@@ -143,7 +146,7 @@ BakedMaps bake(const Correspondence& c, const FaceTemplate& t, const BakeOptions
   // The transfer and region weights: given (a face's frames share them), else feathered here.
   const bool given = o.fields && o.fields->transfer.size() == m.positions.size() &&
                      o.fields->region_weights.size() == regions.size();
-  const VertexFields computed = given ? VertexFields{} : vertex_fields(c, t, o.feather);
+  const VertexFields computed = given || !weights ? VertexFields{} : vertex_fields(c, t, o.feather);
   const VertexFields& fields = given ? *o.fields : computed;
   const std::vector<float>& transfer = fields.transfer;
   const std::vector<std::vector<float>>& weight = fields.region_weights;
@@ -214,9 +217,10 @@ BakedMaps bake(const Correspondence& c, const FaceTemplate& t, const BakeOptions
         for (int k = 0; k < 3; ++k) {
           b.normal.set(x, y, k, float(n[std::size_t(k)]));
           b.position.set(x, y, k, float(pos[std::size_t(k)]));
-          b.tangent.set(x, y, k, float(dpdu[std::size_t(k)]));
         }
         b.support.set(x, y, 0, 1.0f);
+        if (!weights) return;
+        for (int k = 0; k < 3; ++k) b.tangent.set(x, y, k, float(dpdu[std::size_t(k)]));
         b.transfer.set(
             x, y, 0,
             float(l[0] * transfer[tri[0]] + l[1] * transfer[tri[1]] + l[2] * transfer[tri[2]]));
@@ -229,7 +233,8 @@ BakedMaps bake(const Correspondence& c, const FaceTemplate& t, const BakeOptions
     }
   });
   b.covered = std::size_t(std::count(covered.begin(), covered.end(), std::uint8_t(1)));
-  std::vector<map::Map*> grow{&b.normal, &b.position, &b.tangent, &b.transfer};
+  std::vector<map::Map*> grow{&b.normal, &b.position};
+  if (weights) grow.insert(grow.end(), {&b.tangent, &b.transfer});
   for (auto& w : b.region_weights) grow.push_back(&w);
   pad(grow, covered, N, o.padding, &b.normal);
   return b;

@@ -19,9 +19,11 @@ BakedExamples bake_examples(const mesh::FaceTemplate& t, const mesh::Corresponde
                         std::to_string(expression_normal_maps.size()) + " normal maps");
   BakedExamples b;
   b.names = names;
-  b.neutral = mesh::bake(neutral_atlas, t, options, "the neutral");
+  mesh::BakeOptions for_extraction = options;
+  for_extraction.weights = false;  // the details need the normals, support and positions only
+  b.neutral = mesh::bake(neutral_atlas, t, for_extraction, "the neutral");
   for (std::size_t i = 0; i < names.size(); ++i) {
-    mesh::BakeOptions o = options;
+    mesh::BakeOptions o = for_extraction;
     o.normal_map = expression_normal_maps.empty() ? nullptr : expression_normal_maps[i];
     const std::string what = "'" + names[i] + "'";
     b.expressions.push_back(
@@ -83,6 +85,7 @@ void bake_large_scale(BakedExamples& baked, const ExampleLargeScale& large,
   mesh::BakeOptions o = options;
   o.normal_map = nullptr;  // the shape's own normals
   o.displacement = nullptr;
+  o.weights = false;  // its normals and support only
   const auto bake_one = [&](const mesh::Mesh& m, const std::string& what) {
     return mesh::bake(mesh::correspond_like(m, neutral_atlas, what), t, o, what)
         .normal_and_support();

@@ -46,6 +46,11 @@ struct BakeOptions {
   // Precomputed vertex_fields() for this correspondence's mesh (same vertex count and regions),
   // used instead of feathering anew; `feather` is then theirs.
   const VertexFields* fields = nullptr;
+  // The transfer and region weights, the region ids and the tangents: what a target needs. An
+  // example's bake for extraction needs only its normals, support and positions (at 4096 the
+  // rest is 4 channels and one per region, 2 GB a face with face68's regions), and leaves them
+  // empty without it.
+  bool weights = true;
 };
 
 struct BakedMaps {

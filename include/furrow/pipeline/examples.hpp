@@ -28,7 +28,8 @@ struct BakedExamples {
 };
 
 // E0 in the atlas by `neutral_atlas`, each Ei corresponded like it (vertex i is vertex i),
-// baked with `options` (its normal_map, if set, is the neutral's). `expression_normal_maps`:
+// baked with `options` (its normal_map, if set, is the neutral's) for extraction: normals,
+// support and positions only (BakeOptions::weights off). `expression_normal_maps`:
 // empty, or per expression an own-UV normal map to carry instead of the mesh's normals (a
 // scan's detailed maps; nullptr for none).
 BakedExamples bake_examples(const mesh::FaceTemplate& t, const mesh::Correspondence& neutral_atlas,
