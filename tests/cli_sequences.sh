@@ -37,8 +37,11 @@ import json, sys
 events = json.load(open(sys.argv[1]))["traceEvents"]
 tracks = {e["tid"]: e["args"]["name"] for e in events if e["ph"] == "M"}
 spans = {e["name"]: tracks[e["tid"]] for e in events if e["ph"] == "X"}
-for name in ["setup", "correspond the target", "bake the examples", "extract the details",
+for name in ["setup", "correspond the target", "extract the details",
              "transfer the shapes", "load the sequence"]:
+    assert spans.get(name) == "host main", (name, spans.get(name))
+# The examples are baked and extracted one at a time (pipeline::bake_and_extract).
+for name in ["bake the neutral", "bake 'jawOpen'", "extract 'jawOpen'"]:
     assert spans.get(name) == "host main", (name, spans.get(name))
 # The take is one graph: each frame and its writing are host tasks, their steps inside them
 # (the preview sheet's frames come after, on the host track).

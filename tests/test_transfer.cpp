@@ -13,6 +13,7 @@
 #include "furrow/mesh/mesh_io.hpp"
 #include "furrow/mesh/tangent_space_map.hpp"
 #include "furrow/pipeline/frame_output.hpp"
+#include "furrow/pipeline/examples.hpp"
 #include "furrow/pipeline/render.hpp"
 #include "furrow/pipeline/transfer.hpp"
 #include "ict_neutral.hpp"
@@ -361,4 +362,39 @@ TEST_CASE("tangent-space maps against the bind pose's tangents decode to the fra
   CHECK(moved > 1e-3);  // the smile turns the mouth's tangents: the two bases differ there
   CHECK(pipeline::parse_tangent_basis("bind-pose") == pipeline::TangentBasis::bind_pose);
   CHECK_THROWS_AS(pipeline::parse_tangent_basis("rest"), InputError);
+}
+
+TEST_CASE("examples baked and extracted one at a time give the details of baking them all first") {
+  const auto ict_neutral = test::ict_neutral_or_skip();
+  if (!ict_neutral) return;
+  const mesh::FaceTemplate& t = mesh::default_face_template();
+  const mesh::Mesh& e0 = ict_neutral->mesh;
+  const auto& c0 = ict_neutral->atlas;
+  const std::vector<std::string> names{"smile", "jaw"};
+  const std::vector<mesh::Mesh> meshes{mesh::read_mesh(ict_neutral->dir + "/mouthSmile_L.obj"),
+                                       mesh::read_mesh(ict_neutral->dir + "/jawOpen.obj")};
+  const ops::Target target(test::cpu_runtime());
+  mesh::BakeOptions bo;
+  bo.size = 64;
+  pipeline::ExtractOptions eo;
+  const auto split = [&](double sigma) {
+    return pipeline::split_examples(e0, c0, names, meshes, sigma, {});
+  };
+  auto baked = pipeline::bake_examples(t, c0, names, meshes, bo);
+  CHECK(baked.neutral.region_weights.empty());  // baked for extraction only
+  CHECK(baked.neutral.transfer.empty());
+  const auto large = split(pipeline::coarsest_sigma(baked, eo));
+  pipeline::bake_large_scale(baked, large, t, c0, bo);
+  const auto all = pipeline::extract_details(target, baked, t, eo);
+  const auto streamed = pipeline::bake_and_extract(target, t, c0, names, meshes, bo, eo, split);
+  CHECK(streamed.large.record.attribute() == large.record.attribute());
+  REQUIRE(streamed.details.size() == all.size());
+  for (std::size_t i = 0; i < all.size(); ++i) {
+    REQUIRE(streamed.details[i].details.size() == all[i].details.size());
+    for (std::size_t s = 0; s < all[i].details.size(); ++s) {
+      CHECK(test::max_abs_diff(streamed.details[i].details[s], all[i].details[s]) == 0.0);
+      CHECK(test::max_abs_diff(streamed.details[i].frames[s], all[i].frames[s]) == 0.0);
+    }
+    CHECK(streamed.details[i].attributes == all[i].attributes);
+  }
 }

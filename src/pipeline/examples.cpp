@@ -4,6 +4,8 @@
 #include <cmath>
 
 #include "furrow/error.hpp"
+#include "furrow/graph/executor.hpp"
+#include "furrow/graph/host_span.hpp"
 
 namespace furrow::pipeline {
 
@@ -71,6 +73,45 @@ double coarsest_sigma(const BakedExamples& baked, const ExtractOptions& options)
   return double(sigmas.back()) * texel_size(baked.neutral);
 }
 
+namespace {
+
+// A large-scale shape (corresponded like the neutral) in the atlas: its mesh normals and support.
+map::Map bake_large_scale_of(const mesh::Mesh& m, const mesh::FaceTemplate& t,
+                             const mesh::Correspondence& neutral_atlas,
+                             const mesh::BakeOptions& options, const std::string& what) {
+  mesh::BakeOptions o = options;
+  o.normal_map = nullptr;  // the shape's own normals
+  o.displacement = nullptr;
+  o.weights = false;  // its normals and support only
+  return mesh::bake(mesh::correspond_like(m, neutral_atlas, what), t, o, what).normal_and_support();
+}
+
+// One expression's details against the neutral's scales s0, as extract_details makes them.
+DetailMaps extract_one(const ops::Target& target, const ScaleStack& s0,
+                       const mesh::BakedMaps& neutral, const mesh::BakedMaps& b,
+                       const map::Map* large_scale, const mesh::FaceTemplate& t,
+                       const ExtractOptions& options, DetailKind kind,
+                       const LargeScaleRecord& record) {
+  const auto si = build_scales(target, b.normal, &b.support, options, large_scale);
+  DetailMaps d;
+  if (kind == DetailKind::raw) {
+    d.sigmas = si.sigmas;
+    d.details = raw_details(target, si, options);
+    for (std::size_t s = 1; s < si.normals.size(); ++s) d.frames.push_back(si.normals[s]);
+  } else {
+    const map::Map stretch = options.follow_stretch ? neutral_detail_scale(neutral, b) : map::Map();
+    d = extract_expression(target, s0, si, options, options.follow_stretch ? &stretch : nullptr);
+  }
+  d.attributes["furrow.template"] = t.name;
+  d.attributes["furrow.cancel"] = options.form == ops::CancelForm::frame ? "frame" : "object";
+  d.attributes["furrow.large_scale"] = record.attribute();
+  if (kind == DetailKind::cancelled)
+    d.attributes["furrow.follow_stretch"] = options.follow_stretch ? "yes" : "no";
+  return d;
+}
+
+}  // namespace
+
 void bake_large_scale(BakedExamples& baked, const ExampleLargeScale& large,
                       const mesh::FaceTemplate& t, const mesh::Correspondence& neutral_atlas,
                       const mesh::BakeOptions& options) {
@@ -82,13 +123,8 @@ void bake_large_scale(BakedExamples& baked, const ExampleLargeScale& large,
     throw InternalError(
         "pipeline::bake_large_scale(): " + std::to_string(large.expressions.size()) +
         " large-scale shapes for " + std::to_string(baked.expressions.size()) + " expressions");
-  mesh::BakeOptions o = options;
-  o.normal_map = nullptr;  // the shape's own normals
-  o.displacement = nullptr;
-  o.weights = false;  // its normals and support only
   const auto bake_one = [&](const mesh::Mesh& m, const std::string& what) {
-    return mesh::bake(mesh::correspond_like(m, neutral_atlas, what), t, o, what)
-        .normal_and_support();
+    return bake_large_scale_of(m, t, neutral_atlas, options, what);
   };
   baked.neutral_large_scale = bake_one(large.neutral, "the neutral's large scale");
   for (std::size_t i = 0; i < large.expressions.size(); ++i)
@@ -104,26 +140,67 @@ std::vector<DetailMaps> extract_details(const ops::Target& target, const BakedEx
                                split ? &baked.neutral_large_scale : nullptr);
   std::vector<DetailMaps> out;
   for (std::size_t i = 0; i < baked.expressions.size(); ++i) {
-    const auto& b = baked.expressions[i];
-    const auto si = build_scales(target, b.normal, &b.support, options,
-                                 split ? &baked.expressions_large_scale[i] : nullptr);
-    DetailMaps d;
-    if (kind == DetailKind::raw) {
-      d.sigmas = si.sigmas;
-      d.details = raw_details(target, si, options);
-      for (std::size_t s = 1; s < si.normals.size(); ++s) d.frames.push_back(si.normals[s]);
-    } else {
-      const map::Map stretch =
-          options.follow_stretch ? neutral_detail_scale(baked.neutral, b) : map::Map();
-      d = extract_expression(target, s0, si, options, options.follow_stretch ? &stretch : nullptr);
-    }
-    d.attributes["furrow.template"] = t.name;
-    d.attributes["furrow.cancel"] = options.form == ops::CancelForm::frame ? "frame" : "object";
-    d.attributes["furrow.large_scale"] = baked.large_scale.attribute();
-    if (kind == DetailKind::cancelled)
-      d.attributes["furrow.follow_stretch"] = options.follow_stretch ? "yes" : "no";
-    out.push_back(std::move(d));
+    out.push_back(extract_one(target, s0, baked.neutral, baked.expressions[i],
+                              split ? &baked.expressions_large_scale[i] : nullptr, t, options, kind,
+                              baked.large_scale));
     if (progress) progress(i + 1, baked.expressions.size(), baked.names[i]);
+  }
+  return out;
+}
+
+ExtractedExamples bake_and_extract(const ops::Target& target, const mesh::FaceTemplate& t,
+                                   const mesh::Correspondence& neutral_atlas,
+                                   const std::vector<std::string>& names,
+                                   const std::vector<mesh::Mesh>& expressions,
+                                   const mesh::BakeOptions& options, const ExtractOptions& extract,
+                                   const LargeScaleOf& large_scale) {
+  if (names.size() != expressions.size())
+    throw InternalError("pipeline::bake_and_extract(): " + std::to_string(names.size()) +
+                        " names and " + std::to_string(expressions.size()) + " meshes");
+  using graph::in_span;
+  constexpr auto work = graph::HostSpan::Kind::work;
+  graph::Executor& ex = target.executor();
+  mesh::BakeOptions for_extraction = options;
+  for_extraction.weights = false;
+  BakedExamples neutral;  // the neutral alone: coarsest_sigma measures it
+  neutral.neutral = in_span(ex, "bake the neutral", work, [&] {
+    return mesh::bake(neutral_atlas, t, for_extraction, "the neutral");
+  });
+  ExtractedExamples out;
+  out.large = in_span(ex, "split the large scale", work,
+                      [&] { return large_scale(coarsest_sigma(neutral, extract)); });
+  const bool split = out.large.record.split();
+  if (split && out.large.expressions.size() != names.size())
+    throw InternalError(
+        "pipeline::bake_and_extract(): " + std::to_string(out.large.expressions.size()) +
+        " large-scale shapes for " + std::to_string(names.size()) + " expressions");
+  map::Map neutral_large;
+  if (split)
+    neutral_large = in_span(ex, "bake the neutral's large scale", work, [&] {
+      return bake_large_scale_of(out.large.neutral, t, neutral_atlas, options,
+                                 "the neutral's large scale");
+    });
+  const auto s0 = in_span(ex, "the neutral's scales", graph::HostSpan::Kind::stage, [&] {
+    return build_scales(target, neutral.neutral.normal, &neutral.neutral.support, extract,
+                        split ? &neutral_large : nullptr);
+  });
+  for (std::size_t i = 0; i < names.size(); ++i) {
+    const std::string what = "'" + names[i] + "'";
+    const mesh::BakedMaps b = in_span(ex, "bake " + what, work, [&] {
+      return mesh::bake(mesh::correspond_like(expressions[i], neutral_atlas, what), t,
+                        for_extraction, what);
+    });
+    const map::Map large =
+        split ? in_span(ex, "bake the large scale of " + what, work,
+                        [&] {
+                          return bake_large_scale_of(out.large.expressions[i], t, neutral_atlas,
+                                                     options, "the large scale of " + what);
+                        })
+              : map::Map();
+    out.details.push_back(in_span(ex, "extract " + what, graph::HostSpan::Kind::stage, [&] {
+      return extract_one(target, s0, neutral.neutral, b, split ? &large : nullptr, t, extract,
+                         DetailKind::cancelled, out.large.record);
+    }));
   }
   return out;
 }

@@ -113,17 +113,16 @@ PreparedJob prepare_job(const ops::Target& target, const Job& job, const JobCall
     mesh::BakeOptions bo;
     bo.size = job.map_size;
     bo.feather = job.transfer.feather;
-    auto baked = in_span(ex, "bake the examples", work,
-                         [&] { return bake_examples(t, e0_c, names, meshes, bo); });
-    large = in_span(ex, "split the large scale", work, [&] {
-      return coarse_given
-                 ? given()
-                 : split_examples(e0, e0_c, names, meshes, coarsest_sigma(baked, job.extract),
-                                  job.large_scale, callbacks.log);
+    // One expression's bake held at a time beside the neutral's (pipeline::bake_and_extract).
+    auto extracted = in_span(ex, "extract the details", HostSpan::Kind::stage, [&] {
+      return bake_and_extract(target, t, e0_c, names, meshes, bo, job.extract, [&](double sigma) {
+        return coarse_given
+                   ? given()
+                   : split_examples(e0, e0_c, names, meshes, sigma, job.large_scale, callbacks.log);
+      });
     });
-    in_span(ex, "bake the large scale", work, [&] { bake_large_scale(baked, large, t, e0_c, bo); });
-    details = in_span(ex, "extract the details", HostSpan::Kind::stage,
-                      [&] { return extract_details(target, baked, t, job.extract); });
+    details = std::move(extracted.details);
+    large = std::move(extracted.large);
     const std::string dir = (fs::path(out) / "details").string();
     if (!out.empty()) fs::create_directories(dir);
     for (std::size_t i = 0; i < names.size(); ++i) {

@@ -4,6 +4,8 @@
 // pipeline benchmark.
 #pragma once
 
+#include <functional>
+
 #include <string>
 #include <vector>
 
@@ -67,5 +69,23 @@ std::vector<DetailMaps> extract_details(const ops::Target& target, const BakedEx
                                         const mesh::FaceTemplate& t, const ExtractOptions& options,
                                         DetailKind kind = DetailKind::cancelled,
                                         const Progress& progress = {});
+
+// bake_examples, the large scale (`large_scale(coarsest_sigma)`: split_examples or
+// given_large_scale), bake_large_scale and extract_details in one pass that holds the bakes of
+// the neutral and of one expression at a time, not every example's (at 4096 a face's bake is
+// 0.5 GB, its large scale 0.27 GB): the neutral is baked and its scales built once, then each
+// expression is baked, extracted and let go. The details are those of the four calls, each
+// step in the executor's trace.
+struct ExtractedExamples {
+  std::vector<DetailMaps> details;
+  ExampleLargeScale large;
+};
+using LargeScaleOf = std::function<ExampleLargeScale(double coarsest_sigma)>;
+ExtractedExamples bake_and_extract(const ops::Target& target, const mesh::FaceTemplate& t,
+                                   const mesh::Correspondence& neutral_atlas,
+                                   const std::vector<std::string>& names,
+                                   const std::vector<mesh::Mesh>& expressions,
+                                   const mesh::BakeOptions& options, const ExtractOptions& extract,
+                                   const LargeScaleOf& large_scale);
 
 }  // namespace furrow::pipeline
