@@ -212,3 +212,33 @@ TEST_CASE("a frame's ops on one chain give the one-call ops' bytes") {
   ex.run(g).wait();
   CHECK(same_bytes(got, want));
 }
+
+TEST_CASE("a map in the other precision is uploaded as map::Map::converted gives it") {
+  graph::Executor ex({&test::cpu_runtime()});
+  std::mt19937 rng(7);
+  std::normal_distribution<float> g;
+  for (auto held : {map::Precision::f16, map::Precision::f32}) {
+    ops::Numerics nu;
+    nu.storage = held == map::Precision::f16 ? map::Precision::f32 : map::Precision::f16;
+    map::Map m(37, 23, 3);
+    for (std::size_t i = 0; i < m.value_count(); ++i) m.f32()[i] = 3 * g(rng);
+    if (held == map::Precision::f16) m = m.converted(held);
+    const map::Map want = m.converted(nu.storage);
+    // Full rows (in place on a zero-copy device) and a part of each row (copied).
+    for (const map::Rect r : {map::Rect{0, 5, 37, 9}, map::Rect{4, 2, 20, 15}}) {
+      CAPTURE(r.x);
+      graph::TaskGraph gr;
+      ops::TileChain chain(ex, gr, "convert", nu);
+      const auto t = chain.upload(m, r, 3, m.width());
+      map::Map out(r.width, r.height, 3, nu.storage);
+      chain.download(t, out, {0, 0, r.width, r.height});
+      ex.run(gr).wait();
+      bool same = true;
+      for (int y = 0; y < r.height; ++y)
+        for (int x = 0; x < r.width; ++x)
+          for (int c = 0; c < 3; ++c)
+            same = same && out.get(x, y, c) == want.get(r.x + x, r.y + y, c);
+      CHECK(same);
+    }
+  }
+}

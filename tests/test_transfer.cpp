@@ -12,8 +12,9 @@
 #include "furrow/mesh/landmarks.hpp"
 #include "furrow/mesh/mesh_io.hpp"
 #include "furrow/mesh/tangent_space_map.hpp"
-#include "furrow/pipeline/frame_output.hpp"
+#include "furrow/pipeline/detail_file.hpp"
 #include "furrow/pipeline/examples.hpp"
+#include "furrow/pipeline/frame_output.hpp"
 #include "furrow/pipeline/render.hpp"
 #include "furrow/pipeline/transfer.hpp"
 #include "ict_neutral.hpp"
@@ -390,11 +391,44 @@ TEST_CASE("examples baked and extracted one at a time give the details of baking
   CHECK(streamed.large.record.attribute() == large.record.attribute());
   REQUIRE(streamed.details.size() == all.size());
   for (std::size_t i = 0; i < all.size(); ++i) {
-    REQUIRE(streamed.details[i].details.size() == all[i].details.size());
-    for (std::size_t s = 0; s < all[i].details.size(); ++s) {
-      CHECK(test::max_abs_diff(streamed.details[i].details[s], all[i].details[s]) == 0.0);
-      CHECK(test::max_abs_diff(streamed.details[i].frames[s], all[i].frames[s]) == 0.0);
+    // Held as the files hold them: logs, in half.
+    const auto want = pipeline::in_precision(pipeline::as_logs(all[i]), map::Precision::f16);
+    REQUIRE(streamed.details[i].details.size() == want.details.size());
+    CHECK(streamed.details[i].form == pipeline::DetailForm::logs);
+    for (std::size_t s = 0; s < want.details.size(); ++s) {
+      CHECK(streamed.details[i].details[s].precision() == map::Precision::f16);
+      CHECK(test::max_abs_diff(streamed.details[i].details[s], want.details[s]) == 0.0);
+      CHECK(test::max_abs_diff(streamed.details[i].frames[s], want.frames[s]) == 0.0);
     }
-    CHECK(streamed.details[i].attributes == all[i].attributes);
+    CHECK(streamed.details[i].attributes == want.attributes);
   }
+}
+
+TEST_CASE("a frame is the same from details extracted in the run as from their detail files") {
+  const auto ict_neutral = test::ict_neutral_or_skip();
+  if (!ict_neutral) return;
+  const mesh::FaceTemplate& t = mesh::default_face_template();
+  const mesh::Mesh& e0 = ict_neutral->mesh;
+  const auto& c0 = ict_neutral->atlas;
+  const mesh::Mesh smile = mesh::read_mesh(ict_neutral->dir + "/mouthSmile_L.obj");
+  const mesh::Mesh id0 = mesh::read_mesh(ict_neutral->dir + "/identity000.obj");
+  const auto c1 = mesh::correspond_like(id0, c0, "identity000");
+  const ops::Target target(test::cpu_runtime());
+  const auto d = details_of(target, c0, smile, t, 64);
+  const test::ScratchDir dir;
+  pipeline::ExtractOptions eo;  // half files, as by default
+  pipeline::write_detail_maps(dir.file("smile.exr"), d, eo);
+  const auto read = pipeline::read_detail_maps(dir.file("smile.exr"), pipeline::DetailForm::logs);
+  CHECK(read.stored_half);
+  pipeline::TransferOptions o;
+  o.own_size = 64;
+  std::vector<pipeline::TransferResult> frames;
+  for (auto* details : {&d, &read}) {
+    pipeline::TransferSources s{&t, &e0, &c0, {{"smile", *details, "smile", smile}}, &id0, &c1};
+    const auto setup = pipeline::prepare_transfer(std::move(s));
+    CHECK(setup.details[0].details[0].precision() == map::Precision::f16);  // held as the files
+    frames.push_back(pipeline::transfer_frame(target, setup, {0.8f}, o));
+  }
+  CHECK(test::max_abs_diff(frames[0].normal_atlas, frames[1].normal_atlas) == 0.0);
+  CHECK(test::max_abs_diff(frames[0].normal_own, frames[1].normal_own) == 0.0);
 }

@@ -57,6 +57,7 @@ std::vector<NamedLayer> read_layers(const char* fn, const std::string& path,
                        "), which furrow does not read; expected a flat scanline or tiled image");
     }
     const Imf::ChannelList& channels = header.channels();
+    bool all_half = true;  // every channel read is stored as half
     const Imath::Box2i dw = header.dataWindow();
     const int width = dw.max.x - dw.min.x + 1;
     const int height = dw.max.y - dw.min.y + 1;
@@ -84,6 +85,7 @@ std::vector<NamedLayer> read_layers(const char* fn, const std::string& path,
       }
       for (const std::string& n : names) {
         const Imf::Channel& ch = channels[n];
+        all_half = all_half && ch.type == Imf::HALF;
         if (ch.xSampling != 1 || ch.ySampling != 1) {
           throw InputError(std::string(fn) + ": channel " + quoted(n) + " of '" + path +
                            "' is subsampled (" + std::to_string(ch.xSampling) + " x " +
@@ -125,6 +127,7 @@ std::vector<NamedLayer> read_layers(const char* fn, const std::string& path,
       layout->data_window = from_imath(dw);
       layout->display_window = from_imath(header.displayWindow());
       layout->attributes.clear();
+      layout->all_half = all_half;
       for (auto it = header.begin(); it != header.end(); ++it) {
         const auto* s = dynamic_cast<const Imf::StringAttribute*>(&it.attribute());
         const std::string key = it.name();

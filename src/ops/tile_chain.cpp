@@ -151,6 +151,9 @@ void require_host_map(const char* fn, const map::Map& m, map::Rect r, int channe
 }  // namespace
 
 DeviceTile TileChain::upload(const map::Map& m, map::Rect r, int channels, int map_width) {
+  // A map filled by a host task later is empty now, and in the storage precision by then.
+  if (!m.empty() && m.precision() != m_numerics.storage)
+    return upload_converted(m, r, channels, map_width);
   DeviceTile t{0, r, channels, 1};
   if (can_alias(r, map_width))
     t.slot = new_slot(t.texels() * texel_bytes(channels), &m, r);
@@ -174,6 +177,57 @@ DeviceTile TileChain::upload(const map::Map& m, map::Rect r, int channels, int m
     c.moved(t.rect.area() * texel);
     return e;
   });
+  return t;
+}
+
+// The host rect as it is (in place on zero-copy devices, else written into a buffer of its own
+// precision's bytes), then one value per work-item into a tile in the storage precision.
+DeviceTile TileChain::upload_converted(const map::Map& m, map::Rect r, int channels,
+                                       int map_width) {
+  if (m.channels() != channels || r.x < 0 || r.y < 0 || r.x + r.width > m.width() ||
+      r.y + r.height > m.height())
+    throw InternalError("ops::TileChain::upload(): the host map is " + std::to_string(m.width()) +
+                        "x" + std::to_string(m.height()) + "x" + std::to_string(m.channels()) +
+                        ", which does not hold the " + std::to_string(r.width) + "x" +
+                        std::to_string(r.height) + " rect with " + std::to_string(channels) +
+                        " channels");
+  const std::size_t texel = host_texel(m);
+  DeviceTile raw{0, r, channels, 1};
+  raw.slot =
+      can_alias(r, map_width) ? new_slot(r.area() * texel, &m, r) : new_slot(r.area() * texel);
+  task("upload " + m_name, {}, {raw},
+       [raw, &m, texel](graph::DeviceCall& c, const TileBufferAccess& b) {
+         cl::Event e;
+         if (b.in_place(raw)) {
+           c.queue(opencl::QueueRole::upload).enqueueMarkerWithWaitList(c.wait_list(), &e);
+           return e;
+         }
+         c.queue(opencl::QueueRole::upload)
+             .enqueueWriteBufferRect(
+                 b[raw], CL_FALSE, {0, 0, 0},
+                 {std::size_t(raw.rect.x) * texel, std::size_t(raw.rect.y), 0},
+                 {std::size_t(raw.rect.width) * texel, std::size_t(raw.rect.height), 1},
+                 std::size_t(raw.rect.width) * texel, 0, std::size_t(m.width()) * texel, 0,
+                 m.data(), c.wait_list(), &e);
+         c.moved(raw.rect.area() * texel);
+         return e;
+       });
+  const DeviceTile t = tile(r, channels);
+  const char* kernel_name = m.precision() == map::Precision::f16 ? "widen_half" : "narrow_float";
+  const std::string options = detail::base_options(m_numerics, m_schedule);
+  const Schedule sc = m_schedule;
+  const std::size_t n = r.area() * std::size_t(channels);
+  task(kernel_name, {raw}, {t}, [=](graph::DeviceCall& c, const TileBufferAccess& b) {
+    cl::Kernel kernel = c.runtime().kernel("quaternion_ops.cl", kernel_name, options);
+    kernel.setArg(0, b[raw]);
+    kernel.setArg(1, b[t]);
+    kernel.setArg(2, cl_int(n));
+    cl::Event e;
+    c.queue().enqueueNDRangeKernel(kernel, cl::NullRange, detail::global_1d(n, sc),
+                                   detail::local_1d(sc), c.wait_list(), &e);
+    return e;
+  });
+  release(raw);
   return t;
 }
 

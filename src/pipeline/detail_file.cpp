@@ -161,6 +161,7 @@ DetailMaps read_detail_maps(const std::string& path, DetailForm form) {
   DetailMaps out;
   out.attributes = layout.attributes;
   out.form = form;
+  out.stored_half = layout.all_half;
   for (std::size_t s = 0; s < scales; ++s) {
     if (layers[s].map.channels() != channels || layers[scales + s].map.channels() != 4)
       throw InputError(std::string(fn) + ": " + path + " layer " + prefix + std::to_string(s + 1) +

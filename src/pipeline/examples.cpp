@@ -197,9 +197,13 @@ ExtractedExamples bake_and_extract(const ops::Target& target, const mesh::FaceTe
                                                      options, "the large scale of " + what);
                         })
               : map::Map();
+    // Held as logs in the files' precision as each is made: every expression's float details
+    // at once would be 1.4 GB each at 4096.
     out.details.push_back(in_span(ex, "extract " + what, graph::HostSpan::Kind::stage, [&] {
-      return extract_one(target, s0, neutral.neutral, b, split ? &large : nullptr, t, extract,
-                         DetailKind::cancelled, out.large.record);
+      return in_precision(
+          as_logs(extract_one(target, s0, neutral.neutral, b, split ? &large : nullptr, t, extract,
+                              DetailKind::cancelled, out.large.record)),
+          extract.file_precision);
     }));
   }
   return out;

@@ -108,6 +108,20 @@ DetailMaps as_logs(DetailMaps maps) {
   return maps;
 }
 
+DetailMaps in_precision(DetailMaps maps, map::Precision p) {
+  for (auto* v : {&maps.details, &maps.frames})
+    for (auto& m : *v)
+      if (m.precision() != p) m = m.converted(p);
+  return maps;
+}
+
+std::size_t DetailMaps::bytes() const {
+  std::size_t n = 0;
+  for (const auto* v : {&details, &frames})
+    for (const auto& m : *v) n += m.byte_size();
+  return n;
+}
+
 std::vector<DetailMaps> as_logs(std::vector<DetailMaps> maps) {
   for (auto& m : maps) m = as_logs(std::move(m));
   return maps;

@@ -30,7 +30,7 @@ map::Map frame_details(const ops::Target& target, const FrameDetails& in, const 
   const std::vector<float>& sigmas = in.details[0]->sigmas;
   // The host maps the chains read, in the storage precision, once for the frame.
   std::vector<map::Map> keep;
-  keep.reserve(4 + K * scales * 2 + (in.regions ? in.regions->size() : 0));
+  keep.reserve(4 + (in.regions ? in.regions->size() : 0));
   const map::Map* n4_s = in_precision(*in.n4, p, keep);
   const map::Map* prepared = nullptr;  // N_0 as the blurs take it (ops::supported_normals)
   if (in.frame_form) {
@@ -42,12 +42,15 @@ map::Map frame_details(const ops::Target& target, const FrameDetails& in, const 
   std::vector<const map::Map*> regions;
   if (in.regions)
     for (const auto& r : *in.regions) regions.push_back(in_precision(r, p, keep));
+  // The details as the setup holds them (half by default, TransferSources::detail_precision):
+  // the chain's uploads bring each band to the storage precision on the device, so that no
+  // host copy of every active expression's maps is made per frame.
   std::vector<std::vector<const map::Map*>> logs(K), frames(K);
   for (std::size_t k = 0; k < K; ++k)
     for (std::size_t s = 0; s < scales; ++s) {
-      logs[k].push_back(in_precision(in.details[k]->details[s], p, keep));
+      logs[k].push_back(&in.details[k]->details[s]);
       if (in.frame_form && s < in.details[k]->frames.size())
-        frames[k].push_back(in_precision(in.details[k]->frames[s], p, keep));
+        frames[k].push_back(&in.details[k]->frames[s]);
     }
   int halo = 0;
   if (in.frame_form)

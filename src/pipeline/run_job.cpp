@@ -169,11 +169,29 @@ PreparedJob prepare_job(const ops::Target& target, const Job& job, const JobCall
   const auto t1 = std::chrono::steady_clock::now();
   // The examples' large scale is what the deformation transfer takes (docs/method.md 4.1).
   TransferSources sources{&t, &large.neutral, &e0_c, {}, &f, &f_c, job.through_atlas};
+  // Held as the detail files hold them: half unless the files (read, or written here) are float.
+  sources.detail_precision = job.extract.file_precision;
+  if (job.has_details())
+    sources.detail_precision = std::all_of(details.begin(), details.end(),
+                                           [](const DetailMaps& d) { return d.stored_half; })
+                                   ? map::Precision::f16
+                                   : map::Precision::f32;
   for (std::size_t i = 0; i < names.size(); ++i)
     sources.expressions.push_back(
         {names[i], std::move(details[i]), p.detail_files[i], std::move(large.expressions[i])});
+  const map::Precision held = sources.detail_precision;
   p.setup = in_span(ex, "transfer the shapes", work,
                     [&] { return prepare_transfer(std::move(sources)); });
+  {
+    std::size_t bytes = 0;
+    for (const auto& d : p.setup.details) bytes += d.bytes();
+    char buf[160];
+    std::snprintf(buf, sizeof buf, "details held: %zu expression(s) x %zu scale(s), %s, %.0f MB",
+                  p.setup.details.size(),
+                  p.setup.details.empty() ? std::size_t(0) : p.setup.details[0].details.size(),
+                  held == map::Precision::f16 ? "half" : "float", double(bytes) / 1e6);
+    say(callbacks, buf);
+  }
   say(callbacks, std::to_string(names.size()) + " shape(s) transferred " +
                      (p.setup.shared_topology ? "by the shared topology" : "through the atlas") +
                      " in " + seconds(since(t1)));

@@ -63,7 +63,8 @@ TransferSetup prepare_transfer(TransferSources sources) {
   for (auto& e : sources.expressions) {
     names.push_back(e.name);
     detail_paths.push_back(e.details_source);
-    details.push_back(as_logs(std::move(e.details)));  // what the transfer consumes
+    // What the transfer consumes: logs, held in the sources' precision.
+    details.push_back(in_precision(as_logs(std::move(e.details)), sources.detail_precision));
     expressions.push_back(std::move(e.mesh));
   }
   TransferSetup s;

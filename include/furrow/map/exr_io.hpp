@@ -50,6 +50,7 @@ struct NamedLayer {
 struct ExrLayout {
   Box2i data_window, display_window;
   std::map<std::string, std::string> attributes;  // string attributes found in the header
+  bool all_half = false;                          // every channel read is stored as half
 };
 
 // Writes all layers (all the same size) into one single-part EXR file, through a temporary file

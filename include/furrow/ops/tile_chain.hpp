@@ -87,10 +87,12 @@ class TileChain {
   // A new device tile: a released buffer that is large enough, or a new one.
   DeviceTile tile(map::Rect rect, int channels, int planes = 1);
 
-  // Rect r of host map m, which has `map_width` columns and `channels` channels in the chain's
-  // storage precision by the time the tile's task runs (a host task that fills m precedes
-  // writer() of the result). On a zero-copy device a full-width rect is used in place: no device
-  // memory, nothing moved.
+  // Rect r of host map m, which has `map_width` columns and `channels` channels by the time the
+  // tile's task runs (a host task that fills m precedes writer() of the result). On a zero-copy
+  // device a full-width rect is used in place: no device memory, nothing moved. A map that is
+  // already made in the other precision than the chain's storage (the setup's half details
+  // under float storage) is brought to it on the device (kernels widen_half, narrow_float): the
+  // same values as map::Map::converted, and no host copy of the map.
   DeviceTile upload(const map::Map& m, map::Rect r, int channels, int map_width);
   // The same rect of several such maps as the planes of one tile.
   DeviceTile upload_planes(const std::vector<const map::Map*>& maps, map::Rect r, int channels,
@@ -131,6 +133,7 @@ class TileChain {
   };
   std::size_t new_slot(std::size_t bytes, const map::Map* host = nullptr, map::Rect host_rect = {});
   bool can_alias(map::Rect r, int map_width) const;
+  DeviceTile upload_converted(const map::Map& m, map::Rect r, int channels, int map_width);
 
   Target m_target;  // a copy: a chain may be made from an executor (a temporary Target)
   graph::TaskGraph& m_graph;

@@ -74,7 +74,8 @@ std::vector<DetailMaps> extract_details(const ops::Target& target, const BakedEx
 // given_large_scale), bake_large_scale and extract_details in one pass that holds the bakes of
 // the neutral and of one expression at a time, not every example's (at 4096 a face's bake is
 // 0.5 GB, its large scale 0.27 GB): the neutral is baked and its scales built once, then each
-// expression is baked, extracted and let go. The details are those of the four calls, each
+// expression is baked, extracted and let go. The details are those of the four calls as logs
+// held in the files' precision (as_logs, in_precision(ExtractOptions::file_precision)), each
 // step in the executor's trace.
 struct ExtractedExamples {
   std::vector<DetailMaps> details;

@@ -77,10 +77,14 @@ struct DetailMaps {
   std::vector<map::Map> frames;
   std::map<std::string, std::string> attributes;  // provenance read back from a file
   DetailForm form = DetailForm::quaternions;
+  bool stored_half = false;   // read from a file that stores every layer as half
+  std::size_t bytes() const;  // of its maps
 };
 
 // `maps` with its details as logs (converted where they are quaternions).
 DetailMaps as_logs(DetailMaps maps);
+// `maps` with its details and frames held in precision p (map::Map::converted).
+DetailMaps in_precision(DetailMaps maps, map::Precision p);
 std::vector<DetailMaps> as_logs(std::vector<DetailMaps> maps);
 
 // Raw (uncancelled) details q_s of a face.

@@ -80,6 +80,11 @@ struct TransferSources {
   // The large-scale transfer through the atlas even where the target has the examples'
   // topology (how a face of another topology would go).
   bool through_atlas = false;
+  // The precision the setup holds the details in: half by default, as the detail files store
+  // them (ExtractOptions::file_precision), so that a job's frames are the same whether its
+  // details were extracted in the run or read back from its files, at half the memory (at
+  // 4096, 0.7 GB an expression of three scales). The frames' uploads widen them on the device.
+  map::Precision detail_precision = map::Precision::f16;
 };
 
 // Checks that detail maps were extracted together (one size, one set of sigmas) in `t`'s
