@@ -63,7 +63,13 @@ double render_sequence(const ops::Target& target, const TransferSetup& setup,
       if (!rm.empty()) to.region_weights = rm;
       const auto c = source.capture.find(s.frames[i]);
       const CaptureFrame* capture = c == source.capture.end() ? nullptr : &c->second;
-      held[i % held.size()] = transfer_frame(target, setup, s.weights[i], to, capture);
+      auto r = transfer_frame(target, setup, s.weights[i], to, capture);
+      // The writing needs the own-UV map, the mesh and the binding: the atlas maps and the
+      // large scale go now, not when the frame is written (at 4096, 0.8 GB a frame held).
+      r.normal_atlas = map::Map();
+      r.large_scale_atlas = map::Map();
+      r.large_scale_own = map::Map();
+      held[i % held.size()] = std::move(r);
     });
     auto write = g.host("write " + frame, [&, i] {
       auto o = output;
