@@ -21,6 +21,7 @@
 #include <functional>
 #include <future>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "furrow/graph/executor.hpp"
@@ -33,8 +34,10 @@
 #include "furrow/pipeline/examples.hpp"
 #include "furrow/pipeline/extract.hpp"
 #include "furrow/pipeline/frame_output.hpp"
+#include "furrow/pipeline/render.hpp"
 #include "furrow/pipeline/synth.hpp"
 #include "furrow/pipeline/transfer.hpp"
+#include "take_report.hpp"
 
 using namespace furrow;
 namespace synth = pipeline::synth;
@@ -98,9 +101,9 @@ int main(int argc, char** argv) {
       return 2;
     }
   }
-  if (size < 256 || frames < 2 || repeats < 1) {
+  if (size < 256 || frames < 3 || repeats < 1) {
     std::fprintf(stderr,
-                 "furrow_bench_pipeline: expected --size >= 256, --frames >= 2, --repeats >= 1\n");
+                 "furrow_bench_pipeline: expected --size >= 256, --frames >= 3, --repeats >= 1\n");
     return 2;
   }
   furrow::opencl::Runtime rt(furrow::opencl::RuntimeOptions{device, ""});
@@ -276,6 +279,40 @@ int main(int argc, char** argv) {
   report("frame: wall, in sequence", s, "frames/s", 1, ratio);
   std::snprintf(ratio, sizeof ratio, "x EXR alone %.2f (target 1.2)", o.median / e.median);
   report("frame: wall, write overlapped", o, "frames/s", 1, ratio);
+
+  // The take as `furrow animate` runs it (pipeline::render_sequence: one graph, frames computed
+  // ahead of the one being written), traced, its steady state read back from the trace. The
+  // setup's binding is made already (by the frames above).
+  {
+    graph::ExecutorOptions traced_options;
+    traced_options.trace = true;
+    graph::Executor traced({&rt}, traced_options);
+    pipeline::LoadedSequence take;
+    take.sequence.names = names;
+    take.sequence.source = "furrow_bench_pipeline";
+    for (int f = 0; f < frames; ++f) {
+      take.sequence.frames.push_back(f + 1);
+      take.sequence.weights.push_back(weights_of(f));
+    }
+    pipeline::RenderOptions ro;
+    ro.transfer = to;
+    ro.output = fo;
+    ro.out_dir = (scratch / "take").string();
+    bench::FrameMarks marks;
+    pipeline::render_sequence(ops::Target(traced), setup, take, ro,
+                              {[&](std::size_t done, std::size_t, const std::string&) {
+                                 if (done > 0) marks.mark();
+                               },
+                               {}});
+    std::printf("\nthe take: %d frames through pipeline::render_sequence, traced\n", frames);
+    const auto take_row = [&](const std::string& name, double ms, const std::string& note) {
+      report(name, {ms, ms, ms}, "frames/s", name.rfind("frame:", 0) == 0 ? 1.0 : 0.0, note);
+    };
+    // Before this version's binding and one graph: 14.7 s a frame at 4096 (README).
+    bench::report_take(traced.totals().trace, std::size_t(frames), marks, rt.info().type == "CPU",
+                       int(std::max(1u, std::thread::hardware_concurrency())), take_row,
+                       size == 4096 ? 14700.0 / 5 : 0, "5x faster than 14.7 s");
+  }
   fs::remove_all(scratch);
   return 0;
 }

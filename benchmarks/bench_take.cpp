@@ -1,4 +1,5 @@
 // furrow_bench_take JOB.json [--frames RANGE] [--size N] [--device SEL] [--json FILE]
+//                   [--trace-picture FILE.png]
 //
 // A whole take as `furrow run` converts it (pipeline::run_job: the setup, then the take as one
 // graph), traced, and read back from its trace: the setup's stages, and per steady-state frame
@@ -7,57 +8,36 @@
 // machine the frames kept busy: wall per frame against (host busy + device busy) / cores, the
 // CPU time of the process standing for both on a CPU device (where the device's work is the
 // host's cores too). Frames per second, table and JSON lines. The job's outputs go to a scratch
-// folder; previews and the sheet are off.
+// folder; previews and the sheet are off. --trace-picture draws three steady frames of the
+// trace (from the second frame's compute to the fourth's writing).
 //
 // The README's take: furrow_bench_take examples/ict-to-identity000.json --frames 1-40
-#include <sys/resource.h>
-
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <map>
-#include <mutex>
-#include <regex>
 #include <string>
 #include <thread>
 #include <vector>
 
 #include "furrow/error.hpp"
 #include "furrow/graph/executor.hpp"
+#include "furrow/map/image_io.hpp"
 #include "furrow/opencl/runtime.hpp"
 #include "furrow/ops/target.hpp"
 #include "furrow/ops/tuning_profile.hpp"
 #include "furrow/pipeline/job.hpp"
 #include "furrow/pipeline/run_job.hpp"
+#include "furrow/pipeline/trace_picture.hpp"
+#include "take_report.hpp"
 
 using namespace furrow;
 namespace fs = std::filesystem;
 
-namespace {
-
-double cpu_seconds() {
-  rusage u{};
-  getrusage(RUSAGE_SELF, &u);
-  return double(u.ru_utime.tv_sec + u.ru_stime.tv_sec) +
-         1e-6 * double(u.ru_utime.tv_usec + u.ru_stime.tv_usec);
-}
-
-// A trace event's name with its numbers as N: "write frame 12" -> "write frame N".
-std::string stage_of(const std::string& name) {
-  static const std::regex digits("[0-9]+");
-  return std::regex_replace(name, digits, "N");
-}
-
-double overlap_us(const graph::TraceEvent& e, double a, double b) {
-  return std::max(0.0, std::min(e.end_us, b) - std::max(e.start_us, a));
-}
-
-}  // namespace
-
 int main(int argc, char** argv) try {
-  std::string job_path, frames, device = "cpu", json;
+  std::string job_path, frames, device = "cpu", json, picture;
   int size = 0;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
@@ -70,6 +50,8 @@ int main(int argc, char** argv) try {
       device = argv[++i];
     else if (a == "--json" && has_value)
       json = argv[++i];
+    else if (a == "--trace-picture" && has_value)
+      picture = argv[++i];
     else if (a.rfind("--", 0) != 0 && job_path.empty())
       job_path = a;
     else {
@@ -80,7 +62,7 @@ int main(int argc, char** argv) try {
   if (job_path.empty()) {
     std::fprintf(stderr,
                  "usage: furrow_bench_take JOB.json [--frames RANGE] [--size N] [--device SEL] "
-                 "[--json FILE]\n");
+                 "[--json FILE] [--trace-picture FILE.png]\n");
     return 2;
   }
   pipeline::Job job = pipeline::read_job(job_path);
@@ -102,17 +84,11 @@ int main(int argc, char** argv) try {
   const bool cpu_device = rt.info().type == "CPU";
   const int cores = int(std::max(1u, std::thread::hardware_concurrency()));
 
-  // Per frame written: when, and the process's CPU time then.
-  std::mutex mutex;
-  std::vector<std::pair<double, double>> marks;  // (cpu s, wall s)
+  bench::FrameMarks marks;  // the process's CPU time at each frame written
   const auto t0 = std::chrono::steady_clock::now();
   pipeline::JobCallbacks callbacks;
   callbacks.progress = [&](std::size_t done, std::size_t, const std::string&) {
-    if (done == 0) return;
-    const double wall =
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    std::lock_guard<std::mutex> lock(mutex);
-    marks.emplace_back(cpu_seconds(), wall);
+    if (done > 0) marks.mark();
   };
   const auto r = pipeline::run_job(ops::Target(ex), job, callbacks);
   const double total_s =
@@ -146,53 +122,31 @@ int main(int argc, char** argv) try {
           e.name.rfind("transfer", 0) == 0 || e.name.rfind("replay", 0) == 0)
         row("  " + e.name, (e.end_us - e.start_us) / 1e3);
 
-  // The steady state: from the first frame's writing done to the last's.
-  double first_end = 1e300, last_end = 0, bind_ms = 0;
-  for (const auto& e : trace) {
-    if (e.name.rfind("write frame ", 0) == 0) {
-      first_end = std::min(first_end, e.end_us);
-      last_end = std::max(last_end, e.end_us);
+  bench::report_take(
+      trace, r.frames, marks, cpu_device, cores,
+      [&](const std::string& n, double ms, const std::string& note) { row(n, ms, note); },
+      job.map_size <= 1024 ? 200 : 0, "0.2 s at 1024");
+  if (!picture.empty()) {
+    // Three frames of the steady state: events clipped to [frame 2's compute, frame 4's write].
+    const auto nth = [&](const std::string& prefix, std::size_t k, bool end) {
+      std::vector<double> at;
+      for (const auto& e : trace)
+        if (e.name.rfind(prefix, 0) == 0 && e.track.rfind("host worker", 0) == 0)
+          at.push_back(end ? e.end_us : e.start_us);
+      std::sort(at.begin(), at.end());
+      return at.at(std::min(k, at.size() - 1));
+    };
+    const double a = nth("frame ", 1, false), b = nth("write frame ", 3, true);
+    std::vector<graph::TraceEvent> window;
+    for (auto e : trace) {
+      if (e.end_us <= a || e.start_us >= b) continue;
+      e.queued_us = std::max(e.queued_us, a) - a;
+      e.start_us = std::max(e.start_us, a) - a;
+      e.end_us = std::min(e.end_us, b) - a;
+      window.push_back(std::move(e));
     }
-    if (e.name == "bind the target") bind_ms += (e.end_us - e.start_us) / 1e3;
-  }
-  const double steady_frames = double(r.frames - 1);
-  const double wall_ms = (last_end - first_end) / 1e3 / steady_frames;
-  std::map<std::string, double> stage_ms;  // per frame, inside the window
-  double device_busy_ms = 0;
-  for (const auto& e : trace) {
-    const double in = overlap_us(e, first_end, last_end) / 1e3 / steady_frames;
-    if (in <= 0) continue;
-    const bool on_device = e.track.rfind("device", 0) == 0;
-    if (on_device) device_busy_ms += in;
-    stage_ms[(on_device ? "device: " : "") + stage_of(e.name)] += in;
-  }
-  std::lock_guard<std::mutex> lock(mutex);
-  const double cpu_ms = (marks.back().first - marks.front().first) * 1e3 / steady_frames;
-  // On a CPU device the device's work is CPU time already; elsewhere it adds.
-  const double busy_ms = cpu_device ? cpu_ms : cpu_ms + device_busy_ms;
-  const double explained = busy_ms / cores;
-
-  std::printf("\nper frame, steady state (%zu frames after the first)\n", r.frames - 1);
-  std::vector<std::pair<std::string, double>> stages(stage_ms.begin(), stage_ms.end());
-  std::sort(stages.begin(), stages.end(),
-            [](const auto& a, const auto& b) { return a.second > b.second; });
-  for (const auto& [name, ms] : stages)
-    if (ms >= 0.5) row("  " + name, ms);
-  char note[160];
-  std::printf("\nthe take\n");
-  row("binding the target (first frame, once)", bind_ms);
-  std::snprintf(note, sizeof note, "%.2f frames/s", 1e3 / wall_ms);
-  row("frame: wall, steady state", wall_ms, note);
-  row("frame: device busy", device_busy_ms);
-  std::snprintf(note, sizeof note, "(%s)", cpu_device ? "host and device: a CPU device" : "host");
-  row("frame: CPU time of the process", cpu_ms, note);
-  std::snprintf(note, sizeof note, "x %.2f of (host + device busy) / %d cores (target 1.15)",
-                wall_ms / explained, cores);
-  row("frame: wall against the busy time", wall_ms, note);
-  if (job.map_size <= 1024) {
-    std::snprintf(note, sizeof note, "target 200 ms at 1024: %s by %.2fx",
-                  wall_ms <= 200 ? "met" : "missed", wall_ms / 200);
-    row("frame: wall against the 1024 target", wall_ms, note);
+    map::write_png(picture, pipeline::trace_picture(window));
+    std::printf("trace picture of three steady frames: %s\n", picture.c_str());
   }
   std::printf("whole run %.1f s (frames %.1f s)\n", total_s, r.frames_seconds);
   return 0;

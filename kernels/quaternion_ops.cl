@@ -216,15 +216,22 @@ __kernel void blend_logs(__global const storage_t* logs, __global const storage_
 }
 
 // --- Precision: a host map held in the other precision, brought to the storage precision on the
-// device (the setup's half details under float storage, ops::TileChain::upload). One value per
-// work-item; n counts values, not texels. Half to float is exact; float to half rounds to
-// nearest even, as map::float_to_half does.
+// device (the setup's half details under float storage, ops::TileChain::upload). Sixteen values
+// per work-item (one vector load and store: PoCL does not vectorize across work-items); n counts
+// values, not texels. Half to float is exact; float to half rounds to nearest even, as
+// map::float_to_half does.
 __kernel void widen_half(__global const half* in, __global storage_t* out, const int n) {
-  const int i = (int)get_global_id(0);
-  if (i < n) STORE1(vload_half(i, in), out, i);
+  const int first = (int)get_global_id(0) * 16;
+  if (first + 16 <= n)
+    STORE16(vload_half16(0, in + first), out, first);
+  else
+    for (int i = first; i < n; ++i) STORE1(vload_half(i, in), out, i);
 }
 
 __kernel void narrow_float(__global const float* in, __global storage_t* out, const int n) {
-  const int i = (int)get_global_id(0);
-  if (i < n) STORE1(in[i], out, i);
+  const int first = (int)get_global_id(0) * 16;
+  if (first + 16 <= n)
+    STORE16(vload16(0, in + first), out, first);
+  else
+    for (int i = first; i < n; ++i) STORE1(in[i], out, i);
 }

@@ -16,19 +16,28 @@ struct Frame {
   Vec3 t, b, n;
 };
 
-Frame frame_at(const Mesh& m, const std::vector<Tangent>& tangents, std::size_t tri,
-               const std::array<double, 3>& l) {
+// `unit(i)`: the mesh's normal i normalized; the maps normalize them once per map rather than
+// per texel and corner (the same values: normalized() of the same vector).
+template <class UnitNormal>
+Frame frame_at(const Mesh& m, const UnitNormal& unit, const std::vector<Tangent>& tangents,
+               std::size_t tri, const std::array<double, 3>& l) {
   Vec3 t{0, 0, 0}, n{0, 0, 0};
   double sign = 0;
   for (int c = 0; c < 3; ++c) {
     const Tangent& tg = tangents[3 * tri + std::size_t(c)];
     const double w = l[std::size_t(c)];
     t = t + w * Vec3{tg[0], tg[1], tg[2]};
-    n = n + w * normalized(m.normals[m.triangle_normals[tri][std::size_t(c)]]);
+    n = n + w * unit(m.triangle_normals[tri][std::size_t(c)]);
     sign += w * tg[3];
   }
   const Vec3 b = (sign < 0 ? -1.0 : 1.0) * cross(n, t);
   return {t, b, n};
+}
+
+std::vector<Vec3> unit_normals(const Mesh& m) {
+  std::vector<Vec3> out(m.normals.size());
+  for (std::size_t i = 0; i < out.size(); ++i) out[i] = normalized(m.normals[i]);
+  return out;
 }
 
 // The tangent-space value whose decoding under frame f gives `target`: the exact inverse of
@@ -80,7 +89,8 @@ GreenAxis parse_green_axis(const std::string& text) {
 
 Vec3 decode_tangent_space(const Mesh& m, const std::vector<Tangent>& tangents, std::size_t tri,
                           const std::array<double, 3>& l, const Vec3& ts, GreenAxis green) {
-  const Frame f = frame_at(m, tangents, tri, l);
+  const Frame f = frame_at(
+      m, [&](std::size_t v) { return normalized(m.normals[v]); }, tangents, tri, l);
   const double y = green == GreenAxis::y_down ? -ts[1] : ts[1];
   return normalized(ts[0] * f.t + y * f.b + ts[2] * f.n);
 }
@@ -90,6 +100,8 @@ map::Map tangent_space_map(const Mesh& m, const std::vector<Tangent>& tangents,
                            const std::string& what, const std::vector<std::uint8_t>* on_top) {
   require_map_inputs(m, tangents, object_normals, what);
   const int size = object_normals.width();
+  const std::vector<Vec3> unit_of = unit_normals(m);
+  const auto unit = [&](std::size_t v) { return unit_of[v]; };
   map::Map out = straight_up(size);
   std::vector<std::uint8_t> covered(std::size_t(size) * std::size_t(size), 0);
   std::vector<std::size_t> order(m.triangles.size());
@@ -104,7 +116,7 @@ map::Map tangent_space_map(const Mesh& m, const std::vector<Tangent>& tangents,
       raster::rasterize(px, size, y0, y1, [&](int x, int y, const std::array<double, 3>& l) {
         const Eigen::Vector3d target(object_normals.get(x, y, 0), object_normals.get(x, y, 1),
                                      object_normals.get(x, y, 2));
-        const Eigen::Vector3d ts = encode(frame_at(m, tangents, ti, l), target, green);
+        const Eigen::Vector3d ts = encode(frame_at(m, unit, tangents, ti, l), target, green);
         out.set(x, y, 0, float(ts.x()));
         out.set(x, y, 1, float(ts.y()));
         out.set(x, y, 2, float(ts.z()));
@@ -125,6 +137,8 @@ map::Map tangent_space_map(const Mesh& m, const std::vector<Tangent>& tangents,
   if (binding.size != size)
     throw InternalError("mesh::tangent_space_map(): a binding of " + std::to_string(binding.size) +
                         " texels for a map of " + std::to_string(size));
+  const std::vector<Vec3> unit_of = unit_normals(m);
+  const auto unit = [&](std::size_t v) { return unit_of[v]; };
   map::Map out = straight_up(size);
   const int n = int(binding.texel.size());
   raster::for_bands(n, 0, [&](int k0, int k1) {
@@ -137,7 +151,7 @@ map::Map tangent_space_map(const Mesh& m, const std::vector<Tangent>& tangents,
           object_normals.get(i * std::size_t(object_normals.channels()) + 1),
           object_normals.get(i * std::size_t(object_normals.channels()) + 2));
       const Eigen::Vector3d ts =
-          encode(frame_at(m, tangents, binding.triangle[std::size_t(k)], l), target, green);
+          encode(frame_at(m, unit, tangents, binding.triangle[std::size_t(k)], l), target, green);
       for (std::size_t c = 0; c < 3; ++c) out.set(4 * i + c, float(ts[Eigen::Index(c)]));
       out.set(4 * i + 3, 1.0f);
     }

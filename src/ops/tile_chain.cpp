@@ -223,7 +223,7 @@ DeviceTile TileChain::upload_converted(const map::Map& m, map::Rect r, int chann
     kernel.setArg(1, b[t]);
     kernel.setArg(2, cl_int(n));
     cl::Event e;
-    c.queue().enqueueNDRangeKernel(kernel, cl::NullRange, detail::global_1d(n, sc),
+    c.queue().enqueueNDRangeKernel(kernel, cl::NullRange, detail::global_1d((n + 15) / 16, sc),
                                    detail::local_1d(sc), c.wait_list(), &e);
     return e;
   });
