@@ -306,7 +306,9 @@ int main(int argc, char** argv) {
                                {}});
     std::printf("\nthe take: %d frames through pipeline::render_sequence, traced\n", frames);
     const auto take_row = [&](const std::string& name, double ms, const std::string& note) {
-      report(name, {ms, ms, ms}, "frames/s", name.rfind("frame:", 0) == 0 ? 1.0 : 0.0, note);
+      if (name.rfind("frame:", 0) == 0)
+        return report("take " + name, {ms, ms, ms}, "frames/s", 1, note);
+      std::printf("%-44s %10.1f %s\n", name.c_str(), ms, note.c_str());
     };
     // Before this version's binding and one graph: 14.7 s a frame at 4096 (README).
     bench::report_take(traced.totals().trace, std::size_t(frames), marks, rt.info().type == "CPU",
