@@ -46,8 +46,8 @@ for c in $commands; do
   if echo "$help" | grep -q -- '--storage'; then
     echo "$help" | grep -A1 -- '--storage' | grep -q numerics || fail "$c: --storage is not the device numerics"
   fi
-  if echo "$help" | grep -q -- '--frames'; then
-    echo "$help" | grep -A2 -- '--frames' | grep -Eq '[0-9]+-[0-9]+' || fail "$c: --frames is not a range"
+  if echo "$help" | grep -q -- '--frames arg'; then
+    echo "$help" | grep -A2 -- '--frames arg' | grep -Eq '[0-9]+-[0-9]+' || fail "$c: --frames is not a range"
   fi
   if echo "$help" | grep -Eq -- '--size arg \(=[0-9]+\)'; then
     size=$(echo "$help" | grep -Eo -- '--size arg \(=[0-9]+\)' | grep -Eo '[0-9]+')

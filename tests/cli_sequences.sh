@@ -157,6 +157,7 @@ expect 3 "'grin'" "$furrow" animate "${common[@]}" --keyframes grin.json -o bad3
 expect 2 'frame range "5-1"' "$furrow" animate "${common[@]}" --keyframes keys.json --frames 5-1 -o bad4
 expect 2 "exactly one of --keyframes" "$furrow" animate "${common[@]}" -o bad5
 expect 2 'tangent basis "rest"' "$furrow" animate "${common[@]}" --keyframes keys.json --tangents rest -o bad12
+expect 2 "--frames-in-flight 0, expected 1 or more" "$furrow" animate "${common[@]}" --keyframes keys.json --frames-in-flight 0 -o bad13
 expect 2 "give exactly one of --target-landmarks, --target-correspondence and --target-atlas-uvs" \
   "$furrow" transfer "${common[@]}" --target-atlas-uvs -w jawOpen=1 -o bad11
 # Detail maps of another size are refused, naming the file.

@@ -432,3 +432,42 @@ TEST_CASE("a frame is the same from details extracted in the run as from their d
   CHECK(test::max_abs_diff(frames[0].normal_atlas, frames[1].normal_atlas) == 0.0);
   CHECK(test::max_abs_diff(frames[0].normal_own, frames[1].normal_own) == 0.0);
 }
+
+TEST_CASE("two devices make a take's files as one") {
+  const auto cpus = test::two_cpu_devices();
+  if (cpus.empty()) return;
+  const auto ict_neutral = test::ict_neutral_or_skip();
+  if (!ict_neutral) return;
+  const mesh::FaceTemplate& t = mesh::default_face_template();
+  const mesh::Mesh& e0 = ict_neutral->mesh;
+  const auto& c0 = ict_neutral->atlas;
+  const mesh::Mesh smile = mesh::read_mesh(ict_neutral->dir + "/mouthSmile_L.obj");
+  const mesh::Mesh id0 = mesh::read_mesh(ict_neutral->dir + "/identity000.obj");
+  const auto c1 = mesh::correspond_like(id0, c0, "identity000");
+  opencl::Runtime a(cpus[0], ""), b(cpus[1], "");
+  // Bands of a few rows each, so that both devices take some of every frame.
+  graph::Executor one({&a}, {std::size_t(1) << 20}), two({&a, &b}, {std::size_t(1) << 20});
+  const auto setup = pipeline::prepare_transfer(
+      {&t,
+       &e0,
+       &c0,
+       {{"smile", details_of(one, c0, smile, t, 128), "smile.exr", smile}},
+       &id0,
+       &c1});
+  pipeline::LoadedSequence take;
+  take.sequence.names = {"smile"};
+  take.sequence.source = "test";
+  for (int f = 1; f <= 3; ++f) {
+    take.sequence.frames.push_back(f);
+    take.sequence.weights.push_back({0.3f * float(f)});
+  }
+  const test::ScratchDir dir;
+  pipeline::RenderOptions ro;
+  ro.transfer.own_size = 96;
+  ro.out_dir = dir.file("one");
+  pipeline::render_sequence(one, setup, take, ro);
+  ro.out_dir = dir.file("two");
+  pipeline::render_sequence(two, setup, take, ro);
+  CHECK(two.totals().groups_per_device.at(1) > 0);
+  CHECK(folder_bytes(dir.file("one")) == folder_bytes(dir.file("two")));
+}

@@ -233,6 +233,7 @@ JobResult run_job(const ops::Target& target, const Job& job, const JobCallbacks&
   ro.transfer = job.transfer;
   ro.output = job.output;
   ro.out_dir = (fs::path(job.output_folder) / job.frames_subfolder).string();
+  ro.frames_in_flight = job.frames_in_flight;
   ro.attributes = {{"furrow.command", job.command}, {"furrow.target", job.target}};
   if (!job.file.empty()) ro.attributes["furrow.job"] = job.file;
   JobResult r;

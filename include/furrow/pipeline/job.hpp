@@ -61,6 +61,9 @@ struct Job {
   bool keep_intermediates = true;
   FrameOutputOptions output;
   std::vector<std::string> sheet;  // the expressions on the preview sheet
+  // Frames computed ahead of the one being written (RenderOptions::frames_in_flight): the
+  // command line's --frames-in-flight, not a job-file key (it never changes the files).
+  int frames_in_flight = 2;
 
   std::vector<std::string> names() const;
   // Whether every expression comes with its detail file (nothing to bake).
