@@ -107,6 +107,8 @@ int main(int argc, char** argv) {
     return 2;
   }
   furrow::opencl::Runtime rt(furrow::opencl::RuntimeOptions{device, ""});
+  // OpenEXR's codec threads as every command sets them (--threads: the core count).
+  map::set_exr_threads(int(std::max(1u, std::thread::hardware_concurrency())));
   graph::Executor ex({&rt});
   const ops::Target target(ex);
   const mesh::FaceTemplate& t = mesh::default_face_template();

@@ -24,6 +24,7 @@
 
 #include "furrow/error.hpp"
 #include "furrow/graph/executor.hpp"
+#include "furrow/map/exr_io.hpp"
 #include "furrow/map/image_io.hpp"
 #include "furrow/opencl/runtime.hpp"
 #include "furrow/ops/target.hpp"
@@ -76,6 +77,8 @@ int main(int argc, char** argv) try {
   job.keep_intermediates = false;
 
   opencl::Runtime rt(opencl::RuntimeOptions{device, ""});
+  // OpenEXR's codec threads as every command sets them (--threads: the core count).
+  map::set_exr_threads(int(std::max(1u, std::thread::hardware_concurrency())));
   graph::ExecutorOptions eo;
   eo.trace = true;
   graph::Executor ex({&rt}, eo);

@@ -357,11 +357,14 @@ TransferResult transfer_frame(const ops::Target& target, const TransferSetup& s,
       r.large_scale_own = mesh::bake_own_uvs(deformed, *s.face_template, ob, "the deformed target")
                               .normal_and_support();
     }
-    for (int y = 0; y < own; ++y)
-      for (int x = 0; x < own; ++x) {
-        if (r.normal_own.get(x, y, 3) > 0.999f) continue;  // wholly from the atlas surface
-        for (int k = 0; k < 4; ++k) r.normal_own.set(x, y, k, r.large_scale_own.get(x, y, k));
-      }
+    // Where the atlas does not wholly cover a texel, the target's own normals. Both maps are
+    // float, 4 channels: over their values directly (16.7M texels at 4096).
+    float* to = r.normal_own.f32();
+    const float* from = r.large_scale_own.f32();
+    const std::size_t texels = r.normal_own.texel_count();
+    for (std::size_t i = 0; i < texels; ++i)
+      if (!(to[4 * i + 3] > 0.999f))  // wholly from the atlas surface
+        std::copy(from + 4 * i, from + 4 * i + 4, to + 4 * i);
   }
   // 5. A capture frame: everything turned by its head motion.
   if (capture) {
