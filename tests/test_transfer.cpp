@@ -5,6 +5,7 @@
 #include <fstream>
 #include <iterator>
 #include <map>
+#include <memory>
 
 #include "furrow/error.hpp"
 #include "furrow/graph/executor.hpp"
@@ -133,6 +134,27 @@ bool same_support(const map::Map& a, const map::Map& b) {
 }
 }  // namespace
 
+namespace {
+// ICT's neutral and mouthSmile_L as the examples, identity000 as the target corresponded like
+// the neutral: the faces the frame tests below transfer between.
+struct SmileOntoIdentity {
+  std::unique_ptr<test::IctNeutral> ict;
+  const mesh::FaceTemplate& t = mesh::default_face_template();
+  mesh::Mesh smile, id0;
+  mesh::Correspondence c1;
+};
+std::unique_ptr<SmileOntoIdentity> smile_onto_identity() {
+  auto ict = test::ict_neutral_or_skip();
+  if (!ict) return nullptr;
+  auto f = std::make_unique<SmileOntoIdentity>();
+  f->smile = mesh::read_mesh(ict->dir + "/mouthSmile_L.obj");
+  f->id0 = mesh::read_mesh(ict->dir + "/identity000.obj");
+  f->c1 = mesh::correspond_like(f->id0, ict->atlas, "identity000");
+  f->ict = std::move(ict);
+  return f;
+}
+}  // namespace
+
 TEST_CASE("frames through the target's binding agree with corresponding and baking it anew") {
   const auto ict_neutral = test::ict_neutral_or_skip();
   if (!ict_neutral) return;
@@ -206,14 +228,11 @@ TEST_CASE("frames through the target's binding agree with corresponding and baki
 TEST_CASE("two devices make a bound frame's bytes as one") {
   const auto cpus = test::two_cpu_devices();
   if (cpus.empty()) return;
-  const auto ict_neutral = test::ict_neutral_or_skip();
-  if (!ict_neutral) return;
-  const mesh::FaceTemplate& t = mesh::default_face_template();
-  const mesh::Mesh& e0 = ict_neutral->mesh;
-  const auto& c0 = ict_neutral->atlas;
-  const mesh::Mesh smile = mesh::read_mesh(ict_neutral->dir + "/mouthSmile_L.obj");
-  const mesh::Mesh id0 = mesh::read_mesh(ict_neutral->dir + "/identity000.obj");
-  const auto c1 = mesh::correspond_like(id0, c0, "identity000");
+  const auto faces = smile_onto_identity();
+  if (!faces) return;
+  const mesh::FaceTemplate& t = faces->t;
+  const mesh::Mesh &e0 = faces->ict->mesh, &smile = faces->smile, &id0 = faces->id0;
+  const mesh::Correspondence &c0 = faces->ict->atlas, &c1 = faces->c1;
   opencl::Runtime a(cpus[0], ""), b(cpus[1], "");
   // Bands of a few rows each, so that both devices take some.
   graph::Executor one({&a}, {std::size_t(1) << 20}), two({&a, &b}, {std::size_t(1) << 20});
@@ -248,14 +267,11 @@ std::map<std::string, std::string> folder_bytes(const std::filesystem::path& dir
 }  // namespace
 
 TEST_CASE("a take's files are the same bytes for any frames in flight; a cancelled take says so") {
-  const auto ict_neutral = test::ict_neutral_or_skip();
-  if (!ict_neutral) return;
-  const mesh::FaceTemplate& t = mesh::default_face_template();
-  const mesh::Mesh& e0 = ict_neutral->mesh;
-  const auto& c0 = ict_neutral->atlas;
-  const mesh::Mesh smile = mesh::read_mesh(ict_neutral->dir + "/mouthSmile_L.obj");
-  const mesh::Mesh id0 = mesh::read_mesh(ict_neutral->dir + "/identity000.obj");
-  const auto c1 = mesh::correspond_like(id0, c0, "identity000");
+  const auto faces = smile_onto_identity();
+  if (!faces) return;
+  const mesh::FaceTemplate& t = faces->t;
+  const mesh::Mesh &e0 = faces->ict->mesh, &smile = faces->smile, &id0 = faces->id0;
+  const mesh::Correspondence &c0 = faces->ict->atlas, &c1 = faces->c1;
   const ops::Target target(test::cpu_runtime());
   const auto setup = pipeline::prepare_transfer(
       {&t,
@@ -308,14 +324,11 @@ TEST_CASE("a take's files are the same bytes for any frames in flight; a cancell
 }
 
 TEST_CASE("tangent-space maps against the bind pose's tangents decode to the frame's normals") {
-  const auto ict_neutral = test::ict_neutral_or_skip();
-  if (!ict_neutral) return;
-  const mesh::FaceTemplate& t = mesh::default_face_template();
-  const mesh::Mesh& e0 = ict_neutral->mesh;
-  const auto& c0 = ict_neutral->atlas;
-  const mesh::Mesh smile = mesh::read_mesh(ict_neutral->dir + "/mouthSmile_L.obj");
-  const mesh::Mesh id0 = mesh::read_mesh(ict_neutral->dir + "/identity000.obj");
-  const auto c1 = mesh::correspond_like(id0, c0, "identity000");
+  const auto faces = smile_onto_identity();
+  if (!faces) return;
+  const mesh::FaceTemplate& t = faces->t;
+  const mesh::Mesh &e0 = faces->ict->mesh, &smile = faces->smile, &id0 = faces->id0;
+  const mesh::Correspondence &c0 = faces->ict->atlas, &c1 = faces->c1;
   const ops::Target target(test::cpu_runtime());
   const auto setup = pipeline::prepare_transfer(
       {&t,
@@ -405,14 +418,11 @@ TEST_CASE("examples baked and extracted one at a time give the details of baking
 }
 
 TEST_CASE("a frame is the same from details extracted in the run as from their detail files") {
-  const auto ict_neutral = test::ict_neutral_or_skip();
-  if (!ict_neutral) return;
-  const mesh::FaceTemplate& t = mesh::default_face_template();
-  const mesh::Mesh& e0 = ict_neutral->mesh;
-  const auto& c0 = ict_neutral->atlas;
-  const mesh::Mesh smile = mesh::read_mesh(ict_neutral->dir + "/mouthSmile_L.obj");
-  const mesh::Mesh id0 = mesh::read_mesh(ict_neutral->dir + "/identity000.obj");
-  const auto c1 = mesh::correspond_like(id0, c0, "identity000");
+  const auto faces = smile_onto_identity();
+  if (!faces) return;
+  const mesh::FaceTemplate& t = faces->t;
+  const mesh::Mesh &e0 = faces->ict->mesh, &smile = faces->smile, &id0 = faces->id0;
+  const mesh::Correspondence &c0 = faces->ict->atlas, &c1 = faces->c1;
   const ops::Target target(test::cpu_runtime());
   const auto d = details_of(target, c0, smile, t, 64);
   const test::ScratchDir dir;
@@ -436,14 +446,11 @@ TEST_CASE("a frame is the same from details extracted in the run as from their d
 TEST_CASE("two devices make a take's files as one") {
   const auto cpus = test::two_cpu_devices();
   if (cpus.empty()) return;
-  const auto ict_neutral = test::ict_neutral_or_skip();
-  if (!ict_neutral) return;
-  const mesh::FaceTemplate& t = mesh::default_face_template();
-  const mesh::Mesh& e0 = ict_neutral->mesh;
-  const auto& c0 = ict_neutral->atlas;
-  const mesh::Mesh smile = mesh::read_mesh(ict_neutral->dir + "/mouthSmile_L.obj");
-  const mesh::Mesh id0 = mesh::read_mesh(ict_neutral->dir + "/identity000.obj");
-  const auto c1 = mesh::correspond_like(id0, c0, "identity000");
+  const auto faces = smile_onto_identity();
+  if (!faces) return;
+  const mesh::FaceTemplate& t = faces->t;
+  const mesh::Mesh &e0 = faces->ict->mesh, &smile = faces->smile, &id0 = faces->id0;
+  const mesh::Correspondence &c0 = faces->ict->atlas, &c1 = faces->c1;
   opencl::Runtime a(cpus[0], ""), b(cpus[1], "");
   // Bands of a few rows each, so that both devices take some of every frame.
   graph::Executor one({&a}, {std::size_t(1) << 20}), two({&a, &b}, {std::size_t(1) << 20});
