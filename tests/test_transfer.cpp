@@ -155,6 +155,20 @@ std::unique_ptr<SmileOntoIdentity> smile_onto_identity() {
 }
 }  // namespace
 
+namespace {
+std::string bytes_of(const std::filesystem::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+// Every file of a folder, by name, with its bytes.
+std::map<std::string, std::string> folder_bytes(const std::filesystem::path& dir) {
+  std::map<std::string, std::string> out;
+  for (const auto& e : std::filesystem::directory_iterator(dir))
+    out[e.path().filename().string()] = bytes_of(e.path());
+  return out;
+}
+}  // namespace
+
 TEST_CASE("frames through the target's binding agree with corresponding and baking it anew") {
   const auto ict_neutral = test::ict_neutral_or_skip();
   if (!ict_neutral) return;
@@ -225,7 +239,7 @@ TEST_CASE("frames through the target's binding agree with corresponding and baki
 }
 
 // Run by ctest with POCL_DEVICES="pthread pthread" (tests/CMakeLists.txt).
-TEST_CASE("two devices make a bound frame's bytes as one") {
+TEST_CASE("two devices make a bound frame's bytes and a take's files as one") {
   const auto cpus = test::two_cpu_devices();
   if (cpus.empty()) return;
   const auto faces = smile_onto_identity();
@@ -250,21 +264,24 @@ TEST_CASE("two devices make a bound frame's bytes as one") {
   CHECK(two.totals().groups_per_device.at(1) > 0);
   CHECK(test::max_abs_diff(x.normal_atlas, y.normal_atlas) == 0.0);
   CHECK(test::max_abs_diff(x.normal_own, y.normal_own) == 0.0);
+  // A take: each frame's bands spread over both devices, the files the same bytes.
+  pipeline::LoadedSequence take;
+  take.sequence.names = {"smile"};
+  take.sequence.source = "test";
+  for (int f = 1; f <= 3; ++f) {
+    take.sequence.frames.push_back(f);
+    take.sequence.weights.push_back({0.3f * float(f)});
+  }
+  const test::ScratchDir dir;
+  pipeline::RenderOptions ro;
+  ro.transfer.own_size = 96;
+  ro.out_dir = dir.file("one");
+  pipeline::render_sequence(one, setup, take, ro);
+  ro.out_dir = dir.file("two");
+  pipeline::render_sequence(two, setup, take, ro);
+  CHECK(two.totals().groups_per_device.at(1) > 0);
+  CHECK(folder_bytes(dir.file("one")) == folder_bytes(dir.file("two")));
 }
-
-namespace {
-std::string bytes_of(const std::filesystem::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
-}
-// Every file of a folder, by name, with its bytes.
-std::map<std::string, std::string> folder_bytes(const std::filesystem::path& dir) {
-  std::map<std::string, std::string> out;
-  for (const auto& e : std::filesystem::directory_iterator(dir))
-    out[e.path().filename().string()] = bytes_of(e.path());
-  return out;
-}
-}  // namespace
 
 TEST_CASE("a take's files are the same bytes for any frames in flight; a cancelled take says so") {
   const auto faces = smile_onto_identity();
@@ -441,40 +458,4 @@ TEST_CASE("a frame is the same from details extracted in the run as from their d
   }
   CHECK(test::max_abs_diff(frames[0].normal_atlas, frames[1].normal_atlas) == 0.0);
   CHECK(test::max_abs_diff(frames[0].normal_own, frames[1].normal_own) == 0.0);
-}
-
-TEST_CASE("two devices make a take's files as one") {
-  const auto cpus = test::two_cpu_devices();
-  if (cpus.empty()) return;
-  const auto faces = smile_onto_identity();
-  if (!faces) return;
-  const mesh::FaceTemplate& t = faces->t;
-  const mesh::Mesh &e0 = faces->ict->mesh, &smile = faces->smile, &id0 = faces->id0;
-  const mesh::Correspondence &c0 = faces->ict->atlas, &c1 = faces->c1;
-  opencl::Runtime a(cpus[0], ""), b(cpus[1], "");
-  // Bands of a few rows each, so that both devices take some of every frame.
-  graph::Executor one({&a}, {std::size_t(1) << 20}), two({&a, &b}, {std::size_t(1) << 20});
-  const auto setup = pipeline::prepare_transfer(
-      {&t,
-       &e0,
-       &c0,
-       {{"smile", details_of(one, c0, smile, t, 128), "smile.exr", smile}},
-       &id0,
-       &c1});
-  pipeline::LoadedSequence take;
-  take.sequence.names = {"smile"};
-  take.sequence.source = "test";
-  for (int f = 1; f <= 3; ++f) {
-    take.sequence.frames.push_back(f);
-    take.sequence.weights.push_back({0.3f * float(f)});
-  }
-  const test::ScratchDir dir;
-  pipeline::RenderOptions ro;
-  ro.transfer.own_size = 96;
-  ro.out_dir = dir.file("one");
-  pipeline::render_sequence(one, setup, take, ro);
-  ro.out_dir = dir.file("two");
-  pipeline::render_sequence(two, setup, take, ro);
-  CHECK(two.totals().groups_per_device.at(1) > 0);
-  CHECK(folder_bytes(dir.file("one")) == folder_bytes(dir.file("two")));
 }
