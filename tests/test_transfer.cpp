@@ -142,7 +142,29 @@ struct SmileOntoIdentity {
   const mesh::FaceTemplate& t = mesh::default_face_template();
   mesh::Mesh smile, id0;
   mesh::Correspondence c1;
+  // The smile's details extracted at `size` and transferred onto identity000.
+  pipeline::TransferSetup setup(const ops::Target& target, int size) const {
+    return pipeline::prepare_transfer(
+        {&t,
+         &ict->mesh,
+         &ict->atlas,
+         {{"smile", details_of(target, ict->atlas, smile, t, size), "smile.exr", smile}},
+         &id0,
+         &c1});
+  }
 };
+// Frames 1..count of the smile at weight step * frame.
+pipeline::LoadedSequence smile_take(int count, float step) {
+  pipeline::LoadedSequence take;
+  take.sequence.names = {"smile"};
+  take.sequence.source = "test";
+  for (int f = 1; f <= count; ++f) {
+    take.sequence.frames.push_back(f);
+    take.sequence.weights.push_back({step * float(f)});
+  }
+  return take;
+}
+
 std::unique_ptr<SmileOntoIdentity> smile_onto_identity() {
   auto ict = test::ict_neutral_or_skip();
   if (!ict) return nullptr;
@@ -265,13 +287,7 @@ TEST_CASE("two devices make a bound frame's bytes and a take's files as one") {
   CHECK(test::max_abs_diff(x.normal_atlas, y.normal_atlas) == 0.0);
   CHECK(test::max_abs_diff(x.normal_own, y.normal_own) == 0.0);
   // A take: each frame's bands spread over both devices, the files the same bytes.
-  pipeline::LoadedSequence take;
-  take.sequence.names = {"smile"};
-  take.sequence.source = "test";
-  for (int f = 1; f <= 3; ++f) {
-    take.sequence.frames.push_back(f);
-    take.sequence.weights.push_back({0.3f * float(f)});
-  }
+  const auto take = smile_take(3, 0.3f);
   const test::ScratchDir dir;
   pipeline::RenderOptions ro;
   ro.transfer.own_size = 96;
@@ -286,24 +302,9 @@ TEST_CASE("two devices make a bound frame's bytes and a take's files as one") {
 TEST_CASE("a take's files are the same bytes for any frames in flight; a cancelled take says so") {
   const auto faces = smile_onto_identity();
   if (!faces) return;
-  const mesh::FaceTemplate& t = faces->t;
-  const mesh::Mesh &e0 = faces->ict->mesh, &smile = faces->smile, &id0 = faces->id0;
-  const mesh::Correspondence &c0 = faces->ict->atlas, &c1 = faces->c1;
   const ops::Target target(test::cpu_runtime());
-  const auto setup = pipeline::prepare_transfer(
-      {&t,
-       &e0,
-       &c0,
-       {{"smile", details_of(target, c0, smile, t, 64), "smile.exr", smile}},
-       &id0,
-       &c1});
-  pipeline::LoadedSequence take;
-  take.sequence.names = {"smile"};
-  take.sequence.source = "test";
-  for (int f = 1; f <= 5; ++f) {
-    take.sequence.frames.push_back(f);
-    take.sequence.weights.push_back({0.2f * float(f)});
-  }
+  const auto setup = faces->setup(target, 64);
+  const auto take = smile_take(5, 0.2f);
   const test::ScratchDir dir;
   std::vector<std::map<std::string, std::string>> made;
   for (int in_flight : {1, 2, 4}) {
@@ -343,17 +344,8 @@ TEST_CASE("a take's files are the same bytes for any frames in flight; a cancell
 TEST_CASE("tangent-space maps against the bind pose's tangents decode to the frame's normals") {
   const auto faces = smile_onto_identity();
   if (!faces) return;
-  const mesh::FaceTemplate& t = faces->t;
-  const mesh::Mesh &e0 = faces->ict->mesh, &smile = faces->smile, &id0 = faces->id0;
-  const mesh::Correspondence &c0 = faces->ict->atlas, &c1 = faces->c1;
   const ops::Target target(test::cpu_runtime());
-  const auto setup = pipeline::prepare_transfer(
-      {&t,
-       &e0,
-       &c0,
-       {{"smile", details_of(target, c0, smile, t, 128), "smile.exr", smile}},
-       &id0,
-       &c1});
+  const auto setup = faces->setup(target, 128);
   pipeline::TransferOptions o;
   o.own_size = 128;
   const auto r = pipeline::transfer_frame(target, setup, {1.0f}, o);

@@ -148,6 +148,26 @@ void require_host_map(const char* fn, const map::Map& m, map::Rect r, int channe
                         std::to_string(r.x) + ", " + std::to_string(r.y) + ") with " +
                         std::to_string(channels) + " channels in the storage precision");
 }
+
+// Tile t's rect of host map m into t's buffer, in m's own precision: nothing to move on a
+// zero-copy device where the buffer is m's memory (only the order to keep), else a rect write.
+cl::Event write_host_rect(graph::DeviceCall& c, const TileBufferAccess& b, const DeviceTile& t,
+                          const map::Map& m) {
+  cl::Event e;
+  if (b.in_place(t)) {
+    c.queue(opencl::QueueRole::upload).enqueueMarkerWithWaitList(c.wait_list(), &e);
+    return e;
+  }
+  const std::size_t texel = host_texel(m);
+  c.queue(opencl::QueueRole::upload)
+      .enqueueWriteBufferRect(b[t], CL_FALSE, {0, 0, 0},
+                              {std::size_t(t.rect.x) * texel, std::size_t(t.rect.y), 0},
+                              {std::size_t(t.rect.width) * texel, std::size_t(t.rect.height), 1},
+                              std::size_t(t.rect.width) * texel, 0, std::size_t(m.width()) * texel,
+                              0, m.data(), c.wait_list(), &e);
+  c.moved(t.rect.area() * texel);
+  return e;
+}
 }  // namespace
 
 DeviceTile TileChain::upload(const map::Map& m, map::Rect r, int channels, int map_width) {
@@ -162,20 +182,7 @@ DeviceTile TileChain::upload(const map::Map& m, map::Rect r, int channels, int m
   const map::Precision p = m_numerics.storage;
   task("upload " + m_name, {}, {t}, [t, &m, p](graph::DeviceCall& c, const TileBufferAccess& b) {
     require_host_map("upload", m, t.rect, t.channels, p);
-    cl::Event e;
-    if (b.in_place(t)) {  // zero copy: nothing to move, only the order to keep
-      c.queue(opencl::QueueRole::upload).enqueueMarkerWithWaitList(c.wait_list(), &e);
-      return e;
-    }
-    const std::size_t texel = host_texel(m);
-    c.queue(opencl::QueueRole::upload)
-        .enqueueWriteBufferRect(b[t], CL_FALSE, {0, 0, 0},
-                                {std::size_t(t.rect.x) * texel, std::size_t(t.rect.y), 0},
-                                {std::size_t(t.rect.width) * texel, std::size_t(t.rect.height), 1},
-                                std::size_t(t.rect.width) * texel, 0,
-                                std::size_t(m.width()) * texel, 0, m.data(), c.wait_list(), &e);
-    c.moved(t.rect.area() * texel);
-    return e;
+    return write_host_rect(c, b, t, m);
   });
   return t;
 }
@@ -195,23 +202,9 @@ DeviceTile TileChain::upload_converted(const map::Map& m, map::Rect r, int chann
   DeviceTile raw{0, r, channels, 1};
   raw.slot =
       can_alias(r, map_width) ? new_slot(r.area() * texel, &m, r) : new_slot(r.area() * texel);
-  task("upload " + m_name, {}, {raw},
-       [raw, &m, texel](graph::DeviceCall& c, const TileBufferAccess& b) {
-         cl::Event e;
-         if (b.in_place(raw)) {
-           c.queue(opencl::QueueRole::upload).enqueueMarkerWithWaitList(c.wait_list(), &e);
-           return e;
-         }
-         c.queue(opencl::QueueRole::upload)
-             .enqueueWriteBufferRect(
-                 b[raw], CL_FALSE, {0, 0, 0},
-                 {std::size_t(raw.rect.x) * texel, std::size_t(raw.rect.y), 0},
-                 {std::size_t(raw.rect.width) * texel, std::size_t(raw.rect.height), 1},
-                 std::size_t(raw.rect.width) * texel, 0, std::size_t(m.width()) * texel, 0,
-                 m.data(), c.wait_list(), &e);
-         c.moved(raw.rect.area() * texel);
-         return e;
-       });
+  task("upload " + m_name, {}, {raw}, [raw, &m](graph::DeviceCall& c, const TileBufferAccess& b) {
+    return write_host_rect(c, b, raw, m);
+  });
   const DeviceTile t = tile(r, channels);
   const char* kernel_name = m.precision() == map::Precision::f16 ? "widen_half" : "narrow_float";
   const std::string options = detail::base_options(m_numerics, m_schedule);

@@ -48,6 +48,10 @@ double render_sequence(const ops::Target& target, const TransferSetup& setup,
   const std::size_t k = std::size_t(options.frames_in_flight);
   std::vector<std::optional<TransferResult>> held(std::min(k, std::max<std::size_t>(1, s.size())));
   std::atomic<std::size_t> written{0};
+  const auto cancelled = [&] {
+    return Error(ExitCode::cancelled, "cancelled after " + std::to_string(written.load()) + " of " +
+                                          std::to_string(s.size()) + " frames");
+  };
   graph::TaskGraph g;
   std::vector<graph::Task> computes, writes;
   computes.reserve(s.size());
@@ -55,9 +59,7 @@ double render_sequence(const ops::Target& target, const TransferSetup& setup,
   for (std::size_t i = 0; i < s.size(); ++i) {
     const std::string frame = "frame " + std::to_string(s.frames[i]);
     auto compute = g.host(frame, [&, i] {
-      if (callbacks.cancelled && callbacks.cancelled())
-        throw Error(ExitCode::cancelled, "cancelled after " + std::to_string(written.load()) +
-                                             " of " + std::to_string(s.size()) + " frames");
+      if (callbacks.cancelled && callbacks.cancelled()) throw cancelled();
       auto to = options.transfer;
       const auto rm = s.region_map(i);
       if (!rm.empty()) to.region_weights = rm;
@@ -98,9 +100,7 @@ double render_sequence(const ops::Target& target, const TransferSetup& setup,
   stats.wait();
   // Cancelled through the executor's token (Ctrl-C, SIGTERM), the frames not yet started never
   // ran: not a finished take.
-  if (stats.tasks_done != g.size())
-    throw Error(ExitCode::cancelled, "cancelled after " + std::to_string(written.load()) + " of " +
-                                         std::to_string(s.size()) + " frames");
+  if (stats.tasks_done != g.size()) throw cancelled();
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 }
 

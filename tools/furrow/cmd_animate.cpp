@@ -1,6 +1,7 @@
 #include <chrono>
 
 #include "command.hpp"
+#include "frames_in_flight.hpp"
 #include "furrow/pipeline/run_job.hpp"
 #include "results.hpp"
 #include "schedule_options.hpp"
@@ -15,16 +16,14 @@ int cmd_animate(const Args& args) {
   TransferInputs in;
   SequenceSource seq;
   std::string out_dir;
-  int frames_in_flight = 2;
+  FramesInFlight frames_in_flight;
   DeviceOptions dev;
   in.add_options(options);
   seq.add_options(options);
   options.add_options()  //
       ("output,o", po::value(&out_dir)->required(),
-       "folder for normal.NNNN.exr, normal_ts.NNNN.exr, mesh.NNNN.obj and weights.csv")  //
-      ("frames-in-flight", po::value(&frames_in_flight)->default_value(2),
-       "frames computed ahead of the one being written (each holds its maps until written; the "
-       "files are the same for any number)");
+       "folder for normal.NNNN.exr, normal_ts.NNNN.exr, mesh.NNNN.obj and weights.csv");
+  frames_in_flight.add_to(options);
   dev.add_to(options);
   po::positional_options_description pos;
   po::variables_map vm;
@@ -42,10 +41,7 @@ int cmd_animate(const Args& args) {
   pipeline::Job job = in.job(out_dir);
   job.sequence = seq.checked();
   job.command = "animate";
-  if (frames_in_flight < 1)
-    throw UsageError("--frames-in-flight " + std::to_string(frames_in_flight) +
-                     ", expected 1 or more");
-  job.frames_in_flight = frames_in_flight;
+  job.frames_in_flight = frames_in_flight.checked();
   const auto start = std::chrono::steady_clock::now();
   dev.open();
   job.transfer.numerics = dev.numerics();

@@ -3,6 +3,7 @@
 #include <chrono>
 
 #include "command.hpp"
+#include "frames_in_flight.hpp"
 #include "furrow/pipeline/run_job.hpp"
 #include "results.hpp"
 #include "schedule_options.hpp"
@@ -13,16 +14,14 @@ namespace po = boost::program_options;
 int cmd_run(const Args& args) {
   po::options_description options("furrow run");
   std::string job_path, split;
-  int frames_in_flight = 2;
+  FramesInFlight frames_in_flight;
   DeviceOptions dev;
   options.add_options()("job", po::value(&job_path)->required(),
                         "the job file (JSON; docs/jobs.md)")  //
       ("split", po::value(&split),
        "the examples' split into large scale and details, instead of the job's examples.split: "
-       "auto (their meshes smoothed when they carry detail), smooth or off (docs/method.md 4.1)")  //
-      ("frames-in-flight", po::value(&frames_in_flight)->default_value(2),
-       "frames computed ahead of the one being written (each holds its maps until written; the "
-       "files are the same for any number)");
+       "auto (their meshes smoothed when they carry detail), smooth or off (docs/method.md 4.1)");
+  frames_in_flight.add_to(options);
   dev.add_to(options);
   po::positional_options_description pos;
   pos.add("job", 1);
@@ -33,10 +32,7 @@ int cmd_run(const Args& args) {
   const auto start = std::chrono::steady_clock::now();
   // Everything the job names is checked before any slow work.
   pipeline::Job job = pipeline::read_job(job_path);
-  if (frames_in_flight < 1)
-    throw UsageError("--frames-in-flight " + std::to_string(frames_in_flight) +
-                     ", expected 1 or more");
-  job.frames_in_flight = frames_in_flight;
+  job.frames_in_flight = frames_in_flight.checked();
   if (!split.empty()) job.large_scale.mode = pipeline::parse_large_scale_mode(split, "--split");
   dev.open();
   job.extract.numerics = job.transfer.numerics = dev.numerics();
