@@ -174,6 +174,13 @@ TEST_CASE("the large scale a detail file records reads back, and nothing else do
   CHECK(back.sigma == r.sigma);
   CHECK(back.time == r.time);
   CHECK(back.steps == 4);
+  // Any double comes back exactly, so that a transfer from the detail files replays the very
+  // large scale the run extracted against (the same frames, byte for byte).
+  r.sigma = 0.38770882300106163;
+  r.time = 0.1 * 0.7515906571643427;
+  const auto exact = pipeline::LargeScaleRecord::parse(r.attribute(), "f");
+  CHECK(exact.sigma == r.sigma);
+  CHECK(exact.time == r.time);
   CHECK(pipeline::LargeScaleRecord::parse("given coarse meshes", "f").kind ==
         pipeline::LargeScaleRecord::Kind::given);
   for (const char* bad : {"", "diffusion", "diffusion sigma=1 time=-1 steps=4",

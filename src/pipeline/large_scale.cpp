@@ -36,7 +36,8 @@ std::string LargeScaleRecord::attribute() const {
       return "given coarse meshes";
     case Kind::diffusion: {
       char buf[160];
-      std::snprintf(buf, sizeof buf, "diffusion sigma=%.9g time=%.9g steps=%d", sigma, time, steps);
+      std::snprintf(buf, sizeof buf, "diffusion sigma=%.17g time=%.17g steps=%d", sigma, time,
+                    steps);
       return buf;
     }
   }
