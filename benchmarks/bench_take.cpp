@@ -18,6 +18,7 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <memory>
 #include <string>
 #include <thread>
 #include <vector>
@@ -76,12 +77,19 @@ int main(int argc, char** argv) try {
   job.sheet.clear();
   job.keep_intermediates = false;
 
-  opencl::Runtime rt(opencl::RuntimeOptions{device, ""});
+  // One device, or several of one kind as `furrow --device 0,1|all` takes them.
+  std::vector<std::unique_ptr<opencl::Runtime>> runtimes;
+  const auto listed = opencl::list_devices();
+  for (int index : opencl::select_devices(listed, opencl::device_selector(device)))
+    runtimes.push_back(std::make_unique<opencl::Runtime>(listed.at(std::size_t(index))));
+  std::vector<opencl::Runtime*> devices;
+  for (const auto& r : runtimes) devices.push_back(r.get());
+  const opencl::Runtime& rt = *devices.front();
   // OpenEXR's codec threads as every command sets them (--threads: the core count).
   map::set_exr_threads(int(std::max(1u, std::thread::hardware_concurrency())));
   graph::ExecutorOptions eo;
   eo.trace = true;
-  graph::Executor ex({&rt}, eo);
+  graph::Executor ex(devices, eo);
   const ops::ProfileChoice profile = ops::load_profile(rt.info());
   job.extract.schedule = job.transfer.schedule = profile.profile.schedule;
   const bool cpu_device = rt.info().type == "CPU";

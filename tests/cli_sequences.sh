@@ -106,6 +106,12 @@ test -s keyed/normal.0005.exr && test -s keyed/mesh.0009.obj && [ ! -e keyed/nor
 "$furrow" info keyed/normal_ts.0005.exr > keyed.info
 grep -q "furrow.tangents = bind-pose" keyed.info && grep -q "MikkTSpace of the bind pose" keyed.info
 grep -q "^frame,mouthSmile_L,jawOpen,browInnerUp_L,brow:mouthSmile_L" keyed/weights.csv
+# Two devices of one kind (PoCL's two CPU devices): the frames spread over them, each wholly on
+# one, and the files are the bytes one device writes.
+POCL_DEVICES="pthread pthread" "$furrow" animate "${common[@]}" --keyframes keys.json --frames 1-9x4 \
+  --green y- --tangents bind-pose -d all --summary -o keyed2 2> keyed2.err > /dev/null
+grep -q "device 1 busy [1-9]" keyed2.err
+for f in keyed/*; do cmp "$f" "keyed2/${f#keyed/}"; done
 # A capture: the keyed meshes as a coarse performance; the fitted weights give the keys back.
 "$furrow" animate "${common[@]}" --capture 'keyed/mesh.####.obj' -o captured
 python3 - <<'PY'
@@ -157,6 +163,7 @@ expect 3 "'grin'" "$furrow" animate "${common[@]}" --keyframes grin.json -o bad3
 expect 2 'frame range "5-1"' "$furrow" animate "${common[@]}" --keyframes keys.json --frames 5-1 -o bad4
 expect 2 "exactly one of --keyframes" "$furrow" animate "${common[@]}" -o bad5
 expect 2 'tangent basis "rest"' "$furrow" animate "${common[@]}" --keyframes keys.json --tangents rest -o bad12
+expect 2 "chooses device 0 twice" "$furrow" animate "${common[@]}" --keyframes keys.json -d 0,0 -o bad14
 expect 2 "--frames-in-flight 0, expected 1 or more" "$furrow" animate "${common[@]}" --keyframes keys.json --frames-in-flight 0 -o bad13
 expect 2 "give exactly one of --target-landmarks, --target-correspondence and --target-atlas-uvs" \
   "$furrow" transfer "${common[@]}" --target-atlas-uvs -w jawOpen=1 -o bad11
@@ -180,6 +187,6 @@ expect 3 "plain/detail_jawOpen.exr' was extracted against another large scale (n
 # A landmark file of another template.
 sed 's|"template": "face68"|"template": "face51"|' run/target.landmarks.json > other.landmarks.json
 expect 3 "face51" "$furrow" correspond "$ict/identity000.obj" -l other.landmarks.json -o bad7
-for d in bad1 bad2 bad3 bad4 bad5 bad6 bad8 bad9 bad10 bad11; do [ ! -e "$d" ] || [ -z "$(ls -A "$d")" ]; done
+for d in bad1 bad2 bad3 bad4 bad5 bad6 bad8 bad9 bad10 bad11 bad14; do [ ! -e "$d" ] || [ -z "$(ls -A "$d")" ]; done
 [ -z "$(find . -name '*.tmp*' -o -name '.furrow-*')" ]
 echo "cli sequences: ok"

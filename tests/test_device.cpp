@@ -1,6 +1,7 @@
 #include <doctest/doctest.h>
 
 #include <string>
+#include <vector>
 
 #include "furrow/error.hpp"
 #include "furrow/opencl/device.hpp"
@@ -39,6 +40,40 @@ TEST_CASE("device selectors: the default and an index and a type and a name subs
   CHECK_THROWS_AS(opencl::select_device(devices, "99"), UsageError);
   CHECK_THROWS_AS(opencl::select_device(devices, "no-such-device-name"), UsageError);
   CHECK_THROWS_AS(opencl::select_device({}, ""), DeviceError);
+}
+
+TEST_CASE(
+    "several devices of one kind: a list, or all of the default's type; mixed kinds refused") {
+  auto device = [](int index, std::string type, std::string name) {
+    opencl::DeviceInfo d;
+    d.index = index;
+    d.type = std::move(type);
+    d.name = std::move(name);
+    d.platform_name = d.type == "GPU" ? "NVIDIA CUDA" : "Portable Computing Language";
+    d.driver_version = "1";
+    return d;
+  };
+  const std::vector<opencl::DeviceInfo> two_gpus_a_cpu{
+      device(0, "CPU", "cpu-haswell"), device(1, "GPU", "H100"), device(2, "GPU", "H100")};
+  CHECK(opencl::select_devices(two_gpus_a_cpu, "all") == std::vector<int>{1, 2});
+  CHECK(opencl::select_devices(two_gpus_a_cpu, "2,1") == std::vector<int>{2, 1});
+  CHECK(opencl::select_devices(two_gpus_a_cpu, "cpu") == std::vector<int>{0});
+  CHECK(opencl::select_devices(two_gpus_a_cpu, "") == std::vector<int>{1});
+  const std::vector<opencl::DeviceInfo> two_cpus{device(0, "CPU", "cpu-haswell"),
+                                                 device(1, "CPU", "cpu-haswell")};
+  CHECK(opencl::select_devices(two_cpus, "all") == std::vector<int>{0, 1});
+  auto refused = [](const std::vector<opencl::DeviceInfo>& ds, const std::string& sel) {
+    try {
+      opencl::select_devices(ds, sel);
+    } catch (const UsageError& e) {
+      return std::string(e.what());
+    }
+    return std::string("accepted");
+  };
+  CHECK(refused(two_gpus_a_cpu, "0,1").find("expected devices of one kind") != std::string::npos);
+  CHECK(refused(two_gpus_a_cpu, "1,1").find("chooses device 1 twice") != std::string::npos);
+  CHECK(refused(two_gpus_a_cpu, "1,").find("empty selector") != std::string::npos);
+  CHECK(refused(two_gpus_a_cpu, "1,9").find("out of range") != std::string::npos);
 }
 
 TEST_CASE("the --device option wins over FURROW_DEVICE") {

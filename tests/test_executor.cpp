@@ -392,3 +392,46 @@ TEST_CASE("two devices share the tiles and give the same bytes as one") {
   CHECK(stats.groups_per_device.at(1) > 0);
   CHECK(std::memcmp(one.data(), two.data(), one.size() * sizeof(float)) == 0);
 }
+
+// Run by ctest with POCL_DEVICES="pthread pthread" (tests/CMakeLists.txt).
+TEST_CASE(
+    "two devices: a device preference puts a run's groups, and its host tasks' runs, on one") {
+  const auto cpus = test::two_cpu_devices();
+  if (cpus.empty()) return;
+  opencl::Runtime a(cpus[0], ""), b(cpus[1], "");
+  const std::size_t tiles = 6, n = 4096;
+  std::vector<float> in(tiles * n), one(tiles * n), pinned(tiles * n);
+  for (std::size_t i = 0; i < in.size(); ++i) in[i] = float(i % 211) * 0.53f;
+  graph::Executor single({&a}), ex({&a, &b}, {3 * 2 * n * sizeof(float)});
+  auto tiles_of = [&](std::vector<float>& out) {
+    graph::TaskGraph g;
+    for (std::size_t t = 0; t < tiles; ++t)
+      scale_tile(g, "tile " + std::to_string(t), in, out, t * n, n);
+    return g;
+  };
+  single.run(tiles_of(one)).wait();
+  for (int d : {1, 0, 3}) {  // 3: modulo the two devices, device 1
+    const auto before = ex.totals().groups_per_device;
+    {
+      const graph::DevicePreference prefer(d);
+      CHECK(graph::DevicePreference::current() == d);
+      ex.run(tiles_of(pinned)).wait();
+    }
+    CHECK(graph::DevicePreference::current() == -1);
+    const auto after = ex.totals().groups_per_device;
+    const std::size_t on = std::size_t(d % 2);
+    CHECK(after.at(on) - (before.empty() ? 0 : before.at(on)) == tiles);
+    CHECK(after.at(1 - on) == (before.empty() ? 0 : before.at(1 - on)));
+    CHECK(std::memcmp(one.data(), pinned.data(), one.size() * sizeof(float)) == 0);
+  }
+  // A host task's own runs prefer what its run prefers.
+  const auto before = ex.totals().groups_per_device;
+  graph::TaskGraph outer;
+  outer.host("nested", [&] { ex.run(tiles_of(pinned)).wait(); });
+  {
+    const graph::DevicePreference prefer(1);
+    ex.run(outer).wait();
+  }
+  CHECK(ex.totals().groups_per_device.at(1) - before.at(1) == tiles);
+  CHECK(ex.totals().groups_per_device.at(0) == before.at(0));
+}

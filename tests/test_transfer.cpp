@@ -286,17 +286,26 @@ TEST_CASE("two devices make a bound frame's bytes and a take's files as one") {
   CHECK(two.totals().groups_per_device.at(1) > 0);
   CHECK(test::max_abs_diff(x.normal_atlas, y.normal_atlas) == 0.0);
   CHECK(test::max_abs_diff(x.normal_own, y.normal_own) == 0.0);
-  // A take: each frame's bands spread over both devices, the files the same bytes.
-  const auto take = smile_take(3, 0.3f);
+  // A take: its frames spread over both devices, each frame wholly on one (frame i on device
+  // i mod 2, two computed at once), the files the same bytes.
+  const auto take = smile_take(4, 0.25f);
   const test::ScratchDir dir;
   pipeline::RenderOptions ro;
   ro.transfer.own_size = 96;
   ro.out_dir = dir.file("one");
   pipeline::render_sequence(one, setup, take, ro);
   ro.out_dir = dir.file("two");
+  const auto before = two.totals().groups_per_device;
   pipeline::render_sequence(two, setup, take, ro);
-  CHECK(two.totals().groups_per_device.at(1) > 0);
   CHECK(folder_bytes(dir.file("one")) == folder_bytes(dir.file("two")));
+  CHECK(two.totals().groups_per_device.at(0) > before.at(0));
+  CHECK(two.totals().groups_per_device.at(1) > before.at(1));
+  // A take of one frame stays on device 0, though its bands would fit both devices' budgets.
+  const auto first = two.totals().groups_per_device;
+  ro.out_dir = dir.file("single");
+  pipeline::render_sequence(two, setup, smile_take(1, 0.7f), ro);
+  CHECK(two.totals().groups_per_device.at(0) > first.at(0) + 1);
+  CHECK(two.totals().groups_per_device.at(1) == first.at(1));
 }
 
 TEST_CASE("a take's files are the same bytes for any frames in flight; a cancelled take says so") {

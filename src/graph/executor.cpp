@@ -146,6 +146,19 @@ thread_local int Executor::HostPool::t_index = -1;
 // worker): not the task's busy time.
 static thread_local double t_nested_ms = 0;
 
+// The device the current thread's runs prefer (DevicePreference); -1: none.
+static thread_local int t_device_preference = -1;
+
+DevicePreference::DevicePreference(int device) : m_previous(t_device_preference) {
+  t_device_preference = std::max(0, device);
+}
+DevicePreference::~DevicePreference() {
+  t_device_preference = m_previous;
+}
+int DevicePreference::current() {
+  return t_device_preference;
+}
+
 struct Executor::Impl {
   static constexpr std::size_t k_admit = std::size_t(-1);  // a message: try admitting again
   struct Message {
@@ -181,6 +194,7 @@ struct Executor::Impl {
   std::vector<opencl::QueueRole> roles;
   std::vector<GroupState> groups;
   std::size_t next_group = 1, round_robin = 0;
+  int preferred = -1;  // DevicePreference on the thread that started the run, modulo devices
   std::size_t device_in_flight = 0, host_running = 0, groups_in_flight = 0;
   std::size_t finished = 0;
   std::deque<std::size_t> ready;
@@ -207,6 +221,7 @@ struct Executor::Impl {
     }
     groups[0].admitted = true;
     const std::size_t devices = ex.m_devices.size();
+    if (t_device_preference >= 0) preferred = int(std::size_t(t_device_preference) % devices);
     {
       std::lock_guard<std::mutex> lock(ex.m_admission);
       ex.m_runs.push_back(this);
@@ -231,12 +246,16 @@ struct Executor::Impl {
     const auto start = Clock::now();
     Message m{node, true, nullptr, {}, 0};
     t_nested_ms = 0;
+    // The runs this task starts prefer what its own run prefers.
+    const int worker_preference = t_device_preference;
+    t_device_preference = preferred;
     try {
       g.nodes()[node].host_fn();
     } catch (...) {
       m.ok = false;
       m.error = std::current_exception();
     }
+    t_device_preference = worker_preference;
     m.at = Clock::now();
     // The time it waited in graphs of its own is theirs (their host tasks count themselves).
     const double busy =
@@ -284,12 +303,18 @@ struct Executor::Impl {
       const std::size_t bytes = gs[gi].bytes;
       bool fits_anywhere = false;
       int best = -1;
-      for (std::size_t k = 0; k < ex.m_devices.size(); ++k) {
-        const std::size_t d = (round_robin + k) % ex.m_devices.size();
-        if (bytes <= ex.m_pools[d]->budget()) fits_anywhere = true;
-        if (bytes_in_flight[d] + bytes <= ex.m_pools[d]->budget() &&
-            (best < 0 || bytes_in_flight[d] < bytes_in_flight[std::size_t(best)]))
-          best = int(d);
+      const auto pinned = std::size_t(preferred);
+      if (preferred >= 0 && bytes <= ex.m_pools[pinned]->budget()) {
+        fits_anywhere = true;
+        if (bytes_in_flight[pinned] + bytes <= ex.m_pools[pinned]->budget()) best = preferred;
+      } else {
+        for (std::size_t k = 0; k < ex.m_devices.size(); ++k) {
+          const std::size_t d = (round_robin + k) % ex.m_devices.size();
+          if (bytes <= ex.m_pools[d]->budget()) fits_anywhere = true;
+          if (bytes_in_flight[d] + bytes <= ex.m_pools[d]->budget() &&
+              (best < 0 || bytes_in_flight[d] < bytes_in_flight[std::size_t(best)]))
+            best = int(d);
+        }
       }
       if (fits_anywhere && best < 0) return;  // backpressure: wait for a group to finish
       groups[gi].admitted = true;
@@ -313,7 +338,7 @@ struct Executor::Impl {
 
   int device_of(std::size_t node) const {
     const auto& gr = groups[g.nodes()[node].group.index];
-    return g.nodes()[node].group.index == 0 ? 0 : gr.device;
+    return g.nodes()[node].group.index == 0 ? std::max(0, preferred) : gr.device;
   }
 
   void satisfy(std::size_t pred, std::size_t succ) {

@@ -119,6 +119,46 @@ int select_device(const std::vector<DeviceInfo>& devices, const std::string& sel
                    "\"; expected an index, cpu, gpu or a name among:" + device_list(devices));
 }
 
+std::vector<int> select_devices(const std::vector<DeviceInfo>& devices,
+                                const std::string& selector) {
+  std::vector<int> chosen;
+  if (lower(selector) == "all") {
+    const auto& pick = devices.at(std::size_t(select_device(devices, "")));
+    for (const auto& d : devices)
+      if (d.type == pick.type) chosen.push_back(d.index);
+  } else {
+    std::size_t begin = 0;
+    for (;;) {
+      const std::size_t comma = selector.find(',', begin);
+      const std::string one =
+          selector.substr(begin, comma == std::string::npos ? std::string::npos : comma - begin);
+      if (one.empty() && selector.find(',') != std::string::npos)
+        throw UsageError("opencl::select_devices(): \"" + selector +
+                         "\" has an empty selector; expected selectors separated by commas, "
+                         "such as 0,1");
+      const int index = select_device(devices, one);
+      if (std::find(chosen.begin(), chosen.end(), index) != chosen.end())
+        throw UsageError("opencl::select_devices(): \"" + selector + "\" chooses device " +
+                         std::to_string(index) + " twice; expected distinct devices");
+      chosen.push_back(index);
+      if (comma == std::string::npos) break;
+      begin = comma + 1;
+    }
+  }
+  const auto& first = devices.at(std::size_t(chosen.front()));
+  for (int i : chosen) {
+    const auto& d = devices.at(std::size_t(i));
+    if (d.name != first.name || d.driver_version != first.driver_version)
+      throw UsageError("opencl::select_devices(): \"" + selector + "\" chooses device " +
+                       std::to_string(first.index) + " (" + first.name + ", driver " +
+                       first.driver_version + ") and device " + std::to_string(d.index) + " (" +
+                       d.name + ", driver " + d.driver_version +
+                       "); expected devices of one kind, so that a frame is the same bytes "
+                       "whichever runs it");
+  }
+  return chosen;
+}
+
 std::string device_selector(const std::string& option_value) {
   if (!option_value.empty()) return option_value;
   if (const char* env = std::getenv("FURROW_DEVICE")) return env;

@@ -41,11 +41,14 @@ double render_sequence(const ops::Target& target, const TransferSetup& setup,
   if (callbacks.progress) callbacks.progress(0, s.size(), "");
 
   // The take as one graph (docs/architecture.md "One graph for a whole job"): per frame a host
-  // task that computes it (its device work a graph of its own inside, the bands spread over the
-  // devices) and one that writes it. Frames are computed in order, and written in order, so
+  // task that computes it (its device work a graph of its own inside) and one that writes it.
+  // Frames are computed in order (one at a time on one device), and written in order, so
   // that the next frame's compute overlaps this frame's encoding; frame i + K waits for frame
-  // i's writing, which bounds the frames whose maps are held to K.
+  // i's writing, which bounds the frames whose maps are held to K. With D devices, D frames
+  // are computed at once, frame i wholly on device i mod D (graph::DevicePreference): their
+  // host work overlaps too, and each frame's bytes are those of one device.
   const std::size_t k = std::size_t(options.frames_in_flight);
+  const std::size_t devices = target.executor().devices().size();
   std::vector<std::optional<TransferResult>> held(std::min(k, std::max<std::size_t>(1, s.size())));
   std::atomic<std::size_t> written{0};
   const auto cancelled = [&] {
@@ -60,6 +63,7 @@ double render_sequence(const ops::Target& target, const TransferSetup& setup,
     const std::string frame = "frame " + std::to_string(s.frames[i]);
     auto compute = g.host(frame, [&, i] {
       if (callbacks.cancelled && callbacks.cancelled()) throw cancelled();
+      const graph::DevicePreference on_one_device(int(i % devices));
       auto to = options.transfer;
       const auto rm = s.region_map(i);
       if (!rm.empty()) to.region_weights = rm;
@@ -88,10 +92,8 @@ double render_sequence(const ops::Target& target, const TransferSetup& setup,
         callbacks.progress(i + 1, s.size(), "frame " + std::to_string(s.frames[i]));
     });
     compute.precede(write);
-    if (i > 0) {
-      computes.back().precede(compute);
-      writes.back().precede(write);
-    }
+    if (i >= devices) computes[i - devices].precede(compute);
+    if (i > 0) writes.back().precede(write);
     if (i >= held.size()) writes[i - held.size()].precede(compute);
     computes.push_back(compute);
     writes.push_back(write);

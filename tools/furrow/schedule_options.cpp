@@ -22,8 +22,10 @@ namespace po = boost::program_options;
 
 void DeviceOptions::add_to(po::options_description& options) {
   add_trace_options(options, trace, trace_picture);
-  options.add_options()                                                                       //
-      ("device,d", po::value(&device), "OpenCL device: index, cpu, gpu or a name substring")  //
+  options.add_options()  //
+      ("device,d", po::value(&device),
+       "OpenCL device: index, cpu, gpu or a name substring; or several of one kind, as 0,1 or "
+       "all (frames are spread over them)")  //
       ("memory-budget", po::value(&memory_budget_mb),
        "device memory for buffers, MB (default: half the device's, at most 4096)")  //
       ("threads", po::value(&threads),
@@ -75,7 +77,17 @@ void DeviceOptions::open() {
   const int n = threads > 0 ? threads : int(std::max(1u, std::thread::hardware_concurrency()));
   setenv("POCL_MAX_PTHREAD_COUNT", std::to_string(n).c_str(), 0);
   map::set_exr_threads(n);
-  m_runtime = std::make_unique<opencl::Runtime>(opencl::RuntimeOptions{device, ""});
+  // One device, or several of one kind (--device 0,1 or all): the executor places work on
+  // each, a take's frames whole on one device each; the first one's profile holds for all.
+  const std::string selector = opencl::device_selector(device);
+  if (selector.find(',') != std::string::npos || selector == "all") {
+    const auto all = opencl::list_devices();
+    for (int index : opencl::select_devices(all, selector))
+      m_runtimes.push_back(std::make_unique<opencl::Runtime>(all.at(std::size_t(index))));
+  } else {
+    m_runtimes.push_back(std::make_unique<opencl::Runtime>(opencl::RuntimeOptions{device, ""}));
+  }
+  m_runtime = m_runtimes.front().get();
 
   // The schedule and numerics: each option given wins, then the device's profile, then the
   // built-in defaults; the result is validated as a whole.
@@ -99,7 +111,9 @@ void DeviceOptions::open() {
   o.threads = n;
   o.trace = !trace.empty() || !trace_picture.empty();
   o.cancel = &g_cancel;
-  m_executor = std::make_unique<graph::Executor>(std::vector<opencl::Runtime*>{m_runtime.get()}, o);
+  std::vector<opencl::Runtime*> devices;
+  for (const auto& r : m_runtimes) devices.push_back(r.get());
+  m_executor = std::make_unique<graph::Executor>(devices, o);
 }
 
 pipeline::JobCallbacks DeviceOptions::callbacks(const std::string& command) {

@@ -5,6 +5,7 @@
 #include <string>
 
 #include <memory>
+#include <vector>
 
 #include "furrow/graph/executor.hpp"
 #include "furrow/opencl/runtime.hpp"
@@ -48,7 +49,8 @@ struct DeviceOptions {
   static pipeline::JobCallbacks callbacks(const std::string& command);
 
  private:
-  std::unique_ptr<opencl::Runtime> m_runtime;
+  std::vector<std::unique_ptr<opencl::Runtime>> m_runtimes;  // the executor's devices
+  opencl::Runtime* m_runtime = nullptr;                      // the first
   std::unique_ptr<graph::Executor> m_executor;
   ops::ProfileChoice m_profile;
   ops::Numerics m_numerics;

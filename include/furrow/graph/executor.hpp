@@ -12,8 +12,8 @@
 // Memory and placement: groups are admitted in creation order while their declared device
 // bytes fit the device's budget (backpressure: later tiles wait, nothing fails). Placement
 // policy: a group goes to the device with the fewest bytes in flight that can admit it, ties
-// broken round robin; all tasks of a group run on its device. Results are the same bytes
-// whichever device runs a tile.
+// broken round robin (or the device a DevicePreference names); all tasks of a group run on its
+// device. Results are the same bytes whichever device runs a tile.
 //
 // Errors: a task that throws (an OpenCL error, a host exception) or whose command fails is
 // marked failed and everything that depends on it is cancelled; independent tasks (other
@@ -57,6 +57,22 @@ class CancelToken {
 
  private:
   std::atomic<bool> m_cancelled{false};
+};
+
+// While one lives on a thread, the runs started from that thread (and from those runs' host
+// tasks) place every group on device `device` of their executor (taken modulo the device
+// count), waiting for its memory rather than going elsewhere; a group larger than that
+// device's budget is placed as usual. A take so puts each whole frame on one device. Nests.
+class DevicePreference {
+ public:
+  explicit DevicePreference(int device);
+  ~DevicePreference();
+  DevicePreference(const DevicePreference&) = delete;
+  DevicePreference& operator=(const DevicePreference&) = delete;
+  static int current();  // -1: none
+
+ private:
+  int m_previous;
 };
 
 struct ExecutorOptions {

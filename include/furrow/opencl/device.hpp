@@ -5,6 +5,9 @@
 //   "3"         an index into list_devices();
 //   "cpu"/"gpu" the first device of that type;
 //   any text    the first device whose platform or device name contains it (case-insensitive).
+// Where several devices may be chosen (select_devices), a selector is also a comma-separated
+// list of those ("0,1"), or "all": every device of the type the default picks (every GPU, else
+// every CPU).
 #pragma once
 
 #include <cstdint>
@@ -37,6 +40,13 @@ std::vector<DeviceInfo> list_devices();
 // The index chosen by `selector` (see above). Throws UsageError naming the selector and the
 // devices there are when nothing matches, DeviceError when there is no device at all.
 int select_device(const std::vector<DeviceInfo>& devices, const std::string& selector);
+
+// The distinct indices chosen by a list of selectors or "all" (see above), in the order given.
+// The devices must be of one kind (the same device name and driver), so that a frame is the
+// same bytes whichever of them runs it: a UsageError names the two that differ, as it does a
+// device chosen twice.
+std::vector<int> select_devices(const std::vector<DeviceInfo>& devices,
+                                const std::string& selector);
 
 // The option's value when given, else $FURROW_DEVICE, else "".
 std::string device_selector(const std::string& option_value);

@@ -35,6 +35,8 @@ struct RenderCallbacks {
 };
 
 // Writes out_dir/weights.csv and every frame's files; returns the seconds spent on the frames.
+// With several devices in the target's executor, frames are spread over them, each frame
+// wholly on one (frame i on device i mod D); the files are the same bytes as on one device.
 double render_sequence(const ops::Target& target, const TransferSetup& setup,
                        const LoadedSequence& sequence, const RenderOptions& options,
                        const RenderCallbacks& callbacks = {});
