@@ -235,3 +235,32 @@ __kernel void narrow_float(__global const float* in, __global storage_t* out, co
   else
     for (int i = first; i < n; ++i) STORE1(in[i], out, i);
 }
+
+// A band of a map held by tiles (map::SparseMap): band texel i (rows y0.. of the map, `width`
+// wide) from the stored tile that holds it, zero where none is stored. compact: the band's
+// stored tiles, T * T texels each; index: per tile of the band's tile rows (tiles_x a row, from
+// tile row ty0), the tile's place in compact, or -1. C channels; n the band's texels.
+__kernel void expand_tiles(__global const storage_t* compact, __global const int* index,
+                           __global storage_t* out, const int n, const int width, const int y0,
+                           const int T, const int tiles_x, const int ty0, const int C) {
+  FOR_TEXELS(i) {
+    const int x = i % width, y = y0 + i / width;
+    const int k = index[(y / T - ty0) * tiles_x + x / T];
+    const int at = ((k * T + y % T) * T + x % T) * C;
+    for (int c = 0; c < C; ++c) STORE1(k < 0 ? 0.0f : LOAD1(compact, at + c), out, i * C + c);
+  }
+}
+
+// expand_tiles where the band's width and T are multiples of 16: work-item i copies texels
+// 16 i .. 16 i + 15, a run inside one tile's row, as C runs of 16 values.
+__kernel void expand_tiles16(__global const storage_t* compact, __global const int* index,
+                             __global storage_t* out, const int n, const int width, const int y0,
+                             const int T, const int tiles_x, const int ty0, const int C) {
+  const int first = (int)get_global_id(0) * 16;
+  if (first >= n) return;
+  const int x = first % width, y = y0 + first / width;
+  const int k = index[(y / T - ty0) * tiles_x + x / T];
+  const int at = ((k * T + y % T) * T + x % T) * C;
+  for (int c = 0; c < C; ++c)
+    STORE16(k < 0 ? (float16)(0.0f) : LOAD16(compact, at + 16 * c), out, first * C + 16 * c);
+}

@@ -26,6 +26,7 @@ add_executable(furrow_tests
   test_target.cpp
   test_extract_files.cpp
   test_tile_chain.cpp
+  test_sparse_map.cpp
   test_exr_compression.cpp
   test_exr_row_reader.cpp
   test_exr_tile_writer.cpp

@@ -17,6 +17,7 @@
 #include "furrow/pipeline/examples.hpp"
 #include "furrow/pipeline/frame_output.hpp"
 #include "furrow/pipeline/render.hpp"
+#include "furrow/pipeline/sparse_details.hpp"
 #include "furrow/pipeline/transfer.hpp"
 #include "ict_neutral.hpp"
 #include "test_support.hpp"
@@ -454,9 +455,78 @@ TEST_CASE("a frame is the same from details extracted in the run as from their d
   for (auto* details : {&d, &read}) {
     pipeline::TransferSources s{&t, &e0, &c0, {{"smile", *details, "smile", smile}}, &id0, &c1};
     const auto setup = pipeline::prepare_transfer(std::move(s));
-    CHECK(setup.details[0].details[0].precision() == map::Precision::f16);  // held as the files
+    CHECK(setup.details[0].sparse_details[0].precision() == map::Precision::f16);  // as the files
     frames.push_back(pipeline::transfer_frame(target, setup, {0.8f}, o));
   }
   CHECK(test::max_abs_diff(frames[0].normal_atlas, frames[1].normal_atlas) == 0.0);
   CHECK(test::max_abs_diff(frames[0].normal_own, frames[1].normal_own) == 0.0);
+}
+
+namespace {
+// The largest angle in degrees between the normals (first 3 channels) of two maps, from the
+// cross and dot products in double: exact near zero.
+double max_normal_angle_deg(const map::Map& a, const map::Map& b) {
+  double worst = 0;
+  for (int y = 0; y < a.height(); ++y)
+    for (int x = 0; x < a.width(); ++x) {
+      const double ax = a.get(x, y, 0), ay = a.get(x, y, 1), az = a.get(x, y, 2);
+      const double bx = b.get(x, y, 0), by = b.get(x, y, 1), bz = b.get(x, y, 2);
+      const double cx = ay * bz - az * by, cy = az * bx - ax * bz, cz = ax * by - ay * bx;
+      const double dot = ax * bx + ay * by + az * bz;
+      if (ax * ax + ay * ay + az * az == 0 && bx * bx + by * by + bz * bz == 0) continue;
+      worst = std::max(worst, std::atan2(std::sqrt(cx * cx + cy * cy + cz * cz), dot) * 180 / M_PI);
+    }
+  return worst;
+}
+}  // namespace
+
+TEST_CASE("details held by tiles: bound 0 gives the same bytes, 1e-3 degrees stays within it") {
+  const auto faces = smile_onto_identity();
+  if (!faces) return;
+  const ops::Target target(test::cpu_runtime());
+  const auto d = details_of(target, faces->ict->atlas, faces->smile, faces->t, 128);
+  auto setup_with = [&](double bound) {
+    pipeline::TransferSources s{&faces->t,          &faces->ict->mesh,
+                                &faces->ict->atlas, {{"smile", d, "smile.exr", faces->smile}},
+                                &faces->id0,        &faces->c1};
+    s.sparse_bound_degrees = bound;
+    return pipeline::prepare_transfer(std::move(s));
+  };
+  const auto dense = setup_with(-1);
+  auto exact = setup_with(0);
+  CHECK(!dense.details[0].sparse());
+  REQUIRE(exact.details[0].sparse());
+  CHECK(exact.details[0].sparse_frames.size() == exact.details[0].sparse_details.size());
+  // Tiles of 16 at 128 (64 a scale), so that the bound has tiles to drop.
+  exact.details[0] = pipeline::sparse_details(pipeline::dense_details(dense.details[0]), 0.0, 16);
+  auto bounded = dense;
+  bounded.details[0] =
+      pipeline::sparse_details(pipeline::dense_details(dense.details[0]), 1e-3, 16);
+  const auto exact_tiles = pipeline::tile_count(exact.details[0]),
+             bounded_tiles = pipeline::tile_count(bounded.details[0]);
+  MESSAGE("tiles stored: exact zeros dropped ", exact_tiles.kept, " of ", exact_tiles.total,
+          ", within 1e-3 degrees ", bounded_tiles.kept);
+  CHECK(exact_tiles.kept < exact_tiles.total);  // off the support the details are zero
+  CHECK(bounded_tiles.kept < exact_tiles.kept);
+  CHECK(bounded.details[0].bytes() < exact.details[0].bytes());
+  CHECK(exact.details[0].bytes() < dense.details[0].bytes());
+  pipeline::TransferOptions o;
+  o.own_size = 96;
+  const float w = 0.8f;
+  const auto a = pipeline::transfer_frame(target, dense, {w}, o);
+  const auto b = pipeline::transfer_frame(target, exact, {w}, o);
+  CHECK(test::max_abs_diff(a.normal_atlas, b.normal_atlas) == 0.0);
+  CHECK(test::max_abs_diff(a.normal_own, b.normal_own) == 0.0);
+  // Each of the 3 scales' detail moves by at most the bound where a tile was dropped, times the
+  // weight; the frame's normals by at most their sum.
+  const auto c = pipeline::transfer_frame(target, bounded, {w}, o);
+  const double moved = max_normal_angle_deg(a.normal_atlas, c.normal_atlas);
+  MESSAGE("within 1e-3 degrees a scale: the normals moved by at most ", moved, " degrees");
+  CHECK(moved > 0);
+  CHECK(moved <= 3 * w * 1e-3 + 1e-5);
+  CHECK(max_normal_angle_deg(a.normal_own, c.normal_own) <= 3 * w * 1e-3 + 2e-4);
+  // The reference path (the one-call ops on the details made dense) agrees with the bound one.
+  o.reference = true;
+  const auto r = pipeline::transfer_frame(target, bounded, {w}, o);
+  CHECK(max_normal_angle_deg(r.normal_atlas, c.normal_atlas) <= 1e-4);
 }

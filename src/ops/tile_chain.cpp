@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <array>
 #include <cstdint>
+#include <memory>
 
 #include "furrow/error.hpp"
 #include "tile_io.hpp"
@@ -222,6 +223,66 @@ DeviceTile TileChain::upload_converted(const map::Map& m, map::Rect r, int chann
   });
   release(raw);
   return t;
+}
+
+DeviceTile TileChain::upload_sparse(const map::SparseMap& m, map::Rect r, int channels) {
+  if (m.empty() || m.channels() != channels || r.x != 0 || r.width != m.width() || r.y < 0 ||
+      r.height < 1 || r.y + r.height > m.height())
+    throw InternalError("ops::TileChain::upload_sparse(): the tiled map is " +
+                        std::to_string(m.width()) + "x" + std::to_string(m.height()) + "x" +
+                        std::to_string(m.channels()) + ", which does not hold full-width rows " +
+                        std::to_string(r.y) + ".." + std::to_string(r.y + r.height) + " with " +
+                        std::to_string(channels) + " channels");
+  const int T = m.tile_size();
+  const int ty0 = r.y / T, ty1 = (r.y + r.height - 1) / T + 1;
+  const int k0 = m.first_kept(ty0), k1 = m.first_kept(ty1);
+  // The band's tiles: their place among the band's stored tiles, or -1.
+  auto index = std::make_shared<std::vector<cl_int>>();
+  index->reserve(std::size_t(ty1 - ty0) * std::size_t(m.tiles_x()));
+  for (int ty = ty0; ty < ty1; ++ty)
+    for (int tx = 0; tx < m.tiles_x(); ++tx) {
+      const int k = m.index(tx, ty);
+      index->push_back(k < 0 ? -1 : k - k0);
+    }
+  const bool any = k1 > k0;
+  DeviceTile stored;
+  if (any) stored = upload(m.compact(), map::Rect{0, k0, T * T, k1 - k0}, channels, T * T);
+  const DeviceTile out = tile(r, channels);
+  const std::string options = detail::base_options(m_numerics, m_schedule);
+  const Schedule sc = m_schedule;
+  const std::size_t n = r.area();
+  const int width = r.width, y0 = r.y, tiles_x = m.tiles_x();
+  // Runs of 16 texels inside one tile's row: 16 values a load.
+  const bool by16 = width % 16 == 0 && T % 16 == 0;
+  std::vector<DeviceTile> reads;
+  if (any) reads.push_back(stored);
+  task(by16 ? "expand_tiles16" : "expand_tiles", reads, {out},
+       [=](graph::DeviceCall& c, const TileBufferAccess& b) {
+         // The index goes with the command (a few bytes a tile): OpenCL keeps the buffer until the
+         // kernel has run.
+         cl::Buffer table(c.runtime().context(), CL_MEM_READ_ONLY | CL_MEM_COPY_HOST_PTR,
+                          index->size() * sizeof(cl_int), index->data());
+         cl::Kernel kernel = c.runtime().kernel("quaternion_ops.cl",
+                                                by16 ? "expand_tiles16" : "expand_tiles", options);
+         kernel.setArg(0, any ? b[stored] : table);  // nothing stored: never read
+         kernel.setArg(1, table);
+         kernel.setArg(2, b[out]);
+         kernel.setArg(3, cl_int(n));
+         kernel.setArg(4, cl_int(width));
+         kernel.setArg(5, cl_int(y0));
+         kernel.setArg(6, cl_int(T));
+         kernel.setArg(7, cl_int(tiles_x));
+         kernel.setArg(8, cl_int(ty0));
+         kernel.setArg(9, cl_int(channels));
+         const std::size_t per = by16 ? 16 : std::size_t(std::max(1, sc.texels_per_item));
+         cl::Event e;
+         c.queue().enqueueNDRangeKernel(kernel, cl::NullRange,
+                                        detail::global_1d((n + per - 1) / per, sc),
+                                        detail::local_1d(sc), c.wait_list(), &e);
+         return e;
+       });
+  if (any) release(stored);
+  return out;
 }
 
 DeviceTile TileChain::upload_planes(const std::vector<const map::Map*>& maps, map::Rect r,

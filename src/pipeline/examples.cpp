@@ -153,7 +153,7 @@ ExtractedExamples bake_and_extract(const ops::Target& target, const mesh::FaceTe
                                    const std::vector<std::string>& names,
                                    const std::vector<mesh::Mesh>& expressions,
                                    const mesh::BakeOptions& options, const ExtractOptions& extract,
-                                   const LargeScaleOf& large_scale) {
+                                   const LargeScaleOf& large_scale, const DetailsMade& made) {
   if (names.size() != expressions.size())
     throw InternalError("pipeline::bake_and_extract(): " + std::to_string(names.size()) +
                         " names and " + std::to_string(expressions.size()) + " meshes");
@@ -205,6 +205,7 @@ ExtractedExamples bake_and_extract(const ops::Target& target, const mesh::FaceTe
                               DetailKind::cancelled, out.large.record)),
           extract.file_precision);
     }));
+    if (made) made(i, out.details.back(), out.large.record);
   }
   return out;
 }

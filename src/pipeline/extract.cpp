@@ -119,7 +119,18 @@ std::size_t DetailMaps::bytes() const {
   std::size_t n = 0;
   for (const auto* v : {&details, &frames})
     for (const auto& m : *v) n += m.byte_size();
+  for (const auto* v : {&sparse_details, &sparse_frames})
+    for (const auto& m : *v) n += m.byte_size();
   return n;
+}
+
+int DetailMaps::size() const {
+  if (!details.empty()) return details[0].width();
+  return sparse_details.empty() ? 0 : sparse_details[0].width();
+}
+
+std::size_t DetailMaps::scale_count() const {
+  return details.empty() ? sparse_details.size() : details.size();
 }
 
 std::vector<DetailMaps> as_logs(std::vector<DetailMaps> maps) {

@@ -26,7 +26,7 @@ map::Map frame_details(const ops::Target& target, const FrameDetails& in, const 
     throw InternalError("pipeline::frame_details(): nothing to transfer or a map is missing");
   const map::Precision p = nu.storage;
   const int W = in.normal->width(), H = in.normal->height();
-  const std::size_t K = in.details.size(), scales = in.details[0]->details.size();
+  const std::size_t K = in.details.size(), scales = in.details[0]->scale_count();
   const std::vector<float>& sigmas = in.details[0]->sigmas;
   // The host maps the chains read, in the storage precision, once for the frame.
   std::vector<map::Map> keep;
@@ -45,13 +45,22 @@ map::Map frame_details(const ops::Target& target, const FrameDetails& in, const 
   // The details as the setup holds them (half by default, TransferSources::detail_precision):
   // the chain's uploads bring each band to the storage precision on the device, so that no
   // host copy of every active expression's maps is made per frame.
-  std::vector<std::vector<const map::Map*>> logs(K), frames(K);
-  for (std::size_t k = 0; k < K; ++k)
-    for (std::size_t s = 0; s < scales; ++s) {
-      logs[k].push_back(&in.details[k]->details[s]);
-      if (in.frame_form && s < in.details[k]->frames.size())
-        frames[k].push_back(&in.details[k]->frames[s]);
-    }
+  // Details held by tiles (pipeline/sparse_details.hpp) are expanded on the device, band by
+  // band, from their stored tiles.
+  auto upload_log = [&](ops::TileChain& chain, std::size_t k, std::size_t s, map::Rect core) {
+    const DetailMaps& d = *in.details[k];
+    return d.sparse() ? chain.upload_sparse(d.sparse_details[s], core, 3)
+                      : chain.upload(d.details[s], core, 3, W);
+  };
+  auto upload_frame = [&](ops::TileChain& chain, std::size_t k, std::size_t s, map::Rect core) {
+    const DetailMaps& d = *in.details[k];
+    return d.sparse() ? chain.upload_sparse(d.sparse_frames[s], core, 4)
+                      : chain.upload(d.frames[s], core, 4, W);
+  };
+  auto has_frame = [&](std::size_t k, std::size_t s) {
+    const DetailMaps& d = *in.details[k];
+    return in.frame_form && s < (d.sparse() ? d.sparse_frames.size() : d.frames.size());
+  };
   int halo = 0;
   if (in.frame_form)
     for (float sigma : sigmas) halo = std::max(halo, ops::blur_halo(sigma, nu));
@@ -80,9 +89,9 @@ map::Map frame_details(const ops::Target& target, const FrameDetails& in, const 
       }
       const ops::DeviceTile carried = chain.tile(core, 3, int(K));
       for (std::size_t k = 0; k < K; ++k) {
-        const ops::DeviceTile l = chain.upload(*logs[k][s], core, 3, W);
-        if (s < frames[k].size()) {
-          const ops::DeviceTile f = chain.upload(*frames[k][s], core, 4, W);
+        const ops::DeviceTile l = upload_log(chain, k, s, core);
+        if (has_frame(k, s)) {
+          const ops::DeviceTile f = upload_frame(chain, k, s, core);
           const ops::DeviceTile one = chain.tile(core, 3);
           const bool large = in.to_large_scale[k] && s + 1 == scales;
           ops::frame_carry_log(chain, l, f, large ? n0_core : n_s, one);

@@ -252,7 +252,8 @@ Job read_job(const std::string& path) {
   }
   const json tr = root.value("transfer", json::object());
   f.keys(tr, "transfer",
-         {"blend", "gain", "feather_mm", "own_size", "region_weights", "large_scale"});
+         {"blend", "gain", "feather_mm", "own_size", "region_weights", "large_scale",
+          "sparse_bound_degrees"});
   if (tr.contains("large_scale")) {
     const std::string v = f.string(tr, "large_scale", "transfer");
     if (v != "auto" && v != "atlas")
@@ -268,6 +269,10 @@ Job read_job(const std::string& path) {
     }
   }
   if (tr.contains("gain")) to.gains = f.numbers(tr, "gain", "transfer");
+  job.transfer_sparse_bound =
+      f.number(tr, "sparse_bound_degrees", "transfer", job.transfer_sparse_bound);
+  if (!(job.transfer_sparse_bound >= 0 && job.transfer_sparse_bound <= 1))
+    f.fail("transfer.sparse_bound_degrees", "must be between 0 and 1 degree");
   const double feather_mm = f.number(tr, "feather_mm", "transfer", 5.0);
   if (!(feather_mm >= 0)) f.fail("transfer.feather_mm", "must be >= 0");
   to.feather = feather_mm / job.unit_mm;

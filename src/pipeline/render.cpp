@@ -12,6 +12,7 @@
 #include "furrow/graph/host_span.hpp"
 #include "furrow/map/image_io.hpp"
 #include "furrow/pipeline/preview.hpp"
+#include "furrow/pipeline/sparse_details.hpp"
 
 namespace furrow::pipeline {
 
@@ -114,8 +115,12 @@ void write_transfer_sheet(const ops::Target& target, const TransferSetup& setup,
   images.reserve(8 * 8);
   // The heat maps' top: the 99th percentile angle over every expression and scale, rounded
   // up, so that the sheet's colours mean the same in every row.
+  // Details held by tiles are dense again for the sheet (at most what a dense setup holds).
+  std::vector<DetailMaps> dense;
+  dense.reserve(setup.details.size());
+  for (const auto& d : setup.details) dense.push_back(dense_details(d));
   std::vector<const map::Map*> all;
-  for (const auto& d : setup.details)
+  for (const auto& d : dense)
     for (const auto& q : d.details) all.push_back(&q);
   const float top = std::max(0.5f, std::ceil(angle_percentile(all, 99.0, 16)));
   const std::size_t shown = std::min<std::size_t>(names.size(), 8);
@@ -134,8 +139,8 @@ void write_transfer_sheet(const ops::Target& target, const TransferSetup& setup,
     row.push_back({images.size() - 1, names[k] + "\nlarge scale only"});
     images.push_back(shade_normals(own ? r.normal_own : r.normal_atlas));
     row.push_back({images.size() - 1, names[k] + "\ntransferred"});
-    for (std::size_t sc = 0; sc < setup.details[e].details.size(); ++sc) {
-      images.push_back(angle_heat(setup.details[e].details[sc], top));
+    for (std::size_t sc = 0; sc < dense[e].details.size(); ++sc) {
+      images.push_back(angle_heat(dense[e].details[sc], top));
       char label[64];
       std::snprintf(label, sizeof label, "detail s%zu\nsigma %g (atlas)", sc + 1,
                     double(setup.details[e].sigmas[sc]));

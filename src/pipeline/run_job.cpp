@@ -13,6 +13,7 @@
 #include "furrow/mesh/smooth.hpp"
 #include "furrow/pipeline/detail_file.hpp"
 #include "furrow/pipeline/examples.hpp"
+#include "furrow/pipeline/sparse_details.hpp"
 
 namespace furrow::pipeline {
 namespace fs = std::filesystem;
@@ -114,31 +115,40 @@ PreparedJob prepare_job(const ops::Target& target, const Job& job, const JobCall
     bo.size = job.map_size;
     bo.feather = job.transfer.feather;
     // One expression's bake held at a time beside the neutral's (pipeline::bake_and_extract).
-    auto extracted = in_span(ex, "extract the details", HostSpan::Kind::stage, [&] {
-      return bake_and_extract(target, t, e0_c, names, meshes, bo, job.extract, [&](double sigma) {
-        return coarse_given
-                   ? given()
-                   : split_examples(e0, e0_c, names, meshes, sigma, job.large_scale, callbacks.log);
-      });
-    });
-    details = std::move(extracted.details);
-    large = std::move(extracted.large);
     const std::string dir = (fs::path(out) / "details").string();
     if (!out.empty()) fs::create_directories(dir);
-    for (std::size_t i = 0; i < names.size(); ++i) {
+    // Each expression's detail file is written as soon as it is made, the whole maps; then the
+    // setup holds them by tiles (TransferSources::sparse_bound_degrees), one expression's dense
+    // details at a time.
+    auto made = [&](std::size_t i, DetailMaps& d, const LargeScaleRecord& record) {
       const std::string path = (fs::path(dir) / ("detail_" + names[i] + ".exr")).string();
       if (!out.empty()) {
         const HostSpan span(ex, "write the details of " + names[i], work);
-        write_detail_maps(path, details[i], job.extract,
+        write_detail_maps(path, d, job.extract,
                           {{"furrow.template", t.name},
                            {"furrow.neutral", job.neutral},
                            {"furrow.expression", job.expressions[i].mesh},
-                           {"furrow.large_scale", large.record.attribute()}});
+                           {"furrow.large_scale", record.attribute()}});
         say(callbacks,
             "details of '" + names[i] + "' (" + std::to_string(job.map_size) + " texels): " + path);
       }
       p.detail_files.push_back(out.empty() ? "the details of '" + names[i] + "'" : path);
-    }
+      if (job.transfer_sparse_bound >= 0)
+        d = in_span(ex, "hold the details of " + names[i] + " by tiles", work,
+                    [&] { return sparse_details(std::move(d), job.transfer_sparse_bound); });
+    };
+    auto extracted = in_span(ex, "extract the details", HostSpan::Kind::stage, [&] {
+      return bake_and_extract(
+          target, t, e0_c, names, meshes, bo, job.extract,
+          [&](double sigma) {
+            return coarse_given ? given()
+                                : split_examples(e0, e0_c, names, meshes, sigma, job.large_scale,
+                                                 callbacks.log);
+          },
+          made);
+    });
+    details = std::move(extracted.details);
+    large = std::move(extracted.large);
     say(callbacks, "baked and extracted " + std::to_string(names.size()) + " expression(s) in " +
                        seconds(since(t0)));
   }
@@ -171,6 +181,7 @@ PreparedJob prepare_job(const ops::Target& target, const Job& job, const JobCall
   TransferSources sources{&t, &large.neutral, &e0_c, {}, &f, &f_c, job.through_atlas};
   // Held as the detail files hold them: half unless the files (read, or written here) are float.
   sources.detail_precision = job.extract.file_precision;
+  sources.sparse_bound_degrees = job.transfer_sparse_bound;
   if (job.has_details())
     sources.detail_precision = std::all_of(details.begin(), details.end(),
                                            [](const DetailMaps& d) { return d.stored_half; })
@@ -180,16 +191,34 @@ PreparedJob prepare_job(const ops::Target& target, const Job& job, const JobCall
     sources.expressions.push_back(
         {names[i], std::move(details[i]), p.detail_files[i], std::move(large.expressions[i])});
   const map::Precision held = sources.detail_precision;
+  const double sources_bound = sources.sparse_bound_degrees;
   p.setup = in_span(ex, "transfer the shapes", work,
                     [&] { return prepare_transfer(std::move(sources)); });
   {
-    std::size_t bytes = 0;
-    for (const auto& d : p.setup.details) bytes += d.bytes();
-    char buf[160];
-    std::snprintf(buf, sizeof buf, "details held: %zu expression(s) x %zu scale(s), %s, %.0f MB",
-                  p.setup.details.size(),
-                  p.setup.details.empty() ? std::size_t(0) : p.setup.details[0].details.size(),
-                  held == map::Precision::f16 ? "half" : "float", double(bytes) / 1e6);
+    std::size_t bytes = 0, dense = 0;
+    TileCount tiles;
+    for (const auto& d : p.setup.details) {
+      bytes += d.bytes();
+      const TileCount c = tile_count(d);
+      tiles.kept += c.kept;
+      tiles.total += c.total;
+      for (const auto* v : {&d.sparse_details, &d.sparse_frames})
+        for (const auto& m : *v)
+          dense += std::size_t(m.width()) * std::size_t(m.height()) * std::size_t(m.channels()) *
+                   map::bytes_per_channel(m.precision());
+    }
+    char buf[320];
+    int n = std::snprintf(
+        buf, sizeof buf, "details held: %zu expression(s) x %zu scale(s), %s, %.0f MB",
+        p.setup.details.size(),
+        p.setup.details.empty() ? std::size_t(0) : p.setup.details[0].scale_count(),
+        held == map::Precision::f16 ? "half" : "float", double(bytes) / 1e6);
+    if (tiles.total > 0 && n > 0 && std::size_t(n) < sizeof buf)
+      std::snprintf(buf + n, sizeof buf - std::size_t(n),
+                    " by tiles: %zu of %zu stored (%.0f%%), the rest within %g degrees; dense "
+                    "%.0f MB",
+                    tiles.kept, tiles.total, 100.0 * double(tiles.kept) / double(tiles.total),
+                    sources_bound, double(dense) / 1e6);
     say(callbacks, buf);
   }
   say(callbacks, std::to_string(names.size()) + " shape(s) transferred " +

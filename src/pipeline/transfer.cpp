@@ -9,6 +9,7 @@
 #include "furrow/error.hpp"
 #include "furrow/graph/host_span.hpp"
 #include "furrow/ops/quaternion_log_ops.hpp"
+#include "furrow/pipeline/sparse_details.hpp"
 
 namespace furrow::pipeline {
 
@@ -18,15 +19,15 @@ ops::CancelForm check_detail_maps(const std::vector<DetailMaps>& details,
   ops::CancelForm form = ops::CancelForm::frame;
   for (std::size_t i = 0; i < details.size(); ++i) {
     const auto& d = details[i];
-    if (d.details.empty())
+    if (d.scale_count() == 0)
       throw InputError("pipeline::prepare_transfer(): '" + detail_paths[i] +
                        "' has no detail layers");
-    if (d.details[0].width() != d.details[0].height())
+    const int w = d.size(), h = d.sparse() ? d.sparse_details[0].height() : d.details[0].height();
+    if (w != h)
       throw InputError("pipeline::prepare_transfer(): '" + detail_paths[i] + "' is " +
-                       std::to_string(d.details[0].width()) + " x " +
-                       std::to_string(d.details[0].height()) + ", expected a square atlas map");
-    if (i > 0 &&
-        (d.details[0].width() != details[0].details[0].width() || d.sigmas != details[0].sigmas))
+                       std::to_string(w) + " x " + std::to_string(h) +
+                       ", expected a square atlas map");
+    if (i > 0 && (w != details[0].size() || d.sigmas != details[0].sigmas))
       throw InputError("pipeline::prepare_transfer(): '" + detail_paths[i] +
                        "' has another size or other sigmas than '" + detail_paths[0] +
                        "'; expected detail maps extracted together");
@@ -65,6 +66,8 @@ TransferSetup prepare_transfer(TransferSources sources) {
     detail_paths.push_back(e.details_source);
     // What the transfer consumes: logs, held in the sources' precision.
     details.push_back(in_precision(as_logs(std::move(e.details)), sources.detail_precision));
+    if (sources.sparse_bound_degrees >= 0 && details.back().scale_count() > 0)
+      details.back() = sparse_details(std::move(details.back()), sources.sparse_bound_degrees);
     expressions.push_back(std::move(e.mesh));
   }
   TransferSetup s;
@@ -181,7 +184,7 @@ TransferResult transfer_frame(const ops::Target& target, const TransferSetup& s,
   // setup's binding of the target (the default), or by corresponding and baking it anew.
   mesh::Mesh deformed = s.target;
   deformed.positions = r.deformed;
-  const int size = s.details[0].details[0].width();
+  const int size = s.details[0].size();
   const int own = o.own_size > 0 ? o.own_size : size;
   const bool has_own = s.target_atlas.mesh.has_uvs() && deformed.has_uvs();
   const mesh::VertexFields* fields = nullptr;
@@ -229,7 +232,7 @@ TransferResult transfer_frame(const ops::Target& target, const TransferSetup& s,
   r.large_scale_atlas = n4;
   // 3. Details per scale: blended over the expressions, gained, carried into the target's
   // frame (frame form), composed (coarsest applied first) and applied under the transfer weight.
-  const std::size_t scales = s.details[0].details.size();
+  const std::size_t scales = s.details[0].scale_count();
   const auto regions = s.face_template->regions();
   for (const auto& [region, per] : o.region_weights) {
     if (s.face_template->regions_named(region).empty())
@@ -310,14 +313,17 @@ TransferResult transfer_frame(const ops::Target& target, const TransferSetup& s,
     // Per scale, on the details' logs: carried into the target's frame (a rotation of the log
     // vector), blended (a weighted sum), gained (a scale) and turned into a quaternion by one
     // exp per texel (ops/quaternion_log_ops.hpp).
+    // Details held by tiles, dense again for the one-call ops.
+    std::vector<DetailMaps> held(s.details.size());
+    for (std::size_t i : active) held[i] = dense_details(s.details[i]);
     std::vector<map::Map> per_scale;
     for (std::size_t sc = 0; sc < scales; ++sc) {
       std::vector<map::Map> carried;
       for (std::size_t i : active) {
-        const map::Map& l = s.details[i].details[sc];
-        if (s.form == ops::CancelForm::frame && sc < s.details[i].frames.size())
+        const map::Map& l = held[i].details[sc];
+        if (s.form == ops::CancelForm::frame && sc < held[i].frames.size())
           carried.push_back(
-              ops::frame_carry_log(target, l, s.details[i].frames[sc],
+              ops::frame_carry_log(target, l, held[i].frames[sc],
                                    taken_against_large_scale(s.details[i]) && sc + 1 == scales
                                        ? target_scales.normals[0]
                                        : target_scales.normals[sc + 1],

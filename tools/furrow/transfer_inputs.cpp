@@ -44,6 +44,9 @@ void TransferInputs::add_options(po::options_description& o) {
        "transfer weight feathering (mm)")  //
       ("unit-mm", po::value(&unit_mm)->default_value(unit_mm, shown(unit_mm)),
        "millimetres per mesh unit")  //
+      ("sparse-bound", po::value(&sparse_bound)->default_value(sparse_bound, shown(sparse_bound)),
+       "hold the details by tiles, leaving out tiles whose detail stays within this angle, "
+       "degrees (0: the frames of dense details)")  //
       ("green", po::value(&green)->default_value(green, shown(green)),
        "tangent-space green axis: y+ (OpenGL, Blender, glTF) or y- (DirectX, Unreal)")  //
       ("tangents", po::value(&tangents)->default_value(tangents, shown(tangents)),
@@ -102,6 +105,8 @@ void TransferInputs::finish_parsing() {
   options.mode = ops::parse_blend_mode(blend);
   if (!(unit_mm > 0) || !(feather_mm >= 0))
     throw UsageError("--unit-mm must be > 0 and --feather-mm >= 0");
+  if (!(sparse_bound >= 0 && sparse_bound <= 1))
+    throw UsageError("--sparse-bound " + shown(sparse_bound) + ": expected 0 to 1 degree");
   options.feather = feather_mm / unit_mm;
   try {
     output.green = mesh::parse_green_axis(green);
@@ -130,6 +135,7 @@ pipeline::Job TransferInputs::job(const std::string& out_dir) const {
   j.target_placement = target_atlas.placement();
   j.transfer = options;
   j.through_atlas = through_atlas;
+  j.transfer_sparse_bound = sparse_bound;
   j.output_folder = out_dir;
   j.frames_subfolder = "";
   j.keep_intermediates = false;

@@ -27,6 +27,7 @@ struct TransferInputs {
   pipeline::TransferOptions options;
   pipeline::FrameOutputOptions output;
   double feather_mm = 5.0, unit_mm = 10.0;
+  double sparse_bound = 1e-3;  // degrees (pipeline::Job::transfer_sparse_bound)
   bool no_tangent_space = false;
   bool through_atlas = false;  // large scale through the atlas even where topology is shared
 

@@ -30,6 +30,7 @@
 
 #include "furrow/graph/task_graph.hpp"
 #include "furrow/map/map.hpp"
+#include "furrow/map/sparse_map.hpp"
 #include "furrow/map/tile_grid.hpp"
 #include "furrow/ops/op_options.hpp"
 #include "furrow/ops/target.hpp"
@@ -94,6 +95,11 @@ class TileChain {
   // under float storage) is brought to it on the device (kernels widen_half, narrow_float): the
   // same values as map::Map::converted, and no host copy of the map.
   DeviceTile upload(const map::Map& m, map::Rect r, int channels, int map_width);
+  // Full-width rows r of a map held by tiles (map::SparseMap): the stored tiles of those rows
+  // uploaded as one rect of its compact() (in place on zero-copy devices, brought to the
+  // storage precision as upload() does), then expanded on the device (kernel expand_tiles), a
+  // tile not stored giving zeros. The same values as upload() of m.dense().
+  DeviceTile upload_sparse(const map::SparseMap& m, map::Rect r, int channels);
   // The same rect of several such maps as the planes of one tile.
   DeviceTile upload_planes(const std::vector<const map::Map*>& maps, map::Rect r, int channels,
                            int map_width);

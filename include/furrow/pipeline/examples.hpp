@@ -82,11 +82,15 @@ struct ExtractedExamples {
   ExampleLargeScale large;
 };
 using LargeScaleOf = std::function<ExampleLargeScale(double coarsest_sigma)>;
+// Called with each expression's details as they are made (expression index, its details, the
+// large scale's record): run_job writes its detail file there and then holds the details by
+// tiles, so that no two expressions' dense details are held at once.
+using DetailsMade = std::function<void(std::size_t, DetailMaps&, const LargeScaleRecord&)>;
 ExtractedExamples bake_and_extract(const ops::Target& target, const mesh::FaceTemplate& t,
                                    const mesh::Correspondence& neutral_atlas,
                                    const std::vector<std::string>& names,
                                    const std::vector<mesh::Mesh>& expressions,
                                    const mesh::BakeOptions& options, const ExtractOptions& extract,
-                                   const LargeScaleOf& large_scale);
+                                   const LargeScaleOf& large_scale, const DetailsMade& made = {});
 
 }  // namespace furrow::pipeline

@@ -16,6 +16,7 @@
 #include "furrow/map/exr_compression.hpp"
 #include "furrow/map/exr_io.hpp"
 #include "furrow/map/map.hpp"
+#include "furrow/map/sparse_map.hpp"
 #include "furrow/ops/op_options.hpp"
 #include "furrow/ops/quaternion_ops.hpp"
 #include "furrow/ops/target.hpp"
@@ -77,8 +78,14 @@ struct DetailMaps {
   std::vector<map::Map> frames;
   std::map<std::string, std::string> attributes;  // provenance read back from a file
   DetailForm form = DetailForm::quaternions;
-  bool stored_half = false;   // read from a file that stores every layer as half
+  bool stored_half = false;  // read from a file that stores every layer as half
+  // Held by tiles (pipeline/sparse_details.hpp): per scale the logs and frames as SparseMaps,
+  // `details` and `frames` then empty.
+  std::vector<map::SparseMap> sparse_details, sparse_frames;
+  bool sparse() const { return !sparse_details.empty(); }
   std::size_t bytes() const;  // of its maps
+  int size() const;           // the maps' width (square atlas maps), either way held
+  std::size_t scale_count() const;
 };
 
 // `maps` with its details as logs (converted where they are quaternions).

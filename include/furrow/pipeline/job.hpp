@@ -64,6 +64,10 @@ struct Job {
   // Frames computed ahead of the one being written (RenderOptions::frames_in_flight): the
   // command line's --frames-in-flight, not a job-file key (it never changes the files).
   int frames_in_flight = 2;
+  // transfer.sparse_bound_degrees: the setup holds the details by tiles, a tile whose detail
+  // stays within this angle not stored (TransferSources::sparse_bound_degrees; 0: the frames
+  // are the bytes of dense details).
+  double transfer_sparse_bound = 1e-3;
 
   std::vector<std::string> names() const;
   // Whether every expression comes with its detail file (nothing to bake).

@@ -85,6 +85,10 @@ struct TransferSources {
   // details were extracted in the run or read back from its files, at half the memory (at
   // 4096, 0.7 GB an expression of three scales). The frames' uploads widen them on the device.
   map::Precision detail_precision = map::Precision::f16;
+  // Details held by tiles (pipeline/sparse_details.hpp): a tile whose detail angle stays within
+  // this bound at every texel is not stored; 0 drops exactly-zero tiles only (the same bytes as
+  // dense), a negative bound holds every map densely.
+  double sparse_bound_degrees = 1e-3;
 };
 
 // Checks that detail maps were extracted together (one size, one set of sigmas) in `t`'s
