@@ -1,5 +1,5 @@
-// furrow_bench_take JOB.json [--frames RANGE] [--size N] [--device SEL] [--json FILE]
-//                   [--trace-picture FILE.png]
+// furrow_bench_take JOB.json [--frames RANGE] [--size N] [--device SEL] [--sequential-writes]
+//                  [--json FILE] [--trace-picture FILE.png]
 //
 // A whole take as `furrow run` converts it (pipeline::run_job: the setup, then the take as one
 // graph), traced, and read back from its trace: the setup's stages, and per steady-state frame
@@ -41,11 +41,14 @@ namespace fs = std::filesystem;
 int main(int argc, char** argv) try {
   std::string job_path, frames, device = "cpu", json, picture;
   int size = 0;
+  bool sequential_writes = false;  // a frame's files one after another (the A/B of its graph)
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     const bool has_value = i + 1 < argc;
     if (a == "--frames" && has_value)
       frames = argv[++i];
+    else if (a == "--sequential-writes")
+      sequential_writes = true;
     else if (a == "--size" && has_value)
       size = std::atoi(argv[++i]);
     else if (a == "--device" && has_value)
@@ -64,12 +67,13 @@ int main(int argc, char** argv) try {
   if (job_path.empty()) {
     std::fprintf(stderr,
                  "usage: furrow_bench_take JOB.json [--frames RANGE] [--size N] [--device SEL] "
-                 "[--json FILE] [--trace-picture FILE.png]\n");
+                 "[--sequential-writes] [--json FILE] [--trace-picture FILE.png]\n");
     return 2;
   }
   pipeline::Job job = pipeline::read_job(job_path);
   if (!frames.empty()) job.sequence.frames = frames;
   if (size > 0) job.map_size = size;
+  job.write_steps_at_once = !sequential_writes;
   const fs::path scratch = fs::temp_directory_path() / "furrow-bench-take";
   fs::remove_all(scratch);
   job.output_folder = scratch.string();

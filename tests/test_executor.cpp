@@ -290,6 +290,29 @@ TEST_CASE("cancellation is a state: tasks not yet started are cancelled") {
   CHECK_NOTHROW(stats.wait());
 }
 
+TEST_CASE("a graph that is not cancellable runs to its end, though cancelled meanwhile") {
+  graph::CancelToken token;
+  graph::TaskGraph g;
+  g.set_cancellable(false);
+  int ran = 0;
+  auto first = g.host("first", [&] {
+    token.cancel();
+    ++ran;
+  });
+  auto second = g.host("second", [&] { ++ran; });
+  first.precede(second);
+  graph::Executor ex({&runtime()}, {0, 1, false, &token});
+  const auto stats = ex.run(g);
+  CHECK(ran == 2);
+  CHECK(stats.tasks_done == 2);
+  CHECK_FALSE(stats.cancelled);
+  // A cancellable graph after it is cancelled at once.
+  graph::TaskGraph next;
+  next.host("third", [&] { ++ran; });
+  CHECK(ex.run(next).cancelled);
+  CHECK(ran == 2);
+}
+
 TEST_CASE("a run writes a Chrome trace with every task and a summary") {
   test::ScratchDir dir;
   std::vector<float> in(2048, 1.0f), out(2048);

@@ -8,6 +8,7 @@
 #include "furrow/error.hpp"
 #include "furrow/mesh/face_template.hpp"
 #include "furrow/pipeline/large_scale.hpp"
+#include "furrow/pipeline/names.hpp"
 #include "furrow/pipeline/sculpt_evaluation.hpp"
 #include "test_support.hpp"
 
@@ -106,6 +107,30 @@ TEST_CASE("a job file: unknown keys, missing files and bad values are refused na
       f.job(with(m, "\"output\"",
                  "\"transfer\": {\"region_weights\": {\"ears\": {\"smile\": 1}}}, \"output\"")));
   CHECK_THROWS_AS(pipeline::validate(job, mesh::default_face_template()), InputError);
+}
+
+TEST_CASE("a job file: expression names that could leave the output folder are refused") {
+  const JobFolder f;
+  const std::string m = k_minimal;
+  // x/../../../name wrote a file outside output.folder; an empty name was accepted.
+  for (const char* bad : {"x/../../../name", "", "..", "a.b", "smile:x", "sm ile"}) {
+    CAPTURE(bad);
+    const std::string e = input_error(
+        f.job(with(m, "\"smile\": \"smile.obj\"", "\"" + std::string(bad) + "\": \"smile.obj\"")));
+    CHECK(e.find("job.json': examples.expressions has the name \"") != std::string::npos);
+    CHECK(e.find(std::string(bad).empty()
+                     ? "may not be empty"
+                     : "may hold only letters, digits, _ and -") != std::string::npos);
+  }
+  CHECK(input_error(f.job(with(m, "\"smile\": \"smile.obj\"",
+                               "\"" + std::string(200, 's') + "\": \"smile.obj\"")))
+            .find("128 characters at most") != std::string::npos);
+  CHECK_NOTHROW(pipeline::read_job(
+      f.job(with(m, "\"smile\": \"smile.obj\"", "\"mouthSmile_L-2\": \"smile.obj\""))));
+  // And where a path is made from a name, it is checked to stay inside its folder.
+  CHECK(pipeline::path_inside("out/details", "detail_smile.exr") == "out/details/detail_smile.exr");
+  for (const char* bad : {"../x.exr", "a/b.exr", "..", "", "/etc/passwd"})
+    CHECK_THROWS_AS(pipeline::path_inside("out/details", bad), InternalError);
 }
 
 TEST_CASE("a job file: details given for every expression, weights as one frame") {

@@ -398,7 +398,7 @@ struct Executor::Impl {
 
   void start(std::size_t node) {
     const auto& n = g.nodes()[node];
-    if (ex.m_options.cancel && ex.m_options.cancel->cancelled()) {
+    if (ex.m_options.cancel && ex.m_options.cancel->cancelled() && g.cancellable()) {
       stats.cancelled = true;
       state[node] = State::cancelled;
       ++stats.tasks_cancelled;

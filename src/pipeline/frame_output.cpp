@@ -2,6 +2,7 @@
 
 #include <cstdio>
 #include <filesystem>
+#include <functional>
 
 #include "furrow/error.hpp"
 #include "furrow/graph/host_span.hpp"
@@ -60,24 +61,40 @@ std::vector<std::string> write_frame(const std::string& dir, int frame, const me
     if (!o.trace) return f();
     return graph::in_span(*o.trace, what, graph::HostSpan::Kind::work, f);
   };
+  // The steps and what each waits for (indices of earlier steps): run at once on the
+  // executor's host workers where one is given, else in this order.
+  struct Step {
+    const char* name;
+    std::function<void()> run;
+    std::vector<std::size_t> after;
+  };
+  std::vector<Step> steps;
   std::vector<std::string> written;
-  const mesh::Mesh m = step("the frame's mesh", [&] { return deformed_mesh(target, r.deformed); });
+  mesh::Mesh m;
+  steps.push_back({"the frame's mesh", [&] { m = deformed_mesh(target, r.deformed); }, {}});
+  const std::size_t mesh_step = 0;
   map::ExrWriteOptions w;
   w.precision = map::Precision::f16;
   w.attributes = o.attributes;
+  std::vector<mesh::Tangent> own;
+  map::Map ts;
   if (!r.normal_own.empty()) {
     auto wo = w;
     wo.attributes["furrow.space"] = "object space";
     written.push_back(name("normal", "exr"));
-    step("write normal.exr", [&] { map::write_exr(written.back(), r.normal_own, wo); });
-    if (o.tangent_space && m.has_uvs()) {
+    steps.push_back({"write normal.exr",
+                     [&, wo, path = written.back()] { map::write_exr(path, r.normal_own, wo); },
+                     {}});
+    if (o.tangent_space && target.has_uvs()) {
       const bool bind = o.tangents == TangentBasis::bind_pose;
-      std::vector<mesh::Tangent> own;
+      std::vector<std::size_t> ts_after{mesh_step};
       if (!bind)
-        own = step("the frame's tangents", [&] { return mesh::mikktspace_tangents(m); });
+        steps.push_back(
+            {"the frame's tangents", [&] { own = mesh::mikktspace_tangents(m); }, {mesh_step}});
       else if (!o.bind_pose_tangents)
-        own = step("the bind pose's tangents", [&] { return bind_pose_tangents(target); });
-      const auto& tangents = bind && o.bind_pose_tangents ? *o.bind_pose_tangents : own;
+        steps.push_back(
+            {"the bind pose's tangents", [&] { own = bind_pose_tangents(target); }, {}});
+      if (!bind || !o.bind_pose_tangents) ts_after.push_back(steps.size() - 1);
       auto wt = w;
       wt.attributes["furrow.space"] =
           std::string("tangent space, MikkTSpace ") +
@@ -90,27 +107,58 @@ std::vector<std::string> write_frame(const std::string& dir, int frame, const me
       const mesh::TexelBinding* bound = r.binding ? &r.binding->own : nullptr;
       const bool use_binding =
           bound && skin && bound->size == r.normal_own.width() && bound->padding == o.padding;
-      const map::Map ts = step("the tangent-space map", [&] {
-        return use_binding ? mesh::tangent_space_map(m, tangents, r.normal_own, o.green, *bound,
-                                                     "the deformed target")
-                           : mesh::tangent_space_map(m, tangents, r.normal_own, o.green, o.padding,
-                                                     "the deformed target", skin);
-      });
+      steps.push_back({"the tangent-space map",
+                       [&, bind, bound, use_binding] {
+                         const auto& tangents =
+                             bind && o.bind_pose_tangents ? *o.bind_pose_tangents : own;
+                         ts = use_binding
+                                  ? mesh::tangent_space_map(m, tangents, r.normal_own, o.green,
+                                                            *bound, "the deformed target")
+                                  : mesh::tangent_space_map(m, tangents, r.normal_own, o.green,
+                                                            o.padding, "the deformed target", skin);
+                       },
+                       ts_after});
+      const std::size_t ts_step = steps.size() - 1;
       written.push_back(name("normal_ts", "exr"));
-      step("write normal_ts.exr", [&] { map::write_exr(written.back(), ts, wt); });
+      steps.push_back({"write normal_ts.exr",
+                       [&, wt, path = written.back()] { map::write_exr(path, ts, wt); },
+                       {ts_step}});
       if (o.previews) {
         written.push_back(name("normal_ts", "png"));
-        map::write_png(written.back(), ts, 8, map::Encoding::normal);
+        steps.push_back(
+            {"write normal_ts.png",
+             [&, path = written.back()] { map::write_png(path, ts, 8, map::Encoding::normal); },
+             {ts_step}});
       }
     }
     if (o.previews) {
       written.push_back(name("shaded", "png"));
-      map::write_png(written.back(), shade_normals(r.normal_own), 8, map::Encoding::value);
+      steps.push_back({"write shaded.png",
+                       [&, path = written.back()] {
+                         map::write_png(path, shade_normals(r.normal_own), 8, map::Encoding::value);
+                       },
+                       {}});
     }
   }
   written.push_back(name("mesh", "obj"));
-  step("write mesh.obj",
-       [&] { mesh::write_obj(written.back(), m, "furrow: the deformed target"); });
+  steps.push_back(
+      {"write mesh.obj",
+       [&, path = written.back()] { mesh::write_obj(path, m, "furrow: the deformed target"); },
+       {mesh_step}});
+  if (!o.executor) {
+    for (const auto& st : steps) step(st.name, st.run);
+  } else {
+    // Each step a host task (traced as one by the executor). A frame's writing, once begun,
+    // is not cancelled half-way: an interrupted take keeps whole frames.
+    graph::TaskGraph g;
+    g.set_cancellable(false);
+    std::vector<graph::Task> tasks;
+    for (const auto& st : steps) {
+      tasks.push_back(g.host(st.name, st.run));
+      for (std::size_t a : st.after) tasks[a].precede(tasks.back());
+    }
+    o.executor->run(g).wait();
+  }
   return written;
 }
 

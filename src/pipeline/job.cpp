@@ -9,6 +9,7 @@
 #include "furrow/error.hpp"
 #include "furrow/mesh/tangent_space_map.hpp"
 #include "furrow/ops/quaternion_ops.hpp"
+#include "furrow/pipeline/names.hpp"
 
 namespace furrow::pipeline {
 namespace fs = std::filesystem;
@@ -152,8 +153,12 @@ Job read_job(const std::string& path) {
   job.neutral_placement = f.placement(ex, "examples");
   const json& exprs = f.object(ex, "expressions", "examples");
   if (exprs.empty()) f.fail("examples.expressions", "is empty; expected NAME: MESH pairs");
-  for (const auto& [n, v] : exprs.items())
+  for (const auto& [n, v] : exprs.items()) {
+    // The name goes into output file names (details/detail_NAME.exr): one safe set.
+    const std::string why = unsafe_name_reason(n);
+    if (!why.empty()) f.fail("examples.expressions", "has the name \"" + n + "\": " + why);
     job.expressions.push_back({n, f.path(exprs, n, "examples.expressions"), "", ""});
+  }
   if (ex.contains("details")) {
     const json& d = f.object(ex, "details", "examples");
     for (auto& e : job.expressions) e.details = f.path(d, e.name, "examples.details");

@@ -32,6 +32,7 @@ double render_sequence(const ops::Target& target, const TransferSetup& setup,
   auto output = options.output;
   output.padding = options.transfer.padding;
   output.trace = &target.executor();
+  if (options.write_steps_at_once) output.executor = &target.executor();
   // The bind pose's tangents do not move: made once for the take.
   if (output.tangent_space && output.tangents == TangentBasis::bind_pose &&
       !output.bind_pose_tangents && setup.target.has_uvs())

@@ -13,6 +13,7 @@
 #include "furrow/mesh/smooth.hpp"
 #include "furrow/pipeline/detail_file.hpp"
 #include "furrow/pipeline/examples.hpp"
+#include "furrow/pipeline/names.hpp"
 #include "furrow/pipeline/sparse_details.hpp"
 
 namespace furrow::pipeline {
@@ -121,7 +122,7 @@ PreparedJob prepare_job(const ops::Target& target, const Job& job, const JobCall
     // setup holds them by tiles (TransferSources::sparse_bound_degrees), one expression's dense
     // details at a time.
     auto made = [&](std::size_t i, DetailMaps& d, const LargeScaleRecord& record) {
-      const std::string path = (fs::path(dir) / ("detail_" + names[i] + ".exr")).string();
+      const std::string path = path_inside(dir, "detail_" + names[i] + ".exr");
       if (!out.empty()) {
         const HostSpan span(ex, "write the details of " + names[i], work);
         write_detail_maps(path, d, job.extract,
@@ -263,6 +264,7 @@ JobResult run_job(const ops::Target& target, const Job& job, const JobCallbacks&
   ro.output = job.output;
   ro.out_dir = (fs::path(job.output_folder) / job.frames_subfolder).string();
   ro.frames_in_flight = job.frames_in_flight;
+  ro.write_steps_at_once = job.write_steps_at_once;
   ro.attributes = {{"furrow.command", job.command}, {"furrow.target", job.target}};
   if (!job.file.empty()) ro.attributes["furrow.job"] = job.file;
   JobResult r;

@@ -8,20 +8,20 @@
 #include <vector>
 
 #include "furrow/error.hpp"
+#include "furrow/pipeline/names.hpp"
 
 namespace furrow::tools {
 
-// NAME=VALUE; NAME of letters, digits, _ and -. `what` names the option in messages, e.g.
-// "furrow extract: --expression".
+// NAME=VALUE; NAME of letters, digits, _ and - (pipeline/names.hpp). `what` names the option in
+// messages, e.g. "furrow extract: --expression".
 inline std::pair<std::string, std::string> parse_named(const std::string& text,
                                                        const std::string& what) {
   const auto eq = text.find('=');
   if (eq == std::string::npos || eq == 0 || eq + 1 == text.size())
     throw UsageError(what + " \"" + text + "\" is not NAME=VALUE");
   const std::string name = text.substr(0, eq);
-  for (char c : name)
-    if (!std::isalnum(static_cast<unsigned char>(c)) && c != '_' && c != '-')
-      throw UsageError(what + ": name \"" + name + "\" may hold only letters, digits, _ and -");
+  const std::string why = pipeline::unsafe_name_reason(name);
+  if (!why.empty()) throw UsageError(what + ": name \"" + name + "\": " + why);
   return {name, text.substr(eq + 1)};
 }
 

@@ -113,6 +113,11 @@ class TaskGraph {
   Task host(std::string name, HostFn fn, GroupId group = {});
   void edge(std::size_t from, std::size_t to);
 
+  // A graph that is not cancellable runs to its end whatever the executor's CancelToken says
+  // (a frame's files, once their writing has begun).
+  void set_cancellable(bool cancellable) { m_cancellable = cancellable; }
+  bool cancellable() const { return m_cancellable; }
+
   const std::vector<Node>& nodes() const { return m_nodes; }
   const std::vector<Group>& groups() const { return m_groups; }
   std::size_t size() const { return m_nodes.size(); }
@@ -120,6 +125,7 @@ class TaskGraph {
  private:
   std::vector<Node> m_nodes;
   std::vector<Group> m_groups;
+  bool m_cancellable = true;
 };
 
 }  // namespace furrow::graph

@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "furrow/graph/executor.hpp"
 #include "furrow/graph/host_span.hpp"
 #include "furrow/mesh/tangent_space_map.hpp"
 #include "furrow/pipeline/transfer.hpp"
@@ -37,6 +38,10 @@ struct FrameOutputOptions {
   int padding = 4;
   std::map<std::string, std::string> attributes;  // provenance added to the EXR headers
   graph::HostRecorder* trace = nullptr;           // where the writing's steps are recorded
+  // Where the writing's independent steps run at once, as host tasks of one graph (normal.exr,
+  // the tangent-space map and its file, mesh.obj, the previews); none: one after another. The
+  // files are the same bytes either way.
+  graph::Executor* executor = nullptr;
 };
 
 // `frame` >= 0: names carry it, zero-padded to 4 (normal.0001.exr, normal_ts.0001.exr,

@@ -27,6 +27,9 @@ struct RenderOptions {
   // computes and writes each frame in turn; 2 lets the next frame's compute overlap this
   // frame's writing. The files are the same bytes for any value.
   int frames_in_flight = 2;
+  // A frame's files written at once, as host tasks of one graph (FrameOutputOptions::executor),
+  // or one after another; the same bytes either way.
+  bool write_steps_at_once = true;
 };
 
 struct RenderCallbacks {
