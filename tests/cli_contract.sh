@@ -88,6 +88,10 @@ check_error 2 "use --file-precision" normals d.png --storage half -o n.exr
 check_error 2 "too many arguments" normals d.png n.exr
 check_error 2 "unknown option --outp" synth --outp x
 check_error 2 "--frames is a range now" demo --frames 8
+# A number an option takes is finite: NaN and infinities are usage errors, not silent results.
+check_error 2 "strength nan: expected a finite number" normals d.png --strength nan -o n.exr
+check_error 2 "threshold inf: expected a finite number" extract --neutral-map a.exr -m s=b.exr --threshold inf -o x
+check_error 2 "is not a comma-separated list of finite numbers" extract --neutral-map a.exr -m s=b.exr --sigmas 2,1e39 -o x
 check_error 3 "cannot open the job file" run /nonexistent/job.json
 check_error 3 "nothing.png" info nothing.png
 

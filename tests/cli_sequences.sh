@@ -139,6 +139,9 @@ expect() {  # expect CODE TEXT command...
     echo "expected exit $code and \"$text\" from: $*"; echo "got exit $rc:"; cat err.txt; exit 1
   fi
 }
+sed 's|"jawOpen": "|"x/../../../jawOpen": "|' job.json > bad_name.json
+expect 3 'examples.expressions has the name "x/../../../jawOpen": a name may hold only letters' "$furrow" run bad_name.json
+[ ! -e ../jawOpen.exr ] && [ ! -e ../../jawOpen.exr ]
 sed 's|"take.csv"|"missing.csv"|' job.json > bad_path.json
 expect 3 "sequence.curves names" "$furrow" run bad_path.json
 sed 's|"frames": "1-100x33"|"frame": "1-100x33"|' job.json > bad_key.json

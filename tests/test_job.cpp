@@ -101,6 +101,9 @@ TEST_CASE("a job file: unknown keys, missing files and bad values are refused na
                                "\"output\"")))
             .find("grin") != std::string::npos);
   CHECK(input_error(f.job("[1, 2]")).find("not a JSON object") != std::string::npos);
+  // A number JSON cannot hold is bad input naming the file, not an internal error.
+  CHECK(input_error(f.job(with(m, "\"output\"", "\"maps\": {\"size\": 1e999}, \"output\"")))
+            .find("job.json' is not JSON (") != std::string::npos);
   CHECK(input_error(f.dir.file("none.json")).find("cannot open") != std::string::npos);
   // A region the template does not have is caught with the template.
   const auto job = pipeline::read_job(

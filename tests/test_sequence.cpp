@@ -98,6 +98,7 @@ TEST_CASE("keyframes: interpolated per frame, per region, with errors naming fil
   expect(R"({"keyframes": [{"frame": 3}, {"frame": 2}]})", "increasing");
   expect(R"({"keyframes": [{"weights": {}}]})", "\"frame\"");
   expect("{not json", "not JSON");
+  expect(R"({"keyframes": [{"frame": 1, "weights": {"smile": 1e999}}]})", "not JSON");
   CHECK(error_of([&] {
           pipeline::read_keyframes((dir / "none.json").string(), names);
         }).find("cannot open") != std::string::npos);

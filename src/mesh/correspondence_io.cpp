@@ -105,7 +105,7 @@ Correspondence read_correspondence(const std::string& path, const Mesh& face,
   nlohmann::json j;
   try {
     j = nlohmann::json::parse(in);
-  } catch (const nlohmann::json::parse_error& e) {
+  } catch (const nlohmann::json::exception& e) {
     throw InputError("mesh::read_correspondence(): '" + path + "' is not valid JSON: " + e.what());
   }
   const std::string what = "'" + path + "'";

@@ -186,7 +186,7 @@ FaceTemplate parse_face_template(const std::string& text, const std::string& wha
   nlohmann::json j;
   try {
     j = nlohmann::json::parse(text);
-  } catch (const nlohmann::json::parse_error& e) {
+  } catch (const nlohmann::json::exception& e) {
     throw InputError("mesh::parse_face_template(): " + what + " is not valid JSON: " + e.what());
   }
   FaceTemplate t;

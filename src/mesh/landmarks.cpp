@@ -46,7 +46,7 @@ LandmarkSet parse_landmarks(const std::string& text, const FaceTemplate& t,
   nlohmann::json j;
   try {
     j = nlohmann::json::parse(text);
-  } catch (const nlohmann::json::parse_error& e) {
+  } catch (const nlohmann::json::exception& e) {
     throw InputError("mesh::parse_landmarks(): " + what + " is not valid JSON: " + e.what());
   }
   LandmarkSet set;

@@ -37,7 +37,7 @@ class JobFile {
     if (!in) throw InputError("cannot open the job file '" + path + "'");
     try {
       m_root = json::parse(in);
-    } catch (const json::parse_error& e) {
+    } catch (const json::exception& e) {
       throw InputError("'" + path + "' is not JSON (" + e.what() + ")");
     }
     if (!m_root.is_object()) throw InputError("'" + path + "' is not a JSON object");

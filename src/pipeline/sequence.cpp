@@ -62,7 +62,7 @@ nlohmann::json read_json(const std::string& path, const char* what) {
   if (!in) throw InputError(std::string("pipeline::") + what + "(): cannot open '" + path + "'");
   try {
     return nlohmann::json::parse(in);
-  } catch (const nlohmann::json::parse_error& e) {
+  } catch (const nlohmann::json::exception& e) {
     throw InputError(std::string("pipeline::") + what + "(): '" + path + "' is not JSON (" +
                      e.what() + ")");
   }

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cctype>
+#include <cmath>
 #include <iostream>
 
 #include "furrow/error.hpp"
@@ -133,6 +134,21 @@ bool parse_args(const Args& args, po::options_description& options,
   } catch (const po::too_many_positional_options_error&) {
     throw UsageError("too many arguments: usage: " + usage + " (see furrow " + command +
                      " --help)");
+  }
+  // Every number an option takes is finite: "--strength nan" or "--threshold inf" would change
+  // the results silently (a NaN compares false with every bound).
+  for (const auto& [key, value] : vm) {
+    if (value.defaulted()) continue;
+    double v = 0;
+    if (const auto* d = boost::any_cast<double>(&value.value()))
+      v = *d;
+    else if (const auto* f = boost::any_cast<float>(&value.value()))
+      v = double(*f);
+    else
+      continue;
+    if (!std::isfinite(v))
+      throw UsageError("--" + key + " " + std::to_string(v) +
+                       ": expected a finite number (see furrow " + command + " --help)");
   }
   if (vm.count("help")) {
     po::options_description shown_options("options");

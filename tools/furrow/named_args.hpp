@@ -2,8 +2,10 @@
 #pragma once
 
 #include <cctype>
+#include <cmath>
 #include <sstream>
 #include <string>
+#include <type_traits>
 #include <utility>
 #include <vector>
 
@@ -33,10 +35,14 @@ std::vector<T> parse_numbers(const std::string& text, const std::string& what) {
   for (std::string item; std::getline(in, item, ',');) {
     try {
       std::size_t used = 0;
-      out.push_back(T(std::stod(item, &used)));
-      if (used != item.size()) throw std::invalid_argument(item);
+      const double v = std::stod(item, &used);
+      // Finite, and finite as T (1e30 is no float).
+      if (used != item.size() || !std::isfinite(v) ||
+          (std::is_floating_point_v<T> && !std::isfinite(double(T(v)))))
+        throw std::invalid_argument(item);
+      out.push_back(T(v));
     } catch (const std::exception&) {
-      throw UsageError(what + " \"" + text + "\" is not a comma-separated list of numbers");
+      throw UsageError(what + " \"" + text + "\" is not a comma-separated list of finite numbers");
     }
   }
   return out;
