@@ -1,5 +1,7 @@
 #include <doctest/doctest.h>
 
+#include <cmath>
+
 #include <algorithm>
 #include <cstring>
 #include <fstream>
@@ -136,6 +138,56 @@ TEST_CASE(
   }
   mesh::write_obj(dir.file("again.obj"), m);
   CHECK(mesh::read_mesh(dir.file("again.obj")).triangles == m.triangles);
+}
+
+TEST_CASE("OBJ polygons of 256 corners and more are read whole, the faces after them too") {
+  test::ScratchDir dir;
+  // A 300-gon on a circle, then a triangle.
+  const int n = 300;
+  std::string obj;
+  for (int i = 0; i < n; ++i) {
+    const double a = 2 * M_PI * i / n;
+    obj += "v " + std::to_string(std::cos(a)) + " " + std::to_string(std::sin(a)) + " 0\n";
+  }
+  obj += "v 3 0 0\nv 4 0 0\nv 3 1 0\nf";
+  for (int i = 1; i <= n; ++i) obj += " " + std::to_string(i);
+  obj += "\nf " + std::to_string(n + 1) + " " + std::to_string(n + 2) + " " +
+         std::to_string(n + 3) + "\n";
+  write_text(dir.file("big.obj"), obj);
+  const mesh::Mesh m = mesh::read_mesh(dir.file("big.obj"));
+  REQUIRE(m.triangles.size() == std::size_t(n - 2 + 1));
+  for (std::size_t t = 0; t + 1 < m.triangles.size(); ++t) CHECK(m.triangle_polygon[t] == 0);
+  CHECK(m.triangle_polygon.back() == 1);
+  CHECK(m.triangles.back() ==
+        mesh::Tri{std::uint32_t(n), std::uint32_t(n + 1), std::uint32_t(n + 2)});
+  // The polygon's triangles cover the disc: their areas add up to the 300-gon's.
+  double area = 0;
+  for (std::size_t t = 0; t + 1 < m.triangles.size(); ++t) {
+    const auto& a = m.positions[m.triangles[t][0]];
+    const auto& b = m.positions[m.triangles[t][1]];
+    const auto& c = m.positions[m.triangles[t][2]];
+    area += 0.5 * std::abs((b[0] - a[0]) * (c[1] - a[1]) - (c[0] - a[0]) * (b[1] - a[1]));
+  }
+  CHECK(area == doctest::Approx(0.5 * n * std::sin(2 * M_PI / n)).epsilon(1e-4));
+}
+
+TEST_CASE("an OBJ coordinate that is not a finite number is refused, naming the line") {
+  test::ScratchDir dir;
+  for (const char* bad : {"nan", "inf", "1e999", "1,5", "x", ""}) {
+    CAPTURE(bad);
+    write_text(dir.file("bad.obj"), std::string("v 0 0 0\nv 1 0 0\nv 0 ") + bad + " 0\nf 1 2 3\n");
+    try {
+      mesh::read_mesh(dir.file("bad.obj"));
+      FAIL("read");
+    } catch (const InputError& e) {
+      const std::string m = e.what();
+      CHECK(m.find("bad.obj' line 3: coordinate ") != std::string::npos);
+      CHECK(m.find("expected a finite number") != std::string::npos);
+    }
+  }
+  // Exponents, signs, tabs and a fourth (weight) value are numbers as they should be.
+  write_text(dir.file("ok.obj"), "v 0 0 0\nv\t-1.5e-3 +0 0 1\nv 0 1E2 0\r\nf 1 2 3\n");
+  CHECK(mesh::read_mesh(dir.file("ok.obj")).positions.size() == 3);
 }
 
 TEST_CASE("a malformed OBJ names the file and the line") {

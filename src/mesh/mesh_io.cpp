@@ -55,6 +55,79 @@ Mesh read_mesh(const std::string& path) {
   return mesh;
 }
 
+namespace {
+// Per face, in the file's order, its corner count as its f line lists them (a line ending in a
+// backslash goes on); empty when tinyobjloader's own counts add up to its indices, as they do
+// unless a polygon has 256 corners or more.
+std::vector<std::size_t> face_corner_counts(const std::string& path,
+                                            const std::vector<tinyobj::shape_t>& shapes) {
+  std::size_t listed = 0, counted = 0, faces = 0;
+  for (const auto& shape : shapes) {
+    listed += shape.mesh.indices.size();
+    faces += shape.mesh.num_face_vertices.size();
+    for (unsigned char fv : shape.mesh.num_face_vertices) counted += fv;
+  }
+  if (listed == counted) return {};
+  std::vector<std::size_t> counts;
+  std::ifstream in(path);
+  std::string line, joined;
+  while (std::getline(in, line)) {
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    if (!line.empty() && line.back() == '\\') {
+      line.back() = ' ';
+      joined += line;
+      continue;
+    }
+    joined += line;
+    std::istringstream words(joined);
+    joined.clear();
+    std::string word;
+    if (!(words >> word) || word != "f") continue;
+    std::size_t n = 0;
+    while (words >> word) ++n;
+    counts.push_back(n);
+  }
+  std::size_t total = 0;
+  for (std::size_t n : counts) total += n;
+  if (counts.size() != faces || total != listed)
+    throw InputError("mesh::read_obj(): '" + path + "': its " + std::to_string(counts.size()) +
+                     " f lines list " + std::to_string(total) + " corners, but " +
+                     std::to_string(faces) + " faces of " + std::to_string(listed) +
+                     " corners were read; expected one face per f line");
+  return counts;
+}
+// tinyobjloader reads a coordinate it cannot parse ("nan", "1,5") as 0: every v line's
+// coordinates are checked here to be finite numbers, naming the line.
+void check_vertex_coordinates(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::string line;
+  for (std::size_t line_no = 1; std::getline(in, line); ++line_no) {
+    std::size_t i = line.find_first_not_of(" \t");
+    if (i == std::string::npos || line[i] != 'v' || i + 1 >= line.size() ||
+        (line[i + 1] != ' ' && line[i + 1] != '\t'))
+      continue;
+    ++i;
+    for (int k = 0; k < 3; ++k) {
+      i = line.find_first_not_of(" \t\r", i);
+      const std::size_t end = i == std::string::npos ? i : line.find_first_of(" \t\r", i);
+      const std::string token = i == std::string::npos
+                                    ? std::string()
+                                    : line.substr(i, end == std::string::npos ? end : end - i);
+      double v = 0;
+      // from_chars takes no leading '+', which OBJ writers may put.
+      const char* first = token.data() + (token.size() > 1 && token[0] == '+' ? 1 : 0);
+      const auto r = std::from_chars(first, token.data() + token.size(), v);
+      if (token.empty() || r.ec != std::errc() || r.ptr != token.data() + token.size() ||
+          !std::isfinite(v))
+        throw InputError("mesh::read_obj(): '" + path + "' line " + std::to_string(line_no) +
+                         ": coordinate " + std::to_string(k + 1) + " is \"" + token +
+                         "\", expected a finite number");
+      i = end;
+    }
+  }
+}
+}  // namespace
+
 Mesh read_obj(const std::string& path) {
   map::require_input_file("mesh::read_obj()", path);
   tinyobj::ObjReaderConfig config;
@@ -67,6 +140,7 @@ Mesh read_obj(const std::string& path) {
     while (!err.empty() && std::isspace(static_cast<unsigned char>(err.back()))) err.pop_back();
     throw InputError("mesh::read_obj(): '" + path + "': " + (err.empty() ? "unreadable" : err));
   }
+  check_vertex_coordinates(path);
   const tinyobj::attrib_t& a = reader.GetAttrib();
   Mesh mesh;
   mesh.positions.resize(a.vertices.size() / 3);
@@ -99,12 +173,20 @@ Mesh read_obj(const std::string& path) {
     }
     return line_no;
   };
+  // tinyobjloader counts a face's corners in an unsigned char, so a polygon of 256 corners or
+  // more comes with its count wrapped and every later face's corners shifted. Its indices are
+  // all there: then the counts are taken from the file's own f lines.
+  const std::vector<std::size_t> counts = face_corner_counts(path, reader.GetShapes());
+  const auto corners_of = [&](std::size_t face, unsigned char wrapped) {
+    return counts.empty() ? std::size_t(wrapped) : counts[face];
+  };
   {
     std::size_t face = 0;
     for (const auto& shape : reader.GetShapes()) {
       std::size_t base = 0;
-      for (unsigned char fv : shape.mesh.num_face_vertices) {
-        for (unsigned k = 0; k < fv; ++k) {
+      for (unsigned char wrapped : shape.mesh.num_face_vertices) {
+        const std::size_t fv = corners_of(face, wrapped);
+        for (std::size_t k = 0; k < fv; ++k) {
           const auto& idx = shape.mesh.indices[base + k];
           const auto bad = [&](const char* what, int i, std::size_t n) {
             return InputError("mesh::read_obj(): '" + path + "' line " +
@@ -127,9 +209,10 @@ Mesh read_obj(const std::string& path) {
   std::vector<std::uint32_t> corners;
   for (const auto& shape : reader.GetShapes()) {
     std::size_t base = 0;
-    for (unsigned char fv : shape.mesh.num_face_vertices) {
+    for (unsigned char wrapped : shape.mesh.num_face_vertices) {
+      const std::size_t fv = corners_of(polygon, wrapped);
       std::vector<Vec3> ring;
-      for (unsigned k = 0; k < fv; ++k)
+      for (std::size_t k = 0; k < fv; ++k)
         ring.push_back(mesh.positions[std::size_t(shape.mesh.indices[base + k].vertex_index)]);
       for (const auto& t : triangulate_polygon(ring)) {
         Tri v, uv, n;
