@@ -30,7 +30,8 @@ std::string error_of(const std::function<void()>& fn) {
 
 // A binary glTF with one triangle (positions, normals, UVs, 16-bit indices), built by hand so
 // that the test needs no writer; `extra` goes into the JSON's top level.
-std::string tiny_glb(const std::string& extra = "") {
+std::string tiny_glb(const std::string& extra = "",
+                     const std::string& nodes = R"([{"mesh":0,"translation":[0,0,5]}])") {
   const float pos[9] = {0, 0, 0, 1, 0, 0, 0, 1, 0};
   const float nrm[9] = {0, 0, 1, 0, 0, 1, 0, 0, 1};
   const float uv[6] = {0, 1, 1, 1, 0, 0};
@@ -41,7 +42,8 @@ std::string tiny_glb(const std::string& extra = "") {
   bin.append(reinterpret_cast<const char*>(uv), sizeof uv);
   bin.append(reinterpret_cast<const char*>(idx), sizeof idx);
   std::string json =
-      R"({"asset":{"version":"2.0"},"scene":0,"scenes":[{"nodes":[0]}],"nodes":[{"mesh":0,"translation":[0,0,5]}],)"
+      R"({"asset":{"version":"2.0"},"scene":0,"scenes":[{"nodes":[0]}],"nodes":)" + nodes +
+      ","
       R"("meshes":[{"primitives":[{"attributes":{"POSITION":0,"NORMAL":1,"TEXCOORD_0":2},"indices":3}]}],)"
       R"("buffers":[{"byteLength":)" +
       std::to_string(bin.size()) +
@@ -227,6 +229,46 @@ TEST_CASE(
   CHECK(!error_of([&] { mesh::read_mesh(dir.file("range.off")); }).empty());
 }
 
+TEST_CASE("a PLY header is checked before CGAL reads it: order, counts against the file's bytes") {
+  test::ScratchDir dir;
+  const std::string head = "ply\nformat ascii 1.0\n";
+  const std::string xyz = "property float x\nproperty float y\nproperty float z\n";
+  const std::string faces = "element face 1\nproperty list uchar int vertex_indices\nend_header\n";
+  const std::string rows = "0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n";
+  const auto refused = [&](const std::string& name, const std::string& text, const char* part) {
+    write_text(dir.file(name), text);
+    const std::string e = error_of([&] { mesh::read_mesh(dir.file(name)); });
+    CHECK_MESSAGE(e.find(name + "': ") != std::string::npos, e);
+    CHECK_MESSAGE(e.find(part) != std::string::npos, e);
+  };
+  // CGAL crashed on a property before any element (a 4-line file).
+  refused("early.ply", "ply\nformat ascii 1.0\nproperty float x\nend_header\n",
+          "line 3: a property before any element");
+  // 10^12 vertices declared in a tiny file: refused before anything is reserved.
+  refused("huge.ply", head + "element vertex 1000000000000\n" + xyz + faces + rows,
+          "expected at most 4294967295");
+  refused("many.ply", head + "element vertex 4000000000\n" + xyz + faces + rows,
+          "element vertex declares 4000000000 rows, which need at least 24000000000 bytes");
+  refused("count.ply", head + "element vertex -3\n" + xyz + faces + rows, "expected a number");
+  refused("type.ply", head + "element vertex 3\nproperty quad x\n" + faces + rows,
+          "property type \"quad\"");
+  refused("open.ply", head + "element vertex 3\n" + xyz, "no end_header");
+  // A binary file's rows at their exact size.
+  std::string bin = "ply\nformat binary_little_endian 1.0\nelement vertex 3\n" + xyz +
+                    "element face 1\nproperty list uchar int vertex_indices\nend_header\n";
+  const float p[9] = {0, 0, 0, 1, 0, 0, 0, 1, 0};
+  bin.append(reinterpret_cast<const char*>(p), sizeof p);
+  const unsigned char n = 3;
+  const std::int32_t f[3] = {0, 1, 2};
+  bin.append(reinterpret_cast<const char*>(&n), 1);
+  bin.append(reinterpret_cast<const char*>(f), sizeof f);
+  write_text(dir.file("ok.ply"), bin);
+  CHECK(mesh::read_mesh(dir.file("ok.ply")).triangles.size() == 1);
+  write_text(dir.file("short.ply"), bin.substr(0, bin.size() - 20));
+  CHECK(error_of([&] { mesh::read_mesh(dir.file("short.ply")); }).find("short.ply") !=
+        std::string::npos);
+}
+
 TEST_CASE("binary glTF: positions with the node transform, normals, UVs flipped to OBJ's v") {
   test::ScratchDir dir;
   std::ofstream(dir.file("t.glb"), std::ios::binary) << tiny_glb();
@@ -240,6 +282,31 @@ TEST_CASE("binary glTF: positions with the node transform, normals, UVs flipped 
   CHECK(m.uvs[2][1] == doctest::Approx(1));
   REQUIRE(m.has_normals());
   CHECK(m.normals[0][2] == doctest::Approx(1));
+}
+
+TEST_CASE("glTF nodes: a cycle or a shared child is refused; a chain of any depth is read") {
+  test::ScratchDir dir;
+  for (const char* nodes :
+       {R"([{"mesh":0,"children":[1]},{"children":[0]}])",
+        R"([{"children":[1,2]},{"children":[2]},{"mesh":0}])", R"([{"mesh":0,"children":[0]}])"}) {
+    CAPTURE(nodes);
+    std::ofstream(dir.file("cycle.glb"), std::ios::binary) << tiny_glb("", nodes);
+    const std::string e = error_of([&] { mesh::read_mesh(dir.file("cycle.glb")); });
+    CHECK(e.find("cycle.glb': node ") != std::string::npos);
+    CHECK(e.find("is reached twice") != std::string::npos);
+  }
+  // 20000 nodes, each the child of the one before, the mesh at the end, moved by each: the
+  // recursion this replaced overflowed the stack.
+  const int depth = 20000;
+  std::string nodes = "[";
+  for (int i = 0; i < depth; ++i)
+    nodes += (i ? "," : "") + std::string(R"({"translation":[0,0,0.001])") +
+             (i + 1 < depth ? R"(,"children":[)" + std::to_string(i + 1) + "]}" : R"(,"mesh":0})");
+  nodes += "]";
+  std::ofstream(dir.file("deep.glb"), std::ios::binary) << tiny_glb("", nodes);
+  const mesh::Mesh m = mesh::read_mesh(dir.file("deep.glb"));
+  REQUIRE(m.triangles.size() == 1);
+  CHECK(m.positions[0][2] == doctest::Approx(depth * 0.001).epsilon(1e-9));
 }
 
 TEST_CASE("compressed glTF is refused with the extension's name; truncated glTF is refused") {

@@ -174,25 +174,39 @@ Mesh read_glb(const std::string& path) {
     }
   };
 
-  std::function<void(int, const Eigen::Matrix4d&)> visit = [&](int node,
-                                                               const Eigen::Matrix4d& parent) {
-    if (node < 0 || std::size_t(node) >= model.nodes.size())
-      throw InputError("mesh::read_glb(): '" + path + "': node " + std::to_string(node) +
-                       " does not exist");
-    const tinygltf::Node& n = model.nodes[std::size_t(node)];
-    const Eigen::Matrix4d world = parent * local_matrix(n);
-    if (n.mesh >= 0) {
-      if (std::size_t(n.mesh) >= model.meshes.size())
+  // The scene's nodes, depth first with an explicit stack (no recursion whose depth the file
+  // chooses), each node once: glTF's nodes form disjoint trees, and a node reached again is a
+  // cycle or a shared child, which the file may not have.
+  std::vector<char> reached(model.nodes.size(), 0);
+  const auto visit = [&](int root) {
+    std::vector<std::pair<int, Eigen::Matrix4d>> stack;
+    stack.emplace_back(root, Eigen::Matrix4d::Identity());
+    while (!stack.empty()) {
+      const auto [node, parent] = stack.back();
+      stack.pop_back();
+      if (node < 0 || std::size_t(node) >= model.nodes.size())
         throw InputError("mesh::read_glb(): '" + path + "': node " + std::to_string(node) +
-                         " uses a missing mesh");
-      for (const auto& p : model.meshes[std::size_t(n.mesh)].primitives) add_primitive(p, world);
+                         " does not exist");
+      if (reached[std::size_t(node)])
+        throw InputError("mesh::read_glb(): '" + path + "': node " + std::to_string(node) +
+                         " is reached twice (a cycle, or a child of two nodes); expected the "
+                         "scene's nodes to form trees");
+      reached[std::size_t(node)] = 1;
+      const tinygltf::Node& n = model.nodes[std::size_t(node)];
+      const Eigen::Matrix4d world = parent * local_matrix(n);
+      if (n.mesh >= 0) {
+        if (std::size_t(n.mesh) >= model.meshes.size())
+          throw InputError("mesh::read_glb(): '" + path + "': node " + std::to_string(node) +
+                           " uses a missing mesh");
+        for (const auto& p : model.meshes[std::size_t(n.mesh)].primitives) add_primitive(p, world);
+      }
+      // Children in their order: the last pushed is taken first.
+      for (auto c = n.children.rbegin(); c != n.children.rend(); ++c) stack.emplace_back(*c, world);
     }
-    for (int c : n.children) visit(c, world);
   };
   const int scene = model.defaultScene >= 0 ? model.defaultScene : 0;
   if (std::size_t(scene) < model.scenes.size()) {
-    for (int node : model.scenes[std::size_t(scene)].nodes)
-      visit(node, Eigen::Matrix4d::Identity());
+    for (int node : model.scenes[std::size_t(scene)].nodes) visit(node);
   }
   if (mesh.triangles.empty())  // no scene, or a scene without meshes: every mesh, untransformed
     for (const auto& m : model.meshes)

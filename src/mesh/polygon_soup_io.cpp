@@ -10,11 +10,15 @@
 #include "furrow/map/input_file.hpp"
 #include "furrow/mesh/mesh_io.hpp"
 #include "mesh_triangulate.hpp"
+#include "ply_header.hpp"
 
 namespace furrow::mesh {
 
 Mesh read_ply_or_off(const std::string& path, MeshFormat format) {
   map::require_input_file("mesh::read_ply_or_off()", path);
+  // Our own look at a PLY header first: CGAL's reader crashes on some, and reserves memory for
+  // any count they declare.
+  if (format == MeshFormat::ply) detail::check_ply_header(path);
   using Point = CGAL::Simple_cartesian<double>::Point_3;
   std::vector<Point> points;
   std::vector<std::vector<std::size_t>> polygons;
