@@ -209,7 +209,8 @@ TEST_CASE("the shared faces bake in the atlas and in their own UVs") {
   // Its forehead ends below the temples: the border patches it does not reach are left out
   // (and reported), never an inner one, which would be an error.
   CHECK(cm.report.missing_patches.size() < 4);
-  for (std::size_t p : cm.report.missing_patches) CHECK(t.patches[p].region == "brow");
+  // face68's regions have a left and a right side: brow_l and brow_r are the brow's.
+  for (std::size_t p : cm.report.missing_patches) CHECK(t.patches[p].region.rfind("brow_", 0) == 0);
   mesh::BakeOptions om;
   om.size = 256;
   CHECK(double(mesh::bake(cm, t, om, "MediaPipe").covered) / (256.0 * 256.0) > 0.5);
