@@ -196,17 +196,14 @@ PreparedJob prepare_job(const ops::Target& target, const Job& job, const JobCall
   p.setup = in_span(ex, "transfer the shapes", work,
                     [&] { return prepare_transfer(std::move(sources)); });
   {
-    std::size_t bytes = 0, dense = 0;
+    std::size_t bytes = 0;
     TileCount tiles;
     for (const auto& d : p.setup.details) {
       bytes += d.bytes();
       const TileCount c = tile_count(d);
       tiles.kept += c.kept;
       tiles.total += c.total;
-      for (const auto* v : {&d.sparse_details, &d.sparse_frames})
-        for (const auto& m : *v)
-          dense += std::size_t(m.width()) * std::size_t(m.height()) * std::size_t(m.channels()) *
-                   map::bytes_per_channel(m.precision());
+      tiles.dense_bytes += c.dense_bytes;
     }
     char buf[320];
     int n = std::snprintf(
@@ -219,7 +216,7 @@ PreparedJob prepare_job(const ops::Target& target, const Job& job, const JobCall
                     " by tiles: %zu of %zu stored (%.0f%%), the rest within %g degrees; dense "
                     "%.0f MB",
                     tiles.kept, tiles.total, 100.0 * double(tiles.kept) / double(tiles.total),
-                    sources_bound, double(dense) / 1e6);
+                    sources_bound, double(tiles.dense_bytes) / 1e6);
     say(callbacks, buf);
   }
   say(callbacks, std::to_string(names.size()) + " shape(s) transferred " +

@@ -61,6 +61,8 @@ TileCount tile_count(const DetailMaps& maps) {
     for (const auto& m : *v) {
       c.kept += m.tiles_kept();
       c.total += m.tiles();
+      c.dense_bytes += std::size_t(m.width()) * std::size_t(m.height()) *
+                       std::size_t(m.channels()) * map::bytes_per_channel(m.precision());
     }
   return c;
 }

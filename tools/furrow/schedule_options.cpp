@@ -79,14 +79,9 @@ void DeviceOptions::open() {
   map::set_exr_threads(n);
   // One device, or several of one kind (--device 0,1 or all): the executor places work on
   // each, a take's frames whole on one device each; the first one's profile holds for all.
-  const std::string selector = opencl::device_selector(device);
-  if (selector.find(',') != std::string::npos || selector == "all") {
-    const auto all = opencl::list_devices();
-    for (int index : opencl::select_devices(all, selector))
-      m_runtimes.push_back(std::make_unique<opencl::Runtime>(all.at(std::size_t(index))));
-  } else {
-    m_runtimes.push_back(std::make_unique<opencl::Runtime>(opencl::RuntimeOptions{device, ""}));
-  }
+  const auto all = opencl::list_devices();
+  for (int index : opencl::select_devices(all, opencl::device_selector(device)))
+    m_runtimes.push_back(std::make_unique<opencl::Runtime>(all.at(std::size_t(index))));
   m_runtime = m_runtimes.front().get();
 
   // The schedule and numerics: each option given wins, then the device's profile, then the

@@ -28,6 +28,7 @@ DetailMaps dense_details(const DetailMaps& maps);
 // Tiles stored and tiles in all, over the maps' scales (0, 0 when held densely).
 struct TileCount {
   std::size_t kept = 0, total = 0;
+  std::size_t dense_bytes = 0;  // what the tiled maps would take held densely
 };
 TileCount tile_count(const DetailMaps& maps);
 
