@@ -9,6 +9,8 @@ endif()
 option(FURROW_BUILD_TESTS "Build the doctest suite (run by ctest)" ON)
 option(FURROW_BUILD_BENCHMARKS "Build benchmarks/ (needs OpenCV)" OFF)
 set(FURROW_SANITIZE "" CACHE STRING "Sanitizers, e.g. address,undefined")
+option(FURROW_FUZZ "Build the libFuzzer targets of tests/fuzz (clang), with the whole build \
+instrumented for their coverage; meant beside FURROW_SANITIZE=address,undefined" OFF)
 
 set(CMAKE_CXX_STANDARD 17)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -21,6 +23,13 @@ include(GNUInstallDirs)
 if(FURROW_SANITIZE)
   add_compile_options(-fsanitize=${FURROW_SANITIZE} -fno-omit-frame-pointer -fno-sanitize-recover=all)
   add_link_options(-fsanitize=${FURROW_SANITIZE})
+endif()
+if(FURROW_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    message(FATAL_ERROR "FURROW_FUZZ needs clang (libFuzzer): -DCMAKE_CXX_COMPILER=clang++")
+  endif()
+  # Coverage for libFuzzer in every library; only the fuzz targets link its main.
+  add_compile_options(-fsanitize=fuzzer-no-link)
 endif()
 
 find_package(OpenCL REQUIRED)
@@ -100,7 +109,7 @@ furrow_layer(map
   SOURCES src/map/map.cpp src/map/atomic_file.cpp
           src/map/exr_channels.cpp src/map/exr_header.cpp src/map/exr_compression.cpp
           src/map/exr_io.cpp src/map/exr_row_reader.cpp src/map/exr_tile_writer.cpp
-          src/map/image_io.cpp
+          src/map/image_io.cpp src/map/input_limits.cpp
           src/map/map_info.cpp src/map/sparse_map.cpp src/map/tile_grid.cpp
   PRIVATE_DEPS OpenEXR::OpenEXR Imath::Imath PNG::PNG JPEG::JPEG)
 
@@ -127,7 +136,7 @@ add_custom_command(
 # CGAL and Eigen stay inside src/mesh/*.cpp (a few files), so that a clean build stays quick.
 furrow_layer(mesh
   SOURCES src/mesh/mesh.cpp src/mesh/mesh_triangulate.cpp src/mesh/mesh_io.cpp
-          src/mesh/polygon_soup_io.cpp src/mesh/ply_header.cpp src/mesh/gltf_io.cpp src/mesh/face_template.cpp
+          src/mesh/polygon_soup_io.cpp src/mesh/ply_header.cpp src/mesh/off_reader.cpp src/mesh/gltf_io.cpp src/mesh/face_template.cpp
           src/mesh/surface_point.cpp src/mesh/landmarks.cpp src/mesh/align.cpp src/mesh/disk_parameterize.cpp
           src/mesh/template_overlay.cpp src/mesh/pocket_cut.cpp src/mesh/bake.cpp src/mesh/texel_binding.cpp src/mesh/deformation_transfer.cpp
           src/mesh/correspondence.cpp src/mesh/correspondence_check.cpp src/mesh/correspondence_io.cpp src/mesh/patch_parameterize.cpp

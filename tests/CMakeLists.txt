@@ -47,6 +47,7 @@ add_executable(furrow_tests
   test_tuning_profile.cpp
   test_tune.cpp
   test_job.cpp
+  test_input_limits.cpp
 )
 target_link_libraries(furrow_tests PRIVATE furrow::furrow doctest::doctest furrow_warnings
                       OpenEXR::OpenEXR PNG::PNG nlohmann_json::nlohmann_json)
@@ -160,3 +161,8 @@ set_tests_properties(cli.contract PROPERTIES PASS_REGULAR_EXPRESSION "cli contra
 add_test(NAME docs.references
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/check_doc_references.sh ${PROJECT_SOURCE_DIR})
 set_tests_properties(docs.references PROPERTIES PASS_REGULAR_EXPRESSION "doc references: ok")
+
+# The fuzz targets and their smoke runs (FURROW_FUZZ=ON, README "Fuzzing").
+if(FURROW_FUZZ)
+  add_subdirectory(fuzz)
+endif()

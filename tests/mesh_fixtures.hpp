@@ -3,6 +3,7 @@
 #pragma once
 
 #include <cmath>
+#include <cstdint>
 #include <string>
 
 #include "furrow/mesh/face_template.hpp"
@@ -65,6 +66,47 @@ inline mesh::FaceTemplate grid_template() {
       t.patches.push_back({{at(i, j), at(i + 1, j + 1), at(i, j + 1)}, region, masked});
     }
   return t;
+}
+
+// A binary glTF with one triangle (positions, normals, UVs, 16-bit indices), built by hand so
+// that the test needs no writer; `extra` goes into the JSON's top level.
+inline std::string tiny_glb(const std::string& extra = "",
+                            const std::string& nodes = R"([{"mesh":0,"translation":[0,0,5]}])") {
+  const float pos[9] = {0, 0, 0, 1, 0, 0, 0, 1, 0};
+  const float nrm[9] = {0, 0, 1, 0, 0, 1, 0, 0, 1};
+  const float uv[6] = {0, 1, 1, 1, 0, 0};
+  const std::uint16_t idx[4] = {0, 1, 2, 0};  // padded to 4 bytes
+  std::string bin;
+  bin.append(reinterpret_cast<const char*>(pos), sizeof pos);
+  bin.append(reinterpret_cast<const char*>(nrm), sizeof nrm);
+  bin.append(reinterpret_cast<const char*>(uv), sizeof uv);
+  bin.append(reinterpret_cast<const char*>(idx), sizeof idx);
+  std::string json =
+      R"({"asset":{"version":"2.0"},"scene":0,"scenes":[{"nodes":[0]}],"nodes":)" + nodes +
+      ","
+      R"("meshes":[{"primitives":[{"attributes":{"POSITION":0,"NORMAL":1,"TEXCOORD_0":2},"indices":3}]}],)"
+      R"("buffers":[{"byteLength":)" +
+      std::to_string(bin.size()) +
+      R"(}],)"
+      R"("bufferViews":[{"buffer":0,"byteOffset":0,"byteLength":36},{"buffer":0,"byteOffset":36,"byteLength":36},)"
+      R"({"buffer":0,"byteOffset":72,"byteLength":24},{"buffer":0,"byteOffset":96,"byteLength":6}],)"
+      R"("accessors":[{"bufferView":0,"componentType":5126,"count":3,"type":"VEC3","min":[0,0,0],"max":[1,1,0]},)"
+      R"({"bufferView":1,"componentType":5126,"count":3,"type":"VEC3"},)"
+      R"({"bufferView":2,"componentType":5126,"count":3,"type":"VEC2"},)"
+      R"({"bufferView":3,"componentType":5123,"count":3,"type":"SCALAR"}])" +
+      extra + "}";
+  while (json.size() % 4) json += ' ';
+  std::string out = "glTF";
+  const auto u32 = [&](std::uint32_t v) { out.append(reinterpret_cast<const char*>(&v), 4); };
+  u32(2);
+  u32(std::uint32_t(12 + 8 + json.size() + 8 + bin.size()));
+  u32(std::uint32_t(json.size()));
+  out += "JSON";
+  out += json;
+  u32(std::uint32_t(bin.size()));
+  out.append("BIN\0", 4);
+  out += bin;
+  return out;
 }
 
 }  // namespace furrow::test

@@ -28,47 +28,6 @@ std::string error_of(const std::function<void()>& fn) {
   return "";
 }
 
-// A binary glTF with one triangle (positions, normals, UVs, 16-bit indices), built by hand so
-// that the test needs no writer; `extra` goes into the JSON's top level.
-std::string tiny_glb(const std::string& extra = "",
-                     const std::string& nodes = R"([{"mesh":0,"translation":[0,0,5]}])") {
-  const float pos[9] = {0, 0, 0, 1, 0, 0, 0, 1, 0};
-  const float nrm[9] = {0, 0, 1, 0, 0, 1, 0, 0, 1};
-  const float uv[6] = {0, 1, 1, 1, 0, 0};
-  const std::uint16_t idx[4] = {0, 1, 2, 0};  // padded to 4 bytes
-  std::string bin;
-  bin.append(reinterpret_cast<const char*>(pos), sizeof pos);
-  bin.append(reinterpret_cast<const char*>(nrm), sizeof nrm);
-  bin.append(reinterpret_cast<const char*>(uv), sizeof uv);
-  bin.append(reinterpret_cast<const char*>(idx), sizeof idx);
-  std::string json =
-      R"({"asset":{"version":"2.0"},"scene":0,"scenes":[{"nodes":[0]}],"nodes":)" + nodes +
-      ","
-      R"("meshes":[{"primitives":[{"attributes":{"POSITION":0,"NORMAL":1,"TEXCOORD_0":2},"indices":3}]}],)"
-      R"("buffers":[{"byteLength":)" +
-      std::to_string(bin.size()) +
-      R"(}],)"
-      R"("bufferViews":[{"buffer":0,"byteOffset":0,"byteLength":36},{"buffer":0,"byteOffset":36,"byteLength":36},)"
-      R"({"buffer":0,"byteOffset":72,"byteLength":24},{"buffer":0,"byteOffset":96,"byteLength":6}],)"
-      R"("accessors":[{"bufferView":0,"componentType":5126,"count":3,"type":"VEC3","min":[0,0,0],"max":[1,1,0]},)"
-      R"({"bufferView":1,"componentType":5126,"count":3,"type":"VEC3"},)"
-      R"({"bufferView":2,"componentType":5126,"count":3,"type":"VEC2"},)"
-      R"({"bufferView":3,"componentType":5123,"count":3,"type":"SCALAR"}])" +
-      extra + "}";
-  while (json.size() % 4) json += ' ';
-  std::string out = "glTF";
-  const auto u32 = [&](std::uint32_t v) { out.append(reinterpret_cast<const char*>(&v), 4); };
-  u32(2);
-  u32(std::uint32_t(12 + 8 + json.size() + 8 + bin.size()));
-  u32(std::uint32_t(json.size()));
-  out += "JSON";
-  out += json;
-  u32(std::uint32_t(bin.size()));
-  out.append("BIN\0", 4);
-  out += bin;
-  return out;
-}
-
 }  // namespace
 
 TEST_CASE("OBJ round trip keeps positions, per-corner UVs and normals") {
@@ -207,7 +166,8 @@ TEST_CASE("a malformed OBJ names the file and the line") {
 }
 
 TEST_CASE(
-    "PLY and OFF read through CGAL, quads triangulated; malformed files give the byte offset") {
+    "PLY read through CGAL and OFF through furrow's reader, quads triangulated; malformed files "
+    "give the byte offset or the line") {
   test::ScratchDir dir;
   write_text(dir.file("q.off"), "OFF\n4 1 0\n0 0 0\n1 0 0\n1 1 0\n0 1 0\n4 0 1 2 3\n");
   const mesh::Mesh off = mesh::read_mesh(dir.file("q.off"));
@@ -221,12 +181,28 @@ TEST_CASE(
   const mesh::Mesh ply = mesh::read_mesh(dir.file("t.ply"));
   CHECK(ply.positions.size() == 3);
   CHECK(ply.triangles.size() == 1);
-  write_text(dir.file("bad.off"), "OFF\n4 1 0\n0 0 0\n1 0 zero\n");
-  const std::string e = error_of([&] { mesh::read_mesh(dir.file("bad.off")); });
-  CHECK(e.find("bad.off") != std::string::npos);
-  CHECK(e.find("byte") != std::string::npos);
+  write_text(dir.file("bad.off"), "OFF\n4 1 0\n0 0 0\n1 0 zero\n1 1 0\n0 1 0\n4 0 1 2 3\n");
+  CHECK(error_of([&] { mesh::read_mesh(dir.file("bad.off")); }) ==
+        "mesh::read_off(): '" + dir.file("bad.off") +
+            "' line 4: vertex 1 coordinate 3 is \"zero\", expected a finite number");
   write_text(dir.file("range.off"), "OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 7\n");
-  CHECK(!error_of([&] { mesh::read_mesh(dir.file("range.off")); }).empty());
+  CHECK(error_of([&] { mesh::read_mesh(dir.file("range.off")); }) ==
+        "mesh::read_off(): '" + dir.file("range.off") +
+            "' line 6: face 0 uses vertex \"7\", expected a whole number below 3");
+  // Colours, normals and comments as OFF writers put them; the counts on the keyword's line.
+  write_text(dir.file("c.off"),
+             "COFF 3 1 0\n# colours\n0 0 0 255 0 0 255\n1 0 0 0 255 0 255\n0 1 0 0 0 255 "
+             "255\n3 0 1 2 0.5 0.5 0.5\n");
+  CHECK(mesh::read_mesh(dir.file("c.off")).triangles.size() == 1);
+  // What made CGAL's OFF scanner read past its buffer (tests/fuzz, fuzz_off) and a count the
+  // file cannot hold.
+  write_text(dir.file("fuzz.off"), "COFF\n# a co 0  c 0 2nt\n3 1   0 11  0\n3 1 2\n");
+  CHECK(error_of([&] { mesh::read_mesh(dir.file("fuzz.off")); }).find("is not the counts") !=
+        std::string::npos);
+  write_text(dir.file("huge.off"), "OFF\n100000000 1 0\n0 0 0\n");
+  CHECK(error_of([&] {
+          mesh::read_mesh(dir.file("huge.off"));
+        }).find("declares 100000000 vertices and 1 faces, more than its") != std::string::npos);
 }
 
 TEST_CASE("a PLY header is checked before CGAL reads it: order, counts against the file's bytes") {
@@ -247,8 +223,16 @@ TEST_CASE("a PLY header is checked before CGAL reads it: order, counts against t
   // 10^12 vertices declared in a tiny file: refused before anything is reserved.
   refused("huge.ply", head + "element vertex 1000000000000\n" + xyz + faces + rows,
           "expected at most 4294967295");
-  refused("many.ply", head + "element vertex 4000000000\n" + xyz + faces + rows,
-          "element vertex declares 4000000000 rows, which need at least 24000000000 bytes");
+  refused("many.ply", head + "element vertex 100000000\n" + xyz + faces + rows,
+          "element vertex declares 100000000 rows, which need at least 600000000 bytes");
+  refused("limit.ply", head + "element vertex 4000000000\n" + xyz + faces + rows,
+          "element vertex's count is 4000000000, above the limit of 134217728 (raise it with "
+          "--limits mesh_elements=N");
+  // CGAL's reader takes positions as float or double only.
+  refused("short.ply",
+          head + "element vertex 3\nproperty int16 x\nproperty float y\nproperty float z\n" +
+              faces + rows,
+          "line 4: vertex property x of type \"int16\", expected float or double");
   refused("count.ply", head + "element vertex -3\n" + xyz + faces + rows, "expected a number");
   refused("type.ply", head + "element vertex 3\nproperty quad x\n" + faces + rows,
           "property type \"quad\"");
@@ -271,7 +255,7 @@ TEST_CASE("a PLY header is checked before CGAL reads it: order, counts against t
 
 TEST_CASE("binary glTF: positions with the node transform, normals, UVs flipped to OBJ's v") {
   test::ScratchDir dir;
-  std::ofstream(dir.file("t.glb"), std::ios::binary) << tiny_glb();
+  std::ofstream(dir.file("t.glb"), std::ios::binary) << test::tiny_glb();
   const mesh::Mesh m = mesh::read_mesh(dir.file("t.glb"));
   REQUIRE(m.positions.size() == 3);
   REQUIRE(m.triangles.size() == 1);
@@ -290,7 +274,7 @@ TEST_CASE("glTF nodes: a cycle or a shared child is refused; a chain of any dept
        {R"([{"mesh":0,"children":[1]},{"children":[0]}])",
         R"([{"children":[1,2]},{"children":[2]},{"mesh":0}])", R"([{"mesh":0,"children":[0]}])"}) {
     CAPTURE(nodes);
-    std::ofstream(dir.file("cycle.glb"), std::ios::binary) << tiny_glb("", nodes);
+    std::ofstream(dir.file("cycle.glb"), std::ios::binary) << test::tiny_glb("", nodes);
     const std::string e = error_of([&] { mesh::read_mesh(dir.file("cycle.glb")); });
     CHECK(e.find("cycle.glb': node ") != std::string::npos);
     CHECK(e.find("is reached twice") != std::string::npos);
@@ -303,7 +287,7 @@ TEST_CASE("glTF nodes: a cycle or a shared child is refused; a chain of any dept
     nodes += (i ? "," : "") + std::string(R"({"translation":[0,0,0.001])") +
              (i + 1 < depth ? R"(,"children":[)" + std::to_string(i + 1) + "]}" : R"(,"mesh":0})");
   nodes += "]";
-  std::ofstream(dir.file("deep.glb"), std::ios::binary) << tiny_glb("", nodes);
+  std::ofstream(dir.file("deep.glb"), std::ios::binary) << test::tiny_glb("", nodes);
   const mesh::Mesh m = mesh::read_mesh(dir.file("deep.glb"));
   REQUIRE(m.triangles.size() == 1);
   CHECK(m.positions[0][2] == doctest::Approx(depth * 0.001).epsilon(1e-9));
@@ -311,11 +295,11 @@ TEST_CASE("glTF nodes: a cycle or a shared child is refused; a chain of any dept
 
 TEST_CASE("compressed glTF is refused with the extension's name; truncated glTF is refused") {
   test::ScratchDir dir;
-  std::ofstream(dir.file("draco.glb"), std::ios::binary) << tiny_glb(
+  std::ofstream(dir.file("draco.glb"), std::ios::binary) << test::tiny_glb(
       R"(,"extensionsUsed":["KHR_draco_mesh_compression"],"extensionsRequired":["KHR_draco_mesh_compression"])");
   const std::string e = error_of([&] { mesh::read_mesh(dir.file("draco.glb")); });
   CHECK(e.find("KHR_draco_mesh_compression") != std::string::npos);
-  const std::string whole = tiny_glb();
+  const std::string whole = test::tiny_glb();
   std::ofstream(dir.file("cut.glb"), std::ios::binary) << whole.substr(0, whole.size() / 2);
   CHECK(error_of([&] { mesh::read_mesh(dir.file("cut.glb")); }).find("cut.glb") !=
         std::string::npos);

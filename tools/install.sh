@@ -8,6 +8,9 @@
 #   FURROW_BENCHMARKS=1 bash tools/install.sh   # also the benchmarks (adds OpenCV)
 #   BUILD_DIR=build-clang CMAKE_ARGS="-DCMAKE_CXX_COMPILER=clang++" bash tools/install.sh
 #                                    # a clang build (adds clang; CXX=clang++ works too)
+#   BUILD_DIR=build-clang CMAKE_ARGS="-DCMAKE_CXX_COMPILER=clang++ -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+#     -DFURROW_SANITIZE=address,undefined -DFURROW_FUZZ=ON" bash tools/install.sh
+#                                    # CI's clang build: sanitizers and the fuzz targets
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -20,7 +23,9 @@ packages=(
 )
 if [ "${FURROW_BENCHMARKS:-0}" = 1 ]; then packages+=(libopencv-dev); fi
 # A compiler asked for by name: clang through CXX or CMAKE_CXX_COMPILER in CMAKE_ARGS.
-case "${CXX:-} ${CMAKE_ARGS:-}" in *clang*) packages+=(clang) ;; esac
+# (its sanitizer and libFuzzer runtimes, and llvm-symbolizer for readable reports, are only
+# recommended by Debian's clang, which --no-install-recommends leaves out).
+case "${CXX:-} ${CMAKE_ARGS:-}" in *clang*) packages+=(clang libclang-rt-dev llvm) ;; esac
 
 missing=()
 for p in "${packages[@]}"; do

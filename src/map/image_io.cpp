@@ -15,21 +15,36 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <memory>
 #include <vector>
 
 #include "furrow/error.hpp"
 #include "furrow/map/atomic_file.hpp"
 #include "furrow/map/exr_io.hpp"
 #include "furrow/map/input_file.hpp"
+#include "furrow/map/input_limits.hpp"
 
 namespace furrow::map {
 
 namespace {
 
+// Bytes left uninitialized until a codec writes them: the pages of a file's rows cost memory
+// only as they are decoded, so a file that declares more than it holds fails before.
+class Samples {
+ public:
+  void resize(std::size_t size) { m_bytes.reset(new unsigned char[size]); }
+  unsigned char* data() { return m_bytes.get(); }
+  unsigned char operator[](std::size_t i) const { return m_bytes[i]; }
+  unsigned char& operator[](std::size_t i) { return m_bytes[i]; }
+
+ private:
+  std::unique_ptr<unsigned char[]> m_bytes;
+};
+
 // 8- or 16-bit samples, interleaved, as the codecs hand them over (16-bit: big-endian pairs).
 struct Decoded {
   int width = 0, height = 0, channels = 0, bit_depth = 0;
-  std::vector<unsigned char> bytes;
+  Samples bytes;
   std::vector<unsigned char*> rows;
 };
 
@@ -46,6 +61,34 @@ std::FILE* open_for_reading(const char* fn, const std::string& path, FileCloser&
     throw InputError(std::string(fn) + ": cannot open '" + path + "': " + std::strerror(errno));
   }
   return closer.fp;
+}
+
+// What a file may declare (map/input_limits.hpp), checked once its header is read and before
+// any memory is reserved for its texels.
+struct SizeCheck {
+  const char* fn;
+  const std::string& path;
+  std::uint64_t file_bytes;
+};
+
+void check_image_size(const SizeCheck& c, std::uint64_t width, std::uint64_t height) {
+  const InputLimits limits = input_limits();
+  check_limit(c.fn, c.path, "the width", width, limits.image_side, "image_side");
+  check_limit(c.fn, c.path, "the height", height, limits.image_side, "image_side");
+  check_limit(c.fn, c.path, "width x height", width * height, limits.texels, "texels");
+}
+
+// A PNG's rows are deflated: zlib expands a byte into at most 1032, so a file of B bytes holds
+// at most 1032 B bytes of filtered rows, whatever its header says.
+void check_png_data(const SizeCheck& c, std::uint64_t width, std::uint64_t height,
+                    std::uint64_t bits_per_texel) {
+  const std::uint64_t rows_bytes = height * (1 + (width * bits_per_texel + 7) / 8);
+  if (rows_bytes / 1032 > c.file_bytes)
+    throw InputError(std::string(c.fn) + ": '" + c.path + "' declares " + std::to_string(width) +
+                     " x " + std::to_string(height) + " texels (" + std::to_string(rows_bytes) +
+                     " bytes of rows), more than its " + std::to_string(c.file_bytes) +
+                     " bytes can hold at deflate's largest ratio of 1032; expected a whole PNG "
+                     "file (truncated?)");
 }
 
 // ---- PNG -----------------------------------------------------------------------------------
@@ -74,13 +117,22 @@ struct PngReader {
   }
 };
 
-bool decode_png(PngReader& r, std::FILE* fp, Decoded& out) {
+bool decode_png(PngReader& r, std::FILE* fp, Decoded& out, const SizeCheck& check) {
   if (setjmp(r.err.jump) != 0) return false;
   png_init_io(r.png, fp);
+  // libpng's own limits: IHDR's sides (ours are checked below, with their names), and the
+  // memory one ancillary chunk may take (a zTXt or iCCP declaring gigabytes).
+  png_set_user_limits(r.png, 0x7fffffff, 0x7fffffff);
+  png_set_chunk_malloc_max(r.png, png_alloc_size_t(input_limits().attribute_bytes));
+  png_set_chunk_cache_max(r.png, 1000);
   png_read_info(r.png, r.info);
   png_uint_32 width = 0, height = 0;
   int depth = 0, color = 0, interlace = 0;
   png_get_IHDR(r.png, r.info, &width, &height, &depth, &color, &interlace, nullptr, nullptr);
+  // Throws (no libpng call is in progress, and nothing here has a destructor to skip).
+  check_image_size(check, width, height);
+  check_png_data(check, width, height,
+                 std::uint64_t(png_get_channels(r.png, r.info)) * std::uint64_t(depth));
   // Palette to RGB, grey below 8 bits to 8, tRNS to an alpha channel.
   png_set_expand(r.png);
   if (interlace != PNG_INTERLACE_NONE) png_set_interlace_handling(r.png);
@@ -109,7 +161,9 @@ void read_png(const char* fn, const std::string& path, Decoded& out) {
     throw InternalError(std::string(fn) + ": libpng could not start reading '" + path +
                         "' (out of memory?)");
   }
-  if (!decode_png(r, fp, out)) {
+  std::error_code ec;
+  const SizeCheck check{fn, path, std::uint64_t(std::filesystem::file_size(path, ec))};
+  if (!decode_png(r, fp, out, check)) {
     throw InputError(std::string(fn) + ": cannot read '" + path +
                      "' (truncated or corrupt PNG file): " + r.err.message);
   }
@@ -154,7 +208,7 @@ struct JpegReader {
 
 enum class JpegResult { ok, failed, cmyk };
 
-JpegResult decode_jpeg(JpegReader& r, std::FILE* fp, Decoded& out) {
+JpegResult decode_jpeg(JpegReader& r, std::FILE* fp, Decoded& out, const SizeCheck& check) {
   r.cinfo.err = jpeg_std_error(&r.err.mgr);
   r.err.mgr.error_exit = furrow_jpeg_error_exit;
   r.err.mgr.emit_message = furrow_jpeg_emit_message;
@@ -162,6 +216,11 @@ JpegResult decode_jpeg(JpegReader& r, std::FILE* fp, Decoded& out) {
   jpeg_create_decompress(&r.cinfo);
   jpeg_stdio_src(&r.cinfo, fp);
   jpeg_read_header(&r.cinfo, TRUE);
+  check_image_size(check, r.cinfo.image_width, r.cinfo.image_height);
+  // libjpeg's own memory (a progressive file's coefficients, 2 bytes a sample) at most what an
+  // image of the texel limit needs, with room for its tables.
+  r.cinfo.mem->max_memory_to_use = long(std::min<std::uint64_t>(
+      input_limits().texels * 8 + (std::uint64_t(64) << 20), std::uint64_t(1) << 62));
   if (r.cinfo.jpeg_color_space == JCS_CMYK || r.cinfo.jpeg_color_space == JCS_YCCK) {
     return JpegResult::cmyk;
   }
@@ -176,6 +235,8 @@ JpegResult decode_jpeg(JpegReader& r, std::FILE* fp, Decoded& out) {
   while (r.cinfo.output_scanline < r.cinfo.output_height) {
     JSAMPROW row = out.bytes.data() + std::size_t(r.cinfo.output_scanline) * row_bytes;
     jpeg_read_scanlines(&r.cinfo, &row, 1);
+    // A truncated file decodes on as grey, with a warning: stop at the first.
+    if (r.err.data_lost) return JpegResult::failed;
   }
   jpeg_finish_decompress(&r.cinfo);
   return r.err.data_lost ? JpegResult::failed : JpegResult::ok;
@@ -185,7 +246,9 @@ void read_jpeg(const char* fn, const std::string& path, Decoded& out) {
   FileCloser closer;
   std::FILE* fp = open_for_reading(fn, path, closer);
   JpegReader r;
-  switch (decode_jpeg(r, fp, out)) {
+  std::error_code ec;
+  const SizeCheck check{fn, path, std::uint64_t(std::filesystem::file_size(path, ec))};
+  switch (decode_jpeg(r, fp, out, check)) {
     case JpegResult::ok:
       return;
     case JpegResult::cmyk:

@@ -17,6 +17,7 @@
 #include <numeric>
 #include <sstream>
 
+#include "exr_header.hpp"
 #include "furrow/error.hpp"
 #include "furrow/map/exr_io.hpp"
 #include "furrow/map/image_io.hpp"
@@ -152,6 +153,7 @@ MapInfo inspect_exr(const std::string& path) {
   MapInfo info;
   info.path = path;
   info.format = "exr";
+  detail::check_exr_file("map::inspect_map()", path);
   try {
     Imf::MultiPartInputFile file(path.c_str());
     for (int p = 0; p < file.parts(); ++p) {

@@ -4,10 +4,12 @@
 
 #include <Eigen/Dense>
 #include <cstring>
+#include <filesystem>
 #include <functional>
 
 #include "furrow/error.hpp"
 #include "furrow/map/input_file.hpp"
+#include "furrow/map/input_limits.hpp"
 #include "furrow/mesh/mesh_io.hpp"
 
 namespace furrow::mesh {
@@ -18,6 +20,43 @@ namespace {
 bool skip_image(tinygltf::Image*, const int, std::string*, std::string*, int, int,
                 const unsigned char*, int, void*) {
   return true;
+}
+
+// The files tinygltf may open: the .glb itself, and buffers or images its URIs name inside the
+// .glb's own folder. A URI is the file's to choose: "/etc/shadow" or "../../x" is refused, and
+// no path is expanded (tinygltf's default runs wordexp on it).
+struct AllowedFolder {
+  std::filesystem::path glb, folder;
+  bool allows(const std::string& file) const {
+    std::error_code ec;
+    const auto f = std::filesystem::weakly_canonical(file, ec);
+    if (ec) return false;
+    if (f == glb) return true;
+    const auto rel = f.lexically_relative(folder);
+    return !rel.empty() && *rel.begin() != "..";
+  }
+};
+bool glb_file_exists(const std::string& file, void* user) {
+  std::error_code ec;
+  return static_cast<AllowedFolder*>(user)->allows(file) &&
+         std::filesystem::is_regular_file(file, ec);
+}
+std::string glb_expand_path(const std::string& file, void*) {
+  return file;
+}
+bool glb_read_file(std::vector<unsigned char>* out, std::string* err, const std::string& file,
+                   void* user) {
+  if (!static_cast<AllowedFolder*>(user)->allows(file)) {
+    if (err)
+      *err += "the file names '" + file + "' outside its own folder, which furrow does not open\n";
+    return false;
+  }
+  return tinygltf::ReadWholeFile(out, err, file, nullptr);
+}
+bool glb_write_file(std::string* err, const std::string&, const std::vector<unsigned char>&,
+                    void*) {
+  if (err) *err += "furrow writes no file while reading a glTF\n";
+  return false;
 }
 
 struct AccessorView {
@@ -48,11 +87,28 @@ AccessorView view_of(const tinygltf::Model& m, int index, const std::string& pat
   const std::size_t elem = std::size_t(v.components) * std::size_t(csize);
   v.stride = bv.byteStride ? bv.byteStride : elem;
   v.count = a.count;
+  // Every sum and product of the file's offsets and counts is checked before it is formed, so
+  // that none wraps into a range that passes (a wrapped end read outside the buffer).
+  const std::size_t size = b.data.size();
+  if (bv.byteOffset > size || bv.byteLength > size - bv.byteOffset)
+    throw fail("has a buffer view of bytes " + std::to_string(bv.byteOffset) + " + " +
+               std::to_string(bv.byteLength) + ", past its buffer (" + std::to_string(size) +
+               " bytes)");
+  if (v.stride < elem)
+    throw fail("has a stride of " + std::to_string(v.stride) + " bytes, expected at least " +
+               std::to_string(elem) + " (one element)");
+  const std::size_t room = bv.byteLength;  // the view's bytes, from its start
+  const bool fits = a.byteOffset <= room &&
+                    (v.count == 0 || (elem <= room - a.byteOffset &&
+                                      (v.count - 1) <= (room - a.byteOffset - elem) / v.stride));
+  if (!fits)
+    throw fail("has " + std::to_string(v.count) + " elements of " + std::to_string(elem) +
+               " bytes every " + std::to_string(v.stride) + " from byte " +
+               std::to_string(a.byteOffset) + " of a buffer view of " + std::to_string(room) +
+               " bytes; expected them inside it");
+  map::check_limit("mesh::read_glb()", path, std::string(what) + " accessor count", v.count,
+                   map::input_limits().mesh_elements, "mesh_elements");
   const std::size_t begin = bv.byteOffset + a.byteOffset;
-  const std::size_t end = v.count ? begin + (v.count - 1) * v.stride + elem : begin;
-  if (end > b.data.size() || end > bv.byteOffset + bv.byteLength)
-    throw fail("reads bytes " + std::to_string(begin) + ".." + std::to_string(end) +
-               " past its buffer (" + std::to_string(b.data.size()) + " bytes)");
   v.data = b.data.data() + begin;
   return v;
 }
@@ -79,6 +135,11 @@ Mesh read_glb(const std::string& path) {
   map::require_input_file("mesh::read_glb()", path);
   tinygltf::TinyGLTF loader;
   loader.SetImageLoader(skip_image, nullptr);
+  std::error_code ec;
+  AllowedFolder allowed{std::filesystem::weakly_canonical(path, ec), {}};
+  allowed.folder = allowed.glb.parent_path();
+  loader.SetFsCallbacks(
+      {glb_file_exists, glb_expand_path, glb_read_file, glb_write_file, &allowed});
   tinygltf::Model model;
   std::string err, warn;
   if (!loader.LoadBinaryFromFile(&model, &err, &warn, path))

@@ -96,33 +96,62 @@ std::vector<std::size_t> face_corner_counts(const std::string& path,
                      " corners were read; expected one face per f line");
   return counts;
 }
-// tinyobjloader reads a coordinate it cannot parse ("nan", "1,5") as 0: every v line's
-// coordinates are checked here to be finite numbers, naming the line.
-void check_vertex_coordinates(const std::string& path) {
+// tinyobjloader reads a coordinate it cannot parse ("nan", "1,5") as 0, and a face index too
+// big for an int wrapped (10^20 became a valid-looking vertex): every v line's coordinates are
+// checked here to be finite numbers, and every f line's indices to be integers from -(2^31-1)
+// to 2^31-1 other than 0, naming the line.
+void check_obj_numbers(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   std::string line;
+  const auto token_at = [&](std::size_t& i) {
+    i = line.find_first_not_of(" \t\r", i);
+    const std::size_t end = i == std::string::npos ? i : line.find_first_of(" \t\r", i);
+    std::string token = i == std::string::npos
+                            ? std::string()
+                            : line.substr(i, end == std::string::npos ? end : end - i);
+    i = end;
+    return token;
+  };
   for (std::size_t line_no = 1; std::getline(in, line); ++line_no) {
     std::size_t i = line.find_first_not_of(" \t");
-    if (i == std::string::npos || line[i] != 'v' || i + 1 >= line.size() ||
+    if (i == std::string::npos || i + 1 >= line.size() ||
         (line[i + 1] != ' ' && line[i + 1] != '\t'))
       continue;
+    const char kind = line[i];
     ++i;
-    for (int k = 0; k < 3; ++k) {
-      i = line.find_first_not_of(" \t\r", i);
-      const std::size_t end = i == std::string::npos ? i : line.find_first_of(" \t\r", i);
-      const std::string token = i == std::string::npos
-                                    ? std::string()
-                                    : line.substr(i, end == std::string::npos ? end : end - i);
-      double v = 0;
-      // from_chars takes no leading '+', which OBJ writers may put.
-      const char* first = token.data() + (token.size() > 1 && token[0] == '+' ? 1 : 0);
-      const auto r = std::from_chars(first, token.data() + token.size(), v);
-      if (token.empty() || r.ec != std::errc() || r.ptr != token.data() + token.size() ||
-          !std::isfinite(v))
-        throw InputError("mesh::read_obj(): '" + path + "' line " + std::to_string(line_no) +
-                         ": coordinate " + std::to_string(k + 1) + " is \"" + token +
-                         "\", expected a finite number");
-      i = end;
+    if (kind == 'v') {
+      for (int k = 0; k < 3; ++k) {
+        const std::string token = token_at(i);
+        double v = 0;
+        // from_chars takes no leading '+', which OBJ writers may put.
+        const char* first = token.data() + (token.size() > 1 && token[0] == '+' ? 1 : 0);
+        const auto r = std::from_chars(first, token.data() + token.size(), v);
+        if (token.empty() || r.ec != std::errc() || r.ptr != token.data() + token.size() ||
+            !std::isfinite(v))
+          throw InputError("mesh::read_obj(): '" + path + "' line " + std::to_string(line_no) +
+                           ": coordinate " + std::to_string(k + 1) + " is \"" + token +
+                           "\", expected a finite number");
+      }
+    } else if (kind == 'f') {
+      for (std::string token = token_at(i); !token.empty(); token = token_at(i)) {
+        if (token == "\\" || token[0] == '#') break;  // a continued line, a comment
+        std::size_t p = 0;
+        while (p <= token.size()) {
+          const std::size_t slash = std::min(token.find('/', p), token.size());
+          const std::string part = token.substr(p, slash - p);
+          long long v = 0;
+          const auto r = std::from_chars(part.data(), part.data() + part.size(), v);
+          // "1//3" leaves the texture index out; the vertex index is never left out.
+          if ((!part.empty() || p == 0) &&
+              (r.ec != std::errc() || r.ptr != part.data() + part.size() || v == 0 ||
+               v > 2147483647LL || v < -2147483647LL))
+            throw InputError("mesh::read_obj(): '" + path + "' line " + std::to_string(line_no) +
+                             ": face index \"" + part + "\" in \"" + token +
+                             "\", expected a whole number from -2147483647 to 2147483647 other "
+                             "than 0");
+          p = slash + 1;
+        }
+      }
     }
   }
 }
@@ -140,7 +169,7 @@ Mesh read_obj(const std::string& path) {
     while (!err.empty() && std::isspace(static_cast<unsigned char>(err.back()))) err.pop_back();
     throw InputError("mesh::read_obj(): '" + path + "': " + (err.empty() ? "unreadable" : err));
   }
-  check_vertex_coordinates(path);
+  check_obj_numbers(path);
   const tinyobj::attrib_t& a = reader.GetAttrib();
   Mesh mesh;
   mesh.positions.resize(a.vertices.size() / 3);

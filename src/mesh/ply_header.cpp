@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "furrow/error.hpp"
+#include "furrow/map/input_limits.hpp"
 
 namespace furrow::mesh::detail {
 namespace {
@@ -77,6 +78,8 @@ void check_ply_header(const std::string& path) {
       if (e.count > 0xffffffffull)
         fail(at + "element " + e.name + " declares " + count + " rows, expected at most " +
              "4294967295");
+      map::check_limit("mesh::read_ply_or_off()", path, "element " + e.name + "'s count", e.count,
+                       map::input_limits().mesh_elements, "mesh_elements");
       elements.push_back(e);
     } else if (word == "property") {
       if (elements.empty()) fail(at + "a property before any element, expected an element first");
@@ -92,6 +95,14 @@ void check_ply_header(const std::string& path) {
       } else {
         if (!binary_size(type))
           fail(at + "property type \"" + type + "\", expected a PLY scalar type");
+        // CGAL's reader takes a vertex position as float or double only (another type was a
+        // null dereference inside it, tests/fuzz fuzz_ply).
+        std::string name;
+        words >> name;
+        if (elements.back().name == "vertex" && (name == "x" || name == "y" || name == "z") &&
+            type != "float" && type != "float32" && type != "double" && type != "float64")
+          fail(at + "vertex property " + name + " of type \"" + type +
+               "\", expected float or double");
         elements.back().min_row_bytes += binary ? std::uint64_t(binary_size(type)) : 2;
       }
     } else if (word == "end_header") {

@@ -1,6 +1,5 @@
-// PLY and OFF through CGAL's polygon-soup readers (positions and polygons; per-vertex extras
-// such as colours are ignored).
-#include <CGAL/IO/OFF.h>
+// PLY through CGAL's polygon-soup reader, OFF through furrow's own (off_reader.hpp says why):
+// positions and polygons; per-vertex extras such as colours are ignored.
 #include <CGAL/IO/PLY.h>
 #include <CGAL/Simple_cartesian.h>
 
@@ -10,6 +9,7 @@
 #include "furrow/map/input_file.hpp"
 #include "furrow/mesh/mesh_io.hpp"
 #include "mesh_triangulate.hpp"
+#include "off_reader.hpp"
 #include "ply_header.hpp"
 
 namespace furrow::mesh {
@@ -22,13 +22,17 @@ Mesh read_ply_or_off(const std::string& path, MeshFormat format) {
   using Point = CGAL::Simple_cartesian<double>::Point_3;
   std::vector<Point> points;
   std::vector<std::vector<std::size_t>> polygons;
+  if (format == MeshFormat::off) {
+    detail::PolygonSoup soup = detail::read_off_soup(path);
+    for (const auto& p : soup.points) points.emplace_back(p[0], p[1], p[2]);
+    polygons = std::move(soup.polygons);
+  }
   std::ifstream in(path, std::ios::binary);
   if (!in) throw InputError("mesh::read_ply_or_off(): cannot open '" + path + "'");
   const char* kind = format == MeshFormat::ply ? "PLY" : "OFF";
-  bool ok = false;
+  bool ok = format == MeshFormat::off;
   try {
-    ok = format == MeshFormat::ply ? CGAL::IO::read_PLY(in, points, polygons)
-                                   : CGAL::IO::read_OFF(in, points, polygons);
+    if (format == MeshFormat::ply) ok = CGAL::IO::read_PLY(in, points, polygons);
   } catch (const std::exception& e) {
     throw InputError("mesh::read_ply_or_off(): '" + path + "' is not a readable " + kind +
                      " file: " + e.what());

@@ -10,6 +10,7 @@
 #include "furrow/mesh/tangent_space_map.hpp"
 #include "furrow/ops/quaternion_ops.hpp"
 #include "furrow/pipeline/names.hpp"
+#include "furrow/pipeline/sequence.hpp"
 
 namespace furrow::pipeline {
 namespace fs = std::filesystem;
@@ -216,7 +217,8 @@ Job read_job(const std::string& path) {
   if (sj.contains("weights")) {
     for (const auto& [n, w] : f.object(sj, "weights", "sequence").items()) {
       if (!known(n)) f.fail("sequence.weights." + n, "is not an expression of the examples");
-      if (!w.is_number()) f.fail("sequence.weights." + n, "is " + w.dump() + ", expected a number");
+      if (!w.is_number() || !is_valid_weight(w.get<double>()))
+        f.fail("sequence.weights." + n, "is " + w.dump() + ", " + kWeightExpected);
       job.fixed_weights[n] = w.get<float>();
     }
   }

@@ -11,6 +11,7 @@
 
 #include "furrow/error.hpp"
 #include "furrow/map/atomic_file.hpp"
+#include "furrow/map/input_limits.hpp"
 
 namespace furrow::pipeline {
 namespace {
@@ -95,7 +96,10 @@ std::vector<int> parse_frame_range(const std::string& text, const std::string& w
     return InputError(what + ": frame range \"" + text + "\" " + why +
                       "; expected e.g. 1-100, 1-100x2 or 1,5,9-12");
   };
-  std::set<int> frames;
+  // Counted before any is listed: "1-2000000000" would have taken 8 GB.
+  const std::uint64_t limit = map::input_limits().frames;
+  std::vector<int> frames;
+  std::uint64_t listed = 0;
   std::stringstream in(text);
   std::string part;
   bool any = false;
@@ -122,11 +126,16 @@ std::vector<int> parse_frame_range(const std::string& text, const std::string& w
       throw bad("has \"" + span + "\", not FIRST-LAST");
     }
     if (last < first) throw bad("has " + span + ", which runs backwards");
-    if (std::int64_t(last) - first > 10000000) throw bad("has more than 10 million frames");
-    for (std::int64_t f = first; f <= last; f += step) frames.insert(int(f));
+    listed += std::uint64_t((std::int64_t(last) - first) / step + 1);
+    if (listed > limit)
+      throw bad("selects more than " + std::to_string(limit) +
+                " frames, the input limit (raise it with --limits frames=N)");
+    for (std::int64_t f = first; f <= last; f += step) frames.push_back(int(f));
   }
+  std::sort(frames.begin(), frames.end());
+  frames.erase(std::unique(frames.begin(), frames.end()), frames.end());
   if (!any || frames.empty()) throw bad("selects no frame");
-  return {frames.begin(), frames.end()};
+  return frames;
 }
 
 std::map<std::string, std::map<std::string, float>> Sequence::region_map(std::size_t i) const {
@@ -177,9 +186,9 @@ Sequence read_keyframes(const std::string& path, const std::vector<std::string>&
         throw InputError(where + ": " + at + " names '" + n +
                          "', which is not an expression of the example set (" + joined(names) +
                          ")");
-      if (!v.is_number() || !std::isfinite(v.get<double>()))
-        throw InputError(where + ": " + at + " gives '" + n + "' the weight " + v.dump() +
-                         ", expected a number");
+      if (!v.is_number() || !is_valid_weight(v.get<double>()))
+        throw InputError(where + ": " + at + " gives '" + n + "' the weight " + v.dump() + ", " +
+                         kWeightExpected);
       w[std::size_t(e)] = v.get<float>();
     }
     return w;
@@ -189,7 +198,11 @@ Sequence read_keyframes(const std::string& path, const std::vector<std::string>&
     const std::string at = "keyframe " + std::to_string(k + 1);
     if (!kj.is_object() || !kj.contains("frame") || !kj["frame"].is_number_integer())
       throw InputError(where + ": " + at + " has no whole \"frame\" number");
-    Key key{kj["frame"].get<int>(), {}, {}};
+    const double frame = kj["frame"].get<double>();
+    if (!(frame >= -1e9 && frame <= 1e9))
+      throw InputError(where + ": " + at + " is frame " + kj["frame"].dump() +
+                       ", expected a frame number from -1000000000 to 1000000000");
+    Key key{int(frame), {}, {}};
     key.w = weights_of(kj.value("weights", nlohmann::json::object()),
                        at + " (frame " + std::to_string(key.frame) + ") \"weights\"");
     if (kj.contains("regions")) {
@@ -212,6 +225,11 @@ Sequence read_keyframes(const std::string& path, const std::vector<std::string>&
     keys.push_back(std::move(key));
   }
   if (keys.empty()) throw InputError(where + " has no keyframes; a sequence needs at least one");
+  // Every frame between the first keyframe and the last is listed: checked before.
+  map::check_limit("pipeline::read_keyframes()", path,
+                   "the span from the first keyframe to the last",
+                   std::uint64_t(std::int64_t(keys.back().frame) - keys.front().frame + 1),
+                   map::input_limits().frames, "frames");
   s.regions.assign(region_names.begin(), region_names.end());
   const auto effective = [&](const Key& k, std::size_t r) -> const std::vector<float>& {
     const auto it = k.regions.find(s.regions[r]);
@@ -365,6 +383,11 @@ Sequence read_weight_curves(const std::string& path, const std::vector<std::stri
                          "' is \"" + cells[c] + "\", expected a number");
       for (const auto& [e, scale] : drives[c]) w[std::size_t(e)] += scale * v;
     }
+    for (std::size_t e = 0; e < w.size(); ++e)
+      if (!is_valid_weight(w[e]))
+        throw InputError(where + " line " + std::to_string(line_no) + " gives '" + names[e] +
+                         "' the weight " + std::to_string(w[e]) + " (its columns times their " +
+                         "name map scales), " + kWeightExpected);
     s.frames.push_back(o.first_frame + int(s.frames.size()));
     s.weights.push_back(std::move(w));
   }
@@ -415,7 +438,13 @@ Sequence resample(const Sequence& s, double fps) {
   }
   // Time of each source frame from its number (a frame range may have left gaps).
   const double t0 = s.frames.front() / s.fps, t1 = s.frames.back() / s.fps;
-  const int count = int(std::floor((t1 - t0) * fps + 1e-6)) + 1;
+  const double span = std::floor((t1 - t0) * fps + 1e-6) + 1;
+  if (!(span <= double(map::input_limits().frames)))
+    throw InputError(
+        "pipeline::resample(): " + std::to_string(s.fps) + " fps to " + std::to_string(fps) +
+        " gives " + std::to_string(span) + " frames, more than the input limit of " +
+        std::to_string(map::input_limits().frames) + " (raise it with --limits frames=N)");
+  const int count = int(span);
   std::vector<int> frames;
   for (int i = 0; i < count; ++i) frames.push_back(s.frames.front() + i);
   std::size_t seg = 0;

@@ -1,4 +1,5 @@
 #include "furrow/pipeline/transfer.hpp"
+#include "furrow/pipeline/sequence.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -152,9 +153,9 @@ TransferResult transfer_frame(const ops::Target& target, const TransferSetup& s,
     throw InternalError("pipeline::transfer_frame(): " + std::to_string(weights.size()) +
                         " weights for " + std::to_string(s.names.size()) + " expressions");
   for (std::size_t i = 0; i < weights.size(); ++i)
-    if (!std::isfinite(weights[i]))
-      throw InputError("pipeline::transfer_frame(): the weight of '" + s.names[i] +
-                       "' is not a number");
+    if (!is_valid_weight(weights[i]))
+      throw InputError("pipeline::transfer_frame(): the weight of '" + s.names[i] + "' is " +
+                       std::to_string(weights[i]) + ", " + kWeightExpected);
   for (const auto& d : s.details)
     if (d.form != DetailForm::logs)
       throw InternalError(
@@ -243,9 +244,9 @@ TransferResult transfer_frame(const ops::Target& target, const TransferSetup& s,
       if (std::find(s.names.begin(), s.names.end(), name) == s.names.end())
         throw InputError("pipeline::transfer_frame(): region '" + region + "' names expression '" +
                          name + "', which is not among the expressions");
-      if (!std::isfinite(w))
+      if (!is_valid_weight(w))
         throw InputError("pipeline::transfer_frame(): the weight of '" + name + "' in region '" +
-                         region + "' is not a number");
+                         region + "' is " + std::to_string(w) + ", " + kWeightExpected);
     }
   }
   // Only the expressions that weigh anything in this frame (anywhere) are carried and blended:

@@ -6,6 +6,7 @@
 #include "command.hpp"
 #include "furrow/error.hpp"
 #include "furrow/pipeline/run_job.hpp"
+#include "furrow/pipeline/sequence.hpp"
 #include "named_args.hpp"
 #include "results.hpp"
 #include "schedule_options.hpp"
@@ -55,6 +56,8 @@ int cmd_transfer(const Args& args) {
                        "', which is not among the expressions given (-D)");
     const auto v = parse_numbers(value, "--weights " + n);
     if (v.size() != 1) throw UsageError("--weights " + n + "=" + value + " is not one number");
+    if (!pipeline::is_valid_weight(v[0]))
+      throw UsageError("--weights " + n + "=" + value + ": " + pipeline::kWeightExpected);
     weights[std::size_t(it - names.begin())] = v[0];
   }
   parse_region_weights(region_args, names, in.options.region_weights);

@@ -6,6 +6,7 @@
 #include <iostream>
 
 #include "furrow/error.hpp"
+#include "furrow/map/input_limits.hpp"
 
 namespace furrow::tools {
 
@@ -108,7 +109,12 @@ bool parse_args(const Args& args, po::options_description& options,
                 const std::string& usage, const std::string& example) {
   // "furrow demo [--output DIR]" -> "demo"
   const std::string command = usage.substr(7, usage.find(' ', 7) - 7);
-  options.add_options()("help,h", "show this help");
+  options.add_options()("help,h", "show this help")  //
+      ("limits", po::value<std::string>(),
+       ("the largest sizes taken from input files, checked before memory is reserved, e.g. "
+        "texels=1e9,frames=100000 (docs/cli.md \"Input limits\"; defaults: " +
+        map::to_string(map::InputLimits{}) + ")")
+           .c_str());
   std::vector<std::string> positional_keys;
   for (unsigned i = 0; i < positionals.max_total_count() && i < 16; ++i) {
     const std::string& key = positionals.name_for_position(i);
@@ -150,6 +156,9 @@ bool parse_args(const Args& args, po::options_description& options,
       throw UsageError("--" + key + " " + std::to_string(v) +
                        ": expected a finite number (see furrow " + command + " --help)");
   }
+  // Before any input is read.
+  if (vm.count("limits"))
+    map::set_input_limits(map::parse_input_limits(vm["limits"].as<std::string>()));
   if (vm.count("help")) {
     po::options_description shown_options("options");
     std::string arguments;

@@ -5,6 +5,7 @@
 #include "command.hpp"
 #include "furrow/error.hpp"
 #include "furrow/mesh/mesh_io.hpp"
+#include "furrow/pipeline/sequence.hpp"
 #include "named_args.hpp"
 #include "template_option.hpp"
 
@@ -158,6 +159,8 @@ void parse_region_weights(const std::vector<std::string>& args,
                        "', which is not among the expressions given (-D)");
     const auto v = parse_numbers<float>(value, "--region-weight " + region + ":" + n);
     if (v.size() != 1) throw UsageError("--region-weight " + rw + " is not one number");
+    if (!pipeline::is_valid_weight(v[0]))
+      throw UsageError("--region-weight " + rw + ": " + pipeline::kWeightExpected);
     out[region][n] = v[0];
   }
 }

@@ -9,8 +9,21 @@
 
 namespace furrow::pipeline {
 
+// The largest weight magnitude furrow takes from any source (keyframes, weight curves and their
+// name map's scales, a job, the command line, a frame's weights): a weight scales a detail's
+// rotation, and far beyond this the blend overflows float (a CSV weight of 1e30 put NaN into a
+// quarter of a frame's map). Expressions are weighed 0 to 1, exaggerated a few times at most.
+constexpr double kMaxWeight = 100;
+// Finite, and within [-kMaxWeight, kMaxWeight].
+inline bool is_valid_weight(double w) {
+  return w >= -kMaxWeight && w <= kMaxWeight;
+}
+// What a refused weight message says was expected.
+constexpr const char* kWeightExpected = "expected a number from -100 to 100";
+
 // "1-100", "1-100x2" (every 2nd), "1,5,9-12", "7": increasing, without repeats. Throws
-// InputError naming `what` and the text when it is none of these or selects no frame.
+// InputError naming `what` and the text when it is none of these, selects no frame, or more
+// frames than the input limit (map/input_limits.hpp, "frames").
 std::vector<int> parse_frame_range(const std::string& text, const std::string& what);
 
 struct Sequence {
