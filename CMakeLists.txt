@@ -91,7 +91,7 @@ endfunction()
 
 # Layers, bottom up (docs/architecture.md "Layers"): dependencies point down the table.
 furrow_layer(opencl
-  SOURCES src/opencl/cl_error.cpp src/opencl/device.cpp src/opencl/runtime.cpp src/opencl/kernel_source.cpp
+  SOURCES src/opencl/cl_error.cpp src/opencl/fault_injection.cpp src/opencl/device.cpp src/opencl/runtime.cpp src/opencl/kernel_source.cpp
           src/opencl/program_cache.cpp ${FURROW_EMBEDDED_KERNELS_CPP}
   PUBLIC_DEPS OpenCL::OpenCL
   PRIVATE_DEPS Threads::Threads)

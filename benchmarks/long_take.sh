@@ -73,7 +73,7 @@ made=$(find long/frames -name 'normal.*.exr' -size +0 | wc -l)
 [ "$(wc -l < long/frames/weights.csv)" = $((frames + 1)) ]
 last=$(find long/frames -name "normal_ts.*$frames.exr" | head -1)
 "$furrow" info "$last" > /dev/null
-[ -z "$(find long -name '*.tmp*')" ]
+[ -z "$(find long -name '*.tmp*' -o -name '*.furrow-tmp.*')" ]
 python3 - "$frames" "$eighth" "$size" "$short_wall" "$short_rss" "$long_wall" "$long_rss" <<'PY'
 import sys
 frames, eighth, size = int(sys.argv[1]), int(sys.argv[2]), int(sys.argv[3])

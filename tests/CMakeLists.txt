@@ -48,11 +48,21 @@ add_executable(furrow_tests
   test_tune.cpp
   test_job.cpp
   test_input_limits.cpp
+  test_fault_injection.cpp
 )
 target_link_libraries(furrow_tests PRIVATE furrow::furrow doctest::doctest furrow_warnings
                       OpenEXR::OpenEXR PNG::PNG nlohmann_json::nlohmann_json)
 target_compile_definitions(furrow_tests PRIVATE
   FURROW_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+# The graph tests whose tasks all run on host threads (doctest suite "host tasks"), alone: the
+# ThreadSanitizer build (README "Sanitizers") builds and runs only this, since PoCL's own
+# threads are not instrumented and device tasks would report false races.
+add_executable(furrow_host_task_tests main.cpp test_support.cpp test_task_graph.cpp
+               test_executor.cpp)
+target_link_libraries(furrow_host_task_tests PRIVATE furrow_graph furrow_map furrow_ops
+                      doctest::doctest furrow_warnings)
+target_compile_definitions(furrow_host_task_tests PRIVATE FURROW_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 # Each doctest case becomes one ctest test.
 # PoCL's and LLVM's own allocations live until exit; the sanitizer build suppresses only those.

@@ -155,6 +155,31 @@ check_error 2 "compression pxr24 with float channels" extract \
   --neutral-map n.exr -m same=m.exr -o . --compression pxr24 --file-precision float
 check_error 2 "zip-level 0: expected 1 to 9" extract --neutral-map n.exr -m same=m.exr -o . --zip-level 0
 
+# --- input limits and device faults (docs/cli.md "Input limits", README "Faults") -------------
+check_error 2 "limits 'pixels=5': expected NAME=VALUE" info n.exr --limits pixels=5
+check_error 3 "width x height is 16, above the limit of 8 (raise it with --limits texels=N" \
+  info height.png --limits texels=8
+mkdir -p fault retry
+FURROW_FAULTS=launch:0 check_error 2 "FURROW_FAULTS entry 'launch:0': expected alloc:N" \
+  extract --neutral-map n.exr -m same=m.exr -o fault
+# A kernel launch or a device allocation that fails in a run: exit 4, the error last on stderr,
+# nothing left in the output folder.
+for fault in launch:1 alloc:1 launch:3+; do
+  rm -rf fault && mkdir fault
+  FURROW_FAULTS=$fault "$furrow" extract --neutral-map n.exr -m same=m.exr -o fault \
+    > stdout.txt 2> stderr.txt
+  rc=$?
+  [ "$rc" = 4 ] || fail "extract with $fault: exit $rc, expected 4 ($(cat stderr.txt))"
+  tail -1 stderr.txt | grep -q "^furrow extract: error: .*failed with CL_.*: injected by FURROW_FAULTS$" ||
+    fail "extract with $fault: stderr ends '$(tail -1 stderr.txt)'"
+  [ -z "$(ls -A fault)" ] || fail "extract with $fault left $(ls -A fault)"
+done
+# A cached program binary the driver refuses (build:1, the cache warm from the runs above) is
+# compiled again from source: the same detail file.
+FURROW_FAULTS=build:1 "$furrow" extract --neutral-map n.exr -m same=m.exr -o retry \
+  > /dev/null 2> retry.log || fail "extract with build:1: exit $? ($(cat retry.log))"
+cmp -s retry/detail_same.exr detail_same.exr || fail "extract with build:1: other bytes"
+
 if [ "$failures" -gt 0 ]; then
   echo "cli contract: $failures failure(s)"
   exit 1

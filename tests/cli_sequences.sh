@@ -191,5 +191,5 @@ expect 3 "plain/detail_jawOpen.exr' was extracted against another large scale (n
 sed 's|"template": "face68"|"template": "face51"|' run/target.landmarks.json > other.landmarks.json
 expect 3 "face51" "$furrow" correspond "$ict/identity000.obj" -l other.landmarks.json -o bad7
 for d in bad1 bad2 bad3 bad4 bad5 bad6 bad8 bad9 bad10 bad11 bad14; do [ ! -e "$d" ] || [ -z "$(ls -A "$d")" ]; done
-[ -z "$(find . -name '*.tmp*' -o -name '.furrow-*')" ]
+[ -z "$(find . -name '*.tmp*' -o -name '.furrow-*' -o -name '*.furrow-tmp.*')" ]
 echo "cli sequences: ok"

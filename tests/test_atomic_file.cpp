@@ -1,5 +1,6 @@
 #include <doctest/doctest.h>
 
+#include <sys/wait.h>
 #include <unistd.h>
 
 #include <filesystem>
@@ -10,6 +11,7 @@
 #include "file_checks.hpp"
 #include "furrow/error.hpp"
 #include "furrow/map/atomic_file.hpp"
+#include "furrow/temporary_files.hpp"
 #include "test_support.hpp"
 
 namespace fs = std::filesystem;
@@ -37,9 +39,44 @@ TEST_CASE("the temporary is a hidden file in the destination's folder, named aft
   AtomicFile file(dir.file("out.exr"));
   const fs::path temp(file.temp_path());
   CHECK(temp.parent_path() == dir.path());
-  const std::string prefix = ".out.exr.tmp-" + std::to_string(getpid()) + "-";
+  const std::string prefix =
+      ".out.exr.furrow-tmp." + furrow::temporary_host() + "." + std::to_string(getpid()) + ".";
   CHECK(temp.filename().string().rfind(prefix, 0) == 0);
   CHECK(file.final_path() == dir.file("out.exr"));
+}
+
+TEST_CASE(
+    "a killed run's temporaries go on the next write there; other hosts' and live ones stay") {
+  ScratchDir dir;
+  // A process id that no longer runs: a child that has exited and been reaped.
+  const pid_t child = fork();
+  if (child == 0) _exit(0);
+  REQUIRE(child > 0);
+  int status = 0;
+  waitpid(child, &status, 0);
+  const std::string host = furrow::temporary_host(), dead = std::to_string(child);
+  const std::string stale = dir.file(".a.exr.furrow-tmp." + host + "." + dead + ".0");
+  const std::string other_host = dir.file(".b.exr.furrow-tmp.other-node." + dead + ".0");
+  const std::string live =
+      dir.file(".c.exr.furrow-tmp." + host + "." + std::to_string(getppid()) + ".3");
+  const std::string not_ours = dir.file(".d.exr.tmp-" + dead + "-0");
+  for (const auto& p : {stale, other_host, live, not_ours}) write_text(p, "partial");
+  std::string h;
+  long pid = 0;
+  CHECK(furrow::parse_temporary_name(fs::path(stale).filename().string(), h, pid));
+  CHECK(h == host);
+  CHECK(pid == long(child));
+  CHECK_FALSE(furrow::parse_temporary_name("out.exr", h, pid));
+  {
+    AtomicFile file(dir.file("out.exr"));
+    write_text(file.temp_path(), "new");
+    file.commit();
+  }
+  CHECK_FALSE(fs::exists(stale));
+  CHECK(fs::exists(other_host));
+  CHECK(fs::exists(live));
+  CHECK(fs::exists(not_ours));
+  CHECK(read_text(dir.file("out.exr")) == "new");
 }
 
 TEST_CASE("two atomic files for one path get distinct temporaries") {

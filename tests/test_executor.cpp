@@ -118,7 +118,8 @@ TEST_CASE(
   CHECK(stats.bytes_moved == 2 * tiles * n * sizeof(float));
 }
 
-TEST_CASE("host workers live as long as the executor: every run uses the same threads") {
+TEST_CASE("host workers live as long as the executor: every run uses the same threads" *
+          doctest::test_suite("host tasks")) {
   graph::Executor ex({&runtime()}, {0, 2});
   std::mutex m;
   std::vector<std::thread::id> seen;
@@ -138,7 +139,8 @@ TEST_CASE("host workers live as long as the executor: every run uses the same th
   CHECK(std::find(seen.begin(), seen.end(), std::this_thread::get_id()) == seen.end());
 }
 
-TEST_CASE("two host tasks made ready together run together on two workers") {
+TEST_CASE("two host tasks made ready together run together on two workers" *
+          doctest::test_suite("host tasks")) {
   // Each of B and C waits (up to 2 s) for the other to start: they finish at once only if both
   // run. A worker notified for B but not yet awake must not count as free for C too (a take's
   // next frame waited so for this frame's writing).
@@ -166,7 +168,8 @@ TEST_CASE("two host tasks made ready together run together on two workers") {
   CHECK(together == 20);
 }
 
-TEST_CASE("host tasks that run graphs with host tasks of their own finish, even on one worker") {
+TEST_CASE("host tasks that run graphs with host tasks of their own finish, even on one worker" *
+          doctest::test_suite("host tasks")) {
   graph::Executor ex({&runtime()}, {0, 1});
   std::atomic<int> inner_done{0};
   graph::TaskGraph outer;
@@ -187,7 +190,8 @@ TEST_CASE("host tasks that run graphs with host tasks of their own finish, even 
   CHECK(ex.totals().tasks_done == 9);
 }
 
-TEST_CASE("a span inside a host task is on its worker's track and is not counted twice") {
+TEST_CASE("a span inside a host task is on its worker's track and is not counted twice" *
+          doctest::test_suite("host tasks")) {
   graph::Executor ex({&runtime()}, {0, 1, true});
   graph::TaskGraph g;
   g.host("band 0", [&] {
@@ -233,7 +237,7 @@ TEST_CASE("a tile larger than the budget fails clearly instead of stalling") {
   CHECK_THROWS_WITH_AS(stats.wait(), doctest::Contains("budget"), DeviceError);
 }
 
-TEST_CASE("an error stops its dependents and not the rest") {
+TEST_CASE("an error stops its dependents and not the rest" * doctest::test_suite("host tasks")) {
   graph::TaskGraph g;
   std::atomic<int> ran{0};
   auto bad = g.host("read frame 2", [] { throw InputError("frame2.exr is truncated"); });
@@ -276,7 +280,8 @@ TEST_CASE("a failing device command cancels what depends on it") {
   CHECK_THROWS_WITH_AS(stats.wait(), doctest::Contains("download"), opencl::ClError);
 }
 
-TEST_CASE("cancellation is a state: tasks not yet started are cancelled") {
+TEST_CASE("cancellation is a state: tasks not yet started are cancelled" *
+          doctest::test_suite("host tasks")) {
   graph::CancelToken token;
   graph::TaskGraph g;
   auto first = g.host("first", [&] { token.cancel(); });
@@ -290,7 +295,8 @@ TEST_CASE("cancellation is a state: tasks not yet started are cancelled") {
   CHECK_NOTHROW(stats.wait());
 }
 
-TEST_CASE("a graph that is not cancellable runs to its end, though cancelled meanwhile") {
+TEST_CASE("a graph that is not cancellable runs to its end, though cancelled meanwhile" *
+          doctest::test_suite("host tasks")) {
   graph::CancelToken token;
   graph::TaskGraph g;
   g.set_cancellable(false);

@@ -15,7 +15,8 @@
 
 using namespace furrow;
 
-TEST_CASE("precede and succeed record each edge on both of its tasks, and chain") {
+TEST_CASE("precede and succeed record each edge on both of its tasks, and chain" *
+          doctest::test_suite("host tasks")) {
   graph::TaskGraph g;
   auto a = g.host("a", [] {});
   auto b = g.host("b", [] {});
@@ -52,7 +53,8 @@ TEST_CASE("groups are numbered from 1 after the default group, which needs no de
   CHECK(g.nodes()[log.id()].group.index == 0);  // host tasks default to the default group
 }
 
-TEST_CASE("an edge to itself, to an earlier task or to no task is refused: no cycle can form") {
+TEST_CASE("an edge to itself, to an earlier task or to no task is refused: no cycle can form" *
+          doctest::test_suite("host tasks")) {
   graph::TaskGraph g;
   auto a = g.host("a", [] {});
   auto b = g.host("b", [] {});
@@ -64,7 +66,8 @@ TEST_CASE("an edge to itself, to an earlier task or to no task is refused: no cy
 }
 
 // Random layered DAGs on four host threads: when a task starts, every predecessor has finished.
-TEST_CASE("dependencies order execution: no task starts before all of its predecessors end") {
+TEST_CASE("dependencies order execution: no task starts before all of its predecessors end" *
+          doctest::test_suite("host tasks")) {
   std::mt19937 rng(7);
   for (int trial = 0; trial < 5; ++trial) {
     const std::size_t n = 150;
@@ -193,7 +196,8 @@ TEST_CASE("exceptions from task functions reach the caller at wait(), naming the
   }
 }
 
-TEST_CASE("cancellation: a token cancelled before the run starts no task, and is no error") {
+TEST_CASE("cancellation: a token cancelled before the run starts no task, and is no error" *
+          doctest::test_suite("host tasks")) {
   graph::CancelToken token;
   token.cancel();
   graph::TaskGraph g;
@@ -211,7 +215,8 @@ TEST_CASE("cancellation: a token cancelled before the run starts no task, and is
   CHECK_NOTHROW(stats.wait());
 }
 
-TEST_CASE("cancellation mid-run: what ran finished, nothing after the cancel starts") {
+TEST_CASE("cancellation mid-run: what ran finished, nothing after the cancel starts" *
+          doctest::test_suite("host tasks")) {
   graph::CancelToken token;
   graph::TaskGraph g;
   std::vector<int> ran;

@@ -2,6 +2,7 @@
 
 #include "furrow/error.hpp"
 #include "furrow/opencl/cl_error.hpp"
+#include "furrow/opencl/fault_injection.hpp"
 
 namespace furrow::graph {
 
@@ -26,6 +27,8 @@ cl::Buffer BufferPool::acquire(std::size_t bytes) {
                         " bytes would pass the budget of " + std::to_string(m_budget) +
                         " bytes with " + std::to_string(m_allocated) + " in use");
   cl::Buffer b;
+  opencl::fault_point(opencl::FaultSite::allocation, "graph::BufferPool::acquire()",
+                      "clCreateBuffer");
   try {
     b = cl::Buffer(m_context, CL_MEM_READ_WRITE, bytes);
   } catch (const cl::Error& e) {

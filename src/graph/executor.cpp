@@ -29,7 +29,7 @@ void RunStats::wait() const {
   } catch (const BudgetError& e) {
     throw BudgetError(where + e.what());
   } catch (const opencl::ClError& e) {
-    throw opencl::ClError("task \"" + f.name + "\"", e.what(), e.code());
+    throw opencl::ClError("task \"" + f.name + "\"", e);
   } catch (const Error& e) {
     // The same kind of error (and so the same exit code), its message naming the task.
     switch (e.code()) {

@@ -8,6 +8,7 @@
 #include <nlohmann/json.hpp>
 
 #include "furrow/error.hpp"
+#include "furrow/temporary_files.hpp"
 
 namespace furrow::graph {
 
@@ -38,7 +39,9 @@ void write_chrome_trace(const std::string& path, const std::vector<TraceEvent>& 
          {"args", {{"queued_us", e.queued_us}, {"bytes", e.bytes}, {"status", e.status}}}});
   }
   // The graph layer sits below `map`, so it renames its temporary itself.
-  const std::string temp = path + ".tmp-" + std::to_string(getpid());
+  const std::filesystem::path parent = std::filesystem::path(path).parent_path();
+  remove_stale_temporaries(parent.empty() ? std::filesystem::path(".") : parent);
+  const std::string temp = temporary_path_for(path).string();
   {
     std::ofstream f(temp, std::ios::trunc);
     f << doc.dump() << '\n';

@@ -2,12 +2,12 @@
 
 #include <unistd.h>
 
-#include <atomic>
 #include <filesystem>
 #include <system_error>
 #include <utility>
 
 #include "furrow/error.hpp"
+#include "furrow/temporary_files.hpp"
 
 namespace furrow::map {
 
@@ -37,11 +37,9 @@ AtomicFile::AtomicFile(std::string final_path) : m_final_path(std::move(final_pa
     throw OutputError("map::AtomicFile::AtomicFile(): output path '" + m_final_path +
                       "' is an existing folder, expected a file");
   }
-  // A counter besides the pid: one process may write the same file from several threads.
-  static std::atomic<unsigned> counter{0};
-  const std::string temp_name =
-      "." + name.string() + ".tmp-" + std::to_string(::getpid()) + "-" + std::to_string(counter++);
-  m_temp_path = (folder / temp_name).string();
+  // What a killed run left in this folder goes first (furrow/temporary_files.hpp).
+  remove_stale_temporaries(folder);
+  m_temp_path = temporary_path_for(target).string();
 }
 
 AtomicFile::~AtomicFile() {

@@ -81,6 +81,9 @@ ClError::ClError(const std::string& where, const std::string& call, cl_int code,
       m_code(code),
       m_call(call) {}
 
+ClError::ClError(const std::string& where, const ClError& inner)
+    : DeviceError(where + ": " + inner.what()), m_code(inner.code()), m_call(inner.call()) {}
+
 BuildError::BuildError(const std::string& program, const std::string& options,
                        const std::string& log)
     : DeviceError("opencl::ProgramCache::get(): building kernels/" + program + " with options \"" +

@@ -10,7 +10,9 @@
 
 #include "furrow/error.hpp"
 #include "furrow/opencl/cl_error.hpp"
+#include "furrow/opencl/fault_injection.hpp"
 #include "furrow/opencl/kernel_source.hpp"
+#include "furrow/temporary_files.hpp"
 
 namespace furrow::opencl {
 namespace {
@@ -60,7 +62,8 @@ void write_binary(const std::filesystem::path& path, const std::string& key,
                   const std::vector<unsigned char>& binary) {
   std::error_code ec;
   std::filesystem::create_directories(path.parent_path(), ec);
-  const auto temp = path.string() + ".tmp-" + std::to_string(getpid());
+  remove_stale_temporaries(path.parent_path());
+  const auto temp = temporary_path_for(path).string();
   {
     std::ofstream out(temp, std::ios::binary | std::ios::trunc);
     if (!out) return;
@@ -118,6 +121,7 @@ ProgramCache::ProgramCache(cl::Context context, cl::Device device, std::string c
 cl::Program ProgramCache::build_from_source(const std::string& name, const std::string& source,
                                             const std::string& options) {
   cl::Program program(m_context, source);
+  fault_point(FaultSite::build, "opencl::ProgramCache::get()", "clBuildProgram");
   try {
     program.build(std::vector<cl::Device>{m_device}, options.c_str());
   } catch (const cl::Error& e) {
@@ -146,12 +150,15 @@ cl::Program ProgramCache::get(const std::string& name, const std::string& option
       try {
         cl::Program program(m_context, std::vector<cl::Device>{m_device},
                             cl::Program::Binaries{binary});
+        fault_point(FaultSite::build, "opencl::ProgramCache::get()", "clBuildProgram");
         program.build(std::vector<cl::Device>{m_device}, options.c_str());
         ++m_stats.disk_hits;
         m_programs.emplace(memory_key, program);
         return program;
       } catch (const cl::Error&) {
         // A binary the driver no longer accepts: fall through, compile, overwrite.
+      } catch (const ClError&) {
+        // The same, injected (opencl/fault_injection.hpp).
       }
     }
     cl::Program program = build_from_source(name, source, options);

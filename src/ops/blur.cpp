@@ -7,6 +7,7 @@
 
 #include "furrow/error.hpp"
 #include "furrow/map/tile_grid.hpp"
+#include "furrow/opencl/fault_injection.hpp"
 #include "furrow/ops/tile_chain.hpp"
 #include "tile_io.hpp"
 
@@ -201,6 +202,7 @@ void box_blur_chain(TileChain& chain, const DeviceTile& in, const DeviceTile& ou
     set_radii(k, 5);
     k.setArg(10, cl_int(first));
     cl::Event e;
+    opencl::fault_point(opencl::FaultSite::launch, "ops::blur()", "clEnqueueNDRangeKernel");
     c.queue().enqueueNDRangeKernel(k, cl::NullRange, range((hr.height + 3) / 4), local,
                                    c.wait_list(), &e);
     return e;
@@ -220,6 +222,7 @@ void box_blur_chain(TileChain& chain, const DeviceTile& in, const DeviceTile& ou
     k.setArg(9, cl_int(core.width));
     set_radii(k, 10);
     cl::Event e;
+    opencl::fault_point(opencl::FaultSite::launch, "ops::blur()", "clEnqueueNDRangeKernel");
     c.queue().enqueueNDRangeKernel(k, cl::NullRange, range((core.width + 3) / 4), local,
                                    c.wait_list(), &e);
     return e;
@@ -258,12 +261,14 @@ void direct_blur_chain(TileChain& chain, const DeviceTile& in, const DeviceTile&
     std::map<int, cl::Buffer> buffers;
     cl::Buffer& on(graph::DeviceCall& c) {
       auto it = buffers.find(c.device());
-      if (it == buffers.end())
+      if (it == buffers.end()) {
+        opencl::fault_point(opencl::FaultSite::allocation, "ops::blur()", "clCreateBuffer");
         it = buffers
                  .emplace(c.device(),
                           cl::Buffer(c.runtime().context(), CL_MEM_READ_ONLY | CL_MEM_COPY_HOST_PTR,
                                      taps.size() * sizeof(float), taps.data()))
                  .first;
+      }
       return it->second;
     }
   };
@@ -282,6 +287,7 @@ void direct_blur_chain(TileChain& chain, const DeviceTile& in, const DeviceTile&
     h.setArg(5, cl_int(first));
     cl::Event e;
     const std::size_t wg = width_of(h, c);
+    opencl::fault_point(opencl::FaultSite::launch, "ops::blur()", "clEnqueueNDRangeKernel");
     c.queue().enqueueNDRangeKernel(h, cl::NullRange, range_h(hr.width, hr.height, wg),
                                    cl::NDRange(wg, 1), c.wait_list(), &e);
     return e;
@@ -299,6 +305,7 @@ void direct_blur_chain(TileChain& chain, const DeviceTile& in, const DeviceTile&
     v.setArg(8, weights->on(c));
     cl::Event e;
     const std::size_t wg = width_of(v, c);
+    opencl::fault_point(opencl::FaultSite::launch, "ops::blur()", "clEnqueueNDRangeKernel");
     c.queue().enqueueNDRangeKernel(v, cl::NullRange, range_v(core.width, core.height, wg),
                                    cl::NDRange(wg, 1), c.wait_list(), &e);
     return e;

@@ -6,6 +6,7 @@
 #include <memory>
 
 #include "furrow/error.hpp"
+#include "furrow/opencl/fault_injection.hpp"
 #include "tile_io.hpp"
 
 namespace furrow::ops {
@@ -217,6 +218,7 @@ DeviceTile TileChain::upload_converted(const map::Map& m, map::Rect r, int chann
     kernel.setArg(1, b[t]);
     kernel.setArg(2, cl_int(n));
     cl::Event e;
+    opencl::fault_point(opencl::FaultSite::launch, "ops::TileChain", "clEnqueueNDRangeKernel");
     c.queue().enqueueNDRangeKernel(kernel, cl::NullRange, detail::global_1d((n + 15) / 16, sc),
                                    detail::local_1d(sc), c.wait_list(), &e);
     return e;
@@ -276,6 +278,7 @@ DeviceTile TileChain::upload_sparse(const map::SparseMap& m, map::Rect r, int ch
          kernel.setArg(9, cl_int(channels));
          const std::size_t per = by16 ? 16 : std::size_t(std::max(1, sc.texels_per_item));
          cl::Event e;
+         opencl::fault_point(opencl::FaultSite::launch, "ops::TileChain", "clEnqueueNDRangeKernel");
          c.queue().enqueueNDRangeKernel(kernel, cl::NullRange,
                                         detail::global_1d((n + per - 1) / per, sc),
                                         detail::local_1d(sc), c.wait_list(), &e);

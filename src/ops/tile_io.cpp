@@ -10,6 +10,7 @@
 #include "furrow/error.hpp"
 #include "furrow/graph/executor.hpp"
 #include "furrow/opencl/cl_error.hpp"
+#include "furrow/opencl/fault_injection.hpp"
 
 namespace furrow::ops::detail {
 
@@ -123,6 +124,7 @@ cl::Buffer& TileBuffers::in_place(graph::DeviceCall& call, std::size_t slot, std
   const std::size_t texel = std::size_t(m.channels()) * map::bytes_per_channel(m.precision());
   if (zero_copy_device(call.runtime()) && contiguous(m, r) && r.area() * texel == bytes) {
     auto* base = static_cast<unsigned char*>(const_cast<void*>(m.data()));
+    opencl::fault_point(opencl::FaultSite::allocation, "ops::TileIo", "clCreateBuffer");
     slots[slot] = cl::Buffer(call.runtime().context(), CL_MEM_USE_HOST_PTR | CL_MEM_READ_WRITE,
                              bytes, base + std::size_t(r.y) * std::size_t(m.width()) * texel);
     aliased[slot] = 1;
@@ -181,12 +183,14 @@ ExtraArgs blend_args(const std::vector<std::vector<float>>& weights, std::size_t
   const float g = gain ? *gain : 1.0f;
   return [=](graph::DeviceCall& c, cl::Kernel& k, int a) {
     auto it = state->buffers.find(c.device());
-    if (it == state->buffers.end())
+    if (it == state->buffers.end()) {
+      opencl::fault_point(opencl::FaultSite::allocation, "ops::TileIo", "clCreateBuffer");
       it = state->buffers
                .emplace(c.device(),
                         cl::Buffer(c.runtime().context(), CL_MEM_READ_ONLY | CL_MEM_COPY_HOST_PTR,
                                    state->flat.size() * sizeof(float), state->flat.data()))
                .first;
+    }
     k.setArg(a++, cl_int(K));
     k.setArg(a++, cl_int(R));
     k.setArg(a++, it->second);
@@ -226,6 +230,7 @@ void elementwise(TileChain& chain, const std::string& kernel_name,
     if (set_extra) set_extra(c, kernel, arg);
     const std::size_t items = (n + per - 1) / per;
     cl::Event e;
+    opencl::fault_point(opencl::FaultSite::launch, "ops::TileIo", "clEnqueueNDRangeKernel");
     c.queue().enqueueNDRangeKernel(kernel, cl::NullRange, global_1d(items, sc), local_1d(sc),
                                    c.wait_list(), &e);
     return e;

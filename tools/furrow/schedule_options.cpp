@@ -10,6 +10,7 @@
 #include "furrow/map/exr_io.hpp"
 #include "furrow/map/image_io.hpp"
 #include "furrow/map/map.hpp"
+#include "furrow/opencl/fault_injection.hpp"
 #include "furrow/pipeline/trace_picture.hpp"
 #include "progress.hpp"
 #include "results.hpp"
@@ -72,6 +73,8 @@ void DeviceOptions::open() {
   std::signal(SIGINT, on_signal);
   std::signal(SIGTERM, on_signal);
   if (threads < 0) throw UsageError("--threads " + std::to_string(threads) + ": expected >= 0");
+  // Faults on purpose (README "Faults"): a spec that cannot be read is refused before any work.
+  if (const char* faults = std::getenv("FURROW_FAULTS")) opencl::set_faults(faults);
   if (memory_budget_mb < 0)
     throw UsageError("--memory-budget " + std::to_string(memory_budget_mb) + ": expected >= 0");
   const int n = threads > 0 ? threads : int(std::max(1u, std::thread::hardware_concurrency()));

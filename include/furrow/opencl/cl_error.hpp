@@ -18,6 +18,8 @@ class ClError : public DeviceError {
   // `where`: furrow's function; `call`: the OpenCL call that failed.
   ClError(const std::string& where, const std::string& call, cl_int code,
           const std::string& detail = "");
+  // `inner` as seen from `where` (a task of a graph): "where: <inner's message>", its code kept.
+  ClError(const std::string& where, const ClError& inner);
   cl_int code() const noexcept { return m_code; }
   const std::string& call() const noexcept { return m_call; }
 
