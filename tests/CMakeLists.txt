@@ -166,6 +166,13 @@ add_test(NAME cli.contract
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_contract.sh $<TARGET_FILE:furrow_cli>
           ${CMAKE_CURRENT_BINARY_DIR}/cli_contract)
 set_tests_properties(cli.contract PROPERTIES PASS_REGULAR_EXPRESSION "cli contract: ok")
+# Tiny files that declare huge sizes, sizes that would wrap and numbers that are not: refused
+# with their exit codes and messages, under 300 MB each (tests/cli_hostile.sh).
+add_test(NAME cli.hostile_inputs
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_hostile.sh $<TARGET_FILE:furrow_cli>
+          ${CMAKE_CURRENT_BINARY_DIR}/cli_hostile)
+set_tests_properties(cli.hostile_inputs PROPERTIES PASS_REGULAR_EXPRESSION "cli hostile: ok"
+                     ENVIRONMENT "${FURROW_TEST_ENV}")
 # Every docs/<file>.md reference in the code and the docs resolves to a heading, and nothing
 # cites the project notes outside the repository (tests/check_doc_references.sh).
 add_test(NAME docs.references

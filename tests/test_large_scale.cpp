@@ -133,9 +133,10 @@ TEST_CASE("split_examples smooths examples that carry detail in their geometry, 
   // The face: the vertices away from the free border (which the diffusion curls a little).
   mesh::Correspondence face;
   face.input_vertices = cap.positions.size();
+  const mesh::Mesh grid = test::plane_grid(40);  // held: a reference into a temporary dangles
   for (std::size_t v = 0; v < cap.positions.size(); ++v) {
     face.input_vertex.push_back(std::int64_t(v));
-    const auto& p = test::plane_grid(40).positions[v];
+    const auto& p = grid.positions[v];
     face.in_atlas.push_back(std::fabs(p[0]) < 0.8 && std::fabs(p[1]) < 0.8 ? 1 : 0);
   }
   const mesh::Correspondence& whole = face;
@@ -185,7 +186,8 @@ TEST_CASE("split_examples smooths examples that carry detail in their geometry, 
                        doctest::Contains("'up'"), InputError);
 }
 
-TEST_CASE("the neutral's details scale by the inverse of the expression's stretch, held to [0, 2]") {
+TEST_CASE(
+    "the neutral's details scale by the inverse of the expression's stretch, held to [0, 2]") {
   // Bakes of a plane: the expression's skin stretched 4 times along x in the left half and
   // compressed 16 times in the right; off the surface in the last row.
   const int w = 16, h = 8;
@@ -204,7 +206,7 @@ TEST_CASE("the neutral's details scale by the inverse of the expression's stretc
       e.support.set(x, y, 0, y < h - 1 ? 1.0f : 0.0f);
     }
   const map::Map f = pipeline::neutral_detail_scale(n, e);
-  CHECK(f.get(2, 2, 0) == doctest::Approx(0.5));  // stretched 4 times: half the angle
+  CHECK(f.get(2, 2, 0) == doctest::Approx(0.5));   // stretched 4 times: half the angle
   CHECK(f.get(12, 2, 0) == doctest::Approx(2.0));  // compressed 16 times: held at twice
   CHECK(f.get(2, h - 1, 0) == 1.0f);               // off the expression's surface: as it is
   const map::Map same = pipeline::neutral_detail_scale(n, n);

@@ -233,6 +233,10 @@ TEST_CASE("a PLY header is checked before CGAL reads it: order, counts against t
           head + "element vertex 3\nproperty int16 x\nproperty float y\nproperty float z\n" +
               faces + rows,
           "line 4: vertex property x of type \"int16\", expected float or double");
+  refused("vertices.ply",
+          head + "element vertices 3\nproperty float x\nproperty uint y\nproperty float z\n" +
+              faces + rows,
+          "line 5: vertex property y of type \"uint\", expected float or double");
   refused("count.ply", head + "element vertex -3\n" + xyz + faces + rows, "expected a number");
   refused("type.ply", head + "element vertex 3\nproperty quad x\n" + faces + rows,
           "property type \"quad\"");

@@ -98,6 +98,10 @@ TEST_CASE("an absent profile file holds none and a bad one is an InputError nami
   CHECK_THROWS_WITH_AS(ops::read_profiles(bad), doctest::Contains("bad.json"), InputError);
   write_text(bad, R"({"furrow_profiles": 7, "profiles": []})");
   CHECK_THROWS_WITH_AS(ops::read_profiles(bad), doctest::Contains("format 1"), InputError);
+  // A format of another type (nlohmann's value() threw its type_error past the reader; found
+  // by tests/fuzz, fuzz_tuning_profile).
+  write_text(bad, R"({"furrow_profiles": [1], "profiles": []})");
+  CHECK_THROWS_WITH_AS(ops::read_profiles(bad), doctest::Contains("format 1"), InputError);
   write_text(bad, R"({"furrow_profiles": 1, "profiles": [{"platform": "p", "device": "d",
     "driver": "1", "schedule": {"tile_size": 2048, "work_group_size": 64, "texels_per_item": 3}}]})");
   CHECK_THROWS_WITH_AS(ops::read_profiles(bad), doctest::Contains("texels per work-item 3"),

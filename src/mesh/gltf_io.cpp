@@ -142,7 +142,15 @@ Mesh read_glb(const std::string& path) {
       {glb_file_exists, glb_expand_path, glb_read_file, glb_write_file, &allowed});
   tinygltf::Model model;
   std::string err, warn;
-  if (!loader.LoadBinaryFromFile(&model, &err, &warn, path))
+  bool loaded = false;
+  try {
+    loaded = loader.LoadBinaryFromFile(&model, &err, &warn, path);
+  } catch (const std::exception& e) {
+    // tinygltf 2.5 throws from inside its parser on some malformed files (vector::at on an
+    // index the file gives; tests/fuzz fuzz_glb): the file's fault, said as such.
+    err = e.what();
+  }
+  if (!loaded)
     throw InputError("mesh::read_glb(): '" + path +
                      "' is not a readable binary glTF 2.0 file: " + (err.empty() ? warn : err));
   for (const std::string& ext : model.extensionsRequired)

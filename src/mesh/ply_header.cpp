@@ -99,8 +99,10 @@ void check_ply_header(const std::string& path) {
         // null dereference inside it, tests/fuzz fuzz_ply).
         std::string name;
         words >> name;
-        if (elements.back().name == "vertex" && (name == "x" || name == "y" || name == "z") &&
-            type != "float" && type != "float32" && type != "double" && type != "float64")
+        const std::string& element = elements.back().name;  // CGAL takes either name
+        if ((element == "vertex" || element == "vertices") &&
+            (name == "x" || name == "y" || name == "z") && type != "float" && type != "float32" &&
+            type != "double" && type != "float64")
           fail(at + "vertex property " + name + " of type \"" + type +
                "\", expected float or double");
         elements.back().min_row_bytes += binary ? std::uint64_t(binary_size(type)) : 2;

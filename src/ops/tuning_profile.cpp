@@ -111,7 +111,10 @@ std::vector<TuningProfile> read_profiles(const std::string& path) {
     throw InputError("ops::read_profiles(): '" + path + "' is not JSON (" + e.what() +
                      "); expected a profile file written by furrow tune");
   }
-  if (!j.is_object() || j.value("furrow_profiles", 0) != kFormat || !j.contains("profiles") ||
+  // Looked at by type first: json::value() throws on a key of another type.
+  const auto format = j.is_object() ? j.find("furrow_profiles") : j.end();
+  if (!j.is_object() || format == j.end() || !format->is_number_integer() ||
+      format->get<long long>() != kFormat || !j.contains("profiles") ||
       !j.at("profiles").is_array())
     throw InputError("ops::read_profiles(): '" + path +
                      "' is not a furrow profile file of format " + std::to_string(kFormat) +
