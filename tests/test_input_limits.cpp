@@ -168,6 +168,15 @@ TEST_CASE("an EXR data window beyond the image limits, or beyond what the file h
   const std::string e = error_of([&] { map::inspect_map(dir.file("tall.exr")); });
   CAPTURE(e);
   CHECK(e.find("declares 10000 chunks (10000 x 10000 texels), more than its") != std::string::npos);
+  // Tiles of no height (a division by zero in `furrow info`, found by tests/fuzz fuzz_exr).
+  ExrBytes flat;
+  flat.s[5] = 0x02;  // the version field's single-part tiled flag (0x200)
+  flat.window(7, 7);
+  flat.attribute("tiles", "tiledesc", std::string("\x08\0\0\0\0\0\0\0\0", 9));
+  write_bytes(dir.file("flat.exr"), flat.s + '\0' + std::string(64, '\0'));
+  CHECK(error_of([&] {
+          map::inspect_map(dir.file("flat.exr"));
+        }).find("has tiles of 8 x 0 texels") != std::string::npos);
   // Every test EXR furrow writes passes: the checks refuse no real file.
   map::ExrWriteOptions tiled;
   tiled.tiled = true;

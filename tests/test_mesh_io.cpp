@@ -232,11 +232,18 @@ TEST_CASE("a PLY header is checked before CGAL reads it: order, counts against t
   refused("short.ply",
           head + "element vertex 3\nproperty int16 x\nproperty float y\nproperty float z\n" +
               faces + rows,
-          "line 4: vertex property x of type \"int16\", expected float or double");
+          "line 3: element vertex's property x is of type \"int16\", expected float or double");
   refused("vertices.ply",
           head + "element vertices 3\nproperty float x\nproperty uint y\nproperty float z\n" +
               faces + rows,
-          "line 5: vertex property y of type \"uint\", expected float or double");
+          "line 3: element vertices's property y is of type \"uint\", expected float or double");
+  refused(
+      "list.ply",
+      head + "element vertex 3\nproperty float x\nproperty float y\nproperty list uchar float z\n" +
+          faces + rows,
+      "line 3: element vertex's property z is of type \"list\", expected float or double");
+  refused("noz.ply", head + "element vertex 3\nproperty float x\nproperty float y\n" + faces + rows,
+          "line 3: element vertex has no property z, expected float or double x, y and z");
   refused("count.ply", head + "element vertex -3\n" + xyz + faces + rows, "expected a number");
   refused("type.ply", head + "element vertex 3\nproperty quad x\n" + faces + rows,
           "property type \"quad\"");

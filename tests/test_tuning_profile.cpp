@@ -102,6 +102,11 @@ TEST_CASE("an absent profile file holds none and a bad one is an InputError nami
   // by tests/fuzz, fuzz_tuning_profile).
   write_text(bad, R"({"furrow_profiles": [1], "profiles": []})");
   CHECK_THROWS_WITH_AS(ops::read_profiles(bad), doctest::Contains("format 1"), InputError);
+  // A tile size no int holds (nlohmann's get<int>() of it was undefined behaviour).
+  write_text(bad, R"({"furrow_profiles": 1, "profiles": [{"platform": "p", "device": "d",
+    "driver": "1", "schedule": {"tile_size": 1.4e26, "work_group_size": 64, "texels_per_item": 4}}]})");
+  CHECK_THROWS_WITH_AS(ops::read_profiles(bad), doctest::Contains("expected a whole number"),
+                       InputError);
   write_text(bad, R"({"furrow_profiles": 1, "profiles": [{"platform": "p", "device": "d",
     "driver": "1", "schedule": {"tile_size": 2048, "work_group_size": 64, "texels_per_item": 3}}]})");
   CHECK_THROWS_WITH_AS(ops::read_profiles(bad), doctest::Contains("texels per work-item 3"),

@@ -136,7 +136,7 @@ class ExrHeaderWalk {
 
  private:
   struct Part {
-    bool has_window = false, tiled = false;
+    bool has_window = false, tiled = false, has_tiles = false;
     std::int64_t width = 0, height = 0;
     int compression = 0;
     double bytes_per_texel = 0;  // the channels' stored bytes, per texel of the window
@@ -196,7 +196,7 @@ class ExrHeaderWalk {
     } else if (name == "compression" && type == "compression" && size == 1) {
       p.compression = static_cast<unsigned char>(v[0]);
     } else if (name == "tiles" && type == "tiledesc" && size == 9) {
-      p.tiled = true;
+      p.tiled = p.has_tiles = true;
       std::memcpy(&p.tile_w, v, 4);
       std::memcpy(&p.tile_h, v + 4, 4);
     } else if (name == "chunkCount" && type == "int" && size == 4) {
@@ -279,6 +279,11 @@ class ExrHeaderWalk {
     const std::uint64_t texels = std::uint64_t(p.width) * std::uint64_t(p.height);
     check_limit(m_fn, m_path, which + "data window (width x height)", texels, limits.texels,
                 "texels");
+    if (p.tiled && p.has_tiles &&
+        (p.tile_w < 1 || p.tile_h < 1 || p.tile_w > limits.image_side ||
+         p.tile_h > limits.image_side))
+      fail("has tiles of " + std::to_string(p.tile_w) + " x " + std::to_string(p.tile_h) +
+           " texels; expected 1 to " + std::to_string(limits.image_side) + " a side");
     // One offset table entry (8 bytes) and at least a chunk header (8 bytes scanline, 20
     // tiled) per chunk.
     std::uint64_t chunks = 0;

@@ -4,6 +4,7 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "../json_whole_number.hpp"
 #include "furrow/error.hpp"
 #include "furrow/map/atomic_file.hpp"
 #include "furrow/map/input_file.hpp"
@@ -110,13 +111,14 @@ Correspondence read_correspondence(const std::string& path, const Mesh& face,
   }
   const std::string what = "'" + path + "'";
   try {
-    if (j.value("format", "") != "furrow-correspondence" || j.value("version", 0) != 1)
+    if (j.value("format", "") != "furrow-correspondence" ||
+        furrow::detail::whole_number_or<int>(j, "version", 0) != 1)
       throw InputError("mesh::read_correspondence(): " + what +
                        " is not a furrow correspondence (version 1)");
     if (j.value("template", "") != t.name)
       throw InputError("mesh::read_correspondence(): " + what + " is for template '" +
                        j.value("template", "") + "', expected '" + t.name + "'");
-    const std::size_t n = j.at("input_vertices").get<std::size_t>();
+    const std::size_t n = furrow::detail::whole_number<std::size_t>(j.at("input_vertices"));
     if (face.positions.size() != n || j.at("vertices").size() != n)
       throw InputError("mesh::read_correspondence(): the mesh has " +
                        std::to_string(face.positions.size()) + " vertices, but " + what +
@@ -146,7 +148,7 @@ Correspondence read_correspondence(const std::string& path, const Mesh& face,
     for (std::size_t v = 0; v < nv; ++v) {
       const auto& e = weights.at(v);
       for (std::size_t k = 0; k + 1 < e.size(); k += 2) {
-        const auto iv = e.at(k).get<std::uint32_t>();
+        const auto iv = furrow::detail::whole_number<std::uint32_t>(e.at(k));
         if (iv >= n)
           throw InputError("mesh::read_correspondence(): " + what + ": working vertex " +
                            std::to_string(v) + " is made of input vertex " + std::to_string(iv) +
@@ -180,15 +182,17 @@ Correspondence read_correspondence(const std::string& path, const Mesh& face,
         ref.mesh.triangle_uvs.push_back({3 * k, 3 * k + 1, 3 * k + 2});
     }
     const auto& rep = j.at("report");
-    ref.report.region_triangles = rep.at("region_triangles").get<std::size_t>();
-    ref.report.closed_holes = rep.at("closed_holes").get<std::size_t>();
-    ref.report.faces_in_atlas = rep.at("faces_in_atlas").get<std::size_t>();
-    ref.report.faces_dropped = rep.at("faces_dropped").get<std::size_t>();
+    ref.report.region_triangles =
+        furrow::detail::whole_number<std::size_t>(rep.at("region_triangles"));
+    ref.report.closed_holes = furrow::detail::whole_number<std::size_t>(rep.at("closed_holes"));
+    ref.report.faces_in_atlas = furrow::detail::whole_number<std::size_t>(rep.at("faces_in_atlas"));
+    ref.report.faces_dropped = furrow::detail::whole_number<std::size_t>(rep.at("faces_dropped"));
     ref.report.flipped_orientation = rep.at("flipped_orientation").get<bool>();
     if (rep.contains("pockets_cut"))
       for (const auto& p : rep.at("pockets_cut"))
         ref.report.pockets_cut.push_back(
-            {p.at("opening").get<std::string>(), p.at("triangles").get<std::size_t>()});
+            {p.at("opening").get<std::string>(),
+             furrow::detail::whole_number<std::size_t>(p.at("triangles"))});
     ref.report.patches.resize(t.patches.size());
     return correspond_like(face, ref, what);
   } catch (const nlohmann::json::exception& e) {

@@ -8,6 +8,7 @@
 #include <set>
 #include <sstream>
 
+#include "../json_whole_number.hpp"
 #include "furrow/error.hpp"
 #include "furrow/map/input_file.hpp"
 
@@ -194,9 +195,9 @@ FaceTemplate parse_face_template(const std::string& text, const std::string& wha
     if (j.value("format", "") != "furrow-face-template")
       throw InputError("mesh::parse_face_template(): " + what + " has format '" +
                        j.value("format", "") + "', expected \"furrow-face-template\"");
-    if (j.value("version", 0) != 1)
+    if (furrow::detail::whole_number_or<int>(j, "version", 0) != 1)
       throw InputError("mesh::parse_face_template(): " + what + " has version " +
-                       std::to_string(j.value("version", 0)) + ", expected 1");
+                       j.value("version", nlohmann::json()).dump() + ", expected 1");
     t.name = j.value("name", "");
     t.description = j.value("description", "");
     for (const auto& jv : j.at("vertices")) {

@@ -8,6 +8,7 @@
 #include <sstream>
 #include <unordered_map>
 
+#include "../json_whole_number.hpp"
 #include "furrow/error.hpp"
 #include "furrow/map/atomic_file.hpp"
 #include "furrow/map/input_file.hpp"
@@ -21,11 +22,11 @@ Landmark landmark_from_json(const nlohmann::json& j, const std::string& what,
   Landmark l;
   l.given = true;
   if (j.is_number_integer()) {
-    l.vertex = j.get<std::int64_t>();
+    l.vertex = furrow::detail::whole_number<std::int64_t>(j);
   } else if (j.is_array() && j.size() == 3) {
     l.point = {j[0].get<double>(), j[1].get<double>(), j[2].get<double>()};
   } else if (j.is_object() && j.contains("vertex")) {
-    l.vertex = j.at("vertex").get<std::int64_t>();
+    l.vertex = furrow::detail::whole_number<std::int64_t>(j.at("vertex"));
   } else if (j.is_object() && j.contains("point") && j.at("point").size() == 3) {
     const auto& p = j.at("point");
     l.point = {p[0].get<double>(), p[1].get<double>(), p[2].get<double>()};

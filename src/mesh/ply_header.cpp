@@ -1,5 +1,6 @@
 #include "ply_header.hpp"
 
+#include <algorithm>
 #include <cstdint>
 #include <filesystem>
 #include <fstream>
@@ -35,6 +36,8 @@ void check_ply_header(const std::string& path) {
     std::string name;
     unsigned long long count = 0;
     unsigned long long min_row_bytes = 0;  // the fewest bytes one row can take
+    std::vector<std::pair<std::string, std::string>> properties;  // name, type ("list" for one)
+    std::size_t line = 0;
   };
   std::vector<Element> elements;
   bool binary = false, ended = false;
@@ -64,6 +67,7 @@ void check_ply_header(const std::string& path) {
       binary = f != "ascii";
     } else if (word == "element") {
       Element e;
+      e.line = line_no;
       std::string count;
       words >> e.name >> count;
       std::size_t used = 0;
@@ -87,7 +91,9 @@ void check_ply_header(const std::string& path) {
       words >> type;
       if (type == "list") {
         std::string count_type, item_type;
-        words >> count_type >> item_type;
+        std::string name;
+        words >> count_type >> item_type >> name;
+        elements.back().properties.emplace_back(name, "list");
         if (!binary_size(count_type) || !binary_size(item_type))
           fail(at + "a list of \"" + count_type + "\" and \"" + item_type +
                "\", expected PLY scalar types");
@@ -95,16 +101,9 @@ void check_ply_header(const std::string& path) {
       } else {
         if (!binary_size(type))
           fail(at + "property type \"" + type + "\", expected a PLY scalar type");
-        // CGAL's reader takes a vertex position as float or double only (another type was a
-        // null dereference inside it, tests/fuzz fuzz_ply).
         std::string name;
         words >> name;
-        const std::string& element = elements.back().name;  // CGAL takes either name
-        if ((element == "vertex" || element == "vertices") &&
-            (name == "x" || name == "y" || name == "z") && type != "float" && type != "float32" &&
-            type != "double" && type != "float64")
-          fail(at + "vertex property " + name + " of type \"" + type +
-               "\", expected float or double");
+        elements.back().properties.emplace_back(name, type);
         elements.back().min_row_bytes += binary ? std::uint64_t(binary_size(type)) : 2;
       }
     } else if (word == "end_header") {
@@ -114,6 +113,23 @@ void check_ply_header(const std::string& path) {
     }
   }
   if (!ended) fail("no end_header, expected a PLY header");
+  // CGAL's reader takes a vertex's x, y and z as the first properties of those names, and as
+  // float or double only: another type, or a list, was a null dereference inside it (tests/fuzz,
+  // fuzz_ply).
+  for (const auto& e : elements) {
+    if (e.name != "vertex" && e.name != "vertices") continue;
+    for (const char* axis : {"x", "y", "z"}) {
+      const auto p = std::find_if(e.properties.begin(), e.properties.end(),
+                                  [&](const auto& np) { return np.first == axis; });
+      const std::string where = "line " + std::to_string(e.line) + ": element " + e.name;
+      if (p == e.properties.end())
+        fail(where + " has no property " + axis + ", expected float or double x, y and z");
+      if (p->second != "float" && p->second != "float32" && p->second != "double" &&
+          p->second != "float64")
+        fail(where + "'s property " + axis + " is of type \"" + p->second +
+             "\", expected float or double");
+    }
+  }
   std::error_code ec;
   const auto size = std::filesystem::file_size(path, ec);
   const unsigned long long body = ec || size < header_bytes ? 0 : size - header_bytes;

@@ -5,6 +5,7 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 
+#include "../json_whole_number.hpp"
 #include "furrow/error.hpp"
 #include "furrow/map/atomic_file.hpp"
 #include "furrow/name_table.hpp"
@@ -49,9 +50,9 @@ TuningProfile from_json(const json& j, const std::string& path, std::size_t inde
     p.key.vendor = j.value("vendor", std::string());
     p.key.type = j.value("type", std::string());
     const json& s = j.at("schedule");
-    p.schedule.tile_size = s.at("tile_size").get<int>();
-    p.schedule.work_group_size = s.at("work_group_size").get<int>();
-    p.schedule.texels_per_item = s.at("texels_per_item").get<int>();
+    p.schedule.tile_size = furrow::detail::whole_number<int>(s.at("tile_size"));
+    p.schedule.work_group_size = furrow::detail::whole_number<int>(s.at("work_group_size"));
+    p.schedule.texels_per_item = furrow::detail::whole_number<int>(s.at("texels_per_item"));
     validate(p.schedule);
     if (j.contains("numerics")) {
       const json& n = j.at("numerics");
@@ -62,7 +63,7 @@ TuningProfile from_json(const json& j, const std::string& path, std::size_t inde
       const json& t = j.at("tuned");
       p.record.date = t.value("date", std::string());
       p.record.furrow_version = t.value("furrow_version", std::string());
-      p.record.map_size = t.value("map_size", 0);
+      p.record.map_size = furrow::detail::whole_number_or<int>(t, "map_size", 0);
       p.record.built_in_ms = t.value("built_in_ms", 0.0);
       p.record.tuned_ms = t.value("tuned_ms", 0.0);
     }
