@@ -8,6 +8,7 @@
 #include <limits>
 #include <nlohmann/json.hpp>
 #include <string>
+#include <vector>
 
 namespace furrow::detail {
 
@@ -44,6 +45,18 @@ T whole_number(const nlohmann::json& v) {
     return d >= lo && d < hi && d == std::floor(d) ? T(d) : fail();
   }
   return fail();
+}
+
+// An array of whole numbers, each as whole_number<T>.
+template <class T>
+std::vector<T> whole_numbers(const nlohmann::json& v) {
+  if (!v.is_array())
+    throw nlohmann::json::type_error::create(
+        302, "expected an array of whole numbers, not " + std::string(v.type_name()), &v);
+  std::vector<T> out;
+  out.reserve(v.size());
+  for (const auto& x : v) out.push_back(whole_number<T>(x));
+  return out;
 }
 
 // The member `key` of `o` as whole_number<T>, `fallback` when absent.

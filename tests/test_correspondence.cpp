@@ -1,6 +1,8 @@
 #include <doctest/doctest.h>
 
 #include <cmath>
+#include <fstream>
+#include <nlohmann/json.hpp>
 
 #include "furrow/error.hpp"
 #include "furrow/mesh/align.hpp"
@@ -93,6 +95,14 @@ TEST_CASE(
   CHECK(back.input_uv() == c.input_uv());
   CHECK_THROWS_AS(mesh::read_correspondence(dir.file("cap.json"), test::plane_grid(3), t),
                   InputError);
+  // A triangle index that is no 32-bit index (nlohmann's get of -1.0 as one was undefined
+  // behaviour, found by tests/fuzz fuzz_correspondence).
+  nlohmann::json j = nlohmann::json::parse(std::ifstream(dir.file("cap.json")));
+  j["working"]["triangles"][0] = -1.0;
+  std::ofstream(dir.file("bad.json")) << j.dump();
+  CHECK_THROWS_WITH_AS(mesh::read_correspondence(dir.file("bad.json"), moved, t),
+                       doctest::Contains("expected a whole number from 0 to 4294967295, not -1.0"),
+                       InputError);
 }
 
 TEST_CASE("landmarks out of order are refused naming the folded patches") {

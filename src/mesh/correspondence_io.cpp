@@ -126,7 +126,7 @@ Correspondence read_correspondence(const std::string& path, const Mesh& face,
     Correspondence ref;
     ref.input_vertices = n;
     const auto& w = j.at("working");
-    const auto tris = w.at("triangles").get<std::vector<std::uint32_t>>();
+    const auto tris = furrow::detail::whole_numbers<std::uint32_t>(w.at("triangles"));
     const auto& weights = w.at("weights");
     const auto atlas = w.at("atlas_uv").get<std::vector<double>>();
     const std::size_t nv = weights.size();
@@ -160,9 +160,9 @@ Correspondence read_correspondence(const std::string& path, const Mesh& face,
       ref.atlas_uv[v] = {atlas[2 * v], atlas[2 * v + 1]};
       ref.in_atlas[v] = atlas[2 * v] >= 0;
     }
-    ref.triangle_patch = w.at("triangle_patch").get<std::vector<int>>();
-    ref.input_triangle = w.at("input_triangle").get<std::vector<std::int64_t>>();
-    ref.landmark_vertex = w.at("landmark_vertices").get<std::vector<std::int64_t>>();
+    ref.triangle_patch = furrow::detail::whole_numbers<int>(w.at("triangle_patch"));
+    ref.input_triangle = furrow::detail::whole_numbers<std::int64_t>(w.at("input_triangle"));
+    ref.landmark_vertex = furrow::detail::whole_numbers<std::int64_t>(w.at("landmark_vertices"));
     if (ref.triangle_patch.size() != ref.mesh.triangles.size() ||
         ref.input_triangle.size() != ref.mesh.triangles.size())
       throw InputError("mesh::read_correspondence(): " + what +

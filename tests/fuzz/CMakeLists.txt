@@ -1,11 +1,12 @@
 # libFuzzer targets, one per reader (README "Fuzzing"), and the program that writes their binary
 # seeds. Built with FURROW_FUZZ=ON (clang; the whole build is instrumented for coverage) beside
 # FURROW_SANITIZE=address,undefined; tools/fuzz.sh runs them, and each has a short ctest run.
-set(FURROW_FUZZ_TARGETS obj ply off glb exr image detail_file landmarks face_template job keyframes
-    tuning_profile weight_curves name_map frame_range)
+set(FURROW_FUZZ_TARGETS obj ply off glb exr image detail_file landmarks face_template correspondence
+    job keyframes tuning_profile weight_curves name_map frame_range)
 
 foreach(t ${FURROW_FUZZ_TARGETS})
   add_executable(fuzz_${t} fuzz_${t}.cpp)
+  target_include_directories(fuzz_${t} PRIVATE ${PROJECT_SOURCE_DIR}/tests)
   target_link_libraries(fuzz_${t} PRIVATE furrow::furrow furrow_warnings)
   target_link_options(fuzz_${t} PRIVATE -fsanitize=fuzzer)
 endforeach()

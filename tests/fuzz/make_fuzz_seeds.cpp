@@ -19,8 +19,10 @@
 
 #include "furrow/map/exr_io.hpp"
 #include "furrow/map/image_io.hpp"
+#include "furrow/mesh/correspondence.hpp"
 #include "furrow/mesh/face_template.hpp"
 #include "furrow/mesh/mesh_io.hpp"
+#include "furrow/mesh/surface_point.hpp"
 #include "furrow/ops/tuning_profile.hpp"
 #include "furrow/pipeline/detail_file.hpp"
 #include "mesh_fixtures.hpp"
@@ -97,7 +99,8 @@ int main(int argc, char** argv) {
     return 2;
   }
   const fs::path out = argv[1];
-  for (const char* t : {"obj", "ply", "glb", "exr", "image", "detail_file", "tuning_profile"})
+  for (const char* t :
+       {"obj", "ply", "glb", "exr", "image", "detail_file", "tuning_profile", "correspondence"})
     fs::create_directories(out / t);
   try {
     const mesh::Mesh grid = test::plane_grid(3);
@@ -147,6 +150,19 @@ int main(int argc, char** argv) {
     }
     pipeline::write_detail_maps((out / "detail_file" / "two_scales.exr").string(), d,
                                 pipeline::ExtractOptions{});
+
+    // The fuzz_correspondence target's plane in the tests' grid template, landmarks on its
+    // template corners.
+    {
+      const mesh::Mesh plane = test::plane_grid(6);
+      const mesh::FaceTemplate t = test::grid_template();
+      const mesh::SurfaceLocator locator(plane);
+      std::vector<mesh::SurfacePoint> landmarks;
+      for (const auto& v : t.vertices)
+        landmarks.push_back(locator.closest({2 * v.uv[0] - 1, 2 * v.uv[1] - 1, 0}));
+      const auto c = mesh::correspond(plane, t, landmarks, "plane");
+      mesh::write_correspondence((out / "correspondence" / "plane.json").string(), c, t, "plane");
+    }
 
     ops::TuningProfile profile;
     profile.key = {"Portable Computing Language", "cpu-haswell-AMD EPYC", "3.1", "AuthenticAMD",
