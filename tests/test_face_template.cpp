@@ -1,6 +1,7 @@
 #include <doctest/doctest.h>
 
 #include <fstream>
+#include <nlohmann/json.hpp>
 #include <set>
 #include <sstream>
 
@@ -87,6 +88,17 @@ TEST_CASE("templates that break the rules are refused naming the rule") {
   } catch (const InputError& e) {
     CHECK(std::string(e.what()).find("'x'") != std::string::npos);
   }
+}
+
+TEST_CASE("a template's whole numbers that no int holds are refused, not converted") {
+  // nlohmann's get<int>() of 2.5e80 was undefined behaviour (found by tests/fuzz,
+  // fuzz_face_template).
+  nlohmann::json j = nlohmann::json::parse(mesh::default_face_template_json());
+  j["vertices"][0]["ibug68"] = 2.5e80;
+  CHECK_THROWS_WITH_AS(mesh::parse_face_template(j.dump(), "big.json"),
+                       doctest::Contains("expected a whole number"), InputError);
+  j["vertices"][0]["ibug68"] = 3.5;
+  CHECK_THROWS_AS(mesh::parse_face_template(j.dump(), "half.json"), InputError);
 }
 
 TEST_CASE("patch locator: barycentric inside triangles, none outside the chart") {

@@ -204,7 +204,7 @@ FaceTemplate parse_face_template(const std::string& text, const std::string& wha
       TemplateVertex v;
       v.name = jv.at("name").get<std::string>();
       v.uv = {jv.at("uv").at(0).get<double>(), jv.at("uv").at(1).get<double>()};
-      v.ibug68 = jv.value("ibug68", -1);
+      v.ibug68 = furrow::detail::whole_number_or<int>(jv, "ibug68", -1);
       if (jv.contains("derived"))
         for (const auto& [k, w] : jv.at("derived").items()) v.derived[k] = w.get<double>();
       t.vertices.push_back(v);
