@@ -266,12 +266,18 @@ class ExrHeaderWalk {
   }
 
   void check_part(const Part& p, int part) const {
-    if (!p.has_window) return;  // OpenEXR refuses a header without one
+    const InputLimits limits = input_limits();
+    // Whether or not the version field says tiled: OpenEXR takes the attribute as it is.
+    if (p.has_tiles && (p.tile_w < 1 || p.tile_h < 1 || p.tile_w > limits.image_side ||
+                        p.tile_h > limits.image_side))
+      fail("has tiles of " + std::to_string(p.tile_w) + " x " + std::to_string(p.tile_h) +
+           " texels; expected 1 to " + std::to_string(limits.image_side) + " a side");
+    // Without one, OpenEXR keeps its default window of 64 x 64.
+    if (!p.has_window) return;
     const std::string which = part > 0 ? "part " + std::to_string(part) + "'s " : "";
     if (p.width < 1 || p.height < 1)
       fail("has a data window of " + std::to_string(p.width) + " x " + std::to_string(p.height) +
            " texels; expected at least 1 x 1");
-    const InputLimits limits = input_limits();
     check_limit(m_fn, m_path, which + "data window width", std::uint64_t(p.width),
                 limits.image_side, "image_side");
     check_limit(m_fn, m_path, which + "data window height", std::uint64_t(p.height),
@@ -279,11 +285,6 @@ class ExrHeaderWalk {
     const std::uint64_t texels = std::uint64_t(p.width) * std::uint64_t(p.height);
     check_limit(m_fn, m_path, which + "data window (width x height)", texels, limits.texels,
                 "texels");
-    if (p.tiled && p.has_tiles &&
-        (p.tile_w < 1 || p.tile_h < 1 || p.tile_w > limits.image_side ||
-         p.tile_h > limits.image_side))
-      fail("has tiles of " + std::to_string(p.tile_w) + " x " + std::to_string(p.tile_h) +
-           " texels; expected 1 to " + std::to_string(limits.image_side) + " a side");
     // One offset table entry (8 bytes) and at least a chunk header (8 bytes scanline, 20
     // tiled) per chunk.
     std::uint64_t chunks = 0;

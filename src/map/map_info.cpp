@@ -111,7 +111,7 @@ void range_exr_part(Imf::MultiPartInputFile& file, int part, PartInfo& info) {
   const int width = dw.max.x - dw.min.x + 1;
   int strip = 64;
   if (header.hasTileDescription()) {
-    const int th = int(header.tileDescription().ySize);
+    const int th = std::max(1, int(header.tileDescription().ySize));
     strip = std::max(1, (strip + th - 1) / th) * th;
   }
   std::vector<std::string> names;
