@@ -40,6 +40,7 @@ find_package(JPEG REQUIRED)
 find_package(nlohmann_json 3 CONFIG REQUIRED)
 find_package(Boost 1.74 REQUIRED COMPONENTS program_options)
 find_package(Threads REQUIRED)
+find_package(OpenSSL REQUIRED COMPONENTS Crypto)
 find_package(CGAL CONFIG REQUIRED)
 find_package(Eigen3 3.3 CONFIG REQUIRED)
 # CHOLMOD (SuiteSparse) factors the flattening's system supernodally, ordered by its own AMD
@@ -109,9 +110,9 @@ furrow_layer(map
   SOURCES src/map/map.cpp src/map/atomic_file.cpp
           src/map/exr_channels.cpp src/map/exr_header.cpp src/map/exr_compression.cpp
           src/map/exr_io.cpp src/map/exr_row_reader.cpp src/map/exr_tile_writer.cpp
-          src/map/image_io.cpp src/map/input_limits.cpp
+          src/map/image_io.cpp src/map/input_limits.cpp src/map/content_hash.cpp
           src/map/map_info.cpp src/map/sparse_map.cpp src/map/tile_grid.cpp
-  PRIVATE_DEPS OpenEXR::OpenEXR Imath::Imath PNG::PNG JPEG::JPEG)
+  PRIVATE_DEPS OpenEXR::OpenEXR Imath::Imath PNG::PNG JPEG::JPEG OpenSSL::Crypto)
 
 furrow_layer(ops
   SOURCES src/ops/op_options.cpp src/ops/tuning_profile.cpp src/ops/support.cpp src/ops/target.cpp
@@ -164,7 +165,7 @@ furrow_layer(pipeline
           src/pipeline/face_placement.cpp src/pipeline/sequence_input.cpp src/pipeline/render.cpp
           src/pipeline/examples.cpp src/pipeline/large_scale.cpp src/pipeline/job.cpp src/pipeline/run_job.cpp
           src/pipeline/evaluation.cpp src/pipeline/demo.cpp src/pipeline/sculpt_evaluation.cpp
-          src/pipeline/baked_maps_files.cpp
+          src/pipeline/baked_maps_files.cpp src/pipeline/frame_record.cpp src/pipeline/job_fingerprint.cpp src/pipeline/setup_cache.cpp
   PUBLIC_DEPS furrow_ops furrow_mesh
   PRIVATE_DEPS nlohmann_json::nlohmann_json)
 target_compile_definitions(furrow_pipeline PRIVATE FURROW_VERSION="${PROJECT_VERSION}")

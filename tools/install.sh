@@ -19,7 +19,7 @@ packages=(
   ocl-icd-opencl-dev opencl-headers opencl-clhpp-headers pocl-opencl-icd clinfo
   libopenexr-dev libpng-dev libjpeg-dev nlohmann-json3-dev
   libcgal-dev libgmp-dev libmpfr-dev libeigen3-dev libsuitesparse-dev libopenblas-dev libtinyobjloader-dev libtinygltf-dev
-  libboost-program-options-dev doctest-dev libjemalloc-dev
+  libboost-program-options-dev doctest-dev libjemalloc-dev libssl-dev
 )
 if [ "${FURROW_BENCHMARKS:-0}" = 1 ]; then packages+=(libopencv-dev); fi
 # A compiler asked for by name: clang through CXX or CMAKE_CXX_COMPILER in CMAKE_ARGS.

@@ -88,7 +88,7 @@ inline int remove_stale_temporaries(const std::filesystem::path& folder) {
     // ESRCH: no such process. EPERM means it lives (as another user): kept.
     if (kill(pid_t(pid), 0) == 0 || errno != ESRCH) continue;
     std::error_code rm;
-    if (std::filesystem::remove(it->path(), rm)) ++removed;
+    if (std::filesystem::remove_all(it->path(), rm) > 0) ++removed;  // a file, or a folder (a cache artifact)
   }
   return removed;
 }

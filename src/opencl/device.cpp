@@ -165,4 +165,8 @@ std::string device_selector(const std::string& option_value) {
   return "";
 }
 
+std::string device_kind(const DeviceInfo& d) {
+  return d.platform_name + " | " + d.name + " | " + d.driver_version;
+}
+
 }  // namespace furrow::opencl

@@ -381,7 +381,7 @@ DemoResult run_demo(const ops::Target& target, const DemoOptions& o, const Log& 
       s.frames.push_back(frames[f]);
       s.weights.push_back(w);
     }
-    anim_seconds = render_sequence(target, setup, source, ro, animation);
+    anim_seconds = render_sequence(target, setup, source, ro, animation).seconds;
   }
 
   std::ostringstream md;

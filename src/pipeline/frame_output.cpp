@@ -41,6 +41,15 @@ const char* tangent_basis_name(TangentBasis basis) {
   return k_tangent_basis_names.name(basis);
 }
 
+std::string frame_file_stem(const std::string& stem, int frame) {
+  if (frame == k_still) return stem;
+  char buf[32];
+  // The magnitude as a long long: -INT_MIN + 1 and its neighbours stay exact.
+  const long long magnitude = frame < 0 ? -static_cast<long long>(frame) : frame;
+  std::snprintf(buf, sizeof buf, "%s%04lld", frame < 0 ? "-" : "", magnitude);
+  return stem + "." + buf;
+}
+
 std::vector<std::string> write_frame(const std::string& dir, int frame, const mesh::Mesh& target,
                                      const TransferResult& r, const FrameOutputOptions& o,
                                      const std::vector<std::uint8_t>* skin) {
@@ -49,12 +58,7 @@ std::vector<std::string> write_frame(const std::string& dir, int frame, const me
   if (!std::filesystem::is_directory(dir))
     throw OutputError("pipeline::write_frame(): cannot create the folder '" + dir + "'");
   const auto name = [&](const char* stem, const char* ext) {
-    char buf[64];
-    if (frame >= 0)
-      std::snprintf(buf, sizeof buf, "%s.%04d.%s", stem, frame, ext);
-    else
-      std::snprintf(buf, sizeof buf, "%s.%s", stem, ext);
-    return (std::filesystem::path(dir) / buf).string();
+    return (std::filesystem::path(dir) / (frame_file_stem(stem, frame) + "." + ext)).string();
   };
   // Each step in the trace when the caller keeps one.
   const auto step = [&](const char* what, const auto& f) {

@@ -10,15 +10,50 @@
 
 #include "furrow/error.hpp"
 #include "furrow/graph/host_span.hpp"
+#include "furrow/map/content_hash.hpp"
 #include "furrow/map/image_io.hpp"
+#include "furrow/pipeline/frame_record.hpp"
 #include "furrow/pipeline/preview.hpp"
 #include "furrow/pipeline/sparse_details.hpp"
 
 namespace furrow::pipeline {
 
-double render_sequence(const ops::Target& target, const TransferSetup& setup,
-                       const LoadedSequence& source, const RenderOptions& options,
-                       const RenderCallbacks& callbacks) {
+namespace {
+
+// What else makes a capture frame besides its weights: its unposed shape and head motion.
+std::string capture_fingerprint(const CaptureFrame& c) {
+  map::Sha256 h;
+  h.update(c.unposed.data(), c.unposed.size() * sizeof(mesh::Vec3));
+  h.update(c.head.rotation.data(), sizeof c.head.rotation);
+  h.update(&c.head.scale, sizeof c.head.scale);
+  h.update(&c.head.translation, sizeof c.head.translation);
+  return h.hex();
+}
+
+std::string seconds_text(double s) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.2f s", s);
+  return buf;
+}
+
+}  // namespace
+
+std::string frame_list_text(const std::vector<int>& frames) {
+  std::string out;
+  for (std::size_t i = 0; i < frames.size();) {
+    std::size_t j = i;
+    while (j + 1 < frames.size() && frames[j + 1] == frames[j] + 1) ++j;
+    if (!out.empty()) out += ", ";
+    out += std::to_string(frames[i]);
+    if (j > i) out += "-" + std::to_string(frames[j]);
+    i = j + 1;
+  }
+  return out;
+}
+
+RenderSummary render_sequence(const ops::Target& target, const TransferSetup& setup,
+                              const LoadedSequence& source, const RenderOptions& options,
+                              const RenderCallbacks& callbacks) {
   const auto& s = source.sequence;
   std::error_code ec;
   std::filesystem::create_directories(options.out_dir, ec);
@@ -28,19 +63,61 @@ double render_sequence(const ops::Target& target, const TransferSetup& setup,
   if (options.frames_in_flight < 1)
     throw UsageError("pipeline::render_sequence(): " + std::to_string(options.frames_in_flight) +
                      " frames in flight, expected 1 or more");
-  write_weights_csv((std::filesystem::path(options.out_dir) / "weights.csv").string(), s);
+  const bool records = !options.settings.empty();
+  const auto say = [&](const std::string& line) {
+    if (callbacks.log) callbacks.log(line);
+  };
+  if (!records)
+    write_weights_csv((std::filesystem::path(options.out_dir) / "weights.csv").string(), s);
+  // The frames to make: those asked for, less (with records) those complete already.
+  std::vector<std::size_t> asked = options.only;
+  if (options.only.empty())
+    for (std::size_t i = 0; i < s.size(); ++i) asked.push_back(i);
+  std::vector<std::string> settings(s.size());
+  std::vector<std::size_t> todo;
+  RenderSummary summary;
+  std::vector<int> kept;
+  for (std::size_t i : asked) {
+    if (i >= s.size())
+      throw UsageError("pipeline::render_sequence(): frame index " + std::to_string(i) + " of " +
+                       std::to_string(s.size()));
+    if (!records) {
+      todo.push_back(i);
+      continue;
+    }
+    const auto c = source.capture.find(s.frames[i]);
+    settings[i] = frame_settings(options.settings, s, i,
+                                 c == source.capture.end() ? "" : capture_fingerprint(c->second));
+    const FrameCheck check = options.overwrite
+                                 ? FrameCheck{FrameState::missing, ""}
+                                 : check_frame(options.out_dir, s.frames[i], settings[i]);
+    if (check.state == FrameState::complete) {
+      kept.push_back(s.frames[i]);
+      continue;
+    }
+    if (check.state != FrameState::missing) {
+      say("frame " + std::to_string(s.frames[i]) + " made again: " + check.why);
+      ++summary.redone;
+    }
+    todo.push_back(i);
+  }
+  summary.kept = kept.size();
+  if (!kept.empty())
+    say(std::to_string(kept.size()) + " of " + std::to_string(asked.size()) +
+        " frame(s) complete from an earlier run, kept: " + frame_list_text(kept));
+
   auto output = options.output;
   output.padding = options.transfer.padding;
   output.trace = &target.executor();
   if (options.write_steps_at_once) output.executor = &target.executor();
   // The bind pose's tangents do not move: made once for the take.
-  if (output.tangent_space && output.tangents == TangentBasis::bind_pose &&
+  if (!todo.empty() && output.tangent_space && output.tangents == TangentBasis::bind_pose &&
       !output.bind_pose_tangents && setup.target.has_uvs())
     output.bind_pose_tangents = std::make_shared<const std::vector<mesh::Tangent>>(
         graph::in_span(target.executor(), "the bind pose's tangents", graph::HostSpan::Kind::work,
                        [&] { return bind_pose_tangents(setup.target); }));
   const auto start = std::chrono::steady_clock::now();
-  if (callbacks.progress) callbacks.progress(0, s.size(), "");
+  if (callbacks.progress) callbacks.progress(0, todo.size(), "");
 
   // The take as one graph (docs/architecture.md "One graph for a whole job"): per frame a host
   // task that computes it (its device work a graph of its own inside) and one that writes it.
@@ -51,21 +128,25 @@ double render_sequence(const ops::Target& target, const TransferSetup& setup,
   // host work overlaps too, and each frame's bytes are those of one device.
   const std::size_t k = std::size_t(options.frames_in_flight);
   const std::size_t devices = target.executor().devices().size();
-  std::vector<std::optional<TransferResult>> held(std::min(k, std::max<std::size_t>(1, s.size())));
+  std::vector<std::optional<TransferResult>> held(
+      std::min(k, std::max<std::size_t>(1, todo.size())));
+  std::vector<std::chrono::steady_clock::time_point> began(todo.size());
   std::atomic<std::size_t> written{0};
   const auto cancelled = [&] {
     return Error(ExitCode::cancelled, "cancelled after " + std::to_string(written.load()) + " of " +
-                                          std::to_string(s.size()) + " frames");
+                                          std::to_string(todo.size()) + " frames");
   };
   graph::TaskGraph g;
   std::vector<graph::Task> computes, writes;
-  computes.reserve(s.size());
-  writes.reserve(s.size());
-  for (std::size_t i = 0; i < s.size(); ++i) {
+  computes.reserve(todo.size());
+  writes.reserve(todo.size());
+  for (std::size_t n = 0; n < todo.size(); ++n) {
+    const std::size_t i = todo[n];
     const std::string frame = "frame " + std::to_string(s.frames[i]);
-    auto compute = g.host(frame, [&, i] {
+    auto compute = g.host(frame, [&, i, n] {
       if (callbacks.cancelled && callbacks.cancelled()) throw cancelled();
-      const graph::DevicePreference on_one_device(int(i % devices));
+      began[n] = std::chrono::steady_clock::now();
+      const graph::DevicePreference on_one_device(int(n % devices));
       auto to = options.transfer;
       const auto rm = s.region_map(i);
       if (!rm.empty()) to.region_weights = rm;
@@ -77,35 +158,58 @@ double render_sequence(const ops::Target& target, const TransferSetup& setup,
       r.normal_atlas = map::Map();
       r.large_scale_atlas = map::Map();
       r.large_scale_own = map::Map();
-      held[i % held.size()] = std::move(r);
+      held[n % held.size()] = std::move(r);
     });
-    auto write = g.host("write " + frame, [&, i] {
+    auto write = g.host("write " + frame, [&, i, n, frame] {
       auto o = output;
       o.attributes = options.attributes;
       o.attributes["furrow.version"] = FURROW_VERSION;
       o.attributes["furrow.sequence"] = s.source;
       o.attributes["furrow.frame"] = std::to_string(s.frames[i]);
       o.attributes["furrow.template"] = setup.face_template->name;
-      auto& slot = held[i % held.size()];
-      write_frame(options.out_dir, s.frames[i], setup.target, *slot, o, &setup.skin);
+      auto& slot = held[n % held.size()];
+      const auto files = write_frame(options.out_dir, s.frames[i], setup.target, *slot, o,
+                                     &setup.skin);
       slot.reset();  // the maps go as soon as they are written
+      const double took =
+          std::chrono::duration<double>(std::chrono::steady_clock::now() - began[n]).count();
+      if (records) {
+        // Last, so that a frame with a record has all its files whole (each renamed into place).
+        FrameRecord r;
+        r.frame = s.frames[i];
+        r.settings = settings[i];
+        r.seconds = took;
+        r.names = s.names;
+        r.weights = s.weights[i];
+        if (i < s.region_weights.size()) {
+          r.regions = s.regions;
+          r.region_weights = s.region_weights[i];
+        }
+        write_frame_record(options.out_dir, std::move(r), files);
+      }
       ++written;
-      if (callbacks.progress)
-        callbacks.progress(i + 1, s.size(), "frame " + std::to_string(s.frames[i]));
+      say(frame + " made in " + seconds_text(took));
+      if (callbacks.progress) callbacks.progress(n + 1, todo.size(), frame);
     });
     compute.precede(write);
-    if (i >= devices) computes[i - devices].precede(compute);
-    if (i > 0) writes.back().precede(write);
-    if (i >= held.size()) writes[i - held.size()].precede(compute);
+    if (n >= devices) computes[n - devices].precede(compute);
+    if (n > 0) writes.back().precede(write);
+    if (n >= held.size()) writes[n - held.size()].precede(compute);
     computes.push_back(compute);
     writes.push_back(write);
   }
-  const auto stats = target.executor().run(g);
-  stats.wait();
-  // Cancelled through the executor's token (Ctrl-C, SIGTERM), the frames not yet started never
-  // ran: not a finished take.
-  if (stats.tasks_done != g.size()) throw cancelled();
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  if (!todo.empty()) {
+    const auto stats = target.executor().run(g);
+    stats.wait();
+    // Cancelled through the executor's token (Ctrl-C, SIGTERM), the frames not yet started
+    // never ran: not a finished take.
+    if (stats.tasks_done != g.size()) throw cancelled();
+  }
+  summary.made = todo.size();
+  summary.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  if (records) summary.weights_gathered = gather_weights(options.out_dir, s.frames);
+  else summary.weights_gathered = true;
+  return summary;
 }
 
 void write_transfer_sheet(const ops::Target& target, const TransferSetup& setup,

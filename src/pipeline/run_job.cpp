@@ -13,6 +13,7 @@
 #include "furrow/mesh/smooth.hpp"
 #include "furrow/pipeline/detail_file.hpp"
 #include "furrow/pipeline/examples.hpp"
+#include "furrow/pipeline/job_fingerprint.hpp"
 #include "furrow/pipeline/names.hpp"
 #include "furrow/pipeline/sparse_details.hpp"
 
@@ -33,6 +34,12 @@ std::string seconds(double s) {
   char buf[32];
   std::snprintf(buf, sizeof buf, "%.1f s", s);
   return buf;
+}
+
+// SIGTERM (a farm's time limit) or Ctrl-C between the setup's steps: stop before the next.
+void stop_if_cancelled(const JobCallbacks& c, const char* before) {
+  if (c.cancelled && c.cancelled())
+    throw Error(ExitCode::cancelled, std::string("cancelled before ") + before);
 }
 
 using graph::HostSpan;
@@ -66,6 +73,7 @@ PreparedJob prepare_job(const ops::Target& target, const Job& job, const JobCall
     return place_in_atlas(e0, job.neutral, t, job.neutral_placement, {out, "neutral"},
                           callbacks.log);
   });
+  stop_if_cancelled(callbacks, "reading the expressions");
   std::vector<mesh::Mesh> meshes;
   for (const auto& e : job.expressions)
     meshes.push_back(in_span(ex, "read " + e.name, work, [&] { return mesh::read_mesh(e.mesh); }));
@@ -77,6 +85,7 @@ PreparedJob prepare_job(const ops::Target& target, const Job& job, const JobCall
   const auto given = [&] {
     return given_large_scale(e0, mesh::read_mesh(job.coarse_neutral), names, coarse);
   };
+  stop_if_cancelled(callbacks, "the details");
   std::vector<DetailMaps> details;
   ExampleLargeScale large;
   if (job.has_details()) {
@@ -122,6 +131,7 @@ PreparedJob prepare_job(const ops::Target& target, const Job& job, const JobCall
     // setup holds them by tiles (TransferSources::sparse_bound_degrees), one expression's dense
     // details at a time.
     auto made = [&](std::size_t i, DetailMaps& d, const LargeScaleRecord& record) {
+      stop_if_cancelled(callbacks, "the next expression's details");
       const std::string path = path_inside(dir, "detail_" + names[i] + ".exr");
       if (!out.empty()) {
         const HostSpan span(ex, "write the details of " + names[i], work);
@@ -156,6 +166,7 @@ PreparedJob prepare_job(const ops::Target& target, const Job& job, const JobCall
   p.large_scale = large.record;
 
   // 2. The target in the atlas; the expressions' shapes transferred onto it.
+  stop_if_cancelled(callbacks, "the target");
   mesh::Mesh f = in_span(ex, "read the target", work, [&] { return mesh::read_mesh(job.target); });
   if (job.smooth_target) {
     // A coarse target made here from a detailed face (e.g. a sculpt's rest shape), so that the
@@ -177,6 +188,7 @@ PreparedJob prepare_job(const ops::Target& target, const Job& job, const JobCall
   const auto f_c = in_span(ex, "correspond the target", work, [&] {
     return place_in_atlas(f, job.target, t, job.target_placement, {out, "target"}, callbacks.log);
   });
+  stop_if_cancelled(callbacks, "the transfer of the shapes");
   const auto t1 = std::chrono::steady_clock::now();
   // The examples' large scale is what the deformation transfer takes (docs/method.md 4.1).
   TransferSources sources{&t, &large.neutral, &e0_c, {}, &f, &f_c, job.through_atlas};
@@ -250,12 +262,17 @@ LoadedSequence job_sequence(const Job& job, const TransferSetup& setup,
   return source;
 }
 
-JobResult run_job(const ops::Target& target, const Job& job, const JobCallbacks& callbacks) {
-  const PreparedJob prepared = in_span(target.executor(), "setup", HostSpan::Kind::stage,
-                                       [&] { return prepare_job(target, job, callbacks); });
-  const LoadedSequence source = in_span(target.executor(), "load the sequence", work, [&] {
-    return job_sequence(job, prepared.setup, callbacks);
-  });
+PreparedJob prepare_job_cached(const ops::Target& target, const Job& job,
+                               const JobCallbacks& callbacks, const RunJobOptions& options) {
+  if (options.cache.folder.empty()) return prepare_job(target, job, callbacks);
+  Job rewritten = job;
+  CachedSetup cached(options.cache, rewritten, options.device, callbacks.log, callbacks.cancelled);
+  PreparedJob p = prepare_job(target, rewritten, callbacks);
+  cached.publish();
+  return p;
+}
+
+RenderOptions job_render_options(const Job& job, const RunJobOptions& options) {
   RenderOptions ro;
   ro.transfer = job.transfer;
   ro.output = job.output;
@@ -264,11 +281,27 @@ JobResult run_job(const ops::Target& target, const Job& job, const JobCallbacks&
   ro.write_steps_at_once = job.write_steps_at_once;
   ro.attributes = {{"furrow.command", job.command}, {"furrow.target", job.target}};
   if (!job.file.empty()) ro.attributes["furrow.job"] = job.file;
+  if (options.records) ro.settings = take_fingerprint(job, options.device);
+  ro.overwrite = options.overwrite;
+  ro.only = options.only;
+  return ro;
+}
+
+JobResult run_job(const ops::Target& target, const Job& job, const JobCallbacks& callbacks,
+                  const RunJobOptions& options) {
+  const PreparedJob prepared = in_span(target.executor(), "setup", HostSpan::Kind::stage, [&] {
+    return prepare_job_cached(target, job, callbacks, options);
+  });
+  const LoadedSequence source = in_span(target.executor(), "load the sequence", work, [&] {
+    return job_sequence(job, prepared.setup, callbacks);
+  });
+  const RenderOptions ro = job_render_options(job, options);
   JobResult r;
   r.frames = source.sequence.size();
   r.frames_folder = ro.out_dir;
-  r.frames_seconds = render_sequence(target, prepared.setup, source, ro,
-                                     {callbacks.progress, callbacks.cancelled});
+  r.summary = render_sequence(target, prepared.setup, source, ro,
+                              {callbacks.progress, callbacks.cancelled, callbacks.frame_log});
+  r.frames_seconds = r.summary.seconds;
   if (job.output.previews && !job.sheet.empty()) {
     const HostSpan span(target.executor(), "preview sheet");
     r.sheet = (fs::path(job.output_folder) / "sheet.png").string();
@@ -292,7 +325,7 @@ std::vector<std::string> render_still(const ops::Target& target, const TransferS
   output.attributes = options.attributes;
   output.attributes["furrow.version"] = FURROW_VERSION;
   output.attributes["furrow.template"] = setup.face_template->name;
-  auto written = write_frame(options.out_dir, -1, setup.target, r, output, &setup.skin);
+  auto written = write_frame(options.out_dir, k_still, setup.target, r, output, &setup.skin);
   const auto file = [&](const char* name) { return (fs::path(options.out_dir) / name).string(); };
   map::ExrWriteOptions w;
   w.precision = map::Precision::f16;

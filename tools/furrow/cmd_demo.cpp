@@ -51,7 +51,7 @@ int cmd_demo(const Args& args) {
   o.device_name = dev.runtime().info().name;
   const auto callbacks = DeviceOptions::callbacks("demo");
   const auto r = pipeline::run_demo(ops::Target(dev.executor()), o, callbacks.log,
-                                    {callbacks.progress, callbacks.cancelled});
+                                    {callbacks.progress, callbacks.cancelled, {}});
   results().path(r.report);
   dev.finish();
   return 0;

@@ -1,6 +1,7 @@
 // furrow run JOB.json: the whole chain from meshes (or detail maps) to frames, described by one
 // job file (docs/jobs.md, pipeline/job.hpp), paths relative to the job file.
 #include <chrono>
+#include <cstdlib>
 
 #include "command.hpp"
 #include "frames_in_flight.hpp"
@@ -13,14 +14,28 @@ namespace po = boost::program_options;
 
 int cmd_run(const Args& args) {
   po::options_description options("furrow run");
-  std::string job_path, split;
+  std::string job_path, split, frames, cache_folder;
+  bool overwrite = false, no_cache = false;
+  double cache_gb = double(pipeline::k_default_cache_bytes) / 1e9;
   FramesInFlight frames_in_flight;
   DeviceOptions dev;
   options.add_options()("job", po::value(&job_path)->required(),
                         "the job file (JSON; docs/jobs.md)")  //
       ("split", po::value(&split),
        "the examples' split into large scale and details, instead of the job's examples.split: "
-       "auto (their meshes smoothed when they carry detail), smooth or off (docs/method.md 4.1)");
+       "auto (their meshes smoothed when they carry detail), smooth or off (docs/method.md 4.1)")  //
+      ("frames", po::value(&frames),
+       "the frames to make, instead of the job's frames: a range such as 1-100, 1-100:2 or 1,5,9 "
+       "(docs/sequences.md)")  //
+      ("overwrite", po::bool_switch(&overwrite),
+       "make every frame again, though an earlier run left it complete (docs/jobs.md "
+       "\"Resuming\")")  //
+      ("cache", po::value(&cache_folder),
+       "the setup cache's folder (default $FURROW_CACHE; none when unset): the examples' details "
+       "and the faces' placements are read from it where it has them (docs/jobs.md \"The setup "
+       "cache\")")  //
+      ("cache-gb", po::value(&cache_gb), "the setup cache's size cap in GB (default 20)")  //
+      ("no-cache", po::bool_switch(&no_cache), "no setup cache, though FURROW_CACHE is set");
   frames_in_flight.add_to(options);
   dev.add_to(options);
   po::positional_options_description pos;
@@ -34,17 +49,33 @@ int cmd_run(const Args& args) {
   pipeline::Job job = pipeline::read_job(job_path);
   job.frames_in_flight = frames_in_flight.checked();
   if (!split.empty()) job.large_scale.mode = pipeline::parse_large_scale_mode(split, "--split");
+  if (!frames.empty()) {
+    pipeline::parse_frame_range(frames, "--frames");  // checked before any slow work
+    job.sequence.frames = frames;
+  }
+  if (!(cache_gb > 0) || cache_gb > 1e9)
+    throw UsageError("--cache-gb " + std::to_string(cache_gb) + ": expected a size above 0 GB");
+  pipeline::RunJobOptions run;
+  if (cache_folder.empty() && !no_cache)
+    if (const char* c = std::getenv("FURROW_CACHE"); c && *c) cache_folder = c;
+  if (!no_cache) run.cache.folder = cache_folder;
+  run.cache.max_bytes = std::uint64_t(cache_gb * 1e9);
+  run.records = true;
+  run.overwrite = overwrite;
   dev.open();
+  run.device = opencl::device_kind(dev.runtime().info());
   job.extract.numerics = job.transfer.numerics = dev.numerics();
   job.extract.schedule = job.transfer.schedule = dev.schedule();
   const auto callbacks = DeviceOptions::callbacks("run");
   callbacks.log(job_path + ": " + std::to_string(job.expressions.size()) + " expression(s) onto " +
                 job.target + ", on " + dev.runtime().info().name);
-  const auto r = pipeline::run_job(ops::Target(dev.executor()), job, callbacks);
+  const auto r = pipeline::run_job(ops::Target(dev.executor()), job, callbacks, run);
   callbacks.log(
-      std::to_string(r.frames) + " frame(s) in " + r.frames_folder + " (" +
-      fixed(r.frames_seconds / double(std::max<std::size_t>(1, r.frames)), 2) +
-      " s a frame); done in " +
+      std::to_string(r.frames) + " frame(s) in " + r.frames_folder + ": " +
+      std::to_string(r.summary.made) + " made" +
+      (r.summary.made ? " (" + fixed(r.frames_seconds / double(r.summary.made), 2) + " s a frame)"
+                      : std::string()) +
+      ", " + std::to_string(r.summary.kept) + " kept from an earlier run; done in " +
       fixed(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(), 1) +
       " s");
   results().path(job.output_folder);

@@ -1,5 +1,7 @@
 #include "schedule_options.hpp"
 
+#include <unistd.h>
+
 #include <csignal>
 #include <cstdlib>
 #include <iostream>
@@ -115,7 +117,10 @@ void DeviceOptions::open() {
 }
 
 pipeline::JobCallbacks DeviceOptions::callbacks(const std::string& command) {
-  return {stderr_log(command), stderr_progress(command), [] { return g_cancel.cancelled(); }};
+  // A line per frame where stderr is a log (a file, a farm's), the progress bar on a terminal.
+  const bool terminal = isatty(fileno(stderr));
+  return {stderr_log(command), stderr_progress(command), [] { return g_cancel.cancelled(); },
+          terminal ? pipeline::Log() : stderr_log(command)};
 }
 
 void DeviceOptions::finish() {

@@ -37,6 +37,10 @@ struct DeviceInfo {
 // Every device of every platform; empty when no OpenCL platform is installed.
 std::vector<DeviceInfo> list_devices();
 
+// The kind of device as results depend on it (the setup cache's and the frames' fingerprints):
+// its platform, name and driver version, e.g. "Portable Computing Language | pthread-... | 3.1".
+std::string device_kind(const DeviceInfo& device);
+
 // The index chosen by `selector` (see above). Throws UsageError naming the selector and the
 // devices there are when nothing matches, DeviceError when there is no device at all.
 int select_device(const std::vector<DeviceInfo>& devices, const std::string& selector);

@@ -5,6 +5,7 @@
 // temporary name and renamed into place.
 #pragma once
 
+#include <limits>
 #include <map>
 #include <memory>
 #include <string>
@@ -44,9 +45,17 @@ struct FrameOutputOptions {
   graph::Executor* executor = nullptr;
 };
 
-// `frame` >= 0: names carry it, zero-padded to 4 (normal.0001.exr, normal_ts.0001.exr,
-// mesh.0001.obj, shaded.0001.png); < 0: normal.exr, normal_ts.exr, mesh.obj, shaded.png. Returns
-// the paths written. Throws OutputError naming the file when one cannot be written.
+// A still (`furrow transfer`): files without a frame number.
+constexpr int k_still = std::numeric_limits<int>::min();
+
+// "normal" and 7 -> "normal.0007", -12 -> "normal.-0012", 123456 -> "normal.123456": the frame
+// number zero-padded to four digits, a minus sign before a negative one (docs/jobs.md); k_still
+// -> "normal".
+std::string frame_file_stem(const std::string& stem, int frame);
+
+// Names carry `frame` (frame_file_stem: normal.0001.exr, normal_ts.0001.exr, mesh.0001.obj,
+// shaded.0001.png); k_still: normal.exr, normal_ts.exr, mesh.obj, shaded.png. Returns the paths
+// written. Throws OutputError naming the file when one cannot be written.
 // `skin`: per target triangle, drawn last in the tangent-space map (TransferSetup::skin).
 std::vector<std::string> write_frame(const std::string& dir, int frame, const mesh::Mesh& target,
                                      const TransferResult& result,

@@ -30,19 +30,41 @@ struct RenderOptions {
   // A frame's files written at once, as host tasks of one graph (FrameOutputOptions::executor),
   // or one after another; the same bytes either way.
   bool write_steps_at_once = true;
+  // Resumable takes (pipeline/frame_record.hpp, docs/jobs.md "Resuming"): with `settings` (the
+  // take's fingerprint) set, each frame's record is written once its files are, a frame whose
+  // record is complete for these settings and weights is kept rather than made again (unless
+  // `overwrite`), and weights.csv is gathered from the records once every frame of the take has
+  // one. Empty: no records, weights.csv written at once (a demo, a test).
+  std::string settings;
+  bool overwrite = false;
+  // The indices into the sequence of the frames to make (a chunk of a batch); empty: all.
+  std::vector<std::size_t> only;
+};
+
+struct RenderSummary {
+  double seconds = 0;      // spent on the frames made
+  std::size_t made = 0;    // frames computed and written
+  std::size_t kept = 0;    // frames complete from an earlier run, not made again
+  std::size_t redone = 0;  // of `made`: had a record that was damaged or of other settings
+  bool weights_gathered = false;  // weights.csv written (every frame of the take complete)
 };
 
 struct RenderCallbacks {
   Progress progress;    // after each frame
   Cancelled cancelled;  // asked before each frame; true stops with exit code 6 (cancelled)
+  Log log;              // a line per frame made or made again, and the frames kept
 };
 
-// Writes out_dir/weights.csv and every frame's files; returns the seconds spent on the frames.
+// Writes out_dir/weights.csv and every frame's files (those of options.only, and with records,
+// those not complete already).
 // With several devices in the target's executor, frames are spread over them, each frame
 // wholly on one (frame i on device i mod D); the files are the same bytes as on one device.
-double render_sequence(const ops::Target& target, const TransferSetup& setup,
-                       const LoadedSequence& sequence, const RenderOptions& options,
+RenderSummary render_sequence(const ops::Target& target, const TransferSetup& setup,
+                              const LoadedSequence& sequence, const RenderOptions& options,
                        const RenderCallbacks& callbacks = {});
+
+// Increasing frame numbers as runs: {1, 2, 3, 7, 9, 10} -> "1-3, 7, 9-10".
+std::string frame_list_text(const std::vector<int>& frames);
 
 // `names`: the expressions to show (at most 8 are drawn); `title`: the sheet's heading (the
 // target's file name). Writes a PNG at `path`.

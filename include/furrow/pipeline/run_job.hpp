@@ -12,6 +12,7 @@
 #include "furrow/pipeline/callbacks.hpp"
 #include "furrow/pipeline/job.hpp"
 #include "furrow/pipeline/render.hpp"
+#include "furrow/pipeline/setup_cache.hpp"
 
 namespace furrow::pipeline {
 
@@ -19,6 +20,20 @@ struct JobCallbacks {
   Log log;
   Progress progress;  // frames rendered (and capture frames fitted)
   Cancelled cancelled;
+  Log frame_log;  // a line per frame made (RenderCallbacks::log)
+};
+
+// How a job's outputs relate to earlier runs: the setup cache, and the frames' records.
+struct RunJobOptions {
+  SetupCacheOptions cache;  // no folder: none
+  // Where the ops run, as the fingerprints name it (job_fingerprint.hpp): results may differ by
+  // a rounding between kinds of device.
+  std::string device;
+  // Frames' records written and complete frames kept (RenderOptions::settings); `overwrite`
+  // makes every frame again.
+  bool records = false;
+  bool overwrite = false;
+  std::vector<std::size_t> only;  // RenderOptions::only
 };
 
 // What a job's frames are made from; the template is owned here because the setup points to
@@ -31,23 +46,34 @@ struct PreparedJob {
 };
 
 // Everything up to the frames. With job.output_folder set, details baked here are written to
-// its details/ folder and placed landmarks and correspondences beside them.
+// its details/ folder and placed landmarks and correspondences beside them. Cancelled
+// (callbacks.cancelled) between its steps: exit code 6.
 PreparedJob prepare_job(const ops::Target& target, const Job& job,
                         const JobCallbacks& callbacks = {});
+
+// prepare_job through the setup cache (CachedSetup): what the cache holds is read from it, what
+// it lacks is made and published.
+PreparedJob prepare_job_cached(const ops::Target& target, const Job& job,
+                               const JobCallbacks& callbacks, const RunJobOptions& options);
 
 // The job's frames: its fixed weights as one frame, or its sequence loaded.
 LoadedSequence job_sequence(const Job& job, const TransferSetup& setup,
                             const JobCallbacks& callbacks = {});
 
 struct JobResult {
-  std::size_t frames = 0;
+  std::size_t frames = 0;  // in the take
   double frames_seconds = 0;
+  RenderSummary summary;
   std::string frames_folder;
   std::string sheet;  // the preview sheet written, or empty
 };
 
 // prepare_job, job_sequence, render_sequence and the sheet (with previews on).
-JobResult run_job(const ops::Target& target, const Job& job, const JobCallbacks& callbacks = {});
+JobResult run_job(const ops::Target& target, const Job& job, const JobCallbacks& callbacks = {},
+                  const RunJobOptions& options = {});
+
+// The RenderOptions of a job's frames (its transfer and output options, provenance, folder).
+RenderOptions job_render_options(const Job& job, const RunJobOptions& options);
 
 // One frame at `weights` written into `out_dir` like a frame of a sequence but without a frame
 // number (normal.exr, normal_ts.exr, mesh.obj, ...), and the atlas maps normal_atlas.exr and

@@ -1,0 +1,140 @@
+#include "furrow/pipeline/frame_record.hpp"
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+
+#include "furrow/error.hpp"
+#include "furrow/map/atomic_file.hpp"
+#include "furrow/map/content_hash.hpp"
+#include "furrow/pipeline/frame_output.hpp"
+
+namespace furrow::pipeline {
+namespace fs = std::filesystem;
+using json = nlohmann::ordered_json;
+
+std::string frame_record_path(const std::string& dir, int frame) {
+  return (fs::path(dir) / (frame_file_stem("frame", frame) + ".json")).string();
+}
+
+void write_frame_record(const std::string& dir, FrameRecord r,
+                        const std::vector<std::string>& files) {
+  r.files.clear();
+  for (const auto& f : files) {
+    const auto h = map::hash_file(f);
+    r.files.push_back({fs::path(f).filename().string(), h.bytes, h.sha256});
+  }
+  json j;
+  j["format"] = "furrow-frame";
+  j["version"] = 1;
+  j["frame"] = r.frame;
+  j["settings"] = r.settings;
+  j["seconds"] = r.seconds;
+  j["names"] = r.names;
+  j["weights"] = r.weights;
+  if (!r.regions.empty()) {
+    j["regions"] = r.regions;
+    j["region_weights"] = r.region_weights;
+  }
+  json list = json::array();
+  for (const auto& f : r.files) list.push_back({{"name", f.name}, {"bytes", f.bytes}, {"sha256", f.sha256}});
+  j["files"] = list;
+  const std::string path = frame_record_path(dir, r.frame);
+  map::AtomicFile file(path);
+  {
+    std::ofstream out(file.temp_path());
+    out << j.dump(1) << "\n";
+    out.flush();
+    if (!out) throw OutputError("pipeline::write_frame_record(): cannot write '" + path + "'");
+  }
+  file.commit();
+}
+
+bool read_frame_record(const std::string& dir, int frame, FrameRecord& r) {
+  std::ifstream in(frame_record_path(dir, frame));
+  if (!in) return false;
+  try {
+    const auto j = json::parse(in);
+    if (j.value("format", "") != "furrow-frame" || j.value("version", 0) != 1 ||
+        j.value("frame", frame + 1) != frame)
+      return false;
+    r = FrameRecord();
+    r.frame = frame;
+    r.settings = j.at("settings").get<std::string>();
+    r.seconds = j.value("seconds", 0.0);
+    r.names = j.at("names").get<std::vector<std::string>>();
+    r.weights = j.at("weights").get<std::vector<float>>();
+    if (j.contains("regions")) {
+      r.regions = j.at("regions").get<std::vector<std::string>>();
+      r.region_weights = j.at("region_weights").get<std::vector<std::vector<float>>>();
+    }
+    for (const auto& f : j.at("files"))
+      r.files.push_back({f.at("name").get<std::string>(), f.at("bytes").get<std::uint64_t>(),
+                         f.at("sha256").get<std::string>()});
+    return true;
+  } catch (const json::exception&) {
+    return false;  // a record that is not one: the frame is made again
+  }
+}
+
+FrameCheck check_frame(const std::string& dir, int frame, const std::string& settings,
+                       bool hash_files) {
+  FrameRecord r;
+  if (!read_frame_record(dir, frame, r)) return {FrameState::missing, ""};
+  if (r.settings != settings)
+    return {FrameState::other_settings, "its record names other settings or weights"};
+  for (const auto& f : r.files) {
+    const std::string path = (fs::path(dir) / f.name).string();
+    std::error_code ec;
+    const auto bytes = fs::file_size(path, ec);
+    if (ec) return {FrameState::damaged, f.name + " is missing"};
+    if (bytes != f.bytes)
+      return {FrameState::damaged, f.name + " has " + std::to_string(bytes) + " bytes, its record " +
+                                       std::to_string(f.bytes)};
+    if (hash_files) {
+      try {
+        if (map::hash_file(path).sha256 != f.sha256)
+          return {FrameState::damaged, f.name + " does not have its recorded SHA-256"};
+      } catch (const InputError&) {
+        return {FrameState::damaged, f.name + " cannot be read"};
+      }
+    }
+  }
+  return {FrameState::complete, ""};
+}
+
+std::string frame_settings(const std::string& take_settings, const Sequence& s, std::size_t i,
+                           const std::string& extra) {
+  json j;
+  j["take"] = take_settings;
+  j["frame"] = s.frames[i];
+  j["names"] = s.names;
+  j["weights"] = s.weights[i];
+  if (i < s.region_weights.size()) {
+    j["regions"] = s.regions;
+    j["region_weights"] = s.region_weights[i];
+  }
+  if (!extra.empty()) j["extra"] = extra;
+  return map::sha256_hex(j.dump());
+}
+
+bool gather_weights(const std::string& dir, const std::vector<int>& frames) {
+  Sequence s;
+  for (int f : frames) {
+    FrameRecord r;
+    if (!read_frame_record(dir, f, r)) return false;
+    if (s.frames.empty()) {
+      s.names = r.names;
+      s.regions = r.regions;
+    }
+    s.frames.push_back(f);
+    s.weights.push_back(r.weights);
+    if (!r.regions.empty()) s.region_weights.push_back(r.region_weights);
+  }
+  if (s.region_weights.size() != s.frames.size()) s.region_weights.clear();
+  write_weights_csv((fs::path(dir) / "weights.csv").string(), s);
+  return true;
+}
+
+}  // namespace furrow::pipeline
