@@ -326,7 +326,7 @@ TEST_CASE("a take's files are the same bytes for any frames in flight; a cancell
     std::vector<std::size_t> progress;
     pipeline::render_sequence(
         target, setup, take, ro,
-        {[&](std::size_t done, std::size_t, const std::string&) { progress.push_back(done); }, {}});
+        {[&](std::size_t done, std::size_t, const std::string&) { progress.push_back(done); }, {}, {}});
     CHECK(progress == std::vector<std::size_t>{0, 1, 2, 3, 4, 5});  // in order
     made.push_back(folder_bytes(ro.out_dir));
   }
@@ -339,7 +339,7 @@ TEST_CASE("a take's files are the same bytes for any frames in flight; a cancell
   ro.out_dir = dir.file("cancelled");
   int asked = 0;
   try {
-    pipeline::render_sequence(target, setup, take, ro, {{}, [&] { return ++asked > 2; }});
+    pipeline::render_sequence(target, setup, take, ro, {{}, [&] { return ++asked > 2; }, {}});
     FAIL("not cancelled");
   } catch (const Error& e) {
     CHECK(e.code() == ExitCode::cancelled);
