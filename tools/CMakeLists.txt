@@ -19,6 +19,8 @@ add_executable(furrow_cli
   furrow/transfer_inputs.cpp
   furrow/sequence_source.cpp
   furrow/cmd_run.cpp
+  furrow/cmd_batch.cpp
+  furrow/cmd_cache.cpp
   furrow/cmd_preview.cpp
   furrow/cmd_smooth.cpp
   furrow/cmd_synth.cpp

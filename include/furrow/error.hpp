@@ -20,6 +20,7 @@ enum class ExitCode : int {
   device = 4,     // the OpenCL device failed: no device, build failure, out of resources
   output = 5,     // an output could not be written
   cancelled = 6,  // the run was cancelled
+  incomplete = 7,  // `furrow batch --status`: frames of the batch are not complete yet
 };
 
 class Error : public std::runtime_error {

@@ -43,6 +43,23 @@ class JobFile {
     }
     if (!m_root.is_object()) throw InputError("'" + path + "' is not a JSON object");
   }
+  // Layers merged in order (RFC 7386), each value's paths resolved against its own layer's
+  // folder.
+  JobFile(const std::vector<JobLayer>& layers, const std::string& name)
+      : m_path(name), m_dir(layers.empty() ? fs::path() : fs::path(layers.back().folder)) {
+    m_root = json::object();
+    for (const auto& layer : layers) {
+      json patch;
+      try {
+        patch = json::parse(layer.json);
+      } catch (const json::exception& e) {
+        throw InputError("'" + layer.source + "' is not JSON (" + e.what() + ")");
+      }
+      if (!patch.is_object()) throw InputError("'" + layer.source + "' is not a JSON object");
+      record_origins(patch, "", layer.folder);
+      m_root.merge_patch(patch);
+    }
+  }
   const json& root() const { return m_root; }
   [[noreturn]] void fail(const std::string& key, const std::string& why) const {
     throw InputError("'" + m_path + "': " + key + " " + why);
@@ -63,16 +80,22 @@ class JobFile {
     if (!o[key].is_string()) fail(where + "." + key, "is " + o[key].dump() + ", expected a string");
     return o[key].get<std::string>();
   }
-  // A path resolved against the job file's folder; `must_exist` checks it is there.
+  // A path resolved against the folder of the file it is written in; `must_exist` checks it is
+  // there.
   std::string path(const json& o, const std::string& key, const std::string& where,
                    bool must_exist = true) const {
-    const std::string resolved = resolve(string(o, key, where));
+    const std::string resolved = resolve(string(o, key, where), dotted(where, key));
     if (must_exist && !fs::exists(resolved))
-      fail(where + "." + key, "names '" + resolved + "', which does not exist");
+      fail(dotted(where, key), "names '" + resolved + "', which does not exist");
     return resolved;
   }
-  std::string resolve(const std::string& p) const {
-    return (fs::path(p).is_absolute() ? fs::path(p) : m_dir / p).lexically_normal().string();
+  std::string resolve(const std::string& p, const std::string& key) const {
+    const auto origin = m_origins.find(key);
+    const fs::path& dir = origin == m_origins.end() ? m_dir : origin->second;
+    return (fs::path(p).is_absolute() ? fs::path(p) : dir / p).lexically_normal().string();
+  }
+  static std::string dotted(const std::string& where, const std::string& key) {
+    return where.empty() ? key : where + "." + key;
   }
   double number(const json& o, const std::string& key, const std::string& where,
                 double fallback) const {
@@ -126,15 +149,35 @@ class JobFile {
   }
 
  private:
+  // Each leaf's folder, by its dotted key (a later layer's replacing an earlier one's).
+  void record_origins(const json& o, const std::string& where, const std::string& folder) {
+    for (const auto& [k, v] : o.items()) {
+      const std::string key = dotted(where, k);
+      if (v.is_object()) record_origins(v, key, folder);
+      else m_origins[key] = folder;
+    }
+  }
   std::string m_path;
   fs::path m_dir;
   json m_root;
+  std::map<std::string, fs::path> m_origins;
 };
 
 }  // namespace
 
-Job read_job(const std::string& path) {
-  const JobFile f(path);
+namespace {
+Job job_from(const JobFile& f, const std::string& path);
+}  // namespace
+
+Job read_job(const std::string& path) { return job_from(JobFile(path), path); }
+
+Job read_job_layers(const std::vector<JobLayer>& layers, const std::string& name) {
+  return job_from(JobFile(layers, name), name);
+}
+
+namespace {
+
+Job job_from(const JobFile& f, const std::string& path) {
   Job job;
   job.file = path;
   const json& root = f.root();
@@ -211,7 +254,8 @@ Job read_job(const std::string& path) {
   if (sj.contains("keyframes")) seq.keyframes = f.path(sj, "keyframes", "sequence");
   if (sj.contains("curves")) seq.curves = f.path(sj, "curves", "sequence");
   if (sj.contains("name_map")) seq.name_map = f.path(sj, "name_map", "sequence");
-  if (sj.contains("capture")) seq.capture = f.resolve(f.string(sj, "capture", "sequence"));
+  if (sj.contains("capture"))
+    seq.capture = f.resolve(f.string(sj, "capture", "sequence"), "sequence.capture");
   seq.curve_fps = f.number(sj, "fps", "sequence", seq.curve_fps);
   if (!(seq.curve_fps > 0)) f.fail("sequence.fps", "must be > 0");
   if (sj.contains("weights")) {
@@ -333,6 +377,8 @@ Job read_job(const std::string& path) {
   }
   return job;
 }
+
+}  // namespace
 
 void validate(const Job& job, const mesh::FaceTemplate& t) {
   for (const auto& [region, per] : job.transfer.region_weights)

@@ -23,7 +23,7 @@ void usage(std::ostream& out) {
     out << c.summary << '\n';
   }
   out << "\nexit codes (docs/cli.md): 0 ok, 1 internal error, 2 usage, 3 bad input, 4 device, "
-         "5 output, 6 cancelled\n";
+         "5 output, 6 cancelled, 7 incomplete (batch --status)\n";
 }
 
 // One prefix per error line: "furrow run: error: cannot open ...", never the command twice,

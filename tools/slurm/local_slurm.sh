@@ -24,9 +24,9 @@ prog=$(basename "$0")
 # munged, slurmctld and slurmd live in /usr/sbin, which a non-root user's PATH often lacks.
 case ":$PATH:" in *:/usr/sbin:*) ;; *) PATH=$PATH:/usr/sbin:/sbin ;; esac
 timeout_s=${LOCAL_SLURM_TIMEOUT:-30}
-# Set only in the daemons' environment, never in env.sh: slurmstepd inherits it from slurmd, so
-# `stop` can find a step daemon left behind by its marker (not by a process name, which could be
-# someone else's), while the callers' own processes, which source env.sh, never carry it.
+# Set only in the daemons' environment, never in env.sh: `stop` finds what is left of this DIR's
+# daemons and their helpers by it (not by a process name, which could be someone else's), while
+# the callers' own processes, which source env.sh, never carry it.
 marker_var=LOCAL_SLURM_DAEMON_DIR
 
 usage() {
@@ -126,7 +126,8 @@ do_stop() {
       sleep 0.2
     done
   fi
-  # All three at once: none needs another to shut down, and each takes 1-2 s to go.
+  # All three at once: none needs another to shut down. (They go in well under a second, but
+  # can linger as zombies until init reaps them: alive() does not count those.)
   for name in slurmd slurmctld munged; do
     if pid=$(live_pid "$name"); then pids+=("$pid"); fi
   done
@@ -324,9 +325,10 @@ MinJobAge=600
 SchedulerType=sched/backfill
 # Batch jobs are scheduled at most every batch_sched_delay (default 3 s) after a submission: 0
 # brings a job's start down to about 1 s, which matters for tests that chain many small jobs.
-# A job whose BeginTime passes (a requeued one: cred_expire below) waits for the periodic
-# backfill pass, every 30 s by default; on one node a pass every 2 s costs nothing.
-SchedulerParameters=batch_sched_delay=0,bf_interval=2
+# A job whose BeginTime passes (a requeued one: cred_expire above) changes nothing that would
+# wake a scheduler, so it waits for the periodic pass of the main scheduler (sched_interval,
+# default 60 s); on one node passes every 2 s, main and backfill, cost nothing.
+SchedulerParameters=batch_sched_delay=0,sched_interval=2,bf_interval=2
 SelectType=select/cons_tres
 SelectTypeParameters=CR_Core
 MpiDefault=none
@@ -339,13 +341,7 @@ NodeName=$node NodeAddr=127.0.0.1 NodeHostname=$node CPUs=$cpus RealMemory=$mem_
 PartitionName=debug Nodes=$node Default=YES MaxTime=INFINITE State=UP
 EOF
   : >"$dir/plugstack.conf"
-  # For the cgroup plugin, which slurmd may load even with the plugins above; nothing enforced.
-  cat >"$dir/cgroup.conf" <<EOF
-ConstrainCores=no
-ConstrainRAMSpace=no
-ConstrainDevices=no
-ConstrainSwapSpace=no
-EOF
+  # No cgroup.conf: with proctrack/linuxproc and task/none, 22.05's slurmd never reads one.
   cat >"$dir/env.sh" <<EOF
 # source this for the Slurm started by $prog in $dir
 export SLURM_CONF='$dir/slurm.conf'

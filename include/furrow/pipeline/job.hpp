@@ -81,6 +81,17 @@ struct Job {
 // Throws InputError naming the file and the key.
 Job read_job(const std::string& path);
 
+// One layer of a job put together from several (a batch's take, docs/jobs.md "Batches"): its
+// JSON text, the folder its relative paths are resolved against, and where it came from (for
+// errors).
+struct JobLayer {
+  std::string json, folder, source;
+};
+// The layers merged in order, each over the ones before (RFC 7386 merge patch: objects merge key
+// by key, null removes a key, anything else replaces), every path resolved against the folder of
+// the layer it was written in; then read and validated as read_job does, errors naming `name`.
+Job read_job_layers(const std::vector<JobLayer>& layers, const std::string& name);
+
 // The checks that need the template (region names); InputError naming the job file.
 void validate(const Job& job, const mesh::FaceTemplate& t);
 
