@@ -305,6 +305,7 @@ int main(int argc, char** argv) {
                               {[&](std::size_t done, std::size_t, const std::string&) {
                                  if (done > 0) marks.mark();
                                },
+                               {},
                                {}});
     std::printf("\nthe take: %d frames through pipeline::render_sequence, traced\n", frames);
     const auto take_row = [&](const std::string& name, double ms, const std::string& note) {

@@ -183,3 +183,11 @@ set_tests_properties(docs.references PROPERTIES PASS_REGULAR_EXPRESSION "doc ref
 if(FURROW_FUZZ)
   add_subdirectory(fuzz)
 endif()
+
+# furrow batch and run: shared setups, the setup cache, chunks, resuming after SIGKILL, SIGTERM,
+# --status, bad manifests (tests/cli_batch.sh).
+add_test(NAME cli.batch
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_batch.sh $<TARGET_FILE:furrow_cli>
+          ${PROJECT_SOURCE_DIR}/../shared/data ${CMAKE_CURRENT_BINARY_DIR}/cli_batch
+          ${PROJECT_SOURCE_DIR})
+set_tests_properties(cli.batch PROPERTIES PASS_REGULAR_EXPRESSION "cli batch: ok|skipped")

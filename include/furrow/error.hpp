@@ -14,12 +14,12 @@ namespace furrow {
 // Documented in README.md ("Exit codes"); the command line returns these.
 enum class ExitCode : int {
   ok = 0,
-  internal = 1,   // a bug in furrow: an invariant did not hold
-  usage = 2,      // a bad command line: unknown option, missing argument, value out of range
-  input = 3,      // a bad input file or value: missing, truncated, corrupt, wrong channels or size
-  device = 4,     // the OpenCL device failed: no device, build failure, out of resources
-  output = 5,     // an output could not be written
-  cancelled = 6,  // the run was cancelled
+  internal = 1,    // a bug in furrow: an invariant did not hold
+  usage = 2,       // a bad command line: unknown option, missing argument, value out of range
+  input = 3,       // a bad input file or value: missing, truncated, corrupt, wrong channels or size
+  device = 4,      // the OpenCL device failed: no device, build failure, out of resources
+  output = 5,      // an output could not be written
+  cancelled = 6,   // the run was cancelled
   incomplete = 7,  // `furrow batch --status`: frames of the batch are not complete yet
 };
 

@@ -20,7 +20,9 @@ Sha256::Sha256() : m_state(std::make_unique<State>()) {
     throw Error(ExitCode::internal, "map::Sha256: OpenSSL cannot start a SHA-256 digest");
 }
 
-Sha256::~Sha256() { EVP_MD_CTX_free(m_state->ctx); }
+Sha256::~Sha256() {
+  EVP_MD_CTX_free(m_state->ctx);
+}
 
 void Sha256::update(const void* data, std::size_t bytes) {
   if (bytes > 0 && EVP_DigestUpdate(m_state->ctx, data, bytes) != 1)

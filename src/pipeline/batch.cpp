@@ -50,7 +50,8 @@ Manifest read_manifest(const std::string& path) {
     const json& c = root["cache"];
     if (!c.is_object()) fail(path, "cache is not an object ({\"folder\": ..., \"max_gb\": ...})");
     for (const auto& [k, v] : c.items())
-      if (k != "folder" && k != "max_gb") fail(path, "cache." + k + " is not a known key (folder, max_gb)");
+      if (k != "folder" && k != "max_gb")
+        fail(path, "cache." + k + " is not a known key (folder, max_gb)");
     if (c.contains("folder")) {
       if (!c["folder"].is_string() || c["folder"].get<std::string>().empty())
         fail(path, "cache.folder is " + c["folder"].dump() + ", expected a folder");
@@ -95,7 +96,8 @@ Manifest read_manifest(const std::string& path) {
     json own = t;
     own.erase("name");
     if (t.contains("job")) {
-      if (!t["job"].is_string()) fail(path, where + ".job is " + t["job"].dump() + ", expected a job file");
+      if (!t["job"].is_string())
+        fail(path, where + ".job is " + t["job"].dump() + ", expected a job file");
       const std::string job_path = resolve(t["job"].get<std::string>());
       std::ifstream jf(job_path);
       if (!jf) fail(path, where + ".job names '" + job_path + "', which cannot be opened");
@@ -126,7 +128,8 @@ std::vector<int> take_frames(const Job& job) {
                             ? frames_on_disk(job.sequence.capture)
                             : parse_frame_range(job.sequence.frames, "'" + job.file + "': frames");
     if (frames.empty())
-      throw InputError("'" + job.file + "': no capture frames match \"" + job.sequence.capture + "\"");
+      throw InputError("'" + job.file + "': no capture frames match \"" + job.sequence.capture +
+                       "\"");
     return frames;
   }
   TransferSetup names_only;

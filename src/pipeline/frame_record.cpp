@@ -38,7 +38,8 @@ void write_frame_record(const std::string& dir, FrameRecord r,
     j["region_weights"] = r.region_weights;
   }
   json list = json::array();
-  for (const auto& f : r.files) list.push_back({{"name", f.name}, {"bytes", f.bytes}, {"sha256", f.sha256}});
+  for (const auto& f : r.files)
+    list.push_back({{"name", f.name}, {"bytes", f.bytes}, {"sha256", f.sha256}});
   j["files"] = list;
   const std::string path = frame_record_path(dir, r.frame);
   map::AtomicFile file(path);
@@ -90,8 +91,8 @@ FrameCheck check_frame(const std::string& dir, int frame, const std::string& set
     const auto bytes = fs::file_size(path, ec);
     if (ec) return {FrameState::damaged, f.name + " is missing"};
     if (bytes != f.bytes)
-      return {FrameState::damaged, f.name + " has " + std::to_string(bytes) + " bytes, its record " +
-                                       std::to_string(f.bytes)};
+      return {FrameState::damaged, f.name + " has " + std::to_string(bytes) +
+                                       " bytes, its record " + std::to_string(f.bytes)};
     if (hash_files) {
       try {
         if (map::hash_file(path).sha256 != f.sha256)

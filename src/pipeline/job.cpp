@@ -153,8 +153,10 @@ class JobFile {
   void record_origins(const json& o, const std::string& where, const std::string& folder) {
     for (const auto& [k, v] : o.items()) {
       const std::string key = dotted(where, k);
-      if (v.is_object()) record_origins(v, key, folder);
-      else m_origins[key] = folder;
+      if (v.is_object())
+        record_origins(v, key, folder);
+      else
+        m_origins[key] = folder;
     }
   }
   std::string m_path;
@@ -169,7 +171,9 @@ namespace {
 Job job_from(const JobFile& f, const std::string& path);
 }  // namespace
 
-Job read_job(const std::string& path) { return job_from(JobFile(path), path); }
+Job read_job(const std::string& path) {
+  return job_from(JobFile(path), path);
+}
 
 Job read_job_layers(const std::vector<JobLayer>& layers, const std::string& name) {
   return job_from(JobFile(layers, name), name);

@@ -46,7 +46,8 @@ json numerics(const ops::Numerics& n) {
 
 json face_template(const Job& job) {
   // The built-in template is part of furrow's version, which every fingerprint carries.
-  return job.template_path.empty() ? json("built-in face68") : json(content_hash(job.template_path));
+  return job.template_path.empty() ? json("built-in face68")
+                                   : json(content_hash(job.template_path));
 }
 
 json examples_json(const Job& job, const std::string& device) {
@@ -127,7 +128,9 @@ std::string examples_fingerprint(const Job& job, const std::string& device) {
   return examples_json(job, device).dump();
 }
 
-std::string target_fingerprint(const Job& job) { return target_json(job).dump(); }
+std::string target_fingerprint(const Job& job) {
+  return target_json(job).dump();
+}
 
 std::string setup_fingerprint(const Job& job, const std::string& device) {
   return setup_json(job, device).dump();
@@ -143,10 +146,10 @@ std::string take_fingerprint(const Job& job, const std::string& device) {
     for (const auto& [name, v] : weights) w[name] = v;
     regions[region] = w;
   }
-  j["transfer"] = {{"region_weights", regions}, {"gains", t.gains},
-                   {"mode", int(t.mode)},       {"own_size", t.own_size},
-                   {"padding", t.padding},      {"feather", t.feather},
-                   {"numerics", numerics(t.numerics)}, {"reference", t.reference}};
+  j["transfer"] = {
+      {"region_weights", regions},        {"gains", t.gains},        {"mode", int(t.mode)},
+      {"own_size", t.own_size},           {"padding", t.padding},    {"feather", t.feather},
+      {"numerics", numerics(t.numerics)}, {"reference", t.reference}};
   const auto& o = job.output;
   j["output"] = {{"tangent_space", o.tangent_space},
                  {"green", int(o.green)},

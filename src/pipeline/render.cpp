@@ -168,8 +168,8 @@ RenderSummary render_sequence(const ops::Target& target, const TransferSetup& se
       o.attributes["furrow.frame"] = std::to_string(s.frames[i]);
       o.attributes["furrow.template"] = setup.face_template->name;
       auto& slot = held[n % held.size()];
-      const auto files = write_frame(options.out_dir, s.frames[i], setup.target, *slot, o,
-                                     &setup.skin);
+      const auto files =
+          write_frame(options.out_dir, s.frames[i], setup.target, *slot, o, &setup.skin);
       slot.reset();  // the maps go as soon as they are written
       const double took =
           std::chrono::duration<double>(std::chrono::steady_clock::now() - began[n]).count();
@@ -207,8 +207,10 @@ RenderSummary render_sequence(const ops::Target& target, const TransferSetup& se
   }
   summary.made = todo.size();
   summary.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  if (records) summary.weights_gathered = gather_weights(options.out_dir, s.frames);
-  else summary.weights_gathered = true;
+  if (records)
+    summary.weights_gathered = gather_weights(options.out_dir, s.frames);
+  else
+    summary.weights_gathered = true;
   return summary;
 }
 

@@ -300,8 +300,8 @@ JobResult run_job(const ops::Target& target, const Job& job, const JobCallbacks&
   r.frames = source.sequence.size();
   r.frames_folder = ro.out_dir;
   r.summary = render_sequence(target, prepared.setup, source, ro,
-                              {callbacks.frame_log ? Progress() : callbacks.progress, callbacks.cancelled,
-                               callbacks.frame_log});
+                              {callbacks.frame_log ? Progress() : callbacks.progress,
+                               callbacks.cancelled, callbacks.frame_log});
   r.frames_seconds = r.summary.seconds;
   if (job.output.previews && !job.sheet.empty()) {
     const HostSpan span(target.executor(), "preview sheet");

@@ -29,7 +29,9 @@ namespace {
 
 constexpr const char* k_artifact_file = "artifact.json";
 
-bool placed_here(const FacePlacement& p) { return !p.landmarks.empty() || p.place.has_value(); }
+bool placed_here(const FacePlacement& p) {
+  return !p.landmarks.empty() || p.place.has_value();
+}
 
 double age_seconds(const fs::path& p) {
   std::error_code ec;
@@ -94,7 +96,11 @@ bool artifact_whole(const fs::path& folder, std::string* why = nullptr) {
 // replaced by a rename, never changed in place, so the link cannot change the cached file.
 void place_copy(const fs::path& from, const fs::path& to) {
   std::error_code ec;
+  // A link placed by an earlier run: renaming another link of the same file onto it would do
+  // nothing (POSIX rename) and leave the temporary behind.
+  if (fs::exists(to, ec) && fs::equivalent(from, to, ec)) return;
   fs::create_directories(to.parent_path(), ec);
+  remove_stale_temporaries(to.parent_path());
   const fs::path temp = temporary_path_for(to);
   fs::create_hard_link(from, temp, ec);
   if (ec) {
@@ -269,12 +275,15 @@ void CachedSetup::publish() {
         j["fingerprint"] = json::parse(p.fingerprint);
         std::ofstream(temp / k_artifact_file) << j.dump(1) << "\n";
         fs::rename(temp, p.folder, ec);  // fails when another process published it first
-        if (ec) fs::remove_all(temp, ec);
-        else published = true;
+        if (ec)
+          fs::remove_all(temp, ec);
+        else
+          published = true;
         if (m_log) m_log("the " + p.kind + "' setup now in the cache: " + p.folder);
       } catch (const fs::filesystem_error& e) {
         fs::remove_all(temp, ec);
-        if (m_log) m_log("warning: cannot cache the " + p.kind + " in " + p.folder + ": " + e.what());
+        if (m_log)
+          m_log("warning: cannot cache the " + p.kind + " in " + p.folder + ": " + e.what());
       }
     }
     fs::remove(p.lock, ec);

@@ -57,8 +57,7 @@ ExitCode worse(ExitCode a, ExitCode b) {
 std::size_t parse_count(const std::string& text, const std::string& what) {
   std::size_t value = 0;
   const auto r = std::from_chars(text.data(), text.data() + text.size(), value);
-  if (text.empty() || r.ec != std::errc() || r.ptr != text.data() + text.size() ||
-      value > 1000000)
+  if (text.empty() || r.ec != std::errc() || r.ptr != text.data() + text.size() || value > 1000000)
     throw UsageError(what + " is '" + text + "', expected a whole number from 0 to 1000000");
   return value;
 }
@@ -190,15 +189,16 @@ ExitCode make_chunk(const pipeline::Manifest& m, const BatchSettings& b, DeviceO
     callbacks.log("setup of " + std::to_string(m.takes.size()) + " take(s) in " +
                   fixed(since(start), 1) + " s");
   } else {
-    std::string line = label + " done in " + fixed(since(start), 1) + " s: " +
-                       std::to_string(made) + " frame(s) made";
+    std::string line = label + " done in " + fixed(since(start), 1) +
+                       " s: " + std::to_string(made) + " frame(s) made";
     if (made) line += " (" + fixed(frame_seconds / double(made), 2) + " s a frame)";
-    line += ", " + std::to_string(kept) + " kept from an earlier run, " +
-            std::to_string(failed) + " take(s) failed";
+    line += ", " + std::to_string(kept) + " kept from an earlier run, " + std::to_string(failed) +
+            " take(s) failed";
     for (std::size_t i = 0; i < failures.size(); ++i) line += (i ? ", " : ": ") + failures[i];
     callbacks.log(line);
   }
-  results().set("summary", {{"frames_made", made}, {"frames_kept", kept}, {"takes_failed", failed}});
+  results().set("summary",
+                {{"frames_made", made}, {"frames_kept", kept}, {"takes_failed", failed}});
   return code;
 }
 
@@ -384,13 +384,16 @@ int cmd_batch(const Args& args) {
 
   // Everything the manifest names is checked before any slow work.
   const pipeline::Manifest m = pipeline::read_manifest(b.manifest_path);
-  if (!chunks_text.empty()) b.chunks = parse_count(chunks_text, "--chunks");
-  else if (m.chunks > 0) b.chunks = std::size_t(m.chunks);
-  else if (jobs > 0) b.chunks = jobs;
+  if (!chunks_text.empty())
+    b.chunks = parse_count(chunks_text, "--chunks");
+  else if (m.chunks > 0)
+    b.chunks = std::size_t(m.chunks);
+  else if (jobs > 0)
+    b.chunks = jobs;
   if (!chunk_text.empty()) {
     b.chunk = parse_count(chunk_text, "--chunk");
-  } else if (const char* id = std::getenv("SLURM_ARRAY_TASK_ID"); id && *id && !status &&
-                                                                    !setup_only && !jobs) {
+  } else if (const char* id = std::getenv("SLURM_ARRAY_TASK_ID");
+             id && *id && !status && !setup_only && !jobs) {
     // The array index is the chunk; SLURM_ARRAY_TASK_COUNT and _MIN are never read, so that a
     // resubmission of some indices alone makes those chunks.
     b.chunk = parse_count(id, "SLURM_ARRAY_TASK_ID");
@@ -405,7 +408,7 @@ int cmd_batch(const Args& args) {
   if (!(cache_gb > 0) || cache_gb > 1e9)
     throw UsageError("--cache-gb " + std::to_string(cache_gb) + ": expected a size above 0 GB");
   if (!no_cache)
-    b.run.cache.folder = !cache_folder.empty()      ? cache_folder
+    b.run.cache.folder = !cache_folder.empty()     ? cache_folder
                          : !m.cache_folder.empty() ? m.cache_folder
                                                    : pipeline::default_cache_folder();
   b.run.cache.max_bytes = std::uint64_t(cache_gb * 1e9);
@@ -424,10 +427,10 @@ int cmd_batch(const Args& args) {
   }
   const auto callbacks = DeviceOptions::callbacks(
       b.chunk ? "batch chunk " + std::to_string(*b.chunk) : std::string("batch"));
-  callbacks.log(b.manifest_path + ": " + std::to_string(m.takes.size()) + " take(s), on " +
-                dev.runtime().info().name +
-                (b.run.cache.folder.empty() ? ", no setup cache"
-                                            : ", setup cache " + b.run.cache.folder));
+  callbacks.log(
+      b.manifest_path + ": " + std::to_string(m.takes.size()) + " take(s), on " +
+      dev.runtime().info().name +
+      (b.run.cache.folder.empty() ? ", no setup cache" : ", setup cache " + b.run.cache.folder));
   int rc = 0;
   if (jobs > 0) {
     if (b.run.cache.folder.empty())

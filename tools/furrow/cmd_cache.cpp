@@ -46,11 +46,12 @@ int cmd_cache(const Args& args) {
     std::printf("%-9s %s  %10.1f MB  used %.1f days ago\n", a.kind.c_str(), a.key.c_str(),
                 double(a.bytes) / 1e6, a.days_since_use);
     total += a.bytes;
-    artifacts.push_back({{"kind", a.kind}, {"key", a.key}, {"bytes", a.bytes},
+    artifacts.push_back({{"kind", a.kind},
+                         {"key", a.key},
+                         {"bytes", a.bytes},
                          {"days_since_use", a.days_since_use}});
   }
-  std::printf("%zu artifact(s), %.1f MB in %s\n", list.size(), double(total) / 1e6,
-              folder.c_str());
+  std::printf("%zu artifact(s), %.1f MB in %s\n", list.size(), double(total) / 1e6, folder.c_str());
   results().set("artifacts", artifacts);
   return 0;
 }

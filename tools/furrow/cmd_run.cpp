@@ -33,7 +33,7 @@ int cmd_run(const Args& args) {
       ("cache", po::value(&cache_folder),
        "the setup cache's folder (default $FURROW_CACHE; none when unset): the examples' details "
        "and the faces' placements are read from it where it has them (docs/jobs.md \"The setup "
-       "cache\")")  //
+       "cache\")")                                                                         //
       ("cache-gb", po::value(&cache_gb), "the setup cache's size cap in GB (default 20)")  //
       ("no-cache", po::bool_switch(&no_cache), "no setup cache, though FURROW_CACHE is set");
   frames_in_flight.add_to(options);

@@ -27,9 +27,9 @@ struct Take {
 
 struct Manifest {
   std::string file;
-  std::string cache_folder;       // resolved; empty: the command line's default
-  double cache_max_gb = 0;        // 0: the default
-  int chunks = 0;                 // 0: not given (the command line says)
+  std::string cache_folder;  // resolved; empty: the command line's default
+  double cache_max_gb = 0;   // 0: the default
+  int chunks = 0;            // 0: not given (the command line says)
   std::vector<Take> takes;
 };
 

@@ -16,8 +16,8 @@ namespace furrow::pipeline {
 
 struct FrameRecord {
   int frame = 0;
-  std::string settings;  // the fingerprint of what made it (frame_settings)
-  double seconds = 0;    // the time its compute and writing took
+  std::string settings;              // the fingerprint of what made it (frame_settings)
+  double seconds = 0;                // the time its compute and writing took
   std::vector<std::string> names;    // the expressions
   std::vector<float> weights;        // per expression
   std::vector<std::string> regions;  // per region, per expression (Sequence::region_weights)

@@ -42,10 +42,10 @@ struct RenderOptions {
 };
 
 struct RenderSummary {
-  double seconds = 0;      // spent on the frames made
-  std::size_t made = 0;    // frames computed and written
-  std::size_t kept = 0;    // frames complete from an earlier run, not made again
-  std::size_t redone = 0;  // of `made`: had a record that was damaged or of other settings
+  double seconds = 0;             // spent on the frames made
+  std::size_t made = 0;           // frames computed and written
+  std::size_t kept = 0;           // frames complete from an earlier run, not made again
+  std::size_t redone = 0;         // of `made`: had a record that was damaged or of other settings
   bool weights_gathered = false;  // weights.csv written (every frame of the take complete)
 };
 
@@ -61,7 +61,7 @@ struct RenderCallbacks {
 // wholly on one (frame i on device i mod D); the files are the same bytes as on one device.
 RenderSummary render_sequence(const ops::Target& target, const TransferSetup& setup,
                               const LoadedSequence& sequence, const RenderOptions& options,
-                       const RenderCallbacks& callbacks = {});
+                              const RenderCallbacks& callbacks = {});
 
 // Increasing frame numbers as runs: {1, 2, 3, 7, 9, 10} -> "1-3, 7, 9-10".
 std::string frame_list_text(const std::vector<int>& frames);
