@@ -191,3 +191,11 @@ add_test(NAME cli.batch
           ${PROJECT_SOURCE_DIR}/../shared/data ${CMAKE_CURRENT_BINARY_DIR}/cli_batch
           ${PROJECT_SOURCE_DIR})
 set_tests_properties(cli.batch PROPERTIES PASS_REGULAR_EXPRESSION "cli batch: ok|skipped")
+
+# furrow batch on a real single-node Slurm started by the test (tests/slurm_batch.sh,
+# tools/slurm/): a setup job, a 4-task array with one failing chunk, its resubmission alone.
+# Exit 77 (Slurm cannot start here, or ../shared/data is absent) is a skip, said as one.
+add_test(NAME slurm.batch
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/slurm_batch.sh ${PROJECT_SOURCE_DIR} $<TARGET_FILE:furrow_cli>)
+set_tests_properties(slurm.batch PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 600
+                     PASS_REGULAR_EXPRESSION "PASS: slurm batch")

@@ -6,6 +6,7 @@
 #   BUILD_DIR=build-asan CMAKE_ARGS="-DFURROW_SANITIZE=address,undefined -DCMAKE_BUILD_TYPE=Debug" \
 #     bash tools/install.sh          # a sanitizer build
 #   FURROW_BENCHMARKS=1 bash tools/install.sh   # also the benchmarks (adds OpenCV)
+#   FURROW_SLURM=0 bash tools/install.sh        # without Slurm (its test is then skipped)
 #   BUILD_DIR=build-clang CMAKE_ARGS="-DCMAKE_CXX_COMPILER=clang++" bash tools/install.sh
 #                                    # a clang build (adds clang; CXX=clang++ works too)
 #   BUILD_DIR=build-clang CMAKE_ARGS="-DCMAKE_CXX_COMPILER=clang++ -DCMAKE_BUILD_TYPE=RelWithDebInfo \
@@ -22,6 +23,9 @@ packages=(
   libboost-program-options-dev doctest-dev libjemalloc-dev libssl-dev
 )
 if [ "${FURROW_BENCHMARKS:-0}" = 1 ]; then packages+=(libopencv-dev); fi
+# The Slurm test (ctest slurm.batch, tools/slurm/local_slurm.sh) starts a single-node Slurm of
+# its own; FURROW_SLURM=0 leaves it out (the test then says it is skipped).
+if [ "${FURROW_SLURM:-1}" = 1 ]; then packages+=(slurm-wlm munge); fi
 # A compiler asked for by name: clang through CXX or CMAKE_CXX_COMPILER in CMAKE_ARGS.
 # (its sanitizer and libFuzzer runtimes, and llvm-symbolizer for readable reports, are only
 # recommended by Debian's clang, which --no-install-recommends leaves out).

@@ -136,9 +136,13 @@ std::string setup_fingerprint(const Job& job, const std::string& device) {
   return setup_json(job, device).dump();
 }
 
-std::string take_fingerprint(const Job& job, const std::string& device) {
+std::string take_fingerprint(const Job& job) {
   json j = head("take");
-  j["setup"] = setup_json(job, device);
+  // Neither the device nor the numerics (how the ops run, within their accuracy bound): the
+  // examples' numerics as the job file gives them, which the device options do not change.
+  Job as_given = job;
+  as_given.extract.numerics = ops::Numerics();
+  j["setup"] = setup_json(as_given, "");
   const auto& t = job.transfer;
   json regions = json::object();
   for (const auto& [region, weights] : t.region_weights) {
@@ -146,10 +150,9 @@ std::string take_fingerprint(const Job& job, const std::string& device) {
     for (const auto& [name, v] : weights) w[name] = v;
     regions[region] = w;
   }
-  j["transfer"] = {
-      {"region_weights", regions},        {"gains", t.gains},        {"mode", int(t.mode)},
-      {"own_size", t.own_size},           {"padding", t.padding},    {"feather", t.feather},
-      {"numerics", numerics(t.numerics)}, {"reference", t.reference}};
+  j["transfer"] = {{"region_weights", regions}, {"gains", t.gains},     {"mode", int(t.mode)},
+                   {"own_size", t.own_size},    {"padding", t.padding}, {"feather", t.feather},
+                   {"reference", t.reference}};
   const auto& o = job.output;
   j["output"] = {{"tangent_space", o.tangent_space},
                  {"green", int(o.green)},

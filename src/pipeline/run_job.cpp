@@ -281,7 +281,7 @@ RenderOptions job_render_options(const Job& job, const RunJobOptions& options) {
   ro.write_steps_at_once = job.write_steps_at_once;
   ro.attributes = {{"furrow.command", job.command}, {"furrow.target", job.target}};
   if (!job.file.empty()) ro.attributes["furrow.job"] = job.file;
-  if (options.records) ro.settings = take_fingerprint(job, options.device);
+  if (options.records) ro.settings = take_fingerprint(job);
   ro.overwrite = options.overwrite;
   ro.only = options.only;
   return ro;

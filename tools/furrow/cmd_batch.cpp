@@ -210,7 +210,7 @@ int print_status(const pipeline::Manifest& m, const BatchSettings& b) {
   for (const auto& t : m.takes) {
     const auto frames = pipeline::take_frames(t.job);
     const std::string dir = (fs::path(t.job.output_folder) / t.job.frames_subfolder).string();
-    const std::string take_fp = pipeline::take_fingerprint(t.job, b.run.device);
+    const std::string take_fp = pipeline::take_fingerprint(t.job);
     // The weights as the take's sequence has them (the records' settings name them).
     pipeline::TransferSetup names_only;
     names_only.names = t.job.names();
@@ -415,9 +415,10 @@ int cmd_batch(const Args& args) {
   b.run.records = true;
   b.run.overwrite = overwrite;
   const int in_flight = frames_in_flight.checked();
+  // The status reads records alone: no device (a login node may have none).
+  if (status) return print_status(m, b);
   dev.open();
   b.run.device = opencl::device_kind(dev.runtime().info());
-  if (status) return print_status(m, b);
 
   pipeline::Manifest takes = m;
   for (auto& t : takes.takes) {

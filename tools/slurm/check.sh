@@ -26,9 +26,8 @@
 # Exit codes: 0 every frame complete; 7 incomplete (also after a resubmission: the frames are not
 # made yet); 2 bad usage; 3 bad input (furrow's); 1 the resubmission failed; else furrow's.
 #
-# The status is read with the same furrow options as the chunks were made with (after --):
-# furrow's frame records name the device that made them, and a status taken on another device
-# (a login node's CPU, another driver) counts those frames as made with other settings.
+# The status needs no device: furrow's frame records name the settings that made each frame,
+# not the device, so a login node without the chunks' GPU reads them as the chunks do.
 #
 # What Slurm says of a finished job without an accounting database (no sacct: "Slurm accounting
 # storage is disabled"; squeue of 22.05 has no exit-code field), checked on slurm-wlm 22.05.8:

@@ -53,9 +53,9 @@
 #    never worth that.
 #  - Everything is given to the jobs with absolute paths: a job's node resolves nothing relative
 #    to this shell's directory, and sbatch copies the job script (chunk.sh) into its spool.
-#  - The checker gets the same resources and furrow options as the chunks: furrow's frame records
-#    name the device that made them (platform, name, driver), and --status on another device
-#    would count the frames as made with other settings, so incomplete.
+#  - The checker gets the same resources and furrow options as the chunks. furrow's --status
+#    itself needs no device (the frames' records do not name one), but the same furrow and
+#    manifest paths must resolve there.
 set -euo pipefail
 
 prog=submit.sh
