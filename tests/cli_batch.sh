@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
-# ctest cli.batch: furrow batch and furrow run on Jerry the Ogre at 128 texels (docs/jobs.md
-# "Batches", "Resuming", "The setup cache"): takes with the same examples and target share one
+# ctest cli.batch: furrow batch and furrow run on Jerry the Ogre at 128 texels
+# (docs/jobs.md "Batches", "Resuming", "The setup cache"): takes with the same examples and target share one
 # setup (the log says so), a second process finds it in the cache; chunks cover every frame once;
 # killed with SIGKILL and rerun, no frame is lost, none is corrupt and none that was complete is
 # made again (its files keep their inode and time), and the result is the bytes of a clean run;
