@@ -170,7 +170,7 @@ expect 2 "SLURM_ARRAY_TASK_ID is 'x'" env SLURM_ARRAY_TASK_ID=x "$furrow" batch 
 
 # furrow cache lists the artifacts and prunes them to a size.
 "$furrow" cache --cache cache > cache.txt
-grep -q "^3 artifact(s)" cache.txt || fail "cache: $(cat cache.txt)"
+grep -q "^5 artifact(s)" cache.txt || fail "cache: $(cat cache.txt)"
 "$furrow" cache --cache cache --prune --max-gb 0 > pruned.txt 2> prune.err
 grep -q "^0 artifact(s)" pruned.txt || fail "prune: $(cat pruned.txt)"
 echo "cold batch of 22 frames in 3 takes: ${cold} s"

@@ -7,6 +7,7 @@
 
 #include "furrow/error.hpp"
 #include "furrow/graph/host_span.hpp"
+#include "furrow/graph/task_graph.hpp"
 #include "furrow/map/exr_io.hpp"
 #include "furrow/map/image_io.hpp"
 #include "furrow/mesh/mesh_io.hpp"
@@ -48,7 +49,8 @@ constexpr auto work = HostSpan::Kind::work;
 
 }  // namespace
 
-PreparedJob prepare_job(const ops::Target& target, const Job& job, const JobCallbacks& callbacks) {
+PreparedJob prepare_job(const ops::Target& target, const Job& job, const JobCallbacks& callbacks,
+                        const std::vector<std::vector<mesh::Vec3>>* shapes) {
   PreparedJob p;
   p.face_template = std::make_unique<mesh::FaceTemplate>(
       job.template_path.empty() ? mesh::default_face_template()
@@ -89,11 +91,21 @@ PreparedJob prepare_job(const ops::Target& target, const Job& job, const JobCall
   std::vector<DetailMaps> details;
   ExampleLargeScale large;
   if (job.has_details()) {
-    for (const auto& e : job.expressions) {
-      details.push_back(in_span(ex, "read the details of " + e.name, work,
-                                [&] { return read_detail_maps(e.details, DetailForm::logs); }));
-      p.detail_files.push_back(e.details);
+    // One host task a file, as many at once as the executor has host threads (decoding an EXR
+    // is one thread's work).
+    details.resize(job.expressions.size());
+    {
+      graph::TaskGraph g;
+      for (std::size_t i = 0; i < job.expressions.size(); ++i)
+        g.host("read the details of " + job.expressions[i].name, [&, i] {
+          details[i] = read_detail_maps(job.expressions[i].details, DetailForm::logs);
+        });
+      const auto stats = ex.run(g);
+      stats.wait();
+      if (stats.tasks_done != g.size())
+        throw Error(ExitCode::cancelled, "cancelled while reading the detail files");
     }
+    for (const auto& e : job.expressions) p.detail_files.push_back(e.details);
     check_detail_maps(details, p.detail_files, t);
     // The large scale the detail files were extracted against, all the same one.
     const auto recorded = [&](std::size_t i) {
@@ -195,6 +207,7 @@ PreparedJob prepare_job(const ops::Target& target, const Job& job, const JobCall
   // Held as the detail files hold them: half unless the files (read, or written here) are float.
   sources.detail_precision = job.extract.file_precision;
   sources.sparse_bound_degrees = job.transfer_sparse_bound;
+  sources.shapes = shapes;
   if (job.has_details())
     sources.detail_precision = std::all_of(details.begin(), details.end(),
                                            [](const DetailMaps& d) { return d.stored_half; })
@@ -231,9 +244,12 @@ PreparedJob prepare_job(const ops::Target& target, const Job& job, const JobCall
                     sources_bound, double(tiles.dense_bytes) / 1e6);
     say(callbacks, buf);
   }
-  say(callbacks, std::to_string(names.size()) + " shape(s) transferred " +
-                     (p.setup.shared_topology ? "by the shared topology" : "through the atlas") +
-                     " in " + seconds(since(t1)));
+  if (shapes)
+    say(callbacks, std::to_string(names.size()) + " transferred shape(s) from the setup cache");
+  else
+    say(callbacks, std::to_string(names.size()) + " shape(s) transferred " +
+                       (p.setup.shared_topology ? "by the shared topology" : "through the atlas") +
+                       " in " + seconds(since(t1)));
   return p;
 }
 
@@ -267,8 +283,9 @@ PreparedJob prepare_job_cached(const ops::Target& target, const Job& job,
   if (options.cache.folder.empty()) return prepare_job(target, job, callbacks);
   Job rewritten = job;
   CachedSetup cached(options.cache, rewritten, options.device, callbacks.log, callbacks.cancelled);
-  PreparedJob p = prepare_job(target, rewritten, callbacks);
-  cached.publish();
+  const auto shapes = cached.shapes();
+  PreparedJob p = prepare_job(target, rewritten, callbacks, shapes ? &*shapes : nullptr);
+  cached.publish(p.setup.shapes);
   return p;
 }
 

@@ -28,6 +28,7 @@ using json = nlohmann::ordered_json;
 namespace {
 
 constexpr const char* k_artifact_file = "artifact.json";
+constexpr const char* k_shapes_magic = "furrow-shapes-1";  // 15 characters, then a zero
 
 bool placed_here(const FacePlacement& p) {
   return !p.landmarks.empty() || p.place.has_value();
@@ -143,6 +144,7 @@ CachedSetup::CachedSetup(const SetupCacheOptions& options, Job& job, const std::
   };
   m_parts[0].kind = "examples";
   m_parts[1].kind = "target";
+  m_parts[2].kind = "shapes";
   if (options.folder.empty()) return;
   std::error_code ec;
   fs::create_directories(options.folder, ec);
@@ -171,8 +173,13 @@ CachedSetup::CachedSetup(const SetupCacheOptions& options, Job& job, const std::
       tg.files.push_back({(out / "target.landmarks.json").string(), "target.landmarks.json"});
   }
 
+  Part& sh = m_parts[2];
+  sh.fingerprint = setup_fingerprint(job, device);
+
   for (Part& p : m_parts) {
-    p.cacheable = keeps && !p.files.empty();
+    // The shapes are written by publish() itself; the others are files the run leaves in its
+    // output folder.
+    p.cacheable = p.kind == "shapes" || (keeps && !p.files.empty());
     if (!p.cacheable) continue;
     p.key = map::sha256_hex(p.fingerprint).substr(0, 32);
     p.folder = (fs::path(options.folder) / (p.kind + "-" + p.key)).string();
@@ -246,7 +253,31 @@ CachedSetup::~CachedSetup() {
     }
 }
 
-void CachedSetup::publish() {
+std::optional<std::vector<std::vector<mesh::Vec3>>> CachedSetup::shapes() const {
+  const Part& p = m_parts[2];
+  if (!p.hit) return std::nullopt;
+  const std::string path = (fs::path(p.folder) / "shapes.bin").string();
+  std::ifstream in(path, std::ios::binary);
+  char magic[16] = {0};
+  std::uint64_t count = 0, vertices = 0;
+  in.read(magic, sizeof magic);
+  in.read(reinterpret_cast<char*>(&count), sizeof count);
+  in.read(reinterpret_cast<char*>(&vertices), sizeof vertices);
+  std::error_code ec;
+  const auto bytes = fs::file_size(path, ec);
+  if (!in || std::string(magic, 15) != k_shapes_magic || ec || count > (1u << 20) ||
+      vertices > (1ull << 32) ||
+      bytes != sizeof magic + 2 * sizeof count + count * vertices * sizeof(mesh::Vec3))
+    throw InputError("the setup cache's '" + path + "' is not a shapes file of its size; " +
+                     "remove it (furrow cache --prune --max-gb 0 empties the cache)");
+  std::vector<std::vector<mesh::Vec3>> shapes(count, std::vector<mesh::Vec3>(vertices));
+  for (auto& shape : shapes)
+    in.read(reinterpret_cast<char*>(shape.data()), std::streamsize(vertices * sizeof(mesh::Vec3)));
+  if (!in) throw InputError("reading the setup cache's '" + path + "' failed");
+  return shapes;
+}
+
+void CachedSetup::publish(const std::vector<std::vector<mesh::Vec3>>& shapes) {
   bool published = false;
   for (Part& p : m_parts) {
     if (!p.cacheable || p.hit || p.lock.empty()) continue;
@@ -258,6 +289,25 @@ void CachedSetup::publish() {
       fs::create_directories(temp, ec);
       json files = json::array();
       try {
+        if (p.kind == "shapes") {
+          // The shapes as the setup holds them, doubles in this machine's byte order (the
+          // fingerprint names the device, so the artifact is read where it was made).
+          std::ofstream out(temp / "shapes.bin", std::ios::binary);
+          char magic[16] = {0};
+          std::copy(k_shapes_magic, k_shapes_magic + 15, magic);
+          const std::uint64_t count = shapes.size(),
+                              vertices = shapes.empty() ? 0 : shapes[0].size();
+          out.write(magic, sizeof magic);
+          out.write(reinterpret_cast<const char*>(&count), sizeof count);
+          out.write(reinterpret_cast<const char*>(&vertices), sizeof vertices);
+          for (const auto& shape : shapes)
+            out.write(reinterpret_cast<const char*>(shape.data()),
+                      std::streamsize(shape.size() * sizeof(mesh::Vec3)));
+          out.close();
+          if (!out) throw fs::filesystem_error("writing the shapes failed", temp, ec);
+          const auto h = map::hash_file((temp / "shapes.bin").string());
+          files.push_back({{"name", "shapes.bin"}, {"bytes", h.bytes}, {"sha256", h.sha256}});
+        }
         for (const auto& [path, name] : p.files) {
           fs::copy_file(path, temp / name, fs::copy_options::overwrite_existing);
           const auto h = map::hash_file((temp / name).string());
@@ -279,7 +329,7 @@ void CachedSetup::publish() {
           fs::remove_all(temp, ec);
         else
           published = true;
-        if (m_log) m_log("the " + p.kind + "' setup now in the cache: " + p.folder);
+        if (m_log) m_log("the setup cache's " + p.kind + " made: " + p.folder);
       } catch (const fs::filesystem_error& e) {
         fs::remove_all(temp, ec);
         if (m_log)

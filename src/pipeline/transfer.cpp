@@ -3,8 +3,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <exception>
 #include <memory>
 #include <optional>
+#include <thread>
 
 #include "frame_details.hpp"
 #include "furrow/error.hpp"
@@ -65,11 +67,31 @@ TransferSetup prepare_transfer(TransferSources sources) {
   for (auto& e : sources.expressions) {
     names.push_back(e.name);
     detail_paths.push_back(e.details_source);
-    // What the transfer consumes: logs, held in the sources' precision.
-    details.push_back(in_precision(as_logs(std::move(e.details)), sources.detail_precision));
-    if (sources.sparse_bound_degrees >= 0 && details.back().scale_count() > 0)
-      details.back() = sparse_details(std::move(details.back()), sources.sparse_bound_degrees);
+    details.push_back(std::move(e.details));
     expressions.push_back(std::move(e.mesh));
+  }
+  // What the transfer consumes: logs, held in the sources' precision, by tiles; each
+  // expression's on its own host thread (they are independent: the same maps in any order).
+  {
+    const std::size_t n =
+        std::min<std::size_t>(details.size(), std::max(1u, std::thread::hardware_concurrency()));
+    std::vector<std::thread> pool;
+    std::vector<std::exception_ptr> errors(n);
+    for (std::size_t k = 0; k < n; ++k)
+      pool.emplace_back([&, k] {
+        try {
+          for (std::size_t i = k; i < details.size(); i += n) {
+            details[i] = in_precision(as_logs(std::move(details[i])), sources.detail_precision);
+            if (sources.sparse_bound_degrees >= 0 && details[i].scale_count() > 0)
+              details[i] = sparse_details(std::move(details[i]), sources.sparse_bound_degrees);
+          }
+        } catch (...) {
+          errors[k] = std::current_exception();
+        }
+      });
+    for (auto& t : pool) t.join();
+    for (const auto& e : errors)
+      if (e) std::rethrow_exception(e);
   }
   TransferSetup s;
   s.form = check_detail_maps(details, detail_paths, t);
@@ -82,19 +104,32 @@ TransferSetup prepare_transfer(TransferSources sources) {
   mesh::Mesh tgt = target;
   s.shared_topology = !through_atlas && mesh::adopt_triangulation(tgt, neutral) &&
                       tgt.triangles == neutral.triangles;
+  for (std::size_t i = 0; i < expressions.size(); ++i)
+    if (!mesh::adopt_triangulation(expressions[i], neutral))
+      throw InputError("pipeline::prepare_transfer(): expression '" + s.names[i] +
+                       "' does not share the neutral's topology (its vertices or polygons differ)");
+  if (sources.shapes) {
+    if (sources.shapes->size() != expressions.size())
+      throw InternalError(
+          "pipeline::prepare_transfer(): " + std::to_string(sources.shapes->size()) +
+          " shapes given for " + std::to_string(expressions.size()) + " expressions");
+    for (const auto& shape : *sources.shapes)
+      if (shape.size() != target.positions.size())
+        throw InternalError("pipeline::prepare_transfer(): a given shape has " +
+                            std::to_string(shape.size()) + " vertices, the target " +
+                            std::to_string(target.positions.size()));
+    s.shapes = *sources.shapes;
+    return s;
+  }
   const mesh::DeformationTransfer dt(s.shared_topology ? tgt : target);
   std::unique_ptr<mesh::AtlasTransfer> through;
   if (!s.shared_topology)
     through =
         std::make_unique<mesh::AtlasTransfer>(neutral_atlas, neutral, target_atlas, target, dt);
-  for (std::size_t i = 0; i < expressions.size(); ++i) {
-    if (!mesh::adopt_triangulation(expressions[i], neutral))
-      throw InputError("pipeline::prepare_transfer(): expression '" + s.names[i] +
-                       "' does not share the neutral's topology (its vertices or polygons differ)");
+  for (std::size_t i = 0; i < expressions.size(); ++i)
     s.shapes.push_back(s.shared_topology
                            ? mesh::transfer_shared_topology(neutral, expressions[i], tgt, dt)
                            : through->transfer(expressions[i]));
-  }
   return s;
 }
 

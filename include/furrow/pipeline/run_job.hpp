@@ -48,8 +48,10 @@ struct PreparedJob {
 // Everything up to the frames. With job.output_folder set, details baked here are written to
 // its details/ folder and placed landmarks and correspondences beside them. Cancelled
 // (callbacks.cancelled) between its steps: exit code 6.
+// `shapes`: the expressions' transferred shapes, made before for this job (the setup cache's).
 PreparedJob prepare_job(const ops::Target& target, const Job& job,
-                        const JobCallbacks& callbacks = {});
+                        const JobCallbacks& callbacks = {},
+                        const std::vector<std::vector<mesh::Vec3>>* shapes = nullptr);
 
 // prepare_job through the setup cache (CachedSetup): what the cache holds is read from it, what
 // it lacks is made and published.

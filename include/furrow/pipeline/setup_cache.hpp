@@ -1,8 +1,9 @@
 // The setup cache (docs/jobs.md "The setup cache"): what a job derives from its examples (their
-// detail files and the neutral's correspondence) and from its target (its correspondence, and
-// landmarks placed by ICP), kept in a folder as artifacts named by their fingerprints
-// (pipeline/job_fingerprint.hpp) and reused by every later run, take and chunk whose
-// fingerprints are the same, on this machine or another sharing the folder.
+// detail files and the neutral's correspondence), from its target (its correspondence, and
+// landmarks placed by ICP) and from both (the expressions' shapes transferred onto the target),
+// kept in a folder as artifacts named by their fingerprints (pipeline/job_fingerprint.hpp) and
+// reused by every later run, take and chunk whose fingerprints are the same, on this machine or
+// another sharing the folder.
 //
 // An artifact is made in a uniquely named temporary folder and renamed into place whole, so
 // correctness never rests on a lock: two processes that make one at once make the same bytes,
@@ -13,9 +14,11 @@
 #pragma once
 
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
+#include "furrow/mesh/mesh.hpp"
 #include "furrow/pipeline/callbacks.hpp"
 #include "furrow/pipeline/job.hpp"
 
@@ -45,14 +48,20 @@ class CachedSetup {
   CachedSetup(const CachedSetup&) = delete;
   CachedSetup& operator=(const CachedSetup&) = delete;
 
-  void publish();
+  // The expressions' shapes on the target from the cache (read here), if it has them.
+  std::optional<std::vector<std::vector<mesh::Vec3>>> shapes() const;
+
+  // After prepare_job: what it made (files in the job's output folder, and `shapes`, the
+  // setup's transferred shapes) into the cache where the cache lacked it.
+  void publish(const std::vector<std::vector<mesh::Vec3>>& shapes);
 
   bool examples_hit() const { return m_parts[0].hit; }
   bool target_hit() const { return m_parts[1].hit; }
+  bool shapes_hit() const { return m_parts[2].hit; }
 
  private:
   struct Part {
-    std::string kind;    // "examples" or "target"
+    std::string kind;    // "examples", "target" or "shapes"
     std::string key;     // the fingerprint's hash
     std::string folder;  // the artifact's
     std::string fingerprint;
@@ -63,7 +72,7 @@ class CachedSetup {
   };
   SetupCacheOptions m_options;
   Log m_log;
-  Part m_parts[2];
+  Part m_parts[3];
 };
 
 struct CacheArtifact {

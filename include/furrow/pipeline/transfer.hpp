@@ -89,6 +89,10 @@ struct TransferSources {
   // this bound at every texel is not stored; 0 drops exactly-zero tiles only (the same bytes as
   // dense), a negative bound holds every map densely.
   double sparse_bound_degrees = 1e-3;
+  // The expressions' shapes on the target, transferred before with these sources (the setup
+  // cache's): taken as they are, each of the target's vertex count, rather than transferred
+  // again.
+  const std::vector<std::vector<mesh::Vec3>>* shapes = nullptr;
 };
 
 // Checks that detail maps were extracted together (one size, one set of sigmas) in `t`'s
