@@ -47,6 +47,7 @@ add_executable(furrow_tests
   test_tuning_profile.cpp
   test_tune.cpp
   test_job.cpp
+  test_batch.cpp
   test_input_limits.cpp
   test_fault_injection.cpp
 )

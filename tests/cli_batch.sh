@@ -80,7 +80,7 @@ rm -rf out
 # SIGKILL mid-take, then a rerun: nothing lost, nothing complete made again, the clean bytes.
 "$furrow" batch takes.json --frames-in-flight 1 2> killed.err &
 pid=$!
-for _ in $(seq 600); do
+for _ in $(seq 4000); do  # up to 200 s (a sanitizer build is slow)
   [ "$(count out/b/frames 'frame.*.json' 2> /dev/null || echo 0)" -ge 3 ] && break
   sleep 0.05
 done
@@ -109,7 +109,7 @@ grep -q ": 22 frame(s) made" overwrite.err || fail "--overwrite: $(tail -2 overw
 rm -rf out
 "$furrow" batch takes.json --frames-in-flight 1 2> term.err &
 pid=$!
-for _ in $(seq 600); do
+for _ in $(seq 4000); do  # up to 200 s (a sanitizer build is slow)
   [ "$(count out/a/frames 'frame.*.json' 2> /dev/null || echo 0)" -ge 2 ] && break
   sleep 0.05
 done

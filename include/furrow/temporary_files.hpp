@@ -66,17 +66,9 @@ inline bool parse_temporary_name(const std::string& name, std::string& host, lon
   return pid > 0;
 }
 
-// Removes the temporaries in `folder` of processes of this host that no longer run; returns how
-// many. Each folder once per process (a run writes many files into one).
-inline int remove_stale_temporaries(const std::filesystem::path& folder) {
-  static std::mutex mutex;
-  static std::set<std::string> done;
-  {
-    std::lock_guard<std::mutex> lock(mutex);
-    std::error_code ec;
-    const auto key = std::filesystem::weakly_canonical(folder, ec).string();
-    if (!done.insert(ec ? folder.string() : key).second) return 0;
-  }
+// Removes the temporaries in `folder` of processes of this host that no longer run, now;
+// returns how many.
+inline int remove_stale_temporaries_now(const std::filesystem::path& folder) {
   int removed = 0;
   std::error_code ec;
   for (std::filesystem::directory_iterator it(folder, ec), end; !ec && it != end;
@@ -88,9 +80,23 @@ inline int remove_stale_temporaries(const std::filesystem::path& folder) {
     // ESRCH: no such process. EPERM means it lives (as another user): kept.
     if (kill(pid_t(pid), 0) == 0 || errno != ESRCH) continue;
     std::error_code rm;
-    if (std::filesystem::remove_all(it->path(), rm) > 0) ++removed;  // a file, or a folder (a cache artifact)
+    if (std::filesystem::remove_all(it->path(), rm) > 0)
+      ++removed;  // a file, or a folder (a cache artifact)
   }
   return removed;
+}
+
+// remove_stale_temporaries_now, each folder once per process (a run writes many files into one).
+inline int remove_stale_temporaries(const std::filesystem::path& folder) {
+  static std::mutex mutex;
+  static std::set<std::string> done;
+  {
+    std::lock_guard<std::mutex> lock(mutex);
+    std::error_code ec;
+    const auto key = std::filesystem::weakly_canonical(folder, ec).string();
+    if (!done.insert(ec ? folder.string() : key).second) return 0;
+  }
+  return remove_stale_temporaries_now(folder);
 }
 
 }  // namespace furrow

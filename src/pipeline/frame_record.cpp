@@ -4,7 +4,9 @@
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <stdexcept>
 
+#include "../json_whole_number.hpp"
 #include "furrow/error.hpp"
 #include "furrow/map/atomic_file.hpp"
 #include "furrow/map/content_hash.hpp"
@@ -56,19 +58,28 @@ bool read_frame_record(const std::string& dir, int frame, FrameRecord& r) {
   std::ifstream in(frame_record_path(dir, frame));
   if (!in) return false;
   try {
-    const auto j = json::parse(in);
-    if (j.value("format", "") != "furrow-frame" || j.value("version", 0) != 1 ||
-        j.value("frame", frame + 1) != frame)
+    const auto j = nlohmann::json::parse(in);
+    if (j.value("format", "") != "furrow-frame" || !j.contains("frame") ||
+        furrow::detail::whole_number_or<int>(j, "version", 0) != 1 ||
+        furrow::detail::whole_number<int>(j["frame"]) != frame)
       return false;
     r = FrameRecord();
     r.frame = frame;
     r.settings = j.at("settings").get<std::string>();
     r.seconds = j.value("seconds", 0.0);
     r.names = j.at("names").get<std::vector<std::string>>();
-    r.weights = j.at("weights").get<std::vector<float>>();
+    // Weights as the sequences bound them (|w| <= kMaxWeight): never a float out of range.
+    const auto weight = [](double w) {
+      if (!is_valid_weight(w)) throw std::range_error("weight");
+      return float(w);
+    };
+    for (double w : j.at("weights").get<std::vector<double>>()) r.weights.push_back(weight(w));
     if (j.contains("regions")) {
       r.regions = j.at("regions").get<std::vector<std::string>>();
-      r.region_weights = j.at("region_weights").get<std::vector<std::vector<float>>>();
+      for (const auto& row : j.at("region_weights").get<std::vector<std::vector<double>>>()) {
+        r.region_weights.emplace_back();
+        for (double w : row) r.region_weights.back().push_back(weight(w));
+      }
     }
     for (const auto& f : j.at("files"))
       r.files.push_back({f.at("name").get<std::string>(), f.at("bytes").get<std::uint64_t>(),
@@ -76,6 +87,8 @@ bool read_frame_record(const std::string& dir, int frame, FrameRecord& r) {
     return true;
   } catch (const json::exception&) {
     return false;  // a record that is not one: the frame is made again
+  } catch (const std::range_error&) {
+    return false;  // a weight no sequence gives
   }
 }
 
@@ -128,6 +141,8 @@ bool gather_weights(const std::string& dir, const std::vector<int>& frames) {
     if (s.frames.empty()) {
       s.names = r.names;
       s.regions = r.regions;
+    } else if (r.names != s.names || r.regions != s.regions) {
+      return false;  // records of other expressions: not one take's (made again on resume)
     }
     s.frames.push_back(f);
     s.weights.push_back(r.weights);

@@ -372,7 +372,9 @@ std::vector<CacheArtifact> list_cache(const std::string& folder) {
 
 PruneResult prune_cache(const std::string& folder, std::uint64_t max_bytes) {
   PruneResult r;
-  r.temporaries = std::size_t(remove_stale_temporaries(folder));
+  // Now, not once per process: a long batch prunes after every artifact it makes, and chunks
+  // may have died since.
+  r.temporaries = std::size_t(remove_stale_temporaries_now(folder));
   std::error_code ec;
   for (fs::directory_iterator it(folder, ec), end; !ec && it != end; it.increment(ec))
     if (it->path().extension() == ".lock" && stale_lock(it->path())) {

@@ -2,7 +2,7 @@
 # seeds. Built with FURROW_FUZZ=ON (clang; the whole build is instrumented for coverage) beside
 # FURROW_SANITIZE=address,undefined; tools/fuzz.sh runs them, and each has a short ctest run.
 set(FURROW_FUZZ_TARGETS obj ply off glb exr image detail_file landmarks face_template correspondence
-    job keyframes tuning_profile weight_curves name_map frame_range)
+    job keyframes tuning_profile weight_curves name_map frame_range manifest)
 
 foreach(t ${FURROW_FUZZ_TARGETS})
   add_executable(fuzz_${t} fuzz_${t}.cpp)
