@@ -108,8 +108,10 @@ int select_device(const std::vector<DeviceInfo>& devices, const std::string& sel
   if (s == "cpu" || s == "gpu") {
     for (const auto& d : devices)
       if (lower(d.type) == s) return d.index;
-    throw UsageError("opencl::select_device(): no " + s +
-                     " device; the devices are:" + device_list(devices));
+    // A kind the machine lacks (a farm node without its GPU): the device's failure, worth a
+    // retry on another node, not a bad command line.
+    throw DeviceError("opencl::select_device(): no " + s +
+                      " device here; the devices are:" + device_list(devices));
   }
   for (const auto& d : devices)
     if (lower(d.name).find(s) != std::string::npos ||
