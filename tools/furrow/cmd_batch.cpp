@@ -18,6 +18,7 @@
 #include <optional>
 #include <thread>
 
+#include "cache_options.hpp"
 #include "command.hpp"
 #include "frames_in_flight.hpp"
 #include "furrow/error.hpp"
@@ -339,10 +340,10 @@ int run_chunks(const Args& args, const BatchSettings& b, std::size_t jobs,
 int cmd_batch(const Args& args) {
   po::options_description options("furrow batch");
   BatchSettings b;
-  std::string chunk_text, chunks_text, cache_folder;
+  std::string chunk_text, chunks_text;
+  CacheOptions cache;
   std::size_t jobs = 0;
-  bool setup_only = false, status = false, overwrite = false, no_cache = false;
-  double cache_gb = 0;
+  bool setup_only = false, status = false, overwrite = false;
   FramesInFlight frames_in_flight;
   DeviceOptions dev;
   options.add_options()("manifest", po::value(&b.manifest_path)->required(),
@@ -360,13 +361,8 @@ int cmd_batch(const Args& args) {
        "say from the frames' records which frames and chunks are complete; exit code 7 while "
        "some are not")  //
       ("overwrite", po::bool_switch(&overwrite),
-       "make every frame again, though an earlier run left it complete")  //
-      ("cache", po::value(&cache_folder),
-       "the setup cache's folder (default the manifest's cache.folder, else $FURROW_CACHE, "
-       "else ~/.cache/furrow)")  //
-      ("cache-gb", po::value(&cache_gb),
-       "the setup cache's size cap in GB (default the manifest's cache.max_gb, else 20)")  //
-      ("no-cache", po::bool_switch(&no_cache), "no setup cache: each process makes its setups");
+       "make every frame again, though an earlier run left it complete");
+  cache.add_to(options, "the manifest's cache.folder, else $FURROW_CACHE, else ~/.cache/furrow");
   frames_in_flight.add_to(options);
   dev.add_to(options);
   po::positional_options_description pos;
@@ -404,14 +400,8 @@ int cmd_batch(const Args& args) {
   if (b.chunk && *b.chunk >= b.chunks)
     throw UsageError("chunk " + std::to_string(*b.chunk) + " of " + std::to_string(b.chunks) +
                      ": expected 0 to " + std::to_string(b.chunks - 1));
-  if (cache_gb == 0) cache_gb = m.cache_max_gb > 0 ? m.cache_max_gb : 20;
-  if (!(cache_gb > 0) || cache_gb > 1e9)
-    throw UsageError("--cache-gb " + std::to_string(cache_gb) + ": expected a size above 0 GB");
-  if (!no_cache)
-    b.run.cache.folder = !cache_folder.empty()     ? cache_folder
-                         : !m.cache_folder.empty() ? m.cache_folder
-                                                   : pipeline::default_cache_folder();
-  b.run.cache.max_bytes = std::uint64_t(cache_gb * 1e9);
+  b.run.cache = cache.resolved(
+      m.cache_folder.empty() ? pipeline::default_cache_folder() : m.cache_folder, m.cache_max_gb);
   b.run.records = true;
   b.run.overwrite = overwrite;
   const int in_flight = frames_in_flight.checked();

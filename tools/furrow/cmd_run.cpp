@@ -3,6 +3,7 @@
 #include <chrono>
 #include <cstdlib>
 
+#include "cache_options.hpp"
 #include "command.hpp"
 #include "frames_in_flight.hpp"
 #include "furrow/pipeline/run_job.hpp"
@@ -14,9 +15,9 @@ namespace po = boost::program_options;
 
 int cmd_run(const Args& args) {
   po::options_description options("furrow run");
-  std::string job_path, split, frames, cache_folder;
-  bool overwrite = false, no_cache = false;
-  double cache_gb = double(pipeline::k_default_cache_bytes) / 1e9;
+  std::string job_path, split, frames;
+  bool overwrite = false;
+  CacheOptions cache;
   FramesInFlight frames_in_flight;
   DeviceOptions dev;
   options.add_options()("job", po::value(&job_path)->required(),
@@ -25,17 +26,13 @@ int cmd_run(const Args& args) {
        "the examples' split into large scale and details, instead of the job's examples.split: "
        "auto (their meshes smoothed when they carry detail), smooth or off (docs/method.md 4.1)")  //
       ("frames", po::value(&frames),
-       "the frames to make, instead of the job's frames: a range such as 1-100, 1-100:2 or 1,5,9 "
+       "the frames to make, instead of the job's frames: a range such as 1-100, 1-100x2 or "
+       "1,5,9-12 "
        "(docs/sequences.md)")  //
       ("overwrite", po::bool_switch(&overwrite),
        "make every frame again, though an earlier run left it complete (docs/jobs.md "
-       "\"Resuming\")")  //
-      ("cache", po::value(&cache_folder),
-       "the setup cache's folder (default $FURROW_CACHE; none when unset): the examples' details "
-       "and the faces' placements are read from it where it has them (docs/jobs.md \"The setup "
-       "cache\")")                                                                         //
-      ("cache-gb", po::value(&cache_gb), "the setup cache's size cap in GB (default 20)")  //
-      ("no-cache", po::bool_switch(&no_cache), "no setup cache, though FURROW_CACHE is set");
+       "\"Resuming\")");
+  cache.add_to(options, "$FURROW_CACHE; none when unset");
   frames_in_flight.add_to(options);
   dev.add_to(options);
   po::positional_options_description pos;
@@ -50,16 +47,15 @@ int cmd_run(const Args& args) {
   job.frames_in_flight = frames_in_flight.checked();
   if (!split.empty()) job.large_scale.mode = pipeline::parse_large_scale_mode(split, "--split");
   if (!frames.empty()) {
-    pipeline::parse_frame_range(frames, "--frames");  // checked before any slow work
+    try {  // checked before any slow work; a bad option is a usage error
+      pipeline::parse_frame_range(frames, "--frames");
+    } catch (const InputError& e) {
+      throw UsageError(e.what());
+    }
     job.sequence.frames = frames;
   }
-  if (!(cache_gb > 0) || cache_gb > 1e9)
-    throw UsageError("--cache-gb " + std::to_string(cache_gb) + ": expected a size above 0 GB");
   pipeline::RunJobOptions run;
-  if (cache_folder.empty() && !no_cache)
-    if (const char* c = std::getenv("FURROW_CACHE"); c && *c) cache_folder = c;
-  if (!no_cache) run.cache.folder = cache_folder;
-  run.cache.max_bytes = std::uint64_t(cache_gb * 1e9);
+  run.cache = cache.resolved(cache_from_environment(), 0);
   run.records = true;
   run.overwrite = overwrite;
   dev.open();

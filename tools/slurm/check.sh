@@ -44,6 +44,7 @@ set -euo pipefail
 prog=check.sh
 tools=$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd -P)
 
+# Self-contained, no sourced helpers: Slurm runs this script from a copy in its spool.
 usage() {
   sed -n '/^#   tools\/slurm\/check.sh/,/^# Prints/p' "${BASH_SOURCE[0]}" | sed '$d; s/^# \{0,1\}//' >&2
   exit 2
