@@ -1,5 +1,5 @@
-// --cache, --cache-gb and --no-cache, as `furrow run` and `furrow batch` share them (docs/jobs.md
-// "The setup cache").
+// --cache, --cache-gb and --no-cache, as `furrow run` and `furrow batch` share them
+// (docs/jobs.md "The setup cache").
 #pragma once
 
 #include <boost/program_options.hpp>
