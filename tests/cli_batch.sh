@@ -5,7 +5,7 @@
 # killed with SIGKILL and rerun, no frame is lost, none is corrupt and none that was complete is
 # made again (its files keep their inode and time), and the result is the bytes of a clean run;
 # SIGTERM exits 6 with whole frames only; --status exits 7 while chunks are incomplete; a
-# damaged frame is made again; negative frame numbers get their own names; bad manifests are
+# damaged frame is made again; a damaged binding in the cache is bound again; negative frame numbers get their own names; bad manifests are
 # refused naming the take. Skipped (passing) where ../shared/data is absent.
 set -euo pipefail
 furrow=$1 data=$2 out=$3 src=$4
@@ -57,6 +57,10 @@ grep -q "batch done in .*: 0 frame(s) made.*22 kept" again.err || fail "rerun: $
 grep -q "baked and extracted" again.err && fail "rerun baked again"
 hashes out > clean.sha
 mv out clean
+# The target's bindings are in the cache; a damaged one is bound again (the chunks below read
+# them, and must make the clean bytes).
+ls cache/bindings-*/binding-*.bin > /dev/null || fail "no binding of the target in the cache"
+for f in cache/bindings-*/binding-*.bin; do head -c 1000 "$f" > "$f.cut" && mv "$f.cut" "$f"; done
 
 # Chunks: 1 and 3 alone (3 from a Slurm array's index), then the status names 0 and 2.
 "$furrow" batch takes.json --chunk 1 --chunks 4 2> chunk1.err
@@ -170,7 +174,7 @@ expect 2 "SLURM_ARRAY_TASK_ID is 'x'" env SLURM_ARRAY_TASK_ID=x "$furrow" batch 
 
 # furrow cache lists the artifacts and prunes them to a size.
 "$furrow" cache --cache cache > cache.txt
-grep -q "^5 artifact(s)" cache.txt || fail "cache: $(cat cache.txt)"
+grep -q "^6 artifact(s)" cache.txt || fail "cache: $(cat cache.txt)"
 "$furrow" cache --cache cache --prune --max-gb 0 > pruned.txt 2> prune.err
 grep -q "^0 artifact(s)" pruned.txt || fail "prune: $(cat pruned.txt)"
 echo "cold batch of 22 frames in 3 takes: ${cold} s"

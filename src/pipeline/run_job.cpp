@@ -286,6 +286,7 @@ PreparedJob prepare_job_cached(const ops::Target& target, const Job& job,
   const auto shapes = cached.shapes();
   PreparedJob p = prepare_job(target, rewritten, callbacks, shapes ? &*shapes : nullptr);
   cached.publish(p.setup.shapes);
+  p.setup.binding_folder = cached.binding_folder();
   return p;
 }
 

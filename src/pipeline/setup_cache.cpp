@@ -173,6 +173,7 @@ CachedSetup::CachedSetup(const SetupCacheOptions& options, Job& job, const std::
       tg.files.push_back({(out / "target.landmarks.json").string(), "target.landmarks.json"});
   }
 
+  m_target_key = map::sha256_hex(tg.fingerprint).substr(0, 32);
   Part& sh = m_parts[2];
   sh.fingerprint = setup_fingerprint(job, device);
 
@@ -251,6 +252,30 @@ CachedSetup::~CachedSetup() {
       std::error_code ec;
       fs::remove(p.lock, ec);
     }
+}
+
+std::string CachedSetup::binding_folder() const {
+  if (m_options.folder.empty() || m_target_key.empty()) return "";
+  const fs::path folder = fs::path(m_options.folder) / ("bindings-" + m_target_key);
+  std::error_code ec;
+  if (!fs::exists(folder / k_artifact_file)) {
+    // An artifact whose files (one a binding's options) are added later, each renamed into
+    // place whole; its record lists none, so that it is whole as soon as it is there.
+    const fs::path temp = temporary_path_for(folder);
+    fs::create_directories(temp, ec);
+    json j;
+    j["format"] = "furrow-cache-artifact";
+    j["version"] = 1;
+    j["kind"] = "bindings";
+    j["key"] = m_target_key;
+    j["files"] = json::array();
+    std::ofstream(temp / k_artifact_file) << j.dump(1) << "\n";
+    fs::rename(temp, folder, ec);  // fails when another process made it first
+    if (ec) fs::remove_all(temp, ec);
+  }
+  if (!fs::exists(folder / k_artifact_file)) return "";
+  fs::last_write_time(folder / k_artifact_file, fs::file_time_type::clock::now(), ec);
+  return folder.string();
 }
 
 std::optional<std::vector<std::vector<mesh::Vec3>>> CachedSetup::shapes() const {

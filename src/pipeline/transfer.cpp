@@ -3,11 +3,14 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <exception>
+#include <filesystem>
 #include <memory>
 #include <optional>
 #include <thread>
 
+#include "binding_file.hpp"
 #include "frame_details.hpp"
 #include "furrow/error.hpp"
 #include "furrow/graph/host_span.hpp"
@@ -154,6 +157,20 @@ std::shared_ptr<const TransferSetup::Binding> bound_target(graph::Executor& ex,
   const auto key = std::make_tuple(size, has_own ? own : 0, o.padding, o.feather, regional);
   const auto it = s.bindings->by_key.find(key);
   if (it != s.bindings->by_key.end()) return it->second;
+  // From the setup cache where an earlier process bound the target for these options.
+  char name[160];
+  std::snprintf(name, sizeof name, "binding-%d-%d-%d-%.17g-%d.bin", size, has_own ? own : 0,
+                o.padding, o.feather, regional ? 1 : 0);
+  const std::string file =
+      s.binding_folder.empty() ? "" : (std::filesystem::path(s.binding_folder) / name).string();
+  if (!file.empty()) {
+    auto read = std::make_shared<TransferSetup::Binding>();
+    const graph::HostSpan span(ex, "read the target's binding", graph::HostSpan::Kind::work);
+    if (detail::read_binding_file(file, *read)) {
+      s.bindings->by_key.emplace(key, read);
+      return read;
+    }
+  }
   const graph::HostSpan span(ex, "bind the target", graph::HostSpan::Kind::work);
   mesh::VertexFields computed;
   if (!fields) {
@@ -176,6 +193,8 @@ std::shared_ptr<const TransferSetup::Binding> bound_target(graph::Executor& ex,
     b->own_support = mesh::coverage(b->own);
   }
   s.bindings->by_key.emplace(key, b);
+  // A cache: a binding that cannot be written is made again by the next process.
+  if (!file.empty()) detail::write_binding_file(file, *b);
   return b;
 }
 

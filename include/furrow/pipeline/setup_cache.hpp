@@ -55,6 +55,11 @@ class CachedSetup {
   // setup's transferred shapes) into the cache where the cache lacked it.
   void publish(const std::vector<std::vector<mesh::Vec3>>& shapes);
 
+  // The folder of the target's bindings in the cache (TransferSetup::binding_folder), made
+  // here as an artifact of its own (bindings-KEY, by the target's fingerprint) the first time;
+  // empty without a cache.
+  std::string binding_folder() const;
+
   bool examples_hit() const { return m_parts[0].hit; }
   bool target_hit() const { return m_parts[1].hit; }
   bool shapes_hit() const { return m_parts[2].hit; }
@@ -73,6 +78,7 @@ class CachedSetup {
   SetupCacheOptions m_options;
   Log m_log;
   Part m_parts[3];
+  std::string m_target_key;  // the target's fingerprint hashed, for its bindings
 };
 
 struct CacheArtifact {

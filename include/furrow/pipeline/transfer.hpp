@@ -58,6 +58,9 @@ struct TransferSetup {
     std::map<std::tuple<int, int, int, double, bool>, std::shared_ptr<const Binding>> by_key;
   };
   std::shared_ptr<BindingCache> bindings = std::make_shared<BindingCache>();
+  // Where bindings are kept across processes (the setup cache's, pipeline/setup_cache.hpp): a
+  // binding the memory lacks is read from there, and one made is written there. Empty: none.
+  std::string binding_folder;
 };
 
 // One expression of the example set: its name, its detail maps (and where they came from, for

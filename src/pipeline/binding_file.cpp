@@ -1,0 +1,159 @@
+#include "binding_file.hpp"
+
+#include <cstdint>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <type_traits>
+
+#include "furrow/temporary_files.hpp"
+
+namespace furrow::pipeline::detail {
+namespace fs = std::filesystem;
+
+namespace {
+
+constexpr char k_magic[16] = "furrow-binding1";
+
+class Writer {
+ public:
+  explicit Writer(std::ofstream& out) : m_out(out) {}
+  void raw(const void* p, std::size_t n) {
+    m_out.write(static_cast<const char*>(p), std::streamsize(n));
+  }
+  void u64(std::uint64_t v) { raw(&v, sizeof v); }
+  template <class T>
+  void vec(const std::vector<T>& v) {
+    static_assert(std::is_trivially_copyable_v<T>);
+    u64(v.size());
+    raw(v.data(), v.size() * sizeof(T));
+  }
+  void pad(const mesh::PadPlan& p) {
+    vec(p.texel);
+    vec(p.begin);
+    vec(p.source);
+  }
+  void texels(const mesh::TexelBinding& b) {
+    u64(std::uint64_t(b.size));
+    u64(std::uint64_t(b.padding));
+    vec(b.texel);
+    vec(b.triangle);
+    vec(b.corner);
+    vec(b.weight);
+    pad(b.pad);
+  }
+  void image(const map::Map& m) {
+    u64(std::uint64_t(m.width()));
+    u64(std::uint64_t(m.height()));
+    u64(std::uint64_t(m.channels()));
+    u64(m.precision() == map::Precision::f16 ? 1 : 0);
+    raw(m.data(), m.byte_size());
+  }
+
+ private:
+  std::ofstream& m_out;
+};
+
+// Every count is checked against the bytes left before anything is reserved.
+class Reader {
+ public:
+  Reader(std::ifstream& in, std::uint64_t bytes) : m_in(in), m_left(bytes) {}
+  bool raw(void* p, std::uint64_t n) {
+    if (n > m_left) return false;
+    m_in.read(static_cast<char*>(p), std::streamsize(n));
+    m_left -= n;
+    return bool(m_in);
+  }
+  bool u64(std::uint64_t& v) { return raw(&v, sizeof v); }
+  bool small(int& v) {
+    std::uint64_t u = 0;
+    if (!u64(u) || u > (1u << 30)) return false;
+    v = int(u);
+    return true;
+  }
+  template <class T>
+  bool vec(std::vector<T>& v) {
+    std::uint64_t n = 0;
+    if (!u64(n) || n > m_left / sizeof(T)) return false;
+    v.resize(n);
+    return raw(v.data(), n * sizeof(T));
+  }
+  bool pad(mesh::PadPlan& p) { return vec(p.texel) && vec(p.begin) && vec(p.source); }
+  bool texels(mesh::TexelBinding& b) {
+    return small(b.size) && small(b.padding) && vec(b.texel) && vec(b.triangle) && vec(b.corner) &&
+           vec(b.weight) && pad(b.pad);
+  }
+  bool image(map::Map& m) {
+    int w = 0, h = 0, c = 0, half = 0;
+    if (!small(w) || !small(h) || !small(c) || !small(half) || c > 16 || half > 1) return false;
+    if (std::uint64_t(w) * std::uint64_t(h) * std::uint64_t(c) * (half ? 2 : 4) > m_left)
+      return false;
+    m = map::Map(w, h, c, half ? map::Precision::f16 : map::Precision::f32);
+    return raw(m.data(), m.byte_size());
+  }
+  bool done() const { return m_left == 0; }
+
+ private:
+  std::ifstream& m_in;
+  std::uint64_t m_left;
+};
+
+}  // namespace
+
+bool write_binding_file(const std::string& path, const TransferSetup::Binding& b) {
+  std::error_code ec;
+  fs::create_directories(fs::path(path).parent_path(), ec);
+  const fs::path temp = temporary_path_for(path);
+  {
+    std::ofstream out(temp, std::ios::binary);
+    if (!out) return false;
+    Writer w(out);
+    w.raw(k_magic, sizeof k_magic);
+    w.texels(b.atlas);
+    w.texels(b.own);
+    w.u64(std::uint64_t(b.own_from_atlas.size));
+    w.u64(std::uint64_t(b.own_from_atlas.atlas_width));
+    w.u64(std::uint64_t(b.own_from_atlas.atlas_height));
+    w.vec(b.own_from_atlas.texel);
+    w.vec(b.own_from_atlas.tap);
+    w.vec(b.own_from_atlas.fraction);
+    w.pad(b.own_from_atlas.pad);
+    w.image(b.support);
+    w.image(b.transfer);
+    w.u64(b.region_weights.size());
+    for (const auto& m : b.region_weights) w.image(m);
+    w.image(b.own_support);
+    out.close();
+    if (!out) {
+      fs::remove(temp, ec);
+      return false;
+    }
+  }
+  fs::rename(temp, path, ec);
+  if (ec) fs::remove(temp, ec);
+  return !ec;
+}
+
+bool read_binding_file(const std::string& path, TransferSetup::Binding& b) {
+  std::error_code ec;
+  const auto bytes = fs::file_size(path, ec);
+  if (ec) return false;
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return false;
+  Reader r(in, bytes);
+  char magic[sizeof k_magic] = {0};
+  if (!r.raw(magic, sizeof magic) || std::memcmp(magic, k_magic, sizeof magic) != 0) return false;
+  auto& t = b.own_from_atlas;
+  std::uint64_t regions = 0;
+  if (!r.texels(b.atlas) || !r.texels(b.own) || !r.small(t.size) || !r.small(t.atlas_width) ||
+      !r.small(t.atlas_height) || !r.vec(t.texel) || !r.vec(t.tap) || !r.vec(t.fraction) ||
+      !r.pad(t.pad) || !r.image(b.support) || !r.image(b.transfer) || !r.u64(regions) ||
+      regions > 4096)
+    return false;
+  b.region_weights.resize(regions);
+  for (auto& m : b.region_weights)
+    if (!r.image(m)) return false;
+  return r.image(b.own_support) && r.done();
+}
+
+}  // namespace furrow::pipeline::detail
