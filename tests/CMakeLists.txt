@@ -160,7 +160,10 @@ set_tests_properties(cli.evaluate_jerry PROPERTIES PASS_REGULAR_EXPRESSION "cli 
 add_test(NAME cli.tune_and_profiles
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_tune.sh $<TARGET_FILE:furrow_cli>
           ${CMAKE_CURRENT_BINARY_DIR}/cli_tune)
-set_tests_properties(cli.tune_and_profiles PROPERTIES PASS_REGULAR_EXPRESSION "cli tune: ok")
+# Tuning compiles kernels for schedules no earlier test cached: PoCL's and LLVM's allocations are
+# suppressed in the sanitizer build as for the unit tests (the script sets its own profiles file).
+set_tests_properties(cli.tune_and_profiles PROPERTIES PASS_REGULAR_EXPRESSION "cli tune: ok"
+                     ENVIRONMENT "${FURROW_TEST_ENV}")
 
 # The command-line contract of docs/cli.md over every command (tests/cli_contract.sh).
 add_test(NAME cli.contract
