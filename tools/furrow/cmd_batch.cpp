@@ -209,17 +209,20 @@ int print_status(const pipeline::Manifest& m, const BatchSettings& b) {
   std::vector<std::vector<bool>> done;
   std::size_t total = 0, complete = 0;
   for (const auto& t : m.takes) {
-    const auto frames = pipeline::take_frames(t.job);
     const std::string dir = (fs::path(t.job.output_folder) / t.job.frames_subfolder).string();
     const std::string take_fp = pipeline::take_fingerprint(t.job);
-    // The weights as the take's sequence has them (the records' settings name them).
-    pipeline::TransferSetup names_only;
-    names_only.names = t.job.names();
     const bool capture = !t.job.sequence.capture.empty();
+    // The weights as the take's sequence has them (the records' settings name them), read once:
+    // its frames are the sequence's (take_frames would read it again).
+    pipeline::LoadedSequence seq;
+    if (!capture) {
+      pipeline::TransferSetup names_only;
+      names_only.names = t.job.names();
+      seq = pipeline::job_sequence(t.job, names_only);
+    }
+    const std::vector<int> frames = capture ? pipeline::take_frames(t.job) : seq.sequence.frames;
     std::vector<bool> d(frames.size(), false);
     std::vector<int> missing;
-    pipeline::LoadedSequence seq;
-    if (!capture) seq = pipeline::job_sequence(t.job, names_only);
     for (std::size_t i = 0; i < frames.size(); ++i) {
       pipeline::FrameCheck c;
       if (capture) {
