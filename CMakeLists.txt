@@ -63,6 +63,7 @@ set(FURROW_KERNELS
   kernels/blur.cl
   kernels/box_blur.cl
   kernels/quaternion_ops.cl
+  kernels/gather.cl
 )
 set(FURROW_EMBEDDED_KERNELS_CPP ${CMAKE_CURRENT_BINARY_DIR}/generated/embedded_kernels.cpp)
 set(_kernel_paths)
@@ -119,7 +120,7 @@ furrow_layer(ops
           src/ops/tile_io.cpp src/ops/tile_chain.cpp
           src/ops/blur.cpp
           src/ops/quaternion_ops.cpp src/ops/quaternion_log_maps.cpp src/ops/quaternion_log_ops.cpp
-          src/ops/height_to_normals.cpp
+          src/ops/height_to_normals.cpp src/ops/gather.cpp
   PUBLIC_DEPS furrow_opencl furrow_graph furrow_map
   PRIVATE_DEPS nlohmann_json::nlohmann_json)
 
@@ -158,7 +159,7 @@ if(FURROW_SANITIZE MATCHES "undefined")
 endif()
 
 furrow_layer(pipeline
-  SOURCES src/pipeline/extract.cpp src/pipeline/detail_file.cpp src/pipeline/extract_files.cpp
+  SOURCES src/pipeline/gather_views.cpp src/pipeline/extract.cpp src/pipeline/detail_file.cpp src/pipeline/extract_files.cpp
           src/pipeline/transfer.cpp src/pipeline/frame_details.cpp
           src/pipeline/names.cpp src/pipeline/sequence.cpp src/pipeline/sparse_details.cpp src/pipeline/preview.cpp src/pipeline/trace_picture.cpp src/pipeline/frame_output.cpp
           src/pipeline/synth.cpp src/pipeline/metrics.cpp src/pipeline/tune.cpp

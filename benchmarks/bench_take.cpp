@@ -1,5 +1,5 @@
 // furrow_bench_take JOB.json [--frames RANGE] [--size N] [--device SEL] [--sequential-writes]
-//                  [--json FILE] [--trace-picture FILE.png]
+//                  [--host-gathers] [--json FILE] [--trace-picture FILE.png]
 //
 // A whole take as `furrow run` converts it (pipeline::run_job: the setup, then the take as one
 // graph), traced, and read back from its trace: the setup's stages, and per steady-state frame
@@ -9,7 +9,9 @@
 // CPU time of the process standing for both on a CPU device (where the device's work is the
 // host's cores too). Frames per second, table and JSON lines. The job's outputs go to a scratch
 // folder; previews and the sheet are off. --trace-picture draws three steady frames of the
-// trace (from the second frame's compute to the fourth's writing).
+// trace (from the second frame's compute to the fourth's writing). --host-gathers runs the
+// binding's gathers, the resampling into the own UVs and the tangent-space encoding on the host
+// (TransferOptions::host_gathers), the A/B of their device ops.
 //
 // The README's take: furrow_bench_take examples/ict-to-identity000.json --frames 1-40
 #include <algorithm>
@@ -42,6 +44,7 @@ int main(int argc, char** argv) try {
   std::string job_path, frames, device = "cpu", json, picture;
   int size = 0;
   bool sequential_writes = false;  // a frame's files one after another (the A/B of its graph)
+  bool host_gathers = false;       // the gathers on the host (the A/B of ops/gather.hpp)
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     const bool has_value = i + 1 < argc;
@@ -49,6 +52,8 @@ int main(int argc, char** argv) try {
       frames = argv[++i];
     else if (a == "--sequential-writes")
       sequential_writes = true;
+    else if (a == "--host-gathers")
+      host_gathers = true;
     else if (a == "--size" && has_value)
       size = std::atoi(argv[++i]);
     else if (a == "--device" && has_value)
@@ -65,15 +70,17 @@ int main(int argc, char** argv) try {
     }
   }
   if (job_path.empty()) {
-    std::fprintf(stderr,
-                 "usage: furrow_bench_take JOB.json [--frames RANGE] [--size N] [--device SEL] "
-                 "[--sequential-writes] [--json FILE] [--trace-picture FILE.png]\n");
+    std::fprintf(
+        stderr,
+        "usage: furrow_bench_take JOB.json [--frames RANGE] [--size N] [--device SEL] "
+        "[--sequential-writes] [--host-gathers] [--json FILE] [--trace-picture FILE.png]\n");
     return 2;
   }
   pipeline::Job job = pipeline::read_job(job_path);
   if (!frames.empty()) job.sequence.frames = frames;
   if (size > 0) job.map_size = size;
   job.write_steps_at_once = !sequential_writes;
+  job.transfer.host_gathers = host_gathers;
   const fs::path scratch = fs::temp_directory_path() / "furrow-bench-take";
   fs::remove_all(scratch);
   job.output_folder = scratch.string();

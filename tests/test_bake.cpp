@@ -12,6 +12,8 @@
 #include "furrow/mesh/mikktspace.hpp"
 #include "furrow/mesh/tangent_space_map.hpp"
 #include "furrow/mesh/texel_binding.hpp"
+#include "furrow/ops/gather.hpp"
+#include "furrow/pipeline/gather_views.hpp"
 #include "ict_neutral.hpp"
 #include "mesh_fixtures.hpp"
 #include "test_support.hpp"
@@ -322,4 +324,96 @@ TEST_CASE("a bound sphere gathers the bake's normals, weights and resampling as 
   const map::Map ts_got = mesh::tangent_space_map(shaded, tangents, own_want.normal,
                                                   mesh::GreenAxis::y_up, own_b, "moved cap");
   CHECK(test::max_abs_diff(ts_got, ts_want) < 1e-5);
+}
+
+TEST_CASE("the device's gathers give the host's: normals, the own-UV frame, tangent-space maps") {
+  // ops/gather.hpp against its CPU references (mesh/texel_binding.hpp, mesh::tangent_space_map
+  // with a binding), on a moved cap bound at rest, without padding and with three rounds.
+  mesh::Vec3 centre;
+  const mesh::Mesh cap = test::sphere_cap(40, 2.0, centre);
+  const mesh::FaceTemplate t = test::grid_template();
+  const auto c = grid_correspondence(cap, t, true, centre, 2.0);
+  const ops::Target target(test::cpu_runtime());
+  mesh::Mesh moved = cap;
+  for (auto& p : moved.positions) {
+    const double a = 0.3 * p[1];
+    p = {std::cos(a) * p[0] - std::sin(a) * p[2], 0.8 * p[1],
+         std::sin(a) * p[0] + std::cos(a) * p[2]};
+  }
+  const auto normals = mesh::vertex_normals(moved);
+  const auto working = mesh::working_normals(c, normals);
+  // The largest angle between two normal maps' texels, and whether both are zero at the same
+  // texels (the background).
+  const auto compare = [](const map::Map& a, const map::Map& b, bool& same_zeros) {
+    double worst = 0;
+    same_zeros = true;
+    for (int y = 0; y < a.height(); ++y)
+      for (int x = 0; x < a.width(); ++x) {
+        const mesh::Vec3 u{a.get(x, y, 0), a.get(x, y, 1), a.get(x, y, 2)},
+            v{b.get(x, y, 0), b.get(x, y, 1), b.get(x, y, 2)};
+        const bool zu = mesh::length(u) == 0, zv = mesh::length(v) == 0;
+        same_zeros = same_zeros && zu == zv;
+        if (!zu && !zv) worst = std::max(worst, angle_deg(u, v));
+      }
+    return worst;
+  };
+  for (int padding : {0, 3}) {
+    CAPTURE(padding);
+    const int size = 128, own = 96;
+    const auto atlas = mesh::bind_atlas(c, size, padding);
+    const auto own_b = mesh::bind_own_uvs(cap, own, padding);
+    const auto table = mesh::bind_resample(c, own, size, size, padding);
+    CHECK(atlas.pad.round.size() == std::size_t(padding) + 1);
+    bool zeros = false;
+    // The atlas's normals, 3 channels.
+    const map::Map host = mesh::gather_normals(atlas, working);
+    const map::Map dev =
+        ops::gather_normals(target, pipeline::gather_view(atlas), pipeline::float_vectors(working));
+    REQUIRE(dev.channels() == 3);
+    const double atlas_deg = compare(dev, host, zeros);
+    CHECK(zeros);
+    CHECK(atlas_deg < 1e-4);
+    // The own normals with their support.
+    const map::Map host4 =
+        mesh::normal_and_support(mesh::gather_normals(own_b, normals), mesh::coverage(own_b));
+    const map::Map dev4 = ops::gather_normals(target, pipeline::gather_view(own_b),
+                                              pipeline::float_vectors(normals), true);
+    const double own_deg = compare(dev4, host4, zeros);
+    CHECK(zeros);
+    CHECK(own_deg < 1e-4);
+    double support = 0;
+    for (std::size_t i = 0; i < host4.texel_count(); ++i)
+      support = std::max(support, double(std::abs(dev4.get(4 * i + 3) - host4.get(4 * i + 3))));
+    CHECK(support == 0.0);
+    // The frame in the own UVs: the atlas map resampled, completed by the own normals where
+    // the atlas does not wholly cover a texel (transfer_frame's host merge).
+    const map::Map atlas4 = mesh::normal_and_support(host, mesh::coverage(atlas));
+    map::Map want = mesh::resample(table, atlas4);
+    for (std::size_t i = 0; i < want.texel_count(); ++i)
+      if (!(want.get(4 * i + 3) > 0.999f))
+        for (std::size_t k = 0; k < 4; ++k) want.set(4 * i + k, host4.get(4 * i + k));
+    const ops::OwnFrame f =
+        ops::own_uv_frame(target, pipeline::resample_view(table), atlas4,
+                          pipeline::gather_view(own_b), pipeline::float_vectors(normals));
+    CHECK(test::max_abs_diff(f.large_scale, dev4) == 0.0);
+    const double frame_diff = test::max_abs_diff(f.normal, want);
+    CHECK(frame_diff < 1e-5);
+    // The tangent-space map of the moved cap, both green axes.
+    mesh::Mesh shaded = moved;
+    shaded.normals = normals;
+    shaded.triangle_normals = shaded.triangles;
+    const auto tangents = mesh::mikktspace_tangents(shaded);
+    double ts_diff = 0;
+    for (const auto green : {mesh::GreenAxis::y_up, mesh::GreenAxis::y_down}) {
+      const map::Map ts_want =
+          mesh::tangent_space_map(shaded, tangents, f.normal, green, own_b, "moved cap");
+      const map::Map ts_got =
+          pipeline::device_tangent_space_map(target, shaded, tangents, f.normal, green, own_b);
+      ts_diff = std::max(ts_diff, test::max_abs_diff(ts_got, ts_want));
+    }
+    CHECK(ts_diff < 1e-5);
+    MESSAGE("device vs host gathers, padding " << padding << ": atlas " << atlas_deg << " deg, own "
+                                               << own_deg << " deg, own-UV frame " << frame_diff
+                                               << ", tangent space " << ts_diff);
+  }
 }

@@ -50,7 +50,8 @@ TexelBinding bind_triangles(const std::vector<std::array<Vec2, 3>>& px,
 }
 
 std::size_t plan_bytes(const PadPlan& p) {
-  return (p.texel.size() + p.begin.size() + p.source.size()) * sizeof(std::uint32_t);
+  return (p.texel.size() + p.begin.size() + p.source.size() + p.round.size()) *
+         sizeof(std::uint32_t);
 }
 
 }  // namespace

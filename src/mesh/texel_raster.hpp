@@ -70,6 +70,7 @@ inline PadPlan plan_padding(std::vector<std::uint8_t> covered, int size, int rou
   PadPlan plan;
   std::vector<std::size_t> fill;
   for (int r = 0; r < rounds; ++r) {
+    plan.round.push_back(std::uint32_t(plan.texel.size()));
     fill.clear();
     for (int y = 0; y < size; ++y)
       for (int x = 0; x < size; ++x) {
@@ -99,6 +100,7 @@ inline PadPlan plan_padding(std::vector<std::uint8_t> covered, int size, int rou
     for (std::size_t i : fill) covered[i] = 1;
   }
   plan.begin.push_back(std::uint32_t(plan.source.size()));
+  plan.round.push_back(std::uint32_t(plan.texel.size()));
   return plan;
 }
 

@@ -13,7 +13,8 @@ namespace fs = std::filesystem;
 
 namespace {
 
-constexpr char k_magic[16] = "furrow-binding1";
+// 2: the padding plans hold their rounds.
+constexpr char k_magic[16] = "furrow-binding2";
 
 class Writer {
  public:
@@ -32,6 +33,7 @@ class Writer {
     vec(p.texel);
     vec(p.begin);
     vec(p.source);
+    vec(p.round);
   }
   void texels(const mesh::TexelBinding& b) {
     u64(std::uint64_t(b.size));
@@ -78,10 +80,34 @@ class Reader {
     v.resize(n);
     return raw(v.data(), n * sizeof(T));
   }
-  bool pad(mesh::PadPlan& p) { return vec(p.texel) && vec(p.begin) && vec(p.source); }
+  bool pad(mesh::PadPlan& p) {
+    return vec(p.texel) && vec(p.begin) && vec(p.source) && vec(p.round) && consistent(p);
+  }
+  // A plan the device can follow without reading outside its arrays: rounds and sources in
+  // order and within their arrays (the cache's files are ours, but a file may be cut short).
+  static bool consistent(const mesh::PadPlan& p) {
+    if (p.begin.size() != p.texel.size() + 1 || p.round.empty() || p.round.front() != 0 ||
+        p.round.back() != p.texel.size() || p.begin.front() != 0 ||
+        p.begin.back() != p.source.size())
+      return false;
+    for (std::size_t i = 1; i < p.begin.size(); ++i)
+      if (p.begin[i] < p.begin[i - 1]) return false;
+    for (std::size_t i = 1; i < p.round.size(); ++i)
+      if (p.round[i] < p.round[i - 1]) return false;
+    return true;
+  }
   bool texels(mesh::TexelBinding& b) {
     return small(b.size) && small(b.padding) && vec(b.texel) && vec(b.triangle) && vec(b.corner) &&
-           vec(b.weight) && pad(b.pad);
+           vec(b.weight) && pad(b.pad) && b.triangle.size() == b.texel.size() &&
+           b.corner.size() == b.texel.size() && b.weight.size() == b.texel.size() &&
+           inside(b.texel, b.size) && inside(b.pad.texel, b.size) && inside(b.pad.source, b.size);
+  }
+  // Every texel index inside a size x size map.
+  static bool inside(const std::vector<std::uint32_t>& texels, int size) {
+    const std::uint64_t n = std::uint64_t(size) * std::uint64_t(size);
+    for (std::uint32_t t : texels)
+      if (t >= n) return false;
+    return true;
   }
   bool image(map::Map& m) {
     int w = 0, h = 0, c = 0, half = 0;
@@ -150,6 +176,15 @@ bool read_binding_file(const std::string& path, TransferSetup::Binding& b) {
       !r.pad(t.pad) || !r.image(b.support) || !r.image(b.transfer) || !r.u64(regions) ||
       regions > 4096)
     return false;
+  // The resampling's taps inside the atlas map, its texels inside the own map.
+  if (t.tap.size() != t.texel.size() || t.fraction.size() != t.texel.size() ||
+      !Reader::inside(t.texel, t.size) || !Reader::inside(t.pad.texel, t.size) ||
+      !Reader::inside(t.pad.source, t.size))
+    return false;
+  const std::uint64_t atlas_texels = std::uint64_t(t.atlas_width) * std::uint64_t(t.atlas_height);
+  for (const auto& taps : t.tap)
+    for (std::uint32_t i : taps)
+      if (i >= atlas_texels) return false;
   b.region_weights.resize(regions);
   for (auto& m : b.region_weights)
     if (!r.image(m)) return false;

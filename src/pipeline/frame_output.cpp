@@ -10,6 +10,7 @@
 #include "furrow/map/image_io.hpp"
 #include "furrow/mesh/mesh_io.hpp"
 #include "furrow/name_table.hpp"
+#include "furrow/pipeline/gather_views.hpp"
 #include "furrow/pipeline/preview.hpp"
 
 namespace furrow::pipeline {
@@ -111,17 +112,20 @@ std::vector<std::string> write_frame(const std::string& dir, int frame, const me
       const mesh::TexelBinding* bound = r.binding ? &r.binding->own : nullptr;
       const bool use_binding =
           bound && skin && bound->size == r.normal_own.width() && bound->padding == o.padding;
-      steps.push_back({"the tangent-space map",
-                       [&, bind, bound, use_binding] {
-                         const auto& tangents =
-                             bind && o.bind_pose_tangents ? *o.bind_pose_tangents : own;
-                         ts = use_binding
-                                  ? mesh::tangent_space_map(m, tangents, r.normal_own, o.green,
-                                                            *bound, "the deformed target")
-                                  : mesh::tangent_space_map(m, tangents, r.normal_own, o.green,
-                                                            o.padding, "the deformed target", skin);
-                       },
-                       ts_after});
+      steps.push_back(
+          {"the tangent-space map",
+           [&, bind, bound, use_binding] {
+             const auto& tangents = bind && o.bind_pose_tangents ? *o.bind_pose_tangents : own;
+             if (use_binding && o.device)
+               ts = device_tangent_space_map(*o.device, m, tangents, r.normal_own, o.green, *bound);
+             else if (use_binding)
+               ts = mesh::tangent_space_map(m, tangents, r.normal_own, o.green, *bound,
+                                            "the deformed target");
+             else
+               ts = mesh::tangent_space_map(m, tangents, r.normal_own, o.green, o.padding,
+                                            "the deformed target", skin);
+           },
+           ts_after});
       const std::size_t ts_step = steps.size() - 1;
       written.push_back(name("normal_ts", "exr"));
       steps.push_back({"write normal_ts.exr",

@@ -110,6 +110,7 @@ RenderSummary render_sequence(const ops::Target& target, const TransferSetup& se
   output.padding = options.transfer.padding;
   output.trace = &target.executor();
   if (options.write_steps_at_once) output.executor = &target.executor();
+  if (!options.transfer.host_gathers && !options.transfer.reference) output.device = &target;
   // The bind pose's tangents do not move: made once for the take.
   if (!todo.empty() && output.tangent_space && output.tangents == TangentBasis::bind_pose &&
       !output.bind_pose_tangents && setup.target.has_uvs())

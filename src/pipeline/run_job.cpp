@@ -344,6 +344,7 @@ std::vector<std::string> render_still(const ops::Target& target, const TransferS
   output.attributes = options.attributes;
   output.attributes["furrow.version"] = FURROW_VERSION;
   output.attributes["furrow.template"] = setup.face_template->name;
+  if (!options.transfer.host_gathers && !options.transfer.reference) output.device = &target;
   auto written = write_frame(options.out_dir, k_still, setup.target, r, output, &setup.skin);
   const auto file = [&](const char* name) { return (fs::path(options.out_dir) / name).string(); };
   map::ExrWriteOptions w;

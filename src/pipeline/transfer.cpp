@@ -14,7 +14,9 @@
 #include "frame_details.hpp"
 #include "furrow/error.hpp"
 #include "furrow/graph/host_span.hpp"
+#include "furrow/ops/gather.hpp"
 #include "furrow/ops/quaternion_log_ops.hpp"
+#include "furrow/pipeline/gather_views.hpp"
 #include "furrow/pipeline/sparse_details.hpp"
 
 namespace furrow::pipeline {
@@ -260,11 +262,19 @@ TransferResult transfer_frame(const ops::Target& target, const TransferSetup& s,
   if (!o.reference) {
     binding = bound_target(ex, s, size, own, o, has_own, fields);
     r.binding = binding;
-    atlas_normal = graph::in_span(ex, "gather the deformed target", HostSpan::Kind::work, [&] {
-      input_normals = mesh::vertex_normals(deformed);
-      return mesh::gather_normals(binding->atlas,
-                                  mesh::working_normals(s.target_atlas, input_normals));
-    });
+    // Per frame on the host only what moves: the vertex normals, carried to the cut mesh's
+    // working vertices; the gather itself on the device.
+    input_normals = graph::in_span(ex, "the deformed target's normals", HostSpan::Kind::work,
+                                   [&] { return mesh::vertex_normals(deformed); });
+    const std::vector<mesh::Vec3> working = mesh::working_normals(s.target_atlas, input_normals);
+    // A stage where the device does the work (its task inside), host work otherwise.
+    atlas_normal = graph::in_span(
+        ex, "gather the deformed target",
+        o.host_gathers ? HostSpan::Kind::work : HostSpan::Kind::stage, [&] {
+          return o.host_gathers ? mesh::gather_normals(binding->atlas, working)
+                                : ops::gather_normals(target, gather_view(binding->atlas),
+                                                      float_vectors(working));
+        });
   } else {
     c = graph::in_span(ex, "correspond the deformed target", HostSpan::Kind::work, [&] {
       return mesh::correspond_like(deformed, s.target_atlas, "the deformed target");
@@ -401,7 +411,15 @@ TransferResult transfer_frame(const ops::Target& target, const TransferSetup& s,
   details_span.reset();
   // 4. Back into the target's own UVs; where the atlas does not reach (the back of the head,
   // the neck, inside the mouth) the deformed target's own normals, so the map is whole.
-  if (has_own) {
+  if (has_own && binding && !o.host_gathers) {
+    // On the device: the resampling, the own normals' gather and their merge (ops/gather.hpp).
+    const HostSpan span(ex, "into the own UVs", HostSpan::Kind::stage);
+    ops::OwnFrame f =
+        ops::own_uv_frame(target, resample_view(binding->own_from_atlas), r.normal_atlas,
+                          gather_view(binding->own), float_vectors(input_normals));
+    r.normal_own = std::move(f.normal);
+    r.large_scale_own = std::move(f.large_scale);
+  } else if (has_own) {
     const HostSpan span(ex, "into the own UVs", HostSpan::Kind::work);
     if (binding) {
       r.normal_own = mesh::resample(binding->own_from_atlas, r.normal_atlas);

@@ -20,9 +20,11 @@
 namespace furrow::mesh {
 
 // A padding plan: raster::pad's rounds in order; padded texel k takes the mean of the texels
-// source[begin[k] .. begin[k + 1]).
+// source[begin[k] .. begin[k + 1]). Round r pads texels round[r] .. round[r + 1]: a round reads
+// only texels covered or padded before it, so its texels may be padded all at once (the
+// device's gathers, ops/gather.hpp).
 struct PadPlan {
-  std::vector<std::uint32_t> texel, begin, source;
+  std::vector<std::uint32_t> texel, begin, source, round;
 };
 
 struct TexelBinding {

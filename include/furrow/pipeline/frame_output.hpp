@@ -14,6 +14,7 @@
 #include "furrow/graph/executor.hpp"
 #include "furrow/graph/host_span.hpp"
 #include "furrow/mesh/tangent_space_map.hpp"
+#include "furrow/ops/target.hpp"
 #include "furrow/pipeline/transfer.hpp"
 
 namespace furrow::pipeline {
@@ -43,6 +44,9 @@ struct FrameOutputOptions {
   // the tangent-space map and its file, mesh.obj, the previews); none: one after another. The
   // files are the same bytes either way.
   graph::Executor* executor = nullptr;
+  // Where the tangent-space map is encoded when the frame was made through the setup's binding
+  // (ops::tangent_space_map); none: on the host (mesh::tangent_space_map, its reference).
+  const ops::Target* device = nullptr;
 };
 
 // A still (`furrow transfer`): files without a frame number.

@@ -130,6 +130,10 @@ struct TransferOptions {
   // the deformed target corresponded, baked and resampled anew, and the ops run one call at a
   // time with host maps between them. The reference the tests hold the default path to.
   bool reference = false;
+  // The bound path's gathers (the deformed target's normals, the resampling into the own UVs)
+  // on the host (mesh/texel_binding.hpp) rather than the device (ops/gather.hpp): the device
+  // ops' references, kept for the tests and the benchmarks' A/B.
+  bool host_gathers = false;
 };
 
 struct TransferResult {

@@ -1,0 +1,84 @@
+// A moving mesh's bakes as gathers on the device (docs/method.md 4.2): through tables made once
+// per layout (mesh/texel_binding.hpp makes them, and its functions are these ops' CPU
+// references: mesh::gather_normals, mesh::resample, mesh::tangent_space_map with a binding),
+// each frame's maps are gathers of what moves (vertex normals, tangents) or of the frame's atlas
+// map. Every output is a float map, padded as the reference pads it; the arithmetic is float
+// where the references use double (tests: within 1e-4 degrees).
+//
+// The tables are views: the caller keeps the arrays alive until the op returns. On a zero-copy
+// device they are used in place; elsewhere each op copies them to the device.
+#pragma once
+
+#include <array>
+#include <cstddef>
+#include <cstdint>
+#include <vector>
+
+#include "furrow/map/map.hpp"
+#include "furrow/ops/op_options.hpp"
+#include "furrow/ops/target.hpp"
+
+namespace furrow::ops {
+
+// mesh::PadPlan's arrays: padded texel k takes the mean of source[begin[k] .. begin[k + 1]);
+// round r pads texels round[r] .. round[r + 1] at once.
+struct PadView {
+  const std::vector<std::uint32_t>* texel = nullptr;
+  const std::vector<std::uint32_t>* begin = nullptr;
+  const std::vector<std::uint32_t>* source = nullptr;
+  const std::vector<std::uint32_t>* round = nullptr;
+};
+
+// mesh::TexelBinding's arrays: per bound texel of a size x size map, the triangle drawn there,
+// its three vertices and their barycentric weights.
+struct GatherView {
+  int size = 0;
+  const std::vector<std::uint32_t>* texel = nullptr;
+  const std::vector<std::uint32_t>* triangle = nullptr;
+  const std::vector<std::array<std::uint32_t, 3>>* corner = nullptr;
+  const std::vector<std::array<float, 3>>* weight = nullptr;
+  PadView pad;
+};
+
+// mesh::ResampleTable's arrays: per own texel of a size x size map, the four atlas texels of its
+// bilinear sample and their fractions.
+struct ResampleView {
+  int size = 0, atlas_width = 0, atlas_height = 0;
+  const std::vector<std::uint32_t>* texel = nullptr;
+  const std::vector<std::array<std::uint32_t, 4>>* tap = nullptr;
+  const std::vector<std::array<float, 2>>* fraction = nullptr;
+  PadView pad;
+};
+
+// The bound mesh's normals (unit vertex normals, 3 floats each) gathered and padded: 3
+// channels, as mesh::gather_normals; with `with_support`, 4 channels whose fourth is 1 on the
+// bound texels and 0 elsewhere, padding included (mesh::normal_and_support with
+// mesh::coverage).
+map::Map gather_normals(const Target& target, const GatherView& table,
+                        const std::vector<std::array<float, 3>>& vertex_normals,
+                        bool with_support = false);
+
+// A frame in the target's own UVs, as transfer_frame makes it from its atlas map: the atlas
+// map (4 channels, float) resampled into the own UVs (mesh::resample), the own normals gathered
+// with their support (gather_normals(..., true)), and the resampled map's texels that the atlas
+// does not wholly cover (support at most 0.999) taken from the own normals.
+struct OwnFrame {
+  map::Map normal;       // the atlas map in the own UVs, completed by the own normals
+  map::Map large_scale;  // the own normals with their support
+};
+OwnFrame own_uv_frame(const Target& target, const ResampleView& resample, const map::Map& atlas_map,
+                      const GatherView& own,
+                      const std::vector<std::array<float, 3>>& vertex_normals);
+
+// What mesh::tangent_space_map(m, tangents, object_normals, green, binding) gives: per bound
+// texel the object-space normal encoded against the frame interpolated from the corners'
+// MikkTSpace tangents (4 floats per corner, 3 corners per triangle) and the unit normals
+// (3 floats each, corner_normal: per triangle the three normals' indices), flipped in y for
+// `y_down`; straight up (0, 0, 1, 0) elsewhere, then padded. 4 channels.
+map::Map tangent_space_map(const Target& target, const GatherView& table,
+                           const std::vector<std::array<float, 4>>& tangents,
+                           const std::vector<std::array<std::uint32_t, 3>>& corner_normal,
+                           const std::vector<std::array<float, 3>>& unit_normals,
+                           const map::Map& object_normals, bool y_down);
+
+}  // namespace furrow::ops

@@ -1,0 +1,302 @@
+#include "furrow/ops/gather.hpp"
+
+#include <algorithm>
+#include <functional>
+#include <memory>
+#include <string>
+
+#include "furrow/error.hpp"
+#include "furrow/graph/task_graph.hpp"
+#include "furrow/opencl/fault_injection.hpp"
+#include "tile_io.hpp"
+
+namespace furrow::ops {
+namespace {
+
+constexpr const char* k_program = "gather.cl";
+constexpr const char* k_options = "-cl-std=CL1.2";
+
+// A host array as a read-only device buffer: in place on a zero-copy device (the array outlives
+// the run), else copied when made. An empty array gives a small buffer no kernel reads.
+template <class T>
+cl::Buffer input(graph::DeviceCall& c, const std::vector<T>& v, bool in_place) {
+  static const unsigned char none[16] = {0};
+  if (v.empty())
+    return cl::Buffer(c.runtime().context(), CL_MEM_READ_ONLY | CL_MEM_COPY_HOST_PTR, sizeof none,
+                      const_cast<unsigned char*>(none));
+  opencl::fault_point(opencl::FaultSite::allocation, "ops::gather", "clCreateBuffer");
+  const std::size_t bytes = v.size() * sizeof(T);
+  c.moved(in_place ? 0 : bytes);
+  return cl::Buffer(c.runtime().context(),
+                    CL_MEM_READ_ONLY | (in_place ? CL_MEM_USE_HOST_PTR : CL_MEM_COPY_HOST_PTR),
+                    bytes, const_cast<T*>(v.data()));
+}
+
+// A float host map the kernels write: over its memory on a zero-copy device, else a device copy
+// of its starting values (zeros, or a background), read back by finish().
+struct Output {
+  map::Map* map = nullptr;
+  cl::Buffer buffer;
+  bool in_place = false;
+};
+Output output(graph::DeviceCall& c, map::Map& m, bool in_place) {
+  opencl::fault_point(opencl::FaultSite::allocation, "ops::gather", "clCreateBuffer");
+  Output o{&m,
+           cl::Buffer(c.runtime().context(),
+                      CL_MEM_READ_WRITE | (in_place ? CL_MEM_USE_HOST_PTR : CL_MEM_COPY_HOST_PTR),
+                      m.byte_size(), m.data()),
+           in_place};
+  c.moved(in_place ? 0 : m.byte_size());
+  return o;
+}
+
+// The device's writes visible in the host map: a map and unmap in place, else a read.
+cl::Event finish(graph::DeviceCall& c, const Output& o, const std::vector<cl::Event>& after) {
+  auto& q = c.queue();
+  cl::Event e;
+  if (o.in_place) {
+    cl::Event mapped;
+    void* p =
+        q.enqueueMapBuffer(o.buffer, CL_FALSE, CL_MAP_READ, 0, o.map->byte_size(), &after, &mapped);
+    const std::vector<cl::Event> then{mapped};
+    q.enqueueUnmapMemObject(o.buffer, p, &then, &e);
+    return e;
+  }
+  q.enqueueReadBuffer(o.buffer, CL_FALSE, 0, o.map->byte_size(), o.map->data(), &after, &e);
+  c.moved(o.map->byte_size());
+  return e;
+}
+
+// Enqueues `kernel` over n work-items after `after`; the event in `after` for the next command.
+void launch(graph::DeviceCall& c, cl::Kernel& kernel, std::size_t n,
+            std::vector<cl::Event>& after) {
+  if (n == 0) return;
+  cl::Event e;
+  opencl::fault_point(opencl::FaultSite::launch, "ops::gather", "clEnqueueNDRangeKernel");
+  c.queue().enqueueNDRangeKernel(kernel, cl::NullRange, cl::NDRange(n), cl::NullRange,
+                                 after.empty() ? c.wait_list() : &after, &e);
+  after = {e};
+}
+
+// A padding plan's rounds on map m (C channels, the first P padded), one launch a round.
+void pad(graph::DeviceCall& c, const PadView& plan, const Output& m, int C, int P, bool renorm,
+         bool in_place, std::vector<cl::Event>& after) {
+  const auto& round = *plan.round;
+  if (plan.texel->empty()) return;
+  const cl::Buffer texel = input(c, *plan.texel, in_place), begin = input(c, *plan.begin, in_place),
+                   source = input(c, *plan.source, in_place);
+  cl::Kernel k = c.runtime().kernel(k_program, "pad_round", k_options);
+  for (std::size_t r = 0; r + 1 < round.size(); ++r) {
+    const std::size_t first = round[r], n = round[r + 1] - round[r];
+    k.setArg(0, texel);
+    k.setArg(1, begin);
+    k.setArg(2, source);
+    k.setArg(3, m.buffer);
+    k.setArg(4, cl_int(first));
+    k.setArg(5, cl_int(n));
+    k.setArg(6, cl_int(C));
+    k.setArg(7, cl_int(P));
+    k.setArg(8, cl_int(renorm ? 1 : 0));
+    launch(c, k, n, after);
+  }
+}
+
+void require_pad(const char* op, const PadView& p) {
+  if (!p.texel || !p.begin || !p.source || !p.round || p.round->empty() ||
+      p.begin->size() != p.texel->size() + 1 || p.round->back() != p.texel->size())
+    throw InternalError(std::string("ops::") + op +
+                        "(): the padding plan has no rounds or does not add up");
+}
+
+void require_table(const char* op, const GatherView& t) {
+  if (!t.texel || !t.triangle || !t.corner || !t.weight || t.size < 1 ||
+      t.corner->size() != t.texel->size() || t.weight->size() != t.texel->size() ||
+      t.triangle->size() != t.texel->size())
+    throw InternalError(std::string("ops::") + op + "(): the texel table does not add up");
+  require_pad(op, t.pad);
+}
+
+// Bytes a device without the host's memory holds for the inputs and outputs (the group's
+// declaration, what the executor admits under the memory budget).
+template <class T>
+std::size_t bytes_of(const std::vector<T>* v) {
+  return v ? v->size() * sizeof(T) : 0;
+}
+std::size_t pad_bytes(const PadView& p) {
+  return bytes_of(p.texel) + bytes_of(p.begin) + bytes_of(p.source);
+}
+std::size_t table_bytes(const GatherView& t) {
+  return bytes_of(t.texel) + bytes_of(t.triangle) + bytes_of(t.corner) + bytes_of(t.weight) +
+         pad_bytes(t.pad);
+}
+
+// Runs one device task `fn` in a graph of its own, whose group declares `bytes` unless the
+// target works in the host's memory.
+void run_one(const Target& target, const std::string& name, std::size_t bytes,
+             const std::function<cl::Event(graph::DeviceCall&, bool in_place)>& fn) {
+  const bool in_place = detail::zero_copy(target);
+  graph::TaskGraph g;
+  const graph::GroupId group = g.group(name, in_place ? 0 : bytes);
+  g.device(name, group, [fn, in_place](graph::DeviceCall& c) { return fn(c, in_place); });
+  target.run(g);
+}
+
+// gather_normals' commands into output o (C channels).
+void enqueue_gather(graph::DeviceCall& c, const GatherView& t,
+                    const std::vector<std::array<float, 3>>& normals, const Output& o, int C,
+                    bool in_place, std::vector<cl::Event>& after) {
+  const cl::Buffer texel = input(c, *t.texel, in_place), corner = input(c, *t.corner, in_place),
+                   weight = input(c, *t.weight, in_place), n = input(c, normals, in_place);
+  cl::Kernel k = c.runtime().kernel(k_program, "gather_normals", k_options);
+  k.setArg(0, texel);
+  k.setArg(1, corner);
+  k.setArg(2, weight);
+  k.setArg(3, n);
+  k.setArg(4, o.buffer);
+  k.setArg(5, cl_int(t.texel->size()));
+  k.setArg(6, cl_int(C));
+  launch(c, k, t.texel->size(), after);
+  pad(c, t.pad, o, C, 3, true, in_place, after);
+}
+
+void require_corners(const char* op, const GatherView& t, std::size_t vertices) {
+  for (const auto& c : *t.corner)
+    for (std::uint32_t v : c)
+      if (v >= vertices)
+        throw InternalError(std::string("ops::") + op + "(): the table names vertex " +
+                            std::to_string(v) + " of " + std::to_string(vertices));
+}
+
+}  // namespace
+
+map::Map gather_normals(const Target& target, const GatherView& t,
+                        const std::vector<std::array<float, 3>>& vertex_normals,
+                        bool with_support) {
+  require_table("gather_normals", t);
+  require_corners("gather_normals", t, vertex_normals.size());
+  const int C = with_support ? 4 : 3;
+  map::Map out(t.size, t.size, C);
+  run_one(target, "gather the normals",
+          table_bytes(t) + bytes_of(&vertex_normals) + out.byte_size(),
+          [&](graph::DeviceCall& c, bool in_place) {
+            const Output o = output(c, out, in_place);
+            std::vector<cl::Event> after;
+            enqueue_gather(c, t, vertex_normals, o, C, in_place, after);
+            return finish(c, o, after);
+          });
+  return out;
+}
+
+OwnFrame own_uv_frame(const Target& target, const ResampleView& r, const map::Map& atlas_map,
+                      const GatherView& own,
+                      const std::vector<std::array<float, 3>>& vertex_normals) {
+  require_table("own_uv_frame", own);
+  require_pad("own_uv_frame", r.pad);
+  require_corners("own_uv_frame", own, vertex_normals.size());
+  if (!r.texel || !r.tap || !r.fraction || r.tap->size() != r.texel->size() ||
+      r.fraction->size() != r.texel->size() || r.size != own.size)
+    throw InternalError("ops::own_uv_frame(): the resampling table does not add up");
+  if (atlas_map.width() != r.atlas_width || atlas_map.height() != r.atlas_height ||
+      atlas_map.channels() != 4 || atlas_map.precision() != map::Precision::f32)
+    throw InternalError(
+        "ops::own_uv_frame(): the atlas map is " + std::to_string(atlas_map.width()) + "x" +
+        std::to_string(atlas_map.height()) + "x" + std::to_string(atlas_map.channels()) +
+        ", expected " + std::to_string(r.atlas_width) + "x" + std::to_string(r.atlas_height) +
+        "x4 float");
+  OwnFrame f{map::Map(r.size, r.size, 4), map::Map(r.size, r.size, 4)};
+  const std::size_t bytes = table_bytes(own) + bytes_of(r.texel) + bytes_of(r.tap) +
+                            bytes_of(r.fraction) + pad_bytes(r.pad) + atlas_map.byte_size() +
+                            bytes_of(&vertex_normals) + 2 * f.normal.byte_size();
+  run_one(target, "into the own UVs", bytes, [&](graph::DeviceCall& c, bool in_place) {
+    const Output normal = output(c, f.normal, in_place), large = output(c, f.large_scale, in_place);
+    std::vector<cl::Event> after;
+    {
+      const cl::Buffer texel = input(c, *r.texel, in_place), tap = input(c, *r.tap, in_place),
+                       fraction = input(c, *r.fraction, in_place);
+      const cl::Buffer atlas =
+          cl::Buffer(c.runtime().context(),
+                     CL_MEM_READ_ONLY | (in_place ? CL_MEM_USE_HOST_PTR : CL_MEM_COPY_HOST_PTR),
+                     atlas_map.byte_size(), const_cast<void*>(atlas_map.data()));
+      c.moved(in_place ? 0 : atlas_map.byte_size());
+      cl::Kernel k = c.runtime().kernel(k_program, "resample_taps", k_options);
+      k.setArg(0, texel);
+      k.setArg(1, tap);
+      k.setArg(2, fraction);
+      k.setArg(3, atlas);
+      k.setArg(4, normal.buffer);
+      k.setArg(5, cl_int(r.texel->size()));
+      k.setArg(6, cl_int(4));
+      launch(c, k, r.texel->size(), after);
+    }
+    pad(c, r.pad, normal, 4, 4, false, in_place, after);
+    enqueue_gather(c, own, vertex_normals, large, 4, in_place, after);
+    cl::Kernel merge = c.runtime().kernel(k_program, "take_where_uncovered", k_options);
+    merge.setArg(0, normal.buffer);
+    merge.setArg(1, large.buffer);
+    merge.setArg(2, cl_int(f.normal.texel_count()));
+    launch(c, merge, f.normal.texel_count(), after);
+    const cl::Event a = finish(c, large, after);
+    return finish(c, normal, {a});
+  });
+  return f;
+}
+
+map::Map tangent_space_map(const Target& target, const GatherView& t,
+                           const std::vector<std::array<float, 4>>& tangents,
+                           const std::vector<std::array<std::uint32_t, 3>>& corner_normal,
+                           const std::vector<std::array<float, 3>>& unit_normals,
+                           const map::Map& object_normals, bool y_down) {
+  require_table("tangent_space_map", t);
+  if (tangents.size() != 3 * corner_normal.size())
+    throw InternalError("ops::tangent_space_map(): one tangent per corner expected");
+  for (std::uint32_t tri : *t.triangle)
+    if (tri >= corner_normal.size())
+      throw InternalError("ops::tangent_space_map(): the table names triangle " +
+                          std::to_string(tri) + " of " + std::to_string(corner_normal.size()));
+  for (const auto& c : corner_normal)
+    for (std::uint32_t v : c)
+      if (v >= unit_normals.size())
+        throw InternalError("ops::tangent_space_map(): a corner names normal " + std::to_string(v) +
+                            " of " + std::to_string(unit_normals.size()));
+  if (object_normals.width() != t.size || object_normals.height() != t.size ||
+      object_normals.channels() < 3 || object_normals.precision() != map::Precision::f32)
+    throw InternalError(
+        "ops::tangent_space_map(): the object-space map is not the table's size "
+        "with 3 or 4 float channels");
+  map::Map out(t.size, t.size, 4);
+  float* o = out.f32();
+  for (std::size_t i = 0; i < out.texel_count(); ++i) o[4 * i + 2] = 1.0f;  // straight up
+  const std::size_t bytes = table_bytes(t) + bytes_of(&tangents) + bytes_of(&corner_normal) +
+                            bytes_of(&unit_normals) + object_normals.byte_size() + out.byte_size();
+  run_one(target, "the tangent-space map", bytes, [&](graph::DeviceCall& c, bool in_place) {
+    const Output ts = output(c, out, in_place);
+    std::vector<cl::Event> after;
+    const cl::Buffer texel = input(c, *t.texel, in_place),
+                     triangle = input(c, *t.triangle, in_place),
+                     weight = input(c, *t.weight, in_place), tg = input(c, tangents, in_place),
+                     cn = input(c, corner_normal, in_place), un = input(c, unit_normals, in_place);
+    const cl::Buffer object =
+        cl::Buffer(c.runtime().context(),
+                   CL_MEM_READ_ONLY | (in_place ? CL_MEM_USE_HOST_PTR : CL_MEM_COPY_HOST_PTR),
+                   object_normals.byte_size(), const_cast<void*>(object_normals.data()));
+    c.moved(in_place ? 0 : object_normals.byte_size());
+    cl::Kernel k = c.runtime().kernel(k_program, "encode_tangent_space", k_options);
+    k.setArg(0, texel);
+    k.setArg(1, triangle);
+    k.setArg(2, weight);
+    k.setArg(3, tg);
+    k.setArg(4, cn);
+    k.setArg(5, un);
+    k.setArg(6, object);
+    k.setArg(7, cl_int(object_normals.channels()));
+    k.setArg(8, ts.buffer);
+    k.setArg(9, cl_int(t.texel->size()));
+    k.setArg(10, cl_int(y_down ? 1 : 0));
+    launch(c, k, t.texel->size(), after);
+    pad(c, t.pad, ts, 4, 4, false, in_place, after);
+    return finish(c, ts, after);
+  });
+  return out;
+}
+
+}  // namespace furrow::ops
