@@ -1,5 +1,5 @@
 // furrow_bench_pipeline [--size N] [--frames F] [--repeats R] [--device SEL] [--json FILE]
-//                       [--codec zip|piz|...] [--skip-1m]
+//                       [--codec zip|piz|...] [--skip-1m] [--host-gathers]
 //
 // The host-and-device side of the method at map size N (default 4096) on generated faces
 // (pipeline/synth.hpp, so that nothing is downloaded): correspondence of a 1M-vertex face, the
@@ -9,7 +9,8 @@
 // them). Each frame's compute (transfer_frame) and writing are timed apart, and the half EXR
 // encoding alone, so that the frame's wall time can be read against the encoding's; frames
 // run once in sequence and once overlapped (frame k written while k+1 is computed, as
-// `furrow animate` runs them). Median, min and max ms, table and JSON lines.
+// `furrow animate` runs them). Median, min and max ms, table and JSON lines. --host-gathers:
+// the binding's gathers, the own UVs and the tangent-space map on the host (their A/B).
 #include <malloc.h>
 
 #include <algorithm>
@@ -77,13 +78,15 @@ int main(int argc, char** argv) {
   mallopt(M_MMAP_MAX, 0);  // as tools/furrow/main.cpp: keep freed maps in the process
   mallopt(M_TRIM_THRESHOLD, 1 << 30);
   int size = 4096, frames = 4, repeats = 3;
-  bool skip_1m = false;
+  bool skip_1m = false, host_gathers = false;
   std::string device, json, codec = "zip";
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     const bool has_value = i + 1 < argc;
     if (a == "--skip-1m")
       skip_1m = true;
+    else if (a == "--host-gathers")
+      host_gathers = true;
     else if (a == "--size" && has_value)
       size = std::atoi(argv[++i]);
     else if (a == "--frames" && has_value)
@@ -212,6 +215,7 @@ int main(int argc, char** argv) {
   pipeline::TransferOptions to;
   to.own_size = size;
   to.schedule = profile.profile.schedule;
+  to.host_gathers = host_gathers;
   pipeline::FrameOutputOptions fo;
   auto weights_of = [&](int f) {
     const float a = float(f + 1) / float(frames);
