@@ -264,3 +264,16 @@ __kernel void expand_tiles16(__global const storage_t* compact, __global const i
   for (int c = 0; c < C; ++c)
     STORE16(k < 0 ? (float16)(0.0f) : LOAD16(compact, at + 16 * c), out, first * C + 16 * c);
 }
+
+// ops::supported_normals of a map holding its support in w (mesh::normal_and_support's form):
+// (n / |n|, 1) where w > 0.5 and n is finite and not ~zero, else 0 (the blurs' N_0).
+__kernel void supported_from_w(__global const storage_t* in, __global storage_t* out,
+                               const int n) {
+  FOR_TEXELS(i) {
+    const float4 v = LOAD4(in, i);
+    const float l2 = dot(v.xyz, v.xyz);
+    float4 o = (float4)(0.0f);
+    if (v.w > 0.5f && isfinite(l2) && l2 >= 1e-12f) o = (float4)(v.xyz * (1.0f / sqrt(l2)), 1.0f);
+    STORE4(o, out, i);
+  }
+}

@@ -20,7 +20,7 @@ expect() {  # expect CODE TEXT command...
     echo "expected exit $code and \"$text\" from: $*"; echo "got exit $rc:"; cat err.txt; exit 1
   fi
 }
-count() { find "$1" -maxdepth 1 -name "$2" | wc -l; }
+count() { find "$1" -maxdepth 1 -name "$2" 2> /dev/null | wc -l; }  # 0 before the folder exists
 hashes() { (cd "$1" && sha256sum ./*/frames/normal.*.exr ./*/frames/normal_ts.*.exr ./*/frames/mesh.*.obj ./*/frames/weights.csv); }
 
 # Three takes: a and b share examples and target (one setup), c has other sigmas (another).
@@ -85,7 +85,7 @@ rm -rf out
 "$furrow" batch takes.json --frames-in-flight 1 2> killed.err &
 pid=$!
 for _ in $(seq 4000); do  # up to 200 s (a sanitizer build is slow)
-  [ "$(count out/b/frames 'frame.*.json' 2> /dev/null || echo 0)" -ge 3 ] && break
+  [ "$(count out/b/frames 'frame.*.json')" -ge 3 ] && break
   sleep 0.05
 done
 kill -9 $pid; wait $pid 2> /dev/null || true
@@ -114,7 +114,7 @@ rm -rf out
 "$furrow" batch takes.json --frames-in-flight 1 2> term.err &
 pid=$!
 for _ in $(seq 4000); do  # up to 200 s (a sanitizer build is slow)
-  [ "$(count out/a/frames 'frame.*.json' 2> /dev/null || echo 0)" -ge 2 ] && break
+  [ "$(count out/a/frames 'frame.*.json')" -ge 2 ] && break
   sleep 0.05
 done
 kill -TERM $pid

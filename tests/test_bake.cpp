@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "furrow/error.hpp"
+#include "furrow/graph/executor.hpp"
 #include "furrow/map/image_io.hpp"
 #include "furrow/mesh/align.hpp"
 #include "furrow/mesh/bake.hpp"
@@ -412,6 +413,18 @@ TEST_CASE("the device's gathers give the host's: normals, the own-UV frame, tang
       ts_diff = std::max(ts_diff, test::max_abs_diff(ts_got, ts_want));
     }
     CHECK(ts_diff < 1e-5);
+    // A cancelled take's frames in flight are written whole (pipeline::write_frame calls the
+    // tangent-space map): the gathers are never cancelled half-way.
+    if (padding == 3) {
+      graph::CancelToken token;
+      token.cancel();
+      graph::Executor cancelled({&test::cpu_runtime()}, {0, 1, false, &token});
+      const map::Map ts_cancelled = pipeline::device_tangent_space_map(
+          cancelled, shaded, tangents, f.normal, mesh::GreenAxis::y_down, own_b);
+      CHECK(test::max_abs_diff(ts_cancelled, mesh::tangent_space_map(shaded, tangents, f.normal,
+                                                                     mesh::GreenAxis::y_down, own_b,
+                                                                     "cap")) < 1e-5);
+    }
     MESSAGE("device vs host gathers, padding " << padding << ": atlas " << atlas_deg << " deg, own "
                                                << own_deg << " deg, own-UV frame " << frame_diff
                                                << ", tangent space " << ts_diff);

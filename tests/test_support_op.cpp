@@ -7,8 +7,12 @@
 #include <random>
 
 #include "furrow/error.hpp"
+#include "furrow/graph/task_graph.hpp"
 #include "furrow/map/map.hpp"
 #include "furrow/ops/support.hpp"
+#include "furrow/ops/target.hpp"
+#include "furrow/ops/tile_chain.hpp"
+#include "test_support.hpp"
 
 namespace fmap = furrow::map;
 namespace ops = furrow::ops;
@@ -163,4 +167,63 @@ TEST_CASE("a support map of another size, or normals with fewer than 3 channels,
   CHECK_THROWS_AS(ops::supported_normals(fmap::Map(8, 6, 2)), InputError);
   const fmap::Map same(8, 6, 1);
   CHECK(ops::supported_normals(normals, &same).map.width() == 8);
+}
+
+TEST_CASE("on a chain, supported_normals of (n, support) gives the host's within 1 ulp") {
+  // Random normals (some long, some ~zero, a NaN, an infinity) with a support in the fourth
+  // channel: the device op of the frame's N_0 against ops::supported_normals, in float and half
+  // storage, in bands of a map.
+  const int W = 37, H = 29;
+  fmap::Map n4(W, H, 4), support(W, H, 1);
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<float> u(-2.0f, 2.0f);
+  for (int y = 0; y < H; ++y)
+    for (int x = 0; x < W; ++x) {
+      set3(n4, x, y, u(rng), u(rng), u(rng));
+      const float s = (x * 7 + y * 3) % 5 == 0 ? 0.0f : ((x + y) % 7 == 0 ? 0.4f : 1.0f);
+      n4.set(x, y, 3, s);
+      support.set(x, y, 0, s);
+    }
+  set3(n4, 3, 4, 1e-7f, 0.0f, 0.0f);
+  set3(n4, 5, 6, std::numeric_limits<float>::quiet_NaN(), 0.0f, 1.0f);
+  set3(n4, 8, 9, std::numeric_limits<float>::infinity(), 0.0f, 1.0f);
+  n4.set(3, 4, 3, 1.0f);
+  n4.set(5, 6, 3, 1.0f);
+  n4.set(8, 9, 3, 1.0f);
+  support.set(3, 4, 0, 1.0f);
+  support.set(5, 6, 0, 1.0f);
+  support.set(8, 9, 0, 1.0f);
+  const fmap::Map want = ops::supported_normals(n4, &support).map;
+  for (const auto storage : {fmap::Precision::f32, fmap::Precision::f16}) {
+    ops::Numerics nu;
+    nu.storage = storage;
+    const fmap::Map in = n4.converted(storage);
+    fmap::Map got(W, H, 4, storage);
+    const ops::Target target(furrow::test::cpu_runtime());
+    furrow::graph::TaskGraph g;
+    for (int y0 = 0; y0 < H; y0 += 8) {
+      const fmap::Rect band{0, y0, W, std::min(8, H - y0)};
+      ops::TileChain chain(target, g, "band " + std::to_string(y0), nu);
+      const auto a = chain.upload(in, band, 4, W);
+      const auto out = chain.host_tile(got, band, 4, W);
+      ops::supported_normals(chain, a, out);
+      chain.download(out, got, band);
+    }
+    target.run(g);
+    const fmap::Map expected =
+        storage == fmap::Precision::f32
+            ? want
+            : ops::supported_normals(in.converted(fmap::Precision::f32), &support)
+                  .map.converted(fmap::Precision::f16);
+    double worst = 0;
+    for (std::size_t i = 0; i < got.texel_count() * 4; ++i)
+      worst = std::max(worst, double(std::abs(got.get(i) - expected.get(i))));
+    CAPTURE(int(storage));
+    CHECK(non_finite_values(got.converted(fmap::Precision::f32)) == 0);
+    CHECK(texel_is_zero(got, 3, 4));
+    CHECK(texel_is_zero(got, 5, 6));
+    CHECK(texel_is_zero(got, 8, 9));
+    // One float ulp near 1; one half ulp where the storage is half.
+    CHECK(worst <= (storage == fmap::Precision::f32 ? 2.5e-7 : 1e-3));
+  }
 }

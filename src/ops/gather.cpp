@@ -136,6 +136,9 @@ void run_one(const Target& target, const std::string& name, std::size_t bytes,
              const std::function<cl::Event(graph::DeviceCall&, bool in_place)>& fn) {
   const bool in_place = detail::zero_copy(target);
   graph::TaskGraph g;
+  // One short task, never cancelled half-way: a frame's writing calls the tangent-space map,
+  // and a cancelled take keeps whole frames (pipeline::write_frame).
+  g.set_cancellable(false);
   const graph::GroupId group = g.group(name, in_place ? 0 : bytes);
   g.device(name, group, [fn, in_place](graph::DeviceCall& c) { return fn(c, in_place); });
   target.run(g);

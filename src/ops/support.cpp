@@ -4,6 +4,7 @@
 #include <string>
 
 #include "furrow/error.hpp"
+#include "tile_io.hpp"
 
 namespace furrow::ops {
 
@@ -63,6 +64,14 @@ SupportedNormals supported_normals(const map::Map& normals, const map::Map* supp
     }
   }
   return out;
+}
+
+void supported_normals(TileChain& chain, const DeviceTile& in, const DeviceTile& out) {
+  if (in.channels != 4 || out.channels != 4 || !(in.rect == out.rect))
+    throw InternalError(
+        "ops::supported_normals(): on a chain, a 4-channel tile (n, support) into one of its "
+        "rect");
+  detail::elementwise(chain, "supported_from_w", {&in}, out);
 }
 
 }  // namespace furrow::ops

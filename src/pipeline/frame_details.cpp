@@ -22,22 +22,16 @@ const map::Map* in_precision(const map::Map& m, map::Precision p, std::vector<ma
 
 map::Map frame_details(const ops::Target& target, const FrameDetails& in, const ops::Numerics& nu,
                        const ops::Schedule& sc) {
-  if (in.details.empty() || !in.normal || !in.support || !in.n4 || !in.transfer)
+  if (in.details.empty() || !in.n4 || !in.transfer)
     throw InternalError("pipeline::frame_details(): nothing to transfer or a map is missing");
   const map::Precision p = nu.storage;
-  const int W = in.normal->width(), H = in.normal->height();
+  const int W = in.n4->width(), H = in.n4->height();
   const std::size_t K = in.details.size(), scales = in.details[0]->scale_count();
   const std::vector<float>& sigmas = in.details[0]->sigmas;
   // The host maps the chains read, in the storage precision, once for the frame.
   std::vector<map::Map> keep;
-  keep.reserve(4 + (in.regions ? in.regions->size() : 0));
+  keep.reserve(2 + (in.regions ? in.regions->size() : 0));
   const map::Map* n4_s = in_precision(*in.n4, p, keep);
-  const map::Map* prepared = nullptr;  // N_0 as the blurs take it (ops::supported_normals)
-  if (in.frame_form) {
-    keep.push_back(ops::supported_normals(*in.normal, in.support).map);
-    if (keep.back().precision() != p) keep.back() = keep.back().converted(p);
-    prepared = &keep.back();
-  }
   const map::Map* transfer = in_precision(*in.transfer, p, keep);
   std::vector<const map::Map*> regions;
   if (in.regions)
@@ -74,7 +68,11 @@ map::Map frame_details(const ops::Target& target, const FrameDetails& in, const 
     ops::TileChain chain(target, g, "frame band " + std::to_string(b), nu, sc);
     ops::DeviceTile n0, n0_core;
     if (in.frame_form) {
-      n0 = chain.upload(*prepared, with_halo, 4, W);
+      // N_0 as the blurs take it (ops::supported_normals), made on the device from (n, support).
+      const ops::DeviceTile raw = chain.upload(*n4_s, with_halo, 4, W);
+      n0 = chain.tile(with_halo, 4);
+      ops::supported_normals(chain, raw, n0);
+      chain.release(raw);
       n0_core = chain.tile(core, 4);
       chain.copy(n0, core, n0_core);
     }

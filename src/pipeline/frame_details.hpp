@@ -16,9 +16,9 @@
 namespace furrow::pipeline::detail {
 
 struct FrameDetails {
-  const map::Map* normal = nullptr;                // the deformed target in the atlas, 3 channels
-  const map::Map* support = nullptr;               // 1 channel
-  const map::Map* n4 = nullptr;                    // both as one map (n, support), as apply takes
+  // The deformed target in the atlas with its support, (n, support) as apply takes it; the
+  // blurs' N_0 is made from it on the device (ops::supported_normals).
+  const map::Map* n4 = nullptr;
   const map::Map* transfer = nullptr;              // 1 channel, the transfer weight
   const std::vector<map::Map>* regions = nullptr;  // region weights, or none
   std::vector<const DetailMaps*> details;          // the active expressions', as logs

@@ -5,6 +5,7 @@
 #include <functional>
 
 #include "furrow/error.hpp"
+#include "furrow/graph/executor.hpp"
 #include "furrow/graph/host_span.hpp"
 #include "furrow/map/exr_io.hpp"
 #include "furrow/map/image_io.hpp"
@@ -112,20 +113,27 @@ std::vector<std::string> write_frame(const std::string& dir, int frame, const me
       const mesh::TexelBinding* bound = r.binding ? &r.binding->own : nullptr;
       const bool use_binding =
           bound && skin && bound->size == r.normal_own.width() && bound->padding == o.padding;
-      steps.push_back(
-          {"the tangent-space map",
-           [&, bind, bound, use_binding] {
-             const auto& tangents = bind && o.bind_pose_tangents ? *o.bind_pose_tangents : own;
-             if (use_binding && o.device)
-               ts = device_tangent_space_map(*o.device, m, tangents, r.normal_own, o.green, *bound);
-             else if (use_binding)
-               ts = mesh::tangent_space_map(m, tangents, r.normal_own, o.green, *bound,
-                                            "the deformed target");
-             else
-               ts = mesh::tangent_space_map(m, tangents, r.normal_own, o.green, o.padding,
-                                            "the deformed target", skin);
-           },
-           ts_after});
+      steps.push_back({"the tangent-space map",
+                       [&, bind, bound, use_binding] {
+                         const auto& tangents =
+                             bind && o.bind_pose_tangents ? *o.bind_pose_tangents : own;
+                         if (!use_binding) {
+                           ts = mesh::tangent_space_map(m, tangents, r.normal_own, o.green,
+                                                        o.padding, "the deformed target", skin);
+                           return;
+                         }
+                         // On the device; on the host where the whole maps exceed its memory
+                         // budget.
+                         if (o.device) try {
+                             ts = device_tangent_space_map(*o.device, m, tangents, r.normal_own,
+                                                           o.green, *bound);
+                             return;
+                           } catch (const graph::BudgetError&) {
+                           }
+                         ts = mesh::tangent_space_map(m, tangents, r.normal_own, o.green, *bound,
+                                                      "the deformed target");
+                       },
+                       ts_after});
       const std::size_t ts_step = steps.size() - 1;
       written.push_back(name("normal_ts", "exr"));
       steps.push_back({"write normal_ts.exr",

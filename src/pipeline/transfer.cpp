@@ -13,6 +13,7 @@
 #include "binding_file.hpp"
 #include "frame_details.hpp"
 #include "furrow/error.hpp"
+#include "furrow/graph/executor.hpp"
 #include "furrow/graph/host_span.hpp"
 #include "furrow/ops/gather.hpp"
 #include "furrow/ops/quaternion_log_ops.hpp"
@@ -258,23 +259,29 @@ TransferResult transfer_frame(const ops::Target& target, const TransferSetup& s,
   std::optional<mesh::Correspondence> c;
   std::optional<mesh::BakedMaps> baked;
   std::vector<mesh::Vec3> input_normals;
-  map::Map atlas_normal;  // 3 channels
+  map::Map atlas_normal;  // 3 channels, where the host bakes or gathers
+  map::Map n4;            // (n, support), as apply takes them
   if (!o.reference) {
     binding = bound_target(ex, s, size, own, o, has_own, fields);
     r.binding = binding;
     // Per frame on the host only what moves: the vertex normals, carried to the cut mesh's
-    // working vertices; the gather itself on the device.
+    // working vertices; the gather itself on the device, with the support (the binding's
+    // coverage), so that no host pass makes (n, support).
     input_normals = graph::in_span(ex, "the deformed target's normals", HostSpan::Kind::work,
                                    [&] { return mesh::vertex_normals(deformed); });
     const std::vector<mesh::Vec3> working = mesh::working_normals(s.target_atlas, input_normals);
-    // A stage where the device does the work (its task inside), host work otherwise.
-    atlas_normal = graph::in_span(
-        ex, "gather the deformed target",
-        o.host_gathers ? HostSpan::Kind::work : HostSpan::Kind::stage, [&] {
-          return o.host_gathers ? mesh::gather_normals(binding->atlas, working)
-                                : ops::gather_normals(target, gather_view(binding->atlas),
-                                                      float_vectors(working));
-        });
+    const auto host_gather = [&] { return mesh::gather_normals(binding->atlas, working); };
+    if (o.host_gathers) {
+      atlas_normal =
+          graph::in_span(ex, "gather the deformed target", HostSpan::Kind::work, host_gather);
+    } else {
+      const HostSpan span(ex, "gather the deformed target", HostSpan::Kind::stage);
+      try {
+        n4 = ops::gather_normals(target, gather_view(binding->atlas), float_vectors(working), true);
+      } catch (const graph::BudgetError&) {
+        atlas_normal = host_gather();  // the whole map's tables exceed the device's budget
+      }
+    }
   } else {
     c = graph::in_span(ex, "correspond the deformed target", HostSpan::Kind::work, [&] {
       return mesh::correspond_like(deformed, s.target_atlas, "the deformed target");
@@ -293,8 +300,7 @@ TransferResult transfer_frame(const ops::Target& target, const TransferSetup& s,
   const map::Map& transfer_weight = binding ? binding->transfer : baked->transfer;
   const std::vector<map::Map>& region_weights =
       binding ? binding->region_weights : baked->region_weights;
-  const map::Map n4 = mesh::normal_and_support(atlas_normal, support);
-  r.large_scale_atlas = n4;
+  if (n4.empty()) n4 = mesh::normal_and_support(atlas_normal, support);
   // 3. Details per scale: blended over the expressions, gained, carried into the target's
   // frame (frame form), composed (coarsest applied first) and applied under the transfer weight.
   const std::size_t scales = s.details[0].scale_count();
@@ -352,8 +358,6 @@ TransferResult transfer_frame(const ops::Target& target, const TransferSetup& s,
     r.normal_atlas = n4;  // no details in this frame: the large scale as it is
   } else if (!o.reference) {
     detail::FrameDetails fd;
-    fd.normal = &atlas_normal;
-    fd.support = &support;
     fd.n4 = &n4;
     fd.transfer = &transfer_weight;
     fd.regions = o.region_weights.empty() ? nullptr : &region_weights;
@@ -409,17 +413,25 @@ TransferResult transfer_frame(const ops::Target& target, const TransferSetup& s,
                          .converted(map::Precision::f32);
   }
   details_span.reset();
+  r.large_scale_atlas = std::move(n4);
   // 4. Back into the target's own UVs; where the atlas does not reach (the back of the head,
   // the neck, inside the mouth) the deformed target's own normals, so the map is whole.
+  bool own_done = false;
   if (has_own && binding && !o.host_gathers) {
-    // On the device: the resampling, the own normals' gather and their merge (ops/gather.hpp).
+    // On the device: the resampling, the own normals' gather and their merge (ops/gather.hpp);
+    // on the host below where the whole maps exceed the device's memory budget.
     const HostSpan span(ex, "into the own UVs", HostSpan::Kind::stage);
-    ops::OwnFrame f =
-        ops::own_uv_frame(target, resample_view(binding->own_from_atlas), r.normal_atlas,
-                          gather_view(binding->own), float_vectors(input_normals));
-    r.normal_own = std::move(f.normal);
-    r.large_scale_own = std::move(f.large_scale);
-  } else if (has_own) {
+    try {
+      ops::OwnFrame f =
+          ops::own_uv_frame(target, resample_view(binding->own_from_atlas), r.normal_atlas,
+                            gather_view(binding->own), float_vectors(input_normals));
+      r.normal_own = std::move(f.normal);
+      r.large_scale_own = std::move(f.large_scale);
+      own_done = true;
+    } catch (const graph::BudgetError&) {
+    }
+  }
+  if (has_own && !own_done) {
     const HostSpan span(ex, "into the own UVs", HostSpan::Kind::work);
     if (binding) {
       r.normal_own = mesh::resample(binding->own_from_atlas, r.normal_atlas);

@@ -6,6 +6,7 @@
 #pragma once
 
 #include "furrow/map/map.hpp"
+#include "furrow/ops/tile_chain.hpp"
 
 namespace furrow::ops {
 
@@ -15,6 +16,13 @@ struct SupportedNormals {
 };
 
 SupportedNormals supported_normals(const map::Map& normals, const map::Map* support = nullptr);
+
+// On a chain (ops/tile_chain.hpp): supported_normals() of a 4-channel tile that holds the
+// support in its fourth channel (n, s), as mesh::normal_and_support makes it: (n / |n|, 1) where
+// s > 0.5 and n is finite and not ~zero, else 0. Float arithmetic where the reference uses
+// double for the length (tests: within 1 ulp).
+void supported_normals(TileChain& chain, const DeviceTile& normals_and_support,
+                       const DeviceTile& out);
 
 // The bad_count that supported_normals() would give for rows [y0, y1) alone.
 long long count_bad_normals(const map::Map& normals, const map::Map* support, int y0, int y1);
