@@ -2,7 +2,29 @@
 // once per layout (mesh/texel_binding.hpp). Maps are float with C channels; texel indices are
 // y * size + x. The CPU references are mesh::gather_normals, mesh::resample, the padding plans'
 // raster::apply_padding and mesh::tangent_space_map with a binding.
+//
+// The references accumulate in double and round once to float; so do these where the device has
+// double arithmetic (-DGATHER_FP64, cl_khr_fp64), else they accumulate in float. It matters where
+// a resampled normal is short (taps facing apart across the atlas's charts): there the float
+// error of the sum, relative to its length, turns the normal by up to 1e-4 degrees.
 #include "common.cl"
+
+#ifdef GATHER_FP64
+#pragma OPENCL EXTENSION cl_khr_fp64 : enable
+typedef double real;
+typedef double3 real3;
+#define REAL3(v) convert_double3(v)
+#define REAL(v) ((double)(v))
+#define DEGENERATE_DET 1e-12
+#else
+typedef float real;
+typedef float3 real3;
+#define REAL3(v) (v)
+#define REAL(v) (v)
+#define DEGENERATE_DET 1e-12f
+#endif
+#define R0 ((real)0)
+#define R1 ((real)1)
 
 // Bound texel k: the normalized blend of its triangle's three vertex normals (3 floats each); a
 // fourth channel, where C is 4, is the support (1 on the bound texels).
@@ -11,11 +33,11 @@ __kernel void gather_normals(__global const uint* texel, __global const uint* co
                              __global float* out, const int n, const int C) {
   const int k = (int)get_global_id(0);
   if (k >= n) return;
-  const float3 v = weight[3 * k] * vload3(corner[3 * k], normals) +
-                   weight[3 * k + 1] * vload3(corner[3 * k + 1], normals) +
-                   weight[3 * k + 2] * vload3(corner[3 * k + 2], normals);
-  const float l = sqrt(dot(v, v));
-  const float3 u = l > 0.0f ? v / l : (float3)(0.0f);
+  const real3 v = REAL(weight[3 * k]) * REAL3(vload3(corner[3 * k], normals)) +
+                  REAL(weight[3 * k + 1]) * REAL3(vload3(corner[3 * k + 1], normals)) +
+                  REAL(weight[3 * k + 2]) * REAL3(vload3(corner[3 * k + 2], normals));
+  const real l = sqrt(dot(v, v));
+  const float3 u = l > R0 ? convert_float3(v / l) : (float3)(0.0f);
   __global float* t = out + (size_t)texel[k] * (size_t)C;
   t[0] = u.x;
   t[1] = u.y;
@@ -32,18 +54,18 @@ __kernel void pad_round(__global const uint* texel, __global const uint* begin,
   if (j >= n) return;
   const int k = first + j;
   const uint b = begin[k], e = begin[k + 1];
-  float sum[4] = {0.0f, 0.0f, 0.0f, 0.0f};
+  real sum[4] = {R0, R0, R0, R0};
   for (uint s = b; s < e; ++s) {
     __global const float* from = m + (size_t)source[s] * (size_t)C;
-    for (int c = 0; c < P; ++c) sum[c] += from[c];
+    for (int c = 0; c < P; ++c) sum[c] += REAL(from[c]);
   }
-  float scale = 1.0f / (float)(e - b);
+  real scale = R1 / (real)(e - b);
   if (renorm) {
-    const float s2 = sum[0] * sum[0] + sum[1] * sum[1] + sum[2] * sum[2];
-    scale = s2 > 0.0f ? 1.0f / sqrt(s2) : 0.0f;
+    const real s2 = sum[0] * sum[0] + sum[1] * sum[1] + sum[2] * sum[2];
+    scale = s2 > R0 ? R1 / sqrt(s2) : R0;
   }
   __global float* to = m + (size_t)texel[k] * (size_t)C;
-  for (int c = 0; c < P; ++c) to[c] = sum[c] * scale;
+  for (int c = 0; c < P; ++c) to[c] = (float)(sum[c] * scale);
 }
 
 // Own texel k: the bilinear sample of the atlas map at its four taps ((x0, y0), (x1, y0),
@@ -53,14 +75,15 @@ __kernel void resample_taps(__global const uint* texel, __global const uint* tap
                             __global float* out, const int n, const int C) {
   const int k = (int)get_global_id(0);
   if (k >= n) return;
-  const float fx = fraction[2 * k], fy = fraction[2 * k + 1];
+  const real fx = REAL(fraction[2 * k]), fy = REAL(fraction[2 * k + 1]);
   __global const float* a = atlas + (size_t)tap[4 * k] * (size_t)C;
   __global const float* b = atlas + (size_t)tap[4 * k + 1] * (size_t)C;
   __global const float* c = atlas + (size_t)tap[4 * k + 2] * (size_t)C;
   __global const float* d = atlas + (size_t)tap[4 * k + 3] * (size_t)C;
   __global float* t = out + (size_t)texel[k] * (size_t)C;
   for (int i = 0; i < C; ++i)
-    t[i] = (1.0f - fy) * ((1.0f - fx) * a[i] + fx * b[i]) + fy * ((1.0f - fx) * c[i] + fx * d[i]);
+    t[i] = (float)((R1 - fy) * ((R1 - fx) * REAL(a[i]) + fx * REAL(b[i])) +
+                   fy * ((R1 - fx) * REAL(c[i]) + fx * REAL(d[i])));
 }
 
 // Texel i of two 4-channel maps: where `to`'s support is at most 0.999 (the atlas does not wholly
@@ -85,28 +108,29 @@ __kernel void encode_tangent_space(__global const uint* texel, __global const ui
   const int k = (int)get_global_id(0);
   if (k >= n) return;
   const uint tri = triangle[k];
-  float3 t = (float3)(0.0f), nn = (float3)(0.0f);
-  float sign = 0.0f;
+  real3 t = (real3)(R0), nn = (real3)(R0);
+  real sign = R0;
   for (int c = 0; c < 3; ++c) {
-    const float w = weight[3 * k + c];
+    const real w = REAL(weight[3 * k + c]);
     const float4 tg = vload4(3 * tri + c, tangents);
-    t += w * tg.xyz;
-    nn += w * vload3(corner_normal[3 * tri + c], unit_normals);
-    sign += w * tg.w;
+    t += w * REAL3(tg.xyz);
+    nn += w * REAL3(vload3(corner_normal[3 * tri + c], unit_normals));
+    sign += w * REAL(tg.w);
   }
-  const float3 b = (sign < 0.0f ? -1.0f : 1.0f) * cross(nn, t);
+  const real3 b = (sign < R0 ? -R1 : R1) * cross(nn, t);
   const size_t at = (size_t)texel[k];
-  const float3 target = vload3(0, object + at * (size_t)C_in);
+  const real3 target = REAL3(vload3(0, object + at * (size_t)C_in));
   // M = (t b n) as columns; its inverse's rows are cross(b, n), cross(n, t), cross(t, b) / det.
-  const float3 r0 = cross(b, nn), r1 = cross(nn, t), r2 = cross(t, b);
-  const float det = dot(t, r0);
-  float3 ts = (float3)(0.0f, 0.0f, 1.0f);
-  if (fabs(det) > 1e-12f) ts = (float3)(dot(r0, target), dot(r1, target), dot(r2, target)) / det;
-  const float l = sqrt(dot(ts, ts));
-  if (!isfinite(l) || l == 0.0f)
-    ts = (float3)(0.0f, 0.0f, 1.0f);
+  const real3 r0 = cross(b, nn), r1 = cross(nn, t), r2 = cross(t, b);
+  const real det = dot(t, r0);
+  real3 v = (real3)(R0, R0, R1);
+  if (fabs(det) > DEGENERATE_DET) v = (real3)(dot(r0, target), dot(r1, target), dot(r2, target)) / det;
+  const real l = sqrt(dot(v, v));
+  if (!isfinite(l) || l == R0)
+    v = (real3)(R0, R0, R1);
   else
-    ts /= l;
+    v /= l;
+  float3 ts = convert_float3(v);
   if (y_down) ts.y = -ts.y;
   vstore4((float4)(ts, 1.0f), at, out);
 }

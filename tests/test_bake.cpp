@@ -335,6 +335,10 @@ TEST_CASE("the device's gathers give the host's: normals, the own-UV frame, tang
   const mesh::FaceTemplate t = test::grid_template();
   const auto c = grid_correspondence(cap, t, true, centre, 2.0);
   const ops::Target target(test::cpu_runtime());
+  // The kernels build in float too, as on devices without double arithmetic.
+  for (const char* k : {"gather_normals", "pad_round", "resample_taps", "take_where_uncovered",
+                        "encode_tangent_space"})
+    CHECK_NOTHROW(test::cpu_runtime().kernel("gather.cl", k, "-cl-std=CL1.2"));
   mesh::Mesh moved = cap;
   for (auto& p : moved.positions) {
     const double a = 0.3 * p[1];

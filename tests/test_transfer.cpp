@@ -1,6 +1,8 @@
 #include <doctest/doctest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
@@ -9,6 +11,7 @@
 
 #include "furrow/error.hpp"
 #include "furrow/graph/executor.hpp"
+#include "furrow/graph/trace.hpp"
 #include "furrow/map/exr_io.hpp"
 #include "furrow/mesh/landmarks.hpp"
 #include "furrow/mesh/mesh_io.hpp"
@@ -251,6 +254,44 @@ TEST_CASE("frames through the target's binding agree with corresponding and baki
   CHECK(test::max_abs_diff(banded.normal_atlas, a.normal_atlas) == 0.0);
   CHECK(small.totals().max_groups_in_flight >= 1);
   CHECK(small.totals().groups_per_device.at(0) > 1);
+  // Where a device's memory budget holds the chains and the atlas's gather but not the whole
+  // own-UV maps (zero copy off: the tables and maps are the device's own; own maps of 256), the
+  // host resamples into the own UVs instead; with the default budget the device does.
+  {
+    const char* zero_copy = std::getenv("FURROW_ZERO_COPY");
+    const std::string saved = zero_copy ? zero_copy : "";
+    setenv("FURROW_ZERO_COPY", "0", 1);
+    const auto on_device = [](const graph::Executor& ex, const char* task) {
+      const auto& trace = ex.totals().trace;
+      return std::any_of(trace.begin(), trace.end(), [&](const graph::TraceEvent& e) {
+        return e.name == task && e.track.rfind("device", 0) == 0;
+      });
+    };
+    pipeline::TransferOptions large_own = regional;
+    large_own.own_size = 256;
+    pipeline::TransferOptions on_host = large_own;
+    on_host.host_gathers = true;
+    graph::ExecutorOptions tight;
+    tight.memory_budget = std::size_t(2) << 20;
+    tight.trace = true;
+    graph::Executor small_budget({&test::cpu_runtime()}, tight);
+    const auto fallback = pipeline::transfer_frame(small_budget, setup, w, large_own);
+    CHECK(on_device(small_budget, "gather the normals"));
+    CHECK_FALSE(on_device(small_budget, "into the own UVs"));
+    graph::ExecutorOptions roomy;
+    roomy.trace = true;
+    graph::Executor default_budget({&test::cpu_runtime()}, roomy);
+    const auto device = pipeline::transfer_frame(default_budget, setup, w, large_own);
+    CHECK(on_device(default_budget, "into the own UVs"));
+    const auto host = pipeline::transfer_frame(default_budget, setup, w, on_host);
+    CHECK(max_normal_deg(fallback.normal_own, host.normal_own) < 1e-4);
+    CHECK(max_normal_deg(device.normal_own, host.normal_own) < 1e-4);
+    CHECK(same_support(fallback.normal_own, device.normal_own));
+    if (zero_copy)
+      setenv("FURROW_ZERO_COPY", saved.c_str(), 1);
+    else
+      unsetenv("FURROW_ZERO_COPY");
+  }
   // Nor does the schedule change a bit: small tiles (bands of 32 rows), other work-groups.
   for (const ops::Schedule sc : {ops::Schedule{64, 16, 1}, ops::Schedule{128, 0, 16}}) {
     pipeline::TransferOptions scheduled = regional;
@@ -326,7 +367,9 @@ TEST_CASE("a take's files are the same bytes for any frames in flight; a cancell
     std::vector<std::size_t> progress;
     pipeline::render_sequence(
         target, setup, take, ro,
-        {[&](std::size_t done, std::size_t, const std::string&) { progress.push_back(done); }, {}, {}});
+        {[&](std::size_t done, std::size_t, const std::string&) { progress.push_back(done); },
+         {},
+         {}});
     CHECK(progress == std::vector<std::size_t>{0, 1, 2, 3, 4, 5});  // in order
     made.push_back(folder_bytes(ro.out_dir));
   }

@@ -74,6 +74,7 @@ std::vector<DeviceInfo> list_devices() {
         info.max_work_group_size = device.getInfo<CL_DEVICE_MAX_WORK_GROUP_SIZE>();
         const std::string ext = device.getInfo<CL_DEVICE_EXTENSIONS>();
         info.fp16 = ext.find("cl_khr_fp16") != std::string::npos;
+        info.fp64 = ext.find("cl_khr_fp64") != std::string::npos;
         info.host_unified_memory = device.getInfo<CL_DEVICE_HOST_UNIFIED_MEMORY>() == CL_TRUE;
         info.device = device;
         out.push_back(std::move(info));

@@ -14,7 +14,11 @@ namespace furrow::ops {
 namespace {
 
 constexpr const char* k_program = "gather.cl";
-constexpr const char* k_options = "-cl-std=CL1.2";
+
+// Double arithmetic where the device has it, as the references compute (kernels/gather.cl).
+std::string options(graph::DeviceCall& c) {
+  return c.runtime().info().fp64 ? "-cl-std=CL1.2 -DGATHER_FP64" : "-cl-std=CL1.2";
+}
 
 // A host array as a read-only device buffer: in place on a zero-copy device (the array outlives
 // the run), else copied when made. An empty array gives a small buffer no kernel reads.
@@ -85,7 +89,7 @@ void pad(graph::DeviceCall& c, const PadView& plan, const Output& m, int C, int 
   if (plan.texel->empty()) return;
   const cl::Buffer texel = input(c, *plan.texel, in_place), begin = input(c, *plan.begin, in_place),
                    source = input(c, *plan.source, in_place);
-  cl::Kernel k = c.runtime().kernel(k_program, "pad_round", k_options);
+  cl::Kernel k = c.runtime().kernel(k_program, "pad_round", options(c));
   for (std::size_t r = 0; r + 1 < round.size(); ++r) {
     const std::size_t first = round[r], n = round[r + 1] - round[r];
     k.setArg(0, texel);
@@ -150,7 +154,7 @@ void enqueue_gather(graph::DeviceCall& c, const GatherView& t,
                     bool in_place, std::vector<cl::Event>& after) {
   const cl::Buffer texel = input(c, *t.texel, in_place), corner = input(c, *t.corner, in_place),
                    weight = input(c, *t.weight, in_place), n = input(c, normals, in_place);
-  cl::Kernel k = c.runtime().kernel(k_program, "gather_normals", k_options);
+  cl::Kernel k = c.runtime().kernel(k_program, "gather_normals", options(c));
   k.setArg(0, texel);
   k.setArg(1, corner);
   k.setArg(2, weight);
@@ -221,7 +225,7 @@ OwnFrame own_uv_frame(const Target& target, const ResampleView& r, const map::Ma
                      CL_MEM_READ_ONLY | (in_place ? CL_MEM_USE_HOST_PTR : CL_MEM_COPY_HOST_PTR),
                      atlas_map.byte_size(), const_cast<void*>(atlas_map.data()));
       c.moved(in_place ? 0 : atlas_map.byte_size());
-      cl::Kernel k = c.runtime().kernel(k_program, "resample_taps", k_options);
+      cl::Kernel k = c.runtime().kernel(k_program, "resample_taps", options(c));
       k.setArg(0, texel);
       k.setArg(1, tap);
       k.setArg(2, fraction);
@@ -233,7 +237,7 @@ OwnFrame own_uv_frame(const Target& target, const ResampleView& r, const map::Ma
     }
     pad(c, r.pad, normal, 4, 4, false, in_place, after);
     enqueue_gather(c, own, vertex_normals, large, 4, in_place, after);
-    cl::Kernel merge = c.runtime().kernel(k_program, "take_where_uncovered", k_options);
+    cl::Kernel merge = c.runtime().kernel(k_program, "take_where_uncovered", options(c));
     merge.setArg(0, normal.buffer);
     merge.setArg(1, large.buffer);
     merge.setArg(2, cl_int(f.normal.texel_count()));
@@ -283,7 +287,7 @@ map::Map tangent_space_map(const Target& target, const GatherView& t,
                    CL_MEM_READ_ONLY | (in_place ? CL_MEM_USE_HOST_PTR : CL_MEM_COPY_HOST_PTR),
                    object_normals.byte_size(), const_cast<void*>(object_normals.data()));
     c.moved(in_place ? 0 : object_normals.byte_size());
-    cl::Kernel k = c.runtime().kernel(k_program, "encode_tangent_space", k_options);
+    cl::Kernel k = c.runtime().kernel(k_program, "encode_tangent_space", options(c));
     k.setArg(0, texel);
     k.setArg(1, triangle);
     k.setArg(2, weight);

@@ -30,6 +30,7 @@ struct DeviceInfo {
   std::uint64_t local_memory = 0;
   std::size_t max_work_group_size = 0;
   bool fp16 = false;                 // cl_khr_fp16 (half arithmetic; half storage works anyway)
+  bool fp64 = false;                 // cl_khr_fp64 (double arithmetic: the gathers use it)
   bool host_unified_memory = false;  // CL_DEVICE_HOST_UNIFIED_MEMORY: map, don't copy
   cl::Device device;
 };
