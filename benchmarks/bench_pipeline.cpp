@@ -27,6 +27,7 @@
 
 #include "furrow/graph/executor.hpp"
 #include "furrow/map/exr_io.hpp"
+#include "furrow/map/map.hpp"
 #include "furrow/mesh/bake.hpp"
 #include "furrow/mesh/correspondence.hpp"
 #include "furrow/mesh/landmarks.hpp"
@@ -305,6 +306,10 @@ int main(int argc, char** argv) {
     ro.output = fo;
     ro.out_dir = (scratch / "take").string();
     bench::FrameMarks marks;
+    // The host maps the take holds beyond what the setup holds (the details, the binding's
+    // maps, the last frame above): the frames in flight and their writing.
+    const std::size_t held_before = map::MapMemory::live_bytes();
+    map::MapMemory::reset_peak();
     pipeline::render_sequence(ops::Target(traced), setup, take, ro,
                               {[&](std::size_t done, std::size_t, const std::string&) {
                                  if (done > 0) marks.mark();
@@ -312,6 +317,13 @@ int main(int argc, char** argv) {
                                {},
                                {}});
     std::printf("\nthe take: %d frames through pipeline::render_sequence, traced\n", frames);
+    const double beyond_mb =
+        double(map::MapMemory::peak_bytes() - std::min(held_before, map::MapMemory::peak_bytes())) /
+        1e6;
+    std::printf(
+        "host maps beyond the setup's (%.0f MB), at most  %10.0f MB%s\n", double(held_before) / 1e6,
+        beyond_mb,
+        size == 4096 ? (beyond_mb <= 1000 ? " (target 1 GB: met)" : " (target 1 GB: missed)") : "");
     const auto take_row = [&](const std::string& name, double ms, const std::string& note) {
       if (name.rfind("frame:", 0) == 0)
         return report("take " + name, {ms, ms, ms}, "frames/s", 1, note);

@@ -129,7 +129,9 @@ map::Map frame_details(const ops::Target& target, const FrameDetails& in, const 
   graph::TaskGraph g;
   for (int b = 0; b * rows < H; ++b) add_band(g, rows, b);
   target.run(g);
-  return result.precision() == map::Precision::f32 ? result : result.converted(map::Precision::f32);
+  // Moved, not copied (a conditional expression would copy the 268 MB of a 4096 map).
+  if (result.precision() == map::Precision::f32) return result;
+  return result.converted(map::Precision::f32);
 }
 
 }  // namespace furrow::pipeline::detail

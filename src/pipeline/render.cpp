@@ -149,13 +149,15 @@ RenderSummary render_sequence(const ops::Target& target, const TransferSetup& se
       began[n] = std::chrono::steady_clock::now();
       const graph::DevicePreference on_one_device(int(n % devices));
       auto to = options.transfer;
+      to.own_uv_map_only = true;
       const auto rm = s.region_map(i);
       if (!rm.empty()) to.region_weights = rm;
       const auto c = source.capture.find(s.frames[i]);
       const CaptureFrame* capture = c == source.capture.end() ? nullptr : &c->second;
       auto r = transfer_frame(target, setup, s.weights[i], to, capture);
       // The writing needs the own-UV map, the mesh and the binding: the atlas maps and the
-      // large scale go now, not when the frame is written (at 4096, 0.8 GB a frame held).
+      // large scale go while the frame is made (own_uv_map_only), or now where the target has
+      // no own UVs, not when the frame is written (at 4096, 0.8 GB a frame held).
       r.normal_atlas = map::Map();
       r.large_scale_atlas = map::Map();
       r.large_scale_own = map::Map();

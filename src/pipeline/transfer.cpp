@@ -413,7 +413,10 @@ TransferResult transfer_frame(const ops::Target& target, const TransferSetup& s,
                          .converted(map::Precision::f32);
   }
   details_span.reset();
-  r.large_scale_atlas = std::move(n4);
+  if (o.own_uv_map_only && has_own)
+    n4 = map::Map();
+  else
+    r.large_scale_atlas = std::move(n4);
   // 4. Back into the target's own UVs; where the atlas does not reach (the back of the head,
   // the neck, inside the mouth) the deformed target's own normals, so the map is whole.
   bool own_done = false;
@@ -456,6 +459,10 @@ TransferResult transfer_frame(const ops::Target& target, const TransferSetup& s,
     for (std::size_t i = 0; i < texels; ++i)
       if (!(to[4 * i + 3] > 0.999f))  // wholly from the atlas surface
         std::copy(from + 4 * i, from + 4 * i + 4, to + 4 * i);
+  }
+  if (o.own_uv_map_only && has_own) {
+    r.normal_atlas = map::Map();
+    r.large_scale_own = map::Map();
   }
   // 5. A capture frame: everything turned by its head motion.
   if (capture) {

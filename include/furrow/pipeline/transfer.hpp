@@ -134,6 +134,11 @@ struct TransferOptions {
   // on the host (mesh/texel_binding.hpp) rather than the device (ops/gather.hpp): the device
   // ops' references, kept for the tests and the benchmarks' A/B.
   bool host_gathers = false;
+  // Only the own-UV map (and the mesh) in the result, which is all a take's writing reads: the
+  // large scale in the atlas goes once the details are made, the atlas map and the own large
+  // scale once the own-UV map is, so that fewer whole maps are held at once (at 4096, 268 MB
+  // each). Where the target has no own UVs, the atlas maps stay.
+  bool own_uv_map_only = false;
 };
 
 struct TransferResult {
