@@ -262,6 +262,33 @@ TEST_CASE("a PLY header is checked before CGAL reads it: order, counts against t
   write_text(dir.file("short.ply"), bin.substr(0, bin.size() - 20));
   CHECK(error_of([&] { mesh::read_mesh(dir.file("short.ply")); }).find("short.ply") !=
         std::string::npos);
+  // A list's length in the body is held to the bytes left: an int32 length of 540 million in a
+  // small file had CGAL's reader make room for 2.2 GB (fuzz_ply). Binary, both byte orders, and
+  // ASCII; a length that is not a whole number.
+  std::string long_list = "ply\nformat binary_little_endian 1.0\nelement vertex 3\n" + xyz +
+                          "element face 1\nproperty list int int vertex_indices\nend_header\n";
+  long_list.append(reinterpret_cast<const char*>(p), sizeof p);
+  const std::int32_t huge = 540000000;
+  long_list.append(reinterpret_cast<const char*>(&huge), sizeof huge);
+  long_list.append(reinterpret_cast<const char*>(f), sizeof f);
+  refused("long_list.ply", long_list,
+          "element face row 0 property vertex_indices: a list of 540000000");
+  std::string big = "ply\nformat binary_big_endian 1.0\nelement vertex 0\n" + xyz +
+                    "element face 1\nproperty list int int vertex_indices\nend_header\n";
+  big.append("\x20\x00\x00\x00", 4);  // 536870912 big-endian
+  refused("big_endian.ply", big, "a list of 536870912");
+  refused("ascii_list.ply",
+          head + "element vertex 3\n" + xyz + faces + "0 0 0\n1 0 0\n0 1 0\n99999999 0 1 2\n",
+          "a list of 99999999");
+  refused("half_list.ply",
+          head + "element vertex 3\n" + xyz + faces + "0 0 0\n1 0 0\n0 1 0\n2.5 0 1 2\n",
+          "a list of 2.5");
+  refused("cut.ply",
+          head + "element vertex 3\n" + xyz +
+              "element face 2\nproperty list uchar int vertex_indices\nend_header\n" + rows,
+          "element face row 1 property vertex_indices: the file ends");
+  write_text(dir.file("ascii_ok.ply"), head + "element vertex 3\n" + xyz + faces + rows);
+  CHECK(mesh::read_mesh(dir.file("ascii_ok.ply")).triangles.size() == 1);
 }
 
 TEST_CASE("binary glTF: positions with the node transform, normals, UVs flipped to OBJ's v") {

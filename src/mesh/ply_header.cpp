@@ -1,7 +1,11 @@
 #include "ply_header.hpp"
 
 #include <algorithm>
+#include <cctype>
+#include <cmath>
 #include <cstdint>
+#include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -24,6 +28,88 @@ int binary_size(const std::string& type) {
   return 0;
 }
 
+// The body after the header, read through a buffer: values skipped, a list's length read, in a
+// binary file's byte order or as an ASCII token; what is left counted.
+class Body {
+ public:
+  Body(std::istream& in, unsigned long long bytes) : m_in(in), m_unread(bytes) {}
+  unsigned long long left() const { return m_unread + (m_end - m_pos); }
+  // Skips n bytes; false where the body ends first.
+  bool skip(unsigned long long n) {
+    const std::size_t here = std::min<std::size_t>(m_end - m_pos, n);
+    m_pos += here;
+    n -= here;
+    if (n == 0) return true;
+    if (n > m_unread) return false;
+    m_in.seekg(std::streamoff(n), std::ios::cur);
+    m_unread -= n;
+    return true;
+  }
+  bool read(unsigned char* out, int n) {
+    for (int k = 0; k < n; ++k) {
+      if (m_pos == m_end && !fill()) return false;
+      out[k] = static_cast<unsigned char>(m_buf[m_pos++]);
+    }
+    return true;
+  }
+  // The next whitespace-separated token; false at the end.
+  bool token(std::string& t) {
+    t.clear();
+    for (;;) {
+      if (m_pos == m_end && !fill()) return !t.empty();
+      const char c = m_buf[m_pos];
+      if (std::isspace(static_cast<unsigned char>(c))) {
+        ++m_pos;
+        if (!t.empty()) return true;
+      } else {
+        t.push_back(c);
+        ++m_pos;
+      }
+    }
+  }
+
+ private:
+  bool fill() {
+    if (m_unread == 0) return false;
+    const std::size_t n = std::min<unsigned long long>(m_buf.size(), m_unread);
+    m_in.read(m_buf.data(), std::streamsize(n));
+    if (std::size_t(m_in.gcount()) != n) return false;
+    m_unread -= n;
+    m_pos = 0;
+    m_end = n;
+    return true;
+  }
+  std::istream& m_in;
+  unsigned long long m_unread;
+  std::vector<char> m_buf = std::vector<char>(1 << 16);
+  std::size_t m_pos = 0, m_end = 0;
+};
+
+// A length as the file wrote it (540000000, 2.5).
+std::string token_of(double v) {
+  std::ostringstream o;
+  o.precision(17);
+  o << v;
+  return o.str();
+}
+
+// A binary list length in its count type's bytes (in the file's byte order).
+double binary_count(unsigned char* b, int bytes, bool big_endian, const std::string& type) {
+  if (big_endian) std::reverse(b, b + bytes);
+  const auto as = [&](auto v) {
+    std::memcpy(&v, b, sizeof v);
+    return double(v);
+  };
+  if (type == "char" || type == "int8") return as(std::int8_t());
+  if (type == "uchar" || type == "uint8") return as(std::uint8_t());
+  if (type == "short" || type == "int16") return as(std::int16_t());
+  if (type == "ushort" || type == "uint16") return as(std::uint16_t());
+  if (type == "int" || type == "int32") return as(std::int32_t());
+  if (type == "uint" || type == "uint32") return as(std::uint32_t());
+  if (type == "float" || type == "float32") return as(float());
+  return as(double());
+}
+
 }  // namespace
 
 void check_ply_header(const std::string& path) {
@@ -37,10 +123,12 @@ void check_ply_header(const std::string& path) {
     unsigned long long count = 0;
     unsigned long long min_row_bytes = 0;  // the fewest bytes one row can take
     std::vector<std::pair<std::string, std::string>> properties;  // name, type ("list" for one)
+    // Per property: its scalar type, or for a list the type of its count and of its items.
+    std::vector<std::pair<std::string, std::string>> types;
     std::size_t line = 0;
   };
   std::vector<Element> elements;
-  bool binary = false, ended = false;
+  bool binary = false, big_endian = false, ended = false;
   std::string line;
   std::size_t line_no = 0, header_bytes = 0;
   constexpr std::size_t k_max_header = 1 << 20;
@@ -65,6 +153,7 @@ void check_ply_header(const std::string& path) {
         fail(at + "format \"" + f +
              "\", expected ascii, binary_little_endian or binary_big_endian");
       binary = f != "ascii";
+      big_endian = f == "binary_big_endian";
     } else if (word == "element") {
       Element e;
       e.line = line_no;
@@ -94,6 +183,7 @@ void check_ply_header(const std::string& path) {
         std::string name;
         words >> count_type >> item_type >> name;
         elements.back().properties.emplace_back(name, "list");
+        elements.back().types.emplace_back(count_type, item_type);
         if (!binary_size(count_type) || !binary_size(item_type))
           fail(at + "a list of \"" + count_type + "\" and \"" + item_type +
                "\", expected PLY scalar types");
@@ -104,6 +194,7 @@ void check_ply_header(const std::string& path) {
         std::string name;
         words >> name;
         elements.back().properties.emplace_back(name, type);
+        elements.back().types.emplace_back(type, "");
         elements.back().min_row_bytes += binary ? std::uint64_t(binary_size(type)) : 2;
       }
     } else if (word == "end_header") {
@@ -140,6 +231,69 @@ void check_ply_header(const std::string& path) {
       fail("element " + e.name + " declares " + std::to_string(e.count) + " rows, which need at " +
            "least " + std::to_string((unsigned long long)need) + " bytes, but the file has " +
            std::to_string(body) + " after its header");
+  }
+  // The lists' lengths are in the body, and CGAL's reader makes room for whatever a list says
+  // (an int32 length of 540 million in a 437-byte file was 2.2 GB, tests/fuzz, fuzz_ply): every
+  // list is walked first, its length held to the bytes left and to the mesh limit.
+  in.clear();
+  in.seekg(std::streamoff(header_bytes));
+  Body b(in, body);
+  const unsigned long long limit = map::input_limits().mesh_elements;
+  std::string token;
+  for (const auto& e : elements) {
+    bool has_list = false;
+    unsigned long long row_bytes = 0;
+    for (const auto& [type, item] : e.types) {
+      has_list = has_list || !item.empty();
+      row_bytes += std::uint64_t(binary_size(type));
+    }
+    if (binary && !has_list) {  // rows of a fixed size
+      if (!b.skip(e.count * row_bytes))
+        fail("element " + e.name + ": the file ends inside its rows");
+      continue;
+    }
+    for (unsigned long long row = 0; row < e.count; ++row)
+      for (std::size_t p = 0; p < e.types.size(); ++p) {
+        const auto& [type, item] = e.types[p];
+        const auto where = [&] {
+          return "element " + e.name + " row " + std::to_string(row) + " property " +
+                 e.properties[p].first;
+        };
+        if (item.empty()) {
+          if (!(binary ? b.skip(std::uint64_t(binary_size(type))) : b.token(token)))
+            fail(where() + ": the file ends, expected more values");
+          continue;
+        }
+        double length = 0;
+        if (binary) {
+          unsigned char bytes[8] = {0};
+          if (!b.read(bytes, binary_size(type)))
+            fail(where() + ": the file ends, expected a list's length");
+          length = binary_count(bytes, binary_size(type), big_endian, type);
+        } else {
+          if (!b.token(token)) fail(where() + ": the file ends, expected a list's length");
+          char* end = nullptr;
+          length = std::strtod(token.c_str(), &end);
+          if (end != token.c_str() + token.size())
+            fail(where() + ": a list's length \"" + token + "\", expected a number");
+        }
+        const int item_bytes = binary ? binary_size(item) : 2;  // an ASCII value and a space
+        if (!(length >= 0) || length != std::floor(length) || length > double(limit) ||
+            length * item_bytes > double(b.left()) + 1)
+          fail(where() + ": a list of " + token_of(length) + " items, expected a whole number " +
+               "of at most " +
+               std::to_string(std::min<unsigned long long>(
+                   limit, (b.left() + 1) / std::uint64_t(item_bytes))) +
+               " (the bytes left and the mesh_elements limit)");
+        const auto n = (unsigned long long)length;
+        if (binary) {
+          if (!b.skip(n * std::uint64_t(item_bytes)))
+            fail(where() + ": the file ends inside a list");
+        } else {
+          for (unsigned long long k = 0; k < n; ++k)
+            if (!b.token(token)) fail(where() + ": the file ends inside a list");
+        }
+      }
   }
 }
 
