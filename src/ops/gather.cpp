@@ -36,6 +36,22 @@ cl::Buffer input(graph::DeviceCall& c, const std::vector<T>& v, bool in_place) {
                     bytes, const_cast<T*>(v.data()));
 }
 
+// A host map the kernels only read, as input() takes an array.
+cl::Buffer input(graph::DeviceCall& c, const map::Map& m, bool in_place) {
+  opencl::fault_point(opencl::FaultSite::allocation, "ops::gather", "clCreateBuffer");
+  c.moved(in_place ? 0 : m.byte_size());
+  return cl::Buffer(c.runtime().context(),
+                    CL_MEM_READ_ONLY | (in_place ? CL_MEM_USE_HOST_PTR : CL_MEM_COPY_HOST_PTR),
+                    m.byte_size(), const_cast<void*>(m.data()));
+}
+
+// Sets a kernel's arguments in order.
+template <class... Args>
+void set_args(cl::Kernel& k, const Args&... args) {
+  cl_uint i = 0;
+  (k.setArg(i++, args), ...);
+}
+
 // A float host map the kernels write: over its memory on a zero-copy device, else a device copy
 // of its starting values (zeros, or a background), read back by finish().
 struct Output {
@@ -92,15 +108,8 @@ void pad(graph::DeviceCall& c, const PadView& plan, const Output& m, int C, int 
   cl::Kernel k = c.runtime().kernel(k_program, "pad_round", options(c));
   for (std::size_t r = 0; r + 1 < round.size(); ++r) {
     const std::size_t first = round[r], n = round[r + 1] - round[r];
-    k.setArg(0, texel);
-    k.setArg(1, begin);
-    k.setArg(2, source);
-    k.setArg(3, m.buffer);
-    k.setArg(4, cl_int(first));
-    k.setArg(5, cl_int(n));
-    k.setArg(6, cl_int(C));
-    k.setArg(7, cl_int(P));
-    k.setArg(8, cl_int(renorm ? 1 : 0));
+    set_args(k, texel, begin, source, m.buffer, cl_int(first), cl_int(n), cl_int(C), cl_int(P),
+             cl_int(renorm ? 1 : 0));
     launch(c, k, n, after);
   }
 }
@@ -155,13 +164,7 @@ void enqueue_gather(graph::DeviceCall& c, const GatherView& t,
   const cl::Buffer texel = input(c, *t.texel, in_place), corner = input(c, *t.corner, in_place),
                    weight = input(c, *t.weight, in_place), n = input(c, normals, in_place);
   cl::Kernel k = c.runtime().kernel(k_program, "gather_normals", options(c));
-  k.setArg(0, texel);
-  k.setArg(1, corner);
-  k.setArg(2, weight);
-  k.setArg(3, n);
-  k.setArg(4, o.buffer);
-  k.setArg(5, cl_int(t.texel->size()));
-  k.setArg(6, cl_int(C));
+  set_args(k, texel, corner, weight, n, o.buffer, cl_int(t.texel->size()), cl_int(C));
   launch(c, k, t.texel->size(), after);
   pad(c, t.pad, o, C, 3, true, in_place, after);
 }
@@ -220,27 +223,15 @@ OwnFrame own_uv_frame(const Target& target, const ResampleView& r, const map::Ma
     {
       const cl::Buffer texel = input(c, *r.texel, in_place), tap = input(c, *r.tap, in_place),
                        fraction = input(c, *r.fraction, in_place);
-      const cl::Buffer atlas =
-          cl::Buffer(c.runtime().context(),
-                     CL_MEM_READ_ONLY | (in_place ? CL_MEM_USE_HOST_PTR : CL_MEM_COPY_HOST_PTR),
-                     atlas_map.byte_size(), const_cast<void*>(atlas_map.data()));
-      c.moved(in_place ? 0 : atlas_map.byte_size());
+      const cl::Buffer atlas = input(c, atlas_map, in_place);
       cl::Kernel k = c.runtime().kernel(k_program, "resample_taps", options(c));
-      k.setArg(0, texel);
-      k.setArg(1, tap);
-      k.setArg(2, fraction);
-      k.setArg(3, atlas);
-      k.setArg(4, normal.buffer);
-      k.setArg(5, cl_int(r.texel->size()));
-      k.setArg(6, cl_int(4));
+      set_args(k, texel, tap, fraction, atlas, normal.buffer, cl_int(r.texel->size()), cl_int(4));
       launch(c, k, r.texel->size(), after);
     }
     pad(c, r.pad, normal, 4, 4, false, in_place, after);
     enqueue_gather(c, own, vertex_normals, large, 4, in_place, after);
     cl::Kernel merge = c.runtime().kernel(k_program, "take_where_uncovered", options(c));
-    merge.setArg(0, normal.buffer);
-    merge.setArg(1, large.buffer);
-    merge.setArg(2, cl_int(f.normal.texel_count()));
+    set_args(merge, normal.buffer, large.buffer, cl_int(f.normal.texel_count()));
     launch(c, merge, f.normal.texel_count(), after);
     const cl::Event a = finish(c, large, after);
     return finish(c, normal, {a});
@@ -282,23 +273,10 @@ map::Map tangent_space_map(const Target& target, const GatherView& t,
                      triangle = input(c, *t.triangle, in_place),
                      weight = input(c, *t.weight, in_place), tg = input(c, tangents, in_place),
                      cn = input(c, corner_normal, in_place), un = input(c, unit_normals, in_place);
-    const cl::Buffer object =
-        cl::Buffer(c.runtime().context(),
-                   CL_MEM_READ_ONLY | (in_place ? CL_MEM_USE_HOST_PTR : CL_MEM_COPY_HOST_PTR),
-                   object_normals.byte_size(), const_cast<void*>(object_normals.data()));
-    c.moved(in_place ? 0 : object_normals.byte_size());
+    const cl::Buffer object = input(c, object_normals, in_place);
     cl::Kernel k = c.runtime().kernel(k_program, "encode_tangent_space", options(c));
-    k.setArg(0, texel);
-    k.setArg(1, triangle);
-    k.setArg(2, weight);
-    k.setArg(3, tg);
-    k.setArg(4, cn);
-    k.setArg(5, un);
-    k.setArg(6, object);
-    k.setArg(7, cl_int(object_normals.channels()));
-    k.setArg(8, ts.buffer);
-    k.setArg(9, cl_int(t.texel->size()));
-    k.setArg(10, cl_int(y_down ? 1 : 0));
+    set_args(k, texel, triangle, weight, tg, cn, un, object, cl_int(object_normals.channels()),
+             ts.buffer, cl_int(t.texel->size()), cl_int(y_down ? 1 : 0));
     launch(c, k, t.texel->size(), after);
     pad(c, t.pad, ts, 4, 4, false, in_place, after);
     return finish(c, ts, after);
