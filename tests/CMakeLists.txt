@@ -188,6 +188,16 @@ if(FURROW_FUZZ)
   add_subdirectory(fuzz)
 endif()
 
+# furrow's MikkTSpace tangents against the reference implementation (npm mikktspace under Node,
+# installed into web/ by tools/install.sh): tests/mikktspace_golden.cpp. Exit 77 (no Node) is a
+# skip, said as one.
+add_executable(furrow_mikktspace_golden mikktspace_golden.cpp)
+target_link_libraries(furrow_mikktspace_golden PRIVATE furrow::furrow furrow_warnings)
+add_test(NAME mesh.mikktspace_reference
+  COMMAND furrow_mikktspace_golden ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/mikktspace_golden)
+set_tests_properties(mesh.mikktspace_reference PROPERTIES SKIP_RETURN_CODE 77
+                     PASS_REGULAR_EXPRESSION "mikktspace reference: ok")
+
 # furrow batch and run: shared setups, the setup cache, chunks, resuming after SIGKILL, SIGTERM,
 # --status, bad manifests (tests/cli_batch.sh).
 add_test(NAME cli.batch

@@ -278,7 +278,9 @@ TEST_CASE("a PLY header is checked before CGAL reads it: order, counts against t
   big.append("\x20\x00\x00\x00", 4);  // 536870912 big-endian
   refused("big_endian.ply", big, "a list of 536870912");
   refused("ascii_list.ply",
-          head + "element vertex 3\n" + xyz + faces + "0 0 0\n1 0 0\n0 1 0\n99999999 0 1 2\n",
+          head + "element vertex 3\n" + xyz +
+              "element face 1\nproperty list int int vertex_indices\nend_header\n" +
+              "0 0 0\n1 0 0\n0 1 0\n99999999 0 1 2\n",
           "a list of 99999999");
   refused("half_list.ply",
           head + "element vertex 3\n" + xyz + faces + "0 0 0\n1 0 0\n0 1 0\n2.5 0 1 2\n",
@@ -287,6 +289,32 @@ TEST_CASE("a PLY header is checked before CGAL reads it: order, counts against t
           head + "element vertex 3\n" + xyz +
               "element face 2\nproperty list uchar int vertex_indices\nend_header\n" + rows,
           "element face row 1 property vertex_indices: the file ends");
+  // CGAL takes line 2 as the format whatever it says: a comment there naming binary had it read
+  // as binary, with an int32 length of 540 million, a file walked here as ASCII (fuzz_ply).
+  std::string comment_first = "ply\ncomment binary_little_endian 1.0\nelement vertex 0\n" + xyz +
+                              "element face 1\nproperty list int int vertex_indices\nend_header\n";
+  comment_first.append(reinterpret_cast<const char*>(&huge), sizeof huge);
+  refused("comment_first.ply", comment_first,
+          "line 2: \"comment binary_little_endian 1.0\", "
+          "expected the format line");
+  refused("two_formats.ply", head + "format binary_little_endian 1.0\n" + xyz,
+          "line 3: a second format line");
+  refused("no_version.ply", "ply\nformat ascii\nelement vertex 0\n" + xyz + "end_header\n",
+          "format ascii has no version");
+  // ASCII values CGAL's `>>` would split or wrap, so that it reads other lengths than the walk.
+  refused("split.ply",
+          head + "element vertex 3\n" + xyz + faces + "0 0 0\n1 0 0\n0 1 1-540024880\n3 0 1 2\n",
+          "element vertex row 2 property z: \"1-540024880\", expected one float value");
+  refused("wrapped.ply",
+          head + "element vertex 3\n" + xyz + faces + "0 0 0\n1 0 0\n0 1 0\n300 0 1 2\n",
+          "a list's length 300, expected a uchar (at most 255)");
+  refused("index.ply",
+          head + "element vertex 3\n" + xyz + faces + "0 0 0\n1 0 0\n0 1 0\n3 0 1 2x\n",
+          "element face row 0 property vertex_indices: \"2x\", expected one int value (a whole "
+          "number from -2147483648 to 2147483647)");
+  write_text(dir.file("exponent.ply"),
+             head + "element vertex 3\n" + xyz + faces + "0 0 0\n1e0 0 0\n0 +1.0 .0\n3 0 1 2\n");
+  CHECK(mesh::read_mesh(dir.file("exponent.ply")).triangles.size() == 1);
   write_text(dir.file("ascii_ok.ply"), head + "element vertex 3\n" + xyz + faces + rows);
   CHECK(mesh::read_mesh(dir.file("ascii_ok.ply")).triangles.size() == 1);
 }

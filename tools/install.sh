@@ -7,6 +7,7 @@
 #     bash tools/install.sh          # a sanitizer build
 #   FURROW_BENCHMARKS=1 bash tools/install.sh   # also the benchmarks (adds OpenCV)
 #   FURROW_SLURM=0 bash tools/install.sh        # without Slurm (its test is then skipped)
+#   FURROW_WEB=0 bash tools/install.sh          # without Node.js and web/'s npm packages
 #   BUILD_DIR=build-clang CMAKE_ARGS="-DCMAKE_CXX_COMPILER=clang++" bash tools/install.sh
 #                                    # a clang build (adds clang; CXX=clang++ works too)
 #   BUILD_DIR=build-clang CMAKE_ARGS="-DCMAKE_CXX_COMPILER=clang++ -DCMAKE_BUILD_TYPE=RelWithDebInfo \
@@ -26,6 +27,13 @@ if [ "${FURROW_BENCHMARKS:-0}" = 1 ]; then packages+=(libopencv-dev); fi
 # The Slurm test (ctest slurm.batch, tools/slurm/local_slurm.sh) starts a single-node Slurm of
 # its own; FURROW_SLURM=0 leaves it out (the test then says it is skipped).
 if [ "${FURROW_SLURM:-1}" = 1 ]; then packages+=(slurm-wlm munge); fi
+# Node.js and npm for web/'s pinned packages (the reference MikkTSpace and the Khronos glTF
+# validator that the tests run, package-lock.json); a Node already on the PATH is used as is.
+# FURROW_WEB=0 leaves them out (the tests that need them then say they are skipped).
+web=${FURROW_WEB:-1}
+if [ "$web" = 1 ] && ! { command -v node && command -v npm; } > /dev/null 2>&1; then
+  packages+=(nodejs npm)
+fi
 # A compiler asked for by name: clang through CXX or CMAKE_CXX_COMPILER in CMAKE_ARGS.
 # (its sanitizer and libFuzzer runtimes, and llvm-symbolizer for readable reports, are only
 # recommended by Debian's clang, which --no-install-recommends leaves out).
@@ -43,6 +51,19 @@ if [ ${#missing[@]} -gt 0 ]; then
   DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -qq --no-install-recommends "${missing[@]}"
 else
   echo "install.sh: all Debian packages present"
+fi
+
+# web/'s packages exactly as the lockfile pins them, installed again only when it changed.
+if [ "$web" = 1 ]; then
+  stamp=web/node_modules/.furrow-lock-sha256
+  want=$(sha256sum web/package-lock.json | cut -d' ' -f1)
+  if [ "$(cat "$stamp" 2>/dev/null)" != "$want" ]; then
+    echo "install.sh: npm ci in web/ (package-lock.json)"
+    npm ci --prefix web --no-audit --no-fund --loglevel=error
+    echo "$want" > "$stamp"
+  else
+    echo "install.sh: web/ packages present"
+  fi
 fi
 
 build_dir=${BUILD_DIR:-build}

@@ -110,6 +110,55 @@ double binary_count(unsigned char* b, int bytes, bool big_endian, const std::str
   return as(double());
 }
 
+// The range of a PLY integer type's values; {0, 0} for a floating type.
+std::pair<double, double> integer_range(const std::string& type) {
+  if (type == "char" || type == "int8") return {-128, 127};
+  if (type == "uchar" || type == "uint8") return {0, 255};
+  if (type == "short" || type == "int16") return {-32768, 32767};
+  if (type == "ushort" || type == "uint16") return {0, 65535};
+  if (type == "int" || type == "int32") return {-2147483648.0, 2147483647.0};
+  if (type == "uint" || type == "uint32") return {0, 4294967295.0};
+  return {0, 0};
+}
+
+// Whether an ASCII token is one whole value of the type, as CGAL's stream reads take it: a
+// decimal integer within the type's range, or a finite decimal number for float and double.
+// CGAL's `>>` stops inside a token such as "1-540024880" and reads the rest as the next value, so
+// a token it would split is refused here, and the walk below sees the values CGAL sees.
+bool ascii_value(const std::string& token, const std::string& type, double& value) {
+  std::size_t i = 0;
+  const auto digits = [&] {
+    const std::size_t from = i;
+    while (i < token.size() && std::isdigit(static_cast<unsigned char>(token[i]))) ++i;
+    return i - from;
+  };
+  if (i < token.size() && (token[i] == '+' || token[i] == '-')) ++i;
+  const auto [low, high] = integer_range(type);
+  const bool integer = low != high;
+  std::size_t whole = digits();
+  if (integer) {
+    if (whole == 0 || i != token.size() || whole > 20) return false;
+  } else {
+    std::size_t fraction = 0;
+    if (i < token.size() && token[i] == '.') {
+      ++i;
+      fraction = digits();
+    }
+    if (whole + fraction == 0) return false;
+    if (i < token.size() && (token[i] == 'e' || token[i] == 'E')) {
+      ++i;
+      if (i < token.size() && (token[i] == '+' || token[i] == '-')) ++i;
+      if (digits() == 0) return false;
+    }
+    if (i != token.size()) return false;
+  }
+  value = std::strtod(token.c_str(), nullptr);
+  if (!std::isfinite(value)) return false;
+  if (integer) return value >= low && value <= high;
+  if (type == "float" || type == "float32") return std::fabs(value) <= 3.4028234663852886e38;
+  return true;
+}
+
 }  // namespace
 
 void check_ply_header(const std::string& path) {
@@ -145,13 +194,20 @@ void check_ply_header(const std::string& path) {
       if (word != "ply") fail(at + "\"" + line + "\", expected \"ply\"");
       continue;
     }
+    // CGAL's reader takes line 2 as the format line, whatever it says, and ignores a format
+    // line elsewhere: a comment on line 2 naming binary_little_endian made it read as binary a
+    // file walked here as ASCII (tests/fuzz, fuzz_ply). So the format is on line 2, only there.
+    if (line_no == 2 && word != "format")
+      fail(at + "\"" + line + "\", expected the format line (format ascii 1.0) right after ply");
     if (word.empty() || word == "comment" || word == "obj_info") continue;
     if (word == "format") {
-      std::string f;
-      words >> f;
+      if (line_no != 2) fail(at + "a second format line, expected one, on line 2");
+      std::string f, version;
+      words >> f >> version;
       if (f != "ascii" && f != "binary_little_endian" && f != "binary_big_endian")
         fail(at + "format \"" + f +
              "\", expected ascii, binary_little_endian or binary_big_endian");
+      if (version.empty()) fail(at + "format " + f + " has no version, expected one (1.0)");
       binary = f != "ascii";
       big_endian = f == "binary_big_endian";
     } else if (word == "element") {
@@ -259,9 +315,20 @@ void check_ply_header(const std::string& path) {
           return "element " + e.name + " row " + std::to_string(row) + " property " +
                  e.properties[p].first;
         };
+        // An ASCII value that is not one whole value of its type.
+        const auto check_value = [&](const std::string& of) {
+          double v = 0;
+          if (!ascii_value(token, of, v))
+            fail(where() + ": \"" + token + "\", expected one " + of + " value" +
+                 (integer_range(of).first != integer_range(of).second
+                      ? " (a whole number from " + token_of(integer_range(of).first) + " to " +
+                            token_of(integer_range(of).second) + ")"
+                      : " (a finite decimal number)"));
+        };
         if (item.empty()) {
           if (!(binary ? b.skip(std::uint64_t(binary_size(type))) : b.token(token)))
             fail(where() + ": the file ends, expected more values");
+          if (!binary) check_value(type);
           continue;
         }
         double length = 0;
@@ -272,11 +339,15 @@ void check_ply_header(const std::string& path) {
           length = binary_count(bytes, binary_size(type), big_endian, type);
         } else {
           if (!b.token(token)) fail(where() + ": the file ends, expected a list's length");
-          char* end = nullptr;
-          length = std::strtod(token.c_str(), &end);
-          if (end != token.c_str() + token.size())
+          // Read as a number of any kind, so that "2.5" is named as a length that is not whole.
+          if (!ascii_value(token, "double", length))
             fail(where() + ": a list's length \"" + token + "\", expected a number");
         }
+        // CGAL casts a length to its count type: 300 as uchar is 44, a list it would read short.
+        const auto [low, high] = integer_range(type);
+        if (low != high && !(length >= low && length <= high))
+          fail(where() + ": a list's length " + token_of(length) + ", expected a " + type +
+               " (at most " + token_of(high) + ")");
         const int item_bytes = binary ? binary_size(item) : 2;  // an ASCII value and a space
         if (!(length >= 0) || length != std::floor(length) || length > double(limit) ||
             length * item_bytes > double(b.left()) + 1)
@@ -290,8 +361,10 @@ void check_ply_header(const std::string& path) {
           if (!b.skip(n * std::uint64_t(item_bytes)))
             fail(where() + ": the file ends inside a list");
         } else {
-          for (unsigned long long k = 0; k < n; ++k)
+          for (unsigned long long k = 0; k < n; ++k) {
             if (!b.token(token)) fail(where() + ": the file ends inside a list");
+            check_value(item);
+          }
         }
       }
   }

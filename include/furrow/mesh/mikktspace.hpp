@@ -1,17 +1,25 @@
 // Tangent frames as MikkTSpace defines them (Mikkelsen, "Simulation of wrinkled surfaces
 // revisited", 2008; the reference implementation mikktspace.c that Blender, xNormal, Substance
 // and the glTF specification use), so that a tangent-space normal map furrow writes decodes to
-// the same normals in those tools. No Debian package ships it; this follows the published
-// algorithm with its default settings (angular threshold 180 degrees):
+// the same normals in those tools. No Debian package ships it; this follows the reference's
+// steps with its default settings (angular threshold 180 degrees), on triangles:
 //
-//  1. per triangle, the UV-gradient tangent vOs and bitangent vOt, and whether its UV mapping
-//     preserves orientation (signed UV area > 0);
-//  2. corners are welded by (vertex, UV, normal); at each welded vertex the triangles that share
-//     it are grouped by connectivity through edges whose triangles have the same orientation;
-//  3. each corner's tangent is the sum over its group of the triangles' tangents projected into
-//     the corner normal's plane, normalized, each weighted by the triangle's corner angle (also
-//     measured in that plane), then normalized; the sign is +1 for orientation-preserving
-//     groups, -1 for mirrored ones.
+//  1. corners are welded by value (the same position, normal and UV), and a triangle with two
+//     corners at one position is degenerate and set aside;
+//  2. per triangle, the UV-gradient tangent vOs and bitangent vOt, whether its UV mapping
+//     preserves orientation (signed UV area > 0), and whether it has no UV area or derivative
+//     (then it joins whatever group reaches it first, taking that group's orientation);
+//  3. at each welded vertex, groups of triangles joined through the edges at it (edges walked in
+//     opposite directions, each paired once) while their orientations match;
+//  4. each corner's tangent is the angle-weighted sum over its group of the triangles' tangents
+//     projected into the vertex normal's plane, normalized; the sign is +1 for
+//     orientation-preserving groups, -1 for mirrored ones. A degenerate triangle's corner copies
+//     the first good corner at its welded vertex; a corner no group reaches keeps the
+//     reference's (1, 0, 0) with sign -1.
+//
+// Checked against the reference (npm mikktspace, a WebAssembly build of it) on grids, a mirrored
+// seam, degenerate triangles, a UV sphere and the shared faces: within 0.01 degrees, the same
+// signs (ctest mesh.mikktspace_reference, tests/mikktspace_golden.cpp).
 //
 // Decoding (a renderer's pixel shader, per pixel, vectors interpolated, not renormalized):
 //   B = sign * cross(N, T);  n = normalize(t.x * T + t.y * B + t.z * N)
@@ -30,9 +38,8 @@ namespace furrow::mesh {
 using Tangent = std::array<double, 4>;
 
 // One tangent per triangle corner (tangents[3 * t + c]). The mesh needs UVs and per-corner
-// normals (the normals a renderer shades with; use the ones written with the mesh). Triangles
-// with no UV area take the tangent of another corner at their vertex, else any tangent
-// perpendicular to the normal.
+// normals (the normals a renderer shades with; use the ones written with the mesh), which are
+// normalized first.
 std::vector<Tangent> mikktspace_tangents(const Mesh& mesh);
 
 }  // namespace furrow::mesh
