@@ -31,6 +31,7 @@ add_executable(furrow_tests
   test_exr_row_reader.cpp
   test_exr_tile_writer.cpp
   test_mesh_io.cpp
+  test_gltf_writer.cpp
   test_face_template.cpp
   test_template_coverage.cpp
   test_correspondence.cpp
@@ -51,7 +52,7 @@ add_executable(furrow_tests
   test_input_limits.cpp
   test_fault_injection.cpp
 )
-target_link_libraries(furrow_tests PRIVATE furrow::furrow doctest::doctest furrow_warnings
+target_link_libraries(furrow_tests PRIVATE furrow::furrow doctest::doctest furrow_warnings TinyGLTF::TinyGLTF
                       OpenEXR::OpenEXR PNG::PNG nlohmann_json::nlohmann_json)
 target_compile_definitions(furrow_tests PRIVATE
   FURROW_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
