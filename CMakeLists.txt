@@ -166,7 +166,7 @@ furrow_layer(pipeline
           src/pipeline/face_placement.cpp src/pipeline/sequence_input.cpp src/pipeline/render.cpp
           src/pipeline/examples.cpp src/pipeline/large_scale.cpp src/pipeline/job.cpp src/pipeline/run_job.cpp
           src/pipeline/evaluation.cpp src/pipeline/demo.cpp src/pipeline/sculpt_evaluation.cpp
-          src/pipeline/baked_maps_files.cpp src/pipeline/frame_record.cpp src/pipeline/job_fingerprint.cpp src/pipeline/setup_cache.cpp src/pipeline/batch.cpp src/pipeline/binding_file.cpp
+          src/pipeline/baked_maps_files.cpp src/pipeline/frame_record.cpp src/pipeline/job_fingerprint.cpp src/pipeline/setup_cache.cpp src/pipeline/batch.cpp src/pipeline/binding_file.cpp src/pipeline/engine_pack.cpp
   PUBLIC_DEPS furrow_ops furrow_mesh
   PRIVATE_DEPS nlohmann_json::nlohmann_json)
 target_compile_definitions(furrow_pipeline PRIVATE FURROW_VERSION="${PROJECT_VERSION}")

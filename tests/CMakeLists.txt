@@ -199,6 +199,15 @@ add_test(NAME mesh.mikktspace_reference
 set_tests_properties(mesh.mikktspace_reference PROPERTIES SKIP_RETURN_CODE 77
                      PASS_REGULAR_EXPRESSION "mikktspace reference: ok")
 
+# furrow export: the engine pack, its grouping and real-time-vs-exact measure, its glTF through the
+# Khronos validator, its error paths (tests/cli_export.sh).
+add_test(NAME cli.export
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_export.sh $<TARGET_FILE:furrow_cli>
+          ${PROJECT_SOURCE_DIR}/../shared/data ${CMAKE_CURRENT_BINARY_DIR}/cli_export
+          ${PROJECT_SOURCE_DIR})
+set_tests_properties(cli.export PROPERTIES PASS_REGULAR_EXPRESSION "cli export: ok|skipped"
+                     ENVIRONMENT "${FURROW_TEST_ENV}" TIMEOUT 600)
+
 # furrow batch and run: shared setups, the setup cache, chunks, resuming after SIGKILL, SIGTERM,
 # --status, bad manifests (tests/cli_batch.sh).
 add_test(NAME cli.batch

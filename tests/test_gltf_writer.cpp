@@ -24,7 +24,7 @@ mesh::GltfScene grid_scene() {
   mesh::Mesh& m = s.mesh;
   // The seam: triangles right of x = 0 use copies of their UVs, shifted.
   const auto base = std::uint32_t(m.uvs.size());
-  for (std::size_t i = 0; i < base; ++i) m.uvs.push_back({m.uvs[i][0] + 0.01, m.uvs[i][1]});
+  for (std::size_t i = 0; i < base; ++i) m.uvs.push_back({m.uvs[i][0] - 0.01, m.uvs[i][1]});
   for (std::size_t t = 0; t < m.triangles.size(); ++t) {
     double cx = 0;
     for (auto v : m.triangles[t]) cx += m.positions[v][0] / 3;
@@ -52,8 +52,20 @@ mesh::GltfScene grid_scene() {
   s.animation_name = "take";
   s.times = {0.0, 1.0 / 30, 2.0 / 30};
   s.weights = {{0, 0}, {1, 0.5f}, {0.25f, 1}};
-  s.normal_texture_uri = "normal.png";
+  s.normal_textures[1001] = "normal.png";
   return s;
+}
+
+// The .glb as tinygltf reads it (its texture, a file beside it, not loaded).
+tinygltf::Model load_glb(const std::string& path) {
+  tinygltf::Model model;
+  tinygltf::TinyGLTF loader;
+  std::string err, warn;
+  loader.SetImageLoader([](tinygltf::Image*, const int, std::string*, std::string*, int, int,
+                           const unsigned char*, int, void*) { return true; },
+                        nullptr);
+  REQUIRE_MESSAGE(loader.LoadBinaryFromFile(&model, &err, &warn, path), err);
+  return model;
 }
 
 template <class T>
@@ -75,13 +87,7 @@ TEST_CASE("glTF out: morph targets with their names, the animation, tangents, a 
   const mesh::GltfScene s = grid_scene();
   mesh::write_glb(dir.file("grid.glb"), s, "the grid");
 
-  tinygltf::Model model;
-  tinygltf::TinyGLTF loader;
-  std::string err, warn;
-  loader.SetImageLoader([](tinygltf::Image*, const int, std::string*, std::string*, int, int,
-                           const unsigned char*, int, void*) { return true; },
-                        nullptr);
-  REQUIRE_MESSAGE(loader.LoadBinaryFromFile(&model, &err, &warn, dir.file("grid.glb")), err);
+  const tinygltf::Model model = load_glb(dir.file("grid.glb"));
   REQUIRE(model.meshes.size() == 1);
   const auto& prim = model.meshes[0].primitives[0];
   // 25 positions, the 5 of the seam column split in two: 30 vertices.
@@ -137,6 +143,30 @@ TEST_CASE("glTF out: morph targets with their names, the animation, tangents, a 
         doctest::Approx(s.mesh.uvs[s.mesh.triangle_uvs[0][0]][1]).epsilon(1e-6));
 }
 
+TEST_CASE("glTF out: a UDIM layout is a primitive per tile, its UVs in 0-1, its own material") {
+  test::ScratchDir dir;
+  mesh::GltfScene s = grid_scene();
+  // The seam's right half moves to tile 1002 (u + 1).
+  for (std::size_t i = 25; i < s.mesh.uvs.size(); ++i) s.mesh.uvs[i][0] += 1;
+  s.tangents = mesh::mikktspace_tangents(s.mesh);
+  mesh::write_glb(dir.file("udim.glb"), s, "the grid");
+  const tinygltf::Model model = load_glb(dir.file("udim.glb"));
+  const auto& prims = model.meshes[0].primitives;
+  REQUIRE(prims.size() == 2);
+  std::size_t triangles = 0;
+  for (const auto& p : prims) {
+    triangles += model.accessors[std::size_t(p.indices)].count / 3;
+    CHECK(p.targets.size() == 2);
+    for (float u : accessor_values<float>(model, p.attributes.at("TEXCOORD_0"))) {
+      CHECK(u >= -1e-6f);
+      CHECK(u <= 1 + 1e-6f);
+    }
+  }
+  CHECK(triangles == s.mesh.triangles.size());
+  CHECK(model.materials[std::size_t(prims[0].material)].normalTexture.index == 0);
+  CHECK(model.materials[std::size_t(prims[1].material)].normalTexture.index == -1);
+}
+
 TEST_CASE("glTF out: a scene that disagrees with itself is refused, nothing written") {
   test::ScratchDir dir;
   const auto refused = [&](mesh::GltfScene s, const char* part) {
@@ -159,7 +189,7 @@ TEST_CASE("glTF out: a scene that disagrees with itself is refused, nothing writ
   s.weights[1].push_back(1);
   refused(s, "animation key 1 has 3 weights, expected one per morph target (2)");
   s = grid_scene();
-  s.normal_texture_uri = "../normal.png";
+  s.normal_textures[1001] = "../normal.png";
   refused(s, "expected a file name beside it");
   s = grid_scene();
   s.tangents.pop_back();

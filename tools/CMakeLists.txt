@@ -19,6 +19,7 @@ add_executable(furrow_cli
   furrow/transfer_inputs.cpp
   furrow/sequence_source.cpp
   furrow/cmd_run.cpp
+  furrow/cmd_export.cpp
   furrow/cmd_batch.cpp
   furrow/cmd_cache.cpp
   furrow/cmd_preview.cpp

@@ -103,7 +103,7 @@ void write_glb(const std::string& path, const GltfScene& s, const std::string& w
   if (!s.tangents.empty() && s.tangents.size() != 3 * m.triangles.size())
     fail(std::to_string(s.tangents.size()) + " tangents, expected one per corner (" +
          std::to_string(3 * m.triangles.size()) + ")");
-  if ((!s.tangents.empty() || !s.normal_texture_uri.empty()) && !m.has_uvs())
+  if ((!s.tangents.empty() || !s.normal_textures.empty()) && !m.has_uvs())
     fail("tangents or a normal texture without UVs, expected the mesh's UVs");
   if (!s.tangents.empty() && !m.has_normals())
     fail("tangents without normals, expected the normals they were made for");
@@ -118,54 +118,77 @@ void write_glb(const std::string& path, const GltfScene& s, const std::string& w
       fail("animation time " + std::to_string(s.times[k]) + " at key " + std::to_string(k) +
            ", expected increasing finite seconds");
   }
-  if (s.normal_texture_uri.find('/') != std::string::npos ||
-      s.normal_texture_uri.find('\\') != std::string::npos)
-    fail("the normal texture \"" + s.normal_texture_uri + "\", expected a file name beside it");
 
-  // glTF vertices: one per distinct (position, UV, normal, tangent) of the corners.
-  struct Source {
-    std::uint32_t position, uv, normal;
-    std::size_t corner;
-  };
-  std::vector<Source> sources;
-  std::vector<std::uint32_t> indices(3 * m.triangles.size());
-  {
-    using Key = std::tuple<std::uint32_t, std::uint32_t, std::uint32_t, std::array<double, 4>>;
-    std::map<Key, std::uint32_t> vertex_of;
-    for (std::size_t c = 0; c < indices.size(); ++c) {
-      const std::size_t t = c / 3, k = c % 3;
-      const std::uint32_t p = m.triangles[t][k];
-      const std::uint32_t uv = m.has_uvs() ? m.triangle_uvs[t][k] : 0;
-      const std::uint32_t n = m.has_normals() ? m.triangle_normals[t][k] : 0;
-      const std::array<double, 4> tangent =
-          s.tangents.empty() ? std::array<double, 4>{0, 0, 0, 0} : s.tangents[c];
-      const auto [it, added] =
-          vertex_of.emplace(Key{p, uv, n, tangent}, std::uint32_t(sources.size()));
-      if (added) sources.push_back({p, uv, n, c});
-      indices[c] = it->second;
-    }
-  }
   const auto face_normal = [&](std::size_t t) {
     const auto& tri = m.triangles[t];
     return unit_or(
         cross(m.positions[tri[1]] - m.positions[tri[0]], m.positions[tri[2]] - m.positions[tri[0]]),
         {0, 0, 1});
   };
+  // The triangles by UDIM tile (their UV centroid's), each tile a primitive whose UVs are moved
+  // into 0-1, as glTF has no tiles: a texture per tile, as the UDIM files are.
+  std::map<int, std::vector<std::size_t>> by_tile;
+  for (std::size_t t = 0; t < m.triangles.size(); ++t) {
+    int tile = 1001;
+    if (m.has_uvs()) {
+      double cu = 0, cv = 0;
+      for (int k = 0; k < 3; ++k) {
+        cu += m.uvs[m.triangle_uvs[t][std::size_t(k)]][0] / 3;
+        cv += m.uvs[m.triangle_uvs[t][std::size_t(k)]][1] / 3;
+      }
+      const int tu = int(std::floor(cu)), tv = int(std::floor(cv));
+      tile = tu >= 0 && tu < 10 && tv >= 0 ? 1001 + tu + 10 * tv : 1001;
+    }
+    by_tile[tile].push_back(t);
+  }
+  for (const auto& [tile, uri] : s.normal_textures)
+    if (uri.empty() || uri.find('/') != std::string::npos || uri.find('\\') != std::string::npos ||
+        uri.find("..") != std::string::npos)
+      fail("the normal texture \"" + uri + "\" of tile " + std::to_string(tile) +
+           ", expected a file name beside it");
 
   tinygltf::Model model;
   model.asset.version = "2.0";
   model.asset.generator = "furrow";
   BufferBuilder buffer(model);
-  tinygltf::Primitive primitive;
-  primitive.mode = TINYGLTF_MODE_TRIANGLES;
-  {
+  tinygltf::Mesh mesh;
+  mesh.name = s.name;
+  for (const auto& [tile, triangles] : by_tile) {
+    const double du = double((tile - 1001) % 10), dv = double((tile - 1001) / 10);
+    // glTF vertices: one per distinct (position, UV, normal, tangent) of the tile's corners.
+    struct Source {
+      std::uint32_t position, uv, normal;
+      std::size_t corner;
+    };
+    std::vector<Source> sources;
+    std::vector<std::uint32_t> indices;
+    indices.reserve(3 * triangles.size());
+    {
+      using Key = std::tuple<std::uint32_t, std::uint32_t, std::uint32_t, std::array<double, 4>>;
+      std::map<Key, std::uint32_t> vertex_of;
+      for (std::size_t t : triangles)
+        for (std::size_t k = 0; k < 3; ++k) {
+          const std::size_t c = 3 * t + k;
+          const std::uint32_t p = m.triangles[t][k];
+          const std::uint32_t uv = m.has_uvs() ? m.triangle_uvs[t][k] : 0;
+          const std::uint32_t n = m.has_normals() ? m.triangle_normals[t][k] : 0;
+          const std::array<double, 4> tangent =
+              s.tangents.empty() ? std::array<double, 4>{0, 0, 0, 0} : s.tangents[c];
+          const auto [it, added] =
+              vertex_of.emplace(Key{p, uv, n, tangent}, std::uint32_t(sources.size()));
+          if (added) sources.push_back({p, uv, n, c});
+          indices.push_back(it->second);
+        }
+    }
+    tinygltf::Primitive primitive;
+    primitive.mode = TINYGLTF_MODE_TRIANGLES;
     std::vector<float> positions, normals, uvs, tangents;
     for (const Source& v : sources) {
       push(positions, m.positions[v.position]);
       if (m.has_normals()) push(normals, unit_or(m.normals[v.normal], face_normal(v.corner / 3)));
       if (m.has_uvs()) {
-        uvs.push_back(float(m.uvs[v.uv][0]));
-        uvs.push_back(float(1.0 - m.uvs[v.uv][1]));
+        uvs.push_back(float(m.uvs[v.uv][0] - du));
+        uvs.push_back(float(1.0 - (m.uvs[v.uv][1] - dv)));
       }
       if (!s.tangents.empty()) {
         const auto& tg = s.tangents[v.corner];
@@ -182,49 +205,50 @@ void write_glb(const std::string& path, const GltfScene& s, const std::string& w
       primitive.attributes["TANGENT"] =
           buffer.add(tangents, 4, TINYGLTF_TARGET_ARRAY_BUFFER, false);
     primitive.indices = buffer.add(indices, 1, TINYGLTF_TARGET_ELEMENT_ARRAY_BUFFER, false);
-  }
-  for (std::size_t t = 0; t < targets; ++t) {
-    std::vector<float> dp, dn;
-    for (const Source& v : sources) {
-      push(dp, s.target_positions[t][v.position] - m.positions[v.position]);
-      if (!s.target_normals.empty() && m.has_normals()) {
-        const Vec3 base = unit_or(m.normals[v.normal], face_normal(v.corner / 3));
-        push(dn, unit_or(s.target_normals[t][v.normal], base) - base);
+    for (std::size_t t = 0; t < targets; ++t) {
+      std::vector<float> dp, dn;
+      for (const Source& v : sources) {
+        push(dp, s.target_positions[t][v.position] - m.positions[v.position]);
+        if (!s.target_normals.empty() && m.has_normals()) {
+          const Vec3 base = unit_or(m.normals[v.normal], face_normal(v.corner / 3));
+          push(dn, unit_or(s.target_normals[t][v.normal], base) - base);
+        }
       }
+      std::map<std::string, int> target;
+      target["POSITION"] = buffer.add(dp, 3, TINYGLTF_TARGET_ARRAY_BUFFER, true);
+      if (!dn.empty()) target["NORMAL"] = buffer.add(dn, 3, TINYGLTF_TARGET_ARRAY_BUFFER, false);
+      primitive.targets.push_back(std::move(target));
     }
-    std::map<std::string, int> target;
-    target["POSITION"] = buffer.add(dp, 3, TINYGLTF_TARGET_ARRAY_BUFFER, true);
-    if (!dn.empty()) target["NORMAL"] = buffer.add(dn, 3, TINYGLTF_TARGET_ARRAY_BUFFER, false);
-    primitive.targets.push_back(std::move(target));
-  }
 
-  if (!s.normal_texture_uri.empty()) {
-    tinygltf::Image image;
-    image.uri = s.normal_texture_uri;
-    image.mimeType = "image/png";
-    model.images.push_back(image);
-    tinygltf::Sampler sampler;
-    sampler.magFilter = TINYGLTF_TEXTURE_FILTER_LINEAR;
-    sampler.minFilter = TINYGLTF_TEXTURE_FILTER_LINEAR_MIPMAP_LINEAR;
-    sampler.wrapS = sampler.wrapT = TINYGLTF_TEXTURE_WRAP_CLAMP_TO_EDGE;
-    model.samplers.push_back(sampler);
-    tinygltf::Texture texture;
-    texture.source = 0;
-    texture.sampler = 0;
-    model.textures.push_back(texture);
+    // The tile's material: its normal texture where it has one.
+    tinygltf::Material material;
+    material.name = "tile " + std::to_string(tile);
+    material.pbrMetallicRoughness.baseColorFactor = {0.80, 0.62, 0.55, 1.0};
+    material.pbrMetallicRoughness.metallicFactor = 0.0;
+    material.pbrMetallicRoughness.roughnessFactor = 0.55;
+    const auto texture = s.normal_textures.find(tile);
+    if (texture != s.normal_textures.end()) {
+      if (model.samplers.empty()) {
+        tinygltf::Sampler sampler;
+        sampler.magFilter = TINYGLTF_TEXTURE_FILTER_LINEAR;
+        sampler.minFilter = TINYGLTF_TEXTURE_FILTER_LINEAR_MIPMAP_LINEAR;
+        sampler.wrapS = sampler.wrapT = TINYGLTF_TEXTURE_WRAP_CLAMP_TO_EDGE;
+        model.samplers.push_back(sampler);
+      }
+      tinygltf::Image image;
+      image.uri = texture->second;
+      image.mimeType = "image/png";
+      model.images.push_back(image);
+      tinygltf::Texture tex;
+      tex.source = int(model.images.size()) - 1;
+      tex.sampler = 0;
+      model.textures.push_back(tex);
+      material.normalTexture.index = int(model.textures.size()) - 1;
+    }
+    model.materials.push_back(material);
+    primitive.material = int(model.materials.size()) - 1;
+    mesh.primitives.push_back(std::move(primitive));
   }
-  tinygltf::Material material;
-  material.name = "skin";
-  material.pbrMetallicRoughness.baseColorFactor = {0.80, 0.62, 0.55, 1.0};
-  material.pbrMetallicRoughness.metallicFactor = 0.0;
-  material.pbrMetallicRoughness.roughnessFactor = 0.55;
-  if (!s.normal_texture_uri.empty()) material.normalTexture.index = 0;
-  model.materials.push_back(material);
-  primitive.material = 0;
-
-  tinygltf::Mesh mesh;
-  mesh.name = s.name;
-  mesh.primitives.push_back(std::move(primitive));
   if (targets > 0) {
     mesh.weights.assign(targets, 0.0);
     tinygltf::Value::Array names;

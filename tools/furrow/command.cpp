@@ -21,6 +21,10 @@ const std::vector<Command>& commands() {
        "detail maps + target + a sequence (keyframes, weight curves, a capture) -> frames",
        cmd_animate},
       {"run", "a job file (JSON): meshes or detail maps -> frames, the whole chain", cmd_run},
+      {"export",
+       "a job file -> an engine pack: wrinkle maps, region masks, glTF with morph targets and "
+       "the take",
+       cmd_export},
       {"batch", "a manifest of many takes: shared setups, resumable frames, chunks (Slurm)",
        cmd_batch},
       {"cache", "the setup cache: what it holds, and pruning it to its size", cmd_cache},

@@ -3,7 +3,9 @@
 // material whose normal texture is a file beside the .glb.
 //
 // glTF carries attributes per vertex, so furrow's per-corner UVs, normals and tangents split a
-// position where they differ (a UV seam, a mirrored tangent). UVs are written with glTF's
+// position where they differ (a UV seam, a mirrored tangent). glTF has no UDIM tiles: each tile
+// the triangles' UVs fall in (by their centroid) is a primitive of its own, its UVs moved into
+// 0-1 and its material naming that tile's normal map. UVs are written with glTF's
 // origin at the top left (v = 1 - v of furrow's OBJ convention), which is where furrow's maps
 // have their row 0, so a furrow map is the texture as it is. The tangents are those the maps are
 // encoded against (mikktspace_tangents on furrow's own UVs), written as they are: furrow's
@@ -11,6 +13,7 @@
 // glTF's +Y of a normal texture (mikktspace.hpp "Decoding").
 #pragma once
 
+#include <map>
 #include <string>
 #include <vector>
 
@@ -39,8 +42,9 @@ struct GltfScene {
   std::vector<double> times;
   std::vector<std::vector<float>> weights;
 
-  // The base normal map, a tangent-space PNG beside the .glb (its name, no folders); empty: none.
-  std::string normal_texture_uri;
+  // The normal maps, tangent-space PNGs beside the .glb (their names, no folders), by UDIM tile
+  // (1001: UVs 0-1, 1002: u 1-2, 1011: v 1-2); a tile without one has none.
+  std::map<int, std::string> normal_textures;
 };
 
 // Writes `path` (.glb) through a temporary file renamed into place. Throws InputError when the

@@ -1,0 +1,472 @@
+#include "furrow/pipeline/engine_pack.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <iomanip>
+#include <nlohmann/json.hpp>
+#include <numeric>
+#include <set>
+#include <sstream>
+
+#include "furrow/error.hpp"
+#include "furrow/map/atomic_file.hpp"
+#include "furrow/map/exr_io.hpp"
+#include "furrow/map/image_io.hpp"
+#include "furrow/mesh/bake.hpp"
+#include "furrow/mesh/gltf_writer.hpp"
+#include "furrow/name_table.hpp"
+#include "furrow/pipeline/frame_output.hpp"
+
+namespace furrow::pipeline {
+namespace fs = std::filesystem;
+namespace {
+
+constexpr double k_degrees = 180.0 / 3.14159265358979323846;
+
+using V3 = std::array<double, 3>;
+
+V3 texel(const map::Map& m, std::size_t i) {
+  const std::size_t c = std::size_t(m.channels());
+  return {m.get(c * i), m.get(c * i + 1), m.get(c * i + 2)};
+}
+
+double angle_degrees(const V3& a, const V3& b) {
+  const double la = std::sqrt(a[0] * a[0] + a[1] * a[1] + a[2] * a[2]);
+  const double lb = std::sqrt(b[0] * b[0] + b[1] * b[1] + b[2] * b[2]);
+  if (!(la > 0) || !(lb > 0)) return 0;
+  const double c = (a[0] * b[0] + a[1] * b[1] + a[2] * b[2]) / (la * lb);
+  return std::acos(std::clamp(c, -1.0, 1.0)) * k_degrees;
+}
+
+// The first three channels of a tangent-space map (its fourth is coverage).
+map::Map first_three(const map::Map& m) {
+  map::Map out(m.width(), m.height(), 3);
+  const std::size_t c = std::size_t(m.channels());
+  for (std::size_t i = 0; i < m.texel_count(); ++i)
+    for (std::size_t k = 0; k < 3; ++k) out.set(3 * i + k, m.get(c * i + k));
+  return out;
+}
+
+// The transfer at `weights` with the own-UV maps at the pack's size, encoded against the bind
+// pose's tangents under the frame's own normals (TangentBasis::bind_pose).
+map::Map encoded_frame(const ops::Target& target, const TransferSetup& setup,
+                       TransferOptions transfer, int size, mesh::GreenAxis green,
+                       const std::vector<mesh::Tangent>& bind_tangents,
+                       const std::vector<float>& weights, const std::string& what) {
+  transfer.own_size = size;
+  transfer.own_uv_map_only = true;
+  const TransferResult r = transfer_frame(target, setup, weights, transfer);
+  if (r.normal_own.empty())
+    throw InputError(
+        "pipeline::make_engine_pack(): the target has no UVs of its own, which an "
+        "engine pack is laid out in");
+  const mesh::Mesh frame = deformed_mesh(setup.target, r.deformed);
+  return mesh::tangent_space_map(frame, bind_tangents, r.normal_own, green, transfer.padding, what,
+                                 &setup.skin);
+}
+
+std::vector<float> one_hot(std::size_t n, std::size_t e) {
+  std::vector<float> w(n, 0.0f);
+  w[e] = 1.0f;
+  return w;
+}
+
+BlendError summarize(std::vector<float>& angles) {
+  BlendError e;
+  e.texels = angles.size();
+  if (angles.empty()) return e;
+  double sum = 0;
+  for (float a : angles) sum += a;
+  e.mean_degrees = sum / double(angles.size());
+  const std::size_t k95 = std::size_t(0.95 * double(angles.size() - 1));
+  std::nth_element(angles.begin(), angles.begin() + std::ptrdiff_t(k95), angles.end());
+  e.p95_degrees = angles[k95];
+  e.max_degrees = *std::max_element(angles.begin(), angles.end());
+  return e;
+}
+
+constexpr auto k_pack_formats = name_table<PackFormat>(
+    "pack format", {{PackFormat::png16, "png"}, {PackFormat::exr_half, "exr"}});
+
+}  // namespace
+
+PackFormat parse_pack_format(const std::string& text) {
+  return k_pack_formats.parse<InputError>(text, "pipeline::parse_pack_format()");
+}
+
+EnginePack make_engine_pack(const ops::Target& target, const TransferSetup& setup,
+                            const TransferOptions& transfer, const EnginePackOptions& options,
+                            const Progress& progress) {
+  const std::string what = "the engine pack of the target";
+  if (!setup.target.has_uvs())
+    throw InputError(
+        "pipeline::make_engine_pack(): the target has no UVs of its own, which an "
+        "engine pack is laid out in");
+  EnginePack pack;
+  pack.green = options.green;
+  pack.size = options.size > 0        ? options.size
+              : transfer.own_size > 0 ? transfer.own_size
+              : !setup.details.empty() ? setup.details[0].size()
+                                       : 1024;
+  pack.bind_tangents = bind_pose_tangents(setup.target);
+  const std::size_t E = setup.names.size();
+  const std::size_t total = E + 2;
+  std::size_t done = 0;
+  const auto step = [&](const std::string& note) {
+    if (progress) progress(++done, total, note);
+  };
+
+  // The base: the target at rest.
+  const map::Map base4 = encoded_frame(target, setup, transfer, pack.size, options.green,
+                                       pack.bind_tangents, std::vector<float>(E, 0.0f), what);
+  pack.base = first_three(base4);
+  step("the base");
+
+  // The region masks, in the own UVs, feathered as the transfer's weights are.
+  mesh::BakeOptions bo;
+  bo.size = pack.size;
+  bo.space = mesh::BakeSpace::own_uvs;
+  bo.padding = transfer.padding;
+  bo.feather = transfer.feather;
+  bo.on_top = &setup.skin;
+  bo.weights = true;
+  mesh::BakedMaps baked = mesh::bake(setup.target_atlas, *setup.face_template, bo, what);
+  pack.region_names = setup.face_template->regions();
+  pack.region_masks = std::move(baked.region_weights);
+  pack.covered = map::Map(pack.size, pack.size, 1);
+  const std::size_t N = pack.base.texel_count();
+  for (std::size_t i = 0; i < N; ++i) {
+    float in_regions = 0;
+    for (const auto& m : pack.region_masks) in_regions += m.get(i);
+    const bool skin = baked.support.get(i) > 0.5f && base4.get(4 * i + 3) > 0.5f;
+    pack.covered.set(i, skin && in_regions > 0 ? 1.0f : 0.0f);
+  }
+  // The face in the 0-1 tile (UDIM 1001), where furrow's own-UV maps lie; the head's other
+  // tiles (the back of the head, eyes, teeth) are beyond the atlas and carry no detail.
+  if (std::none_of(pack.covered.f32(), pack.covered.f32() + N, [](float v) { return v > 0; }))
+    throw InputError("pipeline::make_engine_pack(): the target's face covers no texel of the 0-1 "
+                     "UV tile (UDIM 1001), expected its face there, where furrow's own-UV maps "
+                     "lie");
+  step("the region masks");
+
+  // Each expression alone at full weight; its wrinkles; the regions that hold them.
+  std::vector<map::Map> full(E);
+  const std::size_t R = pack.region_names.size();
+  for (std::size_t e = 0; e < E; ++e) {
+    full[e] = first_three(encoded_frame(target, setup, transfer, pack.size, options.green,
+                                        pack.bind_tangents, one_hot(E, e), what));
+    PackedExpression p;
+    p.name = setup.names[e];
+    std::vector<double> in_region(R, 0.0);
+    for (std::size_t i = 0; i < N; ++i) {
+      if (pack.covered.get(i) < 0.5f) continue;
+      if (angle_degrees(texel(full[e], i), texel(pack.base, i)) <= options.wrinkle_degrees)
+        continue;
+      ++p.wrinkle_texels;
+      for (std::size_t r = 0; r < R; ++r) in_region[r] += pack.region_masks[r].get(i);
+    }
+    const double all = std::accumulate(in_region.begin(), in_region.end(), 0.0);
+    if (all > 0) {
+      std::vector<std::size_t> order(R);
+      std::iota(order.begin(), order.end(), std::size_t(0));
+      std::stable_sort(order.begin(), order.end(),
+                       [&](std::size_t a, std::size_t b) { return in_region[a] > in_region[b]; });
+      double held = 0;
+      for (std::size_t r : order) {
+        if (held >= options.region_share * all || in_region[r] <= 0) break;
+        p.regions.push_back(int(r));
+        held += in_region[r];
+      }
+      std::sort(p.regions.begin(), p.regions.end());
+      p.held_share = held / all;
+    }
+    pack.expressions.push_back(std::move(p));
+    step(setup.names[e]);
+  }
+
+  // Groups: the expressions with most wrinkles first, each into the first map none of whose
+  // expressions shares a region with it.
+  std::vector<std::size_t> order(E);
+  std::iota(order.begin(), order.end(), std::size_t(0));
+  std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
+    return pack.expressions[a].wrinkle_texels > pack.expressions[b].wrinkle_texels;
+  });
+  std::vector<std::vector<std::uint8_t>> used;  // per map, per region
+  for (std::size_t e : order) {
+    auto& p = pack.expressions[e];
+    if (p.regions.empty()) continue;
+    std::size_t k = 0;
+    for (; k < used.size(); ++k) {
+      bool free = true;
+      for (int r : p.regions) free = free && !used[k][std::size_t(r)];
+      if (free) break;
+    }
+    if (k == used.size()) {
+      used.emplace_back(R, 0);
+      pack.members.emplace_back();
+    }
+    for (int r : p.regions) used[k][std::size_t(r)] = 1;
+    pack.members[k].push_back(e);
+    p.map = int(k);
+  }
+  // Each map: per texel, the member whose masks weigh most there; elsewhere the base.
+  for (const auto& members : pack.members) {
+    map::Map w = pack.base;
+    for (std::size_t i = 0; i < N; ++i) {
+      float best = 0;
+      std::size_t chosen = E;
+      for (std::size_t e : members) {
+        float m = 0;
+        for (int r : pack.expressions[e].regions) m += pack.region_masks[std::size_t(r)].get(i);
+        if (m > best) {
+          best = m;
+          chosen = e;
+        }
+      }
+      if (chosen < E)
+        for (std::size_t c = 0; c < 3; ++c) w.set(3 * i + c, full[chosen].get(3 * i + c));
+    }
+    pack.wrinkle_maps.push_back(std::move(w));
+  }
+  return pack;
+}
+
+map::Map realtime_blend(const EnginePack& pack, const std::vector<float>& weights) {
+  if (weights.size() != pack.expressions.size())
+    throw InputError("pipeline::realtime_blend(): " + std::to_string(weights.size()) +
+                     " weights, expected one per expression (" +
+                     std::to_string(pack.expressions.size()) + ")");
+  map::Map out = pack.base;
+  const std::size_t N = out.texel_count();
+  for (std::size_t i = 0; i < N; ++i) {
+    V3 t = texel(pack.base, i);
+    for (std::size_t e = 0; e < weights.size(); ++e) {
+      const auto& p = pack.expressions[e];
+      if (p.map < 0 || weights[e] == 0) continue;
+      double mask = 0;
+      for (int r : p.regions) mask += pack.region_masks[std::size_t(r)].get(i);
+      const double a = std::clamp(double(weights[e]) * mask, 0.0, 1.0);
+      if (a == 0) continue;
+      const V3 w = texel(pack.wrinkle_maps[std::size_t(p.map)], i), b = texel(pack.base, i);
+      for (std::size_t c = 0; c < 3; ++c) t[c] += a * (w[c] - b[c]);
+    }
+    const double l = std::sqrt(t[0] * t[0] + t[1] * t[1] + t[2] * t[2]);
+    for (std::size_t c = 0; c < 3; ++c) out.set(3 * i + c, float(l > 0 ? t[c] / l : t[c]));
+  }
+  return out;
+}
+
+map::Map exact_tangent_space(const ops::Target& target, const TransferSetup& setup,
+                             const TransferOptions& transfer, const EnginePack& pack,
+                             const std::vector<float>& weights) {
+  return first_three(encoded_frame(target, setup, transfer, pack.size, pack.green,
+                                   pack.bind_tangents, weights, "the exact frame"));
+}
+
+PackEvaluation evaluate_engine_pack(const ops::Target& target, const TransferSetup& setup,
+                                    const TransferOptions& transfer, const EnginePack& pack,
+                                    const EnginePackOptions& options, const Sequence& sequence,
+                                    const std::vector<int>& frames, const Progress& progress) {
+  PackEvaluation ev;
+  std::vector<float> face, wrinkles;
+  for (std::size_t f = 0; f < frames.size(); ++f) {
+    const auto it = std::find(sequence.frames.begin(), sequence.frames.end(), frames[f]);
+    if (it == sequence.frames.end())
+      throw InputError("pipeline::evaluate_engine_pack(): frame " + std::to_string(frames[f]) +
+                       " is not in the take");
+    const auto& w = sequence.weights[std::size_t(it - sequence.frames.begin())];
+    const map::Map exact = exact_tangent_space(target, setup, transfer, pack, w);
+    const map::Map blend = realtime_blend(pack, w);
+    for (std::size_t i = 0; i < exact.texel_count(); ++i) {
+      if (pack.covered.get(i) < 0.5f) continue;
+      const float a = float(angle_degrees(texel(exact, i), texel(blend, i)));
+      face.push_back(a);
+      if (angle_degrees(texel(exact, i), texel(pack.base, i)) > options.wrinkle_degrees)
+        wrinkles.push_back(a);
+    }
+    ev.frames.push_back(frames[f]);
+    if (progress) progress(f + 1, frames.size(), "frame " + std::to_string(frames[f]));
+  }
+  ev.face = summarize(face);
+  ev.wrinkles = summarize(wrinkles);
+  return ev;
+}
+
+std::vector<std::string> write_engine_pack(const std::string& dir, const EnginePack& pack,
+                                           const TransferSetup& setup, const Sequence& sequence,
+                                           const PackEvaluation& evaluation, PackFormat format,
+                                           const std::string& target_name) {
+  std::error_code ec;
+  fs::create_directories(dir, ec);
+  if (!fs::is_directory(dir))
+    throw OutputError("pipeline::write_engine_pack(): cannot create the folder '" + dir + "'");
+  if (!sequence.regions.empty())
+    throw InputError("pipeline::write_engine_pack(): the take weighs regions apart (" +
+                     sequence.source +
+                     "), which a morph-target animation cannot carry, expected one weight per "
+                     "expression and frame");
+  std::vector<std::string> written;
+  const auto path = [&](const std::string& name) { return (fs::path(dir) / name).string(); };
+  // UDIM names (NAME.1001.png): the maps are the skin's tile's.
+  const std::string ext = format == PackFormat::png16 ? ".1001.png" : ".1001.exr";
+  const auto write_normal = [&](const std::string& stem, const map::Map& m) {
+    const std::string file = stem + ext;
+    if (format == PackFormat::png16) {
+      map::write_png(path(file), m, 16, map::Encoding::normal);
+    } else {
+      map::ExrWriteOptions o;
+      o.precision = map::Precision::f16;
+      o.attributes["furrow.space"] = "tangent space, MikkTSpace of the bind pose";
+      map::write_exr(path(file), m, o);
+    }
+    written.push_back(path(file));
+    return file;
+  };
+  const auto write_mask = [&](const std::string& stem, const map::Map& m) {
+    const std::string file = stem + ext;
+    if (format == PackFormat::png16) {
+      map::write_png(path(file), m, 16);
+    } else {
+      map::ExrWriteOptions o;
+      o.precision = map::Precision::f16;
+      map::write_exr(path(file), m, o);
+    }
+    written.push_back(path(file));
+    return file;
+  };
+
+  nlohmann::ordered_json j;
+  j["furrow_pack"] = 1;
+  j["target"] = target_name;
+  j["size"] = pack.size;
+  j["uv_tile"] = 1001;
+  {
+    std::set<int> tiles;
+    for (const auto& uv : setup.target.uvs)
+      tiles.insert(1001 + std::clamp(int(std::floor(uv[0])), 0, 9) +
+                   10 * std::max(0, int(std::floor(uv[1]))));
+    j["target_tiles"] = tiles;
+    j["tiles_note"] =
+        "the maps are tile 1001's, the face's skin; the target's other tiles (its "
+        "other pieces) carry no detail, their maps flat, and are not written";
+  }
+  j["space"] = std::string(
+                   "tangent space against the bind pose's MikkTSpace tangents (the "
+                   "TANGENT of target.glb) under the animated normals, ") +
+               (pack.green == mesh::GreenAxis::y_up ? "y+ (OpenGL, glTF)" : "y- (DirectX)");
+  j["encoding"] = format == PackFormat::png16 ? "16-bit PNG, rgb = (n + 1) / 2; masks grey 0-1"
+                                              : "half EXR, rgb = n; masks one channel 0-1";
+  j["blend"] =
+      "per texel: t = normalize(base + sum over expressions e of clamp(w_e * mask_e, 0, 1) * "
+      "(wrinkle[map_e] - base)), with mask_e the sum of e's masks and w_e its weight this frame";
+  j["base"] = write_normal("base_normal", pack.base);
+  nlohmann::ordered_json maps = nlohmann::ordered_json::array();
+  for (std::size_t k = 0; k < pack.wrinkle_maps.size(); ++k) {
+    nlohmann::ordered_json m;
+    m["file"] = write_normal("wrinkle_" + std::to_string(k), pack.wrinkle_maps[k]);
+    nlohmann::ordered_json names = nlohmann::ordered_json::array();
+    for (std::size_t e : pack.members[k]) names.push_back(pack.expressions[e].name);
+    m["expressions"] = names;
+    maps.push_back(m);
+  }
+  j["maps"] = maps;
+  nlohmann::ordered_json masks = nlohmann::ordered_json::object();
+  std::vector<std::uint8_t> mask_used(pack.region_names.size(), 0);
+  for (const auto& p : pack.expressions)
+    for (int r : p.regions) mask_used[std::size_t(r)] = 1;
+  for (std::size_t r = 0; r < pack.region_names.size(); ++r)
+    if (mask_used[r])
+      masks[pack.region_names[r]] =
+          write_mask("mask_" + pack.region_names[r], pack.region_masks[r]);
+  j["masks"] = masks;
+  nlohmann::ordered_json exprs = nlohmann::ordered_json::array();
+  for (std::size_t e = 0; e < pack.expressions.size(); ++e) {
+    const auto& p = pack.expressions[e];
+    nlohmann::ordered_json x;
+    x["name"] = p.name;
+    x["map"] = p.map;
+    nlohmann::ordered_json rs = nlohmann::ordered_json::array();
+    for (int r : p.regions) rs.push_back(pack.region_names[std::size_t(r)]);
+    x["masks"] = rs;
+    x["morph_target"] = e;
+    x["curve"] = "weights.csv column " + p.name + " (target.glb animation \"take\", morph target " +
+                 std::to_string(e) + ")";
+    x["wrinkle_texels"] = p.wrinkle_texels;
+    x["held_share"] = p.held_share;
+    exprs.push_back(x);
+  }
+  j["expressions"] = exprs;
+
+  // The take's curves.
+  {
+    map::AtomicFile f(path("weights.csv"));
+    {
+      std::ofstream out(f.temp_path());
+      out << "frame,time";
+      for (const auto& p : pack.expressions) out << ',' << p.name;
+      out << '\n' << std::setprecision(9);
+      for (std::size_t i = 0; i < sequence.size(); ++i) {
+        out << sequence.frames[i] << ','
+            << double(sequence.frames[i] - sequence.frames.front()) / sequence.fps;
+        for (float w : sequence.weights[i]) out << ',' << w;
+        out << '\n';
+      }
+      if (!out.flush())
+        throw OutputError("pipeline::write_engine_pack(): cannot write '" + f.temp_path() + "'");
+    }
+    f.commit();
+    written.push_back(path("weights.csv"));
+  }
+
+  // The glTF: the bind pose, its expressions as morph targets, the take as their animation.
+  {
+    mesh::GltfScene s;
+    s.name = target_name;
+    s.mesh = deformed_mesh(setup.target, setup.target.positions);
+    s.tangents = pack.bind_tangents;
+    s.target_names = setup.names;
+    s.target_positions = setup.shapes;
+    for (const auto& shape : setup.shapes)
+      s.target_normals.push_back(deformed_mesh(setup.target, shape).normals);
+    s.animation_name = "take";
+    for (std::size_t i = 0; i < sequence.size(); ++i) {
+      s.times.push_back(double(sequence.frames[i] - sequence.frames.front()) / sequence.fps);
+      s.weights.push_back(sequence.weights[i]);
+    }
+    if (format == PackFormat::png16) s.normal_textures[1001] = j["base"].get<std::string>();
+    mesh::write_glb(path("target.glb"), s, "the export of " + target_name);
+    written.push_back(path("target.glb"));
+    j["gltf"] = "target.glb";
+  }
+  j["animation"] = {{"fps", sequence.fps},
+                    {"frames", sequence.size()},
+                    {"first_frame", sequence.frames.empty() ? 0 : sequence.frames.front()},
+                    {"weights", "weights.csv"}};
+  if (!evaluation.frames.empty()) {
+    const auto err = [](const BlendError& e) {
+      return nlohmann::ordered_json{{"texels", e.texels},
+                                    {"mean_degrees", e.mean_degrees},
+                                    {"p95_degrees", e.p95_degrees},
+                                    {"max_degrees", e.max_degrees}};
+    };
+    j["realtime_vs_exact"] = {{"frames", evaluation.frames},
+                              {"face", err(evaluation.face)},
+                              {"wrinkles", err(evaluation.wrinkles)}};
+  }
+  {
+    map::AtomicFile f(path("pack.json"));
+    {
+      std::ofstream out(f.temp_path());
+      out << j.dump(2) << '\n';
+      if (!out.flush())
+        throw OutputError("pipeline::write_engine_pack(): cannot write '" + f.temp_path() + "'");
+    }
+    f.commit();
+    written.push_back(path("pack.json"));
+  }
+  return written;
+}
+
+}  // namespace furrow::pipeline
