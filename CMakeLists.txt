@@ -158,6 +158,41 @@ if(FURROW_SANITIZE MATCHES "undefined")
   set_source_files_properties(src/mesh/smooth.cpp PROPERTIES COMPILE_OPTIONS -fno-sanitize=bool)
 endif()
 
+# The viewer's page and the three.js modules it imports (furrow view, pipeline/viewer.hpp),
+# embedded from web/ where tools/install.sh installed its npm packages; without them furrow has
+# no viewer and says so.
+set(_three ${CMAKE_CURRENT_SOURCE_DIR}/web/node_modules/three)
+set(FURROW_VIEWER_FILES
+    index.html=${CMAKE_CURRENT_SOURCE_DIR}/web/viewer/index.html
+    viewer.js=${CMAKE_CURRENT_SOURCE_DIR}/web/viewer/viewer.js
+    three.module.js=${_three}/build/three.module.js
+    three.core.js=${_three}/build/three.core.js
+    three.LICENSE.txt=${_three}/LICENSE
+    addons/loaders/GLTFLoader.js=${_three}/examples/jsm/loaders/GLTFLoader.js
+    addons/controls/OrbitControls.js=${_three}/examples/jsm/controls/OrbitControls.js
+    addons/utils/BufferGeometryUtils.js=${_three}/examples/jsm/utils/BufferGeometryUtils.js
+    addons/utils/SkeletonUtils.js=${_three}/examples/jsm/utils/SkeletonUtils.js)
+if(EXISTS ${_three}/build/three.module.js)
+  set(FURROW_VIEWER_CPP ${CMAKE_CURRENT_BINARY_DIR}/generated/viewer_files.cpp)
+  set(_viewer_deps)
+  foreach(_entry IN LISTS FURROW_VIEWER_FILES)
+    string(REGEX REPLACE "^[^=]*=" "" _path "${_entry}")
+    list(APPEND _viewer_deps ${_path})
+  endforeach()
+  string(REPLACE ";" "|" _viewer_arg "${FURROW_VIEWER_FILES}")
+  add_custom_command(
+    OUTPUT ${FURROW_VIEWER_CPP}
+    COMMAND ${CMAKE_COMMAND} -DOUTPUT=${FURROW_VIEWER_CPP} -DFUNCTION=viewer_files
+            -DNAMESPACE=furrow::pipeline "-DFILES=${_viewer_arg}"
+            -P ${CMAKE_CURRENT_SOURCE_DIR}/cmake/embed_files.cmake
+    DEPENDS ${_viewer_deps} ${CMAKE_CURRENT_SOURCE_DIR}/cmake/embed_files.cmake
+    COMMENT "Embedding the viewer and three.js"
+    VERBATIM)
+else()
+  message(STATUS "web/node_modules/three is absent: furrow is built without its viewer")
+  set(FURROW_VIEWER_CPP ${CMAKE_CURRENT_SOURCE_DIR}/src/pipeline/viewer_files_none.cpp)
+endif()
+
 furrow_layer(pipeline
   SOURCES src/pipeline/gather_views.cpp src/pipeline/extract.cpp src/pipeline/detail_file.cpp src/pipeline/extract_files.cpp
           src/pipeline/transfer.cpp src/pipeline/frame_details.cpp
@@ -166,7 +201,7 @@ furrow_layer(pipeline
           src/pipeline/face_placement.cpp src/pipeline/sequence_input.cpp src/pipeline/render.cpp
           src/pipeline/examples.cpp src/pipeline/large_scale.cpp src/pipeline/job.cpp src/pipeline/run_job.cpp
           src/pipeline/evaluation.cpp src/pipeline/demo.cpp src/pipeline/sculpt_evaluation.cpp
-          src/pipeline/baked_maps_files.cpp src/pipeline/frame_record.cpp src/pipeline/job_fingerprint.cpp src/pipeline/setup_cache.cpp src/pipeline/batch.cpp src/pipeline/binding_file.cpp src/pipeline/engine_pack.cpp
+          src/pipeline/baked_maps_files.cpp src/pipeline/frame_record.cpp src/pipeline/job_fingerprint.cpp src/pipeline/setup_cache.cpp src/pipeline/batch.cpp src/pipeline/binding_file.cpp src/pipeline/engine_pack.cpp src/pipeline/viewer.cpp ${FURROW_VIEWER_CPP}
   PUBLIC_DEPS furrow_ops furrow_mesh
   PRIVATE_DEPS nlohmann_json::nlohmann_json)
 target_compile_definitions(furrow_pipeline PRIVATE FURROW_VERSION="${PROJECT_VERSION}")

@@ -208,6 +208,15 @@ add_test(NAME cli.export
 set_tests_properties(cli.export PROPERTIES PASS_REGULAR_EXPRESSION "cli export: ok|skipped"
                      ENVIRONMENT "${FURROW_TEST_ENV}" TIMEOUT 600)
 
+# furrow view in a real browser: Debian's chromium through playwright-core (tests/cli_view.sh,
+# web/test/browser_test.mjs). Exit 77 (no chromium or Node) is a skip, said as one.
+add_test(NAME cli.view
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_view.sh $<TARGET_FILE:furrow_cli>
+          ${PROJECT_SOURCE_DIR}/../shared/data ${CMAKE_CURRENT_BINARY_DIR}/cli_view
+          ${PROJECT_SOURCE_DIR})
+set_tests_properties(cli.view PROPERTIES PASS_REGULAR_EXPRESSION "cli view: ok|skipped"
+                     SKIP_RETURN_CODE 77 ENVIRONMENT "${FURROW_TEST_ENV}" TIMEOUT 600)
+
 # furrow batch and run: shared setups, the setup cache, chunks, resuming after SIGKILL, SIGTERM,
 # --status, bad manifests (tests/cli_batch.sh).
 add_test(NAME cli.batch

@@ -20,6 +20,7 @@ add_executable(furrow_cli
   furrow/sequence_source.cpp
   furrow/cmd_run.cpp
   furrow/cmd_export.cpp
+  furrow/cmd_view.cpp
   furrow/cmd_batch.cpp
   furrow/cmd_cache.cpp
   furrow/cmd_preview.cpp
@@ -35,6 +36,11 @@ set_target_properties(furrow_cli PROPERTIES OUTPUT_NAME furrow)
 target_link_libraries(furrow_cli PRIVATE furrow::furrow Boost::program_options
                       nlohmann_json::nlohmann_json furrow_warnings)
 target_compile_definitions(furrow_cli PRIVATE FURROW_VERSION="${PROJECT_VERSION}")
+# furrow view's server: Debian's cpp-httplib, a library built with its TLS and compression
+# switches, which its pkg-config flags repeat so that the header matches it.
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(CPP_HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
+target_link_libraries(furrow_cli PRIVATE PkgConfig::CPP_HTTPLIB)
 # jemalloc as the command's allocator (tools/furrow/malloc_conf.cpp says why); the sanitizers
 # bring their own.
 if(NOT FURROW_SANITIZE)

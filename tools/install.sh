@@ -21,19 +21,22 @@ packages=(
   ocl-icd-opencl-dev opencl-headers opencl-clhpp-headers pocl-opencl-icd clinfo
   libopenexr-dev libpng-dev libjpeg-dev nlohmann-json3-dev
   libcgal-dev libgmp-dev libmpfr-dev libeigen3-dev libsuitesparse-dev libopenblas-dev libtinyobjloader-dev libtinygltf-dev
-  libboost-program-options-dev doctest-dev libjemalloc-dev libssl-dev
+  libboost-program-options-dev doctest-dev libjemalloc-dev libssl-dev libcpp-httplib-dev
 )
 if [ "${FURROW_BENCHMARKS:-0}" = 1 ]; then packages+=(libopencv-dev); fi
 # The Slurm test (ctest slurm.batch, tools/slurm/local_slurm.sh) starts a single-node Slurm of
 # its own; FURROW_SLURM=0 leaves it out (the test then says it is skipped).
 if [ "${FURROW_SLURM:-1}" = 1 ]; then packages+=(slurm-wlm munge); fi
-# Node.js and npm for web/'s pinned packages (the reference MikkTSpace and the Khronos glTF
-# validator that the tests run, package-lock.json); a Node already on the PATH is used as is.
-# FURROW_WEB=0 leaves them out (the tests that need them then say they are skipped).
+# Node.js and npm for web/'s pinned packages (package-lock.json: the reference MikkTSpace and the
+# Khronos glTF validator that the tests run, three.js that furrow's viewer embeds, playwright-core
+# for its browser test); a Node already on the PATH is used as is. FURROW_WEB=0 leaves them out
+# (the tests that need them then say they are skipped; furrow has no viewer).
+# Debian's chromium for the viewer's browser test (ctest cli.view, headless, WebGL by SwiftShader).
 web=${FURROW_WEB:-1}
 if [ "$web" = 1 ] && ! { command -v node && command -v npm; } > /dev/null 2>&1; then
   packages+=(nodejs npm)
 fi
+if [ "$web" = 1 ]; then packages+=(chromium); fi
 # A compiler asked for by name: clang through CXX or CMAKE_CXX_COMPILER in CMAKE_ARGS.
 # (its sanitizer and libFuzzer runtimes, and llvm-symbolizer for readable reports, are only
 # recommended by Debian's clang, which --no-install-recommends leaves out).

@@ -106,8 +106,8 @@ EnginePack make_engine_pack(const ops::Target& target, const TransferSetup& setu
         "engine pack is laid out in");
   EnginePack pack;
   pack.green = options.green;
-  pack.size = options.size > 0        ? options.size
-              : transfer.own_size > 0 ? transfer.own_size
+  pack.size = options.size > 0         ? options.size
+              : transfer.own_size > 0  ? transfer.own_size
               : !setup.details.empty() ? setup.details[0].size()
                                        : 1024;
   pack.bind_tangents = bind_pose_tangents(setup.target);
@@ -146,9 +146,10 @@ EnginePack make_engine_pack(const ops::Target& target, const TransferSetup& setu
   // The face in the 0-1 tile (UDIM 1001), where furrow's own-UV maps lie; the head's other
   // tiles (the back of the head, eyes, teeth) are beyond the atlas and carry no detail.
   if (std::none_of(pack.covered.f32(), pack.covered.f32() + N, [](float v) { return v > 0; }))
-    throw InputError("pipeline::make_engine_pack(): the target's face covers no texel of the 0-1 "
-                     "UV tile (UDIM 1001), expected its face there, where furrow's own-UV maps "
-                     "lie");
+    throw InputError(
+        "pipeline::make_engine_pack(): the target's face covers no texel of the 0-1 "
+        "UV tile (UDIM 1001), expected its face there, where furrow's own-UV maps "
+        "lie");
   step("the region masks");
 
   // Each expression alone at full weight; its wrinkles; the regions that hold them.
@@ -268,7 +269,8 @@ map::Map exact_tangent_space(const ops::Target& target, const TransferSetup& set
 PackEvaluation evaluate_engine_pack(const ops::Target& target, const TransferSetup& setup,
                                     const TransferOptions& transfer, const EnginePack& pack,
                                     const EnginePackOptions& options, const Sequence& sequence,
-                                    const std::vector<int>& frames, const Progress& progress) {
+                                    const std::vector<int>& frames, const Progress& progress,
+                                    const std::function<void(int, map::Map&&)>& each_exact) {
   PackEvaluation ev;
   std::vector<float> face, wrinkles;
   for (std::size_t f = 0; f < frames.size(); ++f) {
@@ -287,6 +289,7 @@ PackEvaluation evaluate_engine_pack(const ops::Target& target, const TransferSet
         wrinkles.push_back(a);
     }
     ev.frames.push_back(frames[f]);
+    if (each_exact) each_exact(frames[f], map::Map(exact));
     if (progress) progress(f + 1, frames.size(), "frame " + std::to_string(frames[f]));
   }
   ev.face = summarize(face);

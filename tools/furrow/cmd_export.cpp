@@ -5,12 +5,14 @@
 #include <algorithm>
 #include <chrono>
 #include <filesystem>
+#include <map>
 
 #include "cache_options.hpp"
 #include "command.hpp"
 #include "furrow/pipeline/engine_pack.hpp"
 #include "furrow/pipeline/frame_output.hpp"
 #include "furrow/pipeline/run_job.hpp"
+#include "furrow/pipeline/viewer.hpp"
 #include "results.hpp"
 #include "schedule_options.hpp"
 
@@ -128,8 +130,10 @@ int cmd_export(const Args& args) {
     const std::size_t at = n == 1 ? seq.size() / 2 : i * (seq.size() - 1) / (n - 1);
     if (measured.empty() || measured.back() != seq.frames[at]) measured.push_back(seq.frames[at]);
   }
+  std::map<int, map::Map> exact;
   const pipeline::PackEvaluation ev = pipeline::evaluate_engine_pack(
-      target, prepared.setup, job.transfer, pack, pack_options, seq, measured, callbacks.progress);
+      target, prepared.setup, job.transfer, pack, pack_options, seq, measured, callbacks.progress,
+      [&](int frame, map::Map&& m) { exact[frame] = std::move(m); });
   if (!ev.frames.empty())
     callbacks.log("real-time blend against the exact frames on " +
                   std::to_string(ev.frames.size()) + " frame(s): face mean " +
@@ -137,9 +141,16 @@ int cmd_export(const Args& args) {
                   fixed(ev.face.p95_degrees, 3) + " deg; wrinkle texels mean " +
                   fixed(ev.wrinkles.mean_degrees, 3) + " deg, 95th percentile " +
                   fixed(ev.wrinkles.p95_degrees, 3) + " deg");
-  const auto written =
-      pipeline::write_engine_pack(out_dir, pack, prepared.setup, seq, ev, pack_format,
-                                  std::filesystem::path(job.target).stem().string());
+  const std::string target_name = std::filesystem::path(job.target).stem().string();
+  auto written =
+      pipeline::write_engine_pack(out_dir, pack, prepared.setup, seq, ev, pack_format, target_name);
+  std::string no_viewer;
+  const auto viewer = pipeline::write_viewer(out_dir, pack, seq, exact, target_name, no_viewer);
+  written.insert(written.end(), viewer.begin(), viewer.end());
+  if (!no_viewer.empty())
+    callbacks.log("warning: " + no_viewer);
+  else
+    callbacks.log("the viewer: furrow view " + out_dir);
   for (const auto& f : written) results().path(f);
   callbacks.log(
       std::to_string(written.size()) + " files in " + out_dir + "; done in " +

@@ -25,6 +25,8 @@ const std::vector<Command>& commands() {
        "a job file -> an engine pack: wrinkle maps, region masks, glTF with morph targets and "
        "the take",
        cmd_export},
+      {"view", "serve an export's viewer on 127.0.0.1: the target animating with its wrinkles",
+       cmd_view},
       {"batch", "a manifest of many takes: shared setups, resumable frames, chunks (Slurm)",
        cmd_batch},
       {"cache", "the setup cache: what it holds, and pruning it to its size", cmd_cache},

@@ -82,6 +82,7 @@ int cmd_transfer(const Args& args);
 int cmd_animate(const Args& args);
 int cmd_run(const Args& args);
 int cmd_export(const Args& args);
+int cmd_view(const Args& args);
 int cmd_batch(const Args& args);
 int cmd_cache(const Args& args);
 int cmd_preview(const Args& args);

@@ -16,6 +16,7 @@
 // furrow's exact per-frame maps (encoded against the same bind-pose tangents).
 #pragma once
 
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -88,11 +89,13 @@ struct PackEvaluation {
 };
 
 // The real-time blend against the exact frames at `frames` of `sequence` (its frame numbers),
-// the angle between the two tangent-space normals per texel.
+// the angle between the two tangent-space normals per texel. `each_exact` is handed each exact
+// frame (the viewer's proxies).
 PackEvaluation evaluate_engine_pack(const ops::Target& target, const TransferSetup& setup,
                                     const TransferOptions& transfer, const EnginePack& pack,
                                     const EnginePackOptions& options, const Sequence& sequence,
-                                    const std::vector<int>& frames, const Progress& progress = {});
+                                    const std::vector<int>& frames, const Progress& progress = {},
+                                    const std::function<void(int, map::Map&&)>& each_exact = {});
 
 enum class PackFormat { png16, exr_half };
 PackFormat parse_pack_format(const std::string& text);  // "png" or "exr"; InputError else

@@ -27,8 +27,8 @@ std::string setup_fingerprint(const Job& job, const std::string& device);
 
 // What makes a take's frames besides their weights: the setup and the transfer and output
 // options. Not the device nor its numerics: a frame made on any device is the frame within the
-// ops' accuracy bound, so a take resumed on another kind of node keeps what it has, and a login node without
-// the chunks' device can say (`furrow batch --status`) what is complete.
+// ops' accuracy bound, so a take resumed on another kind of node keeps what it has, and a login
+// node without the chunks' device can say (`furrow batch --status`) what is complete.
 std::string take_fingerprint(const Job& job);
 
 // The SHA-256 of a file's content, remembered per path, size and modification time for the

@@ -1,0 +1,57 @@
+#!/usr/bin/env bash
+# ctest cli.view: furrow export writes the viewer beside its pack, furrow view serves it on
+# 127.0.0.1, and Debian's chromium (headless, WebGL by SwiftShader, through playwright-core)
+# loads the page, scrubs, toggles every mode and reads the normals debug view back against
+# furrow's own map (web/test/browser_test.mjs). Skipped (passing) where ../shared/data is absent,
+# exit 77 (a skip) where chromium or Node is.
+set -euo pipefail
+furrow=$1 data=$2 out=$3 src=$4
+ict=$data/ict-facekit
+if [ ! -f "$ict/generic_neutral_mesh.obj" ]; then echo "skipped: $data is not here"; exit 0; fi
+if ! command -v node > /dev/null; then echo "skipped: no Node.js (bash tools/install.sh)"; exit 77; fi
+if [ ! -x "${FURROW_CHROMIUM:-/usr/bin/chromium}" ]; then
+  echo "skipped: no chromium (bash tools/install.sh installs Debian's)"; exit 77
+fi
+rm -rf "$out" && mkdir -p "$out" && cd "$out"
+cp "$src/examples/take.csv" take.csv
+cat > job.json <<JSON
+{
+  "examples": {
+    "neutral": "$ict/generic_neutral_mesh.obj",
+    "landmarks": "$ict/vertex_indices.json",
+    "expressions": {"mouthSmile_L": "$ict/mouthSmile_L.obj", "jawOpen": "$ict/jawOpen.obj",
+                    "browInnerUp_L": "$ict/browInnerUp_L.obj", "browInnerUp_R": "$ict/browInnerUp_R.obj"}
+  },
+  "target": {"mesh": "$ict/identity000.obj",
+             "place_landmarks": {"reference": "$ict/generic_neutral_mesh.obj",
+                                 "reference_landmarks": "$ict/vertex_indices.json"}},
+  "sequence": {"curves": "take.csv", "name_map": "$src/templates/namemaps/arkit52-to-ict-facekit.json"},
+  "frames": "1-100x3",
+  "maps": {"size": 256},
+  "output": {"folder": "run"}
+}
+JSON
+"$furrow" export job.json -o pack --evaluate 3 > export.txt 2> export.err || { cat export.err; exit 1; }
+grep -F "the viewer: furrow view pack" export.err
+for f in index.html viewer.js viewer.json three.module.js three.core.js addons/loaders/GLTFLoader.js; do
+  [ -s "pack/viewer/$f" ] || { echo "pack/viewer/$f is missing"; exit 1; }
+done
+# A folder without a viewer is refused; so is a port out of range.
+set +e
+"$furrow" view run > /dev/null 2> noview.err; rc=$?
+set -e
+[ "$rc" = 3 ] && grep -qF "has no viewer/viewer.json" noview.err
+"$furrow" view pack --port 0 --seconds 240 > url.txt 2> view.err &
+server=$!
+trap 'kill $server 2> /dev/null || true' EXIT
+for _ in $(seq 100); do [ -s url.txt ] && break; sleep 0.1; done
+url=$(head -1 url.txt)
+case $url in http://127.0.0.1:*/viewer/index.html) ;; *) echo "furrow view printed '$url'"; cat view.err; exit 1 ;; esac
+set +e
+node "$src/web/test/browser_test.mjs" "$url" pack viewer.png; rc=$?
+set -e
+kill $server 2> /dev/null || true
+wait $server 2> /dev/null || true
+[ "$rc" = 77 ] && exit 77
+[ "$rc" = 0 ] || exit 1
+echo "cli view: ok"
