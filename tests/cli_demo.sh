@@ -2,7 +2,7 @@
 # ctest cli.demo: furrow demo at a small size completes, writes its report, and furrow beats
 # both baselines (large scale only, raw details) in every expression's wrinkle region, for the
 # coarse and the dense example set, and does not leak the example's aging lines as the raw
-# details do; on the dense set (a scan's meshes) the default path also beats the same path
+# details do; writes its engine pack and viewer (furrow export, furrow view); on the dense set (a scan's meshes) the default path also beats the same path
 # without the large-scale split (docs/method.md 4.1). Needs nothing downloaded.
 set -euo pipefail
 furrow=$1 out=$2
@@ -11,6 +11,9 @@ rm -rf "$out"
 test -s "$out/report.md" && test -s "$out/comparison.png" && test -s "$out/frames/normal.0002.exr"
 test -s "$out/faces/target_neutral.obj" && test -s "$out/faces/example_smile.normal.exr"
 test -s "$out/faces/dense_example_smile.obj"
+# The engine pack of the target person and its viewer beside the report (furrow view).
+test -s "$out/export/pack.json" && test -s "$out/export/target.glb" && test -s "$out/export/weights.csv"
+test -s "$out/export/viewer/viewer.json" && test -s "$out/export/viewer/index.html"
 python3 - "$out/results.jsonl" <<'PY'
 import json, sys
 rows = [json.loads(l) for l in open(sys.argv[1])]

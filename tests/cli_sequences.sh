@@ -64,7 +64,8 @@ assert any(t.startswith("device") for t in tracks.values()), tracks
 PY
 test -s run.trace.png && grep -q "^trace picture: run.trace.png" run.err
 grep -q "drive no expression" run.err                   # one warning for the unmapped columns
-[ "$(grep -c "warning" run.err)" = 1 ]
+grep -q "has UVs in 7 UDIM tiles (1001 to 1007)" run.err  # one for identity000's other tiles
+[ "$(grep -c "warning" run.err)" = 2 ]
 for f in 0001 0034 0067 0100; do
   test -s run/frames/normal.$f.exr && test -s run/frames/normal_ts.$f.exr && test -s run/frames/mesh.$f.obj
 done

@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <fstream>
 #include <future>
+#include <map>
 #include <sstream>
 
 #include "furrow/error.hpp"
@@ -18,10 +19,12 @@
 #include "furrow/mesh/landmarks.hpp"
 #include "furrow/mesh/mesh_io.hpp"
 #include "furrow/pipeline/detail_file.hpp"
+#include "furrow/pipeline/engine_pack.hpp"
 #include "furrow/pipeline/examples.hpp"
 #include "furrow/pipeline/extract.hpp"
 #include "furrow/pipeline/preview.hpp"
 #include "furrow/pipeline/synth.hpp"
+#include "furrow/pipeline/viewer.hpp"
 
 namespace furrow::pipeline {
 namespace fs = std::filesystem;
@@ -382,6 +385,22 @@ DemoResult run_demo(const ops::Target& target, const DemoOptions& o, const Log& 
       s.weights.push_back(w);
     }
     anim_seconds = render_sequence(target, setup, source, ro, animation).seconds;
+    // The engine pack of the target person, its glTF and the viewer of the animation beside
+    // the report (furrow view furrow-demo): every frame of it measured and shown.
+    const EnginePackOptions po;
+    const EnginePack pack = make_engine_pack(target, setup, to, po);
+    std::map<int, map::Map> exact;
+    const PackEvaluation ev =
+        evaluate_engine_pack(target, setup, to, pack, po, s, s.frames, {},
+                             [&](int frame, map::Map&& m) { exact[frame] = std::move(m); });
+    write_engine_pack(file("export"), pack, setup, s, ev, PackFormat::png16, "target_neutral");
+    std::string no_viewer;
+    write_viewer(file("export"), pack, s, exact, "target_neutral", no_viewer);
+    say("export: %zu expressions in %zu wrinkle maps, the real-time blend %.2f deg from the "
+        "exact frames on their wrinkles (mean); %s",
+        pack.expressions.size(), pack.wrinkle_maps.size(), ev.wrinkles.mean_degrees,
+        no_viewer.empty() ? ("the viewer: furrow view " + file("export")).c_str()
+                          : ("warning: " + no_viewer).c_str());
   }
 
   std::ostringstream md;

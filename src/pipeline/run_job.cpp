@@ -2,8 +2,10 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <set>
 
 #include "furrow/error.hpp"
 #include "furrow/graph/host_span.hpp"
@@ -180,6 +182,21 @@ PreparedJob prepare_job(const ops::Target& target, const Job& job, const JobCall
   // 2. The target in the atlas; the expressions' shapes transferred onto it.
   stop_if_cancelled(callbacks, "the target");
   mesh::Mesh f = in_span(ex, "read the target", work, [&] { return mesh::read_mesh(job.target); });
+  // furrow's own-UV maps cover the 0-1 tile (UDIM 1001): a target laid out over more tiles
+  // (ICT-FaceKit's head: 1001 to 1007, its eyes, teeth and lashes) gets maps of 1001 only,
+  // said once (furrow export makes its glTF a primitive per tile).
+  {
+    std::set<int> tiles;
+    for (const auto& uv : f.uvs)
+      tiles.insert(1001 + std::clamp(int(std::floor(uv[0])), 0, 9) +
+                   10 * std::max(0, int(std::floor(uv[1]))));
+    if (tiles.size() > 1)
+      say(callbacks, "warning: '" + job.target + "' has UVs in " + std::to_string(tiles.size()) +
+                         " UDIM tiles (" + std::to_string(*tiles.begin()) + " to " +
+                         std::to_string(*tiles.rbegin()) +
+                         "): the own-UV maps hold tile 1001's, the face's; the other tiles' "
+                         "pieces are not in them");
+  }
   if (job.smooth_target) {
     // A coarse target made here from a detailed face (e.g. a sculpt's rest shape), so that the
     // transferred details are not the target's own.
