@@ -100,6 +100,7 @@ expect 2 "--size 50: expected 128..8192" "$furrow" export job.json -o bad --size
 expect 2 "--green" "$furrow" export job.json -o bad --green z+
 expect 3 "missing.json" "$furrow" export missing.json -o bad
 [ ! -e bad ]
+expect 5 "cannot create the folder '/proc/furrow-export'" "$furrow" export job.json -o /proc/furrow-export
 # A take that weighs regions apart cannot be a morph-target animation: refused, nothing written.
 cat > regions.json <<'JSON'
 {"fps": 30, "keyframes": [{"frame": 1, "weights": {"jawOpen": 0}},

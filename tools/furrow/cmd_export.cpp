@@ -91,6 +91,13 @@ int cmd_export(const Args& args) {
     job.sequence.frames = frames;
   }
   if (out_dir.empty()) out_dir = (std::filesystem::path(job.output_folder) / "export").string();
+  {  // a folder that cannot be made is said before the slow work, not after it
+    std::error_code ec;
+    std::filesystem::create_directories(out_dir, ec);
+    if (!std::filesystem::is_directory(out_dir))
+      throw OutputError("furrow export: cannot create the folder '" + out_dir + "'" +
+                        (ec ? ": " + ec.message() : std::string()));
+  }
   pipeline::RunJobOptions run;
   run.cache = cache.resolved(cache_from_environment(), 0);
   dev.open();
