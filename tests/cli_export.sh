@@ -10,25 +10,8 @@ furrow=$1 data=$2 out=$3 src=$4
 ict=$data/ict-facekit
 if [ ! -f "$ict/generic_neutral_mesh.obj" ]; then echo "skipped: $data is not here"; exit 0; fi
 rm -rf "$out" && mkdir -p "$out" && cd "$out"
-cp "$src/examples/take.csv" take.csv
-cat > job.json <<JSON
-{
-  "examples": {
-    "neutral": "$ict/generic_neutral_mesh.obj",
-    "landmarks": "$ict/vertex_indices.json",
-    "expressions": {"mouthSmile_L": "$ict/mouthSmile_L.obj", "jawOpen": "$ict/jawOpen.obj",
-                    "browInnerUp_L": "$ict/browInnerUp_L.obj",
-                    "browInnerUp_R": "$ict/browInnerUp_R.obj"}
-  },
-  "target": {"mesh": "$ict/identity000.obj",
-             "place_landmarks": {"reference": "$ict/generic_neutral_mesh.obj",
-                                 "reference_landmarks": "$ict/vertex_indices.json"}},
-  "sequence": {"curves": "take.csv", "name_map": "$src/templates/namemaps/arkit52-to-ict-facekit.json"},
-  "frames": "1-100x3",
-  "maps": {"size": 128},
-  "output": {"folder": "run"}
-}
-JSON
+source "$src/tests/ict_job.sh"
+write_ict_job 128
 "$furrow" export job.json -o pack --evaluate 4 > export.txt 2> export.err || { cat export.err; exit 1; }
 grep -F "wrinkle maps (" export.err
 grep -F "real-time blend against the exact frames on 4 frame(s)" export.err

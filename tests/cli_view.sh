@@ -13,24 +13,8 @@ if [ ! -x "${FURROW_CHROMIUM:-/usr/bin/chromium}" ]; then
   echo "skipped: no chromium (bash tools/install.sh installs Debian's)"; exit 77
 fi
 rm -rf "$out" && mkdir -p "$out" && cd "$out"
-cp "$src/examples/take.csv" take.csv
-cat > job.json <<JSON
-{
-  "examples": {
-    "neutral": "$ict/generic_neutral_mesh.obj",
-    "landmarks": "$ict/vertex_indices.json",
-    "expressions": {"mouthSmile_L": "$ict/mouthSmile_L.obj", "jawOpen": "$ict/jawOpen.obj",
-                    "browInnerUp_L": "$ict/browInnerUp_L.obj", "browInnerUp_R": "$ict/browInnerUp_R.obj"}
-  },
-  "target": {"mesh": "$ict/identity000.obj",
-             "place_landmarks": {"reference": "$ict/generic_neutral_mesh.obj",
-                                 "reference_landmarks": "$ict/vertex_indices.json"}},
-  "sequence": {"curves": "take.csv", "name_map": "$src/templates/namemaps/arkit52-to-ict-facekit.json"},
-  "frames": "1-100x3",
-  "maps": {"size": 256},
-  "output": {"folder": "run"}
-}
-JSON
+source "$src/tests/ict_job.sh"
+write_ict_job 256
 "$furrow" export job.json -o pack --evaluate 3 > export.txt 2> export.err || { cat export.err; exit 1; }
 grep -F "the viewer: furrow view pack" export.err
 for f in index.html viewer.js viewer.json three.module.js three.core.js addons/loaders/GLTFLoader.js; do

@@ -18,6 +18,7 @@
 #include "furrow/mesh/gltf_writer.hpp"
 #include "furrow/name_table.hpp"
 #include "furrow/pipeline/frame_output.hpp"
+#include "furrow/pipeline/metrics.hpp"
 
 namespace furrow::pipeline {
 namespace fs = std::filesystem;
@@ -30,14 +31,6 @@ using V3 = std::array<double, 3>;
 V3 texel(const map::Map& m, std::size_t i) {
   const std::size_t c = std::size_t(m.channels());
   return {m.get(c * i), m.get(c * i + 1), m.get(c * i + 2)};
-}
-
-double angle_degrees(const V3& a, const V3& b) {
-  const double la = std::sqrt(a[0] * a[0] + a[1] * a[1] + a[2] * a[2]);
-  const double lb = std::sqrt(b[0] * b[0] + b[1] * b[1] + b[2] * b[2]);
-  if (!(la > 0) || !(lb > 0)) return 0;
-  const double c = (a[0] * b[0] + a[1] * b[1] + a[2] * b[2]) / (la * lb);
-  return std::acos(std::clamp(c, -1.0, 1.0)) * k_degrees;
 }
 
 // The first three channels of a tangent-space map (its fourth is coverage).
@@ -85,6 +78,19 @@ BlendError summarize(std::vector<float>& angles) {
   e.p95_degrees = angles[k95];
   e.max_degrees = *std::max_element(angles.begin(), angles.end());
   return e;
+}
+
+// `path` written through a temporary renamed into place by `fill`, which writes the stream.
+template <class Fill>
+void write_atomically(const std::string& path, const Fill& fill) {
+  map::AtomicFile f(path);
+  {
+    std::ofstream out(f.temp_path());
+    fill(out);
+    if (!out.flush())
+      throw OutputError("pipeline::write_engine_pack(): cannot write '" + f.temp_path() + "'");
+  }
+  f.commit();
 }
 
 constexpr auto k_pack_formats = name_table<PackFormat>(
@@ -161,10 +167,9 @@ EnginePack make_engine_pack(const ops::Target& target, const TransferSetup& setu
     PackedExpression p;
     p.name = setup.names[e];
     std::vector<double> in_region(R, 0.0);
+    const map::Map from_base = angle_map(full[e], pack.base);
     for (std::size_t i = 0; i < N; ++i) {
-      if (pack.covered.get(i) < 0.5f) continue;
-      if (angle_degrees(texel(full[e], i), texel(pack.base, i)) <= options.wrinkle_degrees)
-        continue;
+      if (pack.covered.get(i) < 0.5f || from_base.get(i) <= options.wrinkle_degrees) continue;
       ++p.wrinkle_texels;
       for (std::size_t r = 0; r < R; ++r) in_region[r] += pack.region_masks[r].get(i);
     }
@@ -280,13 +285,12 @@ PackEvaluation evaluate_engine_pack(const ops::Target& target, const TransferSet
                        " is not in the take");
     const auto& w = sequence.weights[std::size_t(it - sequence.frames.begin())];
     const map::Map exact = exact_tangent_space(target, setup, transfer, pack, w);
-    const map::Map blend = realtime_blend(pack, w);
+    const map::Map apart = angle_map(exact, realtime_blend(pack, w));
+    const map::Map from_base = angle_map(exact, pack.base);
     for (std::size_t i = 0; i < exact.texel_count(); ++i) {
       if (pack.covered.get(i) < 0.5f) continue;
-      const float a = float(angle_degrees(texel(exact, i), texel(blend, i)));
-      face.push_back(a);
-      if (angle_degrees(texel(exact, i), texel(pack.base, i)) > options.wrinkle_degrees)
-        wrinkles.push_back(a);
+      face.push_back(apart.get(i));
+      if (from_base.get(i) > options.wrinkle_degrees) wrinkles.push_back(apart.get(i));
     }
     ev.frames.push_back(frames[f]);
     if (each_exact) each_exact(frames[f], map::Map(exact));
@@ -404,9 +408,7 @@ std::vector<std::string> write_engine_pack(const std::string& dir, const EngineP
 
   // The take's curves.
   {
-    map::AtomicFile f(path("weights.csv"));
-    {
-      std::ofstream out(f.temp_path());
+    write_atomically(path("weights.csv"), [&](std::ostream& out) {
       out << "frame,time";
       for (const auto& p : pack.expressions) out << ',' << p.name;
       out << '\n' << std::setprecision(9);
@@ -416,10 +418,7 @@ std::vector<std::string> write_engine_pack(const std::string& dir, const EngineP
         for (float w : sequence.weights[i]) out << ',' << w;
         out << '\n';
       }
-      if (!out.flush())
-        throw OutputError("pipeline::write_engine_pack(): cannot write '" + f.temp_path() + "'");
-    }
-    f.commit();
+    });
     written.push_back(path("weights.csv"));
   }
 
@@ -459,14 +458,7 @@ std::vector<std::string> write_engine_pack(const std::string& dir, const EngineP
                               {"wrinkles", err(evaluation.wrinkles)}};
   }
   {
-    map::AtomicFile f(path("pack.json"));
-    {
-      std::ofstream out(f.temp_path());
-      out << j.dump(2) << '\n';
-      if (!out.flush())
-        throw OutputError("pipeline::write_engine_pack(): cannot write '" + f.temp_path() + "'");
-    }
-    f.commit();
+    write_atomically(path("pack.json"), [&](std::ostream& out) { out << j.dump(2) << '\n'; });
     written.push_back(path("pack.json"));
   }
   return written;
