@@ -143,7 +143,7 @@ furrow_layer(mesh
           src/mesh/template_overlay.cpp src/mesh/pocket_cut.cpp src/mesh/bake.cpp src/mesh/texel_binding.cpp src/mesh/deformation_transfer.cpp
           src/mesh/correspondence.cpp src/mesh/correspondence_check.cpp src/mesh/correspondence_io.cpp src/mesh/patch_parameterize.cpp
           src/mesh/blend_fit.cpp src/mesh/mikktspace.cpp src/mesh/tangent_space_map.cpp
-          src/mesh/smooth.cpp src/mesh/large_scale.cpp
+          src/mesh/smooth.cpp src/mesh/large_scale.cpp src/mesh/udim.cpp
           ${FURROW_FACE68_CPP}
   PUBLIC_DEPS furrow_map
   PRIVATE_DEPS CGAL::CGAL Eigen3::Eigen tinyobjloader::tinyobjloader TinyGLTF::TinyGLTF

@@ -32,6 +32,7 @@ add_executable(furrow_tests
   test_exr_tile_writer.cpp
   test_mesh_io.cpp
   test_gltf_writer.cpp
+  test_udim.cpp
   test_face_template.cpp
   test_template_coverage.cpp
   test_correspondence.cpp

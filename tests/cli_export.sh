@@ -24,12 +24,29 @@ python3 - pack <<'PY'
 import json, os, sys
 d = sys.argv[1]
 j = json.load(open(os.path.join(d, "pack.json")))
-assert j["furrow_pack"] == 1 and j["size"] == 128 and j["uv_tile"] == 1001, j
-assert os.path.exists(os.path.join(d, j["base"])) and j["base"].endswith(".1001.png")
+assert j["furrow_pack"] == 1 and j["size"] == 128, j
+# identity000's UVs span 7 UDIM tiles, the face in 1001 (and some of it, inside the mouth and
+# the sockets, in 1002): every map and mask a file per tile.
+tiles, face = j["uv_tiles"], j["face_tiles"]
+assert tiles == list(range(1001, 1008)) and face[0] == 1001 and set(face) < set(tiles), (tiles, face)
+def each_tile(pattern):
+    assert "<UDIM>" in pattern, pattern
+    for t in tiles:
+        assert os.path.getsize(os.path.join(d, pattern.replace("<UDIM>", str(t)))) > 0, (pattern, t)
+    return True
+assert j["base"] == "base_normal.<UDIM>.png" and each_tile(j["base"])
+assert all(each_tile(m["file"]) for m in j["maps"]) and all(each_tile(f) for f in j["masks"].values())
+# The wrinkles lie in the face tile; elsewhere a wrinkle map is the base, a mask empty.
+read = lambda f: open(os.path.join(d, f), "rb").read()
+w0 = j["maps"][0]["file"]
+assert read(w0.replace("<UDIM>", "1001")) != read(j["base"].replace("<UDIM>", "1001"))
+plain = next(t for t in tiles if t not in face)
+assert read(w0.replace("<UDIM>", str(plain))) == read(j["base"].replace("<UDIM>", str(plain)))
+files = set(os.listdir(d))
+assert len([f for f in files if f.endswith(".png")]) == 7 * (1 + len(j["maps"]) + len(j["masks"])), sorted(files)
 names = [e["name"] for e in j["expressions"]]
 assert sorted(names) == ["browInnerUp_L", "browInnerUp_R", "jawOpen", "mouthSmile_L"], names
 for k, m in enumerate(j["maps"]):
-    assert os.path.exists(os.path.join(d, m["file"])), m
     used = set()
     for name in m["expressions"]:
         e = next(e for e in j["expressions"] if e["name"] == name)
@@ -38,7 +55,7 @@ for k, m in enumerate(j["maps"]):
         assert masks and not (masks & used), (name, masks, used)  # one map, disjoint masks
         used |= masks
         for r in masks:
-            assert os.path.exists(os.path.join(d, j["masks"][r])), r
+            assert r in j["masks"], r
 for e in j["expressions"]:
     assert e["map"] == -1 or e["held_share"] >= 0.95 or e["held_share"] == 0, e
 ev = j["realtime_vs_exact"]

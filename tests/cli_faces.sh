@@ -59,12 +59,12 @@ mkdir -p details
 "$furrow" transfer -D smile=details/detail_smile.exr --neutral "$ict/generic_neutral_mesh.obj" \
   -e smile="$ict/mouthSmile_L.obj" --neutral-correspondence neutral.atlas.json -t "$ict/identity000.obj" \
   --target-landmarks id0.landmarks.json -w smile=1 -o smile.out --own-size 256
-test -s smile.out/normal.exr && test -s smile.out/mesh.obj && test -s smile.out/normal_atlas.exr
+test -s smile.out/normal.1001.exr && test -s smile.out/normal_ts.1004.exr && test -s smile.out/mesh.obj && test -s smile.out/normal_atlas.exr
 # The smile's details on the mouth only.
 "$furrow" transfer -D smile=details/detail_smile.exr --neutral "$ict/generic_neutral_mesh.obj" \
   -e smile="$ict/mouthSmile_L.obj" --neutral-correspondence neutral.atlas.json -t "$ict/identity000.obj" \
   --target-landmarks id0.landmarks.json -w smile=0 --region-weight mouth:smile=1 -o mouth.out --own-size 128
-test -s mouth.out/normal.exr
+test -s mouth.out/normal.1001.exr && test -s mouth.out/normal.1007.png
 # Bad weights and names: usage errors (exit 2) naming the value.
 set +e
 "$furrow" transfer -D smile=details/detail_smile.exr --neutral "$ict/generic_neutral_mesh.obj" \

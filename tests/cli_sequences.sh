@@ -64,11 +64,16 @@ assert any(t.startswith("device") for t in tracks.values()), tracks
 PY
 test -s run.trace.png && grep -q "^trace picture: run.trace.png" run.err
 grep -q "drive no expression" run.err                   # one warning for the unmapped columns
-grep -q "has UVs in 7 UDIM tiles (1001 to 1007)" run.err  # one for identity000's other tiles
-[ "$(grep -c "warning" run.err)" = 2 ]
+# identity000's UVs span 7 UDIM tiles: its own-UV maps are written per tile, said once.
+grep -q "has UVs in 7 UDIM tiles (1001 to 1007): the own-UV maps are written per tile" run.err
+[ "$(grep -c "warning" run.err)" = 1 ]
 for f in 0001 0034 0067 0100; do
-  test -s run/frames/normal.$f.exr && test -s run/frames/normal_ts.$f.exr && test -s run/frames/mesh.$f.obj
+  for tile in 1001 1002 1003 1004 1005 1006 1007; do
+    test -s run/frames/normal.$tile.$f.exr && test -s run/frames/normal_ts.$tile.$f.exr
+  done
+  test -s run/frames/mesh.$f.obj && [ ! -e run/frames/normal.$f.exr ]
 done
+"$furrow" info run/frames/normal_ts.1004.0034.exr | grep -q "furrow.udim.*1004"
 test -s run/sheet.png && test -s run/details/detail_jawOpen.exr && test -s run/target.atlas.json
 # The split (docs/method.md 4.1): the log says per example how far smoothing turns its normals,
 # and the detail files record the large scale they were taken against.
@@ -91,7 +96,7 @@ cat > coarse.json <<JSON
 JSON
 "$furrow" run coarse.json > /dev/null 2> coarse.err
 "$furrow" info coarse/details/detail_jawOpen.exr | grep -q "furrow.large_scale = given coarse meshes"
-test -s coarse/frames/normal.0001.exr
+test -s coarse/frames/normal.1001.0001.exr
 [ "$(wc -l < run/frames/weights.csv)" = 5 ]
 # The same examples, by detail files and correspondences, through animate with keyframes.
 common=(-D mouthSmile_L=run/details/detail_mouthSmile_L.exr -D jawOpen=run/details/detail_jawOpen.exr
@@ -103,8 +108,8 @@ cat > keys.json <<'JSON'
  {"frame": 9, "weights": {"mouthSmile_L": 1}, "regions": {"brow": {"browInnerUp_L": 1}}}]}
 JSON
 "$furrow" animate "${common[@]}" --keyframes keys.json --frames 1-9x4 --green y- --tangents bind-pose -o keyed
-test -s keyed/normal.0005.exr && test -s keyed/mesh.0009.obj && [ ! -e keyed/normal.0002.exr ]
-"$furrow" info keyed/normal_ts.0005.exr > keyed.info
+test -s keyed/normal.1001.0005.exr && test -s keyed/mesh.0009.obj && [ ! -e keyed/normal.1001.0002.exr ]
+"$furrow" info keyed/normal_ts.1001.0005.exr > keyed.info
 grep -q "furrow.tangents = bind-pose" keyed.info && grep -q "MikkTSpace of the bind pose" keyed.info
 grep -q "^frame,mouthSmile_L,jawOpen,browInnerUp_L,brow:mouthSmile_L" keyed/weights.csv
 # Two devices of one kind (PoCL's two CPU devices): the frames spread over them, each wholly on
@@ -130,7 +135,7 @@ PY
 uvs=("${common[@]:0:${#common[@]}-4}")  # without -t and --target-correspondence
 [ "${common[${#common[@]}-4]}" = -t ]
 "$furrow" transfer "${uvs[@]}" -t id0.atlas.obj --target-atlas-uvs -w jawOpen=1 -o by_uvs > /dev/null
-test -s by_uvs/normal.exr
+test -s by_uvs/normal.1001.exr && test -s by_uvs/normal.1007.exr
 
 # Bad input: one clear message, the documented exit code, nothing half-written.
 expect() {  # expect CODE TEXT command...

@@ -16,6 +16,7 @@
 #include "furrow/mesh/landmarks.hpp"
 #include "furrow/mesh/mesh_io.hpp"
 #include "furrow/mesh/tangent_space_map.hpp"
+#include "furrow/mesh/udim.hpp"
 #include "furrow/pipeline/detail_file.hpp"
 #include "furrow/pipeline/examples.hpp"
 #include "furrow/pipeline/frame_output.hpp"
@@ -373,7 +374,8 @@ TEST_CASE("a take's files are the same bytes for any frames in flight; a cancell
     CHECK(progress == std::vector<std::size_t>{0, 1, 2, 3, 4, 5});  // in order
     made.push_back(folder_bytes(ro.out_dir));
   }
-  CHECK(made[0].size() == 1 + 5 * 5);  // weights.csv; per frame 2 EXRs, 2 PNGs, the mesh
+  // weights.csv; per frame the mesh, and per UDIM tile of identity000 (7) 2 EXRs and 2 PNGs.
+  CHECK(made[0].size() == 1 + 5 * (1 + 7 * 4));
   CHECK(made[0] == made[1]);
   CHECK(made[0] == made[2]);
   // Cancelled before the third frame's compute: exit code 6, frames 1 and 2 are written whole.
@@ -389,9 +391,9 @@ TEST_CASE("a take's files are the same bytes for any frames in flight; a cancell
     CHECK(std::string(e.what()).find("cancelled after") != std::string::npos);
   }
   const auto left = folder_bytes(ro.out_dir);
-  CHECK(left.count("normal.0002.exr") == 1);
-  CHECK(left.count("normal.0003.exr") == 0);
-  CHECK(left.at("normal.0002.exr") == folder_bytes(dir.file("k1")).at("normal.0002.exr"));
+  CHECK(left.count("normal.1001.0002.exr") == 1);
+  CHECK(left.count("normal.1001.0003.exr") == 0);
+  CHECK(left.at("normal.1001.0002.exr") == folder_bytes(dir.file("k1")).at("normal.1001.0002.exr"));
 }
 
 TEST_CASE("tangent-space maps against the bind pose's tangents decode to the frame's normals") {
@@ -411,7 +413,7 @@ TEST_CASE("tangent-space maps against the bind pose's tangents decode to the fra
     fo.tangents = basis;
     const std::string out = dir.file(pipeline::tangent_basis_name(basis));
     pipeline::write_frame(out, 1, setup.target, r, fo, &setup.skin);
-    maps[basis] = map::read_exr(out + "/normal_ts.0001.exr");
+    maps[basis] = map::read_exr(out + "/normal_ts.1001.0001.exr");
   }
   // Decoded as an engine does, the bind pose's T with the frame's N (written with its mesh),
   // B = sign * cross(N, T): the frame's object-space normals, to half precision.
@@ -572,4 +574,85 @@ TEST_CASE("details held by tiles: bound 0 gives the same bytes, 1e-3 degrees sta
   o.reference = true;
   const auto r = pipeline::transfer_frame(target, bounded, {w}, o);
   CHECK(max_normal_angle_deg(r.normal_atlas, c.normal_atlas) <= 1e-4);
+}
+
+TEST_CASE("a target over several UDIM tiles: each tile's maps are its pieces' in the 0-1 tile") {
+  auto f = smile_onto_identity();
+  if (!f) return;
+  const ops::Target target(test::cpu_runtime());
+  const std::vector<int> tiles = mesh::udim_tiles(f->id0);
+  REQUIRE(tiles.size() == 7);  // identity000: the skin, eyes, teeth, lashes, ...
+  CHECK(tiles.front() == 1001);
+  auto setup = f->setup(target, 64);
+  const test::ScratchDir dir;
+  setup.binding_folder = dir.file("bindings");
+  pipeline::TransferOptions bound, anew;
+  bound.own_size = anew.own_size = 64;
+  anew.reference = true;
+  const std::vector<float> w{0.8f};
+  const auto a = pipeline::transfer_frame(target, setup, w, bound);
+  const auto b = pipeline::transfer_frame(target, setup, w, anew);
+  REQUIRE(a.other_tiles.size() == 6);
+  REQUIRE(b.other_tiles.size() == 6);
+  for (std::size_t k = 0; k < 6; ++k) {
+    CAPTURE(a.other_tiles[k].tile);
+    CHECK(a.other_tiles[k].tile == tiles[k + 1]);
+    CHECK(b.other_tiles[k].tile == tiles[k + 1]);
+    CHECK(max_normal_deg(a.other_tiles[k].normal, b.other_tiles[k].normal) < 1e-4);
+    CHECK(same_support(a.other_tiles[k].normal, b.other_tiles[k].normal));
+    // Each tile covers texels of its own: not 1001's map again.
+    CHECK(test::max_abs_diff(a.other_tiles[k].normal, a.normal_own) > 0.1);
+  }
+  // A tile's map is the 1001 map of the same face with that tile moved into 0-1 (its UVs less
+  // the tile's corner; the other tiles then lie outside and are not drawn).
+  for (const int tile : {1004, 1007}) {
+    CAPTURE(tile);
+    mesh::Mesh moved = f->id0;
+    const mesh::Vec2 o = mesh::udim_origin(tile);
+    for (auto& uv : moved.uvs) uv = {uv[0] - o[0], uv[1] - o[1]};
+    // The correspondence follows the face's own UVs, not the reference's it was made like.
+    const auto c_moved = mesh::correspond_like(moved, f->ict->atlas, "identity000 moved");
+    REQUIRE(c_moved.mesh.triangle_uvs.size() == f->c1.mesh.triangle_uvs.size());
+    double off = 0;
+    for (std::size_t t = 0; t < c_moved.mesh.triangles.size(); ++t)
+      if (c_moved.input_triangle[t] >= 0)  // the closed holes' have no input triangle
+        for (std::size_t k = 0; k < 3; ++k)
+          for (std::size_t e = 0; e < 2; ++e)
+            off = std::max(off, std::abs(c_moved.mesh.uvs[c_moved.mesh.triangle_uvs[t][k]][e] +
+                                         o[e] - f->c1.mesh.uvs[f->c1.mesh.triangle_uvs[t][k]][e]));
+    // Exact where a corner's vertex weights name its input triangle's corners; from the
+    // positions where they name a neighbour's (within 0.002 of a tile here).
+    CHECK(off < 5e-3);
+    auto moved_setup = setup;  // the same details and shapes; bound anew for the moved UVs
+    moved_setup.target = moved;
+    moved_setup.target_atlas = c_moved;
+    moved_setup.bindings = std::make_shared<pipeline::TransferSetup::BindingCache>();
+    moved_setup.binding_folder.clear();
+    const auto m = pipeline::transfer_frame(target, moved_setup, w, bound);
+    const auto it = std::find_if(a.other_tiles.begin(), a.other_tiles.end(),
+                                 [&](const auto& t) { return t.tile == tile; });
+    REQUIRE(it != a.other_tiles.end());
+    CHECK(test::max_abs_diff(it->normal, m.normal_own) < 1e-6);
+  }
+  // The tiles' tables are kept with the binding in the setup cache and read back.
+  auto again = setup;
+  again.bindings = std::make_shared<pipeline::TransferSetup::BindingCache>();
+  const auto read = pipeline::transfer_frame(target, again, w, bound);
+  REQUIRE(read.other_tiles.size() == 6);
+  for (std::size_t k = 0; k < 6; ++k)
+    CHECK(test::max_abs_diff(read.other_tiles[k].normal, a.other_tiles[k].normal) == 0.0);
+  // A frame's files: every tile's, named with its number, the tile in the EXR's attributes.
+  pipeline::FrameOutputOptions fo;
+  const auto written =
+      pipeline::write_frame(dir.file("frame"), 3, setup.target, a, fo, &setup.skin);
+  for (const int tile : tiles) {
+    const std::string n = dir.file("frame/normal." + std::to_string(tile) + ".0003.exr");
+    const std::string ts = dir.file("frame/normal_ts." + std::to_string(tile) + ".0003.exr");
+    CHECK(std::count(written.begin(), written.end(), n) == 1);
+    CHECK(std::count(written.begin(), written.end(), ts) == 1);
+    map::ExrLayout layout;
+    map::read_exr(ts, "", map::Precision::f32, &layout);
+    CHECK(layout.attributes.at("furrow.udim") == std::to_string(tile));
+  }
+  CHECK_FALSE(std::filesystem::exists(dir.file("frame/normal.0003.exr")));
 }

@@ -158,9 +158,14 @@ BakedMaps bake(const Correspondence& c, const FaceTemplate& t, const BakeOptions
   if (o.on_top && o.on_top->size() == m.triangles.size())
     std::stable_partition(bake_triangles.begin(), bake_triangles.end(),
                           [&](std::size_t ti) { return !(*o.on_top)[ti]; });
+  // Own UVs in the tile's square (0-1), where the bake's map and the given maps lie.
+  const Vec2 tile_origin = udim_origin(o.tile);
+  const auto own_uv_of = [&](std::size_t ti, int k) {
+    const Vec2 uv = m.uvs[m.triangle_uvs[ti][std::size_t(k)]];
+    return Vec2{uv[0] - tile_origin[0], uv[1] - tile_origin[1]};
+  };
   const auto uv_of = [&](std::size_t ti, int k) {
-    return own ? m.uvs[m.triangle_uvs[ti][std::size_t(k)]]
-               : c.atlas_uv[m.triangles[ti][std::size_t(k)]];
+    return own ? own_uv_of(ti, k) : c.atlas_uv[m.triangles[ti][std::size_t(k)]];
   };
   for_bands(N, o.threads, [&](int y0, int y1) {
     for (std::size_t ti : bake_triangles) {
@@ -171,7 +176,7 @@ BakedMaps bake(const Correspondence& c, const FaceTemplate& t, const BakeOptions
         uv[std::size_t(k)] = uv_of(ti, k);
         px[std::size_t(k)] = to_texel(uv[std::size_t(k)], N);
         p[std::size_t(k)] = m.positions[tri[std::size_t(k)]];
-        if (m.has_uvs()) own_uv[std::size_t(k)] = m.uvs[m.triangle_uvs[ti][std::size_t(k)]];
+        if (m.has_uvs()) own_uv[std::size_t(k)] = own_uv_of(ti, k);
       }
       const Vec3 dpdu = tangents(p, uv).first;
       // Plain variables, not a structured binding: the lambda below captures them, which C++17
@@ -283,7 +288,7 @@ std::vector<std::uint8_t> skin_triangles(const Mesh& mesh, const Correspondence&
 }
 
 map::Map resample_to_own_uvs(const Correspondence& c, const map::Map& atlas_map, int size,
-                             int padding, const std::string& what) {
+                             int padding, const std::string& what, int tile) {
   const Mesh& m = c.mesh;
   if (!m.has_uvs())
     throw InputError("mesh::resample_to_own_uvs(): " + what +
@@ -296,7 +301,8 @@ map::Map resample_to_own_uvs(const Correspondence& c, const map::Map& atlas_map,
       const Tri& tri = m.triangles[ti];
       std::array<Vec2, 3> px, atlas;
       for (int k = 0; k < 3; ++k) {
-        px[std::size_t(k)] = to_texel(m.uvs[m.triangle_uvs[ti][std::size_t(k)]], size);
+        px[std::size_t(k)] =
+            raster::to_tile_texel(m.uvs[m.triangle_uvs[ti][std::size_t(k)]], tile, size);
         atlas[std::size_t(k)] = c.atlas_uv[tri[std::size_t(k)]];
       }
       rasterize(px, size, y0, y1, [&](int x, int y, const std::array<double, 3>& l) {

@@ -461,6 +461,61 @@ Correspondence correspond_like(const Mesh& face, const Correspondence& reference
     c.mesh.positions[v] = p;
     c.vertex_normal[v] = normalized(n);
   }
+  // The face's own UVs, which need not be the reference's (the same topology laid out anew, a
+  // UDIM layout). Per working corner, interpolated from its input triangle's corner UVs: by its
+  // vertex weights where they name that triangle's corners (as correspond() made them), else
+  // (a corner whose weights name a neighbour's vertex) at its barycentric coordinates there
+  // from the positions. Only where the face's layout is not the reference's, as found at the
+  // corners of the first kind: a face of the reference's own layout keeps its very UVs.
+  if (face.has_uvs() && c.mesh.has_uvs() && c.input_triangle.size() == c.mesh.triangles.size() &&
+      face.triangle_uvs.size() == face.triangles.size()) {
+    std::vector<Vec2> uvs;
+    std::vector<Tri> triangle_uvs = c.mesh.triangle_uvs;
+    bool differ = false;
+    for (std::size_t ti = 0; ti < c.mesh.triangles.size(); ++ti) {
+      const std::int64_t it = c.input_triangle[ti];
+      if (it < 0 || std::size_t(it) >= face.triangles.size()) continue;
+      const Tri& input = face.triangles[std::size_t(it)];
+      const Tri& corner_uv = face.triangle_uvs[std::size_t(it)];
+      for (std::size_t k = 0; k < 3; ++k) {
+        double l[3] = {0, 0, 0};
+        bool by_weights = true;
+        for (const auto& [iv, w] : c.vertex_weights[c.mesh.triangles[ti][k]]) {
+          const auto q = std::find(input.begin(), input.end(), iv);
+          if (q == input.end()) {
+            by_weights = false;
+            break;
+          }
+          l[q - input.begin()] += w;
+        }
+        if (!by_weights) {
+          const Vec3 &a = face.positions[input[0]], e1 = face.positions[input[1]] - a,
+                     e2 = face.positions[input[2]] - a;
+          const double d11 = dot(e1, e1), d12 = dot(e1, e2), d22 = dot(e2, e2);
+          const double den = d11 * d22 - d12 * d12;
+          if (!(den > 0)) continue;  // a degenerate input triangle: the reference's UV stays
+          const Vec3 p = c.mesh.positions[c.mesh.triangles[ti][k]] - a;
+          const double dp1 = dot(p, e1), dp2 = dot(p, e2);
+          l[1] = (d22 * dp1 - d12 * dp2) / den;
+          l[2] = (d11 * dp2 - d12 * dp1) / den;
+          l[0] = 1 - l[1] - l[2];
+        }
+        Vec2 uv{0, 0};
+        for (std::size_t q = 0; q < 3; ++q)
+          uv = {uv[0] + l[q] * face.uvs[corner_uv[q]][0], uv[1] + l[q] * face.uvs[corner_uv[q]][1]};
+        const Vec2& before = c.mesh.uvs[c.mesh.triangle_uvs[ti][k]];
+        if (by_weights &&
+            (std::abs(uv[0] - before[0]) > 1e-7 || std::abs(uv[1] - before[1]) > 1e-7))
+          differ = true;
+        triangle_uvs[ti][k] = std::uint32_t(c.mesh.uvs.size() + uvs.size());
+        uvs.push_back(uv);
+      }
+    }
+    if (differ) {
+      c.mesh.uvs.insert(c.mesh.uvs.end(), uvs.begin(), uvs.end());
+      c.mesh.triangle_uvs = std::move(triangle_uvs);
+    }
+  }
   c.report.patches =
       measure_patches(c.mesh, c.triangle_patch, c.atlas_uv, reference.report.patches.size());
   c.report.flipped = 0;

@@ -12,6 +12,7 @@
 
 #include "furrow/error.hpp"
 #include "furrow/map/atomic_file.hpp"
+#include "furrow/mesh/udim.hpp"
 
 namespace furrow::mesh {
 namespace {
@@ -128,19 +129,9 @@ void write_glb(const std::string& path, const GltfScene& s, const std::string& w
   // The triangles by UDIM tile (their UV centroid's), each tile a primitive whose UVs are moved
   // into 0-1, as glTF has no tiles: a texture per tile, as the UDIM files are.
   std::map<int, std::vector<std::size_t>> by_tile;
-  for (std::size_t t = 0; t < m.triangles.size(); ++t) {
-    int tile = 1001;
-    if (m.has_uvs()) {
-      double cu = 0, cv = 0;
-      for (int k = 0; k < 3; ++k) {
-        cu += m.uvs[m.triangle_uvs[t][std::size_t(k)]][0] / 3;
-        cv += m.uvs[m.triangle_uvs[t][std::size_t(k)]][1] / 3;
-      }
-      const int tu = int(std::floor(cu)), tv = int(std::floor(cv));
-      tile = tu >= 0 && tu < 10 && tv >= 0 ? 1001 + tu + 10 * tv : 1001;
-    }
-    by_tile[tile].push_back(t);
-  }
+  const std::vector<int> tile_of = triangle_udim_tiles(m);
+  for (std::size_t t = 0; t < m.triangles.size(); ++t)
+    by_tile[tile_of.empty() ? k_first_udim : tile_of[t]].push_back(t);
   for (const auto& [tile, uri] : s.normal_textures)
     if (uri.empty() || uri.find('/') != std::string::npos || uri.find('\\') != std::string::npos ||
         uri.find("..") != std::string::npos)
@@ -154,7 +145,8 @@ void write_glb(const std::string& path, const GltfScene& s, const std::string& w
   tinygltf::Mesh mesh;
   mesh.name = s.name;
   for (const auto& [tile, triangles] : by_tile) {
-    const double du = double((tile - 1001) % 10), dv = double((tile - 1001) / 10);
+    const Vec2 origin = udim_origin(tile);
+    const double du = origin[0], dv = origin[1];
     // glTF vertices: one per distinct (position, UV, normal, tangent) of the tile's corners.
     struct Source {
       std::uint32_t position, uv, normal;

@@ -97,7 +97,8 @@ Vec3 decode_tangent_space(const Mesh& m, const std::vector<Tangent>& tangents, s
 
 map::Map tangent_space_map(const Mesh& m, const std::vector<Tangent>& tangents,
                            const map::Map& object_normals, GreenAxis green, int padding,
-                           const std::string& what, const std::vector<std::uint8_t>* on_top) {
+                           const std::string& what, const std::vector<std::uint8_t>* on_top,
+                           int tile) {
   require_map_inputs(m, tangents, object_normals, what);
   const int size = object_normals.width();
   const std::vector<Vec3> unit_of = unit_normals(m);
@@ -112,7 +113,8 @@ map::Map tangent_space_map(const Mesh& m, const std::vector<Tangent>& tangents,
     for (std::size_t ti : order) {
       std::array<Vec2, 3> px;
       for (int k = 0; k < 3; ++k)
-        px[std::size_t(k)] = raster::to_texel(m.uvs[m.triangle_uvs[ti][std::size_t(k)]], size);
+        px[std::size_t(k)] =
+            raster::to_tile_texel(m.uvs[m.triangle_uvs[ti][std::size_t(k)]], tile, size);
       raster::rasterize(px, size, y0, y1, [&](int x, int y, const std::array<double, 3>& l) {
         const Eigen::Vector3d target(object_normals.get(x, y, 0), object_normals.get(x, y, 1),
                                      object_normals.get(x, y, 2));

@@ -84,7 +84,7 @@ TexelBinding bind_atlas(const Correspondence& c, int size, int padding) {
 }
 
 TexelBinding bind_own_uvs(const Mesh& m, int size, int padding,
-                          const std::vector<std::uint8_t>* on_top) {
+                          const std::vector<std::uint8_t>* on_top, int tile) {
   if (!m.has_uvs())
     throw InputError("mesh::bind_own_uvs(): the mesh has no UVs of its own to bind");
   std::vector<std::size_t> order(m.triangles.size());
@@ -97,7 +97,8 @@ TexelBinding bind_own_uvs(const Mesh& m, int size, int padding,
   std::vector<std::uint32_t> ids;
   for (std::size_t ti : order) {
     std::array<Vec2, 3> p;
-    for (std::size_t k = 0; k < 3; ++k) p[k] = raster::to_texel(m.uvs[m.triangle_uvs[ti][k]], size);
+    for (std::size_t k = 0; k < 3; ++k)
+      p[k] = raster::to_tile_texel(m.uvs[m.triangle_uvs[ti][k]], tile, size);
     px.push_back(p);
     corners.push_back(m.triangles[ti]);
     ids.push_back(std::uint32_t(ti));
@@ -143,7 +144,7 @@ map::Map coverage(const TexelBinding& b) {
 }
 
 ResampleTable bind_resample(const Correspondence& c, int size, int atlas_width, int atlas_height,
-                            int padding) {
+                            int padding, int tile) {
   const Mesh& m = c.mesh;
   if (!m.has_uvs())
     throw InputError("mesh::bind_resample(): the face has no UVs of its own to resample into");
@@ -158,7 +159,7 @@ ResampleTable bind_resample(const Correspondence& c, int size, int atlas_width, 
       const Tri& tri = m.triangles[ti];
       std::array<Vec2, 3> px, atlas;
       for (std::size_t k = 0; k < 3; ++k) {
-        px[k] = raster::to_texel(m.uvs[m.triangle_uvs[ti][k]], size);
+        px[k] = raster::to_tile_texel(m.uvs[m.triangle_uvs[ti][k]], tile, size);
         atlas[k] = c.atlas_uv[tri[k]];
       }
       raster::rasterize(px, size, y0, y1, [&](int x, int y, const std::array<double, 3>& l) {

@@ -13,6 +13,7 @@
 #include "furrow/map/map.hpp"
 #include "furrow/mesh/mesh.hpp"
 #include "furrow/mesh/texel_binding.hpp"
+#include "furrow/mesh/udim.hpp"
 
 namespace furrow::mesh::raster {
 
@@ -21,6 +22,13 @@ namespace furrow::mesh::raster {
 // rows run down).
 inline Vec2 to_texel(const Vec2& uv, int size) {
   return {uv[0] * size, (1.0 - uv[1]) * size};
+}
+
+// The texel position of own UV `uv` in the map of UDIM tile `tile` (mesh/udim.hpp): UVs of
+// other tiles fall outside the map and are not drawn.
+inline Vec2 to_tile_texel(const Vec2& uv, int tile, int size) {
+  const Vec2 o = udim_origin(tile);
+  return to_texel({uv[0] - o[0], uv[1] - o[1]}, size);
 }
 
 // Calls fn(x, y, barycentric) for every texel centre inside the triangle (edges included).

@@ -13,8 +13,9 @@ namespace fs = std::filesystem;
 
 namespace {
 
-// 2: the padding plans hold their rounds.
-constexpr char k_magic[16] = "furrow-binding2";
+// 2: the padding plans hold their rounds; 3: the own-UV tables of the target's other UDIM
+// tiles.
+constexpr char k_magic[16] = "furrow-binding3";
 
 class Writer {
  public:
@@ -34,6 +35,18 @@ class Writer {
     vec(p.begin);
     vec(p.source);
     vec(p.round);
+  }
+  void own(const mesh::TexelBinding& own, const mesh::ResampleTable& t,
+           const map::Map& own_support) {
+    texels(own);
+    u64(std::uint64_t(t.size));
+    u64(std::uint64_t(t.atlas_width));
+    u64(std::uint64_t(t.atlas_height));
+    vec(t.texel);
+    vec(t.tap);
+    vec(t.fraction);
+    pad(t.pad);
+    image(own_support);
   }
   void texels(const mesh::TexelBinding& b) {
     u64(std::uint64_t(b.size));
@@ -96,6 +109,21 @@ class Reader {
       if (p.round[i] < p.round[i - 1]) return false;
     return true;
   }
+  // One tile's own-UV tables; the resampling's taps inside the atlas map, its texels inside
+  // the own map.
+  bool own(mesh::TexelBinding& own, mesh::ResampleTable& t, map::Map& own_support) {
+    if (!texels(own) || !small(t.size) || !small(t.atlas_width) || !small(t.atlas_height) ||
+        !vec(t.texel) || !vec(t.tap) || !vec(t.fraction) || !pad(t.pad))
+      return false;
+    if (t.tap.size() != t.texel.size() || t.fraction.size() != t.texel.size() ||
+        !inside(t.texel, t.size) || !inside(t.pad.texel, t.size) || !inside(t.pad.source, t.size))
+      return false;
+    const std::uint64_t atlas_texels = std::uint64_t(t.atlas_width) * std::uint64_t(t.atlas_height);
+    for (const auto& taps : t.tap)
+      for (std::uint32_t i : taps)
+        if (i >= atlas_texels) return false;
+    return image(own_support);
+  }
   bool texels(mesh::TexelBinding& b) {
     return small(b.size) && small(b.padding) && vec(b.texel) && vec(b.triangle) && vec(b.corner) &&
            vec(b.weight) && pad(b.pad) && b.triangle.size() == b.texel.size() &&
@@ -136,19 +164,16 @@ bool write_binding_file(const std::string& path, const TransferSetup::Binding& b
     Writer w(out);
     w.raw(k_magic, sizeof k_magic);
     w.texels(b.atlas);
-    w.texels(b.own);
-    w.u64(std::uint64_t(b.own_from_atlas.size));
-    w.u64(std::uint64_t(b.own_from_atlas.atlas_width));
-    w.u64(std::uint64_t(b.own_from_atlas.atlas_height));
-    w.vec(b.own_from_atlas.texel);
-    w.vec(b.own_from_atlas.tap);
-    w.vec(b.own_from_atlas.fraction);
-    w.pad(b.own_from_atlas.pad);
     w.image(b.support);
     w.image(b.transfer);
     w.u64(b.region_weights.size());
     for (const auto& m : b.region_weights) w.image(m);
-    w.image(b.own_support);
+    w.own(b.own, b.own_from_atlas, b.own_support);
+    w.u64(b.other_tiles.size());
+    for (const auto& t : b.other_tiles) {
+      w.u64(std::uint64_t(t.tile));
+      w.own(t.own, t.own_from_atlas, t.own_support);
+    }
     out.close();
     if (!out) {
       fs::remove(temp, ec);
@@ -169,26 +194,23 @@ bool read_binding_file(const std::string& path, TransferSetup::Binding& b) {
   Reader r(in, bytes);
   char magic[sizeof k_magic] = {0};
   if (!r.raw(magic, sizeof magic) || std::memcmp(magic, k_magic, sizeof magic) != 0) return false;
-  auto& t = b.own_from_atlas;
-  std::uint64_t regions = 0;
-  if (!r.texels(b.atlas) || !r.texels(b.own) || !r.small(t.size) || !r.small(t.atlas_width) ||
-      !r.small(t.atlas_height) || !r.vec(t.texel) || !r.vec(t.tap) || !r.vec(t.fraction) ||
-      !r.pad(t.pad) || !r.image(b.support) || !r.image(b.transfer) || !r.u64(regions) ||
+  std::uint64_t regions = 0, tiles = 0;
+  if (!r.texels(b.atlas) || !r.image(b.support) || !r.image(b.transfer) || !r.u64(regions) ||
       regions > 4096)
     return false;
-  // The resampling's taps inside the atlas map, its texels inside the own map.
-  if (t.tap.size() != t.texel.size() || t.fraction.size() != t.texel.size() ||
-      !Reader::inside(t.texel, t.size) || !Reader::inside(t.pad.texel, t.size) ||
-      !Reader::inside(t.pad.source, t.size))
-    return false;
-  const std::uint64_t atlas_texels = std::uint64_t(t.atlas_width) * std::uint64_t(t.atlas_height);
-  for (const auto& taps : t.tap)
-    for (std::uint32_t i : taps)
-      if (i >= atlas_texels) return false;
   b.region_weights.resize(regions);
   for (auto& m : b.region_weights)
     if (!r.image(m)) return false;
-  return r.image(b.own_support) && r.done();
+  if (!r.own(b.own, b.own_from_atlas, b.own_support) || !r.u64(tiles) || tiles > 999) return false;
+  b.other_tiles.resize(tiles);
+  for (auto& t : b.other_tiles) {
+    std::uint64_t tile = 0;
+    if (!r.u64(tile) || !mesh::is_udim_tile(int(tile)) || tile > 1999 ||
+        !r.own(t.own, t.own_from_atlas, t.own_support))
+      return false;
+    t.tile = int(tile);
+  }
+  return r.done();
 }
 
 }  // namespace furrow::pipeline::detail

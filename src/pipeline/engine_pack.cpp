@@ -16,6 +16,7 @@
 #include "furrow/map/image_io.hpp"
 #include "furrow/mesh/bake.hpp"
 #include "furrow/mesh/gltf_writer.hpp"
+#include "furrow/mesh/udim.hpp"
 #include "furrow/name_table.hpp"
 #include "furrow/pipeline/frame_output.hpp"
 #include "furrow/pipeline/metrics.hpp"
@@ -43,11 +44,13 @@ map::Map first_three(const map::Map& m) {
 }
 
 // The transfer at `weights` with the own-UV maps at the pack's size, encoded against the bind
-// pose's tangents under the frame's own normals (TangentBasis::bind_pose).
-map::Map encoded_frame(const ops::Target& target, const TransferSetup& setup,
-                       TransferOptions transfer, int size, mesh::GreenAxis green,
-                       const std::vector<mesh::Tangent>& bind_tangents,
-                       const std::vector<float>& weights, const std::string& what) {
+// pose's tangents under the frame's own normals (TangentBasis::bind_pose): by UDIM tile, those
+// of `tiles` (all of the target's where empty).
+std::map<int, map::Map> encoded_frame(const ops::Target& target, const TransferSetup& setup,
+                                      TransferOptions transfer, int size, mesh::GreenAxis green,
+                                      const std::vector<mesh::Tangent>& bind_tangents,
+                                      const std::vector<float>& weights, const std::string& what,
+                                      const std::vector<int>& tiles = {}) {
   transfer.own_size = size;
   transfer.own_uv_map_only = true;
   const TransferResult r = transfer_frame(target, setup, weights, transfer);
@@ -56,8 +59,29 @@ map::Map encoded_frame(const ops::Target& target, const TransferSetup& setup,
         "pipeline::make_engine_pack(): the target has no UVs of its own, which an "
         "engine pack is laid out in");
   const mesh::Mesh frame = deformed_mesh(setup.target, r.deformed);
-  return mesh::tangent_space_map(frame, bind_tangents, r.normal_own, green, transfer.padding, what,
-                                 &setup.skin);
+  std::map<int, map::Map> out;
+  const auto encode = [&](int tile, const map::Map& normal) {
+    if (!tiles.empty() && std::find(tiles.begin(), tiles.end(), tile) == tiles.end()) return;
+    out[tile] = mesh::tangent_space_map(frame, bind_tangents, normal, green, transfer.padding, what,
+                                        &setup.skin, tile);
+  };
+  encode(mesh::k_first_udim, r.normal_own);
+  for (const auto& t : r.other_tiles) encode(t.tile, t.normal);
+  return out;
+}
+
+// The face tiles' maps one above the other (EnginePack::tiles), 3 channels.
+map::Map stacked(const std::map<int, map::Map>& by_tile, const std::vector<int>& tiles) {
+  const map::Map& first = by_tile.at(tiles.front());
+  const int w = first.width(), h = first.height();
+  map::Map out(w, h * int(tiles.size()), 3);
+  const std::size_t c = std::size_t(first.channels()), n = std::size_t(w) * std::size_t(h);
+  for (std::size_t k = 0; k < tiles.size(); ++k) {
+    const map::Map& m = by_tile.at(tiles[k]);
+    for (std::size_t i = 0; i < n; ++i)
+      for (std::size_t j = 0; j < 3; ++j) out.set(3 * (k * n + i) + j, m.get(c * i + j));
+  }
+  return out;
 }
 
 std::vector<float> one_hot(std::size_t n, std::size_t e) {
@@ -124,46 +148,74 @@ EnginePack make_engine_pack(const ops::Target& target, const TransferSetup& setu
     if (progress) progress(++done, total, note);
   };
 
-  // The base: the target at rest.
-  const map::Map base4 = encoded_frame(target, setup, transfer, pack.size, options.green,
-                                       pack.bind_tangents, std::vector<float>(E, 0.0f), what);
-  pack.base = first_three(base4);
+  // The base: the target at rest, in every UDIM tile of the target.
+  std::map<int, map::Map> base_by_tile =
+      encoded_frame(target, setup, transfer, pack.size, options.green, pack.bind_tangents,
+                    std::vector<float>(E, 0.0f), what);
   step("the base");
 
-  // The region masks, in the own UVs, feathered as the transfer's weights are.
-  mesh::BakeOptions bo;
-  bo.size = pack.size;
-  bo.space = mesh::BakeSpace::own_uvs;
-  bo.padding = transfer.padding;
-  bo.feather = transfer.feather;
-  bo.on_top = &setup.skin;
-  bo.weights = true;
-  mesh::BakedMaps baked = mesh::bake(setup.target_atlas, *setup.face_template, bo, what);
+  // The region masks per tile, in the own UVs, feathered as the transfer's weights are; the
+  // face tiles are those the face's regions reach (the skin's, 1001 for most heads), the
+  // others (eyes, teeth, the back of a head laid out apart) carry the base only.
   pack.region_names = setup.face_template->regions();
-  pack.region_masks = std::move(baked.region_weights);
-  pack.covered = map::Map(pack.size, pack.size, 1);
-  const std::size_t N = pack.base.texel_count();
-  for (std::size_t i = 0; i < N; ++i) {
-    float in_regions = 0;
-    for (const auto& m : pack.region_masks) in_regions += m.get(i);
-    const bool skin = baked.support.get(i) > 0.5f && base4.get(4 * i + 3) > 0.5f;
-    pack.covered.set(i, skin && in_regions > 0 ? 1.0f : 0.0f);
+  const std::size_t R = pack.region_names.size();
+  std::vector<std::vector<map::Map>> masks_of_tile;
+  std::vector<map::Map> covered_of_tile;
+  for (const auto& [tile, base4] : base_by_tile) {
+    mesh::BakeOptions bo;
+    bo.size = pack.size;
+    bo.space = mesh::BakeSpace::own_uvs;
+    bo.padding = transfer.padding;
+    bo.feather = transfer.feather;
+    bo.on_top = &setup.skin;
+    bo.weights = true;
+    bo.tile = tile;
+    mesh::BakedMaps baked = mesh::bake(setup.target_atlas, *setup.face_template, bo, what);
+    map::Map covered(pack.size, pack.size, 1);
+    bool any = false;
+    for (std::size_t i = 0; i < covered.texel_count(); ++i) {
+      float in_regions = 0;
+      for (const auto& m : baked.region_weights) in_regions += m.get(i);
+      const bool skin = baked.support.get(i) > 0.5f && base4.get(4 * i + 3) > 0.5f;
+      covered.set(i, skin && in_regions > 0 ? 1.0f : 0.0f);
+      any = any || (skin && in_regions > 0);
+    }
+    if (any) {
+      pack.tiles.push_back(tile);
+      masks_of_tile.push_back(std::move(baked.region_weights));
+      covered_of_tile.push_back(std::move(covered));
+    } else {
+      pack.plain_tiles.push_back({tile, first_three(base4)});
+    }
   }
-  // The face in the 0-1 tile (UDIM 1001), where furrow's own-UV maps lie; the head's other
-  // tiles (the back of the head, eyes, teeth) are beyond the atlas and carry no detail.
-  if (std::none_of(pack.covered.f32(), pack.covered.f32() + N, [](float v) { return v > 0; }))
+  if (pack.tiles.empty())
     throw InputError(
-        "pipeline::make_engine_pack(): the target's face covers no texel of the 0-1 "
-        "UV tile (UDIM 1001), expected its face there, where furrow's own-UV maps "
-        "lie");
+        "pipeline::make_engine_pack(): the target's face covers no texel of its own UVs "
+        "(UDIM tiles " +
+        mesh::udim_span(mesh::udim_tiles(setup.target)) +
+        "), expected the face's regions there: is its correspondence the face's?");
+  pack.base = stacked(base_by_tile, pack.tiles);
+  base_by_tile.clear();
+  const std::size_t T = pack.tiles.size(), n = std::size_t(pack.size) * std::size_t(pack.size);
+  pack.covered = map::Map(pack.size, pack.size * int(T), 1);
+  for (std::size_t r = 0; r < R; ++r)
+    pack.region_masks.emplace_back(pack.size, pack.size * int(T), 1);
+  for (std::size_t k = 0; k < T; ++k)
+    for (std::size_t i = 0; i < n; ++i) {
+      pack.covered.set(k * n + i, covered_of_tile[k].get(i));
+      for (std::size_t r = 0; r < R; ++r)
+        pack.region_masks[r].set(k * n + i, masks_of_tile[k][r].get(i));
+    }
+  masks_of_tile.clear();
+  const std::size_t N = pack.base.texel_count();
   step("the region masks");
 
   // Each expression alone at full weight; its wrinkles; the regions that hold them.
   std::vector<map::Map> full(E);
-  const std::size_t R = pack.region_names.size();
   for (std::size_t e = 0; e < E; ++e) {
-    full[e] = first_three(encoded_frame(target, setup, transfer, pack.size, options.green,
-                                        pack.bind_tangents, one_hot(E, e), what));
+    full[e] = stacked(encoded_frame(target, setup, transfer, pack.size, options.green,
+                                    pack.bind_tangents, one_hot(E, e), what, pack.tiles),
+                      pack.tiles);
     PackedExpression p;
     p.name = setup.names[e];
     std::vector<double> in_region(R, 0.0);
@@ -239,6 +291,19 @@ EnginePack make_engine_pack(const ops::Target& target, const TransferSetup& setu
   return pack;
 }
 
+map::Map pack_tile(const EnginePack& pack, const map::Map& stacked, std::size_t k) {
+  if (k >= pack.tiles.size() || stacked.width() != pack.size ||
+      stacked.height() != pack.size * int(pack.tiles.size()))
+    throw InternalError("pipeline::pack_tile(): tile " + std::to_string(k) + " of a " +
+                        std::to_string(stacked.width()) + " x " + std::to_string(stacked.height()) +
+                        " map, expected one of " + std::to_string(pack.tiles.size()) +
+                        " tiles of " + std::to_string(pack.size));
+  map::Map out(pack.size, pack.size, stacked.channels());
+  const std::size_t values = out.texel_count() * std::size_t(out.channels());
+  for (std::size_t i = 0; i < values; ++i) out.set(i, stacked.get(k * values + i));
+  return out;
+}
+
 map::Map realtime_blend(const EnginePack& pack, const std::vector<float>& weights) {
   if (weights.size() != pack.expressions.size())
     throw InputError("pipeline::realtime_blend(): " + std::to_string(weights.size()) +
@@ -267,8 +332,9 @@ map::Map realtime_blend(const EnginePack& pack, const std::vector<float>& weight
 map::Map exact_tangent_space(const ops::Target& target, const TransferSetup& setup,
                              const TransferOptions& transfer, const EnginePack& pack,
                              const std::vector<float>& weights) {
-  return first_three(encoded_frame(target, setup, transfer, pack.size, pack.green,
-                                   pack.bind_tangents, weights, "the exact frame"));
+  return stacked(encoded_frame(target, setup, transfer, pack.size, pack.green, pack.bind_tangents,
+                               weights, "the exact frame", pack.tiles),
+                 pack.tiles);
 }
 
 PackEvaluation evaluate_engine_pack(const ops::Target& target, const TransferSetup& setup,
@@ -316,49 +382,57 @@ std::vector<std::string> write_engine_pack(const std::string& dir, const EngineP
                      "expression and frame");
   std::vector<std::string> written;
   const auto path = [&](const std::string& name) { return (fs::path(dir) / name).string(); };
-  // UDIM names (NAME.1001.png): the maps are the skin's tile's.
-  const std::string ext = format == PackFormat::png16 ? ".1001.png" : ".1001.exr";
-  const auto write_normal = [&](const std::string& stem, const map::Map& m) {
-    const std::string file = stem + ext;
-    if (format == PackFormat::png16) {
-      map::write_png(path(file), m, 16, map::Encoding::normal);
-    } else {
-      map::ExrWriteOptions o;
-      o.precision = map::Precision::f16;
-      o.attributes["furrow.space"] = "tangent space, MikkTSpace of the bind pose";
-      map::write_exr(path(file), m, o);
-    }
-    written.push_back(path(file));
-    return file;
+  // UDIM names, a file per tile of the target (NAME.1001.png, NAME.1002.png, ...); pack.json
+  // names them with the <UDIM> token.
+  const std::string ext = format == PackFormat::png16 ? ".png" : ".exr";
+  const auto tile_file = [&](const std::string& stem, int tile) {
+    return stem + "." + std::to_string(tile) + ext;
   };
-  const auto write_mask = [&](const std::string& stem, const map::Map& m) {
-    const std::string file = stem + ext;
+  const auto write_one = [&](const std::string& file, const map::Map& m, bool normals) {
     if (format == PackFormat::png16) {
-      map::write_png(path(file), m, 16);
+      if (normals)
+        map::write_png(path(file), m, 16, map::Encoding::normal);
+      else
+        map::write_png(path(file), m, 16);
     } else {
       map::ExrWriteOptions o;
       o.precision = map::Precision::f16;
+      if (normals) o.attributes["furrow.space"] = "tangent space, MikkTSpace of the bind pose";
       map::write_exr(path(file), m, o);
     }
     written.push_back(path(file));
-    return file;
+  };
+  // A normal map: the face tiles' parts, and the base in the other tiles.
+  const auto write_normal = [&](const std::string& stem, const map::Map& m) {
+    for (std::size_t k = 0; k < pack.tiles.size(); ++k)
+      write_one(tile_file(stem, pack.tiles[k]), pack_tile(pack, m, k), true);
+    for (const auto& t : pack.plain_tiles) write_one(tile_file(stem, t.tile), t.base, true);
+    return stem + ".<UDIM>" + ext;
+  };
+  // A mask: the face tiles' parts, 0 in the other tiles.
+  const map::Map no_mask(pack.size, pack.size, 1);
+  const auto write_mask = [&](const std::string& stem, const map::Map& m) {
+    for (std::size_t k = 0; k < pack.tiles.size(); ++k)
+      write_one(tile_file(stem, pack.tiles[k]), pack_tile(pack, m, k), false);
+    for (const auto& t : pack.plain_tiles) write_one(tile_file(stem, t.tile), no_mask, false);
+    return stem + ".<UDIM>" + ext;
   };
 
   nlohmann::ordered_json j;
   j["furrow_pack"] = 1;
   j["target"] = target_name;
   j["size"] = pack.size;
-  j["uv_tile"] = 1001;
   {
-    std::set<int> tiles;
-    for (const auto& uv : setup.target.uvs)
-      tiles.insert(1001 + std::clamp(int(std::floor(uv[0])), 0, 9) +
-                   10 * std::max(0, int(std::floor(uv[1]))));
-    j["target_tiles"] = tiles;
-    j["tiles_note"] =
-        "the maps are tile 1001's, the face's skin; the target's other tiles (its "
-        "other pieces) carry no detail, their maps flat, and are not written";
+    std::vector<int> all = pack.tiles;
+    for (const auto& t : pack.plain_tiles) all.push_back(t.tile);
+    std::sort(all.begin(), all.end());
+    j["uv_tiles"] = all;
   }
+  j["face_tiles"] = pack.tiles;
+  j["tiles_note"] =
+      "the files are per UDIM tile, <UDIM> in their names standing for the tile's number; the "
+      "masks and wrinkles lie in the face tiles; in the other tiles the wrinkle maps are the "
+      "base and the masks 0";
   j["space"] = std::string(
                    "tangent space against the bind pose's MikkTSpace tangents (the "
                    "TANGENT of target.glb) under the animated normals, ") +
@@ -437,7 +511,11 @@ std::vector<std::string> write_engine_pack(const std::string& dir, const EngineP
       s.times.push_back(double(sequence.frames[i] - sequence.frames.front()) / sequence.fps);
       s.weights.push_back(sequence.weights[i]);
     }
-    if (format == PackFormat::png16) s.normal_textures[1001] = j["base"].get<std::string>();
+    if (format == PackFormat::png16) {
+      for (int tile : pack.tiles) s.normal_textures[tile] = tile_file("base_normal", tile);
+      for (const auto& t : pack.plain_tiles)
+        s.normal_textures[t.tile] = tile_file("base_normal", t.tile);
+    }
     mesh::write_glb(path("target.glb"), s, "the export of " + target_name);
     written.push_back(path("target.glb"));
     j["gltf"] = "target.glb";

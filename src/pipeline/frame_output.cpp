@@ -83,24 +83,51 @@ std::vector<std::string> write_frame(const std::string& dir, int frame, const me
   w.precision = map::Precision::f16;
   w.attributes = o.attributes;
   std::vector<mesh::Tangent> own;
-  map::Map ts;
+  // The own-UV maps by UDIM tile: 1001's, then the target's other tiles'. A target in one tile
+  // gets normal.NNNN.exr; one over several, normal.TILE.NNNN.exr for every tile (1001 too), the
+  // names a renderer's <UDIM> token reads.
+  struct TileMaps {
+    int tile;
+    const map::Map* normal;
+    const mesh::TexelBinding* bound;
+    map::Map ts;
+  };
+  std::vector<TileMaps> tiles;
   if (!r.normal_own.empty()) {
+    tiles.push_back({mesh::k_first_udim, &r.normal_own, r.binding ? &r.binding->own : nullptr, {}});
+    for (const auto& t : r.other_tiles) {
+      const mesh::TexelBinding* bound = nullptr;
+      if (r.binding)
+        for (const auto& b : r.binding->other_tiles)
+          if (b.tile == t.tile) bound = &b.own;
+      tiles.push_back({t.tile, &t.normal, bound, {}});
+    }
+  }
+  const bool tiled = tiles.size() > 1;
+  const auto tile_name = [&](const char* stem, int tile, const char* ext) {
+    const std::string s = tiled ? std::string(stem) + "." + std::to_string(tile) : stem;
+    return (std::filesystem::path(dir) / (frame_file_stem(s, frame) + "." + ext)).string();
+  };
+  const bool tangent_space = !tiles.empty() && o.tangent_space && target.has_uvs();
+  const bool bind = o.tangents == TangentBasis::bind_pose;
+  std::vector<std::size_t> ts_after{mesh_step};
+  if (tangent_space) {
+    if (!bind)
+      steps.push_back(
+          {"the frame's tangents", [&] { own = mesh::mikktspace_tangents(m); }, {mesh_step}});
+    else if (!o.bind_pose_tangents)
+      steps.push_back({"the bind pose's tangents", [&] { own = bind_pose_tangents(target); }, {}});
+    if (!bind || !o.bind_pose_tangents) ts_after.push_back(steps.size() - 1);
+  }
+  for (TileMaps& t : tiles) {
     auto wo = w;
     wo.attributes["furrow.space"] = "object space";
-    written.push_back(name("normal", "exr"));
+    if (tiled) wo.attributes["furrow.udim"] = std::to_string(t.tile);
+    written.push_back(tile_name("normal", t.tile, "exr"));
     steps.push_back({"write normal.exr",
-                     [&, wo, path = written.back()] { map::write_exr(path, r.normal_own, wo); },
+                     [&, wo, path = written.back()] { map::write_exr(path, *t.normal, wo); },
                      {}});
-    if (o.tangent_space && target.has_uvs()) {
-      const bool bind = o.tangents == TangentBasis::bind_pose;
-      std::vector<std::size_t> ts_after{mesh_step};
-      if (!bind)
-        steps.push_back(
-            {"the frame's tangents", [&] { own = mesh::mikktspace_tangents(m); }, {mesh_step}});
-      else if (!o.bind_pose_tangents)
-        steps.push_back(
-            {"the bind pose's tangents", [&] { own = bind_pose_tangents(target); }, {}});
-      if (!bind || !o.bind_pose_tangents) ts_after.push_back(steps.size() - 1);
+    if (tangent_space) {
       auto wt = w;
       wt.attributes["furrow.space"] =
           std::string("tangent space, MikkTSpace ") +
@@ -108,50 +135,50 @@ std::vector<std::string> write_frame(const std::string& dir, int frame, const me
           (o.green == mesh::GreenAxis::y_up ? "Y+ (OpenGL)" : "Y- (DirectX)") +
           ", for the mesh's own normals";
       wt.attributes["furrow.tangents"] = tangent_basis_name(o.tangents);
+      if (tiled) wt.attributes["furrow.udim"] = std::to_string(t.tile);
       // Through the frame's own-UV binding where it is the one this map needs (its size and
       // padding, the skin on top), else rasterized.
-      const mesh::TexelBinding* bound = r.binding ? &r.binding->own : nullptr;
       const bool use_binding =
-          bound && skin && bound->size == r.normal_own.width() && bound->padding == o.padding;
-      steps.push_back({"the tangent-space map",
-                       [&, bind, bound, use_binding] {
-                         const auto& tangents =
-                             bind && o.bind_pose_tangents ? *o.bind_pose_tangents : own;
-                         if (!use_binding) {
-                           ts = mesh::tangent_space_map(m, tangents, r.normal_own, o.green,
-                                                        o.padding, "the deformed target", skin);
-                           return;
-                         }
-                         // On the device; on the host where the whole maps exceed its memory
-                         // budget.
-                         if (o.device) try {
-                             ts = device_tangent_space_map(*o.device, m, tangents, r.normal_own,
-                                                           o.green, *bound);
-                             return;
-                           } catch (const graph::BudgetError&) {
-                           }
-                         ts = mesh::tangent_space_map(m, tangents, r.normal_own, o.green, *bound,
-                                                      "the deformed target");
-                       },
-                       ts_after});
+          t.bound && skin && t.bound->size == t.normal->width() && t.bound->padding == o.padding;
+      steps.push_back(
+          {"the tangent-space map",
+           [&, use_binding] {
+             const auto& tangents = bind && o.bind_pose_tangents ? *o.bind_pose_tangents : own;
+             if (!use_binding) {
+               t.ts = mesh::tangent_space_map(m, tangents, *t.normal, o.green, o.padding,
+                                              "the deformed target", skin, t.tile);
+               return;
+             }
+             // On the device; on the host where the whole maps exceed its memory
+             // budget.
+             if (o.device) try {
+                 t.ts =
+                     device_tangent_space_map(*o.device, m, tangents, *t.normal, o.green, *t.bound);
+                 return;
+               } catch (const graph::BudgetError&) {
+               }
+             t.ts = mesh::tangent_space_map(m, tangents, *t.normal, o.green, *t.bound,
+                                            "the deformed target");
+           },
+           ts_after});
       const std::size_t ts_step = steps.size() - 1;
-      written.push_back(name("normal_ts", "exr"));
+      written.push_back(tile_name("normal_ts", t.tile, "exr"));
       steps.push_back({"write normal_ts.exr",
-                       [&, wt, path = written.back()] { map::write_exr(path, ts, wt); },
+                       [&, wt, path = written.back()] { map::write_exr(path, t.ts, wt); },
                        {ts_step}});
       if (o.previews) {
-        written.push_back(name("normal_ts", "png"));
+        written.push_back(tile_name("normal_ts", t.tile, "png"));
         steps.push_back(
             {"write normal_ts.png",
-             [&, path = written.back()] { map::write_png(path, ts, 8, map::Encoding::normal); },
+             [&, path = written.back()] { map::write_png(path, t.ts, 8, map::Encoding::normal); },
              {ts_step}});
       }
     }
     if (o.previews) {
-      written.push_back(name("shaded", "png"));
+      written.push_back(tile_name("shaded", t.tile, "png"));
       steps.push_back({"write shaded.png",
                        [&, path = written.back()] {
-                         map::write_png(path, shade_normals(r.normal_own), 8, map::Encoding::value);
+                         map::write_png(path, shade_normals(*t.normal), 8, map::Encoding::value);
                        },
                        {}});
     }

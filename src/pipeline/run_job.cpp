@@ -14,6 +14,7 @@
 #include "furrow/map/image_io.hpp"
 #include "furrow/mesh/mesh_io.hpp"
 #include "furrow/mesh/smooth.hpp"
+#include "furrow/mesh/udim.hpp"
 #include "furrow/pipeline/detail_file.hpp"
 #include "furrow/pipeline/examples.hpp"
 #include "furrow/pipeline/job_fingerprint.hpp"
@@ -182,21 +183,12 @@ PreparedJob prepare_job(const ops::Target& target, const Job& job, const JobCall
   // 2. The target in the atlas; the expressions' shapes transferred onto it.
   stop_if_cancelled(callbacks, "the target");
   mesh::Mesh f = in_span(ex, "read the target", work, [&] { return mesh::read_mesh(job.target); });
-  // furrow's own-UV maps cover the 0-1 tile (UDIM 1001): a target laid out over more tiles
-  // (ICT-FaceKit's head: 1001 to 1007, its eyes, teeth and lashes) gets maps of 1001 only,
-  // said once (furrow export makes its glTF a primitive per tile).
-  {
-    std::set<int> tiles;
-    for (const auto& uv : f.uvs)
-      tiles.insert(1001 + std::clamp(int(std::floor(uv[0])), 0, 9) +
-                   10 * std::max(0, int(std::floor(uv[1]))));
-    if (tiles.size() > 1)
-      say(callbacks, "warning: '" + job.target + "' has UVs in " + std::to_string(tiles.size()) +
-                         " UDIM tiles (" + std::to_string(*tiles.begin()) + " to " +
-                         std::to_string(*tiles.rbegin()) +
-                         "): the own-UV maps hold tile 1001's, the face's; the other tiles' "
-                         "pieces are not in them");
-  }
+  // A target laid out over several UDIM tiles (ICT-FaceKit's head: 1001 to 1007, its eyes,
+  // teeth and lashes) gets its own-UV maps per tile (pipeline::write_frame), said once.
+  if (const std::vector<int> tiles = mesh::udim_tiles(f); tiles.size() > 1)
+    say(callbacks, "'" + job.target + "' has UVs in " + std::to_string(tiles.size()) +
+                       " UDIM tiles (" + mesh::udim_span(tiles) +
+                       "): the own-UV maps are written per tile (normal.TILE.NNNN.exr)");
   if (job.smooth_target) {
     // A coarse target made here from a detailed face (e.g. a sculpt's rest shape), so that the
     // transferred details are not the target's own.
@@ -373,8 +365,16 @@ std::vector<std::string> render_still(const ops::Target& target, const TransferS
   written.push_back(file("normal_atlas.exr"));
   written.push_back(file("large_scale_atlas.exr"));
   if (!r.normal_own.empty()) {
-    map::write_png(file("normal.png"), r.normal_own, 8, map::Encoding::normal);
-    written.push_back(file("normal.png"));
+    // Per UDIM tile as write_frame names them (normal.TILE.png where the target has several).
+    const bool tiled = !r.other_tiles.empty();
+    const auto png = [&](int tile, const map::Map& m) {
+      const std::string name =
+          tiled ? "normal." + std::to_string(tile) + ".png" : std::string("normal.png");
+      map::write_png(file(name.c_str()), m, 8, map::Encoding::normal);
+      written.push_back(file(name.c_str()));
+    };
+    png(mesh::k_first_udim, r.normal_own);
+    for (const auto& t : r.other_tiles) png(t.tile, t.normal);
   }
   return written;
 }

@@ -142,6 +142,8 @@ TransferSetup prepare_transfer(TransferSources sources) {
 std::size_t TransferSetup::Binding::bytes() const {
   std::size_t maps = support.byte_size() + transfer.byte_size() + own_support.byte_size();
   for (const auto& m : region_weights) maps += m.byte_size();
+  for (const auto& t : other_tiles)
+    maps += t.own.bytes() + t.own_from_atlas.bytes() + t.own_support.byte_size();
   return atlas.bytes() + own.bytes() + own_from_atlas.bytes() + maps;
 }
 
@@ -194,6 +196,15 @@ std::shared_ptr<const TransferSetup::Binding> bound_target(graph::Executor& ex,
     b->own = mesh::bind_own_uvs(s.target, own, o.padding, &s.skin);
     b->own_from_atlas = mesh::bind_resample(s.target_atlas, own, size, size, 0);
     b->own_support = mesh::coverage(b->own);
+    for (int tile : mesh::udim_tiles(s.target)) {
+      if (tile == mesh::k_first_udim) continue;
+      TransferSetup::Binding::OwnTile t;
+      t.tile = tile;
+      t.own = mesh::bind_own_uvs(s.target, own, o.padding, &s.skin, tile);
+      t.own_from_atlas = mesh::bind_resample(s.target_atlas, own, size, size, 0, tile);
+      t.own_support = mesh::coverage(t.own);
+      b->other_tiles.push_back(std::move(t));
+    }
   }
   s.bindings->by_key.emplace(key, b);
   // A cache: a binding that cannot be written is made again by the next process.
@@ -417,58 +428,85 @@ TransferResult transfer_frame(const ops::Target& target, const TransferSetup& s,
     n4 = map::Map();
   else
     r.large_scale_atlas = std::move(n4);
-  // 4. Back into the target's own UVs; where the atlas does not reach (the back of the head,
-  // the neck, inside the mouth) the deformed target's own normals, so the map is whole.
-  bool own_done = false;
-  if (has_own && binding && !o.host_gathers) {
-    // On the device: the resampling, the own normals' gather and their merge (ops/gather.hpp);
-    // on the host below where the whole maps exceed the device's memory budget.
-    const HostSpan span(ex, "into the own UVs", HostSpan::Kind::stage);
-    try {
-      ops::OwnFrame f =
-          ops::own_uv_frame(target, resample_view(binding->own_from_atlas), r.normal_atlas,
-                            gather_view(binding->own), float_vectors(input_normals));
-      r.normal_own = std::move(f.normal);
-      r.large_scale_own = std::move(f.large_scale);
-      own_done = true;
-    } catch (const graph::BudgetError&) {
+  // 4. Back into the target's own UVs, per UDIM tile (1001 in normal_own, the others in
+  // other_tiles); where the atlas does not reach (the back of the head, the neck, inside the
+  // mouth, the tiles of the eyes and teeth) the deformed target's own normals, so the maps are
+  // whole.
+  const auto into_own_uvs = [&](int tile, const mesh::TexelBinding* own_binding,
+                                const mesh::ResampleTable* from_atlas, const map::Map* own_support,
+                                map::Map& normal, map::Map& large) {
+    if (own_binding && !o.host_gathers) {
+      // On the device: the resampling, the own normals' gather and their merge (ops/gather.hpp);
+      // on the host below where the whole maps exceed the device's memory budget.
+      const HostSpan span(ex, "into the own UVs", HostSpan::Kind::stage);
+      try {
+        ops::OwnFrame f =
+            ops::own_uv_frame(target, resample_view(*from_atlas), r.normal_atlas,
+                              gather_view(*own_binding), float_vectors(input_normals));
+        normal = std::move(f.normal);
+        large = std::move(f.large_scale);
+        return;
+      } catch (const graph::BudgetError&) {
+      }
     }
-  }
-  if (has_own && !own_done) {
     const HostSpan span(ex, "into the own UVs", HostSpan::Kind::work);
-    if (binding) {
-      r.normal_own = mesh::resample(binding->own_from_atlas, r.normal_atlas);
-      r.large_scale_own = mesh::normal_and_support(
-          mesh::gather_normals(binding->own, input_normals), binding->own_support);
+    if (own_binding) {
+      normal = mesh::resample(*from_atlas, r.normal_atlas);
+      large =
+          mesh::normal_and_support(mesh::gather_normals(*own_binding, input_normals), *own_support);
     } else {
       // Unpadded: texels the atlas does not cover take the own bake below (padded), not normals
       // extrapolated from the atlas's border.
-      r.normal_own = mesh::resample_to_own_uvs(*c, r.normal_atlas, own, 0, "the target");
+      normal = mesh::resample_to_own_uvs(*c, r.normal_atlas, own, 0, "the target", tile);
       mesh::BakeOptions ob;
       ob.size = own;
       ob.padding = o.padding;
       ob.on_top = &s.skin;
-      r.large_scale_own = mesh::bake_own_uvs(deformed, *s.face_template, ob, "the deformed target")
-                              .normal_and_support();
+      ob.tile = tile;
+      large = mesh::bake_own_uvs(deformed, *s.face_template, ob, "the deformed target")
+                  .normal_and_support();
     }
     // Where the atlas does not wholly cover a texel, the target's own normals. Both maps are
     // float, 4 channels: over their values directly (16.7M texels at 4096).
-    float* to = r.normal_own.f32();
-    const float* from = r.large_scale_own.f32();
-    const std::size_t texels = r.normal_own.texel_count();
+    float* to = normal.f32();
+    const float* from = large.f32();
+    const std::size_t texels = normal.texel_count();
     for (std::size_t i = 0; i < texels; ++i)
       if (!(to[4 * i + 3] > 0.999f))  // wholly from the atlas surface
         std::copy(from + 4 * i, from + 4 * i + 4, to + 4 * i);
+  };
+  if (has_own) {
+    if (binding) {
+      into_own_uvs(mesh::k_first_udim, &binding->own, &binding->own_from_atlas,
+                   &binding->own_support, r.normal_own, r.large_scale_own);
+      for (const auto& t : binding->other_tiles) {
+        r.other_tiles.push_back({t.tile, {}, {}});
+        into_own_uvs(t.tile, &t.own, &t.own_from_atlas, &t.own_support, r.other_tiles.back().normal,
+                     r.other_tiles.back().large_scale);
+      }
+    } else {
+      into_own_uvs(mesh::k_first_udim, nullptr, nullptr, nullptr, r.normal_own, r.large_scale_own);
+      for (int tile : mesh::udim_tiles(s.target)) {
+        if (tile == mesh::k_first_udim) continue;
+        r.other_tiles.push_back({tile, {}, {}});
+        into_own_uvs(tile, nullptr, nullptr, nullptr, r.other_tiles.back().normal,
+                     r.other_tiles.back().large_scale);
+      }
+    }
   }
   if (o.own_uv_map_only && has_own) {
     r.normal_atlas = map::Map();
     r.large_scale_own = map::Map();
+    for (auto& t : r.other_tiles) t.large_scale = map::Map();
   }
   // 5. A capture frame: everything turned by its head motion.
   if (capture) {
     const HostSpan span(ex, "turn by the head", HostSpan::Kind::work);
     for (auto& p : r.deformed) p = capture->head.apply(p);
-    for (map::Map* m : {&r.large_scale_atlas, &r.normal_atlas, &r.normal_own, &r.large_scale_own})
+    std::vector<map::Map*> turned{&r.large_scale_atlas, &r.normal_atlas, &r.normal_own,
+                                  &r.large_scale_own};
+    for (auto& t : r.other_tiles) turned.insert(turned.end(), {&t.normal, &t.large_scale});
+    for (map::Map* m : turned)
       for (int y = 0; y < m->height(); ++y)
         for (int x = 0; x < m->width(); ++x) {
           const mesh::Vec3 n =

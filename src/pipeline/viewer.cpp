@@ -91,10 +91,13 @@ std::vector<std::string> write_viewer(const std::string& dir, const EnginePack& 
   j["size"] = pack.size / factor;
   j["gltf"] = "../target.glb";
   j["heat_max_degrees"] = 10;
-  j["base"] = png("base.png", pack.base, true);
+  // The first face tile's maps (EnginePack::tiles): the skin's, which the viewer shows.
+  j["tile"] = pack.tiles.front();
+  const auto skin = [&](const map::Map& m) { return pack_tile(pack, m, 0); };
+  j["base"] = png("base.png", skin(pack.base), true);
   nlohmann::ordered_json maps = nlohmann::ordered_json::array();
   for (std::size_t k = 0; k < pack.wrinkle_maps.size(); ++k)
-    maps.push_back(png("wrinkle_" + std::to_string(k) + ".png", pack.wrinkle_maps[k], true));
+    maps.push_back(png("wrinkle_" + std::to_string(k) + ".png", skin(pack.wrinkle_maps[k]), true));
   j["maps"] = maps;
   // The masks the expressions use, and each expression's as indices into them.
   std::vector<int> mask_index(pack.region_names.size(), -1);
@@ -104,9 +107,9 @@ std::vector<std::string> write_viewer(const std::string& dir, const EnginePack& 
       if (mask_index[std::size_t(r)] < 0) {
         mask_index[std::size_t(r)] = int(masks.size());
         const std::string& name = pack.region_names[std::size_t(r)];
-        masks.push_back(
-            {{"name", name},
-             {"file", png("mask_" + name + ".png", pack.region_masks[std::size_t(r)], false)}});
+        masks.push_back({{"name", name},
+                         {"file", png("mask_" + name + ".png",
+                                      skin(pack.region_masks[std::size_t(r)]), false)}});
       }
   j["masks"] = masks;
   nlohmann::ordered_json exprs = nlohmann::ordered_json::array(),
@@ -130,7 +133,7 @@ std::vector<std::string> write_viewer(const std::string& dir, const EnginePack& 
         {{"frame", frame},
          {"time", double(frame - sequence.frames.front()) / sequence.fps},
          {"weights", sequence.weights[i]},
-         {"exact", png("frames/" + frame_file_stem("exact", frame) + ".png", m, true)}});
+         {"exact", png("frames/" + frame_file_stem("exact", frame) + ".png", skin(m), true)}});
   }
   j["frames"] = frames;
   write_text((root / "viewer.json").string(), j.dump(1) + "\n");

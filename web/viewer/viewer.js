@@ -146,8 +146,9 @@ async function main() {
   scene.add(gltf.scene);
   const meshes = [];
   gltf.scene.traverse((o) => { if (o.isMesh) meshes.push(o); });
-  // The skin: the primitive of UDIM tile 1001 (mesh/gltf_writer.hpp), where the maps lie.
-  const skin = meshes.find((m) => m.material.name === 'tile 1001') ?? meshes[0];
+  // The skin: the primitive of the UDIM tile the maps are of (viewer.json "tile", the pack's
+  // first face tile; mesh/gltf_writer.hpp names each tile's material).
+  const skin = meshes.find((m) => m.material.name === `tile ${info.tile ?? 1001}`) ?? meshes[0];
   // The glTF's skin colour, as linear values (the output is linear: the debug view's texels
   // come back unchanged).
   const skinMaterial = new THREE.MeshStandardMaterial({ roughness: 0.55, metalness: 0 });

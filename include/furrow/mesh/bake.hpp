@@ -9,6 +9,7 @@
 
 #include "furrow/map/map.hpp"
 #include "furrow/mesh/correspondence.hpp"
+#include "furrow/mesh/udim.hpp"
 
 namespace furrow::mesh {
 
@@ -43,6 +44,9 @@ struct BakeOptions {
   // its skin's UVs; they belong to other texture sets): triangles marked here are drawn last,
   // so that they win where pieces overlap (see skin_triangles()).
   const std::vector<std::uint8_t>* on_top = nullptr;
+  // Own-UV bakes: the UDIM tile whose square the map holds (mesh/udim.hpp); the displacement and
+  // normal maps given are that tile's.
+  int tile = k_first_udim;
   // Precomputed vertex_fields() for this correspondence's mesh (same vertex count and regions),
   // used instead of feathering anew; `feather` is then theirs.
   const VertexFields* fields = nullptr;
@@ -89,7 +93,8 @@ std::vector<std::uint8_t> skin_triangles(const Mesh& mesh, const Correspondence&
 BakedMaps bake_own_uvs(const Mesh& mesh, const FaceTemplate& t, BakeOptions options,
                        const std::string& what);
 
+// The atlas map in the own UVs of UDIM tile `tile`.
 map::Map resample_to_own_uvs(const Correspondence& c, const map::Map& atlas_map, int size,
-                             int padding, const std::string& what);
+                             int padding, const std::string& what, int tile = k_first_udim);
 
 }  // namespace furrow::mesh

@@ -22,11 +22,12 @@ GreenAxis parse_green_axis(const std::string& text);  // "y+" / "y-" (any case);
 // renderer will shade with; `tangents`: mikktspace_tangents(mesh). Returns 4 channels: the
 // tangent-space normal (x y z, z out of the surface) and coverage; texels no triangle covers
 // are (0, 0, 1) after `padding` texels grown outward. `on_top`: triangles drawn last, where
-// pieces share UV space (BakeOptions::on_top).
+// pieces share UV space (BakeOptions::on_top). `tile`: the UDIM tile the maps are of.
 map::Map tangent_space_map(const Mesh& mesh, const std::vector<Tangent>& tangents,
                            const map::Map& object_normals, GreenAxis green, int padding,
                            const std::string& what,
-                           const std::vector<std::uint8_t>* on_top = nullptr);
+                           const std::vector<std::uint8_t>* on_top = nullptr,
+                           int tile = k_first_udim);
 
 // The same through `binding` instead of rasterizing: mesh::bind_own_uvs of this mesh's topology
 // at the map's size with the same `on_top` (a take's frames share it, TransferSetup::Binding);

@@ -16,6 +16,7 @@
 #include "furrow/map/map.hpp"
 #include "furrow/mesh/correspondence.hpp"
 #include "furrow/mesh/mesh.hpp"
+#include "furrow/mesh/udim.hpp"
 
 namespace furrow::mesh {
 
@@ -39,9 +40,11 @@ struct TexelBinding {
 
 // As mesh::bake(c, ..., BakeSpace::atlas) draws c.mesh: its triangles in the atlas, in order.
 TexelBinding bind_atlas(const Correspondence& c, int size, int padding);
-// As mesh::bake_own_uvs draws `m`: every triangle in its own UVs, those marked `on_top` last.
+// As mesh::bake_own_uvs draws `m`: every triangle in its own UVs, those marked `on_top` last,
+// into the map of UDIM tile `tile` (mesh/udim.hpp).
 TexelBinding bind_own_uvs(const Mesh& m, int size, int padding,
-                          const std::vector<std::uint8_t>* on_top = nullptr);
+                          const std::vector<std::uint8_t>* on_top = nullptr,
+                          int tile = k_first_udim);
 
 // bake's normal map (3 channels, unit, padded) from the bound mesh's vertex normals.
 map::Map gather_normals(const TexelBinding& b, const std::vector<Vec3>& vertex_normals);
@@ -62,7 +65,7 @@ struct ResampleTable {
   std::size_t bytes() const;
 };
 ResampleTable bind_resample(const Correspondence& c, int size, int atlas_width, int atlas_height,
-                            int padding);
+                            int padding, int tile = k_first_udim);
 // The atlas map (atlas_width x atlas_height, any channels) in the own UVs (size x size).
 map::Map resample(const ResampleTable& t, const map::Map& atlas_map);
 

@@ -48,9 +48,19 @@ struct PackedExpression {
   double held_share = 0;  // of its wrinkles, the share its regions' masks hold
 };
 
+// The maps below are size wide and size x tiles.size() high: the face tiles' (the UDIM tiles the
+// face's regions reach, mesh/udim.hpp; 1001 alone for most heads) one above the other, tile k's
+// rows k size .. (k + 1) size - 1 (pack_tile). The target's other tiles carry no wrinkles: their
+// files hold the base there, and no mask.
 struct EnginePack {
   int size = 0;
   mesh::GreenAxis green = mesh::GreenAxis::y_up;
+  std::vector<int> tiles;  // the face tiles, increasing
+  struct PlainTile {
+    int tile = 0;
+    map::Map base;  // 3 channels, tangent space
+  };
+  std::vector<PlainTile> plain_tiles;             // the target's other tiles, increasing
   map::Map base;                                  // 3 channels, tangent space
   std::vector<map::Map> wrinkle_maps;             // 3 channels each, tangent space
   std::vector<std::vector<std::size_t>> members;  // per map, the expressions it holds
@@ -64,16 +74,19 @@ struct EnginePack {
 // The pack for `setup`'s target: each expression transferred alone at full weight (as
 // write_transfer_sheet does), encoded against the bind pose's tangents under that shape's own
 // normals; wrinkle areas, regions and groups as above. Throws InputError where the target has
-// no UVs or its UVs leave the 0-1 tile.
+// no UVs or the face's regions reach none of its texels.
 EnginePack make_engine_pack(const ops::Target& target, const TransferSetup& setup,
                             const TransferOptions& transfer, const EnginePackOptions& options,
                             const Progress& progress = {});
+
+// Face tile `k`'s part (EnginePack::tiles[k]) of one of the pack's maps: size x size.
+map::Map pack_tile(const EnginePack& pack, const map::Map& stacked, std::size_t k);
 
 // The real-time blend (above) at one weight per expression: 3 channels, tangent space.
 map::Map realtime_blend(const EnginePack& pack, const std::vector<float>& weights);
 
 // furrow's exact frame at `weights`, encoded as the pack is (tangent space against the bind
-// pose's tangents under the frame's normals): 3 channels.
+// pose's tangents under the frame's normals): 3 channels, the face tiles stacked as the pack's.
 map::Map exact_tangent_space(const ops::Target& target, const TransferSetup& setup,
                              const TransferOptions& transfer, const EnginePack& pack,
                              const std::vector<float>& weights);
@@ -100,7 +113,8 @@ PackEvaluation evaluate_engine_pack(const ops::Target& target, const TransferSet
 enum class PackFormat { png16, exr_half };
 PackFormat parse_pack_format(const std::string& text);  // "png" or "exr"; InputError else
 
-// Writes the pack into `dir` (created): base_normal, wrinkle_K and mask_REGION images,
+// Writes the pack into `dir` (created): base_normal, wrinkle_K and mask_REGION images per UDIM
+// tile of the target (NAME.1001.png, NAME.1002.png, ...; the masks in the face tiles),
 // weights.csv (the take's curves), target.glb (the bind pose with the expressions as morph
 // targets, the take as their animation, TANGENT the bind pose's, the base map as its normal
 // texture) and pack.json (which expression drives which map in which masks with which curve,

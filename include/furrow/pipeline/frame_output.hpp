@@ -58,9 +58,12 @@ constexpr int k_still = std::numeric_limits<int>::min();
 std::string frame_file_stem(const std::string& stem, int frame);
 
 // Names carry `frame` (frame_file_stem: normal.0001.exr, normal_ts.0001.exr, mesh.0001.obj,
-// shaded.0001.png); k_still: normal.exr, normal_ts.exr, mesh.obj, shaded.png. Returns the paths
-// written. Throws OutputError naming the file when one cannot be written.
-// `skin`: per target triangle, drawn last in the tangent-space map (TransferSetup::skin).
+// shaded.0001.png); k_still: normal.exr, normal_ts.exr, mesh.obj, shaded.png. A result with
+// other UDIM tiles (TransferResult::other_tiles) has its own-UV maps written per tile, every
+// tile's name carrying its number: normal.1001.0001.exr, normal.1002.0001.exr, ... (k_still:
+// normal.1001.exr). Returns the paths written. Throws OutputError naming the file when one cannot
+// be written. `skin`: per target triangle, drawn last in the tangent-space map
+// (TransferSetup::skin).
 std::vector<std::string> write_frame(const std::string& dir, int frame, const mesh::Mesh& target,
                                      const TransferResult& result,
                                      const FrameOutputOptions& options,

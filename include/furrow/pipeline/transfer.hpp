@@ -51,6 +51,15 @@ struct TransferSetup {
     map::Map support, transfer;            // in the atlas, as a bake of the target gives them
     std::vector<map::Map> region_weights;  // in the atlas, where the frames weigh regions
     map::Map own_support;
+    // The same own-UV tables (own, own_from_atlas, own_support: those above are UDIM tile
+    // 1001's) for each other tile the target's UVs lie in (mesh/udim.hpp), increasing.
+    struct OwnTile {
+      int tile = 0;
+      mesh::TexelBinding own;
+      mesh::ResampleTable own_from_atlas;
+      map::Map own_support;
+    };
+    std::vector<OwnTile> other_tiles;
     std::size_t bytes() const;
   };
   struct BindingCache {
@@ -149,6 +158,13 @@ struct TransferResult {
   // does not reach; empty if the target has no UVs.
   map::Map normal_own;
   map::Map large_scale_own;  // the deformed target's own normals in its own UVs (4)
+  // The two above are UDIM tile 1001's; the target's other tiles (mesh/udim.hpp), increasing,
+  // have theirs here: none where its UVs lie in one tile.
+  struct OwnTile {
+    int tile = 0;
+    map::Map normal, large_scale;
+  };
+  std::vector<OwnTile> other_tiles;
   // The setup's binding the frame was made through (none on the reference path): the writing
   // draws the tangent-space map through its own-UV binding too.
   std::shared_ptr<const TransferSetup::Binding> binding;
