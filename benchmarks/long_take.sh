@@ -67,11 +67,11 @@ job "$frames" long > long.json
 read -r short_wall short_rss < <(measure short.json)
 read -r long_wall long_rss < <(measure long.json)
 # Every frame whole: three files each, the weights' rows, the last frame's maps readable.
-made=$(find long/frames -name 'normal.*.exr' -size +0 | wc -l)
+made=$(find long/frames -name 'normal.1001.*.exr' -size +0 | wc -l)  # identity000: a map per UDIM tile
 [ "$made" = "$frames" ] || { echo "long take: $made normal maps of $frames" >&2; exit 1; }
 [ "$(find long/frames -name 'mesh.*.obj' -size +0 | wc -l)" = "$frames" ]
 [ "$(wc -l < long/frames/weights.csv)" = $((frames + 1)) ]
-last=$(find long/frames -name "normal_ts.*$frames.exr" | head -1)
+last=$(find long/frames -name "normal_ts.1001.*$frames.exr" | head -1)
 "$furrow" info "$last" > /dev/null
 [ -z "$(find long -name '*.tmp*' -o -name '*.furrow-tmp.*')" ]
 python3 - "$frames" "$eighth" "$size" "$short_wall" "$short_rss" "$long_wall" "$long_rss" <<'PY'
