@@ -97,6 +97,12 @@ JSON
 "$furrow" run coarse.json > /dev/null 2> coarse.err
 "$furrow" info coarse/details/detail_jawOpen.exr | grep -q "furrow.large_scale = given coarse meshes"
 test -s coarse/frames/normal.1001.0001.exr
+# output.udim_tiles: the tiles written, here the face's and one other; names keep their tile.
+sed 's|"folder": "coarse"|"folder": "two_tiles", "udim_tiles": [1004, 1001]|' coarse.json > two_tiles.json
+"$furrow" run two_tiles.json > /dev/null 2> two_tiles.err
+grep -q "written per tile (normal.TILE.NNNN.exr), of tiles 1001, 1004 (output.udim_tiles)" two_tiles.err
+[ "$(ls two_tiles/frames | grep -c '^normal')" = 4 ]  # normal and normal_ts of 1001 and 1004
+test -s two_tiles/frames/normal.1001.0001.exr && test -s two_tiles/frames/normal_ts.1004.0001.exr
 [ "$(wc -l < run/frames/weights.csv)" = 5 ]
 # The same examples, by detail files and correspondences, through animate with keyframes.
 common=(-D mouthSmile_L=run/details/detail_mouthSmile_L.exr -D jawOpen=run/details/detail_jawOpen.exr
@@ -145,6 +151,12 @@ expect() {  # expect CODE TEXT command...
     echo "expected exit $code and \"$text\" from: $*"; echo "got exit $rc:"; cat err.txt; exit 1
   fi
 }
+sed 's|"folder": "coarse"|"folder": "bad_tiles", "udim_tiles": [1001, 1009]|' coarse.json > bad_tiles.json
+expect 3 "output.udim_tiles has 1009, which is not a UDIM tile of the target" "$furrow" run bad_tiles.json
+expect 3 "its tiles: 1001, 1002, 1003, 1004, 1005, 1006, 1007" "$furrow" run bad_tiles.json
+sed 's|"folder": "coarse"|"folder": "bad_tiles", "udim_tiles": [1000]|' coarse.json > bad_tiles.json
+expect 3 "output.udim_tiles has 1000, expected UDIM tile numbers (1001 to 1999)" "$furrow" run bad_tiles.json
+[ ! -e bad_tiles/frames ]
 sed 's|"jawOpen": "|"x/../../../jawOpen": "|' job.json > bad_name.json
 expect 3 'examples.expressions has the name "x/../../../jawOpen": a name may hold only letters' "$furrow" run bad_name.json
 [ ! -e ../jawOpen.exr ] && [ ! -e ../../jawOpen.exr ]

@@ -655,4 +655,19 @@ TEST_CASE("a target over several UDIM tiles: each tile's maps are its pieces' in
     CHECK(layout.attributes.at("furrow.udim") == std::to_string(tile));
   }
   CHECK_FALSE(std::filesystem::exists(dir.file("frame/normal.0003.exr")));
+  // Only the tiles asked for (output.udim_tiles): tile 1004's, the same map, its name the same.
+  pipeline::TransferOptions some = bound;
+  some.udim_tiles = {1004};
+  const auto one = pipeline::transfer_frame(target, setup, w, some);
+  CHECK(one.udim);
+  CHECK_FALSE(one.first_tile);
+  REQUIRE(one.other_tiles.size() == 1);
+  CHECK(one.other_tiles[0].tile == 1004);
+  const auto at_1004 = std::find_if(a.other_tiles.begin(), a.other_tiles.end(),
+                                    [](const auto& t) { return t.tile == 1004; });
+  CHECK(test::max_abs_diff(one.other_tiles[0].normal, at_1004->normal) == 0.0);
+  const auto only = pipeline::write_frame(dir.file("one"), 3, setup.target, one, fo, &setup.skin);
+  CHECK(only == std::vector<std::string>{dir.file("one/normal.1004.0003.exr"),
+                                         dir.file("one/normal_ts.1004.0003.exr"),
+                                         dir.file("one/mesh.0003.obj")});
 }

@@ -65,7 +65,7 @@ std::map<int, map::Map> encoded_frame(const ops::Target& target, const TransferS
     out[tile] = mesh::tangent_space_map(frame, bind_tangents, normal, green, transfer.padding, what,
                                         &setup.skin, tile);
   };
-  encode(mesh::k_first_udim, r.normal_own);
+  if (r.first_tile || !r.udim) encode(mesh::k_first_udim, r.normal_own);
   for (const auto& t : r.other_tiles) encode(t.tile, t.normal);
   return out;
 }

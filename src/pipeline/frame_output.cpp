@@ -94,7 +94,9 @@ std::vector<std::string> write_frame(const std::string& dir, int frame, const me
   };
   std::vector<TileMaps> tiles;
   if (!r.normal_own.empty()) {
-    tiles.push_back({mesh::k_first_udim, &r.normal_own, r.binding ? &r.binding->own : nullptr, {}});
+    if (r.first_tile || !r.udim)
+      tiles.push_back(
+          {mesh::k_first_udim, &r.normal_own, r.binding ? &r.binding->own : nullptr, {}});
     for (const auto& t : r.other_tiles) {
       const mesh::TexelBinding* bound = nullptr;
       if (r.binding)
@@ -103,7 +105,7 @@ std::vector<std::string> write_frame(const std::string& dir, int frame, const me
       tiles.push_back({t.tile, &t.normal, bound, {}});
     }
   }
-  const bool tiled = tiles.size() > 1;
+  const bool tiled = r.udim;
   const auto tile_name = [&](const char* stem, int tile, const char* ext) {
     const std::string s = tiled ? std::string(stem) + "." + std::to_string(tile) : stem;
     return (std::filesystem::path(dir) / (frame_file_stem(s, frame) + "." + ext)).string();

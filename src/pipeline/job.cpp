@@ -8,6 +8,7 @@
 
 #include "furrow/error.hpp"
 #include "furrow/mesh/tangent_space_map.hpp"
+#include "furrow/mesh/udim.hpp"
 #include "furrow/ops/quaternion_ops.hpp"
 #include "furrow/pipeline/names.hpp"
 #include "furrow/pipeline/sequence.hpp"
@@ -350,7 +351,8 @@ Job job_from(const JobFile& f, const std::string& path) {
 
   // The outputs.
   const json& out = f.object(root, "output", "");
-  f.keys(out, "output", {"folder", "tangent_space", "green", "tangents", "previews", "sheet"});
+  f.keys(out, "output",
+         {"folder", "tangent_space", "green", "tangents", "previews", "sheet", "udim_tiles"});
   job.output_folder = f.path(out, "folder", "output", false);
   job.output.tangent_space = f.flag(out, "tangent_space", "output", true);
   if (out.contains("green")) {
@@ -365,6 +367,27 @@ Job job_from(const JobFile& f, const std::string& path) {
       job.output.tangents = parse_tangent_basis(f.string(out, "tangents", "output"));
     } catch (const Error& e) {
       f.fail("output.tangents", e.what());
+    }
+  }
+  // The UDIM tiles written (a list of tile numbers; "all", the default: every tile of the
+  // target). Whether the target has them is checked once it is read (pipeline::run_job).
+  if (out.contains("udim_tiles")) {
+    const json& u = out["udim_tiles"];
+    if (u.is_string() && u.get<std::string>() == "all") {
+      to.udim_tiles.clear();
+    } else {
+      if (!u.is_array() || u.empty())
+        f.fail("output.udim_tiles",
+               "is " + u.dump() + ", expected \"all\" or a list of UDIM tile numbers (1001, ...)");
+      for (const auto& v : u) {
+        if (!v.is_number_integer() || !mesh::is_udim_tile(v.get<int>()))
+          f.fail("output.udim_tiles",
+                 "has " + v.dump() + ", expected UDIM tile numbers (1001 to 1999)");
+        to.udim_tiles.push_back(v.get<int>());
+      }
+      std::sort(to.udim_tiles.begin(), to.udim_tiles.end());
+      to.udim_tiles.erase(std::unique(to.udim_tiles.begin(), to.udim_tiles.end()),
+                          to.udim_tiles.end());
     }
   }
   // Previews are off unless asked for, as on the command line (docs/cli.md).

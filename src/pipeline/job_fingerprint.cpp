@@ -14,8 +14,9 @@ using json = nlohmann::ordered_json;
 
 namespace {
 
-// Raised whenever an artifact's content or the meaning of a fingerprint changes.
-constexpr int k_fingerprint_version = 1;
+// Raised whenever an artifact's content or the meaning of a fingerprint changes. 2: the own-UV
+// maps per UDIM tile, correspondences made like another keep the face's own UVs.
+constexpr int k_fingerprint_version = 2;
 
 json head(const char* part) {
   json j;
@@ -157,7 +158,8 @@ std::string take_fingerprint(const Job& job) {
   j["output"] = {{"tangent_space", o.tangent_space},
                  {"green", int(o.green)},
                  {"tangents", int(o.tangents)},
-                 {"previews", o.previews}};
+                 {"previews", o.previews},
+                 {"udim_tiles", t.udim_tiles}};
   return map::sha256_hex(j.dump());
 }
 

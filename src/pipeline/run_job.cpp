@@ -25,6 +25,12 @@ namespace furrow::pipeline {
 namespace fs = std::filesystem;
 
 namespace {
+// "1001, 1004".
+std::string tile_list(const std::vector<int>& tiles) {
+  std::string s;
+  for (int t : tiles) s += (s.empty() ? "" : ", ") + std::to_string(t);
+  return s;
+}
 
 double since(std::chrono::steady_clock::time_point t) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
@@ -51,6 +57,16 @@ using graph::in_span;
 constexpr auto work = HostSpan::Kind::work;
 
 }  // namespace
+
+void check_udim_tiles(const Job& job) {
+  if (job.transfer.udim_tiles.empty()) return;
+  const std::vector<int> tiles = mesh::udim_tiles(mesh::read_mesh(job.target));
+  for (int asked : job.transfer.udim_tiles)
+    if (std::find(tiles.begin(), tiles.end(), asked) == tiles.end())
+      throw InputError("'" + job.file + "': output.udim_tiles has " + std::to_string(asked) +
+                       ", which is not a UDIM tile of the target '" + job.target +
+                       "'; its tiles: " + tile_list(tiles));
+}
 
 PreparedJob prepare_job(const ops::Target& target, const Job& job, const JobCallbacks& callbacks,
                         const std::vector<std::vector<mesh::Vec3>>* shapes) {
@@ -185,10 +201,17 @@ PreparedJob prepare_job(const ops::Target& target, const Job& job, const JobCall
   mesh::Mesh f = in_span(ex, "read the target", work, [&] { return mesh::read_mesh(job.target); });
   // A target laid out over several UDIM tiles (ICT-FaceKit's head: 1001 to 1007, its eyes,
   // teeth and lashes) gets its own-UV maps per tile (pipeline::write_frame), said once.
-  if (const std::vector<int> tiles = mesh::udim_tiles(f); tiles.size() > 1)
-    say(callbacks, "'" + job.target + "' has UVs in " + std::to_string(tiles.size()) +
-                       " UDIM tiles (" + mesh::udim_span(tiles) +
-                       "): the own-UV maps are written per tile (normal.TILE.NNNN.exr)");
+  {
+    const std::vector<int> tiles = mesh::udim_tiles(f);
+    if (tiles.size() > 1)
+      say(callbacks,
+          "'" + job.target + "' has UVs in " + std::to_string(tiles.size()) + " UDIM tiles (" +
+              mesh::udim_span(tiles) +
+              "): the own-UV maps are written per tile (normal.TILE.NNNN.exr)" +
+              (job.transfer.udim_tiles.empty()
+                   ? std::string()
+                   : ", of tiles " + tile_list(job.transfer.udim_tiles) + " (output.udim_tiles)"));
+  }
   if (job.smooth_target) {
     // A coarse target made here from a detailed face (e.g. a sculpt's rest shape), so that the
     // transferred details are not the target's own.
@@ -316,6 +339,7 @@ RenderOptions job_render_options(const Job& job, const RunJobOptions& options) {
 
 JobResult run_job(const ops::Target& target, const Job& job, const JobCallbacks& callbacks,
                   const RunJobOptions& options) {
+  check_udim_tiles(job);
   const PreparedJob prepared = in_span(target.executor(), "setup", HostSpan::Kind::stage, [&] {
     return prepare_job_cached(target, job, callbacks, options);
   });
@@ -366,14 +390,14 @@ std::vector<std::string> render_still(const ops::Target& target, const TransferS
   written.push_back(file("large_scale_atlas.exr"));
   if (!r.normal_own.empty()) {
     // Per UDIM tile as write_frame names them (normal.TILE.png where the target has several).
-    const bool tiled = !r.other_tiles.empty();
+    const bool tiled = r.udim;
     const auto png = [&](int tile, const map::Map& m) {
       const std::string name =
           tiled ? "normal." + std::to_string(tile) + ".png" : std::string("normal.png");
       map::write_png(file(name.c_str()), m, 8, map::Encoding::normal);
       written.push_back(file(name.c_str()));
     };
-    png(mesh::k_first_udim, r.normal_own);
+    if (r.first_tile || !tiled) png(mesh::k_first_udim, r.normal_own);
     for (const auto& t : r.other_tiles) png(t.tile, t.normal);
   }
   return written;

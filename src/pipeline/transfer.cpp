@@ -475,19 +475,27 @@ TransferResult transfer_frame(const ops::Target& target, const TransferSetup& s,
       if (!(to[4 * i + 3] > 0.999f))  // wholly from the atlas surface
         std::copy(from + 4 * i, from + 4 * i + 4, to + 4 * i);
   };
+  const auto asked = [&](int tile) {
+    return o.udim_tiles.empty() ||
+           std::find(o.udim_tiles.begin(), o.udim_tiles.end(), tile) != o.udim_tiles.end();
+  };
   if (has_own) {
+    const std::vector<int> tiles = mesh::udim_tiles(s.target);
+    r.udim = tiles != std::vector<int>{mesh::k_first_udim};
+    r.first_tile = asked(mesh::k_first_udim) && tiles.front() == mesh::k_first_udim;
     if (binding) {
       into_own_uvs(mesh::k_first_udim, &binding->own, &binding->own_from_atlas,
                    &binding->own_support, r.normal_own, r.large_scale_own);
       for (const auto& t : binding->other_tiles) {
+        if (!asked(t.tile)) continue;
         r.other_tiles.push_back({t.tile, {}, {}});
         into_own_uvs(t.tile, &t.own, &t.own_from_atlas, &t.own_support, r.other_tiles.back().normal,
                      r.other_tiles.back().large_scale);
       }
     } else {
       into_own_uvs(mesh::k_first_udim, nullptr, nullptr, nullptr, r.normal_own, r.large_scale_own);
-      for (int tile : mesh::udim_tiles(s.target)) {
-        if (tile == mesh::k_first_udim) continue;
+      for (int tile : tiles) {
+        if (tile == mesh::k_first_udim || !asked(tile)) continue;
         r.other_tiles.push_back({tile, {}, {}});
         into_own_uvs(tile, nullptr, nullptr, nullptr, r.other_tiles.back().normal,
                      r.other_tiles.back().large_scale);

@@ -142,6 +142,7 @@ ExitCode make_chunk(const pipeline::Manifest& m, const BatchSettings& b, DeviceO
         say("the setup of take " + other + " shared (the same examples, target and settings)");
       } else {
         say("setup");
+        pipeline::check_udim_tiles(take.job);
         prepared = std::make_shared<pipeline::PreparedJob>(
             pipeline::prepare_job_cached(ops::Target(dev.executor()), take.job, callbacks, b.run));
         shared.add(fp, take.name, prepared);

@@ -80,6 +80,7 @@ int cmd_export(const Args& args) {
     throw UsageError(std::string("--format: ") + e.what());
   }
   pipeline::Job job = pipeline::read_job(job_path);
+  pipeline::check_udim_tiles(job);
   job.command = "export";
   if (green.empty()) pack_options.green = job.output.green;
   if (!frames.empty()) {

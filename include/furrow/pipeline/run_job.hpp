@@ -70,6 +70,10 @@ struct JobResult {
   std::string sheet;  // the preview sheet written, or empty
 };
 
+// That the job's output.udim_tiles are tiles of its target's UVs: an InputError naming the job,
+// the tile and the target's tiles, before any slow work (run_job calls it first).
+void check_udim_tiles(const Job& job);
+
 // prepare_job, job_sequence, render_sequence and the sheet (with previews on).
 JobResult run_job(const ops::Target& target, const Job& job, const JobCallbacks& callbacks = {},
                   const RunJobOptions& options = {});

@@ -148,6 +148,10 @@ struct TransferOptions {
   // scale once the own-UV map is, so that fewer whole maps are held at once (at 4096, 268 MB
   // each). Where the target has no own UVs, the atlas maps stay.
   bool own_uv_map_only = false;
+  // The UDIM tiles whose own-UV maps are made and written (the job's output.udim_tiles, e.g.
+  // {1001} for the face's alone); empty: every tile of the target. Tile 1001's map is made
+  // regardless (normal_own: the previews, sheets and evaluations read it).
+  std::vector<int> udim_tiles;
 };
 
 struct TransferResult {
@@ -165,6 +169,11 @@ struct TransferResult {
     map::Map normal, large_scale;
   };
   std::vector<OwnTile> other_tiles;
+  // The target's UVs lie beyond tile 1001: its own-UV files carry their tile's number.
+  bool udim = false;
+  // Tile 1001's maps are to be written: the target has UVs there and they are asked for
+  // (TransferOptions::udim_tiles).
+  bool first_tile = true;
   // The setup's binding the frame was made through (none on the reference path): the writing
   // draws the tangent-space map through its own-UV binding too.
   std::shared_ptr<const TransferSetup::Binding> binding;
