@@ -72,7 +72,10 @@ target_compile_definitions(furrow_host_task_tests PRIVATE FURROW_SOURCE_DIR="${P
 # A tuning profile of the user's (~/.config/furrow) never changes what a test computes.
 set(FURROW_TEST_ENV "FURROW_SOURCE_DIR=${PROJECT_SOURCE_DIR}" "FURROW_PROFILES=off"
     "LSAN_OPTIONS=suppressions=${PROJECT_SOURCE_DIR}/tools/lsan.supp")
-doctest_discover_tests(furrow_tests PROPERTIES ENVIRONMENT "${FURROW_TEST_ENV}")
+# A ctest test whose filter matches no case fails rather than passing empty (a ';' in a case's
+# name splits it in CMake's lists, and the case never ran).
+doctest_discover_tests(furrow_tests PROPERTIES ENVIRONMENT "${FURROW_TEST_ENV}"
+                       FAIL_REGULAR_EXPRESSION "test cases: +0 [|]")
 
 # A second process must find the kernels in furrow's on-disk cache and compile nothing. PoCL's
 # own cache points at a fresh folder too, so that it cannot hide a miss.

@@ -116,6 +116,8 @@ JSON
 "$furrow" animate "${common[@]}" --keyframes keys.json --frames 1-9x4 --green y- --tangents bind-pose -o keyed
 test -s keyed/normal.1001.0005.exr && test -s keyed/mesh.0009.obj && [ ! -e keyed/normal.1001.0002.exr ]
 "$furrow" info keyed/normal_ts.1001.0005.exr > keyed.info
+"$furrow" animate "${common[@]}" --keyframes keys.json --frames 5 --udim-tiles 1001 -o one_tile 2> /dev/null
+[ "$(ls one_tile | grep -c '^normal')" = 2 ] && test -s one_tile/normal_ts.1001.0005.exr
 grep -q "furrow.tangents = bind-pose" keyed.info && grep -q "MikkTSpace of the bind pose" keyed.info
 grep -q "^frame,mouthSmile_L,jawOpen,browInnerUp_L,brow:mouthSmile_L" keyed/weights.csv
 # Two devices of one kind (PoCL's two CPU devices): the frames spread over them, each wholly on
@@ -157,6 +159,8 @@ expect 3 "its tiles: 1001, 1002, 1003, 1004, 1005, 1006, 1007" "$furrow" run bad
 sed 's|"folder": "coarse"|"folder": "bad_tiles", "udim_tiles": [1000]|' coarse.json > bad_tiles.json
 expect 3 "output.udim_tiles has 1000, expected UDIM tile numbers (1001 to 1999)" "$furrow" run bad_tiles.json
 [ ! -e bad_tiles/frames ]
+expect 2 "--udim-tiles: UDIM tiles '1001;1002', expected all or tile numbers" "$furrow" run coarse.json --udim-tiles "1001;1002"
+expect 3 "output.udim_tiles has 1011, which is not a UDIM tile" "$furrow" run coarse.json --udim-tiles 1011
 sed 's|"jawOpen": "|"x/../../../jawOpen": "|' job.json > bad_name.json
 expect 3 'examples.expressions has the name "x/../../../jawOpen": a name may hold only letters' "$furrow" run bad_name.json
 [ ! -e ../jawOpen.exr ] && [ ! -e ../../jawOpen.exr ]

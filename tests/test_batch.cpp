@@ -211,7 +211,7 @@ TEST_SUITE("batch") {
     CHECK(contains(message_of<InputError>([&] { map::hash_file(missing); }), "missing.bin"));
   }
 
-  TEST_CASE("frame records: complete, other settings, damaged, missing; weights gathered") {
+  TEST_CASE("frame records: complete, other settings, damaged, missing, weights gathered") {
     using pipeline::FrameState;
     ScratchDir dir;
     const std::string d = dir.path().string();

@@ -170,7 +170,7 @@ TEST_CASE("landmark transfer: a reference moved, turned and scaled gets its land
   CHECK(worst < 0.02);  // 1% of the face's size
 }
 
-TEST_CASE("the shared faces correspond without flips; identity000's accuracy against the truth") {
+TEST_CASE("the shared faces correspond without flips, identity000's accuracy against the truth") {
   const auto ict_neutral = test::ict_neutral_or_skip();
   if (!ict_neutral) return;
   const auto data = test::shared_data_dir();  // the other shared faces beside ICT-FaceKit

@@ -42,7 +42,7 @@ const opencl::DeviceInfo& cpu() {
 
 }  // namespace
 
-TEST_CASE("FURROW_FAULTS: alloc:N, build:N and launch:N; anything else is a usage error") {
+TEST_CASE("FURROW_FAULTS: alloc:N, build:N and launch:N, anything else is a usage error") {
   for (const char* bad : {"alloc", "alloc:0", "alloc:-1", "free:2", "launch:x", "build:2x",
                           "launch:+", "alloc:1++"}) {
     CAPTURE(bad);

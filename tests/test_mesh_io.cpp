@@ -334,7 +334,7 @@ TEST_CASE("binary glTF: positions with the node transform, normals, UVs flipped 
   CHECK(m.normals[0][2] == doctest::Approx(1));
 }
 
-TEST_CASE("glTF nodes: a cycle or a shared child is refused; a chain of any depth is read") {
+TEST_CASE("glTF nodes: a cycle or a shared child is refused, a chain of any depth is read") {
   test::ScratchDir dir;
   for (const char* nodes :
        {R"([{"mesh":0,"children":[1]},{"children":[0]}])",
@@ -359,7 +359,7 @@ TEST_CASE("glTF nodes: a cycle or a shared child is refused; a chain of any dept
   CHECK(m.positions[0][2] == doctest::Approx(depth * 0.001).epsilon(1e-9));
 }
 
-TEST_CASE("compressed glTF is refused with the extension's name; truncated glTF is refused") {
+TEST_CASE("compressed glTF is refused with the extension's name, truncated glTF is refused") {
   test::ScratchDir dir;
   std::ofstream(dir.file("draco.glb"), std::ios::binary) << test::tiny_glb(
       R"(,"extensionsUsed":["KHR_draco_mesh_compression"],"extensionsRequired":["KHR_draco_mesh_compression"])");

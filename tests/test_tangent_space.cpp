@@ -60,7 +60,7 @@ void texels_of(const mesh::Mesh& m, std::size_t t, int size, Fn&& fn) {
 
 }  // namespace
 
-TEST_CASE("MikkTSpace: a flat plane's frame is its UV axes; mirrored UVs flip the sign") {
+TEST_CASE("MikkTSpace: a flat plane's frame is its UV axes, mirrored UVs flip the sign") {
   mesh::Mesh m = test::plane_grid(4);
   give_vertex_normals(m);
   const auto t = mesh::mikktspace_tangents(m);

@@ -144,7 +144,7 @@ TEST_CASE("bands are full-width tiles of about tile_size^2 texels whose halos ar
   CHECK(one.tile(0).halo == Rect{0, 0, 64, 10});
 }
 
-TEST_CASE("a grid refuses non-positive sizes and negative halos; tile() refuses bad indices") {
+TEST_CASE("a grid refuses non-positive sizes and negative halos, tile() refuses bad indices") {
   CHECK_THROWS_AS(TileGrid(0, 10, 16), InputError);
   CHECK_THROWS_AS(TileGrid(10, -1, 16), InputError);
   CHECK_THROWS_AS(TileGrid(10, 10, 0), InputError);

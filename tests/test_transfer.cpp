@@ -351,7 +351,7 @@ TEST_CASE("two devices make a bound frame's bytes and a take's files as one") {
   CHECK(two.totals().groups_per_device.at(1) == first.at(1));
 }
 
-TEST_CASE("a take's files are the same bytes for any frames in flight; a cancelled take says so") {
+TEST_CASE("a take's files are the same bytes for any frames in flight, a cancelled take says so") {
   const auto faces = smile_onto_identity();
   if (!faces) return;
   const ops::Target target(test::cpu_runtime());

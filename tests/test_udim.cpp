@@ -1,5 +1,6 @@
 #include <doctest/doctest.h>
 
+#include "furrow/error.hpp"
 #include "furrow/mesh/udim.hpp"
 
 using namespace furrow;
@@ -41,4 +42,14 @@ TEST_CASE("UDIM tiles: a UV's tile, a tile's corner, a mesh's tiles by its trian
   no_uvs.triangle_uvs.clear();
   CHECK(mesh::triangle_udim_tiles(no_uvs).empty());
   CHECK(mesh::udim_tiles(no_uvs) == std::vector<int>{1001});
+}
+
+TEST_CASE("UDIM tile lists: all, or tile numbers, anything else is refused naming it") {
+  CHECK(mesh::parse_udim_tiles("all").empty());
+  CHECK(mesh::parse_udim_tiles("1001") == std::vector<int>{1001});
+  CHECK(mesh::parse_udim_tiles("1004,1001,1004") == std::vector<int>{1001, 1004});
+  for (const char* bad : {"", "1000", "2001", "1001,", ",1001", "1001;1002", "x", "01001", "-1001",
+                          "1001 ", "99999999999"})
+    CHECK_THROWS_WITH_AS(mesh::parse_udim_tiles(bad),
+                         doctest::Contains("expected all or tile numbers"), InputError);
 }

@@ -4,6 +4,8 @@
 #include <cmath>
 #include <set>
 
+#include "furrow/error.hpp"
+
 namespace furrow::mesh {
 
 int udim_tile(const Vec2& uv) {
@@ -41,6 +43,30 @@ std::vector<int> udim_tiles(const Mesh& m) {
   const std::set<int> tiles(per.begin(), per.end());
   if (tiles.empty()) return {k_first_udim};
   return {tiles.begin(), tiles.end()};
+}
+
+std::vector<int> parse_udim_tiles(const std::string& text) {
+  if (text == "all") return {};
+  const auto bad = [&] {
+    return InputError("UDIM tiles '" + text +
+                      "', expected all or tile numbers separated by commas (1001 to 1999)");
+  };
+  std::vector<int> out;
+  std::size_t at = 0;
+  while (at <= text.size()) {
+    const std::size_t end = std::min(text.find(',', at), text.size());
+    const std::string item = text.substr(at, end - at);
+    if (item.empty() || item.size() > 4 ||
+        !std::all_of(item.begin(), item.end(), [](char c) { return c >= '0' && c <= '9'; }))
+      throw bad();
+    const int tile = std::stoi(item);
+    if (!is_udim_tile(tile)) throw bad();
+    out.push_back(tile);
+    at = end + 1;
+  }
+  std::sort(out.begin(), out.end());
+  out.erase(std::unique(out.begin(), out.end()), out.end());
+  return out;
 }
 
 std::string udim_span(const std::vector<int>& tiles) {

@@ -6,6 +6,7 @@
 #include "cache_options.hpp"
 #include "command.hpp"
 #include "frames_in_flight.hpp"
+#include "furrow/mesh/udim.hpp"
 #include "furrow/pipeline/run_job.hpp"
 #include "results.hpp"
 #include "schedule_options.hpp"
@@ -15,7 +16,7 @@ namespace po = boost::program_options;
 
 int cmd_run(const Args& args) {
   po::options_description options("furrow run");
-  std::string job_path, split, frames;
+  std::string job_path, split, frames, udim_tiles;
   bool overwrite = false;
   CacheOptions cache;
   FramesInFlight frames_in_flight;
@@ -29,6 +30,9 @@ int cmd_run(const Args& args) {
        "the frames to make, instead of the job's frames: a range such as 1-100, 1-100x2 or "
        "1,5,9-12 "
        "(docs/sequences.md)")  //
+      ("udim-tiles", po::value(&udim_tiles),
+       "the UDIM tiles whose own-UV maps are written, instead of the job's output.udim_tiles: "
+       "e.g. 1001 or 1001,1002; all: every tile of the target")  //
       ("overwrite", po::bool_switch(&overwrite),
        "make every frame again, though an earlier run left it complete (docs/jobs.md "
        "\"Resuming\")");
@@ -53,6 +57,13 @@ int cmd_run(const Args& args) {
       throw UsageError(e.what());
     }
     job.sequence.frames = frames;
+  }
+  if (!udim_tiles.empty()) {
+    try {
+      job.transfer.udim_tiles = mesh::parse_udim_tiles(udim_tiles);
+    } catch (const InputError& e) {
+      throw UsageError(std::string("--udim-tiles: ") + e.what());
+    }
   }
   pipeline::RunJobOptions run;
   run.cache = cache.resolved(cache_from_environment(), 0);

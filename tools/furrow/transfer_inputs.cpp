@@ -5,6 +5,7 @@
 #include "command.hpp"
 #include "furrow/error.hpp"
 #include "furrow/mesh/mesh_io.hpp"
+#include "furrow/mesh/udim.hpp"
 #include "furrow/pipeline/sequence.hpp"
 #include "named_args.hpp"
 #include "template_option.hpp"
@@ -54,6 +55,9 @@ void TransferInputs::add_options(po::options_description& o) {
        "the tangent-space maps' MikkTSpace frames: frame (each frame's deformed mesh, for "
        "renderers that recompute tangents) or bind-pose (the undeformed target's, for engines "
        "that keep them)")  //
+      ("udim-tiles", po::value(&udim_tiles)->default_value(udim_tiles, shown(udim_tiles)),
+       "a target over several UDIM tiles: the tiles whose own-UV maps are written, e.g. 1001 "
+       "or 1001,1002; all: every tile")  //
       ("no-tangent-space", po::bool_switch(&no_tangent_space),
        "skip the tangent-space normal maps")                                             //
       ("previews", po::bool_switch(&output.previews), "also write shaded PNG previews")  //
@@ -120,6 +124,11 @@ void TransferInputs::finish_parsing() {
     throw UsageError(std::string("--tangents: ") + e.what());
   }
   output.tangent_space = !no_tangent_space;
+  try {
+    options.udim_tiles = mesh::parse_udim_tiles(udim_tiles);
+  } catch (const InputError& e) {
+    throw UsageError(std::string("--udim-tiles: ") + e.what());
+  }
 }
 
 pipeline::Job TransferInputs::job(const std::string& out_dir) const {

@@ -22,7 +22,7 @@ struct TransferInputs {
   std::string coarse_neutral;
   std::map<std::string, std::string> coarse_expressions;  // name -> mesh
   std::string neutral, target, template_path, gains, blend = "log", green = "y+",
-                                                     tangents = "frame";
+                                                     tangents = "frame", udim_tiles = "all";
   AtlasSource neutral_atlas, target_atlas;
   pipeline::TransferOptions options;
   pipeline::FrameOutputOptions output;

@@ -27,5 +27,8 @@ std::vector<int> triangle_udim_tiles(const Mesh& m);
 std::vector<int> udim_tiles(const Mesh& m);
 // "1001 to 1007" / "1001".
 std::string udim_span(const std::vector<int>& tiles);
+// "all" -> {} (every tile); "1001,1004" -> {1001, 1004} (increasing, each once). Throws
+// InputError naming the text otherwise.
+std::vector<int> parse_udim_tiles(const std::string& text);
 
 }  // namespace furrow::mesh
