@@ -122,18 +122,23 @@ std::vector<std::string> write_viewer(const std::string& dir, const EnginePack& 
   }
   j["expressions"] = exprs;
   j["names"] = names;
-  nlohmann::ordered_json frames = nlohmann::ordered_json::array();
-  for (const auto& [frame, m] : exact) {
-    const auto at = std::find(sequence.frames.begin(), sequence.frames.end(), frame);
-    if (at == sequence.frames.end())
+  // The timeline is the whole take (its morph weights, the real-time blend); furrow's exact maps
+  // and their heat are those of the measured frames.
+  for (const auto& [frame, m] : exact)
+    if (std::find(sequence.frames.begin(), sequence.frames.end(), frame) == sequence.frames.end())
       throw InputError("pipeline::write_viewer(): frame " + std::to_string(frame) +
                        " is not in the take");
-    const std::size_t i = std::size_t(at - sequence.frames.begin());
-    frames.push_back(
-        {{"frame", frame},
-         {"time", double(frame - sequence.frames.front()) / sequence.fps},
-         {"weights", sequence.weights[i]},
-         {"exact", png("frames/" + frame_file_stem("exact", frame) + ".png", skin(m), true)}});
+  j["fps"] = sequence.fps;
+  j["measured"] = exact.size();
+  nlohmann::ordered_json frames = nlohmann::ordered_json::array();
+  for (std::size_t i = 0; i < sequence.size(); ++i) {
+    const int frame = sequence.frames[i];
+    nlohmann::ordered_json f = {{"frame", frame},
+                                {"time", double(frame - sequence.frames.front()) / sequence.fps},
+                                {"weights", sequence.weights[i]}};
+    if (const auto m = exact.find(frame); m != exact.end())
+      f["exact"] = png("frames/" + frame_file_stem("exact", frame) + ".png", skin(m->second), true);
+    frames.push_back(f);
   }
   j["frames"] = frames;
   write_text((root / "viewer.json").string(), j.dump(1) + "\n");

@@ -86,10 +86,26 @@ try {
   if (lit < 0.02 * W * H || colours.size < 50)
     fail(`a blank canvas (${lit} lit pixels, ${colours.size} colours)`);
 
-  // Scrub with the slider, as a user drags it, to the frame whose expressions weigh most.
+  // The timeline is the whole take; furrow's maps are the measured frames'. An unmeasured frame
+  // says so and keeps the large scale.
+  const measured = info.frames.map((f, k) => (f.exact ? k : -1)).filter((k) => k >= 0);
+  if (measured.length !== info.measured || measured.length < 1)
+    fail(`${info.frames.length} frames on the timeline, ${measured.length} measured (${info.measured})`);
+  const unmeasured = info.frames.findIndex((f) => !f.exact);
+  if (unmeasured >= 0) {
+    await page.locator('#frame').evaluate((el, v) => {
+      el.value = String(v); el.dispatchEvent(new Event('input'));
+    }, unmeasured);
+    const note = await page.locator('#status').textContent();
+    if (!note.includes('was not measured')) fail(`an unmeasured frame's status reads "${note}"`);
+  }
+
+  // Scrub with the slider, as a user drags it, to the measured frame whose expressions weigh
+  // most.
   const weight = (f) => f.weights.reduce((a, w) => a + Math.abs(w), 0);
-  const last = info.frames.reduce((best, f, k) => (weight(f) > weight(info.frames[best]) ? k : best), 0);
-  if (!(weight(info.frames[last]) > 0)) fail('every frame of the viewer has zero weights');
+  const last = measured.reduce((best, k) => (weight(info.frames[k]) > weight(info.frames[best]) ? k : best),
+                               measured[0]);
+  if (!(weight(info.frames[last]) > 0)) fail('every measured frame of the viewer has zero weights');
   await page.locator('#frame').evaluate((el, v) => {
     el.value = String(v); el.dispatchEvent(new Event('input'));
   }, last);

@@ -58,12 +58,13 @@ async function main() {
   const base = await load(info.base);
   const wrinkles = await Promise.all(info.maps.map(load));
   const masks = await Promise.all(info.masks.map((m) => load(m.file)));
-  const exact = await Promise.all(info.frames.map((f) => load(f.exact)));
+  // furrow's exact maps at the measured frames (furrow export --evaluate); null elsewhere.
+  const exact = await Promise.all(info.frames.map((f) => (f.exact ? load(f.exact) : null)));
 
   const flat = new Uint8Array(4 * N * N);
   for (let i = 0; i < N * N; ++i) flat.set([128, 128, 255, 255], 4 * i);
   const flatTexture = texture(flat, N, false);
-  const exactTextures = exact.map((d) => texture(new Uint8Array(d), N, false));
+  const exactTextures = exact.map((d) => (d ? texture(new Uint8Array(d), N, false) : null));
   const realtimeData = new Uint8Array(4 * N * N);
   const realtimeTexture = texture(realtimeData, N, false);
   const heatData = new Uint8Array(4 * N * N);
@@ -114,6 +115,7 @@ async function main() {
   // at info.heat_max_degrees; and its wrinkles (beyond 1 degree) in white, for the tests.
   function heat(f) {
     const E = exact[f], top = info.heat_max_degrees;
+    if (!E) return false;
     for (let i = 0; i < N * N; ++i) {
       const j = 4 * i, a = angleDegrees(E, base, j);
       // White (the skin's own colour under it) through red to yellow.
@@ -125,6 +127,7 @@ async function main() {
     }
     heatTexture.needsUpdate = true;
     wrinkleTexture.needsUpdate = true;
+    return true;
   }
 
   const renderer = new THREE.WebGLRenderer({ antialias: false, preserveDrawingBuffer: true });
@@ -177,17 +180,23 @@ async function main() {
   const uvMaterial = new THREE.MeshBasicMaterial({ map: flatTexture });
   uvScene.add(new THREE.Mesh(quad, uvMaterial));
 
-  const state = { frame: 0, mode: 'exact', masks: false, uv: false };
+  // The first measured frame, where every mode has its map.
+  const state = { frame: Math.max(0, info.frames.findIndex((f) => f.exact)), mode: 'exact',
+                  masks: false, uv: false };
   function apply() {
     const f = info.frames[state.frame];
     for (const m of meshes)
       if (m.morphTargetInfluences) f.weights.forEach((w, k) => { m.morphTargetInfluences[k] = w; });
     let normalMap = null, colorMap = null;
+    const measured = Boolean(exactTextures[state.frame]);
     if (state.mode === 'exact') normalMap = exactTextures[state.frame];
     if (state.mode === 'realtime') { blend(f.weights); normalMap = realtimeTexture; }
-    if (state.mode === 'heat' || state.mode === 'wrinkles') heat(state.frame);
-    if (state.mode === 'heat') colorMap = heatTexture;
-    if (state.mode === 'wrinkles') colorMap = wrinkleTexture;
+    const heated = (state.mode === 'heat' || state.mode === 'wrinkles') && heat(state.frame);
+    if (state.mode === 'heat' && heated) colorMap = heatTexture;
+    if (state.mode === 'wrinkles' && heated) colorMap = wrinkleTexture;
+    say(measured || !['exact', 'heat', 'wrinkles'].includes(state.mode) ? ''
+        : `frame ${f.frame} was not measured: furrow's map and its heat are at the ` +
+          `${info.measured} measured frames (furrow export --evaluate N); the large scale here`);
     if (state.masks) colorMap = maskTexture;
     skinMaterial.normalMap = normalMap;
     skinMaterial.map = colorMap;
@@ -200,7 +209,7 @@ async function main() {
     uvMaterial.map = colorMap ?? normalMap ?? flatTexture;
     uvMaterial.needsUpdate = true;
     document.getElementById('frame-label').textContent =
-        `${f.frame} (${f.time.toFixed(3)} s)`;
+        `${f.frame} (${f.time.toFixed(3)} s)${measured ? ', measured' : ''}`;
     document.getElementById('weights').innerHTML = info.names.map((n, k) =>
         `<div class="name">${n} ${f.weights[k].toFixed(2)}</div>` +
         `<div class="bar" style="width:${Math.round(200 * Math.min(1, Math.abs(f.weights[k])))}px"></div>`).join('');
@@ -218,7 +227,26 @@ async function main() {
   });
   const slider = document.getElementById('frame');
   slider.max = String(info.frames.length - 1);
+  slider.value = String(state.frame);
   slider.addEventListener('input', () => { state.frame = Number(slider.value); apply(); });
+  // Play: the take at its frame rate (frames dropped where a frame's maps take longer).
+  let playing = null;
+  document.getElementById('play').addEventListener('change', (e) => {
+    if (!e.target.checked) { playing = null; return; }
+    const t0 = performance.now() - 1000 * info.frames[state.frame].time;
+    const step = () => {
+      if (playing !== step) return;
+      const t = (performance.now() - t0) / 1000;
+      const end = info.frames[info.frames.length - 1].time;
+      const at = info.frames.findIndex((f) => f.time >= t % (end + 1 / info.fps));
+      state.frame = at < 0 ? 0 : at;
+      slider.value = String(state.frame);
+      apply();
+      requestAnimationFrame(step);
+    };
+    playing = step;
+    requestAnimationFrame(step);
+  });
   for (const radio of document.querySelectorAll('input[name=mode]'))
     radio.addEventListener('change', () => { if (radio.checked) { state.mode = radio.value; apply(); } });
   document.getElementById('masks').addEventListener('change', (e) => { state.masks = e.target.checked; apply(); });
