@@ -46,7 +46,7 @@ TEST_CASE("the temporary is a hidden file in the destination's folder, named aft
 }
 
 TEST_CASE(
-    "a killed run's temporaries go on the next write there; other hosts' and live ones stay") {
+    "a killed run's temporaries go on the next write there, other hosts' and live ones stay") {
   ScratchDir dir;
   // A process id that no longer runs: a child that has exited and been reaped.
   const pid_t child = fork();

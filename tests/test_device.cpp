@@ -43,7 +43,7 @@ TEST_CASE("device selectors: the default and an index and a type and a name subs
 }
 
 TEST_CASE(
-    "several devices of one kind: a list, or all of the default's type; mixed kinds refused") {
+    "several devices of one kind: a list, or all of the default's type, mixed kinds refused") {
   auto device = [](int index, std::string type, std::string name) {
     opencl::DeviceInfo d;
     d.index = index;

@@ -123,7 +123,7 @@ TEST_CASE("patch locator: barycentric inside triangles, none outside the chart")
 }
 
 TEST_CASE(
-    "landmark files: furrow's, iBUG lists and ICT-FaceKit's indices; errors name the landmark") {
+    "landmark files: furrow's, iBUG lists and ICT-FaceKit's indices, errors name the landmark") {
   const mesh::FaceTemplate& t = mesh::default_face_template();
   std::string ibug = R"({"ibug68":[)";
   for (int i = 0; i < 68; ++i) ibug += std::to_string(i) + (i < 67 ? "," : "]}");

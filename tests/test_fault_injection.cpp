@@ -75,7 +75,7 @@ TEST_CASE("a blur whose device allocation fails retries once with half-size tile
 }
 
 TEST_CASE(
-    "a kernel launch that fails once is retried with half-size tiles; one that stays broken "
+    "a kernel launch that fails once is retried with half-size tiles, one that stays broken "
     "is a device error") {
   const map::Map n_s = noise(40, 40, 1), n_prev = noise(40, 40, 2);
   opencl::Runtime fresh(cpu());

@@ -166,7 +166,7 @@ TEST_CASE("a malformed OBJ names the file and the line") {
 }
 
 TEST_CASE(
-    "PLY read through CGAL and OFF through furrow's reader, quads triangulated; malformed files "
+    "PLY read through CGAL and OFF through furrow's reader, quads triangulated, malformed files "
     "give the byte offset or the line") {
   test::ScratchDir dir;
   write_text(dir.file("q.off"), "OFF\n4 1 0\n0 0 0\n1 0 0\n1 1 0\n0 1 0\n4 0 1 2 3\n");
