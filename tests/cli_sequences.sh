@@ -116,8 +116,9 @@ JSON
 "$furrow" animate "${common[@]}" --keyframes keys.json --frames 1-9x4 --green y- --tangents bind-pose -o keyed
 test -s keyed/normal.1001.0005.exr && test -s keyed/mesh.0009.obj && [ ! -e keyed/normal.1001.0002.exr ]
 "$furrow" info keyed/normal_ts.1001.0005.exr > keyed.info
-"$furrow" animate "${common[@]}" --keyframes keys.json --frames 5 --udim-tiles 1001 -o one_tile 2> /dev/null
+"$furrow" animate "${common[@]}" --keyframes keys.json --frames 5 --udim-tiles 1001 --compression rle -o one_tile 2> /dev/null
 [ "$(ls one_tile | grep -c '^normal')" = 2 ] && test -s one_tile/normal_ts.1001.0005.exr
+"$furrow" info one_tile/normal.1001.0005.exr | grep -q "compression.*rle"
 grep -q "furrow.tangents = bind-pose" keyed.info && grep -q "MikkTSpace of the bind pose" keyed.info
 grep -q "^frame,mouthSmile_L,jawOpen,browInnerUp_L,brow:mouthSmile_L" keyed/weights.csv
 # Two devices of one kind (PoCL's two CPU devices): the frames spread over them, each wholly on
@@ -161,6 +162,9 @@ expect 3 "output.udim_tiles has 1000, expected UDIM tile numbers (1001 to 1999)"
 [ ! -e bad_tiles/frames ]
 expect 2 "--udim-tiles: UDIM tiles '1001;1002', expected all or tile numbers" "$furrow" run coarse.json --udim-tiles "1001;1002"
 expect 3 "output.udim_tiles has 1011, which is not a UDIM tile" "$furrow" run coarse.json --udim-tiles 1011
+expect 2 "--compression: EXR compression 'dwaa' is lossy, expected one exact" "$furrow" run coarse.json --compression dwaa
+sed 's|"folder": "coarse"|"folder": "bad_codec", "compression": "b44"|' coarse.json > bad_codec.json
+expect 3 "output.compression EXR compression 'b44' is lossy" "$furrow" run bad_codec.json
 sed 's|"jawOpen": "|"x/../../../jawOpen": "|' job.json > bad_name.json
 expect 3 'examples.expressions has the name "x/../../../jawOpen": a name may hold only letters' "$furrow" run bad_name.json
 [ ! -e ../jawOpen.exr ] && [ ! -e ../../jawOpen.exr ]

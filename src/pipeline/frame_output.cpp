@@ -35,6 +35,20 @@ constexpr auto k_tangent_basis_names = name_table<TangentBasis>(
     "tangent basis", {{TangentBasis::frame, "frame"}, {TangentBasis::bind_pose, "bind-pose"}});
 }  // namespace
 
+map::ExrCompression frame_compression(const std::string& text) {
+  map::ExrCompression c;
+  try {
+    c = map::parse_exr_compression(text);
+  } catch (const Error& e) {
+    throw InputError(e.what());
+  }
+  if (!map::is_lossless(c) && c != map::ExrCompression::pxr24)
+    throw InputError("EXR compression '" + text +
+                     "' is lossy, expected one exact on the maps' half values: none, rle, zips, "
+                     "zip, piz or pxr24");
+  return c;
+}
+
 TangentBasis parse_tangent_basis(const std::string& text) {
   return k_tangent_basis_names.parse<InputError>(text, "pipeline::parse_tangent_basis()");
 }
@@ -81,6 +95,7 @@ std::vector<std::string> write_frame(const std::string& dir, int frame, const me
   const std::size_t mesh_step = 0;
   map::ExrWriteOptions w;
   w.precision = map::Precision::f16;
+  w.compression = o.compression;
   w.attributes = o.attributes;
   std::vector<mesh::Tangent> own;
   // The own-UV maps by UDIM tile: 1001's, then the target's other tiles'. A target in one tile

@@ -352,7 +352,8 @@ Job job_from(const JobFile& f, const std::string& path) {
   // The outputs.
   const json& out = f.object(root, "output", "");
   f.keys(out, "output",
-         {"folder", "tangent_space", "green", "tangents", "previews", "sheet", "udim_tiles"});
+         {"folder", "tangent_space", "green", "tangents", "previews", "sheet", "udim_tiles",
+          "compression"});
   job.output_folder = f.path(out, "folder", "output", false);
   job.output.tangent_space = f.flag(out, "tangent_space", "output", true);
   if (out.contains("green")) {
@@ -388,6 +389,13 @@ Job job_from(const JobFile& f, const std::string& path) {
       std::sort(to.udim_tiles.begin(), to.udim_tiles.end());
       to.udim_tiles.erase(std::unique(to.udim_tiles.begin(), to.udim_tiles.end()),
                           to.udim_tiles.end());
+    }
+  }
+  if (out.contains("compression")) {
+    try {
+      job.output.compression = frame_compression(f.string(out, "compression", "output"));
+    } catch (const Error& e) {
+      f.fail("output.compression", e.what());
     }
   }
   // Previews are off unless asked for, as on the command line (docs/cli.md).

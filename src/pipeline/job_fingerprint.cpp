@@ -155,11 +155,9 @@ std::string take_fingerprint(const Job& job) {
                    {"own_size", t.own_size},    {"padding", t.padding}, {"feather", t.feather},
                    {"reference", t.reference}};
   const auto& o = job.output;
-  j["output"] = {{"tangent_space", o.tangent_space},
-                 {"green", int(o.green)},
-                 {"tangents", int(o.tangents)},
-                 {"previews", o.previews},
-                 {"udim_tiles", t.udim_tiles}};
+  j["output"] = {{"tangent_space", o.tangent_space},  {"green", int(o.green)},
+                 {"tangents", int(o.tangents)},       {"previews", o.previews},
+                 {"compression", int(o.compression)}, {"udim_tiles", t.udim_tiles}};
   return map::sha256_hex(j.dump());
 }
 

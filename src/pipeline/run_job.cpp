@@ -382,6 +382,7 @@ std::vector<std::string> render_still(const ops::Target& target, const TransferS
   const auto file = [&](const char* name) { return (fs::path(options.out_dir) / name).string(); };
   map::ExrWriteOptions w;
   w.precision = map::Precision::f16;
+  w.compression = output.compression;
   w.attributes = output.attributes;
   w.attributes["furrow.space"] = "object space, atlas";
   map::write_exr(file("normal_atlas.exr"), r.normal_atlas, w);

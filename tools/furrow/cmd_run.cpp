@@ -16,7 +16,7 @@ namespace po = boost::program_options;
 
 int cmd_run(const Args& args) {
   po::options_description options("furrow run");
-  std::string job_path, split, frames, udim_tiles;
+  std::string job_path, split, frames, udim_tiles, compression;
   bool overwrite = false;
   CacheOptions cache;
   FramesInFlight frames_in_flight;
@@ -30,6 +30,9 @@ int cmd_run(const Args& args) {
        "the frames to make, instead of the job's frames: a range such as 1-100, 1-100x2 or "
        "1,5,9-12 "
        "(docs/sequences.md)")  //
+      ("compression", po::value(&compression),
+       "the maps' EXR codec, instead of the job's output.compression (zip): zips, rle, piz, "
+       "pxr24 or none")  //
       ("udim-tiles", po::value(&udim_tiles),
        "the UDIM tiles whose own-UV maps are written, instead of the job's output.udim_tiles: "
        "e.g. 1001 or 1001,1002; all: every tile of the target")  //
@@ -57,6 +60,13 @@ int cmd_run(const Args& args) {
       throw UsageError(e.what());
     }
     job.sequence.frames = frames;
+  }
+  if (!compression.empty()) {
+    try {
+      job.output.compression = pipeline::frame_compression(compression);
+    } catch (const InputError& e) {
+      throw UsageError(std::string("--compression: ") + e.what());
+    }
   }
   if (!udim_tiles.empty()) {
     try {

@@ -55,6 +55,9 @@ void TransferInputs::add_options(po::options_description& o) {
        "the tangent-space maps' MikkTSpace frames: frame (each frame's deformed mesh, for "
        "renderers that recompute tangents) or bind-pose (the undeformed target's, for engines "
        "that keep them)")  //
+      ("compression", po::value(&compression)->default_value(compression, shown(compression)),
+       "the maps' EXR codec: zip, zips, rle (a third of zip's encoding time, 1.4x its bytes), "
+       "piz, pxr24 or none (the lossless ones on half)")  //
       ("udim-tiles", po::value(&udim_tiles)->default_value(udim_tiles, shown(udim_tiles)),
        "a target over several UDIM tiles: the tiles whose own-UV maps are written, e.g. 1001 "
        "or 1001,1002; all: every tile")  //
@@ -124,6 +127,11 @@ void TransferInputs::finish_parsing() {
     throw UsageError(std::string("--tangents: ") + e.what());
   }
   output.tangent_space = !no_tangent_space;
+  try {
+    output.compression = pipeline::frame_compression(compression);
+  } catch (const InputError& e) {
+    throw UsageError(std::string("--compression: ") + e.what());
+  }
   try {
     options.udim_tiles = mesh::parse_udim_tiles(udim_tiles);
   } catch (const InputError& e) {

@@ -21,8 +21,8 @@ struct TransferInputs {
   // Coarse example meshes beside the detailed ones (docs/method.md 4.1): both or neither.
   std::string coarse_neutral;
   std::map<std::string, std::string> coarse_expressions;  // name -> mesh
-  std::string neutral, target, template_path, gains, blend = "log", green = "y+",
-                                                     tangents = "frame", udim_tiles = "all";
+  std::string neutral, target, template_path, gains,
+      blend = "log", green = "y+", tangents = "frame", udim_tiles = "all", compression = "zip";
   AtlasSource neutral_atlas, target_atlas;
   pipeline::TransferOptions options;
   pipeline::FrameOutputOptions output;

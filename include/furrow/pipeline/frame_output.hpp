@@ -13,6 +13,7 @@
 
 #include "furrow/graph/executor.hpp"
 #include "furrow/graph/host_span.hpp"
+#include "furrow/map/exr_compression.hpp"
 #include "furrow/mesh/tangent_space_map.hpp"
 #include "furrow/ops/target.hpp"
 #include "furrow/pipeline/transfer.hpp"
@@ -27,6 +28,11 @@ namespace furrow::pipeline {
 enum class TangentBasis { frame, bind_pose };
 // "frame" or "bind-pose"; anything else is an InputError listing both.
 TangentBasis parse_tangent_basis(const std::string& text);
+
+// A frame's EXR codec by name: none, rle, zips, zip, piz or pxr24 (those exact on the half
+// values the maps are written in); a lossy one (b44, b44a, dwaa, dwab) or an unknown name is an
+// InputError naming it.
+map::ExrCompression frame_compression(const std::string& text);
 const char* tangent_basis_name(TangentBasis basis);
 
 struct FrameOutputOptions {
@@ -38,6 +44,8 @@ struct FrameOutputOptions {
   std::shared_ptr<const std::vector<mesh::Tangent>> bind_pose_tangents;
   bool previews = false;  // shaded.png (the normal map under a light) and normal_ts.png
   int padding = 4;
+  // The EXRs' codec (output.compression): one exact on half values (frame_compression()).
+  map::ExrCompression compression = map::ExrCompression::zip;
   std::map<std::string, std::string> attributes;  // provenance added to the EXR headers
   graph::HostRecorder* trace = nullptr;           // where the writing's steps are recorded
   // Where the writing's independent steps run at once, as host tasks of one graph (normal.exr,
