@@ -53,6 +53,7 @@ std::map<int, map::Map> encoded_frame(const ops::Target& target, const TransferS
                                       const std::vector<int>& tiles = {}) {
   transfer.own_size = size;
   transfer.own_uv_map_only = true;
+  if (!tiles.empty()) transfer.udim_tiles = tiles;  // the other tiles' maps are not made
   const TransferResult r = transfer_frame(target, setup, weights, transfer);
   if (r.normal_own.empty())
     throw InputError(
