@@ -2,8 +2,9 @@
 //                       [--codec zip|piz|...] [--skip-1m] [--host-gathers]
 //
 // The host-and-device side of the method at map size N (default 4096) on generated faces
-// (pipeline/synth.hpp, so that nothing is downloaded): correspondence of a 1M-vertex face, the
-// bake of a 1M-triangle face, and frames of animation onto that face (2 expressions blended,
+// (pipeline/synth.hpp, so that nothing is downloaded): correspondence of a 1M-vertex face and
+// its binding at N (pipeline::make_binding, the 2M-triangle target of issue 18), the bake and
+// the binding of a 1M-triangle face, and frames of animation onto that face (2 expressions blended,
 // the deformed target re-baked, details applied, carried into its own UVs, written as a half
 // EXR with the named codec, plus the tangent-space map and the mesh as `furrow animate` writes
 // them). Each frame's compute (transfer_frame) and writing are timed apart, and the half EXR
@@ -138,6 +139,22 @@ int main(int argc, char** argv) {
           << ",\"unit\":\"" << rate_unit << "\"}\n";
   };
 
+  // Binding a target at this size (pipeline::make_binding, as the first frame of a take makes
+  // it), timed once, with its size and, at 4096, the 10 s target.
+  const auto report_binding = [&](const pipeline::TransferSetup& s) {
+    const pipeline::TransferOptions o;
+    std::size_t bytes = 0;
+    const double ms = time_once([&] {
+      bytes = pipeline::make_binding(s, size, size, o.padding, o.feather, false).bytes();
+    });
+    char extra[96];
+    std::snprintf(
+        extra, sizeof extra, "binding %.0f MB%s", double(bytes) / 1e6,
+        size == 4096 ? (ms <= 10000 ? " (target 10 s: met)" : " (target 10 s: missed)") : "");
+    report("bind, " + std::to_string(s.target.triangles.size()) + " triangles", {ms, ms, ms},
+           "Mtri/s", double(s.target.triangles.size()) / 1e6, extra);
+  };
+
   // The faces: the example person at its own resolution (a capture's mesh), the target at
   // about 512k vertices (1M triangles, a 4K scan's mesh).
   const synth::Person ex_p = synth::example_person();
@@ -163,6 +180,14 @@ int main(int argc, char** argv) {
            "Mvert/s", double(big.mesh.positions.size()) / 1e6);
     for (const auto& [name, seconds] : big_c.report.stages)
       std::printf("  correspond stage %-24s %8.2f s\n", name.c_str(), seconds);
+    // Binding it (issue 18: a 2M-triangle target at 4096 in at most 10 s here): the tables a
+    // take's first frame makes once for every later one, in the atlas and the own UVs.
+    pipeline::TransferSetup big_s;
+    big_s.face_template = &t;
+    big_s.target = big.mesh;
+    big_s.target_atlas = big_c;
+    big_s.skin = mesh::skin_triangles(big.mesh, big_c);
+    report_binding(big_s);
   }
   mesh::Correspondence e0_c, f0_c;
   const double ct = time_once([&] { f0_c = synth::correspond(f0, t, "the target"); });
@@ -209,6 +234,7 @@ int main(int argc, char** argv) {
   const pipeline::TransferSetup setup = pipeline::prepare_transfer(std::move(sources));
   std::printf("(setup: example maps, details and deformation transfer in %.1f s)\n",
               ms_since(t0) / 1e3);
+  report_binding(setup);
 
   // Frames: compute and writing apart, then the EXR encoding alone.
   const fs::path scratch = fs::temp_directory_path() / "furrow-bench-pipeline";

@@ -148,7 +148,12 @@ __kernel void apply(__global const storage_t* normals, __global const storage_t*
     float4 v = LOAD4(normals, i);
     if (v.w > 0.0f) {
       float4 q = LOAD4(Q, i);
-      if (has_t) q = q_exp(LOAD1(t, i) * q_log(q));
+      // Q^1 is Q: the log and exp (an atan2, a sin and a cos) only where the weight is not
+      // whole, the face's borders; inside, where it is 1, Q as it is (apply_reference too).
+      if (has_t) {
+        const float tw = LOAD1(t, i);
+        if (tw != 1.0f) q = q_exp(tw * q_log(q));
+      }
       v.xyz = q_rotate(q, v.xyz);
     }
     STORE4(v, out, i);

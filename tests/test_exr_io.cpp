@@ -279,6 +279,39 @@ TEST_CASE("half storage rounds float maps to nearest even, as float_to_half does
   CHECK(same_bits(read_exr(dir.file("f.exr"), "", Precision::f16), h));
 }
 
+TEST_CASE("maps written in the other precision are converted by bands: the bytes of a whole map") {
+  // Taller than a band (256 rows), not a whole number of bands, chunks or tiles; a float main
+  // layer and a half named layer into a half file, and the reverse into a float file; scanline
+  // and tiled, offset data windows; against the same layers converted beforehand (no band).
+  ScratchDir dir;
+  const Map main_layer = random_bits(37, 601, 3, Precision::f32, 21);
+  const Map named = random_bits(37, 601, 4, Precision::f16, 22);
+  for (const Precision file : {Precision::f16, Precision::f32}) {
+    for (const bool tiled : {false, true}) {
+      for (const ExrCompression codec : {ExrCompression::zip, ExrCompression::piz}) {
+        ExrWriteOptions o;
+        o.precision = file;
+        o.compression = codec;
+        o.tiled = tiled;
+        o.tile_width = 16;
+        o.tile_height = 48;
+        o.has_windows = true;
+        o.data_window = Box2i{-5, 7, 31, 607};
+        o.display_window = Box2i{0, 0, 40, 620};
+        CAPTURE(tiled);
+        CAPTURE(to_string(file));
+        write_exr(dir.file("banded.exr"), {NamedLayer{"", main_layer}, NamedLayer{"s1", named}}, o);
+        const Map a = main_layer.converted(file), b = named.converted(file);
+        write_exr(dir.file("whole.exr"), std::vector<LayerView>{{"", &a}, {"s1", &b}}, o);
+        REQUIRE(read_bytes(dir.file("banded.exr")) == read_bytes(dir.file("whole.exr")));
+        const auto back = read_exr_layers(dir.file("banded.exr"), {"", "s1"}, file);
+        CHECK(same_bits(back[0].map, a));
+        CHECK(same_bits(back[1].map, b));
+      }
+    }
+  }
+}
+
 TEST_CASE("several named layers of 4 channels round trip beside the main layer") {
   ScratchDir dir;
   const std::string path = dir.file("layers.exr");

@@ -1,14 +1,19 @@
 #include <doctest/doctest.h>
 
 #include <cmath>
+#include <cstdint>
 #include <cstring>
 #include <limits>
+#include <random>
+#include <vector>
 
 #include "furrow/error.hpp"
 #include "furrow/map/map.hpp"
 
 using furrow::map::float_to_half;
+using furrow::map::floats_to_halves;
 using furrow::map::half_to_float;
+using furrow::map::halves_to_floats;
 using furrow::map::Map;
 using furrow::map::Precision;
 
@@ -160,5 +165,47 @@ TEST_CASE("precision names parse and print - a bad name gives UsageError naming 
     CHECK(std::string(e.what()).find(
               "precision \"double\": expected one of float, half, f32, f16") != std::string::npos);
     CHECK(e.code() == furrow::ExitCode::usage);
+  }
+}
+
+TEST_CASE("the bulk conversions give float_to_half's and half_to_float's bits") {
+  // Every half, and around every half the floats where rounding turns: the midpoints to its
+  // neighbours (ties to even) and one float either side; NaNs, infinities, signed zeros,
+  // subnormals of both; odd lengths for the vector paths' tails. (Checked once over all 2^32
+  // floats: the same bits.)
+  std::vector<float> f;
+  for (std::uint32_t h = 0; h < 0x10000; ++h) {
+    const float v = half_to_float(std::uint16_t(h));
+    const float next = half_to_float(std::uint16_t(h + 1));
+    f.push_back(v);
+    if (std::isfinite(v) && std::isfinite(next) && (h & 0x7fff) != 0x7bff && h != 0x7fff) {
+      const float mid = 0.5f * (v + next);
+      f.insert(f.end(), {mid, std::nextafter(mid, v), std::nextafter(mid, next)});
+    }
+  }
+  std::mt19937 rng(11);
+  std::uniform_int_distribution<std::uint32_t> bits;
+  for (int i = 0; i < 200000; ++i) {
+    const std::uint32_t b = bits(rng);
+    float v;
+    std::memcpy(&v, &b, 4);
+    f.push_back(v);
+  }
+  f.insert(f.end(),
+           {std::numeric_limits<float>::infinity(), -std::numeric_limits<float>::infinity(),
+            std::numeric_limits<float>::quiet_NaN(), 1e-45f, -1e-40f, 65520.0f, 1e9f});
+  for (const std::size_t n : {f.size(), f.size() - 3, std::size_t(7), std::size_t(0)}) {
+    std::vector<std::uint16_t> h(n + 1, 0xabcd);
+    floats_to_halves(f.data(), n, h.data());
+    for (std::size_t i = 0; i < n; ++i) REQUIRE(h[i] == float_to_half(f[i]));
+    CHECK(h[n] == 0xabcd);  // nothing written past n
+  }
+  std::vector<std::uint16_t> every(0x10000 + 5);
+  for (std::size_t i = 0; i < every.size(); ++i) every[i] = std::uint16_t(i);
+  std::vector<float> back(every.size());
+  halves_to_floats(every.data(), every.size(), back.data());
+  for (std::size_t i = 0; i < every.size(); ++i) {
+    const float expected = half_to_float(every[i]);
+    REQUIRE(std::memcmp(&back[i], &expected, 4) == 0);  // NaN payloads too
   }
 }

@@ -41,18 +41,20 @@ target_compile_definitions(furrow_cli PRIVATE FURROW_VERSION="${PROJECT_VERSION}
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(CPP_HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
 target_link_libraries(furrow_cli PRIVATE PkgConfig::CPP_HTTPLIB)
-# jemalloc as the command's allocator (tools/furrow/malloc_conf.cpp says why); the sanitizers
-# bring their own.
+# jemalloc as the command's allocator (tools/furrow/malloc_conf.cpp says why), for the
+# benchmarks too, so that they measure what the command does; the sanitizers bring their own.
+add_library(furrow_allocator INTERFACE)
 if(NOT FURROW_SANITIZE)
   find_library(FURROW_JEMALLOC_LIBRARY NAMES jemalloc)
   if(FURROW_JEMALLOC_LIBRARY)
-    target_sources(furrow_cli PRIVATE furrow/malloc_conf.cpp)
-    target_link_libraries(furrow_cli PRIVATE ${FURROW_JEMALLOC_LIBRARY})
+    target_sources(furrow_allocator INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/furrow/malloc_conf.cpp)
+    target_link_libraries(furrow_allocator INTERFACE ${FURROW_JEMALLOC_LIBRARY})
   else()
     message(WARNING "jemalloc not found (Debian: libjemalloc-dev, tools/install.sh installs it): "
                     "furrow will use glibc's allocator, whose page faults cost large maps time")
   endif()
 endif()
+target_link_libraries(furrow_cli PRIVATE furrow_allocator)
 install(TARGETS furrow_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 
 # Developer tool: regenerates templates/face68.json from ICT-FaceKit (not installed).

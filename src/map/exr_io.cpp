@@ -146,30 +146,60 @@ std::vector<NamedLayer> read_layers(const char* fn, const std::string& path,
   }
 }
 
+// Rows converted to the stored precision at a time: enough for OpenEXR's threads to compress
+// several chunks at once (zip: 16 rows each), small beside the map (8 MB a 4-channel layer at 4096
+// wide).
+constexpr int k_band_rows = 256;
+
+// Rows y0 .. y0 + rows of map m brought to the band's precision (as Map::converted rounds) into
+// the band's first rows. The band is a map, so counted in MapMemory as every map is.
+void convert_rows(const Map& m, int y0, int rows, Map& band) {
+  const std::size_t first = std::size_t(y0) * std::size_t(m.width()) * std::size_t(m.channels());
+  const std::size_t n = std::size_t(rows) * std::size_t(m.width()) * std::size_t(m.channels());
+  if (band.precision() == Precision::f16)
+    floats_to_halves(m.f32() + first, n, band.f16());
+  else
+    halves_to_floats(m.f16() + first, n, band.f32());
+}
+
 }  // namespace
 
 void write_exr(const std::string& path, const std::vector<NamedLayer>& layers,
+               const ExrWriteOptions& options) {
+  std::vector<LayerView> views;
+  views.reserve(layers.size());
+  for (const NamedLayer& layer : layers) views.push_back({layer.name, &layer.map});
+  write_exr(path, views, options);
+}
+
+void write_exr(const std::string& path, const Map& map, const ExrWriteOptions& options) {
+  write_exr(path, std::vector<LayerView>{{"", &map}}, options);
+}
+
+void write_exr(const std::string& path, const std::vector<LayerView>& layers,
                const ExrWriteOptions& options) {
   const char* fn = "map::write_exr()";
   if (layers.empty()) {
     throw InputError(std::string(fn) + ": no layers to write to '" + path + "'");
   }
-  const int width = layers.front().map.width();
-  const int height = layers.front().map.height();
+  const int width = layers.front().map->width();
+  const int height = layers.front().map->height();
   std::set<std::string> channel_names;
-  for (const NamedLayer& layer : layers) {
+  std::vector<std::vector<std::string>> names;  // per layer, its channels' names in the file
+  for (const LayerView& layer : layers) {
     check_layer_name(path, layer.name);
-    if (layer.map.empty()) {
+    if (layer.map->empty()) {
       throw InputError(std::string(fn) + ": " + layer_label(layer.name) + " for '" + path +
                        "' is an empty map");
     }
-    if (layer.map.width() != width || layer.map.height() != height) {
+    if (layer.map->width() != width || layer.map->height() != height) {
       throw InputError(std::string(fn) + ": " + layer_label(layer.name) + " for '" + path +
-                       "' is " + std::to_string(layer.map.width()) + " x " +
-                       std::to_string(layer.map.height()) + ", expected " + std::to_string(width) +
+                       "' is " + std::to_string(layer.map->width()) + " x " +
+                       std::to_string(layer.map->height()) + ", expected " + std::to_string(width) +
                        " x " + std::to_string(height) + " as the first layer");
     }
-    for (const std::string& n : channel_names_for_write(layer.name, layer.map.channels())) {
+    names.push_back(channel_names_for_write(layer.name, layer.map->channels()));
+    for (const std::string& n : names.back()) {
       if (!channel_names.insert(n).second) {
         throw InputError(std::string(fn) + ": channel " + quoted(n) + " for '" + path +
                          "' is written twice (layer " + quoted(layer.name) +
@@ -178,43 +208,65 @@ void write_exr(const std::string& path, const std::vector<NamedLayer>& layers,
     }
   }
   Imf::Header header = make_header(fn, path, width, height, options);
-  // OpenEXR converts pixel types when reading only; maps are brought to the stored precision
-  // here (half rounds to nearest even, as float_to_half does).
-  std::vector<Map> converted;
-  converted.reserve(layers.size());
-  for (const NamedLayer& layer : layers) {
-    if (layer.map.precision() != options.precision) {
-      converted.push_back(layer.map.converted(options.precision));
-    }
-  }
-  Imf::FrameBuffer fb;
   const Imath::V2i origin = header.dataWindow().min;
-  std::size_t next_converted = 0;
-  for (const NamedLayer& layer : layers) {
-    const Map& m =
-        layer.map.precision() == options.precision ? layer.map : converted[next_converted++];
-    const std::vector<std::string> names = channel_names_for_write(layer.name, m.channels());
-    const std::size_t bpc = bytes_per_channel(m.precision());
-    const std::size_t x_stride = bpc * std::size_t(m.channels());
-    for (int c = 0; c < m.channels(); ++c) {
-      header.channels().insert(names[c], Imf::Channel(pixel_type(options.precision)));
-      const char* base = static_cast<const char*>(m.data()) + std::size_t(c) * bpc;
-      fb.insert(names[c], Imf::Slice::Make(pixel_type(options.precision), base, origin, width,
-                                           height, x_stride, x_stride * std::size_t(width)));
+  for (const auto& layer_names : names)
+    for (const std::string& n : layer_names)
+      header.channels().insert(n, Imf::Channel(pixel_type(options.precision)));
+  // OpenEXR converts pixel types when reading only; maps are brought to the stored precision
+  // here (half rounds to nearest even, as float_to_half does), a band of rows at a time, so a
+  // map written in the other precision costs no copy of itself.
+  bool converting = false;
+  for (const LayerView& layer : layers) converting |= layer.map->precision() != options.precision;
+  // Rows a band (whole rows of tiles in a tiled file, at least k_band_rows); all at once where
+  // nothing is converted.
+  const int band_rows = !converting ? height
+                        : options.tiled
+                            ? std::max(1, k_band_rows / options.tile_height) * options.tile_height
+                            : k_band_rows;
+  std::vector<Map> band(layers.size());
+  // The frame buffer for rows y0 .. y0 + rows: each layer's own memory, or its converted band.
+  const auto frame_buffer = [&](int y0, int rows) {
+    Imf::FrameBuffer fb;
+    for (std::size_t l = 0; l < layers.size(); ++l) {
+      const Map& m = *layers[l].map;
+      const bool own = m.precision() == options.precision;
+      if (!own) {
+        if (band[l].empty())
+          band[l] = Map(width, std::min(band_rows, height), m.channels(), options.precision);
+        convert_rows(m, y0, rows, band[l]);
+      }
+      const std::size_t bpc = bytes_per_channel(options.precision);
+      const std::size_t x_stride = bpc * std::size_t(m.channels());
+      const char* rows_base = static_cast<const char*>(own ? m.data() : band[l].data());
+      // The band's first row is data-window row origin.y + y0 (its own memory: row 0).
+      const Imath::V2i first(origin.x, origin.y + (own ? 0 : y0));
+      for (int c = 0; c < m.channels(); ++c)
+        fb.insert(
+            names[l][std::size_t(c)],
+            Imf::Slice::Make(pixel_type(options.precision), rows_base + std::size_t(c) * bpc, first,
+                             width, own ? height : rows, x_stride, x_stride * std::size_t(width)));
     }
-  }
+    return fb;
+  };
 
   AtomicFile file(path);
   const int threads = options.threads > 0 ? options.threads : Imf::globalThreadCount();
   try {
     if (options.tiled) {
       Imf::TiledOutputFile out(file.temp_path().c_str(), header, threads);
-      out.setFrameBuffer(fb);
-      out.writeTiles(0, out.numXTiles(0) - 1, 0, out.numYTiles(0) - 1);
+      for (int y0 = 0; y0 < height; y0 += band_rows) {
+        const int rows = std::min(band_rows, height - y0);
+        out.setFrameBuffer(frame_buffer(y0, rows));
+        out.writeTiles(0, out.numXTiles(0) - 1, y0 / options.tile_height,
+                       (y0 + rows - 1) / options.tile_height);
+      }
     } else {
       Imf::OutputFile out(file.temp_path().c_str(), header, threads);
-      out.setFrameBuffer(fb);
-      out.writePixels(height);
+      for (int y0 = 0; y0 < height; y0 += band_rows) {
+        const int rows = std::min(band_rows, height - y0);
+        out.setFrameBuffer(frame_buffer(y0, rows));
+        out.writePixels(rows);
+      }
     }
     // OpenEXR writes the chunk offset table in its destructor and swallows errors there (disk
     // full), so the table is read back before the file is put in place.

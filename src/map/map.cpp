@@ -7,6 +7,15 @@
 #include <cassert>
 #include <cstring>
 
+// The F16C conversions: x86-64 with GCC's or clang's intrinsics and target attributes.
+#if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
+#define FURROW_F16C 1
+#include <cpuid.h>
+#include <immintrin.h>
+#else
+#define FURROW_F16C 0
+#endif
+
 #include "furrow/error.hpp"
 #include "furrow/name_table.hpp"
 
@@ -64,6 +73,80 @@ float half_to_float(std::uint16_t bits) {
   Imath::half h;
   h.setBits(bits);
   return float(h);
+}
+
+namespace {
+
+#if FURROW_F16C
+// F16C (every x86-64 CPU since 2012), chosen at run time: Debian's builds target the baseline.
+// From CPUID (clang 14's __builtin_cpu_supports does not know "f16c"): F16C, AVX, and the
+// operating system saving the YMM registers (OSXSAVE, then XCR0's SSE and AVX state bits).
+bool has_f16c() {
+  static const bool yes = [] {
+    unsigned a = 0, b = 0, c = 0, d = 0;
+    if (!__get_cpuid(1, &a, &b, &c, &d)) return false;
+    const bool osxsave = c & (1u << 27), avx = c & (1u << 28), f16c = c & (1u << 29);
+    if (!osxsave || !avx || !f16c) return false;
+    unsigned lo = 0, hi = 0;
+    __asm__("xgetbv" : "=a"(lo), "=d"(hi) : "c"(0));
+    return (lo & 6u) == 6u;
+  }();
+  return yes;
+}
+
+__attribute__((target("avx,f16c"))) std::size_t floats_to_halves_f16c(const float* in,
+                                                                      std::size_t n,
+                                                                      std::uint16_t* out) {
+  std::size_t i = 0;
+  for (; i + 8 <= n; i += 8) {
+    const __m256 v = _mm256_loadu_ps(in + i);
+    // A NaN keeps Imath's bits (its payload rounded as Imath rounds it): the scalar path.
+    if (_mm256_movemask_ps(_mm256_cmp_ps(v, v, _CMP_UNORD_Q)) != 0) {
+      for (std::size_t k = i; k < i + 8; ++k) out[k] = float_to_half(in[k]);
+      continue;
+    }
+    _mm_storeu_si128(reinterpret_cast<__m128i*>(out + i),
+                     _mm256_cvtps_ph(v, _MM_FROUND_TO_NEAREST_INT | _MM_FROUND_NO_EXC));
+  }
+  return i;
+}
+
+__attribute__((target("avx,f16c"))) std::size_t halves_to_floats_f16c(const std::uint16_t* in,
+                                                                      std::size_t n, float* out) {
+  std::size_t i = 0;
+  for (; i + 8 <= n; i += 8) {
+    const __m128i h = _mm_loadu_si128(reinterpret_cast<const __m128i*>(in + i));
+    // A NaN keeps its bits as Imath widens them (F16C quiets a signalling one): the scalar path.
+    const __m128i exponent = _mm_and_si128(h, _mm_set1_epi16(0x7c00));
+    const __m128i mantissa = _mm_and_si128(h, _mm_set1_epi16(0x03ff));
+    const __m128i nan = _mm_andnot_si128(_mm_cmpeq_epi16(mantissa, _mm_setzero_si128()),
+                                         _mm_cmpeq_epi16(exponent, _mm_set1_epi16(0x7c00)));
+    if (_mm_movemask_epi8(nan) != 0) {
+      for (std::size_t k = i; k < i + 8; ++k) out[k] = half_to_float(in[k]);
+      continue;
+    }
+    _mm256_storeu_ps(out + i, _mm256_cvtph_ps(h));
+  }
+  return i;
+}
+#endif
+
+}  // namespace
+
+void floats_to_halves(const float* in, std::size_t n, std::uint16_t* out) {
+  std::size_t i = 0;
+#if FURROW_F16C
+  if (has_f16c()) i = floats_to_halves_f16c(in, n, out);
+#endif
+  for (; i < n; ++i) out[i] = float_to_half(in[i]);
+}
+
+void halves_to_floats(const std::uint16_t* in, std::size_t n, float* out) {
+  std::size_t i = 0;
+#if FURROW_F16C
+  if (has_f16c()) i = halves_to_floats_f16c(in, n, out);
+#endif
+  for (; i < n; ++i) out[i] = half_to_float(in[i]);
 }
 
 Map::Map(int width, int height, int channels, Precision precision)
@@ -148,13 +231,9 @@ Map Map::converted(Precision precision) const {
   Map out(m_width, m_height, m_channels, precision);
   const std::size_t n = value_count();
   if (precision == Precision::f16) {
-    const float* src = f32();
-    std::uint16_t* dst = out.f16();
-    for (std::size_t i = 0; i < n; ++i) dst[i] = float_to_half(src[i]);
+    floats_to_halves(f32(), n, out.f16());
   } else {
-    const std::uint16_t* src = f16();
-    float* dst = out.f32();
-    for (std::size_t i = 0; i < n; ++i) dst[i] = half_to_float(src[i]);
+    halves_to_floats(f16(), n, out.f32());
   }
   out.m_mask = m_mask;
   return out;

@@ -315,7 +315,7 @@ map::Map apply_reference(const map::Map& normals, const map::Map& Q, const map::
     const float support = w_at(n4, i);
     if (support > 0.0f) {
       Quat q = quat_at(Q, i);
-      if (t) q = power(q, t->get(i));
+      if (t && t->get(i) != 1.0f) q = power(q, t->get(i));  // Q^1 = Q, as the kernel takes it
       v = rotate(q, v);
     }
     put(out, i, Quat{v.x, v.y, v.z, support});

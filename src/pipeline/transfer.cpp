@@ -147,6 +147,41 @@ std::size_t TransferSetup::Binding::bytes() const {
   return atlas.bytes() + own.bytes() + own_from_atlas.bytes() + maps;
 }
 
+TransferSetup::Binding make_binding(const TransferSetup& s, int size, int own, int padding,
+                                    double feather, bool regional,
+                                    const mesh::VertexFields* fields) {
+  mesh::VertexFields computed;
+  if (!fields) {
+    computed = mesh::vertex_fields(s.target_atlas, *s.face_template, feather);
+    fields = &computed;
+  }
+  TransferSetup::Binding b;
+  b.atlas = mesh::bind_atlas(s.target_atlas, size, padding);
+  // What a bake of the target gives that its motion does not change: the support, and the
+  // transfer and region weights interpolated from the per-vertex fields (the region weights
+  // only where the frames weigh regions).
+  b.support = mesh::coverage(b.atlas);
+  b.transfer = mesh::gather_field(b.atlas, fields->transfer);
+  if (regional)
+    for (const auto& w : fields->region_weights)
+      b.region_weights.push_back(mesh::gather_field(b.atlas, w));
+  if (own > 0) {
+    b.own = mesh::bind_own_uvs(s.target, own, padding, &s.skin);
+    b.own_from_atlas = mesh::bind_resample(s.target_atlas, own, size, size, 0);
+    b.own_support = mesh::coverage(b.own);
+    for (int tile : mesh::udim_tiles(s.target)) {
+      if (tile == mesh::k_first_udim) continue;
+      TransferSetup::Binding::OwnTile t;
+      t.tile = tile;
+      t.own = mesh::bind_own_uvs(s.target, own, padding, &s.skin, tile);
+      t.own_from_atlas = mesh::bind_resample(s.target_atlas, own, size, size, 0, tile);
+      t.own_support = mesh::coverage(t.own);
+      b.other_tiles.push_back(std::move(t));
+    }
+  }
+  return b;
+}
+
 namespace {
 
 // The setup's binding of the target for these sizes and options: made by the first frame that
@@ -177,35 +212,8 @@ std::shared_ptr<const TransferSetup::Binding> bound_target(graph::Executor& ex,
     }
   }
   const graph::HostSpan span(ex, "bind the target", graph::HostSpan::Kind::work);
-  mesh::VertexFields computed;
-  if (!fields) {
-    computed = mesh::vertex_fields(s.target_atlas, *s.face_template, o.feather);
-    fields = &computed;
-  }
-  auto b = std::make_shared<TransferSetup::Binding>();
-  b->atlas = mesh::bind_atlas(s.target_atlas, size, o.padding);
-  // What a bake of the target gives that its motion does not change: the support, and the
-  // transfer and region weights interpolated from the per-vertex fields (the region weights
-  // only where the frames weigh regions).
-  b->support = mesh::coverage(b->atlas);
-  b->transfer = mesh::gather_field(b->atlas, fields->transfer);
-  if (regional)
-    for (const auto& w : fields->region_weights)
-      b->region_weights.push_back(mesh::gather_field(b->atlas, w));
-  if (has_own) {
-    b->own = mesh::bind_own_uvs(s.target, own, o.padding, &s.skin);
-    b->own_from_atlas = mesh::bind_resample(s.target_atlas, own, size, size, 0);
-    b->own_support = mesh::coverage(b->own);
-    for (int tile : mesh::udim_tiles(s.target)) {
-      if (tile == mesh::k_first_udim) continue;
-      TransferSetup::Binding::OwnTile t;
-      t.tile = tile;
-      t.own = mesh::bind_own_uvs(s.target, own, o.padding, &s.skin, tile);
-      t.own_from_atlas = mesh::bind_resample(s.target_atlas, own, size, size, 0, tile);
-      t.own_support = mesh::coverage(t.own);
-      b->other_tiles.push_back(std::move(t));
-    }
-  }
+  auto b = std::make_shared<TransferSetup::Binding>(
+      make_binding(s, size, has_own ? own : 0, o.padding, o.feather, regional, fields));
   s.bindings->by_key.emplace(key, b);
   // A cache: a binding that cannot be written is made again by the next process.
   if (!file.empty()) detail::write_binding_file(file, *b);

@@ -56,12 +56,18 @@ struct ExrLayout {
 // Writes all layers (all the same size) into one single-part EXR file, through a temporary file
 // renamed into place. Throws OutputError naming the file on failure, InputError on layers of
 // different sizes or bad names.
+// A map in another precision than the file's is converted a band of rows at a time (no copy
+// of the whole map).
 void write_exr(const std::string& path, const std::vector<NamedLayer>& layers,
                const ExrWriteOptions& options = {});
-inline void write_exr(const std::string& path, const Map& map,
-                      const ExrWriteOptions& options = {}) {
-  write_exr(path, {NamedLayer{"", map}}, options);
-}
+void write_exr(const std::string& path, const Map& map, const ExrWriteOptions& options = {});
+// The same over maps the caller keeps (written without copying them).
+struct LayerView {
+  std::string name;  // "" for the main RGBA layer
+  const Map* map = nullptr;
+};
+void write_exr(const std::string& path, const std::vector<LayerView>& layers,
+               const ExrWriteOptions& options = {});
 
 // Reads the named layers (each into a map of the given precision with as many channels as the
 // layer has, at most 4). Throws InputError naming the file and the missing layer or channels.

@@ -26,6 +26,10 @@ std::size_t bytes_per_channel(Precision p);
 // IEEE 754 binary16 conversions (round to nearest even), the same as vstore_half_rte.
 std::uint16_t float_to_half(float value);
 float half_to_float(std::uint16_t bits);
+// The same over n values (F16C's conversions where the CPU has them: the same bits, ~10x faster;
+// tests compare every half and every float rounding boundary).
+void floats_to_halves(const float* in, std::size_t n, std::uint16_t* out);
+void halves_to_floats(const std::uint16_t* in, std::size_t n, float* out);
 
 // Texel storage that counts the bytes of every map alive in the process, so that tests and
 // benchmarks can show what bounds host memory (a band, not the whole map).

@@ -87,7 +87,8 @@ map::Map gain(const Target& target, const map::Map& q, float g, const Numerics& 
 void gain(TileChain& chain, const DeviceTile& q, float g, const DeviceTile& out);
 
 // --- apply (docs/method.md 4.3): n_out = Q^t n conj(Q^t), Q^t = exp(t log Q), t the transfer
-// weight map (1 channel, in [0, 1]; none: 1). `normals` has 3 or 4 channels; the output has
+// weight map (1 channel, in [0, 1]; none: 1; where it is 1, Q itself, not exp(log Q), which
+// differs by rounding). `normals` has 3 or 4 channels; the output has
 // the same channels, .w (the support) copied, and off-support texels (w <= 0 when present)
 // untouched.
 map::Map apply_reference(const map::Map& normals, const map::Map& Q, const map::Map* t = nullptr);

@@ -188,6 +188,14 @@ struct CaptureFrame {
   mesh::Similarity head;
 };
 
+// The binding of the setup's target for an atlas of size x size and own-UV maps of own x own
+// (0: none), made anew (transfer_frame makes it through this once per setup and options, and
+// keeps it in TransferSetup::bindings). `fields`: the target's mesh::vertex_fields for this
+// feather where the caller has them, else made here.
+TransferSetup::Binding make_binding(const TransferSetup& setup, int size, int own, int padding,
+                                    double feather, bool regional,
+                                    const mesh::VertexFields* fields = nullptr);
+
 // `weights`: one per expression (additive, docs/method.md 5).
 // `capture`: the large-scale shape of a capture frame instead of the blend of the transferred
 // shapes (the weights then drive the details only).
