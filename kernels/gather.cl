@@ -87,11 +87,19 @@ __kernel void resample_taps(__global const uint* texel, __global const uint* tap
 }
 
 // Texel i of two 4-channel maps: where `to`'s support is at most 0.999 (the atlas does not wholly
-// cover it), `from`'s texel.
+// cover it), `from`'s texel; elsewhere `to`'s normal made unit (mesh::complete_from_own).
 __kernel void take_where_uncovered(__global float* to, __global const float* from, const int n) {
   const int i = (int)get_global_id(0);
   if (i >= n) return;
-  if (!(to[4 * i + 3] > 0.999f)) vstore4(vload4(i, from), i, to);
+  const float4 t = vload4(i, to);
+  if (!(t.w > 0.999f)) {
+    vstore4(vload4(i, from), i, to);
+    return;
+  }
+  const real3 v = REAL3(t.xyz);
+  const real l = sqrt(dot(v, v));
+  const float3 u = l > R0 ? convert_float3(v * (R1 / l)) : (float3)(0.0f);
+  vstore4((float4)(u, t.w), i, to);
 }
 
 // Bound texel k: the object-space normal at that texel (C_in channels, xyz used) encoded against

@@ -163,6 +163,71 @@ TEST_CASE("an atlas map resampled into the face's own UVs matches the own-UV bak
   CHECK_THROWS_AS(mesh::resample_to_own_uvs(cb, in_atlas.position, 64, 1, "bare"), InputError);
 }
 
+TEST_CASE("a resampling into the own UVs takes no tap from the chart next door in the atlas") {
+  // Two squares of the face that the atlas packs edge to edge (u 0.1..0.5 and 0.5..0.9) and the
+  // own UVs keep apart (0.05..0.45 and 0.55..0.95), their normals a right angle apart: near the
+  // shared atlas edge a plain bilinear sample blends the two (a normal 45 degrees off and 0.7
+  // long, support 1). Every own texel must show its own square's normal, unit, on the host
+  // (per call and through the table) and on the device.
+  mesh::Correspondence c;
+  mesh::Mesh& m = c.mesh;
+  const auto square = [&](double atlas_u0, double own_u0, double z) {
+    const auto v0 = std::uint32_t(m.positions.size());
+    for (const auto& [a, b] :
+         std::vector<std::pair<double, double>>{{0, 0}, {1, 0}, {1, 1}, {0, 1}}) {
+      m.positions.push_back({a, b, z});
+      m.uvs.push_back({own_u0 + 0.4 * a, 0.1 + 0.8 * b});
+      c.atlas_uv.push_back({atlas_u0 + 0.4 * a, 0.1 + 0.8 * b});
+    }
+    for (const mesh::Tri& tri : {mesh::Tri{v0, v0 + 1, v0 + 2}, mesh::Tri{v0, v0 + 2, v0 + 3}}) {
+      m.triangles.push_back(tri);
+      m.triangle_uvs.push_back(tri);
+      c.triangle_patch.push_back(int(v0 / 4));
+    }
+  };
+  square(0.1, 0.05, 0.0);
+  square(0.5, 0.55, 5.0);
+  c.in_atlas.assign(m.positions.size(), 1);
+  c.input_vertices = m.positions.size();
+  const int size = 64;
+  const mesh::Vec3 na{0, 0, 1}, nb{1, 0, 0};
+  const auto atlas_b = mesh::bind_atlas(c, size, 0);
+  map::Map atlas4(size, size, 4);
+  for (std::size_t k = 0; k < atlas_b.texel.size(); ++k) {
+    const mesh::Vec3& n = c.triangle_patch[atlas_b.triangle[k]] == 0 ? na : nb;
+    for (std::size_t i = 0; i < 3; ++i)
+      atlas4.set(4 * std::size_t(atlas_b.texel[k]) + i, float(n[i]));
+    atlas4.set(4 * std::size_t(atlas_b.texel[k]) + 3, 1.0f);
+  }
+  map::Map own_bake(size, size, 4);  // support 0: nothing is taken from it where the atlas covers
+  map::Map per_call = mesh::resample_to_own_uvs(c, atlas4, size, 0, "two squares");
+  map::Map by_table = mesh::resample(mesh::bind_resample(c, size, size, size, 0), atlas4);
+  mesh::complete_from_own(per_call, own_bake);
+  mesh::complete_from_own(by_table, own_bake);
+  const auto own_b = mesh::bind_own_uvs(m, size, 0);
+  const std::vector<std::array<float, 3>> normals(m.positions.size(), {0.0f, 1.0f, 0.0f});
+  const ops::Target target(test::cpu_runtime());
+  const ops::OwnFrame f = ops::own_uv_frame(
+      target, pipeline::resample_view(mesh::bind_resample(c, size, size, size, 0)), atlas4,
+      pipeline::gather_view(own_b), normals);
+  std::size_t covered = 0, edge = 0;
+  for (const map::Map* r : std::vector<const map::Map*>{&per_call, &by_table, &f.normal}) {
+    double worst = 0;
+    for (int y = 0; y < size; ++y)
+      for (int x = 0; x < size; ++x) {
+        if (!(r->get(x, y, 3) > 0.999f)) continue;
+        if (r == &per_call) ++covered;
+        const mesh::Vec3 n{r->get(x, y, 0), r->get(x, y, 1), r->get(x, y, 2)};
+        const mesh::Vec3& want = (x + 0.5) / size < 0.5 ? na : nb;
+        if (r == &per_call && std::abs((x + 0.5) / size - 0.45) < 1.5 / size) ++edge;
+        worst = std::max(worst, mesh::length(n - want));
+      }
+    CHECK(worst < 1e-6);
+  }
+  CHECK(covered > std::size_t(size * size / 2));
+  CHECK(edge > std::size_t(size / 2));  // the texels along square A's atlas edge were checked
+}
+
 TEST_CASE("the shared faces bake in the atlas and in their own UVs") {
   const auto ict_neutral = test::ict_neutral_or_skip();
   if (!ict_neutral) return;
@@ -394,9 +459,7 @@ TEST_CASE("the device's gathers give the host's: normals, the own-UV frame, tang
     // the atlas does not wholly cover a texel (transfer_frame's host merge).
     const map::Map atlas4 = mesh::normal_and_support(host, mesh::coverage(atlas));
     map::Map want = mesh::resample(table, atlas4);
-    for (std::size_t i = 0; i < want.texel_count(); ++i)
-      if (!(want.get(4 * i + 3) > 0.999f))
-        for (std::size_t k = 0; k < 4; ++k) want.set(4 * i + k, host4.get(4 * i + k));
+    mesh::complete_from_own(want, host4);
     const ops::OwnFrame f =
         ops::own_uv_frame(target, pipeline::resample_view(table), atlas4,
                           pipeline::gather_view(own_b), pipeline::float_vectors(normals));

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <limits>
 
+#include "atlas_taps.hpp"
 #include "furrow/error.hpp"
 #include "texel_raster.hpp"
 
@@ -151,21 +152,30 @@ ResampleTable bind_resample(const Correspondence& c, int size, int atlas_width, 
   if (size < 1 || size > 32768 || atlas_width < 1 || atlas_height < 1)
     throw InputError("mesh::bind_resample(): size " + std::to_string(size) + ", expected 1..32768");
   const std::size_t N = std::size_t(size) * std::size_t(size);
-  std::vector<Vec2> uv(N);
+  const raster::AtlasSurface surface(c, atlas_width, atlas_height);
+  std::vector<raster::Taps> taps(N);
   std::vector<std::uint8_t> covered(N, 0);
   raster::for_bands(size, 0, [&](int y0, int y1) {
     for (std::size_t ti = 0; ti < m.triangles.size(); ++ti) {
       if (c.triangle_patch[ti] < 0) continue;
       const Tri& tri = m.triangles[ti];
-      std::array<Vec2, 3> px, atlas;
+      std::array<Vec2, 3> px, atlas, own;
       for (std::size_t k = 0; k < 3; ++k) {
-        px[k] = raster::to_tile_texel(m.uvs[m.triangle_uvs[ti][k]], tile, size);
+        own[k] = m.uvs[m.triangle_uvs[ti][k]];
+        px[k] = raster::to_tile_texel(own[k], tile, size);
         atlas[k] = c.atlas_uv[tri[k]];
       }
+      const double reach = surface.reach(ti);
       raster::rasterize(px, size, y0, y1, [&](int x, int y, const std::array<double, 3>& l) {
         const std::size_t i = std::size_t(y) * std::size_t(size) + std::size_t(x);
-        uv[i] = {l[0] * atlas[0][0] + l[1] * atlas[1][0] + l[2] * atlas[2][0],
-                 l[0] * atlas[0][1] + l[1] * atlas[1][1] + l[2] * atlas[2][1]};
+        raster::Taps& t = taps[i];
+        t = raster::bilinear_taps(l[0] * atlas[0][0] + l[1] * atlas[1][0] + l[2] * atlas[2][0],
+                                  l[0] * atlas[0][1] + l[1] * atlas[1][1] + l[2] * atlas[2][1],
+                                  atlas_width, atlas_height);
+        surface.keep_near(t,
+                          {l[0] * own[0][0] + l[1] * own[1][0] + l[2] * own[2][0],
+                           l[0] * own[0][1] + l[1] * own[1][1] + l[2] * own[2][1]},
+                          reach);
         covered[i] = 1;
       });
     }
@@ -174,17 +184,11 @@ ResampleTable bind_resample(const Correspondence& c, int size, int atlas_width, 
   t.size = size;
   t.atlas_width = atlas_width;
   t.atlas_height = atlas_height;
-  const int W = atlas_width, H = atlas_height;
   for (std::size_t i = 0; i < N; ++i) {
     if (!covered[i]) continue;
-    // raster::bilinear's taps and fractions.
-    const double x = std::clamp(uv[i][0] * W - 0.5, 0.0, double(W - 1));
-    const double y = std::clamp((1.0 - uv[i][1]) * H - 0.5, 0.0, double(H - 1));
-    const int x0 = int(x), y0 = int(y), x1 = std::min(x0 + 1, W - 1), y1 = std::min(y0 + 1, H - 1);
-    auto at = [W](int xx, int yy) { return std::uint32_t(std::size_t(yy) * std::size_t(W) + xx); };
     t.texel.push_back(std::uint32_t(i));
-    t.tap.push_back({at(x0, y0), at(x1, y0), at(x0, y1), at(x1, y1)});
-    t.fraction.push_back({float(x - x0), float(y - y0)});
+    t.tap.push_back(taps[i].tap);
+    t.fraction.push_back({float(taps[i].fx), float(taps[i].fy)});
   }
   t.pad = plan_padding(std::move(covered), size, padding);
   return t;
@@ -214,6 +218,26 @@ map::Map resample(const ResampleTable& t, const map::Map& atlas_map) {
   });
   apply_padding(t.pad, out, false);
   return out;
+}
+
+void complete_from_own(map::Map& resampled, const map::Map& own) {
+  if (resampled.channels() != 4 || own.channels() != 4 ||
+      resampled.precision() != map::Precision::f32 || own.precision() != map::Precision::f32 ||
+      resampled.width() != own.width() || resampled.height() != own.height())
+    throw InternalError(
+        "mesh::complete_from_own(): two float maps of 4 channels and one size expected");
+  float* to = resampled.f32();
+  const float* from = own.f32();
+  const std::size_t texels = resampled.texel_count();
+  for (std::size_t i = 0; i < texels; ++i) {
+    float* t = to + 4 * i;
+    if (!(t[3] > 0.999f)) {  // not wholly from the atlas surface
+      std::copy(from + 4 * i, from + 4 * i + 4, t);
+      continue;
+    }
+    const Vec3 n = normalized(Vec3{t[0], t[1], t[2]});
+    for (std::size_t k = 0; k < 3; ++k) t[k] = float(n[k]);
+  }
 }
 
 std::vector<Vec3> working_normals(const Correspondence& c, const std::vector<Vec3>& input_normals) {

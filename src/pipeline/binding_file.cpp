@@ -14,8 +14,8 @@ namespace fs = std::filesystem;
 namespace {
 
 // 2: the padding plans hold their rounds; 3: the own-UV tables of the target's other UDIM
-// tiles.
-constexpr char k_magic[16] = "furrow-binding3";
+// tiles; 4: the resampling's taps kept on the surface (src/mesh/atlas_taps.hpp).
+constexpr char k_magic[16] = "furrow-binding4";
 
 class Writer {
  public:

@@ -15,8 +15,9 @@ using json = nlohmann::ordered_json;
 namespace {
 
 // Raised whenever an artifact's content or the meaning of a fingerprint changes. 2: the own-UV
-// maps per UDIM tile, correspondences made like another keep the face's own UVs.
-constexpr int k_fingerprint_version = 2;
+// maps per UDIM tile, correspondences made like another keep the face's own UVs; 3: the
+// resampling into the own UVs keeps its taps on the surface and makes its normals unit.
+constexpr int k_fingerprint_version = 3;
 
 json head(const char* part) {
   json j;

@@ -474,14 +474,9 @@ TransferResult transfer_frame(const ops::Target& target, const TransferSetup& s,
       large = mesh::bake_own_uvs(deformed, *s.face_template, ob, "the deformed target")
                   .normal_and_support();
     }
-    // Where the atlas does not wholly cover a texel, the target's own normals. Both maps are
-    // float, 4 channels: over their values directly (16.7M texels at 4096).
-    float* to = normal.f32();
-    const float* from = large.f32();
-    const std::size_t texels = normal.texel_count();
-    for (std::size_t i = 0; i < texels; ++i)
-      if (!(to[4 * i + 3] > 0.999f))  // wholly from the atlas surface
-        std::copy(from + 4 * i, from + 4 * i + 4, to + 4 * i);
+    // Where the atlas does not wholly cover a texel, the target's own normals; elsewhere the
+    // resampled normals made unit.
+    mesh::complete_from_own(normal, large);
   };
   const auto asked = [&](int tile) {
     return o.udim_tiles.empty() ||

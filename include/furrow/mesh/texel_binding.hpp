@@ -55,7 +55,9 @@ map::Map gather_field(const TexelBinding& b, const std::vector<float>& field);
 map::Map coverage(const TexelBinding& b);
 
 // mesh::resample_to_own_uvs as a table: per own texel that an atlas triangle covers, the four
-// atlas texels of its bilinear sample and their fractions.
+// atlas texels of its bilinear sample and their fractions; a tap that shows another place of
+// the face (across the atlas's chart edges) is replaced by a near one of the same sample, as
+// resample_to_own_uvs decides (src/mesh/atlas_taps.hpp).
 struct ResampleTable {
   int size = 0, atlas_width = 0, atlas_height = 0;
   std::vector<std::uint32_t> texel;
@@ -68,6 +70,12 @@ ResampleTable bind_resample(const Correspondence& c, int size, int atlas_width, 
                             int padding, int tile = k_first_udim);
 // The atlas map (atlas_width x atlas_height, any channels) in the own UVs (size x size).
 map::Map resample(const ResampleTable& t, const map::Map& atlas_map);
+
+// The merge of a frame in the own UVs (ops::own_uv_frame's on the device): where the resampled
+// atlas map (n, support) wholly covers a texel (support above 0.999), its normal made unit (the
+// bilinear blend of the surface's normals around it is short by up to 1 - cos of half their
+// spread); elsewhere the own bake's (n, support) texel. Both maps float, 4 channels.
+void complete_from_own(map::Map& resampled, const map::Map& own);
 
 // The input mesh's normals carried to the working vertices of `c`, as correspond_like makes
 // them: per working vertex the normalized weighted sum of its input vertices' normals.
