@@ -257,7 +257,7 @@ TEST_CASE("frames through the target's binding agree with corresponding and baki
   CHECK(small.totals().groups_per_device.at(0) > 1);
   // Where a device's memory budget holds the chains and the atlas's gather but not the whole
   // own-UV maps (zero copy off: the tables and maps are the device's own; own maps of 256), the
-  // host resamples into the own UVs instead; with the default budget the device does.
+  // host completes the own-UV map instead; with the default budget the device does.
   {
     const char* zero_copy = std::getenv("FURROW_ZERO_COPY");
     const std::string saved = zero_copy ? zero_copy : "";
@@ -278,12 +278,14 @@ TEST_CASE("frames through the target's binding agree with corresponding and baki
     graph::Executor small_budget({&test::cpu_runtime()}, tight);
     const auto fallback = pipeline::transfer_frame(small_budget, setup, w, large_own);
     CHECK(on_device(small_budget, "gather the normals"));
-    CHECK_FALSE(on_device(small_budget, "into the own UVs"));
+    // (The resampling alone, one own-UV map and its table, may fit.)
+    CHECK_FALSE(on_device(small_budget, "complete from the own normals"));
     graph::ExecutorOptions roomy;
     roomy.trace = true;
     graph::Executor default_budget({&test::cpu_runtime()}, roomy);
     const auto device = pipeline::transfer_frame(default_budget, setup, w, large_own);
-    CHECK(on_device(default_budget, "into the own UVs"));
+    CHECK(on_device(default_budget, "resample into the own UVs"));
+    CHECK(on_device(default_budget, "complete from the own normals"));
     const auto host = pipeline::transfer_frame(default_budget, setup, w, on_host);
     CHECK(max_normal_deg(fallback.normal_own, host.normal_own) < 1e-4);
     CHECK(max_normal_deg(device.normal_own, host.normal_own) < 1e-4);

@@ -197,45 +197,71 @@ map::Map gather_normals(const Target& target, const GatherView& t,
   return out;
 }
 
-OwnFrame own_uv_frame(const Target& target, const ResampleView& r, const map::Map& atlas_map,
-                      const GatherView& own,
-                      const std::vector<std::array<float, 3>>& vertex_normals) {
-  require_table("own_uv_frame", own);
-  require_pad("own_uv_frame", r.pad);
-  require_corners("own_uv_frame", own, vertex_normals.size());
+map::Map resample_into_own_uvs(const Target& target, const ResampleView& r,
+                               const map::Map& atlas_map) {
+  require_pad("resample_into_own_uvs", r.pad);
   if (!r.texel || !r.tap || !r.fraction || r.tap->size() != r.texel->size() ||
-      r.fraction->size() != r.texel->size() || r.size != own.size)
-    throw InternalError("ops::own_uv_frame(): the resampling table does not add up");
+      r.fraction->size() != r.texel->size() || r.size < 1)
+    throw InternalError("ops::resample_into_own_uvs(): the resampling table does not add up");
   if (atlas_map.width() != r.atlas_width || atlas_map.height() != r.atlas_height ||
       atlas_map.channels() != 4 || atlas_map.precision() != map::Precision::f32)
     throw InternalError(
-        "ops::own_uv_frame(): the atlas map is " + std::to_string(atlas_map.width()) + "x" +
-        std::to_string(atlas_map.height()) + "x" + std::to_string(atlas_map.channels()) +
+        "ops::resample_into_own_uvs(): the atlas map is " + std::to_string(atlas_map.width()) +
+        "x" + std::to_string(atlas_map.height()) + "x" + std::to_string(atlas_map.channels()) +
         ", expected " + std::to_string(r.atlas_width) + "x" + std::to_string(r.atlas_height) +
         "x4 float");
-  OwnFrame f{map::Map(r.size, r.size, 4), map::Map(r.size, r.size, 4)};
-  const std::size_t bytes = table_bytes(own) + bytes_of(r.texel) + bytes_of(r.tap) +
-                            bytes_of(r.fraction) + pad_bytes(r.pad) + atlas_map.byte_size() +
-                            bytes_of(&vertex_normals) + 2 * f.normal.byte_size();
-  run_one(target, "into the own UVs", bytes, [&](graph::DeviceCall& c, bool in_place) {
-    const Output normal = output(c, f.normal, in_place), large = output(c, f.large_scale, in_place);
+  map::Map out(r.size, r.size, 4);
+  const std::size_t bytes = bytes_of(r.texel) + bytes_of(r.tap) + bytes_of(r.fraction) +
+                            pad_bytes(r.pad) + atlas_map.byte_size() + out.byte_size();
+  run_one(target, "resample into the own UVs", bytes, [&](graph::DeviceCall& c, bool in_place) {
+    const Output normal = output(c, out, in_place);
     std::vector<cl::Event> after;
-    {
-      const cl::Buffer texel = input(c, *r.texel, in_place), tap = input(c, *r.tap, in_place),
-                       fraction = input(c, *r.fraction, in_place);
-      const cl::Buffer atlas = input(c, atlas_map, in_place);
-      cl::Kernel k = c.runtime().kernel(k_program, "resample_taps", options(c));
-      set_args(k, texel, tap, fraction, atlas, normal.buffer, cl_int(r.texel->size()), cl_int(4));
-      launch(c, k, r.texel->size(), after);
-    }
+    const cl::Buffer texel = input(c, *r.texel, in_place), tap = input(c, *r.tap, in_place),
+                     fraction = input(c, *r.fraction, in_place);
+    const cl::Buffer atlas = input(c, atlas_map, in_place);
+    cl::Kernel k = c.runtime().kernel(k_program, "resample_taps", options(c));
+    set_args(k, texel, tap, fraction, atlas, normal.buffer, cl_int(r.texel->size()), cl_int(4));
+    launch(c, k, r.texel->size(), after);
     pad(c, r.pad, normal, 4, 4, false, in_place, after);
-    enqueue_gather(c, own, vertex_normals, large, 4, in_place, after);
-    cl::Kernel merge = c.runtime().kernel(k_program, "take_where_uncovered", options(c));
-    set_args(merge, normal.buffer, large.buffer, cl_int(f.normal.texel_count()));
-    launch(c, merge, f.normal.texel_count(), after);
-    const cl::Event a = finish(c, large, after);
-    return finish(c, normal, {a});
+    return finish(c, normal, after);
   });
+  return out;
+}
+
+map::Map complete_from_own(const Target& target, map::Map& normal, const GatherView& own,
+                           const std::vector<std::array<float, 3>>& vertex_normals) {
+  require_table("complete_from_own", own);
+  require_corners("complete_from_own", own, vertex_normals.size());
+  if (normal.width() != own.size || normal.height() != own.size || normal.channels() != 4 ||
+      normal.precision() != map::Precision::f32)
+    throw InternalError(
+        "ops::complete_from_own(): the resampled map is not the table's size, 4 "
+        "float channels");
+  map::Map large(own.size, own.size, 4);
+  const std::size_t bytes =
+      table_bytes(own) + bytes_of(&vertex_normals) + normal.byte_size() + large.byte_size();
+  run_one(target, "complete from the own normals", bytes, [&](graph::DeviceCall& c, bool in_place) {
+    const Output to = output(c, normal, in_place), from = output(c, large, in_place);
+    std::vector<cl::Event> after;
+    enqueue_gather(c, own, vertex_normals, from, 4, in_place, after);
+    cl::Kernel merge = c.runtime().kernel(k_program, "take_where_uncovered", options(c));
+    set_args(merge, to.buffer, from.buffer, cl_int(normal.texel_count()));
+    launch(c, merge, normal.texel_count(), after);
+    const cl::Event a = finish(c, from, after);
+    return finish(c, to, {a});
+  });
+  return large;
+}
+
+OwnFrame own_uv_frame(const Target& target, const ResampleView& r, const map::Map& atlas_map,
+                      const GatherView& own,
+                      const std::vector<std::array<float, 3>>& vertex_normals) {
+  if (r.size != own.size)
+    throw InternalError(
+        "ops::own_uv_frame(): the resampling table and the own table differ in size");
+  OwnFrame f;
+  f.normal = resample_into_own_uvs(target, r, atlas_map);
+  f.large_scale = complete_from_own(target, f.normal, own, vertex_normals);
   return f;
 }
 

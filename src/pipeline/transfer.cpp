@@ -222,6 +222,42 @@ std::shared_ptr<const TransferSetup::Binding> bound_target(graph::Executor& ex,
 
 }  // namespace
 
+namespace {
+
+void require_capture(const TransferSetup& s, const CaptureFrame& capture) {
+  if (capture.unposed.size() != s.target.positions.size())
+    throw InputError("pipeline::transfer_frame(): the capture frame has " +
+                     std::to_string(capture.unposed.size()) + " vertices, expected " +
+                     std::to_string(s.target.positions.size()) + " (the target's)");
+}
+
+// The blend of the transferred shapes (deformation transfer is linear).
+std::vector<mesh::Vec3> blend_shapes(const TransferSetup& s, const std::vector<float>& weights) {
+  std::vector<mesh::Vec3> p = s.target.positions;
+  for (std::size_t i = 0; i < weights.size(); ++i)
+    for (std::size_t v = 0; v < p.size(); ++v)
+      for (int c = 0; c < 3; ++c)
+        p[v][std::size_t(c)] +=
+            weights[i] * (s.shapes[i][v][std::size_t(c)] - s.target.positions[v][std::size_t(c)]);
+  return p;
+}
+
+}  // namespace
+
+std::vector<mesh::Vec3> frame_positions(const TransferSetup& s, const std::vector<float>& weights,
+                                        const CaptureFrame* capture) {
+  if (capture) {
+    require_capture(s, *capture);
+    std::vector<mesh::Vec3> p = capture->unposed;
+    for (auto& v : p) v = capture->head.apply(v);  // as transfer_frame's step 5 turns them
+    return p;
+  }
+  if (weights.size() != s.names.size() || s.shapes.size() != s.names.size())
+    throw InternalError("pipeline::frame_positions(): " + std::to_string(weights.size()) +
+                        " weights for " + std::to_string(s.names.size()) + " expressions");
+  return blend_shapes(s, weights);
+}
+
 TransferResult transfer_frame(const ops::Target& target, const TransferSetup& s,
                               const std::vector<float>& weights, const TransferOptions& o,
                               const CaptureFrame* capture) {
@@ -243,19 +279,11 @@ TransferResult transfer_frame(const ops::Target& target, const TransferSetup& s,
   using graph::HostSpan;
   // 1. Large scale: the blend of the transferred shapes (deformation transfer is linear).
   if (capture) {
-    if (capture->unposed.size() != s.target.positions.size())
-      throw InputError("pipeline::transfer_frame(): the capture frame has " +
-                       std::to_string(capture->unposed.size()) + " vertices, expected " +
-                       std::to_string(s.target.positions.size()) + " (the target's)");
+    require_capture(s, *capture);
     r.deformed = capture->unposed;
   } else {
     const HostSpan span(ex, "blend the shapes", HostSpan::Kind::work);
-    r.deformed = s.target.positions;
-    for (std::size_t i = 0; i < weights.size(); ++i)
-      for (std::size_t v = 0; v < r.deformed.size(); ++v)
-        for (int c = 0; c < 3; ++c)
-          r.deformed[v][std::size_t(c)] +=
-              weights[i] * (s.shapes[i][v][std::size_t(c)] - s.target.positions[v][std::size_t(c)]);
+    r.deformed = blend_shapes(s, weights);
   }
   // 2. The deformed target's normals in the atlas, at the details' size: gathered through the
   // setup's binding of the target (the default), or by corresponding and baking it anew.
@@ -439,70 +467,102 @@ TransferResult transfer_frame(const ops::Target& target, const TransferSetup& s,
   // 4. Back into the target's own UVs, per UDIM tile (1001 in normal_own, the others in
   // other_tiles); where the atlas does not reach (the back of the head, the neck, inside the
   // mouth, the tiles of the eyes and teeth) the deformed target's own normals, so the maps are
-  // whole.
-  const auto into_own_uvs = [&](int tile, const mesh::TexelBinding* own_binding,
-                                const mesh::ResampleTable* from_atlas, const map::Map* own_support,
-                                map::Map& normal, map::Map& large) {
-    if (own_binding && !o.host_gathers) {
-      // On the device: the resampling, the own normals' gather and their merge (ops/gather.hpp);
-      // on the host below where the whole maps exceed the device's memory budget.
-      const HostSpan span(ex, "into the own UVs", HostSpan::Kind::stage);
-      try {
-        ops::OwnFrame f =
-            ops::own_uv_frame(target, resample_view(*from_atlas), r.normal_atlas,
-                              gather_view(*own_binding), float_vectors(input_normals));
-        normal = std::move(f.normal);
-        large = std::move(f.large_scale);
-        return;
-      } catch (const graph::BudgetError&) {
-      }
-    }
-    const HostSpan span(ex, "into the own UVs", HostSpan::Kind::work);
-    if (own_binding) {
-      normal = mesh::resample(*from_atlas, r.normal_atlas);
-      large =
-          mesh::normal_and_support(mesh::gather_normals(*own_binding, input_normals), *own_support);
-    } else {
-      // Unpadded: texels the atlas does not cover take the own bake below (padded), not normals
-      // extrapolated from the atlas's border.
-      normal = mesh::resample_to_own_uvs(*c, r.normal_atlas, own, 0, "the target", tile);
-      mesh::BakeOptions ob;
-      ob.size = own;
-      ob.padding = o.padding;
-      ob.on_top = &s.skin;
-      ob.tile = tile;
-      large = mesh::bake_own_uvs(deformed, *s.face_template, ob, "the deformed target")
-                  .normal_and_support();
-    }
-    // Where the atlas does not wholly cover a texel, the target's own normals; elsewhere the
-    // resampled normals made unit.
-    mesh::complete_from_own(normal, large);
+  // whole. Through the binding in two passes: every tile resampled from the atlas map, which
+  // then goes where only the own-UV maps are kept, then every tile completed by its own
+  // normals; so a frame holds two whole maps at a time, not three.
+  struct TileWork {
+    int tile;
+    const TransferSetup::Binding::OwnTile* bound;  // null: 1001, from the binding's own tables
+    map::Map* normal;
+    map::Map* large;
   };
   const auto asked = [&](int tile) {
     return o.udim_tiles.empty() ||
            std::find(o.udim_tiles.begin(), o.udim_tiles.end(), tile) != o.udim_tiles.end();
   };
+  const bool on_device = !o.host_gathers;
   if (has_own) {
     const std::vector<int> tiles = mesh::udim_tiles(s.target);
     r.udim = tiles != std::vector<int>{mesh::k_first_udim};
     r.first_tile = asked(mesh::k_first_udim) && tiles.front() == mesh::k_first_udim;
+    // The tiles' maps, placed before any is made (other_tiles does not grow after this).
+    std::vector<TileWork> own_tiles;
     if (binding) {
-      into_own_uvs(mesh::k_first_udim, &binding->own, &binding->own_from_atlas,
-                   &binding->own_support, r.normal_own, r.large_scale_own);
-      for (const auto& t : binding->other_tiles) {
-        if (!asked(t.tile)) continue;
-        r.other_tiles.push_back({t.tile, {}, {}});
-        into_own_uvs(t.tile, &t.own, &t.own_from_atlas, &t.own_support, r.other_tiles.back().normal,
-                     r.other_tiles.back().large_scale);
-      }
+      for (const auto& t : binding->other_tiles)
+        if (asked(t.tile)) r.other_tiles.push_back({t.tile, {}, {}});
+      own_tiles.push_back({mesh::k_first_udim, nullptr, &r.normal_own, &r.large_scale_own});
+      std::size_t k = 0;
+      for (const auto& t : binding->other_tiles)
+        if (asked(t.tile)) {
+          own_tiles.push_back(
+              {t.tile, &t, &r.other_tiles[k].normal, &r.other_tiles[k].large_scale});
+          ++k;
+        }
     } else {
-      into_own_uvs(mesh::k_first_udim, nullptr, nullptr, nullptr, r.normal_own, r.large_scale_own);
-      for (int tile : tiles) {
-        if (tile == mesh::k_first_udim || !asked(tile)) continue;
-        r.other_tiles.push_back({tile, {}, {}});
-        into_own_uvs(tile, nullptr, nullptr, nullptr, r.other_tiles.back().normal,
-                     r.other_tiles.back().large_scale);
+      for (int tile : tiles)
+        if (tile != mesh::k_first_udim && asked(tile)) r.other_tiles.push_back({tile, {}, {}});
+      own_tiles.push_back({mesh::k_first_udim, nullptr, &r.normal_own, &r.large_scale_own});
+      for (auto& t : r.other_tiles)
+        own_tiles.push_back({t.tile, nullptr, &t.normal, &t.large_scale});
+    }
+    const auto from_atlas = [&](const TileWork& t) -> const mesh::ResampleTable& {
+      return t.bound ? t.bound->own_from_atlas : binding->own_from_atlas;
+    };
+    const auto own_table = [&](const TileWork& t) -> const mesh::TexelBinding& {
+      return t.bound ? t.bound->own : binding->own;
+    };
+    const auto own_support = [&](const TileWork& t) -> const map::Map& {
+      return t.bound ? t.bound->own_support : binding->own_support;
+    };
+    // Pass 1: the atlas map resampled (on the device; on the host where the whole maps exceed
+    // its memory budget). Unbound, unpadded: texels the atlas does not cover take the own bake
+    // below (padded), not normals extrapolated from the atlas's border.
+    {
+      const HostSpan span(ex, "into the own UVs",
+                          binding && on_device ? HostSpan::Kind::stage : HostSpan::Kind::work);
+      for (const TileWork& t : own_tiles) {
+        if (!binding) {
+          *t.normal = mesh::resample_to_own_uvs(*c, r.normal_atlas, own, 0, "the target", t.tile);
+          continue;
+        }
+        if (on_device) try {
+            *t.normal =
+                ops::resample_into_own_uvs(target, resample_view(from_atlas(t)), r.normal_atlas);
+            continue;
+          } catch (const graph::BudgetError&) {
+          }
+        *t.normal = mesh::resample(from_atlas(t), r.normal_atlas);
       }
+    }
+    if (o.own_uv_map_only) r.normal_atlas = map::Map();
+    // Pass 2: the own normals, taken where the atlas does not wholly cover a texel; elsewhere
+    // the resampled normals made unit.
+    const HostSpan span(ex, "complete from the own normals",
+                        binding && on_device ? HostSpan::Kind::stage : HostSpan::Kind::work);
+    const auto complete = [&](const TileWork& t) {
+      if (binding && on_device) try {
+          *t.large = ops::complete_from_own(target, *t.normal, gather_view(own_table(t)),
+                                            float_vectors(input_normals));
+          return;
+        } catch (const graph::BudgetError&) {
+        }
+      if (binding) {
+        *t.large = mesh::normal_and_support(mesh::gather_normals(own_table(t), input_normals),
+                                            own_support(t));
+      } else {
+        mesh::BakeOptions ob;
+        ob.size = own;
+        ob.padding = o.padding;
+        ob.on_top = &s.skin;
+        ob.tile = t.tile;
+        *t.large = mesh::bake_own_uvs(deformed, *s.face_template, ob, "the deformed target")
+                       .normal_and_support();
+      }
+      mesh::complete_from_own(*t.normal, *t.large);
+    };
+    for (const TileWork& t : own_tiles) {
+      complete(t);
+      if (o.own_uv_map_only) *t.large = map::Map();  // the own normals went into t.normal
     }
   }
   if (o.own_uv_map_only && has_own) {

@@ -58,10 +58,19 @@ map::Map gather_normals(const Target& target, const GatherView& table,
                         const std::vector<std::array<float, 3>>& vertex_normals,
                         bool with_support = false);
 
-// A frame in the target's own UVs, as transfer_frame makes it from its atlas map: the atlas
-// map (4 channels, float) resampled into the own UVs (mesh::resample), the own normals gathered
-// with their support (gather_normals(..., true)), and the resampled map's texels that the atlas
-// does not wholly cover (support at most 0.999) taken from the own normals.
+// The atlas map (4 channels, float) resampled into the own UVs and padded (mesh::resample).
+map::Map resample_into_own_uvs(const Target& target, const ResampleView& resample,
+                               const map::Map& atlas_map);
+
+// A resampled map (4 channels, float) completed by the own normals (mesh::complete_from_own):
+// they are gathered with their support (gather_normals(..., true)), and the texels the atlas
+// does not wholly cover (support at most 0.999) take them; the others are made unit. Returns
+// the own normals with their support. Apart from resample_into_own_uvs so that the atlas map
+// may go before the own normals are made (a 4096 frame holds one 268 MB map less).
+map::Map complete_from_own(const Target& target, map::Map& normal, const GatherView& own,
+                           const std::vector<std::array<float, 3>>& vertex_normals);
+
+// A frame in the target's own UVs from its atlas map: both of the above.
 struct OwnFrame {
   map::Map normal;       // the atlas map in the own UVs, completed by the own normals
   map::Map large_scale;  // the own normals with their support
