@@ -66,9 +66,97 @@ std::string frame_file_stem(const std::string& stem, int frame) {
   return stem + "." + buf;
 }
 
-std::vector<std::string> write_frame(const std::string& dir, int frame, const mesh::Mesh& target,
-                                     const TransferResult& r, const FrameOutputOptions& o,
-                                     const std::vector<std::uint8_t>* skin) {
+namespace {
+
+// A result's own-UV maps by UDIM tile, as written: 1001's, then the target's other tiles'. A
+// target in one tile gets normal.NNNN.exr; one over several, normal.TILE.NNNN.exr for every tile
+// (1001 too), the names a renderer's <UDIM> token reads.
+struct OwnTileRef {
+  int tile;
+  map::Map* normal;
+  const mesh::TexelBinding* bound;
+};
+std::vector<OwnTileRef> own_tiles(TransferResult& r) {
+  std::vector<OwnTileRef> tiles;
+  if (r.normal_own.empty()) return tiles;
+  if (r.first_tile || !r.udim)
+    tiles.push_back({mesh::k_first_udim, &r.normal_own, r.binding ? &r.binding->own : nullptr});
+  for (auto& t : r.other_tiles) {
+    const mesh::TexelBinding* bound = nullptr;
+    if (r.binding)
+      for (const auto& b : r.binding->other_tiles)
+        if (b.tile == t.tile) bound = &b.own;
+    tiles.push_back({t.tile, &t.normal, bound});
+  }
+  return tiles;
+}
+
+// The tangent-space map of one tile: through the frame's own-UV binding where it is the one
+// this map needs (its size and padding, the skin on top), on the device where one is given (on
+// the host where the whole maps exceed its memory budget); else rasterized.
+map::Map tangent_space_tile(const mesh::Mesh& m, const std::vector<mesh::Tangent>& tangents,
+                            const OwnTileRef& t, const FrameOutputOptions& o,
+                            const std::vector<std::uint8_t>* skin) {
+  const bool use_binding =
+      t.bound && skin && t.bound->size == t.normal->width() && t.bound->padding == o.padding;
+  if (!use_binding)
+    return mesh::tangent_space_map(m, tangents, *t.normal, o.green, o.padding,
+                                   "the deformed target", skin, t.tile);
+  if (o.device) try {
+      return device_tangent_space_map(*o.device, m, tangents, *t.normal, o.green, *t.bound);
+    } catch (const graph::BudgetError&) {
+    }
+  return mesh::tangent_space_map(m, tangents, *t.normal, o.green, *t.bound, "the deformed target");
+}
+
+// A map as its file holds it: half, unless a preview is made from it too (from the floats, so
+// the PNGs are those of the float maps).
+map::Map at_file_precision(map::Map& m, const FrameOutputOptions& o) {
+  if (o.previews) return std::move(m);
+  map::Map h = m.converted(map::Precision::f16);
+  m = map::Map();
+  return h;
+}
+
+}  // namespace
+
+PreparedFrame prepare_frame(const mesh::Mesh& target, TransferResult& r,
+                            const FrameOutputOptions& o, const std::vector<std::uint8_t>* skin,
+                            mesh::Mesh mesh, std::vector<mesh::Tangent> tangents) {
+  const auto step = [&](const char* what, const auto& f) {
+    if (!o.trace) return f();
+    return graph::in_span(*o.trace, what, graph::HostSpan::Kind::work, f);
+  };
+  PreparedFrame f;
+  f.tiled = r.udim;
+  if (mesh.positions.empty())
+    mesh = step("the frame's mesh", [&] { return deformed_mesh(target, r.deformed); });
+  const std::vector<OwnTileRef> tiles = own_tiles(r);
+  const bool tangent_space = !tiles.empty() && o.tangent_space && target.has_uvs();
+  const bool bind = o.tangents == TangentBasis::bind_pose;
+  if (tangent_space && tangents.empty() && !(bind && o.bind_pose_tangents))
+    tangents = bind ? step("the bind pose's tangents", [&] { return bind_pose_tangents(target); })
+                    : step("the frame's tangents", [&] { return mesh::mikktspace_tangents(mesh); });
+  const auto& use = bind && o.bind_pose_tangents ? *o.bind_pose_tangents : tangents;
+  for (const OwnTileRef& t : tiles) {
+    PreparedFrame::Tile pt;
+    pt.tile = t.tile;
+    if (tangent_space)
+      pt.tangent_space =
+          step("the tangent-space map", [&] { return tangent_space_tile(mesh, use, t, o, skin); });
+    // The object-space map first: the float tangent-space map goes right after it.
+    pt.normal = step("to the files' precision", [&] { return at_file_precision(*t.normal, o); });
+    if (tangent_space)
+      pt.tangent_space =
+          step("to the files' precision", [&] { return at_file_precision(pt.tangent_space, o); });
+    f.tiles.push_back(std::move(pt));
+  }
+  f.mesh = std::move(mesh);
+  return f;
+}
+
+std::vector<std::string> write_prepared_frame(const std::string& dir, int frame,
+                                              const PreparedFrame& f, const FrameOutputOptions& o) {
   std::error_code ec;
   std::filesystem::create_directories(dir, ec);
   if (!std::filesystem::is_directory(dir))
@@ -76,75 +164,31 @@ std::vector<std::string> write_frame(const std::string& dir, int frame, const me
   const auto name = [&](const char* stem, const char* ext) {
     return (std::filesystem::path(dir) / (frame_file_stem(stem, frame) + "." + ext)).string();
   };
-  // Each step in the trace when the caller keeps one.
-  const auto step = [&](const char* what, const auto& f) {
-    if (!o.trace) return f();
-    return graph::in_span(*o.trace, what, graph::HostSpan::Kind::work, f);
+  const auto tile_name = [&](const char* stem, int tile, const char* ext) {
+    const std::string s = f.tiled ? std::string(stem) + "." + std::to_string(tile) : stem;
+    return (std::filesystem::path(dir) / (frame_file_stem(s, frame) + "." + ext)).string();
   };
-  // The steps and what each waits for (indices of earlier steps): run at once on the
-  // executor's host workers where one is given, else in this order.
+  // The steps, independent of each other: run at once on the executor's host workers where
+  // one is given, else in this order.
   struct Step {
     const char* name;
     std::function<void()> run;
-    std::vector<std::size_t> after;
   };
   std::vector<Step> steps;
   std::vector<std::string> written;
-  mesh::Mesh m;
-  steps.push_back({"the frame's mesh", [&] { m = deformed_mesh(target, r.deformed); }, {}});
-  const std::size_t mesh_step = 0;
   map::ExrWriteOptions w;
   w.precision = map::Precision::f16;
   w.compression = o.compression;
   w.attributes = o.attributes;
-  std::vector<mesh::Tangent> own;
-  // The own-UV maps by UDIM tile: 1001's, then the target's other tiles'. A target in one tile
-  // gets normal.NNNN.exr; one over several, normal.TILE.NNNN.exr for every tile (1001 too), the
-  // names a renderer's <UDIM> token reads.
-  struct TileMaps {
-    int tile;
-    const map::Map* normal;
-    const mesh::TexelBinding* bound;
-    map::Map ts;
-  };
-  std::vector<TileMaps> tiles;
-  if (!r.normal_own.empty()) {
-    if (r.first_tile || !r.udim)
-      tiles.push_back(
-          {mesh::k_first_udim, &r.normal_own, r.binding ? &r.binding->own : nullptr, {}});
-    for (const auto& t : r.other_tiles) {
-      const mesh::TexelBinding* bound = nullptr;
-      if (r.binding)
-        for (const auto& b : r.binding->other_tiles)
-          if (b.tile == t.tile) bound = &b.own;
-      tiles.push_back({t.tile, &t.normal, bound, {}});
-    }
-  }
-  const bool tiled = r.udim;
-  const auto tile_name = [&](const char* stem, int tile, const char* ext) {
-    const std::string s = tiled ? std::string(stem) + "." + std::to_string(tile) : stem;
-    return (std::filesystem::path(dir) / (frame_file_stem(s, frame) + "." + ext)).string();
-  };
-  const bool tangent_space = !tiles.empty() && o.tangent_space && target.has_uvs();
   const bool bind = o.tangents == TangentBasis::bind_pose;
-  std::vector<std::size_t> ts_after{mesh_step};
-  if (tangent_space) {
-    if (!bind)
-      steps.push_back(
-          {"the frame's tangents", [&] { own = mesh::mikktspace_tangents(m); }, {mesh_step}});
-    else if (!o.bind_pose_tangents)
-      steps.push_back({"the bind pose's tangents", [&] { own = bind_pose_tangents(target); }, {}});
-    if (!bind || !o.bind_pose_tangents) ts_after.push_back(steps.size() - 1);
-  }
-  for (TileMaps& t : tiles) {
+  for (const PreparedFrame::Tile& t : f.tiles) {
     auto wo = w;
     wo.attributes["furrow.space"] = "object space";
-    if (tiled) wo.attributes["furrow.udim"] = std::to_string(t.tile);
+    if (f.tiled) wo.attributes["furrow.udim"] = std::to_string(t.tile);
     written.push_back(tile_name("normal", t.tile, "exr"));
     steps.push_back({"write normal.exr",
-                     [&, wo, path = written.back()] { map::write_exr(path, *t.normal, wo); },
-                     {}});
-    if (tangent_space) {
+                     [&, wo, path = written.back()] { map::write_exr(path, t.normal, wo); }});
+    if (!t.tangent_space.empty()) {
       auto wt = w;
       wt.attributes["furrow.space"] =
           std::string("tangent space, MikkTSpace ") +
@@ -152,74 +196,61 @@ std::vector<std::string> write_frame(const std::string& dir, int frame, const me
           (o.green == mesh::GreenAxis::y_up ? "Y+ (OpenGL)" : "Y- (DirectX)") +
           ", for the mesh's own normals";
       wt.attributes["furrow.tangents"] = tangent_basis_name(o.tangents);
-      if (tiled) wt.attributes["furrow.udim"] = std::to_string(t.tile);
-      // Through the frame's own-UV binding where it is the one this map needs (its size and
-      // padding, the skin on top), else rasterized.
-      const bool use_binding =
-          t.bound && skin && t.bound->size == t.normal->width() && t.bound->padding == o.padding;
-      steps.push_back(
-          {"the tangent-space map",
-           [&, use_binding] {
-             const auto& tangents = bind && o.bind_pose_tangents ? *o.bind_pose_tangents : own;
-             if (!use_binding) {
-               t.ts = mesh::tangent_space_map(m, tangents, *t.normal, o.green, o.padding,
-                                              "the deformed target", skin, t.tile);
-               return;
-             }
-             // On the device; on the host where the whole maps exceed its memory
-             // budget.
-             if (o.device) try {
-                 t.ts =
-                     device_tangent_space_map(*o.device, m, tangents, *t.normal, o.green, *t.bound);
-                 return;
-               } catch (const graph::BudgetError&) {
-               }
-             t.ts = mesh::tangent_space_map(m, tangents, *t.normal, o.green, *t.bound,
-                                            "the deformed target");
-           },
-           ts_after});
-      const std::size_t ts_step = steps.size() - 1;
+      if (f.tiled) wt.attributes["furrow.udim"] = std::to_string(t.tile);
       written.push_back(tile_name("normal_ts", t.tile, "exr"));
-      steps.push_back({"write normal_ts.exr",
-                       [&, wt, path = written.back()] { map::write_exr(path, t.ts, wt); },
-                       {ts_step}});
+      steps.push_back({"write normal_ts.exr", [&, wt, path = written.back()] {
+                         map::write_exr(path, t.tangent_space, wt);
+                       }});
       if (o.previews) {
         written.push_back(tile_name("normal_ts", t.tile, "png"));
-        steps.push_back(
-            {"write normal_ts.png",
-             [&, path = written.back()] { map::write_png(path, t.ts, 8, map::Encoding::normal); },
-             {ts_step}});
+        steps.push_back({"write normal_ts.png", [&, path = written.back()] {
+                           map::write_png(path, t.tangent_space, 8, map::Encoding::normal);
+                         }});
       }
     }
     if (o.previews) {
       written.push_back(tile_name("shaded", t.tile, "png"));
-      steps.push_back({"write shaded.png",
-                       [&, path = written.back()] {
-                         map::write_png(path, shade_normals(*t.normal), 8, map::Encoding::value);
-                       },
-                       {}});
+      steps.push_back({"write shaded.png", [&, path = written.back()] {
+                         map::write_png(path, shade_normals(t.normal), 8, map::Encoding::value);
+                       }});
     }
   }
   written.push_back(name("mesh", "obj"));
-  steps.push_back(
-      {"write mesh.obj",
-       [&, path = written.back()] { mesh::write_obj(path, m, "furrow: the deformed target"); },
-       {mesh_step}});
+  steps.push_back({"write mesh.obj", [&, path = written.back()] {
+                     mesh::write_obj(path, f.mesh, "furrow: the deformed target");
+                   }});
   if (!o.executor) {
-    for (const auto& st : steps) step(st.name, st.run);
+    for (const auto& st : steps) {
+      if (o.trace)
+        graph::in_span(*o.trace, st.name, graph::HostSpan::Kind::work, st.run);
+      else
+        st.run();
+    }
   } else {
     // Each step a host task (traced as one by the executor). A frame's writing, once begun,
     // is not cancelled half-way: an interrupted take keeps whole frames.
     graph::TaskGraph g;
     g.set_cancellable(false);
-    std::vector<graph::Task> tasks;
-    for (const auto& st : steps) {
-      tasks.push_back(g.host(st.name, st.run));
-      for (std::size_t a : st.after) tasks[a].precede(tasks.back());
-    }
+    for (const auto& st : steps) g.host(st.name, st.run);
     o.executor->run(g).wait();
   }
   return written;
+}
+
+std::vector<std::string> write_frame(const std::string& dir, int frame, const mesh::Mesh& target,
+                                     const TransferResult& r, const FrameOutputOptions& o,
+                                     const std::vector<std::uint8_t>* skin) {
+  // The maps the files need, copied: the caller keeps its result.
+  TransferResult own;
+  own.deformed = r.deformed;
+  own.normal_own = r.normal_own;
+  own.other_tiles.reserve(r.other_tiles.size());
+  for (const auto& t : r.other_tiles) own.other_tiles.push_back({t.tile, t.normal, {}});
+  own.udim = r.udim;
+  own.first_tile = r.first_tile;
+  own.binding = r.binding;
+  const PreparedFrame f = prepare_frame(target, own, o, skin);
+  return write_prepared_frame(dir, frame, f, o);
 }
 
 }  // namespace furrow::pipeline

@@ -121,16 +121,26 @@ RenderSummary render_sequence(const ops::Target& target, const TransferSetup& se
   if (callbacks.progress) callbacks.progress(0, todo.size(), "");
 
   // The take as one graph (docs/architecture.md "One graph for a whole job"): per frame a host
-  // task that computes it (its device work a graph of its own inside) and one that writes it.
-  // Frames are computed in order (one at a time on one device), and written in order, so
-  // that the next frame's compute overlaps this frame's encoding; frame i + K waits for frame
-  // i's writing, which bounds the frames whose maps are held to K. With D devices, D frames
-  // are computed at once, frame i wholly on device i mod D (graph::DevicePreference): their
-  // host work overlaps too, and each frame's bytes are those of one device.
+  // task that makes its mesh and tangents, one that computes it (its device work a graph of its
+  // own inside) and makes its maps ready for their files (the tangent-space map, half maps:
+  // prepare_frame), and one that writes it. Frames are computed in order (one at a time on one
+  // device), and written in order, so that the next frame's compute overlaps this frame's
+  // encoding and its mesh and tangents (host work) overlap the frame before's compute; frame
+  // i + K starts after frame i's writing, which bounds the frames whose maps are held to K.
+  // With D devices, D frames are computed at once, frame i wholly on device i mod D
+  // (graph::DevicePreference): their host work overlaps too, and each frame's bytes are those
+  // of one device.
   const std::size_t k = std::size_t(options.frames_in_flight);
   const std::size_t devices = target.executor().devices().size();
-  std::vector<std::optional<TransferResult>> held(
-      std::min(k, std::max<std::size_t>(1, todo.size())));
+  const std::size_t slots = std::min(k, std::max<std::size_t>(1, todo.size()));
+  struct Held {
+    mesh::Mesh mesh;
+    std::vector<mesh::Tangent> tangents;
+    std::optional<PreparedFrame> frame;
+  };
+  std::vector<Held> held(slots);
+  const bool frame_tangents =
+      output.tangent_space && output.tangents == TangentBasis::frame && setup.target.has_uvs();
   std::vector<std::chrono::steady_clock::time_point> began(todo.size());
   std::atomic<std::size_t> written{0};
   const auto cancelled = [&] {
@@ -141,27 +151,44 @@ RenderSummary render_sequence(const ops::Target& target, const TransferSetup& se
   std::vector<graph::Task> computes, writes;
   computes.reserve(todo.size());
   writes.reserve(todo.size());
+  const auto capture_of = [&](std::size_t i) -> const CaptureFrame* {
+    const auto c = source.capture.find(s.frames[i]);
+    return c == source.capture.end() ? nullptr : &c->second;
+  };
   for (std::size_t n = 0; n < todo.size(); ++n) {
     const std::size_t i = todo[n];
     const std::string frame = "frame " + std::to_string(s.frames[i]);
-    auto compute = g.host(frame, [&, i, n] {
+    auto shape = g.host("the mesh of " + frame, [&, i, n] {
+      // Asked once a frame, before its first task (its compute follows this task).
       if (callbacks.cancelled && callbacks.cancelled()) throw cancelled();
       began[n] = std::chrono::steady_clock::now();
+      Held& h = held[n % slots];
+      h.mesh =
+          graph::in_span(target.executor(), "the frame's mesh", graph::HostSpan::Kind::work, [&] {
+            return deformed_mesh(setup.target, frame_positions(setup, s.weights[i], capture_of(i)));
+          });
+      if (frame_tangents)
+        h.tangents =
+            graph::in_span(target.executor(), "the frame's tangents", graph::HostSpan::Kind::work,
+                           [&] { return mesh::mikktspace_tangents(h.mesh); });
+    });
+    auto compute = g.host(frame, [&, i, n] {
       const graph::DevicePreference on_one_device(int(n % devices));
       auto to = options.transfer;
       to.own_uv_map_only = true;
       const auto rm = s.region_map(i);
       if (!rm.empty()) to.region_weights = rm;
-      const auto c = source.capture.find(s.frames[i]);
-      const CaptureFrame* capture = c == source.capture.end() ? nullptr : &c->second;
-      auto r = transfer_frame(target, setup, s.weights[i], to, capture);
-      // The writing needs the own-UV map, the mesh and the binding: the atlas maps and the
-      // large scale go while the frame is made (own_uv_map_only), or now where the target has
-      // no own UVs, not when the frame is written (at 4096, 0.8 GB a frame held).
+      auto r = transfer_frame(target, setup, s.weights[i], to, capture_of(i));
+      // The writing needs the own-UV maps and the mesh: the atlas maps and the large scale go
+      // while the frame is made (own_uv_map_only), or now where the target has no own UVs.
       r.normal_atlas = map::Map();
       r.large_scale_atlas = map::Map();
       r.large_scale_own = map::Map();
-      held[n % held.size()] = std::move(r);
+      Held& h = held[n % slots];
+      h.frame = prepare_frame(setup.target, r, output, &setup.skin, std::move(h.mesh),
+                              std::move(h.tangents));
+      h.mesh = mesh::Mesh();
+      h.tangents.clear();
     });
     auto write = g.host("write " + frame, [&, i, n, frame] {
       auto o = output;
@@ -170,9 +197,8 @@ RenderSummary render_sequence(const ops::Target& target, const TransferSetup& se
       o.attributes["furrow.sequence"] = s.source;
       o.attributes["furrow.frame"] = std::to_string(s.frames[i]);
       o.attributes["furrow.template"] = setup.face_template->name;
-      auto& slot = held[n % held.size()];
-      const auto files =
-          write_frame(options.out_dir, s.frames[i], setup.target, *slot, o, &setup.skin);
+      auto& slot = held[n % slots].frame;
+      const auto files = write_prepared_frame(options.out_dir, s.frames[i], *slot, o);
       slot.reset();  // the maps go as soon as they are written
       const double took =
           std::chrono::duration<double>(std::chrono::steady_clock::now() - began[n]).count();
@@ -194,10 +220,11 @@ RenderSummary render_sequence(const ops::Target& target, const TransferSetup& se
       say(frame + " made in " + seconds_text(took));
       if (callbacks.progress) callbacks.progress(n + 1, todo.size(), frame);
     });
+    shape.precede(compute);
     compute.precede(write);
     if (n >= devices) computes[n - devices].precede(compute);
     if (n > 0) writes.back().precede(write);
-    if (n >= held.size()) writes[n - held.size()].precede(compute);
+    if (n >= slots) writes[n - slots].precede(shape);
     computes.push_back(compute);
     writes.push_back(write);
   }

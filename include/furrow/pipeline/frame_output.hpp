@@ -48,9 +48,9 @@ struct FrameOutputOptions {
   map::ExrCompression compression = map::ExrCompression::zip;
   std::map<std::string, std::string> attributes;  // provenance added to the EXR headers
   graph::HostRecorder* trace = nullptr;           // where the writing's steps are recorded
-  // Where the writing's independent steps run at once, as host tasks of one graph (normal.exr,
-  // the tangent-space map and its file, mesh.obj, the previews); none: one after another. The
-  // files are the same bytes either way.
+  // Where the writing's files are encoded at once, as host tasks of one graph (normal.exr,
+  // normal_ts.exr, mesh.obj, the previews); none: one after another. The files are the same
+  // bytes either way.
   graph::Executor* executor = nullptr;
   // Where the tangent-space map is encoded when the frame was made through the setup's binding
   // (ops::tangent_space_map); none: on the host (mesh::tangent_space_map, its reference).
@@ -76,6 +76,34 @@ std::vector<std::string> write_frame(const std::string& dir, int frame, const me
                                      const TransferResult& result,
                                      const FrameOutputOptions& options,
                                      const std::vector<std::uint8_t>* skin = nullptr);
+
+// A frame made ready for its files ahead of their writing (render_sequence does this in the
+// frame's compute, so that a frame waiting to be written holds its maps at the files' precision:
+// 268 MB at 4096, not 536): the deformed mesh, and per own-UV tile (as write_frame names them)
+// the object-space and tangent-space maps, half where no preview is made (previews are made from
+// the floats).
+struct PreparedFrame {
+  mesh::Mesh mesh;
+  bool tiled = false;  // per-tile file names (TransferResult::udim)
+  struct Tile {
+    int tile = 0;
+    map::Map normal, tangent_space;  // tangent_space empty where none is written
+  };
+  std::vector<Tile> tiles;
+};
+// Takes `result`'s own-UV maps (each released once converted). `mesh`: the frame's deformed
+// mesh (deformed_mesh(target, result.deformed)) and `tangents` its MikkTSpace tangents (for
+// TangentBasis::frame), where the caller made them ahead; made here when empty. The
+// tangent-space maps are encoded on options.device where the result has its binding.
+PreparedFrame prepare_frame(const mesh::Mesh& target, TransferResult& result,
+                            const FrameOutputOptions& options,
+                            const std::vector<std::uint8_t>* skin = nullptr, mesh::Mesh mesh = {},
+                            std::vector<mesh::Tangent> tangents = {});
+// A prepared frame's files, as write_frame names them; write_frame is prepare_frame and this
+// (the same bytes).
+std::vector<std::string> write_prepared_frame(const std::string& dir, int frame,
+                                              const PreparedFrame& frame_maps,
+                                              const FrameOutputOptions& options);
 
 // The deformed target as written: its positions, smooth per-vertex normals, its UVs.
 mesh::Mesh deformed_mesh(const mesh::Mesh& target, const std::vector<mesh::Vec3>& positions);

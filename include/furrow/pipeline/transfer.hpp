@@ -188,6 +188,13 @@ struct CaptureFrame {
   mesh::Similarity head;
 };
 
+// A frame's target vertices, as transfer_frame gives them in TransferResult::deformed: the blend
+// of the transferred shapes by `weights`, or the capture frame turned by its head. For the work
+// that needs the frame's mesh alone (its tangents), ahead of the frame's maps.
+std::vector<mesh::Vec3> frame_positions(const TransferSetup& setup,
+                                        const std::vector<float>& weights,
+                                        const CaptureFrame* capture = nullptr);
+
 // The binding of the setup's target for an atlas of size x size and own-UV maps of own x own
 // (0: none), made anew (transfer_frame makes it through this once per setup and options, and
 // keeps it in TransferSetup::bindings). `fields`: the target's mesh::vertex_fields for this
