@@ -1,5 +1,5 @@
 // furrow_bench_pipeline [--size N] [--frames F] [--repeats R] [--device SEL] [--json FILE]
-//                       [--codec zip|piz|...] [--skip-1m] [--host-gathers]
+//                       [--codec zip|piz|...] [--skip-1m] [--host-gathers] [--writes-at-once]
 //
 // The host-and-device side of the method at map size N (default 4096) on generated faces
 // (pipeline/synth.hpp, so that nothing is downloaded): correspondence of a 1M-vertex face and
@@ -12,6 +12,7 @@
 // run once in sequence and once overlapped (frame k written while k+1 is computed, as
 // `furrow animate` runs them). Median, min and max ms, table and JSON lines. --host-gathers:
 // the binding's gathers, the own UVs and the tangent-space map on the host (their A/B).
+// --writes-at-once: the take's files of a frame written at once, a graph of their own (the A/B).
 #include <malloc.h>
 
 #include <algorithm>
@@ -80,7 +81,7 @@ int main(int argc, char** argv) {
   mallopt(M_MMAP_MAX, 0);  // as tools/furrow/main.cpp: keep freed maps in the process
   mallopt(M_TRIM_THRESHOLD, 1 << 30);
   int size = 4096, frames = 4, repeats = 3;
-  bool skip_1m = false, host_gathers = false;
+  bool skip_1m = false, host_gathers = false, writes_at_once = false;
   std::string device, json, codec = "zip";
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
@@ -89,6 +90,8 @@ int main(int argc, char** argv) {
       skip_1m = true;
     else if (a == "--host-gathers")
       host_gathers = true;
+    else if (a == "--writes-at-once")
+      writes_at_once = true;
     else if (a == "--size" && has_value)
       size = std::atoi(argv[++i]);
     else if (a == "--frames" && has_value)
@@ -330,6 +333,7 @@ int main(int argc, char** argv) {
     pipeline::RenderOptions ro;
     ro.transfer = to;
     ro.output = fo;
+    ro.write_steps_at_once = writes_at_once;
     ro.out_dir = (scratch / "take").string();
     bench::FrameMarks marks;
     // The host maps the take holds beyond what the setup holds (the details, the binding's

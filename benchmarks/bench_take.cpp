@@ -1,4 +1,4 @@
-// furrow_bench_take JOB.json [--frames RANGE] [--size N] [--device SEL] [--sequential-writes]
+// furrow_bench_take JOB.json [--frames RANGE] [--size N] [--device SEL] [--writes-at-once]
 //                  [--host-gathers] [--json FILE] [--trace-picture FILE.png]
 //
 // A whole take as `furrow run` converts it (pipeline::run_job: the setup, then the take as one
@@ -43,15 +43,15 @@ namespace fs = std::filesystem;
 int main(int argc, char** argv) try {
   std::string job_path, frames, device = "cpu", json, picture;
   int size = 0;
-  bool sequential_writes = false;  // a frame's files one after another (the A/B of its graph)
-  bool host_gathers = false;       // the gathers on the host (the A/B of ops/gather.hpp)
+  bool writes_at_once = false;  // a frame's files at once, a graph of their own (the A/B)
+  bool host_gathers = false;    // the gathers on the host (the A/B of ops/gather.hpp)
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     const bool has_value = i + 1 < argc;
     if (a == "--frames" && has_value)
       frames = argv[++i];
-    else if (a == "--sequential-writes")
-      sequential_writes = true;
+    else if (a == "--writes-at-once")
+      writes_at_once = true;
     else if (a == "--host-gathers")
       host_gathers = true;
     else if (a == "--size" && has_value)
@@ -70,16 +70,15 @@ int main(int argc, char** argv) try {
     }
   }
   if (job_path.empty()) {
-    std::fprintf(
-        stderr,
-        "usage: furrow_bench_take JOB.json [--frames RANGE] [--size N] [--device SEL] "
-        "[--sequential-writes] [--host-gathers] [--json FILE] [--trace-picture FILE.png]\n");
+    std::fprintf(stderr,
+                 "usage: furrow_bench_take JOB.json [--frames RANGE] [--size N] [--device SEL] "
+                 "[--writes-at-once] [--host-gathers] [--json FILE] [--trace-picture FILE.png]\n");
     return 2;
   }
   pipeline::Job job = pipeline::read_job(job_path);
   if (!frames.empty()) job.sequence.frames = frames;
   if (size > 0) job.map_size = size;
-  job.write_steps_at_once = !sequential_writes;
+  job.write_steps_at_once = writes_at_once;
   job.transfer.host_gathers = host_gathers;
   const fs::path scratch = fs::temp_directory_path() / "furrow-bench-take";
   fs::remove_all(scratch);

@@ -65,7 +65,7 @@ struct Job {
   // command line's --frames-in-flight, not a job-file key (it never changes the files).
   int frames_in_flight = 2;
   // RenderOptions::write_steps_at_once (a benchmark's choice, never a job-file key).
-  bool write_steps_at_once = true;
+  bool write_steps_at_once = false;
   // transfer.sparse_bound_degrees: the setup holds the details by tiles, a tile whose detail
   // stays within this angle not stored (TransferSources::sparse_bound_degrees; 0: the frames
   // are the bytes of dense details).

@@ -28,8 +28,11 @@ struct RenderOptions {
   // frame's writing. The files are the same bytes for any value.
   int frames_in_flight = 2;
   // A frame's files written at once, as host tasks of one graph (FrameOutputOptions::executor),
-  // or one after another; the same bytes either way.
-  bool write_steps_at_once = true;
+  // or one after another (each EXR still compressed by OpenEXR's threads); the same bytes
+  // either way. One after another by default: on 2 cores the files written at once contend
+  // with the next frame's compute and its kernels (a 4096 frame 3.59 s against 3.31 s, a 1024
+  // frame 794 against 733 ms; furrow_bench_pipeline / furrow_bench_take --writes-at-once).
+  bool write_steps_at_once = false;
   // Resumable takes (pipeline/frame_record.hpp, docs/jobs.md "Resuming"): with `settings` (the
   // take's fingerprint) set, each frame's record is written once its files are, a frame whose
   // record is complete for these settings and weights is kept rather than made again (unless
