@@ -1,5 +1,6 @@
 // furrow_bench_pipeline [--size N] [--frames F] [--repeats R] [--device SEL] [--json FILE]
-//                       [--codec zip|piz|...] [--skip-1m] [--host-gathers] [--writes-at-once]
+//                       [--codec zip|piz|...] [--zip-level 1..9] [--skip-1m] [--host-gathers]
+//                       [--writes-at-once]
 //
 // The host-and-device side of the method at map size N (default 4096) on generated faces
 // (pipeline/synth.hpp, so that nothing is downloaded): correspondence of a 1M-vertex face and
@@ -83,6 +84,7 @@ int main(int argc, char** argv) {
   int size = 4096, frames = 4, repeats = 3;
   bool skip_1m = false, host_gathers = false, writes_at_once = false;
   std::string device, json, codec = "zip";
+  int zip_level = 0;  // OpenEXR's default
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     const bool has_value = i + 1 < argc;
@@ -104,6 +106,8 @@ int main(int argc, char** argv) {
       json = argv[++i];
     else if (a == "--codec" && has_value)
       codec = argv[++i];
+    else if (a == "--zip-level" && has_value)
+      zip_level = std::atoi(argv[++i]);
     else {
       std::fprintf(stderr, "furrow_bench_pipeline: unknown option or missing value: %s\n", argv[i]);
       return 2;
@@ -123,10 +127,12 @@ int main(int argc, char** argv) {
   map::ExrWriteOptions half;
   half.precision = map::Precision::f16;
   half.compression = map::parse_exr_compression(codec);
+  half.zip_level = zip_level;
   const ops::ProfileChoice profile = ops::load_profile(rt.info());  // as every command does
-  std::printf("device: %s, maps %dx%d, %d frames, EXR codec %s, tuning profile: %s\n",
-              rt.info().name.c_str(), size, size, frames, codec.c_str(),
-              ops::to_string(profile.match));
+  std::printf(
+      "device: %s, maps %dx%d, %d frames, EXR codec %s (zip level %s), tuning profile: %s\n",
+      rt.info().name.c_str(), size, size, frames, codec.c_str(),
+      zip_level ? std::to_string(zip_level).c_str() : "OpenEXR's", ops::to_string(profile.match));
   std::ofstream out;
   if (!json.empty()) out.open(json, std::ios::app);
   std::printf("%-44s %10s %9s %9s %12s\n", "step", "median ms", "min", "max", "per second");
@@ -247,6 +253,8 @@ int main(int argc, char** argv) {
   to.schedule = profile.profile.schedule;
   to.host_gathers = host_gathers;
   pipeline::FrameOutputOptions fo;
+  fo.compression = half.compression;  // the frames' files in the named codec too
+  fo.zip_level = zip_level;
   auto weights_of = [&](int f) {
     const float a = float(f + 1) / float(frames);
     return std::vector<float>{0.8f * a, 0.6f * (1 - a) + 0.2f};
@@ -340,6 +348,8 @@ int main(int argc, char** argv) {
     // maps, the last frame above): the frames in flight and their writing.
     const std::size_t held_before = map::MapMemory::live_bytes();
     map::MapMemory::reset_peak();
+    const double rss_before = bench::rss_mb();
+    bench::reset_peak_rss();
     pipeline::render_sequence(ops::Target(traced), setup, take, ro,
                               {[&](std::size_t done, std::size_t, const std::string&) {
                                  if (done > 0) marks.mark();
@@ -354,6 +364,10 @@ int main(int argc, char** argv) {
         "host maps beyond the setup's (%.0f MB), at most  %10.0f MB%s\n", double(held_before) / 1e6,
         beyond_mb,
         size == 4096 ? (beyond_mb <= 1000 ? " (target 1 GB: met)" : " (target 1 GB: missed)") : "");
+    // The whole process, the device's buffers included (host memory on a CPU device).
+    const double rss_peak = bench::peak_rss_mb();
+    std::printf("resident memory during the take, at most %10.0f MB: %.0f MB above its start\n",
+                rss_peak, rss_peak - rss_before);
     const auto take_row = [&](const std::string& name, double ms, const std::string& note) {
       if (name.rfind("frame:", 0) == 0)
         return report("take " + name, {ms, ms, ms}, "frames/s", 1, note);

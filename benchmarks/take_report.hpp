@@ -10,6 +10,8 @@
 
 #include <algorithm>
 #include <cstdio>
+#include <cstdlib>
+#include <cstring>
 #include <functional>
 #include <map>
 #include <mutex>
@@ -27,6 +29,34 @@ inline double cpu_seconds() {
   getrusage(RUSAGE_SELF, &u);
   return double(u.ru_utime.tv_sec + u.ru_stime.tv_sec) +
          1e-6 * double(u.ru_utime.tv_usec + u.ru_stime.tv_usec);
+}
+
+// The process's resident memory (/proc/self/status: VmRSS, and VmHWM, its peak since the last
+// reset_peak_rss()) in MB; 0 where the kernel does not say. The maps' own count (map::MapMemory)
+// leaves out the device's buffers, which on a CPU device are host memory too: this does not.
+inline double status_mb(const char* field) {
+  std::FILE* f = std::fopen("/proc/self/status", "r");
+  if (!f) return 0;
+  char line[256];
+  double kb = 0;
+  const std::size_t n = std::strlen(field);
+  while (std::fgets(line, sizeof line, f))
+    if (std::strncmp(line, field, n) == 0 && line[n] == ':') kb = std::atof(line + n + 1);
+  std::fclose(f);
+  return kb / 1024.0 * 1.048576;  // kB (KiB) to MB
+}
+inline double rss_mb() {
+  return status_mb("VmRSS");
+}
+inline double peak_rss_mb() {
+  return status_mb("VmHWM");
+}
+// Starts VmHWM afresh from the current RSS (Linux 4.0 and later: clear_refs 5).
+inline void reset_peak_rss() {
+  if (std::FILE* f = std::fopen("/proc/self/clear_refs", "w")) {
+    std::fputs("5", f);
+    std::fclose(f);
+  }
 }
 
 // The process's CPU time at each frame written: call mark() from the progress callback.

@@ -119,6 +119,13 @@ test -s keyed/normal.1001.0005.exr && test -s keyed/mesh.0009.obj && [ ! -e keye
 "$furrow" animate "${common[@]}" --keyframes keys.json --frames 5 --udim-tiles 1001 --compression rle -o one_tile 2> /dev/null
 [ "$(ls one_tile | grep -c '^normal')" = 2 ] && test -s one_tile/normal_ts.1001.0005.exr
 "$furrow" info one_tile/normal.1001.0005.exr | grep -q "compression.*rle"
+# zlib's level for zip: level 1 writes no fewer bytes than the default level, the same pixels
+# ("furrow info"'s ranges the same).
+"$furrow" animate "${common[@]}" --keyframes keys.json --frames 5 --udim-tiles 1001 --zip-level 1 -o fast_zip 2> /dev/null
+"$furrow" animate "${common[@]}" --keyframes keys.json --frames 5 --udim-tiles 1001 -o default_zip 2> /dev/null
+[ "$(stat -c %s fast_zip/normal.1001.0005.exr)" -ge "$(stat -c %s default_zip/normal.1001.0005.exr)" ]
+diff <("$furrow" info fast_zip/normal.1001.0005.exr | grep -v -e compression -e bytes -e fast_zip) \
+  <("$furrow" info default_zip/normal.1001.0005.exr | grep -v -e compression -e bytes -e default_zip)
 grep -q "furrow.tangents = bind-pose" keyed.info && grep -q "MikkTSpace of the bind pose" keyed.info
 grep -q "^frame,mouthSmile_L,jawOpen,browInnerUp_L,brow:mouthSmile_L" keyed/weights.csv
 # Two devices of one kind (PoCL's two CPU devices): the frames spread over them, each wholly on
@@ -165,6 +172,14 @@ expect 3 "output.udim_tiles has 1011, which is not a UDIM tile" "$furrow" run co
 expect 2 "--compression: EXR compression 'dwaa' is lossy, expected one exact" "$furrow" run coarse.json --compression dwaa
 sed 's|"folder": "coarse"|"folder": "bad_codec", "compression": "b44"|' coarse.json > bad_codec.json
 expect 3 "output.compression EXR compression 'b44' is lossy" "$furrow" run bad_codec.json
+expect 2 "--zip-level: zip level 0, expected 1 (fastest) to 9" "$furrow" run coarse.json --zip-level 0
+expect 2 "--zip-level: zip level 3 is for the zip and zips codecs, not rle" "$furrow" run coarse.json --zip-level 3 --compression rle
+sed 's|"folder": "coarse"|"folder": "bad_level", "zip_level": 12|' coarse.json > bad_level.json
+expect 3 "output.zip_level is 12, expected 1 (fastest) to 9" "$furrow" run bad_level.json
+sed 's|"folder": "coarse"|"folder": "bad_level", "compression": "piz", "zip_level": 2|' coarse.json > bad_level.json
+expect 3 "output.zip_level zip level 2 is for the zip and zips codecs, not piz" "$furrow" run bad_level.json
+expect 2 "--zip-level: zip level 1 is for the zip and zips codecs, not rle" "$furrow" animate "${common[@]}" --keyframes keys.json --frames 5 --compression rle --zip-level 1 -o bad_level
+[ ! -e bad_level ]
 sed 's|"jawOpen": "|"x/../../../jawOpen": "|' job.json > bad_name.json
 expect 3 'examples.expressions has the name "x/../../../jawOpen": a name may hold only letters' "$furrow" run bad_name.json
 [ ! -e ../jawOpen.exr ] && [ ! -e ../../jawOpen.exr ]

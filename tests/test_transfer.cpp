@@ -672,4 +672,24 @@ TEST_CASE("a target over several UDIM tiles: each tile's maps are its pieces' in
   CHECK(only == std::vector<std::string>{dir.file("one/normal.1004.0003.exr"),
                                          dir.file("one/normal_ts.1004.0003.exr"),
                                          dir.file("one/mesh.0003.obj")});
+  // zlib's level (output.zip_level): the same pixels, no fewer bytes at level 1 than at 9; a
+  // level out of range, or with a codec that is not zip, is refused.
+  pipeline::FrameOutputOptions fast = fo, small = fo;
+  fast.zip_level = 1;
+  small.zip_level = 9;
+  pipeline::write_frame(dir.file("fast"), 3, setup.target, one, fast, &setup.skin);
+  pipeline::write_frame(dir.file("small"), 3, setup.target, one, small, &setup.skin);
+  for (const char* f : {"normal.1004.0003.exr", "normal_ts.1004.0003.exr"}) {
+    const std::string a1 = dir.file(std::string("fast/") + f),
+                      a9 = dir.file(std::string("small/") + f);
+    CHECK(test::max_abs_diff(map::read_exr(a1), map::read_exr(a9)) == 0.0);
+    CHECK(test::max_abs_diff(map::read_exr(a1), map::read_exr(dir.file(std::string("one/") + f))) ==
+          0.0);
+    CHECK(std::filesystem::file_size(a1) >= std::filesystem::file_size(a9));
+  }
+  CHECK_NOTHROW(pipeline::check_frame_zip_level(0, map::ExrCompression::rle));
+  CHECK_NOTHROW(pipeline::check_frame_zip_level(9, map::ExrCompression::zips));
+  CHECK_THROWS_AS(pipeline::check_frame_zip_level(10, map::ExrCompression::zip), InputError);
+  CHECK_THROWS_WITH_AS(pipeline::check_frame_zip_level(1, map::ExrCompression::rle),
+                       "zip level 1 is for the zip and zips codecs, not rle", InputError);
 }

@@ -49,6 +49,16 @@ map::ExrCompression frame_compression(const std::string& text) {
   return c;
 }
 
+void check_frame_zip_level(int level, map::ExrCompression compression) {
+  if (level < 0 || level > 9)
+    throw InputError("zip level " + std::to_string(level) +
+                     ", expected 1 (fastest) to 9 (smallest)");
+  if (level != 0 && compression != map::ExrCompression::zip &&
+      compression != map::ExrCompression::zips)
+    throw InputError("zip level " + std::to_string(level) +
+                     " is for the zip and zips codecs, not " + map::to_string(compression));
+}
+
 TangentBasis parse_tangent_basis(const std::string& text) {
   return k_tangent_basis_names.parse<InputError>(text, "pipeline::parse_tangent_basis()");
 }
@@ -179,6 +189,7 @@ std::vector<std::string> write_prepared_frame(const std::string& dir, int frame,
   map::ExrWriteOptions w;
   w.precision = map::Precision::f16;
   w.compression = o.compression;
+  w.zip_level = o.zip_level;
   w.attributes = o.attributes;
   const bool bind = o.tangents == TangentBasis::bind_pose;
   for (const PreparedFrame::Tile& t : f.tiles) {

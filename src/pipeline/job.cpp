@@ -353,7 +353,7 @@ Job job_from(const JobFile& f, const std::string& path) {
   const json& out = f.object(root, "output", "");
   f.keys(out, "output",
          {"folder", "tangent_space", "green", "tangents", "previews", "sheet", "udim_tiles",
-          "compression"});
+          "compression", "zip_level"});
   job.output_folder = f.path(out, "folder", "output", false);
   job.output.tangent_space = f.flag(out, "tangent_space", "output", true);
   if (out.contains("green")) {
@@ -396,6 +396,17 @@ Job job_from(const JobFile& f, const std::string& path) {
       job.output.compression = frame_compression(f.string(out, "compression", "output"));
     } catch (const Error& e) {
       f.fail("output.compression", e.what());
+    }
+  }
+  if (out.contains("zip_level")) {
+    const double level = f.number(out, "zip_level", "output", 0);
+    if (!(level >= 1 && level <= 9 && level == double(int(level))))
+      f.fail("output.zip_level", "is " + out["zip_level"].dump() + ", expected 1 (fastest) to 9");
+    job.output.zip_level = int(level);
+    try {
+      check_frame_zip_level(job.output.zip_level, job.output.compression);
+    } catch (const Error& e) {
+      f.fail("output.zip_level", e.what());
     }
   }
   // Previews are off unless asked for, as on the command line (docs/cli.md).

@@ -158,7 +158,8 @@ std::string take_fingerprint(const Job& job) {
   const auto& o = job.output;
   j["output"] = {{"tangent_space", o.tangent_space},  {"green", int(o.green)},
                  {"tangents", int(o.tangents)},       {"previews", o.previews},
-                 {"compression", int(o.compression)}, {"udim_tiles", t.udim_tiles}};
+                 {"compression", int(o.compression)}, {"zip_level", o.zip_level},
+                 {"udim_tiles", t.udim_tiles}};
   return map::sha256_hex(j.dump());
 }
 

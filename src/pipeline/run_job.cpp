@@ -383,6 +383,7 @@ std::vector<std::string> render_still(const ops::Target& target, const TransferS
   map::ExrWriteOptions w;
   w.precision = map::Precision::f16;
   w.compression = output.compression;
+  w.zip_level = output.zip_level;
   w.attributes = output.attributes;
   w.attributes["furrow.space"] = "object space, atlas";
   map::write_exr(file("normal_atlas.exr"), r.normal_atlas, w);

@@ -17,6 +17,7 @@ namespace po = boost::program_options;
 int cmd_run(const Args& args) {
   po::options_description options("furrow run");
   std::string job_path, split, frames, udim_tiles, compression;
+  int zip_level = -1;  // not given: the job's
   bool overwrite = false;
   CacheOptions cache;
   FramesInFlight frames_in_flight;
@@ -33,6 +34,9 @@ int cmd_run(const Args& args) {
       ("compression", po::value(&compression),
        "the maps' EXR codec, instead of the job's output.compression (zip): zips, rle, piz, "
        "pxr24 or none")  //
+      ("zip-level", po::value(&zip_level),
+       "zlib's level for zip and zips, instead of the job's output.zip_level: 1 (fastest) to 9 "
+       "(smallest)")  //
       ("udim-tiles", po::value(&udim_tiles),
        "the UDIM tiles whose own-UV maps are written, instead of the job's output.udim_tiles: "
        "e.g. 1001 or 1001,1002; all: every tile of the target")  //
@@ -66,6 +70,19 @@ int cmd_run(const Args& args) {
       job.output.compression = pipeline::frame_compression(compression);
     } catch (const InputError& e) {
       throw UsageError(std::string("--compression: ") + e.what());
+    }
+  }
+  if (zip_level != -1 || !compression.empty()) {
+    try {
+      if (zip_level != -1) {
+        if (zip_level < 1)
+          throw InputError("zip level " + std::to_string(zip_level) +
+                           ", expected 1 (fastest) to 9 (smallest)");
+        job.output.zip_level = zip_level;
+      }
+      pipeline::check_frame_zip_level(job.output.zip_level, job.output.compression);
+    } catch (const InputError& e) {
+      throw UsageError(std::string("--zip-level: ") + e.what());
     }
   }
   if (!udim_tiles.empty()) {

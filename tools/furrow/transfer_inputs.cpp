@@ -58,6 +58,9 @@ void TransferInputs::add_options(po::options_description& o) {
       ("compression", po::value(&compression)->default_value(compression, shown(compression)),
        "the maps' EXR codec: zip, zips, rle (a third of zip's encoding time, 1.4x its bytes), "
        "piz, pxr24 or none (the lossless ones on half)")  //
+      ("zip-level", po::value(&zip_level),
+       "zlib's level for zip and zips, 1 (fastest: a third less encoding time for about 13 % "
+       "more bytes) to 9 (smallest); default OpenEXR's, 4")  //
       ("udim-tiles", po::value(&udim_tiles)->default_value(udim_tiles, shown(udim_tiles)),
        "a target over several UDIM tiles: the tiles whose own-UV maps are written, e.g. 1001 "
        "or 1001,1002; all: every tile")  //
@@ -131,6 +134,17 @@ void TransferInputs::finish_parsing() {
     output.compression = pipeline::frame_compression(compression);
   } catch (const InputError& e) {
     throw UsageError(std::string("--compression: ") + e.what());
+  }
+  try {
+    if (zip_level != -1) {
+      if (zip_level < 1)
+        throw InputError("zip level " + std::to_string(zip_level) +
+                         ", expected 1 (fastest) to 9 (smallest)");
+      output.zip_level = zip_level;
+      pipeline::check_frame_zip_level(output.zip_level, output.compression);
+    }
+  } catch (const InputError& e) {
+    throw UsageError(std::string("--zip-level: ") + e.what());
   }
   try {
     options.udim_tiles = mesh::parse_udim_tiles(udim_tiles);

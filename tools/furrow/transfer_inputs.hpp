@@ -26,6 +26,7 @@ struct TransferInputs {
   AtlasSource neutral_atlas, target_atlas;
   pipeline::TransferOptions options;
   pipeline::FrameOutputOptions output;
+  int zip_level = -1;  // --zip-level; -1: not given (OpenEXR's default)
   double feather_mm = 5.0, unit_mm = 10.0;
   double sparse_bound = 1e-3;  // degrees (pipeline::Job::transfer_sparse_bound)
   bool no_tangent_space = false;

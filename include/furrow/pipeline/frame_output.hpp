@@ -33,6 +33,10 @@ TangentBasis parse_tangent_basis(const std::string& text);
 // values the maps are written in); a lossy one (b44, b44a, dwaa, dwab) or an unknown name is an
 // InputError naming it.
 map::ExrCompression frame_compression(const std::string& text);
+// zlib's level for a frame's zip or zips EXRs (FrameOutputOptions::zip_level): 0 (OpenEXR's
+// default, 4) or 1 (fastest) to 9 (smallest); another value, or a level with another codec, is an
+// InputError naming both.
+void check_frame_zip_level(int level, map::ExrCompression compression);
 const char* tangent_basis_name(TangentBasis basis);
 
 struct FrameOutputOptions {
@@ -46,6 +50,10 @@ struct FrameOutputOptions {
   int padding = 4;
   // The EXRs' codec (output.compression): one exact on half values (frame_compression()).
   map::ExrCompression compression = map::ExrCompression::zip;
+  // zlib's level for zip and zips (output.zip_level), 1 (fastest) to 9 (smallest); 0: OpenEXR's
+  // default (4). The same pixels at any level; level 1 encodes a 4096 frame's two EXRs in about
+  // a third less time for about 13 % more bytes (README "A frame made ready in its compute").
+  int zip_level = 0;
   std::map<std::string, std::string> attributes;  // provenance added to the EXR headers
   graph::HostRecorder* trace = nullptr;           // where the writing's steps are recorded
   // Where the writing's files are encoded at once, as host tasks of one graph (normal.exr,
