@@ -59,8 +59,8 @@ void TransferInputs::add_options(po::options_description& o) {
        "the maps' EXR codec: zip, zips, rle (a third of zip's encoding time, 1.4x its bytes), "
        "piz, pxr24 or none (the lossless ones on half)")  //
       ("zip-level", po::value(&zip_level),
-       "zlib's level for zip and zips, 1 (fastest: a third less encoding time for about 13 % "
-       "more bytes) to 9 (smallest); default OpenEXR's, 4")  //
+       "zlib's level for zip and zips, 1 (fastest: a quarter to a third less encoding time for "
+       "about 14 % more bytes) to 9 (smallest); default OpenEXR's, 4")  //
       ("udim-tiles", po::value(&udim_tiles)->default_value(udim_tiles, shown(udim_tiles)),
        "a target over several UDIM tiles: the tiles whose own-UV maps are written, e.g. 1001 "
        "or 1001,1002; all: every tile")  //

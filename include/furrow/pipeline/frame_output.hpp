@@ -51,8 +51,8 @@ struct FrameOutputOptions {
   // The EXRs' codec (output.compression): one exact on half values (frame_compression()).
   map::ExrCompression compression = map::ExrCompression::zip;
   // zlib's level for zip and zips (output.zip_level), 1 (fastest) to 9 (smallest); 0: OpenEXR's
-  // default (4). The same pixels at any level; level 1 encodes a 4096 frame's two EXRs in about
-  // a third less time for about 13 % more bytes (README "A frame made ready in its compute").
+  // default (4). The same pixels at any level; level 1 encodes a frame's EXRs in a quarter to a
+  // third less time for about 14 % more bytes (README "zlib's level for the frames").
   int zip_level = 0;
   std::map<std::string, std::string> attributes;  // provenance added to the EXR headers
   graph::HostRecorder* trace = nullptr;           // where the writing's steps are recorded
