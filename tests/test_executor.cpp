@@ -13,6 +13,7 @@
 #include <thread>
 
 #include "furrow/error.hpp"
+#include "furrow/graph/buffer_pool.hpp"
 #include "furrow/graph/executor.hpp"
 #include "furrow/graph/host_span.hpp"
 #include "furrow/opencl/cl_error.hpp"
@@ -463,4 +464,77 @@ TEST_CASE(
   }
   CHECK(ex.totals().groups_per_device.at(1) - before.at(1) == tiles);
   CHECK(ex.totals().groups_per_device.at(0) == before.at(0));
+}
+
+TEST_CASE(
+    "the buffer pool keeps idle buffers up to a quarter of its budget, the longest idle going") {
+  graph::BufferPool pool(test::cpu_runtime().context(), 4000);
+  const cl::Buffer a = pool.acquire(400), b = pool.acquire(300), c = pool.acquire(500);
+  CHECK(pool.allocated() == 1200);
+  pool.release(a, 400);
+  pool.release(b, 300);
+  CHECK(pool.idle() == 700);
+  CHECK(pool.allocated() == 1200);
+  pool.release(c, 500);  // 1200 idle is past 1000: the 400 idle longest goes
+  CHECK(pool.idle() == 800);
+  CHECK(pool.allocated() == 800);
+  // The sizes kept are reused, not made again; the one let go is.
+  const std::size_t made = pool.allocations();
+  const cl::Buffer b2 = pool.acquire(300), c2 = pool.acquire(500);
+  CHECK(pool.allocations() == made);
+  CHECK(pool.idle() == 0);
+  const cl::Buffer a2 = pool.acquire(400);
+  CHECK(pool.allocations() == made + 1);
+  // A buffer larger than the cap alone is still kept for the next of its size.
+  pool.release(b2, 300);
+  pool.release(c2, 500);
+  pool.release(a2, 400);
+  const cl::Buffer big = pool.acquire(2000);
+  pool.release(big, 2000);
+  CHECK(pool.idle() == 2000);
+  CHECK(pool.allocated() == 2000);
+  CHECK(pool.peak_allocated() <= 4000);
+}
+
+TEST_CASE("a group's on_done runs once after its tasks, before its memory goes to the next group") {
+  // One group's memory at a time: each group's first task sees every group before it done, so
+  // that what on_done lets go of (a chain's table of its buffers) is gone before the pool hands
+  // those buffers on.
+  const std::size_t n = 1 << 12, groups = 6;
+  graph::TaskGraph g;
+  std::vector<int> done(groups, 0);
+  std::vector<std::size_t> seen_done(groups, 0);
+  std::vector<float> out(groups * n, 0.0f);
+  for (std::size_t k = 0; k < groups; ++k) {
+    const auto group = g.group("group " + std::to_string(k), n * sizeof(float));
+    auto buffer = std::make_shared<cl::Buffer>();
+    auto fill = g.device("fill", group, [=, &done, &seen_done](graph::DeviceCall& c) {
+      seen_done[k] = std::size_t(std::count(done.begin(), done.end(), 1));
+      *buffer = c.buffer(n * sizeof(float));
+      cl::Event e;
+      c.queue().enqueueFillBuffer(*buffer, float(k + 1), 0, n * sizeof(float), c.wait_list(), &e);
+      return e;
+    });
+    auto read = g.device("read", group, [=, &out](graph::DeviceCall& c) {
+      cl::Event e;
+      c.queue().enqueueReadBuffer(*buffer, CL_FALSE, 0, n * sizeof(float), out.data() + k * n,
+                                  c.wait_list(), &e);
+      return e;
+    });
+    fill.precede(read);
+    g.on_done(group, [=, &done] {
+      ++done[k];
+      *buffer = cl::Buffer();  // the group's own reference, let go
+    });
+  }
+  graph::Executor ex({&runtime()}, {n * sizeof(float)});
+  ex.run(g).wait();
+  for (std::size_t k = 0; k < groups; ++k) {
+    CAPTURE(k);
+    CHECK(done[k] == 1);
+    CHECK(seen_done[k] == k);
+    CHECK(out[k * n] == float(k + 1));
+    CHECK(out[k * n + n - 1] == float(k + 1));
+  }
+  CHECK_THROWS_AS(g.on_done(graph::GroupId{}, [] {}), furrow::InternalError);
 }

@@ -1,7 +1,9 @@
 #include <doctest/doctest.h>
 
 #include <cmath>
+#include <cstring>
 #include <random>
+#include <utility>
 
 #include <algorithm>
 
@@ -11,6 +13,7 @@
 #include "furrow/ops/blur.hpp"
 #include "furrow/ops/height_to_normals.hpp"
 #include "furrow/ops/quaternion.hpp"
+#include "furrow/ops/quaternion_log_maps.hpp"
 #include "furrow/ops/support.hpp"
 #include "furrow/pipeline/detail_file.hpp"
 #include "furrow/pipeline/extract.hpp"
@@ -70,6 +73,58 @@ TEST_CASE("an expression equal to the neutral extracts identity details in both 
     REQUIRE(d.details.size() == 3);
     for (const auto& s : d.details) CHECK(max_angle_deg(s) < 1e-3f);
   }
+}
+
+TEST_CASE("the extraction one scale at a time gives the whole-stack extraction's logs exactly") {
+  // Byte for byte in both forms, with and without the stretch and a large scale, the logs in
+  // half and in float (the device's storage then in half): the run's setup holds only what each
+  // scale still needs (extract_expression_logs) and must not change a value.
+  const map::Map n0 = bumpy_normals(37, 29, 0.2f, 4), n1 = bumpy_normals(37, 29, 0.35f, 5);
+  map::Map stretch(37, 29, 1);
+  for (int y = 0; y < 29; ++y)
+    for (int x = 0; x < 37; ++x) stretch.set(x, y, 0, 0.6f + 0.02f * float((x + 3 * y) % 40));
+  // A support with a hole, and a large scale of its own (the smoother bumps, support 1 but at
+  // the hole) standing for the coarsest scale.
+  map::Map support(37, 29, 1), smooth = bumpy_normals(37, 29, 0.05f, 6), large_map(37, 29, 4);
+  for (int y = 0; y < 29; ++y)
+    for (int x = 0; x < 37; ++x) {
+      const bool hole = (x - 20) * (x - 20) + (y - 12) * (y - 12) < 16;
+      support.set(x, y, 0, hole ? 0.0f : 1.0f);
+      for (int c = 0; c < 3; ++c) large_map.set(x, y, c, smooth.get(x, y, c));
+      large_map.set(x, y, 3, hole ? 0.0f : 1.0f);
+    }
+  for (auto form : {ops::CancelForm::object, ops::CancelForm::frame})
+    for (auto precision : {map::Precision::f16, map::Precision::f32})
+      for (const map::Map* large :
+           {static_cast<const map::Map*>(nullptr), static_cast<const map::Map*>(&large_map)})
+        for (const map::Map* f :
+             {static_cast<const map::Map*>(nullptr), static_cast<const map::Map*>(&stretch)}) {
+          pipeline::ExtractOptions opt;
+          opt.sigmas = {1.0f, 2.5f, 5.0f};
+          opt.form = form;
+          opt.schedule.tile_size = 16;
+          if (precision == map::Precision::f32) opt.numerics.storage = map::Precision::f16;
+          const auto s0 = pipeline::build_scales(runtime(), n0, nullptr, opt);
+          const auto si = pipeline::build_scales(runtime(), n1, &support, opt, large);
+          const auto whole = pipeline::in_precision(
+              pipeline::as_logs(pipeline::extract_expression(runtime(), s0, si, opt, f)),
+              precision);
+          const auto streamed = pipeline::extract_expression_logs(
+              runtime(), s0, n1, support, large ? *large : map::Map(), opt, f, precision);
+          CHECK(streamed.form == pipeline::DetailForm::logs);
+          CHECK(streamed.sigmas == whole.sigmas);
+          REQUIRE(streamed.details.size() == 3);
+          REQUIRE(streamed.frames.size() == 3);
+          for (std::size_t s = 0; s < 3; ++s)
+            for (const auto& [a, b] : {std::pair{&streamed.details[s], &whole.details[s]},
+                                       std::pair{&streamed.frames[s], &whole.frames[s]}}) {
+              REQUIRE(a->precision() == precision);
+              REQUIRE(a->channels() == b->channels());
+              REQUIRE(a->byte_size() == b->byte_size());
+              CHECK(std::memcmp(a->data(), b->data(), a->byte_size()) == 0);
+            }
+          CHECK(max_angle_deg(ops::exp_map(whole.details[0])) > 0.01f);  // there is detail
+        }
 }
 
 TEST_CASE("detail maps round trip through one EXR with a log layer per scale and provenance") {

@@ -668,6 +668,24 @@ TEST_CASE("a target over several UDIM tiles: each tile's maps are its pieces' in
   const auto at_1004 = std::find_if(a.other_tiles.begin(), a.other_tiles.end(),
                                     [](const auto& t) { return t.tile == 1004; });
   CHECK(test::max_abs_diff(one.other_tiles[0].normal, at_1004->normal) == 0.0);
+  // Bound for those tiles alone (1001's tables and 1004's), apart from the binding of every
+  // tile, in memory and in the setup cache: the other five tiles' tables are not made.
+  std::shared_ptr<const pipeline::TransferSetup::Binding> all_tiles, some_tiles;
+  for (const auto& [k, b] : setup.bindings->by_key)
+    (std::get<5>(k).empty() ? all_tiles : some_tiles) = b;
+  REQUIRE(all_tiles);
+  REQUIRE(some_tiles);
+  CHECK(all_tiles->other_tiles.size() == 6);
+  REQUIRE(some_tiles->other_tiles.size() == 1);
+  CHECK(some_tiles->other_tiles[0].tile == 1004);
+  CHECK(some_tiles->bytes() < all_tiles->bytes());
+  auto fresh = setup;
+  fresh.bindings = std::make_shared<pipeline::TransferSetup::BindingCache>();
+  const auto one_read = pipeline::transfer_frame(target, fresh, w, some);
+  REQUIRE(one_read.other_tiles.size() == 1);
+  CHECK(test::max_abs_diff(one_read.other_tiles[0].normal, one.other_tiles[0].normal) == 0.0);
+  REQUIRE(fresh.bindings->by_key.size() == 1);
+  CHECK(fresh.bindings->by_key.begin()->second->other_tiles.size() == 1);
   const auto only = pipeline::write_frame(dir.file("one"), 3, setup.target, one, fo, &setup.skin);
   CHECK(only == std::vector<std::string>{dir.file("one/normal.1004.0003.exr"),
                                          dir.file("one/normal_ts.1004.0003.exr"),

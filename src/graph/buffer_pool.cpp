@@ -1,5 +1,7 @@
 #include "furrow/graph/buffer_pool.hpp"
 
+#include <algorithm>
+
 #include "furrow/error.hpp"
 #include "furrow/opencl/cl_error.hpp"
 #include "furrow/opencl/fault_injection.hpp"
@@ -7,21 +9,24 @@
 namespace furrow::graph {
 
 BufferPool::BufferPool(cl::Context context, std::size_t budget_bytes)
-    : m_context(std::move(context)), m_budget(budget_bytes) {}
+    : m_context(std::move(context)), m_budget(budget_bytes), m_keep_idle(budget_bytes / 4) {}
+
+void BufferPool::drop(std::multimap<std::size_t, Free>::iterator it) {
+  m_allocated -= it->first;
+  m_idle -= it->first;
+  m_free.erase(it);
+}
 
 cl::Buffer BufferPool::acquire(std::size_t bytes) {
   std::lock_guard<std::mutex> lock(m_mutex);
   if (auto it = m_free.find(bytes); it != m_free.end()) {
-    cl::Buffer b = it->second;
+    cl::Buffer b = it->second.buffer;
+    m_idle -= bytes;
     m_free.erase(it);
     return b;
   }
   // Make room by dropping free buffers of other sizes.
-  while (m_allocated + bytes > m_budget && !m_free.empty()) {
-    auto largest = std::prev(m_free.end());
-    m_allocated -= largest->first;
-    m_free.erase(largest);
-  }
+  while (m_allocated + bytes > m_budget && !m_free.empty()) drop(std::prev(m_free.end()));
   if (m_allocated + bytes > m_budget)
     throw InternalError("graph::BufferPool::acquire(): " + std::to_string(bytes) +
                         " bytes would pass the budget of " + std::to_string(m_budget) +
@@ -42,7 +47,16 @@ cl::Buffer BufferPool::acquire(std::size_t bytes) {
 
 void BufferPool::release(const cl::Buffer& buffer, std::size_t bytes) {
   std::lock_guard<std::mutex> lock(m_mutex);
-  m_free.emplace(bytes, buffer);
+  m_free.emplace(bytes, Free{buffer, ++m_releases});
+  m_idle += bytes;
+  // Past the idle cap (this one kept): the buffers idle longest go.
+  while (m_idle > m_keep_idle && m_free.size() > 1) {
+    auto oldest = m_free.begin();
+    for (auto it = m_free.begin(); it != m_free.end(); ++it)
+      if (it->second.released < oldest->second.released) oldest = it;
+    if (oldest->second.released == m_releases) break;
+    drop(oldest);
+  }
 }
 
 std::size_t BufferPool::allocated() const {
@@ -52,6 +66,10 @@ std::size_t BufferPool::allocated() const {
 std::size_t BufferPool::peak_allocated() const {
   std::lock_guard<std::mutex> lock(m_mutex);
   return m_peak;
+}
+std::size_t BufferPool::idle() const {
+  std::lock_guard<std::mutex> lock(m_mutex);
+  return m_idle;
 }
 std::size_t BufferPool::allocations() const {
   std::lock_guard<std::mutex> lock(m_mutex);

@@ -357,6 +357,7 @@ struct Executor::Impl {
     auto& gr = groups[g.nodes()[node].group.index];
     if (--gr.remaining == 0 && g.nodes()[node].group.index != 0 && gr.device >= 0) {
       auto& pool = *ex.m_pools[std::size_t(gr.device)];
+      if (const auto& done = g.groups()[g.nodes()[node].group.index].on_done) done();
       for (auto& b : gr.buffers) pool.release(b, b.getInfo<CL_MEM_SIZE>());
       gr.buffers.clear();
       {

@@ -45,11 +45,11 @@ Task& Task::succeed(Task other) {
 }
 
 TaskGraph::TaskGraph() {
-  m_groups.push_back(Group{"default", 0});
+  m_groups.push_back(Group{"default", 0, {}});
 }
 
 GroupId TaskGraph::group(std::string name, std::size_t device_bytes) {
-  m_groups.push_back(Group{std::move(name), device_bytes});
+  m_groups.push_back(Group{std::move(name), device_bytes, {}});
   return GroupId{m_groups.size() - 1};
 }
 
@@ -58,6 +58,13 @@ void TaskGraph::add_bytes(GroupId group, std::size_t device_bytes) {
     throw InternalError("graph::TaskGraph::add_bytes(): no group " + std::to_string(group.index) +
                         " needing device memory");
   m_groups[group.index].bytes += device_bytes;
+}
+
+void TaskGraph::on_done(GroupId group, std::function<void()> fn) {
+  if (group.index == 0 || group.index >= m_groups.size())
+    throw InternalError("graph::TaskGraph::on_done(): no group " + std::to_string(group.index) +
+                        " needing device memory");
+  m_groups[group.index].on_done = std::move(fn);
 }
 
 Task TaskGraph::device(std::string name, GroupId group, DeviceFn fn) {

@@ -21,6 +21,7 @@
 
 #include "furrow/mesh/correspondence.hpp"
 #include "furrow/mesh/mesh.hpp"
+#include "texel_raster.hpp"
 
 namespace furrow::mesh::raster {
 
@@ -51,10 +52,47 @@ class AtlasSurface {
   // atlas does not cover are left (their support is 0), and so is a sample with no near tap.
   void keep_near(Taps& t, const Vec2& own_uv, double reach) const;
 
+  const Correspondence& correspondence() const { return m_c; }
+  int width() const { return m_width; }
+  int height() const { return m_height; }
+
  private:
   const Correspondence& m_c;
   int m_width, m_height;
   std::vector<std::array<float, 2>> m_own;  // NaN where no patch triangle covers the texel
 };
+
+// The one loop of both users: each texel (x, y) of UDIM tile `tile`'s size x size own-UV map
+// that a patch triangle of the surface's face covers, with the taps of its atlas point kept
+// near (keep_near): fn(x, y, taps), the rows in bands over threads, a later triangle winning a
+// texel (as mesh::bake draws).
+template <class Fn>
+void for_own_texel_taps(const AtlasSurface& surface, int size, int tile, Fn&& fn) {
+  const Correspondence& c = surface.correspondence();
+  const Mesh& m = c.mesh;
+  for_bands(size, 0, [&](int y0, int y1) {
+    for (std::size_t ti = 0; ti < m.triangles.size(); ++ti) {
+      if (c.triangle_patch[ti] < 0) continue;
+      const Tri& tri = m.triangles[ti];
+      std::array<Vec2, 3> px, atlas, own;
+      for (std::size_t k = 0; k < 3; ++k) {
+        own[k] = m.uvs[m.triangle_uvs[ti][k]];
+        px[k] = to_tile_texel(own[k], tile, size);
+        atlas[k] = c.atlas_uv[tri[k]];
+      }
+      const double reach = surface.reach(ti);
+      rasterize(px, size, y0, y1, [&](int x, int y, const std::array<double, 3>& l) {
+        Taps t = bilinear_taps(l[0] * atlas[0][0] + l[1] * atlas[1][0] + l[2] * atlas[2][0],
+                               l[0] * atlas[0][1] + l[1] * atlas[1][1] + l[2] * atlas[2][1],
+                               surface.width(), surface.height());
+        surface.keep_near(t,
+                          {l[0] * own[0][0] + l[1] * own[1][0] + l[2] * own[2][0],
+                           l[0] * own[0][1] + l[1] * own[1][1] + l[2] * own[2][1]},
+                          reach);
+        fn(x, y, t);
+      });
+    }
+  });
+}
 
 }  // namespace furrow::mesh::raster

@@ -298,37 +298,17 @@ map::Map resample_to_own_uvs(const Correspondence& c, const map::Map& atlas_map,
   map::Map out(size, size, C);
   std::vector<std::uint8_t> covered(std::size_t(size) * std::size_t(size), 0);
   const raster::AtlasSurface surface(c, W, H);
-  for_bands(size, 0, [&](int y0, int y1) {
-    for (std::size_t ti = 0; ti < m.triangles.size(); ++ti) {
-      if (c.triangle_patch[ti] < 0) continue;
-      const Tri& tri = m.triangles[ti];
-      std::array<Vec2, 3> px, atlas, own;
-      for (std::size_t k = 0; k < 3; ++k) {
-        own[k] = m.uvs[m.triangle_uvs[ti][k]];
-        px[k] = raster::to_tile_texel(own[k], tile, size);
-        atlas[k] = c.atlas_uv[tri[k]];
-      }
-      const double reach = surface.reach(ti);
-      rasterize(px, size, y0, y1, [&](int x, int y, const std::array<double, 3>& l) {
-        const double u = l[0] * atlas[0][0] + l[1] * atlas[1][0] + l[2] * atlas[2][0];
-        const double v = l[0] * atlas[0][1] + l[1] * atlas[1][1] + l[2] * atlas[2][1];
-        // raster::bilinear, with taps from elsewhere on the face left out (atlas_taps.hpp).
-        raster::Taps t = raster::bilinear_taps(u, v, W, H);
-        surface.keep_near(t,
-                          {l[0] * own[0][0] + l[1] * own[1][0] + l[2] * own[2][0],
-                           l[0] * own[0][1] + l[1] * own[1][1] + l[2] * own[2][1]},
-                          reach);
-        for (int ch = 0; ch < C; ++ch) {
-          const auto a = [&](int j) {
-            return atlas_map.get(std::size_t(t.tap[std::size_t(j)]) * C + ch);
-          };
-          out.set(x, y, ch,
-                  float((1 - t.fy) * ((1 - t.fx) * a(0) + t.fx * a(1)) +
-                        t.fy * ((1 - t.fx) * a(2) + t.fx * a(3))));
-        }
-        covered[std::size_t(y) * std::size_t(size) + std::size_t(x)] = 1;
-      });
+  // raster::bilinear, with taps from elsewhere on the face left out (atlas_taps.hpp).
+  raster::for_own_texel_taps(surface, size, tile, [&](int x, int y, const raster::Taps& t) {
+    for (int ch = 0; ch < C; ++ch) {
+      const auto a = [&](int j) {
+        return atlas_map.get(std::size_t(t.tap[std::size_t(j)]) * C + ch);
+      };
+      out.set(x, y, ch,
+              float((1 - t.fy) * ((1 - t.fx) * a(0) + t.fx * a(1)) +
+                    t.fy * ((1 - t.fx) * a(2) + t.fx * a(3))));
     }
+    covered[std::size_t(y) * std::size_t(size) + std::size_t(x)] = 1;
   });
   pad({&out}, covered, size, padding, nullptr);
   return out;

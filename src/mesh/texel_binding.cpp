@@ -144,46 +144,22 @@ map::Map coverage(const TexelBinding& b) {
   return out;
 }
 
-ResampleTable bind_resample(const Correspondence& c, int size, int atlas_width, int atlas_height,
-                            int padding, int tile) {
-  const Mesh& m = c.mesh;
-  if (!m.has_uvs())
-    throw InputError("mesh::bind_resample(): the face has no UVs of its own to resample into");
-  if (size < 1 || size > 32768 || atlas_width < 1 || atlas_height < 1)
-    throw InputError("mesh::bind_resample(): size " + std::to_string(size) + ", expected 1..32768");
+namespace {
+
+ResampleTable bind_resample_tile(const raster::AtlasSurface& surface, int size, int padding,
+                                 int tile) {
   const std::size_t N = std::size_t(size) * std::size_t(size);
-  const raster::AtlasSurface surface(c, atlas_width, atlas_height);
   std::vector<raster::Taps> taps(N);
   std::vector<std::uint8_t> covered(N, 0);
-  raster::for_bands(size, 0, [&](int y0, int y1) {
-    for (std::size_t ti = 0; ti < m.triangles.size(); ++ti) {
-      if (c.triangle_patch[ti] < 0) continue;
-      const Tri& tri = m.triangles[ti];
-      std::array<Vec2, 3> px, atlas, own;
-      for (std::size_t k = 0; k < 3; ++k) {
-        own[k] = m.uvs[m.triangle_uvs[ti][k]];
-        px[k] = raster::to_tile_texel(own[k], tile, size);
-        atlas[k] = c.atlas_uv[tri[k]];
-      }
-      const double reach = surface.reach(ti);
-      raster::rasterize(px, size, y0, y1, [&](int x, int y, const std::array<double, 3>& l) {
-        const std::size_t i = std::size_t(y) * std::size_t(size) + std::size_t(x);
-        raster::Taps& t = taps[i];
-        t = raster::bilinear_taps(l[0] * atlas[0][0] + l[1] * atlas[1][0] + l[2] * atlas[2][0],
-                                  l[0] * atlas[0][1] + l[1] * atlas[1][1] + l[2] * atlas[2][1],
-                                  atlas_width, atlas_height);
-        surface.keep_near(t,
-                          {l[0] * own[0][0] + l[1] * own[1][0] + l[2] * own[2][0],
-                           l[0] * own[0][1] + l[1] * own[1][1] + l[2] * own[2][1]},
-                          reach);
-        covered[i] = 1;
-      });
-    }
+  raster::for_own_texel_taps(surface, size, tile, [&](int x, int y, const raster::Taps& t) {
+    const std::size_t i = std::size_t(y) * std::size_t(size) + std::size_t(x);
+    taps[i] = t;
+    covered[i] = 1;
   });
   ResampleTable t;
   t.size = size;
-  t.atlas_width = atlas_width;
-  t.atlas_height = atlas_height;
+  t.atlas_width = surface.width();
+  t.atlas_height = surface.height();
   for (std::size_t i = 0; i < N; ++i) {
     if (!covered[i]) continue;
     t.texel.push_back(std::uint32_t(i));
@@ -192,6 +168,27 @@ ResampleTable bind_resample(const Correspondence& c, int size, int atlas_width, 
   }
   t.pad = plan_padding(std::move(covered), size, padding);
   return t;
+}
+
+}  // namespace
+
+std::vector<ResampleTable> bind_resample(const Correspondence& c, const std::vector<int>& tiles,
+                                         int size, int atlas_width, int atlas_height, int padding) {
+  if (!c.mesh.has_uvs())
+    throw InputError("mesh::bind_resample(): the face has no UVs of its own to resample into");
+  if (size < 1 || size > 32768 || atlas_width < 1 || atlas_height < 1)
+    throw InputError("mesh::bind_resample(): size " + std::to_string(size) + ", expected 1..32768");
+  // One drawing of the atlas for every tile: the surface does not depend on the tile.
+  const raster::AtlasSurface surface(c, atlas_width, atlas_height);
+  std::vector<ResampleTable> out;
+  for (int tile : tiles) out.push_back(bind_resample_tile(surface, size, padding, tile));
+  return out;
+}
+
+ResampleTable bind_resample(const Correspondence& c, int size, int atlas_width, int atlas_height,
+                            int padding, int tile) {
+  return std::move(
+      bind_resample(c, std::vector<int>{tile}, size, atlas_width, atlas_height, padding).front());
 }
 
 map::Map resample(const ResampleTable& t, const map::Map& atlas_map) {

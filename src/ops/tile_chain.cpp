@@ -28,7 +28,14 @@ TileChain::TileChain(const Target& target, graph::TaskGraph& graph, std::string 
       m_name(std::move(name)),
       m_numerics(numerics),
       m_schedule(schedule),
-      m_buffers(std::make_shared<detail::TileBuffers>()) {}
+      m_buffers(std::make_shared<detail::TileBuffers>()) {
+  // The chain's buffers go back to the pool with its group; the slots' references with them,
+  // so that the pool's budget bounds what is held (graph::TaskGraph::Group::on_done).
+  std::weak_ptr<detail::TileBuffers> buffers = m_buffers;
+  graph.on_done(m_group, [buffers] {
+    if (const auto b = buffers.lock()) b->slots.clear();
+  });
+}
 
 TileChain::~TileChain() = default;
 

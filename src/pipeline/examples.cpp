@@ -6,6 +6,7 @@
 #include "furrow/error.hpp"
 #include "furrow/graph/executor.hpp"
 #include "furrow/graph/host_span.hpp"
+#include "furrow/map/free_memory.hpp"
 
 namespace furrow::pipeline {
 
@@ -86,6 +87,15 @@ map::Map bake_large_scale_of(const mesh::Mesh& m, const mesh::FaceTemplate& t,
   return mesh::bake(mesh::correspond_like(m, neutral_atlas, what), t, o, what).normal_and_support();
 }
 
+void mark_provenance(DetailMaps& d, const mesh::FaceTemplate& t, const ExtractOptions& options,
+                     DetailKind kind, const LargeScaleRecord& record) {
+  d.attributes["furrow.template"] = t.name;
+  d.attributes["furrow.cancel"] = options.form == ops::CancelForm::frame ? "frame" : "object";
+  d.attributes["furrow.large_scale"] = record.attribute();
+  if (kind == DetailKind::cancelled)
+    d.attributes["furrow.follow_stretch"] = options.follow_stretch ? "yes" : "no";
+}
+
 // One expression's details against the neutral's scales s0, as extract_details makes them.
 DetailMaps extract_one(const ops::Target& target, const ScaleStack& s0,
                        const mesh::BakedMaps& neutral, const mesh::BakedMaps& b,
@@ -102,11 +112,7 @@ DetailMaps extract_one(const ops::Target& target, const ScaleStack& s0,
     const map::Map stretch = options.follow_stretch ? neutral_detail_scale(neutral, b) : map::Map();
     d = extract_expression(target, s0, si, options, options.follow_stretch ? &stretch : nullptr);
   }
-  d.attributes["furrow.template"] = t.name;
-  d.attributes["furrow.cancel"] = options.form == ops::CancelForm::frame ? "frame" : "object";
-  d.attributes["furrow.large_scale"] = record.attribute();
-  if (kind == DetailKind::cancelled)
-    d.attributes["furrow.follow_stretch"] = options.follow_stretch ? "yes" : "no";
+  mark_provenance(d, t, options, kind, record);
   return d;
 }
 
@@ -160,6 +166,7 @@ ExtractedExamples bake_and_extract(const ops::Target& target, const mesh::FaceTe
   using graph::in_span;
   constexpr auto work = graph::HostSpan::Kind::work;
   graph::Executor& ex = target.executor();
+  const map::FreeMemoryBeforeMaps free_memory;  // the bakes' and scales' maps are many sizes
   mesh::BakeOptions for_extraction = options;
   for_extraction.weights = false;
   BakedExamples neutral;  // the neutral alone: coarsest_sigma measures it
@@ -174,38 +181,50 @@ ExtractedExamples bake_and_extract(const ops::Target& target, const mesh::FaceTe
     throw InternalError(
         "pipeline::bake_and_extract(): " + std::to_string(out.large.expressions.size()) +
         " large-scale shapes for " + std::to_string(names.size()) + " expressions");
-  map::Map neutral_large;
-  if (split)
-    neutral_large = in_span(ex, "bake the neutral's large scale", work, [&] {
-      return bake_large_scale_of(out.large.neutral, t, neutral_atlas, options,
-                                 "the neutral's large scale");
-    });
+  // What is held is let go as soon as nothing later reads it: at 8192 a float map of 4 channels
+  // is 1 GB, and holding every bake, scale and detail of an expression at once did not fit 24 GB.
   const auto s0 = in_span(ex, "the neutral's scales", graph::HostSpan::Kind::stage, [&] {
+    const map::Map neutral_large =
+        split ? in_span(ex, "bake the neutral's large scale", work,
+                        [&] {
+                          return bake_large_scale_of(out.large.neutral, t, neutral_atlas, options,
+                                                     "the neutral's large scale");
+                        })
+              : map::Map();
     return build_scales(target, neutral.neutral.normal, &neutral.neutral.support, extract,
                         split ? &neutral_large : nullptr);
   });
+  neutral.neutral.normal = map::Map();  // the stretch reads the positions and support only
+  map::return_free_memory();
   for (std::size_t i = 0; i < names.size(); ++i) {
     const std::string what = "'" + names[i] + "'";
-    const mesh::BakedMaps b = in_span(ex, "bake " + what, work, [&] {
+    mesh::BakedMaps b = in_span(ex, "bake " + what, work, [&] {
       return mesh::bake(mesh::correspond_like(expressions[i], neutral_atlas, what), t,
                         for_extraction, what);
     });
-    const map::Map large =
+    map::Map large =
         split ? in_span(ex, "bake the large scale of " + what, work,
                         [&] {
                           return bake_large_scale_of(out.large.expressions[i], t, neutral_atlas,
                                                      options, "the large scale of " + what);
                         })
               : map::Map();
-    // Held as logs in the files' precision as each is made: every expression's float details
-    // at once would be 1.4 GB each at 4096.
+    // Held as logs in the files' precision as each is made (extract_expression_logs, the values
+    // of extract_details' as_logs and in_precision): every expression's float details at once
+    // would be 1.4 GB each at 4096.
     out.details.push_back(in_span(ex, "extract " + what, graph::HostSpan::Kind::stage, [&] {
-      return in_precision(
-          as_logs(extract_one(target, s0, neutral.neutral, b, split ? &large : nullptr, t, extract,
-                              DetailKind::cancelled, out.large.record)),
-          extract.file_precision);
+      const map::Map stretch =
+          extract.follow_stretch ? neutral_detail_scale(neutral.neutral, b) : map::Map();
+      map::Map normal = std::move(b.normal), support = std::move(b.support);
+      b = mesh::BakedMaps();
+      DetailMaps d = extract_expression_logs(
+          target, s0, std::move(normal), std::move(support), std::move(large), extract,
+          extract.follow_stretch ? &stretch : nullptr, extract.file_precision);
+      mark_provenance(d, t, extract, DetailKind::cancelled, out.large.record);
+      return d;
     }));
     if (made) made(i, out.details.back(), out.large.record);
+    map::return_free_memory();  // this expression's bakes, scales and quaternions
   }
   return out;
 }

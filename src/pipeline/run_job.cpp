@@ -11,6 +11,7 @@
 #include "furrow/graph/host_span.hpp"
 #include "furrow/graph/task_graph.hpp"
 #include "furrow/map/exr_io.hpp"
+#include "furrow/map/free_memory.hpp"
 #include "furrow/map/image_io.hpp"
 #include "furrow/mesh/mesh_io.hpp"
 #include "furrow/mesh/smooth.hpp"
@@ -282,6 +283,7 @@ PreparedJob prepare_job(const ops::Target& target, const Job& job, const JobCall
     say(callbacks, std::to_string(names.size()) + " shape(s) transferred " +
                        (p.setup.shared_topology ? "by the shared topology" : "through the atlas") +
                        " in " + seconds(since(t1)));
+  map::return_free_memory();  // the setup's bakes and meshes, before the frames' maps
   return p;
 }
 

@@ -15,6 +15,7 @@
 #include "furrow/error.hpp"
 #include "furrow/graph/executor.hpp"
 #include "furrow/graph/host_span.hpp"
+#include "furrow/map/free_memory.hpp"
 #include "furrow/ops/gather.hpp"
 #include "furrow/ops/quaternion_log_ops.hpp"
 #include "furrow/pipeline/gather_views.hpp"
@@ -148,8 +149,8 @@ std::size_t TransferSetup::Binding::bytes() const {
 }
 
 TransferSetup::Binding make_binding(const TransferSetup& s, int size, int own, int padding,
-                                    double feather, bool regional,
-                                    const mesh::VertexFields* fields) {
+                                    double feather, bool regional, const mesh::VertexFields* fields,
+                                    const std::vector<int>& udim_tiles) {
   mesh::VertexFields computed;
   if (!fields) {
     computed = mesh::vertex_fields(s.target_atlas, *s.face_template, feather);
@@ -166,15 +167,21 @@ TransferSetup::Binding make_binding(const TransferSetup& s, int size, int own, i
     for (const auto& w : fields->region_weights)
       b.region_weights.push_back(mesh::gather_field(b.atlas, w));
   if (own > 0) {
+    std::vector<int> tiles{mesh::k_first_udim};
+    for (int tile : mesh::udim_tiles(s.target))
+      if (tile != mesh::k_first_udim &&
+          (udim_tiles.empty() ||
+           std::find(udim_tiles.begin(), udim_tiles.end(), tile) != udim_tiles.end()))
+        tiles.push_back(tile);
+    auto tables = mesh::bind_resample(s.target_atlas, tiles, own, size, size, 0);
     b.own = mesh::bind_own_uvs(s.target, own, padding, &s.skin);
-    b.own_from_atlas = mesh::bind_resample(s.target_atlas, own, size, size, 0);
+    b.own_from_atlas = std::move(tables[0]);
     b.own_support = mesh::coverage(b.own);
-    for (int tile : mesh::udim_tiles(s.target)) {
-      if (tile == mesh::k_first_udim) continue;
+    for (std::size_t i = 1; i < tiles.size(); ++i) {
       TransferSetup::Binding::OwnTile t;
-      t.tile = tile;
-      t.own = mesh::bind_own_uvs(s.target, own, padding, &s.skin, tile);
-      t.own_from_atlas = mesh::bind_resample(s.target_atlas, own, size, size, 0, tile);
+      t.tile = tiles[i];
+      t.own = mesh::bind_own_uvs(s.target, own, padding, &s.skin, tiles[i]);
+      t.own_from_atlas = std::move(tables[i]);
       t.own_support = mesh::coverage(t.own);
       b.other_tiles.push_back(std::move(t));
     }
@@ -194,13 +201,26 @@ std::shared_ptr<const TransferSetup::Binding> bound_target(graph::Executor& ex,
                                                            const mesh::VertexFields* fields) {
   std::lock_guard<std::mutex> lock(s.bindings->mutex);
   const bool regional = !o.region_weights.empty();
-  const auto key = std::make_tuple(size, has_own ? own : 0, o.padding, o.feather, regional);
+  // The UDIM tiles bound: 1001 and those asked for that the target has; none asked: all (the
+  // empty list).
+  std::vector<int> tiles;
+  if (has_own && !o.udim_tiles.empty()) {
+    tiles.push_back(mesh::k_first_udim);
+    for (int tile : mesh::udim_tiles(s.target))
+      if (tile != mesh::k_first_udim &&
+          std::find(o.udim_tiles.begin(), o.udim_tiles.end(), tile) != o.udim_tiles.end())
+        tiles.push_back(tile);
+  }
+  const auto key = std::make_tuple(size, has_own ? own : 0, o.padding, o.feather, regional, tiles);
   const auto it = s.bindings->by_key.find(key);
   if (it != s.bindings->by_key.end()) return it->second;
   // From the setup cache where an earlier process bound the target for these options.
+  std::string tile_names;
+  for (int tile : tiles) tile_names += "-" + std::to_string(tile);
   char name[160];
-  std::snprintf(name, sizeof name, "binding-%d-%d-%d-%.17g-%d.bin", size, has_own ? own : 0,
-                o.padding, o.feather, regional ? 1 : 0);
+  std::snprintf(name, sizeof name, "binding-%d-%d-%d-%.17g-%d%s.bin", size, has_own ? own : 0,
+                o.padding, o.feather, regional ? 1 : 0,
+                tile_names.empty() ? "" : ("-tiles" + tile_names).c_str());
   const std::string file =
       s.binding_folder.empty() ? "" : (std::filesystem::path(s.binding_folder) / name).string();
   if (!file.empty()) {
@@ -213,7 +233,8 @@ std::shared_ptr<const TransferSetup::Binding> bound_target(graph::Executor& ex,
   }
   const graph::HostSpan span(ex, "bind the target", graph::HostSpan::Kind::work);
   auto b = std::make_shared<TransferSetup::Binding>(
-      make_binding(s, size, has_own ? own : 0, o.padding, o.feather, regional, fields));
+      make_binding(s, size, has_own ? own : 0, o.padding, o.feather, regional, fields, tiles));
+  map::return_free_memory();  // the rasterizations' per-texel scratch (2 GB at 8192)
   s.bindings->by_key.emplace(key, b);
   // A cache: a binding that cannot be written is made again by the next process.
   if (!file.empty()) detail::write_binding_file(file, *b);

@@ -101,6 +101,12 @@ class TaskGraph {
   struct Group {
     std::string name;
     std::size_t bytes = 0;  // device memory the group's tasks need at most, together
+    // Called once every task of the group has run, before its buffers go back to the pool:
+    // whoever holds references to them (ops::TileChain's slots) lets go of them there. Else
+    // the pool, once it drops a buffer to make room or past its idle cap, does not free it (the
+    // graph still holds it), and a frame at 8192 held 12 GB of device buffers under a budget
+    // of 1.5 GB.
+    std::function<void()> on_done;
   };
 
   TaskGraph();
@@ -109,6 +115,8 @@ class TaskGraph {
   // More device bytes for a group whose tasks are added one op at a time (ops::TileChain):
   // the executor reads the total when the graph runs.
   void add_bytes(GroupId group, std::size_t device_bytes);
+  // Group::on_done of `group`.
+  void on_done(GroupId group, std::function<void()> fn);
   Task device(std::string name, GroupId group, DeviceFn fn);
   Task host(std::string name, HostFn fn, GroupId group = {});
   void edge(std::size_t from, std::size_t to);

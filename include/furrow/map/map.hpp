@@ -41,6 +41,9 @@ struct MapMemory {
 
 namespace detail {
 void count_map_bytes(std::ptrdiff_t delta);
+// Before a map's storage is allocated: the allocator's free pages handed back where a
+// map::FreeMemoryBeforeMaps asks for it and they have grown large (map/free_memory.hpp).
+void make_room_for(std::size_t bytes);
 template <class T>
 struct CountingAllocator {
   using value_type = T;
@@ -48,6 +51,7 @@ struct CountingAllocator {
   template <class U>
   CountingAllocator(const CountingAllocator<U>&) {}
   T* allocate(std::size_t n) {
+    make_room_for(n * sizeof(T));
     T* p = std::allocator<T>().allocate(n);
     count_map_bytes(std::ptrdiff_t(n * sizeof(T)));
     return p;

@@ -68,6 +68,9 @@ struct ResampleTable {
 };
 ResampleTable bind_resample(const Correspondence& c, int size, int atlas_width, int atlas_height,
                             int padding, int tile = k_first_udim);
+// The tables of several UDIM tiles, in the order given: the same tables, the atlas drawn once.
+std::vector<ResampleTable> bind_resample(const Correspondence& c, const std::vector<int>& tiles,
+                                         int size, int atlas_width, int atlas_height, int padding);
 // The atlas map (atlas_width x atlas_height, any channels) in the own UVs (size x size).
 map::Map resample(const ResampleTable& t, const map::Map& atlas_map);
 

@@ -104,4 +104,16 @@ DetailMaps extract_expression(const ops::Target& target, const ScaleStack& neutr
                               const ScaleStack& expression, const ExtractOptions& options,
                               const map::Map* stretch = nullptr);
 
+// in_precision(as_logs(extract_expression(target, neutral, build_scales(target, normals,
+// &support, options, large_scale), options, stretch)), precision): the same values, made one
+// scale at a time. The face's maps are taken and let go once read; each of its scales is made
+// when first read and let go when no later scale reads it, and each scale's quaternions as soon
+// as its logs are made: at 8192 (1 GB a float map) the extraction holds two of the face's scales
+// and three quaternion maps at most, not every scale's raw, neutral and cancelled maps at once.
+// `support`, `large_scale`: empty for none.
+DetailMaps extract_expression_logs(const ops::Target& target, const ScaleStack& neutral,
+                                   map::Map normals, map::Map support, map::Map large_scale,
+                                   const ExtractOptions& options, const map::Map* stretch,
+                                   map::Precision precision);
+
 }  // namespace furrow::pipeline

@@ -64,7 +64,10 @@ struct TransferSetup {
   };
   struct BindingCache {
     std::mutex mutex;
-    std::map<std::tuple<int, int, int, double, bool>, std::shared_ptr<const Binding>> by_key;
+    // size, own size, padding, feather, regional, and the UDIM tiles bound (empty: all)
+    std::map<std::tuple<int, int, int, double, bool, std::vector<int>>,
+             std::shared_ptr<const Binding>>
+        by_key;
   };
   std::shared_ptr<BindingCache> bindings = std::make_shared<BindingCache>();
   // Where bindings are kept across processes (the setup cache's, pipeline/setup_cache.hpp): a
@@ -198,10 +201,14 @@ std::vector<mesh::Vec3> frame_positions(const TransferSetup& setup,
 // The binding of the setup's target for an atlas of size x size and own-UV maps of own x own
 // (0: none), made anew (transfer_frame makes it through this once per setup and options, and
 // keeps it in TransferSetup::bindings). `fields`: the target's mesh::vertex_fields for this
-// feather where the caller has them, else made here.
+// feather where the caller has them, else made here. `udim_tiles`: the UDIM tiles whose own-UV
+// tables are made besides 1001's (made always), as TransferOptions::udim_tiles asks; empty:
+// every tile of the target. A tile's tables at 8192 are about 2 GB, so a take that writes the
+// face's tile alone binds that one.
 TransferSetup::Binding make_binding(const TransferSetup& setup, int size, int own, int padding,
                                     double feather, bool regional,
-                                    const mesh::VertexFields* fields = nullptr);
+                                    const mesh::VertexFields* fields = nullptr,
+                                    const std::vector<int>& udim_tiles = {});
 
 // `weights`: one per expression (additive, docs/method.md 5).
 // `capture`: the large-scale shape of a capture frame instead of the blend of the transferred
