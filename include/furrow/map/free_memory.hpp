@@ -24,7 +24,7 @@ bool return_free_memory_if_much();
 
 // While one is alive (pipeline::bake_and_extract holds one), each whole map (32 MB or more) is
 // allocated after return_free_memory_if_much(): the 8192 setup of the README then peaked at
-// 15 GB, against 20 GB with the purges at its phases' ends alone.
+// 15 to 16.4 GB, against 20.2 GB with the purges at its phases' ends alone.
 class FreeMemoryBeforeMaps {
  public:
   FreeMemoryBeforeMaps();
