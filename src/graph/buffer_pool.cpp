@@ -54,7 +54,6 @@ void BufferPool::release(const cl::Buffer& buffer, std::size_t bytes) {
     auto oldest = m_free.begin();
     for (auto it = m_free.begin(); it != m_free.end(); ++it)
       if (it->second.released < oldest->second.released) oldest = it;
-    if (oldest->second.released == m_releases) break;
     drop(oldest);
   }
 }

@@ -148,6 +148,15 @@ std::size_t TransferSetup::Binding::bytes() const {
   return atlas.bytes() + own.bytes() + own_from_atlas.bytes() + maps;
 }
 
+namespace {
+
+// Whether UDIM tile `tile` is among `asked` (TransferOptions::udim_tiles; empty: every tile).
+bool tile_asked(const std::vector<int>& asked, int tile) {
+  return asked.empty() || std::find(asked.begin(), asked.end(), tile) != asked.end();
+}
+
+}  // namespace
+
 TransferSetup::Binding make_binding(const TransferSetup& s, int size, int own, int padding,
                                     double feather, bool regional, const mesh::VertexFields* fields,
                                     const std::vector<int>& udim_tiles) {
@@ -169,10 +178,7 @@ TransferSetup::Binding make_binding(const TransferSetup& s, int size, int own, i
   if (own > 0) {
     std::vector<int> tiles{mesh::k_first_udim};
     for (int tile : mesh::udim_tiles(s.target))
-      if (tile != mesh::k_first_udim &&
-          (udim_tiles.empty() ||
-           std::find(udim_tiles.begin(), udim_tiles.end(), tile) != udim_tiles.end()))
-        tiles.push_back(tile);
+      if (tile != mesh::k_first_udim && tile_asked(udim_tiles, tile)) tiles.push_back(tile);
     auto tables = mesh::bind_resample(s.target_atlas, tiles, own, size, size, 0);
     b.own = mesh::bind_own_uvs(s.target, own, padding, &s.skin);
     b.own_from_atlas = std::move(tables[0]);
@@ -207,9 +213,7 @@ std::shared_ptr<const TransferSetup::Binding> bound_target(graph::Executor& ex,
   if (has_own && !o.udim_tiles.empty()) {
     tiles.push_back(mesh::k_first_udim);
     for (int tile : mesh::udim_tiles(s.target))
-      if (tile != mesh::k_first_udim &&
-          std::find(o.udim_tiles.begin(), o.udim_tiles.end(), tile) != o.udim_tiles.end())
-        tiles.push_back(tile);
+      if (tile != mesh::k_first_udim && tile_asked(o.udim_tiles, tile)) tiles.push_back(tile);
   }
   const auto key = std::make_tuple(size, has_own ? own : 0, o.padding, o.feather, regional, tiles);
   const auto it = s.bindings->by_key.find(key);
@@ -497,10 +501,7 @@ TransferResult transfer_frame(const ops::Target& target, const TransferSetup& s,
     map::Map* normal;
     map::Map* large;
   };
-  const auto asked = [&](int tile) {
-    return o.udim_tiles.empty() ||
-           std::find(o.udim_tiles.begin(), o.udim_tiles.end(), tile) != o.udim_tiles.end();
-  };
+  const auto asked = [&](int tile) { return tile_asked(o.udim_tiles, tile); };
   const bool on_device = !o.host_gathers;
   if (has_own) {
     const std::vector<int> tiles = mesh::udim_tiles(s.target);
