@@ -46,7 +46,8 @@ __kernel void gather_normals(__global const uint* texel, __global const uint* co
 }
 
 // One round of a padding plan: padded texels first .. first + n, each the mean of its sources
-// over the first P of C channels (renorm: a normal map, whose sum is normalized instead).
+// over the first P of C channels (renorm: a normal map, whose first three channels' sum is
+// normalized instead; a fourth still takes the mean).
 __kernel void pad_round(__global const uint* texel, __global const uint* begin,
                         __global const uint* source, __global float* m, const int first,
                         const int n, const int C, const int P, const int renorm) {
@@ -59,13 +60,14 @@ __kernel void pad_round(__global const uint* texel, __global const uint* begin,
     __global const float* from = m + (size_t)source[s] * (size_t)C;
     for (int c = 0; c < P; ++c) sum[c] += REAL(from[c]);
   }
-  real scale = R1 / (real)(e - b);
+  const real mean = R1 / (real)(e - b);
+  real scale = mean;
   if (renorm) {
     const real s2 = sum[0] * sum[0] + sum[1] * sum[1] + sum[2] * sum[2];
     scale = s2 > R0 ? R1 / sqrt(s2) : R0;
   }
   __global float* to = m + (size_t)texel[k] * (size_t)C;
-  for (int c = 0; c < P; ++c) to[c] = (float)(sum[c] * scale);
+  for (int c = 0; c < P; ++c) to[c] = (float)(sum[c] * (c < 3 ? scale : mean));
 }
 
 // Own texel k: the bilinear sample of the atlas map at its four taps ((x0, y0), (x1, y0),

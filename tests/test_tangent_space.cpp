@@ -5,7 +5,9 @@
 #include "furrow/error.hpp"
 #include "furrow/mesh/mikktspace.hpp"
 #include "furrow/mesh/tangent_space_map.hpp"
+#include "furrow/mesh/texel_binding.hpp"
 #include "mesh_fixtures.hpp"
+#include "test_support.hpp"
 
 using namespace furrow;
 using mesh::operator-;
@@ -181,4 +183,59 @@ TEST_CASE("tangent-space maps: a mesh's own vertex normals encode as straight up
       worst = std::max(worst, 1.0 - double(ts.get(x, y, 2)));
     });
   CHECK(worst < 1e-6);
+}
+
+TEST_CASE("tangent-space maps: the padded gutter is unit normals, the covered texels untouched") {
+  // Renderers filter (mip-map, bilinear) across a chart's edge into its gutter: a gutter texel
+  // shorter than unit darkens the edge. The object-space normals alternate their tilt from texel
+  // to texel, so that a plain mean of a gutter texel's sources is well short of unit.
+  mesh::Vec3 centre;
+  mesh::Mesh m = test::sphere_cap(8, 2.0, centre);
+  give_vertex_normals(m);
+  for (auto& uv : m.uvs) uv = {0.2 + 0.6 * uv[0], 0.2 + 0.6 * uv[1]};  // a chart with a gutter
+  const auto tangents = mesh::mikktspace_tangents(m);
+  const int size = 64, padding = 3;
+  map::Map object(size, size, 3);
+  for (int y = 0; y < size; ++y)
+    for (int x = 0; x < size; ++x) {
+      const double s = (x + y) % 2 ? 0.8 : -0.8;
+      const mesh::Vec3 n = mesh::normalized({s, -s, 1.0});
+      for (int c = 0; c < 3; ++c) object.set(x, y, c, float(n[std::size_t(c)]));
+    }
+  const auto bare = mesh::tangent_space_map(m, tangents, object, mesh::GreenAxis::y_up, 0, "cap");
+  const auto padded =
+      mesh::tangent_space_map(m, tangents, object, mesh::GreenAxis::y_up, padding, "cap");
+  const auto bound = mesh::tangent_space_map(m, tangents, object, mesh::GreenAxis::y_up,
+                                             mesh::bind_own_uvs(m, size, padding), "cap");
+  int gutter = 0, covered = 0;
+  double worst = 0, plain_shortest = 1;
+  for (int y = 0; y < size; ++y)
+    for (int x = 0; x < size; ++x) {
+      const mesh::Vec3 v{padded.get(x, y, 0), padded.get(x, y, 1), padded.get(x, y, 2)};
+      if (bare.get(x, y, 3) > 0) {  // covered: the padding leaves it as it was
+        ++covered;
+        for (int c = 0; c < 4; ++c) CHECK(padded.get(x, y, c) == bare.get(x, y, c));
+        continue;
+      }
+      if (padded.get(x, y, 3) == 0) continue;  // beyond the padding
+      ++gutter;
+      CHECK(padded.get(x, y, 3) == 1.0f);  // coverage: the sources' mean
+      worst = std::max(worst, std::abs(mesh::length(v) - 1));
+      // What the plain mean of its covered neighbours would be, for the first round.
+      mesh::Vec3 sum{0, 0, 0};
+      int n = 0;
+      for (int dy = -1; dy <= 1; ++dy)
+        for (int dx = -1; dx <= 1; ++dx) {
+          const int xx = x + dx, yy = y + dy;
+          if (xx < 0 || yy < 0 || xx >= size || yy >= size || bare.get(xx, yy, 3) == 0) continue;
+          for (int c = 0; c < 3; ++c) sum[std::size_t(c)] += bare.get(xx, yy, c);
+          ++n;
+        }
+      if (n > 1) plain_shortest = std::min(plain_shortest, mesh::length(sum) / n);
+    }
+  CHECK(covered > 1000);
+  CHECK(gutter > 100);
+  CHECK(worst < 1e-6);
+  CHECK(plain_shortest < 0.9);  // what an unnormalized mean would have written
+  CHECK(test::max_abs_diff(bound, padded) < 1e-5);
 }

@@ -127,7 +127,7 @@ map::Map tangent_space_map(const Mesh& m, const std::vector<Tangent>& tangents,
       });
     }
   });
-  raster::pad({&out}, covered, size, padding, nullptr);
+  raster::pad({&out}, covered, size, padding, &out);
   return out;
 }
 
@@ -158,7 +158,7 @@ map::Map tangent_space_map(const Mesh& m, const std::vector<Tangent>& tangents,
       out.set(4 * i + 3, 1.0f);
     }
   });
-  raster::apply_padding(binding.pad, out, false);
+  raster::apply_padding(binding.pad, out, true);
   return out;
 }
 

@@ -113,7 +113,9 @@ inline PadPlan plan_padding(std::vector<std::uint8_t> covered, int size, int rou
 }
 
 // A padding plan on one map: each padded texel takes its sources' mean (`renorm`: a normal map,
-// whose sums are normalized instead).
+// whose first three channels' sum is normalized instead, so that a gutter texel is a unit
+// normal as a renderer's filtering expects; the channels after them, such as an alpha, still
+// take the mean).
 inline void apply_padding(const PadPlan& plan, map::Map& m, bool renorm) {
   const int channels = m.channels();
   std::vector<double> sum(static_cast<std::size_t>(channels));
@@ -123,7 +125,8 @@ inline void apply_padding(const PadPlan& plan, map::Map& m, bool renorm) {
     for (std::uint32_t s = b; s < e; ++s)
       for (int c = 0; c < channels; ++c)
         sum[std::size_t(c)] += m.get(std::size_t(plan.source[s]) * channels + std::size_t(c));
-    double scale = 1.0 / double(e - b);
+    const double mean = 1.0 / double(e - b);
+    double scale = mean;
     if (renorm) {
       double s2 = 0;
       for (int c = 0; c < 3; ++c) s2 += sum[std::size_t(c)] * sum[std::size_t(c)];
@@ -131,7 +134,7 @@ inline void apply_padding(const PadPlan& plan, map::Map& m, bool renorm) {
     }
     for (int c = 0; c < channels; ++c)
       m.set(std::size_t(plan.texel[k]) * channels + std::size_t(c),
-            float(sum[std::size_t(c)] * scale));
+            float(sum[std::size_t(c)] * (c < 3 ? scale : mean)));
   }
 }
 

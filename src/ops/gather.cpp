@@ -304,7 +304,7 @@ map::Map tangent_space_map(const Target& target, const GatherView& t,
     set_args(k, texel, triangle, weight, tg, cn, un, object, cl_int(object_normals.channels()),
              ts.buffer, cl_int(t.texel->size()), cl_int(y_down ? 1 : 0));
     launch(c, k, t.texel->size(), after);
-    pad(c, t.pad, ts, 4, 4, false, in_place, after);
+    pad(c, t.pad, ts, 4, 4, true, in_place, after);
     return finish(c, ts, after);
   });
   return out;

@@ -21,7 +21,8 @@ GreenAxis parse_green_axis(const std::string& text);  // "y+" / "y-" (any case);
 // its own UVs (furrow transfer's normal.exr). `mesh`: UVs and the per-corner normals the
 // renderer will shade with; `tangents`: mikktspace_tangents(mesh). Returns 4 channels: the
 // tangent-space normal (x y z, z out of the surface) and coverage; texels no triangle covers
-// are (0, 0, 1) after `padding` texels grown outward. `on_top`: triangles drawn last, where
+// are (0, 0, 1) after `padding` texels grown outward (a grown texel: its covered neighbours'
+// normalized mean, unit as the covered ones are). `on_top`: triangles drawn last, where
 // pieces share UV space (BakeOptions::on_top). `tile`: the UDIM tile the maps are of.
 map::Map tangent_space_map(const Mesh& mesh, const std::vector<Tangent>& tangents,
                            const map::Map& object_normals, GreenAxis green, int padding,
