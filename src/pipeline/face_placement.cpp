@@ -97,7 +97,23 @@ mesh::Correspondence place_in_atlas(const mesh::Mesh& face, const std::string& m
   co.keep_radius = placement.keep_radius;
   co.force = placement.force;
   co.cut_closed_openings = !placement.keep_closed_openings;
-  auto c = correspond_from_landmarks(face, t, landmarks, landmarks_what, what, co);
+  auto c = [&] {
+    if (!placement.place)
+      return correspond_from_landmarks(face, t, landmarks, landmarks_what, what, co);
+    // Landmarks placed by fitting a reference can fail where the faces differ too much (another
+    // species, another topology of the mouth): say where the placed set is, to correct.
+    try {
+      return correspond_from_landmarks(face, t, landmarks, landmarks_what, what, co);
+    } catch (const InputError& e) {
+      throw InputError(std::string(e.what()) + "; these landmarks were placed by fitting " +
+                       placement.place->reference +
+                       (outputs.folder.empty()
+                            ? std::string(" (give a folder to have them written)")
+                            : " and written to " + file(".landmarks.json")) +
+                       ": correct them there (furrow landmarks, or by hand) and give them as the "
+                       "face's landmarks");
+    }
+  }();
   if (!outputs.folder.empty()) mesh::write_correspondence(file(".atlas.json"), c, t, mesh_path);
   for (const std::string& problem : c.report.problems)
     if (log) log("warning: " + what + ": kept though broken: " + problem);
