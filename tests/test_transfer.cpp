@@ -246,6 +246,31 @@ TEST_CASE("frames through the target's binding agree with corresponding and baki
   const auto b = pipeline::transfer_frame(target, setup, w, regional_anew);
   CHECK(max_normal_deg(a.normal_atlas, b.normal_atlas) < 1e-4);
   CHECK(max_normal_deg(a.normal_own, b.normal_own) < 1e-4);
+  // Details taken against the large scale (the coarsest scale carried by N_0, so that the
+  // frame does not blur for it) beside details that are not: the bound frame still agrees with
+  // the reference, alone and mixed.
+  {
+    auto against = details_of(target, c0, smile, t, 128);
+    against.attributes["furrow.large_scale"] = "smoothed";
+    const auto mixed = pipeline::prepare_transfer(
+        {&t,
+         &e0,
+         &c0,
+         {{"smile", std::move(against), "smile.exr", smile},
+          {"blink", details_of(target, c0, blink, t, 128), "blink.exr", blink}},
+         &id0,
+         &c1});
+    for (const auto& weights : {std::vector<float>{1.0f, 0.0f}, std::vector<float>{0.6f, 0.9f}}) {
+      CAPTURE(weights[1]);
+      const auto a = pipeline::transfer_frame(target, mixed, weights, bound);
+      const auto b = pipeline::transfer_frame(target, mixed, weights, anew);
+      CHECK(max_normal_deg(a.normal_atlas, b.normal_atlas) < 1e-4);
+      CHECK(max_normal_deg(a.normal_own, b.normal_own) < 1e-4);
+      // The large scale's carry differs from the blurred normals' where the details move.
+      const auto plain = pipeline::transfer_frame(target, setup, weights, bound);
+      CHECK(max_normal_deg(a.normal_atlas, plain.normal_atlas) > 1e-3);
+    }
+  }
   // Bound once, by the first frame, for every later one with the same sizes: one binding
   // without the region weights, one with them.
   CHECK(setup.bindings->by_key.size() == 2);

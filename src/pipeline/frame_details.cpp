@@ -55,9 +55,23 @@ map::Map frame_details(const ops::Target& target, const FrameDetails& in, const 
     const DetailMaps& d = *in.details[k];
     return in.frame_form && s < (d.sparse() ? d.sparse_frames.size() : d.frames.size());
   };
+  // The target's normals at scale s carry the details into its frame, except a coarsest scale
+  // taken against the large scale, which N_0 carries (docs/method.md 4.1): blurred only where
+  // some expression reads them, so that the largest blur and its halo are not made for
+  // nothing where every expression has a large scale.
+  const auto carried_by_n0 = [&](std::size_t k, std::size_t s) {
+    return in.to_large_scale[k] && s + 1 == scales;
+  };
+  std::vector<bool> needs_n_s(scales, false);
+  for (std::size_t s = 0; s < scales; ++s)
+    for (std::size_t k = 0; k < K; ++k)
+      if (has_frame(k, s) && !carried_by_n0(k, s)) needs_n_s[s] = true;
+  bool needs_n0_core = false;
+  for (std::size_t k = 0; k < K; ++k)
+    needs_n0_core = needs_n0_core || (has_frame(k, scales - 1) && carried_by_n0(k, scales - 1));
   int halo = 0;
-  if (in.frame_form)
-    for (float sigma : sigmas) halo = std::max(halo, ops::blur_halo(sigma, nu));
+  for (std::size_t s = 0; s < scales; ++s)
+    if (needs_n_s[s]) halo = std::max(halo, ops::blur_halo(sigmas[s], nu));
 
   map::Map result(W, H, 4, p);
   // One band's chain: rows [y0, y1) with the blurs' halo.
@@ -73,15 +87,17 @@ map::Map frame_details(const ops::Target& target, const FrameDetails& in, const 
       n0 = chain.tile(with_halo, 4);
       ops::supported_normals(chain, raw, n0);
       chain.release(raw);
-      n0_core = chain.tile(core, 4);
-      chain.copy(n0, core, n0_core);
+      if (needs_n0_core) {
+        n0_core = chain.tile(core, 4);
+        chain.copy(n0, core, n0_core);
+      }
     }
     ops::DeviceTile region_planes;
     if (!regions.empty()) region_planes = chain.upload_planes(regions, core, 1, W);
     const ops::DeviceTile per_scale = chain.tile(core, 4, int(scales));
     for (std::size_t s = 0; s < scales; ++s) {
       ops::DeviceTile n_s;
-      if (in.frame_form) {
+      if (needs_n_s[s]) {
         n_s = chain.tile(core, 4);
         ops::blur(chain, n0, n_s, sigmas[s], true);
       }
@@ -91,8 +107,7 @@ map::Map frame_details(const ops::Target& target, const FrameDetails& in, const 
         if (has_frame(k, s)) {
           const ops::DeviceTile f = upload_frame(chain, k, s, core);
           const ops::DeviceTile one = chain.tile(core, 3);
-          const bool large = in.to_large_scale[k] && s + 1 == scales;
-          ops::frame_carry_log(chain, l, f, large ? n0_core : n_s, one);
+          ops::frame_carry_log(chain, l, f, carried_by_n0(k, s) ? n0_core : n_s, one);
           chain.copy(one, core, carried, int(k));
           chain.release(one);
           chain.release(f);
@@ -107,7 +122,7 @@ map::Map frame_details(const ops::Target& target, const FrameDetails& in, const 
       chain.copy(q, core, per_scale, int(s));
       chain.release(q);
       chain.release(carried);
-      if (in.frame_form) chain.release(n_s);
+      if (needs_n_s[s]) chain.release(n_s);
     }
     const ops::DeviceTile Q = chain.tile(core, 4);
     ops::compose(chain, per_scale, Q);
