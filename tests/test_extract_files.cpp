@@ -110,6 +110,24 @@ TEST_CASE("an input that is no normal map is refused naming the file before any 
                        InputError);
 }
 
+TEST_CASE("a normal map stored as colour (0 to 1) is refused naming the file, not extracted") {
+  test::ScratchDir dir;
+  const map::Map neutral = wavy_normals(32, 200, 0.2f, 0.0f);
+  map::Map colour = wavy_normals(32, 200, 0.3f, 1.0f);
+  for (std::size_t i = 0; i < colour.value_count(); ++i) colour.set(i, 0.5f + 0.5f * colour.get(i));
+  map::write_exr(dir.file("neutral.exr"), neutral);
+  map::write_exr(dir.file("smile_colour.exr"), colour);
+  pipeline::ExtractFiles job;
+  job.neutral = dir.file("neutral.exr");
+  job.expressions = {{"smile", dir.file("smile_colour.exr")}};
+  job.out_dir = dir.path().string();
+  CHECK_THROWS_WITH_AS(pipeline::extract_files(runtime(), job, {}),
+                       doctest::Contains("smile_colour.exr': texel ("), InputError);
+  CHECK_THROWS_WITH_AS(pipeline::extract_files(runtime(), job, {}),
+                       doctest::Contains("expected unit normals"), InputError);
+  CHECK_FALSE(std::filesystem::exists(dir.file("detail_smile.exr")));
+}
+
 TEST_CASE("inputs of different sizes are refused naming both files") {
   test::ScratchDir dir;
   map::write_exr(dir.file("neutral.exr"), wavy_normals(32, 32, 0.1f, 0));

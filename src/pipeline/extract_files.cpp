@@ -12,6 +12,7 @@
 #include "furrow/map/exr_row_reader.hpp"
 #include "furrow/map/exr_tile_writer.hpp"
 #include "furrow/map/image_io.hpp"
+#include "furrow/map/normal_check.hpp"
 #include "furrow/map/tile_grid.hpp"
 #include "furrow/ops/blur.hpp"
 #include "furrow/ops/quaternion_ops.hpp"
@@ -66,11 +67,21 @@ void require_size(const RowSource& a, const RowSource& b) {
 }
 
 // Before any band is read: a file that is no normal map is named, not found inside a band.
-void require_normals(const RowSource& m) {
+// Its normals are checked for unit length on up to 64 rows spread over it (map/normal_check.hpp):
+// a picture or a colour-encoded normal map would give wrong details without a word.
+void require_normals(RowSource& m) {
   if (m.channels() < 3)
     throw InputError("pipeline::extract_files(): " + m.path() + " has " +
                      std::to_string(m.channels()) +
                      " channel(s); expected a normal map (3 or 4 channels: x y z)");
+  map::NormalCheck check;
+  const int step = std::max(1, m.height() / 64);
+  for (int y = step / 2; y < m.height(); y += step) check.add(m.rows(y, y + 1), y);
+  try {
+    check.require(m.path());
+  } catch (const InputError& e) {
+    throw InputError(std::string("pipeline::extract_files(): ") + e.what());
+  }
 }
 
 }  // namespace

@@ -9,6 +9,7 @@
 #include "furrow/graph/host_span.hpp"
 #include "furrow/map/exr_io.hpp"
 #include "furrow/map/image_io.hpp"
+#include "furrow/map/normal_check.hpp"
 #include "furrow/mesh/bake.hpp"
 #include "furrow/mesh/mesh_io.hpp"
 #include "furrow/pipeline/baked_maps_files.hpp"
@@ -96,6 +97,7 @@ int cmd_bake(const Args& args) {
     if (normal_map.channels() < 3)
       throw InputError("--normal-map '" + normal_map_path + "' has " +
                        std::to_string(normal_map.channels()) + " channel(s), expected 3 or 4");
+    map::require_unit_normals(normal_map, normal_map_path);
     bo.normal_map = &normal_map;
   }
   map::Map displacement;

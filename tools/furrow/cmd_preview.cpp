@@ -7,6 +7,7 @@
 #include "furrow/error.hpp"
 #include "furrow/map/exr_io.hpp"
 #include "furrow/map/image_io.hpp"
+#include "furrow/map/normal_check.hpp"
 #include "furrow/pipeline/detail_file.hpp"
 #include "furrow/pipeline/extract.hpp"
 #include "furrow/pipeline/preview.hpp"
@@ -57,6 +58,7 @@ int cmd_preview(const Args& args) {
   if (n.channels() < 3)
     throw InputError("'" + input + "' has " + std::to_string(n.channels()) +
                      " channel(s); expected a normal map (3 or 4) or a detail file");
+  map::require_unit_normals(n, input);  // a picture shaded as normals would pass for one
   map::write_png(output, pipeline::shade_normals(n), 8, map::Encoding::value);
   std::fprintf(stderr, "%s: %s shaded under a light from the upper left front\n", output.c_str(),
                input.c_str());
