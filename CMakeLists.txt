@@ -113,7 +113,7 @@ furrow_layer(map
           src/map/exr_io.cpp src/map/exr_row_reader.cpp src/map/exr_tile_writer.cpp
           src/map/image_io.cpp src/map/input_limits.cpp src/map/content_hash.cpp
           src/map/map_info.cpp src/map/sparse_map.cpp src/map/tile_grid.cpp src/map/free_memory.cpp
-          src/map/normal_check.cpp
+          src/map/content_check.cpp
   PRIVATE_DEPS OpenEXR::OpenEXR Imath::Imath PNG::PNG JPEG::JPEG OpenSSL::Crypto)
 
 furrow_layer(ops

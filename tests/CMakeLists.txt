@@ -11,7 +11,7 @@ add_executable(furrow_tests
   test_exr_io.cpp
   test_image_io.cpp
   test_map_info.cpp
-  test_normal_check.cpp
+  test_content_check.cpp
   test_cl_error.cpp
   test_device.cpp
   test_program_cache.cpp

@@ -83,6 +83,13 @@ namespace {
 
 // The correspondence and its check's findings (in report.problems); with `pockets`, the
 // openings the mesh closes are cut away first.
+// Said where a face that fails is wound inward: landmarks placed by fitting a reference and the
+// tracing of the lips fare worse on it (ICP-placed landmarks on the Lee Perry-Smith head with
+// its faces reversed: 63 patches folded; the same landmarks: the lips broken; as wound: whole).
+const char* const k_inward_hint =
+    "; note that this face's triangles are wound inward (clockwise seen from outside, its "
+    "normals pointing into the head): reverse their winding and try again";
+
 Correspondence correspond_traced(const Mesh& face, const FaceTemplate& t,
                                  const std::vector<SurfacePoint>& given, const std::string& what,
                                  const CorrespondOptions& options, bool pockets) {
@@ -213,7 +220,8 @@ Correspondence correspond_traced(const Mesh& face, const FaceTemplate& t,
     throw InputError("mesh::correspond(): " + what + ": " + std::to_string(folds) +
                      " template patch(es) lie folded over on this face, e.g. " + folded +
                      "; the landmarks around them are out of order or misplaced (fix them in the "
-                     "landmark file)");
+                     "landmark file)" +
+                     (c.report.flipped_orientation ? k_inward_hint : ""));
 
   // 3. Cut along the template's edges; patches by where each piece lies.
   Overlay o = overlay_template(disk, t, corner, what);
@@ -438,7 +446,8 @@ Correspondence correspond(const Mesh& face, const FaceTemplate& t,
     throw InputError("mesh::correspond(): " + what + ": the correspondence is broken (" +
                      std::to_string(problems.size()) + " finding(s)):" + list +
                      "\nfix the landmarks (furrow landmarks, or by hand in the landmark file; "
-                     "docs/templates.md) or keep the result anyway (furrow correspond --force)");
+                     "docs/templates.md) or keep the result anyway (furrow correspond --force)" +
+                     (c.report.flipped_orientation ? k_inward_hint : ""));
   }
   return c;
 }

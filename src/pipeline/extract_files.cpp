@@ -12,7 +12,7 @@
 #include "furrow/map/exr_row_reader.hpp"
 #include "furrow/map/exr_tile_writer.hpp"
 #include "furrow/map/image_io.hpp"
-#include "furrow/map/normal_check.hpp"
+#include "furrow/map/content_check.hpp"
 #include "furrow/map/tile_grid.hpp"
 #include "furrow/ops/blur.hpp"
 #include "furrow/ops/quaternion_ops.hpp"
@@ -67,7 +67,7 @@ void require_size(const RowSource& a, const RowSource& b) {
 }
 
 // Before any band is read: a file that is no normal map is named, not found inside a band.
-// Its normals are checked for unit length on up to 64 rows spread over it (map/normal_check.hpp):
+// Its normals are checked for unit length on up to 64 rows spread over it (map/content_check.hpp):
 // a picture or a colour-encoded normal map would give wrong details without a word.
 void require_normals(RowSource& m) {
   if (m.channels() < 3)

@@ -7,9 +7,9 @@
 #include "command.hpp"
 #include "furrow/error.hpp"
 #include "furrow/graph/host_span.hpp"
+#include "furrow/map/content_check.hpp"
 #include "furrow/map/exr_io.hpp"
 #include "furrow/map/image_io.hpp"
-#include "furrow/map/normal_check.hpp"
 #include "furrow/mesh/bake.hpp"
 #include "furrow/mesh/mesh_io.hpp"
 #include "furrow/pipeline/baked_maps_files.hpp"
@@ -103,6 +103,7 @@ int cmd_bake(const Args& args) {
   map::Map displacement;
   if (!displacement_path.empty()) {
     displacement = map::read_image(displacement_path);
+    map::require_height_map(displacement, displacement_path);
     bo.displacement = &displacement;
   }
   const auto baking = std::chrono::steady_clock::now();

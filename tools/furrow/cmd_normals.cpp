@@ -1,4 +1,5 @@
 #include "command.hpp"
+#include "furrow/map/content_check.hpp"
 #include "furrow/map/exr_io.hpp"
 #include "furrow/map/image_io.hpp"
 #include "furrow/ops/height_to_normals.hpp"
@@ -25,6 +26,7 @@ int cmd_normals(const Args& args) {
                   "furrow normals displacement.jpg -o normals.exr --strength 8"))
     return 0;
   const map::Map height = map::read_image(in);
+  map::require_height_map(height, in);
   map::ExrWriteOptions w;
   w.precision = map::parse_precision(storage);
   w.attributes = {{"furrow.version", FURROW_VERSION},

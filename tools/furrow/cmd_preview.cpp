@@ -7,7 +7,7 @@
 #include "furrow/error.hpp"
 #include "furrow/map/exr_io.hpp"
 #include "furrow/map/image_io.hpp"
-#include "furrow/map/normal_check.hpp"
+#include "furrow/map/content_check.hpp"
 #include "furrow/pipeline/detail_file.hpp"
 #include "furrow/pipeline/extract.hpp"
 #include "furrow/pipeline/preview.hpp"

@@ -1,3 +1,5 @@
+// What a map a user gives must hold to be what it is given as: normals or heights.
+//
 // Whether a map a user gives as normals holds unit normals: a colour picture, a height map, or
 // a normal map stored as colour (0 to 1, to be decoded as 2c - 1) read as normals gives wrong
 // details and frames with nothing to say so. Texels that are zero (no surface, the background
@@ -32,5 +34,12 @@ struct NormalCheck {
 
 // The whole map's check (add over all rows, then require).
 void require_unit_normals(const Map& m, const std::string& file);
+
+// A height (displacement) map is one channel, or grey where it has colour channels: a map
+// whose first three channels differ (by more than 0.05, beyond a grey file's noise) at more
+// than 5% of its texels
+// is a normal map or a picture, whose channel 0 read as heights gives wrong normals. Throws
+// InputError naming `file` and its first such texel.
+void require_height_map(const Map& m, const std::string& file);
 
 }  // namespace furrow::map

@@ -3,7 +3,7 @@
 #include <cmath>
 
 #include "furrow/error.hpp"
-#include "furrow/map/normal_check.hpp"
+#include "furrow/map/content_check.hpp"
 
 using namespace furrow;
 
@@ -72,4 +72,19 @@ TEST_CASE("a few texels off unit pass, a colour-encoded map, a picture or nothin
   // Nothing at all.
   CHECK_THROWS_WITH_AS(map::require_unit_normals(map::Map(16, 16, 3), "black.exr"),
                        doctest::Contains("every texel is zero"), InputError);
+}
+
+TEST_CASE("a height map is one channel or grey, a normal map given as heights is refused") {
+  map::Map one(16, 16, 1);
+  for (std::size_t i = 0; i < one.value_count(); ++i) one.set(i, float(i % 7) / 7.0f);
+  CHECK_NOTHROW(map::require_height_map(one, "height.exr"));
+  // Grey in three channels, as an 8-bit PNG of a displacement stores it.
+  map::Map grey(16, 16, 3);
+  for (std::size_t i = 0; i < grey.texel_count(); ++i)
+    for (std::size_t k = 0; k < 3; ++k) grey.set(3 * i + k, float(i % 11) / 11.0f);
+  CHECK_NOTHROW(map::require_height_map(grey, "grey.png"));
+  CHECK_THROWS_WITH_AS(map::require_height_map(tilted(40, 0), "normal.exr"),
+                       doctest::Contains("'normal.exr': texel ("), InputError);
+  CHECK_THROWS_WITH_AS(map::require_height_map(tilted(40, 0), "normal.exr"),
+                       doctest::Contains("expected a displacement map"), InputError);
 }

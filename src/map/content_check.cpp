@@ -1,4 +1,4 @@
-#include "furrow/map/normal_check.hpp"
+#include "furrow/map/content_check.hpp"
 
 #include <cmath>
 #include <cstdio>
@@ -54,6 +54,28 @@ void require_unit_normals(const Map& m, const std::string& file) {
   NormalCheck check;
   check.add(m, 0);
   check.require(file);
+}
+
+void require_height_map(const Map& m, const std::string& file) {
+  if (m.channels() < 3) return;
+  const std::size_t c = std::size_t(m.channels()), n = m.texel_count();
+  constexpr double k_apart = 0.05;  // beyond a grey file's noise of a few 8-bit steps
+  std::size_t coloured = 0, first = n;
+  for (std::size_t i = 0; i < n; ++i) {
+    const double r = m.get(i * c), g = m.get(i * c + 1), b = m.get(i * c + 2);
+    if (std::abs(r - g) <= k_apart && std::abs(r - b) <= k_apart) continue;
+    if (coloured++ == 0) first = i;
+  }
+  if (double(coloured) <= 0.05 * double(n)) return;
+  const std::size_t x = first % std::size_t(m.width()), y = first / std::size_t(m.width());
+  char text[512];
+  std::snprintf(text, sizeof text,
+                "'%s': texel (%zu, %zu) is (%g, %g, %g), and %.1f%% of its texels have channels "
+                "that differ; expected a displacement map: one channel, or grey (a normal map "
+                "or a picture is not one)",
+                file.c_str(), x, y, double(m.get(first * c)), double(m.get(first * c + 1)),
+                double(m.get(first * c + 2)), 100.0 * double(coloured) / double(n));
+  throw InputError(text);
 }
 
 }  // namespace furrow::map
