@@ -423,6 +423,40 @@ TEST_CASE("a take's files are the same bytes for any frames in flight, a cancell
   CHECK(left.at("normal.1001.0002.exr") == folder_bytes(dir.file("k1")).at("normal.1001.0002.exr"));
 }
 
+TEST_CASE("a take onto a target without UVs writes its normal maps in the atlas layout") {
+  // A take that wrote only meshes for such a target had lost its maps without a word.
+  auto faces = smile_onto_identity();
+  if (!faces) return;
+  faces->id0.uvs.clear();
+  faces->id0.triangle_uvs.clear();
+  faces->c1 = mesh::correspond_like(faces->id0, faces->ict->atlas, "identity000 without UVs");
+  const ops::Target target(test::cpu_runtime());
+  const auto setup = faces->setup(target, 64);
+  const test::ScratchDir dir;
+  pipeline::RenderOptions ro;
+  ro.transfer.own_size = 64;
+  ro.out_dir = dir.file("take");
+  std::vector<std::string> said;
+  pipeline::render_sequence(target, setup, smile_take(2, 0.5f), ro,
+                            {{}, {}, [&](const std::string& line) { said.push_back(line); }});
+  const auto files = folder_bytes(ro.out_dir);
+  CHECK(files.count("normal_atlas.0001.exr") == 1);
+  CHECK(files.count("normal_atlas.0002.exr") == 1);
+  CHECK(files.count("mesh.0002.obj") == 1);
+  CHECK(std::none_of(files.begin(), files.end(),
+                     [](const auto& f) { return f.first.rfind("normal.", 0) == 0; }));
+  CHECK(std::any_of(said.begin(), said.end(), [](const std::string& l) {
+    return l.find("the target has no UVs") != std::string::npos;
+  }));
+  // The frame's atlas map, as transfer_frame makes it, to the half file's rounding.
+  const auto r = pipeline::transfer_frame(target, setup, {1.0f}, ro.transfer);
+  const map::Map written = map::read_exr(dir.file("take/normal_atlas.0002.exr"));
+  CHECK(written.width() == r.normal_atlas.width());
+  CHECK(test::max_abs_diff(
+            written,
+            r.normal_atlas.converted(map::Precision::f16).converted(map::Precision::f32)) == 0.0);
+}
+
 TEST_CASE("tangent-space maps against the bind pose's tangents decode to the frame's normals") {
   const auto faces = smile_onto_identity();
   if (!faces) return;

@@ -161,6 +161,9 @@ PreparedFrame prepare_frame(const mesh::Mesh& target, TransferResult& r,
           step("to the files' precision", [&] { return at_file_precision(pt.tangent_space, o); });
     f.tiles.push_back(std::move(pt));
   }
+  if (!target.has_uvs() && !r.normal_atlas.empty())
+    f.atlas_normal =
+        step("to the files' precision", [&] { return at_file_precision(r.normal_atlas, o); });
   f.mesh = std::move(mesh);
   return f;
 }
@@ -226,6 +229,20 @@ std::vector<std::string> write_prepared_frame(const std::string& dir, int frame,
                        }});
     }
   }
+  if (!f.atlas_normal.empty()) {
+    auto wa = w;
+    wa.attributes["furrow.space"] = "object space, furrow's atlas layout (the target has no UVs)";
+    written.push_back(name("normal_atlas", "exr"));
+    steps.push_back({"write normal_atlas.exr",
+                     [&, wa, path = written.back()] { map::write_exr(path, f.atlas_normal, wa); }});
+    if (o.previews) {
+      written.push_back(name("shaded_atlas", "png"));
+      steps.push_back({"write shaded_atlas.png", [&, path = written.back()] {
+                         map::write_png(path, shade_normals(f.atlas_normal), 8,
+                                        map::Encoding::value);
+                       }});
+    }
+  }
   written.push_back(name("mesh", "obj"));
   steps.push_back({"write mesh.obj", [&, path = written.back()] {
                      mesh::write_obj(path, f.mesh, "furrow: the deformed target");
@@ -260,6 +277,7 @@ std::vector<std::string> write_frame(const std::string& dir, int frame, const me
   own.udim = r.udim;
   own.first_tile = r.first_tile;
   own.binding = r.binding;
+  if (!target.has_uvs()) own.normal_atlas = r.normal_atlas;
   const PreparedFrame f = prepare_frame(target, own, o, skin);
   return write_prepared_frame(dir, frame, f, o);
 }

@@ -117,6 +117,10 @@ RenderSummary render_sequence(const ops::Target& target, const TransferSetup& se
     output.bind_pose_tangents = std::make_shared<const std::vector<mesh::Tangent>>(
         graph::in_span(target.executor(), "the bind pose's tangents", graph::HostSpan::Kind::work,
                        [&] { return bind_pose_tangents(setup.target); }));
+  if (!todo.empty() && !setup.target.has_uvs())
+    say("the target has no UVs: each frame's normal map is written in furrow's atlas layout "
+        "(normal_atlas.NNNN.exr, object space; the target's atlas mesh, furrow correspond's OBJ, "
+        "is laid out in it), with no tangent-space map");
   const auto start = std::chrono::steady_clock::now();
   if (callbacks.progress) callbacks.progress(0, todo.size(), "");
 
@@ -180,8 +184,9 @@ RenderSummary render_sequence(const ops::Target& target, const TransferSetup& se
       if (!rm.empty()) to.region_weights = rm;
       auto r = transfer_frame(target, setup, s.weights[i], to, capture_of(i));
       // The writing needs the own-UV maps and the mesh: the atlas maps and the large scale go
-      // while the frame is made (own_uv_map_only), or now where the target has no own UVs.
-      r.normal_atlas = map::Map();
+      // while the frame is made (own_uv_map_only), or now; a target without UVs keeps its
+      // atlas map, which is its frame's normal map then.
+      if (setup.target.has_uvs()) r.normal_atlas = map::Map();
       r.large_scale_atlas = map::Map();
       r.large_scale_own = map::Map();
       Held& h = held[n % slots];

@@ -98,6 +98,9 @@ struct PreparedFrame {
     map::Map normal, tangent_space;  // tangent_space empty where none is written
   };
   std::vector<Tile> tiles;
+  // A target without UVs has no own-UV maps: its normal map in furrow's atlas layout
+  // (normal_atlas.NNNN.exr), which the target's atlas mesh (furrow correspond) is laid out in.
+  map::Map atlas_normal;
 };
 // Takes `result`'s own-UV maps (each released once converted). `mesh`: the frame's deformed
 // mesh (deformed_mesh(target, result.deformed)) and `tangents` its MikkTSpace tangents (for
