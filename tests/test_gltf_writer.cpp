@@ -136,9 +136,19 @@ TEST_CASE("glTF out: morph targets with their names, the animation, tangents, a 
   CHECK(model.materials[0].normalTexture.index == 0);
   CHECK(model.images[0].uri == "normal.png");
 
-  // furrow's own reader takes it back: the same positions and OBJ-convention UVs.
+  // furrow's own reader takes it back: the same positions (the seam's split vertices one
+  // again, so the surface is whole: its triangles' corners as the grid's) and OBJ-convention UVs.
   const mesh::Mesh back = mesh::read_mesh(dir.file("grid.glb"));
   CHECK(back.triangles.size() == s.mesh.triangles.size());
+  CHECK(back.positions.size() == s.mesh.positions.size());
+  bool same_corners = true;
+  for (std::size_t t = 0; t < back.triangles.size(); ++t)
+    for (std::size_t k = 0; k < 3; ++k)
+      same_corners = same_corners && back.positions[back.triangles[t][k]] ==
+                                         s.mesh.positions[s.mesh.triangles[t][k]];
+  CHECK(same_corners);
+  CHECK(back.triangle_uvs.size() == back.triangles.size());
+  CHECK(back.uvs.size() == 30);  // the seam's corners keep their own UVs
   CHECK(back.uvs[back.triangle_uvs[0][0]][1] ==
         doctest::Approx(s.mesh.uvs[s.mesh.triangle_uvs[0][0]][1]).epsilon(1e-6));
 }

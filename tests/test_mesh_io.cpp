@@ -382,7 +382,10 @@ TEST_CASE("the shared faces load: ICT-FaceKit, Lee Perry-Smith (OBJ and GLB), Je
   };
   CHECK(load("ict-facekit/generic_neutral_mesh.obj", 26719).has_uvs());
   load("leeperrysmith/LPSHead_head_quads_mcguire.obj", 8844);
-  CHECK(load("leeperrysmith/LeePerrySmith.glb", 9279).has_uvs());
+  // 9279 vertices as stored, split at its UV seams; welded, the OBJ's 8844.
+  const mesh::Mesh glb = load("leeperrysmith/LeePerrySmith.glb", 8844);
+  CHECK(glb.has_uvs());
+  CHECK(glb.uvs.size() == 9279);
   CHECK(load("jerry/bs_rest.obj", 19985).has_normals());
   load("mediapipe/canonical_face_model.obj", 468);
 }

@@ -1,5 +1,8 @@
 #include "furrow/pipeline/face_placement.hpp"
 
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
 #include <filesystem>
 
 #include "furrow/error.hpp"
@@ -30,9 +33,37 @@ PlacedLandmarks place_landmarks(const mesh::Mesh& reference,
   } else {
     start = mesh::frontmost_start(reference_points, reference_locator, face, options.scale);
   }
-  PlacedLandmarks out;
-  out.landmarks = mesh::transfer_landmarks(reference, reference_points, t, face, face_locator,
-                                           start, options.icp, out.report);
+  const auto place_from = [&](const mesh::Similarity& from) {
+    PlacedLandmarks out;
+    out.landmarks = mesh::transfer_landmarks(reference, reference_points, t, face, face_locator,
+                                             from, options.icp, out.report);
+    return out;
+  };
+  const auto relative_rms = [](const PlacedLandmarks& p) {
+    return p.report.face_size > 0 ? p.report.icp.rms / p.report.face_size : 1.0;
+  };
+  PlacedLandmarks out = place_from(start);
+  // A poor fit from the frontmost points at the given scale is most often a face in other units
+  // (three.js's glTF of the Lee Perry-Smith scan is a fifth of its OBJ: 15% against 3.6%): ICP
+  // from that scale stops in a wrong minimum. Started again at the two faces' size ratio, the
+  // better fit is kept.
+  if (options.picks.empty() && relative_rms(out) > 0.05) {
+    using mesh::operator+, mesh::operator-, mesh::operator*;
+    const auto spread = [](const mesh::Mesh& m) {
+      mesh::Vec3 c{0, 0, 0};
+      for (const auto& p : m.positions) c = c + (1.0 / double(m.positions.size())) * p;
+      double sum = 0;
+      for (const auto& p : m.positions) sum += mesh::length(p - c);
+      return sum / double(m.positions.size());
+    };
+    const double ratio = spread(face) / std::max(1e-300, spread(reference));
+    if (std::isfinite(ratio) && ratio > 0 &&
+        std::abs(std::log(ratio / options.scale)) > std::log(1.25)) {
+      PlacedLandmarks again =
+          place_from(mesh::frontmost_start(reference_points, reference_locator, face, ratio));
+      if (relative_rms(again) < relative_rms(out)) out = std::move(again);
+    }
+  }
   return out;
 }
 
@@ -73,6 +104,13 @@ mesh::Correspondence place_in_atlas(const mesh::Mesh& face, const std::string& m
   };
   mesh::LandmarkSet landmarks;
   std::string landmarks_what;
+  // How far to trust landmarks placed by fitting: the fit's rms against the face's size (as
+  // furrow landmarks says it). Two people's faces fit to a few percent (ICT-FaceKit's generic
+  // face onto the Lee Perry-Smith scan: 3.6%); above k_poor_fit the reference likely is not in
+  // the face's units or orientation (the same scan as three.js's glTF, a fifth of the size:
+  // 15%).
+  constexpr double k_poor_fit = 0.08;
+  double poor_fit = 0;
   if (placement.place) {
     const auto& p = *placement.place;
     const mesh::Mesh reference = mesh::read_mesh(p.reference);
@@ -83,12 +121,23 @@ mesh::Correspondence place_in_atlas(const mesh::Mesh& face, const std::string& m
     placed.landmarks.mesh = mesh_path;
     landmarks = std::move(placed.landmarks);
     landmarks_what = "the landmarks placed on " + what;
+    const auto& report = placed.report;
+    const double relative = report.face_size > 0 ? report.icp.rms / report.face_size : 0;
+    if (relative > k_poor_fit) poor_fit = relative;
+    char fit[160];
+    std::snprintf(fit, sizeof fit, "fit rms %.1f%% of the face's size, scale %.4g", 100 * relative,
+                  report.icp.transform.scale);
     if (!outputs.folder.empty()) {
       mesh::write_landmarks(file(".landmarks.json"), landmarks, t);
       if (log)
-        log("placed " + outputs.stem + "'s landmarks from " + p.reference + " (written to " +
-            file(".landmarks.json") + ")");
+        log("placed " + outputs.stem + "'s landmarks from " + p.reference + " (" + fit +
+            "; written to " + file(".landmarks.json") + ")");
     }
+    if (poor_fit > 0 && log)
+      log("warning: " + what + ": the fit of " + p.reference +
+          " is poor (rms above 8% of the face's size): the reference may not be in this face's "
+          "units (place_landmarks.scale) or orientation, or not look like it; check the placed "
+          "landmarks");
   } else {
     landmarks = mesh::read_landmarks(placement.landmarks, t);
     landmarks_what = "'" + placement.landmarks + "'";
@@ -105,13 +154,18 @@ mesh::Correspondence place_in_atlas(const mesh::Mesh& face, const std::string& m
     try {
       return correspond_from_landmarks(face, t, landmarks, landmarks_what, what, co);
     } catch (const InputError& e) {
-      throw InputError(std::string(e.what()) + "; these landmarks were placed by fitting " +
-                       placement.place->reference +
-                       (outputs.folder.empty()
-                            ? std::string(" (give a folder to have them written)")
-                            : " and written to " + file(".landmarks.json")) +
-                       ": correct them there (furrow landmarks, or by hand) and give them as the "
-                       "face's landmarks");
+      throw InputError(
+          std::string(e.what()) + "; these landmarks were placed by fitting " +
+          placement.place->reference +
+          (outputs.folder.empty() ? std::string(" (give a folder to have them written)")
+                                  : " and written to " + file(".landmarks.json")) +
+          ": correct them there (furrow landmarks, or by hand) and give them as the "
+          "face's landmarks" +
+          (poor_fit > 0 ? std::string("; the fit was poor (rms ") +
+                              std::to_string(int(std::lround(100 * poor_fit))) +
+                              "% of the face's size): the reference may not be in this "
+                              "face's units (place_landmarks.scale) or orientation"
+                        : std::string()));
     }
   }();
   if (!outputs.folder.empty()) mesh::write_correspondence(file(".atlas.json"), c, t, mesh_path);
