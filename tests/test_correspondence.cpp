@@ -1,5 +1,6 @@
 #include <doctest/doctest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -103,6 +104,44 @@ TEST_CASE(
   CHECK_THROWS_WITH_AS(mesh::read_correspondence(dir.file("bad.json"), moved, t),
                        doctest::Contains("expected a whole number from 0 to 4294967295, not -1.0"),
                        InputError);
+}
+
+TEST_CASE(
+    "a face with a triangle given twice and one naming a vertex twice corresponds, saying so") {
+  // Scans carry such stray triangles; taken as surface they made the region no manifold.
+  const mesh::Mesh plane = test::plane_grid(24);
+  const mesh::FaceTemplate t = test::grid_template();
+  mesh::Mesh messy = plane;
+  const mesh::Tri& middle = plane.triangles[plane.triangles.size() / 2];
+  for (const mesh::Tri& extra :
+       {middle, mesh::Tri{middle[1], middle[2], middle[0]},
+        mesh::Tri{plane.triangles[0][0], plane.triangles[0][0], plane.triangles[0][1]}}) {
+    messy.triangles.push_back(extra);
+    if (messy.has_uvs()) messy.triangle_uvs.push_back(extra);
+    if (messy.has_normals()) messy.triangle_normals.push_back(extra);
+    if (!messy.triangle_polygon.empty())
+      messy.triangle_polygon.push_back(std::uint32_t(messy.triangle_polygon.size()));
+  }
+  const auto clean = mesh::correspond(plane, t, grid_landmarks(plane, t, false), "plane");
+  const auto c = mesh::correspond(messy, t, grid_landmarks(messy, t, false), "messy plane");
+  CHECK(c.mesh.triangles.size() == clean.mesh.triangles.size());
+  CHECK(c.report.faces_in_atlas == clean.report.faces_in_atlas);
+  CHECK(std::any_of(c.report.warnings.begin(), c.report.warnings.end(), [](const std::string& w) {
+    return w.find("3 triangle(s) of the face region left out") != std::string::npos;
+  }));
+}
+
+TEST_CASE("the alignment's start ignores a vertex no triangle uses") {
+  const mesh::Mesh ref = test::plane_grid(8);
+  const mesh::FaceTemplate t = test::grid_template();
+  const auto points = grid_landmarks(ref, t, false);
+  const mesh::SurfaceLocator locator(ref);
+  mesh::Mesh face = ref;
+  const auto plain = mesh::frontmost_start(points, locator, face, 1.0);
+  face.positions.push_back({50, 50, 50});  // a stray vertex far in front, in no triangle
+  face.positions.push_back({-50, -50, -50});
+  const auto stray = mesh::frontmost_start(points, locator, face, 1.0);
+  CHECK(mesh::length(stray.translation - plain.translation) == 0.0);
 }
 
 TEST_CASE("landmarks out of order are refused naming the folded patches") {

@@ -38,9 +38,14 @@ Similarity frontmost_start(const std::vector<SurfacePoint>& reference_landmarks,
                            const SurfaceLocator& reference_locator, const Mesh& face,
                            double scale) {
   const Vec3 f = face_forward(reference_landmarks, reference_locator);
-  Vec3 front = face.positions.front();
-  for (const auto& p : face.positions)
-    if (dot(p, f) > dot(front, f)) front = p;
+  // Of the vertices the surface uses: a stray vertex no triangle names (left in many OBJ files)
+  // is no point of the face.
+  if (face.triangles.empty())
+    throw InputError("mesh::frontmost_start(): the face has no triangles");
+  Vec3 front = face.positions[face.triangles.front()[0]];
+  for (const Tri& t : face.triangles)
+    for (std::uint32_t v : t)
+      if (dot(face.positions[v], f) > dot(front, f)) front = face.positions[v];
   Vec3 tip = reference_landmarks.front().position;
   for (const auto& p : reference_landmarks)
     if (dot(p.position, f) > dot(tip, f)) tip = p.position;

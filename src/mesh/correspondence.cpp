@@ -1,6 +1,7 @@
 #include "furrow/mesh/correspondence.hpp"
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <limits>
@@ -155,9 +156,26 @@ Correspondence correspond_traced(const Mesh& face, const FaceTemplate& t,
   std::vector<std::int64_t> local(face.positions.size(), -1);
   std::vector<std::uint32_t> region_vertex_input;
   std::vector<std::int64_t> local_triangle(face.triangles.size(), -1);
+  // A triangle that names a vertex twice has no surface, and one given twice would make the
+  // region no manifold (a scan's stray copies): both are left out of the region (a landmark on
+  // a copy is on the first), and the report says how many.
+  std::map<std::array<std::uint32_t, 3>, std::int64_t> seen;
+  std::size_t left_out = 0;
   for (std::uint32_t ti = 0; ti < face.triangles.size(); ++ti) {
     const Tri& tri = face.triangles[ti];
     if (!kept[ti] || cropped[tri[0]] != main_piece) continue;
+    if (tri[0] == tri[1] || tri[1] == tri[2] || tri[0] == tri[2]) {
+      ++left_out;
+      continue;
+    }
+    std::array<std::uint32_t, 3> key{tri[0], tri[1], tri[2]};
+    std::sort(key.begin(), key.end());
+    if (const auto copy = seen.find(key); copy != seen.end()) {
+      local_triangle[ti] = copy->second;
+      ++left_out;
+      continue;
+    }
+    seen.emplace(key, std::int64_t(region.triangles.size()));
     Tri lt;
     for (int k = 0; k < 3; ++k) {
       const std::uint32_t v = tri[std::size_t(k)];
@@ -417,6 +435,10 @@ Correspondence correspond_traced(const Mesh& face, const FaceTemplate& t,
   stage("check");
   c.report.stages = stages;
   c.report.warnings = check.warnings;
+  if (left_out)
+    c.report.warnings.push_back(std::to_string(left_out) +
+                                " triangle(s) of the face region left out: each names a vertex "
+                                "twice or repeats another triangle");
   c.report.problems = check.problems;
   return c;
 }

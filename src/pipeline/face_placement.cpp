@@ -49,12 +49,20 @@ PlacedLandmarks place_landmarks(const mesh::Mesh& reference,
   // better fit is kept.
   if (options.picks.empty() && relative_rms(out) > 0.05) {
     using mesh::operator+, mesh::operator-, mesh::operator*;
+    // The mean distance from the centre of the vertices the triangles use (not stray ones).
     const auto spread = [](const mesh::Mesh& m) {
+      std::vector<std::uint8_t> used(m.positions.size(), 0);
+      for (const auto& t : m.triangles)
+        for (std::uint32_t v : t) used[v] = 1;
       mesh::Vec3 c{0, 0, 0};
-      for (const auto& p : m.positions) c = c + (1.0 / double(m.positions.size())) * p;
-      double sum = 0;
-      for (const auto& p : m.positions) sum += mesh::length(p - c);
-      return sum / double(m.positions.size());
+      double n = 0, sum = 0;
+      for (std::size_t v = 0; v < used.size(); ++v)
+        if (used[v]) c = c + m.positions[v], n += 1;
+      if (n == 0) return 0.0;
+      c = (1.0 / n) * c;
+      for (std::size_t v = 0; v < used.size(); ++v)
+        if (used[v]) sum += mesh::length(m.positions[v] - c);
+      return sum / n;
     };
     const double ratio = spread(face) / std::max(1e-300, spread(reference));
     if (std::isfinite(ratio) && ratio > 0 &&
