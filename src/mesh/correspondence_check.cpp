@@ -116,7 +116,9 @@ CorrespondCheck check_correspondence(const Correspondence& c, const FaceTemplate
     if (k.opening_share > bounds.opening_share)
       add(r.problems, p,
           shown(100 * k.opening_share) + "% of it closes a hole of the mesh (at most " +
-              shown(100 * bounds.opening_share) + "% expected): it crosses an opening",
+              shown(100 * bounds.opening_share) +
+              "% expected): it crosses an opening, or the mesh lacks surface there (a hole "
+              "left by the scan: fill it before corresponding)",
           hint);
   }
   if (r.region_area_ratio > bounds.region_area_ratio)
