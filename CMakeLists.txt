@@ -139,7 +139,7 @@ add_custom_command(
 # CGAL and Eigen stay inside src/mesh/*.cpp (a few files), so that a clean build stays quick.
 furrow_layer(mesh
   SOURCES src/mesh/mesh.cpp src/mesh/mesh_triangulate.cpp src/mesh/mesh_io.cpp
-          src/mesh/polygon_soup_io.cpp src/mesh/ply_header.cpp src/mesh/off_reader.cpp src/mesh/gltf_io.cpp src/mesh/gltf_writer.cpp src/mesh/face_template.cpp
+          src/mesh/polygon_soup_io.cpp src/mesh/ply_header.cpp src/mesh/off_reader.cpp src/mesh/gltf_io.cpp src/mesh/vertex_weld.cpp src/mesh/gltf_writer.cpp src/mesh/face_template.cpp
           src/mesh/surface_point.cpp src/mesh/landmarks.cpp src/mesh/align.cpp src/mesh/disk_parameterize.cpp
           src/mesh/template_overlay.cpp src/mesh/pocket_cut.cpp src/mesh/bake.cpp src/mesh/texel_binding.cpp src/mesh/atlas_taps.cpp src/mesh/deformation_transfer.cpp
           src/mesh/correspondence.cpp src/mesh/correspondence_check.cpp src/mesh/correspondence_io.cpp src/mesh/patch_parameterize.cpp

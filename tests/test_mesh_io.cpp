@@ -319,6 +319,45 @@ TEST_CASE("a PLY header is checked before CGAL reads it: order, counts against t
   CHECK(mesh::read_mesh(dir.file("ascii_ok.ply")).triangles.size() == 1);
 }
 
+TEST_CASE("PLY per-vertex texture coordinates are read, the vertices split at a seam one again") {
+  // Two quads side by side; the middle edge is a UV seam, so an exporter gives its two vertices
+  // twice, with the left and the right chart's UVs (vertices 2, 3 and 4, 5).
+  test::ScratchDir dir;
+  const std::string ply =
+      "ply\nformat ascii 1.0\nelement vertex 8\nproperty float x\nproperty float y\n"
+      "property float z\nproperty float s\nproperty float t\nelement face 2\n"
+      "property list uchar int vertex_indices\nend_header\n"
+      "0 0 0 0 0\n0 1 0 0 1\n1 0 0 0.4 0\n1 1 0 0.4 1\n"
+      "1 0 0 0.6 0\n1 1 0 0.6 1\n2 0 0 1 0\n2 1 0 1 1\n"
+      "4 0 2 3 1\n4 4 6 7 5\n";
+  write_text(dir.file("seam.ply"), ply);
+  const mesh::Mesh m = mesh::read_mesh(dir.file("seam.ply"));
+  CHECK(m.positions.size() == 6);  // the seam's vertices one again
+  REQUIRE(m.has_uvs());
+  CHECK(m.uvs.size() == 8);
+  REQUIRE(m.triangles.size() == 4);
+  REQUIRE(m.triangle_uvs.size() == 4);
+  // The right quad's corners keep the right chart's UVs, on the shared positions.
+  bool seam_shared = false;
+  for (std::size_t t = 2; t < 4; ++t)
+    for (std::size_t k = 0; k < 3; ++k) {
+      const auto& p = m.positions[m.triangles[t][k]];
+      const auto& uv = m.uvs[m.triangle_uvs[t][k]];
+      if (p[0] == 1) {
+        CHECK(uv[0] == doctest::Approx(0.6));
+        seam_shared = seam_shared || m.triangles[t][k] < 4;
+      }
+    }
+  CHECK(seam_shared);
+  // The same file without its texture coordinates: no UVs, and its vertices as stored.
+  const std::string bare =
+      "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\n"
+      "property float z\nelement face 1\nproperty list uchar int vertex_indices\nend_header\n"
+      "0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n";
+  write_text(dir.file("bare.ply"), bare);
+  CHECK_FALSE(mesh::read_mesh(dir.file("bare.ply")).has_uvs());
+}
+
 TEST_CASE("binary glTF: positions with the node transform, normals, UVs flipped to OBJ's v") {
   test::ScratchDir dir;
   std::ofstream(dir.file("t.glb"), std::ios::binary) << test::tiny_glb();

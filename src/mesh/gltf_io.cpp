@@ -8,54 +8,16 @@
 #include <cstring>
 #include <filesystem>
 #include <functional>
-#include <unordered_map>
 
 #include "furrow/error.hpp"
 #include "furrow/map/input_file.hpp"
 #include "furrow/map/input_limits.hpp"
 #include "furrow/mesh/mesh_io.hpp"
+#include "vertex_weld.hpp"
 
 namespace furrow::mesh {
 
 namespace {
-
-// glTF splits a vertex wherever its UV or normal differ (a UV seam, a hard edge), so one point
-// of the surface is several vertices at the same position and the mesh falls apart along its
-// seams: a face in pieces (its landmarks "on another piece"), smoothing and correspondence cut
-// at every seam. Vertices at exactly the same position are made one, as an OBJ's are; the UVs
-// and normals stay per corner (`triangle_uvs`, `triangle_normals` keep the glTF indices).
-void weld_split_vertices(Mesh& mesh) {
-  struct Key {
-    std::array<std::uint64_t, 3> bits;
-    bool operator==(const Key& o) const { return bits == o.bits; }
-  };
-  struct Hash {
-    std::size_t operator()(const Key& k) const {
-      std::uint64_t h = 1469598103934665603ull;
-      for (std::uint64_t b : k.bits) h = (h ^ b) * 1099511628211ull;
-      return std::size_t(h ^ (h >> 29));
-    }
-  };
-  std::unordered_map<Key, std::uint32_t, Hash> first;
-  first.reserve(mesh.positions.size());
-  std::vector<std::uint32_t> to(mesh.positions.size());
-  std::vector<Vec3> positions;
-  positions.reserve(mesh.positions.size());
-  for (std::size_t v = 0; v < mesh.positions.size(); ++v) {
-    Key k;
-    for (std::size_t a = 0; a < 3; ++a) {
-      const double x = mesh.positions[v][a] == 0 ? 0.0 : mesh.positions[v][a];  // -0 is 0
-      std::memcpy(&k.bits[a], &x, sizeof x);
-    }
-    const auto [it, added] = first.emplace(k, std::uint32_t(positions.size()));
-    if (added) positions.push_back(mesh.positions[v]);
-    to[v] = it->second;
-  }
-  if (positions.size() == mesh.positions.size()) return;
-  mesh.positions = std::move(positions);
-  for (Tri& t : mesh.triangles)
-    for (std::uint32_t& v : t) v = to[v];
-}
 
 // Textures are not needed to read the geometry; skipping them keeps a big .glb quick.
 bool skip_image(tinygltf::Image*, const int, std::string*, std::string*, int, int,
@@ -331,7 +293,8 @@ Mesh read_glb(const std::string& path) {
     mesh.normals = vertex_n;
     mesh.triangle_normals = mesh.triangles;
   }
-  weld_split_vertices(mesh);
+  // glTF splits a vertex wherever its UV or normal differ (vertex_weld.hpp).
+  detail::weld_split_vertices(mesh);
   return mesh;
 }
 
