@@ -40,7 +40,7 @@ PlacedLandmarks place_landmarks(const mesh::Mesh& reference,
     return out;
   };
   const auto relative_rms = [](const PlacedLandmarks& p) {
-    return p.report.face_size > 0 ? p.report.icp.rms / p.report.face_size : 1.0;
+    return p.report.face_size > 0 ? p.report.relative_rms() : 1.0;  // unknown: no good fit
   };
   PlacedLandmarks out = place_from(start);
   // A poor fit from the frontmost points at the given scale is most often a face in other units
@@ -130,7 +130,7 @@ mesh::Correspondence place_in_atlas(const mesh::Mesh& face, const std::string& m
     landmarks = std::move(placed.landmarks);
     landmarks_what = "the landmarks placed on " + what;
     const auto& report = placed.report;
-    const double relative = report.face_size > 0 ? report.icp.rms / report.face_size : 0;
+    const double relative = report.relative_rms();
     if (relative > k_poor_fit) poor_fit = relative;
     char fit[160];
     std::snprintf(fit, sizeof fit, "fit rms %.1f%% of the face's size, scale %.4g", 100 * relative,

@@ -108,7 +108,7 @@ int cmd_landmarks(const Args& args) {
       report.icp.rms * unit_mm, report.icp.pairs);
   // How far to trust the placement: the fit against the face's size, and the points moved
   // onto an opening's edge afterwards.
-  const double relative = report.face_size > 0 ? report.icp.rms / report.face_size : 0;
+  const double relative = report.relative_rms();
   std::string moved;
   for (std::size_t k = 0; k < report.snapped.size() && k < 4; ++k) {
     char b[96];

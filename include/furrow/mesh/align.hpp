@@ -58,6 +58,9 @@ struct LandmarkTransferReport {
   // The face's size for judging the fit: the mean distance of the placed points from their
   // centre (the same units as rms).
   double face_size = 0;
+  // The fit against the face's size, rms / face_size (0 where the size is unknown): two people's
+  // faces fit to a few percent.
+  double relative_rms() const { return face_size > 0 ? icp.rms / face_size : 0; }
   // Lip and lid points moved onto the opening's edge after placement (template vertex, how
   // far), farthest first.
   std::vector<std::pair<std::size_t, double>> snapped;
