@@ -18,3 +18,8 @@ target_link_libraries(furrow_bench_codecs PRIVATE furrow::furrow furrow_allocato
 # A whole take as `furrow run` converts it, read back from its trace: per-stage times per frame.
 add_executable(furrow_bench_take bench_take.cpp)
 target_link_libraries(furrow_bench_take PRIVATE furrow::furrow furrow_allocator furrow_warnings)
+
+# Whether a detail scale could be held at a lower resolution: the error of averaging it over
+# blocks and reconstructing it bilinearly, per scale, against a bound in degrees.
+add_executable(furrow_bench_coarse_scale bench_coarse_scale.cpp)
+target_link_libraries(furrow_bench_coarse_scale PRIVATE furrow::furrow furrow_allocator furrow_warnings)
