@@ -124,6 +124,20 @@ for f in out/*/frames/normal.*.exr; do
   r=${f/normal./frame.}; [ -f "${r%.exr}.json" ] || fail "$f has no record after SIGTERM"
 done
 
+# Two signals at once (GNU timeout sends one to the command and one to its group), while the
+# setup builds its kernels: still exit 6, not killed by the second (tools/furrow/stop_signals.hpp).
+rm -rf out
+"$furrow" batch takes.json --frames-in-flight 1 2> int2.err &
+pid=$!
+for _ in $(seq 4000); do
+  grep -q . int2.err && break
+  sleep 0.01
+done
+kill -INT $pid
+kill -INT $pid
+set +e; wait $pid; rc=$?; set -e
+[ $rc = 6 ] || fail "two SIGINTs at once: exit $rc, expected 6 (cancelled): $(tail -3 int2.err)"
+
 # furrow run: --frames, then a rerun keeps them.
 cp "$job" run_job.json
 python3 - run_job.json "$src/examples" "$out/run" <<'PY'

@@ -30,6 +30,7 @@ add_executable(furrow_cli
   furrow/cmd_evaluate_jerry.cpp
   furrow/atlas_source.cpp
   furrow/schedule_options.cpp
+  furrow/stop_signals.cpp
   furrow/trace_options.cpp
 )
 set_target_properties(furrow_cli PROPERTIES OUTPUT_NAME furrow)

@@ -303,7 +303,17 @@ int run_chunks(const Args& args, const BatchSettings& b, std::size_t jobs,
       for (auto& a : argv_s) argv.push_back(a.data());
       argv.push_back(nullptr);
       pid_t pid = 0;
-      if (posix_spawn(&pid, self.c_str(), nullptr, nullptr, argv.data(), environ) != 0)
+      // The chunk starts with no signal blocked (this process blocks SIGINT and SIGTERM for
+      // its signals' thread, tools/furrow/stop_signals.hpp); it takes them the same way.
+      posix_spawnattr_t attr;
+      posix_spawnattr_init(&attr);
+      sigset_t none;
+      sigemptyset(&none);
+      posix_spawnattr_setsigmask(&attr, &none);
+      posix_spawnattr_setflags(&attr, POSIX_SPAWN_SETSIGMASK);
+      const int spawned = posix_spawn(&pid, self.c_str(), nullptr, &attr, argv.data(), environ);
+      posix_spawnattr_destroy(&attr);
+      if (spawned != 0)
         throw Error(ExitCode::device, "cannot start a process for chunk " + std::to_string(next));
       running[pid] = next++;
     }

@@ -4,7 +4,6 @@
 
 #include <atomic>
 #include <chrono>
-#include <csignal>
 #include <filesystem>
 #include <iostream>
 #include <thread>
@@ -12,14 +11,12 @@
 #include "command.hpp"
 #include "furrow/error.hpp"
 #include "results.hpp"
+#include "stop_signals.hpp"
 
 namespace furrow::tools {
 namespace po = boost::program_options;
 namespace {
 std::atomic<bool> g_stop{false};
-extern "C" void on_view_signal(int) {
-  g_stop.store(true);
-}  // only an atomic store: signal-safe
 }  // namespace
 
 int cmd_view(const Args& args) {
@@ -63,8 +60,7 @@ int cmd_view(const Args& args) {
   if (bound < 0)
     throw OutputError("furrow view: cannot listen on 127.0.0.1:" + std::to_string(port) +
                       " (in use?), expected a free port: --port N, or 0 for any");
-  std::signal(SIGINT, on_view_signal);
-  std::signal(SIGTERM, on_view_signal);
+  on_stop_signal([] { g_stop.store(true); });
   results().text("http://127.0.0.1:" + std::to_string(bound) + "/viewer/index.html\n");
   std::cerr << "furrow view: serving " << root.string() << " on 127.0.0.1:" << bound
             << " (Ctrl-C stops)" << std::endl;

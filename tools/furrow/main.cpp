@@ -10,6 +10,7 @@
 #include "command.hpp"
 #include "furrow/error.hpp"
 #include "results.hpp"
+#include "stop_signals.hpp"
 
 namespace {
 
@@ -47,6 +48,8 @@ int main(int argc, char** argv) {
   mallopt(M_TRIM_THRESHOLD, 1 << 30);
   // Logs and progress are whole lines on stderr, also where it is a pipe or a file.
   std::setvbuf(stderr, nullptr, _IOLBF, 1 << 12);
+  // Before any thread starts (tools/furrow/stop_signals.hpp).
+  furrow::tools::take_stop_signals();
   if (argc < 2) {
     usage(std::cerr);
     return static_cast<int>(ExitCode::usage);

@@ -2,7 +2,6 @@
 
 #include <unistd.h>
 
-#include <csignal>
 #include <cstdlib>
 #include <iostream>
 #include <thread>
@@ -16,6 +15,7 @@
 #include "furrow/pipeline/trace_picture.hpp"
 #include "progress.hpp"
 #include "results.hpp"
+#include "stop_signals.hpp"
 #include "trace_options.hpp"
 
 #include <nlohmann/json.hpp>
@@ -63,17 +63,14 @@ const ops::Schedule& DeviceOptions::schedule() const {
 
 namespace {
 graph::CancelToken g_cancel;
-extern "C" void on_signal(int) {
-  g_cancel.cancel();
-}  // only an atomic store: signal-safe
 }  // namespace
 
 void DeviceOptions::open() {
   results().use_json(json);
   // Ctrl-C or a farm's SIGTERM cancels what has not started; the command exits with code 6
   // ("cancelled") once the tasks in flight are done, leaving no half-written outputs.
-  std::signal(SIGINT, on_signal);
-  std::signal(SIGTERM, on_signal);
+  // A second signal cancels again: nothing more (tools/furrow/stop_signals.hpp).
+  on_stop_signal([] { g_cancel.cancel(); });
   if (threads < 0) throw UsageError("--threads " + std::to_string(threads) + ": expected >= 0");
   // Faults on purpose (README "Faults"): a spec that cannot be read is refused before any work.
   if (const char* faults = std::getenv("FURROW_FAULTS")) opencl::set_faults(faults);
