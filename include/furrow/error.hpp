@@ -6,6 +6,7 @@
 // (`Class::method()` or the function), the file or value at fault, and what was expected.
 #pragma once
 
+#include <cstdio>
 #include <stdexcept>
 #include <string>
 
@@ -55,6 +56,14 @@ class DeviceError : public Error {
  public:
   explicit DeviceError(const std::string& what) : Error(ExitCode::device, what) {}
 };
+
+// A number as a message shows it: six significant digits (0.25, 1e+300), never the 300 digits
+// of std::to_string(1e300) or its 0.000000 for 1e-300.
+inline std::string number_text(double value) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%g", value);
+  return buf;
+}
 
 // A broken invariant: a bug in furrow.
 class InternalError : public Error {

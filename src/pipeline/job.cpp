@@ -286,7 +286,9 @@ Job job_from(const JobFile& f, const std::string& path) {
   }
   seq.smooth = f.number(root, "smooth", "", 0);
   seq.fps = f.number(root, "fps", "", 0);
-  if (!(seq.smooth >= 0)) f.fail("smooth", "must be >= 0");
+  if (!(seq.smooth >= 0 && seq.smooth <= k_max_smooth_frames))
+    f.fail("smooth", "is " + root["smooth"].dump() + ", expected 0 (none) to " +
+                         number_text(k_max_smooth_frames) + " frames");
   if (!(seq.fps >= 0)) f.fail("fps", "must be >= 0");
   if (seq.fps > 0 && !seq.capture.empty())
     f.fail("fps", "resamples weights, and a capture's meshes cannot be resampled");

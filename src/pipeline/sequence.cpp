@@ -398,11 +398,15 @@ Sequence read_weight_curves(const std::string& path, const std::vector<std::stri
 }
 
 Sequence smooth(const Sequence& s, double sigma) {
+  if (!(sigma >= 0 && sigma <= k_max_smooth_frames))
+    throw InputError("smoothing sigma " + number_text(sigma) + " frames, expected 0 (none) to " +
+                     number_text(k_max_smooth_frames));
   if (!(sigma > 0) || s.size() < 2) return s;
   const int radius = int(std::ceil(3 * sigma));
   std::vector<double> kernel(std::size_t(2 * radius + 1));
+  // (d / sigma)^2, not d^2 / sigma^2: a sigma of 1e-300 gives weights 1 and 0, not 0 / 0.
   for (int d = -radius; d <= radius; ++d)
-    kernel[std::size_t(d + radius)] = std::exp(-0.5 * d * d / (sigma * sigma));
+    kernel[std::size_t(d + radius)] = std::exp(-0.5 * (d / sigma) * (d / sigma));
   const int n = int(s.size());
   return map_frames(s, s.frames, s.fps,
                     [&](std::size_t i, std::vector<float>& w, std::vector<std::vector<float>>& rw) {
@@ -430,7 +434,7 @@ Sequence smooth(const Sequence& s, double sigma) {
 
 Sequence resample(const Sequence& s, double fps) {
   if (!(fps > 0))
-    throw InputError("pipeline::resample(): fps " + std::to_string(fps) + ", expected > 0");
+    throw InputError("pipeline::resample(): fps " + number_text(fps) + ", expected > 0");
   if (s.size() == 0 || std::abs(fps - s.fps) < 1e-9) {
     Sequence out = s;
     out.fps = fps;
@@ -441,8 +445,8 @@ Sequence resample(const Sequence& s, double fps) {
   const double span = std::floor((t1 - t0) * fps + 1e-6) + 1;
   if (!(span <= double(map::input_limits().frames)))
     throw InputError(
-        "pipeline::resample(): " + std::to_string(s.fps) + " fps to " + std::to_string(fps) +
-        " gives " + std::to_string(span) + " frames, more than the input limit of " +
+        "pipeline::resample(): " + number_text(s.fps) + " fps to " + number_text(fps) +
+        " gives " + number_text(span) + " frames, more than the input limit of " +
         std::to_string(map::input_limits().frames) + " (raise it with --limits frames=N)");
   const int count = int(span);
   std::vector<int> frames;

@@ -2,6 +2,7 @@
 
 #include "command.hpp"
 #include "furrow/error.hpp"
+#include "furrow/pipeline/sequence.hpp"
 
 namespace furrow::tools {
 namespace po = boost::program_options;
@@ -32,8 +33,10 @@ pipeline::SequenceInput SequenceSource::checked() const {
     throw UsageError("give exactly one of --keyframes, --curves and --capture");
   if (!input.name_map.empty() && input.curves.empty())
     throw UsageError("--name-map goes with --curves");
-  if (!(input.smooth >= 0) || !(input.fps >= 0))
-    throw UsageError("--smooth and --fps must be >= 0");
+  if (!(input.smooth >= 0 && input.smooth <= pipeline::k_max_smooth_frames))
+    throw UsageError("--smooth " + number_text(input.smooth) + ": expected 0 (none) to " +
+                     number_text(pipeline::k_max_smooth_frames) + " frames");
+  if (!(input.fps >= 0)) throw UsageError("--fps " + number_text(input.fps) + ": expected >= 0");
   if (!(input.curve_fps > 0)) throw UsageError("--curve-fps must be > 0");
   if (input.fps > 0 && !input.capture.empty())
     throw UsageError(

@@ -73,7 +73,10 @@ struct CurveOptions {
 Sequence read_weight_curves(const std::string& path, const std::vector<std::string>& names,
                             const CurveOptions& options = {});
 
-// Gaussian temporal smoothing of every weight, `sigma` in frames (0: none); the ends are held.
+// Gaussian temporal smoothing of every weight, `sigma` in frames (0: none, at most
+// k_max_smooth_frames: a wider kernel only averages the whole take, and its 6 sigma taps a frame
+// would take hours); the ends are held. A sigma outside that range: InputError.
+inline constexpr double k_max_smooth_frames = 10000;
 Sequence smooth(const Sequence& s, double sigma);
 // Linear resampling to `fps` over the same time span; frame numbers start at the first one.
 Sequence resample(const Sequence& s, double fps);
