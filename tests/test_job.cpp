@@ -21,8 +21,10 @@ struct JobFolder {
   test::ScratchDir dir;
   JobFolder() {
     for (const char* f : {"e0.obj", "smile.obj", "frown.obj", "target.obj", "e0.landmarks.json",
-                          "t.landmarks.json", "keys.json", "smile.exr"})
+                          "t.landmarks.json", "smile.exr"})
       std::ofstream(dir.file(f)) << "x";
+    // validate() reads the keyframes.
+    std::ofstream(dir.file("keys.json")) << R"({"keyframes": [{"frame": 1, "weights": {}}]})";
   }
   std::string job(const std::string& text) const {
     const std::string path = dir.file("job.json");
@@ -105,11 +107,29 @@ TEST_CASE("a job file: unknown keys, missing files and bad values are refused na
   CHECK(input_error(f.job(with(m, "\"output\"", "\"maps\": {\"size\": 1e999}, \"output\"")))
             .find("job.json' is not JSON (") != std::string::npos);
   CHECK(input_error(f.dir.file("none.json")).find("cannot open") != std::string::npos);
-  // A region the template does not have is caught with the template.
+  // A region the template does not have is caught with the template, in the job or in its
+  // keyframes (read then, before the setup).
+  std::ofstream(f.dir.file("keys.json")) << R"({"keyframes": [{"frame": 1, "weights": {}}]})";
   const auto job = pipeline::read_job(
       f.job(with(m, "\"output\"",
                  "\"transfer\": {\"region_weights\": {\"ears\": {\"smile\": 1}}}, \"output\"")));
-  CHECK_THROWS_AS(pipeline::validate(job, mesh::default_face_template()), InputError);
+  const auto validation_error = [](const pipeline::Job& j) {
+    try {
+      pipeline::validate(j, mesh::default_face_template());
+    } catch (const InputError& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  CHECK(validation_error(job).find("region_weights.ears") != std::string::npos);
+  std::ofstream(f.dir.file("keys.json"))
+      << R"({"keyframes": [{"frame": 1, "weights": {}, "regions": {"elbow": {"smile": 1}}}]})";
+  const std::string keyed = validation_error(pipeline::read_job(f.job(m)));
+  CHECK_MESSAGE(keyed.find("keys.json: a keyframe names region 'elbow'") != std::string::npos,
+                keyed);
+  std::ofstream(f.dir.file("keys.json"))
+      << R"({"keyframes": [{"frame": 1, "weights": {}, "regions": {"mouth": {"smile": 1}}}]})";
+  CHECK(validation_error(pipeline::read_job(f.job(m))).empty());
 }
 
 TEST_CASE("a job file: expression names that could leave the output folder are refused") {

@@ -99,6 +99,10 @@ TEST_CASE("keyframes: interpolated per frame, per region, with errors naming fil
   expect(R"({"keyframes": [{"weights": {}}]})", "\"frame\"");
   expect("{not json", "not JSON");
   expect(R"({"keyframes": [{"frame": 1, "weights": {"smile": 1e999}}]})", "not JSON");
+  // Typos are refused, not read as the default (frame 1's smile 0, 30 fps).
+  expect(R"({"fsp": 30, "keyframes": [{"frame": 1}]})", "\"fsp\" is not a known key");
+  expect(R"({"keyframes": [{"frame": 1, "wieghts": {"smile": 1}}]})",
+         "keyframe 1 \"wieghts\" is not a known key");
   CHECK(error_of([&] {
           pipeline::read_keyframes((dir / "none.json").string(), names);
         }).find("cannot open") != std::string::npos);
@@ -160,6 +164,12 @@ TEST_CASE("weight curves: Live Link Face columns through a name map, warnings an
   CHECK(error_of([&] {
           pipeline::read_name_map(write_file(dir, "m2.json", R"({"JawOpen": 3})"));
         }).find("column 'JawOpen'") != std::string::npos);
+  const std::string typo = error_of([&] {
+    pipeline::read_name_map(
+        write_file(dir, "m3.json", R"({"JawOpen": {"expression": "jawOpen", "scael": 2}})"));
+  });
+  CHECK_MESSAGE(typo.find("column 'JawOpen' \"scael\" is not a known key") != std::string::npos,
+                typo);
 }
 
 TEST_CASE("sequences: smoothing keeps constants, resampling and frame selection") {

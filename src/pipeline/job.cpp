@@ -12,6 +12,7 @@
 #include "furrow/ops/quaternion_ops.hpp"
 #include "furrow/pipeline/names.hpp"
 #include "furrow/pipeline/sequence.hpp"
+#include "furrow/pipeline/sequence_input.hpp"
 
 namespace furrow::pipeline {
 namespace fs = std::filesystem;
@@ -434,6 +435,10 @@ void validate(const Job& job, const mesh::FaceTemplate& t) {
       throw InputError("'" + job.file + "': transfer.region_weights." + region +
                        " is not a region of template '" + t.name +
                        "'; its regions: " + mesh::region_list(t));
+  // A keyframe file is read once here too (it is small), so that its mistakes are said before
+  // the setup's minutes, not after them.
+  if (!job.sequence.keyframes.empty())
+    check_sequence_regions(read_keyframes(job.sequence.keyframes, job.names()), t);
 }
 
 }  // namespace furrow::pipeline

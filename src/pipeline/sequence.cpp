@@ -89,6 +89,19 @@ Sequence map_frames(const Sequence& s, std::vector<int> frames, double fps, cons
   return out;
 }
 
+// Unknown keys are refused, as in job files: a typo ("wieghts", "scael") would otherwise fall
+// back to a default with exit 0.
+void known_keys(const nlohmann::json& o, const std::string& where, const std::string& at,
+                const std::set<std::string>& allowed) {
+  for (const auto& item : o.items())
+    if (!allowed.count(item.key())) {
+      std::string list;
+      for (const auto& a : allowed) list += (list.empty() ? "" : ", ") + a;
+      throw InputError(where + ": " + at + "\"" + item.key() + "\" is not a known key (" + list +
+                       ")");
+    }
+}
+
 }  // namespace
 
 std::vector<int> parse_frame_range(const std::string& text, const std::string& what) {
@@ -154,6 +167,7 @@ Sequence read_keyframes(const std::string& path, const std::vector<std::string>&
     throw InputError(where +
                      " has no \"keyframes\" list; expected {\"keyframes\": [{\"frame\": "
                      "1, \"weights\": {...}}, ...]}");
+  known_keys(j, where, "", {"comment", "fps", "interpolation", "keyframes"});
   Sequence s;
   s.names = names;
   s.source = "keyframes " + path;
@@ -198,6 +212,7 @@ Sequence read_keyframes(const std::string& path, const std::vector<std::string>&
     const std::string at = "keyframe " + std::to_string(k + 1);
     if (!kj.is_object() || !kj.contains("frame") || !kj["frame"].is_number_integer())
       throw InputError(where + ": " + at + " has no whole \"frame\" number");
+    known_keys(kj, where, at + " ", {"comment", "frame", "regions", "weights"});
     const double frame = kj["frame"].get<double>();
     if (!(frame >= -1e9 && frame <= 1e9))
       throw InputError(where + ": " + at + " is frame " + kj["frame"].dump() +
@@ -275,6 +290,7 @@ NameMap read_name_map(const std::string& path) {
       if (t.is_string()) {
         targets.emplace_back(t.get<std::string>(), 1.0f);
       } else if (t.is_object() && t.contains("expression") && t["expression"].is_string()) {
+        known_keys(t, where, "column '" + column + "' ", {"expression", "scale"});
         float scale = 1;
         if (t.contains("scale")) {
           if (!t["scale"].is_number())

@@ -75,6 +75,14 @@ std::vector<int> vertex_regions(const mesh::Correspondence& c, const mesh::FaceT
   return region;
 }
 
+void check_sequence_regions(const Sequence& s, const mesh::FaceTemplate& t) {
+  for (const auto& r : s.regions)
+    if (t.regions_named(r).empty())
+      throw InputError(s.source + ": a keyframe names region '" + r +
+                       "', which is not a region of template '" + t.name +
+                       "'; its regions: " + mesh::region_list(t));
+}
+
 LoadedSequence load_sequence(const SequenceInput& input, const TransferSetup& setup, const Log& log,
                              const Progress& progress, const Cancelled& cancelled) {
   const std::string &keyframes = input.keyframes, &curves = input.curves,
@@ -91,6 +99,7 @@ LoadedSequence load_sequence(const SequenceInput& input, const TransferSetup& se
   auto& s = l.sequence;
   if (!keyframes.empty()) {
     s = read_keyframes(keyframes, setup.names);
+    check_sequence_regions(s, *setup.face_template);
   } else if (!curves.empty()) {
     NameMap map;
     CurveOptions co;

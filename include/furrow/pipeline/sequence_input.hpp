@@ -37,6 +37,10 @@ LoadedSequence load_sequence(const SequenceInput& input, const TransferSetup& se
                              const Log& log = {}, const Progress& progress = {},
                              const Cancelled& cancelled = {});
 
+// The regions a sequence's keyframes name are regions of template t: an InputError naming the
+// sequence's file, the region and t's regions otherwise (before any frame is made).
+void check_sequence_regions(const Sequence& s, const mesh::FaceTemplate& t);
+
 // "frames/f.####.obj" or "frames/f.%04d.obj" with frame 7 -> "frames/f.0007.obj".
 std::string frame_path(const std::string& pattern, int frame);
 // The frames for which frame_path(pattern, f) exists, increasing.
