@@ -186,6 +186,13 @@ expect 3 "chunks is 0, expected a whole number" "$furrow" batch bad_chunks.json
 expect 2 "chunk 4 of 4: expected 0 to 3" "$furrow" batch takes.json --chunk 4
 expect 2 "SLURM_ARRAY_TASK_ID is 'x'" env SLURM_ARRAY_TASK_ID=x "$furrow" batch takes.json
 
+# A take whose frames cannot be had fails alone: the others are made, the exit code is its 3.
+sed 's|"frames": "1-4"|"frames": "900"|' takes.json > bad_frames.json
+rm -rf out/c
+expect 3 "take c failed (exit code 3)" "$furrow" batch bad_frames.json
+grep -qF "1 take(s) failed: c" err.txt || fail "bad frames: $(tail -3 err.txt)"
+[ "$(count out/a/frames 'normal.*.exr')" = 6 ] || fail "take a was not made beside the failed c"
+
 # furrow cache lists the artifacts and prunes them to a size.
 "$furrow" cache --cache cache > cache.txt
 grep -q "^6 artifact(s)" cache.txt || fail "cache: $(cat cache.txt)"

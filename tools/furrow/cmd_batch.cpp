@@ -103,8 +103,26 @@ ExitCode make_chunk(const pipeline::Manifest& m, const BatchSettings& b, DeviceO
   const auto start = std::chrono::steady_clock::now();
   std::vector<std::size_t> counts;
   std::vector<std::vector<int>> frames;
-  for (const auto& t : m.takes) {
-    frames.push_back(pipeline::take_frames(t.job));
+  // A take whose sequence cannot be read fails alone (no frames; every chunk sees the same), the
+  // other takes are made.
+  ExitCode code = ExitCode::ok;
+  std::size_t failed = 0;
+  std::vector<std::string> failures;
+  std::vector<bool> unreadable(m.takes.size(), false);
+  for (std::size_t t = 0; t < m.takes.size(); ++t) {
+    std::vector<int> f;
+    try {
+      f = pipeline::take_frames(m.takes[t].job);
+    } catch (const Error& e) {
+      if (e.code() == ExitCode::cancelled) throw;
+      unreadable[t] = true;
+      ++failed;
+      code = worse(code, e.code());
+      failures.push_back(m.takes[t].name);
+      callbacks.log("error: take " + m.takes[t].name + " failed (exit code " +
+                    std::to_string(int(e.code())) + "): " + e.what());
+    }
+    frames.push_back(std::move(f));
     counts.push_back(frames.back().size());
   }
   std::vector<pipeline::ChunkPart> parts;
@@ -127,11 +145,10 @@ ExitCode make_chunk(const pipeline::Manifest& m, const BatchSettings& b, DeviceO
                   std::to_string(parts.size()) + " take(s)");
 
   SharedSetups shared;
-  ExitCode code = ExitCode::ok;
-  std::size_t made = 0, kept = 0, failed = 0;
+  std::size_t made = 0, kept = 0;
   double frame_seconds = 0;
-  std::vector<std::string> failures;
   for (const auto& part : parts) {
+    if (unreadable[part.take]) continue;
     const pipeline::Take& take = m.takes[part.take];
     const auto say = [&](const std::string& s) { callbacks.log("take " + take.name + ": " + s); };
     try {
