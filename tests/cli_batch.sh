@@ -159,6 +159,10 @@ PY
 grep -q "from the setup cache" run1.err || fail "furrow run did not use the batch's cache"
 "$furrow" run run_job.json --frames 2-4 --cache cache 2> run2.err
 grep -q "3 frame(s) in .*: 0 made, 3 kept" run2.err || fail "run rerun: $(tail -1 run2.err)"
+# weights.csv is the whole take's (frames 1-24), gathered once all are made, never a part's.
+[ ! -f run/frames/weights.csv ] || fail "weights.csv written from frames 2-4 of the take's 24"
+"$furrow" run run_job.json --frames 1,5-24 --cache cache 2> run3.err
+[ "$(wc -l < run/frames/weights.csv)" = 25 ] || fail "weights.csv after every frame: $(wc -l < run/frames/weights.csv) lines, expected 25"
 
 # Negative frames have their own names.
 cat > negative.json <<'JSON'

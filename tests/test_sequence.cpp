@@ -197,9 +197,9 @@ TEST_CASE("sequences: smoothing keeps constants, resampling and frame selection"
   const auto tiny = pipeline::smooth(step, 1e-300);
   for (std::size_t i = 0; i < step.size(); ++i) CHECK(tiny.weights[i][0] == step.weights[i][0]);
   const std::string wide = error_of([&] { pipeline::smooth(step, 1e9); });
-  CHECK_MESSAGE(wide.find("smoothing sigma 1e+09 frames, expected 0 (none) to 10000") !=
-                    std::string::npos,
-                wide);
+  CHECK_MESSAGE(
+      wide.find("smoothing sigma 1e+09 frames, expected 0 (none) to 10000") != std::string::npos,
+      wide);
 
   // 10 fps over 1 s -> 30 fps: 31 frames, the ramp kept.
   const auto r = pipeline::resample(s, 30);

@@ -243,7 +243,8 @@ RenderSummary render_sequence(const ops::Target& target, const TransferSetup& se
   summary.made = todo.size();
   summary.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   if (records)
-    summary.weights_gathered = gather_weights(options.out_dir, s.frames);
+    summary.weights_gathered = gather_weights(
+        options.out_dir, options.take_frames.empty() ? s.frames : options.take_frames);
   else
     summary.weights_gathered = true;
   return summary;

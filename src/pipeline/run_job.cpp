@@ -336,6 +336,7 @@ RenderOptions job_render_options(const Job& job, const RunJobOptions& options) {
   if (options.records) ro.settings = take_fingerprint(job);
   ro.overwrite = options.overwrite;
   ro.only = options.only;
+  ro.take_frames = options.take_frames;
   return ro;
 }
 

@@ -460,10 +460,10 @@ Sequence resample(const Sequence& s, double fps) {
   const double t0 = s.frames.front() / s.fps, t1 = s.frames.back() / s.fps;
   const double span = std::floor((t1 - t0) * fps + 1e-6) + 1;
   if (!(span <= double(map::input_limits().frames)))
-    throw InputError(
-        "pipeline::resample(): " + number_text(s.fps) + " fps to " + number_text(fps) +
-        " gives " + number_text(span) + " frames, more than the input limit of " +
-        std::to_string(map::input_limits().frames) + " (raise it with --limits frames=N)");
+    throw InputError("pipeline::resample(): " + number_text(s.fps) + " fps to " + number_text(fps) +
+                     " gives " + number_text(span) + " frames, more than the input limit of " +
+                     std::to_string(map::input_limits().frames) +
+                     " (raise it with --limits frames=N)");
   const int count = int(span);
   std::vector<int> frames;
   for (int i = 0; i < count; ++i) frames.push_back(s.frames.front() + i);

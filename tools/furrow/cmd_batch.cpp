@@ -176,6 +176,7 @@ ExitCode make_chunk(const pipeline::Manifest& m, const BatchSettings& b, DeviceO
           list += (list.empty() ? "" : ",") + std::to_string(frames[part.take][i]);
         job.sequence.frames = list;
         run.only.clear();
+        run.take_frames = frames[part.take];  // weights.csv: of the whole take
       }
       const auto source = pipeline::job_sequence(job, prepared->setup, callbacks);
       const pipeline::RenderOptions ro = pipeline::job_render_options(job, run);

@@ -7,6 +7,7 @@
 #include "command.hpp"
 #include "frames_in_flight.hpp"
 #include "furrow/mesh/udim.hpp"
+#include "furrow/pipeline/batch.hpp"
 #include "furrow/pipeline/run_job.hpp"
 #include "results.hpp"
 #include "schedule_options.hpp"
@@ -55,6 +56,7 @@ int cmd_run(const Args& args) {
   const auto start = std::chrono::steady_clock::now();
   // Everything the job names is checked before any slow work.
   pipeline::Job job = pipeline::read_job(job_path);
+  std::vector<int> run_take_frames;
   job.frames_in_flight = frames_in_flight.checked();
   if (!split.empty()) job.large_scale.mode = pipeline::parse_large_scale_mode(split, "--split");
   if (!frames.empty()) {
@@ -63,6 +65,8 @@ int cmd_run(const Args& args) {
     } catch (const InputError& e) {
       throw UsageError(e.what());
     }
+    // The take stays the job's frames: weights.csv lists them all once all are made.
+    run_take_frames = pipeline::take_frames(job);
     job.sequence.frames = frames;
   }
   if (!compression.empty()) {
@@ -93,6 +97,7 @@ int cmd_run(const Args& args) {
     }
   }
   pipeline::RunJobOptions run;
+  run.take_frames = run_take_frames;
   run.cache = cache.resolved(cache_from_environment(), 0);
   run.records = true;
   run.overwrite = overwrite;

@@ -42,6 +42,10 @@ struct RenderOptions {
   bool overwrite = false;
   // The indices into the sequence of the frames to make (a chunk of a batch); empty: all.
   std::vector<std::size_t> only;
+  // The frames of the whole take, where the sequence given is only some of them (`furrow run
+  // --frames`, a capture's chunk): weights.csv is gathered from their records once every one
+  // is complete, never from a part. Empty: the sequence's frames.
+  std::vector<int> take_frames;
 };
 
 struct RenderSummary {

@@ -34,6 +34,7 @@ struct RunJobOptions {
   bool records = false;
   bool overwrite = false;
   std::vector<std::size_t> only;  // RenderOptions::only
+  std::vector<int> take_frames;   // RenderOptions::take_frames
 };
 
 // What a job's frames are made from; the template is owned here because the setup points to
