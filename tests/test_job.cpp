@@ -130,6 +130,16 @@ TEST_CASE("a job file: unknown keys, missing files and bad values are refused na
   std::ofstream(f.dir.file("keys.json"))
       << R"({"keyframes": [{"frame": 1, "weights": {}, "regions": {"mouth": {"smile": 1}}}]})";
   CHECK(validation_error(pipeline::read_job(f.job(m))).empty());
+
+  // A capture in the frames folder would be overwritten by the frames: refused.
+  pipeline::Job captured = pipeline::read_job(f.job(m));
+  captured.sequence = {};
+  captured.sequence.capture = f.dir.file("out/frames/mesh.####.obj");
+  const std::string over = validation_error(captured);
+  CHECK_MESSAGE(over.find("is in the folder the frames are written to") != std::string::npos,
+                over);
+  captured.sequence.capture = f.dir.file("capture/mesh.####.obj");
+  CHECK(validation_error(captured).empty());
 }
 
 TEST_CASE("a job file: expression names that could leave the output folder are refused") {

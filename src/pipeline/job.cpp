@@ -439,6 +439,23 @@ void validate(const Job& job, const mesh::FaceTemplate& t) {
   // the setup's minutes, not after them.
   if (!job.sequence.keyframes.empty())
     check_sequence_regions(read_keyframes(job.sequence.keyframes, job.names()), t);
+  check_capture_outside_frames(job);
+}
+
+void check_capture_outside_frames(const Job& job) {
+  if (!job.sequence.capture.empty() && !job.output_folder.empty()) {
+    std::error_code ec;
+    const auto capture_folder = std::filesystem::weakly_canonical(
+        std::filesystem::absolute(std::filesystem::path(job.sequence.capture)).parent_path(), ec);
+    const auto frames_folder = std::filesystem::weakly_canonical(
+        std::filesystem::absolute(std::filesystem::path(job.output_folder) / job.frames_subfolder),
+        ec);
+    if (capture_folder == frames_folder)
+      throw InputError("'" + job.file + "': sequence.capture '" + job.sequence.capture +
+                       "' is in the folder the frames are written to ('" + frames_folder.string() +
+                       "'), whose files would replace the capture's; expected a capture outside "
+                       "it");
+  }
 }
 
 }  // namespace furrow::pipeline

@@ -152,6 +152,7 @@ ExitCode make_chunk(const pipeline::Manifest& m, const BatchSettings& b, DeviceO
     const pipeline::Take& take = m.takes[part.take];
     const auto say = [&](const std::string& s) { callbacks.log("take " + take.name + ": " + s); };
     try {
+      pipeline::check_capture_outside_frames(take.job);
       const std::string fp = pipeline::setup_fingerprint(take.job, b.run.device);
       std::string other;
       auto prepared = shared.find(fp, other);

@@ -92,7 +92,13 @@ struct JobLayer {
 // the layer it was written in; then read and validated as read_job does, errors naming `name`.
 Job read_job_layers(const std::vector<JobLayer>& layers, const std::string& name);
 
-// The checks that need the template (region names); InputError naming the job file.
+// The checks that need the template (region names, those a keyframe file names); InputError
+// naming the job file. check_capture_outside_frames(job) too.
 void validate(const Job& job, const mesh::FaceTemplate& t);
+
+// A capture in the folder the frames are written to would be overwritten by them (its
+// mesh.####.obj by the frames' meshes): InputError naming the job file. Inputs are never
+// modified. Checked per take (a batch's takes share a setup, not their folders).
+void check_capture_outside_frames(const Job& job);
 
 }  // namespace furrow::pipeline
