@@ -89,6 +89,20 @@ TEST_CASE("a job file: unknown keys, missing files and bad values are refused na
             .find("target") != std::string::npos);
   CHECK(input_error(f.job(with(m, "\"output\"", "\"maps\": {\"size\": 10}, \"output\"")))
             .find("maps.size") != std::string::npos);
+  // Not a whole size, sigmas that do not increase or are not positive, a gain per scale missing:
+  // refused, not rounded or filled with defaults.
+  const auto refused = [&](const std::string& insert, const std::string& part) {
+    const std::string e = input_error(f.job(with(m, "\"output\"", insert + ", \"output\"")));
+    CHECK_MESSAGE(e.find(part) != std::string::npos, e);
+  };
+  refused("\"maps\": {\"size\": 128.5}", "maps.size is 128.5, expected a whole number");
+  refused("\"maps\": {\"sigmas\": [-1, 2]}", "maps.sigmas is [-1,2], expected increasing");
+  refused("\"maps\": {\"sigmas\": [4, 2]}", "maps.sigmas is [4,2]");
+  refused("\"transfer\": {\"gain\": [1, 2]}", "transfer.gain has 2 values, expected one per scale");
+  refused("\"maps\": {\"sigmas\": [1, 2]}, \"transfer\": {\"gain\": [1, 2, 3]}",
+          "transfer.gain has 3 values, expected one per scale, finest first (2");
+  CHECK(input_error(f.job(with(m, "\"output\"", "\"transfer\": {\"gain\": [1, 2, 1]}, \"output\"")))
+            .empty());
   CHECK(
       input_error(f.job(with(m, "\"output\"", "\"frames\": \"9-1\", \"output\""))).find("frames") !=
       std::string::npos);
@@ -136,8 +150,7 @@ TEST_CASE("a job file: unknown keys, missing files and bad values are refused na
   captured.sequence = {};
   captured.sequence.capture = f.dir.file("out/frames/mesh.####.obj");
   const std::string over = validation_error(captured);
-  CHECK_MESSAGE(over.find("is in the folder the frames are written to") != std::string::npos,
-                over);
+  CHECK_MESSAGE(over.find("is in the folder the frames are written to") != std::string::npos, over);
   captured.sequence.capture = f.dir.file("capture/mesh.####.obj");
   CHECK(validation_error(captured).empty());
 }

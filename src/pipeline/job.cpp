@@ -248,8 +248,9 @@ Job job_from(const JobFile& f, const std::string& path) {
     const double time = f.number(sm, "time", "target.smooth", 1e-4);
     const double iterations = f.number(sm, "iterations", "target.smooth", 10);
     if (!(time > 0)) f.fail("target.smooth.time", "must be > 0");
-    if (!(iterations >= 1 && iterations <= 10000))
-      f.fail("target.smooth.iterations", "must be 1..10000");
+    if (!(iterations >= 1 && iterations <= 10000 && iterations == double(int(iterations))))
+      f.fail("target.smooth.iterations",
+             "is " + sm["iterations"].dump() + ", expected a whole number 1..10000");
     job.smooth_target = std::make_pair(time, int(iterations));
   }
 
@@ -298,10 +299,21 @@ Job job_from(const JobFile& f, const std::string& path) {
   const json maps = root.value("maps", json::object());
   f.keys(maps, "maps", {"size", "sigmas", "cancel"});
   const double size = f.number(maps, "size", "maps", job.map_size);
-  if (!(size >= 64 && size <= 16384))
-    f.fail("maps.size", "is " + maps["size"].dump() + ", expected 64..16384");
+  if (!(size >= 64 && size <= 16384 && size == double(int(size))))
+    f.fail("maps.size", "is " + maps["size"].dump() + ", expected a whole number 64..16384");
   job.map_size = int(size);
-  if (maps.contains("sigmas")) job.extract.sigmas = f.numbers(maps, "sigmas", "maps");
+  if (maps.contains("sigmas")) {
+    job.extract.sigmas = f.numbers(maps, "sigmas", "maps");
+    // Blur sigmas in texels: positive, increasing, within the map.
+    const auto& s = job.extract.sigmas;
+    if (s.empty()) f.fail("maps.sigmas", "is [], expected at least one sigma");
+    for (std::size_t i = 0; i < s.size(); ++i)
+      if (!(s[i] > 0 && s[i] <= float(job.map_size) && (i == 0 || s[i] > s[i - 1])))
+        f.fail("maps.sigmas", "is " + maps["sigmas"].dump() +
+                                  ", expected increasing sigmas in texels, above 0 and at most "
+                                  "maps.size (" +
+                                  std::to_string(job.map_size) + ")");
+  }
   if (maps.contains("cancel")) {
     try {
       job.extract.form = ops::parse_cancel_form(f.string(maps, "cancel", "maps"));
@@ -327,7 +339,17 @@ Job job_from(const JobFile& f, const std::string& path) {
       f.fail("transfer.blend", e.what());
     }
   }
-  if (tr.contains("gain")) to.gains = f.numbers(tr, "gain", "transfer");
+  if (tr.contains("gain")) {
+    to.gains = f.numbers(tr, "gain", "transfer");
+    // One gain a scale: a shorter list would leave the last scales at 1 unsaid. Detail files
+    // given say their scales; they are checked when read (pipeline::prepare_job).
+    const std::size_t scales = job.extract.sigmas.empty() ? default_sigmas(job.map_size).size()
+                                                          : job.extract.sigmas.size();
+    if (!job.has_details() && to.gains.size() != scales)
+      f.fail("transfer.gain", "has " + std::to_string(to.gains.size()) +
+                                  " values, expected one per scale, finest first (" +
+                                  std::to_string(scales) + ": maps.sigmas)");
+  }
   job.transfer_sparse_bound =
       f.number(tr, "sparse_bound_degrees", "transfer", job.transfer_sparse_bound);
   if (!(job.transfer_sparse_bound >= 0 && job.transfer_sparse_bound <= 1))
@@ -336,8 +358,10 @@ Job job_from(const JobFile& f, const std::string& path) {
   if (!(feather_mm >= 0)) f.fail("transfer.feather_mm", "must be >= 0");
   to.feather = feather_mm / job.unit_mm;
   const double own_size = f.number(tr, "own_size", "transfer", 0);
-  if (!(own_size == 0 || (own_size >= 16 && own_size <= 16384)))
-    f.fail("transfer.own_size", "is " + tr["own_size"].dump() + ", expected 0 or 16..16384");
+  if (!(own_size == 0 || (own_size >= 16 && own_size <= 16384)) ||
+      own_size != double(int(own_size)))
+    f.fail("transfer.own_size",
+           "is " + tr["own_size"].dump() + ", expected 0 or a whole number 16..16384");
   to.own_size = int(own_size);
   if (tr.contains("region_weights")) {
     const json& rw = f.object(tr, "region_weights", "transfer");

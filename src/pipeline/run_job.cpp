@@ -127,6 +127,11 @@ PreparedJob prepare_job(const ops::Target& target, const Job& job, const JobCall
     }
     for (const auto& e : job.expressions) p.detail_files.push_back(e.details);
     check_detail_maps(details, p.detail_files, t);
+    if (!job.transfer.gains.empty() && job.transfer.gains.size() != details[0].scale_count())
+      throw InputError("'" + job.file + "': transfer.gain has " +
+                       std::to_string(job.transfer.gains.size()) +
+                       " values, expected one per scale of the detail files, finest first (" +
+                       std::to_string(details[0].scale_count()) + ": '" + p.detail_files[0] + "')");
     // The large scale the detail files were extracted against, all the same one.
     const auto recorded = [&](std::size_t i) {
       const auto it = details[i].attributes.find("furrow.large_scale");
