@@ -142,6 +142,11 @@ TEST_CASE("value ranges cover level 0 only of a mipmapped file") {
   CHECK(part.tile_levels == "mipmap");
   CHECK(part.channels.at(0).min == -1.0);
   CHECK(part.channels.at(0).max == 1.0);
+  // Cut inside its lower levels (level 0 whole): incomplete, not described as whole.
+  const std::string bytes = read_bytes(path);
+  const std::string cut = dir.file("mip_cut.exr");
+  write_bytes(cut, bytes.substr(0, bytes.size() - 20));
+  CHECK(contains(message_of<furrow::InputError>([&] { inspect_map(cut); }), cut));
 }
 
 TEST_CASE("subsampled channels are listed with their sampling and ranged") {

@@ -8,6 +8,7 @@
 #include <OpenEXR/ImfPartType.h>
 #include <OpenEXR/ImfStringAttribute.h>
 #include <OpenEXR/ImfTileDescription.h>
+#include <OpenEXR/ImfTiledInputPart.h>
 
 #include <algorithm>
 #include <cmath>
@@ -149,6 +150,33 @@ void range_exr_part(Imf::MultiPartInputFile& file, int part, PartInfo& info) {
   for (std::size_t c = 0; c < names.size(); ++c) ranges[c].store(info.channels[c]);
 }
 
+// The levels below 0 of a tiled part, read (their first channel: a tile's chunk holds every
+// channel, so each chunk is read and decompressed). The ranges are level 0's; without this, a
+// file cut inside its lower levels was described as whole. A file of its own: a part that an
+// InputPart has opened cannot be opened again as a TiledInputPart (OpenEXR casts the one it
+// holds).
+void read_lower_levels(const std::string& path, int part) {
+  Imf::MultiPartInputFile file(path.c_str());
+  Imf::TiledInputPart in(file, part);
+  const Imf::ChannelList& channels = file.header(part).channels();
+  if (channels.begin() == channels.end()) return;
+  const std::string first = channels.begin().name();
+  const bool mipmap = in.levelMode() == Imf::MIPMAP_LEVELS;
+  for (int ly = 0; ly < in.numYLevels(); ++ly)
+    for (int lx = 0; lx < in.numXLevels(); ++lx) {
+      if ((lx == 0 && ly == 0) || (mipmap && lx != ly)) continue;
+      const Imath::Box2i dw = in.dataWindowForLevel(lx, ly);
+      const std::size_t w = std::size_t(dw.max.x - dw.min.x + 1);
+      const std::size_t h = std::size_t(dw.max.y - dw.min.y + 1);
+      std::vector<float> level(w * h);
+      Imf::FrameBuffer fb;
+      fb.insert(first,
+                Imf::Slice::Make(Imf::FLOAT, level.data(), dw, sizeof(float), w * sizeof(float)));
+      in.setFrameBuffer(fb);
+      in.readTiles(0, in.numXTiles(lx) - 1, 0, in.numYTiles(ly) - 1, lx, ly);
+    }
+}
+
 MapInfo inspect_exr(const std::string& path) {
   MapInfo info;
   info.path = path;
@@ -191,6 +219,7 @@ MapInfo inspect_exr(const std::string& path) {
             "deep data (" + part.type + ") is not read by furrow; no value ranges";
       } else {
         range_exr_part(file, p, part);
+        if (part.tiled && h.tileDescription().mode != Imf::ONE_LEVEL) read_lower_levels(path, p);
       }
       info.parts.push_back(std::move(part));
     }
