@@ -7,6 +7,7 @@
 #include "furrow/error.hpp"
 #include "furrow/mesh/blend_fit.hpp"
 #include "furrow/pipeline/sequence.hpp"
+#include "furrow/pipeline/sequence_input.hpp"
 #include "test_support.hpp"
 
 using namespace furrow;
@@ -170,6 +171,27 @@ TEST_CASE("weight curves: Live Link Face columns through a name map, warnings an
   });
   CHECK_MESSAGE(typo.find("column 'JawOpen' \"scael\" is not a known key") != std::string::npos,
                 typo);
+}
+
+TEST_CASE("capture patterns: the files found are those the pattern names, one frame number") {
+  const test::ScratchDir scratch;
+  const auto& dir = scratch.path();
+  for (const char* f : {"f.0001.obj", "f.0002.obj", "f.0005.obj", "f.0003.txt", "g.1.obj"})
+    std::ofstream(dir / f) << "x";
+  const auto at = [&](const char* pattern) { return (dir / pattern).string(); };
+  CHECK(pipeline::frames_on_disk(at("f.####.obj")) == std::vector<int>{1, 2, 5});
+  CHECK(pipeline::frames_on_disk(at("f.%04d.obj")) == std::vector<int>{1, 2, 5});
+  CHECK(pipeline::frames_on_disk(at("g.%d.obj")) == std::vector<int>{1});
+  CHECK(pipeline::frame_path(at("f.####.obj"), 7) == at("f.0007.obj"));
+  CHECK(pipeline::frame_path(at("g.%d.obj"), 7) == at("g.7.obj"));
+  // f.%d.obj names f.1.obj: the files on disk have another width, said so (they were found,
+  // then not there).
+  const std::string width = error_of([&] { pipeline::frames_on_disk(at("f.%d.obj")); });
+  CHECK_MESSAGE(width.find("another width of frame number") != std::string::npos, width);
+  CHECK(error_of([&] { pipeline::frames_on_disk(at("f.#.obj")); }).find("another width") !=
+        std::string::npos);
+  const std::string two = error_of([&] { pipeline::frames_on_disk(at("a.####.b.####.obj")); });
+  CHECK_MESSAGE(two.find("has 2 frame numbers in it; expected one") != std::string::npos, two);
 }
 
 TEST_CASE("sequences: smoothing keeps constants, resampling and frame selection") {

@@ -17,7 +17,13 @@ int SequenceInput::given() const {
 
 std::string frame_path(const std::string& pattern, int frame) {
   std::smatch m;
-  static const std::regex hashes("#+"), printf_style("%0?([0-9]*)d");
+  static const std::regex hashes("#+"), printf_style("%0?([0-9]*)d"), any("#+|%0?[0-9]*d");
+  const auto placeholders = std::distance(std::sregex_iterator(pattern.begin(), pattern.end(), any),
+                                          std::sregex_iterator());
+  if (placeholders > 1)
+    throw InputError("capture \"" + pattern + "\" has " + std::to_string(placeholders) +
+                     " frame numbers in it; expected one (#### or %04d), e.g. "
+                     "capture/frame.####.obj");
   if (std::regex_search(pattern, m, hashes)) {
     char buf[32];
     std::snprintf(buf, sizeof buf, "%0*d", int(m.length(0)), frame);
@@ -43,7 +49,9 @@ std::vector<int> frames_on_disk(const std::string& pattern) {
                      "\" has no frame number in its file name; expected e.g. frame.####.obj");
   const std::string prefix = m.prefix().str(), suffix = m.suffix().str();
   const auto dir = p.has_parent_path() ? p.parent_path() : std::filesystem::path(".");
+  frame_path(pattern, 0);  // one frame number in the pattern
   std::vector<int> frames;
+  std::string other_width;  // a file that has the pattern's name with another number width
   std::error_code ec;
   for (const auto& e : std::filesystem::directory_iterator(dir, ec)) {
     const std::string f = e.path().filename().string();
@@ -54,8 +62,20 @@ std::vector<int> frames_on_disk(const std::string& pattern) {
     if (digits.empty() || digits.size() > 9 ||
         digits.find_first_not_of("0123456789") != std::string::npos)
       continue;
-    frames.push_back(std::stoi(digits));
+    // Only the names frame_path() gives: f.0001.obj is frame 1 of f.####.obj, not of f.%d.obj,
+    // which would read f.1.obj.
+    const int frame = std::stoi(digits);
+    if (std::filesystem::path(frame_path(pattern, frame)).filename().string() != f) {
+      if (other_width.empty()) other_width = f;
+      continue;
+    }
+    frames.push_back(frame);
   }
+  if (frames.empty() && !other_width.empty())
+    throw InputError("capture \"" + pattern + "\": no file has its names, but '" +
+                     (dir / other_width).string() +
+                     "' has them with another width of frame number; expected the pattern to "
+                     "give the files' width (#### or %04d for 0001, %d for 1)");
   std::sort(frames.begin(), frames.end());
   frames.erase(std::unique(frames.begin(), frames.end()), frames.end());
   return frames;
