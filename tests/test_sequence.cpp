@@ -46,7 +46,7 @@ TEST_CASE("frame ranges: the farm forms, and clear errors") {
   CHECK(pipeline::parse_frame_range(" 0 - 2 ", "t") == V{0, 1, 2});
   CHECK(pipeline::parse_frame_range("1-100", "t").size() == 100);
   CHECK(pipeline::parse_frame_range("1-100x2", "t").size() == 50);
-  for (const char* bad : {"", "a", "5-1", "1-", "1-10x0", "1-10xq", "1,,2", "1.5"}) {
+  for (const char* bad : {"", "a", "5-1", "1-", "1-10x0", "1-10xq", "1,,2", "1.5", "1-2,", ",1"}) {
     const std::string e = error_of([&] { pipeline::parse_frame_range(bad, "--frames"); });
     CHECK_MESSAGE(e.find("--frames: frame range \"" + std::string(bad) + "\"") != std::string::npos,
                   e);
@@ -151,6 +151,15 @@ TEST_CASE("weight curves: Live Link Face columns through a name map, warnings an
   expect("JawOpen,BrowInnerUp\n0.1,abc\n", "line 2 column 'BrowInnerUp' is \"abc\"");
   expect("JawOpen,BrowInnerUp\n0.1,nan\n", "\"nan\"");
   expect("JawOpen,BrowInnerUp\n0.1\n", "line 2 has 1 cells, expected 2");
+  expect("JawOpen,BrowInnerUp\n0.1,1e39\n", "line 2 column 'BrowInnerUp' is \"1e39\"");
+  expect(std::string("\xFF\xFEJ\0a\0w\0", 8), "is UTF-16 or binary, not text");
+  // The old Mac's lone CR ends lines too; a trailing comma's column has a name in the warning.
+  const auto cr = write_file(dir, "cr.csv", "JawOpen,BrowInnerUp,\r0.1,0.2,\r0.3,0.4,\r");
+  const auto crs = pipeline::read_weight_curves(cr, names, o);
+  REQUIRE(crs.size() == 2);
+  CHECK(crs.weights[1][0] == doctest::Approx(0.3));
+  REQUIRE(crs.warnings.size() == 1);
+  CHECK_MESSAGE(crs.warnings[0].find("(unnamed column 3)") != std::string::npos, crs.warnings[0]);
   const auto bad_map =
       write_file(dir, "badmap.json", R"({"JawOpen": "mouthOpen", "BrowInnerUp": "browInnerUp_L"})");
   const auto bm = pipeline::read_name_map(bad_map);

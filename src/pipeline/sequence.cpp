@@ -116,6 +116,7 @@ std::vector<int> parse_frame_range(const std::string& text, const std::string& w
   std::stringstream in(text);
   std::string part;
   bool any = false;
+  if (!trim(text).empty() && trim(text).back() == ',') throw bad("has an empty part");
   while (std::getline(in, part, ',')) {
     part = trim(part);
     any = true;
@@ -318,8 +319,26 @@ Sequence read_weight_curves(const std::string& path, const std::vector<std::stri
                             const CurveOptions& o) {
   const std::string where = "pipeline::read_weight_curves(): '" + path + "'";
   if (!(o.fps > 0)) throw InputError(where + ": fps must be > 0");
-  std::ifstream in(path);
-  if (!in) throw InputError(where + " cannot be opened");
+  std::ifstream file(path, std::ios::binary);
+  if (!file) throw InputError(where + " cannot be opened");
+  std::string text((std::istreambuf_iterator<char>(file)), std::istreambuf_iterator<char>());
+  // UTF-16 (a spreadsheet's "Unicode text") or a binary file: said so, not shown as columns of
+  // NUL bytes.
+  if (text.rfind("\xFF\xFE", 0) == 0 || text.rfind("\xFE\xFF", 0) == 0 ||
+      text.find('\0') != std::string::npos)
+    throw InputError(where + " is UTF-16 or binary, not text; expected a CSV in UTF-8 or ASCII");
+  // Line ends of every kind: LF, CRLF and the old Mac's lone CR.
+  std::string lines;
+  lines.reserve(text.size());
+  for (std::size_t i = 0; i < text.size(); ++i) {
+    if (text[i] == '\r') {
+      lines += '\n';
+      if (i + 1 < text.size() && text[i + 1] == '\n') ++i;
+    } else {
+      lines += text[i];
+    }
+  }
+  std::istringstream in(lines);
   const auto split = [](const std::string& line) {
     std::vector<std::string> cells;
     std::stringstream ss(line);
@@ -338,6 +357,8 @@ Sequence read_weight_curves(const std::string& path, const std::vector<std::stri
     header = split(line);
   }
   if (header.empty()) throw InputError(where + " is empty; expected a header of column names");
+  for (std::size_t c = 0; c < header.size(); ++c)
+    if (header[c].empty()) header[c] = "(unnamed column " + std::to_string(c + 1) + ")";
   // Column -> (expression, scale) pairs.
   std::vector<std::vector<std::pair<int, float>>> drives(header.size());
   std::vector<std::string> unknown;
@@ -394,16 +415,18 @@ Sequence read_weight_curves(const std::string& path, const std::vector<std::stri
     for (std::size_t c = 0; c < cells.size(); ++c) {
       if (skipped[c]) continue;
       float v = 0;
-      if (!parse_float(cells[c], &v))
+      if (!parse_float(cells[c], &v) || !std::isfinite(v))
         throw InputError(where + " line " + std::to_string(line_no) + " column '" + header[c] +
-                         "' is \"" + cells[c] + "\", expected a number");
+                         "' is \"" + cells[c] + "\", expected a (finite) number");
       for (const auto& [e, scale] : drives[c]) w[std::size_t(e)] += scale * v;
     }
     for (std::size_t e = 0; e < w.size(); ++e)
       if (!is_valid_weight(w[e]))
         throw InputError(where + " line " + std::to_string(line_no) + " gives '" + names[e] +
-                         "' the weight " + std::to_string(w[e]) + " (its columns times their " +
+                         "' the weight " + number_text(w[e]) + " (its columns times their " +
                          "name map scales), " + kWeightExpected);
+    map::check_limit("pipeline::read_weight_curves()", path, "its rows",
+                     std::uint64_t(s.frames.size()) + 1, map::input_limits().frames, "frames");
     s.frames.push_back(o.first_frame + int(s.frames.size()));
     s.weights.push_back(std::move(w));
   }

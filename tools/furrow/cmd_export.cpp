@@ -36,7 +36,7 @@ int cmd_export(const Args& args) {
        "tangent-space green axis: y+ (OpenGL, Blender, glTF) or y- (DirectX, Unreal)")  //
       ("format", po::value(&format)->default_value(format, shown(format)),
        "the maps' files: png (16-bit) or exr (half)")  //
-      ("frames", po::value(&frames),
+      ("frames", frame_range_value(&frames),
        "the take's frames, instead of the job's frames: a range such as 1-100 "
        "(docs/sequences.md)")  //
       ("evaluate", po::value(&evaluate)->default_value(evaluate, shown(evaluate)),

@@ -28,7 +28,7 @@ int cmd_run(const Args& args) {
       ("split", po::value(&split),
        "the examples' split into large scale and details, instead of the job's examples.split: "
        "auto (their meshes smoothed when they carry detail), smooth or off (docs/method.md 4.1)")  //
-      ("frames", po::value(&frames),
+      ("frames", frame_range_value(&frames),
        "the frames to make, instead of the job's frames: a range such as 1-100, 1-100x2 or "
        "1,5,9-12 "
        "(docs/sequences.md)")  //

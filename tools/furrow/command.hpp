@@ -11,6 +11,8 @@
 #include <type_traits>
 #include <vector>
 
+#include "furrow/error.hpp"
+
 namespace furrow::tools {
 
 using Args = std::vector<std::string>;  // the arguments after the subcommand's name
@@ -46,6 +48,17 @@ bool parse_args(const Args& args, boost::program_options::options_description& o
                 const boost::program_options::positional_options_description& positionals,
                 boost::program_options::variables_map& vm, const std::string& usage,
                 const std::string& example);
+
+// The value of a --frames option: given, it is not empty (an empty one would make every frame,
+// where the job file refuses "frames": "").
+inline boost::program_options::typed_value<std::string>* frame_range_value(std::string* target) {
+  return boost::program_options::value(target)->notifier([](const std::string& v) {
+    if (v.find_first_not_of(" \t") == std::string::npos)
+      throw UsageError(
+          "--frames is empty; expected a frame range such as 1-100, 1-100x2 or "
+          "1,5,9-12");
+  });
+}
 
 // A default as the user would write it: "0.8", not "0.80000000000000004" (Boost prints
 // floating-point defaults with every digit). Use as `->default_value(x, shown(x))`.

@@ -20,7 +20,7 @@ void SequenceSource::add_options(po::options_description& o) {
       ("capture", po::value(&input.capture),
        "a coarse capture of the target, one mesh per frame: PATTERN with #### or %04d for the "
        "frame number; weights are fitted per frame and region")  //
-      ("frames", po::value(&input.frames),
+      ("frames", frame_range_value(&input.frames),
        "the frames to make: 1-100, 1-100x2, 1,5,9-12 (default: all)")  //
       ("smooth", po::value(&input.smooth)->default_value(input.smooth, shown(input.smooth)),
        "temporal smoothing of the weights: Gaussian sigma in frames (0: none)")  //
