@@ -240,6 +240,11 @@ TEST_SUITE("batch") {
     CHECK(pipeline::check_frame(d, 5, "S").state == FrameState::complete);
     CHECK(pipeline::check_frame(d, 5, "T").state == FrameState::other_settings);
     CHECK(pipeline::check_frame(d, 6, "S").state == FrameState::missing);
+    // Files of a frame without its record (killed before the record was written).
+    write_text(dir.file("mesh.0012.obj"), "v 0 0 0");
+    const auto unrecorded = pipeline::check_frame(d, 12, "S");
+    CHECK(unrecorded.state == FrameState::damaged);
+    CHECK(contains(unrecorded.why, "mesh.0012.obj is there but the frame has no record"));
 
     // Weights from the records: every frame needs one.
     REQUIRE(pipeline::gather_weights(d, {5}));
@@ -269,29 +274,31 @@ TEST_SUITE("batch") {
     CHECK(contains(deleted.why, "mesh.0005.obj"));
     CHECK(pipeline::check_frame(d, 5, "S").state == FrameState::damaged);
 
-    // A record that is not one is no record: the frame is made again.
+    // A record that is not one is no record: the frame is made again, and the log says why.
     write_text(dir.file("frame.0007.json"), "{\"format\": \"furrow-frame\", garbage");
-    CHECK(pipeline::check_frame(d, 7, "S").state == FrameState::missing);
+    const auto garbage = pipeline::check_frame(d, 7, "S");
+    CHECK(garbage.state == FrameState::damaged);
+    CHECK(contains(garbage.why, "its record frame.0007.json cannot be read"));
     write_text(dir.file("frame.0008.json"),
                R"({"format": "furrow-frame", "version": 1, "frame": 8, "settings": 3})");
-    CHECK(pipeline::check_frame(d, 8, "S").state == FrameState::missing);
+    CHECK(pipeline::check_frame(d, 8, "S").state == FrameState::damaged);
     // Numbers no record holds: a frame beyond int, a weight beyond any sequence's.
     write_text(dir.file("frame.0010.json"),
                R"({"format": "furrow-frame", "version": 1, "frame": 1e300, "settings": "S",)"
                R"( "names": ["a"], "weights": [0], "files": []})");
-    CHECK(pipeline::check_frame(d, 10, "S").state == FrameState::missing);
+    CHECK(pipeline::check_frame(d, 10, "S").state == FrameState::damaged);
     write_text(dir.file("frame.0011.json"),
                R"({"format": "furrow-frame", "version": 1, "frame": 11, "settings": "S",)"
                R"( "names": ["a"], "weights": [1e300], "files": []})");
-    CHECK(pipeline::check_frame(d, 11, "S").state == FrameState::missing);
+    CHECK(pipeline::check_frame(d, 11, "S").state == FrameState::damaged);
     write_text(pipeline::frame_record_path(d, std::numeric_limits<int>::max()),
                R"({"format": "furrow-frame", "version": 1, "frame": 1, "settings": "S",)"
                R"( "names": ["a"], "weights": [0], "files": []})");
     CHECK(pipeline::check_frame(d, std::numeric_limits<int>::max(), "S").state ==
-          FrameState::missing);
+          FrameState::damaged);
     // A record of another frame under this one's name.
     fs::copy_file(dir.file("frame.0005.json"), dir.file("frame.0009.json"));
-    CHECK(pipeline::check_frame(d, 9, "S").state == FrameState::missing);
+    CHECK(pipeline::check_frame(d, 9, "S").state == FrameState::damaged);
 
     // Negative frames have their own record names.
     r.frame = -3;

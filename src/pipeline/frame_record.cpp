@@ -11,6 +11,7 @@
 #include "furrow/map/atomic_file.hpp"
 #include "furrow/map/content_hash.hpp"
 #include "furrow/pipeline/frame_output.hpp"
+#include "furrow/pipeline/frame_output.hpp"
 
 namespace furrow::pipeline {
 namespace fs = std::filesystem;
@@ -95,7 +96,18 @@ bool read_frame_record(const std::string& dir, int frame, FrameRecord& r) {
 FrameCheck check_frame(const std::string& dir, int frame, const std::string& settings,
                        bool hash_files) {
   FrameRecord r;
-  if (!read_frame_record(dir, frame, r)) return {FrameState::missing, ""};
+  if (!read_frame_record(dir, frame, r)) {
+    // Made again either way; the log says why where something of the frame is there.
+    const std::string record = frame_record_path(dir, frame);
+    std::error_code ec;
+    if (fs::exists(record, ec))
+      return {FrameState::damaged,
+              "its record " + fs::path(record).filename().string() + " cannot be read"};
+    const std::string mesh = frame_file_stem("mesh", frame) + ".obj";
+    if (fs::exists(fs::path(dir) / mesh, ec))
+      return {FrameState::damaged, mesh + " is there but the frame has no record"};
+    return {FrameState::missing, ""};
+  }
   if (r.settings != settings)
     return {FrameState::other_settings, "its record names other settings or weights"};
   for (const auto& f : r.files) {
