@@ -88,6 +88,15 @@ else
   echo "the glTF validator step is skipped: no Node.js (bash tools/install.sh installs it)"
 fi
 
+# Exported again with fewer measured frames: the viewer's maps of the earlier export go.
+if [ -d pack/viewer/frames ]; then
+  [ "$(ls pack/viewer/frames | grep -c '^exact\..*\.png$')" = 4 ] || { ls pack/viewer/frames; exit 1; }
+  touch pack/viewer/frames/notes.txt
+  "$furrow" export job.json -o pack --evaluate 2 > /dev/null 2> export2.err || { cat export2.err; exit 1; }
+  [ "$(ls pack/viewer/frames | grep -c '^exact\..*\.png$')" = 2 ] || { echo "stale viewer frames:"; ls pack/viewer/frames; exit 1; }
+  [ -f pack/viewer/frames/notes.txt ] || { echo "a file the viewer did not write was removed"; exit 1; }
+fi
+
 expect() {  # expect CODE TEXT command...
   local code=$1 text=$2; shift 2
   set +e; "$@" > /dev/null 2> err.txt; local rc=$?; set -e

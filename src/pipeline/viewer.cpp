@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <set>
 
 #include "furrow/error.hpp"
 #include "furrow/map/atomic_file.hpp"
@@ -143,6 +144,24 @@ std::vector<std::string> write_viewer(const std::string& dir, const EnginePack& 
   j["frames"] = frames;
   write_text((root / "viewer.json").string(), j.dump(1) + "\n");
   written.push_back((root / "viewer.json").string());
+  // The maps an earlier export of more frames or expressions wrote (exact.NNNN.png,
+  // wrinkle_K.png, mask_NAME.png) go: a folder that mixed two exports would show them. Only
+  // the names the viewer writes; any other file is left.
+  const std::set<std::string> now(written.begin(), written.end());
+  const auto ours = [](const std::string& name, const char* stem) {
+    return name.rfind(stem, 0) == 0 && name.size() > 4 &&
+           name.compare(name.size() - 4, 4, ".png") == 0;
+  };
+  for (const auto& [folder, stems] : std::vector<std::pair<fs::path, std::vector<const char*>>>{
+           {root / "frames", {"exact."}}, {root, {"wrinkle_", "mask_"}}}) {
+    std::error_code ec;
+    for (const auto& e : fs::directory_iterator(folder, ec)) {
+      const std::string name = e.path().filename().string();
+      if (now.count(e.path().string())) continue;
+      for (const char* stem : stems)
+        if (ours(name, stem)) fs::remove(e.path(), ec);
+    }
+  }
   return written;
 }
 
