@@ -252,7 +252,7 @@ TEST_CASE("weights: a CSV cell, a keyframe or a name map scale beyond +-100 is r
   write_bytes(dir.file("w.csv"), "smile\n0.5\n1e30\n");
   CHECK(error_of([&] { pipeline::read_weight_curves(dir.file("w.csv"), {"smile"}); }) ==
         "pipeline::read_weight_curves(): '" + dir.file("w.csv") +
-            "' line 3 gives 'smile' the weight 1000000015047466219876688855040.000000 (its "
+            "' line 3 gives 'smile' the weight 1e+30 (its "
             "columns times their name map scales), expected a number from -100 to 100");
   write_bytes(dir.file("k.json"), R"({"keyframes": [{"frame": 1, "weights": {"smile": -250}}]})");
   CHECK(error_of([&] {
