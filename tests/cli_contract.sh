@@ -94,6 +94,20 @@ check_error 2 "threshold inf: expected a finite number" extract --neutral-map a.
 check_error 2 "is not a comma-separated list of finite numbers" extract --neutral-map a.exr -m s=b.exr --sigmas 2,1e39 -o x
 check_error 3 "cannot open the job file" run /nonexistent/job.json
 check_error 3 "nothing.png" info nothing.png
+check_error 3 "cannot open the job file '.': it is not a regular file" run .
+# An output never replaces an input (furrow/input_files.hpp): a bumpy strip smoothed onto itself
+# is refused (exit 5) and left as it was; the same bytes again would change nothing.
+printf 'v 0 0 0\nv 1 0 0.3\nv 2 0 0\nv 3 0 0.3\nv 0 1 0.3\nv 1 1 0\nv 2 1 0.3\nv 3 1 0\nv 0 2 0\nv 1 2 0.3\nv 2 2 0\nv 3 2 0.3\n' > bumpy.obj
+for r in 0 1; do for c in 1 2 3; do
+  a=$((r * 4 + c)) b=$((r * 4 + c + 1)) d=$((r * 4 + c + 4)) e=$((r * 4 + c + 5))
+  printf 'f %d %d %d\nf %d %d %d\n' $a $b $e $a $e $d >> bumpy.obj
+done; done
+cp bumpy.obj bumpy.orig.obj
+check_error 5 "'bumpy.obj' is an input of this command" smooth bumpy.obj -o bumpy.obj
+cmp -s bumpy.obj bumpy.orig.obj || fail "smooth -o its input changed the input"
+ln -sf bumpy.obj link.obj
+check_error 5 "is an input of this command" smooth bumpy.obj -o link.obj
+cmp -s bumpy.obj bumpy.orig.obj || fail "smooth -o a link to its input changed the input"
 
 # --- stdout is the result -------------------------------------------------------------------
 # A 4x4 grey PNG, made here (no data needed).

@@ -2,16 +2,32 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <system_error>
 #include <utility>
 
 #include "furrow/error.hpp"
+#include "furrow/input_files.hpp"
 #include "furrow/temporary_files.hpp"
 
 namespace furrow::map {
 
 namespace fs = std::filesystem;
+
+namespace {
+
+bool same_bytes(const std::string& a, const std::string& b) {
+  std::error_code ec;
+  if (fs::file_size(a, ec) != fs::file_size(b, ec) || ec) return false;
+  std::ifstream fa(a, std::ios::binary), fb(b, std::ios::binary);
+  return std::equal(std::istreambuf_iterator<char>(fa), std::istreambuf_iterator<char>(),
+                    std::istreambuf_iterator<char>(fb));
+}
+
+}  // namespace
 
 AtomicFile::AtomicFile(std::string final_path) : m_final_path(std::move(final_path)) {
   if (m_final_path.empty()) {
@@ -57,6 +73,20 @@ void AtomicFile::commit() {
   if (!fs::is_regular_file(m_temp_path, ec)) {
     throw OutputError("map::AtomicFile::commit(): the temporary file '" + m_temp_path + "' for '" +
                       m_final_path + "' was not written");
+  }
+  // Inputs are never modified (furrow/input_files.hpp): an output over an input of this run is
+  // refused, unless it has the input's bytes already (then nothing changes).
+  if (is_guarded_input_file(m_final_path)) {
+    const bool unchanged = same_bytes(m_temp_path, m_final_path);
+    fs::remove(m_temp_path, ec);
+    if (unchanged) {
+      m_committed = true;
+      return;
+    }
+    throw OutputError("'" + m_final_path +
+                      "' is an input of this command, and an output would replace it with other "
+                      "content; inputs are never modified: expected an output path (-o) that is "
+                      "not an input");
   }
   fs::rename(m_temp_path, m_final_path, ec);
   if (ec) {

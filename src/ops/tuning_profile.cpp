@@ -103,6 +103,11 @@ std::string profile_path() {
 std::vector<TuningProfile> read_profiles(const std::string& path) {
   std::error_code ec;
   if (path.empty() || !fs::exists(path, ec)) return {};
+  // A folder (FURROW_PROFILES, --profile) would fail inside the JSON parser: said here. Not an
+  // input the run may not replace: `furrow tune` writes its profile back.
+  if (!fs::is_regular_file(path, ec))
+    throw InputError("ops::read_profiles(): '" + path +
+                     "' is not a regular file; expected a tuning profile file (JSON)");
   std::ifstream in(path);
   if (!in) throw InputError("ops::read_profiles(): cannot open '" + path + "'");
   json j;

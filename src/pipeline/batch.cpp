@@ -7,6 +7,7 @@
 #include <set>
 
 #include "furrow/error.hpp"
+#include "furrow/map/input_file.hpp"
 #include "furrow/map/input_limits.hpp"
 #include "furrow/pipeline/names.hpp"
 #include "furrow/pipeline/run_job.hpp"
@@ -27,8 +28,10 @@ constexpr std::size_t k_max_takes = 100000;
 }  // namespace
 
 Manifest read_manifest(const std::string& path) {
+  const std::string why = map::open_input_file_why(path);
   std::ifstream in(path);
-  if (!in) throw InputError("cannot open the manifest '" + path + "'");
+  if (!why.empty() || !in)
+    throw InputError("cannot open the manifest '" + path + "'" + (why.empty() ? "" : ": " + why));
   json root;
   try {
     root = json::parse(in);
@@ -99,8 +102,11 @@ Manifest read_manifest(const std::string& path) {
       if (!t["job"].is_string())
         fail(path, where + ".job is " + t["job"].dump() + ", expected a job file");
       const std::string job_path = resolve(t["job"].get<std::string>());
+      const std::string why = map::open_input_file_why(job_path);
       std::ifstream jf(job_path);
-      if (!jf) fail(path, where + ".job names '" + job_path + "', which cannot be opened");
+      if (!why.empty() || !jf)
+        fail(path, where + ".job names '" + job_path + "', which cannot be opened" +
+                       (why.empty() ? "" : ": " + why));
       layers.push_back({std::string(std::istreambuf_iterator<char>(jf), {}),
                         fs::path(job_path).parent_path().string(), job_path});
       own.erase("job");

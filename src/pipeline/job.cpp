@@ -7,6 +7,7 @@
 #include <set>
 
 #include "furrow/error.hpp"
+#include "furrow/map/input_file.hpp"
 #include "furrow/mesh/tangent_space_map.hpp"
 #include "furrow/mesh/udim.hpp"
 #include "furrow/ops/quaternion_ops.hpp"
@@ -36,8 +37,10 @@ namespace {
 class JobFile {
  public:
   explicit JobFile(const std::string& path) : m_path(path), m_dir(fs::path(path).parent_path()) {
+    const std::string why = map::open_input_file_why(path);
     std::ifstream in(path);
-    if (!in) throw InputError("cannot open the job file '" + path + "'");
+    if (!why.empty() || !in)
+      throw InputError("cannot open the job file '" + path + "'" + (why.empty() ? "" : ": " + why));
     try {
       m_root = json::parse(in);
     } catch (const json::exception& e) {

@@ -11,6 +11,7 @@
 
 #include "furrow/error.hpp"
 #include "furrow/map/atomic_file.hpp"
+#include "furrow/map/input_file.hpp"
 #include "furrow/map/input_limits.hpp"
 
 namespace furrow::pipeline {
@@ -59,8 +60,11 @@ int index_of(const std::vector<std::string>& names, const std::string& n) {
 }
 
 nlohmann::json read_json(const std::string& path, const char* what) {
+  const std::string why = map::open_input_file_why(path);
   std::ifstream in(path);
-  if (!in) throw InputError(std::string("pipeline::") + what + "(): cannot open '" + path + "'");
+  if (!why.empty() || !in)
+    throw InputError(std::string("pipeline::") + what + "(): cannot open '" + path + "'" +
+                     (why.empty() ? "" : ": " + why));
   try {
     return nlohmann::json::parse(in);
   } catch (const nlohmann::json::exception& e) {
@@ -319,6 +323,7 @@ Sequence read_weight_curves(const std::string& path, const std::vector<std::stri
                             const CurveOptions& o) {
   const std::string where = "pipeline::read_weight_curves(): '" + path + "'";
   if (!(o.fps > 0)) throw InputError(where + ": fps must be > 0");
+  map::require_input_file("pipeline::read_weight_curves()", path);
   std::ifstream file(path, std::ios::binary);
   if (!file) throw InputError(where + " cannot be opened");
   std::string text((std::istreambuf_iterator<char>(file)), std::istreambuf_iterator<char>());

@@ -9,6 +9,7 @@
 
 #include "command.hpp"
 #include "furrow/error.hpp"
+#include "furrow/input_files.hpp"
 #include "results.hpp"
 #include "stop_signals.hpp"
 
@@ -50,6 +51,8 @@ int main(int argc, char** argv) {
   std::setvbuf(stderr, nullptr, _IOLBF, 1 << 12);
   // Before any thread starts (tools/furrow/stop_signals.hpp).
   furrow::tools::take_stop_signals();
+  // No output replaces an input of the command (furrow/input_files.hpp).
+  furrow::guard_input_files();
   if (argc < 2) {
     usage(std::cerr);
     return static_cast<int>(ExitCode::usage);
