@@ -136,6 +136,16 @@ TEST_CASE(
   CHECK(own.points[0].vertex == 5);
   CHECK(own.points[std::size_t(t.vertex_index("nose_30"))].point[2] == 3);
   CHECK_THROWS_AS(mesh::parse_landmarks(R"({"ibug68":[1,2,3]})", t, "short"), InputError);
+  // -1 is no vertex index: refused, not read as a point at the origin.
+  std::string negative = R"({"ibug68":[)";
+  for (int i = 0; i < 68; ++i) negative += std::to_string(i == 62 ? -1 : i) + (i < 67 ? "," : "]}");
+  try {
+    mesh::parse_landmarks(negative, t, "negative");
+    FAIL("accepted");
+  } catch (const InputError& e) {
+    CHECK_MESSAGE(std::string(e.what()).find("has vertex -1, expected >= 0") != std::string::npos,
+                  e.what());
+  }
   CHECK_THROWS_AS(
       mesh::parse_landmarks(
           R"({"format":"furrow-landmarks","version":1,"landmarks":{"nose_99":{"vertex":1}}})", t,

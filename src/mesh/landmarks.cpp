@@ -34,7 +34,9 @@ Landmark landmark_from_json(const nlohmann::json& j, const std::string& what,
     throw InputError("mesh::parse_landmarks(): " + what + ": landmark '" + name +
                      "' is neither {\"vertex\": i} nor {\"point\": [x, y, z]}");
   }
-  if (l.vertex < -1 || (j.is_object() && j.contains("vertex") && l.vertex < 0))
+  // A vertex given (bare or as {"vertex": i}) is an index: -1 too is refused (it read as "no
+  // vertex", a point at the origin).
+  if ((j.is_number_integer() || (j.is_object() && j.contains("vertex"))) && l.vertex < 0)
     throw InputError("mesh::parse_landmarks(): " + what + ": landmark '" + name + "' has vertex " +
                      std::to_string(l.vertex) + ", expected >= 0");
   return l;
