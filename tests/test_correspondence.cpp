@@ -96,6 +96,20 @@ TEST_CASE(
   CHECK(back.input_uv() == c.input_uv());
   CHECK_THROWS_AS(mesh::read_correspondence(dir.file("cap.json"), test::plane_grid(3), t),
                   InputError);
+  // The same vertex count is not the same topology: the cap with two vertices swapped (its
+  // triangles renumbered to match, the same surface) is refused, from memory and from the file.
+  mesh::Mesh swapped = cap;
+  std::swap(swapped.positions[0], swapped.positions[1]);
+  for (auto& tri : swapped.triangles)
+    for (auto& v : tri) v = v == 0 ? 1 : (v == 1 ? 0 : v);
+  CHECK(mesh::topology_hash(swapped) != mesh::topology_hash(cap));
+  CHECK(mesh::topology_hash(moved) == mesh::topology_hash(cap));
+  CHECK_THROWS_WITH_AS(mesh::correspond_like(swapped, c, "swapped"),
+                       doctest::Contains("but other triangles or its vertices in another order"),
+                       InputError);
+  CHECK_THROWS_WITH_AS(mesh::read_correspondence(dir.file("cap.json"), swapped, t),
+                       doctest::Contains("with other triangles, or its vertices in another order"),
+                       InputError);
   // A triangle index that is no 32-bit index (nlohmann's get of -1.0 as one was undefined
   // behaviour, found by tests/fuzz fuzz_correspondence).
   nlohmann::json j = nlohmann::json::parse(std::ifstream(dir.file("cap.json")));

@@ -11,6 +11,7 @@
 
 #include "disk_parameterize.hpp"
 #include "furrow/error.hpp"
+#include "furrow/map/content_hash.hpp"
 #include "furrow/mesh/correspondence_check.hpp"
 #include "patch_parameterize.hpp"
 #include "pocket_cut.hpp"
@@ -471,7 +472,31 @@ Correspondence correspond(const Mesh& face, const FaceTemplate& t,
                      "docs/templates.md) or keep the result anyway (furrow correspond --force)" +
                      (c.report.flipped_orientation ? k_inward_hint : ""));
   }
+  c.input_topology = topology_hash(face);
   return c;
+}
+
+std::string topology_hash(const Mesh& mesh) {
+  // Per source polygon its vertices, not the triangles: quads are split by their shape on
+  // reading (adopt_triangulation), so a neutral and its blendshape differ in triangles.
+  const bool by_polygon = mesh.triangle_polygon.size() == mesh.triangles.size();
+  std::map<std::uint32_t, std::vector<std::uint32_t>> polygons;
+  for (std::size_t t = 0; t < mesh.triangles.size(); ++t) {
+    auto& p = polygons[by_polygon ? mesh.triangle_polygon[t] : std::uint32_t(t)];
+    p.insert(p.end(), mesh.triangles[t].begin(), mesh.triangles[t].end());
+  }
+  std::string bytes;
+  bytes.reserve(mesh.triangles.size() * 16);
+  const auto put = [&](std::uint32_t v) {
+    for (int b = 0; b < 4; ++b) bytes += char((v >> (8 * b)) & 0xff);
+  };
+  for (auto& [id, vertices] : polygons) {
+    std::sort(vertices.begin(), vertices.end());
+    vertices.erase(std::unique(vertices.begin(), vertices.end()), vertices.end());
+    put(std::uint32_t(vertices.size()));
+    for (std::uint32_t v : vertices) put(v);
+  }
+  return map::sha256_hex(bytes);
 }
 
 Correspondence correspond_like(const Mesh& face, const Correspondence& reference,
@@ -481,6 +506,12 @@ Correspondence correspond_like(const Mesh& face, const Correspondence& reference
                      std::to_string(face.positions.size()) + " vertices, expected " +
                      std::to_string(reference.input_vertices) +
                      " (the topology of the face whose correspondence it follows)");
+  if (!reference.input_topology.empty() && topology_hash(face) != reference.input_topology)
+    throw InputError("mesh::correspond_like(): " + what + " has the vertex count (" +
+                     std::to_string(face.positions.size()) +
+                     ") of the face whose correspondence it follows, but other triangles or its "
+                     "vertices in another order; expected that face's topology, or a "
+                     "correspondence of its own (furrow correspond)");
   Correspondence c = reference;
   const auto normals = vertex_normals(face);
   for (std::size_t v = 0; v < c.mesh.positions.size(); ++v) {
@@ -597,6 +628,7 @@ Correspondence correspond_by_uvs(const Mesh& face, const FaceTemplate& t,
   }
   c.report.patches = measure_patches(c.mesh, c.triangle_patch, c.atlas_uv, t.patches.size());
   for (const auto& p : c.report.patches) c.report.flipped += p.flipped;
+  c.input_topology = topology_hash(face);
   return c;
 }
 

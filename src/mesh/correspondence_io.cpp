@@ -20,6 +20,7 @@ void write_correspondence(const std::string& path, const Correspondence& c, cons
   j["template"] = t.name;
   j["mesh"] = mesh_path;
   j["input_vertices"] = c.input_vertices;
+  if (!c.input_topology.empty()) j["input_topology"] = c.input_topology;
   // Per input vertex: [u, v, patch, barycentric (mean value) coordinates in the patch...], or
   // null outside the atlas.
   const auto uv = c.input_uv();
@@ -123,8 +124,21 @@ Correspondence read_correspondence(const std::string& path, const Mesh& face,
       throw InputError("mesh::read_correspondence(): the mesh has " +
                        std::to_string(face.positions.size()) + " vertices, but " + what +
                        " was made for " + std::to_string(n));
+    // The same vertex count is not the same topology: the file records its face's triangles.
+    if (j.contains("input_topology")) {
+      if (!j["input_topology"].is_string())
+        throw InputError("mesh::read_correspondence(): " + what + ": input_topology is " +
+                         j["input_topology"].dump() + ", expected a SHA-256 string");
+      if (j["input_topology"].get<std::string>() != topology_hash(face))
+        throw InputError("mesh::read_correspondence(): " + what + " was made for a face of " +
+                         std::to_string(n) +
+                         " vertices with other triangles, or its vertices in another order, "
+                         "than the mesh given; expected that face's topology, or a "
+                         "correspondence of this mesh (furrow correspond)");
+    }
     Correspondence ref;
     ref.input_vertices = n;
+    ref.input_topology = j.value("input_topology", std::string());
     const auto& w = j.at("working");
     const auto tris = furrow::detail::whole_numbers<std::uint32_t>(w.at("triangles"));
     const auto& weights = w.at("weights");

@@ -80,6 +80,10 @@ struct Correspondence {
   std::vector<std::uint8_t> in_atlas;
   std::vector<int> triangle_patch;  // per working triangle: its patch, or -1 (not in the atlas)
   std::vector<std::int64_t> landmark_vertex;  // per template vertex: its working vertex
+  // The input's triangles (topology_hash): a face of the same vertex count but other
+  // triangles or its vertices in another order is not of this topology. "" where unknown (a
+  // correspondence file written before furrow recorded it).
+  std::string input_topology;
   CorrespondReport report;
 
   // The face region as a mesh whose UVs are the atlas UVs (only triangles in the atlas).
@@ -88,6 +92,11 @@ struct Correspondence {
   std::vector<Vec2> input_uv() const;
   std::vector<std::uint8_t> input_in_atlas() const;
 };
+
+// SHA-256 (hex) of a mesh's topology: per source polygon (Mesh::triangle_polygon; else per
+// triangle), in order, its vertex indices. What a correspondence records of its input; it does
+// not depend on how quads were split.
+std::string topology_hash(const Mesh& mesh);
 
 // Throws InputError naming `what` when a template edge cannot be traced, a patch's paths do
 // not enclose a disk, or the parameterization fails.
