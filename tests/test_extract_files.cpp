@@ -128,6 +128,28 @@ TEST_CASE("a normal map stored as colour (0 to 1) is refused naming the file, no
   CHECK_FALSE(std::filesystem::exists(dir.file("detail_smile.exr")));
 }
 
+TEST_CASE("a map in a face's own UVs mixed with atlas maps is refused by its furrow.space") {
+  test::ScratchDir dir;
+  map::ExrWriteOptions atlas, own;
+  atlas.attributes["furrow.space"] = "atlas";
+  own.attributes["furrow.space"] = "the face's own UVs";
+  map::write_exr(dir.file("neutral_own.exr"), wavy_normals(32, 32, 0.1f, 0), own);
+  map::write_exr(dir.file("smile.exr"), wavy_normals(32, 32, 0.2f, 0), atlas);
+  pipeline::ExtractFiles job;
+  job.neutral = dir.file("neutral_own.exr");
+  job.expressions = {{"smile", dir.file("smile.exr")}};
+  job.out_dir = dir.file("out");  // made where missing
+  CHECK_THROWS_WITH_AS(
+      pipeline::extract_files(runtime(), job, {}),
+      doctest::Contains("neutral_own.exr' is a map in another layout than the atlas (furrow.space: "
+                        "the face's own UVs)"),
+      InputError);
+  map::write_exr(dir.file("neutral.exr"), wavy_normals(32, 32, 0.1f, 0), atlas);
+  job.neutral = dir.file("neutral.exr");
+  CHECK_NOTHROW(pipeline::extract_files(runtime(), job, {}));
+  CHECK(std::filesystem::exists(dir.file("out/detail_smile.exr")));
+}
+
 TEST_CASE("inputs of different sizes are refused naming both files") {
   test::ScratchDir dir;
   map::write_exr(dir.file("neutral.exr"), wavy_normals(32, 32, 0.1f, 0));

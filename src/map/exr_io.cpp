@@ -312,6 +312,26 @@ std::vector<std::string> list_exr_layers(const std::string& path) {
   }
 }
 
+std::map<std::string, std::string> read_exr_attributes(const std::string& path) {
+  const char* fn = "map::read_exr_attributes()";
+  check_exr_file(fn, path);
+  try {
+    Imf::MultiPartInputFile file(path.c_str());
+    if (file.parts() < 1) throw InputError(std::string(fn) + ": '" + path + "' holds no parts");
+    std::map<std::string, std::string> out;
+    const Imf::Header& h = file.header(0);
+    for (auto it = h.begin(); it != h.end(); ++it)
+      if (const auto* s = dynamic_cast<const Imf::StringAttribute*>(&it.attribute()))
+        out[it.name()] = s->value();
+    return out;
+  } catch (const Error&) {
+    throw;
+  } catch (const std::exception& e) {
+    throw InputError(std::string(fn) + ": cannot read '" + path +
+                     "' (truncated or corrupt OpenEXR file): " + e.what());
+  }
+}
+
 void set_exr_threads(int threads) {
   if (threads < 0) {
     throw UsageError("map::set_exr_threads(): " + std::to_string(threads) +

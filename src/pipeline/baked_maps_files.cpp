@@ -7,6 +7,16 @@
 
 namespace furrow::pipeline {
 
+void require_atlas_map(const std::string& path, const std::string& role) {
+  if (map::detect_format(path) != map::FileFormat::exr) return;
+  const auto attributes = map::read_exr_attributes(path);
+  const auto it = attributes.find("furrow.space");
+  if (it == attributes.end() || it->second.find("atlas") != std::string::npos) return;
+  throw InputError(
+      "'" + path + "' is a map in another layout than the atlas (furrow.space: " + it->second +
+      "); expected " + role + " in furrow's atlas layout (furrow bake without --own-uvs)");
+}
+
 std::vector<std::string> write_baked_maps(const std::string& dir, const mesh::BakedMaps& b,
                                           const mesh::FaceTemplate& t,
                                           const BakedMapsFiles& files) {

@@ -8,16 +8,17 @@
 #include <mutex>
 
 #include "furrow/error.hpp"
+#include "furrow/map/content_check.hpp"
 #include "furrow/map/exr_io.hpp"
 #include "furrow/map/exr_row_reader.hpp"
 #include "furrow/map/exr_tile_writer.hpp"
 #include "furrow/map/image_io.hpp"
-#include "furrow/map/content_check.hpp"
 #include "furrow/map/tile_grid.hpp"
 #include "furrow/ops/blur.hpp"
 #include "furrow/ops/quaternion_ops.hpp"
 #include "furrow/ops/support.hpp"
 #include "furrow/ops/tile_chain.hpp"
+#include "furrow/pipeline/baked_maps_files.hpp"
 #include "furrow/pipeline/detail_file.hpp"
 
 namespace furrow::pipeline {
@@ -90,8 +91,20 @@ ExtractFilesReport extract_files(const ops::Target& target, const ExtractFiles& 
                                  const ExtractOptions& options) {
   if (job.expressions.empty())
     throw UsageError("pipeline::extract_files(): no expression to extract");
-  if (!std::filesystem::is_directory(job.out_dir))
-    throw UsageError("pipeline::extract_files(): output folder " + job.out_dir + " does not exist");
+  {
+    // Made where missing, as bake and transfer make theirs; a file there is no folder (exit 5).
+    std::error_code ec;
+    std::filesystem::create_directories(job.out_dir, ec);
+    if (!std::filesystem::is_directory(job.out_dir))
+      throw OutputError("pipeline::extract_files(): cannot create the output folder '" +
+                        job.out_dir + "'");
+  }
+  // The neutral's map and every expression's in the atlas, as bake writes them: a map in a
+  // face's own UVs mixed in would give details of nothing (docs/cli.md).
+  require_atlas_map(job.neutral, "the neutral's normal map");
+  for (const auto& e : job.expressions)
+    require_atlas_map(e.second, "the normal map of '" + e.first + "'");
+  if (!job.mask.empty()) require_atlas_map(job.mask, "the mask");
   RowSource neutral(job.neutral, map::Encoding::normal);
   require_normals(neutral);
   std::vector<std::unique_ptr<RowSource>> expressions;

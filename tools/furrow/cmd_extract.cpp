@@ -72,11 +72,18 @@ int cmd_extract(const Args& args) {
   opt.file_zip_level = zip_level;
   pipeline::check_detail_codec(opt);  // a lossy codec is refused before any work
   std::vector<std::pair<std::string, std::string>> named;
-  for (const auto& e : expressions) named.push_back(parse_named(e, "--expression-map"));
-  if (!std::filesystem::is_directory(out_dir))
-    throw UsageError("output folder " + out_dir + " does not exist");
-  if (band_rows < 0 || bands_in_flight < 1)
-    throw UsageError("--band-rows must be >= 0 and --bands-in-flight >= 1");
+  for (const auto& e : expressions) {
+    named.push_back(parse_named(e, "--expression-map"));
+    // One detail file a name: a second would replace the first's.
+    for (std::size_t i = 0; i + 1 < named.size(); ++i)
+      if (named[i].first == named.back().first)
+        throw UsageError("--expression-map names '" + named.back().first + "' twice");
+  }
+  if (band_rows < 0)
+    throw UsageError("--band-rows " + std::to_string(band_rows) + ": expected 0 (auto) or more");
+  if (bands_in_flight < 1)
+    throw UsageError("--bands-in-flight " + std::to_string(bands_in_flight) +
+                     ": expected 1 or more");
 
   dev.open();
   opt.numerics = dev.numerics();

@@ -81,6 +81,8 @@ Map read_exr(const std::string& path, const std::string& layer_name = "",
 
 // The layer names present in a file ("" for the main layer), in file order.
 std::vector<std::string> list_exr_layers(const std::string& path);
+// The string attributes of the file's first part (its provenance), the header only read.
+std::map<std::string, std::string> read_exr_attributes(const std::string& path);
 
 // Sets OpenEXR's global codec thread count (part of the shared --threads budget).
 void set_exr_threads(int threads);

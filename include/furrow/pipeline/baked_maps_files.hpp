@@ -18,6 +18,12 @@ struct BakedMapsFiles {
   bool tangent = false;                            // also tangent.exr (dP/du)
 };
 
+// An input that must be a map in the atlas (extract's maps, resample's): an EXR whose
+// furrow.space says another layout (a bake with --own-uvs, a frame's own-UV or tangent-space
+// map, a detail file) is refused, naming the file, its furrow.space and `role`. Files without
+// the attribute (another tool's, a PNG) are taken as they are.
+void require_atlas_map(const std::string& path, const std::string& role);
+
 // Writes the maps into `dir` (created if missing); returns the files written.
 std::vector<std::string> write_baked_maps(const std::string& dir, const mesh::BakedMaps& baked,
                                           const mesh::FaceTemplate& t, const BakedMapsFiles& files);
