@@ -128,7 +128,7 @@ TEST_CASE("a normal map stored as colour (0 to 1) is refused naming the file, no
   CHECK_FALSE(std::filesystem::exists(dir.file("detail_smile.exr")));
 }
 
-TEST_CASE("a map in a face's own UVs mixed with atlas maps is refused by its furrow.space") {
+TEST_CASE("a map in a face's own UVs mixed with atlas maps is refused by their furrow.space") {
   test::ScratchDir dir;
   map::ExrWriteOptions atlas, own;
   atlas.attributes["furrow.space"] = "atlas";
@@ -141,8 +141,7 @@ TEST_CASE("a map in a face's own UVs mixed with atlas maps is refused by its fur
   job.out_dir = dir.file("out");  // made where missing
   CHECK_THROWS_WITH_AS(
       pipeline::extract_files(runtime(), job, {}),
-      doctest::Contains("neutral_own.exr' is a map in another layout than the atlas (furrow.space: "
-                        "the face's own UVs)"),
+      doctest::Contains("smile.exr' is a map in another layout (furrow.space: atlas) than"),
       InputError);
   map::write_exr(dir.file("neutral.exr"), wavy_normals(32, 32, 0.1f, 0), atlas);
   job.neutral = dir.file("neutral.exr");

@@ -18,12 +18,13 @@ map::Map height_to_normals(const map::Map& height, float strength) {
       const int ya = std::max(y - 1, 0), yb = std::min(y + 1, h - 1);
       const float dx = slope(xa, y, xb, y, xb - xa);
       const float dy = slope(x, ya, x, yb, yb - ya);
-      const float nx = -strength * dx, ny = -strength * dy;
-      const float inv = 1.0f / std::sqrt(nx * nx + ny * ny + 1.0f);
+      // In double: a strength of 1e20 squared would overflow float, and the normal be 0.
+      const double nx = -double(strength) * dx, ny = -double(strength) * dy;
+      const double inv = 1.0 / std::sqrt(nx * nx + ny * ny + 1.0);
       float* p = o + 3 * (std::size_t(y) * std::size_t(w) + std::size_t(x));
-      p[0] = nx * inv;
-      p[1] = ny * inv;
-      p[2] = inv;
+      p[0] = float(nx * inv);
+      p[1] = float(ny * inv);
+      p[2] = float(inv);
     }
   return out;
 }

@@ -7,14 +7,36 @@
 
 namespace furrow::pipeline {
 
-void require_atlas_map(const std::string& path, const std::string& role) {
-  if (map::detect_format(path) != map::FileFormat::exr) return;
+std::string recorded_space(const std::string& path) {
+  if (map::detect_format(path) != map::FileFormat::exr) return "";
   const auto attributes = map::read_exr_attributes(path);
   const auto it = attributes.find("furrow.space");
-  if (it == attributes.end() || it->second.find("atlas") != std::string::npos) return;
+  return it == attributes.end() ? "" : it->second;
+}
+
+void require_atlas_map(const std::string& path, const std::string& role) {
+  const std::string space = recorded_space(path);
+  if (space.empty() || space.find("atlas") != std::string::npos) return;
   throw InputError(
-      "'" + path + "' is a map in another layout than the atlas (furrow.space: " + it->second +
+      "'" + path + "' is a map in another layout than the atlas (furrow.space: " + space +
       "); expected " + role + " in furrow's atlas layout (furrow bake without --own-uvs)");
+}
+
+void require_one_space(const std::vector<std::string>& paths) {
+  std::string first_path, first;
+  for (const auto& p : paths) {
+    const std::string space = recorded_space(p);
+    if (space.empty()) continue;
+    if (first.empty()) {
+      first = space;
+      first_path = p;
+    } else if (space != first) {
+      throw InputError("'" + p + "' is a map in another layout (furrow.space: " + space +
+                       ") than '" + first_path + "' (" + first +
+                       "); expected maps of one layout (all baked in the atlas, or all in one "
+                       "face's own UVs)");
+    }
+  }
 }
 
 std::vector<std::string> write_baked_maps(const std::string& dir, const mesh::BakedMaps& b,

@@ -99,12 +99,13 @@ ExtractFilesReport extract_files(const ops::Target& target, const ExtractFiles& 
       throw OutputError("pipeline::extract_files(): cannot create the output folder '" +
                         job.out_dir + "'");
   }
-  // The neutral's map and every expression's in the atlas, as bake writes them: a map in a
-  // face's own UVs mixed in would give details of nothing (docs/cli.md).
-  require_atlas_map(job.neutral, "the neutral's normal map");
-  for (const auto& e : job.expressions)
-    require_atlas_map(e.second, "the normal map of '" + e.first + "'");
-  if (!job.mask.empty()) require_atlas_map(job.mask, "the mask");
+  // The neutral's map and every expression's in one layout: an --own-uvs bake mixed with atlas
+  // ones would give details of nothing (docs/cli.md).
+  {
+    std::vector<std::string> maps{job.neutral};
+    for (const auto& e : job.expressions) maps.push_back(e.second);
+    require_one_space(maps);
+  }
   RowSource neutral(job.neutral, map::Encoding::normal);
   require_normals(neutral);
   std::vector<std::unique_ptr<RowSource>> expressions;

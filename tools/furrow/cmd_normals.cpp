@@ -25,6 +25,7 @@ int cmd_normals(const Args& args) {
   if (!parse_args(args, options, pos, vm, "furrow normals INPUT -o OUTPUT.exr [--strength S]",
                   "furrow normals displacement.jpg -o normals.exr --strength 8"))
     return 0;
+  require_output_extension(out, ".exr", "OpenEXR");
   const map::Map height = map::read_image(in);
   map::require_height_map(height, in);
   map::ExrWriteOptions w;

@@ -5,9 +5,9 @@
 
 #include "command.hpp"
 #include "furrow/error.hpp"
+#include "furrow/map/content_check.hpp"
 #include "furrow/map/exr_io.hpp"
 #include "furrow/map/image_io.hpp"
-#include "furrow/map/content_check.hpp"
 #include "furrow/pipeline/detail_file.hpp"
 #include "furrow/pipeline/extract.hpp"
 #include "furrow/pipeline/preview.hpp"
@@ -34,6 +34,7 @@ int cmd_preview(const Args& args) {
   if (!parse_args(args, options, pos, vm, "furrow preview INPUT -o OUT.png [--max-degrees D]",
                   "furrow preview out/normal.exr -o shaded.png"))
     return 0;
+  require_output_extension(output, ".png", "PNG");
   const bool exr = map::detect_format(input) == map::FileFormat::exr;
   const auto layers = exr ? map::list_exr_layers(input) : std::vector<std::string>{};
   if (pipeline::is_detail_file(layers)) {

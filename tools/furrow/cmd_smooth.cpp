@@ -29,6 +29,7 @@ int cmd_smooth(const Args& args) {
                   "furrow smooth MESH -o OUT.obj [--time T] [--iterations N]",
                   "furrow smooth jerry/bs_smile.obj -o smile.coarse.obj --time 1e-4"))
     return 0;
+  require_output_extension(output, ".obj", "OBJ");
   if (!(time > 0) || iterations < 1) throw UsageError("--time must be > 0 and --iterations >= 1");
   const auto start = std::chrono::steady_clock::now();
   mesh::Mesh m = mesh::read_mesh(input);

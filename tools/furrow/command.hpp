@@ -5,6 +5,7 @@
 #pragma once
 
 #include <boost/program_options.hpp>
+#include <cctype>
 #include <charconv>
 #include <cstdio>
 #include <string>
@@ -58,6 +59,19 @@ inline boost::program_options::typed_value<std::string>* frame_range_value(std::
           "--frames is empty; expected a frame range such as 1-100, 1-100x2 or "
           "1,5,9-12");
   });
+}
+
+// An output file of one format: `path` must end in `extension` (".obj", any case), else a
+// UsageError naming the option and the format the command writes (it would write that format
+// under another name, which no reader, furrow's included, would take for it).
+inline void require_output_extension(const std::string& path, const std::string& extension,
+                                     const std::string& format) {
+  std::string end =
+      path.size() >= extension.size() ? path.substr(path.size() - extension.size()) : std::string();
+  for (char& c : end) c = char(std::tolower(static_cast<unsigned char>(c)));
+  if (end != extension)
+    throw UsageError("-o '" + path + "': expected a file name ending in " + extension + " (" +
+                     format + " is what this command writes)");
 }
 
 // A default as the user would write it: "0.8", not "0.80000000000000004" (Boost prints
