@@ -108,6 +108,13 @@ cmp -s bumpy.obj bumpy.orig.obj || fail "smooth -o its input changed the input"
 ln -sf bumpy.obj link.obj
 check_error 5 "is an input of this command" smooth bumpy.obj -o link.obj
 cmp -s bumpy.obj bumpy.orig.obj || fail "smooth -o a link to its input changed the input"
+# furrow kernels fills the program cache: one it cannot write is a failure (exit 5), not a
+# success that leaves nothing.
+touch not_a_folder
+FURROW_CACHE_DIR=$PWD/not_a_folder check_error 5 "took 0 of the" kernels
+# An output is written in the format its name says, or refused.
+check_error 2 "expected a file name ending in .obj" smooth bumpy.obj -o bumpy.ply
+check_error 2 "expected a file name ending in .exr" normals d.png -o n.png
 
 # --- stdout is the result -------------------------------------------------------------------
 # A 4x4 grey PNG, made here (no data needed).

@@ -57,16 +57,18 @@ bool read_binary(const std::filesystem::path& path, const std::string& key,
 }
 
 // Written to a temporary name and renamed, so a concurrent reader never sees half a binary.
-// A cache that cannot be written is not an error: the next process compiles again.
-void write_binary(const std::filesystem::path& path, const std::string& key,
+// A cache that cannot be written is not an error here (the next process compiles again); it
+// returns false, which ProgramCacheStats::not_written counts (`furrow kernels` fails on it).
+bool write_binary(const std::filesystem::path& path, const std::string& key,
                   const std::vector<unsigned char>& binary) {
   std::error_code ec;
   std::filesystem::create_directories(path.parent_path(), ec);
+  if (!std::filesystem::is_directory(path.parent_path(), ec)) return false;
   remove_stale_temporaries(path.parent_path());
   const auto temp = temporary_path_for(path).string();
   {
     std::ofstream out(temp, std::ios::binary | std::ios::trunc);
-    if (!out) return;
+    if (!out) return false;
     const std::uint64_t key_size = key.size(), binary_size = binary.size();
     out.write(k_magic, static_cast<std::streamsize>(std::char_traits<char>::length(k_magic)));
     out.write(reinterpret_cast<const char*>(&key_size), sizeof key_size);
@@ -77,11 +79,15 @@ void write_binary(const std::filesystem::path& path, const std::string& key,
     if (!out) {
       out.close();
       std::filesystem::remove(temp, ec);
-      return;
+      return false;
     }
   }
   std::filesystem::rename(temp, path, ec);
-  if (ec) std::filesystem::remove(temp, ec);
+  if (ec) {
+    std::filesystem::remove(temp, ec);
+    return false;
+  }
+  return true;
 }
 
 std::string build_log(const cl::Program& program, const cl::Device& device) {
@@ -165,8 +171,9 @@ cl::Program ProgramCache::get(const std::string& name, const std::string& option
     ++m_stats.compiled;
     if (!m_dir.empty()) {
       auto binaries = program.getInfo<CL_PROGRAM_BINARIES>();
-      if (!binaries.empty() && !binaries.front().empty())
-        write_binary(file, disk_key, binaries.front());
+      if (!binaries.empty() && !binaries.front().empty() &&
+          !write_binary(file, disk_key, binaries.front()))
+        ++m_stats.not_written;
     }
     m_programs.emplace(memory_key, program);
     return program;

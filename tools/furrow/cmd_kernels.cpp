@@ -1,5 +1,7 @@
 #include <iostream>
 
+#include "furrow/error.hpp"
+
 #include "command.hpp"
 #include "furrow/opencl/kernel_source.hpp"
 #include "furrow/opencl/runtime.hpp"
@@ -23,6 +25,13 @@ int cmd_kernels(const Args& args) {
   const auto names = opencl::embedded_kernel_names();
   for (const auto& name : names) runtime.programs().get(name);
   const auto stats = runtime.programs().stats();
+  // Filling the cache is this command's one job: a cache that takes nothing is a failure.
+  if (stats.not_written > 0)
+    throw OutputError("the program cache '" + runtime.programs().cache_dir() + "' took " +
+                      std::to_string(stats.compiled - stats.not_written) + " of the " +
+                      std::to_string(stats.compiled) +
+                      " programs compiled; expected a folder furrow can create and write "
+                      "(FURROW_CACHE_DIR)");
   std::cerr << "device: " << runtime.info().name << "\n"
             << "cache: "
             << (runtime.programs().cache_dir().empty() ? "off" : runtime.programs().cache_dir())

@@ -20,6 +20,7 @@ struct ProgramCacheStats {
   std::size_t memory_hits = 0;  // already built in this process
   std::size_t disk_hits = 0;    // loaded from a cached binary
   std::size_t compiled = 0;     // compiled from source
+  std::size_t not_written = 0;  // compiled, but the cache folder did not take the binary
 };
 
 class ProgramCache {
