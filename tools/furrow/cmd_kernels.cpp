@@ -1,8 +1,7 @@
 #include <iostream>
 
-#include "furrow/error.hpp"
-
 #include "command.hpp"
+#include "furrow/error.hpp"
 #include "furrow/opencl/kernel_source.hpp"
 #include "furrow/opencl/runtime.hpp"
 #include "results.hpp"
