@@ -239,8 +239,8 @@ TEST_CASE("bands shrink to fit the device memory budget and give the same bytes"
   CHECK(tight.band_rows >= 64);
   CHECK(tight.band_rows < 600);
   CHECK(got == want);
-  CHECK_THROWS_WITH_AS(run("tiny", 64 << 10, &tight), doctest::Contains("raise --memory-budget"),
-                       graph::BudgetError);
+  CHECK_THROWS_WITH_AS(run("tiny", 64 << 10, &tight),
+                       doctest::Contains("expected a larger --memory-budget"), graph::BudgetError);
 }
 
 TEST_CASE("box5 extraction in bands equals the whole-map extraction bit for bit") {

@@ -54,7 +54,9 @@ void validate(const Mesh& mesh, const std::string& what) {
     for (double c : mesh.positions[v])
       if (!std::isfinite(c))
         throw InputError("mesh::validate(): " + what + ": vertex " + std::to_string(v) +
-                         " has a non-finite coordinate, expected finite numbers");
+                         " has coordinate " + number_text(c) +
+                         " (a number past float's range, 3.4e38, reads as infinite), expected "
+                         "finite numbers");
 }
 
 std::vector<Vec3> vertex_normals(const Mesh& mesh) {

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <array>
 #include <cstdint>
+#include <cstdio>
 #include <memory>
 
 #include "furrow/error.hpp"
@@ -392,11 +393,18 @@ int band_rows_within_budget(const Target& target, int height, int start, int ste
   int rows = std::max(step, (start + step - 1) / step * step);
   while (rows > step && largest(rows) > budget) rows -= step;
   const std::size_t need = largest(rows);
-  if (need > budget)
-    throw graph::BudgetError(
-        what + ": a band of " + std::to_string(rows) + " rows needs " + std::to_string(need >> 20) +
-        " MiB of device memory but the budget is " + std::to_string(budget >> 20) +
-        " MiB; raise --memory-budget or use smaller bands");
+  if (need > budget) {
+    // MiB to a tenth: whole MiB would say "needs 2 MiB but the budget is 2 MiB".
+    const auto mib = [](std::size_t b) {
+      char buf[32];
+      std::snprintf(buf, sizeof buf, "%.1f MiB", double(b) / double(1 << 20));
+      return std::string(buf);
+    };
+    throw graph::BudgetError(what + ": a band of " + std::to_string(rows) +
+                             " rows, the fewest the op takes, needs " + mib(need) +
+                             " of device memory, but the budget is " + mib(budget) +
+                             "; expected a larger --memory-budget (or 0: the device's default)");
+  }
   return rows;
 }
 

@@ -71,8 +71,9 @@ int cmd_bake(const Args& args) {
     throw UsageError("--size " + std::to_string(bo.size) + ", expected 16..16384");
   if (bo.padding < 0 || bo.padding > 256)
     throw UsageError("--padding " + std::to_string(bo.padding) + ", expected 0..256");
-  if (!(feather_mm >= 0) || !(unit_mm > 0))
-    throw UsageError("--feather-mm must be >= 0 and --unit-mm > 0");
+  if (!(feather_mm >= 0))
+    throw UsageError("--feather-mm " + number_text(feather_mm) + ": expected 0 or more");
+  if (!(unit_mm > 0)) throw UsageError("--unit-mm " + number_text(unit_mm) + ": expected > 0");
   bo.space = own_uvs ? mesh::BakeSpace::own_uvs : mesh::BakeSpace::atlas;
   bo.feather = feather_mm / unit_mm;
   map::ExrWriteOptions w;

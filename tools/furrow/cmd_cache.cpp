@@ -1,6 +1,7 @@
 // furrow cache: the setup cache's artifacts (pipeline/setup_cache.hpp), and --prune to hold it
 // under its size cap.
 #include <cstdio>
+#include <filesystem>
 #include <iostream>
 
 #include "command.hpp"
@@ -31,6 +32,13 @@ int cmd_cache(const Args& args) {
   if (!(max_gb >= 0) || max_gb > 1e9)
     throw UsageError("--max-gb " + std::to_string(max_gb) + ": expected a size of 0 GB or more");
   if (folder.empty()) folder = pipeline::default_cache_folder();
+  {
+    // A folder not made yet is an empty cache; a file there is none.
+    std::error_code ec;
+    if (std::filesystem::exists(folder, ec) && !std::filesystem::is_directory(folder, ec))
+      throw InputError("--cache '" + folder +
+                       "' is not a folder; expected the setup cache's folder (docs/jobs.md)");
+  }
   if (prune) {
     const auto r = pipeline::prune_cache(folder, std::uint64_t(max_gb * 1e9));
     std::fprintf(stderr,

@@ -75,7 +75,8 @@ void DeviceOptions::open() {
   // Faults on purpose (README "Faults"): a spec that cannot be read is refused before any work.
   if (const char* faults = std::getenv("FURROW_FAULTS")) opencl::set_faults(faults);
   if (memory_budget_mb < 0)
-    throw UsageError("--memory-budget " + std::to_string(memory_budget_mb) + ": expected >= 0");
+    throw UsageError("--memory-budget " + number_text(memory_budget_mb) +
+                     ": expected 0 (the device's default) or more MB");
   const int n = threads > 0 ? threads : int(std::max(1u, std::thread::hardware_concurrency()));
   setenv("POCL_MAX_PTHREAD_COUNT", std::to_string(n).c_str(), 0);
   map::set_exr_threads(n);

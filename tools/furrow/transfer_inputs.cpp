@@ -114,8 +114,9 @@ void TransferInputs::finish_parsing() {
                          "=FILE), which --coarse-neutral needs");
   if (!gains.empty()) options.gains = parse_numbers<float>(gains, "--gain");
   options.mode = ops::parse_blend_mode(blend);
-  if (!(unit_mm > 0) || !(feather_mm >= 0))
-    throw UsageError("--unit-mm must be > 0 and --feather-mm >= 0");
+  if (!(unit_mm > 0)) throw UsageError("--unit-mm " + number_text(unit_mm) + ": expected > 0");
+  if (!(feather_mm >= 0))
+    throw UsageError("--feather-mm " + number_text(feather_mm) + ": expected 0 or more");
   if (!(sparse_bound >= 0 && sparse_bound <= 1))
     throw UsageError("--sparse-bound " + shown(sparse_bound) + ": expected 0 to 1 degree");
   options.feather = feather_mm / unit_mm;
