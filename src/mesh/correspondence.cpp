@@ -223,6 +223,10 @@ Correspondence correspond_traced(const Mesh& face, const FaceTemplate& t,
     for (Vec2& uv : disk.uv) uv[0] = -uv[0];
     for (Vec2& uv : corner) uv[0] = -uv[0];
     c.report.flipped_orientation = true;
+    c.report.warnings.push_back(
+        "the face is wound inward (its triangles face into the head): the atlas is mirrored "
+        "back, but its normals, and the maps made from them, point inward; reverse its winding "
+        "(\"flip normals\") for outward ones");
   }
   std::string folded;
   std::size_t folds = 0;
@@ -435,7 +439,7 @@ Correspondence correspond_traced(const Mesh& face, const FaceTemplate& t,
   const CorrespondCheck check = check_correspondence(c, t);
   stage("check");
   c.report.stages = stages;
-  c.report.warnings = check.warnings;
+  c.report.warnings.insert(c.report.warnings.end(), check.warnings.begin(), check.warnings.end());
   if (left_out)
     c.report.warnings.push_back(std::to_string(left_out) +
                                 " triangle(s) of the face region left out: each names a vertex "

@@ -32,8 +32,9 @@ pipeline::FacePlacement AtlasSource::placement() const {
 }
 
 mesh::Correspondence AtlasSource::load(const mesh::Mesh& face, const mesh::FaceTemplate& t,
-                                       const std::string& mesh_path) const {
-  return pipeline::place_in_atlas(face, mesh_path, t, placement());
+                                       const std::string& mesh_path,
+                                       const pipeline::Log& log) const {
+  return pipeline::place_in_atlas(face, mesh_path, t, placement(), {}, log);
 }
 
 }  // namespace furrow::tools

@@ -23,9 +23,9 @@ struct AtlasSource {
   void add_options(boost::program_options::options_description& options);
   // The placement given; UsageError unless exactly one way is.
   pipeline::FacePlacement placement() const;
-  // The face in the atlas.
+  // The face in the atlas; its warnings (a face wound inward, patches left out) to `log`.
   mesh::Correspondence load(const mesh::Mesh& face, const mesh::FaceTemplate& t,
-                            const std::string& mesh_path) const;
+                            const std::string& mesh_path, const pipeline::Log& log = {}) const;
 };
 
 }  // namespace furrow::tools

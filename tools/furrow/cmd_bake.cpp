@@ -13,6 +13,7 @@
 #include "furrow/mesh/bake.hpp"
 #include "furrow/mesh/mesh_io.hpp"
 #include "furrow/pipeline/baked_maps_files.hpp"
+#include "progress.hpp"
 #include "results.hpp"
 #include "template_option.hpp"
 #include "trace_options.hpp"
@@ -85,8 +86,9 @@ int cmd_bake(const Args& args) {
   auto& rec = traced.recorder();
   const mesh::Mesh face = graph::in_span(rec, "read the face", HostSpan::Kind::work,
                                          [&] { return mesh::read_mesh(mesh_path); });
-  const mesh::Correspondence c = graph::in_span(rec, "place in the atlas", HostSpan::Kind::work,
-                                                [&] { return source.load(face, t, mesh_path); });
+  const mesh::Correspondence c =
+      graph::in_span(rec, "place in the atlas", HostSpan::Kind::work,
+                     [&] { return source.load(face, t, mesh_path, stderr_log("bake")); });
   if (!normal_map_path.empty() && !displacement_path.empty())
     throw UsageError("give --normal-map or --displacement, not both");
   map::Map normal_map;

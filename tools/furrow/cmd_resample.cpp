@@ -7,6 +7,7 @@
 #include "furrow/mesh/bake.hpp"
 #include "furrow/mesh/mesh_io.hpp"
 #include "furrow/pipeline/baked_maps_files.hpp"
+#include "progress.hpp"
 #include "results.hpp"
 #include "template_option.hpp"
 
@@ -48,7 +49,7 @@ int cmd_resample(const Args& args) {
         "--correspondence");
   const mesh::FaceTemplate t = load_template(template_path);
   const mesh::Mesh face = mesh::read_mesh(mesh_path);
-  const mesh::Correspondence c = source.load(face, t, mesh_path);
+  const mesh::Correspondence c = source.load(face, t, mesh_path, stderr_log("resample"));
   pipeline::require_atlas_map(map_path, "an atlas map");
   const map::Map atlas = map::read_image(map_path);
   map::ExrWriteOptions w;
