@@ -11,7 +11,6 @@
 #include "furrow/map/atomic_file.hpp"
 #include "furrow/map/content_hash.hpp"
 #include "furrow/pipeline/frame_output.hpp"
-#include "furrow/pipeline/frame_output.hpp"
 
 namespace furrow::pipeline {
 namespace fs = std::filesystem;
