@@ -18,6 +18,13 @@ grep -q "flipped triangles 0;" id0.txt
 "$furrow" correspond-error --mesh-a neutral.atlas.obj --atlas-a neutral.atlas.obj \
   --mesh-b neutral.atlas.obj --atlas-uvs-b | tee self.txt
 grep -q "face region (all patches).*mean 0.00 mm" self.txt
+# Another face's atlas given as A's: refused (exit 3), not measured as centimetres of error.
+set +e
+"$furrow" correspond-error --mesh-a "$data/jerry/bs_rest.obj" --atlas-a neutral.atlas.obj \
+  --mesh-b "$data/jerry/bs_rest.obj" --atlas-uvs-b 2> other_atlas.txt
+rc=$?
+set -e
+[ "$rc" = 3 ] && grep -q "is not the atlas mesh of" other_atlas.txt || { echo "another face's atlas: exit $rc: $(cat other_atlas.txt)"; exit 1; }
 "$furrow" landmarks "$ict/identity000.obj" -r "$ict/generic_neutral_mesh.obj" \
   --reference-landmarks "$ict/vertex_indices.json" -o id0b.landmarks.json 2> id0b.txt
 grep -q "^confidence: rms" id0b.txt

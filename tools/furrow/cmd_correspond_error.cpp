@@ -8,6 +8,7 @@
 #include "furrow/error.hpp"
 #include "furrow/mesh/correspondence.hpp"
 #include "furrow/mesh/mesh_io.hpp"
+#include "furrow/mesh/surface_point.hpp"
 #include "furrow/pipeline/face_placement.hpp"
 #include "template_option.hpp"
 
@@ -51,6 +52,23 @@ int cmd_correspond_error(const Args& args) {
     throw InputError("'" + mesh_a + "' has " + std::to_string(a.positions.size()) +
                      " vertices and '" + mesh_b + "' " + std::to_string(b.positions.size()) +
                      "; expected one topology (vertex i is vertex i)");
+  {
+    // The atlas mesh is A's face region (furrow correspond's OBJ of A): its vertices lie on A.
+    // Another face's atlas (the same template, another person) would be measured as an error
+    // of centimetres, with exit 0.
+    const mesh::SurfaceLocator on_a(a);
+    std::vector<double> off;
+    const std::size_t step = std::max<std::size_t>(1, a_atlas.positions.size() / 256);
+    for (std::size_t v = 0; v < a_atlas.positions.size(); v += step)
+      off.push_back(
+          mesh::length(on_a.closest(a_atlas.positions[v]).position - a_atlas.positions[v]));
+    std::nth_element(off.begin(), off.begin() + std::ptrdiff_t(off.size() / 2), off.end());
+    const double median = off.empty() ? 0.0 : off[off.size() / 2];
+    if (median > mesh::mean_edge_length(a))
+      throw InputError("'" + atlas_a + "' is not the atlas mesh of '" + mesh_a +
+                       "': its vertices lie " + number_text(median * unit_mm) +
+                       " mm (median) off that face; expected furrow correspond's OBJ of it");
+  }
   const auto a_uv = mesh::vertex_uvs_without_seams(a_atlas);
   if (a_uv.empty())
     throw InputError("'" + atlas_a +
