@@ -7,6 +7,7 @@
 
 #include "furrow/error.hpp"
 #include "furrow/mesh/face_template.hpp"
+#include "furrow/pipeline/batch.hpp"
 #include "furrow/pipeline/large_scale.hpp"
 #include "furrow/pipeline/names.hpp"
 #include "furrow/pipeline/sculpt_evaluation.hpp"
@@ -144,6 +145,8 @@ TEST_CASE("a job file: unknown keys, missing files and bad values are refused na
   std::ofstream(f.dir.file("keys.json"))
       << R"({"keyframes": [{"frame": 1, "weights": {}, "regions": {"mouth": {"smile": 1}}}]})";
   CHECK(validation_error(pipeline::read_job(f.job(m))).empty());
+  // Counted without a setup (a batch's chunks): no template, and no null one read.
+  CHECK(pipeline::take_frames(pipeline::read_job(f.job(m))) == std::vector<int>{1});
 
   // A capture in the frames folder would be overwritten by the frames: refused.
   pipeline::Job captured = pipeline::read_job(f.job(m));

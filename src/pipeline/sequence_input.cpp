@@ -119,7 +119,8 @@ LoadedSequence load_sequence(const SequenceInput& input, const TransferSetup& se
   auto& s = l.sequence;
   if (!keyframes.empty()) {
     s = read_keyframes(keyframes, setup.names);
-    check_sequence_regions(s, *setup.face_template);
+    // A setup of names only (pipeline::take_frames, counting a batch's frames) has no template.
+    if (setup.face_template) check_sequence_regions(s, *setup.face_template);
   } else if (!curves.empty()) {
     NameMap map;
     CurveOptions co;
