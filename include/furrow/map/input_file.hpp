@@ -25,12 +25,8 @@ inline std::string open_input_file_why(const std::string& path) {
 
 // Throws InputError naming `fn` and `path` unless path is an existing regular file.
 inline void require_input_file(const char* fn, const std::string& path) {
-  std::error_code ec;
-  if (!std::filesystem::exists(path, ec))
-    throw InputError(std::string(fn) + ": '" + path + "' does not exist");
-  if (!std::filesystem::is_regular_file(path, ec))
-    throw InputError(std::string(fn) + ": '" + path + "' is not a regular file");
-  note_input_file(path);
+  const std::string why = open_input_file_why(path);
+  if (!why.empty()) throw InputError(std::string(fn) + ": '" + path + "': " + why);
 }
 
 }  // namespace furrow::map
