@@ -196,7 +196,7 @@ endif()
 
 furrow_layer(pipeline
   SOURCES src/pipeline/gather_views.cpp src/pipeline/extract.cpp src/pipeline/detail_file.cpp src/pipeline/extract_files.cpp
-          src/pipeline/transfer.cpp src/pipeline/frame_details.cpp
+          src/pipeline/transfer.cpp src/pipeline/frame_details.cpp src/pipeline/frame_steps.cpp src/pipeline/frame_graph.cpp
           src/pipeline/names.cpp src/pipeline/sequence.cpp src/pipeline/sparse_details.cpp src/pipeline/preview.cpp src/pipeline/trace_picture.cpp src/pipeline/frame_output.cpp
           src/pipeline/synth.cpp src/pipeline/metrics.cpp src/pipeline/tune.cpp
           src/pipeline/face_placement.cpp src/pipeline/sequence_input.cpp src/pipeline/render.cpp

@@ -43,6 +43,7 @@ add_executable(furrow_tests
   test_smooth.cpp
   test_large_scale.cpp
   test_transfer.cpp
+  test_frame_graph.cpp
   test_sequence.cpp
   test_tangent_space.cpp
   test_preview.cpp

@@ -43,22 +43,28 @@ for name in ["setup", "correspond the target", "extract the details",
 # The examples are baked and extracted one at a time (pipeline::bake_and_extract).
 for name in ["bake the neutral", "bake 'jawOpen'", "extract 'jawOpen'"]:
     assert spans.get(name) == "host main", (name, spans.get(name))
-# The take is one graph: each frame and its writing are host tasks, their steps inside them
-# (the preview sheet's frames come after, on the host track).
-for name in ["frame 1", "write frame 100", "bind the target", "gather the deformed target",
-             "the details", "into the own UVs"]:
+# The take is one graph: each frame and its writing are host tasks, and each frame's compute
+# one graph of its own inside (pipeline/frame_graph.hpp): its device tasks on the device track,
+# its host tasks on the host workers' (the preview sheet's frames come after, on the host track).
+for name in ["frame 1", "write frame 100", "bind the target", "the atlas map goes",
+             "tile 1001's normal map to file", "tile 1007's tangent-space map to file"]:
     on = {tracks[e["tid"]] for e in events if e["ph"] == "X" and e["name"] == name}
     assert any(t.startswith("host worker") for t in on), (name, on)
-# A frame's steps lie inside the frame; the target is bound once, by the first transfer that
+for name in ["gather the normals", "resample into the own UVs", "complete from the own normals",
+             "the tangent-space map"]:
+    on = {tracks[e["tid"]] for e in events if e["ph"] == "X" and e["name"] == name}
+    assert any(t.startswith("device") for t in on), (name, on)
+# A frame's tasks lie inside the frame; the target is bound once, by the first transfer that
 # needs it, and no frame corresponds or bakes it again (docs/method.md 4.2).
 def inside(name, outer):
     e = next(e for e in events if e["ph"] == "X" and e["name"] == name)
     o = next(e for e in events if e["ph"] == "X" and e["name"] == outer)
     assert o["ts"] <= e["ts"] and e["ts"] + e["dur"] <= o["ts"] + o["dur"] + 1, (o, e)
-inside("gather the deformed target", "frame 1")
+inside("the atlas map goes", "frame 1")
+inside("gather the normals", "frame 1")
 names = [e["name"] for e in events if e["ph"] == "X"]
 assert names.count("bind the target") == 1, names.count("bind the target")
-assert names.count("gather the deformed target") >= 4, names.count("gather the deformed target")
+assert names.count("the atlas map goes") == 4, names.count("the atlas map goes")
 assert "correspond the deformed target" not in names and "bake the deformed target" not in names
 assert any(t.startswith("device") for t in tracks.values()), tracks
 PY

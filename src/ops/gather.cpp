@@ -143,18 +143,36 @@ std::size_t table_bytes(const GatherView& t) {
          pad_bytes(t.pad);
 }
 
-// Runs one device task `fn` in a graph of its own, whose group declares `bytes` unless the
-// target works in the host's memory.
-void run_one(const Target& target, const std::string& name, std::size_t bytes,
-             const std::function<cl::Event(graph::DeviceCall&, bool in_place)>& fn) {
+// One device task `fn` in a group of its own in g, which declares `bytes` unless the target
+// works in the host's memory.
+graph::Task one_task(const Target& target, graph::TaskGraph& g, const std::string& name,
+                     std::size_t bytes,
+                     std::function<cl::Event(graph::DeviceCall&, bool in_place)> fn) {
   const bool in_place = detail::zero_copy(target);
-  graph::TaskGraph g;
-  // One short task, never cancelled half-way: a frame's writing calls the tangent-space map,
-  // and a cancelled take keeps whole frames (pipeline::write_frame).
-  g.set_cancellable(false);
   const graph::GroupId group = g.group(name, in_place ? 0 : bytes);
-  g.device(name, group, [fn, in_place](graph::DeviceCall& c) { return fn(c, in_place); });
+  return g.device(name, group,
+                  [fn = std::move(fn), in_place](graph::DeviceCall& c) { return fn(c, in_place); });
+}
+
+// A graph of one op's task, run: one short task, never cancelled half-way (a frame's writing
+// calls the tangent-space map, and a cancelled take keeps whole frames: pipeline::write_frame).
+void run_alone(const Target& target, graph::TaskGraph& g) {
+  g.set_cancellable(false);
   target.run(g);
+}
+
+// `out` as an op's output: made (zeros) when it is empty, else already of that shape, as a new
+// map is.
+void make_output(map::Map& out, int size, int channels, const char* op) {
+  if (out.empty()) {
+    out = map::Map(size, size, channels);
+    return;
+  }
+  if (out.width() != size || out.height() != size || out.channels() != channels ||
+      out.precision() != map::Precision::f32)
+    throw InternalError(std::string("ops::") + op + "(): the output map is not " +
+                        std::to_string(size) + "x" + std::to_string(size) + "x" +
+                        std::to_string(channels) + " float");
 }
 
 // gather_normals' commands into output o (C channels).
@@ -179,30 +197,44 @@ void require_corners(const char* op, const GatherView& t, std::size_t vertices) 
 
 }  // namespace
 
-map::Map gather_normals(const Target& target, const GatherView& t,
-                        const std::vector<std::array<float, 3>>& vertex_normals,
-                        bool with_support) {
+graph::Task gather_normals_task(const Target& target, graph::TaskGraph& g, const GatherView& t,
+                                const std::vector<std::array<float, 3>>& vertex_normals,
+                                bool with_support, map::Map& out) {
   require_table("gather_normals", t);
   require_corners("gather_normals", t, vertex_normals.size());
   const int C = with_support ? 4 : 3;
-  map::Map out(t.size, t.size, C);
-  run_one(target, "gather the normals",
-          table_bytes(t) + bytes_of(&vertex_normals) + out.byte_size(),
-          [&](graph::DeviceCall& c, bool in_place) {
-            const Output o = output(c, out, in_place);
-            std::vector<cl::Event> after;
-            enqueue_gather(c, t, vertex_normals, o, C, in_place, after);
-            return finish(c, o, after);
-          });
+  const std::size_t out_bytes = std::size_t(t.size) * std::size_t(t.size) * std::size_t(C) * 4;
+  return one_task(target, g, "gather the normals",
+                  table_bytes(t) + bytes_of(&vertex_normals) + out_bytes,
+                  [t, &vertex_normals, &out, C](graph::DeviceCall& c, bool in_place) {
+                    make_output(out, t.size, C, "gather_normals");
+                    const Output o = output(c, out, in_place);
+                    std::vector<cl::Event> after;
+                    enqueue_gather(c, t, vertex_normals, o, C, in_place, after);
+                    return finish(c, o, after);
+                  });
+}
+
+map::Map gather_normals(const Target& target, const GatherView& t,
+                        const std::vector<std::array<float, 3>>& vertex_normals,
+                        bool with_support) {
+  map::Map out;
+  graph::TaskGraph g;
+  gather_normals_task(target, g, t, vertex_normals, with_support, out);
+  run_alone(target, g);
   return out;
 }
 
-map::Map resample_into_own_uvs(const Target& target, const ResampleView& r,
-                               const map::Map& atlas_map) {
+namespace {
+
+void require_resample(const ResampleView& r) {
   require_pad("resample_into_own_uvs", r.pad);
   if (!r.texel || !r.tap || !r.fraction || r.tap->size() != r.texel->size() ||
       r.fraction->size() != r.texel->size() || r.size < 1)
     throw InternalError("ops::resample_into_own_uvs(): the resampling table does not add up");
+}
+
+void require_atlas_map(const ResampleView& r, const map::Map& atlas_map) {
   if (atlas_map.width() != r.atlas_width || atlas_map.height() != r.atlas_height ||
       atlas_map.channels() != 4 || atlas_map.precision() != map::Precision::f32)
     throw InternalError(
@@ -210,46 +242,115 @@ map::Map resample_into_own_uvs(const Target& target, const ResampleView& r,
         "x" + std::to_string(atlas_map.height()) + "x" + std::to_string(atlas_map.channels()) +
         ", expected " + std::to_string(r.atlas_width) + "x" + std::to_string(r.atlas_height) +
         "x4 float");
-  map::Map out(r.size, r.size, 4);
-  const std::size_t bytes = bytes_of(r.texel) + bytes_of(r.tap) + bytes_of(r.fraction) +
-                            pad_bytes(r.pad) + atlas_map.byte_size() + out.byte_size();
-  run_one(target, "resample into the own UVs", bytes, [&](graph::DeviceCall& c, bool in_place) {
-    const Output normal = output(c, out, in_place);
-    std::vector<cl::Event> after;
-    const cl::Buffer texel = input(c, *r.texel, in_place), tap = input(c, *r.tap, in_place),
-                     fraction = input(c, *r.fraction, in_place);
-    const cl::Buffer atlas = input(c, atlas_map, in_place);
-    cl::Kernel k = c.runtime().kernel(k_program, "resample_taps", options(c));
-    set_args(k, texel, tap, fraction, atlas, normal.buffer, cl_int(r.texel->size()), cl_int(4));
-    launch(c, k, r.texel->size(), after);
-    pad(c, r.pad, normal, 4, 4, false, in_place, after);
-    return finish(c, normal, after);
-  });
-  return out;
 }
 
-map::Map complete_from_own(const Target& target, map::Map& normal, const GatherView& own,
-                           const std::vector<std::array<float, 3>>& vertex_normals) {
-  require_table("complete_from_own", own);
-  require_corners("complete_from_own", own, vertex_normals.size());
+void require_resampled(const map::Map& normal, const GatherView& own) {
   if (normal.width() != own.size || normal.height() != own.size || normal.channels() != 4 ||
       normal.precision() != map::Precision::f32)
     throw InternalError(
         "ops::complete_from_own(): the resampled map is not the table's size, 4 "
         "float channels");
-  map::Map large(own.size, own.size, 4);
+}
+
+void require_tangent_inputs(const GatherView& t, const std::vector<std::array<float, 4>>& tangents,
+                            const std::vector<std::array<std::uint32_t, 3>>& corner_normal,
+                            const std::vector<std::array<float, 3>>& unit_normals) {
+  require_table("tangent_space_map", t);
+  if (tangents.size() != 3 * corner_normal.size())
+    throw InternalError("ops::tangent_space_map(): one tangent per corner expected");
+  for (std::uint32_t tri : *t.triangle)
+    if (tri >= corner_normal.size())
+      throw InternalError("ops::tangent_space_map(): the table names triangle " +
+                          std::to_string(tri) + " of " + std::to_string(corner_normal.size()));
+  for (const auto& c : corner_normal)
+    for (std::uint32_t v : c)
+      if (v >= unit_normals.size())
+        throw InternalError("ops::tangent_space_map(): a corner names normal " + std::to_string(v) +
+                            " of " + std::to_string(unit_normals.size()));
+}
+
+void require_object_normals(const GatherView& t, const map::Map& object_normals) {
+  if (object_normals.width() != t.size || object_normals.height() != t.size ||
+      object_normals.channels() < 3 || object_normals.precision() != map::Precision::f32)
+    throw InternalError(
+        "ops::tangent_space_map(): the object-space map is not the table's size "
+        "with 3 or 4 float channels");
+}
+
+std::size_t map_bytes(int width, int height, int channels) {
+  return std::size_t(width) * std::size_t(height) * std::size_t(channels) * 4;
+}
+
+}  // namespace
+
+graph::Task resample_into_own_uvs_task(const Target& target, graph::TaskGraph& g,
+                                       const ResampleView& r, const map::Map& atlas_map,
+                                       map::Map& out) {
+  require_resample(r);
+  const std::size_t bytes = bytes_of(r.texel) + bytes_of(r.tap) + bytes_of(r.fraction) +
+                            pad_bytes(r.pad) + map_bytes(r.atlas_width, r.atlas_height, 4) +
+                            map_bytes(r.size, r.size, 4);
+  return one_task(
+      target, g, "resample into the own UVs", bytes,
+      [r, &atlas_map, &out](graph::DeviceCall& c, bool in_place) {
+        require_atlas_map(r, atlas_map);
+        make_output(out, r.size, 4, "resample_into_own_uvs");
+        const Output normal = output(c, out, in_place);
+        std::vector<cl::Event> after;
+        const cl::Buffer texel = input(c, *r.texel, in_place), tap = input(c, *r.tap, in_place),
+                         fraction = input(c, *r.fraction, in_place);
+        const cl::Buffer atlas = input(c, atlas_map, in_place);
+        cl::Kernel k = c.runtime().kernel(k_program, "resample_taps", options(c));
+        set_args(k, texel, tap, fraction, atlas, normal.buffer, cl_int(r.texel->size()), cl_int(4));
+        launch(c, k, r.texel->size(), after);
+        pad(c, r.pad, normal, 4, 4, false, in_place, after);
+        return finish(c, normal, after);
+      });
+}
+
+map::Map resample_into_own_uvs(const Target& target, const ResampleView& r,
+                               const map::Map& atlas_map) {
+  require_resample(r);
+  require_atlas_map(r, atlas_map);
+  map::Map out;
+  graph::TaskGraph g;
+  resample_into_own_uvs_task(target, g, r, atlas_map, out);
+  run_alone(target, g);
+  return out;
+}
+
+graph::Task complete_from_own_task(const Target& target, graph::TaskGraph& g, map::Map& normal,
+                                   const GatherView& own,
+                                   const std::vector<std::array<float, 3>>& vertex_normals,
+                                   map::Map& large) {
+  require_table("complete_from_own", own);
+  require_corners("complete_from_own", own, vertex_normals.size());
   const std::size_t bytes =
-      table_bytes(own) + bytes_of(&vertex_normals) + normal.byte_size() + large.byte_size();
-  run_one(target, "complete from the own normals", bytes, [&](graph::DeviceCall& c, bool in_place) {
-    const Output to = output(c, normal, in_place), from = output(c, large, in_place);
-    std::vector<cl::Event> after;
-    enqueue_gather(c, own, vertex_normals, from, 4, in_place, after);
-    cl::Kernel merge = c.runtime().kernel(k_program, "take_where_uncovered", options(c));
-    set_args(merge, to.buffer, from.buffer, cl_int(normal.texel_count()));
-    launch(c, merge, normal.texel_count(), after);
-    const cl::Event a = finish(c, from, after);
-    return finish(c, to, {a});
-  });
+      table_bytes(own) + bytes_of(&vertex_normals) + 2 * map_bytes(own.size, own.size, 4);
+  return one_task(
+      target, g, "complete from the own normals", bytes,
+      [own, &normal, &vertex_normals, &large](graph::DeviceCall& c, bool in_place) {
+        require_resampled(normal, own);
+        make_output(large, own.size, 4, "complete_from_own");
+        const Output to = output(c, normal, in_place), from = output(c, large, in_place);
+        std::vector<cl::Event> after;
+        enqueue_gather(c, own, vertex_normals, from, 4, in_place, after);
+        cl::Kernel merge = c.runtime().kernel(k_program, "take_where_uncovered", options(c));
+        set_args(merge, to.buffer, from.buffer, cl_int(normal.texel_count()));
+        launch(c, merge, normal.texel_count(), after);
+        const cl::Event a = finish(c, from, after);
+        return finish(c, to, {a});
+      });
+}
+
+map::Map complete_from_own(const Target& target, map::Map& normal, const GatherView& own,
+                           const std::vector<std::array<float, 3>>& vertex_normals) {
+  require_table("complete_from_own", own);
+  require_resampled(normal, own);
+  map::Map large;
+  graph::TaskGraph g;
+  complete_from_own_task(target, g, normal, own, vertex_normals, large);
+  run_alone(target, g);
   return large;
 }
 
@@ -265,48 +366,51 @@ OwnFrame own_uv_frame(const Target& target, const ResampleView& r, const map::Ma
   return f;
 }
 
+graph::Task tangent_space_map_task(const Target& target, graph::TaskGraph& g, const GatherView& t,
+                                   const std::vector<std::array<float, 4>>& tangents,
+                                   const std::vector<std::array<std::uint32_t, 3>>& corner_normal,
+                                   const std::vector<std::array<float, 3>>& unit_normals,
+                                   const map::Map& object_normals, bool y_down, map::Map& out) {
+  require_tangent_inputs(t, tangents, corner_normal, unit_normals);
+  const std::size_t bytes = table_bytes(t) + bytes_of(&tangents) + bytes_of(&corner_normal) +
+                            bytes_of(&unit_normals) + 2 * map_bytes(t.size, t.size, 4);
+  return one_task(
+      target, g, "the tangent-space map", bytes,
+      [t, &tangents, &corner_normal, &unit_normals, &object_normals, y_down, &out](
+          graph::DeviceCall& c, bool in_place) {
+        require_object_normals(t, object_normals);
+        out = map::Map(t.size, t.size, 4);
+        float* o = out.f32();
+        for (std::size_t i = 0; i < out.texel_count(); ++i) o[4 * i + 2] = 1.0f;  // straight up
+        const Output ts = output(c, out, in_place);
+        std::vector<cl::Event> after;
+        const cl::Buffer texel = input(c, *t.texel, in_place),
+                         triangle = input(c, *t.triangle, in_place),
+                         weight = input(c, *t.weight, in_place), tg = input(c, tangents, in_place),
+                         cn = input(c, corner_normal, in_place),
+                         un = input(c, unit_normals, in_place);
+        const cl::Buffer object = input(c, object_normals, in_place);
+        cl::Kernel k = c.runtime().kernel(k_program, "encode_tangent_space", options(c));
+        set_args(k, texel, triangle, weight, tg, cn, un, object, cl_int(object_normals.channels()),
+                 ts.buffer, cl_int(t.texel->size()), cl_int(y_down ? 1 : 0));
+        launch(c, k, t.texel->size(), after);
+        pad(c, t.pad, ts, 4, 4, true, in_place, after);
+        return finish(c, ts, after);
+      });
+}
+
 map::Map tangent_space_map(const Target& target, const GatherView& t,
                            const std::vector<std::array<float, 4>>& tangents,
                            const std::vector<std::array<std::uint32_t, 3>>& corner_normal,
                            const std::vector<std::array<float, 3>>& unit_normals,
                            const map::Map& object_normals, bool y_down) {
-  require_table("tangent_space_map", t);
-  if (tangents.size() != 3 * corner_normal.size())
-    throw InternalError("ops::tangent_space_map(): one tangent per corner expected");
-  for (std::uint32_t tri : *t.triangle)
-    if (tri >= corner_normal.size())
-      throw InternalError("ops::tangent_space_map(): the table names triangle " +
-                          std::to_string(tri) + " of " + std::to_string(corner_normal.size()));
-  for (const auto& c : corner_normal)
-    for (std::uint32_t v : c)
-      if (v >= unit_normals.size())
-        throw InternalError("ops::tangent_space_map(): a corner names normal " + std::to_string(v) +
-                            " of " + std::to_string(unit_normals.size()));
-  if (object_normals.width() != t.size || object_normals.height() != t.size ||
-      object_normals.channels() < 3 || object_normals.precision() != map::Precision::f32)
-    throw InternalError(
-        "ops::tangent_space_map(): the object-space map is not the table's size "
-        "with 3 or 4 float channels");
-  map::Map out(t.size, t.size, 4);
-  float* o = out.f32();
-  for (std::size_t i = 0; i < out.texel_count(); ++i) o[4 * i + 2] = 1.0f;  // straight up
-  const std::size_t bytes = table_bytes(t) + bytes_of(&tangents) + bytes_of(&corner_normal) +
-                            bytes_of(&unit_normals) + object_normals.byte_size() + out.byte_size();
-  run_one(target, "the tangent-space map", bytes, [&](graph::DeviceCall& c, bool in_place) {
-    const Output ts = output(c, out, in_place);
-    std::vector<cl::Event> after;
-    const cl::Buffer texel = input(c, *t.texel, in_place),
-                     triangle = input(c, *t.triangle, in_place),
-                     weight = input(c, *t.weight, in_place), tg = input(c, tangents, in_place),
-                     cn = input(c, corner_normal, in_place), un = input(c, unit_normals, in_place);
-    const cl::Buffer object = input(c, object_normals, in_place);
-    cl::Kernel k = c.runtime().kernel(k_program, "encode_tangent_space", options(c));
-    set_args(k, texel, triangle, weight, tg, cn, un, object, cl_int(object_normals.channels()),
-             ts.buffer, cl_int(t.texel->size()), cl_int(y_down ? 1 : 0));
-    launch(c, k, t.texel->size(), after);
-    pad(c, t.pad, ts, 4, 4, true, in_place, after);
-    return finish(c, ts, after);
-  });
+  require_tangent_inputs(t, tangents, corner_normal, unit_normals);
+  require_object_normals(t, object_normals);
+  map::Map out;
+  graph::TaskGraph g;
+  tangent_space_map_task(target, g, t, tangents, corner_normal, unit_normals, object_normals,
+                         y_down, out);
+  run_alone(target, g);
   return out;
 }
 

@@ -20,22 +20,35 @@ const map::Map* in_precision(const map::Map& m, map::Precision p, std::vector<ma
 
 }  // namespace
 
-map::Map frame_details(const ops::Target& target, const FrameDetails& in, const ops::Numerics& nu,
-                       const ops::Schedule& sc) {
-  if (in.details.empty() || !in.n4 || !in.transfer)
+std::vector<graph::Task> add_frame_details(const ops::Target& target, graph::TaskGraph& graph,
+                                           const FrameDetails& in, const ops::Numerics& nu,
+                                           const ops::Schedule& sc, FrameDetailsWork& work,
+                                           const std::vector<graph::Task>& n4_made) {
+  if (in.details.empty() || !in.n4 || !in.transfer || in.size < 1)
     throw InternalError("pipeline::frame_details(): nothing to transfer or a map is missing");
   const map::Precision p = nu.storage;
-  const int W = in.n4->width(), H = in.n4->height();
+  const int W = in.size, H = in.size;
   const std::size_t K = in.details.size(), scales = in.details[0]->scale_count();
   const std::vector<float>& sigmas = in.details[0]->sigmas;
-  // The host maps the chains read, in the storage precision, once for the frame.
-  std::vector<map::Map> keep;
-  keep.reserve(2 + (in.regions ? in.regions->size() : 0));
-  const map::Map* n4_s = in_precision(*in.n4, p, keep);
+  // The host maps the chains read, in the storage precision, once for the frame: the transfer
+  // and region weights now (the setup's), n4 by a host task once it is made.
+  std::vector<map::Map>& keep = work.keep;
+  keep.clear();
+  keep.reserve(1 + (in.regions ? in.regions->size() : 0));
   const map::Map* transfer = in_precision(*in.transfer, p, keep);
   std::vector<const map::Map*> regions;
   if (in.regions)
     for (const auto& r : *in.regions) regions.push_back(in_precision(r, p, keep));
+  const map::Map* n4_s = in.n4;
+  std::vector<graph::Task> n4_ready = n4_made;
+  if (p != map::Precision::f32) {
+    work.n4_storage = map::Map();
+    auto convert = graph.host("n4 to the storage precision",
+                              [&work, n4 = in.n4, p] { work.n4_storage = n4->converted(p); });
+    for (graph::Task t : n4_made) t.precede(convert);
+    n4_ready = {convert};
+    n4_s = &work.n4_storage;
+  }
   // The details as the setup holds them (half by default, TransferSources::detail_precision):
   // the chain's uploads bring each band to the storage precision on the device, so that no
   // host copy of every active expression's maps is made per frame.
@@ -73,9 +86,11 @@ map::Map frame_details(const ops::Target& target, const FrameDetails& in, const 
   for (std::size_t s = 0; s < scales; ++s)
     if (needs_n_s[s]) halo = std::max(halo, ops::blur_halo(sigmas[s], nu));
 
-  map::Map result(W, H, 4, p);
+  work.result = map::Map(W, H, 4, p);
+  map::Map& result = work.result;
+  std::vector<graph::Task> downloads;
   // One band's chain: rows [y0, y1) with the blurs' halo.
-  auto add_band = [&](graph::TaskGraph& g, int rows, int b) {
+  auto add_band = [&](graph::TaskGraph& g, int rows, int b, bool record) {
     const int y0 = b * rows, y1 = std::min(H, y0 + rows);
     const int h0 = std::max(0, y0 - halo), h1 = std::min(H, y1 + halo);
     const map::Rect with_halo{0, h0, W, h1 - h0}, core{0, y0, W, y1 - y0};
@@ -84,6 +99,8 @@ map::Map frame_details(const ops::Target& target, const FrameDetails& in, const 
     if (in.frame_form) {
       // N_0 as the blurs take it (ops::supported_normals), made on the device from (n, support).
       const ops::DeviceTile raw = chain.upload(*n4_s, with_halo, 4, W);
+      if (record)
+        for (auto& t : n4_ready) t.precede(chain.writer(raw));
       n0 = chain.tile(with_halo, 4);
       ops::supported_normals(chain, raw, n0);
       chain.release(raw);
@@ -127,26 +144,39 @@ map::Map frame_details(const ops::Target& target, const FrameDetails& in, const 
     const ops::DeviceTile Q = chain.tile(core, 4);
     ops::compose(chain, per_scale, Q);
     const ops::DeviceTile normals = chain.upload(*n4_s, core, 4, W);
+    if (record)
+      for (auto& t : n4_ready) t.precede(chain.writer(normals));
     const ops::DeviceTile t = chain.upload(*transfer, core, 1, W);
     const ops::DeviceTile out = chain.host_tile(result, core, 4, W);
     ops::apply(chain, normals, Q, &t, out);
-    chain.download(out, result, core);
+    auto done = chain.download(out, result, core);
+    if (record) downloads.push_back(done);
     return chain.device_bytes();
   };
   const long long texels = (long long)sc.tile_size * sc.tile_size;
   auto band_bytes = [&](int rows, int b) {  // a dry build of band b's chain
     graph::TaskGraph scratch;
-    return add_band(scratch, rows, b);
+    return add_band(scratch, rows, b, false);
   };
   const int rows = ops::band_rows_within_budget(
       target, H, int(std::clamp<long long>(texels / std::max(1, W), 1, H)), std::min(16, H),
       band_bytes, "pipeline::transfer_frame()'s details (" + std::to_string(W) + " texels wide)");
+  for (int b = 0; b * rows < H; ++b) add_band(graph, rows, b, true);
+  return downloads;
+}
+
+map::Map frame_details(const ops::Target& target, const FrameDetails& in, const ops::Numerics& nu,
+                       const ops::Schedule& sc) {
+  if (!in.n4 || in.n4->width() != in.size || in.n4->height() != in.size)
+    throw InternalError("pipeline::frame_details(): the deformed target's map is not " +
+                        std::to_string(in.size) + " texels a side");
+  FrameDetailsWork work;
   graph::TaskGraph g;
-  for (int b = 0; b * rows < H; ++b) add_band(g, rows, b);
+  add_frame_details(target, g, in, nu, sc, work, {});
   target.run(g);
   // Moved, not copied (a conditional expression would copy the 268 MB of a 4096 map).
-  if (result.precision() == map::Precision::f32) return result;
-  return result.converted(map::Precision::f32);
+  if (work.result.precision() == map::Precision::f32) return std::move(work.result);
+  return work.result.converted(map::Precision::f32);
 }
 
 }  // namespace furrow::pipeline::detail

@@ -19,6 +19,7 @@ struct FrameDetails {
   // The deformed target in the atlas with its support, (n, support) as apply takes it; the
   // blurs' N_0 is made from it on the device (ops::supported_normals).
   const map::Map* n4 = nullptr;
+  int size = 0;  // n4's (square, the details' size): n4 may be made after the graph is built
   const map::Map* transfer = nullptr;              // 1 channel, the transfer weight
   const std::vector<map::Map>* regions = nullptr;  // region weights, or none
   std::vector<const DetailMaps*> details;          // the active expressions', as logs
@@ -35,5 +36,21 @@ struct FrameDetails {
 // apply(n4, compose(blend_logs(carry(...)) per scale), transfer).
 map::Map frame_details(const ops::Target& target, const FrameDetails& in,
                        const ops::Numerics& numerics, const ops::Schedule& schedule);
+
+// The maps the graph of add_frame_details reads and writes while it runs: the caller keeps them
+// until then.
+struct FrameDetailsWork {
+  std::vector<map::Map> keep;  // the transfer and region weights in the storage precision
+  map::Map n4_storage;         // n4 in the storage precision, where that is not float
+  map::Map result;             // the enhanced normals, in the storage precision
+};
+// frame_details' bands added to `graph` (a frame's one graph, pipeline/frame_graph.hpp): their
+// uploads of n4 follow `n4_made` (the tasks that make *in.n4; none: made already). Returns the
+// tasks after which work.result is whole. graph::BudgetError where even the smallest band does
+// not fit the devices' memory budget.
+std::vector<graph::Task> add_frame_details(const ops::Target& target, graph::TaskGraph& graph,
+                                           const FrameDetails& in, const ops::Numerics& numerics,
+                                           const ops::Schedule& schedule, FrameDetailsWork& work,
+                                           const std::vector<graph::Task>& n4_made);
 
 }  // namespace furrow::pipeline::detail

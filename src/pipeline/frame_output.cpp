@@ -119,16 +119,14 @@ map::Map tangent_space_tile(const mesh::Mesh& m, const std::vector<mesh::Tangent
   return mesh::tangent_space_map(m, tangents, *t.normal, o.green, *t.bound, "the deformed target");
 }
 
-// A map as its file holds it: half, unless a preview is made from it too (from the floats, so
-// the PNGs are those of the float maps).
+}  // namespace
+
 map::Map at_file_precision(map::Map& m, const FrameOutputOptions& o) {
   if (o.previews) return std::move(m);
   map::Map h = m.converted(map::Precision::f16);
   m = map::Map();
   return h;
 }
-
-}  // namespace
 
 PreparedFrame prepare_frame(const mesh::Mesh& target, TransferResult& r,
                             const FrameOutputOptions& o, const std::vector<std::uint8_t>* skin,

@@ -12,6 +12,7 @@
 #include "furrow/graph/host_span.hpp"
 #include "furrow/map/content_hash.hpp"
 #include "furrow/map/image_io.hpp"
+#include "furrow/pipeline/frame_graph.hpp"
 #include "furrow/pipeline/frame_record.hpp"
 #include "furrow/pipeline/preview.hpp"
 #include "furrow/pipeline/sparse_details.hpp"
@@ -182,6 +183,15 @@ RenderSummary render_sequence(const ops::Target& target, const TransferSetup& se
       to.own_uv_map_only = true;
       const auto rm = s.region_map(i);
       if (!rm.empty()) to.region_weights = rm;
+      Held& h = held[n % slots];
+      // One graph for the frame where it goes through the binding on the device; else the
+      // ops one at a time, through the host where the device's budget does not hold them.
+      auto one_graph = frame_in_one_graph(target, setup, s.weights[i], to, output, capture_of(i),
+                                          h.mesh, h.tangents);
+      if (one_graph) {
+        h.frame = std::move(*one_graph);
+        return;
+      }
       auto r = transfer_frame(target, setup, s.weights[i], to, capture_of(i));
       // The writing needs the own-UV maps and the mesh: the atlas maps and the large scale go
       // while the frame is made (own_uv_map_only), or now; a target without UVs keeps its
@@ -189,7 +199,6 @@ RenderSummary render_sequence(const ops::Target& target, const TransferSetup& se
       if (setup.target.has_uvs()) r.normal_atlas = map::Map();
       r.large_scale_atlas = map::Map();
       r.large_scale_own = map::Map();
-      Held& h = held[n % slots];
       h.frame = prepare_frame(setup.target, r, output, &setup.skin, std::move(h.mesh),
                               std::move(h.tangents));
       h.mesh = mesh::Mesh();

@@ -12,6 +12,7 @@
 
 #include "binding_file.hpp"
 #include "frame_details.hpp"
+#include "frame_steps.hpp"
 #include "furrow/error.hpp"
 #include "furrow/graph/executor.hpp"
 #include "furrow/graph/host_span.hpp"
@@ -148,14 +149,15 @@ std::size_t TransferSetup::Binding::bytes() const {
   return atlas.bytes() + own.bytes() + own_from_atlas.bytes() + maps;
 }
 
-namespace {
+namespace detail {
 
-// Whether UDIM tile `tile` is among `asked` (TransferOptions::udim_tiles; empty: every tile).
 bool tile_asked(const std::vector<int>& asked, int tile) {
   return asked.empty() || std::find(asked.begin(), asked.end(), tile) != asked.end();
 }
 
-}  // namespace
+}  // namespace detail
+
+using detail::tile_asked;
 
 TransferSetup::Binding make_binding(const TransferSetup& s, int size, int own, int padding,
                                     double feather, bool regional, const mesh::VertexFields* fields,
@@ -195,11 +197,27 @@ TransferSetup::Binding make_binding(const TransferSetup& s, int size, int own, i
   return b;
 }
 
-namespace {
+namespace detail {
 
-// The setup's binding of the target for these sizes and options: made by the first frame that
-// asks (the texels' triangles and weights, and the maps the target's motion does not change),
-// then shared.
+const mesh::VertexFields* target_fields(const TransferSetup& s, double feather) {
+  if (!s.target_fields) return nullptr;
+  std::lock_guard<std::mutex> lock(s.target_fields->mutex);
+  auto it = s.target_fields->by_feather.find(feather);
+  if (it == s.target_fields->by_feather.end())
+    it = s.target_fields->by_feather
+             .emplace(feather, mesh::vertex_fields(s.target_atlas, *s.face_template, feather))
+             .first;
+  return &it->second;  // std::map nodes stay put
+}
+
+void turn_by_head(map::Map& m, const mesh::Similarity& head) {
+  for (int y = 0; y < m.height(); ++y)
+    for (int x = 0; x < m.width(); ++x) {
+      const mesh::Vec3 n = head.rotate({m.get(x, y, 0), m.get(x, y, 1), m.get(x, y, 2)});
+      for (int k = 0; k < 3; ++k) m.set(x, y, k, float(n[std::size_t(k)]));
+    }
+}
+
 std::shared_ptr<const TransferSetup::Binding> bound_target(graph::Executor& ex,
                                                            const TransferSetup& s, int size,
                                                            int own, const TransferOptions& o,
@@ -245,16 +263,18 @@ std::shared_ptr<const TransferSetup::Binding> bound_target(graph::Executor& ex,
   return b;
 }
 
-}  // namespace
-
-namespace {
-
 void require_capture(const TransferSetup& s, const CaptureFrame& capture) {
   if (capture.unposed.size() != s.target.positions.size())
     throw InputError("pipeline::transfer_frame(): the capture frame has " +
                      std::to_string(capture.unposed.size()) + " vertices, expected " +
                      std::to_string(s.target.positions.size()) + " (the target's)");
 }
+
+}  // namespace detail
+
+using detail::require_capture;
+
+namespace {
 
 // The blend of the transferred shapes (deformation transfer is linear).
 std::vector<mesh::Vec3> blend_shapes(const TransferSetup& s, const std::vector<float>& weights) {
@@ -286,13 +306,9 @@ std::vector<mesh::Vec3> frame_positions(const TransferSetup& s, const std::vecto
 TransferResult transfer_frame(const ops::Target& target, const TransferSetup& s,
                               const std::vector<float>& weights, const TransferOptions& o,
                               const CaptureFrame* capture) {
-  if (weights.size() != s.names.size())
-    throw InternalError("pipeline::transfer_frame(): " + std::to_string(weights.size()) +
-                        " weights for " + std::to_string(s.names.size()) + " expressions");
-  for (std::size_t i = 0; i < weights.size(); ++i)
-    if (!is_valid_weight(weights[i]))
-      throw InputError("pipeline::transfer_frame(): the weight of '" + s.names[i] + "' is " +
-                       std::to_string(weights[i]) + ", " + kWeightExpected);
+  const detail::ActiveWeights aw = detail::active_weights(s, weights, o);
+  const std::vector<std::size_t>& active = aw.active;
+  const std::vector<std::vector<float>>& weight_rows = aw.rows;
   for (const auto& d : s.details)
     if (d.form != DetailForm::logs)
       throw InternalError(
@@ -317,16 +333,7 @@ TransferResult transfer_frame(const ops::Target& target, const TransferSetup& s,
   const int size = s.details[0].size();
   const int own = o.own_size > 0 ? o.own_size : size;
   const bool has_own = s.target_atlas.mesh.has_uvs() && deformed.has_uvs();
-  const mesh::VertexFields* fields = nullptr;
-  if (s.target_fields) {
-    std::lock_guard<std::mutex> lock(s.target_fields->mutex);
-    auto it = s.target_fields->by_feather.find(o.feather);
-    if (it == s.target_fields->by_feather.end())
-      it = s.target_fields->by_feather
-               .emplace(o.feather, mesh::vertex_fields(s.target_atlas, *s.face_template, o.feather))
-               .first;
-    fields = &it->second;  // std::map nodes stay put
-  }
+  const mesh::VertexFields* fields = detail::target_fields(s, o.feather);
   std::shared_ptr<const TransferSetup::Binding> binding;
   std::optional<mesh::Correspondence> c;
   std::optional<mesh::BakedMaps> baked;
@@ -334,7 +341,7 @@ TransferResult transfer_frame(const ops::Target& target, const TransferSetup& s,
   map::Map atlas_normal;  // 3 channels, where the host bakes or gathers
   map::Map n4;            // (n, support), as apply takes them
   if (!o.reference) {
-    binding = bound_target(ex, s, size, own, o, has_own, fields);
+    binding = detail::bound_target(ex, s, size, own, o, has_own, fields);
     r.binding = binding;
     // Per frame on the host only what moves: the vertex normals, carried to the cut mesh's
     // working vertices; the gather itself on the device, with the support (the binding's
@@ -376,61 +383,15 @@ TransferResult transfer_frame(const ops::Target& target, const TransferSetup& s,
   // 3. Details per scale: blended over the expressions, gained, carried into the target's
   // frame (frame form), composed (coarsest applied first) and applied under the transfer weight.
   const std::size_t scales = s.details[0].scale_count();
-  const auto regions = s.face_template->regions();
-  for (const auto& [region, per] : o.region_weights) {
-    if (s.face_template->regions_named(region).empty())
-      throw InputError("pipeline::transfer_frame(): region '" + region +
-                       "' is not a region of template '" + s.face_template->name +
-                       "'; its regions: " + mesh::region_list(*s.face_template));
-    for (const auto& [name, w] : per) {
-      if (std::find(s.names.begin(), s.names.end(), name) == s.names.end())
-        throw InputError("pipeline::transfer_frame(): region '" + region + "' names expression '" +
-                         name + "', which is not among the expressions");
-      if (!is_valid_weight(w))
-        throw InputError("pipeline::transfer_frame(): the weight of '" + name + "' in region '" +
-                         region + "' is " + std::to_string(w) + ", " + kWeightExpected);
-    }
-  }
-  // Only the expressions that weigh anything in this frame (anywhere) are carried and blended:
-  // a zero weight adds nothing in either blend mode, and most frames of a long take use few.
-  // A region's override is given by its own name, else by its side-less name ("brow" for
-  // "brow_l", FaceTemplate::regions_named).
-  const auto weight_in = [&](std::size_t i, const std::string& region) {
-    for (const std::string& name : {region, mesh::region_without_side(region)}) {
-      const auto r = o.region_weights.find(name);
-      if (r == o.region_weights.end()) continue;
-      const auto e = r->second.find(s.names[i]);
-      if (e != r->second.end()) return e->second;
-    }
-    return weights[i];
-  };
-  std::vector<std::size_t> active;
-  for (std::size_t i = 0; i < weights.size(); ++i) {
-    bool any = weights[i] != 0.0f && o.region_weights.empty();
-    if (!o.region_weights.empty())
-      for (const auto& region : regions) any = any || weight_in(i, region) != 0.0f;
-    if (any) active.push_back(i);
-  }
   // A stage: the device runs the details' ops inside it.
   std::optional<HostSpan> details_span;
   details_span.emplace(ex, "the details", HostSpan::Kind::stage);
-  // Per active expression: one weight, or one per region (the override where given, else the
-  // frame's).
-  std::vector<std::vector<float>> weight_rows;
-  for (std::size_t i : active) {
-    if (o.region_weights.empty()) {
-      weight_rows.push_back({weights[i]});
-      continue;
-    }
-    std::vector<float> row;
-    for (const auto& region : regions) row.push_back(weight_in(i, region));
-    weight_rows.push_back(std::move(row));
-  }
   if (active.empty()) {
     r.normal_atlas = n4;  // no details in this frame: the large scale as it is
   } else if (!o.reference) {
     detail::FrameDetails fd;
     fd.n4 = &n4;
+    fd.size = n4.width();
     fd.transfer = &transfer_weight;
     fd.regions = o.region_weights.empty() ? nullptr : &region_weights;
     for (std::size_t i : active) {
@@ -599,13 +560,7 @@ TransferResult transfer_frame(const ops::Target& target, const TransferSetup& s,
     std::vector<map::Map*> turned{&r.large_scale_atlas, &r.normal_atlas, &r.normal_own,
                                   &r.large_scale_own};
     for (auto& t : r.other_tiles) turned.insert(turned.end(), {&t.normal, &t.large_scale});
-    for (map::Map* m : turned)
-      for (int y = 0; y < m->height(); ++y)
-        for (int x = 0; x < m->width(); ++x) {
-          const mesh::Vec3 n =
-              capture->head.rotate({m->get(x, y, 0), m->get(x, y, 1), m->get(x, y, 2)});
-          for (int k = 0; k < 3; ++k) m->set(x, y, k, float(n[std::size_t(k)]));
-        }
+    for (map::Map* m : turned) detail::turn_by_head(*m, capture->head);
   }
   return r;
 }

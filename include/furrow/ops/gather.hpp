@@ -14,6 +14,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "furrow/graph/task_graph.hpp"
 #include "furrow/map/map.hpp"
 #include "furrow/ops/op_options.hpp"
 #include "furrow/ops/target.hpp"
@@ -89,5 +90,30 @@ map::Map tangent_space_map(const Target& target, const GatherView& table,
                            const std::vector<std::array<std::uint32_t, 3>>& corner_normal,
                            const std::vector<std::array<float, 3>>& unit_normals,
                            const map::Map& object_normals, bool y_down);
+
+// The ops above as one device task each of a caller's graph (a frame's one graph,
+// pipeline/frame_graph.hpp), each in a group of its own that declares the bytes the one-call
+// form declares. The tables and the vertex arrays are checked when the task is added and read
+// when it runs; the input maps are read when it runs (the caller orders the tasks that make
+// them before it), and the output is made then (empty until then; a map already of the
+// output's shape, zeros, is written in place). The one-call forms above are these, run alone.
+graph::Task gather_normals_task(const Target& target, graph::TaskGraph& graph,
+                                const GatherView& table,
+                                const std::vector<std::array<float, 3>>& vertex_normals,
+                                bool with_support, map::Map& out);
+graph::Task resample_into_own_uvs_task(const Target& target, graph::TaskGraph& graph,
+                                       const ResampleView& resample, const map::Map& atlas_map,
+                                       map::Map& out);
+// `normal` is completed in place; `large` gets the own normals with their support.
+graph::Task complete_from_own_task(const Target& target, graph::TaskGraph& graph, map::Map& normal,
+                                   const GatherView& own,
+                                   const std::vector<std::array<float, 3>>& vertex_normals,
+                                   map::Map& large);
+graph::Task tangent_space_map_task(const Target& target, graph::TaskGraph& graph,
+                                   const GatherView& table,
+                                   const std::vector<std::array<float, 4>>& tangents,
+                                   const std::vector<std::array<std::uint32_t, 3>>& corner_normal,
+                                   const std::vector<std::array<float, 3>>& unit_normals,
+                                   const map::Map& object_normals, bool y_down, map::Map& out);
 
 }  // namespace furrow::ops

@@ -116,6 +116,10 @@ std::vector<std::string> write_prepared_frame(const std::string& dir, int frame,
                                               const PreparedFrame& frame_maps,
                                               const FrameOutputOptions& options);
 
+// A map as its file holds it, taken from `m` (which is left empty): half, unless a preview is
+// made from it too (from the floats, so that the PNGs are those of the float maps).
+map::Map at_file_precision(map::Map& m, const FrameOutputOptions& options);
+
 // The deformed target as written: its positions, smooth per-vertex normals, its UVs.
 mesh::Mesh deformed_mesh(const mesh::Mesh& target, const std::vector<mesh::Vec3>& positions);
 

@@ -32,6 +32,17 @@ inline std::vector<std::array<float, 3>> float_vectors(const std::vector<mesh::V
   return out;
 }
 
+// What ops::tangent_space_map reads of a mesh and its MikkTSpace tangents (one per corner): the
+// tangents as floats, per triangle its corners' normal indices, the unit normals as floats.
+// InternalError where the mesh has no UVs or normals, or not one tangent per corner.
+struct DeviceTangentFrames {
+  std::vector<std::array<float, 4>> tangents;
+  std::vector<std::array<std::uint32_t, 3>> corner_normal;
+  std::vector<std::array<float, 3>> unit_normals;
+};
+DeviceTangentFrames device_tangent_frames(const mesh::Mesh& m,
+                                          const std::vector<mesh::Tangent>& tangents);
+
 // mesh::tangent_space_map(m, tangents, object_normals, green, binding) on the device
 // (ops::tangent_space_map): m's tangents and unit normals as floats, the gather there.
 map::Map device_tangent_space_map(const ops::Target& device, const mesh::Mesh& m,
