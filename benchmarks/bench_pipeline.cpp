@@ -1,6 +1,6 @@
 // furrow_bench_pipeline [--size N] [--frames F] [--repeats R] [--device SEL] [--json FILE]
 //                       [--codec zip|piz|...] [--zip-level 1..9] [--skip-1m] [--host-gathers]
-//                       [--writes-at-once]
+//                       [--writes-at-once] [--ops-one-at-a-time]
 //
 // The host-and-device side of the method at map size N (default 4096) on generated faces
 // (pipeline/synth.hpp, so that nothing is downloaded): correspondence of a 1M-vertex face and
@@ -14,6 +14,8 @@
 // `furrow animate` runs them). Median, min and max ms, table and JSON lines. --host-gathers:
 // the binding's gathers, the own UVs and the tangent-space map on the host (their A/B).
 // --writes-at-once: the take's files of a frame written at once, a graph of their own (the A/B).
+// --ops-one-at-a-time: the take's frames computed as their ops one call at a time
+// (RenderOptions::frame_ops_one_at_a_time), the A/B of a frame's one graph.
 #include <malloc.h>
 
 #include <algorithm>
@@ -82,7 +84,7 @@ int main(int argc, char** argv) {
   mallopt(M_MMAP_MAX, 0);  // as tools/furrow/main.cpp: keep freed maps in the process
   mallopt(M_TRIM_THRESHOLD, 1 << 30);
   int size = 4096, frames = 4, repeats = 3;
-  bool skip_1m = false, host_gathers = false, writes_at_once = false;
+  bool skip_1m = false, host_gathers = false, writes_at_once = false, one_at_a_time = false;
   std::string device, json, codec = "zip";
   int zip_level = 0;  // OpenEXR's default
   for (int i = 1; i < argc; ++i) {
@@ -94,6 +96,8 @@ int main(int argc, char** argv) {
       host_gathers = true;
     else if (a == "--writes-at-once")
       writes_at_once = true;
+    else if (a == "--ops-one-at-a-time")
+      one_at_a_time = true;
     else if (a == "--size" && has_value)
       size = std::atoi(argv[++i]);
     else if (a == "--frames" && has_value)
@@ -342,6 +346,7 @@ int main(int argc, char** argv) {
     ro.transfer = to;
     ro.output = fo;
     ro.write_steps_at_once = writes_at_once;
+    ro.frame_ops_one_at_a_time = one_at_a_time;
     ro.out_dir = (scratch / "take").string();
     bench::FrameMarks marks;
     // The host maps the take holds beyond what the setup holds (the details, the binding's

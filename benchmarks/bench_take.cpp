@@ -1,5 +1,6 @@
 // furrow_bench_take JOB.json [--frames RANGE] [--size N] [--device SEL] [--writes-at-once]
-//                  [--host-gathers] [--json FILE] [--trace-picture FILE.png]
+//                  [--host-gathers] [--ops-one-at-a-time] [--json FILE]
+//                  [--trace-picture FILE.png]
 //
 // A whole take as `furrow run` converts it (pipeline::run_job: the setup, then the take as one
 // graph), traced, and read back from its trace: the setup's stages, and per steady-state frame
@@ -11,7 +12,9 @@
 // folder; previews and the sheet are off. --trace-picture draws three steady frames of the
 // trace (from the second frame's compute to the fourth's writing). --host-gathers runs the
 // binding's gathers, the resampling into the own UVs and the tangent-space encoding on the host
-// (TransferOptions::host_gathers), the A/B of their device ops.
+// (TransferOptions::host_gathers), the A/B of their device ops. --ops-one-at-a-time makes each
+// frame's compute its ops one call at a time (RenderOptions::frame_ops_one_at_a_time), the A/B
+// of a frame's one graph (pipeline/frame_graph.hpp).
 //
 // The README's take: furrow_bench_take examples/ict-to-identity000.json --frames 1-40
 #include <algorithm>
@@ -45,6 +48,7 @@ int main(int argc, char** argv) try {
   int size = 0;
   bool writes_at_once = false;  // a frame's files at once, a graph of their own (the A/B)
   bool host_gathers = false;    // the gathers on the host (the A/B of ops/gather.hpp)
+  bool one_at_a_time = false;   // a frame's ops one call at a time (the A/B of its one graph)
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     const bool has_value = i + 1 < argc;
@@ -54,6 +58,8 @@ int main(int argc, char** argv) try {
       writes_at_once = true;
     else if (a == "--host-gathers")
       host_gathers = true;
+    else if (a == "--ops-one-at-a-time")
+      one_at_a_time = true;
     else if (a == "--size" && has_value)
       size = std::atoi(argv[++i]);
     else if (a == "--device" && has_value)
@@ -72,7 +78,8 @@ int main(int argc, char** argv) try {
   if (job_path.empty()) {
     std::fprintf(stderr,
                  "usage: furrow_bench_take JOB.json [--frames RANGE] [--size N] [--device SEL] "
-                 "[--writes-at-once] [--host-gathers] [--json FILE] [--trace-picture FILE.png]\n");
+                 "[--writes-at-once] [--host-gathers] [--ops-one-at-a-time] [--json FILE] "
+                 "[--trace-picture FILE.png]\n");
     return 2;
   }
   pipeline::Job job = pipeline::read_job(job_path);
@@ -80,6 +87,7 @@ int main(int argc, char** argv) try {
   if (size > 0) job.map_size = size;
   job.write_steps_at_once = writes_at_once;
   job.transfer.host_gathers = host_gathers;
+  job.frame_ops_one_at_a_time = one_at_a_time;
   const fs::path scratch = fs::temp_directory_path() / "furrow-bench-take";
   fs::remove_all(scratch);
   job.output_folder = scratch.string();

@@ -190,6 +190,7 @@ struct Executor::Impl {
   std::vector<std::size_t> unsatisfied;
   std::vector<std::vector<char>> satisfied;  // per node, per predecessor position
   std::vector<cl::Event> events;
+  std::vector<cl::Event> first_events;  // DeviceCall::first_command, where a task named one
   std::vector<double> queued_us;
   std::vector<opencl::QueueRole> roles;
   std::vector<GroupState> groups;
@@ -211,6 +212,7 @@ struct Executor::Impl {
     unsatisfied.resize(n);
     satisfied.resize(n);
     events.resize(n);
+    first_events.resize(n);
     queued_us.assign(n, 0.0);
     roles.assign(n, opencl::QueueRole::compute);
     groups.resize(g.groups().size());
@@ -435,6 +437,7 @@ struct Executor::Impl {
                     g.groups()[n.group.index].bytes);
     try {
       events[node] = n.device_fn(call);
+      first_events[node] = call.first();
       roles[node] = call.role();
       rt.flush();
     } catch (...) {
@@ -469,7 +472,8 @@ struct Executor::Impl {
     } else {
       --device_in_flight;
       try {
-        const auto s = events[m.node].getProfilingInfo<CL_PROFILING_COMMAND_START>();
+        const cl::Event& first = first_events[m.node]() ? first_events[m.node] : events[m.node];
+        const auto s = first.getProfilingInfo<CL_PROFILING_COMMAND_START>();
         const auto e = events[m.node].getProfilingInfo<CL_PROFILING_COMMAND_END>();
         const double ms = double(e - s) / 1e6;
         stats.busy_ms_per_device[std::size_t(device_of(m.node))] += ms;

@@ -95,6 +95,7 @@ void launch(graph::DeviceCall& c, cl::Kernel& kernel, std::size_t n,
   opencl::fault_point(opencl::FaultSite::launch, "ops::gather", "clEnqueueNDRangeKernel");
   c.queue().enqueueNDRangeKernel(kernel, cl::NullRange, cl::NDRange(n), cl::NullRange,
                                  after.empty() ? c.wait_list() : &after, &e);
+  c.first_command(e);
   after = {e};
 }
 

@@ -162,7 +162,12 @@ std::optional<PreparedFrame> frame_in_one_graph(const ops::Target& target, const
   }
   // 3. Per own-UV tile: the atlas map resampled, then completed by the own normals where the
   // atlas does not wholly cover a texel; turned by a capture's head; its tangent-space map
-  // encoded; both maps to the files' precision.
+  // encoded; both maps to the files' precision. A device task makes its output when it is
+  // enqueued, so that the tiles' own normals and tangent-space maps are not all made at once
+  // (7 tiles at 4096: 1.9 GB each), tile k's completion waits for tile k - 2's own normals to
+  // go, and its encoding for tile k - 2's floats to go.
+  constexpr std::size_t k_tiles_at_once = 2;
+  std::vector<graph::Task> own_gone, floats_gone;
   std::vector<graph::Task> resamples;
   for (TileMaps& t : tiles) {
     resamples.push_back(
@@ -180,27 +185,34 @@ std::optional<PreparedFrame> frame_in_one_graph(const ops::Target& target, const
     auto complete =
         ops::complete_from_own_task(target, g, t.normal, gather_view(*t.own), own_normals, t.large);
     graph::Task(resampled).precede(complete);
+    if (k >= k_tiles_at_once) own_gone[k - k_tiles_at_once].precede(complete);
     auto own_done = g.host("tile " + std::to_string(t.tile) + "'s own normals go", [&t, capture] {
       t.large = map::Map();
       if (capture) detail::turn_by_head(t.normal, capture->head);
     });
     complete.precede(own_done);
+    own_gone.push_back(own_done);
     graph::Task last = own_done;
+    std::vector<graph::Task> to_file;
     if (tangent_space) {
       last = ops::tangent_space_map_task(target, g, gather_view(*t.own), frames.tangents,
                                          frames.corner_normal, frames.unit_normals, t.normal,
                                          out.green == mesh::GreenAxis::y_down, t.tangent_space);
       own_done.precede(last);
+      if (k >= k_tiles_at_once) floats_gone[k - k_tiles_at_once].precede(last);
       auto ts_half = g.host(
           "tile " + std::to_string(t.tile) + "'s tangent-space map to file",
           [&t, &out] { t.prepared.tangent_space = at_file_precision(t.tangent_space, out); });
       last.precede(ts_half);
+      to_file.push_back(ts_half);
     }
     auto half = g.host("tile " + std::to_string(t.tile) + "'s normal map to file", [&t, &out] {
       t.prepared.tile = t.tile;
       t.prepared.normal = at_file_precision(t.normal, out);
     });
     last.precede(half);
+    to_file.push_back(half);
+    floats_gone.push_back(on_host("tile " + std::to_string(t.tile) + "'s floats gone", to_file));
   }
   if (!fits_budget(g, ex)) return std::nullopt;
   target.run(g);

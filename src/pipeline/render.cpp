@@ -186,8 +186,10 @@ RenderSummary render_sequence(const ops::Target& target, const TransferSetup& se
       Held& h = held[n % slots];
       // One graph for the frame where it goes through the binding on the device; else the
       // ops one at a time, through the host where the device's budget does not hold them.
-      auto one_graph = frame_in_one_graph(target, setup, s.weights[i], to, output, capture_of(i),
-                                          h.mesh, h.tangents);
+      auto one_graph = options.frame_ops_one_at_a_time
+                           ? std::nullopt
+                           : frame_in_one_graph(target, setup, s.weights[i], to, output,
+                                                capture_of(i), h.mesh, h.tangents);
       if (one_graph) {
         h.frame = std::move(*one_graph);
         return;

@@ -336,6 +336,7 @@ RenderOptions job_render_options(const Job& job, const RunJobOptions& options) {
   ro.out_dir = (fs::path(job.output_folder) / job.frames_subfolder).string();
   ro.frames_in_flight = job.frames_in_flight;
   ro.write_steps_at_once = job.write_steps_at_once;
+  ro.frame_ops_one_at_a_time = job.frame_ops_one_at_a_time;
   ro.attributes = {{"furrow.command", job.command}, {"furrow.target", job.target}};
   if (!job.file.empty()) ro.attributes["furrow.job"] = job.file;
   if (options.records) ro.settings = take_fingerprint(job);

@@ -51,6 +51,13 @@ class DeviceCall {
   // Bytes this command moves between host and device (for the trace and the summary).
   void moved(std::size_t bytes) { m_moved += bytes; }
   std::size_t moved_bytes() const { return m_moved; }
+  // A task of several commands (a gather, its padding rounds, its read-back) names its first
+  // here: its device time in the trace and the busy figures then runs from that command's
+  // start to the returned event's end, not the last command's alone. The first call counts.
+  void first_command(const cl::Event& e) {
+    if (m_first() == nullptr) m_first = e;
+  }
+  const cl::Event& first() const { return m_first; }
 
  private:
   opencl::Runtime& m_runtime;
@@ -61,6 +68,7 @@ class DeviceCall {
   std::size_t& m_group_bytes;
   std::size_t m_group_budget;
   std::size_t m_moved = 0;
+  cl::Event m_first;
   opencl::QueueRole m_role = opencl::QueueRole::compute;
 };
 

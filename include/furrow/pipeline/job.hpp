@@ -66,6 +66,8 @@ struct Job {
   int frames_in_flight = 2;
   // RenderOptions::write_steps_at_once (a benchmark's choice, never a job-file key).
   bool write_steps_at_once = false;
+  // RenderOptions::frame_ops_one_at_a_time (a benchmark's choice, never a job-file key).
+  bool frame_ops_one_at_a_time = false;
   // transfer.sparse_bound_degrees: the setup holds the details by tiles, a tile whose detail
   // stays within this angle not stored (TransferSources::sparse_bound_degrees; 0: the frames
   // are the bytes of dense details).

@@ -33,6 +33,11 @@ struct RenderOptions {
   // with the next frame's compute and its kernels (a 4096 frame 3.59 s against 3.31 s, a 1024
   // frame 794 against 733 ms; furrow_bench_pipeline / furrow_bench_take --writes-at-once).
   bool write_steps_at_once = false;
+  // A frame's compute as its ops one call at a time (transfer_frame, then prepare_frame: a
+  // graph of their own each, host maps between) rather than one graph
+  // (pipeline/frame_graph.hpp): the same bytes, the A/B of benchmarks (furrow_bench_take
+  // --ops-one-at-a-time).
+  bool frame_ops_one_at_a_time = false;
   // Resumable takes (pipeline/frame_record.hpp, docs/jobs.md "Resuming"): with `settings` (the
   // take's fingerprint) set, each frame's record is written once its files are, a frame whose
   // record is complete for these settings and weights is kept rather than made again (unless
