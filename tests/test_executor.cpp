@@ -7,6 +7,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <memory>
 #include <mutex>
 #include <nlohmann/json.hpp>
 #include <stdexcept>
@@ -537,4 +538,36 @@ TEST_CASE("a group's on_done runs once after its tasks, before its memory goes t
     CHECK(out[k * n + n - 1] == float(k + 1));
   }
   CHECK_THROWS_AS(g.on_done(graph::GroupId{}, [] {}), furrow::InternalError);
+}
+
+TEST_CASE("a device task of several commands is timed from its first command to its last") {
+  // A gather enqueues its kernels, padding rounds and read-back as one task: timed by the
+  // returned event alone, the trace showed its read-back's time.
+  const std::size_t n = std::size_t(4) << 20;
+  std::vector<float> in(n, 1.0f), out(1);
+  auto first = std::make_shared<cl::Event>();
+  graph::TaskGraph g;
+  const auto group = g.group("tile", n * sizeof(float));
+  g.device("write, then read a value", group, [&, first](graph::DeviceCall& c) {
+    cl::Buffer b = c.buffer(n * sizeof(float));
+    c.queue().enqueueWriteBuffer(b, CL_FALSE, 0, n * sizeof(float), in.data(), c.wait_list(),
+                                 first.get());
+    c.first_command(*first);
+    c.first_command(cl::Event());  // the first call counts
+    const std::vector<cl::Event> after{*first};
+    cl::Event e;
+    c.queue().enqueueReadBuffer(b, CL_FALSE, 0, sizeof(float), out.data(), &after, &e);
+    return e;
+  });
+  graph::Executor ex({&runtime()}, {0, 0, true});
+  const auto stats = ex.run(g);
+  stats.wait();
+  const double write_ms = double(first->getProfilingInfo<CL_PROFILING_COMMAND_END>() -
+                                 first->getProfilingInfo<CL_PROFILING_COMMAND_START>()) /
+                          1e6;
+  CHECK(write_ms > 0.0);
+  CHECK(stats.busy_ms_per_device.at(0) >= write_ms);
+  REQUIRE(stats.trace.size() == 1);
+  CHECK(stats.trace[0].end_us - stats.trace[0].start_us >= write_ms * 1e3 - 1.0);
+  CHECK(out[0] == 1.0f);
 }
