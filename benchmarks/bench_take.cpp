@@ -1,6 +1,6 @@
 // furrow_bench_take JOB.json [--frames RANGE] [--size N] [--device SEL] [--writes-at-once]
 //                  [--host-gathers] [--ops-one-at-a-time] [--json FILE]
-//                  [--trace-picture FILE.png]
+//                  [--trace-picture FILE.png] [--frame-picture FILE.png]
 //
 // A whole take as `furrow run` converts it (pipeline::run_job: the setup, then the take as one
 // graph), traced, and read back from its trace: the setup's stages, and per steady-state frame
@@ -10,7 +10,9 @@
 // CPU time of the process standing for both on a CPU device (where the device's work is the
 // host's cores too). Frames per second, table and JSON lines. The job's outputs go to a scratch
 // folder; previews and the sheet are off. --trace-picture draws three steady frames of the
-// trace (from the second frame's compute to the fourth's writing). --host-gathers runs the
+// trace (from the second frame's compute to the fourth's writing); --frame-picture one steady
+// frame's compute (the third frame's), its own graph's device and host tasks, beside the
+// writing of the frame before. --host-gathers runs the
 // binding's gathers, the resampling into the own UVs and the tangent-space encoding on the host
 // (TransferOptions::host_gathers), the A/B of their device ops. --ops-one-at-a-time makes each
 // frame's compute its ops one call at a time (RenderOptions::frame_ops_one_at_a_time), the A/B
@@ -44,7 +46,7 @@ using namespace furrow;
 namespace fs = std::filesystem;
 
 int main(int argc, char** argv) try {
-  std::string job_path, frames, device = "cpu", json, picture;
+  std::string job_path, frames, device = "cpu", json, picture, frame_picture;
   int size = 0;
   bool writes_at_once = false;  // a frame's files at once, a graph of their own (the A/B)
   bool host_gathers = false;    // the gathers on the host (the A/B of ops/gather.hpp)
@@ -68,6 +70,8 @@ int main(int argc, char** argv) try {
       json = argv[++i];
     else if (a == "--trace-picture" && has_value)
       picture = argv[++i];
+    else if (a == "--frame-picture" && has_value)
+      frame_picture = argv[++i];
     else if (a.rfind("--", 0) != 0 && job_path.empty())
       job_path = a;
     else {
@@ -79,7 +83,7 @@ int main(int argc, char** argv) try {
     std::fprintf(stderr,
                  "usage: furrow_bench_take JOB.json [--frames RANGE] [--size N] [--device SEL] "
                  "[--writes-at-once] [--host-gathers] [--ops-one-at-a-time] [--json FILE] "
-                 "[--trace-picture FILE.png]\n");
+                 "[--trace-picture FILE.png] [--frame-picture FILE.png]\n");
     return 2;
   }
   pipeline::Job job = pipeline::read_job(job_path);
@@ -155,27 +159,45 @@ int main(int argc, char** argv) try {
       trace, r.frames, marks, cpu_device, cores,
       [&](const std::string& n, double ms, const std::string& note) { row(n, ms, note); },
       job.map_size <= 1024 ? 200 : 0, "0.2 s at 1024");
-  if (!picture.empty()) {
-    // Three frames of the steady state: events clipped to [frame 2's compute, frame 4's write].
-    const auto nth = [&](const std::string& prefix, std::size_t k, bool end) {
-      std::vector<double> at;
-      for (const auto& e : trace)
-        if (e.name.rfind(prefix, 0) == 0 && e.track.rfind("host worker", 0) == 0)
-          at.push_back(end ? e.end_us : e.start_us);
-      std::sort(at.begin(), at.end());
-      return at.at(std::min(k, at.size() - 1));
-    };
-    const double a = nth("frame ", 1, false), b = nth("write frame ", 3, true);
-    std::vector<graph::TraceEvent> window;
+  // The k-th start (or end) of the host tasks named `prefix`..., in time order.
+  const auto nth = [&](const std::string& prefix, std::size_t k, bool end) {
+    std::vector<double> at;
+    for (const auto& e : trace)
+      if (e.name.rfind(prefix, 0) == 0 && e.track.rfind("host worker", 0) == 0)
+        at.push_back(end ? e.end_us : e.start_us);
+    std::sort(at.begin(), at.end());
+    return at.at(std::min(k, at.size() - 1));
+  };
+  // The events clipped to [a, b], from a.
+  const auto window = [&](double a, double b) {
+    std::vector<graph::TraceEvent> in;
     for (auto e : trace) {
       if (e.end_us <= a || e.start_us >= b) continue;
       e.queued_us = std::max(e.queued_us, a) - a;
       e.start_us = std::max(e.start_us, a) - a;
       e.end_us = std::min(e.end_us, b) - a;
-      window.push_back(std::move(e));
+      in.push_back(std::move(e));
     }
-    map::write_png(picture, pipeline::trace_picture(window));
+    return in;
+  };
+  if (!picture.empty()) {
+    // Three frames of the steady state: events clipped to [frame 2's compute, frame 4's write].
+    map::write_png(picture, pipeline::trace_picture(
+                                window(nth("frame ", 1, false), nth("write frame ", 3, true))));
     std::printf("trace picture of three steady frames: %s\n", picture.c_str());
+  }
+  if (!frame_picture.empty()) {
+    // The third frame's compute, start to end ("frame N" but not "frame N's ..." spans).
+    std::vector<std::pair<double, double>> computes;
+    for (const auto& e : trace)
+      if (e.name.rfind("frame ", 0) == 0 &&
+          e.name.find_first_not_of("0123456789", 6) == std::string::npos &&
+          e.track.rfind("host worker", 0) == 0)
+        computes.push_back({e.start_us, e.end_us});
+    std::sort(computes.begin(), computes.end());
+    const auto [a, b] = computes.at(std::min<std::size_t>(2, computes.size() - 1));
+    map::write_png(frame_picture, pipeline::trace_picture(window(a, b)));
+    std::printf("trace picture of one steady frame's compute: %s\n", frame_picture.c_str());
   }
   std::printf("whole run %.1f s (frames %.1f s)\n", total_s, r.frames_seconds);
   return 0;
