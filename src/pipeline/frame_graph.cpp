@@ -82,12 +82,12 @@ std::optional<PreparedFrame> frame_in_one_graph(const ops::Target& target, const
   if (mesh.positions.empty()) mesh = deformed_mesh(s.target, frame_positions(s, weights, capture));
   std::vector<mesh::Tangent> made_tangents;
   std::vector<mesh::Vec3> input_normals;
-  if (capture) {
-    mesh::Mesh unposed = s.target;
-    unposed.positions = capture->unposed;
-    input_normals = mesh::vertex_normals(unposed);
-  } else {
+  if (!capture && mesh.normals.size() == mesh.positions.size()) {
     input_normals = mesh.normals;  // deformed_mesh's: mesh::vertex_normals of the same positions
+  } else {
+    mesh::Mesh moved = s.target;
+    moved.positions = capture ? capture->unposed : mesh.positions;
+    input_normals = mesh::vertex_normals(moved);
   }
   const auto working = float_vectors(mesh::working_normals(s.target_atlas, input_normals));
   const auto own_normals = float_vectors(input_normals);
