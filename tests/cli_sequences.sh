@@ -175,6 +175,34 @@ expect 3 "output.udim_tiles has 1000, expected UDIM tile numbers (1001 to 1999)"
 [ ! -e bad_tiles/frames ]
 expect 2 "--udim-tiles: UDIM tiles '1001;1002', expected all or tile numbers" "$furrow" run coarse.json --udim-tiles "1001;1002"
 expect 3 "output.udim_tiles has 1011, which is not a UDIM tile" "$furrow" run coarse.json --udim-tiles 1011
+# A target without UVs has its maps in the atlas layout, which has no tiles: a tile list is
+# refused, not ignored.
+python3 - "$ict/identity000.obj" id0_no_uvs.obj <<'PY'
+import sys
+out = open(sys.argv[2], "w")
+for line in open(sys.argv[1]):
+    if line.startswith("v "):
+        out.write(line)
+    elif line.startswith("f "):
+        out.write("f " + " ".join(c.split("/")[0] for c in line.split()[1:]) + "\n")
+PY
+sed "s|\"mesh\": \"$ict/identity000.obj\"|\"mesh\": \"id0_no_uvs.obj\"|; s|\"folder\": \"coarse\"|\"folder\": \"no_uvs\", \"udim_tiles\": [1001]|" coarse.json > no_uvs.json
+expect 3 "has no UVs: its normal maps are written in furrow's atlas layout, which has no UDIM tiles" "$furrow" run no_uvs.json
+expect 3 "--udim-tiles asks for tiles 1001, but the target" "$furrow" animate "${common[@]:0:${#common[@]}-4}" \
+  -t id0_no_uvs.obj --target-correspondence run/target.atlas.json --keyframes keys.json --udim-tiles 1001 -o no_uvs_animate
+[ ! -e no_uvs/frames ] && [ ! -e no_uvs_animate ]
+# An input named as a frame's file in the frames folder would be replaced by it: refused
+# before any work, the input untouched.
+mkdir -p in_frames/frames && cp "$ict/identity000.obj" in_frames/frames/mesh.0001.obj
+sed "s|\"mesh\": \"$ict/identity000.obj\"|\"mesh\": \"in_frames/frames/mesh.0001.obj\"|; s|\"folder\": \"coarse\"|\"folder\": \"in_frames\"|" coarse.json > in_frames.json
+expect 3 "in_frames.json': target.mesh" "$furrow" run in_frames.json
+expect 3 "is in the folder the frames are written to" "$furrow" run in_frames.json
+cmp in_frames/frames/mesh.0001.obj "$ict/identity000.obj" && [ ! -e in_frames/frames/normal.1001.0001.exr ]
+expect 2 'tangent basis "rest"' "$furrow" run coarse.json --tangents rest
+# run takes --tangents and --previews over the job's output keys (docs/cli.md).
+"$furrow" run coarse.json --tangents bind-pose --previews --udim-tiles 1001 > /dev/null 2>&1
+test -s coarse/frames/shaded.1001.0001.png
+"$furrow" info coarse/frames/normal_ts.1001.0001.exr | grep -q "furrow.tangents = bind-pose"
 expect 2 "--compression: EXR compression 'dwaa' is lossy, expected one exact" "$furrow" run coarse.json --compression dwaa
 sed 's|"folder": "coarse"|"folder": "bad_codec", "compression": "b44"|' coarse.json > bad_codec.json
 expect 3 "output.compression EXR compression 'b44' is lossy" "$furrow" run bad_codec.json

@@ -154,8 +154,24 @@ TEST_CASE("a job file: unknown keys, missing files and bad values are refused na
   captured.sequence.capture = f.dir.file("out/frames/mesh.####.obj");
   const std::string over = validation_error(captured);
   CHECK_MESSAGE(over.find("is in the folder the frames are written to") != std::string::npos, over);
+  // A job built from a command's options (animate) names the input, not a job file's key.
+  captured.file.clear();
+  CHECK_MESSAGE(validation_error(captured).rfind("the capture '", 0) == 0,
+                validation_error(captured));
+  captured.file = "job.json";
   captured.sequence.capture = f.dir.file("capture/mesh.####.obj");
   CHECK(validation_error(captured).empty());
+  // So is any other input named as a frame's file there; under another name it may stay.
+  pipeline::Job named = pipeline::read_job(f.job(m));
+  for (const char* name : {"mesh.0003.obj", "normal.1001.0001.exr", "weights.csv"}) {
+    CAPTURE(name);
+    named.target = f.dir.file(std::string("out/frames/") + name);
+    const std::string why = validation_error(named);
+    CHECK_MESSAGE(why.find("target.mesh '") != std::string::npos, why);
+    CHECK_MESSAGE(why.find("under a name a frame's file takes") != std::string::npos, why);
+  }
+  named.target = f.dir.file("out/frames/identity.obj");
+  CHECK(validation_error(named).empty());
 }
 
 TEST_CASE("a job file: expression names that could leave the output folder are refused") {

@@ -4,6 +4,7 @@
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <regex>
 #include <set>
 
 #include "furrow/error.hpp"
@@ -469,20 +470,77 @@ void validate(const Job& job, const mesh::FaceTemplate& t) {
   check_capture_outside_frames(job);
 }
 
+namespace {
+
+// An input in errors: its job file and key, or, for a job built from a command's options, what
+// it is.
+std::string input_named(const Job& job, const std::string& key, const std::string& what,
+                        const std::string& path) {
+  return (job.file.empty() ? what : "'" + job.file + "': " + key) + " '" + path + "'";
+}
+
+// Whether a file of this name in the frames folder is one a take writes there: a frame's map,
+// mesh, preview or record (normal.0001.exr, normal.1001.0001.exr, mesh.-0003.obj,
+// frame.0001.json), or weights.csv.
+bool named_as_frame_output(const std::string& name) {
+  static const std::regex frame_file(
+      "(normal|normal_ts|normal_atlas|mesh|shaded|shaded_atlas|frame)(\\.[0-9]+)?\\.-?[0-9]+\\."
+      "(exr|obj|png|json)");
+  return name == "weights.csv" || std::regex_match(name, frame_file);
+}
+
+}  // namespace
+
 void check_capture_outside_frames(const Job& job) {
-  if (!job.sequence.capture.empty() && !job.output_folder.empty()) {
-    std::error_code ec;
-    const auto capture_folder = std::filesystem::weakly_canonical(
-        std::filesystem::absolute(std::filesystem::path(job.sequence.capture)).parent_path(), ec);
-    const auto frames_folder = std::filesystem::weakly_canonical(
-        std::filesystem::absolute(std::filesystem::path(job.output_folder) / job.frames_subfolder),
-        ec);
-    if (capture_folder == frames_folder)
-      throw InputError("'" + job.file + "': sequence.capture '" + job.sequence.capture +
-                       "' is in the folder the frames are written to ('" + frames_folder.string() +
-                       "'), whose files would replace the capture's; expected a capture outside "
-                       "it");
+  if (job.output_folder.empty()) return;
+  std::error_code ec;
+  const auto folder_of = [&](const std::string& path) {
+    return std::filesystem::weakly_canonical(
+        std::filesystem::absolute(std::filesystem::path(path)).parent_path(), ec);
+  };
+  const auto frames_folder = std::filesystem::weakly_canonical(
+      std::filesystem::absolute(std::filesystem::path(job.output_folder) / job.frames_subfolder),
+      ec);
+  if (!job.sequence.capture.empty() && folder_of(job.sequence.capture) == frames_folder)
+    throw InputError(input_named(job, "sequence.capture", "the capture", job.sequence.capture) +
+                     " is in the folder the frames are written to ('" + frames_folder.string() +
+                     "'), whose files would replace the capture's; expected a capture outside "
+                     "it");
+  // Any other input named as a file the frames write there (a target mesh.0003.obj in the
+  // frames folder) would be replaced by a frame's: refused before any work, rather than when
+  // that frame is written (map/atomic_file.hpp's guard, exit 5).
+  std::vector<std::pair<std::string, std::pair<std::string, std::string>>> inputs{
+      {job.neutral, {"examples.neutral", "the neutral"}},
+      {job.coarse_neutral, {"examples.coarse", "the coarse neutral"}},
+      {job.target, {"target.mesh", "the target mesh"}},
+      {job.template_path, {"template", "the template"}},
+      {job.sequence.curves, {"sequence.curves", "the curves"}},
+      {job.sequence.keyframes, {"sequence.keyframes", "the keyframes"}},
+      {job.sequence.name_map, {"sequence.name_map", "the name map"}}};
+  for (const auto* p : {&job.neutral_placement, &job.target_placement}) {
+    const std::string face = p == &job.neutral_placement ? "examples" : "target";
+    inputs.push_back({p->landmarks, {face + ".landmarks", "the landmarks"}});
+    inputs.push_back({p->correspondence, {face + ".correspondence", "the correspondence"}});
+    if (p->place) {
+      inputs.push_back({p->place->reference, {face + ".reference", "the reference face"}});
+      inputs.push_back({p->place->reference_landmarks,
+                        {face + ".reference_landmarks", "the reference landmarks"}});
+    }
   }
+  for (const auto& e : job.expressions) {
+    inputs.push_back({e.mesh, {"examples.expressions." + e.name, "the mesh of '" + e.name + "'"}});
+    inputs.push_back(
+        {e.details, {"examples.details." + e.name, "the details of '" + e.name + "'"}});
+    inputs.push_back(
+        {e.coarse, {"examples.coarse." + e.name, "the coarse mesh of '" + e.name + "'"}});
+  }
+  for (const auto& [path, named] : inputs)
+    if (!path.empty() && folder_of(path) == frames_folder &&
+        named_as_frame_output(std::filesystem::path(path).filename().string()))
+      throw InputError(input_named(job, named.first, named.second, path) +
+                       " is in the folder the frames are written to ('" + frames_folder.string() +
+                       "') under a name a frame's file takes, which would replace it; expected "
+                       "it elsewhere or under another name");
 }
 
 }  // namespace furrow::pipeline

@@ -61,10 +61,20 @@ constexpr auto work = HostSpan::Kind::work;
 
 void check_udim_tiles(const Job& job) {
   if (job.transfer.udim_tiles.empty()) return;
-  const std::vector<int> tiles = mesh::udim_tiles(mesh::read_mesh(job.target));
+  const std::string named =
+      job.file.empty() ? std::string("--udim-tiles") : "'" + job.file + "': output.udim_tiles";
+  const mesh::Mesh target = mesh::read_mesh(job.target);
+  // A target without UVs has its maps in furrow's atlas layout, which has no tiles (mesh::
+  // udim_tiles would give it {1001}).
+  if (!target.has_uvs())
+    throw InputError(named + " asks for tiles " + tile_list(job.transfer.udim_tiles) +
+                     ", but the target '" + job.target +
+                     "' has no UVs: its normal maps are written in furrow's atlas layout, which "
+                     "has no UDIM tiles; expected no tile list");
+  const std::vector<int> tiles = mesh::udim_tiles(target);
   for (int asked : job.transfer.udim_tiles)
     if (std::find(tiles.begin(), tiles.end(), asked) == tiles.end())
-      throw InputError("'" + job.file + "': output.udim_tiles has " + std::to_string(asked) +
+      throw InputError(named + " has " + std::to_string(asked) +
                        ", which is not a UDIM tile of the target '" + job.target +
                        "'; its tiles: " + tile_list(tiles));
 }

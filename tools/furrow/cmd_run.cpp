@@ -17,9 +17,9 @@ namespace po = boost::program_options;
 
 int cmd_run(const Args& args) {
   po::options_description options("furrow run");
-  std::string job_path, split, frames, udim_tiles, compression;
+  std::string job_path, split, frames, udim_tiles, compression, tangents;
   int zip_level = -1;  // not given: the job's
-  bool overwrite = false;
+  bool overwrite = false, previews = false;
   CacheOptions cache;
   FramesInFlight frames_in_flight;
   DeviceOptions dev;
@@ -41,6 +41,12 @@ int cmd_run(const Args& args) {
       ("udim-tiles", po::value(&udim_tiles),
        "the UDIM tiles whose own-UV maps are written, instead of the job's output.udim_tiles: "
        "e.g. 1001 or 1001,1002; all: every tile of the target")  //
+      ("tangents", po::value(&tangents),
+       "the frames the tangent-space maps are encoded against, instead of the job's "
+       "output.tangents: frame (each frame's MikkTSpace) or bind-pose")  //
+      ("previews", po::bool_switch(&previews),
+       "write each frame's previews (shaded.png, normal_ts.png) though the job's "
+       "output.previews is off")  //
       ("overwrite", po::bool_switch(&overwrite),
        "make every frame again, though an earlier run left it complete (docs/jobs.md "
        "\"Resuming\")");
@@ -96,6 +102,14 @@ int cmd_run(const Args& args) {
       throw UsageError(std::string("--udim-tiles: ") + e.what());
     }
   }
+  if (!tangents.empty()) {
+    try {
+      job.output.tangents = pipeline::parse_tangent_basis(tangents);
+    } catch (const InputError& e) {
+      throw UsageError(std::string("--tangents: ") + e.what());
+    }
+  }
+  if (previews) job.output.previews = true;
   pipeline::RunJobOptions run;
   run.take_frames = run_take_frames;
   run.cache = cache.resolved(cache_from_environment(), 0);

@@ -99,8 +99,10 @@ Job read_job_layers(const std::vector<JobLayer>& layers, const std::string& name
 void validate(const Job& job, const mesh::FaceTemplate& t);
 
 // A capture in the folder the frames are written to would be overwritten by them (its
-// mesh.####.obj by the frames' meshes): InputError naming the job file. Inputs are never
-// modified. Checked per take (a batch's takes share a setup, not their folders).
+// mesh.####.obj by the frames' meshes), and so would any other input there named as a frame's
+// file (a target mesh.0003.obj, a weights.csv): InputError naming the job file and key (for a
+// job built from options, the input). Inputs are never modified. Checked per take (a batch's
+// takes share a setup, not their folders).
 void check_capture_outside_frames(const Job& job);
 
 }  // namespace furrow::pipeline
