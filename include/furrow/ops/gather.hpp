@@ -95,8 +95,10 @@ map::Map tangent_space_map(const Target& target, const GatherView& table,
 // pipeline/frame_graph.hpp), each in a group of its own that declares the bytes the one-call
 // form declares. The tables and the vertex arrays are checked when the task is added and read
 // when it runs; the input maps are read when it runs (the caller orders the tasks that make
-// them before it), and the output is made then (empty until then; a map already of the
-// output's shape, zeros, is written in place). The one-call forms above are these, run alone.
+// them before it, with a host task between where a device task makes them: a device task waits
+// only for its predecessors' enqueueing), and the output is made then (empty until then; for
+// the gathers, a map already of the output's shape, zeros, is written in place). The one-call
+// forms above are these, run alone.
 graph::Task gather_normals_task(const Target& target, graph::TaskGraph& graph,
                                 const GatherView& table,
                                 const std::vector<std::array<float, 3>>& vertex_normals,
