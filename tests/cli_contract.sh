@@ -123,6 +123,8 @@ iVBORw0KGgoAAAANSUhEUgAAAAQAAAAECAAAAACMmsGiAAAAGElEQVR4nGNg0AioYBCxSekBMRYwABlb
 EOF
 "$furrow" normals height.png -o n.exr > stdout.txt 2> stderr.txt || fail "normals: exit $? ($(cat stderr.txt))"
 [ "$(cat stdout.txt)" = n.exr ] || fail "normals: stdout is '$(cat stdout.txt)', expected the path written"
+"$furrow" smooth bumpy.obj -o smoothed.obj > stdout.txt 2> stderr.txt || fail "smooth: exit $? ($(cat stderr.txt))"
+[ "$(cat stdout.txt)" = smoothed.obj ] || fail "smooth: stdout is '$(cat stdout.txt)', expected the path written"
 "$furrow" info n.exr > info.txt || fail "info: exit $?"
 grep -q "4 x 4\|4x4" info.txt || fail "info: no size in '$(head -3 info.txt)'"
 "$furrow" info n.exr height.png --json > info.json || fail "info --json: exit $?"

@@ -117,5 +117,5 @@ cat > regions.json <<'JSON'
 JSON
 sed 's|"sequence": {[^}]*}|"sequence": {"keyframes": "regions.json"}|; s|"frames": "1-100x3",||' job.json > regions_job.json
 expect 3 "weighs regions apart" "$furrow" export regions_job.json -o bad_regions
-[ ! -e bad_regions/pack.json ]
+[ ! -e bad_regions ]  # the folder it made is removed again
 echo "cli export: ok"

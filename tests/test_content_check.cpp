@@ -1,6 +1,7 @@
 #include <doctest/doctest.h>
 
 #include <cmath>
+#include <limits>
 
 #include "furrow/error.hpp"
 #include "furrow/map/content_check.hpp"
@@ -87,4 +88,12 @@ TEST_CASE("a height map is one channel or grey, a normal map given as heights is
                        doctest::Contains("'normal.exr': texel ("), InputError);
   CHECK_THROWS_WITH_AS(map::require_height_map(tilted(40, 0), "normal.exr"),
                        doctest::Contains("expected a displacement map"), InputError);
+  // A NaN or infinite height gave NaN normals around it, with exit 0.
+  map::Map holes = one;
+  holes.set(3 * 16 + 5, std::numeric_limits<float>::quiet_NaN());
+  holes.set(200, std::numeric_limits<float>::infinity());
+  CHECK_THROWS_WITH_AS(map::require_height_map(holes, "height.exr"),
+                       doctest::Contains("'height.exr': the height at texel (5, 3) is nan, and 2 "
+                                         "texel(s) in all are not finite"),
+                       InputError);
 }

@@ -308,3 +308,35 @@ TEST_CASE("a patch that the midline's trace leaves as two disks touching at a ve
   CHECK(c.report.flipped == 0);
   CHECK(c.report.problems.empty());
 }
+
+TEST_CASE("a face corresponded like another has its own UVs or none, whatever the other had") {
+  // furrow resample --correspondence had resampled into the reference's layout a face without
+  // UVs, and refused a face with UVs whose correspondence was made without them.
+  const auto ict = test::ict_neutral_or_skip();
+  if (!ict) return;
+  REQUIRE(ict->atlas.mesh.has_uvs());
+  mesh::Mesh bare = ict->mesh;
+  bare.uvs.clear();
+  bare.triangle_uvs.clear();
+  const auto without = mesh::correspond_like(bare, ict->atlas, "bare");
+  CHECK_FALSE(without.mesh.has_uvs());
+  mesh::Mesh mirrored = ict->mesh;
+  for (auto& uv : mirrored.uvs) uv = {1 - uv[0], uv[1]};
+  const auto from_bare = mesh::correspond_like(mirrored, without, "mirrored");
+  const auto from_uvs = mesh::correspond_like(mirrored, ict->atlas, "mirrored");
+  REQUIRE(from_bare.mesh.has_uvs());
+  REQUIRE(from_uvs.mesh.triangle_uvs.size() == from_bare.mesh.triangle_uvs.size());
+  double off = 0;
+  std::size_t compared = 0;
+  for (std::size_t t = 0; t < from_bare.mesh.triangles.size(); ++t) {
+    if (from_bare.input_triangle[t] < 0) continue;  // a closed hole's: no UVs of the face
+    for (std::size_t k = 0; k < 3; ++k) {
+      const auto& a = from_bare.mesh.uvs[from_bare.mesh.triangle_uvs[t][k]];
+      const auto& b = from_uvs.mesh.uvs[from_uvs.mesh.triangle_uvs[t][k]];
+      off = std::max({off, std::abs(a[0] - b[0]), std::abs(a[1] - b[1])});
+      ++compared;
+    }
+  }
+  CHECK(compared > 1000);
+  CHECK(off < 1e-12);
+}

@@ -57,8 +57,20 @@ void require_unit_normals(const Map& m, const std::string& file) {
 }
 
 void require_height_map(const Map& m, const std::string& file) {
-  if (m.channels() < 3) return;
   const std::size_t c = std::size_t(m.channels()), n = m.texel_count();
+  std::size_t non_finite = 0, first_bad = n;
+  for (std::size_t i = 0; i < n; ++i)
+    if (!std::isfinite(m.get(i * c)) && non_finite++ == 0) first_bad = i;
+  if (non_finite > 0) {
+    char text[512];
+    std::snprintf(text, sizeof text,
+                  "'%s': the height at texel (%zu, %zu) is %g, and %zu texel(s) in all are not "
+                  "finite; expected a finite height (channel 0) at every texel",
+                  file.c_str(), first_bad % std::size_t(m.width()),
+                  first_bad / std::size_t(m.width()), double(m.get(first_bad * c)), non_finite);
+    throw InputError(text);
+  }
+  if (m.channels() < 3) return;
   constexpr double k_apart = 0.05;  // beyond a grey file's noise of a few 8-bit steps
   std::size_t coloured = 0, first = n;
   for (std::size_t i = 0; i < n; ++i) {

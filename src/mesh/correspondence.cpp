@@ -532,12 +532,23 @@ Correspondence correspond_like(const Mesh& face, const Correspondence& reference
   // vertex weights where they name that triangle's corners (as correspond() made them), else
   // (a corner whose weights name a neighbour's vertex) at its barycentric coordinates there
   // from the positions. Only where the face's layout is not the reference's, as found at the
-  // corners of the first kind: a face of the reference's own layout keeps its very UVs.
-  if (face.has_uvs() && c.mesh.has_uvs() && c.input_triangle.size() == c.mesh.triangles.size() &&
+  // corners of the first kind: a face of the reference's own layout keeps its very UVs. A face
+  // without UVs has none here either, whatever the reference had (else its maps "in its own
+  // UVs" were the reference's layout); a face with UVs gets them where the reference had none.
+  if (!face.has_uvs()) {
+    c.mesh.uvs.clear();
+    c.mesh.triangle_uvs.clear();
+  }
+  const bool reference_uvs = c.mesh.has_uvs();
+  if (face.has_uvs() && c.input_triangle.size() == c.mesh.triangles.size() &&
       face.triangle_uvs.size() == face.triangles.size()) {
     std::vector<Vec2> uvs;
-    std::vector<Tri> triangle_uvs = c.mesh.triangle_uvs;
-    bool differ = false;
+    // Without the reference's UVs, a corner with no input triangle (a closed hole's) lies at
+    // (0, 0): a triangle of no UV area, drawn nowhere in the face's own UVs.
+    std::vector<Tri> triangle_uvs =
+        reference_uvs ? c.mesh.triangle_uvs : std::vector<Tri>(c.mesh.triangles.size(), {0, 0, 0});
+    if (!reference_uvs) c.mesh.uvs.assign(1, Vec2{0, 0});
+    bool differ = !reference_uvs;
     for (std::size_t ti = 0; ti < c.mesh.triangles.size(); ++ti) {
       const std::int64_t it = c.input_triangle[ti];
       if (it < 0 || std::size_t(it) >= face.triangles.size()) continue;
@@ -559,20 +570,27 @@ Correspondence correspond_like(const Mesh& face, const Correspondence& reference
                      e2 = face.positions[input[2]] - a;
           const double d11 = dot(e1, e1), d12 = dot(e1, e2), d22 = dot(e2, e2);
           const double den = d11 * d22 - d12 * d12;
-          if (!(den > 0)) continue;  // a degenerate input triangle: the reference's UV stays
-          const Vec3 p = c.mesh.positions[c.mesh.triangles[ti][k]] - a;
-          const double dp1 = dot(p, e1), dp2 = dot(p, e2);
-          l[1] = (d22 * dp1 - d12 * dp2) / den;
-          l[2] = (d11 * dp2 - d12 * dp1) / den;
-          l[0] = 1 - l[1] - l[2];
+          if (!(den > 0)) {  // a degenerate input triangle: the reference's UV stays
+            if (reference_uvs) continue;
+            l[0] = 1;  // or its first corner's
+            l[1] = l[2] = 0;
+          } else {
+            const Vec3 p = c.mesh.positions[c.mesh.triangles[ti][k]] - a;
+            const double dp1 = dot(p, e1), dp2 = dot(p, e2);
+            l[1] = (d22 * dp1 - d12 * dp2) / den;
+            l[2] = (d11 * dp2 - d12 * dp1) / den;
+            l[0] = 1 - l[1] - l[2];
+          }
         }
         Vec2 uv{0, 0};
         for (std::size_t q = 0; q < 3; ++q)
           uv = {uv[0] + l[q] * face.uvs[corner_uv[q]][0], uv[1] + l[q] * face.uvs[corner_uv[q]][1]};
-        const Vec2& before = c.mesh.uvs[c.mesh.triangle_uvs[ti][k]];
-        if (by_weights &&
-            (std::abs(uv[0] - before[0]) > 1e-7 || std::abs(uv[1] - before[1]) > 1e-7))
-          differ = true;
+        if (reference_uvs) {
+          const Vec2& before = c.mesh.uvs[c.mesh.triangle_uvs[ti][k]];
+          if (by_weights &&
+              (std::abs(uv[0] - before[0]) > 1e-7 || std::abs(uv[1] - before[1]) > 1e-7))
+            differ = true;
+        }
         triangle_uvs[ti][k] = std::uint32_t(c.mesh.uvs.size() + uvs.size());
         uvs.push_back(uv);
       }

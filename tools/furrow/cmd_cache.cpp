@@ -30,7 +30,7 @@ int cmd_cache(const Args& args) {
                   "furrow cache --cache /shared/furrow-cache --prune --max-gb 100"))
     return 0;
   if (!(max_gb >= 0) || max_gb > 1e9)
-    throw UsageError("--max-gb " + std::to_string(max_gb) + ": expected a size of 0 GB or more");
+    throw UsageError("--max-gb " + number_text(max_gb) + ": expected a size of 0 GB or more");
   if (folder.empty()) folder = pipeline::default_cache_folder();
   {
     // A folder not made yet is an empty cache; a file there is none.

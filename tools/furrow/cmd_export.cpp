@@ -63,7 +63,7 @@ int cmd_export(const Args& args) {
   if (!(wrinkle_degrees > 0 && wrinkle_degrees < 90))
     throw UsageError("--wrinkle-degrees " + std::to_string(wrinkle_degrees) + ": expected 0..90");
   if (!(region_share > 0 && region_share <= 1))
-    throw UsageError("--region-share " + std::to_string(region_share) + ": expected (0, 1]");
+    throw UsageError("--region-share " + number_text(region_share) + ": expected (0, 1]");
   pipeline::EnginePackOptions pack_options;
   pack_options.size = size;
   pack_options.wrinkle_degrees = wrinkle_degrees;
@@ -92,13 +92,23 @@ int cmd_export(const Args& args) {
     job.sequence.frames = frames;
   }
   if (out_dir.empty()) out_dir = (std::filesystem::path(job.output_folder) / "export").string();
-  {  // a folder that cannot be made is said before the slow work, not after it
-    std::error_code ec;
-    std::filesystem::create_directories(out_dir, ec);
-    if (!std::filesystem::is_directory(out_dir))
-      throw OutputError("furrow export: cannot create the folder '" + out_dir + "'" +
-                        (ec ? ": " + ec.message() : std::string()));
-  }
+  // A folder that cannot be made is said before the slow work, not after it; one made here is
+  // removed again if the export fails before writing into it.
+  std::error_code ec;
+  const bool made_here = !std::filesystem::exists(out_dir, ec);
+  std::filesystem::create_directories(out_dir, ec);
+  if (!std::filesystem::is_directory(out_dir))
+    throw OutputError("furrow export: cannot create the folder '" + out_dir + "'" +
+                      (ec ? ": " + ec.message() : std::string()));
+  struct EmptyFolderGoes {
+    std::string folder;
+    bool armed;
+    ~EmptyFolderGoes() {
+      std::error_code ignored;
+      if (armed && std::filesystem::is_empty(folder, ignored) && !ignored)
+        std::filesystem::remove(folder, ignored);
+    }
+  } empty_folder_goes{out_dir, made_here};
   pipeline::RunJobOptions run;
   run.cache = cache.resolved(cache_from_environment(), 0);
   dev.open();

@@ -33,7 +33,7 @@ int cmd_normals(const Args& args) {
   w.attributes = {{"furrow.version", FURROW_VERSION},
                   {"furrow.command", "normals"},
                   {"furrow.source", in},
-                  {"furrow.strength", std::to_string(strength)},
+                  {"furrow.strength", number_text(strength)},
                   {"furrow.space", "tangent plane (x right, y down the rows, z out)"}};
   map::write_exr(out, ops::height_to_normals(height, strength), w);
   results().path(out);

@@ -5,6 +5,7 @@
 #include "furrow/error.hpp"
 #include "furrow/mesh/mesh_io.hpp"
 #include "furrow/mesh/smooth.hpp"
+#include "results.hpp"
 
 namespace furrow::tools {
 namespace po = boost::program_options;
@@ -37,8 +38,9 @@ int cmd_smooth(const Args& args) {
   m.normals.clear();
   m.triangle_normals.clear();
   mesh::write_obj(output, m,
-                  "furrow smooth: " + input + " (time " + std::to_string(time) + ", " +
+                  "furrow smooth: " + input + " (time " + number_text(time) + ", " +
                       std::to_string(iterations) + " iterations)");
+  results().path(output);
   std::fprintf(stderr, "%s: %s smoothed (%zu vertices) in %.1f s\n", output.c_str(), input.c_str(),
                m.positions.size(),
                std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());

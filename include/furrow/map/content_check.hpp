@@ -38,7 +38,8 @@ void require_unit_normals(const Map& m, const std::string& file);
 // A height (displacement) map is one channel, or grey where it has colour channels: a map
 // whose first three channels differ (by more than 0.05, beyond a grey file's noise) at more
 // than 5% of its texels
-// is a normal map or a picture, whose channel 0 read as heights gives wrong normals. Throws
+// is a normal map or a picture, whose channel 0 read as heights gives wrong normals. Its
+// heights (channel 0) are finite: a NaN or infinite height gives NaN normals around it. Throws
 // InputError naming `file` and its first such texel.
 void require_height_map(const Map& m, const std::string& file);
 
