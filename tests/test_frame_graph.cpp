@@ -64,6 +64,20 @@ void same_frame(const ops::Target& target, const pipeline::TransferSetup& setup,
   }
 }
 
+// The frames of these tests: own-UV maps of 64, the output as render_sequence sets it.
+pipeline::TransferOptions options_64() {
+  pipeline::TransferOptions to;
+  to.own_size = 64;
+  return to;
+}
+pipeline::FrameOutputOptions output_on(const ops::Target& target,
+                                       const pipeline::TransferOptions& to) {
+  pipeline::FrameOutputOptions out;
+  out.padding = to.padding;
+  out.device = &target;
+  return out;
+}
+
 }  // namespace
 
 TEST_CASE("a frame's one graph gives the bytes of its ops one call at a time") {
@@ -74,11 +88,8 @@ TEST_CASE("a frame's one graph gives the bytes of its ops one call at a time") {
   graph::Executor ex({&test::cpu_runtime()}, eo);
   const ops::Target target(ex);
   const auto setup = faces->setup(target, 64);
-  pipeline::TransferOptions to;
-  to.own_size = 64;
-  pipeline::FrameOutputOptions out;
-  out.padding = to.padding;
-  out.device = &target;
+  pipeline::TransferOptions to = options_64();
+  pipeline::FrameOutputOptions out = output_on(target, to);
   SUBCASE("a frame, every UDIM tile of identity000") {
     same_frame(target, setup, {0.8f}, to, out);
   }
@@ -143,11 +154,8 @@ TEST_CASE("a frame goes one op at a time where one graph does not apply, having 
   if (!faces) return;
   const ops::Target target(test::cpu_runtime());
   const auto setup = faces->setup(target, 64);
-  pipeline::TransferOptions to;
-  to.own_size = 64;
-  pipeline::FrameOutputOptions out;
-  out.padding = to.padding;
-  out.device = &target;
+  const pipeline::TransferOptions to = options_64();
+  const pipeline::FrameOutputOptions out = output_on(target, to);
   const std::vector<float> w{0.5f};
   mesh::Mesh m = pipeline::deformed_mesh(setup.target, pipeline::frame_positions(setup, w));
   std::vector<mesh::Tangent> tangents = mesh::mikktspace_tangents(m);
