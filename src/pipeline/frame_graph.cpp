@@ -46,11 +46,6 @@ std::optional<PreparedFrame> frame_in_one_graph(const ops::Target& target, const
   const bool has_own = s.target_atlas.mesh.has_uvs() && s.target.has_uvs();
   if (o.reference || o.host_gathers || !has_own || !out.device) return std::nullopt;
   const detail::ActiveWeights aw = detail::active_weights(s, weights, o);
-  for (const auto& d : s.details)
-    if (d.form != DetailForm::logs)
-      throw InternalError(
-          "pipeline::transfer_frame(): the setup's details are quaternions; give them as logs "
-          "(pipeline::as_logs)");
   if (capture) detail::require_capture(s, *capture);
   graph::Executor& ex = target.executor();
   const int size = s.details[0].size();

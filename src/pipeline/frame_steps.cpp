@@ -17,6 +17,11 @@ ActiveWeights active_weights(const TransferSetup& s, const std::vector<float>& w
     if (!is_valid_weight(weights[i]))
       throw InputError("pipeline::transfer_frame(): the weight of '" + s.names[i] + "' is " +
                        std::to_string(weights[i]) + ", " + kWeightExpected);
+  for (const auto& d : s.details)
+    if (d.form != DetailForm::logs)
+      throw InternalError(
+          "pipeline::transfer_frame(): the setup's details are quaternions; give them as logs "
+          "(pipeline::as_logs)");
   const auto regions = s.face_template->regions();
   for (const auto& [region, per] : o.region_weights) {
     if (s.face_template->regions_named(region).empty())

@@ -24,7 +24,8 @@ struct ActiveWeights {
   std::vector<std::vector<float>> rows;
 };
 
-// InternalError for a weight count other than the expressions'; InputError naming the
+// InternalError for a weight count other than the expressions', or details held as quaternions
+// (the frames take logs: pipeline::as_logs); InputError naming the
 // expression for a weight out of range, and naming the region or expression for an override
 // of a region the template lacks, of an expression not in the set, or out of range.
 ActiveWeights active_weights(const TransferSetup& setup, const std::vector<float>& weights,

@@ -309,11 +309,6 @@ TransferResult transfer_frame(const ops::Target& target, const TransferSetup& s,
   const detail::ActiveWeights aw = detail::active_weights(s, weights, o);
   const std::vector<std::size_t>& active = aw.active;
   const std::vector<std::vector<float>>& weight_rows = aw.rows;
-  for (const auto& d : s.details)
-    if (d.form != DetailForm::logs)
-      throw InternalError(
-          "pipeline::transfer_frame(): the setup's details are quaternions; give them as logs "
-          "(pipeline::as_logs)");
   TransferResult r;
   // Each step's host work in the trace (graph/host_span.hpp), beside the ops' device tasks.
   graph::Executor& ex = target.executor();
