@@ -6,6 +6,7 @@
 #include <nlohmann/json.hpp>
 #include <set>
 
+#include "../json_known_keys.hpp"
 #include "furrow/error.hpp"
 #include "furrow/map/input_file.hpp"
 #include "furrow/map/input_limits.hpp"
@@ -39,10 +40,8 @@ Manifest read_manifest(const std::string& path) {
     fail(path, std::string("is not JSON (") + e.what() + ")");
   }
   if (!root.is_object()) fail(path, "is not a JSON object");
-  const std::set<std::string> known = {"comment", "cache", "chunks", "defaults", "takes"};
-  for (const auto& [k, v] : root.items())
-    if (!known.count(k))
-      fail(path, "\"" + k + "\" is not a known key (cache, chunks, comment, defaults, takes)");
+  if (const auto u = detail::unknown_key(root, {"comment", "cache", "chunks", "defaults", "takes"}))
+    fail(path, "\"" + u->key + "\" is not a known key (" + u->known + ")");
   const fs::path dir = fs::path(path).parent_path();
   const auto resolve = [&](const std::string& p) {
     return (fs::path(p).is_absolute() ? fs::path(p) : dir / p).lexically_normal().string();
@@ -52,9 +51,8 @@ Manifest read_manifest(const std::string& path) {
   if (root.contains("cache")) {
     const json& c = root["cache"];
     if (!c.is_object()) fail(path, "cache is not an object ({\"folder\": ..., \"max_gb\": ...})");
-    for (const auto& [k, v] : c.items())
-      if (k != "folder" && k != "max_gb")
-        fail(path, "cache." + k + " is not a known key (folder, max_gb)");
+    if (const auto u = detail::unknown_key(c, {"folder", "max_gb"}))
+      fail(path, "cache." + u->key + " is not a known key (" + u->known + ")");
     if (c.contains("folder")) {
       if (!c["folder"].is_string() || c["folder"].get<std::string>().empty())
         fail(path, "cache.folder is " + c["folder"].dump() + ", expected a folder");

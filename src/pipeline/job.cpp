@@ -7,6 +7,7 @@
 #include <regex>
 #include <set>
 
+#include "../json_known_keys.hpp"
 #include "furrow/error.hpp"
 #include "furrow/map/input_file.hpp"
 #include "furrow/mesh/tangent_space_map.hpp"
@@ -70,16 +71,12 @@ class JobFile {
   [[noreturn]] void fail(const std::string& key, const std::string& why) const {
     throw InputError("'" + m_path + "': " + key + " " + why);
   }
-  // Unknown keys are refused, so that a typo does not silently fall back to a default.
+  // Unknown keys are refused (json_known_keys.hpp).
   void keys(const json& o, const std::string& where, const std::set<std::string>& allowed) const {
     if (!o.is_object()) fail(where, "is not an object");
-    for (const auto& [k, v] : o.items())
-      if (!allowed.count(k)) {
-        std::string list;
-        for (const auto& a : allowed) list += (list.empty() ? "" : ", ") + a;
-        fail(where.empty() ? "\"" + k + "\"" : where + "." + k,
-             "is not a known key (" + list + ")");
-      }
+    if (const auto u = detail::unknown_key(o, allowed))
+      fail(where.empty() ? "\"" + u->key + "\"" : where + "." + u->key,
+           "is not a known key (" + u->known + ")");
   }
   std::string string(const json& o, const std::string& key, const std::string& where) const {
     if (!o.contains(key)) fail(where + "." + key, "is missing");

@@ -9,6 +9,7 @@
 #include <set>
 #include <sstream>
 
+#include "../json_known_keys.hpp"
 #include "furrow/error.hpp"
 #include "furrow/map/atomic_file.hpp"
 #include "furrow/map/input_file.hpp"
@@ -93,17 +94,12 @@ Sequence map_frames(const Sequence& s, std::vector<int> frames, double fps, cons
   return out;
 }
 
-// Unknown keys are refused, as in job files: a typo ("wieghts", "scael") would otherwise fall
-// back to a default with exit 0.
+// Unknown keys are refused, as in job files (json_known_keys.hpp).
 void known_keys(const nlohmann::json& o, const std::string& where, const std::string& at,
                 const std::set<std::string>& allowed) {
-  for (const auto& item : o.items())
-    if (!allowed.count(item.key())) {
-      std::string list;
-      for (const auto& a : allowed) list += (list.empty() ? "" : ", ") + a;
-      throw InputError(where + ": " + at + "\"" + item.key() + "\" is not a known key (" + list +
-                       ")");
-    }
+  if (const auto u = detail::unknown_key(o, allowed))
+    throw InputError(where + ": " + at + "\"" + u->key + "\" is not a known key (" + u->known +
+                     ")");
 }
 
 }  // namespace

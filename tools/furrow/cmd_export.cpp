@@ -68,29 +68,15 @@ int cmd_export(const Args& args) {
   pack_options.size = size;
   pack_options.wrinkle_degrees = wrinkle_degrees;
   pack_options.region_share = region_share;
-  try {
-    if (!green.empty()) pack_options.green = mesh::parse_green_axis(green);
-  } catch (const InputError& e) {
-    throw UsageError(std::string("--green: ") + e.what());
-  }
-  pipeline::PackFormat pack_format = pipeline::PackFormat::png16;
-  try {
-    pack_format = pipeline::parse_pack_format(format);
-  } catch (const InputError& e) {
-    throw UsageError(std::string("--format: ") + e.what());
-  }
+  if (!green.empty())
+    pack_options.green = option_value("--green", [&] { return mesh::parse_green_axis(green); });
+  const pipeline::PackFormat pack_format =
+      option_value("--format", [&] { return pipeline::parse_pack_format(format); });
   pipeline::Job job = pipeline::read_job(job_path);
   pipeline::check_udim_tiles(job);
   job.command = "export";
   if (green.empty()) pack_options.green = job.output.green;
-  if (!frames.empty()) {
-    try {
-      pipeline::parse_frame_range(frames, "--frames");
-    } catch (const InputError& e) {
-      throw UsageError(e.what());
-    }
-    job.sequence.frames = frames;
-  }
+  if (!frames.empty()) job.sequence.frames = frames;
   if (out_dir.empty()) out_dir = (std::filesystem::path(job.output_folder) / "export").string();
   // A folder that cannot be made is said before the slow work, not after it; one made here is
   // removed again if the export fails before writing into it.

@@ -66,24 +66,15 @@ int cmd_run(const Args& args) {
   job.frames_in_flight = frames_in_flight.checked();
   if (!split.empty()) job.large_scale.mode = pipeline::parse_large_scale_mode(split, "--split");
   if (!frames.empty()) {
-    try {  // checked before any slow work; a bad option is a usage error
-      pipeline::parse_frame_range(frames, "--frames");
-    } catch (const InputError& e) {
-      throw UsageError(e.what());
-    }
     // The take stays the job's frames: weights.csv lists them all once all are made.
     run_take_frames = pipeline::take_frames(job);
     job.sequence.frames = frames;
   }
-  if (!compression.empty()) {
-    try {
-      job.output.compression = pipeline::frame_compression(compression);
-    } catch (const InputError& e) {
-      throw UsageError(std::string("--compression: ") + e.what());
-    }
-  }
-  if (zip_level != -1 || !compression.empty()) {
-    try {
+  if (!compression.empty())
+    job.output.compression =
+        option_value("--compression", [&] { return pipeline::frame_compression(compression); });
+  if (zip_level != -1 || !compression.empty())
+    option_value("--zip-level", [&] {
       if (zip_level != -1) {
         if (zip_level < 1)
           throw InputError("zip level " + std::to_string(zip_level) +
@@ -91,24 +82,13 @@ int cmd_run(const Args& args) {
         job.output.zip_level = zip_level;
       }
       pipeline::check_frame_zip_level(job.output.zip_level, job.output.compression);
-    } catch (const InputError& e) {
-      throw UsageError(std::string("--zip-level: ") + e.what());
-    }
-  }
-  if (!udim_tiles.empty()) {
-    try {
-      job.transfer.udim_tiles = mesh::parse_udim_tiles(udim_tiles);
-    } catch (const InputError& e) {
-      throw UsageError(std::string("--udim-tiles: ") + e.what());
-    }
-  }
-  if (!tangents.empty()) {
-    try {
-      job.output.tangents = pipeline::parse_tangent_basis(tangents);
-    } catch (const InputError& e) {
-      throw UsageError(std::string("--tangents: ") + e.what());
-    }
-  }
+    });
+  if (!udim_tiles.empty())
+    job.transfer.udim_tiles =
+        option_value("--udim-tiles", [&] { return mesh::parse_udim_tiles(udim_tiles); });
+  if (!tangents.empty())
+    job.output.tangents =
+        option_value("--tangents", [&] { return pipeline::parse_tangent_basis(tangents); });
   if (previews) job.output.previews = true;
   pipeline::RunJobOptions run;
   run.take_frames = run_take_frames;

@@ -7,6 +7,7 @@
 
 #include "furrow/error.hpp"
 #include "furrow/map/input_limits.hpp"
+#include "furrow/pipeline/sequence.hpp"
 
 namespace furrow::tools {
 
@@ -89,6 +90,28 @@ const std::vector<RenamedOption>& renamed_options() {
 }
 
 namespace po = boost::program_options;
+
+namespace {
+
+// A --frames option's notifier (a function, not a lambda: GCC 12 warns of a copy of boost::function
+// from an empty lambda as uninitialized).
+void check_frame_range(const std::string& v) {
+  if (v.find_first_not_of(" \t") == std::string::npos)
+    throw UsageError(
+        "--frames is empty; expected a frame range such as 1-100, 1-100x2 or "
+        "1,5,9-12");
+  try {
+    pipeline::parse_frame_range(v, "--frames");  // its message names the option
+  } catch (const InputError& e) {
+    throw UsageError(e.what());
+  }
+}
+
+}  // namespace
+
+po::typed_value<std::string>* frame_range_value(std::string* target) {
+  return po::value(target)->notifier(&check_frame_range);
+}
 
 namespace {
 

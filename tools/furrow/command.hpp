@@ -50,15 +50,20 @@ bool parse_args(const Args& args, boost::program_options::options_description& o
                 boost::program_options::variables_map& vm, const std::string& usage,
                 const std::string& example);
 
-// The value of a --frames option: given, it is not empty (an empty one would make every frame,
-// where the job file refuses "frames": "").
-inline boost::program_options::typed_value<std::string>* frame_range_value(std::string* target) {
-  return boost::program_options::value(target)->notifier([](const std::string& v) {
-    if (v.find_first_not_of(" \t") == std::string::npos)
-      throw UsageError(
-          "--frames is empty; expected a frame range such as 1-100, 1-100x2 or "
-          "1,5,9-12");
-  });
+// The value of a --frames option: given, it is a frame range (docs/sequences.md), checked as the
+// options are parsed, before any slow work; an empty one is refused too (it would make every
+// frame, where the job file refuses "frames": "").
+boost::program_options::typed_value<std::string>* frame_range_value(std::string* target);
+
+// What `parse` returns, an InputError it throws (a bad value of `option`) made a UsageError
+// naming the option: a bad option is a usage error (exit 2), whichever parser refuses it.
+template <class Parse>
+auto option_value(const std::string& option, const Parse& parse) {
+  try {
+    return parse();
+  } catch (const InputError& e) {
+    throw UsageError(option + ": " + e.what());
+  }
 }
 
 // An output file of one format: `path` must end in `extension` (".obj", any case), else a

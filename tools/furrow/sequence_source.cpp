@@ -42,13 +42,6 @@ pipeline::SequenceInput SequenceSource::checked() const {
     throw UsageError(
         "--fps resamples weights, and a capture's meshes cannot be resampled; give the capture at "
         "the frame rate wanted");
-  if (!input.frames.empty()) {
-    try {
-      pipeline::parse_frame_range(input.frames, "--frames");
-    } catch (const InputError& e) {
-      throw UsageError(e.what());
-    }
-  }
   return input;
 }
 

@@ -120,38 +120,22 @@ void TransferInputs::finish_parsing() {
   if (!(sparse_bound >= 0 && sparse_bound <= 1))
     throw UsageError("--sparse-bound " + shown(sparse_bound) + ": expected 0 to 1 degree");
   options.feather = feather_mm / unit_mm;
-  try {
-    output.green = mesh::parse_green_axis(green);
-  } catch (const InputError& e) {
-    throw UsageError(std::string("--green: ") + e.what());
-  }
-  try {
-    output.tangents = pipeline::parse_tangent_basis(tangents);
-  } catch (const InputError& e) {
-    throw UsageError(std::string("--tangents: ") + e.what());
-  }
+  output.green = option_value("--green", [&] { return mesh::parse_green_axis(green); });
+  output.tangents =
+      option_value("--tangents", [&] { return pipeline::parse_tangent_basis(tangents); });
   output.tangent_space = !no_tangent_space;
-  try {
-    output.compression = pipeline::frame_compression(compression);
-  } catch (const InputError& e) {
-    throw UsageError(std::string("--compression: ") + e.what());
-  }
-  try {
-    if (zip_level != -1) {
+  output.compression =
+      option_value("--compression", [&] { return pipeline::frame_compression(compression); });
+  if (zip_level != -1)
+    option_value("--zip-level", [&] {
       if (zip_level < 1)
         throw InputError("zip level " + std::to_string(zip_level) +
                          ", expected 1 (fastest) to 9 (smallest)");
       output.zip_level = zip_level;
       pipeline::check_frame_zip_level(output.zip_level, output.compression);
-    }
-  } catch (const InputError& e) {
-    throw UsageError(std::string("--zip-level: ") + e.what());
-  }
-  try {
-    options.udim_tiles = mesh::parse_udim_tiles(udim_tiles);
-  } catch (const InputError& e) {
-    throw UsageError(std::string("--udim-tiles: ") + e.what());
-  }
+    });
+  options.udim_tiles =
+      option_value("--udim-tiles", [&] { return mesh::parse_udim_tiles(udim_tiles); });
 }
 
 pipeline::Job TransferInputs::job(const std::string& out_dir) const {
