@@ -62,6 +62,10 @@ ev = j["realtime_vs_exact"]
 assert len(ev["frames"]) == 4, ev
 for part in ("face", "wrinkles"):
     assert ev[part]["texels"] > 0 and 0 <= ev[part]["mean_degrees"] <= ev[part]["p95_degrees"] <= ev[part]["max_degrees"], ev
+    at = ev[part]["max_at"]  # where the largest angle is, to be looked at
+    assert at["frame"] in ev["frames"] and at["tile"] in face, at
+    assert 0 <= at["x"] < j["size"] and 0 <= at["y"] < j["size"], at
+assert ev["wrinkles"]["max_degrees"] <= ev["face"]["max_degrees"], ev  # the wrinkles are of the face
 # The weight curves: a row per frame of the take, a column per expression.
 rows = open(os.path.join(d, "weights.csv")).read().split("\n")
 assert rows[0].split(",")[:2] == ["frame", "time"] and len(rows[0].split(",")) == 6, rows[0]

@@ -91,8 +91,10 @@ std::vector<float> one_hot(std::size_t n, std::size_t e) {
   return w;
 }
 
-BlendError summarize(std::vector<float>& angles) {
+// The angles' measures; `max_at` is where the largest of them is, found as they were gathered.
+BlendError summarize(std::vector<float>& angles, const TexelAt& max_at) {
   BlendError e;
+  e.max_at = max_at;
   e.texels = angles.size();
   if (angles.empty()) return e;
   double sum = 0;
@@ -345,6 +347,14 @@ PackEvaluation evaluate_engine_pack(const ops::Target& target, const TransferSet
                                     const std::function<void(int, map::Map&&)>& each_exact) {
   PackEvaluation ev;
   std::vector<float> face, wrinkles;
+  TexelAt face_max, wrinkles_max;
+  float face_largest = 0, wrinkles_largest = 0;
+  const auto at = [&](int frame, std::size_t i) {
+    const std::size_t per_tile = std::size_t(pack.size) * std::size_t(pack.size);
+    const std::size_t k = i / per_tile, in_tile = i % per_tile;
+    return TexelAt{frame, pack.tiles[k], int(in_tile % std::size_t(pack.size)),
+                   int(in_tile / std::size_t(pack.size))};
+  };
   for (std::size_t f = 0; f < frames.size(); ++f) {
     const auto it = std::find(sequence.frames.begin(), sequence.frames.end(), frames[f]);
     if (it == sequence.frames.end())
@@ -356,15 +366,26 @@ PackEvaluation evaluate_engine_pack(const ops::Target& target, const TransferSet
     const map::Map from_base = angle_map(exact, pack.base);
     for (std::size_t i = 0; i < exact.texel_count(); ++i) {
       if (pack.covered.get(i) < 0.5f) continue;
-      face.push_back(apart.get(i));
-      if (from_base.get(i) > options.wrinkle_degrees) wrinkles.push_back(apart.get(i));
+      const float a = apart.get(i);
+      if (face.empty() || a > face_largest) {
+        face_largest = a;
+        face_max = at(frames[f], i);
+      }
+      face.push_back(a);
+      if (from_base.get(i) > options.wrinkle_degrees) {
+        if (wrinkles.empty() || a > wrinkles_largest) {
+          wrinkles_largest = a;
+          wrinkles_max = at(frames[f], i);
+        }
+        wrinkles.push_back(a);
+      }
     }
     ev.frames.push_back(frames[f]);
     if (each_exact) each_exact(frames[f], map::Map(exact));
     if (progress) progress(f + 1, frames.size(), "frame " + std::to_string(frames[f]));
   }
-  ev.face = summarize(face);
-  ev.wrinkles = summarize(wrinkles);
+  ev.face = summarize(face, face_max);
+  ev.wrinkles = summarize(wrinkles, wrinkles_max);
   return ev;
 }
 
@@ -530,7 +551,12 @@ std::vector<std::string> write_engine_pack(const std::string& dir, const EngineP
       return nlohmann::ordered_json{{"texels", e.texels},
                                     {"mean_degrees", e.mean_degrees},
                                     {"p95_degrees", e.p95_degrees},
-                                    {"max_degrees", e.max_degrees}};
+                                    {"max_degrees", e.max_degrees},
+                                    {"max_at",
+                                     {{"frame", e.max_at.frame},
+                                      {"tile", e.max_at.tile},
+                                      {"x", e.max_at.x},
+                                      {"y", e.max_at.y}}}};
     };
     j["realtime_vs_exact"] = {{"frames", evaluation.frames},
                               {"face", err(evaluation.face)},

@@ -139,12 +139,15 @@ int cmd_export(const Args& args) {
       target, prepared.setup, job.transfer, pack, pack_options, seq, measured, callbacks.progress,
       [&](int frame, map::Map&& m) { exact[frame] = std::move(m); });
   if (!ev.frames.empty())
-    callbacks.log("real-time blend against the exact frames on " +
-                  std::to_string(ev.frames.size()) + " frame(s): face mean " +
-                  fixed(ev.face.mean_degrees, 3) + " deg, 95th percentile " +
-                  fixed(ev.face.p95_degrees, 3) + " deg; wrinkle texels mean " +
-                  fixed(ev.wrinkles.mean_degrees, 3) + " deg, 95th percentile " +
-                  fixed(ev.wrinkles.p95_degrees, 3) + " deg");
+    callbacks.log(
+        "real-time blend against the exact frames on " + std::to_string(ev.frames.size()) +
+        " frame(s): face mean " + fixed(ev.face.mean_degrees, 3) + " deg, 95th percentile " +
+        fixed(ev.face.p95_degrees, 3) + " deg; wrinkle texels mean " +
+        fixed(ev.wrinkles.mean_degrees, 3) + " deg, 95th percentile " +
+        fixed(ev.wrinkles.p95_degrees, 3) + " deg; largest " + fixed(ev.face.max_degrees, 1) +
+        " deg, at frame " + std::to_string(ev.face.max_at.frame) + ", tile " +
+        std::to_string(ev.face.max_at.tile) + ", texel (" + std::to_string(ev.face.max_at.x) +
+        ", " + std::to_string(ev.face.max_at.y) + ")");
   const std::string target_name = std::filesystem::path(job.target).stem().string();
   auto written =
       pipeline::write_engine_pack(out_dir, pack, prepared.setup, seq, ev, pack_format, target_name);

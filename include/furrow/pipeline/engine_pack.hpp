@@ -91,9 +91,16 @@ map::Map exact_tangent_space(const ops::Target& target, const TransferSetup& set
                              const TransferOptions& transfer, const EnginePack& pack,
                              const std::vector<float>& weights);
 
+// Where a blend's largest angle is, so that it can be looked at (the viewer, the map files).
+struct TexelAt {
+  int frame = 0;     // the take's frame number
+  int tile = 0;      // the UDIM tile (EnginePack::tiles)
+  int x = 0, y = 0;  // column and row in the tile's maps, row 0 the files' first (top)
+};
 struct BlendError {
   std::size_t texels = 0;
   double mean_degrees = 0, p95_degrees = 0, max_degrees = 0;
+  TexelAt max_at;  // the texel of max_degrees (the first such), when texels > 0
 };
 struct PackEvaluation {
   std::vector<int> frames;  // the take's frames measured
