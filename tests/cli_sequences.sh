@@ -262,9 +262,25 @@ expect 3 "plain/detail_jawOpen.exr' was extracted against another large scale (n
   --neutral "$ict/generic_neutral_mesh.obj" -e mouthSmile_L="$ict/mouthSmile_L.obj" -e jawOpen="$ict/jawOpen.obj" \
   --neutral-correspondence run/neutral.atlas.json -t "$ict/identity000.obj" \
   --target-correspondence run/target.atlas.json -w jawOpen=1 -o bad10
+# Refused before any work (found by a new user): a tile the target has not, a size out of range,
+# a gain per scale unlike the details' (named by its option), a still's input under a name of its
+# outputs in its folder, a threshold outside a confidence, a mask of several channels, a sigma
+# wider than the maps.
+expect 3 "--udim-tiles has 1009, which is not a UDIM tile of the target" "$furrow" transfer "${common[@]}" -w jawOpen=1 --udim-tiles 1009 -o bad15
+expect 2 "--own-size 3: expected 0 (the details' size) or 16..16384" "$furrow" transfer "${common[@]}" -w jawOpen=1 --own-size 3 -o bad16
+expect 3 "furrow transfer: error: --gain has 2 values, expected one per scale" "$furrow" transfer "${common[@]}" -w jawOpen=1 --gain 1,1 -o bad17
+mkdir -p still && cp "$ict/identity000.obj" still/mesh.obj
+expect 3 "the target mesh 'still/mesh.obj' is in the output folder" "$furrow" transfer "${common[@]/$ict\/identity000.obj/still/mesh.obj}" -w jawOpen=1 -o still
+[ "$(ls still)" = mesh.obj ] && cmp still/mesh.obj "$ict/identity000.obj"
+expect 2 "--threshold 2: expected a confidence from 0 to 1" "$furrow" extract --neutral-map small/n/normal.exr -m jawOpen=small/j/normal.exr --threshold 2 -o bad18
+expect 3 "the mask small/n/normal.exr has 3 channels; expected 1" "$furrow" extract --neutral-map small/n/normal.exr -m jawOpen=small/j/normal.exr --mask small/n/normal.exr -o bad19
+expect 2 "sigma 300 texels, expected above 0 and at most the maps' size (64 x 64)" "$furrow" extract --neutral-map small/n/normal.exr -m jawOpen=small/j/normal.exr --sigmas 1,3,300 -o bad20
+# A job's weights are one frame, frame 1: another frame asked for is refused, not left out.
+sed 's|"sequence": {[^}]*},|"sequence": {"weights": {"jawOpen": 1}},|; s|"frames": "1-100x33",||' job.json > weights.json
+expect 3 "frame 5 is not in the sequence (job weights: frames 1)" "$furrow" run weights.json --frames 5
 # A landmark file of another template.
 sed 's|"template": "face68"|"template": "face51"|' run/target.landmarks.json > other.landmarks.json
 expect 3 "face51" "$furrow" correspond "$ict/identity000.obj" -l other.landmarks.json -o bad7
-for d in bad1 bad2 bad3 bad4 bad5 bad6 bad8 bad9 bad10 bad11 bad14; do [ ! -e "$d" ] || [ -z "$(ls -A "$d")" ]; done
+for d in bad1 bad2 bad3 bad4 bad5 bad6 bad8 bad9 bad10 bad11 bad14 bad15 bad16 bad17 bad18 bad19 bad20; do [ ! -e "$d" ] || [ -z "$(ls -A "$d")" ]; done
 [ -z "$(find . -name '*.tmp*' -o -name '.furrow-*' -o -name '*.furrow-tmp.*')" ]
 echo "cli sequences: ok"

@@ -483,6 +483,13 @@ TEST_SUITE("batch") {
                    "takes 'a' and 'b' both write"));
     // The same folder spelt otherwise.
     CHECK(contains(manifest_error(f, replaced(m, "\"out/b\"", "\"out/./x/../a\"")), "both write"));
+    // The same folder through a symbolic link, to the folder or above it.
+    std::filesystem::create_directories(f.dir.path() / "out" / "a" / "frames");
+    std::filesystem::create_directory_symlink(f.dir.path() / "out" / "a", f.dir.path() / "link");
+    CHECK(contains(manifest_error(f, replaced(m, "\"out/b\"", "\"link\"")),
+                   "(as '" + (f.dir.path() / "out/a/frames").string() + "', the same folder)"));
+    std::filesystem::create_directory_symlink(f.dir.path() / "out", f.dir.path() / "up");
+    CHECK(contains(manifest_error(f, replaced(m, "\"out/b\"", "\"up/a\"")), "both write"));
     CHECK(contains(manifest_error(f, replaced(m, "\"chunks\"", "\"chunk\"")),
                    "\"chunk\" is not a known key"));
     CHECK(

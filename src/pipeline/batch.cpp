@@ -81,7 +81,8 @@ Manifest read_manifest(const std::string& path) {
   if (root["takes"].size() > k_max_takes)
     fail(path, "has " + std::to_string(root["takes"].size()) + " takes, at most " +
                    std::to_string(k_max_takes) + " expected");
-  std::map<std::string, std::string> frames_folders;  // folder -> take
+  std::map<std::string, std::pair<std::string, std::string>>
+      frames_folders;  // resolved -> take, as written
   std::set<std::string> names;
   std::size_t index = 0;
   for (const json& t : root["takes"]) {
@@ -117,10 +118,19 @@ Manifest read_manifest(const std::string& path) {
     take.job.command = "batch";
     const std::string frames_folder =
         (fs::path(take.job.output_folder) / take.job.frames_subfolder).lexically_normal().string();
-    const auto [it, fresh] = frames_folders.emplace(frames_folder, name);
+    // One folder by two names (a symbolic link, a link above it) is one folder: its path with
+    // the links of the part that exists resolved.
+    std::error_code ec;
+    std::string resolved = fs::weakly_canonical(fs::absolute(frames_folder), ec).string();
+    if (ec) resolved = frames_folder;
+    const auto [it, fresh] = frames_folders.emplace(resolved, std::pair{name, frames_folder});
     if (!fresh)
-      fail(path, "takes '" + it->second + "' and '" + name + "' both write '" + frames_folder +
-                     "'; expected an output folder per take");
+      fail(path, "takes '" + it->second.first + "' and '" + name + "' both write '" +
+                     frames_folder + "'" +
+                     (it->second.second == frames_folder
+                          ? ""
+                          : " (as '" + it->second.second + "', the same folder)") +
+                     "; expected an output folder per take");
     m.takes.push_back(std::move(take));
   }
   return m;
@@ -128,12 +138,13 @@ Manifest read_manifest(const std::string& path) {
 
 std::vector<int> take_frames(const Job& job) {
   if (!job.sequence.capture.empty()) {
-    const auto frames = job.sequence.frames.empty()
-                            ? frames_on_disk(job.sequence.capture)
-                            : parse_frame_range(job.sequence.frames, "'" + job.file + "': frames");
+    const auto frames =
+        job.sequence.frames.empty()
+            ? frames_on_disk(job.sequence.capture)
+            : parse_frame_range(job.sequence.frames, setting_named(job, "frames", "--frames"));
     if (frames.empty())
-      throw InputError("'" + job.file + "': no capture frames match \"" + job.sequence.capture +
-                       "\"");
+      throw InputError(setting_named(job, "sequence.capture", "--capture") +
+                       ": no capture frames match \"" + job.sequence.capture + "\"");
     return frames;
   }
   TransferSetup names_only;

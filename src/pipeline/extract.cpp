@@ -30,6 +30,12 @@ std::vector<float> resolve_sigmas(const ExtractOptions& o, int w, int h) {
       throw UsageError("pipeline::extract(): sigmas must increase; got " +
                        std::to_string(s[i - 1]) + " then " + std::to_string(s[i]));
   if (s.empty()) throw UsageError("pipeline::extract(): at least one sigma is needed");
+  // Within the map, as a job's maps.sigmas: a blur wider than the map has nothing to detail.
+  for (float sigma : s)
+    if (!(sigma > 0 && sigma <= float(std::max(w, h))))
+      throw UsageError("pipeline::extract(): sigma " + number_text(sigma) +
+                       " texels, expected above 0 and at most the maps' size (" +
+                       std::to_string(w) + " x " + std::to_string(h) + ")");
   return s;
 }
 

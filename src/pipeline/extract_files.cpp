@@ -118,6 +118,12 @@ ExtractFilesReport extract_files(const ops::Target& target, const ExtractFiles& 
   if (!job.mask.empty()) {
     mask = std::make_unique<RowSource>(job.mask, map::Encoding::value);
     require_size(neutral, *mask);
+    // A mask is one channel (furrow bake's support.exr, a grey PNG): of a normal map or a
+    // colour picture only the first channel would be read, a mask that means nothing.
+    if (mask->channels() != 1)
+      throw InputError("pipeline::extract_files(): the mask " + mask->path() + " has " +
+                       std::to_string(mask->channels()) +
+                       " channels; expected 1 (a support map: > 0.5 on the surface)");
   }
 
   ExtractFilesReport report;

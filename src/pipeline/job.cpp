@@ -454,12 +454,16 @@ Job job_from(const JobFile& f, const std::string& path) {
 
 }  // namespace
 
+std::string setting_named(const Job& job, const std::string& key, const std::string& option) {
+  return job.file.empty() ? option : "'" + job.file + "': " + key;
+}
+
 void validate(const Job& job, const mesh::FaceTemplate& t) {
   for (const auto& [region, per] : job.transfer.region_weights)
     if (t.regions_named(region).empty())
-      throw InputError("'" + job.file + "': transfer.region_weights." + region +
-                       " is not a region of template '" + t.name +
-                       "'; its regions: " + mesh::region_list(t));
+      throw InputError(
+          setting_named(job, "transfer.region_weights." + region, "--region-weight " + region) +
+          " is not a region of template '" + t.name + "'; its regions: " + mesh::region_list(t));
   // A keyframe file is read once here too (it is small), so that its mistakes are said before
   // the setup's minutes, not after them.
   if (!job.sequence.keyframes.empty())
@@ -473,16 +477,21 @@ namespace {
 // it is.
 std::string input_named(const Job& job, const std::string& key, const std::string& what,
                         const std::string& path) {
-  return (job.file.empty() ? what : "'" + job.file + "': " + key) + " '" + path + "'";
+  return setting_named(job, key, what) + " '" + path + "'";
 }
 
 // Whether a file of this name in the frames folder is one a take writes there: a frame's map,
 // mesh, preview or record (normal.0001.exr, normal.1001.0001.exr, mesh.-0003.obj,
-// frame.0001.json), or weights.csv.
-bool named_as_frame_output(const std::string& name) {
+// frame.0001.json), or weights.csv. A still (furrow transfer) writes its files without a frame
+// number (normal.exr, normal_ts.1002.exr, mesh.obj, normal_atlas.exr, normal.png, sheet.png).
+bool named_as_frame_output(const std::string& name, bool still) {
   static const std::regex frame_file(
       "(normal|normal_ts|normal_atlas|mesh|shaded|shaded_atlas|frame)(\\.[0-9]+)?\\.-?[0-9]+\\."
       "(exr|obj|png|json)");
+  static const std::regex still_file(
+      "(normal|normal_ts|normal_atlas|large_scale_atlas|mesh|shaded|shaded_atlas)(\\.[0-9]+)?\\."
+      "(exr|obj|png)");
+  if (still) return name == "sheet.png" || std::regex_match(name, still_file);
   return name == "weights.csv" || std::regex_match(name, frame_file);
 }
 
@@ -490,6 +499,9 @@ bool named_as_frame_output(const std::string& name) {
 
 void check_capture_outside_frames(const Job& job) {
   if (job.output_folder.empty()) return;
+  const bool still = job.command == "transfer";
+  const std::string folder_is =
+      still ? "in the output folder" : "in the folder the frames are written to";
   std::error_code ec;
   const auto folder_of = [&](const std::string& path) {
     return std::filesystem::weakly_canonical(
@@ -533,11 +545,12 @@ void check_capture_outside_frames(const Job& job) {
   }
   for (const auto& [path, named] : inputs)
     if (!path.empty() && folder_of(path) == frames_folder &&
-        named_as_frame_output(std::filesystem::path(path).filename().string()))
-      throw InputError(input_named(job, named.first, named.second, path) +
-                       " is in the folder the frames are written to ('" + frames_folder.string() +
-                       "') under a name a frame's file takes, which would replace it; expected "
-                       "it elsewhere or under another name");
+        named_as_frame_output(std::filesystem::path(path).filename().string(), still))
+      throw InputError(input_named(job, named.first, named.second, path) + " is " + folder_is +
+                       " ('" + frames_folder.string() + "') under a name " +
+                       (still ? "an output" : "a frame's file") +
+                       " takes, which would replace it; expected it elsewhere or under another "
+                       "name");
 }
 
 }  // namespace furrow::pipeline

@@ -16,6 +16,7 @@
 #include "furrow/mesh/mesh_io.hpp"
 #include "furrow/mesh/smooth.hpp"
 #include "furrow/mesh/udim.hpp"
+#include "furrow/pipeline/batch.hpp"
 #include "furrow/pipeline/detail_file.hpp"
 #include "furrow/pipeline/examples.hpp"
 #include "furrow/pipeline/job_fingerprint.hpp"
@@ -61,8 +62,7 @@ constexpr auto work = HostSpan::Kind::work;
 
 void check_udim_tiles(const Job& job) {
   if (job.transfer.udim_tiles.empty()) return;
-  const std::string named =
-      job.file.empty() ? std::string("--udim-tiles") : "'" + job.file + "': output.udim_tiles";
+  const std::string named = setting_named(job, "output.udim_tiles", "--udim-tiles");
   const mesh::Mesh target = mesh::read_mesh(job.target);
   // A target without UVs has its maps in furrow's atlas layout, which has no tiles (mesh::
   // udim_tiles would give it {1001}).
@@ -138,7 +138,7 @@ PreparedJob prepare_job(const ops::Target& target, const Job& job, const JobCall
     for (const auto& e : job.expressions) p.detail_files.push_back(e.details);
     check_detail_maps(details, p.detail_files, t);
     if (!job.transfer.gains.empty() && job.transfer.gains.size() != details[0].scale_count())
-      throw InputError("'" + job.file + "': transfer.gain has " +
+      throw InputError(setting_named(job, "transfer.gain", "--gain") + " has " +
                        std::to_string(job.transfer.gains.size()) +
                        " values, expected one per scale of the detail files, finest first (" +
                        std::to_string(details[0].scale_count()) + ": '" + p.detail_files[0] + "')");
@@ -314,11 +314,15 @@ LoadedSequence job_sequence(const Job& job, const TransferSetup& setup,
     for (const auto& [n, v] : job.fixed_weights) {
       const auto it = std::find(setup.names.begin(), setup.names.end(), n);
       if (it == setup.names.end())
-        throw InputError("'" + job.file + "': sequence.weights." + n +
+        throw InputError(setting_named(job, "sequence.weights." + n, "--weights " + n) +
                          " is not an expression of the examples");
       w[std::size_t(it - setup.names.begin())] = v;
     }
     s.weights = {w};
+    // One frame, frame 1: a range that selects another is refused, as a sequence's is.
+    if (!job.sequence.frames.empty())
+      s = select_frames(
+          s, parse_frame_range(job.sequence.frames, setting_named(job, "frames", "--frames")));
   } else {
     source =
         load_sequence(job.sequence, setup, callbacks.log, callbacks.progress, callbacks.cancelled);
@@ -359,6 +363,8 @@ RenderOptions job_render_options(const Job& job, const RunJobOptions& options) {
 JobResult run_job(const ops::Target& target, const Job& job, const JobCallbacks& callbacks,
                   const RunJobOptions& options) {
   check_udim_tiles(job);
+  // A frame range the sequence does not have is said before the setup's minutes.
+  if (!job.sequence.frames.empty()) take_frames(job);
   const PreparedJob prepared = in_span(target.executor(), "setup", HostSpan::Kind::stage, [&] {
     return prepare_job_cached(target, job, callbacks, options);
   });

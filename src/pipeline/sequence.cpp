@@ -516,12 +516,14 @@ Sequence select_frames(const Sequence& s, const std::vector<int>& frames) {
   for (int f : frames) {
     const auto it = std::lower_bound(s.frames.begin(), s.frames.end(), f);
     if (it == s.frames.end() || *it != f)
-      throw InputError("pipeline::select_frames(): frame " + std::to_string(f) +
-                       " is not in the sequence (" + s.source + ": frames " +
-                       (s.frames.empty() ? std::string("none")
-                                         : std::to_string(s.frames.front()) + "-" +
-                                               std::to_string(s.frames.back())) +
-                       ")");
+      throw InputError(
+          "pipeline::select_frames(): frame " + std::to_string(f) + " is not in the sequence (" +
+          s.source + ": frames " +
+          (s.frames.empty() ? std::string("none")
+           : s.frames.front() == s.frames.back()
+               ? std::to_string(s.frames.front())
+               : std::to_string(s.frames.front()) + "-" + std::to_string(s.frames.back())) +
+          ")");
     const std::size_t i = std::size_t(it - s.frames.begin());
     out.frames.push_back(f);
     out.weights.push_back(s.weights[i]);

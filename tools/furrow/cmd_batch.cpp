@@ -55,11 +55,13 @@ ExitCode worse(ExitCode a, ExitCode b) {
   return a;
 }
 
-std::size_t parse_count(const std::string& text, const std::string& what) {
+std::size_t parse_count(const std::string& text, const std::string& what, std::size_t least) {
   std::size_t value = 0;
   const auto r = std::from_chars(text.data(), text.data() + text.size(), value);
-  if (text.empty() || r.ec != std::errc() || r.ptr != text.data() + text.size() || value > 1000000)
-    throw UsageError(what + " is '" + text + "', expected a whole number from 0 to 1000000");
+  if (text.empty() || r.ec != std::errc() || r.ptr != text.data() + text.size() ||
+      value > 1000000 || value < least)
+    throw UsageError(what + " is '" + text + "', expected a whole number from " +
+                     std::to_string(least) + " to 1000000");
   return value;
 }
 
@@ -414,18 +416,18 @@ int cmd_batch(const Args& args) {
   // Everything the manifest names is checked before any slow work.
   const pipeline::Manifest m = pipeline::read_manifest(b.manifest_path);
   if (!chunks_text.empty())
-    b.chunks = parse_count(chunks_text, "--chunks");
+    b.chunks = parse_count(chunks_text, "--chunks", 1);  // as the manifest's chunks
   else if (m.chunks > 0)
     b.chunks = std::size_t(m.chunks);
   else if (jobs > 0)
     b.chunks = jobs;
   if (!chunk_text.empty()) {
-    b.chunk = parse_count(chunk_text, "--chunk");
+    b.chunk = parse_count(chunk_text, "--chunk", 0);
   } else if (const char* id = std::getenv("SLURM_ARRAY_TASK_ID");
              id && *id && !status && !setup_only && !jobs) {
     // The array index is the chunk; SLURM_ARRAY_TASK_COUNT and _MIN are never read, so that a
     // resubmission of some indices alone makes those chunks.
-    b.chunk = parse_count(id, "SLURM_ARRAY_TASK_ID");
+    b.chunk = parse_count(id, "SLURM_ARRAY_TASK_ID", 0);
   }
   if (b.chunk && b.chunks == 0)
     throw UsageError("--chunk " + std::to_string(*b.chunk) +

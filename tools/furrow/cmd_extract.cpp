@@ -64,6 +64,10 @@ int cmd_extract(const Args& args) {
   pipeline::ExtractOptions opt;
   opt.sigmas = sigmas.empty() ? std::vector<float>{} : parse_numbers(sigmas, "--sigmas");
   opt.form = ops::parse_cancel_form(form);
+  // A confidence c_s is in 0..1: a threshold above 1 would leave every scale without detail.
+  if (!(threshold >= 0 && threshold <= 1))
+    throw UsageError("--threshold " + shown(threshold) +
+                     ": expected a confidence from 0 to 1 (below it a scale carries no detail)");
   opt.confidence_threshold = threshold;
   opt.file_precision = map::parse_precision(file_precision);
   opt.file_compression = map::parse_exr_compression(compression);

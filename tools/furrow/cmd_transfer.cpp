@@ -63,6 +63,8 @@ int cmd_transfer(const Args& args) {
   parse_region_weights(region_args, names, in.options.region_weights);
   check_regions(in.options.region_weights, load_template(in.template_path));
   pipeline::Job job = in.job(out_dir);
+  job.command = "transfer";         // its files are a still's (check_capture_outside_frames)
+  pipeline::check_udim_tiles(job);  // before any work, as run, animate and batch
 
   const auto start = std::chrono::steady_clock::now();
   dev.open();

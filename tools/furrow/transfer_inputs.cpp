@@ -119,6 +119,9 @@ void TransferInputs::finish_parsing() {
     throw UsageError("--feather-mm " + number_text(feather_mm) + ": expected 0 or more");
   if (!(sparse_bound >= 0 && sparse_bound <= 1))
     throw UsageError("--sparse-bound " + shown(sparse_bound) + ": expected 0 to 1 degree");
+  if (options.own_size != 0 && (options.own_size < 16 || options.own_size > 16384))
+    throw UsageError("--own-size " + std::to_string(options.own_size) +
+                     ": expected 0 (the details' size) or 16..16384, as a job's transfer.own_size");
   options.feather = feather_mm / unit_mm;
   output.green = option_value("--green", [&] { return mesh::parse_green_axis(green); });
   output.tangents =

@@ -102,7 +102,12 @@ void validate(const Job& job, const mesh::FaceTemplate& t);
 // mesh.####.obj by the frames' meshes), and so would any other input there named as a frame's
 // file (a target mesh.0003.obj, a weights.csv): InputError naming the job file and key (for a
 // job built from options, the input). Inputs are never modified. Checked per take (a batch's
-// takes share a setup, not their folders).
+// takes share a setup, not their folders). A job whose command is "transfer" writes a still,
+// whose files have no frame number (mesh.obj, normal.exr): those names are checked instead.
 void check_capture_outside_frames(const Job& job);
+
+// A setting of `job` as a message names it: "'job.json': key", or, for a job built from a
+// command's options (no file), the option that set it ("--gain").
+std::string setting_named(const Job& job, const std::string& key, const std::string& option);
 
 }  // namespace furrow::pipeline
