@@ -221,6 +221,11 @@ sed 's|"take.csv"|"missing.csv"|' job.json > bad_path.json
 expect 3 "sequence.curves names" "$furrow" run bad_path.json
 sed 's|"frames": "1-100x33"|"frame": "1-100x33"|' job.json > bad_key.json
 expect 3 '"frame" is not a known key' "$furrow" run bad_key.json
+# A key given twice is refused, not the last taken (job files, keyframes, name maps, manifests).
+sed 's|"maps": {"size": 128}|"maps": {"size": 128, "size": 64}|' job.json > twice.json
+expect 3 'the key "size" is given twice in one object' "$furrow" run twice.json
+printf '{"keyframes": [{"frame": 1, "weights": {"jawOpen": 1, "jawOpen": 0}}]}' > twice_keys.json
+expect 3 'the key "jawOpen" is given twice' "$furrow" animate "${common[@]}" --keyframes twice_keys.json -o bad21
 sed 's|"frames": "1-100x33"|"frames": "9-1"|' job.json > bad_range.json
 expect 3 "frames is bad" "$furrow" run bad_range.json
 sed 's|"examples": {|"examples": {"split": "blur",|' job.json > bad_split.json
@@ -281,6 +286,6 @@ expect 3 "frame 5 is not in the sequence (job weights: frames 1)" "$furrow" run 
 # A landmark file of another template.
 sed 's|"template": "face68"|"template": "face51"|' run/target.landmarks.json > other.landmarks.json
 expect 3 "face51" "$furrow" correspond "$ict/identity000.obj" -l other.landmarks.json -o bad7
-for d in bad1 bad2 bad3 bad4 bad5 bad6 bad8 bad9 bad10 bad11 bad14 bad15 bad16 bad17 bad18 bad19 bad20; do [ ! -e "$d" ] || [ -z "$(ls -A "$d")" ]; done
+for d in bad1 bad2 bad3 bad4 bad5 bad6 bad8 bad9 bad10 bad11 bad14 bad15 bad16 bad17 bad18 bad19 bad20 bad21; do [ ! -e "$d" ] || [ -z "$(ls -A "$d")" ]; done
 [ -z "$(find . -name '*.tmp*' -o -name '.furrow-*' -o -name '*.furrow-tmp.*')" ]
 echo "cli sequences: ok"

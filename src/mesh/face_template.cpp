@@ -8,6 +8,7 @@
 #include <set>
 #include <sstream>
 
+#include "../json_known_keys.hpp"
 #include "../json_whole_number.hpp"
 #include "furrow/error.hpp"
 #include "furrow/map/input_file.hpp"
@@ -186,7 +187,7 @@ void validate(const FaceTemplate& t, const std::string& what) {
 FaceTemplate parse_face_template(const std::string& text, const std::string& what) {
   nlohmann::json j;
   try {
-    j = nlohmann::json::parse(text);
+    j = furrow::detail::parse_json_keys_once(text);
   } catch (const nlohmann::json::exception& e) {
     throw InputError("mesh::parse_face_template(): " + what + " is not valid JSON: " + e.what());
   }

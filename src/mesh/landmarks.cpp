@@ -8,6 +8,7 @@
 #include <sstream>
 #include <unordered_map>
 
+#include "../json_known_keys.hpp"
 #include "../json_whole_number.hpp"
 #include "furrow/error.hpp"
 #include "furrow/map/atomic_file.hpp"
@@ -48,7 +49,7 @@ LandmarkSet parse_landmarks(const std::string& text, const FaceTemplate& t,
                             const std::string& what) {
   nlohmann::json j;
   try {
-    j = nlohmann::json::parse(text);
+    j = furrow::detail::parse_json_keys_once(text);
   } catch (const nlohmann::json::exception& e) {
     throw InputError("mesh::parse_landmarks(): " + what + " is not valid JSON: " + e.what());
   }

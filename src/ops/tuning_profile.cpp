@@ -5,6 +5,7 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 
+#include "../json_known_keys.hpp"
 #include "../json_whole_number.hpp"
 #include "furrow/error.hpp"
 #include "furrow/map/atomic_file.hpp"
@@ -112,7 +113,7 @@ std::vector<TuningProfile> read_profiles(const std::string& path) {
   if (!in) throw InputError("ops::read_profiles(): cannot open '" + path + "'");
   json j;
   try {
-    j = json::parse(in);
+    j = furrow::detail::parse_json_keys_once(in);
   } catch (const json::exception& e) {
     throw InputError("ops::read_profiles(): '" + path + "' is not JSON (" + e.what() +
                      "); expected a profile file written by furrow tune");

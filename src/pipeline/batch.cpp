@@ -35,12 +35,13 @@ Manifest read_manifest(const std::string& path) {
     throw InputError("cannot open the manifest '" + path + "'" + (why.empty() ? "" : ": " + why));
   json root;
   try {
-    root = json::parse(in);
+    root = furrow::detail::parse_json_keys_once<json>(in);
   } catch (const json::exception& e) {
     fail(path, std::string("is not JSON (") + e.what() + ")");
   }
   if (!root.is_object()) fail(path, "is not a JSON object");
-  if (const auto u = detail::unknown_key(root, {"comment", "cache", "chunks", "defaults", "takes"}))
+  if (const auto u =
+          furrow::detail::unknown_key(root, {"comment", "cache", "chunks", "defaults", "takes"}))
     fail(path, "\"" + u->key + "\" is not a known key (" + u->known + ")");
   const fs::path dir = fs::path(path).parent_path();
   const auto resolve = [&](const std::string& p) {
@@ -51,7 +52,7 @@ Manifest read_manifest(const std::string& path) {
   if (root.contains("cache")) {
     const json& c = root["cache"];
     if (!c.is_object()) fail(path, "cache is not an object ({\"folder\": ..., \"max_gb\": ...})");
-    if (const auto u = detail::unknown_key(c, {"folder", "max_gb"}))
+    if (const auto u = furrow::detail::unknown_key(c, {"folder", "max_gb"}))
       fail(path, "cache." + u->key + " is not a known key (" + u->known + ")");
     if (c.contains("folder")) {
       if (!c["folder"].is_string() || c["folder"].get<std::string>().empty())

@@ -44,7 +44,7 @@ class JobFile {
     if (!why.empty() || !in)
       throw InputError("cannot open the job file '" + path + "'" + (why.empty() ? "" : ": " + why));
     try {
-      m_root = json::parse(in);
+      m_root = furrow::detail::parse_json_keys_once<json>(in);
     } catch (const json::exception& e) {
       throw InputError("'" + path + "' is not JSON (" + e.what() + ")");
     }
@@ -58,7 +58,7 @@ class JobFile {
     for (const auto& layer : layers) {
       json patch;
       try {
-        patch = json::parse(layer.json);
+        patch = furrow::detail::parse_json_keys_once<json>(layer.json);
       } catch (const json::exception& e) {
         throw InputError("'" + layer.source + "' is not JSON (" + e.what() + ")");
       }
@@ -74,7 +74,7 @@ class JobFile {
   // Unknown keys are refused (json_known_keys.hpp).
   void keys(const json& o, const std::string& where, const std::set<std::string>& allowed) const {
     if (!o.is_object()) fail(where, "is not an object");
-    if (const auto u = detail::unknown_key(o, allowed))
+    if (const auto u = furrow::detail::unknown_key(o, allowed))
       fail(where.empty() ? "\"" + u->key + "\"" : where + "." + u->key,
            "is not a known key (" + u->known + ")");
   }

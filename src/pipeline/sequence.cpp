@@ -67,7 +67,7 @@ nlohmann::json read_json(const std::string& path, const char* what) {
     throw InputError(std::string("pipeline::") + what + "(): cannot open '" + path + "'" +
                      (why.empty() ? "" : ": " + why));
   try {
-    return nlohmann::json::parse(in);
+    return furrow::detail::parse_json_keys_once(in);
   } catch (const nlohmann::json::exception& e) {
     throw InputError(std::string("pipeline::") + what + "(): '" + path + "' is not JSON (" +
                      e.what() + ")");
@@ -97,7 +97,7 @@ Sequence map_frames(const Sequence& s, std::vector<int> frames, double fps, cons
 // Unknown keys are refused, as in job files (json_known_keys.hpp).
 void known_keys(const nlohmann::json& o, const std::string& where, const std::string& at,
                 const std::set<std::string>& allowed) {
-  if (const auto u = detail::unknown_key(o, allowed))
+  if (const auto u = furrow::detail::unknown_key(o, allowed))
     throw InputError(where + ": " + at + "\"" + u->key + "\" is not a known key (" + u->known +
                      ")");
 }
