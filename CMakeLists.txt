@@ -108,7 +108,7 @@ furrow_layer(graph
   PRIVATE_DEPS nlohmann_json::nlohmann_json Threads::Threads)
 
 furrow_layer(map
-  SOURCES src/map/map.cpp src/map/atomic_file.cpp
+  SOURCES src/map/map.cpp src/map/atomic_file.cpp src/map/output_folder.cpp
           src/map/exr_channels.cpp src/map/exr_header.cpp src/map/exr_compression.cpp
           src/map/exr_io.cpp src/map/exr_row_reader.cpp src/map/exr_tile_writer.cpp
           src/map/image_io.cpp src/map/input_limits.cpp src/map/content_hash.cpp

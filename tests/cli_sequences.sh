@@ -151,6 +151,14 @@ worst = max(abs(float(x) - float(y)) for f in a if f != "frame" for x, y in zip(
 print("capture: fitted weights within %.2e of the keyed ones" % worst)
 assert worst < 1e-3, worst
 PY
+# Smoothed, a capture frame's weights are those of the whole take, made alone or with others
+# (its neighbours within the smoothing's reach are fitted for it).
+"$furrow" animate "${common[@]}" --capture 'keyed/mesh.####.obj' --smooth 1 --udim-tiles 1001 -o smoothed_all > /dev/null 2>&1
+"$furrow" animate "${common[@]}" --capture 'keyed/mesh.####.obj' --smooth 1 --udim-tiles 1001 --frames 5 -o smoothed_one > /dev/null 2>&1
+[ "$(grep '^5,' smoothed_one/weights.csv)" = "$(grep '^5,' smoothed_all/weights.csv)" ]
+[ "$(grep '^5,' smoothed_one/weights.csv)" != "$(grep '^5,' captured/weights.csv)" ]
+cmp smoothed_one/normal.1001.0005.exr smoothed_all/normal.1001.0005.exr
+[ "$(ls smoothed_one | grep -c '^mesh')" = 1 ]
 
 # A target whose own UVs are the atlas (furrow correspond's OBJ): --target-atlas-uvs.
 "$furrow" correspond "$ict/identity000.obj" --correspondence run/target.atlas.json -o id0.atlas > /dev/null
@@ -280,6 +288,9 @@ expect 3 "the target mesh 'still/mesh.obj' is in the output folder" "$furrow" tr
 expect 2 "--threshold 2: expected a confidence from 0 to 1" "$furrow" extract --neutral-map small/n/normal.exr -m jawOpen=small/j/normal.exr --threshold 2 -o bad18
 expect 3 "the mask small/n/normal.exr has 3 channels; expected 1" "$furrow" extract --neutral-map small/n/normal.exr -m jawOpen=small/j/normal.exr --mask small/n/normal.exr -o bad19
 expect 2 "sigma 300 texels, expected above 0 and at most the maps' size (64 x 64)" "$furrow" extract --neutral-map small/n/normal.exr -m jawOpen=small/j/normal.exr --sigmas 1,3,300 -o bad20
+# An output folder that cannot be made (a name too long, a file) is an output error, exit 5.
+expect 5 "cannot create the folder '$(printf 'a%.0s' {1..300})': File name too long" "$furrow" transfer "${common[@]}" -w jawOpen=1 -o "$(printf 'a%.0s' {1..300})"
+touch a_file && expect 5 "cannot create the folder 'a_file': it is a file, not a folder" "$furrow" transfer "${common[@]}" -w jawOpen=1 -o a_file
 # A job's weights are one frame, frame 1: another frame asked for is refused, not left out.
 sed 's|"sequence": {[^}]*},|"sequence": {"weights": {"jawOpen": 1}},|; s|"frames": "1-100x33",||' job.json > weights.json
 expect 3 "frame 5 is not in the sequence (job weights: frames 1)" "$furrow" run weights.json --frames 5

@@ -1,4 +1,5 @@
 #include "furrow/pipeline/baked_maps_files.hpp"
+#include "furrow/map/output_folder.hpp"
 
 #include <filesystem>
 
@@ -42,10 +43,7 @@ void require_one_space(const std::vector<std::string>& paths) {
 std::vector<std::string> write_baked_maps(const std::string& dir, const mesh::BakedMaps& b,
                                           const mesh::FaceTemplate& t,
                                           const BakedMapsFiles& files) {
-  std::error_code ec;
-  std::filesystem::create_directories(dir, ec);
-  if (!std::filesystem::is_directory(dir))
-    throw OutputError("pipeline::write_baked_maps(): cannot create the folder '" + dir + "'");
+  map::make_output_folder(dir, "pipeline::write_baked_maps()");
   std::vector<std::string> written;
   const auto file = [&](const char* name) {
     written.push_back((std::filesystem::path(dir) / name).string());

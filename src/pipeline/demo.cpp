@@ -1,4 +1,5 @@
 #include "furrow/pipeline/demo.hpp"
+#include "furrow/map/output_folder.hpp"
 
 #include <algorithm>
 #include <chrono>
@@ -133,9 +134,7 @@ DemoResult run_demo(const ops::Target& target, const DemoOptions& o, const Log& 
   if (size < 128 || size > 8192)
     throw UsageError("pipeline::run_demo(): size " + std::to_string(size) + ", expected 128..8192");
   const auto start = std::chrono::steady_clock::now();
-  fs::create_directories(fs::path(out_dir) / "faces");
-  if (!fs::is_directory(out_dir))
-    throw OutputError("pipeline::run_demo(): cannot create the folder '" + out_dir + "'");
+  map::make_output_folder((fs::path(out_dir) / "faces").string(), "pipeline::run_demo()");
   const auto file = [&](const std::string& name) { return (fs::path(out_dir) / name).string(); };
   const mesh::FaceTemplate& t = mesh::default_face_template();
   say("ground-truth faces, maps %d x %d, on %s\n", size, size, o.device_name.c_str());

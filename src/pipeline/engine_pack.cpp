@@ -1,4 +1,5 @@
 #include "furrow/pipeline/engine_pack.hpp"
+#include "furrow/map/output_folder.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -393,10 +394,7 @@ std::vector<std::string> write_engine_pack(const std::string& dir, const EngineP
                                            const TransferSetup& setup, const Sequence& sequence,
                                            const PackEvaluation& evaluation, PackFormat format,
                                            const std::string& target_name) {
-  std::error_code ec;
-  fs::create_directories(dir, ec);
-  if (!fs::is_directory(dir))
-    throw OutputError("pipeline::write_engine_pack(): cannot create the folder '" + dir + "'");
+  map::make_output_folder(dir, "pipeline::write_engine_pack()");
   if (!sequence.regions.empty())
     throw InputError("pipeline::write_engine_pack(): the take weighs regions apart (" +
                      sequence.source +

@@ -1,4 +1,5 @@
 #include "furrow/pipeline/extract_files.hpp"
+#include "furrow/map/output_folder.hpp"
 
 #include <algorithm>
 #include <array>
@@ -93,11 +94,7 @@ ExtractFilesReport extract_files(const ops::Target& target, const ExtractFiles& 
     throw UsageError("pipeline::extract_files(): no expression to extract");
   {
     // Made where missing, as bake and transfer make theirs; a file there is no folder (exit 5).
-    std::error_code ec;
-    std::filesystem::create_directories(job.out_dir, ec);
-    if (!std::filesystem::is_directory(job.out_dir))
-      throw OutputError("pipeline::extract_files(): cannot create the output folder '" +
-                        job.out_dir + "'");
+    map::make_output_folder(job.out_dir, "pipeline::extract_files()");
   }
   // The neutral's map and every expression's in one layout: an --own-uvs bake mixed with atlas
   // ones would give details of nothing (docs/cli.md).

@@ -1,4 +1,5 @@
 #include "furrow/pipeline/frame_output.hpp"
+#include "furrow/map/output_folder.hpp"
 
 #include <cstdio>
 #include <filesystem>
@@ -168,10 +169,7 @@ PreparedFrame prepare_frame(const mesh::Mesh& target, TransferResult& r,
 
 std::vector<std::string> write_prepared_frame(const std::string& dir, int frame,
                                               const PreparedFrame& f, const FrameOutputOptions& o) {
-  std::error_code ec;
-  std::filesystem::create_directories(dir, ec);
-  if (!std::filesystem::is_directory(dir))
-    throw OutputError("pipeline::write_frame(): cannot create the folder '" + dir + "'");
+  map::make_output_folder(dir, "pipeline::write_frame()");
   const auto name = [&](const char* stem, const char* ext) {
     return (std::filesystem::path(dir) / (frame_file_stem(stem, frame) + "." + ext)).string();
   };

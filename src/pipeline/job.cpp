@@ -88,8 +88,10 @@ class JobFile {
   std::string path(const json& o, const std::string& key, const std::string& where,
                    bool must_exist = true) const {
     const std::string resolved = resolve(string(o, key, where), dotted(where, key));
-    if (must_exist && !fs::exists(resolved))
-      fail(dotted(where, key), "names '" + resolved + "', which does not exist");
+    std::error_code ec;
+    if (must_exist && !fs::exists(resolved, ec))
+      fail(dotted(where, key), "names '" + resolved + "', which " +
+                                   (ec ? "cannot be used: " + ec.message() : "does not exist"));
     return resolved;
   }
   std::string resolve(const std::string& p, const std::string& key) const {

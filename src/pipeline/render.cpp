@@ -1,4 +1,5 @@
 #include "furrow/pipeline/render.hpp"
+#include "furrow/map/output_folder.hpp"
 
 #include <algorithm>
 #include <atomic>
@@ -56,11 +57,7 @@ RenderSummary render_sequence(const ops::Target& target, const TransferSetup& se
                               const LoadedSequence& source, const RenderOptions& options,
                               const RenderCallbacks& callbacks) {
   const auto& s = source.sequence;
-  std::error_code ec;
-  std::filesystem::create_directories(options.out_dir, ec);
-  if (!std::filesystem::is_directory(options.out_dir))
-    throw OutputError("pipeline::render_sequence(): cannot create the folder '" + options.out_dir +
-                      "'");
+  map::make_output_folder(options.out_dir, "pipeline::render_sequence()");
   if (options.frames_in_flight < 1)
     throw UsageError("pipeline::render_sequence(): " + std::to_string(options.frames_in_flight) +
                      " frames in flight, expected 1 or more");

@@ -1,4 +1,5 @@
 #include "furrow/pipeline/run_job.hpp"
+#include "furrow/map/output_folder.hpp"
 
 #include <algorithm>
 #include <chrono>
@@ -89,11 +90,7 @@ PreparedJob prepare_job(const ops::Target& target, const Job& job, const JobCall
   validate(job, t);
   const std::string out = job.keep_intermediates ? job.output_folder : std::string();
   if (!job.output_folder.empty()) {
-    std::error_code ec;
-    fs::create_directories(job.output_folder, ec);
-    if (!fs::is_directory(job.output_folder))
-      throw OutputError("pipeline::prepare_job(): cannot create the output folder '" +
-                        job.output_folder + "'");
+    map::make_output_folder(job.output_folder, "pipeline::prepare_job()");
   }
   const auto names = job.names();
 

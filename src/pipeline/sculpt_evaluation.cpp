@@ -1,4 +1,5 @@
 #include "furrow/pipeline/sculpt_evaluation.hpp"
+#include "furrow/map/output_folder.hpp"
 
 #include <algorithm>
 #include <chrono>
@@ -57,10 +58,7 @@ SculptEvaluation evaluate_sculpts(const ops::Target& target, const SculptSet& sc
   const auto start = std::chrono::steady_clock::now();
   const mesh::FaceTemplate& t = mesh::default_face_template();
   const int size = o.size;
-  std::error_code ec;
-  fs::create_directories(o.out_dir, ec);
-  if (!fs::is_directory(o.out_dir))
-    throw OutputError("pipeline::evaluate_sculpts(): cannot create the folder '" + o.out_dir + "'");
+  map::make_output_folder(o.out_dir, "pipeline::evaluate_sculpts()");
   const auto file = [&](const std::string& n) { return (fs::path(o.out_dir) / n).string(); };
   const mesh::Mesh rest = mesh::read_mesh(sculpts.rest);
   std::vector<std::string> names;

@@ -437,12 +437,16 @@ Sequence read_weight_curves(const std::string& path, const std::vector<std::stri
   return s;
 }
 
+int smoothing_radius(double sigma) {
+  return int(std::ceil(3 * sigma));
+}
+
 Sequence smooth(const Sequence& s, double sigma) {
   if (!(sigma >= 0 && sigma <= k_max_smooth_frames))
     throw InputError("smoothing sigma " + number_text(sigma) + " frames, expected 0 (none) to " +
                      number_text(k_max_smooth_frames));
   if (!(sigma > 0) || s.size() < 2) return s;
-  const int radius = int(std::ceil(3 * sigma));
+  const int radius = smoothing_radius(sigma);
   std::vector<double> kernel(std::size_t(2 * radius + 1));
   // (d / sigma)^2, not d^2 / sigma^2: a sigma of 1e-300 gives weights 1 and 0, not 0 / 0.
   for (int d = -radius; d <= radius; ++d)

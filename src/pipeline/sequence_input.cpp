@@ -4,6 +4,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <regex>
+#include <set>
 
 #include "furrow/error.hpp"
 #include "furrow/mesh/blend_fit.hpp"
@@ -135,10 +136,28 @@ LoadedSequence load_sequence(const SequenceInput& input, const TransferSetup& se
       throw InputError(
           "pipeline::load_sequence(): fps resamples weights, and a capture's meshes cannot be "
           "resampled; give the capture at the frame rate wanted");
-    const std::vector<int> wanted =
+    const std::vector<int> asked =
         frames.empty() ? frames_on_disk(capture) : parse_frame_range(frames, "frames");
-    if (wanted.empty())
+    if (asked.empty())
       throw InputError("pipeline::load_sequence(): no capture frames match \"" + capture + "\"");
+    // Smoothing reads each frame's neighbours in the take (the frames on disk): those within
+    // its reach are fitted too, and the frames asked for cut after it, as a sequence of weights
+    // is cut after its smoothing. A frame's weights then do not depend on the frames made with
+    // it (a chunk, a --frames range).
+    std::vector<int> wanted = asked;
+    if (smooth > 0 && !frames.empty()) {
+      const std::vector<int> on_disk = frames_on_disk(capture);
+      const int radius = smoothing_radius(smooth);
+      std::set<int> reach(asked.begin(), asked.end());  // one not on disk: named below
+      for (int f : asked) {
+        const auto it = std::lower_bound(on_disk.begin(), on_disk.end(), f);
+        if (it == on_disk.end() || *it != f) continue;
+        const long at = long(it - on_disk.begin()), n = long(on_disk.size());
+        for (long j = std::max(0L, at - radius); j <= std::min(n - 1, at + radius); ++j)
+          reach.insert(on_disk[std::size_t(j)]);
+      }
+      wanted.assign(reach.begin(), reach.end());
+    }
     const mesh::FaceTemplate& t = *setup.face_template;
     const auto groups = vertex_regions(setup.target_atlas, t);
     s.names = setup.names;
@@ -188,7 +207,14 @@ LoadedSequence load_sequence(const SequenceInput& input, const TransferSetup& se
   }
   if (smooth > 0) s = pipeline::smooth(s, smooth);
   if (fps > 0) s = resample(s, fps);
-  if (!frames.empty() && capture.empty()) s = select_frames(s, parse_frame_range(frames, "frames"));
+  if (!frames.empty()) {
+    const std::vector<int> asked = parse_frame_range(frames, "frames");
+    if (capture.empty() || s.frames != asked) s = select_frames(s, asked);
+    // A capture's frames fitted for the smoothing's reach alone are not made.
+    for (auto it = l.capture.begin(); it != l.capture.end();)
+      it = std::binary_search(asked.begin(), asked.end(), it->first) ? std::next(it)
+                                                                     : l.capture.erase(it);
+  }
   if (s.size() == 0) throw InputError("pipeline::load_sequence(): the sequence has no frames");
   return l;
 }

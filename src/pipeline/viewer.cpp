@@ -1,4 +1,5 @@
 #include "furrow/pipeline/viewer.hpp"
+#include "furrow/map/output_folder.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -68,10 +69,7 @@ std::vector<std::string> write_viewer(const std::string& dir, const EnginePack& 
   }
   const fs::path root = fs::path(dir) / "viewer";
   for (const char* sub : {"", "frames", "addons/loaders", "addons/controls", "addons/utils"}) {
-    std::error_code ec;
-    fs::create_directories(root / sub, ec);
-    if (!fs::is_directory(root / sub))
-      throw OutputError("pipeline::write_viewer(): cannot create '" + (root / sub).string() + "'");
+    map::make_output_folder((root / sub).string(), "pipeline::write_viewer()");
   }
   for (const auto& [name, bytes] : viewer_files()) {
     write_text((root / name).string(), bytes);

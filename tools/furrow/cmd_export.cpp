@@ -9,6 +9,7 @@
 
 #include "cache_options.hpp"
 #include "command.hpp"
+#include "furrow/map/output_folder.hpp"
 #include "furrow/pipeline/engine_pack.hpp"
 #include "furrow/pipeline/frame_output.hpp"
 #include "furrow/pipeline/run_job.hpp"
@@ -82,10 +83,7 @@ int cmd_export(const Args& args) {
   // removed again if the export fails before writing into it.
   std::error_code ec;
   const bool made_here = !std::filesystem::exists(out_dir, ec);
-  std::filesystem::create_directories(out_dir, ec);
-  if (!std::filesystem::is_directory(out_dir))
-    throw OutputError("furrow export: cannot create the folder '" + out_dir + "'" +
-                      (ec ? ": " + ec.message() : std::string()));
+  map::make_output_folder(out_dir, "furrow export");
   struct EmptyFolderGoes {
     std::string folder;
     bool armed;

@@ -6,6 +6,7 @@
 #include "furrow/error.hpp"
 #include "furrow/map/exr_io.hpp"
 #include "furrow/map/image_io.hpp"
+#include "furrow/map/output_folder.hpp"
 #include "furrow/mesh/landmarks.hpp"
 #include "furrow/mesh/mesh_io.hpp"
 #include "furrow/pipeline/preview.hpp"
@@ -33,7 +34,7 @@ int cmd_synth(const Args& args) {
     return 0;
   if (size < 64 || size > 16384) throw UsageError("--size must be 64..16384");
   const auto start = std::chrono::steady_clock::now();
-  fs::create_directories(out_dir);
+  map::make_output_folder(out_dir, "furrow synth");
   const mesh::FaceTemplate& t = mesh::default_face_template();
   std::vector<pipeline::synth::Expression> all{pipeline::synth::Expression::neutral};
   for (auto e : pipeline::synth::expressions()) all.push_back(e);

@@ -78,6 +78,8 @@ Sequence read_weight_curves(const std::string& path, const std::vector<std::stri
 // would take hours); the ends are held. A sigma outside that range: InputError.
 inline constexpr double k_max_smooth_frames = 10000;
 Sequence smooth(const Sequence& s, double sigma);
+// How many frames on each side smooth() reads for one frame at `sigma` (3 sigma, rounded up).
+int smoothing_radius(double sigma);
 // Linear resampling to `fps` over the same time span; frame numbers start at the first one.
 Sequence resample(const Sequence& s, double fps);
 // The frames listed (each must be in the sequence; InputError naming the frame otherwise).
