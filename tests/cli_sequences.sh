@@ -245,6 +245,8 @@ expect 3 "was not extracted against them" "$furrow" transfer "${common[@]}" \
   --coarse-neutral "$ict/generic_neutral_mesh.obj" --coarse-expression jawOpen="$ict/jawOpen.obj" \
   --coarse-expression mouthSmile_L="$ict/mouthSmile_L.obj" --coarse-expression browInnerUp_L="$ict/browInnerUp_L.obj" \
   -w jawOpen=1 -o bad9
+printf 'JawOpen,BrowInnerUp,JawOpen\n0.5,0,0.5\n' > twice.csv
+expect 3 "the header names column 'JawOpen' twice (columns 1 and 3)" "$furrow" animate "${common[@]}" --curves twice.csv -o bad23
 printf 'JawOpen,BrowInnerUp\n' > empty.csv
 expect 3 "no frames" "$furrow" animate "${common[@]}" --curves empty.csv -o bad1
 printf 'JawOpen\n0.5\nlots\n' > nan.csv
@@ -291,12 +293,17 @@ expect 2 "sigma 300 texels, expected above 0 and at most the maps' size (64 x 64
 # An output folder that cannot be made (a name too long, a file) is an output error, exit 5.
 expect 5 "cannot create the folder '$(printf 'a%.0s' {1..300})': File name too long" "$furrow" transfer "${common[@]}" -w jawOpen=1 -o "$(printf 'a%.0s' {1..300})"
 touch a_file && expect 5 "cannot create the folder 'a_file': it is a file, not a folder" "$furrow" transfer "${common[@]}" -w jawOpen=1 -o a_file
+# The curves' frame rate goes with curves alone (it would change nothing elsewhere).
+expect 2 "--curve-fps goes with --curves" "$furrow" animate "${common[@]}" --keyframes keys.json --curve-fps 30 -o bad22
+printf '{"keyframes": [{"frame": 1, "weights": {}}]}' > one_key.json
+sed 's|"sequence": {[^}]*},|"sequence": {"keyframes": "one_key.json", "fps": 30},|' job.json > kf_fps.json
+expect 3 'sequence.fps goes with "curves"' "$furrow" run kf_fps.json
 # A job's weights are one frame, frame 1: another frame asked for is refused, not left out.
 sed 's|"sequence": {[^}]*},|"sequence": {"weights": {"jawOpen": 1}},|; s|"frames": "1-100x33",||' job.json > weights.json
 expect 3 "frame 5 is not in the sequence (job weights: frames 1)" "$furrow" run weights.json --frames 5
 # A landmark file of another template.
 sed 's|"template": "face68"|"template": "face51"|' run/target.landmarks.json > other.landmarks.json
 expect 3 "face51" "$furrow" correspond "$ict/identity000.obj" -l other.landmarks.json -o bad7
-for d in bad1 bad2 bad3 bad4 bad5 bad6 bad8 bad9 bad10 bad11 bad14 bad15 bad16 bad17 bad18 bad19 bad20 bad21; do [ ! -e "$d" ] || [ -z "$(ls -A "$d")" ]; done
+for d in bad1 bad2 bad3 bad4 bad5 bad6 bad8 bad9 bad10 bad11 bad14 bad15 bad16 bad17 bad18 bad19 bad20 bad21 bad22 bad23; do [ ! -e "$d" ] || [ -z "$(ls -A "$d")" ]; done
 [ -z "$(find . -name '*.tmp*' -o -name '.furrow-*' -o -name '*.furrow-tmp.*')" ]
 echo "cli sequences: ok"

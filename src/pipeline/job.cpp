@@ -281,6 +281,13 @@ Job job_from(const JobFile& f, const std::string& path) {
            "needs exactly one of \"keyframes\", \"curves\", \"capture\" and \"weights\"");
   if (!seq.name_map.empty() && seq.curves.empty())
     f.fail("sequence.name_map", "goes with \"curves\"");
+  // The curves' frame rate: keyframes carry their own ("fps" in the keyframe file), a capture
+  // is at its frames' rate, and the weights are one frame; there it would be taken for a
+  // resampling (the top-level "fps") and change nothing.
+  if (sj.contains("fps") && seq.curves.empty())
+    f.fail("sequence.fps",
+           "goes with \"curves\" (their frame rate); to resample the weights, \"fps\" is at the "
+           "top level of the job");
   if (root.contains("frames")) {
     seq.frames = f.string(root, "frames", "");
     try {

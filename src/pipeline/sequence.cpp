@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdlib>
 #include <fstream>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <set>
 #include <sstream>
@@ -360,6 +361,14 @@ Sequence read_weight_curves(const std::string& path, const std::vector<std::stri
   if (header.empty()) throw InputError(where + " is empty; expected a header of column names");
   for (std::size_t c = 0; c < header.size(); ++c)
     if (header[c].empty()) header[c] = "(unnamed column " + std::to_string(c + 1) + ")";
+  // A column named twice would add its two curves into one expression without a word (columns
+  // that a name map sends to one expression add up, by design; one name twice is a mistake).
+  std::map<std::string, std::size_t> first_of;
+  for (std::size_t c = 0; c < header.size(); ++c)
+    if (const auto [it, fresh] = first_of.emplace(header[c], c); !fresh)
+      throw InputError(where + ": the header names column '" + header[c] + "' twice (columns " +
+                       std::to_string(it->second + 1) + " and " + std::to_string(c + 1) +
+                       "); expected each column once");
   // Column -> (expression, scale) pairs.
   std::vector<std::vector<std::pair<int, float>>> drives(header.size());
   std::vector<std::string> unknown;

@@ -38,6 +38,9 @@ pipeline::SequenceInput SequenceSource::checked() const {
                      number_text(pipeline::k_max_smooth_frames) + " frames");
   if (!(input.fps >= 0)) throw UsageError("--fps " + number_text(input.fps) + ": expected >= 0");
   if (!(input.curve_fps > 0)) throw UsageError("--curve-fps must be > 0");
+  // The curves' frame rate: keyframes carry their own, a capture is at its frames' rate.
+  if (input.curves.empty() && input.curve_fps != pipeline::SequenceInput{}.curve_fps)
+    throw UsageError("--curve-fps goes with --curves (their frame rate); --fps resamples weights");
   if (input.fps > 0 && !input.capture.empty())
     throw UsageError(
         "--fps resamples weights, and a capture's meshes cannot be resampled; give the capture at "
