@@ -196,6 +196,11 @@ rm -rf out/c
 expect 3 "take c failed (exit code 3)" "$furrow" batch bad_frames.json
 grep -qF "1 take(s) failed: c" err.txt || fail "bad frames: $(tail -3 err.txt)"
 [ "$(count out/a/frames 'normal.*.exr')" = 6 ] || fail "take a was not made beside the failed c"
+# --status counts every take it can read and says the one it cannot (exit 3, its error).
+set +e; "$furrow" batch bad_frames.json --status > status_bad.txt 2> status_bad.err; rc=$?; set -e
+[ "$rc" = 3 ] || fail "--status with a bad take: exit $rc"
+grep -q "^take a: 6 of 6 frame(s) complete" status_bad.txt && grep -q "^take c: cannot be read: .*frame 900" status_bad.txt \
+  && grep -q "frame(s) complete$" status_bad.txt || fail "--status with a bad take: $(cat status_bad.txt)"
 
 # furrow cache lists the artifacts and prunes them to a size.
 "$furrow" cache --cache cache > cache.txt

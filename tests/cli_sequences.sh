@@ -287,6 +287,10 @@ expect 3 "furrow transfer: error: --gain has 2 values, expected one per scale" "
 mkdir -p still && cp "$ict/identity000.obj" still/mesh.obj
 expect 3 "the target mesh 'still/mesh.obj' is in the output folder" "$furrow" transfer "${common[@]/$ict\/identity000.obj/still/mesh.obj}" -w jawOpen=1 -o still
 [ "$(ls still)" = mesh.obj ] && cmp still/mesh.obj "$ict/identity000.obj"
+# A bake's off-surface texels (zero normals) are no surface, not bad normals: no warning without
+# a mask; the log lines carry the command's prefix.
+"$furrow" extract --neutral-map small/n/normal.exr -m jawOpen=small/j/normal.exr -o nomask > /dev/null 2> nomask.err
+! grep -q warning nomask.err && grep -q "^furrow extract: small/n/normal.exr and 1 expression(s) on" nomask.err
 expect 2 "--threshold 2: expected a confidence from 0 to 1" "$furrow" extract --neutral-map small/n/normal.exr -m jawOpen=small/j/normal.exr --threshold 2 -o bad18
 expect 3 "the mask small/n/normal.exr has 3 channels; expected 1" "$furrow" extract --neutral-map small/n/normal.exr -m jawOpen=small/j/normal.exr --mask small/n/normal.exr -o bad19
 expect 2 "sigma 300 texels, expected above 0 and at most the maps' size (64 x 64)" "$furrow" extract --neutral-map small/n/normal.exr -m jawOpen=small/j/normal.exr --sigmas 1,3,300 -o bad20

@@ -75,7 +75,7 @@ TEST_CASE("extraction in bands from files equals the whole-map extraction bit fo
   CHECK(report.bands == 5);
   CHECK(report.halo == 24);
   CHECK(last == 5);
-  CHECK(report.bad_normals.at(dir.file("smile.exr")) == 1);
+  CHECK(report.bad_normals.at(dir.file("smile.exr")).non_finite == 1);
 
   // The whole-map extraction through the same detail file format (logs, half): both files
   // read back the same, bit for bit.

@@ -21,11 +21,17 @@ double length2(const map::Map& n, int x, int y) {
 }
 }  // namespace
 
-long long count_bad_normals(const map::Map& normals, const map::Map* support, int y0, int y1) {
-  long long bad = 0;
+BadNormals count_bad_normals(const map::Map& normals, const map::Map* support, int y0, int y1) {
+  BadNormals bad;
   for (int y = y0; y < y1; ++y)
-    for (int x = 0; x < normals.width(); ++x)
-      bad += on_support(normals, support, x, y) && bad_normal(length2(normals, x, y));
+    for (int x = 0; x < normals.width(); ++x) {
+      if (!on_support(normals, support, x, y)) continue;
+      const double l2 = length2(normals, x, y);
+      if (!std::isfinite(l2))
+        ++bad.non_finite;
+      else if (bad_normal(l2))
+        ++bad.zero;
+    }
   return bad;
 }
 

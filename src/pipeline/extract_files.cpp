@@ -147,8 +147,8 @@ ExtractFilesReport extract_files(const ops::Target& target, const ExtractFiles& 
     // which the chain writes (in place on zero-copy devices).
     std::vector<std::vector<map::Map>> details, frames;
     std::vector<std::vector<map::Map>> kept;  // per expression: the file's layers
-    long long bad_neutral = 0;
-    std::vector<long long> bad;
+    ops::BadNormals bad_neutral;
+    std::vector<ops::BadNormals> bad;
   };
   auto rows_of = [&](int rows, int b) {
     const int y0 = b * rows, y1 = std::min(report.height, y0 + rows);
@@ -327,14 +327,14 @@ ExtractFilesReport extract_files(const ops::Target& target, const ExtractFiles& 
   target.run(g);
   for (auto& w : writers) w->commit();
 
-  std::vector<long long> bad(expressions.size() + 1, 0);
+  std::vector<ops::BadNormals> bad(expressions.size() + 1);
   for (const auto& band : bands) {
     bad[0] += band.bad_neutral;
     for (std::size_t i = 0; i < band.bad.size(); ++i) bad[i + 1] += band.bad[i];
   }
-  if (bad[0]) report.bad_normals[job.neutral] = bad[0];
+  if (bad[0].total()) report.bad_normals[job.neutral] = bad[0];
   for (std::size_t i = 0; i < expressions.size(); ++i)
-    if (bad[i + 1]) report.bad_normals[job.expressions[i].second] = bad[i + 1];
+    if (bad[i + 1].total()) report.bad_normals[job.expressions[i].second] = bad[i + 1];
   return report;
 }
 

@@ -230,46 +230,54 @@ int print_status(const pipeline::Manifest& m, const BatchSettings& b) {
   std::vector<std::size_t> counts;
   std::vector<std::vector<bool>> done;
   std::size_t total = 0, complete = 0;
-  for (const auto& t : m.takes) {
-    const std::string dir = (fs::path(t.job.output_folder) / t.job.frames_subfolder).string();
-    const std::string take_fp = pipeline::take_fingerprint(t.job);
-    const bool capture = !t.job.sequence.capture.empty();
-    // The weights as the take's sequence has them (the records' settings name them), read once:
-    // its frames are the sequence's (take_frames would read it again).
-    pipeline::LoadedSequence seq;
-    if (!capture) {
-      pipeline::TransferSetup names_only;
-      names_only.names = t.job.names();
-      seq = pipeline::job_sequence(t.job, names_only);
-    }
-    const std::vector<int> frames = capture ? pipeline::take_frames(t.job) : seq.sequence.frames;
-    std::vector<bool> d(frames.size(), false);
-    std::vector<int> missing;
-    for (std::size_t i = 0; i < frames.size(); ++i) {
-      pipeline::FrameCheck c;
-      if (capture) {
-        // A capture's fitted weights are known only by fitting: the record's own settings.
-        pipeline::FrameRecord r;
-        c.state = pipeline::read_frame_record(dir, frames[i], r)
-                      ? pipeline::check_frame(dir, frames[i], r.settings, false).state
-                      : pipeline::FrameState::missing;
-      } else {
-        c = pipeline::check_frame(dir, frames[i],
-                                  pipeline::frame_settings(take_fp, seq.sequence, i), false);
+  // A take that cannot be read (a bad keyframe file) is said, and the others are still counted;
+  // its error is the status's (the chunks, which depend on every take's frames, are unknown).
+  std::optional<Error> unreadable;
+  for (const auto& t : m.takes) try {
+      const std::string dir = (fs::path(t.job.output_folder) / t.job.frames_subfolder).string();
+      const std::string take_fp = pipeline::take_fingerprint(t.job);
+      const bool capture = !t.job.sequence.capture.empty();
+      // The weights as the take's sequence has them (the records' settings name them), read once:
+      // its frames are the sequence's (take_frames would read it again).
+      pipeline::LoadedSequence seq;
+      if (!capture) {
+        pipeline::TransferSetup names_only;
+        names_only.names = t.job.names();
+        seq = pipeline::job_sequence(t.job, names_only);
       }
-      d[i] = c.state == pipeline::FrameState::complete;
-      if (!d[i]) missing.push_back(frames[i]);
+      const std::vector<int> frames = capture ? pipeline::take_frames(t.job) : seq.sequence.frames;
+      std::vector<bool> d(frames.size(), false);
+      std::vector<int> missing;
+      for (std::size_t i = 0; i < frames.size(); ++i) {
+        pipeline::FrameCheck c;
+        if (capture) {
+          // A capture's fitted weights are known only by fitting: the record's own settings.
+          pipeline::FrameRecord r;
+          c.state = pipeline::read_frame_record(dir, frames[i], r)
+                        ? pipeline::check_frame(dir, frames[i], r.settings, false).state
+                        : pipeline::FrameState::missing;
+        } else {
+          c = pipeline::check_frame(dir, frames[i],
+                                    pipeline::frame_settings(take_fp, seq.sequence, i), false);
+        }
+        d[i] = c.state == pipeline::FrameState::complete;
+        if (!d[i]) missing.push_back(frames[i]);
+      }
+      const std::size_t n = frames.size() - missing.size();
+      std::cout << "take " << t.name << ": " << n << " of " << frames.size()
+                << " frame(s) complete";
+      if (!missing.empty()) std::cout << "; to make: " << pipeline::frame_list_text(missing);
+      std::cout << "\n";
+      total += frames.size();
+      complete += n;
+      counts.push_back(frames.size());
+      done.push_back(d);
+    } catch (const Error& e) {
+      std::cout << "take " << t.name << ": cannot be read: " << e.what() << "\n";
+      if (!unreadable) unreadable = e;
     }
-    const std::size_t n = frames.size() - missing.size();
-    std::cout << "take " << t.name << ": " << n << " of " << frames.size() << " frame(s) complete";
-    if (!missing.empty()) std::cout << "; to make: " << pipeline::frame_list_text(missing);
-    std::cout << "\n";
-    total += frames.size();
-    complete += n;
-    counts.push_back(frames.size());
-    done.push_back(d);
-  }
   std::cout << complete << " of " << total << " frame(s) complete\n";
+  if (unreadable) throw *unreadable;
   if (b.chunks > 0) {
     std::string incomplete;
     for (std::size_t c = 0; c < b.chunks; ++c) {

@@ -104,12 +104,20 @@ int cmd_extract(const Args& args) {
   job.progress = [&](int done, int total) {
     progress(std::size_t(done), std::size_t(total), "band " + std::to_string(done));
   };
-  std::cerr << "extract: " << neutral << " and " << named.size() << " expression(s) on "
-            << dev.runtime().info().name << "\n";
+  stderr_log("extract")(neutral + " and " + std::to_string(named.size()) + " expression(s) on " +
+                        dev.runtime().info().name);
   const auto report = pipeline::extract_files(ops::Target(dev.executor()), job, opt);
-  for (const auto& [file, count] : report.bad_normals)
-    std::cerr << "warning: " << file << ": " << count
-              << " NaN, infinite or zero-length normals treated as masked\n";
+  // NaN or infinite normals are a damaged map; zero-length ones are where a map without a mask
+  // has no surface (a bake's), worth a word only on the mask given.
+  const auto log = stderr_log("extract");
+  for (const auto& [file, bad] : report.bad_normals) {
+    if (bad.non_finite)
+      log("warning: " + file + ": " + std::to_string(bad.non_finite) +
+          " NaN or infinite normals, treated as masked (no detail there)");
+    if (bad.zero && !mask.empty())
+      log("warning: " + file + ": " + std::to_string(bad.zero) +
+          " zero-length normals on the mask, treated as masked (no detail there)");
+  }
   for (const auto& out : report.outputs) results().path(out);
   dev.finish();
   return 0;

@@ -24,7 +24,18 @@ SupportedNormals supported_normals(const map::Map& normals, const map::Map* supp
 void supported_normals(TileChain& chain, const DeviceTile& normals_and_support,
                        const DeviceTile& out);
 
-// The bad_count that supported_normals() would give for rows [y0, y1) alone.
-long long count_bad_normals(const map::Map& normals, const map::Map* support, int y0, int y1);
+// The texels that supported_normals() masks and counts (its bad_count is total()), for rows
+// [y0, y1) alone: NaN or infinite normals (a damaged map) apart from zero-length ones (where a
+// map without a support mask has no surface, as furrow bake writes it).
+struct BadNormals {
+  long long non_finite = 0, zero = 0;
+  long long total() const { return non_finite + zero; }
+  BadNormals& operator+=(const BadNormals& o) {
+    non_finite += o.non_finite;
+    zero += o.zero;
+    return *this;
+  }
+};
+BadNormals count_bad_normals(const map::Map& normals, const map::Map* support, int y0, int y1);
 
 }  // namespace furrow::ops

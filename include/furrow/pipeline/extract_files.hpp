@@ -14,6 +14,7 @@
 #include <utility>
 #include <vector>
 
+#include "furrow/ops/support.hpp"
 #include "furrow/ops/target.hpp"
 #include "furrow/pipeline/extract.hpp"
 
@@ -33,8 +34,8 @@ struct ExtractFiles {
 };
 
 struct ExtractFilesReport {
-  std::vector<std::string> outputs;              // one per expression, in order
-  std::map<std::string, long long> bad_normals;  // per input file, when any
+  std::vector<std::string> outputs;                    // one per expression, in order
+  std::map<std::string, ops::BadNormals> bad_normals;  // per input file, when any
   int width = 0, height = 0, bands = 0, band_rows = 0, halo = 0;
   std::vector<float> sigmas;
 };
