@@ -98,6 +98,14 @@ TEST_CASE("keyframes: interpolated per frame, per region, with errors naming fil
   expect(R"({"keyframes": [{"frame": 1, "weights": {"smile": "lots"}}]})", "\"lots\"");
   expect(R"({"keyframes": [{"frame": 3}, {"frame": 2}]})", "increasing");
   expect(R"({"keyframes": [{"weights": {}}]})", "\"frame\"");
+  expect(R"({"keyframes": [{"frame": 2.5}]})", "is frame 2.5, expected a whole frame number");
+  expect(R"({"keyframes": [{"frame": 1e20}]})", "expected a frame number from -1000000000");
+  expect(R"({"keyframes": [{"frame": 1, "weights": {"smile": 1, "smile": 0}}]})",
+         "the key \"smile\" is given twice");
+  // 6e0 is the whole number 6 (JSON does not tell them apart).
+  CHECK(pipeline::read_keyframes(write_file(dir, "e.json", R"({"keyframes": [{"frame": 6e0}]})"),
+                                 names)
+            .frames == std::vector<int>{6});
   expect("{not json", "not JSON");
   expect(R"({"keyframes": [{"frame": 1, "weights": {"smile": 1e999}}]})", "not JSON");
   // Typos are refused, not read as the default (frame 1's smile 0, 30 fps).

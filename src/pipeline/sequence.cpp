@@ -212,10 +212,13 @@ Sequence read_keyframes(const std::string& path, const std::vector<std::string>&
   for (std::size_t k = 0; k < j["keyframes"].size(); ++k) {
     const auto& kj = j["keyframes"][k];
     const std::string at = "keyframe " + std::to_string(k + 1);
-    if (!kj.is_object() || !kj.contains("frame") || !kj["frame"].is_number_integer())
-      throw InputError(where + ": " + at + " has no whole \"frame\" number");
+    if (!kj.is_object() || !kj.contains("frame") || !kj["frame"].is_number())
+      throw InputError(where + ": " + at + " has no \"frame\" number");
     known_keys(kj, where, at + " ", {"comment", "frame", "regions", "weights"});
-    const double frame = kj["frame"].get<double>();
+    const double frame = kj["frame"].get<double>();  // 6 or 6e0: JSON does not tell them apart
+    if (frame != std::floor(frame))
+      throw InputError(where + ": " + at + " is frame " + kj["frame"].dump() +
+                       ", expected a whole frame number");
     if (!(frame >= -1e9 && frame <= 1e9))
       throw InputError(where + ": " + at + " is frame " + kj["frame"].dump() +
                        ", expected a frame number from -1000000000 to 1000000000");
