@@ -38,8 +38,10 @@ cat > takes.json <<JSON
 }
 JSON
 start=$(date +%s.%N)
-"$furrow" batch takes.json 2> first.err
+"$furrow" batch takes.json > first.out 2> first.err
 cold=$(echo "$(date +%s.%N) - $start" | bc)
+# stdout: each take's frames folder (docs/cli.md "stdout is the result").
+for t in a b c; do grep -q "out/$t/frames$" first.out || fail "stdout lacks take $t's frames: $(cat first.out)"; done
 grep -q "take b: the setup of take a shared" first.err || fail "takes a and b did not share a setup: $(cat first.err)"
 [ "$(grep -c 'baked and extracted' first.err)" = 2 ] || fail "expected two setups made (a, c)"
 for t in a:6 b:12 c:4; do
@@ -202,6 +204,9 @@ set +e; "$furrow" batch bad_frames.json --status > status_bad.txt 2> status_bad.
 grep -q "^take a: 6 of 6 frame(s) complete" status_bad.txt && grep -q "^take c: cannot be read: .*frame 900" status_bad.txt \
   && grep -q "frame(s) complete$" status_bad.txt || fail "--status with a bad take: $(cat status_bad.txt)"
 
+# A cache folder that does not exist is said to be none (a mistyped path is not taken silently).
+"$furrow" cache --cache no_such_cache > /dev/null 2> nocache.err
+grep -q "no_such_cache does not exist (yet): an empty cache" nocache.err || fail "cache: $(cat nocache.err)"
 # furrow cache lists the artifacts and prunes them to a size.
 "$furrow" cache --cache cache > cache.txt
 grep -q "^6 artifact(s)" cache.txt || fail "cache: $(cat cache.txt)"

@@ -188,6 +188,7 @@ ExitCode make_chunk(const pipeline::Manifest& m, const BatchSettings& b, DeviceO
           ops::Target(dev.executor()), prepared->setup, source, ro,
           {callbacks.frame_log ? pipeline::Progress() : callbacks.progress, callbacks.cancelled,
            callbacks.frame_log ? pipeline::Log(say) : pipeline::Log()});
+      results().path(ro.out_dir);  // stdout: the frames folder of each take made (docs/cli.md)
       made += s.made;
       kept += s.kept;
       frame_seconds += s.seconds;

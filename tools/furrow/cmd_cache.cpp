@@ -38,6 +38,10 @@ int cmd_cache(const Args& args) {
     if (std::filesystem::exists(folder, ec) && !std::filesystem::is_directory(folder, ec))
       throw InputError("--cache '" + folder +
                        "' is not a folder; expected the setup cache's folder (docs/jobs.md)");
+    // Said, so that a mistyped folder is not taken for an empty cache unawares.
+    if (!std::filesystem::exists(folder, ec))
+      std::fprintf(stderr, "furrow cache: %s does not exist (yet): an empty cache\n",
+                   folder.c_str());
   }
   if (prune) {
     const auto r = pipeline::prune_cache(folder, std::uint64_t(max_gb * 1e9));

@@ -65,6 +65,12 @@ int cmd_run(const Args& args) {
   std::vector<int> run_take_frames;
   job.frames_in_flight = frames_in_flight.checked();
   if (!split.empty()) job.large_scale.mode = pipeline::parse_large_scale_mode(split, "--split");
+  // Detail files record the large scale they were taken against, and that is the one used.
+  if (!split.empty() && job.has_details())
+    DeviceOptions::callbacks("run").log(
+        "--split " + split +
+        " is not used: every expression has its detail file, which records the large scale it "
+        "was extracted against (furrow.large_scale), and that one is used");
   if (!frames.empty()) {
     // The take stays the job's frames: weights.csv lists them all once all are made.
     run_take_frames = pipeline::take_frames(job);
