@@ -40,7 +40,7 @@ JSON
 start=$(date +%s.%N)
 "$furrow" batch takes.json > first.out 2> first.err
 cold=$(echo "$(date +%s.%N) - $start" | bc)
-# stdout: each take's frames folder (docs/cli.md "stdout is the result").
+# stdout: each take's frames folder (docs/cli.md "stdout and stderr": stdout is the result).
 for t in a b c; do grep -q "out/$t/frames$" first.out || fail "stdout lacks take $t's frames: $(cat first.out)"; done
 grep -q "take b: the setup of take a shared" first.err || fail "takes a and b did not share a setup: $(cat first.err)"
 [ "$(grep -c 'baked and extracted' first.err)" = 2 ] || fail "expected two setups made (a, c)"
