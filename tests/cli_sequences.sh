@@ -302,12 +302,14 @@ expect 2 "--curve-fps goes with --curves" "$furrow" animate "${common[@]}" --key
 printf '{"keyframes": [{"frame": 1, "weights": {}}]}' > one_key.json
 sed 's|"sequence": {[^}]*},|"sequence": {"keyframes": "one_key.json", "fps": 30},|' job.json > kf_fps.json
 expect 3 'sequence.fps goes with "curves"' "$furrow" run kf_fps.json
+# An expression of another topology than the neutral's is named with both files.
+expect 3 "-e jawOpen '$data/mediapipe/canonical_face_model.obj' has 468 vertices" "$furrow" transfer "${common[@]/$ict\/jawOpen.obj/$data/mediapipe/canonical_face_model.obj}" -w jawOpen=1 -o bad24
 # A job's weights are one frame, frame 1: another frame asked for is refused, not left out.
 sed 's|"sequence": {[^}]*},|"sequence": {"weights": {"jawOpen": 1}},|; s|"frames": "1-100x33",||' job.json > weights.json
 expect 3 "frame 5 is not in the sequence (job weights: frames 1)" "$furrow" run weights.json --frames 5
 # A landmark file of another template.
 sed 's|"template": "face68"|"template": "face51"|' run/target.landmarks.json > other.landmarks.json
 expect 3 "face51" "$furrow" correspond "$ict/identity000.obj" -l other.landmarks.json -o bad7
-for d in bad1 bad2 bad3 bad4 bad5 bad6 bad8 bad9 bad10 bad11 bad14 bad15 bad16 bad17 bad18 bad19 bad20 bad21 bad22 bad23; do [ ! -e "$d" ] || [ -z "$(ls -A "$d")" ]; done
+for d in bad1 bad2 bad3 bad4 bad5 bad6 bad8 bad9 bad10 bad11 bad14 bad15 bad16 bad17 bad18 bad19 bad20 bad21 bad22 bad23 bad24; do [ ! -e "$d" ] || [ -z "$(ls -A "$d")" ]; done
 [ -z "$(find . -name '*.tmp*' -o -name '.furrow-*' -o -name '*.furrow-tmp.*')" ]
 echo "cli sequences: ok"

@@ -104,8 +104,18 @@ PreparedJob prepare_job(const ops::Target& target, const Job& job, const JobCall
   });
   stop_if_cancelled(callbacks, "reading the expressions");
   std::vector<mesh::Mesh> meshes;
-  for (const auto& e : job.expressions)
+  for (const auto& e : job.expressions) {
     meshes.push_back(in_span(ex, "read " + e.name, work, [&] { return mesh::read_mesh(e.mesh); }));
+    // An expression is the neutral moved: its topology, said here naming both files.
+    if (meshes.back().vertex_count() != e0.vertex_count() ||
+        meshes.back().triangle_count() != e0.triangle_count())
+      throw InputError(setting_named(job, "examples.expressions." + e.name, "-e " + e.name) + " '" +
+                       e.mesh + "' has " + std::to_string(meshes.back().vertex_count()) +
+                       " vertices and " + std::to_string(meshes.back().triangle_count()) +
+                       " triangles; expected the neutral's topology ('" + job.neutral +
+                       "': " + std::to_string(e0.vertex_count()) + " and " +
+                       std::to_string(e0.triangle_count()) + ")");
+  }
   // Coarse meshes given beside the detailed ones: the large scale (docs/method.md 4.1).
   const bool coarse_given = !job.coarse_neutral.empty();
   std::vector<mesh::Mesh> coarse;
