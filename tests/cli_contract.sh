@@ -101,6 +101,18 @@ check_error 2 "is not a comma-separated list of finite numbers" extract --neutra
 check_error 3 "cannot open the job file" run /nonexistent/job.json
 check_error 3 "nothing.png" info nothing.png
 check_error 3 "cannot open the job file '.': it is not a regular file" run .
+# Found by a new user: values out of range refused before any work, a mistyped folder not a skip.
+check_error 2 "--unit-mm -10: expected > 0" landmarks f.obj -r r.obj --reference-landmarks l.json -o x.json --unit-mm -10
+check_error 2 "--unit-mm 0: expected > 0" correspond-error --mesh-a a.obj --atlas-a b.obj --mesh-b c.obj --atlas-uvs-b --unit-mm 0
+check_error 2 "--max-degrees -1: expected 0" preview d.exr -o p.png --max-degrees -1
+check_error 3 "--data 'no_such_folder' holds no rest mesh 'bs_rest.obj'" evaluate-jerry --data no_such_folder -o ej
+check_error 2 "--sigmas is empty" evaluate-jerry --data no_such_folder --sigmas "" -o ej
+# The cache's prune touches its own artifacts and locks alone: a folder given by mistake keeps
+# its lock files and its folders, even one holding an artifact.json of its own.
+mkdir -p notacache/my-notes && printf 'version = 3\n' > notacache/Cargo.lock && echo '{}' > notacache/my-notes/artifact.json
+touch -d '2 hours ago' notacache/Cargo.lock
+"$furrow" cache --cache notacache --prune --max-gb 0 > /dev/null 2>&1 || fail "cache --prune: exit $?"
+test -f notacache/Cargo.lock && test -f notacache/my-notes/artifact.json || fail "cache --prune removed files not its own: $(ls -R notacache)"
 # An output never replaces an input (furrow/input_files.hpp): a bumpy strip smoothed onto itself
 # is refused (exit 5) and left as it was; the same bytes again would change nothing.
 printf 'v 0 0 0\nv 1 0 0.3\nv 2 0 0\nv 3 0 0.3\nv 0 1 0.3\nv 1 1 0\nv 2 1 0.3\nv 3 1 0\nv 0 2 0\nv 1 2 0.3\nv 2 2 0\nv 3 2 0.3\n' > bumpy.obj
@@ -131,6 +143,10 @@ EOF
 [ "$(cat stdout.txt)" = n.exr ] || fail "normals: stdout is '$(cat stdout.txt)', expected the path written"
 "$furrow" smooth bumpy.obj -o smoothed.obj > stdout.txt 2> stderr.txt || fail "smooth: exit $? ($(cat stderr.txt))"
 [ "$(cat stdout.txt)" = smoothed.obj ] || fail "smooth: stdout is '$(cat stdout.txt)', expected the path written"
+# A file name as long as the file system allows (255 bytes) is written: its temporary is cut to fit.
+long=$(printf 'n%.0s' {1..251}).exr
+"$furrow" normals height.png -o "$long" > /dev/null 2>&1 || fail "normals -o a 255-byte name: exit $?"
+test -s "$long" && rm "$long"
 "$furrow" info n.exr > info.txt || fail "info: exit $?"
 grep -q "4 x 4\|4x4" info.txt || fail "info: no size in '$(head -3 info.txt)'"
 "$furrow" info n.exr height.png --json > info.json || fail "info --json: exit $?"

@@ -9,6 +9,22 @@ if [ ! -f "$ict/generic_neutral_mesh.obj" ]; then echo "skipped: $data is not he
 rm -rf "$out" && mkdir -p "$out" && cd "$out"
 "$furrow" landmarks "$ict/identity000.obj" -r "$ict/generic_neutral_mesh.obj" \
   --reference-landmarks "$ict/vertex_indices.json" -o id0.landmarks.json --truth "$ict/vertex_indices.json"
+# Found by a new user: the --truth file is an input (an output over it refused, exit 5, the file
+# unchanged), and a placement of no size (every pick on one vertex) is refused, not written.
+cp "$ict/vertex_indices.json" truth.json
+set +e
+"$furrow" landmarks "$ict/identity000.obj" -r "$ict/generic_neutral_mesh.obj" \
+  --reference-landmarks "$ict/vertex_indices.json" --truth truth.json -o truth.json 2> truth.err
+rc_truth=$?
+"$furrow" landmarks "$ict/identity000.obj" -r "$ict/generic_neutral_mesh.obj" \
+  --reference-landmarks "$ict/vertex_indices.json" --pick jaw_00=0 --pick jaw_01=0 --pick jaw_02=0 \
+  -o one_point.json 2> one_point.err
+rc_point=$?
+set -e
+[ "$rc_truth" = 5 ] && grep -q "is an input" truth.err && cmp truth.json "$ict/vertex_indices.json" \
+  || { echo "landmarks -o over --truth: exit $rc_truth: $(cat truth.err)"; exit 1; }
+[ "$rc_point" = 3 ] && grep -q "is degenerate" one_point.err && [ ! -e one_point.json ] \
+  || { echo "landmarks on one point: exit $rc_point: $(cat one_point.err)"; exit 1; }
 "$furrow" correspond "$ict/generic_neutral_mesh.obj" -l "$ict/vertex_indices.json" -o neutral.atlas
 "$furrow" correspond "$ict/identity000.obj" -l id0.landmarks.json -o id0.atlas --trace id0.trace.json 2>&1 | tee id0.txt
 grep -q "flipped triangles 0;" id0.txt
@@ -58,6 +74,13 @@ grep -q "0 triangles flipped" lps.txt
 "$furrow" info lps.maps/regions.exr > /dev/null
 "$furrow" resample lps.maps/normal.exr "$lps/LPSHead_head_quads_mcguire.obj" -l lps.landmarks.json \
   -o lps.normal.own-uv.exr --size 256
+# Its output records its layout: not taken again for an atlas map (exit 3).
+set +e
+"$furrow" resample lps.normal.own-uv.exr "$lps/LPSHead_head_quads_mcguire.obj" -l lps.landmarks.json \
+  -o again.exr --size 256 2> again.err
+rc_again=$?
+set -e
+[ "$rc_again" = 3 ] && grep -q "furrow.space: the face's own UVs" again.err || { echo "resample of an own-UV map: exit $rc_again: $(cat again.err)"; exit 1; }
 # Details from the ICT neutral and a smile (256 texels), transferred onto identity000.
 "$furrow" bake "$ict/generic_neutral_mesh.obj" --correspondence neutral.atlas.json -o n.maps --size 256
 "$furrow" bake "$ict/mouthSmile_L.obj" --correspondence neutral.atlas.json -o s.maps --size 256

@@ -533,26 +533,32 @@ TEST_SUITE("batch") {
       std::size_t bytes;
       int hours_ago;
     };
-    const std::string record = R"({"files": []})";
-    for (const Fake& a : {Fake{"examples-aaa", 1000, 2}, Fake{"target-bbb", 2000, 3},
-                          Fake{"examples-ccc", 3000, 1}}) {
+    const std::string record = R"({"format": "furrow-cache-artifact", "files": []})";
+    for (const Fake& a : {Fake{"examples-aaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaa", 1000, 2},
+                          Fake{"target-bbbbbbbbbbbbbbbbbbbbbbbbbbbbbbbb", 2000, 3},
+                          Fake{"examples-cccccccccccccccccccccccccccccccc", 3000, 1}}) {
       write_text(c / a.name / "data.bin", std::string(a.bytes, 'x'));
       write_text(c / a.name / "artifact.json", record);
       fs::last_write_time(c / a.name / "artifact.json", now - std::chrono::hours(a.hours_ago));
     }
-    // Neither artifacts: no record, a hidden folder, a file.
+    // Neither artifacts: no record, a file, a folder not named as the cache names them, one
+    // whose record is not the cache's; nor a lock of another program (a mistyped --cache).
     fs::create_directories(c / "examples-norecord");
     write_text(c / "loose-file", "x");
+    write_text(c / "my-notes" / "artifact.json", record);
+    write_text(c / ("examples-" + std::string(32, '9')) / "artifact.json", R"({"files": []})");
+    write_text(c / "Cargo.lock", "version = 3\n");
+    fs::last_write_time(c / "Cargo.lock", now - std::chrono::hours(2));
 
     const auto list = pipeline::list_cache(c.string());
     REQUIRE(list.size() == 3);
-    CHECK(list[0].folder == (c / "examples-ccc").string());
-    CHECK(list[1].folder == (c / "examples-aaa").string());
-    CHECK(list[2].folder == (c / "target-bbb").string());
+    CHECK(list[0].folder == (c / "examples-cccccccccccccccccccccccccccccccc").string());
+    CHECK(list[1].folder == (c / "examples-aaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaa").string());
+    CHECK(list[2].folder == (c / "target-bbbbbbbbbbbbbbbbbbbbbbbbbbbbbbbb").string());
     CHECK(list[0].kind == "examples");
-    CHECK(list[0].key == "ccc");
+    CHECK(list[0].key == std::string(32, 'c'));
     CHECK(list[2].kind == "target");
-    CHECK(list[2].key == "bbb");
+    CHECK(list[2].key == std::string(32, 'b'));
     CHECK(list[0].bytes == 3000 + record.size());
     CHECK(list[1].bytes == 1000 + record.size());
     CHECK(list[2].bytes == 2000 + record.size());
@@ -567,15 +573,18 @@ TEST_SUITE("batch") {
     CHECK(r.kept_bytes == 4000 + 2 * record.size());
     CHECK(r.temporaries == 0);
     CHECK(r.stale_locks == 0);
-    CHECK_FALSE(fs::exists(c / "target-bbb"));
-    CHECK(fs::exists(c / "examples-aaa" / "data.bin"));
-    CHECK(fs::exists(c / "examples-ccc" / "data.bin"));
+    CHECK_FALSE(fs::exists(c / "target-bbbbbbbbbbbbbbbbbbbbbbbbbbbbbbbb"));
+    CHECK(fs::exists(c / "examples-aaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaa" / "data.bin"));
+    CHECK(fs::exists(c / "examples-cccccccccccccccccccccccccccccccc" / "data.bin"));
     CHECK(fs::exists(c / "examples-norecord"));
     CHECK(fs::exists(c / "loose-file"));
+    CHECK(fs::exists(c / "my-notes" / "artifact.json"));
+    CHECK(fs::exists(c / ("examples-" + std::string(32, '9'))));
+    CHECK(fs::exists(c / "Cargo.lock"));
 
     // Down to nothing but the newest: then to nothing at all.
     CHECK(pipeline::prune_cache(c.string(), 3500).removed == 1);
-    CHECK_FALSE(fs::exists(c / "examples-aaa"));
+    CHECK_FALSE(fs::exists(c / "examples-aaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaa"));
     CHECK(pipeline::prune_cache(c.string(), 0).removed == 1);
     CHECK(pipeline::list_cache(c.string()).empty());
   }
@@ -583,16 +592,17 @@ TEST_SUITE("batch") {
   TEST_CASE("setup cache: an artifact whose lock is held is kept over the size") {
     ScratchDir cache;
     const fs::path c = cache.path();
-    write_text(c / "target-held" / "data.bin", std::string(1000, 'x'));
-    write_text(c / "target-held" / "artifact.json", R"({"files": []})");
-    write_text(c / "target-held.lock",
+    write_text(c / "target-dddddddddddddddddddddddddddddddd" / "data.bin", std::string(1000, 'x'));
+    write_text(c / "target-dddddddddddddddddddddddddddddddd" / "artifact.json",
+               R"({"format": "furrow-cache-artifact", "files": []})");
+    write_text(c / "target-dddddddddddddddddddddddddddddddd.lock",
                temporary_host() + " " + std::to_string(getpid()) + " 0\n");  // this process
     const auto r = pipeline::prune_cache(c.string(), 10);
     CHECK(r.removed == 0);
     CHECK(r.kept == 1);
     CHECK(r.stale_locks == 0);
-    CHECK(fs::exists(c / "target-held" / "data.bin"));
-    CHECK(fs::exists(c / "target-held.lock"));
+    CHECK(fs::exists(c / "target-dddddddddddddddddddddddddddddddd" / "data.bin"));
+    CHECK(fs::exists(c / "target-dddddddddddddddddddddddddddddddd.lock"));
   }
 
   TEST_CASE(
@@ -601,22 +611,25 @@ TEST_SUITE("batch") {
     ScratchDir cache;
     const fs::path c = cache.path();
     const std::string host = temporary_host(), dead = std::to_string(k_dead_pid);
-    write_text(c / "examples-aaa.lock", host + " " + dead + " 0\n");
-    write_text(c / "target-live.lock", host + " " + std::to_string(getpid()) + " 0\n");
-    write_text(c / "target-other.lock", "other-node " + dead + " 0\n");  // cannot be told: kept
-    const fs::path temporary = c / (".examples-x.furrow-tmp." + host + "." + dead + ".0");
+    write_text(c / "examples-aaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaa.lock", host + " " + dead + " 0\n");
+    write_text(c / "target-eeeeeeeeeeeeeeeeeeeeeeeeeeeeeeee.lock",
+               host + " " + std::to_string(getpid()) + " 0\n");
+    write_text(c / "target-ffffffffffffffffffffffffffffffff.lock",
+               "other-node " + dead + " 0\n");  // cannot be told: kept
+    const fs::path temporary =
+        c / (".examples-11111111111111111111111111111111.furrow-tmp." + host + "." + dead + ".0");
     write_text(temporary / "detail_smile.exr", "partial");
-    const fs::path live_temporary =
-        c / (".examples-y.furrow-tmp." + host + "." + std::to_string(getpid()) + ".0");
+    const fs::path live_temporary = c / (".examples-22222222222222222222222222222222.furrow-tmp." +
+                                         host + "." + std::to_string(getpid()) + ".0");
     write_text(live_temporary / "detail_smile.exr", "partial");
 
     const auto r = pipeline::prune_cache(c.string(), pipeline::k_default_cache_bytes);
     CHECK(r.stale_locks == 1);
     CHECK(r.temporaries == 1);
     CHECK(r.removed == 0);
-    CHECK_FALSE(fs::exists(c / "examples-aaa.lock"));
-    CHECK(fs::exists(c / "target-live.lock"));
-    CHECK(fs::exists(c / "target-other.lock"));
+    CHECK_FALSE(fs::exists(c / "examples-aaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaa.lock"));
+    CHECK(fs::exists(c / "target-eeeeeeeeeeeeeeeeeeeeeeeeeeeeeeee.lock"));
+    CHECK(fs::exists(c / "target-ffffffffffffffffffffffffffffffff.lock"));
     CHECK_FALSE(fs::exists(temporary));
     CHECK(fs::exists(live_temporary));
     // Temporaries are not artifacts.

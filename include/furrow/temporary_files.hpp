@@ -39,13 +39,20 @@ inline const std::string& temporary_host() {
   return host;
 }
 
-// The temporary for `final_path`, in its folder: ".NAME.furrow-tmp.HOST.PID.N".
+// The temporary for `final_path`, in its folder: ".NAME.furrow-tmp.HOST.PID.N". NAME is cut
+// where the whole would pass a file name's 255 bytes, so that any name a file system takes can
+// be written (the temporary stays unique by its process and counter).
 inline std::filesystem::path temporary_path_for(const std::filesystem::path& final_path) {
   static std::atomic<unsigned> counter{0};  // one process may write one file from several threads
   const std::filesystem::path folder =
       final_path.has_parent_path() ? final_path.parent_path() : std::filesystem::path(".");
-  return folder / ("." + final_path.filename().string() + k_temporary_marker + temporary_host() +
-                   "." + std::to_string(getpid()) + "." + std::to_string(counter++));
+  const std::string tail = k_temporary_marker + temporary_host() + "." + std::to_string(getpid()) +
+                           "." + std::to_string(counter++);
+  std::string name = final_path.filename().string();
+  constexpr std::size_t k_name_max = 255;
+  if (1 + name.size() + tail.size() > k_name_max)
+    name.resize(tail.size() + 1 < k_name_max ? k_name_max - 1 - tail.size() : 0);
+  return folder / ("." + name + tail);
 }
 
 // The host and process of a temporary's name; false when `name` is not one.

@@ -12,6 +12,7 @@
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <regex>
 #include <sstream>
 #include <thread>
 
@@ -68,6 +69,26 @@ bool try_lock(const fs::path& path) {
     fs::remove(path, ec);
   }
   return ok;
+}
+
+// Whether `name` is one this cache gives an artifact's folder, KIND-KEY with the key 32 hex
+// digits (examples-463ced910b135d0795e406ac6d06c182): listing and pruning touch only those and
+// their locks, never other files of the folder they are given (a mistyped --cache .).
+bool artifact_name(const std::string& name) {
+  static const std::regex pattern("[a-z]+-[0-9a-f]{32}");
+  return std::regex_match(name, pattern);
+}
+
+// Whether `folder` holds an artifact of this cache: its record says the format.
+bool is_artifact(const fs::path& folder) {
+  std::ifstream in(folder / k_artifact_file);
+  if (!in) return false;
+  try {
+    const auto j = json::parse(in);
+    return j.is_object() && j.value("format", "") == "furrow-cache-artifact";
+  } catch (const json::exception&) {
+    return false;
+  }
 }
 
 // The artifact's files as its record lists them, each of its recorded size; false if it is
@@ -379,8 +400,7 @@ std::vector<CacheArtifact> list_cache(const std::string& folder) {
   for (fs::directory_iterator it(folder, ec), end; !ec && it != end; it.increment(ec)) {
     const std::string name = it->path().filename().string();
     const auto dash = name.find('-');
-    if (!it->is_directory(ec) || name[0] == '.' || dash == std::string::npos) continue;
-    if (!fs::exists(it->path() / k_artifact_file)) continue;
+    if (!it->is_directory(ec) || !artifact_name(name) || !is_artifact(it->path())) continue;
     CacheArtifact a;
     a.kind = name.substr(0, dash);
     a.key = name.substr(dash + 1);
@@ -402,7 +422,8 @@ PruneResult prune_cache(const std::string& folder, std::uint64_t max_bytes) {
   r.temporaries = std::size_t(remove_stale_temporaries_now(folder));
   std::error_code ec;
   for (fs::directory_iterator it(folder, ec), end; !ec && it != end; it.increment(ec))
-    if (it->path().extension() == ".lock" && stale_lock(it->path())) {
+    if (it->path().extension() == ".lock" && artifact_name(it->path().stem().string()) &&
+        stale_lock(it->path())) {
       fs::remove(it->path(), ec);
       ++r.stale_locks;
     }

@@ -45,6 +45,7 @@ int cmd_correspond_error(const Args& args) {
     return 0;
   if (corr_b.empty() == !atlas_uvs_b)
     throw UsageError("give exactly one of --correspondence-b and --atlas-uvs-b");
+  if (!(unit_mm > 0)) throw UsageError("--unit-mm " + number_text(unit_mm) + ": expected > 0");
   const mesh::FaceTemplate t = load_template(template_path);
   const mesh::Mesh a = mesh::read_mesh(mesh_a), a_atlas = mesh::read_mesh(atlas_a),
                    b = mesh::read_mesh(mesh_b);

@@ -50,11 +50,14 @@ int cmd_evaluate_jerry(const Args& args) {
   if (!(o.smooth_time > 0) || o.smooth_iterations < 1)
     throw UsageError("--smooth-time must be > 0 and --iterations >= 1");
   o.sigmas = parse_numbers<float>(sigmas, "--sigmas");
-  if (!fs::exists(fs::path(data) / rest)) {
-    std::fprintf(stderr, "furrow evaluate-jerry: skipped: %s/%s is not here\n", data.c_str(),
-                 rest.c_str());
-    return 0;
-  }
+  if (o.sigmas.empty()) throw UsageError("--sigmas is empty; expected e.g. 4,12,36");
+  // A data folder mistyped is an error, not a measure skipped with exit 0 (the test that runs
+  // this skips where ../shared/data is absent, before it calls furrow).
+  std::error_code ec;
+  if (!fs::is_regular_file(fs::path(data) / rest, ec))
+    throw InputError("--data '" + data + "' holds no rest mesh '" + rest +
+                     "' (--rest); expected a folder of sculpts laid out as Jerry's "
+                     "(../shared/data/jerry: bs_rest.obj and bs_NAME.obj)");
   const auto sculpts = pipeline::find_sculpts(data, rest);
   dev.open();
   o.numerics = dev.numerics();

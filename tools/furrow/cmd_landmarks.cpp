@@ -2,6 +2,7 @@
 #include <chrono>
 #include <cstdio>
 #include <iostream>
+#include <optional>
 
 #include "command.hpp"
 #include "furrow/error.hpp"
@@ -82,6 +83,7 @@ int cmd_landmarks(const Args& args) {
     return 0;
   if (!(scale > 0)) throw UsageError("--scale " + std::to_string(scale) + ", expected > 0");
   if (icp.iterations < 0) throw UsageError("--iterations must be >= 0");
+  if (!(unit_mm > 0)) throw UsageError("--unit-mm " + number_text(unit_mm) + ": expected > 0");
   icp.with_scale = !vm.count("rigid");
   const auto start_time = std::chrono::steady_clock::now();
   const mesh::FaceTemplate t = load_template(template_path);
@@ -91,11 +93,24 @@ int cmd_landmarks(const Args& args) {
   po.scale = scale;
   po.icp = icp;
   for (const auto& p : picks) po.picks.push_back(parse_pick(p, face));
+  // Read before the output is written: an output over it is then refused (inputs are never
+  // modified, furrow/input_files.hpp).
+  std::optional<mesh::LandmarkSet> truth_set;
+  if (!truth_path.empty()) truth_set = mesh::read_landmarks(truth_path, t);
   auto placed_landmarks =
       pipeline::place_landmarks(reference, mesh::read_landmarks(reference_landmarks_path, t),
                                 "'" + reference_landmarks_path + "'", face, t, po);
   const auto& report = placed_landmarks.report;
   mesh::LandmarkSet& placed = placed_landmarks.landmarks;
+  // A placement of no size (every pick on one point) or that kept no pair puts every landmark
+  // on one spot: refused, not written with a clean report.
+  if (!(report.icp.transform.scale > 1e-9) || (icp.iterations > 0 && report.icp.pairs == 0))
+    throw InputError("the placement of the reference onto '" + mesh_path +
+                     "' is degenerate (scale " + number_text(report.icp.transform.scale) + ", " +
+                     std::to_string(report.icp.pairs) +
+                     " pairs kept): expected picks at distinct points of the face, and reference "
+                     "landmarks '" +
+                     reference_landmarks_path + "' of the reference mesh '" + reference_path + "'");
   placed.mesh = mesh_path;
   mesh::write_landmarks(output, placed, t);
   const double seconds =
@@ -127,13 +142,12 @@ int cmd_landmarks(const Args& args) {
                  "warning: the fit is poor (rms above 2%% of the face's size): the reference may "
                  "not look like this face or not be in its units (--scale); check the landmarks "
                  "in a viewer and pick a few by hand (--pick NAME=X,Y,Z) where they are off\n");
-  if (!truth_path.empty()) {
-    const auto truth_set = mesh::read_landmarks(truth_path, t);
+  if (truth_set) {
     double sum = 0, worst = 0;
     std::size_t n = 0;
     std::string worst_name;
     for (std::size_t i = 0; i < t.vertices.size(); ++i) {
-      const auto& l = truth_set.points[i];
+      const auto& l = truth_set->points[i];
       if (!l.given) continue;
       if (l.vertex >= 0 && std::size_t(l.vertex) >= face.positions.size())
         throw InputError("--truth '" + truth_path + "' names vertex " + std::to_string(l.vertex) +

@@ -35,6 +35,9 @@ int cmd_preview(const Args& args) {
                   "furrow preview out/normal.exr -o shaded.png"))
     return 0;
   require_output_extension(output, ".png", "PNG");
+  if (!(max_degrees >= 0))
+    throw UsageError("--max-degrees " + shown(max_degrees) +
+                     ": expected 0 (the 99th percentile) or an angle above 0");
   const bool exr = map::detect_format(input) == map::FileFormat::exr;
   const auto layers = exr ? map::list_exr_layers(input) : std::vector<std::string>{};
   if (pipeline::is_detail_file(layers)) {

@@ -57,7 +57,9 @@ int cmd_resample(const Args& args) {
   w.attributes = {{"furrow.version", FURROW_VERSION},
                   {"furrow.command", "resample"},
                   {"furrow.source", map_path},
-                  {"furrow.mesh", mesh_path}};
+                  {"furrow.mesh", mesh_path},
+                  // Its layout, as bake --own-uvs records it: not taken again for an atlas map.
+                  {"furrow.space", "the face's own UVs"}};
   map::write_exr(output, mesh::resample_to_own_uvs(c, atlas, size, padding, "'" + mesh_path + "'"),
                  w);
   results().path(output);
