@@ -36,8 +36,9 @@ int cmd_demo(const Args& args) {
     throw UsageError("--frames " + frame_range +
                      ": --frames is a range now, e.g. 1-8, as in furrow animate (was a count); "
                      "--no-animation for none");
-  const std::vector<int> frames =
-      no_animation ? std::vector<int>{} : pipeline::parse_frame_range(frame_range, "--frames");
+  const std::vector<int> frames = no_animation ? std::vector<int>{} : option_value("", [&] {
+    return pipeline::parse_frame_range(frame_range, "--frames");
+  });
   if (frames.size() > 1000)
     throw UsageError("--frames " + frame_range + ": " + std::to_string(frames.size()) +
                      " frames, expected at most 1000");

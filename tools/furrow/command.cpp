@@ -100,11 +100,7 @@ void check_frame_range(const std::string& v) {
     throw UsageError(
         "--frames is empty; expected a frame range such as 1-100, 1-100x2 or "
         "1,5,9-12");
-  try {
-    pipeline::parse_frame_range(v, "--frames");  // its message names the option
-  } catch (const InputError& e) {
-    throw UsageError(e.what());
-  }
+  option_value("", [&] { return pipeline::parse_frame_range(v, "--frames"); });
 }
 
 }  // namespace

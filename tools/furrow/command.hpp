@@ -57,12 +57,13 @@ boost::program_options::typed_value<std::string>* frame_range_value(std::string*
 
 // What `parse` returns, an InputError it throws (a bad value of `option`) made a UsageError
 // naming the option: a bad option is a usage error (exit 2), whichever parser refuses it.
+// `option` "": the parser's message names it already.
 template <class Parse>
 auto option_value(const std::string& option, const Parse& parse) {
   try {
     return parse();
   } catch (const InputError& e) {
-    throw UsageError(option + ": " + e.what());
+    throw UsageError(option.empty() ? std::string(e.what()) : option + ": " + e.what());
   }
 }
 
