@@ -107,6 +107,7 @@ check_error 2 "--unit-mm 0: expected > 0" correspond-error --mesh-a a.obj --atla
 check_error 2 "--max-degrees -1: expected 0" preview d.exr -o p.png --max-degrees -1
 check_error 3 "--data 'no_such_folder' holds no rest mesh 'bs_rest.obj'" evaluate-jerry --data no_such_folder -o ej
 check_error 2 "--sigmas is empty" evaluate-jerry --data no_such_folder --sigmas "" -o ej
+check_error 2 "--max-gb goes with --prune" cache --cache notacache --max-gb 5
 # The cache's prune touches its own artifacts and locks alone: a folder given by mistake keeps
 # its lock files and its folders, even one holding an artifact.json of its own.
 mkdir -p notacache/my-notes && printf 'version = 3\n' > notacache/Cargo.lock && echo '{}' > notacache/my-notes/artifact.json

@@ -31,6 +31,8 @@ int cmd_cache(const Args& args) {
     return 0;
   if (!(max_gb >= 0) || max_gb > 1e9)
     throw UsageError("--max-gb " + number_text(max_gb) + ": expected a size of 0 GB or more");
+  if (!vm["max-gb"].defaulted() && !prune)
+    throw UsageError("--max-gb goes with --prune (the listing prunes nothing)");
   if (folder.empty()) folder = pipeline::default_cache_folder();
   {
     // A folder not made yet is an empty cache; a file there is none.
