@@ -1,10 +1,10 @@
 #include "furrow/pipeline/baked_maps_files.hpp"
-#include "furrow/map/output_folder.hpp"
 
 #include <filesystem>
 
 #include "furrow/error.hpp"
 #include "furrow/map/image_io.hpp"
+#include "furrow/map/output_folder.hpp"
 
 namespace furrow::pipeline {
 

@@ -1,5 +1,4 @@
 #include "furrow/pipeline/demo.hpp"
-#include "furrow/map/output_folder.hpp"
 
 #include <algorithm>
 #include <chrono>
@@ -16,6 +15,7 @@
 #include "furrow/map/atomic_file.hpp"
 #include "furrow/map/exr_io.hpp"
 #include "furrow/map/image_io.hpp"
+#include "furrow/map/output_folder.hpp"
 #include "furrow/mesh/bake.hpp"
 #include "furrow/mesh/landmarks.hpp"
 #include "furrow/mesh/mesh_io.hpp"

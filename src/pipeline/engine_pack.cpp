@@ -1,5 +1,4 @@
 #include "furrow/pipeline/engine_pack.hpp"
-#include "furrow/map/output_folder.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -15,6 +14,7 @@
 #include "furrow/map/atomic_file.hpp"
 #include "furrow/map/exr_io.hpp"
 #include "furrow/map/image_io.hpp"
+#include "furrow/map/output_folder.hpp"
 #include "furrow/mesh/bake.hpp"
 #include "furrow/mesh/gltf_writer.hpp"
 #include "furrow/mesh/udim.hpp"

@@ -1,5 +1,4 @@
 #include "furrow/pipeline/extract_files.hpp"
-#include "furrow/map/output_folder.hpp"
 
 #include <algorithm>
 #include <array>
@@ -14,6 +13,7 @@
 #include "furrow/map/exr_row_reader.hpp"
 #include "furrow/map/exr_tile_writer.hpp"
 #include "furrow/map/image_io.hpp"
+#include "furrow/map/output_folder.hpp"
 #include "furrow/map/tile_grid.hpp"
 #include "furrow/ops/blur.hpp"
 #include "furrow/ops/quaternion_ops.hpp"

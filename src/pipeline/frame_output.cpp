@@ -1,5 +1,4 @@
 #include "furrow/pipeline/frame_output.hpp"
-#include "furrow/map/output_folder.hpp"
 
 #include <cstdio>
 #include <filesystem>
@@ -10,6 +9,7 @@
 #include "furrow/graph/host_span.hpp"
 #include "furrow/map/exr_io.hpp"
 #include "furrow/map/image_io.hpp"
+#include "furrow/map/output_folder.hpp"
 #include "furrow/mesh/mesh_io.hpp"
 #include "furrow/name_table.hpp"
 #include "furrow/pipeline/gather_views.hpp"

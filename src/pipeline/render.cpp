@@ -1,5 +1,4 @@
 #include "furrow/pipeline/render.hpp"
-#include "furrow/map/output_folder.hpp"
 
 #include <algorithm>
 #include <atomic>
@@ -13,6 +12,7 @@
 #include "furrow/graph/host_span.hpp"
 #include "furrow/map/content_hash.hpp"
 #include "furrow/map/image_io.hpp"
+#include "furrow/map/output_folder.hpp"
 #include "furrow/pipeline/frame_graph.hpp"
 #include "furrow/pipeline/frame_record.hpp"
 #include "furrow/pipeline/preview.hpp"

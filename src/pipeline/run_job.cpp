@@ -1,5 +1,4 @@
 #include "furrow/pipeline/run_job.hpp"
-#include "furrow/map/output_folder.hpp"
 
 #include <algorithm>
 #include <chrono>
@@ -14,6 +13,7 @@
 #include "furrow/map/exr_io.hpp"
 #include "furrow/map/free_memory.hpp"
 #include "furrow/map/image_io.hpp"
+#include "furrow/map/output_folder.hpp"
 #include "furrow/mesh/mesh_io.hpp"
 #include "furrow/mesh/smooth.hpp"
 #include "furrow/mesh/udim.hpp"

@@ -1,5 +1,4 @@
 #include "furrow/pipeline/sculpt_evaluation.hpp"
-#include "furrow/map/output_folder.hpp"
 
 #include <algorithm>
 #include <chrono>
@@ -11,6 +10,7 @@
 #include "furrow/error.hpp"
 #include "furrow/map/atomic_file.hpp"
 #include "furrow/map/image_io.hpp"
+#include "furrow/map/output_folder.hpp"
 #include "furrow/mesh/bake.hpp"
 #include "furrow/mesh/mesh_io.hpp"
 #include "furrow/mesh/smooth.hpp"

@@ -116,6 +116,9 @@ LoadedSequence load_sequence(const SequenceInput& input, const TransferSetup& se
     throw InputError("pipeline::load_sequence(): a name map goes with weight curves");
   if (smooth < 0 || fps < 0)
     throw InputError("pipeline::load_sequence(): smoothing and fps must be >= 0");
+  // The frames asked for (none: all), read once for the capture's fit and the cut at the end.
+  const std::vector<int> asked_frames =
+      frames.empty() ? std::vector<int>{} : parse_frame_range(frames, "frames");
   LoadedSequence l;
   auto& s = l.sequence;
   if (!keyframes.empty()) {
@@ -136,8 +139,7 @@ LoadedSequence load_sequence(const SequenceInput& input, const TransferSetup& se
       throw InputError(
           "pipeline::load_sequence(): fps resamples weights, and a capture's meshes cannot be "
           "resampled; give the capture at the frame rate wanted");
-    const std::vector<int> asked =
-        frames.empty() ? frames_on_disk(capture) : parse_frame_range(frames, "frames");
+    const std::vector<int> asked = frames.empty() ? frames_on_disk(capture) : asked_frames;
     if (asked.empty())
       throw InputError("pipeline::load_sequence(): no capture frames match \"" + capture + "\"");
     // Smoothing reads each frame's neighbours in the take (the frames on disk): those within
@@ -208,12 +210,12 @@ LoadedSequence load_sequence(const SequenceInput& input, const TransferSetup& se
   if (smooth > 0) s = pipeline::smooth(s, smooth);
   if (fps > 0) s = resample(s, fps);
   if (!frames.empty()) {
-    const std::vector<int> asked = parse_frame_range(frames, "frames");
-    if (capture.empty() || s.frames != asked) s = select_frames(s, asked);
+    if (capture.empty() || s.frames != asked_frames) s = select_frames(s, asked_frames);
     // A capture's frames fitted for the smoothing's reach alone are not made.
     for (auto it = l.capture.begin(); it != l.capture.end();)
-      it = std::binary_search(asked.begin(), asked.end(), it->first) ? std::next(it)
-                                                                     : l.capture.erase(it);
+      it = std::binary_search(asked_frames.begin(), asked_frames.end(), it->first)
+               ? std::next(it)
+               : l.capture.erase(it);
   }
   if (s.size() == 0) throw InputError("pipeline::load_sequence(): the sequence has no frames");
   return l;

@@ -1,5 +1,4 @@
 #include "furrow/pipeline/viewer.hpp"
-#include "furrow/map/output_folder.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -11,6 +10,7 @@
 #include "furrow/error.hpp"
 #include "furrow/map/atomic_file.hpp"
 #include "furrow/map/image_io.hpp"
+#include "furrow/map/output_folder.hpp"
 #include "furrow/pipeline/frame_output.hpp"
 
 namespace furrow::pipeline {
