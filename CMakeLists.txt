@@ -11,6 +11,8 @@ option(FURROW_BUILD_BENCHMARKS "Build benchmarks/ (needs OpenCV)" OFF)
 set(FURROW_SANITIZE "" CACHE STRING "Sanitizers, e.g. address,undefined")
 option(FURROW_FUZZ "Build the libFuzzer targets of tests/fuzz (clang), with the whole build \
 instrumented for their coverage; meant beside FURROW_SANITIZE=address,undefined" OFF)
+option(FURROW_LINE_TABLES "Debug information of line tables only (a sanitizer's reports need no \
+more, and the full -g of the sanitizer build is 2.5 GB of disk)" OFF)
 
 set(CMAKE_CXX_STANDARD 17)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -23,6 +25,14 @@ include(GNUInstallDirs)
 if(FURROW_SANITIZE)
   add_compile_options(-fsanitize=${FURROW_SANITIZE} -fno-omit-frame-pointer -fno-sanitize-recover=all)
   add_link_options(-fsanitize=${FURROW_SANITIZE})
+endif()
+if(FURROW_LINE_TABLES)
+  # After the build type's -g on the command line, so it is the one that counts.
+  if(CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    add_compile_options(-gline-tables-only)
+  else()
+    add_compile_options(-g1)
+  endif()
 endif()
 if(FURROW_FUZZ)
   if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")

@@ -11,7 +11,7 @@
 #   BUILD_DIR=build-clang CMAKE_ARGS="-DCMAKE_CXX_COMPILER=clang++" bash tools/install.sh
 #                                    # a clang build (adds clang; CXX=clang++ works too)
 #   BUILD_DIR=build-clang CMAKE_ARGS="-DCMAKE_CXX_COMPILER=clang++ -DCMAKE_BUILD_TYPE=RelWithDebInfo \
-#     -DFURROW_SANITIZE=address,undefined -DFURROW_FUZZ=ON" bash tools/install.sh
+#     -DFURROW_SANITIZE=address,undefined -DFURROW_FUZZ=ON -DFURROW_LINE_TABLES=ON" bash tools/install.sh
 #                                    # CI's clang build: sanitizers and the fuzz targets
 set -euo pipefail
 cd "$(dirname "$0")/.."
