@@ -88,20 +88,28 @@ __kernel void resample_taps(__global const uint* texel, __global const uint* tap
                    fy * ((R1 - fx) * REAL(c[i]) + fx * REAL(d[i])));
 }
 
-// Texel i of two 4-channel maps: where `to`'s support is at most 0.999 (the atlas does not wholly
-// cover it), `from`'s texel; elsewhere `to`'s normal made unit (mesh::complete_from_own).
-__kernel void take_where_uncovered(__global float* to, __global const float* from, const int n) {
+// Texel i of a frame in the own UVs (mesh::rotate_own_normals): `from` holds the own normals
+// with their support, `to` the details' rotation resampled from the atlas (zero where the atlas
+// does not reach). Where `to` holds a rotation, the own normal turned by it; elsewhere
+// the own normal as it is. The support is the own normals'. In `to`.
+__kernel void rotate_own_normals(__global float* to, __global const float* from, const int n) {
   const int i = (int)get_global_id(0);
   if (i >= n) return;
-  const float4 t = vload4(i, to);
-  if (!(t.w > 0.999f)) {
-    vstore4(vload4(i, from), i, to);
+  const float4 r = vload4(i, to);
+  const float4 own = vload4(i, from);
+  const real rx = REAL(r.x), ry = REAL(r.y), rz = REAL(r.z), rw = REAL(r.w);
+  const real l2 = rx * rx + ry * ry + rz * rz + rw * rw;
+  if (!(l2 > (real)1e-12)) {
+    vstore4(own, i, to);
     return;
   }
-  const real3 v = REAL3(t.xyz);
-  const real l = sqrt(dot(v, v));
-  const float3 u = l > R0 ? convert_float3(v * (R1 / l)) : (float3)(0.0f);
-  vstore4((float4)(u, t.w), i, to);
+  const real inv = R1 / sqrt(l2);
+  const real3 u = (real3)(rx * inv, ry * inv, rz * inv);
+  const real w = rw * inv;
+  const real3 v = REAL3(own.xyz);
+  const real3 t = (real)2 * cross(u, v);
+  const real3 turned = v + w * t + cross(u, t);
+  vstore4((float4)(convert_float3(turned), own.w), i, to);
 }
 
 // Bound texel k: the object-space normal at that texel (C_in channels, xyz used) encoded against

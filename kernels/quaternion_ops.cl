@@ -160,6 +160,27 @@ __kernel void apply(__global const storage_t* normals, __global const storage_t*
   }
 }
 
+// The rotation apply turns texel i's normal by: Q^t where the support is positive, else the
+// identity; canonical (w >= 0, the same rotation), so that a bilinear blend of neighbours'
+// rotations (the resampling into the own UVs) does not cancel. The same q as apply's, bit for bit.
+__kernel void weighted_rotation(__global const storage_t* normals, __global const storage_t* Q,
+                                __global const storage_t* t, __global storage_t* out, const int n,
+                                const int has_t) {
+  FOR_TEXELS(i) {
+    const float4 v = LOAD4(normals, i);
+    float4 q = (float4)(0.0f, 0.0f, 0.0f, 1.0f);
+    if (v.w > 0.0f) {
+      q = LOAD4(Q, i);
+      if (has_t) {
+        const float tw = LOAD1(t, i);
+        if (tw != 1.0f) q = q_exp(tw * q_log(q));
+      }
+      q = q_canonical(q);
+    }
+    STORE4(q, out, i);
+  }
+}
+
 // --- On logs (3 channels: log q, ops/quaternion_log_ops.hpp), what the detail files hold.
 
 // Carrying a detail into another frame turns its log: log(r q conj(r)) = r (log q) conj(r).

@@ -46,11 +46,11 @@ for name in ["bake the neutral", "bake 'jawOpen'", "extract 'jawOpen'"]:
 # The take is one graph: each frame and its writing are host tasks, and each frame's compute
 # one graph of its own inside (pipeline/frame_graph.hpp): its device tasks on the device track,
 # its host tasks on the host workers' (the preview sheet's frames come after, on the host track).
-for name in ["frame 1", "write frame 100", "bind the target", "the atlas map goes",
+for name in ["frame 1", "write frame 100", "bind the target", "the atlas rotation goes",
              "tile 1001's normal map to file", "tile 1007's tangent-space map to file"]:
     on = {tracks[e["tid"]] for e in events if e["ph"] == "X" and e["name"] == name}
     assert any(t.startswith("host worker") for t in on), (name, on)
-for name in ["gather the normals", "resample into the own UVs", "complete from the own normals",
+for name in ["gather the normals", "resample into the own UVs", "the own normals turned by the details",
              "the tangent-space map"]:
     on = {tracks[e["tid"]] for e in events if e["ph"] == "X" and e["name"] == name}
     assert any(t.startswith("device") for t in on), (name, on)
@@ -60,11 +60,24 @@ def inside(name, outer):
     e = next(e for e in events if e["ph"] == "X" and e["name"] == name)
     o = next(e for e in events if e["ph"] == "X" and e["name"] == outer)
     assert o["ts"] <= e["ts"] and e["ts"] + e["dur"] <= o["ts"] + o["dur"] + 1, (o, e)
-inside("the atlas map goes", "frame 1")
-inside("gather the normals", "frame 1")
+def inside_a_frame(name):
+    frames = [e for e in events if e["ph"] == "X" and e["name"].split(" ")[0] == "frame"
+              and e["name"].split(" ")[-1].isdigit() and len(e["name"].split(" ")) == 2]
+    found = [e for e in events if e["ph"] == "X" and e["name"] == name]
+    assert found, name
+    for e in found:
+        assert any(o["ts"] <= e["ts"] and e["ts"] + e["dur"] <= o["ts"] + o["dur"] + 1
+                   for o in frames), (name, e)
+    return len(found)
+inside("the own normals turned by the details", "frame 1")
 names = [e["name"] for e in events if e["ph"] == "X"]
 assert names.count("bind the target") == 1, names.count("bind the target")
-assert names.count("the atlas map goes") == 4, names.count("the atlas map goes")
+# The atlas's rotation only in the frames with details (a frame at weight 0 is the
+# own normals: docs/method.md 4.2); each inside its frame.
+with_details = sum(1 for f in ["0001", "0034", "0067", "0100"]
+                   if any(w != 0 for w in json.load(open("run/frames/frame.%s.json" % f))["weights"]))
+assert 1 <= with_details < 4, with_details  # frame 1 at rest
+assert inside_a_frame("the atlas rotation goes") == with_details, with_details
 assert "correspond the deformed target" not in names and "bake the deformed target" not in names
 assert any(t.startswith("device") for t in tracks.values()), tracks
 PY

@@ -165,10 +165,10 @@ TEST_CASE("an atlas map resampled into the face's own UVs matches the own-UV bak
 
 TEST_CASE("a resampling into the own UVs takes no tap from the chart next door in the atlas") {
   // Two squares of the face that the atlas packs edge to edge (u 0.1..0.5 and 0.5..0.9) and the
-  // own UVs keep apart (0.05..0.45 and 0.55..0.95), their normals a right angle apart: near the
-  // shared atlas edge a plain bilinear sample blends the two (a normal 45 degrees off and 0.7
-  // long, support 1). Every own texel must show its own square's normal, unit, on the host
-  // (per call and through the table) and on the device.
+  // own UVs keep apart (0.05..0.45 and 0.55..0.95), the details' rotations on them a right angle
+  // apart (none, and a quarter turn about z): near the shared atlas edge a plain bilinear sample
+  // blends the two (an eighth of a turn). Every own texel must show its own normal turned by its
+  // own square's rotation, on the host (per call and through the table) and on the device.
   mesh::Correspondence c;
   mesh::Mesh& m = c.mesh;
   const auto square = [&](double atlas_u0, double own_u0, double z) {
@@ -190,33 +190,36 @@ TEST_CASE("a resampling into the own UVs takes no tap from the chart next door i
   c.in_atlas.assign(m.positions.size(), 1);
   c.input_vertices = m.positions.size();
   const int size = 64;
-  const mesh::Vec3 na{0, 0, 1}, nb{1, 0, 0};
+  const float h = float(std::sqrt(0.5));
+  const std::array<float, 4> qa{0, 0, 0, 1}, qb{0, 0, h, h};
+  const mesh::Vec3 own_n{0, 1, 0}, na{0, 1, 0}, nb{-1, 0, 0};  // own_n turned by qa and qb
   const auto atlas_b = mesh::bind_atlas(c, size, 0);
-  map::Map atlas4(size, size, 4);
+  map::Map rotation(size, size, 4);
   for (std::size_t k = 0; k < atlas_b.texel.size(); ++k) {
-    const mesh::Vec3& n = c.triangle_patch[atlas_b.triangle[k]] == 0 ? na : nb;
-    for (std::size_t i = 0; i < 3; ++i)
-      atlas4.set(4 * std::size_t(atlas_b.texel[k]) + i, float(n[i]));
-    atlas4.set(4 * std::size_t(atlas_b.texel[k]) + 3, 1.0f);
+    const auto& q = c.triangle_patch[atlas_b.triangle[k]] == 0 ? qa : qb;
+    for (std::size_t i = 0; i < 4; ++i) rotation.set(4 * std::size_t(atlas_b.texel[k]) + i, q[i]);
   }
-  map::Map own_bake(size, size, 4);  // support 0: nothing is taken from it where the atlas covers
-  map::Map per_call = mesh::resample_to_own_uvs(c, atlas4, size, 0, "two squares");
-  map::Map by_table = mesh::resample(mesh::bind_resample(c, size, size, size, 0), atlas4);
-  mesh::complete_from_own(per_call, own_bake);
-  mesh::complete_from_own(by_table, own_bake);
   const auto own_b = mesh::bind_own_uvs(m, size, 0);
-  const std::vector<std::array<float, 3>> normals(m.positions.size(), {0.0f, 1.0f, 0.0f});
+  const std::vector<mesh::Vec3> own_normals(m.positions.size(), own_n);
+  const map::Map own_bake =
+      mesh::normal_and_support(mesh::gather_normals(own_b, own_normals), mesh::coverage(own_b));
+  map::Map per_call = mesh::resample_to_own_uvs(c, rotation, size, 0, "two squares");
+  map::Map by_table = mesh::resample(mesh::bind_resample(c, size, size, size, 0), rotation);
+  std::size_t covered = 0;  // own texels with a resampled rotation
+  for (std::size_t i = 0; i < per_call.texel_count(); ++i)
+    if (per_call.get(4 * i + 3) != 0.0f && own_bake.get(4 * i + 3) > 0.999f) ++covered;
+  mesh::rotate_own_normals(per_call, own_bake);
+  mesh::rotate_own_normals(by_table, own_bake);
   const ops::Target target(test::cpu_runtime());
   const ops::OwnFrame f = ops::own_uv_frame(
-      target, pipeline::resample_view(mesh::bind_resample(c, size, size, size, 0)), atlas4,
-      pipeline::gather_view(own_b), normals);
-  std::size_t covered = 0, edge = 0;
+      target, pipeline::resample_view(mesh::bind_resample(c, size, size, size, 0)), rotation,
+      pipeline::gather_view(own_b), pipeline::float_vectors(own_normals));
+  std::size_t edge = 0;
   for (const map::Map* r : std::vector<const map::Map*>{&per_call, &by_table, &f.normal}) {
     double worst = 0;
     for (int y = 0; y < size; ++y)
       for (int x = 0; x < size; ++x) {
         if (!(r->get(x, y, 3) > 0.999f)) continue;
-        if (r == &per_call) ++covered;
         const mesh::Vec3 n{r->get(x, y, 0), r->get(x, y, 1), r->get(x, y, 2)};
         const mesh::Vec3& want = (x + 0.5) / size < 0.5 ? na : nb;
         if (r == &per_call && std::abs((x + 0.5) / size - 0.45) < 1.5 / size) ++edge;
@@ -226,6 +229,33 @@ TEST_CASE("a resampling into the own UVs takes no tap from the chart next door i
   }
   CHECK(covered > std::size_t(size * size / 2));
   CHECK(edge > std::size_t(size / 2));  // the texels along square A's atlas edge were checked
+}
+
+TEST_CASE("a frame in the own UVs is the own normals where no detail turns them") {
+  // Where the resampled rotation is none (zero: the atlas does not reach) or the identity, the
+  // frame's normal is the own bake's texel bit for bit, support included, on the host and on
+  // the device: a frame at weight 0 is the target's own shading (docs/method.md 4.2).
+  mesh::Vec3 centre;
+  const mesh::Mesh cap = test::sphere_cap(24, 2.0, centre);
+  const int size = 64;
+  const auto own_b = mesh::bind_own_uvs(cap, size, 2);
+  const auto normals = mesh::vertex_normals(cap);
+  const map::Map own =
+      mesh::normal_and_support(mesh::gather_normals(own_b, normals), mesh::coverage(own_b));
+  map::Map rotation(size, size, 4);
+  for (std::size_t i = 0; i < rotation.texel_count(); ++i)
+    if (i % 3 == 0) rotation.set(4 * i + 3, 1.0f);  // the identity on a third, none elsewhere
+  const ops::Target target(test::cpu_runtime());
+  map::Map host = rotation, dev = rotation, none;
+  mesh::rotate_own_normals(host, own);
+  const map::Map dev_own = ops::rotate_own_normals(target, dev, pipeline::gather_view(own_b),
+                                                   pipeline::float_vectors(normals));
+  ops::rotate_own_normals(target, none, pipeline::gather_view(own_b),
+                          pipeline::float_vectors(normals));
+  CHECK(test::max_abs_diff(host, own) == 0.0);
+  CHECK(test::max_abs_diff(dev_own, own) < 1e-6);
+  CHECK(test::max_abs_diff(dev, dev_own) == 0.0);
+  CHECK(test::max_abs_diff(none, dev_own) == 0.0);
 }
 
 TEST_CASE("the shared faces bake in the atlas and in their own UVs") {
@@ -401,7 +431,7 @@ TEST_CASE("the device's gathers give the host's: normals, the own-UV frame, tang
   const auto c = grid_correspondence(cap, t, true, centre, 2.0);
   const ops::Target target(test::cpu_runtime());
   // The kernels build in float too, as on devices without double arithmetic.
-  for (const char* k : {"gather_normals", "pad_round", "resample_taps", "take_where_uncovered",
+  for (const char* k : {"gather_normals", "pad_round", "resample_taps", "rotate_own_normals",
                         "encode_tangent_space"})
     CHECK_NOTHROW(test::cpu_runtime().kernel("gather.cl", k, "-cl-std=CL1.2"));
   mesh::Mesh moved = cap;
@@ -455,13 +485,26 @@ TEST_CASE("the device's gathers give the host's: normals, the own-UV frame, tang
     for (std::size_t i = 0; i < host4.texel_count(); ++i)
       support = std::max(support, double(std::abs(dev4.get(4 * i + 3) - host4.get(4 * i + 3))));
     CHECK(support == 0.0);
-    // The frame in the own UVs: the atlas map resampled, completed by the own normals where
-    // the atlas does not wholly cover a texel (transfer_frame's host merge).
-    const map::Map atlas4 = mesh::normal_and_support(host, mesh::coverage(atlas));
-    map::Map want = mesh::resample(table, atlas4);
-    mesh::complete_from_own(want, host4);
+    // The frame in the own UVs: a rotation in the atlas (a quarter turn about a direction that
+    // varies over the map, the identity off the atlas's support) resampled, and the own normals
+    // turned by it (transfer_frame's host merge).
+    map::Map atlas_q(size, size, 4);
+    const map::Map atlas_support = mesh::coverage(atlas);
+    for (int y = 0; y < size; ++y)
+      for (int x = 0; x < size; ++x) {
+        std::array<double, 4> q{0, 0, 0, 1};
+        if (atlas_support.get(x, y, 0) > 0) {
+          const double a = 0.05 * x, b = 0.03 * y, s = std::sin(0.4 + 0.004 * x);
+          const mesh::Vec3 axis =
+              mesh::normalized({std::cos(a) * std::cos(b), std::sin(a), std::cos(a) * std::sin(b)});
+          q = {s * axis[0], s * axis[1], s * axis[2], std::sqrt(1 - s * s)};
+        }
+        for (int k = 0; k < 4; ++k) atlas_q.set(x, y, k, float(q[std::size_t(k)]));
+      }
+    map::Map want = mesh::resample(table, atlas_q);
+    mesh::rotate_own_normals(want, host4);
     const ops::OwnFrame f =
-        ops::own_uv_frame(target, pipeline::resample_view(table), atlas4,
+        ops::own_uv_frame(target, pipeline::resample_view(table), atlas_q,
                           pipeline::gather_view(own_b), pipeline::float_vectors(normals));
     CHECK(test::max_abs_diff(f.large_scale, dev4) == 0.0);
     const double frame_diff = test::max_abs_diff(f.normal, want);

@@ -636,6 +636,48 @@ TEST_CASE("apply leaves off-support texels untouched and keeps 3-channel normals
       CHECK(vec_gap(xyz_at(dev3, x, y), ops::rotate(quat_at(Q, x, y), xyz_at(n3, x, y))) < 1e-5);
 }
 
+TEST_CASE("weighted_rotation is what apply turns by: Q^t on the support, canonical, else none") {
+  std::mt19937 rng(73);
+  for (const Size s : kSizes) {
+    CAPTURE(s.w);
+    CAPTURE(s.h);
+    fmap::Map n(s.w, s.h, 4);
+    for (int y = 0; y < s.h; ++y)
+      for (int x = 0; x < s.w; ++x)
+        put(n, x, y, random_unit(rng), (x + 2 * y) % 5 == 0 ? 0.0f : 1.0f);
+    fmap::Map Q = quat_map(s.w, s.h, rng);
+    for (int y = 0; y < s.h; ++y)  // both signs of the same rotations
+      for (int x = 0; x < s.w; x += 2) {
+        const Quat q = quat_at(Q, x, y);
+        put(Q, x, y, Quat{-q.x, -q.y, -q.z, -q.w});
+      }
+    const fmap::Map t = random_scalar(s.w, s.h, rng, 0.0f, 1.0f);
+    for (const fmap::Map* tw : {static_cast<const fmap::Map*>(nullptr), &t}) {
+      const fmap::Map dev = ops::weighted_rotation(runtime(), n, Q, tw, {}, kTiled);
+      const fmap::Map ref = ops::weighted_rotation_reference(n, Q, tw);
+      CHECK(max_abs_diff(dev, ref) < 1e-6);
+      const fmap::Map applied = ops::apply(runtime(), n, Q, tw, {}, kTiled);
+      double worst = 0;
+      int off = 0;
+      for (int y = 0; y < s.h; ++y)
+        for (int x = 0; x < s.w; ++x) {
+          const Quat r = quat_at(dev, x, y);
+          CHECK(r.w >= 0.0f);
+          if (n.get(x, y, 3) <= 0.0f) {
+            ++off;
+            CHECK((r.x == 0.0f && r.y == 0.0f && r.z == 0.0f && r.w == 1.0f));
+          }
+          // Turning the normal by it is apply, bit for bit.
+          const Vec3 turned =
+              n.get(x, y, 3) > 0.0f ? ops::rotate(r, xyz_at(n, x, y)) : xyz_at(n, x, y);
+          worst = std::max(worst, double(vec_gap(turned, xyz_at(applied, x, y))));
+        }
+      CHECK(worst < 1e-6);
+      CHECK(off > 0);
+    }
+  }
+}
+
 TEST_CASE("half storage keeps every elementwise op within half rounding of its reference") {
   std::mt19937 rng(81);
   const int W = 37, H = 23;

@@ -33,6 +33,29 @@ using test::folder_bytes;
 using test::smile_onto_identity;
 using test::smile_take;
 
+namespace {
+// The largest angle in degrees between the normals (xyz) of two maps, over texels where both
+// have a normal; and whether their 4th channels (supports) agree everywhere.
+double angle_deg(const mesh::Vec3& u, const mesh::Vec3& v) {
+  return std::atan2(mesh::length(mesh::cross(u, v)), mesh::dot(u, v)) * 180.0 / 3.14159265358979;
+}
+double max_normal_deg(const map::Map& a, const map::Map& b) {
+  double worst = 0;
+  for (std::size_t i = 0; i < a.texel_count(); ++i) {
+    const mesh::Vec3 u{a.get(4 * i), a.get(4 * i + 1), a.get(4 * i + 2)},
+        v{b.get(4 * i), b.get(4 * i + 1), b.get(4 * i + 2)};
+    if (mesh::length(u) == 0 && mesh::length(v) == 0) continue;
+    worst = std::max(worst, angle_deg(u, v));
+  }
+  return worst;
+}
+bool same_support(const map::Map& a, const map::Map& b) {
+  for (std::size_t i = 0; i < a.texel_count(); ++i)
+    if (a.get(4 * i + 3) != b.get(4 * i + 3)) return false;
+  return true;
+}
+}  // namespace
+
 TEST_CASE(
     "transfer: weight 0 leaves the target as it is, weight 1 moves it and turns its normals") {
   const auto ict_neutral = test::ict_neutral_or_skip();
@@ -60,6 +83,16 @@ TEST_CASE(
   CHECK(moved < 1e-6);
   CHECK(test::max_abs_diff(still.normal_atlas, still.large_scale_atlas) < 1e-5);
   REQUIRE_FALSE(still.normal_own.empty());
+  // At weight 0 the own-UV map is the own normals bit for bit (docs/method.md 4.2: the details'
+  // rotation is resampled, not the normals), through the binding and corresponding anew.
+  CHECK(test::max_abs_diff(still.normal_own, still.large_scale_own) == 0.0);
+  {
+    pipeline::TransferOptions anew;
+    anew.reference = true;
+    const auto ref = pipeline::transfer_frame(target, setup, {0.0f}, anew);
+    CHECK(test::max_abs_diff(ref.normal_own, ref.large_scale_own) == 0.0);
+    CHECK(max_normal_deg(ref.normal_own, still.normal_own) < 1e-4);
+  }
   {
     // At weight 0 the own-UV map is the target's own shading: in tangent space under its own
     // normals, straight up, over the skin too (ICT's eyes and teeth share the skin's UV space;
@@ -84,6 +117,27 @@ TEST_CASE(
     lip = std::max(lip, mesh::length(mesh::operator-(smiling.deformed[v], id0.positions[v])));
   MESSAGE("smile on identity000: largest motion " << 10 * lip << " mm");
   CHECK(lip > 0.5);  // centimetres: the mouth corner moves
+  {
+    // In the own UVs the details turn the own normals by no more than they turn the atlas's:
+    // the large scale stays the own bake's.
+    const auto turned = [](const map::Map& a, const map::Map& b) {
+      double worst = 0;
+      for (std::size_t i = 0; i < a.texel_count(); ++i) {
+        if (!(b.get(4 * i + 3) > 0)) continue;
+        const mesh::Vec3 u{a.get(4 * i), a.get(4 * i + 1), a.get(4 * i + 2)},
+            v{b.get(4 * i), b.get(4 * i + 1), b.get(4 * i + 2)};
+        if (mesh::length(u) > 0 && mesh::length(v) > 0) worst = std::max(worst, angle_deg(u, v));
+      }
+      return worst;
+    };
+    const double atlas_deg = turned(smiling.normal_atlas, smiling.large_scale_atlas);
+    const double own_deg = turned(smiling.normal_own, smiling.large_scale_own);
+    MESSAGE("smile: the details turn the atlas normals by up to "
+            << atlas_deg << " degrees, the own ones by " << own_deg);
+    CHECK(atlas_deg > 1.0);
+    CHECK(own_deg > 0.5 * atlas_deg);
+    CHECK(own_deg <= atlas_deg + 1e-3);
+  }
   // Region weights: every region at the frame's weight is the frame itself (the feathered
   // region weights sum to 1); an unknown region or expression is refused.
   pipeline::TransferOptions everywhere;
@@ -102,27 +156,6 @@ TEST_CASE(
                       {{"smile", d, "smile.exr", smile}, {"small", small, "small.exr", smile}})),
                   InputError);
 }
-
-namespace {
-// The largest angle in degrees between the normals (xyz) of two maps, over texels where both
-// have a normal; and whether their 4th channels (supports) agree everywhere.
-double max_normal_deg(const map::Map& a, const map::Map& b) {
-  double worst = 0;
-  for (std::size_t i = 0; i < a.texel_count(); ++i) {
-    const mesh::Vec3 u{a.get(4 * i), a.get(4 * i + 1), a.get(4 * i + 2)},
-        v{b.get(4 * i), b.get(4 * i + 1), b.get(4 * i + 2)};
-    if (mesh::length(u) == 0 && mesh::length(v) == 0) continue;
-    worst = std::max(worst, std::atan2(mesh::length(mesh::cross(u, v)), mesh::dot(u, v)) * 180.0 /
-                                3.14159265358979);
-  }
-  return worst;
-}
-bool same_support(const map::Map& a, const map::Map& b) {
-  for (std::size_t i = 0; i < a.texel_count(); ++i)
-    if (a.get(4 * i + 3) != b.get(4 * i + 3)) return false;
-  return true;
-}
-}  // namespace
 
 TEST_CASE("frames through the target's binding agree with corresponding and baking it anew") {
   const auto ict_neutral = test::ict_neutral_or_skip();
@@ -232,13 +265,13 @@ TEST_CASE("frames through the target's binding agree with corresponding and baki
     const auto fallback = pipeline::transfer_frame(small_budget, setup, w, large_own);
     CHECK(on_device(small_budget, "gather the normals"));
     // (The resampling alone, one own-UV map and its table, may fit.)
-    CHECK_FALSE(on_device(small_budget, "complete from the own normals"));
+    CHECK_FALSE(on_device(small_budget, "the own normals turned by the details"));
     graph::ExecutorOptions roomy;
     roomy.trace = true;
     graph::Executor default_budget({&test::cpu_runtime()}, roomy);
     const auto device = pipeline::transfer_frame(default_budget, setup, w, large_own);
     CHECK(on_device(default_budget, "resample into the own UVs"));
-    CHECK(on_device(default_budget, "complete from the own normals"));
+    CHECK(on_device(default_budget, "the own normals turned by the details"));
     const auto host = pipeline::transfer_frame(default_budget, setup, w, on_host);
     CHECK(max_normal_deg(fallback.normal_own, host.normal_own) < 1e-4);
     CHECK(max_normal_deg(device.normal_own, host.normal_own) < 1e-4);

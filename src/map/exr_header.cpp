@@ -305,7 +305,7 @@ class ExrHeaderWalk {
     const double stored = double(texels) * double(p.bytes_per_texel);
     if (ratio > 0 && stored > ratio * double(m_file_bytes) + 65536.0)
       fail("declares " + which + std::to_string(p.width) + " x " + std::to_string(p.height) +
-           " texels of " + std::to_string(p.bytes_per_texel) + " bytes, more than its " +
+           " texels of " + number_text(p.bytes_per_texel) + " bytes, more than its " +
            std::to_string(m_file_bytes) +
            " bytes can hold at its compression's largest ratio; expected a whole OpenEXR file "
            "(truncated?)");

@@ -217,23 +217,31 @@ map::Map resample(const ResampleTable& t, const map::Map& atlas_map) {
   return out;
 }
 
-void complete_from_own(map::Map& resampled, const map::Map& own) {
-  if (resampled.channels() != 4 || own.channels() != 4 ||
-      resampled.precision() != map::Precision::f32 || own.precision() != map::Precision::f32 ||
-      resampled.width() != own.width() || resampled.height() != own.height())
+void rotate_own_normals(map::Map& rotation, const map::Map& own) {
+  if (rotation.channels() != 4 || own.channels() != 4 ||
+      rotation.precision() != map::Precision::f32 || own.precision() != map::Precision::f32 ||
+      rotation.width() != own.width() || rotation.height() != own.height())
     throw InternalError(
-        "mesh::complete_from_own(): two float maps of 4 channels and one size expected");
-  float* to = resampled.f32();
+        "mesh::rotate_own_normals(): two float maps of 4 channels and one size expected");
+  float* to = rotation.f32();
   const float* from = own.f32();
-  const std::size_t texels = resampled.texel_count();
+  const std::size_t texels = rotation.texel_count();
   for (std::size_t i = 0; i < texels; ++i) {
     float* t = to + 4 * i;
-    if (!(t[3] > 0.999f)) {  // not wholly from the atlas surface
+    const double x = t[0], y = t[1], z = t[2], w = t[3];
+    const double l2 = x * x + y * y + z * z + w * w;
+    if (!(l2 > 1e-12)) {  // no rotation: where the atlas does not reach
       std::copy(from + 4 * i, from + 4 * i + 4, t);
       continue;
     }
-    const Vec3 n = normalized(Vec3{t[0], t[1], t[2]});
-    for (std::size_t k = 0; k < 3; ++k) t[k] = float(n[k]);
+    // v + w t + u x t, t = 2 u x v: the kernel's formula, in double.
+    const double inv = 1.0 / std::sqrt(l2);
+    const Vec3 u{x * inv, y * inv, z * inv};
+    const Vec3 v{from[4 * i], from[4 * i + 1], from[4 * i + 2]};
+    const Vec3 tv = 2.0 * cross(u, v);
+    const Vec3 turned = v + (w * inv) * tv + cross(u, tv);
+    for (std::size_t k = 0; k < 3; ++k) t[k] = float(turned[k]);
+    t[3] = from[4 * i + 3];
   }
 }
 

@@ -245,11 +245,13 @@ void require_atlas_map(const ResampleView& r, const map::Map& atlas_map) {
         "x4 float");
 }
 
-void require_resampled(const map::Map& normal, const GatherView& own) {
-  if (normal.width() != own.size || normal.height() != own.size || normal.channels() != 4 ||
-      normal.precision() != map::Precision::f32)
+// An empty rotation map is none: the own normals as they are.
+void require_resampled(const map::Map& rotation, const GatherView& own) {
+  if (rotation.empty()) return;
+  if (rotation.width() != own.size || rotation.height() != own.size || rotation.channels() != 4 ||
+      rotation.precision() != map::Precision::f32)
     throw InternalError(
-        "ops::complete_from_own(): the resampled map is not the table's size, 4 "
+        "ops::rotate_own_normals(): the resampled rotation is not the table's size, 4 "
         "float channels");
 }
 
@@ -320,50 +322,51 @@ map::Map resample_into_own_uvs(const Target& target, const ResampleView& r,
   return out;
 }
 
-graph::Task complete_from_own_task(const Target& target, graph::TaskGraph& g, map::Map& normal,
-                                   const GatherView& own,
-                                   const std::vector<std::array<float, 3>>& vertex_normals,
-                                   map::Map& large) {
-  require_table("complete_from_own", own);
-  require_corners("complete_from_own", own, vertex_normals.size());
+graph::Task rotate_own_normals_task(const Target& target, graph::TaskGraph& g, map::Map& normal,
+                                    const GatherView& own,
+                                    const std::vector<std::array<float, 3>>& vertex_normals,
+                                    map::Map& large) {
+  require_table("rotate_own_normals", own);
+  require_corners("rotate_own_normals", own, vertex_normals.size());
   const std::size_t bytes =
       table_bytes(own) + bytes_of(&vertex_normals) + 2 * map_bytes(own.size, own.size, 4);
   return one_task(
-      target, g, "complete from the own normals", bytes,
+      target, g, "the own normals turned by the details", bytes,
       [own, &normal, &vertex_normals, &large](graph::DeviceCall& c, bool in_place) {
         require_resampled(normal, own);
-        make_output(large, own.size, 4, "complete_from_own");
+        make_output(normal, own.size, 4, "rotate_own_normals");  // none: zeros, no rotation
+        make_output(large, own.size, 4, "rotate_own_normals");
         const Output to = output(c, normal, in_place), from = output(c, large, in_place);
         std::vector<cl::Event> after;
         enqueue_gather(c, own, vertex_normals, from, 4, in_place, after);
-        cl::Kernel merge = c.runtime().kernel(k_program, "take_where_uncovered", options(c));
-        set_args(merge, to.buffer, from.buffer, cl_int(normal.texel_count()));
-        launch(c, merge, normal.texel_count(), after);
+        cl::Kernel turn = c.runtime().kernel(k_program, "rotate_own_normals", options(c));
+        set_args(turn, to.buffer, from.buffer, cl_int(normal.texel_count()));
+        launch(c, turn, normal.texel_count(), after);
         const cl::Event a = finish(c, from, after);
         return finish(c, to, {a});
       });
 }
 
-map::Map complete_from_own(const Target& target, map::Map& normal, const GatherView& own,
-                           const std::vector<std::array<float, 3>>& vertex_normals) {
-  require_table("complete_from_own", own);
+map::Map rotate_own_normals(const Target& target, map::Map& normal, const GatherView& own,
+                            const std::vector<std::array<float, 3>>& vertex_normals) {
+  require_table("rotate_own_normals", own);
   require_resampled(normal, own);
   map::Map large;
   graph::TaskGraph g;
-  complete_from_own_task(target, g, normal, own, vertex_normals, large);
+  rotate_own_normals_task(target, g, normal, own, vertex_normals, large);
   run_alone(target, g);
   return large;
 }
 
-OwnFrame own_uv_frame(const Target& target, const ResampleView& r, const map::Map& atlas_map,
+OwnFrame own_uv_frame(const Target& target, const ResampleView& r, const map::Map& rotation,
                       const GatherView& own,
                       const std::vector<std::array<float, 3>>& vertex_normals) {
   if (r.size != own.size)
     throw InternalError(
         "ops::own_uv_frame(): the resampling table and the own table differ in size");
   OwnFrame f;
-  f.normal = resample_into_own_uvs(target, r, atlas_map);
-  f.large_scale = complete_from_own(target, f.normal, own, vertex_normals);
+  f.normal = resample_into_own_uvs(target, r, rotation);
+  f.large_scale = rotate_own_normals(target, f.normal, own, vertex_normals);
   return f;
 }
 

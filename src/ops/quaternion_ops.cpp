@@ -348,4 +348,48 @@ void apply(TileChain& chain, const DeviceTile& normals, const DeviceTile& Q, con
       [has_t](graph::DeviceCall&, cl::Kernel& k, int a) { k.setArg(a, cl_int(has_t)); });
 }
 
+// --- weighted rotation
+map::Map weighted_rotation_reference(const map::Map& normals, const map::Map& Q,
+                                     const map::Map* t) {
+  require_shape("weighted_rotation", "normals", normals, Q.width(), Q.height(), 4);
+  require_shape("weighted_rotation", "Q", Q, normals.width(), normals.height(), 4);
+  if (t) require_shape("weighted_rotation", "t", *t, normals.width(), normals.height(), 1);
+  map::Map out(normals.width(), normals.height(), 4);
+  for (std::size_t i = 0; i < normals.texel_count(); ++i) {
+    Quat q{0, 0, 0, 1};
+    if (w_at(normals, i) > 0.0f) {
+      q = quat_at(Q, i);
+      if (t && t->get(i) != 1.0f) q = power(q, t->get(i));
+      q = canonical(q);
+    }
+    put(out, i, q);
+  }
+  return out;
+}
+
+map::Map weighted_rotation(const Target& target, const map::Map& normals, const map::Map& Q,
+                           const map::Map* t, const Numerics& nu, const Schedule& sc) {
+  const int w = normals.width(), h = normals.height();
+  require_shape("weighted_rotation", "normals", normals, w, h, 4);
+  require_shape("weighted_rotation", "Q", Q, w, h, 4);
+  if (t) require_shape("weighted_rotation", "t", *t, w, h, 1);
+  PlaneGroup tg;
+  if (t) tg.maps.push_back(t);
+  return detail::run_elementwise(
+      target, "weighted_rotation", {PlaneGroup{{&normals}}, PlaneGroup{{&Q}}, tg}, w, h, 4, nu, sc,
+      [&](graph::DeviceCall&, cl::Kernel& k, int a) { k.setArg(a, cl_int(t ? 1 : 0)); });
+}
+
+void weighted_rotation(TileChain& chain, const DeviceTile& normals, const DeviceTile& Q,
+                       const DeviceTile* t, const DeviceTile& out) {
+  if (normals.channels != 4 || Q.channels != 4 || out.channels != 4)
+    throw InternalError(
+        "ops::weighted_rotation(): on a chain the normals (n, support), Q and the output are 4 "
+        "channels");
+  const int has_t = t ? 1 : 0;
+  detail::elementwise(
+      chain, "weighted_rotation", {&normals, &Q, t}, out,
+      [has_t](graph::DeviceCall&, cl::Kernel& k, int a) { k.setArg(a, cl_int(has_t)); });
+}
+
 }  // namespace furrow::ops

@@ -24,8 +24,9 @@ std::vector<graph::Task> add_frame_details(const ops::Target& target, graph::Tas
                                            const FrameDetails& in, const ops::Numerics& nu,
                                            const ops::Schedule& sc, FrameDetailsWork& work,
                                            const std::vector<graph::Task>& n4_made) {
-  if (in.details.empty() || !in.n4 || !in.transfer || in.size < 1)
-    throw InternalError("pipeline::frame_details(): nothing to transfer or a map is missing");
+  if (in.details.empty() || !in.n4 || !in.transfer || in.size < 1 || !(in.normals || in.rotation))
+    throw InternalError(
+        "pipeline::frame_details(): nothing to transfer, a map is missing or nothing asked for");
   const map::Precision p = nu.storage;
   const int W = in.size, H = in.size;
   const std::size_t K = in.details.size(), scales = in.details[0]->scale_count();
@@ -86,8 +87,10 @@ std::vector<graph::Task> add_frame_details(const ops::Target& target, graph::Tas
   for (std::size_t s = 0; s < scales; ++s)
     if (needs_n_s[s]) halo = std::max(halo, ops::blur_halo(sigmas[s], nu));
 
-  work.result = map::Map(W, H, 4, p);
+  work.result = in.normals ? map::Map(W, H, 4, p) : map::Map();
+  work.rotation = in.rotation ? map::Map(W, H, 4, p) : map::Map();
   map::Map& result = work.result;
+  map::Map& rotation = work.rotation;
   std::vector<graph::Task> downloads;
   // One band's chain: rows [y0, y1) with the blurs' halo.
   auto add_band = [&](graph::TaskGraph& g, int rows, int b, bool record) {
@@ -147,10 +150,18 @@ std::vector<graph::Task> add_frame_details(const ops::Target& target, graph::Tas
     if (record)
       for (auto& t : n4_ready) t.precede(chain.writer(normals));
     const ops::DeviceTile t = chain.upload(*transfer, core, 1, W);
-    const ops::DeviceTile out = chain.host_tile(result, core, 4, W);
-    ops::apply(chain, normals, Q, &t, out);
-    auto done = chain.download(out, result, core);
-    if (record) downloads.push_back(done);
+    if (in.rotation) {
+      const ops::DeviceTile out = chain.host_tile(rotation, core, 4, W);
+      ops::weighted_rotation(chain, normals, Q, &t, out);
+      auto done = chain.download(out, rotation, core);
+      if (record) downloads.push_back(done);
+    }
+    if (in.normals) {
+      const ops::DeviceTile out = chain.host_tile(result, core, 4, W);
+      ops::apply(chain, normals, Q, &t, out);
+      auto done = chain.download(out, result, core);
+      if (record) downloads.push_back(done);
+    }
     return chain.device_bytes();
   };
   const long long texels = (long long)sc.tile_size * sc.tile_size;
@@ -165,8 +176,8 @@ std::vector<graph::Task> add_frame_details(const ops::Target& target, graph::Tas
   return downloads;
 }
 
-map::Map frame_details(const ops::Target& target, const FrameDetails& in, const ops::Numerics& nu,
-                       const ops::Schedule& sc) {
+FrameDetailsMaps frame_details(const ops::Target& target, const FrameDetails& in,
+                               const ops::Numerics& nu, const ops::Schedule& sc) {
   if (!in.n4 || in.n4->width() != in.size || in.n4->height() != in.size)
     throw InternalError("pipeline::frame_details(): the deformed target's map is not " +
                         std::to_string(in.size) + " texels a side");
@@ -175,8 +186,14 @@ map::Map frame_details(const ops::Target& target, const FrameDetails& in, const 
   add_frame_details(target, g, in, nu, sc, work, {});
   target.run(g);
   // Moved, not copied (a conditional expression would copy the 268 MB of a 4096 map).
-  if (work.result.precision() == map::Precision::f32) return std::move(work.result);
-  return work.result.converted(map::Precision::f32);
+  const auto as_float = [](map::Map& m) {
+    if (m.empty() || m.precision() == map::Precision::f32) return std::move(m);
+    return m.converted(map::Precision::f32);
+  };
+  FrameDetailsMaps out;
+  out.normal = as_float(work.result);
+  out.rotation = as_float(work.rotation);
+  return out;
 }
 
 }  // namespace furrow::pipeline::detail

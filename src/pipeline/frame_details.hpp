@@ -2,7 +2,8 @@
 // job"): per band of the atlas map's rows, one chain (ops/tile_chain.hpp) blurs the deformed
 // target's normals to each scale, carries each active expression's logs into that frame, blends
 // them with the region weights and the gain, composes the scales and applies the result under
-// the transfer weight, the maps staying on the device between ops. The same bytes as the ops one
+// the transfer weight (or gives the rotation it applies, ops::weighted_rotation, for the own
+// UVs), the maps staying on the device between ops. The same bytes as the ops one
 // call at a time (transfer_frame's reference path). Private to the pipeline layer.
 #pragma once
 
@@ -30,12 +31,20 @@ struct FrameDetails {
   bool frame_form = true;
   ops::BlendMode mode = ops::BlendMode::log;
   std::vector<float> gains;  // per scale (missing: 1)
+  // What is made: the enhanced normals (the atlas map), the rotation that turns them
+  // (resampled into the own UVs, docs/method.md 4.2), or both.
+  bool normals = true;
+  bool rotation = false;
 };
 
 // The enhanced normals (4 channels, n and the support, float), as
-// apply(n4, compose(blend_logs(carry(...)) per scale), transfer).
-map::Map frame_details(const ops::Target& target, const FrameDetails& in,
-                       const ops::Numerics& numerics, const ops::Schedule& schedule);
+// apply(n4, compose(blend_logs(carry(...)) per scale), transfer), and the rotation,
+// weighted_rotation(n4, the same Q, transfer); each empty where not asked for.
+struct FrameDetailsMaps {
+  map::Map normal, rotation;
+};
+FrameDetailsMaps frame_details(const ops::Target& target, const FrameDetails& in,
+                               const ops::Numerics& numerics, const ops::Schedule& schedule);
 
 // The maps the graph of add_frame_details reads and writes while it runs: the caller keeps them
 // until then.
@@ -43,11 +52,12 @@ struct FrameDetailsWork {
   std::vector<map::Map> keep;  // the transfer and region weights in the storage precision
   map::Map n4_storage;         // n4 in the storage precision, where that is not float
   map::Map result;             // the enhanced normals, in the storage precision
+  map::Map rotation;           // the rotation, in the storage precision
 };
 // frame_details' bands added to `graph` (a frame's one graph, pipeline/frame_graph.hpp): their
 // uploads of n4 follow `n4_made` (the tasks that make *in.n4; none: made already). Returns the
-// tasks after which work.result is whole. graph::BudgetError where even the smallest band does
-// not fit the devices' memory budget.
+// tasks after which work.result and work.rotation (those asked for) are whole. graph::BudgetError
+// where even the smallest band does not fit the devices' memory budget.
 std::vector<graph::Task> add_frame_details(const ops::Target& target, graph::TaskGraph& graph,
                                            const FrameDetails& in, const ops::Numerics& numerics,
                                            const ops::Schedule& schedule, FrameDetailsWork& work,

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <memory>
+#include <optional>
 #include <string>
 
 #include "frame_details.hpp"
@@ -107,16 +108,17 @@ std::optional<PreparedFrame> frame_in_one_graph(const ops::Target& target, const
     for (graph::Task a : after) a.precede(t);
     return t;
   };
+  // 2. The details, in bands: the rotation they turn the atlas's normals by (a frame without
+  // details has none, and needs no atlas map: its own-UV maps are the own normals).
   map::Map n4;
-  const graph::Task gather = on_host(
-      "the large scale in the atlas on the host",
-      {ops::gather_normals_task(target, g, gather_view(binding->atlas), working, true, n4)});
-  // 2. The details, in bands (the atlas map is n4 itself in a frame without details).
-  map::Map* atlas = &n4;
-  std::vector<graph::Task> atlas_made{gather};
+  map::Map* atlas = nullptr;
+  std::vector<graph::Task> atlas_made;
   detail::FrameDetailsWork work;
   map::Map atlas_f32;
   if (!aw.active.empty()) {
+    const graph::Task gather = on_host(
+        "the large scale in the atlas on the host",
+        {ops::gather_normals_task(target, g, gather_view(binding->atlas), working, true, n4)});
     detail::FrameDetails fd;
     fd.n4 = &n4;
     fd.size = size;
@@ -130,6 +132,8 @@ std::optional<PreparedFrame> frame_in_one_graph(const ops::Target& target, const
     fd.frame_form = s.form == ops::CancelForm::frame;
     fd.mode = o.mode;
     fd.gains = o.gains;
+    fd.normals = false;
+    fd.rotation = true;
     std::vector<graph::Task> bands;
     try {
       bands = detail::add_frame_details(target, g, fd, o.numerics, o.schedule, work, {gather});
@@ -142,44 +146,46 @@ std::optional<PreparedFrame> frame_in_one_graph(const ops::Target& target, const
       work.n4_storage = map::Map();
     });
     for (graph::Task b : bands) b.precede(n4_done);
-    atlas = &work.result;
+    atlas = &work.rotation;
     if (o.numerics.storage == map::Precision::f32) {
-      atlas_made = {on_host("the atlas map on the host", bands)};
+      atlas_made = {on_host("the atlas rotation on the host", bands)};
     } else {
-      auto widen = g.host("the atlas map to float", [&] {
-        atlas_f32 = work.result.converted(map::Precision::f32);
-        work.result = map::Map();
+      auto widen = g.host("the atlas rotation to float", [&] {
+        atlas_f32 = work.rotation.converted(map::Precision::f32);
+        work.rotation = map::Map();
       });
       for (graph::Task b : bands) b.precede(widen);
       atlas = &atlas_f32;
       atlas_made = {widen};
     }
   }
-  // 3. Per own-UV tile: the atlas map resampled, then completed by the own normals where the
-  // atlas does not wholly cover a texel; turned by a capture's head; its tangent-space map
-  // encoded; both maps to the files' precision. A device task makes its output when it is
-  // enqueued, so that the tiles' own normals and tangent-space maps are not all made at once
-  // (7 tiles at 4096: 1.9 GB each), tile k's completion waits for tile k - 2's own normals to
-  // go, and its encoding for tile k - 2's floats to go.
+  // 3. Per own-UV tile: the rotation resampled, then the own normals gathered and turned by it
+  // (docs/method.md 4.2); turned by a capture's head; its tangent-space map encoded; both maps
+  // to the files' precision. A device task makes its output when it is enqueued, so that the
+  // tiles' own normals and tangent-space maps are not all made at once (7 tiles at 4096: 1.9 GB
+  // each), tile k's turning waits for tile k - 2's own normals to go, and its encoding for tile
+  // k - 2's floats to go.
   constexpr std::size_t k_tiles_at_once = 2;
   std::vector<graph::Task> own_gone, floats_gone;
   std::vector<graph::Task> resamples;
-  for (TileMaps& t : tiles) {
-    resamples.push_back(
-        ops::resample_into_own_uvs_task(target, g, resample_view(*t.from_atlas), *atlas, t.normal));
-    for (graph::Task a : atlas_made) a.precede(resamples.back());
+  if (atlas) {
+    for (TileMaps& t : tiles) {
+      resamples.push_back(ops::resample_into_own_uvs_task(target, g, resample_view(*t.from_atlas),
+                                                          *atlas, t.normal));
+      for (graph::Task a : atlas_made) a.precede(resamples.back());
+    }
+    // (Tasks are added in order: the edges point forward.)
+    auto atlas_done = g.host("the atlas rotation goes", [atlas] { *atlas = map::Map(); });
+    for (graph::Task a : atlas_made) a.precede(atlas_done);
+    for (graph::Task r : resamples) r.precede(atlas_done);
   }
-  // (Tasks are added in order: the edges point forward.)
-  auto atlas_done = g.host("the atlas map goes", [atlas] { *atlas = map::Map(); });
-  for (graph::Task a : atlas_made) a.precede(atlas_done);
-  for (graph::Task r : resamples) r.precede(atlas_done);
   for (std::size_t k = 0; k < tiles.size(); ++k) {
     TileMaps& t = tiles[k];
-    const graph::Task resampled =
-        on_host("tile " + std::to_string(t.tile) + " resampled", {resamples[k]});
-    auto complete =
-        ops::complete_from_own_task(target, g, t.normal, gather_view(*t.own), own_normals, t.large);
-    graph::Task(resampled).precede(complete);
+    std::optional<graph::Task> resampled;
+    if (atlas) resampled = on_host("tile " + std::to_string(t.tile) + " resampled", {resamples[k]});
+    auto complete = ops::rotate_own_normals_task(target, g, t.normal, gather_view(*t.own),
+                                                 own_normals, t.large);
+    if (resampled) resampled->precede(complete);
     if (k >= k_tiles_at_once) own_gone[k - k_tiles_at_once].precede(complete);
     auto own_done = g.host("tile " + std::to_string(t.tile) + "'s own normals go", [&t, capture] {
       t.large = map::Map();

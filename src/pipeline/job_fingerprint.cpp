@@ -17,8 +17,9 @@ namespace {
 // Raised whenever an artifact's content or the meaning of a fingerprint changes. 2: the own-UV
 // maps per UDIM tile, correspondences made like another keep the face's own UVs; 3: the
 // resampling into the own UVs keeps its taps on the surface and makes its normals unit; 4: the
-// tangent-space maps' padded texels are unit normals.
-constexpr int k_fingerprint_version = 4;
+// tangent-space maps' padded texels are unit normals; 5: the own-UV maps are the own normals
+// turned by the details' rotation resampled from the atlas.
+constexpr int k_fingerprint_version = 5;
 
 json head(const char* part) {
   json j;

@@ -376,13 +376,16 @@ TransferResult transfer_frame(const ops::Target& target, const TransferSetup& s,
       binding ? binding->region_weights : baked->region_weights;
   if (n4.empty()) n4 = mesh::normal_and_support(atlas_normal, support);
   // 3. Details per scale: blended over the expressions, gained, carried into the target's
-  // frame (frame form), composed (coarsest applied first) and applied under the transfer weight.
+  // frame (frame form), composed (coarsest applied first) and applied under the transfer weight;
+  // for the own UVs, the rotation that applying turns each normal by (step 4).
   const std::size_t scales = s.details[0].scale_count();
+  const bool atlas_out = !(o.own_uv_map_only && has_own);
+  map::Map rotation;  // the details' rotation in the atlas, 4 channels; none without details
   // A stage: the device runs the details' ops inside it.
   std::optional<HostSpan> details_span;
   details_span.emplace(ex, "the details", HostSpan::Kind::stage);
   if (active.empty()) {
-    r.normal_atlas = n4;  // no details in this frame: the large scale as it is
+    if (atlas_out) r.normal_atlas = n4;  // no details in this frame: the large scale as it is
   } else if (!o.reference) {
     detail::FrameDetails fd;
     fd.n4 = &n4;
@@ -397,7 +400,11 @@ TransferResult transfer_frame(const ops::Target& target, const TransferSetup& s,
     fd.frame_form = s.form == ops::CancelForm::frame;
     fd.mode = o.mode;
     fd.gains = o.gains;
-    r.normal_atlas = detail::frame_details(target, fd, o.numerics, o.schedule);
+    fd.normals = atlas_out;
+    fd.rotation = has_own;
+    detail::FrameDetailsMaps made = detail::frame_details(target, fd, o.numerics, o.schedule);
+    r.normal_atlas = std::move(made.normal);
+    rotation = std::move(made.rotation);
   } else {
     ScaleStack target_scales;
     if (s.form == ops::CancelForm::frame) {
@@ -439,18 +446,23 @@ TransferResult transfer_frame(const ops::Target& target, const TransferSetup& s,
     const map::Map Q = ops::compose(target, per_scale, o.numerics, o.schedule);
     r.normal_atlas = ops::apply(target, n4, Q, &transfer_weight, o.numerics, o.schedule)
                          .converted(map::Precision::f32);
+    if (has_own)
+      rotation = ops::weighted_rotation(target, n4, Q, &transfer_weight, o.numerics, o.schedule)
+                     .converted(map::Precision::f32);
   }
   details_span.reset();
   if (o.own_uv_map_only && has_own)
     n4 = map::Map();
   else
     r.large_scale_atlas = std::move(n4);
-  // 4. Back into the target's own UVs, per UDIM tile (1001 in normal_own, the others in
-  // other_tiles); where the atlas does not reach (the back of the head, the neck, inside the
-  // mouth, the tiles of the eyes and teeth) the deformed target's own normals, so the maps are
-  // whole. Through the binding in two passes: every tile resampled from the atlas map, which
-  // then goes where only the own-UV maps are kept, then every tile completed by its own
-  // normals; so a frame holds two whole maps at a time, not three.
+  // 4. Into the target's own UVs, per UDIM tile (1001 in normal_own, the others in
+  // other_tiles): the deformed target's own normals (its own-UV bake: the back of the head, the
+  // neck, inside the mouth and the tiles of the eyes and teeth too, so the maps are whole),
+  // turned by the details' rotation resampled from the atlas. Resampling the rotation rather
+  // than the turned normals keeps the large scale the own bake's exactly, where two sides of a
+  // fold lie close in the atlas (docs/method.md 4.2). Through the binding in two passes: every
+  // tile's rotation resampled, after which the atlas rotation goes, then every tile's own
+  // normals gathered and turned; so a frame holds two whole maps at a time, not three.
   struct TileWork {
     int tile;
     const TransferSetup::Binding::OwnTile* bound;  // null: 1001, from the binding's own tables
@@ -492,35 +504,34 @@ TransferResult transfer_frame(const ops::Target& target, const TransferSetup& s,
     const auto own_support = [&](const TileWork& t) -> const map::Map& {
       return t.bound ? t.bound->own_support : binding->own_support;
     };
-    // Pass 1: the atlas map resampled (on the device; on the host where the whole maps exceed
-    // its memory budget). Unbound, unpadded: texels the atlas does not cover take the own bake
-    // below (padded), not normals extrapolated from the atlas's border.
-    {
+    // Pass 1: the rotation resampled (on the device; on the host where the whole maps exceed
+    // its memory budget). Unbound, unpadded: texels the atlas does not cover keep the own
+    // normals below (padded), not a rotation extrapolated from the atlas's border. A frame
+    // without details has no rotation: its maps are the own normals.
+    if (!rotation.empty()) {
       const HostSpan span(ex, "into the own UVs",
                           binding && on_device ? HostSpan::Kind::stage : HostSpan::Kind::work);
       for (const TileWork& t : own_tiles) {
         if (!binding) {
-          *t.normal = mesh::resample_to_own_uvs(*c, r.normal_atlas, own, 0, "the target", t.tile);
+          *t.normal = mesh::resample_to_own_uvs(*c, rotation, own, 0, "the target", t.tile);
           continue;
         }
         if (on_device) try {
-            *t.normal =
-                ops::resample_into_own_uvs(target, resample_view(from_atlas(t)), r.normal_atlas);
+            *t.normal = ops::resample_into_own_uvs(target, resample_view(from_atlas(t)), rotation);
             continue;
           } catch (const graph::BudgetError&) {
           }
-        *t.normal = mesh::resample(from_atlas(t), r.normal_atlas);
+        *t.normal = mesh::resample(from_atlas(t), rotation);
       }
     }
-    if (o.own_uv_map_only) r.normal_atlas = map::Map();
-    // Pass 2: the own normals, taken where the atlas does not wholly cover a texel; elsewhere
-    // the resampled normals made unit.
-    const HostSpan span(ex, "complete from the own normals",
+    rotation = map::Map();
+    // Pass 2: the own normals, turned by the resampled rotation.
+    const HostSpan span(ex, "the own normals turned by the details",
                         binding && on_device ? HostSpan::Kind::stage : HostSpan::Kind::work);
     const auto complete = [&](const TileWork& t) {
       if (binding && on_device) try {
-          *t.large = ops::complete_from_own(target, *t.normal, gather_view(own_table(t)),
-                                            float_vectors(input_normals));
+          *t.large = ops::rotate_own_normals(target, *t.normal, gather_view(own_table(t)),
+                                             float_vectors(input_normals));
           return;
         } catch (const graph::BudgetError&) {
         }
@@ -536,7 +547,10 @@ TransferResult transfer_frame(const ops::Target& target, const TransferSetup& s,
         *t.large = mesh::bake_own_uvs(deformed, *s.face_template, ob, "the deformed target")
                        .normal_and_support();
       }
-      mesh::complete_from_own(*t.normal, *t.large);
+      if (t.normal->empty())
+        *t.normal = *t.large;
+      else
+        mesh::rotate_own_normals(*t.normal, *t.large);
     };
     for (const TileWork& t : own_tiles) {
       complete(t);

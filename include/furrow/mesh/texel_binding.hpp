@@ -74,11 +74,14 @@ std::vector<ResampleTable> bind_resample(const Correspondence& c, const std::vec
 // The atlas map (atlas_width x atlas_height, any channels) in the own UVs (size x size).
 map::Map resample(const ResampleTable& t, const map::Map& atlas_map);
 
-// The merge of a frame in the own UVs (ops::own_uv_frame's on the device): where the resampled
-// atlas map (n, support) wholly covers a texel (support above 0.999), its normal made unit (the
-// bilinear blend of the surface's normals around it is short by up to 1 - cos of half their
-// spread); elsewhere the own bake's (n, support) texel. Both maps float, 4 channels.
-void complete_from_own(map::Map& resampled, const map::Map& own);
+// A frame in the own UVs (ops::own_uv_frame's on the device): `rotation` holds the details'
+// rotation resampled from the atlas (ops::weighted_rotation, 4 channels; zero where the atlas
+// does not reach), `own` the own bake's (n, support). Each texel becomes the own normal turned
+// by its rotation made unit, or the own normal as it is where there is none, with the own
+// support. Turning the own shading, rather than resampling the atlas's turned normals, keeps
+// the large scale exact where two sides of a fold lie close (docs/method.md 4.2). Both maps
+// float; the result in `rotation`.
+void rotate_own_normals(map::Map& rotation, const map::Map& own);
 
 // The input mesh's normals carried to the working vertices of `c`, as correspond_like makes
 // them: per working vertex the normalized weighted sum of its input vertices' normals.

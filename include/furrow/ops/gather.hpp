@@ -59,24 +59,26 @@ map::Map gather_normals(const Target& target, const GatherView& table,
                         const std::vector<std::array<float, 3>>& vertex_normals,
                         bool with_support = false);
 
-// The atlas map (4 channels, float) resampled into the own UVs and padded (mesh::resample).
+// An atlas map (4 channels, float; a frame's the details' rotation) resampled into the own UVs
+// and padded (mesh::resample).
 map::Map resample_into_own_uvs(const Target& target, const ResampleView& resample,
                                const map::Map& atlas_map);
 
-// A resampled map (4 channels, float) completed by the own normals (mesh::complete_from_own):
-// they are gathered with their support (gather_normals(..., true)), and the texels the atlas
-// does not wholly cover (support at most 0.999) take them; the others are made unit. Returns
-// the own normals with their support. Apart from resample_into_own_uvs so that the atlas map
-// may go before the own normals are made (a 4096 frame holds one 268 MB map less).
-map::Map complete_from_own(const Target& target, map::Map& normal, const GatherView& own,
-                           const std::vector<std::array<float, 3>>& vertex_normals);
+// A frame's normals in the own UVs (mesh::rotate_own_normals): the own normals are gathered with
+// their support (gather_normals(..., true)) and turned by the details' rotation resampled from
+// the atlas (`normal`, 4 float channels: resample_into_own_uvs of ops::weighted_rotation; zero
+// where the atlas does not reach, and empty for a frame without details), in place. Returns the
+// own normals with their support. Apart from resample_into_own_uvs so that the atlas map may go
+// before the own normals are made (a 4096 frame holds one 268 MB map less).
+map::Map rotate_own_normals(const Target& target, map::Map& normal, const GatherView& own,
+                            const std::vector<std::array<float, 3>>& vertex_normals);
 
-// A frame in the target's own UVs from its atlas map: both of the above.
+// A frame in the target's own UVs from the details' rotation in the atlas: both of the above.
 struct OwnFrame {
-  map::Map normal;       // the atlas map in the own UVs, completed by the own normals
+  map::Map normal;       // the own normals turned by the resampled rotation
   map::Map large_scale;  // the own normals with their support
 };
-OwnFrame own_uv_frame(const Target& target, const ResampleView& resample, const map::Map& atlas_map,
+OwnFrame own_uv_frame(const Target& target, const ResampleView& resample, const map::Map& rotation,
                       const GatherView& own,
                       const std::vector<std::array<float, 3>>& vertex_normals);
 
@@ -106,11 +108,12 @@ graph::Task gather_normals_task(const Target& target, graph::TaskGraph& graph,
 graph::Task resample_into_own_uvs_task(const Target& target, graph::TaskGraph& graph,
                                        const ResampleView& resample, const map::Map& atlas_map,
                                        map::Map& out);
-// `normal` is completed in place; `large` gets the own normals with their support.
-graph::Task complete_from_own_task(const Target& target, graph::TaskGraph& graph, map::Map& normal,
-                                   const GatherView& own,
-                                   const std::vector<std::array<float, 3>>& vertex_normals,
-                                   map::Map& large);
+// `normal` (the resampled rotation, or empty) becomes the frame's normals in place; `large` gets
+// the own normals with their support.
+graph::Task rotate_own_normals_task(const Target& target, graph::TaskGraph& graph, map::Map& normal,
+                                    const GatherView& own,
+                                    const std::vector<std::array<float, 3>>& vertex_normals,
+                                    map::Map& large);
 graph::Task tangent_space_map_task(const Target& target, graph::TaskGraph& graph,
                                    const GatherView& table,
                                    const std::vector<std::array<float, 4>>& tangents,

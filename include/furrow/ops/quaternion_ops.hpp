@@ -98,4 +98,17 @@ map::Map apply(const Target& target, const map::Map& normals, const map::Map& Q,
 void apply(TileChain& chain, const DeviceTile& normals, const DeviceTile& Q, const DeviceTile* t,
            const DeviceTile& out);
 
+// --- weighted rotation: what apply turns each normal by, as a map of its own (4 channels): Q^t
+// where the support (normals' .w, 4 channels) is positive, else the identity; canonical
+// (w >= 0). A frame resamples it into the target's own UVs and turns the own normals by it
+// (docs/method.md 4.2), rather than resampling the turned normals, whose large scale would blend
+// the two sides of a fold. The same quaternions as apply's, bit for bit.
+map::Map weighted_rotation_reference(const map::Map& normals, const map::Map& Q,
+                                     const map::Map* t = nullptr);
+map::Map weighted_rotation(const Target& target, const map::Map& normals, const map::Map& Q,
+                           const map::Map* t = nullptr, const Numerics& nu = {},
+                           const Schedule& sc = {});
+void weighted_rotation(TileChain& chain, const DeviceTile& normals, const DeviceTile& Q,
+                       const DeviceTile* t, const DeviceTile& out);
+
 }  // namespace furrow::ops
