@@ -93,7 +93,7 @@ for c in run export; do
   check_error 2 '--frames: frame range "5-1"' $c /nonexistent/job.json --frames 5-1
   check_error 2 "--frames is empty" $c /nonexistent/job.json --frames " "
 done
-check_error 2 '--format: pipeline::parse_pack_format(): pack format "tiff"' export /nonexistent/job.json --format tiff
+check_error 2 '--format: pack format "tiff"' export /nonexistent/job.json --format tiff
 # A number an option takes is finite: NaN and infinities are usage errors, not silent results.
 check_error 2 "strength nan: expected a finite number" normals d.png --strength nan -o n.exr
 check_error 2 "threshold inf: expected a finite number" extract --neutral-map a.exr -m s=b.exr --threshold inf -o x

@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <iostream>
 #include <new>
+#include <regex>
 
 #include "command.hpp"
 #include "furrow/error.hpp"
@@ -34,6 +35,19 @@ std::string without_prefix(std::string message, const std::string& command) {
   for (const std::string& p : {"furrow " + command + ": ", command + ": "})
     while (message.rfind(p, 0) == 0) message.erase(0, p.size());
   return message;
+}
+
+// A user's error names the file, the value and what was expected (docs/cli.md "Errors and exit
+// codes"), not the function of furrow that found it: "mesh::read_mesh(): " is dropped where it
+// begins the message or follows a ": ". An internal error keeps them, for its report.
+std::string without_function_names(const std::string& message) {
+  static const std::regex name(R"((^|: )(?:[a-z_]+::)+[A-Za-z_][A-Za-z0-9_]*\(\): )");
+  std::string out = message, before;
+  while (out != before) {
+    before = out;
+    out = std::regex_replace(before, name, "$1", std::regex_constants::format_first_only);
+  }
+  return out;
 }
 
 }  // namespace
@@ -74,7 +88,9 @@ int main(int argc, char** argv) {
       if (rc == 0) furrow::tools::results().finish(name);
       return rc;
     } catch (const furrow::Error& e) {
-      std::cerr << "furrow " << name << ": error: " << without_prefix(e.what(), name) << '\n';
+      const std::string what = without_prefix(e.what(), name);
+      std::cerr << "furrow " << name << ": error: "
+                << (e.code() == ExitCode::internal ? what : without_function_names(what)) << '\n';
       return static_cast<int>(e.code());
     } catch (const boost::program_options::error& e) {
       std::cerr << "furrow " << name << ": error: " << without_prefix(e.what(), name)
