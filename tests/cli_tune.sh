@@ -65,6 +65,10 @@ echo '{"furrow_profiles": 1, "profiles": [{"platform": 1}]}' >"$FURROW_PROFILES"
 expect_exit 3 "profiles.json" -- "$furrow" devices
 expect_exit 3 "profiles.json" -- "$furrow" extract --neutral-map "$out/faces/example_neutral.normal.exr" \
   -m smile="$out/faces/example_smile.normal.exr" -o "$out"
+# tune reads the profile file it adds to before measuring: a bad one is said at once, and it
+# measured nothing (no "search space" line).
+expect_exit 3 "profiles.json" -- "$furrow" tune --size 128
+if grep -q "search space" "$out/stderr"; then echo "tune measured before reading its profile file" && exit 1; fi
 expect_exit 2 "give none of them" -- "$furrow" tune --size 128 --tile-size 512
 FURROW_PROFILES=off expect_exit 2 "FURROW_PROFILES is off" -- "$furrow" tune --size 128
 echo "cli tune: ok"

@@ -140,8 +140,9 @@ TEST_CASE("a job file: unknown keys, missing files and bad values are refused na
   std::ofstream(f.dir.file("keys.json"))
       << R"({"keyframes": [{"frame": 1, "weights": {}, "regions": {"elbow": {"smile": 1}}}]})";
   const std::string keyed = validation_error(pipeline::read_job(f.job(m)));
-  CHECK_MESSAGE(keyed.find("keys.json: a keyframe names region 'elbow'") != std::string::npos,
-                keyed);
+  CHECK_MESSAGE(
+      keyed.find("keys.json: keyframe 1 (frame 1) names region 'elbow'") != std::string::npos,
+      keyed);
   std::ofstream(f.dir.file("keys.json"))
       << R"({"keyframes": [{"frame": 1, "weights": {}, "regions": {"mouth": {"smile": 1}}}]})";
   CHECK(validation_error(pipeline::read_job(f.job(m))).empty());

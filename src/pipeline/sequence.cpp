@@ -193,6 +193,7 @@ Sequence read_keyframes(const std::string& path, const std::vector<std::string>&
   };
   std::vector<Key> keys;
   std::set<std::string> region_names;
+  std::map<std::string, std::string> named_at;  // per region: the keyframe that first names it
   const auto weights_of = [&](const nlohmann::json& o, const std::string& at) {
     std::vector<float> w(names.size(), 0.0f);
     if (!o.is_object()) throw InputError(where + ": " + at + " is not an object of weights");
@@ -235,7 +236,8 @@ Sequence read_keyframes(const std::string& path, const std::vector<std::string>&
         for (const auto& [n, v] : o.items())
           rw[std::size_t(index_of(names, n))] = given[std::size_t(index_of(names, n))];
         key.regions[r] = rw;
-        region_names.insert(r);
+        if (region_names.insert(r).second)
+          named_at[r] = at + " (frame " + std::to_string(key.frame) + ")";
       }
     }
     if (!keys.empty() && key.frame <= keys.back().frame)
@@ -251,6 +253,7 @@ Sequence read_keyframes(const std::string& path, const std::vector<std::string>&
                    std::uint64_t(std::int64_t(keys.back().frame) - keys.front().frame + 1),
                    map::input_limits().frames, "frames");
   s.regions.assign(region_names.begin(), region_names.end());
+  for (const std::string& r : s.regions) s.region_named_at.push_back(named_at[r]);
   const auto effective = [&](const Key& k, std::size_t r) -> const std::vector<float>& {
     const auto it = k.regions.find(s.regions[r]);
     return it == k.regions.end() ? k.w : it->second;

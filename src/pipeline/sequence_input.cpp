@@ -97,11 +97,14 @@ std::vector<int> vertex_regions(const mesh::Correspondence& c, const mesh::FaceT
 }
 
 void check_sequence_regions(const Sequence& s, const mesh::FaceTemplate& t) {
-  for (const auto& r : s.regions)
-    if (t.regions_named(r).empty())
-      throw InputError(s.source + ": a keyframe names region '" + r +
-                       "', which is not a region of template '" + t.name +
-                       "'; its regions: " + mesh::region_list(t));
+  for (std::size_t i = 0; i < s.regions.size(); ++i)
+    if (t.regions_named(s.regions[i]).empty())
+      throw InputError(s.source + ": " +
+                       (i < s.region_named_at.size() && !s.region_named_at[i].empty()
+                            ? s.region_named_at[i]
+                            : std::string("a keyframe")) +
+                       " names region '" + s.regions[i] + "', which is not a region of template '" +
+                       t.name + "'; its regions: " + mesh::region_list(t));
 }
 
 LoadedSequence load_sequence(const SequenceInput& input, const TransferSetup& setup, const Log& log,

@@ -65,6 +65,9 @@ int cmd_tune(const Args& args) {
   if (profile_file.empty()) profile_file = ops::profile_path();
   if (profile_file.empty() && !dry_run)
     throw UsageError("$FURROW_PROFILES is off: pass --profile FILE or --dry-run");
+  // The profiles it adds to are read now, so that a file it cannot take back is said before the
+  // minutes of measuring, not after them.
+  if (!dry_run) (void)ops::read_profiles(profile_file);
   dev.open();
   const auto& info = dev.runtime().info();
   const auto space = pipeline::tune_space(info.max_work_group_size, opt.map_size, numerics);

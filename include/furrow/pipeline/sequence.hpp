@@ -34,6 +34,8 @@ struct Sequence {
   // Per-region weights, when the source has them (keyframes with "regions", a fitted capture):
   // region_weights[frame][region][expression], overriding `weights` in that template region.
   std::vector<std::string> regions;
+  // Per region: where the source first names it ("keyframe 3 (frame 40)"), for its errors.
+  std::vector<std::string> region_named_at;
   std::vector<std::vector<std::vector<float>>> region_weights;
   std::vector<std::string> warnings;  // e.g. curve columns that map to no expression
   std::string source;                 // a description for provenance
