@@ -160,15 +160,17 @@ __kernel void apply(__global const storage_t* normals, __global const storage_t*
   }
 }
 
-// The rotation apply turns texel i's normal by: Q^t where the support is positive, else the
-// identity; canonical (w >= 0, the same rotation), so that a bilinear blend of neighbours'
-// rotations (the resampling into the own UVs) does not cancel. The same q as apply's, bit for bit.
+// The rotation apply turns texel i's normal by: Q^t where the support is positive, canonical
+// (w >= 0, the same rotation), so that a bilinear blend of neighbours' rotations (the resampling
+// into the own UVs) does not cancel; none (zero) elsewhere, so that a blend's taps off the
+// surface add nothing and its covered taps, made unit, give the detail whole at the surface's
+// edges. The same q as apply's, bit for bit.
 __kernel void weighted_rotation(__global const storage_t* normals, __global const storage_t* Q,
                                 __global const storage_t* t, __global storage_t* out, const int n,
                                 const int has_t) {
   FOR_TEXELS(i) {
     const float4 v = LOAD4(normals, i);
-    float4 q = (float4)(0.0f, 0.0f, 0.0f, 1.0f);
+    float4 q = (float4)(0.0f);
     if (v.w > 0.0f) {
       q = LOAD4(Q, i);
       if (has_t) {

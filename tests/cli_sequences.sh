@@ -69,7 +69,12 @@ def inside_a_frame(name):
         assert any(o["ts"] <= e["ts"] and e["ts"] + e["dur"] <= o["ts"] + o["dur"] + 1
                    for o in frames), (name, e)
     return len(found)
-inside("the own normals turned by the details", "frame 1")
+# Frame 1 turns its own normals (none at rest: the turning copies them) inside its compute (the
+# preview sheet's frames, outside the take's, have a host span of that name too).
+o = next(e for e in events if e["ph"] == "X" and e["name"] == "frame 1")
+assert any(e["ph"] == "X" and e["name"] == "the own normals turned by the details"
+           and o["ts"] <= e["ts"] and e["ts"] + e["dur"] <= o["ts"] + o["dur"] + 1
+           for e in events), o
 names = [e["name"] for e in events if e["ph"] == "X"]
 assert names.count("bind the target") == 1, names.count("bind the target")
 # The atlas's rotation only in the frames with details (a frame at weight 0 is the

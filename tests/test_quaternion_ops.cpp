@@ -636,7 +636,7 @@ TEST_CASE("apply leaves off-support texels untouched and keeps 3-channel normals
       CHECK(vec_gap(xyz_at(dev3, x, y), ops::rotate(quat_at(Q, x, y), xyz_at(n3, x, y))) < 1e-5);
 }
 
-TEST_CASE("weighted_rotation is what apply turns by: Q^t on the support, canonical, else none") {
+TEST_CASE("weighted_rotation is what apply turns by: Q^t on the support, canonical, else zero") {
   std::mt19937 rng(73);
   for (const Size s : kSizes) {
     CAPTURE(s.w);
@@ -665,7 +665,7 @@ TEST_CASE("weighted_rotation is what apply turns by: Q^t on the support, canonic
           CHECK(r.w >= 0.0f);
           if (n.get(x, y, 3) <= 0.0f) {
             ++off;
-            CHECK((r.x == 0.0f && r.y == 0.0f && r.z == 0.0f && r.w == 1.0f));
+            CHECK((r.x == 0.0f && r.y == 0.0f && r.z == 0.0f && r.w == 0.0f));
           }
           // Turning the normal by it is apply, bit for bit.
           const Vec3 turned =
@@ -706,6 +706,8 @@ TEST_CASE("half storage keeps every elementwise op within half rounding of its r
   check(ops::blend(runtime(), in, kHalf, kTiled), ops::blend_reference(in));
   check(ops::gain(runtime(), q_i, 0.7f, kHalf, kTiled), ops::gain_reference(q_i, 0.7f));
   check(ops::apply(runtime(), n_s, q_i, &t, kHalf, kTiled), ops::apply_reference(n_s, q_i, &t));
+  check(ops::weighted_rotation(runtime(), n_s, q_i, &t, kHalf, kTiled),
+        ops::weighted_rotation_reference(n_s, q_i, &t));
   // Float inputs with half storage are converted first: the same result as half inputs.
   const fmap::Map qf = q_i.converted(fmap::Precision::f32);
   CHECK(max_abs_diff(ops::gain(runtime(), qf, 0.7f, kHalf, kTiled),

@@ -118,6 +118,31 @@ TEST_CASE(
   MESSAGE("smile on identity000: largest motion " << 10 * lip << " mm");
   CHECK(lip > 0.5);  // centimetres: the mouth corner moves
   {
+    // An active expression whose details turn nothing (a gain of 0 at every scale: its rotation
+    // is the identity wherever the atlas has the surface): the rotation is made, resampled and
+    // applied, and the own-UV map is still the own normals bit for bit, the frame's own shading
+    // at folds too (docs/method.md 4.2). Through the binding on the device, on the host, and
+    // corresponding anew.
+    pipeline::TransferOptions still_gain;
+    still_gain.gains.assign(d.scale_count(), 0.0f);
+    graph::ExecutorOptions traced;
+    traced.trace = true;
+    graph::Executor ex({&test::cpu_runtime()}, traced);
+    const auto turned_none = pipeline::transfer_frame(ex, setup, {1.0f}, still_gain);
+    const auto& trace = ex.totals().trace;
+    CHECK(std::any_of(trace.begin(), trace.end(), [](const graph::TraceEvent& e) {
+      return e.name == "resample into the own UVs";
+    }));
+    CHECK(test::max_abs_diff(turned_none.normal_own, turned_none.large_scale_own) == 0.0);
+    CHECK(test::max_abs_diff(turned_none.normal_atlas, turned_none.large_scale_atlas) < 1e-6);
+    for (const bool host : {true, false}) {
+      pipeline::TransferOptions other = still_gain;
+      (host ? other.host_gathers : other.reference) = true;
+      const auto r = pipeline::transfer_frame(target, setup, {1.0f}, other);
+      CHECK(test::max_abs_diff(r.normal_own, r.large_scale_own) == 0.0);
+    }
+  }
+  {
     // In the own UVs the details turn the own normals by no more than they turn the atlas's:
     // the large scale stays the own bake's.
     const auto turned = [](const map::Map& a, const map::Map& b) {
@@ -239,6 +264,7 @@ TEST_CASE("frames through the target's binding agree with corresponding and baki
   graph::Executor small({&test::cpu_runtime()}, {std::size_t(2) << 20});
   const auto banded = pipeline::transfer_frame(small, setup, w, regional);
   CHECK(test::max_abs_diff(banded.normal_atlas, a.normal_atlas) == 0.0);
+  CHECK(test::max_abs_diff(banded.normal_own, a.normal_own) == 0.0);
   CHECK(small.totals().max_groups_in_flight >= 1);
   CHECK(small.totals().groups_per_device.at(0) > 1);
   // Where a device's memory budget holds the chains and the atlas's gather but not the whole

@@ -356,7 +356,7 @@ map::Map weighted_rotation_reference(const map::Map& normals, const map::Map& Q,
   if (t) require_shape("weighted_rotation", "t", *t, normals.width(), normals.height(), 1);
   map::Map out(normals.width(), normals.height(), 4);
   for (std::size_t i = 0; i < normals.texel_count(); ++i) {
-    Quat q{0, 0, 0, 1};
+    Quat q{0, 0, 0, 0};  // none, off the support
     if (w_at(normals, i) > 0.0f) {
       q = quat_at(Q, i);
       if (t && t->get(i) != 1.0f) q = power(q, t->get(i));

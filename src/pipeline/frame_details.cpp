@@ -155,6 +155,7 @@ std::vector<graph::Task> add_frame_details(const ops::Target& target, graph::Tas
       ops::weighted_rotation(chain, normals, Q, &t, out);
       auto done = chain.download(out, rotation, core);
       if (record) downloads.push_back(done);
+      chain.release(out);  // its buffer may take the normals' tile
     }
     if (in.normals) {
       const ops::DeviceTile out = chain.host_tile(result, core, 4, W);

@@ -99,8 +99,10 @@ void apply(TileChain& chain, const DeviceTile& normals, const DeviceTile& Q, con
            const DeviceTile& out);
 
 // --- weighted rotation: what apply turns each normal by, as a map of its own (4 channels): Q^t
-// where the support (normals' .w, 4 channels) is positive, else the identity; canonical
-// (w >= 0). A frame resamples it into the target's own UVs and turns the own normals by it
+// where the support (normals' .w, 4 channels) is positive, canonical (w >= 0); elsewhere none,
+// (0, 0, 0, 0), so that a resampling's taps off the surface add nothing to its blend and the
+// covered ones, made unit, give the detail whole at the surface's edges. A frame resamples it
+// into the target's own UVs and turns the own normals by it
 // (docs/method.md 4.2), rather than resampling the turned normals, whose large scale would blend
 // the two sides of a fold. The same quaternions as apply's, bit for bit.
 map::Map weighted_rotation_reference(const map::Map& normals, const map::Map& Q,

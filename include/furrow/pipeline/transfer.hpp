@@ -147,9 +147,10 @@ struct TransferOptions {
   // ops' references, kept for the tests and the benchmarks' A/B.
   bool host_gathers = false;
   // Only the own-UV map (and the mesh) in the result, which is all a take's writing reads: the
-  // large scale in the atlas goes once the details are made, the atlas map and the own large
-  // scale once the own-UV map is, so that fewer whole maps are held at once (at 4096, 268 MB
-  // each). Where the target has no own UVs, the atlas maps stay.
+  // large scale in the atlas goes once the details are made, which make only the rotation for
+  // the own UVs (no atlas map), and that rotation and the own large scale go once the own-UV
+  // map is, so that fewer whole maps are held at once (at 4096, 268 MB each). Where the target
+  // has no own UVs, the atlas maps stay.
   bool own_uv_map_only = false;
   // The UDIM tiles whose own-UV maps are made and written (the job's output.udim_tiles, e.g.
   // {1001} for the face's alone); empty: every tile of the target. Tile 1001's map is made
