@@ -86,6 +86,9 @@ check_error 2 "use --template" correspond face.obj -t t.json -o x
 check_error 2 "use --neutral-correspondence" transfer --neutral-like c.json
 check_error 2 "use --file-precision" normals d.png --storage half -o n.exr
 check_error 2 "too many arguments" normals d.png n.exr
+# A device not found names the devices there, on the error's one line.
+check_error 2 "device index 7 is out of range; expected 0.." devices -d 7
+check_error 2 "a name among: 0: " devices -d no-such-device
 check_error 2 "unknown option --outp" synth --outp x
 check_error 2 "--frames is a range now" demo --frames 8
 # A bad --frames is refused as the options are read, before the job (which need not exist here).

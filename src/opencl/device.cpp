@@ -29,11 +29,12 @@ std::string trimmed(std::string s) {
   return s;
 }
 
+// On the error's one line (docs/cli.md "Errors and exit codes"): " 0: CPU name (platform); 1: ...".
 std::string device_list(const std::vector<DeviceInfo>& devices) {
   std::string out;
   for (const auto& d : devices)
-    out += "\n  " + std::to_string(d.index) + ": " + d.type + " " + d.name + " (" +
-           d.platform_name + ")";
+    out += (out.empty() ? " " : "; ") + std::to_string(d.index) + ": " + d.type + " " + d.name +
+           " (" + d.platform_name + ")";
   return out;
 }
 
