@@ -86,6 +86,10 @@ check_error 2 "use --template" correspond face.obj -t t.json -o x
 check_error 2 "use --neutral-correspondence" transfer --neutral-like c.json
 check_error 2 "use --file-precision" normals d.png --storage half -o n.exr
 check_error 2 "too many arguments" normals d.png n.exr
+# An expression weighed twice is refused, not the last of the two taken silently.
+t_args="--neutral n.obj --neutral-correspondence c.json -t t.obj --target-correspondence tc.json -D a=x.exr -e a=e.obj"
+check_error 2 "names 'a' twice" transfer $t_args -w a=1 -w a=2 -o o
+check_error 2 "names 'a' in region 'mouth' twice" transfer $t_args -w a=1 --region-weight mouth:a=1 --region-weight mouth:a=2 -o o
 # A device not found names the devices there, on the error's one line.
 check_error 2 "device index 7 is out of range; expected 0.." devices -d 7
 check_error 2 "a name among: 0: " devices -d no-such-device

@@ -31,6 +31,14 @@ trap 'kill $server 2> /dev/null || true' EXIT
 for _ in $(seq 100); do [ -s url.txt ] && break; sleep 0.1; done
 url=$(head -1 url.txt)
 case $url in http://127.0.0.1:*/viewer/index.html) ;; *) echo "furrow view printed '$url'"; cat view.err; exit 1 ;; esac
+# A second view on the port in use is refused (exit 5), not served beside the first.
+port=${url#http://127.0.0.1:}
+port=${port%%/*}
+set +e
+"$furrow" view pack --port "$port" --seconds 5 > /dev/null 2> second.err; rc=$?
+set -e
+[ "$rc" = 5 ] && grep -qF "cannot listen on 127.0.0.1:$port" second.err ||
+  { echo "a second furrow view on port $port: exit $rc"; cat second.err; exit 1; }
 set +e
 node "$src/web/test/browser_test.mjs" "$url" pack viewer.png; rc=$?
 set -e

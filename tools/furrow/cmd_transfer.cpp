@@ -2,6 +2,7 @@
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
+#include <set>
 
 #include "command.hpp"
 #include "furrow/error.hpp"
@@ -48,12 +49,16 @@ int cmd_transfer(const Args& args) {
   const auto names = in.names();
   std::vector<float> weights(names.size(), 0.0f);
   if (weight_args.empty()) throw UsageError("give at least one weight, e.g. -w " + names[0] + "=1");
+  std::set<std::string> weighed;
   for (const auto& w : weight_args) {
     const auto [n, value] = parse_named(w, "--weights");
     const auto it = std::find(names.begin(), names.end(), n);
     if (it == names.end())
       throw UsageError("--weights names '" + n +
                        "', which is not among the expressions given (-D)");
+    // Not the last of two silently: whether they would add or replace is a guess.
+    if (!weighed.insert(n).second)
+      throw UsageError("--weights names '" + n + "' twice; give each expression's weight once");
     const auto v = parse_numbers(value, "--weights " + n);
     if (v.size() != 1) throw UsageError("--weights " + n + "=" + value + " is not one number");
     if (!pipeline::is_valid_weight(v[0]))

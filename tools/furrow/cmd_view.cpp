@@ -1,6 +1,7 @@
 // furrow view DIR: serves an export's folder (its viewer/, pipeline/viewer.hpp) on the loopback
 // interface only, for a browser on this machine; stops on Ctrl-C or SIGTERM (exit 0).
 #include <httplib.h>
+#include <sys/socket.h>
 
 #include <atomic>
 #include <chrono>
@@ -52,6 +53,13 @@ int cmd_view(const Args& args) {
   httplib::Server server;
   if (!server.set_mount_point("/", fs::absolute(root).string()))
     throw InputError("furrow view: cannot serve '" + root.string() + "'");
+  // SO_REUSEADDR only: cpp-httplib's default adds SO_REUSEPORT, with which a second furrow view
+  // on a port in use listens beside the first and the kernel splits the requests between the
+  // two exports. Refused instead (exit 5 below).
+  server.set_socket_options([](socket_t sock) {
+    int yes = 1;
+    setsockopt(sock, SOL_SOCKET, SO_REUSEADDR, reinterpret_cast<const void*>(&yes), sizeof(yes));
+  });
   server.set_file_extension_and_mimetype_mapping("glb", "model/gltf-binary");
   server.set_file_extension_and_mimetype_mapping("js", "text/javascript");
   server.set_file_extension_and_mimetype_mapping("json", "application/json");

@@ -180,6 +180,9 @@ void parse_region_weights(const std::vector<std::string>& args,
     if (v.size() != 1) throw UsageError("--region-weight " + rw + " is not one number");
     if (!pipeline::is_valid_weight(v[0]))
       throw UsageError("--region-weight " + rw + ": " + pipeline::kWeightExpected);
+    if (out[region].count(n))
+      throw UsageError("--region-weight names '" + n + "' in region '" + region +
+                       "' twice; give each once");
     out[region][n] = v[0];
   }
 }
