@@ -65,8 +65,6 @@ RenderSummary render_sequence(const ops::Target& target, const TransferSetup& se
   const auto say = [&](const std::string& line) {
     if (callbacks.log) callbacks.log(line);
   };
-  if (!records)
-    write_weights_csv((std::filesystem::path(options.out_dir) / "weights.csv").string(), s);
   // The frames to make: those asked for, less (with records) those complete already.
   std::vector<std::size_t> asked = options.only;
   if (options.only.empty())
@@ -250,11 +248,14 @@ RenderSummary render_sequence(const ops::Target& target, const TransferSetup& se
   }
   summary.made = todo.size();
   summary.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  if (records)
+  if (records) {
     summary.weights_gathered = gather_weights(
         options.out_dir, options.take_frames.empty() ? s.frames : options.take_frames);
-  else
+  } else {
+    // Once every frame is made (a cancelled take's weights.csv would list frames it lacks).
+    write_weights_csv((std::filesystem::path(options.out_dir) / "weights.csv").string(), s);
     summary.weights_gathered = true;
+  }
   return summary;
 }
 

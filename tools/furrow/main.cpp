@@ -44,7 +44,9 @@ std::string without_prefix(std::string message, const std::string& command) {
 std::string without_function_names(const std::string& message) {
   static const std::regex name(
       R"((^|: )(?:[A-Za-z_][A-Za-z0-9_]*::)+[A-Za-z_][A-Za-z0-9_]*\(\): )");
-  std::string out = message, before;
+  // nlohmann::json's tag of its message, "[json.exception.parse_error.101] ", too.
+  static const std::regex json_tag(R"(\[json\.exception\.[a-z_]+\.[0-9]+\] )");
+  std::string out = std::regex_replace(message, json_tag, ""), before;
   while (out != before) {
     before = out;
     out = std::regex_replace(before, name, "$1", std::regex_constants::format_first_only);
