@@ -161,6 +161,14 @@ TEST_CASE("weight curves: Live Link Face columns through a name map, warnings an
   expect("JawOpen,BrowInnerUp\n0.1\n", "line 2 has 1 cells, expected 2");
   expect("JawOpen,BrowInnerUp\n0.1,1e39\n", "line 2 column 'BrowInnerUp' is \"1e39\"");
   expect(std::string("\xFF\xFEJ\0a\0w\0", 8), "is UTF-16 or binary, not text");
+  // A row is a frame: a blank line between rows would shift the later ones; hex is no weight.
+  expect("JawOpen,BrowInnerUp\n0.1,0.2\n\n0.3,0.4\n", "line 3 is blank, between rows");
+  expect("JawOpen,BrowInnerUp\n0x1,0.2\n", "line 2 column 'JawOpen' is \"0x1\"");
+  // Blank lines before the header and after the last row change nothing.
+  const auto tail = write_file(dir, "tail.csv", "\nJawOpen,BrowInnerUp\n0.1,0.2\n+0.3,-1e-1\n\n\n");
+  const auto ts = pipeline::read_weight_curves(tail, names, o);
+  REQUIRE(ts.size() == 2);
+  CHECK(ts.weights[1][0] == doctest::Approx(0.3));
   // The old Mac's lone CR ends lines too; a trailing comma's column has a name in the warning.
   const auto cr = write_file(dir, "cr.csv", "JawOpen,BrowInnerUp,\r0.1,0.2,\r0.3,0.4,\r");
   const auto crs = pipeline::read_weight_curves(cr, names, o);

@@ -36,8 +36,9 @@ bool parse_int(const std::string& s, int* out) {
   return true;
 }
 
+// A decimal number (strtod would take "0x1" and "1p3" too, which no curve exporter writes).
 bool parse_float(const std::string& s, float* out) {
-  if (s.empty()) return false;
+  if (s.empty() || s.find_first_not_of("0123456789+-.eE") != std::string::npos) return false;
   char* end = nullptr;
   const double v = std::strtod(s.c_str(), &end);
   if (*end || !std::isfinite(v)) return false;
@@ -419,9 +420,19 @@ Sequence read_weight_curves(const std::string& path, const std::vector<std::stri
   if (!unknown.empty())
     s.warnings.push_back("'" + path + "': " + std::to_string(unknown.size()) +
                          " column(s) drive no expression and are ignored: " + joined(unknown));
+  int blank_line = 0;  // the first blank line after a row, if any
   while (std::getline(in, line)) {
     ++line_no;
-    if (trim(line).empty()) continue;
+    if (trim(line).empty()) {
+      if (!s.frames.empty() && blank_line == 0) blank_line = line_no;
+      continue;
+    }
+    // A row is a frame: a blank line between rows would shift every later row by a frame.
+    // Blank lines after the last row are the editors' and change nothing.
+    if (blank_line)
+      throw InputError(where + " line " + std::to_string(blank_line) +
+                       " is blank, between rows; expected a row per frame (remove it, or give "
+                       "that frame's weights)");
     const auto cells = split(line);
     if (cells.size() != header.size())
       throw InputError(where + " line " + std::to_string(line_no) + " has " +
