@@ -218,6 +218,10 @@ map::Map resample(const ResampleTable& t, const map::Map& atlas_map) {
 }
 
 void rotate_own_normals(map::Map& rotation, const map::Map& own) {
+  if (rotation.empty()) {  // none: a frame without details is the own normals
+    rotation = own;
+    return;
+  }
   if (rotation.channels() != 4 || own.channels() != 4 ||
       rotation.precision() != map::Precision::f32 || own.precision() != map::Precision::f32 ||
       rotation.width() != own.width() || rotation.height() != own.height())

@@ -547,10 +547,7 @@ TransferResult transfer_frame(const ops::Target& target, const TransferSetup& s,
         *t.large = mesh::bake_own_uvs(deformed, *s.face_template, ob, "the deformed target")
                        .normal_and_support();
       }
-      if (t.normal->empty())
-        *t.normal = *t.large;
-      else
-        mesh::rotate_own_normals(*t.normal, *t.large);
+      mesh::rotate_own_normals(*t.normal, *t.large);
     };
     for (const TileWork& t : own_tiles) {
       complete(t);

@@ -39,8 +39,8 @@ std::string without_prefix(std::string message, const std::string& command) {
 
 // A user's error names the file, the value and what was expected (docs/cli.md "Errors and exit
 // codes"), not the function of furrow that found it: "mesh::read_mesh(): " (or
-// "map::AtomicFile::AtomicFile(): ") is dropped where it
-// begins the message or follows a ": ". An internal error keeps them, for its report.
+// "map::AtomicFile::AtomicFile(): ") is dropped where it begins the message or follows a ": ",
+// one at a time, since a dropped name can uncover the next. An internal error keeps them.
 std::string without_function_names(const std::string& message) {
   static const std::regex name(
       R"((^|: )(?:[A-Za-z_][A-Za-z0-9_]*::)+[A-Za-z_][A-Za-z0-9_]*\(\): )");

@@ -77,10 +77,11 @@ map::Map resample(const ResampleTable& t, const map::Map& atlas_map);
 // A frame in the own UVs (ops::own_uv_frame's on the device): `rotation` holds the details'
 // rotation resampled from the atlas (ops::weighted_rotation, 4 channels; zero where the atlas
 // does not reach), `own` the own bake's (n, support). Each texel becomes the own normal turned
-// by its rotation made unit, or the own normal as it is where there is none, with the own
-// support. Turning the own shading, rather than resampling the atlas's turned normals, keeps
-// the large scale exact where two sides of a fold lie close (docs/method.md 4.2). Both maps
-// float; the result in `rotation`.
+// by its rotation made unit, or the own normal as it is where there is none (an empty
+// `rotation`: none anywhere, as ops::rotate_own_normals takes it), with the own support. Turning
+// the own shading, rather than resampling the atlas's turned normals, keeps the large scale exact
+// where two sides of a fold lie close (docs/method.md 4.2). Both maps float; the result in
+// `rotation`.
 void rotate_own_normals(map::Map& rotation, const map::Map& own);
 
 // The input mesh's normals carried to the working vertices of `c`, as correspond_like makes
